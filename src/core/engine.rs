@@ -1,0 +1,258 @@
+//! The engine: every [`SensorEvent`] and [`Command`] in, one [`Picture`] out.
+//!
+//! The engine is deterministic — the same events and commands give the same picture — because
+//! it keeps no clock of its own: "now" is the time of the latest event. It parses NMEA lines
+//! itself (so a simulator, a recording and a live feed all take the same path), keeps own
+//! ship's state with its position source, and writes radar spokes into the north-up
+//! [`PolarImage`].
+//!
+//! Own-ship position: a GNSS fix is used while it is valid (quality not 0, RMC status A) and
+//! fresh; after [`FIX_TIMEOUT_S`] without one the engine dead-reckons from the last trusted fix
+//! with the last COG/SOG and says so (`PositionSource::DeadReckoning`). The full integrity
+//! checks (jamming, spoofing) and the radar fix build on this in `gnss` and `fix`.
+
+use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane};
+use crate::core::nmea::{self, FixQuality, NmeaData};
+use crate::core::radar::{PolarImage, RANGE_CELLS, SPOKES_PER_REV};
+use crate::core::sensors::{Command, SensorEvent, UtcTime};
+use serde::Serialize;
+
+/// MSC.74(69): an indication within 5 s when no new position arrives.
+pub const FIX_TIMEOUT_S: f64 = 5.0;
+
+/// Where own ship's position comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum PositionSource {
+    /// No position yet.
+    None,
+    Gnss,
+    DeadReckoning,
+}
+
+impl PositionSource {
+    pub fn label(self) -> &'static str {
+        match self {
+            PositionSource::None => "NO POSITION",
+            PositionSource::Gnss => "GNSS",
+            PositionSource::DeadReckoning => "DR",
+        }
+    }
+}
+
+/// Own ship as the engine believes it to be.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OwnShip {
+    pub position: Option<LatLon>,
+    pub source: PositionSource,
+    pub cog_deg: Option<f64>,
+    pub sog_kn: Option<f64>,
+    pub heading_deg: Option<f64>,
+    pub water_speed_kn: Option<f64>,
+    pub fix_quality: Option<FixQuality>,
+    pub hdop: Option<f32>,
+    pub satellites: Option<u32>,
+    /// Time of the last trusted fix.
+    pub last_fix: Option<UtcTime>,
+}
+
+/// Counters of the NMEA input.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct InputStats {
+    pub nmea_lines: u64,
+    pub nmea_errors: u64,
+    pub last_error: Option<String>,
+    pub spokes: u64,
+}
+
+/// What the radar layer shows.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RadarStatus {
+    pub range_m: f64,
+    pub spokes: usize,
+    pub cells: usize,
+    pub sweep_bearing_deg: f64,
+    pub last_spoke: Option<UtcTime>,
+    /// Write serial of the polar image (see [`PolarImage::rows_written_since`]).
+    pub serial: u64,
+}
+
+/// An immutable snapshot of everything the UI shows.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Picture {
+    pub time: Option<UtcTime>,
+    pub own_ship: OwnShip,
+    pub radar: RadarStatus,
+    pub input: InputStats,
+}
+
+/// The engine.
+#[derive(Debug, Clone)]
+pub struct Engine {
+    time: Option<UtcTime>,
+    own: OwnShip,
+    last_fix_position: Option<LatLon>,
+    radar: PolarImage,
+    input: InputStats,
+}
+
+impl Default for Engine {
+    fn default() -> Self {
+        Self::new(SPOKES_PER_REV, RANGE_CELLS, 3.0 * crate::core::geo::NM_M)
+    }
+}
+
+impl Engine {
+    pub fn new(spokes: usize, cells: usize, range_m: f64) -> Self {
+        Engine {
+            time: None,
+            own: OwnShip { position: None, source: PositionSource::None, cog_deg: None, sog_kn: None, heading_deg: None, water_speed_kn: None, fix_quality: None, hdop: None, satellites: None, last_fix: None },
+            last_fix_position: None,
+            radar: PolarImage::new(spokes, cells, range_m),
+            input: InputStats::default(),
+        }
+    }
+
+    /// The radar image, for the display to upload the rows it has not seen.
+    pub fn radar_image(&self) -> &PolarImage {
+        &self.radar
+    }
+
+    pub fn handle(&mut self, ev: &SensorEvent) {
+        let t = ev.time();
+        if self.time.is_none_or(|now| t > now) {
+            self.time = Some(t);
+        }
+        match ev {
+            SensorEvent::Nmea { line, .. } => {
+                self.input.nmea_lines += 1;
+                match nmea::parse_line(line) {
+                    Ok(p) => self.apply_nmea(t, p.data),
+                    Err(e) => {
+                        self.input.nmea_errors += 1;
+                        self.input.last_error = Some(e.to_string());
+                    }
+                }
+            }
+            SensorEvent::Radar(spoke) => {
+                self.input.spokes += 1;
+                self.radar.write_spoke(spoke, self.own.heading_deg);
+            }
+        }
+        self.update_dead_reckoning();
+    }
+
+    pub fn command(&mut self, c: &Command) {
+        match c {
+            Command::SetRadarRange { range_m } => self.radar.clear(*range_m),
+        }
+    }
+
+    fn apply_nmea(&mut self, t: UtcTime, d: NmeaData) {
+        match d {
+            NmeaData::Fix(f) => {
+                let valid = f.quality != FixQuality::Invalid && f.quality != FixQuality::Estimated;
+                if f.sentence == "GGA" || f.sentence == "GNS" {
+                    self.own.hdop = f.hdop;
+                    self.own.satellites = f.satellites;
+                }
+                if let (true, Some(p)) = (valid, f.position) {
+                    self.own.position = Some(p);
+                    self.own.source = PositionSource::Gnss;
+                    self.own.fix_quality = Some(f.quality);
+                    self.own.last_fix = Some(t);
+                    self.last_fix_position = Some(p);
+                } else if f.sentence == "GGA" || f.sentence == "RMC" {
+                    self.own.fix_quality = Some(f.quality);
+                }
+                if valid {
+                    if let Some(c) = f.cog_deg {
+                        self.own.cog_deg = Some(c);
+                    }
+                    if let Some(s) = f.sog_kn {
+                        self.own.sog_kn = Some(s);
+                    }
+                }
+            }
+            NmeaData::CourseSpeed { cog_deg, sog_kn } => {
+                if cog_deg.is_some() {
+                    self.own.cog_deg = cog_deg;
+                }
+                if sog_kn.is_some() {
+                    self.own.sog_kn = sog_kn;
+                }
+            }
+            NmeaData::Heading { true_deg, .. } => self.own.heading_deg = Some(true_deg),
+            NmeaData::WaterSpeed { speed_kn, .. } => self.own.water_speed_kn = Some(speed_kn),
+            NmeaData::Time { .. } | NmeaData::Ais { .. } | NmeaData::Other { .. } => {}
+        }
+    }
+
+    fn update_dead_reckoning(&mut self) {
+        let (Some(now), Some(fix_t), Some(p0)) = (self.time, self.own.last_fix, self.last_fix_position) else { return };
+        let age = now.seconds_since(fix_t);
+        if age <= FIX_TIMEOUT_S {
+            return;
+        }
+        // Dead reckoning from the last trusted fix with the last course and speed over ground.
+        let (cog, sog) = (self.own.cog_deg.unwrap_or(0.0), self.own.sog_kn.unwrap_or(0.0));
+        let plane = LocalPlane::new(p0);
+        self.own.position = Some(plane.to_latlon(EastNorth::from_polar(sog * KN_MS * age, cog)));
+        self.own.source = PositionSource::DeadReckoning;
+    }
+
+    /// The picture now.
+    pub fn picture(&self) -> Picture {
+        Picture {
+            time: self.time,
+            own_ship: self.own.clone(),
+            radar: RadarStatus {
+                range_m: self.radar.range_m,
+                spokes: self.radar.spokes,
+                cells: self.radar.cells,
+                sweep_bearing_deg: self.radar.sweep_row as f64 * 360.0 / self.radar.spokes as f64,
+                last_spoke: self.radar.row_time.get(self.radar.sweep_row).copied().filter(|t| t.0 != i64::MIN),
+                serial: self.radar.serial,
+            },
+            input: self.input.clone(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::nmea::{gga, hdt, rmc};
+
+    fn fix(t: UtcTime, q: FixQuality) -> Vec<SensorEvent> {
+        let p = LatLon::new(37.4, 126.5);
+        vec![
+            SensorEvent::Nmea { time: t, line: gga("GP", t, Some(p), q, 9, 0.9) },
+            SensorEvent::Nmea { time: t, line: rmc("GP", t, Some(p), q, 10.0, 90.0) },
+        ]
+    }
+
+    #[test]
+    fn gnss_then_dead_reckoning_after_five_seconds() {
+        let t0 = UtcTime::parse_iso("2026-06-01T00:00:00Z").unwrap();
+        let mut e = Engine::default();
+        for ev in fix(t0, FixQuality::Gps) {
+            e.handle(&ev);
+        }
+        assert_eq!(e.picture().own_ship.source, PositionSource::Gnss);
+        // invalid fixes do not move the position; after 5 s the engine dead-reckons
+        for s in 1..=6 {
+            for ev in fix(t0.plus_seconds(s as f64), FixQuality::Invalid) {
+                e.handle(&ev);
+            }
+            let pic = e.picture();
+            assert_eq!(pic.own_ship.source == PositionSource::DeadReckoning, s > 5, "at {s} s");
+        }
+        let p = e.picture().own_ship.position.unwrap();
+        let moved = crate::core::geo::distance_m(LatLon::new(37.4, 126.5), p);
+        assert!((moved - 6.0 * 10.0 * KN_MS).abs() < 0.5, "{moved}");
+        e.handle(&SensorEvent::Nmea { time: t0.plus_seconds(7.0), line: "$GPGGA,garbage*00".into() });
+        assert_eq!(e.picture().input.nmea_errors, 1);
+        e.handle(&SensorEvent::Nmea { time: t0.plus_seconds(7.0), line: hdt("HE", 91.0) });
+        assert_eq!(e.picture().own_ship.heading_deg, Some(91.0));
+    }
+}

@@ -1,0 +1,20 @@
+//! Lookout's headless core: every algorithm, no UI.
+//!
+//! # Brief overview
+//! Sources ([`sim::Sim`], recordings, live feeds) produce timestamped [`sensors::SensorEvent`]s;
+//! the [`engine::Engine`] turns them, with the navigator's [`sensors::Command`]s, into an
+//! immutable [`engine::Picture`] that the UI draws. Around it:
+//! [`geo`] (WGS84, local plane), [`nmea`] (IEC 61162-1 in/out), [`route`] (RTZ, corridor),
+//! [`chart`] (coastline, land raster), [`radar`] (polar image), [`voyage`] (SQLite recording).
+//!
+//! Nothing here imports egui, eframe, wgpu, winit or rfd (`tests/layering.rs` checks).
+
+pub mod chart;
+pub mod engine;
+pub mod geo;
+pub mod nmea;
+pub mod radar;
+pub mod route;
+pub mod sensors;
+pub mod sim;
+pub mod voyage;

@@ -1,0 +1,317 @@
+//! NMEA 0183 / IEC 61162-1 sentences in and out; no I/O.
+//!
+//! In: [`parse_line`] turns one received line into [`NmeaData`] — GNSS fixes (GGA, RMC, GLL, GNS),
+//! course/speed (VTG), heading (HDT, HDG, THS), speed through water (VHW), time (ZDA), and AIS
+//! (`!AIVDM`/`!AIVDO`, passed on whole for the AIS decoder). IEC 61162-450 TAG blocks
+//! (`\s:GP0001,c:1700000000*hh\`) in front of a sentence are read and their time kept.
+//! Most sentences are decoded by the `nmea` crate; HDG and THS, which it lacks, are decoded here.
+//!
+//! Out: [`Sentence`] writers for what Lookout emits (its simulator's GGA/RMC/HDT/VHW now; TTM,
+//! TLL, OSD and ALF as those features land), each with its checksum.
+//!
+//! A bad line is an [`NmeaError`] naming the sentence and what was wrong; it never panics and
+//! never stops a feed.
+
+mod write;
+
+pub use write::*;
+
+use crate::core::geo::LatLon;
+use thiserror::Error;
+
+/// Why a line was not understood.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum NmeaError {
+    #[error("bad checksum in '{sentence}': expected {expected:02X}, got {got:02X}")]
+    BadChecksum { sentence: String, expected: u8, got: u8 },
+    #[error("malformed sentence '{sentence}': {reason}")]
+    Malformed { sentence: String, reason: String },
+    #[error("sentence type {kind} is not decoded")]
+    Unsupported { kind: String },
+}
+
+/// GNSS fix quality, as GGA reports it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum FixQuality {
+    Invalid,
+    Gps,
+    Differential,
+    Rtk,
+    /// Dead reckoning (GGA quality 6, RMC/GNS mode E).
+    Estimated,
+    Manual,
+    Simulation,
+}
+
+/// A position report from any of GGA, RMC, GLL and GNS.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GnssFix {
+    pub talker: String,
+    pub sentence: &'static str,
+    pub position: Option<LatLon>,
+    pub quality: FixQuality,
+    pub satellites: Option<u32>,
+    pub hdop: Option<f32>,
+    pub sog_kn: Option<f64>,
+    pub cog_deg: Option<f64>,
+    /// UTC time of day of the fix, seconds since midnight.
+    pub time_of_day_s: Option<f64>,
+    /// Date from RMC, as days since 1970-01-01.
+    pub date_days: Option<i64>,
+}
+
+/// What one NMEA line said.
+#[derive(Debug, Clone, PartialEq)]
+pub enum NmeaData {
+    Fix(GnssFix),
+    CourseSpeed { cog_deg: Option<f64>, sog_kn: Option<f64> },
+    Heading { true_deg: f64, sentence: &'static str },
+    WaterSpeed { speed_kn: f64, heading_deg: Option<f64> },
+    /// ZDA: seconds since the Unix epoch.
+    Time { unix_s: f64 },
+    /// An AIS VDM/VDO line, whole, for the AIS decoder.
+    Ais { line: String, own: bool },
+    /// A well-formed sentence Lookout does not use (wind, depth, …).
+    Other { kind: String },
+}
+
+/// A parsed line plus what its TAG block said.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parsed {
+    pub data: NmeaData,
+    /// `c:` of an IEC 61162-450 / NMEA 4 TAG block: UNIX time in seconds (ms if > 10^11).
+    pub tag_unix_s: Option<f64>,
+    /// `s:` source identifier of a TAG block.
+    pub tag_source: Option<String>,
+}
+
+/// XOR of all characters between `$`/`!` and `*`.
+pub fn checksum(body: &str) -> u8 {
+    body.bytes().fold(0u8, |a, b| a ^ b)
+}
+
+fn malformed(sentence: &str, reason: impl Into<String>) -> NmeaError {
+    NmeaError::Malformed { sentence: sentence.to_string(), reason: reason.into() }
+}
+
+/// Splits off and reads a leading TAG block.
+fn split_tag_block(line: &str) -> Result<(Option<f64>, Option<String>, &str), NmeaError> {
+    let Some(rest) = line.strip_prefix('\\') else {
+        return Ok((None, None, line));
+    };
+    let end = rest.find('\\').ok_or_else(|| malformed(line, "TAG block has no closing '\\'"))?;
+    let tag = &rest[..end];
+    let sentence = &rest[end + 1..];
+    let (fields, sum) = match tag.rsplit_once('*') {
+        Some((f, s)) => (f, Some(s)),
+        None => (tag, None),
+    };
+    if let Some(s) = sum {
+        let got = u8::from_str_radix(s.trim(), 16).map_err(|_| malformed(line, "TAG block checksum is not hex"))?;
+        let expected = checksum(fields);
+        if got != expected {
+            return Err(NmeaError::BadChecksum { sentence: line.to_string(), expected, got });
+        }
+    }
+    let (mut time, mut source) = (None, None);
+    for f in fields.split(',') {
+        if let Some(v) = f.strip_prefix("c:") {
+            let v: f64 = v.parse().map_err(|_| malformed(line, format!("TAG time 'c:{v}' is not a number")))?;
+            time = Some(if v > 1e11 { v / 1000.0 } else { v });
+        } else if let Some(v) = f.strip_prefix("s:") {
+            source = Some(v.to_string());
+        }
+    }
+    Ok((time, source, sentence))
+}
+
+/// Verifies the checksum and returns (talker+type, fields).
+fn split_sentence(s: &str) -> Result<(&str, Vec<&str>), NmeaError> {
+    let body_start = s.strip_prefix('$').or_else(|| s.strip_prefix('!')).ok_or_else(|| malformed(s, "does not start with '$' or '!'"))?;
+    let (body, sum) = body_start.rsplit_once('*').ok_or_else(|| malformed(s, "no '*' before the checksum"))?;
+    let got = u8::from_str_radix(sum.trim(), 16).map_err(|_| malformed(s, format!("checksum '{sum}' is not two hex digits")))?;
+    let expected = checksum(body);
+    if got != expected {
+        return Err(NmeaError::BadChecksum { sentence: s.to_string(), expected, got });
+    }
+    let mut fields: Vec<&str> = body.split(',').collect();
+    let head = fields.remove(0);
+    if head.len() < 3 || !head.bytes().all(|b| b.is_ascii_alphanumeric()) {
+        return Err(malformed(s, format!("address field '{head}' is not a talker and sentence type")));
+    }
+    Ok((head, fields))
+}
+
+fn opt_f64(s: &str, field: &str, sentence: &str) -> Result<Option<f64>, NmeaError> {
+    if s.is_empty() {
+        return Ok(None);
+    }
+    s.parse::<f64>().map(Some).map_err(|_| malformed(sentence, format!("{field} '{s}' is not a number")))
+}
+
+/// Parses one line (without its line ending). Never panics.
+pub fn parse_line(line: &str) -> Result<Parsed, NmeaError> {
+    let line = line.trim_end_matches(['\r', '\n']);
+    if !line.is_ascii() {
+        return Err(malformed(line, "contains non-ASCII bytes"));
+    }
+    let (tag_unix_s, tag_source, s) = split_tag_block(line)?;
+    let (head, fields) = split_sentence(s)?;
+    let kind = &head[head.len() - 3..];
+    let data = if s.starts_with('!') {
+        match kind {
+            "VDM" | "VDO" => NmeaData::Ais { line: s.to_string(), own: kind == "VDO" },
+            _ => NmeaData::Other { kind: kind.to_string() },
+        }
+    } else {
+        match kind {
+            "HDG" => {
+                // HDG,heading,deviation,E/W,variation,E/W — true = magnetic + deviation + variation
+                let mag = opt_f64(fields.first().copied().unwrap_or(""), "magnetic heading", s)?
+                    .ok_or_else(|| malformed(s, "HDG without a heading"))?;
+                let signed = |v: Option<&&str>, d: Option<&&str>, name: &str| -> Result<f64, NmeaError> {
+                    let x = opt_f64(v.copied().unwrap_or(""), name, s)?.unwrap_or(0.0);
+                    Ok(if d.copied() == Some("W") { -x } else { x })
+                };
+                let dev = signed(fields.get(1), fields.get(2), "deviation")?;
+                let var = signed(fields.get(3), fields.get(4), "variation")?;
+                NmeaData::Heading { true_deg: crate::core::geo::wrap_360(mag + dev + var), sentence: "HDG" }
+            }
+            "THS" => {
+                let h = opt_f64(fields.first().copied().unwrap_or(""), "heading", s)?;
+                let mode = fields.get(1).copied().unwrap_or("A");
+                match (h, mode) {
+                    (Some(h), "A" | "E" | "M" | "S") => NmeaData::Heading { true_deg: h, sentence: "THS" },
+                    _ => NmeaData::Other { kind: "THS".into() },
+                }
+            }
+            _ => parse_with_crate(s, kind)?,
+        }
+    };
+    Ok(Parsed { data, tag_unix_s, tag_source })
+}
+
+fn quality_of(f: nmea::sentences::FixType) -> FixQuality {
+    use nmea::sentences::FixType as F;
+    match f {
+        F::Invalid => FixQuality::Invalid,
+        F::Gps | F::Pps => FixQuality::Gps,
+        F::DGps => FixQuality::Differential,
+        F::Rtk | F::FloatRtk => FixQuality::Rtk,
+        F::Estimated => FixQuality::Estimated,
+        F::Manual => FixQuality::Manual,
+        F::Simulation => FixQuality::Simulation,
+    }
+}
+
+fn quality_of_mode(m: nmea::sentences::FaaMode) -> FixQuality {
+    use nmea::sentences::FaaMode as M;
+    match m {
+        M::Autonomous | M::Caution | M::Precise | M::Unsafe => FixQuality::Gps,
+        M::Differential => FixQuality::Differential,
+        M::Estimated => FixQuality::Estimated,
+        M::FloatRtk | M::FixedRtk => FixQuality::Rtk,
+        M::Manual => FixQuality::Manual,
+        M::DataNotValid => FixQuality::Invalid,
+        M::Simulator => FixQuality::Simulation,
+    }
+}
+
+fn tod(t: Option<chrono::NaiveTime>) -> Option<f64> {
+    use chrono::Timelike;
+    t.map(|t| t.num_seconds_from_midnight() as f64 + t.nanosecond() as f64 * 1e-9)
+}
+
+fn latlon(lat: Option<f64>, lon: Option<f64>) -> Option<LatLon> {
+    match (lat, lon) {
+        (Some(a), Some(o)) => Some(LatLon::new(a, o)).filter(|p| p.is_valid()),
+        _ => None,
+    }
+}
+
+fn parse_with_crate(s: &str, kind: &str) -> Result<NmeaData, NmeaError> {
+    use nmea::ParseResult as P;
+    let talker = s.get(1..3).unwrap_or("").to_string();
+    let parsed = match nmea::parse_str(s) {
+        Ok(p) => p,
+        Err(nmea::Error::Unknown(_)) | Err(nmea::Error::Unsupported(_)) | Err(nmea::Error::DisabledSentence) => {
+            return Ok(NmeaData::Other { kind: kind.to_string() });
+        }
+        Err(e) => return Err(malformed(s, e.to_string())),
+    };
+    let fix = |sentence: &'static str| GnssFix {
+        talker: talker.clone(),
+        sentence,
+        position: None,
+        quality: FixQuality::Invalid,
+        satellites: None,
+        hdop: None,
+        sog_kn: None,
+        cog_deg: None,
+        time_of_day_s: None,
+        date_days: None,
+    };
+    Ok(match parsed {
+        P::GGA(g) => NmeaData::Fix(GnssFix {
+            position: latlon(g.latitude, g.longitude),
+            quality: g.fix_type.map(quality_of).unwrap_or(FixQuality::Invalid),
+            satellites: g.fix_satellites,
+            hdop: g.hdop,
+            time_of_day_s: tod(g.fix_time),
+            ..fix("GGA")
+        }),
+        P::RMC(r) => {
+            use nmea::sentences::rmc::RmcStatusOfFix as St;
+            let quality = match (r.status_of_fix, r.faa_mode) {
+                (St::Invalid, _) => FixQuality::Invalid,
+                (_, Some(m)) => quality_of_mode(m),
+                (St::Differential, None) => FixQuality::Differential,
+                (St::Autonomous, None) => FixQuality::Gps,
+            };
+            NmeaData::Fix(GnssFix {
+                position: latlon(r.lat, r.lon),
+                quality,
+                sog_kn: r.speed_over_ground.map(f64::from),
+                cog_deg: r.true_course.map(f64::from),
+                time_of_day_s: tod(r.fix_time),
+                date_days: r.fix_date.map(|d| (d - chrono::NaiveDate::from_ymd_opt(1970, 1, 1).unwrap_or_default()).num_days()),
+                ..fix("RMC")
+            })
+        }
+        P::GLL(g) => NmeaData::Fix(GnssFix {
+            position: if g.valid { latlon(g.latitude, g.longitude) } else { None },
+            quality: match (g.valid, g.faa_mode) {
+                (false, _) => FixQuality::Invalid,
+                (true, Some(m)) => quality_of_mode(m),
+                (true, None) => FixQuality::Gps,
+            },
+            time_of_day_s: tod(g.fix_time),
+            ..fix("GLL")
+        }),
+        P::GNS(g) => NmeaData::Fix(GnssFix {
+            position: latlon(g.lat, g.lon),
+            quality: if g.lat.is_some() { FixQuality::Gps } else { FixQuality::Invalid },
+            satellites: Some(g.nsattelites as u32),
+            hdop: g.hdop,
+            time_of_day_s: tod(g.fix_time),
+            ..fix("GNS")
+        }),
+        P::VTG(v) => NmeaData::CourseSpeed { cog_deg: v.true_course.map(f64::from), sog_kn: v.speed_over_ground.map(f64::from) },
+        P::HDT(h) => match h.heading {
+            Some(hd) => NmeaData::Heading { true_deg: hd as f64, sentence: "HDT" },
+            None => NmeaData::Other { kind: "HDT".into() },
+        },
+        P::VHW(v) => match v.relative_speed_knots {
+            Some(kn) => NmeaData::WaterSpeed { speed_kn: kn, heading_deg: v.heading_true },
+            None => NmeaData::Other { kind: "VHW".into() },
+        },
+        P::ZDA(z) => match (z.utc_date(), z.utc_time) {
+            (Some(d), Some(t)) => NmeaData::Time { unix_s: d.and_time(t).and_utc().timestamp_micros() as f64 * 1e-6 },
+            _ => NmeaData::Other { kind: "ZDA".into() },
+        },
+        other => NmeaData::Other { kind: format!("{:?}", nmea::SentenceType::from(&other)) },
+    })
+}
+
+#[cfg(test)]
+mod tests;

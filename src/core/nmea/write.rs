@@ -1,0 +1,94 @@
+//! Sentence writers: each returns the whole line (`$…*hh`, no line ending).
+
+use super::{FixQuality, checksum};
+use crate::core::geo::LatLon;
+use crate::core::sensors::UtcTime;
+use chrono::{Datelike, Timelike};
+
+/// Wraps a sentence body (`GPGGA,…`) as `$GPGGA,…*hh`.
+pub fn sentence(body: &str) -> String {
+    format!("${body}*{:02X}", checksum(body))
+}
+
+fn hhmmss(t: UtcTime) -> String {
+    let c = t.to_chrono();
+    format!("{:02}{:02}{:02}.{:02}", c.hour(), c.minute(), c.second(), c.timestamp_subsec_millis() / 10)
+}
+
+fn ddmmyy(t: UtcTime) -> String {
+    let c = t.to_chrono();
+    format!("{:02}{:02}{:02}", c.day(), c.month(), c.year() % 100)
+}
+
+/// `ddmm.mmmmm,N,dddmm.mmmmm,E` (five decimals of a minute: 2 cm).
+fn lat_lon_fields(p: LatLon) -> String {
+    let f = |v: f64, deg_width: usize, pos: char, neg: char| {
+        let a = v.abs();
+        let mut d = a.trunc();
+        let mut m = (a - d) * 60.0;
+        if (m * 1e5).round() >= 60.0 * 1e5 {
+            d += 1.0;
+            m = 0.0;
+        }
+        format!("{:0dw$}{:08.5},{}", d as u32, m, if v >= 0.0 { pos } else { neg }, dw = deg_width)
+    };
+    format!("{},{}", f(p.lat_deg, 2, 'N', 'S'), f(p.lon_deg, 3, 'E', 'W'))
+}
+
+fn gga_quality(q: FixQuality) -> u8 {
+    match q {
+        FixQuality::Invalid => 0,
+        FixQuality::Gps => 1,
+        FixQuality::Differential => 2,
+        FixQuality::Rtk => 4,
+        FixQuality::Estimated => 6,
+        FixQuality::Manual => 7,
+        FixQuality::Simulation => 8,
+    }
+}
+
+fn mode_char(q: FixQuality) -> char {
+    match q {
+        FixQuality::Invalid => 'N',
+        FixQuality::Gps => 'A',
+        FixQuality::Differential => 'D',
+        FixQuality::Rtk => 'R',
+        FixQuality::Estimated => 'E',
+        FixQuality::Manual => 'M',
+        FixQuality::Simulation => 'S',
+    }
+}
+
+/// GGA: time, position, quality, satellites, HDOP.
+pub fn gga(talker: &str, t: UtcTime, p: Option<LatLon>, q: FixQuality, sats: u32, hdop: f32) -> String {
+    let pos = p.map(lat_lon_fields).unwrap_or_else(|| ",,,".into());
+    sentence(&format!("{talker}GGA,{},{pos},{},{sats:02},{hdop:.1},10.0,M,18.0,M,,", hhmmss(t), gga_quality(q)))
+}
+
+/// RMC: time, status, position, SOG, COG, date, mode (NMEA 2.3+).
+pub fn rmc(talker: &str, t: UtcTime, p: Option<LatLon>, q: FixQuality, sog_kn: f64, cog_deg: f64) -> String {
+    let valid = if q == FixQuality::Invalid || p.is_none() { 'V' } else { 'A' };
+    let pos = p.map(lat_lon_fields).unwrap_or_else(|| ",,,".into());
+    sentence(&format!(
+        "{talker}RMC,{},{valid},{pos},{sog_kn:.1},{cog_deg:.1},{},,,{}",
+        hhmmss(t),
+        ddmmyy(t),
+        mode_char(q)
+    ))
+}
+
+/// HDT: true heading.
+pub fn hdt(talker: &str, heading_deg: f64) -> String {
+    sentence(&format!("{talker}HDT,{heading_deg:.1},T"))
+}
+
+/// VHW: heading and speed through the water from the log.
+pub fn vhw(talker: &str, heading_deg: f64, speed_kn: f64) -> String {
+    sentence(&format!("{talker}VHW,{heading_deg:.1},T,,M,{speed_kn:.2},N,{:.2},K", speed_kn * 1.852))
+}
+
+/// ZDA: date and time.
+pub fn zda(talker: &str, t: UtcTime) -> String {
+    let c = t.to_chrono();
+    sentence(&format!("{talker}ZDA,{},{:02},{:02},{:04},00,00", hhmmss(t), c.day(), c.month(), c.year()))
+}

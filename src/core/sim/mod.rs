@@ -1,0 +1,411 @@
+//! The simulator: own ship, traffic, radar video and sensors, with ground truth.
+//!
+//! [`Sim`] turns a [`Scenario`] into the [`SensorEvent`]s a real ship would produce — NMEA 0183
+//! GGA and RMC at 1 Hz (GNSS), HDT at 5 Hz (gyro), VHW at 1 Hz (log), and 2048-spoke radar
+//! video at the scenario's rpm — and keeps the truth beside them ([`TruthSample`]).
+//!
+//! Physics runs in fixed 0.1 s ticks; every event is computed from the tick's state, so the
+//! events depend only on the scenario and its seed, never on how often the caller asks for them:
+//! the GUI at ×64 and a headless run at full speed produce the same voyage.
+//!
+//! Own ship follows the route with a line-of-sight track-keeping autopilot that allows for the
+//! current, a rate-of-turn limit with a 5 s rudder lag, an acceleration limit, wheel-over before
+//! each waypoint, and the leg speeds its schedule needs; it stops at the last waypoint.
+//! Traffic steams at constant velocity between manoeuvres, turning at its own rate limit.
+
+mod scenario;
+pub mod video;
+
+pub use scenario::*;
+
+use crate::core::geo::{EastNorth, KN_MS, LatLon, wrap_180, wrap_360};
+use crate::core::nmea::{self, FixQuality};
+use crate::core::sensors::{SensorEvent, Spoke, UtcTime};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use video::{Reflector, VideoGenerator, VideoSettings};
+
+/// Physics step, seconds.
+pub const TICK_S: f64 = 0.1;
+const TICK_US: i64 = 100_000;
+
+/// True state of own ship.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OwnShipTruth {
+    pub position: EastNorth,
+    pub heading_deg: f64,
+    pub rate_of_turn_deg_s: f64,
+    /// Speed through the water, m/s.
+    pub speed_ms: f64,
+    /// Velocity over ground, m/s east/north.
+    pub velocity: EastNorth,
+}
+
+impl OwnShipTruth {
+    pub fn sog_kn(&self) -> f64 {
+        self.velocity.norm_m() / KN_MS
+    }
+    pub fn cog_deg(&self) -> f64 {
+        self.velocity.bearing_deg()
+    }
+}
+
+/// True state of a traffic ship.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TargetTruth {
+    pub id: u32,
+    pub name: String,
+    pub position: EastNorth,
+    pub course_deg: f64,
+    pub speed_kn: f64,
+    pub length_m: f64,
+}
+
+/// Everything true at one instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TruthSample {
+    pub time: UtcTime,
+    pub own: OwnShipTruth,
+    pub own_latlon: LatLon,
+    pub targets: Vec<(TargetTruth, LatLon)>,
+}
+
+#[derive(Debug, Clone)]
+struct Traffic {
+    truth: TargetTruth,
+    beam_m: f64,
+    wanted_course_deg: f64,
+    wanted_speed_kn: f64,
+    turn_rate_deg_s: f64,
+    manoeuvres: Vec<ManoeuvreSpec>,
+    next_manoeuvre: usize,
+    appear_min: f64,
+    disappear_min: f64,
+    visible: bool,
+}
+
+/// The running simulation.
+pub struct Sim {
+    sc: Scenario,
+    /// Start of the current physics tick.
+    tick_time: UtcTime,
+    own: OwnShipTruth,
+    leg: usize,
+    arriving: bool,
+    finished: bool,
+    traffic: Vec<Traffic>,
+    rng: ChaCha8Rng,
+    gnss_err: EastNorth,
+    gyro_bias_deg: f64,
+    video: VideoGenerator,
+    spoke_index: u64,
+    spokes_start: UtcTime,
+    next_gnss: UtcTime,
+    next_hdt: UtcTime,
+    fluctuation: Vec<f64>,
+    revolution: u64,
+    truth_log: Vec<TruthSample>,
+    scratch: Vec<Reflector>,
+    radar_on: bool,
+}
+
+impl Sim {
+    pub fn new(sc: Scenario) -> Self {
+        let plane = sc.plane;
+        let p0 = plane.to_local(sc.route.waypoints[0].position);
+        let p1 = plane.to_local(sc.route.waypoints[1].position);
+        let heading = (p1 - p0).bearing_deg();
+        let speed = sc.leg_speed_ms[1];
+        let current = EastNorth::from_polar(sc.current.drift_kn * KN_MS, sc.current.set_deg);
+        let own = OwnShipTruth { position: p0, heading_deg: heading, rate_of_turn_deg_s: 0.0, speed_ms: speed, velocity: EastNorth::from_polar(speed, heading) + current };
+        let traffic = sc
+            .targets
+            .iter()
+            .enumerate()
+            .map(|(i, t)| Traffic {
+                truth: TargetTruth { id: i as u32 + 1, name: t.spec.name.clone(), position: t.position, course_deg: t.course_deg, speed_kn: t.spec.speed_kn, length_m: t.spec.length_m },
+                beam_m: t.spec.beam_m.unwrap_or(t.spec.length_m / 6.0),
+                wanted_course_deg: t.course_deg,
+                wanted_speed_kn: t.spec.speed_kn,
+                turn_rate_deg_s: t.spec.turn_rate_deg_s,
+                manoeuvres: t.spec.manoeuvres.clone(),
+                next_manoeuvre: 0,
+                appear_min: t.spec.appear_min,
+                disappear_min: t.spec.disappear_min.unwrap_or(f64::INFINITY),
+                visible: t.spec.appear_min <= 0.0,
+            })
+            .collect::<Vec<_>>();
+        let mut rng = ChaCha8Rng::seed_from_u64(sc.seed);
+        let gyro_bias_deg = rng.random_range(-0.3..0.3);
+        let r = &sc.radar;
+        let video = VideoGenerator::new(
+            VideoSettings {
+                cells: r.cells,
+                range_m: r.range_nm * crate::core::geo::NM_M,
+                beam_width_deg: r.beam_width_deg,
+                pulse_length_m: r.pulse_length_m,
+                sea_clutter: r.sea_clutter,
+                wind_from_deg: r.wind_from_deg,
+                noise_level: r.noise_level,
+            },
+            sc.seed ^ 0x5EED_0F_7ADA,
+        );
+        let n = traffic.len();
+        let start = sc.start;
+        let mut sim = Sim {
+            sc,
+            tick_time: start,
+            own,
+            leg: 1,
+            arriving: false,
+            finished: false,
+            traffic,
+            rng,
+            gnss_err: EastNorth::default(),
+            gyro_bias_deg,
+            video,
+            spoke_index: 0,
+            spokes_start: start,
+            next_gnss: start,
+            next_hdt: start,
+            fluctuation: vec![1.0; n],
+            revolution: u64::MAX,
+            truth_log: Vec::new(),
+            scratch: Vec::new(),
+            radar_on: true,
+        };
+        sim.roll_fluctuation(0);
+        sim
+    }
+
+    pub fn scenario(&self) -> &Scenario {
+        &self.sc
+    }
+
+    /// True when own ship has reached the last waypoint and stopped.
+    pub fn finished(&self) -> bool {
+        self.finished
+    }
+
+    /// Sets the radar's range; spokes after this carry the new range.
+    pub fn set_radar_range(&mut self, range_m: f64) {
+        self.video.set_range(range_m.clamp(200.0, 200_000.0));
+    }
+
+    /// Switches the radar transmitter on or off (off: no spokes; tests of dynamics use this).
+    pub fn set_radar(&mut self, on: bool) {
+        if on && !self.radar_on {
+            // resume the sweep at the current time
+            let period_us = 60e6 / self.sc.radar.rpm / self.sc.radar.spokes as f64;
+            let k = ((self.tick_time.0 - self.spokes_start.0) as f64 / period_us).ceil().max(0.0) as u64;
+            self.spoke_index = self.spoke_index.max(k);
+        }
+        self.radar_on = on;
+    }
+
+    pub fn radar_range_m(&self) -> f64 {
+        self.video.settings().range_m
+    }
+
+    fn spoke_time(&self, k: u64) -> UtcTime {
+        let period_us = 60e6 / self.sc.radar.rpm / self.sc.radar.spokes as f64;
+        UtcTime(self.spokes_start.0 + (k as f64 * period_us).round() as i64)
+    }
+
+    /// The truth at the start of the current tick.
+    pub fn truth(&self) -> TruthSample {
+        let plane = &self.sc.plane;
+        TruthSample {
+            time: self.tick_time,
+            own: self.own,
+            own_latlon: plane.to_latlon(self.own.position),
+            targets: self.traffic.iter().filter(|t| t.visible).map(|t| (t.truth.clone(), plane.to_latlon(t.truth.position))).collect(),
+        }
+    }
+
+    /// Truth samples taken at each GNSS second since the last call.
+    pub fn take_truth(&mut self) -> Vec<TruthSample> {
+        std::mem::take(&mut self.truth_log)
+    }
+
+    /// Appends, in time order, every event with a time ≤ `until`.
+    pub fn run_until(&mut self, until: UtcTime, out: &mut Vec<SensorEvent>) {
+        loop {
+            let ts = if self.radar_on { self.spoke_time(self.spoke_index) } else { UtcTime(i64::MAX) };
+            let next = ts.min(self.next_gnss).min(self.next_hdt);
+            if next > until {
+                break;
+            }
+            while next.0 >= self.tick_time.0 + TICK_US {
+                self.physics_tick();
+            }
+            let dt = next.seconds_since(self.tick_time);
+            if next == self.next_gnss {
+                self.emit_gnss(next, dt, out);
+                self.next_gnss = UtcTime(self.next_gnss.0 + 1_000_000);
+            } else if next == self.next_hdt {
+                let h = wrap_360(self.own.heading_deg + self.own.rate_of_turn_deg_s * dt + self.gyro_bias_deg + 0.05 * self.normal());
+                out.push(SensorEvent::Nmea { time: next, line: nmea::hdt("HE", h) });
+                self.next_hdt = UtcTime(self.next_hdt.0 + 200_000);
+            } else {
+                let spoke = self.make_spoke(ts, dt);
+                out.push(SensorEvent::Radar(spoke));
+                self.spoke_index += 1;
+            }
+        }
+    }
+
+    fn normal(&mut self) -> f64 {
+        Normal::new(0.0, 1.0).map(|n| n.sample(&mut self.rng)).unwrap_or(0.0)
+    }
+
+    fn emit_gnss(&mut self, t: UtcTime, dt: f64, out: &mut Vec<SensorEvent>) {
+        let g = self.sc.gnss.clone();
+        let a = (-1.0 / g.correlation_s).exp();
+        let q = g.sigma_m * (1.0 - a * a).sqrt();
+        let (ne, nn) = (self.normal(), self.normal());
+        self.gnss_err = EastNorth::new(self.gnss_err.east_m * a + q * ne, self.gnss_err.north_m * a + q * nn);
+        let (we, wn) = (self.normal(), self.normal());
+        let true_pos = self.own.position + self.own.velocity * dt;
+        let measured = true_pos + self.gnss_err + EastNorth::new(g.white_m * we, g.white_m * wn);
+        let ll = self.sc.plane.to_latlon(measured);
+        let sog = (self.own.sog_kn() + 0.05 * self.normal()).max(0.0);
+        let cog = wrap_360(self.own.cog_deg() + if sog > 0.5 { 0.4 * self.normal() } else { 0.0 });
+        out.push(SensorEvent::Nmea { time: t, line: nmea::gga("GP", t, Some(ll), FixQuality::Gps, g.satellites, g.hdop) });
+        out.push(SensorEvent::Nmea { time: t, line: nmea::rmc("GP", t, Some(ll), FixQuality::Gps, sog, cog) });
+        let log_kn = (self.own.speed_ms / KN_MS + 0.05 * self.normal()).max(0.0);
+        out.push(SensorEvent::Nmea { time: t, line: nmea::vhw("VW", wrap_360(self.own.heading_deg + self.gyro_bias_deg), log_kn) });
+        let mut truth = self.truth();
+        truth.time = t;
+        truth.own.position = true_pos;
+        truth.own_latlon = self.sc.plane.to_latlon(true_pos);
+        self.truth_log.push(truth);
+    }
+
+    fn roll_fluctuation(&mut self, revolution: u64) {
+        if revolution != self.revolution {
+            self.revolution = revolution;
+            for f in self.fluctuation.iter_mut() {
+                // Swerling I-like: exponential power, shown as an amplitude factor in 0 … 1
+                let u: f64 = self.rng.random_range(1e-6..1.0);
+                *f = (-u.ln()).sqrt().min(1.5) / 1.5;
+            }
+        }
+    }
+
+    fn make_spoke(&mut self, t: UtcTime, dt: f64) -> Spoke {
+        let spokes = self.sc.radar.spokes as u64;
+        self.roll_fluctuation(self.spoke_index / spokes);
+        let angle = (self.spoke_index % spokes) as u16;
+        let heading = self.own.heading_deg + self.own.rate_of_turn_deg_s * dt;
+        let antenna = self.own.position + self.own.velocity * dt;
+        let bearing = wrap_360(heading + angle as f64 * 360.0 / spokes as f64);
+        self.scratch.clear();
+        for (i, tr) in self.traffic.iter().enumerate().filter(|(_, t)| t.visible) {
+            let v = EastNorth::from_polar(tr.truth.speed_kn * KN_MS, tr.truth.course_deg);
+            self.scratch.push(Reflector { position: tr.truth.position + v * dt, heading_deg: tr.truth.course_deg, length_m: tr.truth.length_m, beam_m: tr.beam_m, fluctuation: self.fluctuation[i] });
+        }
+        let mut samples = Vec::with_capacity(self.sc.radar.cells);
+        self.video.spoke(&self.sc.land, antenna, bearing, &self.scratch, &mut samples);
+        Spoke {
+            time: t,
+            spokes_per_rev: self.sc.radar.spokes,
+            angle_rel_bow: angle,
+            heading_deg: Some(wrap_360(heading + self.gyro_bias_deg) as f32),
+            range_m: self.video.settings().range_m as f32,
+            samples,
+        }
+    }
+
+    fn physics_tick(&mut self) {
+        let dt = TICK_S;
+        let elapsed_min = self.tick_time.seconds_since(self.sc.start) / 60.0;
+        self.steer_own_ship(dt);
+        for t in &mut self.traffic {
+            t.visible = (t.appear_min..t.disappear_min).contains(&elapsed_min);
+            while let Some(m) = t.manoeuvres.get(t.next_manoeuvre) {
+                if elapsed_min < m.at_min {
+                    break;
+                }
+                if let Some(c) = m.course_deg {
+                    t.wanted_course_deg = c;
+                }
+                if let Some(s) = m.speed_kn {
+                    t.wanted_speed_kn = s;
+                }
+                t.next_manoeuvre += 1;
+            }
+            let dc = wrap_180(t.wanted_course_deg - t.truth.course_deg);
+            let step = t.turn_rate_deg_s * dt;
+            t.truth.course_deg = wrap_360(t.truth.course_deg + dc.clamp(-step, step));
+            let ds = t.wanted_speed_kn - t.truth.speed_kn;
+            t.truth.speed_kn += ds.clamp(-0.05 * dt / KN_MS, 0.05 * dt / KN_MS);
+            t.truth.position = t.truth.position + EastNorth::from_polar(t.truth.speed_kn * KN_MS, t.truth.course_deg) * dt;
+        }
+        self.tick_time = UtcTime(self.tick_time.0 + TICK_US);
+    }
+
+    fn steer_own_ship(&mut self, dt: f64) {
+        let spec = &self.sc.own_ship;
+        let plane = &self.sc.plane;
+        let wps = &self.sc.route.waypoints;
+        let current = EastNorth::from_polar(self.sc.current.drift_kn * KN_MS, self.sc.current.set_deg);
+        let mut wanted_speed = self.sc.leg_speed_ms[self.leg];
+        let a = plane.to_local(wps[self.leg - 1].position);
+        let b = plane.to_local(wps[self.leg].position);
+        let leg_vec = b - a;
+        let leg_len = leg_vec.norm_m().max(1.0);
+        let u = leg_vec * (1.0 / leg_len);
+        let r = self.own.position - a;
+        let along = r.east_m * u.east_m + r.north_m * u.north_m;
+        let xtd = r.east_m * u.north_m - r.north_m * u.east_m;
+        let to_go = leg_len - along;
+        let last = self.leg + 1 == wps.len();
+
+        // wheel-over: start the turn a turn-radius × tan(Δ/2) before the waypoint
+        if !last {
+            let c = plane.to_local(wps[self.leg + 1].position);
+            let delta = wrap_180((c - b).bearing_deg() - leg_vec.bearing_deg()).abs().to_radians();
+            let radius = self.own.speed_ms / (spec.max_turn_rate_deg_s * 0.7).to_radians();
+            if to_go < radius * (delta / 2.0).tan() + self.own.speed_ms * 5.0 {
+                self.leg += 1;
+            }
+        } else {
+            let stop_dist = self.own.speed_ms.powi(2) / (2.0 * spec.max_accel_ms2) + 20.0;
+            // once the ship starts to stop it stays stopping: alongside, the current must not
+            // push it back into "under way"
+            if to_go < stop_dist {
+                self.arriving = true;
+            }
+            if self.arriving {
+                wanted_speed = 0.0;
+                if self.own.speed_ms < 0.05 {
+                    self.finished = true;
+                }
+            }
+        }
+
+        // line-of-sight guidance on the ground track, allowing for the current
+        let lookahead = (self.own.speed_ms * 60.0).max(300.0);
+        let track = wrap_360(leg_vec.bearing_deg() + (-xtd / lookahead).atan().to_degrees());
+        let tu = EastNorth::from_polar(1.0, track);
+        let c_perp = current.east_m * tu.north_m - current.north_m * tu.east_m;
+        let crab = if self.own.speed_ms > 0.3 { (-c_perp / self.own.speed_ms).clamp(-0.5, 0.5).asin().to_degrees() } else { 0.0 };
+        let wanted_heading = wrap_360(track - crab);
+        let err = wrap_180(wanted_heading - self.own.heading_deg);
+        let max_rot = spec.max_turn_rate_deg_s;
+        let wanted_rot = (err * 0.2).clamp(-max_rot, max_rot);
+        // rudder/yaw lag: rate of turn follows the order with a 5 s time constant
+        self.own.rate_of_turn_deg_s += (wanted_rot - self.own.rate_of_turn_deg_s) * (dt / 5.0);
+        self.own.heading_deg = wrap_360(self.own.heading_deg + self.own.rate_of_turn_deg_s * dt);
+        let dv = (wanted_speed - self.own.speed_ms).clamp(-spec.max_accel_ms2 * dt, spec.max_accel_ms2 * dt);
+        self.own.speed_ms = (self.own.speed_ms + dv).max(0.0);
+        let drift = if self.arriving { current * (self.own.speed_ms / (self.sc.leg_speed_ms[self.leg] + 0.1)).min(1.0) } else { current };
+        self.own.velocity = EastNorth::from_polar(self.own.speed_ms, self.own.heading_deg) + drift;
+        self.own.position = self.own.position + self.own.velocity * dt;
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,352 @@
+//! Scenario files (TOML): what the trainer writes to set up a drill.
+//!
+//! A scenario names its route (RTZ) and coastline (GeoJSON), relative to the scenario file, and
+//! describes own ship, the current, the GNSS receiver, the radar and the traffic. Traffic is
+//! placed by **encounter**: "a ship from 090° relative, 12 kn, passing 0.4 NM from where own
+//! ship will be at minute 12", which the loader turns into a start position using the route's
+//! schedule — so a drill stays meaningful when the route changes. A plain `position` is
+//! allowed too. Unknown keys are errors, so a misspelt key does not silently do nothing.
+
+use crate::core::chart::{ChartError, Coastline, LandMask};
+use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane, NM_M, wrap_360};
+use crate::core::route::{Corridor, Route, RouteError, read_rtz};
+use crate::core::sensors::UtcTime;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum ScenarioError {
+    #[error("{file}: cannot read: {source}")]
+    Io { file: PathBuf, source: std::io::Error },
+    #[error("{file}: {reason}")]
+    Toml { file: PathBuf, reason: String },
+    #[error("{file}: {what}")]
+    Invalid { file: PathBuf, what: String },
+    #[error(transparent)]
+    Route(#[from] RouteError),
+    #[error(transparent)]
+    Chart(#[from] ChartError),
+}
+
+fn d_turn() -> f64 { 1.0 }
+fn d_accel() -> f64 { 0.05 }
+fn d_max_speed() -> f64 { 16.0 }
+fn d_length() -> f64 { 45.0 }
+fn d_sigma() -> f64 { 2.5 }
+fn d_tau() -> f64 { 60.0 }
+fn d_white() -> f64 { 1.0 }
+fn d_hdop() -> f32 { 0.9 }
+fn d_sats() -> u32 { 9 }
+fn d_spokes() -> u16 { 2048 }
+fn d_cells() -> usize { 1024 }
+fn d_rpm() -> f64 { 24.0 }
+fn d_range() -> f64 { 6.0 }
+fn d_beam() -> f64 { 1.8 }
+fn d_pulse() -> f64 { 40.0 }
+fn d_clutter() -> f64 { 0.5 }
+fn d_wind() -> f64 { 315.0 }
+fn d_noise() -> f64 { 10.0 }
+fn d_target_turn() -> f64 { 0.5 }
+
+/// Own ship.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OwnShipSpec {
+    pub name: String,
+    #[serde(default = "d_length")]
+    pub length_m: f64,
+    #[serde(default = "d_turn")]
+    pub max_turn_rate_deg_s: f64,
+    #[serde(default = "d_accel")]
+    pub max_accel_ms2: f64,
+    #[serde(default = "d_max_speed")]
+    pub max_speed_kn: f64,
+}
+
+/// A uniform tidal current.
+#[derive(Debug, Clone, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct CurrentSpec {
+    /// Direction the current flows towards, degrees true.
+    pub set_deg: f64,
+    pub drift_kn: f64,
+}
+
+/// GNSS receiver error model: first-order Gauss–Markov per axis plus white noise.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GnssSpec {
+    #[serde(default = "d_sigma")]
+    pub sigma_m: f64,
+    #[serde(default = "d_tau")]
+    pub correlation_s: f64,
+    #[serde(default = "d_white")]
+    pub white_m: f64,
+    #[serde(default = "d_hdop")]
+    pub hdop: f32,
+    #[serde(default = "d_sats")]
+    pub satellites: u32,
+}
+impl Default for GnssSpec {
+    fn default() -> Self {
+        Self { sigma_m: d_sigma(), correlation_s: d_tau(), white_m: d_white(), hdop: d_hdop(), satellites: d_sats() }
+    }
+}
+
+/// The radar and its video.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RadarSpec {
+    #[serde(default = "d_spokes")]
+    pub spokes: u16,
+    #[serde(default = "d_cells")]
+    pub cells: usize,
+    #[serde(default = "d_rpm")]
+    pub rpm: f64,
+    #[serde(default = "d_range")]
+    pub range_nm: f64,
+    /// Horizontal beam width (−3 dB), degrees.
+    #[serde(default = "d_beam")]
+    pub beam_width_deg: f64,
+    /// Pulse length as range extent, metres (cτ/2).
+    #[serde(default = "d_pulse")]
+    pub pulse_length_m: f64,
+    /// Sea clutter strength 0 … 1 (about sea state / 6).
+    #[serde(default = "d_clutter")]
+    pub sea_clutter: f64,
+    /// Direction the wind (and so the sea) comes from, degrees true.
+    #[serde(default = "d_wind")]
+    pub wind_from_deg: f64,
+    /// Mean receiver noise, echo units (0 … 255).
+    #[serde(default = "d_noise")]
+    pub noise_level: f64,
+}
+impl Default for RadarSpec {
+    fn default() -> Self {
+        Self { spokes: d_spokes(), cells: d_cells(), rpm: d_rpm(), range_nm: d_range(), beam_width_deg: d_beam(), pulse_length_m: d_pulse(), sea_clutter: d_clutter(), wind_from_deg: d_wind(), noise_level: d_noise() }
+    }
+}
+
+/// Where a target passes own ship.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct EncounterSpec {
+    /// Minutes after the start when the target passes own ship's predicted position.
+    pub at_min: f64,
+    /// Relative bearing it comes from, degrees (0 ahead, 90 starboard, 180 astern).
+    pub from_rel_deg: f64,
+    /// Passing distance from own ship's predicted position, NM; positive passes ahead/starboard.
+    pub pass_nm: f64,
+}
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PositionSpec {
+    pub lat: f64,
+    pub lon: f64,
+    pub course_deg: f64,
+}
+
+/// A change of course and/or speed at a time.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ManoeuvreSpec {
+    pub at_min: f64,
+    pub course_deg: Option<f64>,
+    pub speed_kn: Option<f64>,
+}
+
+/// One traffic ship.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSpec {
+    pub name: String,
+    pub length_m: f64,
+    #[serde(default)]
+    pub beam_m: Option<f64>,
+    pub speed_kn: f64,
+    pub encounter: Option<EncounterSpec>,
+    pub position: Option<PositionSpec>,
+    #[serde(default = "d_target_turn")]
+    pub turn_rate_deg_s: f64,
+    /// Minutes after the start when the ship comes onto the scene (default 0).
+    #[serde(default)]
+    pub appear_min: f64,
+    /// Minutes after the start when it leaves (default: never).
+    pub disappear_min: Option<f64>,
+    #[serde(default, rename = "manoeuvre")]
+    pub manoeuvres: Vec<ManoeuvreSpec>,
+}
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    name: String,
+    route: PathBuf,
+    coastline: PathBuf,
+    #[serde(default)]
+    seed: u64,
+    start_utc: Option<String>,
+    own_ship: OwnShipSpec,
+    #[serde(default)]
+    current: CurrentSpec,
+    #[serde(default)]
+    gnss: GnssSpec,
+    #[serde(default)]
+    radar: RadarSpec,
+    #[serde(default, rename = "target")]
+    targets: Vec<TargetSpec>,
+}
+
+/// A target resolved to a start state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TargetStart {
+    pub spec: TargetSpec,
+    pub position: EastNorth,
+    pub course_deg: f64,
+}
+
+/// A loaded, checked scenario with everything it refers to.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    pub name: String,
+    pub file: PathBuf,
+    pub seed: u64,
+    pub start: UtcTime,
+    pub route: Arc<Route>,
+    pub coastline: Arc<Coastline>,
+    pub plane: LocalPlane,
+    pub land: Arc<LandMask>,
+    pub corridor: Arc<Corridor>,
+    pub own_ship: OwnShipSpec,
+    pub current: CurrentSpec,
+    pub gnss: GnssSpec,
+    pub radar: RadarSpec,
+    pub targets: Vec<TargetStart>,
+    /// Scheduled speed on each leg (index = end waypoint), m/s.
+    pub leg_speed_ms: Vec<f64>,
+}
+
+/// Land raster resolution used by the simulator, metres.
+pub const LAND_CELL_M: f64 = 20.0;
+
+impl Scenario {
+    pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { file: path.into(), source })?;
+        Self::parse(&text, path)
+    }
+
+    pub fn parse(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+        let f: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Toml { file: path.into(), reason: one_line(&e.to_string()) })?;
+        let invalid = |what: String| ScenarioError::Invalid { file: path.into(), what };
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let route = read_rtz(&dir.join(&f.route))?;
+        let coastline = Coastline::read_geojson(&dir.join(&f.coastline))?;
+        let start = match &f.start_utc {
+            Some(s) => UtcTime::parse_iso(s).ok_or_else(|| invalid(format!("start_utc = \"{s}\" is not an ISO 8601 time")))?,
+            None => route.waypoints[0].scheduled_time().ok_or_else(|| invalid("no start_utc and the route's first waypoint has no ETD".into()))?,
+        };
+        let check = |name: &str, v: f64, lo: f64, hi: f64| -> Result<(), ScenarioError> {
+            if v.is_finite() && (lo..=hi).contains(&v) { Ok(()) } else { Err(invalid(format!("{name} = {v} is out of range ({lo} … {hi})"))) }
+        };
+        check("own_ship.length_m", f.own_ship.length_m, 2.0, 500.0)?;
+        check("own_ship.max_turn_rate_deg_s", f.own_ship.max_turn_rate_deg_s, 0.01, 10.0)?;
+        check("own_ship.max_accel_ms2", f.own_ship.max_accel_ms2, 0.001, 2.0)?;
+        check("own_ship.max_speed_kn", f.own_ship.max_speed_kn, 1.0, 60.0)?;
+        check("current.drift_kn", f.current.drift_kn, 0.0, 10.0)?;
+        check("gnss.sigma_m", f.gnss.sigma_m, 0.0, 1000.0)?;
+        check("gnss.correlation_s", f.gnss.correlation_s, 1.0, 1e5)?;
+        check("radar.rpm", f.radar.rpm, 6.0, 120.0)?;
+        check("radar.range_nm", f.radar.range_nm, 0.125, 96.0)?;
+        check("radar.beam_width_deg", f.radar.beam_width_deg, 0.1, 30.0)?;
+        check("radar.sea_clutter", f.radar.sea_clutter, 0.0, 1.0)?;
+        if !(64..=8192).contains(&f.radar.spokes) || !(64..=4096).contains(&f.radar.cells) {
+            return Err(invalid(format!("radar.spokes = {} / radar.cells = {} out of range (64 … 8192 / 64 … 4096)", f.radar.spokes, f.radar.cells)));
+        }
+
+        let lats: Vec<f64> = route.waypoints.iter().map(|w| w.position.lat_deg).collect();
+        let lons: Vec<f64> = route.waypoints.iter().map(|w| w.position.lon_deg).collect();
+        let mid = |v: &[f64]| (v.iter().cloned().fold(f64::MAX, f64::min) + v.iter().cloned().fold(f64::MIN, f64::max)) / 2.0;
+        let plane = LocalPlane::new(LatLon::new(mid(&lats), mid(&lons)));
+        let land = LandMask::new(&coastline, &plane, LAND_CELL_M);
+        let corridor = Corridor::new(&route, &plane);
+
+        // Scheduled leg speeds from the ETAs; own ship's max speed where there is no schedule.
+        let max_ms = f.own_ship.max_speed_kn * KN_MS;
+        let mut leg_speed_ms = vec![0.0; route.waypoints.len()];
+        for i in 1..route.waypoints.len() {
+            let (a, b) = (&route.waypoints[i - 1], &route.waypoints[i]);
+            let len = (plane.to_local(b.position) - plane.to_local(a.position)).norm_m();
+            leg_speed_ms[i] = match (a.scheduled_time(), b.eta) {
+                (Some(ta), Some(tb)) if tb.seconds_since(ta) > 0.0 => (len / tb.seconds_since(ta)).clamp(1.5, max_ms),
+                _ => max_ms * 0.8,
+            };
+        }
+        let mut sc = Scenario {
+            name: f.name,
+            file: path.into(),
+            seed: f.seed,
+            start,
+            route: Arc::new(route),
+            coastline: Arc::new(coastline),
+            plane,
+            land: Arc::new(land),
+            corridor: Arc::new(corridor),
+            own_ship: f.own_ship,
+            current: f.current,
+            gnss: f.gnss,
+            radar: f.radar,
+            targets: Vec::new(),
+            leg_speed_ms,
+        };
+        for (i, t) in f.targets.into_iter().enumerate() {
+            let where_ = format!("target {} ('{}')", i + 1, t.name);
+            check(&format!("{where_}.length_m"), t.length_m, 2.0, 500.0)?;
+            check(&format!("{where_}.speed_kn"), t.speed_kn, 0.0, 60.0)?;
+            let (position, course_deg) = match (&t.encounter, &t.position) {
+                (Some(e), None) => {
+                    check(&format!("{where_}.encounter.at_min"), e.at_min, 0.0, 24.0 * 60.0)?;
+                    let (own, own_course) = sc.planned_position(e.at_min * 60.0);
+                    let course = wrap_360(own_course + e.from_rel_deg + 180.0);
+                    let v = EastNorth::from_polar(t.speed_kn * KN_MS, course);
+                    // passing side: to the right of the target's track
+                    let side = EastNorth::from_polar(e.pass_nm * NM_M, course + 90.0);
+                    (own + side - v * (e.at_min * 60.0), course)
+                }
+                (None, Some(p)) => {
+                    let ll = LatLon::new(p.lat, p.lon);
+                    if !ll.is_valid() {
+                        return Err(invalid(format!("{where_}.position lat {} lon {} is out of range", p.lat, p.lon)));
+                    }
+                    (sc.plane.to_local(ll), p.course_deg)
+                }
+                _ => return Err(invalid(format!("{where_}: give exactly one of [encounter] or [position]"))),
+            };
+            sc.targets.push(TargetStart { spec: t, position, course_deg });
+        }
+        Ok(sc)
+    }
+
+    /// Where own ship is planned to be `t_s` seconds after the start, and its course there:
+    /// along the legs at the scheduled speeds.
+    pub fn planned_position(&self, t_s: f64) -> (EastNorth, f64) {
+        let pts: Vec<EastNorth> = self.route.waypoints.iter().map(|w| self.plane.to_local(w.position)).collect();
+        let mut left = t_s.max(0.0);
+        for i in 1..pts.len() {
+            let d = pts[i] - pts[i - 1];
+            let leg_t = d.norm_m() / self.leg_speed_ms[i];
+            if left <= leg_t || i == pts.len() - 1 {
+                let f = (left / leg_t).min(1.0);
+                return (pts[i - 1] + d * f, d.bearing_deg());
+            }
+            left -= leg_t;
+        }
+        (pts[0], 0.0)
+    }
+}
+
+fn one_line(s: &str) -> String {
+    s.lines().map(str::trim).filter(|l| !l.is_empty() && !l.chars().all(|c| c == '|' || c == '^' || c == ' ')).collect::<Vec<_>>().join(" ")
+}

@@ -1,0 +1,210 @@
+//! Radar video: what a pulse radar would return along one spoke.
+//!
+//! For each spoke at true bearing θ from the antenna:
+//! - **receiver noise**: exponentially distributed power around `noise_level` in every cell;
+//! - **sea clutter**: mean falling off as (r₀/r)³ beyond a few hundred metres, stronger upwind,
+//!   with exponential (speckle) fluctuation cell to cell;
+//! - **land**: three rays (centre and ±⅓ beam width) are marched through the [`LandMask`];
+//!   the first land met paints strongly and fades with depth (the face toward the antenna),
+//!   everything behind it is in shadow — no sea clutter, no targets — and land further on is
+//!   painted weaker, as hills behind a shore are;
+//! - **targets**: each ship is an extended reflector of its length and beam at its aspect,
+//!   spread in azimuth by the two-way Gaussian beam pattern and in range by the pulse length,
+//!   with a scan-to-scan fluctuation (Swerling I-like) and amplitude growing with ship length.
+//!
+//! Random numbers come from a xorshift generator seeded by the scenario, so a drill's video is
+//! the same every time. Exponential variates are drawn from a 256-entry table: the video must
+//! run at ≥ 50× real time on one core (see BENCHMARKS.md).
+
+use crate::core::chart::LandMask;
+use crate::core::geo::{EastNorth, wrap_180};
+
+/// One ship as the radar sees it at an instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reflector {
+    pub position: EastNorth,
+    pub heading_deg: f64,
+    pub length_m: f64,
+    pub beam_m: f64,
+    /// Scan-to-scan fluctuation factor, 0 … 1.
+    pub fluctuation: f64,
+}
+
+/// Settings of the video generator.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VideoSettings {
+    pub cells: usize,
+    pub range_m: f64,
+    pub beam_width_deg: f64,
+    pub pulse_length_m: f64,
+    pub sea_clutter: f64,
+    pub wind_from_deg: f64,
+    pub noise_level: f64,
+}
+
+/// Fast deterministic generator (xorshift64*).
+#[derive(Debug, Clone)]
+pub struct FastRng(u64);
+impl FastRng {
+    pub fn new(seed: u64) -> Self {
+        Self(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
+    }
+    #[inline]
+    pub fn next_u64(&mut self) -> u64 {
+        let mut x = self.0;
+        x ^= x >> 12;
+        x ^= x << 25;
+        x ^= x >> 27;
+        self.0 = x;
+        x.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    /// Uniform in [0, 1).
+    #[inline]
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+/// Generates spokes.
+#[derive(Debug, Clone)]
+pub struct VideoGenerator {
+    settings: VideoSettings,
+    rng: FastRng,
+    exp_table: [f32; 256],
+    clutter_mean: Vec<f32>,
+    land_echo: Vec<f32>,
+    shadow: Vec<bool>,
+    ray: Vec<f32>,
+    ray_shadow: Vec<bool>,
+}
+
+impl VideoGenerator {
+    pub fn new(settings: VideoSettings, seed: u64) -> Self {
+        let mut exp_table = [0f32; 256];
+        for (i, e) in exp_table.iter_mut().enumerate() {
+            *e = -((i as f64 + 0.5) / 256.0).ln() as f32;
+        }
+        let n = settings.cells;
+        let mut g = Self { settings, rng: FastRng::new(seed), exp_table, clutter_mean: vec![0.0; n], land_echo: vec![0.0; n], shadow: vec![false; n], ray: vec![0.0; n], ray_shadow: vec![false; n] };
+        g.set_range(g.settings.range_m);
+        g
+    }
+
+    pub fn settings(&self) -> &VideoSettings {
+        &self.settings
+    }
+
+    pub fn set_range(&mut self, range_m: f64) {
+        self.settings.range_m = range_m;
+        let dr = range_m / self.settings.cells as f64;
+        // After the radar's sensitivity-time control, clutter is a speckle of bounded mean close
+        // in that falls off as r^-3, reaching about 1 km at sea state 3.
+        let r0 = 300.0 + 1500.0 * self.settings.sea_clutter;
+        for (j, m) in self.clutter_mean.iter_mut().enumerate() {
+            let r = (j as f64 + 0.5) * dr;
+            let v = if r < 30.0 { 0.0 } else { 60.0 * self.settings.sea_clutter * (r0 / r).powi(3) };
+            *m = v.min(60.0) as f32;
+        }
+    }
+
+    #[inline]
+    fn exp(&mut self) -> f32 {
+        self.exp_table[(self.rng.next_u64() >> 56) as usize]
+    }
+
+    /// Marches one ray through the land mask into `self.ray` / `self.ray_shadow`.
+    fn march(&mut self, land: &LandMask, from: EastNorth, bearing_deg: f64) {
+        let dr = self.settings.range_m / self.settings.cells as f64;
+        let (s, c) = bearing_deg.to_radians().sin_cos();
+        let mut in_land = false;
+        let mut shadowed = false;
+        let mut depth_m = 0.0;
+        let mut face_gain = 1.0f32;
+        for j in 0..self.settings.cells {
+            let r = (j as f64 + 0.5) * dr;
+            let p = EastNorth::new(from.east_m + r * s, from.north_m + r * c);
+            let is_land = land.is_land(p);
+            if is_land && !in_land {
+                depth_m = 0.0;
+                face_gain = if shadowed { 0.55 } else { 1.0 };
+            }
+            if !is_land && in_land {
+                shadowed = true;
+            }
+            in_land = is_land;
+            self.ray[j] = if is_land {
+                depth_m += dr;
+                face_gain * (40.0 + 200.0 * (-(depth_m / 350.0) as f32).exp())
+            } else {
+                0.0
+            };
+            self.ray_shadow[j] = shadowed || is_land;
+        }
+    }
+
+    /// One spoke of `cells` samples at true `bearing_deg` from `antenna`.
+    pub fn spoke(&mut self, land: &LandMask, antenna: EastNorth, bearing_deg: f64, reflectors: &[Reflector], out: &mut Vec<u8>) {
+        let n = self.settings.cells;
+        let dr = self.settings.range_m / n as f64;
+        out.clear();
+        out.resize(n, 0);
+
+        // land: centre ray decides the shadow; side rays widen the coast by the beam
+        self.land_echo.fill(0.0);
+        let third = self.settings.beam_width_deg / 3.0;
+        for (k, off) in [0.0, -third, third].into_iter().enumerate() {
+            self.march(land, antenna, bearing_deg + off);
+            let w = if k == 0 { 1.0 } else { 0.7 };
+            for j in 0..n {
+                self.land_echo[j] = self.land_echo[j].max(self.ray[j] * w);
+            }
+            if k == 0 {
+                self.shadow.copy_from_slice(&self.ray_shadow);
+            }
+        }
+
+        // sea clutter, stronger upwind
+        let upwind = (1.0 + 0.6 * (bearing_deg - self.settings.wind_from_deg).to_radians().cos()) as f32;
+        let noise = self.settings.noise_level as f32;
+        for j in 0..n {
+            let clutter = if self.shadow[j] { 0.0 } else { self.clutter_mean[j] * upwind * self.exp() };
+            let v = noise * self.exp() + clutter;
+            out[j] = v.max(self.land_echo[j] * (0.85 + 0.15 * self.exp().min(1.0))).min(255.0) as u8;
+        }
+
+        // targets
+        let bw = self.settings.beam_width_deg;
+        for t in reflectors {
+            let rel = t.position - antenna;
+            let range = rel.norm_m();
+            if range < 1.0 || range > self.settings.range_m + t.length_m {
+                continue;
+            }
+            let bearing = rel.bearing_deg();
+            let aspect = (t.heading_deg - bearing).to_radians();
+            let (sa, ca) = (aspect.sin().abs(), aspect.cos().abs());
+            let half_across = 0.5 * (t.length_m * sa + t.beam_m * ca);
+            let ang_half = (half_across / range).atan().to_degrees();
+            let off = (wrap_180(bearing_deg - bearing).abs() - ang_half).max(0.0);
+            // two-way Gaussian beam, −3 dB at half the beam width each way
+            let gain = (-2.0 * 2.773 * (off / bw).powi(2)).exp();
+            if gain < 0.02 {
+                continue;
+            }
+            let half_along = 0.5 * (t.length_m * ca + t.beam_m * sa) + 0.5 * self.settings.pulse_length_m;
+            let j0 = (((range - half_along) / dr).floor().max(0.0)) as usize;
+            let j1 = (((range + half_along) / dr).ceil() as usize).min(n);
+            let centre_cell = ((range / dr) as usize).min(n - 1);
+            if self.shadow[centre_cell] {
+                continue;
+            }
+            let amp = (110.0 + 140.0 * (t.length_m / 120.0).min(1.0).sqrt()) * (0.55 + 0.45 * t.fluctuation) * gain;
+            for (j, o) in out.iter_mut().enumerate().take(j1).skip(j0) {
+                let r = (j as f64 + 0.5) * dr;
+                let edge = ((half_along - (r - range).abs()) / (0.5 * self.settings.pulse_length_m).max(dr)).clamp(0.0, 1.0);
+                let v = (amp * (0.3 + 0.7 * edge)) as f32 * (0.9 + 0.1 * self.exp().min(1.0));
+                *o = (*o as f32).max(v).min(255.0) as u8;
+            }
+        }
+    }
+}
