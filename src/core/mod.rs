@@ -10,6 +10,7 @@
 //! Nothing here imports egui, eframe, wgpu, winit or rfd (`tests/layering.rs` checks).
 
 pub mod chart;
+pub mod drill;
 pub mod engine;
 pub mod geo;
 pub mod nmea;

@@ -408,4 +408,4 @@ impl Sim {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -1,0 +1,95 @@
+//! A drill: the simulator feeding the engine, advanced in simulated seconds.
+//!
+//! [`Drill`] is what the GUI and `lookout sim` run: it pulls events from the [`Sim`] up to the
+//! requested time, hands each to the [`Engine`] (and to an observer, such as the recorder),
+//! and routes the navigator's [`Command`]s to the engine and, for radar settings, to the
+//! simulated radar. It never reads the wall clock; the caller decides how fast time runs.
+
+use crate::core::engine::Engine;
+use crate::core::geo::NM_M;
+use crate::core::sensors::{Command, SensorEvent, UtcTime};
+use crate::core::sim::{Scenario, Sim};
+
+pub struct Drill {
+    sim: Sim,
+    engine: Engine,
+    time: UtcTime,
+    events: Vec<SensorEvent>,
+}
+
+impl Drill {
+    pub fn new(sc: Scenario) -> Self {
+        let engine = Engine::new(sc.radar.spokes as usize, sc.radar.cells, sc.radar.range_nm * NM_M);
+        let time = sc.start;
+        Drill { sim: Sim::new(sc), engine, time, events: Vec::new() }
+    }
+
+    pub fn scenario(&self) -> &Scenario {
+        self.sim.scenario()
+    }
+    pub fn engine(&self) -> &Engine {
+        &self.engine
+    }
+    pub fn sim(&self) -> &Sim {
+        &self.sim
+    }
+    pub fn sim_mut(&mut self) -> &mut Sim {
+        &mut self.sim
+    }
+    pub fn time(&self) -> UtcTime {
+        self.time
+    }
+    pub fn elapsed_s(&self) -> f64 {
+        self.time.seconds_since(self.scenario().start)
+    }
+
+    /// Runs `seconds` of simulated time, calling `observe` after the engine has taken each event.
+    pub fn advance_with(&mut self, seconds: f64, mut observe: impl FnMut(&SensorEvent, &Engine)) {
+        self.time = self.time.plus_seconds(seconds.max(0.0));
+        self.events.clear();
+        self.sim.run_until(self.time, &mut self.events);
+        for ev in &self.events {
+            self.engine.handle(ev);
+            observe(ev, &self.engine);
+        }
+    }
+
+    pub fn advance(&mut self, seconds: f64) {
+        self.advance_with(seconds, |_, _| {});
+    }
+
+    pub fn command(&mut self, c: &Command) {
+        match c {
+            Command::SetRadarRange { range_m } => self.sim.set_radar_range(*range_m),
+        }
+        self.engine.command(c);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::engine::PositionSource;
+
+    /// The engine is deterministic: the same events give the same Picture, and the same
+    /// radar image, whatever the step pattern.
+    #[test]
+    fn same_events_same_picture() {
+        let sc = crate::core::sim::tests::demo();
+        let (mut a, mut b) = (Drill::new(sc.clone()), Drill::new(sc));
+        a.advance(7.5);
+        for _ in 0..75 {
+            b.advance(0.1);
+        }
+        let (pa, pb) = (a.engine().picture(), b.engine().picture());
+        assert_eq!(pa.time, pb.time);
+        assert_eq!(pa, pb);
+        assert!(a.engine().radar_image() == b.engine().radar_image());
+        assert_eq!(pa.own_ship.source, PositionSource::Gnss);
+        assert!(pa.input.spokes > 6000 && pa.input.nmea_errors == 0, "{:?}", pa.input);
+        // a range change reaches the simulated radar and the image
+        a.command(&Command::SetRadarRange { range_m: 6.0 * NM_M });
+        a.advance(1.0);
+        assert_eq!(a.engine().picture().radar.range_m, (6.0 * NM_M) as f32 as f64);
+    }
+}

@@ -1,0 +1,415 @@
+//! The desktop display: eframe/egui on wgpu.
+//!
+//! [`LookoutApp`] owns a [`Drill`] (simulator + engine), advances it by the frame time × the
+//! chosen speed, and draws the engine's `Picture`: the chart (land mesh triangulated once,
+//! coastline, route and its safe-width corridor), the radar layer on the GPU
+//! ([`radar_layer`]), range rings, the sweep line and own ship. Panels send `Command`s; the
+//! app applies them once per frame, after drawing. It starts without a wgpu render state too
+//! (logic-only UI tests): the radar layer is then simply not drawn.
+
+pub mod palette;
+pub mod radar_layer;
+pub mod view;
+
+use crate::core::chart::Mesh;
+use crate::core::drill::Drill;
+use crate::core::engine::{Picture, PositionSource};
+use crate::core::geo::{EastNorth, NM_M};
+use crate::core::sensors::Command;
+use crate::core::sim::Scenario;
+use eframe::egui_wgpu;
+use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Shape, Stroke, vec2};
+use palette::{DAY, NIGHT, Palette};
+use radar_layer::{PpiResources, PpiUniforms, RadarUploads};
+use std::path::Path;
+use view::ChartView;
+
+/// Range scales (NM) and their ring intervals (NM), after IEC 62388.
+pub const RANGE_SCALES: [(f64, f64); 6] = [(0.75, 0.25), (1.5, 0.25), (3.0, 0.5), (6.0, 1.0), (12.0, 2.0), (24.0, 4.0)];
+/// Simulation speeds offered.
+pub const SPEEDS: [f64; 7] = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0];
+/// True and COG/SOG vector time, minutes.
+pub const VECTOR_MIN: f64 = 6.0;
+
+/// Opens the window on a scenario.
+pub fn run(scenario: &Path) -> anyhow::Result<()> {
+    let sc = Scenario::load(scenario)?;
+    let drill = Drill::new(sc);
+    let options = eframe::NativeOptions {
+        renderer: eframe::Renderer::Wgpu,
+        viewport: egui::ViewportBuilder::default().with_inner_size([1280.0, 800.0]).with_title("Lookout — radar and chart"),
+        ..Default::default()
+    };
+    eframe::run_native("Lookout", options, Box::new(move |cc| Ok(Box::new(LookoutApp::new(cc, drill)))))
+        .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
+}
+
+/// UI-side actions, applied once after the frame is drawn.
+#[derive(Debug, Clone, PartialEq)]
+enum UiCommand {
+    SetPaused(bool),
+    SetSpeed(f64),
+    SetRangeScale(usize),
+    Zoom(f64),
+    CentreOnOwnShip,
+    TogglePalette,
+    ToggleRadar,
+}
+
+struct ChartGeometry {
+    land: Mesh,
+    rings: Vec<(Vec<EastNorth>, (EastNorth, EastNorth))>,
+}
+
+pub struct LookoutApp {
+    pub drill: Drill,
+    view: ChartView,
+    range_idx: usize,
+    pub paused: bool,
+    pub speed: f64,
+    follow: bool,
+    palette: Palette,
+    radar: Option<RadarUploads>,
+    /// Radar overlay shown (the navigator can switch it off to read the chart).
+    pub show_radar: bool,
+    geometry: ChartGeometry,
+    /// Wall-clock cost of the last advance, seconds, and the sim seconds it covered.
+    last_cost: (f64, f64),
+    pub achieved_speed: f64,
+    /// When set, each frame advances exactly this many simulated seconds (tests).
+    pub fixed_step_s: Option<f64>,
+}
+
+impl LookoutApp {
+    pub fn new(cc: &eframe::CreationContext<'_>, drill: Drill) -> Self {
+        let sc = drill.scenario();
+        let radar = cc.wgpu_render_state.as_ref().map(|rs| {
+            PpiResources::install(rs, sc.radar.spokes as u32, sc.radar.cells as u32);
+            RadarUploads::default()
+        });
+        let plane = sc.plane;
+        let land = sc.coastline.triangulate(&plane);
+        let rings = sc
+            .coastline
+            .rings_in_plane(&plane)
+            .into_iter()
+            .map(|r| {
+                let lo = r.iter().fold(EastNorth::new(f64::MAX, f64::MAX), |a, p| EastNorth::new(a.east_m.min(p.east_m), a.north_m.min(p.north_m)));
+                let hi = r.iter().fold(EastNorth::new(f64::MIN, f64::MIN), |a, p| EastNorth::new(a.east_m.max(p.east_m), a.north_m.max(p.north_m)));
+                (r, (lo, hi))
+            })
+            .collect();
+        let range_idx = RANGE_SCALES.iter().position(|(r, _)| (*r - sc.radar.range_nm).abs() < 1e-6).unwrap_or(2);
+        let start = plane.to_local(sc.route.waypoints[0].position);
+        let view = ChartView { centre: start, metres_per_point: 10.0, rect: Rect::from_min_size(Pos2::ZERO, vec2(800.0, 600.0)) };
+        let mut app = LookoutApp {
+            drill,
+            view,
+            range_idx,
+            paused: false,
+            speed: 1.0,
+            follow: true,
+            palette: DAY,
+            radar,
+            show_radar: true,
+            geometry: ChartGeometry { land, rings },
+            last_cost: (0.0, 0.0),
+            achieved_speed: 0.0,
+            fixed_step_s: None,
+        };
+        let range_m = RANGE_SCALES[app.range_idx].0 * NM_M;
+        app.drill.command(&Command::SetRadarRange { range_m });
+        app
+    }
+
+    /// The chart scale now, metres per point.
+    pub fn metres_per_point(&self) -> f64 {
+        self.view.metres_per_point
+    }
+
+    /// The chart area, in points.
+    pub fn chart_rect(&self) -> Rect {
+        self.view.rect
+    }
+
+    /// Where own ship (the antenna) is drawn, in points.
+    pub fn own_ship_on_screen(&self) -> Option<Pos2> {
+        let p = self.picture().own_ship.position?;
+        Some(self.view.to_screen(self.drill.scenario().plane.to_local(p)))
+    }
+
+    pub fn picture(&self) -> Picture {
+        self.drill.engine().picture()
+    }
+
+    fn step_simulation(&mut self, frame_dt: f64) {
+        if self.paused {
+            self.achieved_speed = 0.0;
+            return;
+        }
+        let wanted = self.fixed_step_s.unwrap_or(frame_dt.min(0.1) * self.speed);
+        // keep the display responsive: never spend much more than 40 ms of a frame simulating
+        let (cost, covered) = self.last_cost;
+        let affordable = if self.fixed_step_s.is_none() && cost > 0.04 && covered > 0.0 { covered * 0.04 / cost } else { f64::INFINITY };
+        let dt = wanted.min(affordable.max(0.01));
+        let t0 = std::time::Instant::now();
+        self.drill.advance(dt);
+        self.last_cost = (t0.elapsed().as_secs_f64(), dt);
+        if frame_dt > 0.0 {
+            let inst = dt / frame_dt.min(0.1).max(1e-3);
+            self.achieved_speed = 0.9 * self.achieved_speed + 0.1 * inst;
+        }
+    }
+
+    fn apply(&mut self, cmds: Vec<UiCommand>) {
+        for c in cmds {
+            match c {
+                UiCommand::SetPaused(p) => self.paused = p,
+                UiCommand::SetSpeed(s) => self.speed = s,
+                UiCommand::SetRangeScale(i) => {
+                    self.range_idx = i.min(RANGE_SCALES.len() - 1);
+                    let range_m = RANGE_SCALES[self.range_idx].0 * NM_M;
+                    self.drill.command(&Command::SetRadarRange { range_m });
+                    self.view.fit_radius(range_m);
+                    self.follow = true;
+                }
+                UiCommand::Zoom(f) => {
+                    let c = self.view.rect.center();
+                    self.view.zoom_at(f, c);
+                }
+                UiCommand::CentreOnOwnShip => self.follow = true,
+                UiCommand::TogglePalette => self.palette = if self.palette.name == "Day" { NIGHT } else { DAY },
+                UiCommand::ToggleRadar => self.show_radar = !self.show_radar,
+            }
+        }
+    }
+
+    fn top_bar_ui(&self, ui: &mut egui::Ui, cmds: &mut Vec<UiCommand>) {
+        ui.horizontal(|ui| {
+            let label = if self.paused { "Play" } else { "Pause" };
+            if ui.button(label).clicked() {
+                cmds.push(UiCommand::SetPaused(!self.paused));
+            }
+            egui::ComboBox::from_label("Speed").selected_text(format!("×{}", self.speed)).show_ui(ui, |ui| {
+                for s in SPEEDS {
+                    if ui.selectable_label(self.speed == s, format!("×{s}")).clicked() {
+                        cmds.push(UiCommand::SetSpeed(s));
+                    }
+                }
+            });
+            if !self.paused && self.achieved_speed < 0.8 * self.speed && self.fixed_step_s.is_none() {
+                ui.colored_label(self.palette.warning, format!("(running ×{:.0})", self.achieved_speed));
+            }
+            ui.separator();
+            egui::ComboBox::from_label("Range").selected_text(format!("{} NM", RANGE_SCALES[self.range_idx].0)).show_ui(ui, |ui| {
+                for (i, (r, _)) in RANGE_SCALES.iter().enumerate() {
+                    if ui.selectable_label(self.range_idx == i, format!("{r} NM")).clicked() {
+                        cmds.push(UiCommand::SetRangeScale(i));
+                    }
+                }
+            });
+            if ui.button("−").on_hover_text("Zoom out").clicked() {
+                cmds.push(UiCommand::Zoom(1.0 / 1.5));
+            }
+            if ui.button("+").on_hover_text("Zoom in").clicked() {
+                cmds.push(UiCommand::Zoom(1.5));
+            }
+            if ui.add_enabled(!self.follow, egui::Button::new("Centre own ship")).clicked() {
+                cmds.push(UiCommand::CentreOnOwnShip);
+            }
+            ui.separator();
+            ui.label("NORTH UP");
+            if ui.button(if self.show_radar { "Radar: On" } else { "Radar: Off" }).clicked() {
+                cmds.push(UiCommand::ToggleRadar);
+            }
+            if ui.button(format!("Palette: {}", self.palette.name)).clicked() {
+                cmds.push(UiCommand::TogglePalette);
+            }
+        });
+    }
+
+    fn status_bar_ui(&self, ui: &mut egui::Ui, pic: &Picture) {
+        let o = &pic.own_ship;
+        let deg = |v: Option<f64>| v.map(|v| format!("{v:05.1}°")).unwrap_or_else(|| "---.-°".into());
+        ui.horizontal(|ui| {
+            let utc = pic.time.map(|t| t.to_chrono().format("%Y-%m-%d %H:%M:%S UTC").to_string()).unwrap_or_else(|| "--".into());
+            ui.monospace(utc);
+            ui.separator();
+            ui.monospace(o.position.map(|p| format!("{} {}", fmt_lat(p.lat_deg), fmt_lon(p.lon_deg))).unwrap_or_else(|| "no position".into()));
+            ui.separator();
+            ui.monospace(format!("COG {}  SOG {}", deg(o.cog_deg), o.sog_kn.map(|v| format!("{v:4.1} kn")).unwrap_or_else(|| "--.- kn".into())));
+            ui.separator();
+            ui.monospace(format!("HDG {}", deg(o.heading_deg)));
+            ui.separator();
+            let (text, colour) = match o.source {
+                PositionSource::Gnss => ("POS GNSS", Color32::from_rgb(40, 160, 60)),
+                PositionSource::DeadReckoning => ("POS DR", self.palette.warning),
+                PositionSource::None => ("NO POSITION", Color32::RED),
+            };
+            ui.colored_label(colour, egui::RichText::new(text).monospace().strong());
+            ui.separator();
+            ui.monospace(format!("T+{:.0} min", self.drill.elapsed_s() / 60.0));
+        });
+    }
+
+    fn chart_ui(&mut self, ui: &mut egui::Ui, pic: &Picture) {
+        let (rect, resp) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
+        let first_frame = self.view.rect.width() as i32 == 800 && self.view.rect.min == Pos2::ZERO;
+        self.view.rect = rect;
+        if first_frame {
+            self.view.fit_radius(RANGE_SCALES[self.range_idx].0 * NM_M);
+        }
+        let plane = self.drill.scenario().plane;
+        let own = pic.own_ship.position.map(|p| plane.to_local(p));
+        if resp.dragged() {
+            self.view.pan(resp.drag_delta());
+            self.follow = false;
+        }
+        if resp.hovered() {
+            let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
+            let f = (scroll as f64 / 300.0).exp() * zoom as f64;
+            if (f - 1.0).abs() > 1e-4 {
+                let at = ui.input(|i| i.pointer.hover_pos()).unwrap_or(rect.center());
+                self.view.zoom_at(f, at);
+            }
+        }
+        if self.follow {
+            if let Some(p) = own {
+                self.view.centre = p;
+            }
+        }
+        let v = self.view;
+        let pal = self.palette;
+        let painter = ui.painter_at(rect);
+        painter.rect_filled(rect, 0.0, pal.sea);
+
+        // land, triangulated once
+        let mut mesh = egui::Mesh::default();
+        mesh.vertices.reserve(self.geometry.land.vertices.len());
+        for p in &self.geometry.land.vertices {
+            mesh.colored_vertex(v.to_screen(*p), pal.land);
+        }
+        mesh.indices.extend_from_slice(&self.geometry.land.indices);
+        painter.add(Shape::mesh(mesh));
+        let vis_lo = v.to_plane(rect.left_bottom());
+        let vis_hi = v.to_plane(rect.right_top());
+        for (ring, (lo, hi)) in &self.geometry.rings {
+            if hi.east_m < vis_lo.east_m || lo.east_m > vis_hi.east_m || hi.north_m < vis_lo.north_m || lo.north_m > vis_hi.north_m {
+                continue;
+            }
+            painter.add(Shape::line(ring.iter().map(|p| v.to_screen(*p)).collect(), Stroke::new(1.0, pal.coastline)));
+        }
+
+        // corridor and route
+        let sc = self.drill.scenario();
+        for leg in &sc.corridor.legs {
+            let pts: Vec<Pos2> = leg.corners().iter().map(|p| v.to_screen(*p)).collect();
+            painter.add(Shape::convex_polygon(pts, pal.corridor_fill, Stroke::new(1.0, pal.corridor_edge)));
+        }
+        for (c, r) in &sc.corridor.circles {
+            painter.circle(v.to_screen(*c), (*r / v.metres_per_point) as f32, pal.corridor_fill, Stroke::new(1.0, pal.corridor_edge));
+        }
+        let wps: Vec<Pos2> = sc.route.waypoints.iter().map(|w| v.to_screen(plane.to_local(w.position))).collect();
+        painter.add(Shape::line(wps.clone(), Stroke::new(2.0, pal.route)));
+        for (w, s) in sc.route.waypoints.iter().zip(&wps) {
+            painter.circle_stroke(*s, 5.0, Stroke::new(1.5, pal.route));
+            painter.text(*s + vec2(8.0, -8.0), Align2::LEFT_BOTTOM, format!("{} {}", w.id, w.name), FontId::proportional(11.0), pal.route);
+        }
+
+        let (range_nm, ring_nm) = RANGE_SCALES[self.range_idx];
+        if let Some(own) = own {
+            let antenna = v.to_screen(own);
+            // the radar sweep, on the GPU
+            if let (Some(uploads), Some(now), true) = (self.radar.as_mut(), pic.time, self.show_radar) {
+                let u = PpiUniforms {
+                    rect_min: [rect.min.x, rect.min.y],
+                    rect_size: [rect.width(), rect.height()],
+                    antenna: [antenna.x, antenna.y],
+                    metres_per_point: v.metres_per_point as f32,
+                    range_m: pic.radar.range_m as f32,
+                    now_s: 0.0,
+                    afterglow_s: 2.0,
+                    threshold: 35.0 / 255.0,
+                    spokes: 0.0,
+                    cells: 0.0,
+                    max_age_s: 7.5,
+                    _pad: [0.0; 2],
+                    colour: pal.echo,
+                };
+                let cb = uploads.callback(self.drill.engine().radar_image(), u, now);
+                painter.add(egui_wgpu::Callback::new_paint_callback(rect, cb));
+            }
+            // sweep line
+            let sweep = EastNorth::from_polar(pic.radar.range_m, pic.radar.sweep_bearing_deg);
+            painter.line_segment([antenna, v.to_screen(own + sweep)], Stroke::new(1.5, pal.sweep));
+            // range rings with labels
+            let mut k = 1;
+            while (k as f64) * ring_nm <= range_nm + 1e-9 {
+                let r_nm = k as f64 * ring_nm;
+                let r = (r_nm * NM_M / v.metres_per_point) as f32;
+                painter.circle_stroke(antenna, r, Stroke::new(1.0, pal.rings));
+                painter.text(antenna + vec2(r * 0.7071 + 3.0, -r * 0.7071 - 3.0), Align2::LEFT_BOTTOM, format!("{r_nm}"), FontId::monospace(11.0), pal.rings);
+                k += 1;
+            }
+            // own ship: heading line to the range edge, COG/SOG vector, symbol
+            if let Some(h) = pic.own_ship.heading_deg {
+                painter.line_segment([antenna, v.to_screen(own + EastNorth::from_polar(range_nm * NM_M, h))], Stroke::new(1.0, pal.own_ship));
+            }
+            if let (Some(c), Some(s)) = (pic.own_ship.cog_deg, pic.own_ship.sog_kn) {
+                let len = s * NM_M * VECTOR_MIN / 60.0;
+                let tip = v.to_screen(own + EastNorth::from_polar(len, c));
+                painter.line_segment([antenna, tip], Stroke::new(2.0, pal.own_ship));
+                for m in 1..VECTOR_MIN as i32 {
+                    let p = v.to_screen(own + EastNorth::from_polar(len * m as f64 / VECTOR_MIN, c));
+                    painter.circle_filled(p, 1.5, pal.own_ship);
+                }
+            }
+            let len_pt = (self.drill.scenario().own_ship.length_m / v.metres_per_point) as f32;
+            if len_pt > 12.0 {
+                // to scale: a ship outline along the heading
+                let h = pic.own_ship.heading_deg.unwrap_or(0.0);
+                let l = self.drill.scenario().own_ship.length_m;
+                let b = l / 5.0;
+                let hull = [(0.0, 0.5 * l), (0.5 * b, 0.2 * l), (0.5 * b, -0.5 * l), (-0.5 * b, -0.5 * l), (-0.5 * b, 0.2 * l)];
+                let (s, c) = h.to_radians().sin_cos();
+                let pts = hull.iter().map(|(x, y)| v.to_screen(own + EastNorth::new(x * c + y * s, -x * s + y * c))).collect();
+                painter.add(Shape::convex_polygon(pts, Color32::TRANSPARENT, Stroke::new(1.5, pal.own_ship)));
+            } else {
+                painter.circle_stroke(antenna, 6.0, Stroke::new(1.5, pal.own_ship));
+                painter.circle_stroke(antenna, 11.0, Stroke::new(1.0, pal.own_ship));
+            }
+        }
+        if self.radar.is_none() {
+            painter.text(rect.left_bottom() + vec2(8.0, -8.0), Align2::LEFT_BOTTOM, "radar layer needs the wgpu renderer", FontId::proportional(12.0), pal.warning);
+        }
+        painter.text(rect.right_bottom() + vec2(-6.0, -4.0), Align2::RIGHT_BOTTOM, "Coastline: Statistics Korea (SGIS) 2018 · not for navigation", FontId::proportional(10.0), pal.text);
+    }
+}
+
+/// 37°26.520′N
+pub fn fmt_lat(lat: f64) -> String {
+    let a = lat.abs();
+    format!("{:02}°{:06.3}′{}", a.trunc() as u32, a.fract() * 60.0, if lat >= 0.0 { 'N' } else { 'S' })
+}
+
+/// 126°35.220′E
+pub fn fmt_lon(lon: f64) -> String {
+    let a = lon.abs();
+    format!("{:03}°{:06.3}′{}", a.trunc() as u32, a.fract() * 60.0, if lon >= 0.0 { 'E' } else { 'W' })
+}
+
+impl eframe::App for LookoutApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let dt = ui.input(|i| i.stable_dt) as f64;
+        self.step_simulation(dt);
+        let pic = self.picture();
+        let mut cmds = Vec::new();
+        egui::Panel::top("controls").show(ui, |ui| self.top_bar_ui(ui, &mut cmds));
+        egui::Panel::bottom("status").show(ui, |ui| self.status_bar_ui(ui, &pic));
+        egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| self.chart_ui(ui, &pic));
+        self.apply(cmds);
+        if !self.paused {
+            ui.ctx().request_repaint();
+        }
+    }
+}

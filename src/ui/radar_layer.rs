@@ -1,0 +1,209 @@
+//! The GPU radar layer: the engine's polar image drawn by `shaders/ppi.wgsl`.
+//!
+//! [`PpiResources`] (pipeline, echo texture `cells × spokes` R8, row-time texture R32F,
+//! uniforms) is built once from the wgpu render state and kept in egui-wgpu's
+//! `callback_resources`. Each frame the app adds one [`PpiCallback`] carrying only the rows
+//! written since the last upload that actually reached the GPU ([`RadarUploads`]); `prepare`
+//! writes those rows with `queue.write_texture` — the echo texture is never re-uploaded whole
+//! unless the image was cleared — and `paint` binds and draws one triangle.
+
+use crate::core::radar::PolarImage;
+use crate::core::sensors::UtcTime;
+use eframe::egui_wgpu::{self, wgpu};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct PpiUniforms {
+    pub rect_min: [f32; 2],
+    pub rect_size: [f32; 2],
+    pub antenna: [f32; 2],
+    pub metres_per_point: f32,
+    pub range_m: f32,
+    pub now_s: f32,
+    pub afterglow_s: f32,
+    pub threshold: f32,
+    pub spokes: f32,
+    pub cells: f32,
+    pub max_age_s: f32,
+    pub _pad: [f32; 2],
+    pub colour: [f32; 4],
+}
+
+/// Rows of the polar image on their way to the GPU.
+pub struct RowRun {
+    pub first_row: u32,
+    pub rows: u32,
+    pub data: Vec<u8>,
+}
+
+/// Tracks what reached the GPU, so rows are sent once and not lost if a frame is skipped.
+#[derive(Clone, Default)]
+pub struct RadarUploads {
+    uploaded_serial: Arc<AtomicU64>,
+    epoch: Option<UtcTime>,
+}
+
+impl RadarUploads {
+    /// Serial of the image content last written to the texture.
+    pub fn uploaded_serial(&self) -> u64 {
+        self.uploaded_serial.load(Ordering::Acquire)
+    }
+
+    /// Builds this frame's callback for `image`.
+    pub fn callback(&mut self, image: &PolarImage, mut uniforms: PpiUniforms, now: UtcTime) -> PpiCallback {
+        let epoch = *self.epoch.get_or_insert(now);
+        let since = self.uploaded_serial();
+        let since = if since > image.serial { 0 } else { since };
+        let runs = image
+            .rows_written_since(since)
+            .into_iter()
+            .map(|(first, count)| RowRun { first_row: first as u32, rows: count as u32, data: image.data[first * image.cells..(first + count) * image.cells].to_vec() })
+            .collect();
+        let row_times = image.row_time.iter().map(|t| if t.0 == i64::MIN { -1e9 } else { t.seconds_since(epoch) as f32 }).collect();
+        uniforms.now_s = now.seconds_since(epoch) as f32;
+        uniforms.spokes = image.spokes as f32;
+        uniforms.cells = image.cells as f32;
+        PpiCallback { uniforms, runs, row_times, spokes: image.spokes as u32, cells: image.cells as u32, serial: image.serial, uploaded: self.uploaded_serial.clone() }
+    }
+}
+
+pub struct PpiCallback {
+    uniforms: PpiUniforms,
+    runs: Vec<RowRun>,
+    row_times: Vec<f32>,
+    spokes: u32,
+    cells: u32,
+    serial: u64,
+    uploaded: Arc<AtomicU64>,
+}
+
+pub struct PpiResources {
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    uniform_buffer: wgpu::Buffer,
+    echo: wgpu::Texture,
+    age: wgpu::Texture,
+    bind_group: wgpu::BindGroup,
+    spokes: u32,
+    cells: u32,
+}
+
+impl PpiResources {
+    fn textures(device: &wgpu::Device, spokes: u32, cells: u32) -> (wgpu::Texture, wgpu::Texture) {
+        let mk = |label, w, h, format| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            })
+        };
+        (mk("radar echo", cells, spokes, wgpu::TextureFormat::R8Unorm), mk("radar row time", spokes, 1, wgpu::TextureFormat::R32Float))
+    }
+
+    fn bind(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, ub: &wgpu::Buffer, echo: &wgpu::Texture, age: &wgpu::Texture) -> wgpu::BindGroup {
+        let ev = echo.create_view(&wgpu::TextureViewDescriptor::default());
+        let av = age.create_view(&wgpu::TextureViewDescriptor::default());
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ppi"),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: ub.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&ev) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&av) },
+            ],
+        })
+    }
+
+    /// Builds the pipeline and inserts the resources into the renderer.
+    pub fn install(rs: &egui_wgpu::RenderState, spokes: u32, cells: u32) {
+        let device = &rs.device;
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("ppi.wgsl"), source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/ppi.wgsl").into()) });
+        let tex_entry = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: false }, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
+            count: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("ppi"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+                    count: None,
+                },
+                tex_entry(1),
+                tex_entry(2),
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("ppi"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("ppi"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_main"), buffers: &[], compilation_options: Default::default() },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                targets: &[Some(wgpu::ColorTargetState { format: rs.target_format, blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING), write_mask: wgpu::ColorWrites::ALL })],
+                compilation_options: Default::default(),
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let uniform_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ppi uniforms"),
+            size: std::mem::size_of::<PpiUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let (echo, age) = Self::textures(device, spokes, cells);
+        let bind_group = Self::bind(device, &layout, &uniform_buffer, &echo, &age);
+        rs.renderer.write().callback_resources.insert(PpiResources { pipeline, layout, uniform_buffer, echo, age, bind_group, spokes, cells });
+    }
+}
+
+impl egui_wgpu::CallbackTrait for PpiCallback {
+    fn prepare(&self, device: &wgpu::Device, queue: &wgpu::Queue, _sd: &egui_wgpu::ScreenDescriptor, _enc: &mut wgpu::CommandEncoder, res: &mut egui_wgpu::CallbackResources) -> Vec<wgpu::CommandBuffer> {
+        let Some(r) = res.get_mut::<PpiResources>() else { return Vec::new() };
+        if (r.spokes, r.cells) != (self.spokes, self.cells) {
+            let (echo, age) = PpiResources::textures(device, self.spokes, self.cells);
+            r.bind_group = PpiResources::bind(device, &r.layout, &r.uniform_buffer, &echo, &age);
+            (r.echo, r.age, r.spokes, r.cells) = (echo, age, self.spokes, self.cells);
+        }
+        for run in &self.runs {
+            queue.write_texture(
+                wgpu::TexelCopyTextureInfo { texture: &r.echo, mip_level: 0, origin: wgpu::Origin3d { x: 0, y: run.first_row, z: 0 }, aspect: wgpu::TextureAspect::All },
+                &run.data,
+                wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(self.cells), rows_per_image: Some(run.rows) },
+                wgpu::Extent3d { width: self.cells, height: run.rows, depth_or_array_layers: 1 },
+            );
+        }
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo { texture: &r.age, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+            bytemuck::cast_slice(&self.row_times),
+            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(4 * self.spokes), rows_per_image: Some(1) },
+            wgpu::Extent3d { width: self.spokes, height: 1, depth_or_array_layers: 1 },
+        );
+        queue.write_buffer(&r.uniform_buffer, 0, bytemuck::bytes_of(&self.uniforms));
+        self.uploaded.store(self.serial, Ordering::Release);
+        Vec::new()
+    }
+
+    fn paint(&self, _info: egui::PaintCallbackInfo, pass: &mut wgpu::RenderPass<'static>, res: &egui_wgpu::CallbackResources) {
+        let Some(r) = res.get::<PpiResources>() else { return };
+        pass.set_pipeline(&r.pipeline);
+        pass.set_bind_group(0, &r.bind_group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}

@@ -1,0 +1,80 @@
+//! The `lookout` command as a user runs it.
+
+use crate::util::{broken_scenario, demo_scenario};
+use std::process::Command;
+
+fn lookout(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_lookout")).args(args).output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+#[test]
+fn help_lists_only_the_verbs_that_work() {
+    let (code, out, _) = lookout(&["--help"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("gui") && out.contains("sim"), "{out}");
+    for not_yet in ["track", "monitor", "match", "relpos", "import", "replay"] {
+        assert!(!out.lines().any(|l| l.trim_start().starts_with(not_yet)), "{not_yet} listed before it works:\n{out}");
+    }
+}
+
+#[test]
+fn sim_records_a_voyage_with_truth() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("v.db");
+    let (code, out, err) = lookout(&["sim", "--scenario", demo_scenario().to_str().unwrap(), "--minutes", "0.5", "--out", db.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("voyage 1: 0.5 min"), "{out}");
+    let vdb = lookout::core::voyage::VoyageDb::open_read_only(&db).unwrap();
+    let v = &vdb.voyages().unwrap()[0];
+    assert_eq!(v.kind, "sim");
+    assert_eq!(v.ended.unwrap().seconds_since(v.started), 30.0);
+    // 30 s at 1 Hz: GGA + RMC + VHW each second, HDT at 5 Hz; the first second at t=0 too
+    assert_eq!(vdb.count("nav_samples", v.id).unwrap(), 31);
+    assert_eq!(vdb.count("truth_own_ship", v.id).unwrap(), 31);
+    let lines = vdb.nmea_lines(v.id).unwrap();
+    assert_eq!(lines.iter().filter(|(_, l)| l.contains("GGA")).count(), 31);
+    assert_eq!(lines.iter().filter(|(_, l)| l.contains("HDT")).count(), 151);
+    assert!(vdb.count("truth_targets", v.id).unwrap() >= 31 * 2, "the ferry and the tug are on scene from the start");
+}
+
+fn assert_one_clear_line(args: &[&str], must_contain: &[&str]) {
+    let (code, out, err) = lookout(args);
+    assert_ne!(code, 0, "bad input accepted: {out}");
+    assert_eq!(err.trim_end().lines().count(), 1, "expected one error line, got:\n{err}");
+    for m in must_contain {
+        assert!(err.contains(m), "error '{}' does not mention '{m}'", err.trim());
+    }
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn malformed_inputs_get_one_clear_line_and_a_non_zero_exit() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.db");
+    let out = out.to_str().unwrap();
+    let run = |from: &str, to: &str, expect: &[&str]| {
+        let sc = broken_scenario(dir.path(), from, to);
+        assert_one_clear_line(&["sim", "--scenario", sc.to_str().unwrap(), "--minutes", "1", "--out", out], expect);
+    };
+    // scenario: a wrong type, an unknown key, a value out of range
+    run("rpm = 24.0", "rpm = \"fast\"", &["broken.toml", "line 31"]);
+    run("sea_clutter", "sea_cluter", &["broken.toml", "unknown field `sea_cluter`"]);
+    run("length_m = 55.0", "length_m = -1.0", &["broken.toml", "target 1 ('Yeongjong Car Ferry').length_m = -1 is out of range"]);
+
+    // a malformed RTZ: a waypoint with a position that is not a number
+    let rtz = std::fs::read_to_string(crate::util::root().join("assets/routes/incheon_deokjeokdo.rtz")).unwrap();
+    let bad_rtz = dir.path().join("bad.rtz");
+    std::fs::write(&bad_rtz, rtz.replacen("lat=\"37.4050\"", "lat=\"37.4O50\"", 1)).unwrap();
+    run("../routes/incheon_deokjeokdo.rtz", bad_rtz.to_str().unwrap(), &["bad.rtz:13:", "lat=\"37.4O50\" is not a number"]);
+
+    // a malformed GeoJSON: cut short
+    let bad_geo = dir.path().join("bad.geojson");
+    let geo = std::fs::read_to_string(crate::util::root().join("assets/coast/incheon_coast_kostat2018.geojson")).unwrap();
+    std::fs::write(&bad_geo, &geo[..geo.len() / 2]).unwrap();
+    run("../coast/incheon_coast_kostat2018.geojson", bad_geo.to_str().unwrap(), &["bad.geojson:1:", "not valid JSON"]);
+
+    // a file that is not there, and a bad number of minutes
+    assert_one_clear_line(&["sim", "--scenario", "/nonexistent/drill.toml", "--minutes", "1", "--out", out], &["/nonexistent/drill.toml", "cannot read"]);
+    assert_one_clear_line(&["sim", "--scenario", demo_scenario().to_str().unwrap(), "--minutes", "0", "--out", out], &["--minutes 0"]);
+}

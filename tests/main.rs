@@ -1,0 +1,11 @@
+//! Integration tests, one binary (linking the eframe stack once):
+//! - `cli`: the `lookout` verbs as a user runs them, bad input included;
+//! - `ui`: the real app off-screen through egui_kittest on wgpu (software Vulkan/GL here);
+//! - `route_land`: the shipped route and its corridor against the real coastline;
+//! - `layering`: `src/core` stays headless.
+
+mod cli;
+mod layering;
+mod route_land;
+mod ui;
+mod util;

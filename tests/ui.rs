@@ -1,0 +1,104 @@
+//! The real app, off-screen, through egui_kittest on wgpu (Mesa's software renderer here).
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use lookout::core::drill::Drill;
+use lookout::core::geo::NM_M;
+use lookout::core::sim::Scenario;
+use lookout::ui::{LookoutApp, fmt_lat, fmt_lon};
+
+fn harness(step_s: f64) -> Harness<'static, LookoutApp> {
+    let sc = Scenario::load(&crate::util::demo_scenario()).unwrap();
+    Harness::builder().with_size(egui::vec2(1100.0, 720.0)).wgpu().build_eframe(move |cc| {
+        let mut app = LookoutApp::new(cc, Drill::new(sc));
+        app.fixed_step_s = Some(step_s);
+        app
+    })
+}
+
+/// Runs the demo for 8 simulated seconds (3.2 sweeps), then checks the rendered image: the
+/// radar layer drew echoes inside the radar disc and nowhere else, and the status bar shows the
+/// simulated position. Keeps a snapshot of what it saw.
+#[test]
+fn demo_drill_shows_the_sweep_over_the_chart_and_the_position() {
+    let mut h = harness(0.25);
+    h.run_steps(32);
+    let pic = h.state().picture();
+    assert!(pic.input.spokes > 6000, "{:?}", pic.input);
+    let p = pic.own_ship.position.expect("a GNSS position after 8 s");
+    h.get_by_label_contains(&fmt_lat(p.lat_deg));
+    h.get_by_label_contains(&fmt_lon(p.lon_deg));
+    h.get_by_label_contains("POS GNSS");
+
+    h.state_mut().paused = true;
+    h.run_steps(2);
+    let with_radar = h.render().expect("render with radar");
+    // Vulkan and GL software rasterisers differ in about a dozen pixels; a real change is thousands
+    h.snapshot_options("demo_drill", &egui_kittest::SnapshotOptions::new().max_failed_pixels(100));
+    h.state_mut().show_radar = false;
+    h.run_steps(2);
+    let without = h.render().expect("render without radar");
+    assert_eq!(with_radar.dimensions(), without.dimensions());
+
+    // the antenna is at the chart centre (the view follows own ship); the radar disc is the
+    // range scale around it
+    let (w, hgt) = with_radar.dimensions();
+    let ppp = w as f32 / 1100.0;
+    let _ = hgt;
+    let app = h.state();
+    let antenna = app.own_ship_on_screen().unwrap();
+    let chart_centre = (antenna.x * ppp, antenna.y * ppp);
+    let chart = app.chart_rect();
+    let range_px = (pic.radar.range_m / app_metres_per_point(app)) as f32 * ppp;
+    let (mut inside, mut inside_changed, mut outside_changed, mut orange) = (0u32, 0u32, 0u32, 0u32);
+    for (x, y, a) in with_radar.enumerate_pixels() {
+        if !chart.shrink(2.0).contains(egui::pos2(x as f32 / ppp, y as f32 / ppp)) {
+            continue;
+        }
+        let b = without.get_pixel(x, y);
+        let d: i32 = (0..3).map(|k| (a[k] as i32 - b[k] as i32).abs()).sum();
+        let r = ((x as f32 - chart_centre.0).powi(2) + (y as f32 - chart_centre.1).powi(2)).sqrt();
+        if r < range_px * 0.97 && r > 20.0 * ppp {
+            inside += 1;
+            if d > 30 {
+                inside_changed += 1;
+                if a[0] as i32 > a[2] as i32 + 40 {
+                    orange += 1;
+                }
+            }
+        } else if r > range_px * 1.05 && d > 30 {
+            outside_changed += 1;
+        }
+    }
+    let frac = inside_changed as f64 / inside as f64;
+    assert!(frac > 0.01, "radar layer changed only {inside_changed} of {inside} pixels in the disc");
+    assert!(frac < 0.6, "radar layer painted {frac:.2} of the disc: the sea should mostly show through");
+    assert!(orange as f64 > 0.8 * inside_changed as f64, "echoes are not drawn in the echo colour");
+    assert_eq!(outside_changed, 0, "radar layer drew outside its range");
+}
+
+fn app_metres_per_point(app: &LookoutApp) -> f64 {
+    app.metres_per_point()
+}
+
+#[test]
+fn range_scale_and_pause_are_driven_through_the_widgets() {
+    let mut h = harness(0.5);
+    h.run_steps(4);
+    let t0 = h.state().drill.time();
+    h.get_by_label("Pause").click();
+    h.run_steps(4);
+    let t1 = h.state().drill.time();
+    h.run_steps(4);
+    assert_eq!(h.state().drill.time(), t1, "paused, time stands still");
+    assert!(t1 > t0);
+    h.get_by_label("Play").click();
+    h.run_steps(2);
+    assert!(h.state().drill.time() > t1);
+
+    h.get_by_label("Range").click();
+    h.run_steps(2);
+    h.get_by_label("6 NM").click();
+    h.run_steps(8);
+    assert_eq!(h.state().picture().radar.range_m, (6.0 * NM_M) as f32 as f64, "the radar took the new range");
+}
