@@ -17,9 +17,17 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum ChartError {
     #[error("{file}: cannot read: {source}")]
-    Io { file: PathBuf, source: std::io::Error },
+    Io {
+        file: PathBuf,
+        source: std::io::Error,
+    },
     #[error("{file}:{line}:{column}: not valid JSON: {reason}")]
-    Json { file: PathBuf, line: usize, column: usize, reason: String },
+    Json {
+        file: PathBuf,
+        line: usize,
+        column: usize,
+        reason: String,
+    },
     #[error("{file}: {what}")]
     Invalid { file: PathBuf, what: String },
 }
@@ -47,67 +55,133 @@ pub struct Mesh {
 
 impl Coastline {
     pub fn read_geojson(path: &Path) -> Result<Self, ChartError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ChartError::Io { file: path.into(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ChartError::Io {
+            file: path.into(),
+            source,
+        })?;
         Self::parse_geojson(&text, path)
     }
 
     pub fn parse_geojson(text: &str, file: &Path) -> Result<Self, ChartError> {
-        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| ChartError::Json { file: file.into(), line: e.line(), column: e.column(), reason: e.to_string() })?;
-        let invalid = |what: String| ChartError::Invalid { file: file.into(), what };
+        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| ChartError::Json {
+            file: file.into(),
+            line: e.line(),
+            column: e.column(),
+            reason: e.to_string(),
+        })?;
+        let invalid = |what: String| ChartError::Invalid {
+            file: file.into(),
+            what,
+        };
         let features: Vec<&serde_json::Value> = match v.get("type").and_then(|t| t.as_str()) {
-            Some("FeatureCollection") => v.get("features").and_then(|f| f.as_array()).ok_or_else(|| invalid("FeatureCollection without a 'features' array".into()))?.iter().collect(),
+            Some("FeatureCollection") => v
+                .get("features")
+                .and_then(|f| f.as_array())
+                .ok_or_else(|| invalid("FeatureCollection without a 'features' array".into()))?
+                .iter()
+                .collect(),
             Some("Feature") => vec![&v],
-            Some(t) => return Err(invalid(format!("top-level type '{t}', expected FeatureCollection or Feature"))),
+            Some(t) => {
+                return Err(invalid(format!(
+                    "top-level type '{t}', expected FeatureCollection or Feature"
+                )));
+            }
             None => return Err(invalid("no top-level 'type'".into())),
         };
         let ring = |r: &serde_json::Value, where_: &str| -> Result<Vec<LatLon>, ChartError> {
-            let pts = r.as_array().ok_or_else(|| invalid(format!("{where_}: a ring is not an array")))?;
+            let pts = r
+                .as_array()
+                .ok_or_else(|| invalid(format!("{where_}: a ring is not an array")))?;
             let mut out = Vec::with_capacity(pts.len());
             for (k, p) in pts.iter().enumerate() {
-                let c = p.as_array().filter(|c| c.len() >= 2).ok_or_else(|| invalid(format!("{where_}, point {k}: not a [lon, lat] pair")))?;
+                let c = p.as_array().filter(|c| c.len() >= 2).ok_or_else(|| {
+                    invalid(format!("{where_}, point {k}: not a [lon, lat] pair"))
+                })?;
                 let (lon, lat) = (c[0].as_f64(), c[1].as_f64());
                 let ll = match (lat, lon) {
                     (Some(lat), Some(lon)) => LatLon::new(lat, lon),
-                    _ => return Err(invalid(format!("{where_}, point {k}: coordinates are not numbers"))),
+                    _ => {
+                        return Err(invalid(format!(
+                            "{where_}, point {k}: coordinates are not numbers"
+                        )));
+                    }
                 };
                 if !ll.is_valid() {
-                    return Err(invalid(format!("{where_}, point {k}: lon {} lat {} out of range", ll.lon_deg, ll.lat_deg)));
+                    return Err(invalid(format!(
+                        "{where_}, point {k}: lon {} lat {} out of range",
+                        ll.lon_deg, ll.lat_deg
+                    )));
                 }
                 out.push(ll);
             }
             if out.len() < 4 {
-                return Err(invalid(format!("{where_}: a ring needs at least 4 positions, has {}", out.len())));
+                return Err(invalid(format!(
+                    "{where_}: a ring needs at least 4 positions, has {}",
+                    out.len()
+                )));
             }
             Ok(out)
         };
         let polygon = |p: &serde_json::Value, where_: &str| -> Result<LandPolygon, ChartError> {
-            let rings = p.as_array().ok_or_else(|| invalid(format!("{where_}: polygon coordinates are not an array")))?;
+            let rings = p.as_array().ok_or_else(|| {
+                invalid(format!("{where_}: polygon coordinates are not an array"))
+            })?;
             if rings.is_empty() {
                 return Err(invalid(format!("{where_}: polygon has no rings")));
             }
-            Ok(LandPolygon { rings: rings.iter().enumerate().map(|(i, r)| ring(r, &format!("{where_}, ring {i}"))).collect::<Result<_, _>>()? })
+            Ok(LandPolygon {
+                rings: rings
+                    .iter()
+                    .enumerate()
+                    .map(|(i, r)| ring(r, &format!("{where_}, ring {i}")))
+                    .collect::<Result<_, _>>()?,
+            })
         };
         let mut polygons = Vec::new();
         for (i, f) in features.iter().enumerate() {
             let where_ = format!("feature {i}");
-            let g = f.get("geometry").ok_or_else(|| invalid(format!("{where_}: no geometry")))?;
-            let coords = g.get("coordinates").ok_or_else(|| invalid(format!("{where_}: geometry without coordinates")))?;
+            let g = f
+                .get("geometry")
+                .ok_or_else(|| invalid(format!("{where_}: no geometry")))?;
+            let coords = g
+                .get("coordinates")
+                .ok_or_else(|| invalid(format!("{where_}: geometry without coordinates")))?;
             match g.get("type").and_then(|t| t.as_str()) {
                 Some("Polygon") => polygons.push(polygon(coords, &where_)?),
                 Some("MultiPolygon") => {
-                    for (j, p) in coords.as_array().ok_or_else(|| invalid(format!("{where_}: MultiPolygon coordinates are not an array")))?.iter().enumerate() {
+                    for (j, p) in coords
+                        .as_array()
+                        .ok_or_else(|| {
+                            invalid(format!(
+                                "{where_}: MultiPolygon coordinates are not an array"
+                            ))
+                        })?
+                        .iter()
+                        .enumerate()
+                    {
                         polygons.push(polygon(p, &format!("{where_}, part {j}"))?);
                     }
                 }
-                Some(t) => return Err(invalid(format!("{where_}: geometry type '{t}' is not land (expected Polygon or MultiPolygon)"))),
+                Some(t) => {
+                    return Err(invalid(format!(
+                        "{where_}: geometry type '{t}' is not land (expected Polygon or MultiPolygon)"
+                    )));
+                }
                 None => return Err(invalid(format!("{where_}: geometry without a type"))),
             }
         }
         if polygons.is_empty() {
             return Err(invalid("no land polygons".into()));
         }
-        let attribution = v.get("license").and_then(|l| l.as_str()).unwrap_or("").to_string();
-        Ok(Coastline { polygons, attribution })
+        let attribution = v
+            .get("license")
+            .and_then(|l| l.as_str())
+            .unwrap_or("")
+            .to_string();
+        Ok(Coastline {
+            polygons,
+            attribution,
+        })
     }
 
     /// The polygons in `plane` coordinates as geo polygons (x = east, y = north).
@@ -116,10 +190,14 @@ impl Coastline {
             .iter()
             .map(|p| {
                 let ls = |r: &Vec<LatLon>| {
-                    geo::LineString::from(r.iter().map(|&ll| {
-                        let en = plane.to_local(ll);
-                        (en.east_m, en.north_m)
-                    }).collect::<Vec<_>>())
+                    geo::LineString::from(
+                        r.iter()
+                            .map(|&ll| {
+                                let en = plane.to_local(ll);
+                                (en.east_m, en.north_m)
+                            })
+                            .collect::<Vec<_>>(),
+                    )
                 };
                 geo::Polygon::new(ls(&p.rings[0]), p.rings[1..].iter().map(ls).collect())
             })
@@ -133,15 +211,21 @@ impl Coastline {
         for poly in self.polygons_in_plane(plane) {
             let raw = poly.earcut_triangles_raw();
             let base = mesh.vertices.len() as u32;
-            mesh.vertices.extend(raw.vertices.iter().map(|v| EastNorth::new(v[0], v[1])));
-            mesh.indices.extend(raw.triangle_indices.iter().map(|&i| base + i as u32));
+            mesh.vertices
+                .extend(raw.vertices.iter().map(|v| EastNorth::new(v[0], v[1])));
+            mesh.indices
+                .extend(raw.triangle_indices.iter().map(|&i| base + i as u32));
         }
         mesh
     }
 
     /// Rings in plane coordinates, for stroking the coastline.
     pub fn rings_in_plane(&self, plane: &LocalPlane) -> Vec<Vec<EastNorth>> {
-        self.polygons.iter().flat_map(|p| p.rings.iter()).map(|r| r.iter().map(|&ll| plane.to_local(ll)).collect()).collect()
+        self.polygons
+            .iter()
+            .flat_map(|p| p.rings.iter())
+            .map(|r| r.iter().map(|&ll| plane.to_local(ll)).collect())
+            .collect()
     }
 }
 
@@ -159,7 +243,10 @@ impl LandMask {
     /// Rasterises `coast` over its bounding box (plus a margin) at `cell_m` metres per cell.
     pub fn new(coast: &Coastline, plane: &LocalPlane, cell_m: f64) -> Self {
         let rings = coast.rings_in_plane(plane);
-        let (mut lo, mut hi) = (EastNorth::new(f64::MAX, f64::MAX), EastNorth::new(f64::MIN, f64::MIN));
+        let (mut lo, mut hi) = (
+            EastNorth::new(f64::MAX, f64::MAX),
+            EastNorth::new(f64::MIN, f64::MIN),
+        );
         for p in rings.iter().flatten() {
             lo = EastNorth::new(lo.east_m.min(p.east_m), lo.north_m.min(p.north_m));
             hi = EastNorth::new(hi.east_m.max(p.east_m), hi.north_m.max(p.north_m));
@@ -185,7 +272,8 @@ impl LandMask {
                 }
                 for row in first..=last as usize {
                     let t = (row as f64 - ya) / (yb - ya);
-                    let x = (a.east_m - min.east_m) / cell_m + t * (b.east_m - a.east_m) / cell_m - 0.5;
+                    let x =
+                        (a.east_m - min.east_m) / cell_m + t * (b.east_m - a.east_m) / cell_m - 0.5;
                     crossings[row].push(x);
                 }
             }
@@ -200,7 +288,13 @@ impl LandMask {
                 }
             }
         }
-        LandMask { min, cell_m, width, height, bits }
+        LandMask {
+            min,
+            cell_m,
+            width,
+            height,
+            bits,
+        }
     }
 
     /// Is the cell containing `p` land? Outside the raster is sea.
@@ -208,6 +302,16 @@ impl LandMask {
     pub fn is_land(&self, p: EastNorth) -> bool {
         let cx = ((p.east_m - self.min.east_m) / self.cell_m).floor();
         let cy = ((p.north_m - self.min.north_m) / self.cell_m).floor();
+        if cx < 0.0 || cy < 0.0 || cx >= self.width as f64 || cy >= self.height as f64 {
+            return false;
+        }
+        let (cx, cy) = (cx as usize, cy as usize);
+        self.bits[cy * self.width.div_ceil(64) + cx / 64] >> (cx % 64) & 1 == 1
+    }
+
+    /// Is cell (`cx`, `cy`) land? Cell coordinates are metres from [`LandMask::min`] / cell size.
+    #[inline]
+    pub fn is_land_cell(&self, cx: f64, cy: f64) -> bool {
         if cx < 0.0 || cy < 0.0 || cx >= self.width as f64 || cy >= self.height as f64 {
             return false;
         }
@@ -227,7 +331,13 @@ mod tests {
     use super::*;
 
     fn square(lat: f64, lon: f64, d: f64) -> String {
-        format!("[[{lon},{lat}],[{},{lat}],[{},{}],[{lon},{}],[{lon},{lat}]]", lon + d, lon + d, lat + d, lat + d)
+        format!(
+            "[[{lon},{lat}],[{},{lat}],[{},{}],[{lon},{}],[{lon},{lat}]]",
+            lon + d,
+            lon + d,
+            lat + d,
+            lat + d
+        )
     }
 
     #[test]
@@ -251,11 +361,19 @@ mod tests {
 
     #[test]
     fn bad_geojson_names_file_and_place() {
-        let e = Coastline::parse_geojson("{\"type\": \"FeatureCollection\",\n \"features\": [}", Path::new("c.geojson")).unwrap_err().to_string();
+        let e = Coastline::parse_geojson(
+            "{\"type\": \"FeatureCollection\",\n \"features\": [}",
+            Path::new("c.geojson"),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.starts_with("c.geojson:2:"), "{e}");
         let e = Coastline::parse_geojson(r#"{"type":"FeatureCollection","features":[{"type":"Feature","geometry":{"type":"Point","coordinates":[1,2]}}]}"#, Path::new("c.geojson")).unwrap_err().to_string();
         assert!(e.contains("feature 0: geometry type 'Point'"), "{e}");
         let e = Coastline::parse_geojson(r#"{"type":"Feature","geometry":{"type":"Polygon","coordinates":[[[1,2],[3,"x"],[1,2],[1,2]]]}}"#, Path::new("c.geojson")).unwrap_err().to_string();
-        assert!(e.contains("feature 0, ring 0, point 1: coordinates are not numbers"), "{e}");
+        assert!(
+            e.contains("feature 0, ring 0, point 1: coordinates are not numbers"),
+            "{e}"
+        );
     }
 }

@@ -19,9 +19,18 @@ pub struct Drill {
 
 impl Drill {
     pub fn new(sc: Scenario) -> Self {
-        let engine = Engine::new(sc.radar.spokes as usize, sc.radar.cells, sc.radar.range_nm * NM_M);
+        let engine = Engine::new(
+            sc.radar.spokes as usize,
+            sc.radar.cells,
+            sc.radar.range_nm * NM_M,
+        );
         let time = sc.start;
-        Drill { sim: Sim::new(sc), engine, time, events: Vec::new() }
+        Drill {
+            sim: Sim::new(sc),
+            engine,
+            time,
+            events: Vec::new(),
+        }
     }
 
     pub fn scenario(&self) -> &Scenario {
@@ -58,6 +67,15 @@ impl Drill {
         self.advance_with(seconds, |_, _| {});
     }
 
+    /// Skips ahead without radar video (fast), then gives the radar one sweep to fill the picture.
+    pub fn fast_forward(&mut self, seconds: f64) {
+        let sweep_s = 60.0 / self.scenario().radar.rpm;
+        self.sim.set_radar(false);
+        self.advance((seconds - sweep_s).max(0.0));
+        self.sim.set_radar(true);
+        self.advance(sweep_s.min(seconds));
+    }
+
     pub fn command(&mut self, c: &Command) {
         match c {
             Command::SetRadarRange { range_m } => self.sim.set_radar_range(*range_m),
@@ -86,10 +104,19 @@ mod tests {
         assert_eq!(pa, pb);
         assert!(a.engine().radar_image() == b.engine().radar_image());
         assert_eq!(pa.own_ship.source, PositionSource::Gnss);
-        assert!(pa.input.spokes > 6000 && pa.input.nmea_errors == 0, "{:?}", pa.input);
+        assert!(
+            pa.input.spokes > 6000 && pa.input.nmea_errors == 0,
+            "{:?}",
+            pa.input
+        );
         // a range change reaches the simulated radar and the image
-        a.command(&Command::SetRadarRange { range_m: 6.0 * NM_M });
+        a.command(&Command::SetRadarRange {
+            range_m: 6.0 * NM_M,
+        });
         a.advance(1.0);
-        assert_eq!(a.engine().picture().radar.range_m, (6.0 * NM_M) as f32 as f64);
+        assert_eq!(
+            a.engine().picture().radar.range_m,
+            (6.0 * NM_M) as f32 as f64
+        );
     }
 }

@@ -105,7 +105,18 @@ impl Engine {
     pub fn new(spokes: usize, cells: usize, range_m: f64) -> Self {
         Engine {
             time: None,
-            own: OwnShip { position: None, source: PositionSource::None, cog_deg: None, sog_kn: None, heading_deg: None, water_speed_kn: None, fix_quality: None, hdop: None, satellites: None, last_fix: None },
+            own: OwnShip {
+                position: None,
+                source: PositionSource::None,
+                cog_deg: None,
+                sog_kn: None,
+                heading_deg: None,
+                water_speed_kn: None,
+                fix_quality: None,
+                hdop: None,
+                satellites: None,
+                last_fix: None,
+            },
             last_fix_position: None,
             radar: PolarImage::new(spokes, cells, range_m),
             input: InputStats::default(),
@@ -188,13 +199,20 @@ impl Engine {
     }
 
     fn update_dead_reckoning(&mut self) {
-        let (Some(now), Some(fix_t), Some(p0)) = (self.time, self.own.last_fix, self.last_fix_position) else { return };
+        let (Some(now), Some(fix_t), Some(p0)) =
+            (self.time, self.own.last_fix, self.last_fix_position)
+        else {
+            return;
+        };
         let age = now.seconds_since(fix_t);
         if age <= FIX_TIMEOUT_S {
             return;
         }
         // Dead reckoning from the last trusted fix with the last course and speed over ground.
-        let (cog, sog) = (self.own.cog_deg.unwrap_or(0.0), self.own.sog_kn.unwrap_or(0.0));
+        let (cog, sog) = (
+            self.own.cog_deg.unwrap_or(0.0),
+            self.own.sog_kn.unwrap_or(0.0),
+        );
         let plane = LocalPlane::new(p0);
         self.own.position = Some(plane.to_latlon(EastNorth::from_polar(sog * KN_MS * age, cog)));
         self.own.source = PositionSource::DeadReckoning;
@@ -210,7 +228,12 @@ impl Engine {
                 spokes: self.radar.spokes,
                 cells: self.radar.cells,
                 sweep_bearing_deg: self.radar.sweep_row as f64 * 360.0 / self.radar.spokes as f64,
-                last_spoke: self.radar.row_time.get(self.radar.sweep_row).copied().filter(|t| t.0 != i64::MIN),
+                last_spoke: self
+                    .radar
+                    .row_time
+                    .get(self.radar.sweep_row)
+                    .copied()
+                    .filter(|t| t.0 != i64::MIN),
                 serial: self.radar.serial,
             },
             input: self.input.clone(),
@@ -226,8 +249,14 @@ mod tests {
     fn fix(t: UtcTime, q: FixQuality) -> Vec<SensorEvent> {
         let p = LatLon::new(37.4, 126.5);
         vec![
-            SensorEvent::Nmea { time: t, line: gga("GP", t, Some(p), q, 9, 0.9) },
-            SensorEvent::Nmea { time: t, line: rmc("GP", t, Some(p), q, 10.0, 90.0) },
+            SensorEvent::Nmea {
+                time: t,
+                line: gga("GP", t, Some(p), q, 9, 0.9),
+            },
+            SensorEvent::Nmea {
+                time: t,
+                line: rmc("GP", t, Some(p), q, 10.0, 90.0),
+            },
         ]
     }
 
@@ -245,14 +274,24 @@ mod tests {
                 e.handle(&ev);
             }
             let pic = e.picture();
-            assert_eq!(pic.own_ship.source == PositionSource::DeadReckoning, s > 5, "at {s} s");
+            assert_eq!(
+                pic.own_ship.source == PositionSource::DeadReckoning,
+                s > 5,
+                "at {s} s"
+            );
         }
         let p = e.picture().own_ship.position.unwrap();
         let moved = crate::core::geo::distance_m(LatLon::new(37.4, 126.5), p);
         assert!((moved - 6.0 * 10.0 * KN_MS).abs() < 0.5, "{moved}");
-        e.handle(&SensorEvent::Nmea { time: t0.plus_seconds(7.0), line: "$GPGGA,garbage*00".into() });
+        e.handle(&SensorEvent::Nmea {
+            time: t0.plus_seconds(7.0),
+            line: "$GPGGA,garbage*00".into(),
+        });
         assert_eq!(e.picture().input.nmea_errors, 1);
-        e.handle(&SensorEvent::Nmea { time: t0.plus_seconds(7.0), line: hdt("HE", 91.0) });
+        e.handle(&SensorEvent::Nmea {
+            time: t0.plus_seconds(7.0),
+            line: hdt("HE", 91.0),
+        });
         assert_eq!(e.picture().own_ship.heading_deg, Some(91.0));
     }
 }

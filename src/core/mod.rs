@@ -10,11 +10,13 @@
 //! Nothing here imports egui, eframe, wgpu, winit or rfd (`tests/layering.rs` checks).
 
 pub mod chart;
+pub mod csvutil;
 pub mod drill;
 pub mod engine;
 pub mod geo;
 pub mod nmea;
 pub mod radar;
+pub mod relpos;
 pub mod route;
 pub mod sensors;
 pub mod sim;

@@ -35,7 +35,16 @@ pub struct PolarImage {
 
 impl PolarImage {
     pub fn new(spokes: usize, cells: usize, range_m: f64) -> Self {
-        Self { spokes, cells, range_m, data: vec![0; spokes * cells], row_time: vec![UtcTime(i64::MIN); spokes], row_serial: vec![0; spokes], serial: 0, sweep_row: 0 }
+        Self {
+            spokes,
+            cells,
+            range_m,
+            data: vec![0; spokes * cells],
+            row_time: vec![UtcTime(i64::MIN); spokes],
+            row_serial: vec![0; spokes],
+            serial: 0,
+            sweep_row: 0,
+        }
     }
 
     /// Clears the picture (after a range change, as a real radar does).
@@ -49,7 +58,11 @@ impl PolarImage {
 
     /// Writes a spoke; `fallback_heading_deg` is used when the spoke has no heading.
     /// Returns the true row written, or `None` when no heading is known at all.
-    pub fn write_spoke(&mut self, spoke: &Spoke, fallback_heading_deg: Option<f64>) -> Option<usize> {
+    pub fn write_spoke(
+        &mut self,
+        spoke: &Spoke,
+        fallback_heading_deg: Option<f64>,
+    ) -> Option<usize> {
         if spoke.samples.is_empty() || spoke.spokes_per_rev == 0 || !(spoke.range_m > 0.0) {
             return None;
         }
@@ -104,7 +117,8 @@ impl PolarImage {
         if range_m < 0.0 || range_m >= self.range_m {
             return 0;
         }
-        let row = ((bearing_deg.rem_euclid(360.0) / 360.0 * self.spokes as f64).round() as usize) % self.spokes;
+        let row = ((bearing_deg.rem_euclid(360.0) / 360.0 * self.spokes as f64).round() as usize)
+            % self.spokes;
         let cell = ((range_m / self.range_m * self.cells as f64) as usize).min(self.cells - 1);
         self.data[row * self.cells + cell]
     }
@@ -115,7 +129,14 @@ mod tests {
     use super::*;
 
     fn spoke(angle: u16, heading: Option<f32>, fill: u8) -> Spoke {
-        Spoke { time: UtcTime(1), spokes_per_rev: 2048, angle_rel_bow: angle, heading_deg: heading, range_m: 1000.0, samples: vec![fill; 512] }
+        Spoke {
+            time: UtcTime(1),
+            spokes_per_rev: 2048,
+            angle_rel_bow: angle,
+            heading_deg: heading,
+            range_m: 1000.0,
+            samples: vec![fill; 512],
+        }
     }
 
     #[test]

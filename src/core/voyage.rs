@@ -23,7 +23,10 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum VoyageError {
     #[error("{file}: {source}")]
-    Sqlite { file: PathBuf, source: rusqlite::Error },
+    Sqlite {
+        file: PathBuf,
+        source: rusqlite::Error,
+    },
     #[error("{file}: not a Lookout voyage database ({why})")]
     NotAVoyageDb { file: PathBuf, why: String },
 }
@@ -87,37 +90,75 @@ pub struct VoyageInfo {
 
 impl VoyageDb {
     fn err(&self) -> impl Fn(rusqlite::Error) -> VoyageError + '_ {
-        |source| VoyageError::Sqlite { file: self.file.clone(), source }
+        |source| VoyageError::Sqlite {
+            file: self.file.clone(),
+            source,
+        }
     }
 
     /// Creates (or opens for writing) a database, in WAL mode, with the schema.
     pub fn create(path: &Path) -> Result<Self, VoyageError> {
         let file = path.to_path_buf();
-        let conn = Connection::open(path).map_err(|source| VoyageError::Sqlite { file: file.clone(), source })?;
+        let conn = Connection::open(path).map_err(|source| VoyageError::Sqlite {
+            file: file.clone(),
+            source,
+        })?;
         let db = VoyageDb { conn, file };
-        db.conn.pragma_update(None, "journal_mode", "WAL").map_err(db.err())?;
-        db.conn.pragma_update(None, "synchronous", "NORMAL").map_err(db.err())?;
+        db.conn
+            .pragma_update(None, "journal_mode", "WAL")
+            .map_err(db.err())?;
+        db.conn
+            .pragma_update(None, "synchronous", "NORMAL")
+            .map_err(db.err())?;
         db.conn.execute_batch(SCHEMA).map_err(db.err())?;
-        db.conn.execute("INSERT OR IGNORE INTO meta(key, value) VALUES ('schema_version', '1')", []).map_err(db.err())?;
+        db.conn
+            .execute(
+                "INSERT OR IGNORE INTO meta(key, value) VALUES ('schema_version', '1')",
+                [],
+            )
+            .map_err(db.err())?;
         Ok(db)
     }
 
     /// Opens an existing database read-only, checking that it is one of ours.
     pub fn open_read_only(path: &Path) -> Result<Self, VoyageError> {
         let file = path.to_path_buf();
-        let conn = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY).map_err(|source| VoyageError::Sqlite { file: file.clone(), source })?;
+        let conn = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY).map_err(
+            |source| VoyageError::Sqlite {
+                file: file.clone(),
+                source,
+            },
+        )?;
         let db = VoyageDb { conn, file };
-        let v: Result<String, _> = db.conn.query_row("SELECT value FROM meta WHERE key = 'schema_version'", [], |r| r.get(0));
+        let v: Result<String, _> = db.conn.query_row(
+            "SELECT value FROM meta WHERE key = 'schema_version'",
+            [],
+            |r| r.get(0),
+        );
         match v {
             Ok(_) => Ok(db),
-            Err(e) => Err(VoyageError::NotAVoyageDb { file: db.file.clone(), why: e.to_string() }),
+            Err(e) => Err(VoyageError::NotAVoyageDb {
+                file: db.file.clone(),
+                why: e.to_string(),
+            }),
         }
     }
 
     pub fn voyages(&self) -> Result<Vec<VoyageInfo>, VoyageError> {
-        let mut st = self.conn.prepare("SELECT id, name, kind, started_us, ended_us FROM voyages ORDER BY id").map_err(self.err())?;
+        let mut st = self
+            .conn
+            .prepare("SELECT id, name, kind, started_us, ended_us FROM voyages ORDER BY id")
+            .map_err(self.err())?;
         let rows = st
-            .query_map([], |r| Ok(VoyageInfo { id: r.get(0)?, name: r.get(1)?, kind: r.get(2)?, started: UtcTime(r.get(3)?), ended: r.get::<_, Option<i64>>(4)?.map(UtcTime) }))
+            .query_map([], |r| {
+                Ok(VoyageInfo {
+                    id: r.get(0)?,
+                    name: r.get(1)?,
+                    kind: r.get(2)?,
+                    started: UtcTime(r.get(3)?),
+                    ended: r.get::<_, Option<i64>>(4)?.map(UtcTime),
+                })
+            })
             .map_err(self.err())?;
         rows.collect::<Result<_, _>>().map_err(self.err())
     }
@@ -126,24 +167,54 @@ impl VoyageDb {
     pub fn count(&self, table: &str, voyage_id: i64) -> Result<i64, VoyageError> {
         let allowed = ["nav_samples", "nmea_raw", "truth_own_ship", "truth_targets"];
         if !allowed.contains(&table) {
-            return Err(VoyageError::NotAVoyageDb { file: self.file.clone(), why: format!("no table {table}") });
+            return Err(VoyageError::NotAVoyageDb {
+                file: self.file.clone(),
+                why: format!("no table {table}"),
+            });
         }
-        self.conn.query_row(&format!("SELECT COUNT(*) FROM {table} WHERE voyage_id = ?1"), [voyage_id], |r| r.get(0)).map_err(self.err())
+        self.conn
+            .query_row(
+                &format!("SELECT COUNT(*) FROM {table} WHERE voyage_id = ?1"),
+                [voyage_id],
+                |r| r.get(0),
+            )
+            .map_err(self.err())
     }
 
     /// Raw NMEA lines of a voyage, in order.
     pub fn nmea_lines(&self, voyage_id: i64) -> Result<Vec<(UtcTime, String)>, VoyageError> {
-        let mut st = self.conn.prepare("SELECT time_us, line FROM nmea_raw WHERE voyage_id = ?1 ORDER BY rowid").map_err(self.err())?;
-        let rows = st.query_map([voyage_id], |r| Ok((UtcTime(r.get(0)?), r.get(1)?))).map_err(self.err())?;
+        let mut st = self
+            .conn
+            .prepare("SELECT time_us, line FROM nmea_raw WHERE voyage_id = ?1 ORDER BY rowid")
+            .map_err(self.err())?;
+        let rows = st
+            .query_map([voyage_id], |r| Ok((UtcTime(r.get(0)?), r.get(1)?)))
+            .map_err(self.err())?;
         rows.collect::<Result<_, _>>().map_err(self.err())
     }
 
     /// Starts a voyage and returns a recorder for it.
-    pub fn start_voyage(&mut self, name: &str, kind: &str, scenario: Option<&str>, started: UtcTime) -> Result<Recorder<'_>, VoyageError> {
-        self.conn.execute("INSERT INTO voyages(name, kind, scenario, started_us) VALUES (?1, ?2, ?3, ?4)", params![name, kind, scenario, started.0]).map_err(self.err())?;
+    pub fn start_voyage(
+        &mut self,
+        name: &str,
+        kind: &str,
+        scenario: Option<&str>,
+        started: UtcTime,
+    ) -> Result<Recorder<'_>, VoyageError> {
+        self.conn
+            .execute(
+                "INSERT INTO voyages(name, kind, scenario, started_us) VALUES (?1, ?2, ?3, ?4)",
+                params![name, kind, scenario, started.0],
+            )
+            .map_err(self.err())?;
         let voyage_id = self.conn.last_insert_rowid();
         self.conn.execute_batch("BEGIN").map_err(self.err())?;
-        Ok(Recorder { db: self, voyage_id, last_commit: started, last_time: started })
+        Ok(Recorder {
+            db: self,
+            voyage_id,
+            last_commit: started,
+            last_time: started,
+        })
     }
 }
 
@@ -157,13 +228,19 @@ pub struct Recorder<'a> {
 
 impl Recorder<'_> {
     fn err(&self) -> impl Fn(rusqlite::Error) -> VoyageError + '_ {
-        |source| VoyageError::Sqlite { file: self.db.file.clone(), source }
+        |source| VoyageError::Sqlite {
+            file: self.db.file.clone(),
+            source,
+        }
     }
 
     fn tick(&mut self, t: UtcTime) -> Result<(), VoyageError> {
         self.last_time = self.last_time.max(t);
         if t.seconds_since(self.last_commit) >= 1.0 {
-            self.db.conn.execute_batch("COMMIT; BEGIN").map_err(self.err())?;
+            self.db
+                .conn
+                .execute_batch("COMMIT; BEGIN")
+                .map_err(self.err())?;
             self.last_commit = t;
         }
         Ok(())
@@ -172,8 +249,15 @@ impl Recorder<'_> {
     /// Records an input event (NMEA lines; radar spokes are not recorded by this schema version).
     pub fn event(&mut self, ev: &SensorEvent) -> Result<(), VoyageError> {
         if let SensorEvent::Nmea { time, line } = ev {
-            let mut st = self.db.conn.prepare_cached("INSERT INTO nmea_raw(voyage_id, time_us, line) VALUES (?1, ?2, ?3)").map_err(self.err())?;
-            st.execute(params![self.voyage_id, time.0, line]).map_err(self.err())?;
+            let mut st = self
+                .db
+                .conn
+                .prepare_cached(
+                    "INSERT INTO nmea_raw(voyage_id, time_us, line) VALUES (?1, ?2, ?3)",
+                )
+                .map_err(self.err())?;
+            st.execute(params![self.voyage_id, time.0, line])
+                .map_err(self.err())?;
         }
         self.tick(ev.time())
     }
@@ -198,7 +282,10 @@ impl Recorder<'_> {
             o.source.label(),
             o.fix_quality.map(|q| format!("{q:?}")),
         ])
-        .map_err(|source| VoyageError::Sqlite { file: self.db.file.clone(), source })?;
+        .map_err(|source| VoyageError::Sqlite {
+            file: self.db.file.clone(),
+            source,
+        })?;
         drop(st);
         self.tick(t)
     }
@@ -211,15 +298,35 @@ impl Recorder<'_> {
                 .conn
                 .prepare_cached("INSERT INTO truth_own_ship(voyage_id, time_us, lat, lon, heading_deg, cog_deg, sog_kn, speed_through_water_kn) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)")
                 .map_err(self.err())?;
-            st.execute(params![self.voyage_id, s.time.0, s.own_latlon.lat_deg, s.own_latlon.lon_deg, s.own.heading_deg, s.own.cog_deg(), s.own.sog_kn(), s.own.speed_ms / crate::core::geo::KN_MS])
-                .map_err(self.err())?;
+            st.execute(params![
+                self.voyage_id,
+                s.time.0,
+                s.own_latlon.lat_deg,
+                s.own_latlon.lon_deg,
+                s.own.heading_deg,
+                s.own.cog_deg(),
+                s.own.sog_kn(),
+                s.own.speed_ms / crate::core::geo::KN_MS
+            ])
+            .map_err(self.err())?;
             let mut st = self
                 .db
                 .conn
                 .prepare_cached("INSERT INTO truth_targets(voyage_id, time_us, target_id, name, lat, lon, course_deg, speed_kn, length_m) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)")
                 .map_err(self.err())?;
             for (t, ll) in &s.targets {
-                st.execute(params![self.voyage_id, s.time.0, t.id, t.name, ll.lat_deg, ll.lon_deg, t.course_deg, t.speed_kn, t.length_m]).map_err(self.err())?;
+                st.execute(params![
+                    self.voyage_id,
+                    s.time.0,
+                    t.id,
+                    t.name,
+                    ll.lat_deg,
+                    ll.lon_deg,
+                    t.course_deg,
+                    t.speed_kn,
+                    t.length_m
+                ])
+                .map_err(self.err())?;
             }
         }
         self.tick(s.time)
@@ -227,7 +334,13 @@ impl Recorder<'_> {
 
     /// Ends the voyage and commits.
     pub fn finish(self) -> Result<(), VoyageError> {
-        self.db.conn.execute("UPDATE voyages SET ended_us = ?1 WHERE id = ?2", params![self.last_time.0, self.voyage_id]).map_err(self.err())?;
+        self.db
+            .conn
+            .execute(
+                "UPDATE voyages SET ended_us = ?1 WHERE id = ?2",
+                params![self.last_time.0, self.voyage_id],
+            )
+            .map_err(self.err())?;
         self.db.conn.execute_batch("COMMIT").map_err(self.err())
     }
 }

@@ -25,23 +25,39 @@ use std::path::Path;
 use view::ChartView;
 
 /// Range scales (NM) and their ring intervals (NM), after IEC 62388.
-pub const RANGE_SCALES: [(f64, f64); 6] = [(0.75, 0.25), (1.5, 0.25), (3.0, 0.5), (6.0, 1.0), (12.0, 2.0), (24.0, 4.0)];
+pub const RANGE_SCALES: [(f64, f64); 6] = [
+    (0.75, 0.25),
+    (1.5, 0.25),
+    (3.0, 0.5),
+    (6.0, 1.0),
+    (12.0, 2.0),
+    (24.0, 4.0),
+];
 /// Simulation speeds offered.
 pub const SPEEDS: [f64; 7] = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0];
 /// True and COG/SOG vector time, minutes.
 pub const VECTOR_MIN: f64 = 6.0;
 
 /// Opens the window on a scenario.
-pub fn run(scenario: &Path) -> anyhow::Result<()> {
+pub fn run(scenario: &Path, start_min: f64) -> anyhow::Result<()> {
     let sc = Scenario::load(scenario)?;
-    let drill = Drill::new(sc);
+    let mut drill = Drill::new(sc);
+    if start_min > 0.0 {
+        drill.fast_forward(start_min * 60.0);
+    }
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
-        viewport: egui::ViewportBuilder::default().with_inner_size([1280.0, 800.0]).with_title("Lookout — radar and chart"),
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1280.0, 800.0])
+            .with_title("Lookout — radar and chart"),
         ..Default::default()
     };
-    eframe::run_native("Lookout", options, Box::new(move |cc| Ok(Box::new(LookoutApp::new(cc, drill)))))
-        .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
+    eframe::run_native(
+        "Lookout",
+        options,
+        Box::new(move |cc| Ok(Box::new(LookoutApp::new(cc, drill)))),
+    )
+    .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
 }
 
 /// UI-side actions, applied once after the frame is drawn.
@@ -94,14 +110,25 @@ impl LookoutApp {
             .rings_in_plane(&plane)
             .into_iter()
             .map(|r| {
-                let lo = r.iter().fold(EastNorth::new(f64::MAX, f64::MAX), |a, p| EastNorth::new(a.east_m.min(p.east_m), a.north_m.min(p.north_m)));
-                let hi = r.iter().fold(EastNorth::new(f64::MIN, f64::MIN), |a, p| EastNorth::new(a.east_m.max(p.east_m), a.north_m.max(p.north_m)));
+                let lo = r.iter().fold(EastNorth::new(f64::MAX, f64::MAX), |a, p| {
+                    EastNorth::new(a.east_m.min(p.east_m), a.north_m.min(p.north_m))
+                });
+                let hi = r.iter().fold(EastNorth::new(f64::MIN, f64::MIN), |a, p| {
+                    EastNorth::new(a.east_m.max(p.east_m), a.north_m.max(p.north_m))
+                });
                 (r, (lo, hi))
             })
             .collect();
-        let range_idx = RANGE_SCALES.iter().position(|(r, _)| (*r - sc.radar.range_nm).abs() < 1e-6).unwrap_or(2);
+        let range_idx = RANGE_SCALES
+            .iter()
+            .position(|(r, _)| (*r - sc.radar.range_nm).abs() < 1e-6)
+            .unwrap_or(2);
         let start = plane.to_local(sc.route.waypoints[0].position);
-        let view = ChartView { centre: start, metres_per_point: 10.0, rect: Rect::from_min_size(Pos2::ZERO, vec2(800.0, 600.0)) };
+        let view = ChartView {
+            centre: start,
+            metres_per_point: 10.0,
+            rect: Rect::from_min_size(Pos2::ZERO, vec2(800.0, 600.0)),
+        };
         let mut app = LookoutApp {
             drill,
             view,
@@ -150,7 +177,11 @@ impl LookoutApp {
         let wanted = self.fixed_step_s.unwrap_or(frame_dt.min(0.1) * self.speed);
         // keep the display responsive: never spend much more than 40 ms of a frame simulating
         let (cost, covered) = self.last_cost;
-        let affordable = if self.fixed_step_s.is_none() && cost > 0.04 && covered > 0.0 { covered * 0.04 / cost } else { f64::INFINITY };
+        let affordable = if self.fixed_step_s.is_none() && cost > 0.04 && covered > 0.0 {
+            covered * 0.04 / cost
+        } else {
+            f64::INFINITY
+        };
         let dt = wanted.min(affordable.max(0.01));
         let t0 = std::time::Instant::now();
         self.drill.advance(dt);
@@ -178,7 +209,13 @@ impl LookoutApp {
                     self.view.zoom_at(f, c);
                 }
                 UiCommand::CentreOnOwnShip => self.follow = true,
-                UiCommand::TogglePalette => self.palette = if self.palette.name == "Day" { NIGHT } else { DAY },
+                UiCommand::TogglePalette => {
+                    self.palette = if self.palette.name == "Day" {
+                        NIGHT
+                    } else {
+                        DAY
+                    }
+                }
                 UiCommand::ToggleRadar => self.show_radar = !self.show_radar,
             }
         }
@@ -190,39 +227,66 @@ impl LookoutApp {
             if ui.button(label).clicked() {
                 cmds.push(UiCommand::SetPaused(!self.paused));
             }
-            egui::ComboBox::from_label("Speed").selected_text(format!("×{}", self.speed)).show_ui(ui, |ui| {
-                for s in SPEEDS {
-                    if ui.selectable_label(self.speed == s, format!("×{s}")).clicked() {
-                        cmds.push(UiCommand::SetSpeed(s));
+            egui::ComboBox::from_label("Speed")
+                .selected_text(format!("×{}", self.speed))
+                .show_ui(ui, |ui| {
+                    for s in SPEEDS {
+                        if ui
+                            .selectable_label(self.speed == s, format!("×{s}"))
+                            .clicked()
+                        {
+                            cmds.push(UiCommand::SetSpeed(s));
+                        }
                     }
-                }
-            });
-            if !self.paused && self.achieved_speed < 0.8 * self.speed && self.fixed_step_s.is_none() {
-                ui.colored_label(self.palette.warning, format!("(running ×{:.0})", self.achieved_speed));
+                });
+            if !self.paused && self.achieved_speed < 0.8 * self.speed && self.fixed_step_s.is_none()
+            {
+                ui.colored_label(
+                    self.palette.warning,
+                    format!("(running ×{:.0})", self.achieved_speed),
+                );
             }
             ui.separator();
-            egui::ComboBox::from_label("Range").selected_text(format!("{} NM", RANGE_SCALES[self.range_idx].0)).show_ui(ui, |ui| {
-                for (i, (r, _)) in RANGE_SCALES.iter().enumerate() {
-                    if ui.selectable_label(self.range_idx == i, format!("{r} NM")).clicked() {
-                        cmds.push(UiCommand::SetRangeScale(i));
+            egui::ComboBox::from_label("Range")
+                .selected_text(format!("{} NM", RANGE_SCALES[self.range_idx].0))
+                .show_ui(ui, |ui| {
+                    for (i, (r, _)) in RANGE_SCALES.iter().enumerate() {
+                        if ui
+                            .selectable_label(self.range_idx == i, format!("{r} NM"))
+                            .clicked()
+                        {
+                            cmds.push(UiCommand::SetRangeScale(i));
+                        }
                     }
-                }
-            });
+                });
             if ui.button("−").on_hover_text("Zoom out").clicked() {
                 cmds.push(UiCommand::Zoom(1.0 / 1.5));
             }
             if ui.button("+").on_hover_text("Zoom in").clicked() {
                 cmds.push(UiCommand::Zoom(1.5));
             }
-            if ui.add_enabled(!self.follow, egui::Button::new("Centre own ship")).clicked() {
+            if ui
+                .add_enabled(!self.follow, egui::Button::new("Centre own ship"))
+                .clicked()
+            {
                 cmds.push(UiCommand::CentreOnOwnShip);
             }
             ui.separator();
             ui.label("NORTH UP");
-            if ui.button(if self.show_radar { "Radar: On" } else { "Radar: Off" }).clicked() {
+            if ui
+                .button(if self.show_radar {
+                    "Radar: On"
+                } else {
+                    "Radar: Off"
+                })
+                .clicked()
+            {
                 cmds.push(UiCommand::ToggleRadar);
             }
-            if ui.button(format!("Palette: {}", self.palette.name)).clicked() {
+            if ui
+                .button(format!("Palette: {}", self.palette.name))
+                .clicked()
+            {
                 cmds.push(UiCommand::TogglePalette);
             }
         });
@@ -230,14 +294,30 @@ impl LookoutApp {
 
     fn status_bar_ui(&self, ui: &mut egui::Ui, pic: &Picture) {
         let o = &pic.own_ship;
-        let deg = |v: Option<f64>| v.map(|v| format!("{v:05.1}°")).unwrap_or_else(|| "---.-°".into());
+        let deg = |v: Option<f64>| {
+            v.map(|v| format!("{v:05.1}°"))
+                .unwrap_or_else(|| "---.-°".into())
+        };
         ui.horizontal(|ui| {
-            let utc = pic.time.map(|t| t.to_chrono().format("%Y-%m-%d %H:%M:%S UTC").to_string()).unwrap_or_else(|| "--".into());
+            let utc = pic
+                .time
+                .map(|t| t.to_chrono().format("%Y-%m-%d %H:%M:%S UTC").to_string())
+                .unwrap_or_else(|| "--".into());
             ui.monospace(utc);
             ui.separator();
-            ui.monospace(o.position.map(|p| format!("{} {}", fmt_lat(p.lat_deg), fmt_lon(p.lon_deg))).unwrap_or_else(|| "no position".into()));
+            ui.monospace(
+                o.position
+                    .map(|p| format!("{} {}", fmt_lat(p.lat_deg), fmt_lon(p.lon_deg)))
+                    .unwrap_or_else(|| "no position".into()),
+            );
             ui.separator();
-            ui.monospace(format!("COG {}  SOG {}", deg(o.cog_deg), o.sog_kn.map(|v| format!("{v:4.1} kn")).unwrap_or_else(|| "--.- kn".into())));
+            ui.monospace(format!(
+                "COG {}  SOG {}",
+                deg(o.cog_deg),
+                o.sog_kn
+                    .map(|v| format!("{v:4.1} kn"))
+                    .unwrap_or_else(|| "--.- kn".into())
+            ));
             ui.separator();
             ui.monospace(format!("HDG {}", deg(o.heading_deg)));
             ui.separator();
@@ -294,33 +374,62 @@ impl LookoutApp {
         let vis_lo = v.to_plane(rect.left_bottom());
         let vis_hi = v.to_plane(rect.right_top());
         for (ring, (lo, hi)) in &self.geometry.rings {
-            if hi.east_m < vis_lo.east_m || lo.east_m > vis_hi.east_m || hi.north_m < vis_lo.north_m || lo.north_m > vis_hi.north_m {
+            if hi.east_m < vis_lo.east_m
+                || lo.east_m > vis_hi.east_m
+                || hi.north_m < vis_lo.north_m
+                || lo.north_m > vis_hi.north_m
+            {
                 continue;
             }
-            painter.add(Shape::line(ring.iter().map(|p| v.to_screen(*p)).collect(), Stroke::new(1.0, pal.coastline)));
+            painter.add(Shape::line(
+                ring.iter().map(|p| v.to_screen(*p)).collect(),
+                Stroke::new(1.0, pal.coastline),
+            ));
         }
 
         // corridor and route
         let sc = self.drill.scenario();
         for leg in &sc.corridor.legs {
             let pts: Vec<Pos2> = leg.corners().iter().map(|p| v.to_screen(*p)).collect();
-            painter.add(Shape::convex_polygon(pts, pal.corridor_fill, Stroke::new(1.0, pal.corridor_edge)));
+            painter.add(Shape::convex_polygon(
+                pts,
+                pal.corridor_fill,
+                Stroke::new(1.0, pal.corridor_edge),
+            ));
         }
         for (c, r) in &sc.corridor.circles {
-            painter.circle(v.to_screen(*c), (*r / v.metres_per_point) as f32, pal.corridor_fill, Stroke::new(1.0, pal.corridor_edge));
+            painter.circle(
+                v.to_screen(*c),
+                (*r / v.metres_per_point) as f32,
+                pal.corridor_fill,
+                Stroke::new(1.0, pal.corridor_edge),
+            );
         }
-        let wps: Vec<Pos2> = sc.route.waypoints.iter().map(|w| v.to_screen(plane.to_local(w.position))).collect();
+        let wps: Vec<Pos2> = sc
+            .route
+            .waypoints
+            .iter()
+            .map(|w| v.to_screen(plane.to_local(w.position)))
+            .collect();
         painter.add(Shape::line(wps.clone(), Stroke::new(2.0, pal.route)));
         for (w, s) in sc.route.waypoints.iter().zip(&wps) {
             painter.circle_stroke(*s, 5.0, Stroke::new(1.5, pal.route));
-            painter.text(*s + vec2(8.0, -8.0), Align2::LEFT_BOTTOM, format!("{} {}", w.id, w.name), FontId::proportional(11.0), pal.route);
+            painter.text(
+                *s + vec2(8.0, -8.0),
+                Align2::LEFT_BOTTOM,
+                format!("{} {}", w.id, w.name),
+                FontId::proportional(11.0),
+                pal.route,
+            );
         }
 
         let (range_nm, ring_nm) = RANGE_SCALES[self.range_idx];
         if let Some(own) = own {
             let antenna = v.to_screen(own);
             // the radar sweep, on the GPU
-            if let (Some(uploads), Some(now), true) = (self.radar.as_mut(), pic.time, self.show_radar) {
+            if let (Some(uploads), Some(now), true) =
+                (self.radar.as_mut(), pic.time, self.show_radar)
+            {
                 let u = PpiUniforms {
                     rect_min: [rect.min.x, rect.min.y],
                     rect_size: [rect.width(), rect.height()],
@@ -341,26 +450,42 @@ impl LookoutApp {
             }
             // sweep line
             let sweep = EastNorth::from_polar(pic.radar.range_m, pic.radar.sweep_bearing_deg);
-            painter.line_segment([antenna, v.to_screen(own + sweep)], Stroke::new(1.5, pal.sweep));
+            painter.line_segment(
+                [antenna, v.to_screen(own + sweep)],
+                Stroke::new(1.5, pal.sweep),
+            );
             // range rings with labels
             let mut k = 1;
             while (k as f64) * ring_nm <= range_nm + 1e-9 {
                 let r_nm = k as f64 * ring_nm;
                 let r = (r_nm * NM_M / v.metres_per_point) as f32;
                 painter.circle_stroke(antenna, r, Stroke::new(1.0, pal.rings));
-                painter.text(antenna + vec2(r * 0.7071 + 3.0, -r * 0.7071 - 3.0), Align2::LEFT_BOTTOM, format!("{r_nm}"), FontId::monospace(11.0), pal.rings);
+                painter.text(
+                    antenna + vec2(r * 0.7071 + 3.0, -r * 0.7071 - 3.0),
+                    Align2::LEFT_BOTTOM,
+                    format!("{r_nm}"),
+                    FontId::monospace(11.0),
+                    pal.rings,
+                );
                 k += 1;
             }
             // own ship: heading line to the range edge, COG/SOG vector, symbol
             if let Some(h) = pic.own_ship.heading_deg {
-                painter.line_segment([antenna, v.to_screen(own + EastNorth::from_polar(range_nm * NM_M, h))], Stroke::new(1.0, pal.own_ship));
+                painter.line_segment(
+                    [
+                        antenna,
+                        v.to_screen(own + EastNorth::from_polar(range_nm * NM_M, h)),
+                    ],
+                    Stroke::new(1.0, pal.own_ship),
+                );
             }
             if let (Some(c), Some(s)) = (pic.own_ship.cog_deg, pic.own_ship.sog_kn) {
                 let len = s * NM_M * VECTOR_MIN / 60.0;
                 let tip = v.to_screen(own + EastNorth::from_polar(len, c));
                 painter.line_segment([antenna, tip], Stroke::new(2.0, pal.own_ship));
                 for m in 1..VECTOR_MIN as i32 {
-                    let p = v.to_screen(own + EastNorth::from_polar(len * m as f64 / VECTOR_MIN, c));
+                    let p =
+                        v.to_screen(own + EastNorth::from_polar(len * m as f64 / VECTOR_MIN, c));
                     painter.circle_filled(p, 1.5, pal.own_ship);
                 }
             }
@@ -370,32 +495,67 @@ impl LookoutApp {
                 let h = pic.own_ship.heading_deg.unwrap_or(0.0);
                 let l = self.drill.scenario().own_ship.length_m;
                 let b = l / 5.0;
-                let hull = [(0.0, 0.5 * l), (0.5 * b, 0.2 * l), (0.5 * b, -0.5 * l), (-0.5 * b, -0.5 * l), (-0.5 * b, 0.2 * l)];
+                let hull = [
+                    (0.0, 0.5 * l),
+                    (0.5 * b, 0.2 * l),
+                    (0.5 * b, -0.5 * l),
+                    (-0.5 * b, -0.5 * l),
+                    (-0.5 * b, 0.2 * l),
+                ];
                 let (s, c) = h.to_radians().sin_cos();
-                let pts = hull.iter().map(|(x, y)| v.to_screen(own + EastNorth::new(x * c + y * s, -x * s + y * c))).collect();
-                painter.add(Shape::convex_polygon(pts, Color32::TRANSPARENT, Stroke::new(1.5, pal.own_ship)));
+                let pts = hull
+                    .iter()
+                    .map(|(x, y)| v.to_screen(own + EastNorth::new(x * c + y * s, -x * s + y * c)))
+                    .collect();
+                painter.add(Shape::convex_polygon(
+                    pts,
+                    Color32::TRANSPARENT,
+                    Stroke::new(1.5, pal.own_ship),
+                ));
             } else {
                 painter.circle_stroke(antenna, 6.0, Stroke::new(1.5, pal.own_ship));
                 painter.circle_stroke(antenna, 11.0, Stroke::new(1.0, pal.own_ship));
             }
         }
         if self.radar.is_none() {
-            painter.text(rect.left_bottom() + vec2(8.0, -8.0), Align2::LEFT_BOTTOM, "radar layer needs the wgpu renderer", FontId::proportional(12.0), pal.warning);
+            painter.text(
+                rect.left_bottom() + vec2(8.0, -8.0),
+                Align2::LEFT_BOTTOM,
+                "radar layer needs the wgpu renderer",
+                FontId::proportional(12.0),
+                pal.warning,
+            );
         }
-        painter.text(rect.right_bottom() + vec2(-6.0, -4.0), Align2::RIGHT_BOTTOM, "Coastline: Statistics Korea (SGIS) 2018 · not for navigation", FontId::proportional(10.0), pal.text);
+        painter.text(
+            rect.right_bottom() + vec2(-6.0, -4.0),
+            Align2::RIGHT_BOTTOM,
+            "Coastline: Statistics Korea (SGIS) 2018 · not for navigation",
+            FontId::proportional(10.0),
+            pal.text,
+        );
     }
 }
 
 /// 37°26.520′N
 pub fn fmt_lat(lat: f64) -> String {
     let a = lat.abs();
-    format!("{:02}°{:06.3}′{}", a.trunc() as u32, a.fract() * 60.0, if lat >= 0.0 { 'N' } else { 'S' })
+    format!(
+        "{:02}°{:06.3}′{}",
+        a.trunc() as u32,
+        a.fract() * 60.0,
+        if lat >= 0.0 { 'N' } else { 'S' }
+    )
 }
 
 /// 126°35.220′E
 pub fn fmt_lon(lon: f64) -> String {
     let a = lon.abs();
-    format!("{:03}°{:06.3}′{}", a.trunc() as u32, a.fract() * 60.0, if lon >= 0.0 { 'E' } else { 'W' })
+    format!(
+        "{:03}°{:06.3}′{}",
+        a.trunc() as u32,
+        a.fract() * 60.0,
+        if lon >= 0.0 { 'E' } else { 'W' }
+    )
 }
 
 impl eframe::App for LookoutApp {
@@ -406,7 +566,9 @@ impl eframe::App for LookoutApp {
         let mut cmds = Vec::new();
         egui::Panel::top("controls").show(ui, |ui| self.top_bar_ui(ui, &mut cmds));
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar_ui(ui, &pic));
-        egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| self.chart_ui(ui, &pic));
+        egui::CentralPanel::default()
+            .frame(egui::Frame::NONE)
+            .show(ui, |ui| self.chart_ui(ui, &pic));
         self.apply(cmds);
         if !self.paused {
             ui.ctx().request_repaint();

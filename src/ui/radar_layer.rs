@@ -52,20 +52,47 @@ impl RadarUploads {
     }
 
     /// Builds this frame's callback for `image`.
-    pub fn callback(&mut self, image: &PolarImage, mut uniforms: PpiUniforms, now: UtcTime) -> PpiCallback {
+    pub fn callback(
+        &mut self,
+        image: &PolarImage,
+        mut uniforms: PpiUniforms,
+        now: UtcTime,
+    ) -> PpiCallback {
         let epoch = *self.epoch.get_or_insert(now);
         let since = self.uploaded_serial();
         let since = if since > image.serial { 0 } else { since };
         let runs = image
             .rows_written_since(since)
             .into_iter()
-            .map(|(first, count)| RowRun { first_row: first as u32, rows: count as u32, data: image.data[first * image.cells..(first + count) * image.cells].to_vec() })
+            .map(|(first, count)| RowRun {
+                first_row: first as u32,
+                rows: count as u32,
+                data: image.data[first * image.cells..(first + count) * image.cells].to_vec(),
+            })
             .collect();
-        let row_times = image.row_time.iter().map(|t| if t.0 == i64::MIN { -1e9 } else { t.seconds_since(epoch) as f32 }).collect();
+        let row_times = image
+            .row_time
+            .iter()
+            .map(|t| {
+                if t.0 == i64::MIN {
+                    -1e9
+                } else {
+                    t.seconds_since(epoch) as f32
+                }
+            })
+            .collect();
         uniforms.now_s = now.seconds_since(epoch) as f32;
         uniforms.spokes = image.spokes as f32;
         uniforms.cells = image.cells as f32;
-        PpiCallback { uniforms, runs, row_times, spokes: image.spokes as u32, cells: image.cells as u32, serial: image.serial, uploaded: self.uploaded_serial.clone() }
+        PpiCallback {
+            uniforms,
+            runs,
+            row_times,
+            spokes: image.spokes as u32,
+            cells: image.cells as u32,
+            serial: image.serial,
+            uploaded: self.uploaded_serial.clone(),
+        }
     }
 }
 
@@ -95,7 +122,11 @@ impl PpiResources {
         let mk = |label, w, h, format| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
-                size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                size: wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: 1,
+                },
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
@@ -104,19 +135,37 @@ impl PpiResources {
                 view_formats: &[],
             })
         };
-        (mk("radar echo", cells, spokes, wgpu::TextureFormat::R8Unorm), mk("radar row time", spokes, 1, wgpu::TextureFormat::R32Float))
+        (
+            mk("radar echo", cells, spokes, wgpu::TextureFormat::R8Unorm),
+            mk("radar row time", spokes, 1, wgpu::TextureFormat::R32Float),
+        )
     }
 
-    fn bind(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, ub: &wgpu::Buffer, echo: &wgpu::Texture, age: &wgpu::Texture) -> wgpu::BindGroup {
+    fn bind(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        ub: &wgpu::Buffer,
+        echo: &wgpu::Texture,
+        age: &wgpu::Texture,
+    ) -> wgpu::BindGroup {
         let ev = echo.create_view(&wgpu::TextureViewDescriptor::default());
         let av = age.create_view(&wgpu::TextureViewDescriptor::default());
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ppi"),
             layout,
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: ub.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&ev) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&av) },
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: ub.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&ev),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&av),
+                },
             ],
         })
     }
@@ -124,11 +173,18 @@ impl PpiResources {
     /// Builds the pipeline and inserts the resources into the renderer.
     pub fn install(rs: &egui_wgpu::RenderState, spokes: u32, cells: u32) {
         let device = &rs.device;
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("ppi.wgsl"), source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/ppi.wgsl").into()) });
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("ppi.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/ppi.wgsl").into()),
+        });
         let tex_entry = |binding| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: false }, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
             count: None,
         };
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -137,25 +193,42 @@ impl PpiResources {
                 wgpu::BindGroupLayoutEntry {
                     binding: 0,
                     visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
                     count: None,
                 },
                 tex_entry(1),
                 tex_entry(2),
             ],
         });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("ppi"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("ppi"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("ppi"),
             layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_main"), buffers: &[], compilation_options: Default::default() },
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                buffers: &[],
+                compilation_options: Default::default(),
+            },
             primitive: wgpu::PrimitiveState::default(),
             depth_stencil: None,
             multisample: wgpu::MultisampleState::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &module,
                 entry_point: Some("fs_main"),
-                targets: &[Some(wgpu::ColorTargetState { format: rs.target_format, blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING), write_mask: wgpu::ColorWrites::ALL })],
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: rs.target_format,
+                    blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
                 compilation_options: Default::default(),
             }),
             multiview_mask: None,
@@ -169,13 +242,31 @@ impl PpiResources {
         });
         let (echo, age) = Self::textures(device, spokes, cells);
         let bind_group = Self::bind(device, &layout, &uniform_buffer, &echo, &age);
-        rs.renderer.write().callback_resources.insert(PpiResources { pipeline, layout, uniform_buffer, echo, age, bind_group, spokes, cells });
+        rs.renderer.write().callback_resources.insert(PpiResources {
+            pipeline,
+            layout,
+            uniform_buffer,
+            echo,
+            age,
+            bind_group,
+            spokes,
+            cells,
+        });
     }
 }
 
 impl egui_wgpu::CallbackTrait for PpiCallback {
-    fn prepare(&self, device: &wgpu::Device, queue: &wgpu::Queue, _sd: &egui_wgpu::ScreenDescriptor, _enc: &mut wgpu::CommandEncoder, res: &mut egui_wgpu::CallbackResources) -> Vec<wgpu::CommandBuffer> {
-        let Some(r) = res.get_mut::<PpiResources>() else { return Vec::new() };
+    fn prepare(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        _sd: &egui_wgpu::ScreenDescriptor,
+        _enc: &mut wgpu::CommandEncoder,
+        res: &mut egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let Some(r) = res.get_mut::<PpiResources>() else {
+            return Vec::new();
+        };
         if (r.spokes, r.cells) != (self.spokes, self.cells) {
             let (echo, age) = PpiResources::textures(device, self.spokes, self.cells);
             r.bind_group = PpiResources::bind(device, &r.layout, &r.uniform_buffer, &echo, &age);
@@ -183,27 +274,107 @@ impl egui_wgpu::CallbackTrait for PpiCallback {
         }
         for run in &self.runs {
             queue.write_texture(
-                wgpu::TexelCopyTextureInfo { texture: &r.echo, mip_level: 0, origin: wgpu::Origin3d { x: 0, y: run.first_row, z: 0 }, aspect: wgpu::TextureAspect::All },
+                wgpu::TexelCopyTextureInfo {
+                    texture: &r.echo,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d {
+                        x: 0,
+                        y: run.first_row,
+                        z: 0,
+                    },
+                    aspect: wgpu::TextureAspect::All,
+                },
                 &run.data,
-                wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(self.cells), rows_per_image: Some(run.rows) },
-                wgpu::Extent3d { width: self.cells, height: run.rows, depth_or_array_layers: 1 },
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.cells),
+                    rows_per_image: Some(run.rows),
+                },
+                wgpu::Extent3d {
+                    width: self.cells,
+                    height: run.rows,
+                    depth_or_array_layers: 1,
+                },
             );
         }
         queue.write_texture(
-            wgpu::TexelCopyTextureInfo { texture: &r.age, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+            wgpu::TexelCopyTextureInfo {
+                texture: &r.age,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
             bytemuck::cast_slice(&self.row_times),
-            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(4 * self.spokes), rows_per_image: Some(1) },
-            wgpu::Extent3d { width: self.spokes, height: 1, depth_or_array_layers: 1 },
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(4 * self.spokes),
+                rows_per_image: Some(1),
+            },
+            wgpu::Extent3d {
+                width: self.spokes,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
         );
         queue.write_buffer(&r.uniform_buffer, 0, bytemuck::bytes_of(&self.uniforms));
         self.uploaded.store(self.serial, Ordering::Release);
         Vec::new()
     }
 
-    fn paint(&self, _info: egui::PaintCallbackInfo, pass: &mut wgpu::RenderPass<'static>, res: &egui_wgpu::CallbackResources) {
-        let Some(r) = res.get::<PpiResources>() else { return };
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        pass: &mut wgpu::RenderPass<'static>,
+        res: &egui_wgpu::CallbackResources,
+    ) {
+        let Some(r) = res.get::<PpiResources>() else {
+            return;
+        };
         pass.set_pipeline(&r.pipeline);
         pass.set_bind_group(0, &r.bind_group, &[]);
         pass.draw(0..3, 0..1);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::sensors::Spoke;
+
+    fn spoke(k: u16) -> Spoke {
+        Spoke {
+            time: UtcTime(k as i64),
+            spokes_per_rev: 2048,
+            angle_rel_bow: k,
+            heading_deg: Some(0.0),
+            range_m: 1000.0,
+            samples: vec![k as u8; 1024],
+        }
+    }
+
+    /// After an upload reached the GPU, the next frame carries only the rows written since.
+    #[test]
+    fn only_new_rows_are_uploaded() {
+        let mut img = PolarImage::new(2048, 1024, 1000.0);
+        let mut up = RadarUploads::default();
+        let u: PpiUniforms = bytemuck::Zeroable::zeroed();
+        for k in 0..100 {
+            img.write_spoke(&spoke(k), None);
+        }
+        let cb = up.callback(&img, u, UtcTime(0));
+        assert_eq!(cb.runs.iter().map(|r| r.rows).sum::<u32>(), 100);
+        // prepare() ran: the GPU has everything up to this serial
+        cb.uploaded.store(cb.serial, Ordering::Release);
+        for k in 100..110 {
+            img.write_spoke(&spoke(k), None);
+        }
+        let cb = up.callback(&img, u, UtcTime(1));
+        assert_eq!(cb.runs.len(), 1);
+        assert_eq!((cb.runs[0].first_row, cb.runs[0].rows), (100, 10));
+        assert_eq!(cb.runs[0].data.len(), 10 * 1024);
+        assert_eq!(cb.runs[0].data[0], 100);
+        // a frame whose prepare never ran does not lose rows: they come again
+        let again = up.callback(&img, u, UtcTime(2));
+        assert_eq!(again.runs[0].rows, 10);
     }
 }

@@ -16,7 +16,10 @@ impl ChartView {
     pub fn to_screen(&self, p: EastNorth) -> Pos2 {
         let c = self.rect.center();
         let k = 1.0 / self.metres_per_point;
-        pos2(c.x + ((p.east_m - self.centre.east_m) * k) as f32, c.y - ((p.north_m - self.centre.north_m) * k) as f32)
+        pos2(
+            c.x + ((p.east_m - self.centre.east_m) * k) as f32,
+            c.y - ((p.north_m - self.centre.north_m) * k) as f32,
+        )
     }
 
     pub fn to_plane(&self, s: Pos2) -> EastNorth {
@@ -29,7 +32,10 @@ impl ChartView {
 
     /// Moves the view by a screen drag.
     pub fn pan(&mut self, delta: Vec2) {
-        self.centre = EastNorth::new(self.centre.east_m - delta.x as f64 * self.metres_per_point, self.centre.north_m + delta.y as f64 * self.metres_per_point);
+        self.centre = EastNorth::new(
+            self.centre.east_m - delta.x as f64 * self.metres_per_point,
+            self.centre.north_m + delta.y as f64 * self.metres_per_point,
+        );
     }
 
     /// Zooms by `factor` (> 1 zooms in) keeping the plane point under `at` fixed.
@@ -53,7 +59,11 @@ mod tests {
 
     #[test]
     fn screen_and_plane_round_trip_and_zoom_keeps_the_point() {
-        let mut v = ChartView { centre: EastNorth::new(100.0, 200.0), metres_per_point: 10.0, rect: Rect::from_min_size(pos2(0.0, 0.0), egui::vec2(800.0, 600.0)) };
+        let mut v = ChartView {
+            centre: EastNorth::new(100.0, 200.0),
+            metres_per_point: 10.0,
+            rect: Rect::from_min_size(pos2(0.0, 0.0), egui::vec2(800.0, 600.0)),
+        };
         let p = EastNorth::new(1100.0, -300.0);
         let s = v.to_screen(p);
         assert_eq!(s, pos2(500.0, 350.0));

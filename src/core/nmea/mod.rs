@@ -23,7 +23,11 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum NmeaError {
     #[error("bad checksum in '{sentence}': expected {expected:02X}, got {got:02X}")]
-    BadChecksum { sentence: String, expected: u8, got: u8 },
+    BadChecksum {
+        sentence: String,
+        expected: u8,
+        got: u8,
+    },
     #[error("malformed sentence '{sentence}': {reason}")]
     Malformed { sentence: String, reason: String },
     #[error("sentence type {kind} is not decoded")]
@@ -64,15 +68,31 @@ pub struct GnssFix {
 #[derive(Debug, Clone, PartialEq)]
 pub enum NmeaData {
     Fix(GnssFix),
-    CourseSpeed { cog_deg: Option<f64>, sog_kn: Option<f64> },
-    Heading { true_deg: f64, sentence: &'static str },
-    WaterSpeed { speed_kn: f64, heading_deg: Option<f64> },
+    CourseSpeed {
+        cog_deg: Option<f64>,
+        sog_kn: Option<f64>,
+    },
+    Heading {
+        true_deg: f64,
+        sentence: &'static str,
+    },
+    WaterSpeed {
+        speed_kn: f64,
+        heading_deg: Option<f64>,
+    },
     /// ZDA: seconds since the Unix epoch.
-    Time { unix_s: f64 },
+    Time {
+        unix_s: f64,
+    },
     /// An AIS VDM/VDO line, whole, for the AIS decoder.
-    Ais { line: String, own: bool },
+    Ais {
+        line: String,
+        own: bool,
+    },
     /// A well-formed sentence Lookout does not use (wind, depth, …).
-    Other { kind: String },
+    Other {
+        kind: String,
+    },
 }
 
 /// A parsed line plus what its TAG block said.
@@ -91,7 +111,10 @@ pub fn checksum(body: &str) -> u8 {
 }
 
 fn malformed(sentence: &str, reason: impl Into<String>) -> NmeaError {
-    NmeaError::Malformed { sentence: sentence.to_string(), reason: reason.into() }
+    NmeaError::Malformed {
+        sentence: sentence.to_string(),
+        reason: reason.into(),
+    }
 }
 
 /// Splits off and reads a leading TAG block.
@@ -99,7 +122,9 @@ fn split_tag_block(line: &str) -> Result<(Option<f64>, Option<String>, &str), Nm
     let Some(rest) = line.strip_prefix('\\') else {
         return Ok((None, None, line));
     };
-    let end = rest.find('\\').ok_or_else(|| malformed(line, "TAG block has no closing '\\'"))?;
+    let end = rest
+        .find('\\')
+        .ok_or_else(|| malformed(line, "TAG block has no closing '\\'"))?;
     let tag = &rest[..end];
     let sentence = &rest[end + 1..];
     let (fields, sum) = match tag.rsplit_once('*') {
@@ -107,16 +132,23 @@ fn split_tag_block(line: &str) -> Result<(Option<f64>, Option<String>, &str), Nm
         None => (tag, None),
     };
     if let Some(s) = sum {
-        let got = u8::from_str_radix(s.trim(), 16).map_err(|_| malformed(line, "TAG block checksum is not hex"))?;
+        let got = u8::from_str_radix(s.trim(), 16)
+            .map_err(|_| malformed(line, "TAG block checksum is not hex"))?;
         let expected = checksum(fields);
         if got != expected {
-            return Err(NmeaError::BadChecksum { sentence: line.to_string(), expected, got });
+            return Err(NmeaError::BadChecksum {
+                sentence: line.to_string(),
+                expected,
+                got,
+            });
         }
     }
     let (mut time, mut source) = (None, None);
     for f in fields.split(',') {
         if let Some(v) = f.strip_prefix("c:") {
-            let v: f64 = v.parse().map_err(|_| malformed(line, format!("TAG time 'c:{v}' is not a number")))?;
+            let v: f64 = v
+                .parse()
+                .map_err(|_| malformed(line, format!("TAG time 'c:{v}' is not a number")))?;
             time = Some(if v > 1e11 { v / 1000.0 } else { v });
         } else if let Some(v) = f.strip_prefix("s:") {
             source = Some(v.to_string());
@@ -127,17 +159,30 @@ fn split_tag_block(line: &str) -> Result<(Option<f64>, Option<String>, &str), Nm
 
 /// Verifies the checksum and returns (talker+type, fields).
 fn split_sentence(s: &str) -> Result<(&str, Vec<&str>), NmeaError> {
-    let body_start = s.strip_prefix('$').or_else(|| s.strip_prefix('!')).ok_or_else(|| malformed(s, "does not start with '$' or '!'"))?;
-    let (body, sum) = body_start.rsplit_once('*').ok_or_else(|| malformed(s, "no '*' before the checksum"))?;
-    let got = u8::from_str_radix(sum.trim(), 16).map_err(|_| malformed(s, format!("checksum '{sum}' is not two hex digits")))?;
+    let body_start = s
+        .strip_prefix('$')
+        .or_else(|| s.strip_prefix('!'))
+        .ok_or_else(|| malformed(s, "does not start with '$' or '!'"))?;
+    let (body, sum) = body_start
+        .rsplit_once('*')
+        .ok_or_else(|| malformed(s, "no '*' before the checksum"))?;
+    let got = u8::from_str_radix(sum.trim(), 16)
+        .map_err(|_| malformed(s, format!("checksum '{sum}' is not two hex digits")))?;
     let expected = checksum(body);
     if got != expected {
-        return Err(NmeaError::BadChecksum { sentence: s.to_string(), expected, got });
+        return Err(NmeaError::BadChecksum {
+            sentence: s.to_string(),
+            expected,
+            got,
+        });
     }
     let mut fields: Vec<&str> = body.split(',').collect();
     let head = fields.remove(0);
     if head.len() < 3 || !head.bytes().all(|b| b.is_ascii_alphanumeric()) {
-        return Err(malformed(s, format!("address field '{head}' is not a talker and sentence type")));
+        return Err(malformed(
+            s,
+            format!("address field '{head}' is not a talker and sentence type"),
+        ));
     }
     Ok((head, fields))
 }
@@ -146,7 +191,9 @@ fn opt_f64(s: &str, field: &str, sentence: &str) -> Result<Option<f64>, NmeaErro
     if s.is_empty() {
         return Ok(None);
     }
-    s.parse::<f64>().map(Some).map_err(|_| malformed(sentence, format!("{field} '{s}' is not a number")))
+    s.parse::<f64>()
+        .map(Some)
+        .map_err(|_| malformed(sentence, format!("{field} '{s}' is not a number")))
 }
 
 /// Parses one line (without its line ending). Never panics.
@@ -160,8 +207,13 @@ pub fn parse_line(line: &str) -> Result<Parsed, NmeaError> {
     let kind = &head[head.len() - 3..];
     let data = if s.starts_with('!') {
         match kind {
-            "VDM" | "VDO" => NmeaData::Ais { line: s.to_string(), own: kind == "VDO" },
-            _ => NmeaData::Other { kind: kind.to_string() },
+            "VDM" | "VDO" => NmeaData::Ais {
+                line: s.to_string(),
+                own: kind == "VDO",
+            },
+            _ => NmeaData::Other {
+                kind: kind.to_string(),
+            },
         }
     } else {
         match kind {
@@ -169,26 +221,37 @@ pub fn parse_line(line: &str) -> Result<Parsed, NmeaError> {
                 // HDG,heading,deviation,E/W,variation,E/W — true = magnetic + deviation + variation
                 let mag = opt_f64(fields.first().copied().unwrap_or(""), "magnetic heading", s)?
                     .ok_or_else(|| malformed(s, "HDG without a heading"))?;
-                let signed = |v: Option<&&str>, d: Option<&&str>, name: &str| -> Result<f64, NmeaError> {
-                    let x = opt_f64(v.copied().unwrap_or(""), name, s)?.unwrap_or(0.0);
-                    Ok(if d.copied() == Some("W") { -x } else { x })
-                };
+                let signed =
+                    |v: Option<&&str>, d: Option<&&str>, name: &str| -> Result<f64, NmeaError> {
+                        let x = opt_f64(v.copied().unwrap_or(""), name, s)?.unwrap_or(0.0);
+                        Ok(if d.copied() == Some("W") { -x } else { x })
+                    };
                 let dev = signed(fields.get(1), fields.get(2), "deviation")?;
                 let var = signed(fields.get(3), fields.get(4), "variation")?;
-                NmeaData::Heading { true_deg: crate::core::geo::wrap_360(mag + dev + var), sentence: "HDG" }
+                NmeaData::Heading {
+                    true_deg: crate::core::geo::wrap_360(mag + dev + var),
+                    sentence: "HDG",
+                }
             }
             "THS" => {
                 let h = opt_f64(fields.first().copied().unwrap_or(""), "heading", s)?;
                 let mode = fields.get(1).copied().unwrap_or("A");
                 match (h, mode) {
-                    (Some(h), "A" | "E" | "M" | "S") => NmeaData::Heading { true_deg: h, sentence: "THS" },
+                    (Some(h), "A" | "E" | "M" | "S") => NmeaData::Heading {
+                        true_deg: h,
+                        sentence: "THS",
+                    },
                     _ => NmeaData::Other { kind: "THS".into() },
                 }
             }
             _ => parse_with_crate(s, kind)?,
         }
     };
-    Ok(Parsed { data, tag_unix_s, tag_source })
+    Ok(Parsed {
+        data,
+        tag_unix_s,
+        tag_source,
+    })
 }
 
 fn quality_of(f: nmea::sentences::FixType) -> FixQuality {
@@ -234,8 +297,12 @@ fn parse_with_crate(s: &str, kind: &str) -> Result<NmeaData, NmeaError> {
     let talker = s.get(1..3).unwrap_or("").to_string();
     let parsed = match nmea::parse_str(s) {
         Ok(p) => p,
-        Err(nmea::Error::Unknown(_)) | Err(nmea::Error::Unsupported(_)) | Err(nmea::Error::DisabledSentence) => {
-            return Ok(NmeaData::Other { kind: kind.to_string() });
+        Err(nmea::Error::Unknown(_))
+        | Err(nmea::Error::Unsupported(_))
+        | Err(nmea::Error::DisabledSentence) => {
+            return Ok(NmeaData::Other {
+                kind: kind.to_string(),
+            });
         }
         Err(e) => return Err(malformed(s, e.to_string())),
     };
@@ -274,12 +341,18 @@ fn parse_with_crate(s: &str, kind: &str) -> Result<NmeaData, NmeaError> {
                 sog_kn: r.speed_over_ground.map(f64::from),
                 cog_deg: r.true_course.map(f64::from),
                 time_of_day_s: tod(r.fix_time),
-                date_days: r.fix_date.map(|d| (d - chrono::NaiveDate::from_ymd_opt(1970, 1, 1).unwrap_or_default()).num_days()),
+                date_days: r.fix_date.map(|d| {
+                    (d - chrono::NaiveDate::from_ymd_opt(1970, 1, 1).unwrap_or_default()).num_days()
+                }),
                 ..fix("RMC")
             })
         }
         P::GLL(g) => NmeaData::Fix(GnssFix {
-            position: if g.valid { latlon(g.latitude, g.longitude) } else { None },
+            position: if g.valid {
+                latlon(g.latitude, g.longitude)
+            } else {
+                None
+            },
             quality: match (g.valid, g.faa_mode) {
                 (false, _) => FixQuality::Invalid,
                 (true, Some(m)) => quality_of_mode(m),
@@ -290,26 +363,43 @@ fn parse_with_crate(s: &str, kind: &str) -> Result<NmeaData, NmeaError> {
         }),
         P::GNS(g) => NmeaData::Fix(GnssFix {
             position: latlon(g.lat, g.lon),
-            quality: if g.lat.is_some() { FixQuality::Gps } else { FixQuality::Invalid },
+            quality: if g.lat.is_some() {
+                FixQuality::Gps
+            } else {
+                FixQuality::Invalid
+            },
             satellites: Some(g.nsattelites as u32),
             hdop: g.hdop,
             time_of_day_s: tod(g.fix_time),
             ..fix("GNS")
         }),
-        P::VTG(v) => NmeaData::CourseSpeed { cog_deg: v.true_course.map(f64::from), sog_kn: v.speed_over_ground.map(f64::from) },
+        P::VTG(v) => NmeaData::CourseSpeed {
+            cog_deg: v.true_course.map(f64::from),
+            sog_kn: v.speed_over_ground.map(f64::from),
+        },
         P::HDT(h) => match h.heading {
-            Some(hd) => NmeaData::Heading { true_deg: hd as f64, sentence: "HDT" },
+            Some(hd) => NmeaData::Heading {
+                true_deg: hd as f64,
+                sentence: "HDT",
+            },
             None => NmeaData::Other { kind: "HDT".into() },
         },
         P::VHW(v) => match v.relative_speed_knots {
-            Some(kn) => NmeaData::WaterSpeed { speed_kn: kn, heading_deg: v.heading_true },
+            Some(kn) => NmeaData::WaterSpeed {
+                speed_kn: kn,
+                heading_deg: v.heading_true,
+            },
             None => NmeaData::Other { kind: "VHW".into() },
         },
         P::ZDA(z) => match (z.utc_date(), z.utc_time) {
-            (Some(d), Some(t)) => NmeaData::Time { unix_s: d.and_time(t).and_utc().timestamp_micros() as f64 * 1e-6 },
+            (Some(d), Some(t)) => NmeaData::Time {
+                unix_s: d.and_time(t).and_utc().timestamp_micros() as f64 * 1e-6,
+            },
             _ => NmeaData::Other { kind: "ZDA".into() },
         },
-        other => NmeaData::Other { kind: format!("{:?}", nmea::SentenceType::from(&other)) },
+        other => NmeaData::Other {
+            kind: format!("{:?}", nmea::SentenceType::from(&other)),
+        },
     })
 }
 

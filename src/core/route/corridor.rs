@@ -34,7 +34,14 @@ impl LegBox {
     fn len_dir(&self) -> (f64, EastNorth) {
         let d = self.to - self.from;
         let l = d.norm_m();
-        (l, if l > 0.0 { d * (1.0 / l) } else { EastNorth::new(0.0, 1.0) })
+        (
+            l,
+            if l > 0.0 {
+                d * (1.0 / l)
+            } else {
+                EastNorth::new(0.0, 1.0)
+            },
+        )
     }
 
     /// Offset of `p` from this leg's line.
@@ -44,7 +51,11 @@ impl LegBox {
         let along_m = r.east_m * u.east_m + r.north_m * u.north_m;
         // starboard is to the right of travel: (u.north, -u.east)
         let xtd_m = r.east_m * u.north_m - r.north_m * u.east_m;
-        LegOffset { leg, xtd_m, along: if l > 0.0 { along_m / l } else { 0.0 } }
+        LegOffset {
+            leg,
+            xtd_m,
+            along: if l > 0.0 { along_m / l } else { 0.0 },
+        }
     }
 
     pub fn contains(&self, p: EastNorth) -> bool {
@@ -75,11 +86,20 @@ pub struct Corridor {
 
 impl Corridor {
     pub fn new(route: &Route, plane: &LocalPlane) -> Self {
-        let pts: Vec<EastNorth> = route.waypoints.iter().map(|w| plane.to_local(w.position)).collect();
+        let pts: Vec<EastNorth> = route
+            .waypoints
+            .iter()
+            .map(|w| plane.to_local(w.position))
+            .collect();
         let legs: Vec<LegBox> = (1..pts.len())
             .map(|i| {
                 let (s, p) = route.leg_xtd_m(i);
-                LegBox { from: pts[i - 1], to: pts[i], starboard_m: s, port_m: p }
+                LegBox {
+                    from: pts[i - 1],
+                    to: pts[i],
+                    starboard_m: s,
+                    port_m: p,
+                }
             })
             .collect();
         let circles = pts
@@ -87,7 +107,11 @@ impl Corridor {
             .enumerate()
             .map(|(i, &c)| {
                 let adjacent = [i.checked_sub(1).and_then(|j| legs.get(j)), legs.get(i)];
-                let r = adjacent.into_iter().flatten().map(|l| l.starboard_m.max(l.port_m)).fold(f64::INFINITY, f64::min);
+                let r = adjacent
+                    .into_iter()
+                    .flatten()
+                    .map(|l| l.starboard_m.max(l.port_m))
+                    .fold(f64::INFINITY, f64::min);
                 (c, if r.is_finite() { r } else { 0.0 })
             })
             .collect();
@@ -95,7 +119,8 @@ impl Corridor {
     }
 
     pub fn contains(&self, p: EastNorth) -> bool {
-        self.legs.iter().any(|l| l.contains(p)) || self.circles.iter().any(|(c, r)| (p - *c).norm_m() <= *r)
+        self.legs.iter().any(|l| l.contains(p))
+            || self.circles.iter().any(|(c, r)| (p - *c).norm_m() <= *r)
     }
 
     /// The offset from the nearest leg (by distance to the segment).

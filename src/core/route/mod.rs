@@ -95,7 +95,10 @@ impl Route {
 
     /// Total length along the legs, metres (geodesic per leg).
     pub fn length_m(&self) -> f64 {
-        self.waypoints.windows(2).map(|w| crate::core::geo::distance_m(w[0].position, w[1].position)).sum()
+        self.waypoints
+            .windows(2)
+            .map(|w| crate::core::geo::distance_m(w[0].position, w[1].position))
+            .sum()
     }
 }
 

@@ -19,7 +19,10 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum ScenarioError {
     #[error("{file}: cannot read: {source}")]
-    Io { file: PathBuf, source: std::io::Error },
+    Io {
+        file: PathBuf,
+        source: std::io::Error,
+    },
     #[error("{file}: {reason}")]
     Toml { file: PathBuf, reason: String },
     #[error("{file}: {what}")]
@@ -30,25 +33,63 @@ pub enum ScenarioError {
     Chart(#[from] ChartError),
 }
 
-fn d_turn() -> f64 { 1.0 }
-fn d_accel() -> f64 { 0.05 }
-fn d_max_speed() -> f64 { 16.0 }
-fn d_length() -> f64 { 45.0 }
-fn d_sigma() -> f64 { 2.5 }
-fn d_tau() -> f64 { 60.0 }
-fn d_white() -> f64 { 1.0 }
-fn d_hdop() -> f32 { 0.9 }
-fn d_sats() -> u32 { 9 }
-fn d_spokes() -> u16 { 2048 }
-fn d_cells() -> usize { 1024 }
-fn d_rpm() -> f64 { 24.0 }
-fn d_range() -> f64 { 6.0 }
-fn d_beam() -> f64 { 1.8 }
-fn d_pulse() -> f64 { 40.0 }
-fn d_clutter() -> f64 { 0.5 }
-fn d_wind() -> f64 { 315.0 }
-fn d_noise() -> f64 { 10.0 }
-fn d_target_turn() -> f64 { 0.5 }
+fn d_turn() -> f64 {
+    1.0
+}
+fn d_accel() -> f64 {
+    0.05
+}
+fn d_max_speed() -> f64 {
+    16.0
+}
+fn d_length() -> f64 {
+    45.0
+}
+fn d_sigma() -> f64 {
+    2.5
+}
+fn d_tau() -> f64 {
+    60.0
+}
+fn d_white() -> f64 {
+    1.0
+}
+fn d_hdop() -> f32 {
+    0.9
+}
+fn d_sats() -> u32 {
+    9
+}
+fn d_spokes() -> u16 {
+    2048
+}
+fn d_cells() -> usize {
+    1024
+}
+fn d_rpm() -> f64 {
+    24.0
+}
+fn d_range() -> f64 {
+    6.0
+}
+fn d_beam() -> f64 {
+    1.8
+}
+fn d_pulse() -> f64 {
+    40.0
+}
+fn d_clutter() -> f64 {
+    0.5
+}
+fn d_wind() -> f64 {
+    315.0
+}
+fn d_noise() -> f64 {
+    10.0
+}
+fn d_target_turn() -> f64 {
+    0.5
+}
 
 /// Own ship.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -91,7 +132,13 @@ pub struct GnssSpec {
 }
 impl Default for GnssSpec {
     fn default() -> Self {
-        Self { sigma_m: d_sigma(), correlation_s: d_tau(), white_m: d_white(), hdop: d_hdop(), satellites: d_sats() }
+        Self {
+            sigma_m: d_sigma(),
+            correlation_s: d_tau(),
+            white_m: d_white(),
+            hdop: d_hdop(),
+            satellites: d_sats(),
+        }
     }
 }
 
@@ -125,7 +172,17 @@ pub struct RadarSpec {
 }
 impl Default for RadarSpec {
     fn default() -> Self {
-        Self { spokes: d_spokes(), cells: d_cells(), rpm: d_rpm(), range_nm: d_range(), beam_width_deg: d_beam(), pulse_length_m: d_pulse(), sea_clutter: d_clutter(), wind_from_deg: d_wind(), noise_level: d_noise() }
+        Self {
+            spokes: d_spokes(),
+            cells: d_cells(),
+            rpm: d_rpm(),
+            range_nm: d_range(),
+            beam_width_deg: d_beam(),
+            pulse_length_m: d_pulse(),
+            sea_clutter: d_clutter(),
+            wind_from_deg: d_wind(),
+            noise_level: d_noise(),
+        }
     }
 }
 
@@ -234,26 +291,54 @@ pub const LAND_CELL_M: f64 = 20.0;
 
 impl Scenario {
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { file: path.into(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            file: path.into(),
+            source,
+        })?;
         Self::parse(&text, path)
     }
 
     pub fn parse(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
-        let f: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Toml { file: path.into(), reason: one_line(&e.to_string()) })?;
-        let invalid = |what: String| ScenarioError::Invalid { file: path.into(), what };
+        let f: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Toml {
+            file: path.into(),
+            reason: one_line(&e.to_string()),
+        })?;
+        let invalid = |what: String| ScenarioError::Invalid {
+            file: path.into(),
+            what,
+        };
         let dir = path.parent().unwrap_or(Path::new("."));
         let route = read_rtz(&dir.join(&f.route))?;
         let coastline = Coastline::read_geojson(&dir.join(&f.coastline))?;
         let start = match &f.start_utc {
-            Some(s) => UtcTime::parse_iso(s).ok_or_else(|| invalid(format!("start_utc = \"{s}\" is not an ISO 8601 time")))?,
-            None => route.waypoints[0].scheduled_time().ok_or_else(|| invalid("no start_utc and the route's first waypoint has no ETD".into()))?,
+            Some(s) => UtcTime::parse_iso(s)
+                .ok_or_else(|| invalid(format!("start_utc = \"{s}\" is not an ISO 8601 time")))?,
+            None => route.waypoints[0].scheduled_time().ok_or_else(|| {
+                invalid("no start_utc and the route's first waypoint has no ETD".into())
+            })?,
         };
         let check = |name: &str, v: f64, lo: f64, hi: f64| -> Result<(), ScenarioError> {
-            if v.is_finite() && (lo..=hi).contains(&v) { Ok(()) } else { Err(invalid(format!("{name} = {v} is out of range ({lo} … {hi})"))) }
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(invalid(format!(
+                    "{name} = {v} is out of range ({lo} … {hi})"
+                )))
+            }
         };
         check("own_ship.length_m", f.own_ship.length_m, 2.0, 500.0)?;
-        check("own_ship.max_turn_rate_deg_s", f.own_ship.max_turn_rate_deg_s, 0.01, 10.0)?;
-        check("own_ship.max_accel_ms2", f.own_ship.max_accel_ms2, 0.001, 2.0)?;
+        check(
+            "own_ship.max_turn_rate_deg_s",
+            f.own_ship.max_turn_rate_deg_s,
+            0.01,
+            10.0,
+        )?;
+        check(
+            "own_ship.max_accel_ms2",
+            f.own_ship.max_accel_ms2,
+            0.001,
+            2.0,
+        )?;
         check("own_ship.max_speed_kn", f.own_ship.max_speed_kn, 1.0, 60.0)?;
         check("current.drift_kn", f.current.drift_kn, 0.0, 10.0)?;
         check("gnss.sigma_m", f.gnss.sigma_m, 0.0, 1000.0)?;
@@ -263,12 +348,19 @@ impl Scenario {
         check("radar.beam_width_deg", f.radar.beam_width_deg, 0.1, 30.0)?;
         check("radar.sea_clutter", f.radar.sea_clutter, 0.0, 1.0)?;
         if !(64..=8192).contains(&f.radar.spokes) || !(64..=4096).contains(&f.radar.cells) {
-            return Err(invalid(format!("radar.spokes = {} / radar.cells = {} out of range (64 … 8192 / 64 … 4096)", f.radar.spokes, f.radar.cells)));
+            return Err(invalid(format!(
+                "radar.spokes = {} / radar.cells = {} out of range (64 … 8192 / 64 … 4096)",
+                f.radar.spokes, f.radar.cells
+            )));
         }
 
         let lats: Vec<f64> = route.waypoints.iter().map(|w| w.position.lat_deg).collect();
         let lons: Vec<f64> = route.waypoints.iter().map(|w| w.position.lon_deg).collect();
-        let mid = |v: &[f64]| (v.iter().cloned().fold(f64::MAX, f64::min) + v.iter().cloned().fold(f64::MIN, f64::max)) / 2.0;
+        let mid = |v: &[f64]| {
+            (v.iter().cloned().fold(f64::MAX, f64::min)
+                + v.iter().cloned().fold(f64::MIN, f64::max))
+                / 2.0
+        };
         let plane = LocalPlane::new(LatLon::new(mid(&lats), mid(&lons)));
         let land = LandMask::new(&coastline, &plane, LAND_CELL_M);
         let corridor = Corridor::new(&route, &plane);
@@ -280,7 +372,9 @@ impl Scenario {
             let (a, b) = (&route.waypoints[i - 1], &route.waypoints[i]);
             let len = (plane.to_local(b.position) - plane.to_local(a.position)).norm_m();
             leg_speed_ms[i] = match (a.scheduled_time(), b.eta) {
-                (Some(ta), Some(tb)) if tb.seconds_since(ta) > 0.0 => (len / tb.seconds_since(ta)).clamp(1.5, max_ms),
+                (Some(ta), Some(tb)) if tb.seconds_since(ta) > 0.0 => {
+                    (len / tb.seconds_since(ta)).clamp(1.5, max_ms)
+                }
                 _ => max_ms * 0.8,
             };
         }
@@ -307,7 +401,12 @@ impl Scenario {
             check(&format!("{where_}.speed_kn"), t.speed_kn, 0.0, 60.0)?;
             let (position, course_deg) = match (&t.encounter, &t.position) {
                 (Some(e), None) => {
-                    check(&format!("{where_}.encounter.at_min"), e.at_min, 0.0, 24.0 * 60.0)?;
+                    check(
+                        &format!("{where_}.encounter.at_min"),
+                        e.at_min,
+                        0.0,
+                        24.0 * 60.0,
+                    )?;
                     let (own, own_course) = sc.planned_position(e.at_min * 60.0);
                     let course = wrap_360(own_course + e.from_rel_deg + 180.0);
                     let v = EastNorth::from_polar(t.speed_kn * KN_MS, course);
@@ -318,13 +417,24 @@ impl Scenario {
                 (None, Some(p)) => {
                     let ll = LatLon::new(p.lat, p.lon);
                     if !ll.is_valid() {
-                        return Err(invalid(format!("{where_}.position lat {} lon {} is out of range", p.lat, p.lon)));
+                        return Err(invalid(format!(
+                            "{where_}.position lat {} lon {} is out of range",
+                            p.lat, p.lon
+                        )));
                     }
                     (sc.plane.to_local(ll), p.course_deg)
                 }
-                _ => return Err(invalid(format!("{where_}: give exactly one of [encounter] or [position]"))),
+                _ => {
+                    return Err(invalid(format!(
+                        "{where_}: give exactly one of [encounter] or [position]"
+                    )));
+                }
             };
-            sc.targets.push(TargetStart { spec: t, position, course_deg });
+            sc.targets.push(TargetStart {
+                spec: t,
+                position,
+                course_deg,
+            });
         }
         Ok(sc)
     }
@@ -332,7 +442,12 @@ impl Scenario {
     /// Where own ship is planned to be `t_s` seconds after the start, and its course there:
     /// along the legs at the scheduled speeds.
     pub fn planned_position(&self, t_s: f64) -> (EastNorth, f64) {
-        let pts: Vec<EastNorth> = self.route.waypoints.iter().map(|w| self.plane.to_local(w.position)).collect();
+        let pts: Vec<EastNorth> = self
+            .route
+            .waypoints
+            .iter()
+            .map(|w| self.plane.to_local(w.position))
+            .collect();
         let mut left = t_s.max(0.0);
         for i in 1..pts.len() {
             let d = pts[i] - pts[i - 1];
@@ -348,5 +463,9 @@ impl Scenario {
 }
 
 fn one_line(s: &str) -> String {
-    s.lines().map(str::trim).filter(|l| !l.is_empty() && !l.chars().all(|c| c == '|' || c == '^' || c == ' ')).collect::<Vec<_>>().join(" ")
+    s.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.chars().all(|c| c == '|' || c == '^' || c == ' '))
+        .collect::<Vec<_>>()
+        .join(" ")
 }

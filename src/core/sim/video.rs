@@ -18,6 +18,7 @@
 
 use crate::core::chart::LandMask;
 use crate::core::geo::{EastNorth, wrap_180};
+use std::collections::VecDeque;
 
 /// One ship as the radar sees it at an instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,18 +66,34 @@ impl FastRng {
     }
 }
 
+/// One land ray: echo strength per cell and whether the cell is in shadow.
+#[derive(Debug, Clone)]
+struct Ray {
+    bearing_index: i64,
+    echo: Vec<f32>,
+    shadow: Vec<bool>,
+}
+
 /// Generates spokes.
 #[derive(Debug, Clone)]
 pub struct VideoGenerator {
     settings: VideoSettings,
     rng: FastRng,
+    /// Random bits not yet used by [`Self::exp`].
+    bits: u64,
+    bits_left: u32,
     exp_table: [f32; 256],
     clutter_mean: Vec<f32>,
+    /// Land echo by depth into the land, in cells.
+    depth_echo: Vec<f32>,
     land_echo: Vec<f32>,
-    shadow: Vec<bool>,
-    ray: Vec<f32>,
-    ray_shadow: Vec<bool>,
+    /// Recent land rays, by quantised bearing: a spoke's beam-width sides are its neighbours'
+    /// centre rays, so each spoke marches one new ray, not three.
+    rays: VecDeque<Ray>,
 }
+
+/// Bearing quantum of the land rays: one spoke of a 2048-spoke radar.
+const RAY_STEP_DEG: f64 = 360.0 / 2048.0;
 
 impl VideoGenerator {
     pub fn new(settings: VideoSettings, seed: u64) -> Self {
@@ -85,7 +102,17 @@ impl VideoGenerator {
             *e = -((i as f64 + 0.5) / 256.0).ln() as f32;
         }
         let n = settings.cells;
-        let mut g = Self { settings, rng: FastRng::new(seed), exp_table, clutter_mean: vec![0.0; n], land_echo: vec![0.0; n], shadow: vec![false; n], ray: vec![0.0; n], ray_shadow: vec![false; n] };
+        let mut g = Self {
+            settings,
+            rng: FastRng::new(seed),
+            bits: 0,
+            bits_left: 0,
+            exp_table,
+            clutter_mean: vec![0.0; n],
+            depth_echo: vec![0.0; n + 1],
+            land_echo: vec![0.0; n],
+            rays: VecDeque::new(),
+        };
         g.set_range(g.settings.range_m);
         g
     }
@@ -96,80 +123,149 @@ impl VideoGenerator {
 
     pub fn set_range(&mut self, range_m: f64) {
         self.settings.range_m = range_m;
+        self.rays.clear();
         let dr = range_m / self.settings.cells as f64;
         // After the radar's sensitivity-time control, clutter is a speckle of bounded mean close
         // in that falls off as r^-3, reaching about 1 km at sea state 3.
         let r0 = 300.0 + 1500.0 * self.settings.sea_clutter;
         for (j, m) in self.clutter_mean.iter_mut().enumerate() {
             let r = (j as f64 + 0.5) * dr;
-            let v = if r < 30.0 { 0.0 } else { 60.0 * self.settings.sea_clutter * (r0 / r).powi(3) };
+            let v = if r < 30.0 {
+                0.0
+            } else {
+                60.0 * self.settings.sea_clutter * (r0 / r).powi(3)
+            };
             *m = v.min(60.0) as f32;
+        }
+        // the face toward the antenna paints strongly and fades over a few hundred metres
+        for (k, e) in self.depth_echo.iter_mut().enumerate() {
+            *e = (40.0 + 200.0 * (-((k as f64 + 1.0) * dr / 350.0)).exp()) as f32;
         }
     }
 
     #[inline]
     fn exp(&mut self) -> f32 {
-        self.exp_table[(self.rng.next_u64() >> 56) as usize]
+        if self.bits_left == 0 {
+            self.bits = self.rng.next_u64();
+            self.bits_left = 8;
+        }
+        let i = (self.bits & 0xFF) as usize;
+        self.bits >>= 8;
+        self.bits_left -= 1;
+        self.exp_table[i]
     }
 
-    /// Marches one ray through the land mask into `self.ray` / `self.ray_shadow`.
-    fn march(&mut self, land: &LandMask, from: EastNorth, bearing_deg: f64) {
-        let dr = self.settings.range_m / self.settings.cells as f64;
-        let (s, c) = bearing_deg.to_radians().sin_cos();
-        let mut in_land = false;
-        let mut shadowed = false;
-        let mut depth_m = 0.0;
-        let mut face_gain = 1.0f32;
-        for j in 0..self.settings.cells {
-            let r = (j as f64 + 0.5) * dr;
-            let p = EastNorth::new(from.east_m + r * s, from.north_m + r * c);
-            let is_land = land.is_land(p);
+    /// Marches one ray through the land mask.
+    fn march(&self, land: &LandMask, from: EastNorth, bearing_index: i64) -> Ray {
+        let n = self.settings.cells;
+        let dr = self.settings.range_m / n as f64;
+        let (s, c) = (bearing_index as f64 * RAY_STEP_DEG).to_radians().sin_cos();
+        let inv = 1.0 / land.cell_m;
+        let (dx, dy) = (dr * s * inv, dr * c * inv);
+        let mut cx = (from.east_m - land.min.east_m) * inv + 0.5 * dx;
+        let mut cy = (from.north_m - land.min.north_m) * inv + 0.5 * dy;
+        let mut ray = Ray {
+            bearing_index,
+            echo: vec![0.0; n],
+            shadow: vec![false; n],
+        };
+        let (mut in_land, mut shadowed, mut depth, mut face_gain) = (false, false, 0usize, 1.0f32);
+        for j in 0..n {
+            let is_land = land.is_land_cell(cx, cy);
+            cx += dx;
+            cy += dy;
             if is_land && !in_land {
-                depth_m = 0.0;
+                depth = 0;
                 face_gain = if shadowed { 0.55 } else { 1.0 };
             }
             if !is_land && in_land {
                 shadowed = true;
             }
             in_land = is_land;
-            self.ray[j] = if is_land {
-                depth_m += dr;
-                face_gain * (40.0 + 200.0 * (-(depth_m / 350.0) as f32).exp())
-            } else {
-                0.0
-            };
-            self.ray_shadow[j] = shadowed || is_land;
+            if is_land {
+                ray.echo[j] = face_gain * self.depth_echo[depth.min(n)];
+                depth += 1;
+            }
+            ray.shadow[j] = shadowed || is_land;
         }
+        ray
+    }
+
+    fn ray(&mut self, land: &LandMask, from: EastNorth, bearing_index: i64) -> usize {
+        let b = bearing_index.rem_euclid(2048);
+        if let Some(i) = self.rays.iter().position(|r| r.bearing_index == b) {
+            return i;
+        }
+        let r = self.march(land, from, b);
+        if self.rays.len() >= 16 {
+            self.rays.pop_front();
+        }
+        self.rays.push_back(r);
+        self.rays.len() - 1
     }
 
     /// One spoke of `cells` samples at true `bearing_deg` from `antenna`.
-    pub fn spoke(&mut self, land: &LandMask, antenna: EastNorth, bearing_deg: f64, reflectors: &[Reflector], out: &mut Vec<u8>) {
+    pub fn spoke(
+        &mut self,
+        land: &LandMask,
+        antenna: EastNorth,
+        bearing_deg: f64,
+        reflectors: &[Reflector],
+        out: &mut Vec<u8>,
+    ) {
         let n = self.settings.cells;
         let dr = self.settings.range_m / n as f64;
         out.clear();
         out.resize(n, 0);
 
-        // land: centre ray decides the shadow; side rays widen the coast by the beam
-        self.land_echo.fill(0.0);
-        let third = self.settings.beam_width_deg / 3.0;
-        for (k, off) in [0.0, -third, third].into_iter().enumerate() {
-            self.march(land, antenna, bearing_deg + off);
-            let w = if k == 0 { 1.0 } else { 0.7 };
+        // land: the centre ray decides the shadow; the rays a third of a beam width either side
+        // (neighbouring spokes' centre rays, cached) widen the coast as the beam does
+        let centre = (bearing_deg / RAY_STEP_DEG).round() as i64;
+        let side = ((self.settings.beam_width_deg / 3.0) / RAY_STEP_DEG)
+            .round()
+            .max(1.0) as i64;
+        let (ic, il, ir) = (
+            self.ray(land, antenna, centre),
+            self.ray(land, antenna, centre - side),
+            self.ray(land, antenna, centre + side),
+        );
+        // the cache may have evicted a ray while adding the next: look them up again
+        let (ic, il, ir) = {
+            let find = |b: i64| {
+                self.rays
+                    .iter()
+                    .position(|r| r.bearing_index == b.rem_euclid(2048))
+            };
+            (
+                find(centre).unwrap_or(ic),
+                find(centre - side).unwrap_or(il),
+                find(centre + side).unwrap_or(ir),
+            )
+        };
+        {
+            let (c, l, r) = (&self.rays[ic], &self.rays[il], &self.rays[ir]);
             for j in 0..n {
-                self.land_echo[j] = self.land_echo[j].max(self.ray[j] * w);
-            }
-            if k == 0 {
-                self.shadow.copy_from_slice(&self.ray_shadow);
+                self.land_echo[j] = c.echo[j].max(0.7 * l.echo[j]).max(0.7 * r.echo[j]);
             }
         }
 
         // sea clutter, stronger upwind
-        let upwind = (1.0 + 0.6 * (bearing_deg - self.settings.wind_from_deg).to_radians().cos()) as f32;
+        let upwind = (1.0
+            + 0.6
+                * (bearing_deg - self.settings.wind_from_deg)
+                    .to_radians()
+                    .cos()) as f32;
         let noise = self.settings.noise_level as f32;
         for j in 0..n {
-            let clutter = if self.shadow[j] { 0.0 } else { self.clutter_mean[j] * upwind * self.exp() };
+            let clutter = if self.rays[ic].shadow[j] {
+                0.0
+            } else {
+                self.clutter_mean[j] * upwind * self.exp()
+            };
             let v = noise * self.exp() + clutter;
-            out[j] = v.max(self.land_echo[j] * (0.85 + 0.15 * self.exp().min(1.0))).min(255.0) as u8;
+            out[j] = v
+                .max(self.land_echo[j] * (0.85 + 0.15 * self.exp().min(1.0)))
+                .min(255.0) as u8;
         }
 
         // targets
@@ -191,17 +287,22 @@ impl VideoGenerator {
             if gain < 0.02 {
                 continue;
             }
-            let half_along = 0.5 * (t.length_m * ca + t.beam_m * sa) + 0.5 * self.settings.pulse_length_m;
+            let half_along =
+                0.5 * (t.length_m * ca + t.beam_m * sa) + 0.5 * self.settings.pulse_length_m;
             let j0 = (((range - half_along) / dr).floor().max(0.0)) as usize;
             let j1 = (((range + half_along) / dr).ceil() as usize).min(n);
             let centre_cell = ((range / dr) as usize).min(n - 1);
-            if self.shadow[centre_cell] {
+            if self.rays[ic].shadow[centre_cell] {
                 continue;
             }
-            let amp = (110.0 + 140.0 * (t.length_m / 120.0).min(1.0).sqrt()) * (0.55 + 0.45 * t.fluctuation) * gain;
+            let amp = (110.0 + 140.0 * (t.length_m / 120.0).min(1.0).sqrt())
+                * (0.55 + 0.45 * t.fluctuation)
+                * gain;
             for (j, o) in out.iter_mut().enumerate().take(j1).skip(j0) {
                 let r = (j as f64 + 0.5) * dr;
-                let edge = ((half_along - (r - range).abs()) / (0.5 * self.settings.pulse_length_m).max(dr)).clamp(0.0, 1.0);
+                let edge = ((half_along - (r - range).abs())
+                    / (0.5 * self.settings.pulse_length_m).max(dr))
+                .clamp(0.0, 1.0);
                 let v = (amp * (0.3 + 0.7 * edge)) as f32 * (0.9 + 0.1 * self.exp().min(1.0));
                 *o = (*o as f32).max(v).min(255.0) as u8;
             }
