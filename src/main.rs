@@ -217,12 +217,7 @@ fn relpos(
         dmax_m: dmax,
         bits: half,
     };
-    let uniform = PolarQuantiser {
-        levels_m: uniform_levels(dmax, m),
-        bearing_bits: n,
-        max_range_m: dmax,
-        label: "polar uniform".into(),
-    };
+    let uniform = PolarQuantiser::new(uniform_levels(dmax, m), n, dmax, "polar uniform");
     let table =
         lookout::core::relpos::study::mse_table(&[&grid, &uniform, &format], dmax, samples, 1);
     println!(

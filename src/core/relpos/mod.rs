@@ -58,14 +58,84 @@ pub struct PolarQuantiser {
     /// Targets farther than this are not sent (Dmax).
     pub max_range_m: f64,
     pub label: String,
+    index: LevelIndex,
+    step_deg: f64,
+    inv_step: f64,
+    max_ok_m: f64,
+}
+
+/// Buckets over the level range, each naming the last level at or below its start, so the
+/// nearest level is found in O(1) on average instead of by binary search.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct LevelIndex {
+    lo: f64,
+    inv_width: f64,
+    first: Vec<u32>,
+}
+
+const BUCKETS: usize = 4096;
+
+impl LevelIndex {
+    fn new(levels: &[f64]) -> Self {
+        let (lo, hi) = (levels[0], *levels.last().unwrap_or(&levels[0]));
+        if !(hi > lo) {
+            return Self {
+                lo,
+                inv_width: 0.0,
+                first: vec![0],
+            };
+        }
+        let w = (hi - lo) / BUCKETS as f64;
+        let first = (0..BUCKETS)
+            .map(|b| (levels.partition_point(|&a| a <= lo + b as f64 * w).max(1) - 1) as u32)
+            .collect();
+        Self {
+            lo,
+            inv_width: 1.0 / w,
+            first,
+        }
+    }
+
+    #[inline]
+    fn nearest(&self, levels: &[f64], x: f64) -> usize {
+        let b = ((x - self.lo) * self.inv_width).max(0.0) as usize;
+        let mut k = self.first[b.min(self.first.len() - 1)] as usize;
+        while k + 1 < levels.len() && levels[k + 1] <= x {
+            k += 1;
+        }
+        // nearest of k and k + 1, without a data-dependent branch
+        let next = (k + 1).min(levels.len() - 1);
+        k + ((levels[next] - x < x - levels[k]) as usize & (next > k) as usize)
+    }
 }
 
 impl PolarQuantiser {
+    pub fn new(
+        levels_m: Vec<f64>,
+        bearing_bits: u32,
+        max_range_m: f64,
+        label: impl Into<String>,
+    ) -> Self {
+        let index = LevelIndex::new(&levels_m);
+        let step_deg = 360.0 / (1u64 << bearing_bits) as f64;
+        Self {
+            levels_m,
+            bearing_bits,
+            max_range_m,
+            label: label.into(),
+            index,
+            step_deg,
+            inv_step: 1.0 / step_deg,
+            max_ok_m: max_range_m * (1.0 + 1e-12),
+        }
+    }
+
     pub fn bearing_step_deg(&self) -> f64 {
-        360.0 / (1u64 << self.bearing_bits) as f64
+        self.step_deg
     }
 
     /// (distance index, bearing index) for a target at `range_m`, `bearing_deg`.
+    #[inline]
     pub fn encode_polar(&self, range_m: f64, bearing_deg: f64) -> Option<(u32, u32)> {
         if !(range_m.is_finite() && bearing_deg.is_finite())
             || range_m < 0.0
@@ -73,17 +143,32 @@ impl PolarQuantiser {
         {
             return None;
         }
-        let nb = 1u64 << self.bearing_bits;
-        let step = self.bearing_step_deg();
-        let j = ((bearing_deg.rem_euclid(360.0) / step).round() as u64 % nb) as u32;
-        let delta = (bearing_deg - j as f64 * step).to_radians();
-        let projected = range_m * delta.cos();
-        Some((nearest_level(&self.levels_m, projected) as u32, j))
+        let nb = 1i64 << self.bearing_bits;
+        let step = self.step_deg;
+        // round half up by offset and truncation: f64::round is a library call on baseline x86-64
+        const OFFSET: f64 = 1_048_576.0;
+        let jj = (bearing_deg * self.inv_step + 0.5 + OFFSET) as i64 - OFFSET as i64;
+        let delta = (bearing_deg - jj as f64 * step).to_radians();
+        // |δ| ≤ half a bearing step: cos δ to 1e-14 without calling cos
+        let d2 = delta * delta;
+        let projected = range_m * (1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 / 720.0)));
+        let j = (jj & (nb - 1)) as u32;
+        if !(delta.abs() < 0.8) {
+            // bearing far outside ±360°: fall back to the exact form
+            let j = ((bearing_deg.rem_euclid(360.0) / step).round() as i64 & (nb - 1)) as u32;
+            let delta = (bearing_deg - j as f64 * step).to_radians();
+            return Some((
+                self.index.nearest(&self.levels_m, range_m * delta.cos()) as u32,
+                j,
+            ));
+        }
+        Some((self.index.nearest(&self.levels_m, projected) as u32, j))
     }
 
+    #[inline]
     pub fn decode_polar(&self, range_index: u32, bearing_index: u32) -> (f64, f64) {
         let r = self.levels_m[(range_index as usize).min(self.levels_m.len() - 1)];
-        (r, bearing_index as f64 * self.bearing_step_deg())
+        (r, bearing_index as f64 * self.step_deg)
     }
 
     /// Half the width of the level interval that holds `range_m` (for error bounds).
@@ -105,20 +190,6 @@ impl Quantiser for PolarQuantiser {
     }
     fn name(&self) -> String {
         self.label.clone()
-    }
-}
-
-/// Index of the level nearest to `x` in sorted `levels`.
-fn nearest_level(levels: &[f64], x: f64) -> usize {
-    let k = levels.partition_point(|&a| a < x);
-    if k == 0 {
-        0
-    } else if k == levels.len() {
-        levels.len() - 1
-    } else if x - levels[k - 1] <= levels[k] - x {
-        k - 1
-    } else {
-        k
     }
 }
 
@@ -181,12 +252,12 @@ impl RelPosFormat {
             range_bits,
             bearing_bits,
             alpha,
-            quantiser: PolarQuantiser {
-                levels_m: levels,
+            quantiser: PolarQuantiser::new(
+                levels,
                 bearing_bits,
-                max_range_m: dmax_m,
-                label: format!("polar LUT (alpha {alpha:.4})"),
-            },
+                dmax_m,
+                format!("polar LUT (alpha {alpha:.4})"),
+            ),
         })
     }
 
@@ -222,12 +293,14 @@ impl RelPosFormat {
     }
 
     /// The K-bit code (distance index in the high M bits), or `None` beyond Dmax.
+    #[inline]
     pub fn encode(&self, range_m: f64, bearing_deg: f64) -> Option<u32> {
         let (i, j) = self.quantiser.encode_polar(range_m, bearing_deg)?;
         Some((i << self.bearing_bits) | j)
     }
 
     /// (range m, bearing °) of a code.
+    #[inline]
     pub fn decode(&self, code: u32) -> (f64, f64) {
         let j = code & ((1u32 << self.bearing_bits) - 1);
         let i = (code >> self.bearing_bits) & ((1u32 << self.range_bits) - 1);

@@ -22,12 +22,7 @@ pub fn study_report(
 ) -> Result<(String, MseTable), String> {
     let (m, n) = (8u32, 8u32);
     let grid = LatLonGrid { dmax_m, bits: 8 };
-    let uniform = PolarQuantiser {
-        levels_m: uniform_levels(dmax_m, m),
-        bearing_bits: n,
-        max_range_m: dmax_m,
-        label: "polar uniform".into(),
-    };
+    let uniform = PolarQuantiser::new(uniform_levels(dmax_m, m), n, dmax_m, "polar uniform");
     let fig3 = RelPosFormat::new(dmax_m, m, n, FIG3_ALPHA).map_err(|e| e.to_string())?;
     let mut r = String::new();
     let _ = writeln!(r, "# Relative-position format: the study (seed 001)\n");
@@ -85,7 +80,7 @@ pub fn study_report(
         );
         let _ = writeln!(
             r,
-            "{} reports of {} vessels read, {} rows skipped ({}). Every minute each vessel in turn is own ship: {} ranges in all, {} ({:.1} %) within Dmax.",
+            "{} reports of {} vessels read, {} row(s) skipped ({}). Every minute each vessel in turn is own ship: {} ranges in all, {} ({:.1} %) within Dmax.",
             tracks.reports.len(),
             tracks
                 .reports

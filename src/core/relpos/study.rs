@@ -139,12 +139,7 @@ pub fn analytic_mse_latlon(dmax_m: f64, bits: u32) -> f64 {
 
 /// MSE of a polar level set for given (range, bearing-offset) pairs.
 fn mse_for(levels: &[f64], bearing_bits: u32, pairs: &[(f64, f64)]) -> f64 {
-    let q = PolarQuantiser {
-        levels_m: levels.to_vec(),
-        bearing_bits,
-        max_range_m: f64::INFINITY,
-        label: String::new(),
-    };
+    let q = PolarQuantiser::new(levels.to_vec(), bearing_bits, f64::INFINITY, String::new());
     let mut s = 0.0;
     for &(d, b) in pairs {
         if let Some((e, n)) = q.quantise(d * b.sin(), d * b.cos()) {

@@ -134,12 +134,7 @@ proptest! {
 
 #[test]
 fn uniform_schemes_match_their_analytic_mse_within_2_percent() {
-    let polar = PolarQuantiser {
-        levels_m: uniform_levels(1000.0, 8),
-        bearing_bits: 8,
-        max_range_m: 1000.0,
-        label: "u".into(),
-    };
+    let polar = PolarQuantiser::new(uniform_levels(1000.0, 8), 8, 1000.0, "u");
     let grid = LatLonGrid {
         dmax_m: 1000.0,
         bits: 8,
@@ -164,12 +159,7 @@ fn uniform_schemes_match_their_analytic_mse_within_2_percent() {
 #[test]
 fn figure_3_ordering_holds() {
     let lut = RelPosFormat::new(1000.0, 8, 8, FIG3_ALPHA).unwrap();
-    let polar = PolarQuantiser {
-        levels_m: uniform_levels(1000.0, 8),
-        bearing_bits: 8,
-        max_range_m: 1000.0,
-        label: "u".into(),
-    };
+    let polar = PolarQuantiser::new(uniform_levels(1000.0, 8), 8, 1000.0, "u");
     let grid = LatLonGrid {
         dmax_m: 1000.0,
         bits: 8,
