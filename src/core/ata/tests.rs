@@ -1,0 +1,497 @@
+use super::associate::{Association, hungarian};
+use super::imo::*;
+use super::*;
+use crate::core::geo::NM_M;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal, Poisson};
+
+fn plot_at(t: UtcTime, own: EastNorth, p: EastNorth) -> Plot {
+    let rel = p - own;
+    Plot {
+        time: t,
+        range_m: rel.norm_m(),
+        bearing_deg: rel.bearing_deg(),
+        amplitude: 200.0,
+        range_extent_m: 50.0,
+        bearing_extent_deg: 1.0,
+        antenna: own,
+    }
+}
+
+#[test]
+fn life_of_a_track_input_tentative_firm_lost_deleted() {
+    let mut tr = Tracker::new(TrackerConfig::default());
+    let own = OwnMotion {
+        position: EastNorth::default(),
+        velocity: EastNorth::default(),
+    };
+    let t0 = UtcTime::from_seconds(1e9);
+    let target = |k: u32| EastNorth::new(2000.0 + 5.0 * 2.5 * k as f64, 3000.0);
+    let mut confirmed_at = None;
+    for k in 0..10 {
+        let ev = tr.step(
+            &[plot_at(
+                t0.plus_seconds(2.5 * k as f64),
+                own.position,
+                target(k),
+            )],
+            &own,
+        );
+        if ev.contains(&TrackEvent::Confirmed { id: 1 }) {
+            confirmed_at = Some(k);
+        }
+    }
+    assert_eq!(confirmed_at, Some(4), "firm on the fifth hit");
+    assert_eq!(tr.tracks().len(), 1);
+    let r = tr.reports(t0.plus_seconds(22.5), &own)[0].clone();
+    assert!(
+        (r.speed_kn - 5.0 / KN_MS).abs() < 0.05 && (r.course_deg - 90.0).abs() < 0.5,
+        "{r:?}"
+    );
+    // four scans without a plot: lost (reported once), then deleted
+    let mut lost_at = None;
+    for k in 10..16 {
+        let ev = tr.step(&[], &own);
+        if ev.contains(&TrackEvent::Lost { id: 1 }) {
+            lost_at = Some(k);
+            assert_eq!(tr.tracks()[0].status, TrackStatus::Lost);
+        }
+        let _ = k;
+    }
+    assert_eq!(lost_at, Some(13), "lost after the fourth missed scan");
+    assert!(tr.tracks().is_empty(), "deleted after being reported lost");
+    // a single stray plot makes an input track that is dropped when nothing follows
+    tr.step(
+        &[plot_at(
+            t0.plus_seconds(100.0),
+            own.position,
+            EastNorth::new(-5000.0, 0.0),
+        )],
+        &own,
+    );
+    for _ in 0..3 {
+        tr.step(&[], &own);
+    }
+    assert!(tr.tracks().is_empty());
+    // the history ring keeps the past plots
+    let mut tr = Tracker::new(TrackerConfig {
+        history_len: 5,
+        ..TrackerConfig::default()
+    });
+    for k in 0..12 {
+        tr.step(
+            &[plot_at(
+                t0.plus_seconds(2.5 * k as f64),
+                own.position,
+                target(k),
+            )],
+            &own,
+        );
+    }
+    assert_eq!(tr.tracks()[0].history.len(), 5);
+    assert!((tr.tracks()[0].history.back().unwrap().1 - target(11)).norm_m() < 1e-6);
+}
+
+#[test]
+fn gates_shrink_with_hits_and_grow_with_misses() {
+    let mut tr = Tracker::new(TrackerConfig::default());
+    let own = OwnMotion {
+        position: EastNorth::default(),
+        velocity: EastNorth::default(),
+    };
+    let t0 = UtcTime::from_seconds(1e9);
+    for k in 0..6 {
+        tr.step(
+            &[plot_at(
+                t0.plus_seconds(2.5 * k as f64),
+                own.position,
+                EastNorth::new(0.0, 4000.0),
+            )],
+            &own,
+        );
+    }
+    assert_eq!(tr.tracks()[0].gate_step, 9 - 5);
+    tr.step(&[], &own);
+    assert_eq!(tr.tracks()[0].gate_step, 9 - 4);
+}
+
+/// IEC 62388 / MSC.64(67) accuracy: the four scenarios, 1 and 3 minutes, 100 runs each.
+/// Every figure inside its limit, or — where even the ideal estimator cannot reach it with
+/// these errors — within 10 % of the ideal estimator.
+#[test]
+fn imo_scenarios_meet_the_accuracy_limits() {
+    let config = config_for_imo();
+    let mut report = String::from("scenario min | figure | tracker p95 | ideal p95 | limit\n");
+    let mut failures = Vec::new();
+    for sc in &SCENARIOS {
+        for minutes in [1u32, 3] {
+            let (tr, id, held) = evaluate(sc, minutes, 100, &config);
+            assert_eq!(
+                held, 100,
+                "scenario {} at {minutes} min: the track was not held in every run",
+                sc.number
+            );
+            let lim = limits(sc.number, minutes);
+            let lims = [
+                Some(lim.rel_course_deg),
+                Some(lim.rel_speed_kn),
+                lim.cpa_nm,
+                lim.tcpa_min,
+                lim.true_course_deg,
+                lim.true_speed_kn,
+            ];
+            for k in 0..6 {
+                let Some(l) = lims[k] else { continue };
+                if minutes == 1 && k >= 3 {
+                    continue;
+                }
+                report.push_str(&format!(
+                    "{} {} | {} | {:.3} | {:.3} | {l}\n",
+                    sc.number,
+                    minutes,
+                    Errors::NAMES[k],
+                    tr[k],
+                    id[k]
+                ));
+                let ok = tr[k] <= l || tr[k] <= 1.1 * id[k];
+                if !ok {
+                    failures.push(format!(
+                        "scenario {} {minutes} min {}: tracker {:.3}, ideal {:.3}, limit {l}",
+                        sc.number,
+                        Errors::NAMES[k],
+                        tr[k],
+                        id[k]
+                    ));
+                }
+            }
+        }
+    }
+    eprintln!("{report}");
+    assert!(failures.is_empty(), "{}\n{report}", failures.join("\n"));
+}
+
+/// A target that turns 45°: trend within 1 min and prediction within 3 min of the turn
+/// (MSC.192(79) generic limits, or 10 % of a least-squares fit on the plots after the turn).
+#[test]
+fn follows_a_45_degree_turn() {
+    let config = config_for_imo();
+    let runs = 50;
+    let (mut e1, mut e3, mut i1, mut i3) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for seed in 0..runs {
+        let mut em = ErrorModel::new(seed + 5000, 1.0);
+        let own_v_true = EastNorth::from_polar(10.0 * KN_MS, 0.0);
+        let own_v = em.own_velocity(0.0, 10.0);
+        let mut tracker = Tracker::new(config.clone());
+        let t0 = UtcTime::from_seconds(1.78e9);
+        // target 3 NM ahead-starboard, 15 kn on 270, turns 45° to port at 1°/s after 4 min
+        let mut pos = EastNorth::from_polar(3.0 * NM_M, 30.0);
+        let mut course = 270.0f64;
+        let (turn_start, turn_end) = (240.0, 285.0);
+        let mut post = Vec::new();
+        let mut id_before_turn = None;
+        for k in 0..=((turn_end + 180.0) / 2.5) as usize {
+            let t = k as f64 * 2.5;
+            let own_true = own_v_true * t;
+            let antenna = own_v * t;
+            let (r, b) = em.measure(pos - own_true, course, 200.0, 0.0, t);
+            let p = Plot {
+                time: t0.plus_seconds(t),
+                range_m: r,
+                bearing_deg: b,
+                amplitude: 200.0,
+                range_extent_m: 200.0,
+                bearing_extent_deg: 1.0,
+                antenna,
+            };
+            if t >= turn_end {
+                post.push((t, p.position() - antenna));
+            }
+            tracker.step(
+                &[p],
+                &OwnMotion {
+                    position: antenna,
+                    velocity: own_v,
+                },
+            );
+            if (t - turn_start).abs() < 1e-9 {
+                id_before_turn = tracker
+                    .tracks()
+                    .iter()
+                    .find(|tr| tr.status == TrackStatus::Firm)
+                    .map(|tr| tr.id);
+            }
+            for (after, errs, ideal) in [(60.0, &mut e1, &mut i1), (180.0, &mut e3, &mut i3)] {
+                if (t - (turn_end + after)).abs() < 1e-9 {
+                    let own = OwnMotion {
+                        position: antenna,
+                        velocity: own_v,
+                    };
+                    let rep = tracker
+                        .reports(t0.plus_seconds(t), &own)
+                        .into_iter()
+                        .find(|r| r.status == TrackStatus::Firm)
+                        .expect("track held through the turn");
+                    assert_eq!(
+                        Some(rep.id),
+                        id_before_turn,
+                        "the same track, not a new one, follows the turn"
+                    );
+                    let tv = EastNorth::from_polar(15.0 * KN_MS, course);
+                    let truth_rel_v = tv - own_v_true;
+                    errs.push((
+                        angle_error_deg(rep.rel_course_deg, truth_rel_v.bearing_deg()),
+                        (rep.rel_speed_kn - truth_rel_v.norm_m() / KN_MS).abs(),
+                    ));
+                    let (_, lv) = least_squares_line(&post, t);
+                    ideal.push((
+                        angle_error_deg(lv.bearing_deg(), truth_rel_v.bearing_deg()),
+                        (lv.norm_m() - truth_rel_v.norm_m()).abs() / KN_MS,
+                    ));
+                }
+            }
+            let dt = 2.5;
+            if t >= turn_start && t < turn_end {
+                course -= 1.0 * dt;
+            }
+            pos = pos + EastNorth::from_polar(15.0 * KN_MS * dt, course);
+        }
+    }
+    let p95 = |v: &Vec<(f64, f64)>, k: usize| {
+        let mut x: Vec<f64> = v.iter().map(|e| if k == 0 { e.0 } else { e.1 }).collect();
+        x.sort_by(|a, b| a.total_cmp(b));
+        x[(x.len() * 95).div_ceil(100) - 1]
+    };
+    let (c1, s1, c3, s3) = (p95(&e1, 0), p95(&e1, 1), p95(&e3, 0), p95(&e3, 1));
+    let (ic1, is1, ic3, is3) = (p95(&i1, 0), p95(&i1, 1), p95(&i3, 0), p95(&i3, 1));
+    eprintln!(
+        "after the turn: 1 min rel course {c1:.2}° (ideal {ic1:.2}) rel speed {s1:.2} kn (ideal {is1:.2}); 3 min rel course {c3:.2}° (ideal {ic3:.2}) rel speed {s3:.2} kn (ideal {is3:.2})"
+    );
+    assert!(c1 <= 11.0 || c1 <= 1.1 * ic1, "trend course {c1}");
+    // MSC.192: "1.5 kn or 10 %, whichever is greater"; the relative speed after the turn is 17.4 kn
+    let rel_kn = (EastNorth::from_polar(15.0 * KN_MS, 225.0)
+        - EastNorth::from_polar(10.0 * KN_MS, 0.0))
+    .norm_m()
+        / KN_MS;
+    assert!(
+        s1 <= (1.5f64).max(0.1 * rel_kn) || s1 <= 1.1 * is1,
+        "trend speed {s1}"
+    );
+    assert!(c3 <= 3.0 || c3 <= 1.1 * ic3, "prediction course {c3}");
+    assert!(
+        s3 <= (0.8f64).max(0.01 * rel_kn) || s3 <= 1.1 * is3,
+        "prediction speed {s3}"
+    );
+}
+
+/// OSPA distance (c, p = 1) between truth and estimated positions.
+pub fn ospa(truth: &[EastNorth], est: &[EastNorth], c: f64) -> f64 {
+    let (m, n) = (truth.len(), est.len());
+    if m == 0 && n == 0 {
+        return 0.0;
+    }
+    if m == 0 || n == 0 {
+        return c;
+    }
+    let (rows, cols, flip) = if m <= n {
+        (truth, est, false)
+    } else {
+        (est, truth, true)
+    };
+    let _ = flip;
+    let cost: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|a| cols.iter().map(|b| (*a - *b).norm_m().min(c)).collect())
+        .collect();
+    let asg = hungarian(&cost);
+    let sum: f64 = asg
+        .iter()
+        .enumerate()
+        .map(|(i, j)| j.map(|j| cost[i][j]).unwrap_or(c))
+        .sum();
+    (sum + c * (m.max(n) - m.min(n)) as f64) / m.max(n) as f64
+}
+
+struct ClutterResult {
+    mean_ospa_m: f64,
+    worst_tracked_fraction: f64,
+    false_firm_tracks: usize,
+    swapped: bool,
+}
+
+/// 20 targets, 50 Poisson clutter plots per scan, Pd 0.9, 10 minutes; two of the targets cross
+/// at 0.3 NM.
+fn clutter_run(how: Association, seed: u64) -> ClutterResult {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let own_v = EastNorth::from_polar(10.0 * KN_MS, 0.0);
+    let scan = 2.5;
+    let scans = 240;
+    let mut targets: Vec<(EastNorth, EastNorth)> = Vec::new();
+    // the crossing pair: at minute 5 they pass 0.3 NM apart, 2 NM east of own ship
+    let meet = own_v * 300.0 + EastNorth::new(2.0 * NM_M, 0.0);
+    for (course, side) in [(45.0f64, 0.15), (135.0, -0.15)] {
+        let v = EastNorth::from_polar(12.0 * KN_MS, course);
+        let p = meet + EastNorth::new(0.0, side * NM_M) - v * 300.0;
+        targets.push((p, v));
+    }
+    while targets.len() < 20 {
+        let r = rng.random_range(1.0..4.0) * NM_M;
+        let b = rng.random_range(0.0..360.0);
+        let v = EastNorth::from_polar(
+            rng.random_range(4.0..20.0) * KN_MS,
+            rng.random_range(0.0..360.0),
+        );
+        targets.push((EastNorth::from_polar(r, b), v));
+    }
+    let mut tracker = Tracker::new(TrackerConfig {
+        association: how,
+        sigma_range_m: 20.0,
+        sigma_bearing_deg: 0.2,
+        sigma_glint_m: 10.0,
+        clutter_per_gate: 0.02,
+        ..TrackerConfig::default()
+    });
+    let poisson = Poisson::new(50.0).unwrap();
+    let (nr, nb) = (
+        Normal::new(0.0, 20.0).unwrap(),
+        Normal::new(0.0, 0.2).unwrap(),
+    );
+    let t0 = UtcTime::from_seconds(1.78e9);
+    let mut ospa_sum = 0.0;
+    let mut ospa_n = 0;
+    let mut tracked = vec![0u32; targets.len()];
+    let mut counted = 0u32;
+    let mut near_truth: std::collections::HashMap<u32, (u32, u32)> =
+        std::collections::HashMap::new();
+    let mut pair_ids = [[None; 2]; 2];
+    for k in 0..scans {
+        let t = k as f64 * scan;
+        let own = own_v * t;
+        let truth: Vec<EastNorth> = targets.iter().map(|(p, v)| *p + *v * t).collect();
+        let mut plots = Vec::new();
+        for p in &truth {
+            if rng.random::<f64>() < 0.9 {
+                let rel = *p - own;
+                let mut pl = plot_at(t0.plus_seconds(t), own, *p);
+                pl.range_m = rel.norm_m() + nr.sample(&mut rng);
+                pl.bearing_deg = rel.bearing_deg() + nb.sample(&mut rng);
+                plots.push(pl);
+            }
+        }
+        for _ in 0..poisson.sample(&mut rng) as usize {
+            let c = own
+                + EastNorth::from_polar(
+                    6.0 * NM_M * rng.random::<f64>().sqrt(),
+                    rng.random_range(0.0..360.0),
+                );
+            plots.push(plot_at(t0.plus_seconds(t), own, c));
+        }
+        // the radar reports plots in azimuth order, not truth-first
+        plots.sort_by(|a, b| a.bearing_deg.total_cmp(&b.bearing_deg));
+        let om = OwnMotion {
+            position: own,
+            velocity: own_v,
+        };
+        tracker.step(&plots, &om);
+        let firm: Vec<TrackReport> = tracker
+            .reports(t0.plus_seconds(t), &om)
+            .into_iter()
+            .filter(|r| r.status == TrackStatus::Firm)
+            .collect();
+        for r in &firm {
+            let e = near_truth.entry(r.id).or_default();
+            e.1 += 1;
+            if truth.iter().any(|p| (*p - r.position).norm_m() < 300.0) {
+                e.0 += 1;
+            }
+        }
+        if t >= 60.0 {
+            counted += 1;
+            for (i, p) in truth.iter().enumerate() {
+                if firm.iter().any(|r| (*p - r.position).norm_m() < 250.0) {
+                    tracked[i] += 1;
+                }
+            }
+            let est: Vec<EastNorth> = firm.iter().map(|r| r.position).collect();
+            ospa_sum += ospa(&truth, &est, 500.0);
+            ospa_n += 1;
+        }
+        for (slot, at) in [(0usize, 180.0), (1, 480.0)] {
+            if (t - at).abs() < 1e-9 {
+                for i in 0..2 {
+                    pair_ids[slot][i] = firm
+                        .iter()
+                        .min_by(|a, b| {
+                            (a.position - truth[i])
+                                .norm_m()
+                                .total_cmp(&(b.position - truth[i]).norm_m())
+                        })
+                        .map(|r| r.id);
+                }
+            }
+        }
+    }
+    ClutterResult {
+        mean_ospa_m: ospa_sum / ospa_n as f64,
+        worst_tracked_fraction: tracked
+            .iter()
+            .map(|&n| n as f64 / counted as f64)
+            .fold(1.0, f64::min),
+        false_firm_tracks: near_truth
+            .values()
+            .filter(|(near, total)| *total >= 3 && (*near as f64) < 0.5 * *total as f64)
+            .count(),
+        swapped: pair_ids[0] != pair_ids[1] || pair_ids[0][0].is_none(),
+    }
+}
+
+/// Clutter: every target tracked, no swap in the crossing, at most one false firm track in
+/// 10 minutes, for the default association. All five are run on the same 10 seeded scenes;
+/// the default must be the most accurate (lowest mean OSPA, c = 500 m, p = 1) of those that
+/// meet the requirements (within 1 %), with no more false firm tracks than any of them.
+#[test]
+fn tracks_twenty_targets_in_clutter() {
+    let mut rows = Vec::new();
+    for how in Association::ALL {
+        let r: Vec<ClutterResult> = (0..10).map(|s| clutter_run(how, 100 + s)).collect();
+        let ospa = r.iter().map(|x| x.mean_ospa_m).sum::<f64>() / r.len() as f64;
+        let worst = r
+            .iter()
+            .map(|x| x.worst_tracked_fraction)
+            .fold(1.0, f64::min);
+        let false_max = r.iter().map(|x| x.false_firm_tracks).max().unwrap();
+        let swaps = r.iter().filter(|x| x.swapped).count();
+        eprintln!(
+            "{how:?}: mean OSPA {ospa:.1} m, worst target tracked {:.0} % of scans, false firm tracks per 10 min (worst run) {false_max}, runs with a swap {swaps}",
+            100.0 * worst
+        );
+        rows.push((how, ospa, worst, false_max, swaps));
+    }
+    let default = rows.iter().find(|r| r.0 == Association::default()).unwrap();
+    assert!(
+        default.2 >= 0.9,
+        "a target was tracked in only {:.0} % of scans",
+        100.0 * default.2
+    );
+    assert!(
+        default.3 <= 1,
+        "{} false firm tracks in 10 minutes",
+        default.3
+    );
+    assert_eq!(default.4, 0, "track swap in the crossing");
+    // the default: within 1 % of the best mean OSPA among those that pass, and no more false
+    // firm tracks than any of them (GNN; see BENCHMARKS.md)
+    let passing: Vec<_> = rows
+        .iter()
+        .filter(|r| r.2 >= 0.9 && r.3 <= 1 && r.4 == 0)
+        .collect();
+    let best = passing.iter().map(|r| r.1).fold(f64::MAX, f64::min);
+    assert!(
+        default.1 <= 1.01 * best,
+        "the default association is not among the most accurate: {rows:?}"
+    );
+    assert!(
+        passing.iter().all(|r| default.3 <= r.3),
+        "another association has fewer false tracks: {rows:?}"
+    );
+}
