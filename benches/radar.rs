@@ -23,8 +23,7 @@ fn scenario() -> Scenario {
 fn ten_ships(antenna: EastNorth) -> Vec<Reflector> {
     (0..10)
         .map(|i| Reflector {
-            position: antenna
-                + EastNorth::from_polar(600.0 + 450.0 * i as f64, 36.0 * i as f64 + 10.0),
+            position: antenna + EastNorth::from_polar(600.0 + 450.0 * i as f64, 36.0 * i as f64 + 10.0),
             heading_deg: 17.0 * i as f64,
             length_m: 20.0 + 20.0 * i as f64,
             beam_m: 8.0 + 2.0 * i as f64,
@@ -53,23 +52,14 @@ fn video(c: &mut Criterion) {
             7,
         );
         let mut out = Vec::with_capacity(1024);
-        g.bench_function(
-            format!("revolution_{range_nm}nm_10_ships_incheon_coast"),
-            |b| {
-                b.iter(|| {
-                    for k in 0..2048 {
-                        video_gen.spoke(
-                            &sc.land,
-                            antenna,
-                            k as f64 * 360.0 / 2048.0,
-                            &ships,
-                            &mut out,
-                        );
-                        black_box(&out);
-                    }
-                })
-            },
-        );
+        g.bench_function(format!("revolution_{range_nm}nm_10_ships_incheon_coast"), |b| {
+            b.iter(|| {
+                for k in 0..2048 {
+                    video_gen.spoke(&sc.land, antenna, k as f64 * 360.0 / 2048.0, &ships, &mut out);
+                    black_box(&out);
+                }
+            })
+        });
     }
     g.finish();
 }
@@ -82,9 +72,7 @@ fn ingest(c: &mut Criterion) {
             angle_rel_bow: k,
             heading_deg: Some(201.5),
             range_m: 5556.0,
-            samples: (0..1024)
-                .map(|i| ((i * 7 + k as usize) % 256) as u8)
-                .collect(),
+            samples: (0..1024).map(|i| ((i * 7 + k as usize) % 256) as u8).collect(),
         })
         .collect();
     let mut g = c.benchmark_group("ingest");
@@ -123,9 +111,7 @@ fn ingest(c: &mut Criterion) {
                 }
                 (img, up)
             },
-            |(img, mut up): (PolarImage, RadarUploads)| {
-                black_box(up.callback(&img, uniforms, UtcTime(2_500_000)))
-            },
+            |(img, mut up): (PolarImage, RadarUploads)| black_box(up.callback(&img, uniforms, UtcTime(2_500_000))),
             criterion::BatchSize::LargeInput,
         )
     });

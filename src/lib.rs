@@ -14,10 +14,7 @@ pub fn assets_dir() -> PathBuf {
     if let Some(p) = std::env::var_os("LOOKOUT_ASSETS") {
         return PathBuf::from(p);
     }
-    if let Some(dir) = std::env::current_exe()
-        .ok()
-        .and_then(|e| e.parent().map(|p| p.join("assets")))
-    {
+    if let Some(dir) = std::env::current_exe().ok().and_then(|e| e.parent().map(|p| p.join("assets"))) {
         if dir.join("scenarios").is_dir() {
             return dir;
         }

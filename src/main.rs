@@ -10,11 +10,7 @@ use lookout::core::voyage::VoyageDb;
 use std::path::PathBuf;
 
 #[derive(Parser)]
-#[command(
-    name = "lookout",
-    version,
-    about = "Radar and chart display for navigators (not certified for navigation)"
-)]
+#[command(name = "lookout", version, about = "Radar and chart display for navigators (not certified for navigation)")]
 struct Cli {
     #[command(subcommand)]
     command: Option<Verb>,
@@ -83,15 +79,8 @@ fn main() {
         scenario: None,
         start_min: 0.0,
     }) {
-        Verb::Gui {
-            scenario,
-            start_min,
-        } => lookout::ui::run(&scenario.unwrap_or_else(lookout::demo_scenario), start_min),
-        Verb::Sim {
-            scenario,
-            minutes,
-            out,
-        } => sim(&scenario, minutes, &out),
+        Verb::Gui { scenario, start_min } => lookout::ui::run(&scenario.unwrap_or_else(lookout::demo_scenario), start_min),
+        Verb::Sim { scenario, minutes, out } => sim(&scenario, minutes, &out),
         Verb::Relpos {
             study: true,
             dmax,
@@ -110,16 +99,7 @@ fn main() {
             plot,
             samples,
             ..
-        } => relpos(
-            dmax,
-            range_bits,
-            bearing_bits,
-            bits,
-            alpha,
-            targets.as_deref(),
-            plot.as_deref(),
-            samples,
-        ),
+        } => relpos(dmax, range_bits, bearing_bits, bits, alpha, targets.as_deref(), plot.as_deref(), samples),
     };
     if let Err(e) = result {
         eprintln!("lookout: {e:#}");
@@ -169,10 +149,7 @@ fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf) -> Result<()> {
             last_pct = pct;
         }
         if drill.sim().finished() {
-            eprint!(
-                "\rown ship arrived after {:.1} min",
-                drill.elapsed_s() / 60.0
-            );
+            eprint!("\rown ship arrived after {:.1} min", drill.elapsed_s() / 60.0);
             break;
         }
     }
@@ -213,13 +190,9 @@ fn relpos(
         anyhow::bail!("--samples 0: expected at least one target per radius");
     }
     let half = (m + n) / 2;
-    let grid = LatLonGrid {
-        dmax_m: dmax,
-        bits: half,
-    };
+    let grid = LatLonGrid { dmax_m: dmax, bits: half };
     let uniform = PolarQuantiser::new(uniform_levels(dmax, m), n, dmax, "polar uniform");
-    let table =
-        lookout::core::relpos::study::mse_table(&[&grid, &uniform, &format], dmax, samples, 1);
+    let table = lookout::core::relpos::study::mse_table(&[&grid, &uniform, &format], dmax, samples, 1);
     println!(
         "# mean square error (m^2) of positions within discs; {samples} targets per radius, seed 1; K = {} (M = {m}, N = {n}), alpha = {alpha}, Dmax = {dmax} m",
         m + n
@@ -229,51 +202,35 @@ fn relpos(
         println!("{r:.0},{:.4},{:.4},{:.4}", row[0], row[1], row[2]);
     }
     if let Some(path) = plot {
-        lookout::core::relpos::plot::write_mse_plot(
-            &table,
-            &format!("Relative position, K = {} bits, Dmax = {dmax} m", m + n),
-            path,
-        )
-        .map_err(|e| anyhow::anyhow!("{}: cannot write the plot: {e}", path.display()))?;
+        lookout::core::relpos::plot::write_mse_plot(&table, &format!("Relative position, K = {} bits, Dmax = {dmax} m", m + n), path)
+            .map_err(|e| anyhow::anyhow!("{}: cannot write the plot: {e}", path.display()))?;
         eprintln!("plot written to {}", path.display());
     }
     if let Some(path) = targets {
         let file = path.display().to_string();
         let bytes = std::fs::read(path).with_context(|| format!("{file}: cannot read"))?;
         let lines = lookout::core::csvutil::LineIndex::new(&bytes);
-        let mut rdr = csv::ReaderBuilder::new()
-            .trim(csv::Trim::All)
-            .from_reader(bytes.as_slice());
-        let headers = rdr
-            .headers()
-            .with_context(|| format!("{file}:1: cannot read the header"))?
-            .clone();
+        let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(bytes.as_slice());
+        let headers = rdr.headers().with_context(|| format!("{file}:1: cannot read the header"))?.clone();
         let col = |name: &str| {
-            headers.iter().position(|h| h == name).ok_or_else(|| {
-                anyhow::anyhow!("{file}:1: no column '{name}' (expected own_lat,own_lon,lat,lon)")
-            })
+            headers
+                .iter()
+                .position(|h| h == name)
+                .ok_or_else(|| anyhow::anyhow!("{file}:1: no column '{name}' (expected own_lat,own_lon,lat,lon)"))
         };
         let cols = [col("own_lat")?, col("own_lon")?, col("lat")?, col("lon")?];
-        println!(
-            "own_lat,own_lon,lat,lon,range_m,bearing_deg,code,decoded_range_m,decoded_bearing_deg,decoded_lat,decoded_lon,error_m"
-        );
+        println!("own_lat,own_lon,lat,lon,range_m,bearing_deg,code,decoded_range_m,decoded_bearing_deg,decoded_lat,decoded_lon,error_m");
         for rec in rdr.records() {
             let rec = rec.with_context(|| format!("{file}: malformed row"))?;
             let line = lines.line_of_record(&rec);
             let mut v = [0.0f64; 4];
-            for (i, (&c, name)) in cols
-                .iter()
-                .zip(["own_lat", "own_lon", "lat", "lon"])
-                .enumerate()
-            {
+            for (i, (&c, name)) in cols.iter().zip(["own_lat", "own_lon", "lat", "lon"]).enumerate() {
                 let s = rec.get(c).unwrap_or("");
                 v[i] = s
                     .parse::<f64>()
                     .ok()
                     .filter(|x| x.is_finite())
-                    .ok_or_else(|| {
-                        anyhow::anyhow!("{file}:{line}: {name} '{s}' is not a number")
-                    })?;
+                    .ok_or_else(|| anyhow::anyhow!("{file}:{line}: {name} '{s}' is not a number"))?;
             }
             let (own, tgt) = (LatLon::new(v[0], v[1]), LatLon::new(v[2], v[3]));
             if !own.is_valid() || !tgt.is_valid() {
@@ -283,8 +240,7 @@ fn relpos(
             match format.encode(g.distance_m, g.initial_bearing_deg) {
                 Some(code) => {
                     let (r, b) = format.decode(code);
-                    let decoded = LocalPlane::new(own)
-                        .to_latlon(lookout::core::geo::EastNorth::from_polar(r, b));
+                    let decoded = LocalPlane::new(own).to_latlon(lookout::core::geo::EastNorth::from_polar(r, b));
                     println!(
                         "{},{},{},{},{:.1},{:.2},{code},{r:.2},{b:.3},{:.7},{:.7},{:.2}",
                         v[0],
@@ -308,27 +264,15 @@ fn relpos(
     Ok(())
 }
 
-fn relpos_study(
-    dmax: f64,
-    samples: usize,
-    ais: Option<&std::path::Path>,
-    plot: Option<&std::path::Path>,
-) -> Result<()> {
+fn relpos_study(dmax: f64, samples: usize, ais: Option<&std::path::Path>, plot: Option<&std::path::Path>) -> Result<()> {
     if !(dmax.is_finite() && dmax > 0.0) || samples == 0 {
-        anyhow::bail!(
-            "--dmax {dmax} --samples {samples}: expected a positive Dmax and at least one sample"
-        );
+        anyhow::bail!("--dmax {dmax} --samples {samples}: expected a positive Dmax and at least one sample");
     }
-    let (report, table) = lookout::core::relpos::report::study_report(dmax, samples, ais)
-        .map_err(|e| anyhow::anyhow!(e))?;
+    let (report, table) = lookout::core::relpos::report::study_report(dmax, samples, ais).map_err(|e| anyhow::anyhow!(e))?;
     print!("{report}");
     if let Some(path) = plot {
-        lookout::core::relpos::plot::write_mse_plot(
-            &table,
-            &format!("Seed 001 Fig. 3: K = 16 bits, Dmax = {dmax} m"),
-            path,
-        )
-        .map_err(|e| anyhow::anyhow!("{}: cannot write the plot: {e}", path.display()))?;
+        lookout::core::relpos::plot::write_mse_plot(&table, &format!("Seed 001 Fig. 3: K = 16 bits, Dmax = {dmax} m"), path)
+            .map_err(|e| anyhow::anyhow!("{}: cannot write the plot: {e}", path.display()))?;
     }
     Ok(())
 }

@@ -4,10 +4,7 @@ use crate::util::{broken_scenario, demo_scenario};
 use std::process::Command;
 
 fn lookout(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_lookout"))
-        .args(args)
-        .output()
-        .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_lookout")).args(args).output().unwrap();
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into(),
@@ -19,10 +16,7 @@ fn lookout(args: &[&str]) -> (i32, String, String) {
 fn help_lists_only_the_verbs_that_work() {
     let (code, out, _) = lookout(&["--help"]);
     assert_eq!(code, 0);
-    assert!(
-        out.contains("gui") && out.contains("sim") && out.contains("relpos"),
-        "{out}"
-    );
+    assert!(out.contains("gui") && out.contains("sim") && out.contains("relpos"), "{out}");
     for not_yet in ["track", "monitor", "match", "import", "replay"] {
         assert!(
             !out.lines().any(|l| l.trim_start().starts_with(not_yet)),
@@ -65,17 +59,9 @@ fn sim_records_a_voyage_with_truth() {
 fn assert_one_clear_line(args: &[&str], must_contain: &[&str]) {
     let (code, out, err) = lookout(args);
     assert_ne!(code, 0, "bad input accepted: {out}");
-    assert_eq!(
-        err.trim_end().lines().count(),
-        1,
-        "expected one error line, got:\n{err}"
-    );
+    assert_eq!(err.trim_end().lines().count(), 1, "expected one error line, got:\n{err}");
     for m in must_contain {
-        assert!(
-            err.contains(m),
-            "error '{}' does not mention '{m}'",
-            err.trim()
-        );
+        assert!(err.contains(m), "error '{}' does not mention '{m}'", err.trim());
     }
     assert!(!err.contains("panicked"), "{err}");
 }
@@ -87,45 +73,21 @@ fn malformed_inputs_get_one_clear_line_and_a_non_zero_exit() {
     let out = out.to_str().unwrap();
     let run = |from: &str, to: &str, expect: &[&str]| {
         let sc = broken_scenario(dir.path(), from, to);
-        assert_one_clear_line(
-            &[
-                "sim",
-                "--scenario",
-                sc.to_str().unwrap(),
-                "--minutes",
-                "1",
-                "--out",
-                out,
-            ],
-            expect,
-        );
+        assert_one_clear_line(&["sim", "--scenario", sc.to_str().unwrap(), "--minutes", "1", "--out", out], expect);
     };
     // scenario: a wrong type, an unknown key, a value out of range
     run("rpm = 24.0", "rpm = \"fast\"", &["broken.toml", "line 31"]);
-    run(
-        "sea_clutter",
-        "sea_cluter",
-        &["broken.toml", "unknown field `sea_cluter`"],
-    );
+    run("sea_clutter", "sea_cluter", &["broken.toml", "unknown field `sea_cluter`"]);
     run(
         "length_m = 55.0",
         "length_m = -1.0",
-        &[
-            "broken.toml",
-            "target 1 ('Yeongjong Car Ferry').length_m = -1 is out of range",
-        ],
+        &["broken.toml", "target 1 ('Yeongjong Car Ferry').length_m = -1 is out of range"],
     );
 
     // a malformed RTZ: a waypoint with a position that is not a number
-    let rtz =
-        std::fs::read_to_string(crate::util::root().join("assets/routes/incheon_deokjeokdo.rtz"))
-            .unwrap();
+    let rtz = std::fs::read_to_string(crate::util::root().join("assets/routes/incheon_deokjeokdo.rtz")).unwrap();
     let bad_rtz = dir.path().join("bad.rtz");
-    std::fs::write(
-        &bad_rtz,
-        rtz.replacen("lat=\"37.4050\"", "lat=\"37.4O50\"", 1),
-    )
-    .unwrap();
+    std::fs::write(&bad_rtz, rtz.replacen("lat=\"37.4050\"", "lat=\"37.4O50\"", 1)).unwrap();
     run(
         "../routes/incheon_deokjeokdo.rtz",
         bad_rtz.to_str().unwrap(),
@@ -134,10 +96,7 @@ fn malformed_inputs_get_one_clear_line_and_a_non_zero_exit() {
 
     // a malformed GeoJSON: cut short
     let bad_geo = dir.path().join("bad.geojson");
-    let geo = std::fs::read_to_string(
-        crate::util::root().join("assets/coast/incheon_coast_kostat2018.geojson"),
-    )
-    .unwrap();
+    let geo = std::fs::read_to_string(crate::util::root().join("assets/coast/incheon_coast_kostat2018.geojson")).unwrap();
     std::fs::write(&bad_geo, &geo[..geo.len() / 2]).unwrap();
     run(
         "../coast/incheon_coast_kostat2018.geojson",
@@ -147,27 +106,11 @@ fn malformed_inputs_get_one_clear_line_and_a_non_zero_exit() {
 
     // a file that is not there, and a bad number of minutes
     assert_one_clear_line(
-        &[
-            "sim",
-            "--scenario",
-            "/nonexistent/drill.toml",
-            "--minutes",
-            "1",
-            "--out",
-            out,
-        ],
+        &["sim", "--scenario", "/nonexistent/drill.toml", "--minutes", "1", "--out", out],
         &["/nonexistent/drill.toml", "cannot read"],
     );
     assert_one_clear_line(
-        &[
-            "sim",
-            "--scenario",
-            demo_scenario().to_str().unwrap(),
-            "--minutes",
-            "0",
-            "--out",
-            out,
-        ],
+        &["sim", "--scenario", demo_scenario().to_str().unwrap(), "--minutes", "0", "--out", out],
         &["--minutes 0"],
     );
 }
@@ -177,11 +120,7 @@ fn relpos_prints_the_table_codes_and_a_plot() {
     let dir = tempfile::tempdir().unwrap();
     let targets = dir.path().join("t.csv");
     // own ship off Incheon; a target 500 m due east and one 2 km away (beyond Dmax)
-    std::fs::write(
-        &targets,
-        "own_lat,own_lon,lat,lon\n37.4,126.5,37.4,126.50565\n37.4,126.5,37.418,126.5\n",
-    )
-    .unwrap();
+    std::fs::write(&targets, "own_lat,own_lon,lat,lon\n37.4,126.5,37.4,126.50565\n37.4,126.5,37.418,126.5\n").unwrap();
     let png = dir.path().join("mse.png");
     let (code, out, err) = lookout(&[
         "relpos",
@@ -202,32 +141,17 @@ fn relpos_prints_the_table_codes_and_a_plot() {
     ]);
     assert_eq!(code, 0, "{err}");
     let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines[1], "radius_m,latlon_8+8_uniform,polar_uniform,polar_lut");
     assert_eq!(
-        lines[1],
-        "radius_m,latlon_8+8_uniform,polar_uniform,polar_lut"
-    );
-    assert_eq!(
-        lines[2..7]
-            .iter()
-            .map(|l| l.split(',').next().unwrap())
-            .collect::<Vec<_>>(),
+        lines[2..7].iter().map(|l| l.split(',').next().unwrap()).collect::<Vec<_>>(),
         ["200", "400", "600", "800", "1000"]
     );
-    let east: Vec<&str> = lines
-        .iter()
-        .find(|l| l.starts_with("37.4,126.5,37.4,"))
-        .unwrap()
-        .split(',')
-        .collect();
+    let east: Vec<&str> = lines.iter().find(|l| l.starts_with("37.4,126.5,37.4,")).unwrap().split(',').collect();
     assert!(
-        (east[4].parse::<f64>().unwrap() - 500.0).abs() < 2.0
-            && (east[5].parse::<f64>().unwrap() - 90.0).abs() < 0.1,
+        (east[4].parse::<f64>().unwrap() - 500.0).abs() < 2.0 && (east[5].parse::<f64>().unwrap() - 90.0).abs() < 0.1,
         "{east:?}"
     );
-    assert!(
-        east[11].parse::<f64>().unwrap() < 10.0,
-        "decoded within its cell: {east:?}"
-    );
+    assert!(east[11].parse::<f64>().unwrap() < 10.0, "decoded within its cell: {east:?}");
     assert!(out.contains("beyond Dmax"));
     let img = image::open(&png).unwrap();
     assert_eq!((img.width(), img.height()), (960, 600));
@@ -236,36 +160,16 @@ fn relpos_prints_the_table_codes_and_a_plot() {
 #[test]
 fn relpos_bad_parameters_get_one_clear_line() {
     assert_one_clear_line(
-        &[
-            "relpos",
-            "--bits",
-            "16",
-            "--range-bits",
-            "8",
-            "--bearing-bits",
-            "7",
-        ],
+        &["relpos", "--bits", "16", "--range-bits", "8", "--bearing-bits", "7"],
         &["M = 8 plus bearing bits N = 7 is 15, but K = 16"],
     );
-    assert_one_clear_line(
-        &["relpos", "--alpha", "1"],
-        &["alpha = 1 must be a number greater than 1"],
-    );
-    assert_one_clear_line(
-        &["relpos", "--dmax", "0"],
-        &["Dmax = 0 m must be a positive number"],
-    );
+    assert_one_clear_line(&["relpos", "--alpha", "1"], &["alpha = 1 must be a number greater than 1"]);
+    assert_one_clear_line(&["relpos", "--dmax", "0"], &["Dmax = 0 m must be a positive number"]);
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("t.csv");
     std::fs::write(&bad, "own_lat,own_lon,lat,lon\n37.4,126.5,37.4,east\n").unwrap();
     assert_one_clear_line(
-        &[
-            "relpos",
-            "--samples",
-            "10",
-            "--targets",
-            bad.to_str().unwrap(),
-        ],
+        &["relpos", "--samples", "10", "--targets", bad.to_str().unwrap()],
         &["t.csv:2: lon 'east' is not a number"],
     );
 }

@@ -17,8 +17,7 @@ fn core_imports_no_ui_crate() {
                 for (n, line) in std::fs::read_to_string(&p).unwrap().lines().enumerate() {
                     let code = line.split("//").next().unwrap_or("");
                     for forbidden in ["egui", "eframe", "wgpu", "winit", "rfd", "crate::ui"] {
-                        let hit = code.contains(&format!("{forbidden}::"))
-                            || code.contains(&format!("use {forbidden}"));
+                        let hit = code.contains(&format!("{forbidden}::")) || code.contains(&format!("use {forbidden}"));
                         if hit {
                             bad.push(format!("{}:{}: {}", p.display(), n + 1, line.trim()));
                         }
@@ -28,9 +27,5 @@ fn core_imports_no_ui_crate() {
         }
     }
     assert!(files > 10, "scanned only {files} files");
-    assert!(
-        bad.is_empty(),
-        "core imports the UI stack:\n{}",
-        bad.join("\n")
-    );
+    assert!(bad.is_empty(), "core imports the UI stack:\n{}", bad.join("\n"));
 }

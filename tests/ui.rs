@@ -9,14 +9,11 @@ use lookout::ui::{LookoutApp, fmt_lat, fmt_lon};
 
 fn harness(step_s: f64) -> Harness<'static, LookoutApp> {
     let sc = Scenario::load(&crate::util::demo_scenario()).unwrap();
-    Harness::builder()
-        .with_size(egui::vec2(1100.0, 720.0))
-        .wgpu()
-        .build_eframe(move |cc| {
-            let mut app = LookoutApp::new(cc, Drill::new(sc));
-            app.fixed_step_s = Some(step_s);
-            app
-        })
+    Harness::builder().with_size(egui::vec2(1100.0, 720.0)).wgpu().build_eframe(move |cc| {
+        let mut app = LookoutApp::new(cc, Drill::new(sc));
+        app.fixed_step_s = Some(step_s);
+        app
+    })
 }
 
 /// Runs the demo for 8 simulated seconds (3.2 sweeps), then checks the rendered image: the
@@ -37,10 +34,7 @@ fn demo_drill_shows_the_sweep_over_the_chart_and_the_position() {
     h.run_steps(2);
     let with_radar = h.render().expect("render with radar");
     // Vulkan and GL software rasterisers differ in about a dozen pixels; a real change is thousands
-    h.snapshot_options(
-        "demo_drill",
-        &egui_kittest::SnapshotOptions::new().max_failed_pixels(100),
-    );
+    h.snapshot_options("demo_drill", &egui_kittest::SnapshotOptions::new().max_failed_pixels(100));
     h.state_mut().show_radar = false;
     h.run_steps(2);
     let without = h.render().expect("render without radar");
@@ -56,13 +50,9 @@ fn demo_drill_shows_the_sweep_over_the_chart_and_the_position() {
     let chart_centre = (antenna.x * ppp, antenna.y * ppp);
     let chart = app.chart_rect();
     let range_px = (pic.radar.range_m / app_metres_per_point(app)) as f32 * ppp;
-    let (mut inside, mut inside_changed, mut outside_changed, mut orange) =
-        (0u32, 0u32, 0u32, 0u32);
+    let (mut inside, mut inside_changed, mut outside_changed, mut orange) = (0u32, 0u32, 0u32, 0u32);
     for (x, y, a) in with_radar.enumerate_pixels() {
-        if !chart
-            .shrink(2.0)
-            .contains(egui::pos2(x as f32 / ppp, y as f32 / ppp))
-        {
+        if !chart.shrink(2.0).contains(egui::pos2(x as f32 / ppp, y as f32 / ppp)) {
             continue;
         }
         let b = without.get_pixel(x, y);
@@ -81,18 +71,9 @@ fn demo_drill_shows_the_sweep_over_the_chart_and_the_position() {
         }
     }
     let frac = inside_changed as f64 / inside as f64;
-    assert!(
-        frac > 0.01,
-        "radar layer changed only {inside_changed} of {inside} pixels in the disc"
-    );
-    assert!(
-        frac < 0.6,
-        "radar layer painted {frac:.2} of the disc: the sea should mostly show through"
-    );
-    assert!(
-        orange as f64 > 0.8 * inside_changed as f64,
-        "echoes are not drawn in the echo colour"
-    );
+    assert!(frac > 0.01, "radar layer changed only {inside_changed} of {inside} pixels in the disc");
+    assert!(frac < 0.6, "radar layer painted {frac:.2} of the disc: the sea should mostly show through");
+    assert!(orange as f64 > 0.8 * inside_changed as f64, "echoes are not drawn in the echo colour");
     assert_eq!(outside_changed, 0, "radar layer drew outside its range");
 }
 
@@ -119,9 +100,5 @@ fn range_scale_and_pause_are_driven_through_the_widgets() {
     h.run_steps(2);
     h.get_by_label("6 NM").click();
     h.run_steps(8);
-    assert_eq!(
-        h.state().picture().radar.range_m,
-        (6.0 * NM_M) as f32 as f64,
-        "the radar took the new range"
-    );
+    assert_eq!(h.state().picture().radar.range_m, (6.0 * NM_M) as f32 as f64, "the radar took the new range");
 }

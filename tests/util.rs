@@ -14,10 +14,7 @@ pub fn demo_scenario() -> PathBuf {
 /// break one thing and leave the rest valid. Relative paths in it point back to the assets.
 pub fn broken_scenario(dir: &std::path::Path, from: &str, to: &str) -> PathBuf {
     let text = std::fs::read_to_string(demo_scenario()).unwrap();
-    assert!(
-        text.contains(from),
-        "fixture text '{from}' not in the scenario"
-    );
+    assert!(text.contains(from), "fixture text '{from}' not in the scenario");
     let assets = root().join("assets");
     let text = text
         .replace(from, to)

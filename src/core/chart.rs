@@ -17,10 +17,7 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum ChartError {
     #[error("{file}: cannot read: {source}")]
-    Io {
-        file: PathBuf,
-        source: std::io::Error,
-    },
+    Io { file: PathBuf, source: std::io::Error },
     #[error("{file}:{line}:{column}: not valid JSON: {reason}")]
     Json {
         file: PathBuf,
@@ -55,10 +52,7 @@ pub struct Mesh {
 
 impl Coastline {
     pub fn read_geojson(path: &Path) -> Result<Self, ChartError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ChartError::Io {
-            file: path.into(),
-            source,
-        })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ChartError::Io { file: path.into(), source })?;
         Self::parse_geojson(&text, path)
     }
 
@@ -69,10 +63,7 @@ impl Coastline {
             column: e.column(),
             reason: e.to_string(),
         })?;
-        let invalid = |what: String| ChartError::Invalid {
-            file: file.into(),
-            what,
-        };
+        let invalid = |what: String| ChartError::Invalid { file: file.into(), what };
         let features: Vec<&serde_json::Value> = match v.get("type").and_then(|t| t.as_str()) {
             Some("FeatureCollection") => v
                 .get("features")
@@ -82,50 +73,37 @@ impl Coastline {
                 .collect(),
             Some("Feature") => vec![&v],
             Some(t) => {
-                return Err(invalid(format!(
-                    "top-level type '{t}', expected FeatureCollection or Feature"
-                )));
+                return Err(invalid(format!("top-level type '{t}', expected FeatureCollection or Feature")));
             }
             None => return Err(invalid("no top-level 'type'".into())),
         };
         let ring = |r: &serde_json::Value, where_: &str| -> Result<Vec<LatLon>, ChartError> {
-            let pts = r
-                .as_array()
-                .ok_or_else(|| invalid(format!("{where_}: a ring is not an array")))?;
+            let pts = r.as_array().ok_or_else(|| invalid(format!("{where_}: a ring is not an array")))?;
             let mut out = Vec::with_capacity(pts.len());
             for (k, p) in pts.iter().enumerate() {
-                let c = p.as_array().filter(|c| c.len() >= 2).ok_or_else(|| {
-                    invalid(format!("{where_}, point {k}: not a [lon, lat] pair"))
-                })?;
+                let c = p
+                    .as_array()
+                    .filter(|c| c.len() >= 2)
+                    .ok_or_else(|| invalid(format!("{where_}, point {k}: not a [lon, lat] pair")))?;
                 let (lon, lat) = (c[0].as_f64(), c[1].as_f64());
                 let ll = match (lat, lon) {
                     (Some(lat), Some(lon)) => LatLon::new(lat, lon),
                     _ => {
-                        return Err(invalid(format!(
-                            "{where_}, point {k}: coordinates are not numbers"
-                        )));
+                        return Err(invalid(format!("{where_}, point {k}: coordinates are not numbers")));
                     }
                 };
                 if !ll.is_valid() {
-                    return Err(invalid(format!(
-                        "{where_}, point {k}: lon {} lat {} out of range",
-                        ll.lon_deg, ll.lat_deg
-                    )));
+                    return Err(invalid(format!("{where_}, point {k}: lon {} lat {} out of range", ll.lon_deg, ll.lat_deg)));
                 }
                 out.push(ll);
             }
             if out.len() < 4 {
-                return Err(invalid(format!(
-                    "{where_}: a ring needs at least 4 positions, has {}",
-                    out.len()
-                )));
+                return Err(invalid(format!("{where_}: a ring needs at least 4 positions, has {}", out.len())));
             }
             Ok(out)
         };
         let polygon = |p: &serde_json::Value, where_: &str| -> Result<LandPolygon, ChartError> {
-            let rings = p.as_array().ok_or_else(|| {
-                invalid(format!("{where_}: polygon coordinates are not an array"))
-            })?;
+            let rings = p.as_array().ok_or_else(|| invalid(format!("{where_}: polygon coordinates are not an array")))?;
             if rings.is_empty() {
                 return Err(invalid(format!("{where_}: polygon has no rings")));
             }
@@ -140,22 +118,14 @@ impl Coastline {
         let mut polygons = Vec::new();
         for (i, f) in features.iter().enumerate() {
             let where_ = format!("feature {i}");
-            let g = f
-                .get("geometry")
-                .ok_or_else(|| invalid(format!("{where_}: no geometry")))?;
-            let coords = g
-                .get("coordinates")
-                .ok_or_else(|| invalid(format!("{where_}: geometry without coordinates")))?;
+            let g = f.get("geometry").ok_or_else(|| invalid(format!("{where_}: no geometry")))?;
+            let coords = g.get("coordinates").ok_or_else(|| invalid(format!("{where_}: geometry without coordinates")))?;
             match g.get("type").and_then(|t| t.as_str()) {
                 Some("Polygon") => polygons.push(polygon(coords, &where_)?),
                 Some("MultiPolygon") => {
                     for (j, p) in coords
                         .as_array()
-                        .ok_or_else(|| {
-                            invalid(format!(
-                                "{where_}: MultiPolygon coordinates are not an array"
-                            ))
-                        })?
+                        .ok_or_else(|| invalid(format!("{where_}: MultiPolygon coordinates are not an array")))?
                         .iter()
                         .enumerate()
                     {
@@ -163,9 +133,7 @@ impl Coastline {
                     }
                 }
                 Some(t) => {
-                    return Err(invalid(format!(
-                        "{where_}: geometry type '{t}' is not land (expected Polygon or MultiPolygon)"
-                    )));
+                    return Err(invalid(format!("{where_}: geometry type '{t}' is not land (expected Polygon or MultiPolygon)")));
                 }
                 None => return Err(invalid(format!("{where_}: geometry without a type"))),
             }
@@ -173,15 +141,8 @@ impl Coastline {
         if polygons.is_empty() {
             return Err(invalid("no land polygons".into()));
         }
-        let attribution = v
-            .get("license")
-            .and_then(|l| l.as_str())
-            .unwrap_or("")
-            .to_string();
-        Ok(Coastline {
-            polygons,
-            attribution,
-        })
+        let attribution = v.get("license").and_then(|l| l.as_str()).unwrap_or("").to_string();
+        Ok(Coastline { polygons, attribution })
     }
 
     /// The polygons in `plane` coordinates as geo polygons (x = east, y = north).
@@ -211,10 +172,8 @@ impl Coastline {
         for poly in self.polygons_in_plane(plane) {
             let raw = poly.earcut_triangles_raw();
             let base = mesh.vertices.len() as u32;
-            mesh.vertices
-                .extend(raw.vertices.iter().map(|v| EastNorth::new(v[0], v[1])));
-            mesh.indices
-                .extend(raw.triangle_indices.iter().map(|&i| base + i as u32));
+            mesh.vertices.extend(raw.vertices.iter().map(|v| EastNorth::new(v[0], v[1])));
+            mesh.indices.extend(raw.triangle_indices.iter().map(|&i| base + i as u32));
         }
         mesh
     }
@@ -243,10 +202,7 @@ impl LandMask {
     /// Rasterises `coast` over its bounding box (plus a margin) at `cell_m` metres per cell.
     pub fn new(coast: &Coastline, plane: &LocalPlane, cell_m: f64) -> Self {
         let rings = coast.rings_in_plane(plane);
-        let (mut lo, mut hi) = (
-            EastNorth::new(f64::MAX, f64::MAX),
-            EastNorth::new(f64::MIN, f64::MIN),
-        );
+        let (mut lo, mut hi) = (EastNorth::new(f64::MAX, f64::MAX), EastNorth::new(f64::MIN, f64::MIN));
         for p in rings.iter().flatten() {
             lo = EastNorth::new(lo.east_m.min(p.east_m), lo.north_m.min(p.north_m));
             hi = EastNorth::new(hi.east_m.max(p.east_m), hi.north_m.max(p.north_m));
@@ -272,8 +228,7 @@ impl LandMask {
                 }
                 for row in first..=last as usize {
                     let t = (row as f64 - ya) / (yb - ya);
-                    let x =
-                        (a.east_m - min.east_m) / cell_m + t * (b.east_m - a.east_m) / cell_m - 0.5;
+                    let x = (a.east_m - min.east_m) / cell_m + t * (b.east_m - a.east_m) / cell_m - 0.5;
                     crossings[row].push(x);
                 }
             }
@@ -361,19 +316,23 @@ mod tests {
 
     #[test]
     fn bad_geojson_names_file_and_place() {
+        let e = Coastline::parse_geojson("{\"type\": \"FeatureCollection\",\n \"features\": [}", Path::new("c.geojson"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("c.geojson:2:"), "{e}");
         let e = Coastline::parse_geojson(
-            "{\"type\": \"FeatureCollection\",\n \"features\": [}",
+            r#"{"type":"FeatureCollection","features":[{"type":"Feature","geometry":{"type":"Point","coordinates":[1,2]}}]}"#,
             Path::new("c.geojson"),
         )
         .unwrap_err()
         .to_string();
-        assert!(e.starts_with("c.geojson:2:"), "{e}");
-        let e = Coastline::parse_geojson(r#"{"type":"FeatureCollection","features":[{"type":"Feature","geometry":{"type":"Point","coordinates":[1,2]}}]}"#, Path::new("c.geojson")).unwrap_err().to_string();
         assert!(e.contains("feature 0: geometry type 'Point'"), "{e}");
-        let e = Coastline::parse_geojson(r#"{"type":"Feature","geometry":{"type":"Polygon","coordinates":[[[1,2],[3,"x"],[1,2],[1,2]]]}}"#, Path::new("c.geojson")).unwrap_err().to_string();
-        assert!(
-            e.contains("feature 0, ring 0, point 1: coordinates are not numbers"),
-            "{e}"
-        );
+        let e = Coastline::parse_geojson(
+            r#"{"type":"Feature","geometry":{"type":"Polygon","coordinates":[[[1,2],[3,"x"],[1,2],[1,2]]]}}"#,
+            Path::new("c.geojson"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("feature 0, ring 0, point 1: coordinates are not numbers"), "{e}");
     }
 }

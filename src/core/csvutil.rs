@@ -10,13 +10,7 @@ pub struct LineIndex {
 impl LineIndex {
     pub fn new(bytes: &[u8]) -> Self {
         let mut starts = vec![0];
-        starts.extend(
-            bytes
-                .iter()
-                .enumerate()
-                .filter(|(_, b)| **b == b'\n')
-                .map(|(i, _)| i as u64 + 1),
-        );
+        starts.extend(bytes.iter().enumerate().filter(|(_, b)| **b == b'\n').map(|(i, _)| i as u64 + 1));
         Self { starts }
     }
 
@@ -46,10 +40,7 @@ mod tests {
         for text in ["a,b\n1,2\n3,4\n", "a,b\r\n1,2\r\n3,4\r\n"] {
             let idx = LineIndex::new(text.as_bytes());
             let mut rdr = csv::Reader::from_reader(text.as_bytes());
-            let lines: Vec<u64> = rdr
-                .records()
-                .map(|r| idx.line_of_record(&r.unwrap()))
-                .collect();
+            let lines: Vec<u64> = rdr.records().map(|r| idx.line_of_record(&r.unwrap())).collect();
             assert_eq!(lines, vec![2, 3], "{text:?}");
         }
     }

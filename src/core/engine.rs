@@ -6,16 +6,27 @@
 //! ship's state with its position source, and writes radar spokes into the north-up
 //! [`PolarImage`].
 //!
+//! Radar targets: each spoke also goes through plot extraction ([`PlotExtractor`]); once a
+//! revolution the plots go to the ATA [`Tracker`]. Tracks are *shown* (and alarmed) when
+//! acquired — automatically inside the guard zone, or by the navigator's click — and until
+//! cancelled; a shown target closer than the CPA limit within the TCPA limit is dangerous, and a
+//! shown target the tracker loses raises a lost-target warning.
+//!
 //! Own-ship position: a GNSS fix is used while it is valid (quality not 0, RMC status A) and
 //! fresh; after [`FIX_TIMEOUT_S`] without one the engine dead-reckons from the last trusted fix
 //! with the last COG/SOG and says so (`PositionSource::DeadReckoning`). The full integrity
 //! checks (jamming, spoofing) and the radar fix build on this in `gnss` and `fix`.
 
+use crate::core::ata::{OwnMotion, Plot, TrackEvent, TrackReport, TrackStatus, Tracker, TrackerConfig};
+use crate::core::chart::LandMask;
 use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane};
 use crate::core::nmea::{self, FixQuality, NmeaData};
+use crate::core::radar::plots::{ExtractorConfig, PlotExtractor};
 use crate::core::radar::{PolarImage, RANGE_CELLS, SPOKES_PER_REV};
 use crate::core::sensors::{Command, SensorEvent, UtcTime};
 use serde::Serialize;
+use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
 
 /// MSC.74(69): an indication within 5 s when no new position arrives.
 pub const FIX_TIMEOUT_S: f64 = 5.0;
@@ -76,6 +87,49 @@ pub struct RadarStatus {
     pub serial: u64,
 }
 
+/// How a target came to be shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Acquisition {
+    /// Entered the guard zone.
+    Auto,
+    /// The navigator acquired it.
+    Manual,
+}
+
+/// A tracked target as the display shows it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Target {
+    pub track: TrackReport,
+    pub position: LatLon,
+    pub acquisition: Acquisition,
+    /// CPA below the limit within the TCPA limit.
+    pub dangerous: bool,
+    /// Past plot positions in the local plane, oldest first.
+    pub past: Vec<EastNorth>,
+}
+
+/// Target alerts (the alert management of the route-monitoring work takes these over).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum TargetAlert {
+    /// CPA/TCPA alarm.
+    Dangerous { id: u32, cpa_m: f64, tcpa_s: f64 },
+    /// Lost-target warning, from when the track was lost.
+    Lost { id: u32, since: UtcTime },
+}
+
+/// Targets and their settings.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TargetPicture {
+    pub targets: Vec<Target>,
+    pub alerts: Vec<TargetAlert>,
+    pub cpa_limit_m: f64,
+    pub tcpa_limit_s: f64,
+    pub guard_zone_m: Option<(f64, f64)>,
+    /// Plots of the last complete scan (for the developer's view).
+    pub plots_last_scan: usize,
+    pub scans: u64,
+}
+
 /// An immutable snapshot of everything the UI shows.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Picture {
@@ -83,7 +137,13 @@ pub struct Picture {
     pub own_ship: OwnShip,
     pub radar: RadarStatus,
     pub input: InputStats,
+    pub targets: TargetPicture,
 }
+
+/// How long a lost-target warning stays up, seconds.
+pub const LOST_WARNING_S: f64 = 60.0;
+/// A click acquires the echo within this distance.
+pub const ACQUIRE_RADIUS_M: f64 = 300.0;
 
 /// The engine.
 #[derive(Debug, Clone)]
@@ -93,6 +153,22 @@ pub struct Engine {
     last_fix_position: Option<LatLon>,
     radar: PolarImage,
     input: InputStats,
+    plane: Option<LocalPlane>,
+    extractor: PlotExtractor,
+    tracker: Tracker,
+    scan_plots: Vec<Plot>,
+    last_plots: Vec<Plot>,
+    spokes_in_scan: usize,
+    plots_last_scan: usize,
+    scans: u64,
+    reports: Vec<TrackReport>,
+    acquired: BTreeMap<u32, Acquisition>,
+    cancelled: BTreeSet<u32>,
+    pending_acquisitions: Vec<EastNorth>,
+    lost: BTreeMap<u32, UtcTime>,
+    guard_zone_m: Option<(f64, f64)>,
+    cpa_limit_m: f64,
+    tcpa_limit_s: f64,
 }
 
 impl Default for Engine {
@@ -120,6 +196,105 @@ impl Engine {
             last_fix_position: None,
             radar: PolarImage::new(spokes, cells, range_m),
             input: InputStats::default(),
+            plane: None,
+            extractor: PlotExtractor::new(ExtractorConfig::default()),
+            tracker: Tracker::new(TrackerConfig::default()),
+            scan_plots: Vec::new(),
+            last_plots: Vec::new(),
+            spokes_in_scan: 0,
+            plots_last_scan: 0,
+            scans: 0,
+            reports: Vec::new(),
+            acquired: BTreeMap::new(),
+            cancelled: BTreeSet::new(),
+            pending_acquisitions: Vec::new(),
+            lost: BTreeMap::new(),
+            guard_zone_m: Some((0.05 * crate::core::geo::NM_M, 6.0 * crate::core::geo::NM_M)),
+            cpa_limit_m: 0.5 * crate::core::geo::NM_M,
+            tcpa_limit_s: 12.0 * 60.0,
+        }
+    }
+
+    /// Gives the engine the local plane it tracks in and the charted land that plot extraction
+    /// ignores. Without a plane the engine keeps no tracks.
+    pub fn with_chart(mut self, plane: LocalPlane, land: Option<Arc<LandMask>>) -> Self {
+        self.plane = Some(plane);
+        self.extractor = PlotExtractor::new(ExtractorConfig {
+            land,
+            ..ExtractorConfig::default()
+        });
+        self
+    }
+
+    /// The plots of the last complete scan (for the developer's views and tests).
+    pub fn last_plots(&self) -> &[Plot] {
+        &self.last_plots
+    }
+
+    /// The tracker (for the developer's views and tests).
+    pub fn tracker(&self) -> &Tracker {
+        &self.tracker
+    }
+
+    fn own_motion(&self) -> Option<OwnMotion> {
+        let plane = self.plane.as_ref()?;
+        let p = plane.to_local(self.own.position?);
+        let v = EastNorth::from_polar(self.own.sog_kn.unwrap_or(0.0) * KN_MS, self.own.cog_deg.unwrap_or(0.0));
+        Some(OwnMotion { position: p, velocity: v })
+    }
+
+    fn radar_spoke(&mut self, spoke: &crate::core::sensors::Spoke) {
+        let Some(own) = self.own_motion() else { return };
+        let Some(bearing) = spoke.bearing_deg().or_else(|| {
+            self.own
+                .heading_deg
+                .map(|h| crate::core::geo::wrap_360(h + spoke.angle_rel_bow as f64 * 360.0 / spoke.spokes_per_rev as f64))
+        }) else {
+            return;
+        };
+        self.extractor.push_spoke(
+            &spoke.samples,
+            bearing,
+            spoke.time,
+            own.position,
+            spoke.metres_per_sample(),
+            spoke.spokes_per_rev,
+            &mut self.scan_plots,
+        );
+        self.spokes_in_scan += 1;
+        if self.spokes_in_scan >= spoke.spokes_per_rev as usize {
+            self.spokes_in_scan = 0;
+            self.end_of_scan(spoke.time, own);
+        }
+    }
+
+    fn end_of_scan(&mut self, now: UtcTime, own: OwnMotion) {
+        let plots = std::mem::take(&mut self.scan_plots);
+        self.plots_last_scan = plots.len();
+        self.scans += 1;
+        let events = self.tracker.step(&plots, &own);
+        self.last_plots = plots;
+        for e in events {
+            if let TrackEvent::Lost { id } = e {
+                if self.acquired.remove(&id).is_some() {
+                    self.lost.insert(id, now);
+                }
+            }
+        }
+        self.lost.retain(|_, t| now.seconds_since(*t) <= LOST_WARNING_S);
+        self.reports = self.tracker.reports(now, &own);
+        for r in &self.reports {
+            if r.status != TrackStatus::Firm || self.acquired.contains_key(&r.id) || self.cancelled.contains(&r.id) {
+                continue;
+            }
+            if let Some(i) = self.pending_acquisitions.iter().position(|p| (*p - r.position).norm_m() <= ACQUIRE_RADIUS_M) {
+                self.pending_acquisitions.remove(i);
+                self.acquired.insert(r.id, Acquisition::Manual);
+            } else if let Some((inner, outer)) = self.guard_zone_m {
+                if (inner..=outer).contains(&r.range_m) {
+                    self.acquired.insert(r.id, Acquisition::Auto);
+                }
+            }
         }
     }
 
@@ -147,6 +322,7 @@ impl Engine {
             SensorEvent::Radar(spoke) => {
                 self.input.spokes += 1;
                 self.radar.write_spoke(spoke, self.own.heading_deg);
+                self.radar_spoke(spoke);
             }
         }
         self.update_dead_reckoning();
@@ -155,6 +331,35 @@ impl Engine {
     pub fn command(&mut self, c: &Command) {
         match c {
             Command::SetRadarRange { range_m } => self.radar.clear(*range_m),
+            Command::AcquireAt { position } => {
+                let Some(plane) = self.plane.as_ref() else { return };
+                let p = plane.to_local(*position);
+                let nearest = self
+                    .reports
+                    .iter()
+                    .filter(|r| r.status != TrackStatus::Lost)
+                    .map(|r| ((r.position - p).norm_m(), r.id))
+                    .filter(|(d, _)| *d <= ACQUIRE_RADIUS_M)
+                    .min_by(|a, b| a.0.total_cmp(&b.0));
+                match nearest {
+                    Some((_, id)) => {
+                        self.cancelled.remove(&id);
+                        self.acquired.insert(id, Acquisition::Manual);
+                    }
+                    // no track there yet: the next one that firms up there is acquired
+                    None => self.pending_acquisitions.push(p),
+                }
+            }
+            Command::CancelTarget { id } => {
+                self.acquired.remove(id);
+                self.lost.remove(id);
+                self.cancelled.insert(*id);
+            }
+            Command::SetGuardZone { zone_m } => self.guard_zone_m = *zone_m,
+            Command::SetCpaLimits { cpa_m, tcpa_s } => {
+                self.cpa_limit_m = cpa_m.max(0.0);
+                self.tcpa_limit_s = tcpa_s.max(0.0);
+            }
         }
     }
 
@@ -199,9 +404,7 @@ impl Engine {
     }
 
     fn update_dead_reckoning(&mut self) {
-        let (Some(now), Some(fix_t), Some(p0)) =
-            (self.time, self.own.last_fix, self.last_fix_position)
-        else {
+        let (Some(now), Some(fix_t), Some(p0)) = (self.time, self.own.last_fix, self.last_fix_position) else {
             return;
         };
         let age = now.seconds_since(fix_t);
@@ -209,10 +412,7 @@ impl Engine {
             return;
         }
         // Dead reckoning from the last trusted fix with the last course and speed over ground.
-        let (cog, sog) = (
-            self.own.cog_deg.unwrap_or(0.0),
-            self.own.sog_kn.unwrap_or(0.0),
-        );
+        let (cog, sog) = (self.own.cog_deg.unwrap_or(0.0), self.own.sog_kn.unwrap_or(0.0));
         let plane = LocalPlane::new(p0);
         self.own.position = Some(plane.to_latlon(EastNorth::from_polar(sog * KN_MS * age, cog)));
         self.own.source = PositionSource::DeadReckoning;
@@ -228,15 +428,53 @@ impl Engine {
                 spokes: self.radar.spokes,
                 cells: self.radar.cells,
                 sweep_bearing_deg: self.radar.sweep_row as f64 * 360.0 / self.radar.spokes as f64,
-                last_spoke: self
-                    .radar
-                    .row_time
-                    .get(self.radar.sweep_row)
-                    .copied()
-                    .filter(|t| t.0 != i64::MIN),
+                last_spoke: self.radar.row_time.get(self.radar.sweep_row).copied().filter(|t| t.0 != i64::MIN),
                 serial: self.radar.serial,
             },
             input: self.input.clone(),
+            targets: self.target_picture(),
+        }
+    }
+
+    fn target_picture(&self) -> TargetPicture {
+        let mut targets = Vec::new();
+        let mut alerts = Vec::new();
+        if let Some(plane) = &self.plane {
+            for r in &self.reports {
+                let Some(&acquisition) = self.acquired.get(&r.id) else { continue };
+                let dangerous = r.status == TrackStatus::Firm && r.cpa_m < self.cpa_limit_m && r.tcpa_s >= 0.0 && r.tcpa_s < self.tcpa_limit_s;
+                if dangerous {
+                    alerts.push(TargetAlert::Dangerous {
+                        id: r.id,
+                        cpa_m: r.cpa_m,
+                        tcpa_s: r.tcpa_s,
+                    });
+                }
+                let past = self
+                    .tracker
+                    .tracks()
+                    .iter()
+                    .find(|t| t.id == r.id)
+                    .map(|t| t.history.iter().map(|h| h.1).collect())
+                    .unwrap_or_default();
+                targets.push(Target {
+                    track: r.clone(),
+                    position: plane.to_latlon(r.position),
+                    acquisition,
+                    dangerous,
+                    past,
+                });
+            }
+        }
+        alerts.extend(self.lost.iter().map(|(id, since)| TargetAlert::Lost { id: *id, since: *since }));
+        TargetPicture {
+            targets,
+            alerts,
+            cpa_limit_m: self.cpa_limit_m,
+            tcpa_limit_s: self.tcpa_limit_s,
+            guard_zone_m: self.guard_zone_m,
+            plots_last_scan: self.plots_last_scan,
+            scans: self.scans,
         }
     }
 }
@@ -274,11 +512,7 @@ mod tests {
                 e.handle(&ev);
             }
             let pic = e.picture();
-            assert_eq!(
-                pic.own_ship.source == PositionSource::DeadReckoning,
-                s > 5,
-                "at {s} s"
-            );
+            assert_eq!(pic.own_ship.source == PositionSource::DeadReckoning, s > 5, "at {s} s");
         }
         let p = e.picture().own_ship.position.unwrap();
         let moved = crate::core::geo::distance_m(LatLon::new(37.4, 126.5), p);

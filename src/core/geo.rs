@@ -41,10 +41,7 @@ impl LatLon {
 
     /// True when both coordinates are finite and inside their ranges.
     pub fn is_valid(&self) -> bool {
-        self.lat_deg.is_finite()
-            && self.lon_deg.is_finite()
-            && (-90.0..=90.0).contains(&self.lat_deg)
-            && (-180.0..=180.0).contains(&self.lon_deg)
+        self.lat_deg.is_finite() && self.lon_deg.is_finite() && (-90.0..=90.0).contains(&self.lat_deg) && (-180.0..=180.0).contains(&self.lon_deg)
     }
 }
 
@@ -72,8 +69,7 @@ pub fn wrap_180(deg: f64) -> f64 {
 
 /// Shortest geodesic between two points on WGS84.
 pub fn geodesic_inverse(a: LatLon, b: LatLon) -> Geodesic12 {
-    let (s12, azi1, azi2, _a12): (f64, f64, f64, f64) =
-        WGS84.inverse(a.lat_deg, a.lon_deg, b.lat_deg, b.lon_deg);
+    let (s12, azi1, azi2, _a12): (f64, f64, f64, f64) = WGS84.inverse(a.lat_deg, a.lon_deg, b.lat_deg, b.lon_deg);
     Geodesic12 {
         distance_m: s12,
         initial_bearing_deg: wrap_360(azi1),
@@ -88,8 +84,7 @@ pub fn distance_m(a: LatLon, b: LatLon) -> f64 {
 
 /// The point reached from `from` after `distance_m` along the geodesic starting at `bearing_deg`.
 pub fn geodesic_direct(from: LatLon, bearing_deg: f64, distance_m: f64) -> LatLon {
-    let (lat2, lon2): (f64, f64) =
-        WGS84.direct(from.lat_deg, from.lon_deg, bearing_deg, distance_m);
+    let (lat2, lon2): (f64, f64) = WGS84.direct(from.lat_deg, from.lon_deg, bearing_deg, distance_m);
     LatLon::new(lat2, wrap_180(lon2))
 }
 
@@ -106,11 +101,7 @@ fn to_ecef(p: LatLon) -> [f64; 3] {
     let e2 = WGS84_F * (2.0 - WGS84_F);
     let (lat, lon) = (p.lat_deg.to_radians(), p.lon_deg.to_radians());
     let n = WGS84_A_M / (1.0 - e2 * lat.sin().powi(2)).sqrt();
-    [
-        n * lat.cos() * lon.cos(),
-        n * lat.cos() * lon.sin(),
-        n * (1.0 - e2) * lat.sin(),
-    ]
+    [n * lat.cos() * lon.cos(), n * lat.cos() * lon.sin(), n * (1.0 - e2) * lat.sin()]
 }
 
 /// A point in a local east/north plane, metres from the plane's origin.
@@ -191,11 +182,7 @@ impl LocalPlane {
 
     pub fn to_local(&self, p: LatLon) -> EastNorth {
         let e = to_ecef(p);
-        let d = [
-            e[0] - self.origin_ecef[0],
-            e[1] - self.origin_ecef[1],
-            e[2] - self.origin_ecef[2],
-        ];
+        let d = [e[0] - self.origin_ecef[0], e[1] - self.origin_ecef[1], e[2] - self.origin_ecef[2]];
         let dot = |r: &[f64; 3]| r[0] * d[0] + r[1] * d[1] + r[2] * d[2];
         EastNorth::new(dot(&self.east), dot(&self.north))
     }
@@ -208,18 +195,9 @@ impl LocalPlane {
         let mut p = self.origin;
         for _ in 0..4 {
             let x = [
-                self.origin_ecef[0]
-                    + en.east_m * self.east[0]
-                    + en.north_m * self.north[0]
-                    + up * self.up[0],
-                self.origin_ecef[1]
-                    + en.east_m * self.east[1]
-                    + en.north_m * self.north[1]
-                    + up * self.up[1],
-                self.origin_ecef[2]
-                    + en.east_m * self.east[2]
-                    + en.north_m * self.north[2]
-                    + up * self.up[2],
+                self.origin_ecef[0] + en.east_m * self.east[0] + en.north_m * self.north[0] + up * self.up[0],
+                self.origin_ecef[1] + en.east_m * self.east[1] + en.north_m * self.north[1] + up * self.up[1],
+                self.origin_ecef[2] + en.east_m * self.east[2] + en.north_m * self.north[2] + up * self.up[2],
             ];
             p = ecef_to_latlon(x);
             let surface = to_ecef(p);
@@ -263,11 +241,7 @@ mod tests {
         let flinders = LatLon::new(-dms(37.0, 57.0, 3.72030), dms(144.0, 25.0, 29.52440));
         let buninyong = LatLon::new(-dms(37.0, 39.0, 10.15610), dms(143.0, 55.0, 35.38390));
         let g = geodesic_inverse(flinders, buninyong);
-        assert!(
-            (g.distance_m - 54_972.271).abs() < 0.002,
-            "{}",
-            g.distance_m
-        );
+        assert!((g.distance_m - 54_972.271).abs() < 0.002, "{}", g.distance_m);
         assert!((g.initial_bearing_deg - dms(306.0, 52.0, 5.37)).abs() < 0.5 / 3600.0);
         // published reverse azimuth 127°10'25.07" = forward azimuth at point 2 minus 180
         assert!((g.final_bearing_deg - 180.0 - dms(127.0, 10.0, 25.07)).abs() < 0.5 / 3600.0);
@@ -291,30 +265,21 @@ mod tests {
         let (h, g) = (haversine_m(a, b), distance_m(a, b));
         assert!((h - g).abs() / g < 0.005, "{h} {g}");
         // one minute of latitude is close to one nautical mile
-        let m = haversine_m(
-            LatLon::new(37.0, 126.0),
-            LatLon::new(37.0 + 1.0 / 60.0, 126.0),
-        );
+        let m = haversine_m(LatLon::new(37.0, 126.0), LatLon::new(37.0 + 1.0 / 60.0, 126.0));
         assert!((m - NM_M).abs() < 10.0, "{m}");
     }
 
     #[test]
     fn local_plane_round_trips_and_matches_geodesic() {
         let plane = LocalPlane::new(LatLon::new(37.3, 126.4));
-        for (lat, lon) in [
-            (37.3, 126.4),
-            (37.44, 126.59),
-            (37.0, 125.95),
-            (37.6, 126.7),
-        ] {
+        for (lat, lon) in [(37.3, 126.4), (37.44, 126.59), (37.0, 125.95), (37.6, 126.7)] {
             let p = LatLon::new(lat, lon);
             let en = plane.to_local(p);
             let back = plane.to_latlon(en);
             assert!(distance_m(p, back) < 1e-3, "{p:?} -> {en:?} -> {back:?}");
             let g = geodesic_inverse(plane.origin(), p);
             if g.distance_m > 1.0 {
-                let expected_shortening =
-                    g.distance_m.powi(3) / (6.0 * MEAN_EARTH_RADIUS_M.powi(2));
+                let expected_shortening = g.distance_m.powi(3) / (6.0 * MEAN_EARTH_RADIUS_M.powi(2));
                 assert!(
                     (g.distance_m - en.norm_m() - expected_shortening).abs() < 0.05,
                     "{} {}",

@@ -9,9 +9,7 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 
 /// A UTC instant, microseconds since 1970-01-01T00:00:00Z.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize)]
 pub struct UtcTime(pub i64);
 
 impl UtcTime {
@@ -40,11 +38,7 @@ impl UtcTime {
         if let Ok(t) = chrono::DateTime::parse_from_rfc3339(s) {
             return Some(Self::from_chrono(t.with_timezone(&chrono::Utc)));
         }
-        for f in [
-            "%Y-%m-%dT%H:%M:%S%.f",
-            "%Y-%m-%d %H:%M:%S%.f",
-            "%Y-%m-%dT%H:%M",
-        ] {
+        for f in ["%Y-%m-%dT%H:%M:%S%.f", "%Y-%m-%d %H:%M:%S%.f", "%Y-%m-%dT%H:%M"] {
             if let Ok(t) = chrono::NaiveDateTime::parse_from_str(s, f) {
                 return Some(Self::from_chrono(t.and_utc()));
             }
@@ -53,9 +47,7 @@ impl UtcTime {
     }
     /// ISO 8601 with millisecond precision and a `Z`.
     pub fn iso(self) -> String {
-        self.to_chrono()
-            .format("%Y-%m-%dT%H:%M:%S%.3fZ")
-            .to_string()
+        self.to_chrono().format("%Y-%m-%dT%H:%M:%S%.3fZ").to_string()
     }
 }
 
@@ -85,8 +77,7 @@ impl Spoke {
     /// True bearing of the spoke's centre, degrees, when the heading is known.
     pub fn bearing_deg(&self) -> Option<f64> {
         let rel = self.angle_rel_bow as f64 * 360.0 / self.spokes_per_rev as f64;
-        self.heading_deg
-            .map(|h| crate::core::geo::wrap_360(rel + h as f64))
+        self.heading_deg.map(|h| crate::core::geo::wrap_360(rel + h as f64))
     }
     pub fn metres_per_sample(&self) -> f64 {
         self.range_m as f64 / self.samples.len().max(1) as f64
@@ -116,6 +107,15 @@ impl SensorEvent {
 pub enum Command {
     /// Set the radar's range (the range scale shown); the radar image is cleared, as on a real set.
     SetRadarRange { range_m: f64 },
+    /// Acquire the echo nearest to this position (the navigator clicked it).
+    AcquireAt { position: crate::core::geo::LatLon },
+    /// Stop showing and alarming a tracked target.
+    CancelTarget { id: u32 },
+    /// Targets entering the ring between these ranges are acquired automatically; `None` turns
+    /// automatic acquisition off.
+    SetGuardZone { zone_m: Option<(f64, f64)> },
+    /// A target closer than `cpa_m` within `tcpa_s` is dangerous.
+    SetCpaLimits { cpa_m: f64, tcpa_s: f64 },
 }
 
 #[cfg(test)]
@@ -126,10 +126,7 @@ mod tests {
     fn iso_round_trip() {
         let t = UtcTime::parse_iso("2026-06-01T08:00:00Z").unwrap();
         assert_eq!(t.iso(), "2026-06-01T08:00:00.000Z");
-        assert_eq!(
-            UtcTime::parse_iso("2026-06-01T17:00:00+09:00"),
-            UtcTime::parse_iso("2026-06-01T08:00:00")
-        );
+        assert_eq!(UtcTime::parse_iso("2026-06-01T17:00:00+09:00"), UtcTime::parse_iso("2026-06-01T08:00:00"));
         assert_eq!(t.plus_seconds(1.5).seconds_since(t), 1.5);
         assert!(UtcTime::parse_iso("yesterday").is_none());
     }

@@ -23,10 +23,7 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum VoyageError {
     #[error("{file}: {source}")]
-    Sqlite {
-        file: PathBuf,
-        source: rusqlite::Error,
-    },
+    Sqlite { file: PathBuf, source: rusqlite::Error },
     #[error("{file}: not a Lookout voyage database ({why})")]
     NotAVoyageDb { file: PathBuf, why: String },
 }
@@ -99,23 +96,13 @@ impl VoyageDb {
     /// Creates (or opens for writing) a database, in WAL mode, with the schema.
     pub fn create(path: &Path) -> Result<Self, VoyageError> {
         let file = path.to_path_buf();
-        let conn = Connection::open(path).map_err(|source| VoyageError::Sqlite {
-            file: file.clone(),
-            source,
-        })?;
+        let conn = Connection::open(path).map_err(|source| VoyageError::Sqlite { file: file.clone(), source })?;
         let db = VoyageDb { conn, file };
-        db.conn
-            .pragma_update(None, "journal_mode", "WAL")
-            .map_err(db.err())?;
-        db.conn
-            .pragma_update(None, "synchronous", "NORMAL")
-            .map_err(db.err())?;
+        db.conn.pragma_update(None, "journal_mode", "WAL").map_err(db.err())?;
+        db.conn.pragma_update(None, "synchronous", "NORMAL").map_err(db.err())?;
         db.conn.execute_batch(SCHEMA).map_err(db.err())?;
         db.conn
-            .execute(
-                "INSERT OR IGNORE INTO meta(key, value) VALUES ('schema_version', '1')",
-                [],
-            )
+            .execute("INSERT OR IGNORE INTO meta(key, value) VALUES ('schema_version', '1')", [])
             .map_err(db.err())?;
         Ok(db)
     }
@@ -123,18 +110,9 @@ impl VoyageDb {
     /// Opens an existing database read-only, checking that it is one of ours.
     pub fn open_read_only(path: &Path) -> Result<Self, VoyageError> {
         let file = path.to_path_buf();
-        let conn = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY).map_err(
-            |source| VoyageError::Sqlite {
-                file: file.clone(),
-                source,
-            },
-        )?;
+        let conn = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY).map_err(|source| VoyageError::Sqlite { file: file.clone(), source })?;
         let db = VoyageDb { conn, file };
-        let v: Result<String, _> = db.conn.query_row(
-            "SELECT value FROM meta WHERE key = 'schema_version'",
-            [],
-            |r| r.get(0),
-        );
+        let v: Result<String, _> = db.conn.query_row("SELECT value FROM meta WHERE key = 'schema_version'", [], |r| r.get(0));
         match v {
             Ok(_) => Ok(db),
             Err(e) => Err(VoyageError::NotAVoyageDb {
@@ -173,11 +151,7 @@ impl VoyageDb {
             });
         }
         self.conn
-            .query_row(
-                &format!("SELECT COUNT(*) FROM {table} WHERE voyage_id = ?1"),
-                [voyage_id],
-                |r| r.get(0),
-            )
+            .query_row(&format!("SELECT COUNT(*) FROM {table} WHERE voyage_id = ?1"), [voyage_id], |r| r.get(0))
             .map_err(self.err())
     }
 
@@ -187,20 +161,12 @@ impl VoyageDb {
             .conn
             .prepare("SELECT time_us, line FROM nmea_raw WHERE voyage_id = ?1 ORDER BY rowid")
             .map_err(self.err())?;
-        let rows = st
-            .query_map([voyage_id], |r| Ok((UtcTime(r.get(0)?), r.get(1)?)))
-            .map_err(self.err())?;
+        let rows = st.query_map([voyage_id], |r| Ok((UtcTime(r.get(0)?), r.get(1)?))).map_err(self.err())?;
         rows.collect::<Result<_, _>>().map_err(self.err())
     }
 
     /// Starts a voyage and returns a recorder for it.
-    pub fn start_voyage(
-        &mut self,
-        name: &str,
-        kind: &str,
-        scenario: Option<&str>,
-        started: UtcTime,
-    ) -> Result<Recorder<'_>, VoyageError> {
+    pub fn start_voyage(&mut self, name: &str, kind: &str, scenario: Option<&str>, started: UtcTime) -> Result<Recorder<'_>, VoyageError> {
         self.conn
             .execute(
                 "INSERT INTO voyages(name, kind, scenario, started_us) VALUES (?1, ?2, ?3, ?4)",
@@ -237,10 +203,7 @@ impl Recorder<'_> {
     fn tick(&mut self, t: UtcTime) -> Result<(), VoyageError> {
         self.last_time = self.last_time.max(t);
         if t.seconds_since(self.last_commit) >= 1.0 {
-            self.db
-                .conn
-                .execute_batch("COMMIT; BEGIN")
-                .map_err(self.err())?;
+            self.db.conn.execute_batch("COMMIT; BEGIN").map_err(self.err())?;
             self.last_commit = t;
         }
         Ok(())
@@ -252,12 +215,9 @@ impl Recorder<'_> {
             let mut st = self
                 .db
                 .conn
-                .prepare_cached(
-                    "INSERT INTO nmea_raw(voyage_id, time_us, line) VALUES (?1, ?2, ?3)",
-                )
+                .prepare_cached("INSERT INTO nmea_raw(voyage_id, time_us, line) VALUES (?1, ?2, ?3)")
                 .map_err(self.err())?;
-            st.execute(params![self.voyage_id, time.0, line])
-                .map_err(self.err())?;
+            st.execute(params![self.voyage_id, time.0, line]).map_err(self.err())?;
         }
         self.tick(ev.time())
     }
@@ -336,10 +296,7 @@ impl Recorder<'_> {
     pub fn finish(self) -> Result<(), VoyageError> {
         self.db
             .conn
-            .execute(
-                "UPDATE voyages SET ended_us = ?1 WHERE id = ?2",
-                params![self.last_time.0, self.voyage_id],
-            )
+            .execute("UPDATE voyages SET ended_us = ?1 WHERE id = ?2", params![self.last_time.0, self.voyage_id])
             .map_err(self.err())?;
         self.db.conn.execute_batch("COMMIT").map_err(self.err())
     }

@@ -25,14 +25,7 @@ use std::path::Path;
 use view::ChartView;
 
 /// Range scales (NM) and their ring intervals (NM), after IEC 62388.
-pub const RANGE_SCALES: [(f64, f64); 6] = [
-    (0.75, 0.25),
-    (1.5, 0.25),
-    (3.0, 0.5),
-    (6.0, 1.0),
-    (12.0, 2.0),
-    (24.0, 4.0),
-];
+pub const RANGE_SCALES: [(f64, f64); 6] = [(0.75, 0.25), (1.5, 0.25), (3.0, 0.5), (6.0, 1.0), (12.0, 2.0), (24.0, 4.0)];
 /// Simulation speeds offered.
 pub const SPEEDS: [f64; 7] = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0];
 /// True and COG/SOG vector time, minutes.
@@ -52,12 +45,8 @@ pub fn run(scenario: &Path, start_min: f64) -> anyhow::Result<()> {
             .with_title("Lookout — radar and chart"),
         ..Default::default()
     };
-    eframe::run_native(
-        "Lookout",
-        options,
-        Box::new(move |cc| Ok(Box::new(LookoutApp::new(cc, drill)))),
-    )
-    .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
+    eframe::run_native("Lookout", options, Box::new(move |cc| Ok(Box::new(LookoutApp::new(cc, drill)))))
+        .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
 }
 
 /// UI-side actions, applied once after the frame is drawn.
@@ -119,10 +108,7 @@ impl LookoutApp {
                 (r, (lo, hi))
             })
             .collect();
-        let range_idx = RANGE_SCALES
-            .iter()
-            .position(|(r, _)| (*r - sc.radar.range_nm).abs() < 1e-6)
-            .unwrap_or(2);
+        let range_idx = RANGE_SCALES.iter().position(|(r, _)| (*r - sc.radar.range_nm).abs() < 1e-6).unwrap_or(2);
         let start = plane.to_local(sc.route.waypoints[0].position);
         let view = ChartView {
             centre: start,
@@ -209,13 +195,7 @@ impl LookoutApp {
                     self.view.zoom_at(f, c);
                 }
                 UiCommand::CentreOnOwnShip => self.follow = true,
-                UiCommand::TogglePalette => {
-                    self.palette = if self.palette.name == "Day" {
-                        NIGHT
-                    } else {
-                        DAY
-                    }
-                }
+                UiCommand::TogglePalette => self.palette = if self.palette.name == "Day" { NIGHT } else { DAY },
                 UiCommand::ToggleRadar => self.show_radar = !self.show_radar,
             }
         }
@@ -227,34 +207,22 @@ impl LookoutApp {
             if ui.button(label).clicked() {
                 cmds.push(UiCommand::SetPaused(!self.paused));
             }
-            egui::ComboBox::from_label("Speed")
-                .selected_text(format!("×{}", self.speed))
-                .show_ui(ui, |ui| {
-                    for s in SPEEDS {
-                        if ui
-                            .selectable_label(self.speed == s, format!("×{s}"))
-                            .clicked()
-                        {
-                            cmds.push(UiCommand::SetSpeed(s));
-                        }
+            egui::ComboBox::from_label("Speed").selected_text(format!("×{}", self.speed)).show_ui(ui, |ui| {
+                for s in SPEEDS {
+                    if ui.selectable_label(self.speed == s, format!("×{s}")).clicked() {
+                        cmds.push(UiCommand::SetSpeed(s));
                     }
-                });
-            if !self.paused && self.achieved_speed < 0.8 * self.speed && self.fixed_step_s.is_none()
-            {
-                ui.colored_label(
-                    self.palette.warning,
-                    format!("(running ×{:.0})", self.achieved_speed),
-                );
+                }
+            });
+            if !self.paused && self.achieved_speed < 0.8 * self.speed && self.fixed_step_s.is_none() {
+                ui.colored_label(self.palette.warning, format!("(running ×{:.0})", self.achieved_speed));
             }
             ui.separator();
             egui::ComboBox::from_label("Range")
                 .selected_text(format!("{} NM", RANGE_SCALES[self.range_idx].0))
                 .show_ui(ui, |ui| {
                     for (i, (r, _)) in RANGE_SCALES.iter().enumerate() {
-                        if ui
-                            .selectable_label(self.range_idx == i, format!("{r} NM"))
-                            .clicked()
-                        {
+                        if ui.selectable_label(self.range_idx == i, format!("{r} NM")).clicked() {
                             cmds.push(UiCommand::SetRangeScale(i));
                         }
                     }
@@ -265,28 +233,15 @@ impl LookoutApp {
             if ui.button("+").on_hover_text("Zoom in").clicked() {
                 cmds.push(UiCommand::Zoom(1.5));
             }
-            if ui
-                .add_enabled(!self.follow, egui::Button::new("Centre own ship"))
-                .clicked()
-            {
+            if ui.add_enabled(!self.follow, egui::Button::new("Centre own ship")).clicked() {
                 cmds.push(UiCommand::CentreOnOwnShip);
             }
             ui.separator();
             ui.label("NORTH UP");
-            if ui
-                .button(if self.show_radar {
-                    "Radar: On"
-                } else {
-                    "Radar: Off"
-                })
-                .clicked()
-            {
+            if ui.button(if self.show_radar { "Radar: On" } else { "Radar: Off" }).clicked() {
                 cmds.push(UiCommand::ToggleRadar);
             }
-            if ui
-                .button(format!("Palette: {}", self.palette.name))
-                .clicked()
-            {
+            if ui.button(format!("Palette: {}", self.palette.name)).clicked() {
                 cmds.push(UiCommand::TogglePalette);
             }
         });
@@ -294,10 +249,7 @@ impl LookoutApp {
 
     fn status_bar_ui(&self, ui: &mut egui::Ui, pic: &Picture) {
         let o = &pic.own_ship;
-        let deg = |v: Option<f64>| {
-            v.map(|v| format!("{v:05.1}°"))
-                .unwrap_or_else(|| "---.-°".into())
-        };
+        let deg = |v: Option<f64>| v.map(|v| format!("{v:05.1}°")).unwrap_or_else(|| "---.-°".into());
         ui.horizontal(|ui| {
             let utc = pic
                 .time
@@ -314,9 +266,7 @@ impl LookoutApp {
             ui.monospace(format!(
                 "COG {}  SOG {}",
                 deg(o.cog_deg),
-                o.sog_kn
-                    .map(|v| format!("{v:4.1} kn"))
-                    .unwrap_or_else(|| "--.- kn".into())
+                o.sog_kn.map(|v| format!("{v:4.1} kn")).unwrap_or_else(|| "--.- kn".into())
             ));
             ui.separator();
             ui.monospace(format!("HDG {}", deg(o.heading_deg)));
@@ -374,28 +324,17 @@ impl LookoutApp {
         let vis_lo = v.to_plane(rect.left_bottom());
         let vis_hi = v.to_plane(rect.right_top());
         for (ring, (lo, hi)) in &self.geometry.rings {
-            if hi.east_m < vis_lo.east_m
-                || lo.east_m > vis_hi.east_m
-                || hi.north_m < vis_lo.north_m
-                || lo.north_m > vis_hi.north_m
-            {
+            if hi.east_m < vis_lo.east_m || lo.east_m > vis_hi.east_m || hi.north_m < vis_lo.north_m || lo.north_m > vis_hi.north_m {
                 continue;
             }
-            painter.add(Shape::line(
-                ring.iter().map(|p| v.to_screen(*p)).collect(),
-                Stroke::new(1.0, pal.coastline),
-            ));
+            painter.add(Shape::line(ring.iter().map(|p| v.to_screen(*p)).collect(), Stroke::new(1.0, pal.coastline)));
         }
 
         // corridor and route
         let sc = self.drill.scenario();
         for leg in &sc.corridor.legs {
             let pts: Vec<Pos2> = leg.corners().iter().map(|p| v.to_screen(*p)).collect();
-            painter.add(Shape::convex_polygon(
-                pts,
-                pal.corridor_fill,
-                Stroke::new(1.0, pal.corridor_edge),
-            ));
+            painter.add(Shape::convex_polygon(pts, pal.corridor_fill, Stroke::new(1.0, pal.corridor_edge)));
         }
         for (c, r) in &sc.corridor.circles {
             painter.circle(
@@ -405,12 +344,7 @@ impl LookoutApp {
                 Stroke::new(1.0, pal.corridor_edge),
             );
         }
-        let wps: Vec<Pos2> = sc
-            .route
-            .waypoints
-            .iter()
-            .map(|w| v.to_screen(plane.to_local(w.position)))
-            .collect();
+        let wps: Vec<Pos2> = sc.route.waypoints.iter().map(|w| v.to_screen(plane.to_local(w.position))).collect();
         painter.add(Shape::line(wps.clone(), Stroke::new(2.0, pal.route)));
         for (w, s) in sc.route.waypoints.iter().zip(&wps) {
             painter.circle_stroke(*s, 5.0, Stroke::new(1.5, pal.route));
@@ -427,9 +361,7 @@ impl LookoutApp {
         if let Some(own) = own {
             let antenna = v.to_screen(own);
             // the radar sweep, on the GPU
-            if let (Some(uploads), Some(now), true) =
-                (self.radar.as_mut(), pic.time, self.show_radar)
-            {
+            if let (Some(uploads), Some(now), true) = (self.radar.as_mut(), pic.time, self.show_radar) {
                 let u = PpiUniforms {
                     rect_min: [rect.min.x, rect.min.y],
                     rect_size: [rect.width(), rect.height()],
@@ -450,10 +382,7 @@ impl LookoutApp {
             }
             // sweep line
             let sweep = EastNorth::from_polar(pic.radar.range_m, pic.radar.sweep_bearing_deg);
-            painter.line_segment(
-                [antenna, v.to_screen(own + sweep)],
-                Stroke::new(1.5, pal.sweep),
-            );
+            painter.line_segment([antenna, v.to_screen(own + sweep)], Stroke::new(1.5, pal.sweep));
             // range rings with labels
             let mut k = 1;
             while (k as f64) * ring_nm <= range_nm + 1e-9 {
@@ -472,10 +401,7 @@ impl LookoutApp {
             // own ship: heading line to the range edge, COG/SOG vector, symbol
             if let Some(h) = pic.own_ship.heading_deg {
                 painter.line_segment(
-                    [
-                        antenna,
-                        v.to_screen(own + EastNorth::from_polar(range_nm * NM_M, h)),
-                    ],
+                    [antenna, v.to_screen(own + EastNorth::from_polar(range_nm * NM_M, h))],
                     Stroke::new(1.0, pal.own_ship),
                 );
             }
@@ -484,8 +410,7 @@ impl LookoutApp {
                 let tip = v.to_screen(own + EastNorth::from_polar(len, c));
                 painter.line_segment([antenna, tip], Stroke::new(2.0, pal.own_ship));
                 for m in 1..VECTOR_MIN as i32 {
-                    let p =
-                        v.to_screen(own + EastNorth::from_polar(len * m as f64 / VECTOR_MIN, c));
+                    let p = v.to_screen(own + EastNorth::from_polar(len * m as f64 / VECTOR_MIN, c));
                     painter.circle_filled(p, 1.5, pal.own_ship);
                 }
             }
@@ -507,11 +432,7 @@ impl LookoutApp {
                     .iter()
                     .map(|(x, y)| v.to_screen(own + EastNorth::new(x * c + y * s, -x * s + y * c)))
                     .collect();
-                painter.add(Shape::convex_polygon(
-                    pts,
-                    Color32::TRANSPARENT,
-                    Stroke::new(1.5, pal.own_ship),
-                ));
+                painter.add(Shape::convex_polygon(pts, Color32::TRANSPARENT, Stroke::new(1.5, pal.own_ship)));
             } else {
                 painter.circle_stroke(antenna, 6.0, Stroke::new(1.5, pal.own_ship));
                 painter.circle_stroke(antenna, 11.0, Stroke::new(1.0, pal.own_ship));
@@ -539,23 +460,13 @@ impl LookoutApp {
 /// 37°26.520′N
 pub fn fmt_lat(lat: f64) -> String {
     let a = lat.abs();
-    format!(
-        "{:02}°{:06.3}′{}",
-        a.trunc() as u32,
-        a.fract() * 60.0,
-        if lat >= 0.0 { 'N' } else { 'S' }
-    )
+    format!("{:02}°{:06.3}′{}", a.trunc() as u32, a.fract() * 60.0, if lat >= 0.0 { 'N' } else { 'S' })
 }
 
 /// 126°35.220′E
 pub fn fmt_lon(lon: f64) -> String {
     let a = lon.abs();
-    format!(
-        "{:03}°{:06.3}′{}",
-        a.trunc() as u32,
-        a.fract() * 60.0,
-        if lon >= 0.0 { 'E' } else { 'W' }
-    )
+    format!("{:03}°{:06.3}′{}", a.trunc() as u32, a.fract() * 60.0, if lon >= 0.0 { 'E' } else { 'W' })
 }
 
 impl eframe::App for LookoutApp {
@@ -566,9 +477,7 @@ impl eframe::App for LookoutApp {
         let mut cmds = Vec::new();
         egui::Panel::top("controls").show(ui, |ui| self.top_bar_ui(ui, &mut cmds));
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar_ui(ui, &pic));
-        egui::CentralPanel::default()
-            .frame(egui::Frame::NONE)
-            .show(ui, |ui| self.chart_ui(ui, &pic));
+        egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| self.chart_ui(ui, &pic));
         self.apply(cmds);
         if !self.paused {
             ui.ctx().request_repaint();

@@ -52,12 +52,7 @@ impl RadarUploads {
     }
 
     /// Builds this frame's callback for `image`.
-    pub fn callback(
-        &mut self,
-        image: &PolarImage,
-        mut uniforms: PpiUniforms,
-        now: UtcTime,
-    ) -> PpiCallback {
+    pub fn callback(&mut self, image: &PolarImage, mut uniforms: PpiUniforms, now: UtcTime) -> PpiCallback {
         let epoch = *self.epoch.get_or_insert(now);
         let since = self.uploaded_serial();
         let since = if since > image.serial { 0 } else { since };
@@ -73,13 +68,7 @@ impl RadarUploads {
         let row_times = image
             .row_time
             .iter()
-            .map(|t| {
-                if t.0 == i64::MIN {
-                    -1e9
-                } else {
-                    t.seconds_since(epoch) as f32
-                }
-            })
+            .map(|t| if t.0 == i64::MIN { -1e9 } else { t.seconds_since(epoch) as f32 })
             .collect();
         uniforms.now_s = now.seconds_since(epoch) as f32;
         uniforms.spokes = image.spokes as f32;
@@ -141,13 +130,7 @@ impl PpiResources {
         )
     }
 
-    fn bind(
-        device: &wgpu::Device,
-        layout: &wgpu::BindGroupLayout,
-        ub: &wgpu::Buffer,
-        echo: &wgpu::Texture,
-        age: &wgpu::Texture,
-    ) -> wgpu::BindGroup {
+    fn bind(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, ub: &wgpu::Buffer, echo: &wgpu::Texture, age: &wgpu::Texture) -> wgpu::BindGroup {
         let ev = echo.create_view(&wgpu::TextureViewDescriptor::default());
         let av = age.create_view(&wgpu::TextureViewDescriptor::default());
         device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -277,11 +260,7 @@ impl egui_wgpu::CallbackTrait for PpiCallback {
                 wgpu::TexelCopyTextureInfo {
                     texture: &r.echo,
                     mip_level: 0,
-                    origin: wgpu::Origin3d {
-                        x: 0,
-                        y: run.first_row,
-                        z: 0,
-                    },
+                    origin: wgpu::Origin3d { x: 0, y: run.first_row, z: 0 },
                     aspect: wgpu::TextureAspect::All,
                 },
                 &run.data,
@@ -321,12 +300,7 @@ impl egui_wgpu::CallbackTrait for PpiCallback {
         Vec::new()
     }
 
-    fn paint(
-        &self,
-        _info: egui::PaintCallbackInfo,
-        pass: &mut wgpu::RenderPass<'static>,
-        res: &egui_wgpu::CallbackResources,
-    ) {
+    fn paint(&self, _info: egui::PaintCallbackInfo, pass: &mut wgpu::RenderPass<'static>, res: &egui_wgpu::CallbackResources) {
         let Some(r) = res.get::<PpiResources>() else {
             return;
         };

@@ -59,14 +59,7 @@ pub struct Assignment {
 /// Cost of leaving a track without a plot in the GNN (a D² beyond which a plot is not worth it).
 pub const MISS_COST_D2: f64 = 25.0;
 
-pub fn associate(
-    how: Association,
-    n_tracks: usize,
-    n_plots: usize,
-    candidates: &[Candidate],
-    pd: f64,
-    clutter_density_per_gate: f64,
-) -> Assignment {
+pub fn associate(how: Association, n_tracks: usize, n_plots: usize, candidates: &[Candidate], pd: f64, clutter_density_per_gate: f64) -> Assignment {
     let mut a = Assignment {
         per_track: vec![Vec::new(); n_tracks],
         used: vec![false; n_plots],
@@ -77,11 +70,7 @@ pub fn associate(
     match how {
         Association::NearestNeighbour => {
             for t in 0..n_tracks {
-                if let Some(c) = candidates
-                    .iter()
-                    .filter(|c| c.track == t)
-                    .min_by(|x, y| x.d2.total_cmp(&y.d2))
-                {
+                if let Some(c) = candidates.iter().filter(|c| c.track == t).min_by(|x, y| x.d2.total_cmp(&y.d2)) {
                     a.per_track[t].push((c.plot, 1.0));
                 }
             }
@@ -92,8 +81,7 @@ pub fn associate(
             if how == Association::Algorithm2 {
                 // gates holding exactly one plot are settled first
                 for t in 0..n_tracks {
-                    let mine: Vec<&Candidate> =
-                        candidates.iter().filter(|c| c.track == t).collect();
+                    let mine: Vec<&Candidate> = candidates.iter().filter(|c| c.track == t).collect();
                     if let [only] = mine[..] {
                         if !plot_done[only.plot] {
                             a.per_track[t].push((only.plot, 1.0));
@@ -120,20 +108,10 @@ pub fn associate(
                     .map(|&t| {
                         let mut row: Vec<f64> = plots
                             .iter()
-                            .map(|&p| {
-                                candidates
-                                    .iter()
-                                    .find(|c| c.track == t && c.plot == p)
-                                    .map(|c| c.d2)
-                                    .unwrap_or(f64::INFINITY)
-                            })
+                            .map(|&p| candidates.iter().find(|c| c.track == t && c.plot == p).map(|c| c.d2).unwrap_or(f64::INFINITY))
                             .collect();
                         // one private "missed" column per track
-                        row.extend(
-                            tracks
-                                .iter()
-                                .map(|&u| if u == t { MISS_COST_D2 } else { f64::INFINITY }),
-                        );
+                        row.extend(tracks.iter().map(|&u| if u == t { MISS_COST_D2 } else { f64::INFINITY }));
                         row
                     })
                     .collect();
@@ -155,11 +133,7 @@ pub fn associate(
                     continue;
                 }
                 let norm = b + sum;
-                a.per_track[t] = mine
-                    .iter()
-                    .zip(&e)
-                    .map(|(c, e)| (c.plot, e / norm))
-                    .collect();
+                a.per_track[t] = mine.iter().zip(&e).map(|(c, e)| (c.plot, e / norm)).collect();
             }
         }
     }
@@ -176,8 +150,7 @@ fn clusters(n_tracks: usize, candidates: &[Candidate]) -> Vec<(Vec<usize>, Vec<u
         }
         x
     }
-    let mut first_track_of_plot: std::collections::HashMap<usize, usize> =
-        std::collections::HashMap::new();
+    let mut first_track_of_plot: std::collections::HashMap<usize, usize> = std::collections::HashMap::new();
     for c in candidates {
         if let Some(&t0) = first_track_of_plot.get(&c.plot) {
             let (a, b) = (find(&mut parent, t0), find(&mut parent, c.track));
@@ -186,8 +159,7 @@ fn clusters(n_tracks: usize, candidates: &[Candidate]) -> Vec<(Vec<usize>, Vec<u
             first_track_of_plot.insert(c.plot, c.track);
         }
     }
-    let mut groups: std::collections::BTreeMap<usize, (Vec<usize>, Vec<usize>)> =
-        std::collections::BTreeMap::new();
+    let mut groups: std::collections::BTreeMap<usize, (Vec<usize>, Vec<usize>)> = std::collections::BTreeMap::new();
     let mut has_candidates = vec![false; n_tracks];
     for c in candidates {
         has_candidates[c.track] = true;
@@ -284,20 +256,12 @@ mod tests {
     /// Seed 002 Fig. 7: measurements 7, 8, 9 against tracks 1, 2, 3.
     fn fig7() -> Vec<Candidate> {
         // rows: measurement 7: 4.2, 5.4, 8.3; 8: 1.2, 3.1, X; 9: X, 7.2, X
-        let m = [
-            [Some(4.2), Some(5.4), Some(8.3)],
-            [Some(1.2), Some(3.1), None],
-            [None, Some(7.2), None],
-        ];
+        let m = [[Some(4.2), Some(5.4), Some(8.3)], [Some(1.2), Some(3.1), None], [None, Some(7.2), None]];
         let mut c = Vec::new();
         for (plot, row) in m.iter().enumerate() {
             for (track, d) in row.iter().enumerate() {
                 if let Some(d2) = d {
-                    c.push(Candidate {
-                        track,
-                        plot,
-                        d2: *d2,
-                    });
+                    c.push(Candidate { track, plot, d2: *d2 });
                 }
             }
         }
@@ -313,31 +277,18 @@ mod tests {
         let c = fig7();
         // simple NN: tracks 1 and 2 both take measurement 8, track 3 takes 7
         assert_eq!(
-            plots_of(&associate(
-                Association::NearestNeighbour,
-                3,
-                3,
-                &c,
-                0.9,
-                0.01
-            )),
+            plots_of(&associate(Association::NearestNeighbour, 3, 3, &c, 0.9, 0.01)),
             vec![Some(1), Some(1), Some(0)]
         );
         // algorithm 1: (1,8)=1.2 first, then (2,7)=5.4, then (3,-)... track 3's only plot 7 is taken
-        assert_eq!(
-            plots_of(&associate(Association::Algorithm1, 3, 3, &c, 0.9, 0.01)),
-            vec![Some(1), Some(0), None]
-        );
+        assert_eq!(plots_of(&associate(Association::Algorithm1, 3, 3, &c, 0.9, 0.01)), vec![Some(1), Some(0), None]);
         // algorithm 2: track 3's gate holds only 7 -> settled first; then (1,8), then (2,9)
         assert_eq!(
             plots_of(&associate(Association::Algorithm2, 3, 3, &c, 0.9, 0.01)),
             vec![Some(1), Some(2), Some(0)]
         );
         // GNN: least total: (1,8)+(2,9)+(3,7) = 1.2+7.2+8.3 = 16.7 vs alternatives
-        assert_eq!(
-            plots_of(&associate(Association::Gnn, 3, 3, &c, 0.9, 0.01)),
-            vec![Some(1), Some(2), Some(0)]
-        );
+        assert_eq!(plots_of(&associate(Association::Gnn, 3, 3, &c, 0.9, 0.01)), vec![Some(1), Some(2), Some(0)]);
         let pda = associate(Association::Pda, 3, 3, &c, 0.9, 0.01);
         let w: f64 = pda.per_track[0].iter().map(|p| p.1).sum();
         assert!(w > 0.0 && w < 1.0 && pda.per_track[0].len() == 2);
@@ -345,11 +296,7 @@ mod tests {
 
     #[test]
     fn hungarian_finds_the_optimum_by_brute_force() {
-        let cost = vec![
-            vec![4.0, 1.0, 3.0, 9.0],
-            vec![2.0, 0.5, 5.0, 9.0],
-            vec![3.0, 2.0, 2.0, 1.0],
-        ];
+        let cost = vec![vec![4.0, 1.0, 3.0, 9.0], vec![2.0, 0.5, 5.0, 9.0], vec![3.0, 2.0, 2.0, 1.0]];
         let a = hungarian(&cost);
         let total: f64 = a.iter().enumerate().map(|(i, j)| cost[i][j.unwrap()]).sum();
         let mut best = f64::MAX;

@@ -20,9 +20,7 @@ pub fn cpa(rel_position: EastNorth, rel_velocity_ms: EastNorth) -> Cpa {
             tcpa_s: 0.0,
         };
     }
-    let t = -(rel_position.east_m * rel_velocity_ms.east_m
-        + rel_position.north_m * rel_velocity_ms.north_m)
-        / v2;
+    let t = -(rel_position.east_m * rel_velocity_ms.east_m + rel_position.north_m * rel_velocity_ms.north_m) / v2;
     Cpa {
         cpa_m: (rel_position + rel_velocity_ms * t).norm_m(),
         tcpa_s: t,
@@ -37,10 +35,7 @@ mod tests {
     fn head_on_crossing_and_opening() {
         // 8 NM ahead closing at 20 kn: CPA 0 in 24 min
         let kn = crate::core::geo::KN_MS;
-        let c = cpa(
-            EastNorth::new(0.0, 8.0 * 1852.0),
-            EastNorth::new(0.0, -20.0 * kn),
-        );
+        let c = cpa(EastNorth::new(0.0, 8.0 * 1852.0), EastNorth::new(0.0, -20.0 * kn));
         assert!(c.cpa_m.abs() < 1e-6 && (c.tcpa_s - 24.0 * 60.0).abs() < 1e-6);
         // 1 NM ahead moving east: at CPA now
         let c = cpa(EastNorth::new(0.0, 1852.0), EastNorth::new(10.0 * kn, 0.0));
@@ -48,12 +43,6 @@ mod tests {
         // opening: negative TCPA
         assert!(cpa(EastNorth::new(0.0, 1000.0), EastNorth::new(0.0, 5.0)).tcpa_s < 0.0);
         // no relative motion
-        assert_eq!(
-            cpa(EastNorth::new(300.0, 400.0), EastNorth::default()),
-            Cpa {
-                cpa_m: 500.0,
-                tcpa_s: 0.0
-            }
-        );
+        assert_eq!(cpa(EastNorth::new(300.0, 400.0), EastNorth::default()), Cpa { cpa_m: 500.0, tcpa_s: 0.0 });
     }
 }

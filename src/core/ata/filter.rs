@@ -36,10 +36,7 @@ pub fn kalata_gains(lambda: f64) -> (f64, f64) {
 /// Growing-memory (least-squares) gains after `n` earlier updates (n = 0 for the first plot).
 pub fn growing_memory_gains(n: u32) -> (f64, f64) {
     let n = n as f64;
-    (
-        2.0 * (2.0 * n + 1.0) / ((n + 1.0) * (n + 2.0)),
-        6.0 / ((n + 1.0) * (n + 2.0)),
-    )
+    (2.0 * (2.0 * n + 1.0) / ((n + 1.0) * (n + 2.0)), 6.0 / ((n + 1.0) * (n + 2.0)))
 }
 
 /// One coordinate's alpha-beta filter.
@@ -67,11 +64,7 @@ impl AlphaBeta {
     /// Gains the next update will use.
     pub fn gains(&self) -> (f64, f64) {
         let (a, b) = growing_memory_gains(self.n);
-        if a <= self.alpha_ss {
-            (self.alpha_ss, self.beta_ss)
-        } else {
-            (a, b)
-        }
+        if a <= self.alpha_ss { (self.alpha_ss, self.beta_ss) } else { (a, b) }
     }
 
     pub fn predicted(&self, dt: f64) -> f64 {
@@ -124,18 +117,9 @@ mod tests {
             (3.0, 0.901492, 0.941578),
         ] {
             let (ga, gb) = kalata_gains(lambda);
-            assert!(
-                (ga - a).abs() < 2e-6 && (gb - b).abs() < 2e-6,
-                "lambda {lambda}: {ga} {gb}"
-            );
-            assert!(
-                (gb * gb / (1.0 - ga) - lambda * lambda).abs() < 1e-9,
-                "identity beta^2/(1-alpha) = lambda^2"
-            );
-            assert!(
-                ga > 0.0 && ga < 2.0 && gb > 0.0 && gb < 4.0 - 2.0 * ga,
-                "stable"
-            );
+            assert!((ga - a).abs() < 2e-6 && (gb - b).abs() < 2e-6, "lambda {lambda}: {ga} {gb}");
+            assert!((gb * gb / (1.0 - ga) - lambda * lambda).abs() < 1e-9, "identity beta^2/(1-alpha) = lambda^2");
+            assert!(ga > 0.0 && ga < 2.0 && gb > 0.0 && gb < 4.0 - 2.0 * ga, "stable");
         }
     }
 
@@ -143,9 +127,7 @@ mod tests {
     fn growing_memory_is_the_least_squares_line() {
         // noisy straight line: the filter after n plots equals the LS fit's last point and slope
         let t = 2.5;
-        let zs: Vec<f64> = (0..30)
-            .map(|k| 100.0 + 3.0 * k as f64 * t + if k % 3 == 0 { 5.0 } else { -2.5 })
-            .collect();
+        let zs: Vec<f64> = (0..30).map(|k| 100.0 + 3.0 * k as f64 * t + if k % 3 == 0 { 5.0 } else { -2.5 }).collect();
         let mut f = AlphaBeta::new(zs[0], 1e-6, 1e-9);
         for z in &zs[1..] {
             f.update(*z, t);
@@ -153,12 +135,7 @@ mod tests {
         let n = zs.len() as f64;
         let ts: Vec<f64> = (0..zs.len()).map(|k| k as f64 * t).collect();
         let (mt, mz) = (ts.iter().sum::<f64>() / n, zs.iter().sum::<f64>() / n);
-        let slope = ts
-            .iter()
-            .zip(&zs)
-            .map(|(a, b)| (a - mt) * (b - mz))
-            .sum::<f64>()
-            / ts.iter().map(|a| (a - mt).powi(2)).sum::<f64>();
+        let slope = ts.iter().zip(&zs).map(|(a, b)| (a - mt) * (b - mz)).sum::<f64>() / ts.iter().map(|a| (a - mt).powi(2)).sum::<f64>();
         let at_end = mz + slope * (ts[ts.len() - 1] - mt);
         assert!((f.v - slope).abs() < 1e-9, "{} {}", f.v, slope);
         assert!((f.x - at_end).abs() < 1e-9);

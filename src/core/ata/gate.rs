@@ -28,15 +28,7 @@ pub struct Gate {
 
 impl Gate {
     /// Eq. 1–4 at gate step `step` (0 = smallest).
-    pub fn new(
-        range_m: f64,
-        bearing_deg: f64,
-        var_range_m2: f64,
-        var_bearing_rad2: f64,
-        gamma_ms2: f64,
-        scan_s: f64,
-        step: usize,
-    ) -> Gate {
+    pub fn new(range_m: f64, bearing_deg: f64, var_range_m2: f64, var_bearing_rad2: f64, gamma_ms2: f64, scan_s: f64, step: usize) -> Gate {
         let accel_m = (gamma_ms2 * gamma_ms2 * scan_s.powi(4) / 3.0).sqrt();
         let k = GATE_STEPS[step.min(GATE_STEPS.len() - 1)];
         let half_range_m = k * (3.0 * var_range_m2.sqrt() + accel_m);
@@ -61,15 +53,13 @@ impl Gate {
     }
 
     pub fn contains(&self, range_m: f64, bearing_deg: f64) -> bool {
-        (range_m - self.range_m).abs() <= self.half_range_m
-            && wrap_180(bearing_deg - self.bearing_deg).abs() <= self.half_bearing_deg
+        (range_m - self.range_m).abs() <= self.half_range_m && wrap_180(bearing_deg - self.bearing_deg).abs() <= self.half_bearing_deg
     }
 
     /// Statistical distance D² of eq. 6 (differences, not differences of squares, as the
     /// paper's typesetting has it).
     pub fn distance2(&self, range_m: f64, bearing_deg: f64) -> f64 {
-        ((range_m - self.range_m) / self.sigma_range_m).powi(2)
-            + (wrap_180(bearing_deg - self.bearing_deg) / self.sigma_bearing_deg).powi(2)
+        ((range_m - self.range_m) / self.sigma_range_m).powi(2) + (wrap_180(bearing_deg - self.bearing_deg) / self.sigma_bearing_deg).powi(2)
     }
 }
 
@@ -80,41 +70,17 @@ mod tests {
     #[test]
     fn equations_1_to_4() {
         // P_r = 400 m², P_az = (0.2°)², gamma 0.5 m/s², T = 2.5 s, at 5000 m, smallest step
-        let g = Gate::new(
-            5000.0,
-            90.0,
-            400.0,
-            0.2f64.to_radians().powi(2),
-            0.5,
-            2.5,
-            0,
-        );
+        let g = Gate::new(5000.0, 90.0, 400.0, 0.2f64.to_radians().powi(2), 0.5, 2.5, 0);
         let accel = (0.25 * 2.5f64.powi(4) / 3.0).sqrt();
         assert!((g.half_range_m - (60.0 + accel)).abs() < 1e-9);
         assert!((g.half_bearing_deg - (0.6 + (accel / 5000.0).to_degrees())).abs() < 1e-9);
         assert!(g.contains(5000.0 + 60.0, 90.5) && !g.contains(5000.0 + 70.0, 90.0));
         assert!(!g.contains(5000.0, 90.0 + 0.65));
         // bearing wraps through north
-        let n = Gate::new(
-            5000.0,
-            359.9,
-            400.0,
-            0.2f64.to_radians().powi(2),
-            0.5,
-            2.5,
-            0,
-        );
+        let n = Gate::new(5000.0, 359.9, 400.0, 0.2f64.to_radians().powi(2), 0.5, 2.5, 0);
         assert!(n.contains(5000.0, 0.3));
         // larger steps are larger windows
-        let big = Gate::new(
-            5000.0,
-            90.0,
-            400.0,
-            0.2f64.to_radians().powi(2),
-            0.5,
-            2.5,
-            9,
-        );
+        let big = Gate::new(5000.0, 90.0, 400.0, 0.2f64.to_radians().powi(2), 0.5, 2.5, 9);
         assert!((big.half_range_m / g.half_range_m - 3.1).abs() < 1e-9);
         assert!(GATE_STEPS.windows(2).all(|w| w[1] > w[0]));
     }

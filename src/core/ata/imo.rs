@@ -115,14 +115,7 @@ pub struct Errors {
 }
 
 impl Errors {
-    pub const NAMES: [&'static str; 6] = [
-        "rel course °",
-        "rel speed kn",
-        "CPA NM",
-        "TCPA min",
-        "true course °",
-        "true speed kn",
-    ];
+    pub const NAMES: [&'static str; 6] = ["rel course °", "rel speed kn", "CPA NM", "TCPA min", "true course °", "true speed kn"];
     pub fn as_array(&self) -> [f64; 6] {
         [
             self.rel_course_deg,
@@ -135,14 +128,7 @@ impl Errors {
     }
 }
 
-fn errors(
-    rel_p: EastNorth,
-    rel_v: EastNorth,
-    true_v: EastNorth,
-    truth_rel_p: EastNorth,
-    truth_rel_v: EastNorth,
-    truth_v: EastNorth,
-) -> Errors {
+fn errors(rel_p: EastNorth, rel_v: EastNorth, true_v: EastNorth, truth_rel_p: EastNorth, truth_rel_v: EastNorth, truth_v: EastNorth) -> Errors {
     let (c, tc) = (cpa(rel_p, rel_v), cpa(truth_rel_p, truth_rel_v));
     Errors {
         rel_course_deg: angle_error_deg(rel_v.bearing_deg(), truth_rel_v.bearing_deg()),
@@ -168,9 +154,7 @@ pub struct ErrorModel {
 impl ErrorModel {
     pub fn new(seed: u64, scale: f64) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let n = |rng: &mut ChaCha8Rng, s: f64| {
-            Normal::new(0.0, s).map(|d| d.sample(rng)).unwrap_or(0.0)
-        };
+        let n = |rng: &mut ChaCha8Rng, s: f64| Normal::new(0.0, s).map(|d| d.sample(rng)).unwrap_or(0.0);
         let gyro_error_deg = scale * (0.5 + n(&mut rng, 0.12));
         let log_error_kn = scale * (0.5 + n(&mut rng, 0.2 / 3.0));
         let roll_phase = rng.random_range(0.0..std::f64::consts::TAU);
@@ -185,56 +169,27 @@ impl ErrorModel {
     }
 
     fn n(&mut self, s: f64) -> f64 {
-        Normal::new(0.0, s * self.scale)
-            .map(|d| d.sample(&mut self.rng))
-            .unwrap_or(0.0)
+        Normal::new(0.0, s * self.scale).map(|d| d.sample(&mut self.rng)).unwrap_or(0.0)
     }
     fn u(&mut self, a: f64) -> f64 {
-        if self.scale == 0.0 {
-            0.0
-        } else {
-            self.rng.random_range(-a..a) * self.scale
-        }
+        if self.scale == 0.0 { 0.0 } else { self.rng.random_range(-a..a) * self.scale }
     }
 
     /// The measured (range, bearing) of a target whose centre is at `rel` from the antenna.
-    pub fn measure(
-        &mut self,
-        rel: EastNorth,
-        target_heading_deg: f64,
-        target_length_m: f64,
-        own_heading_deg: f64,
-        t_s: f64,
-    ) -> (f64, f64) {
+    pub fn measure(&mut self, rel: EastNorth, target_heading_deg: f64, target_length_m: f64, own_heading_deg: f64, t_s: f64) -> (f64, f64) {
         let glint_along = self.n(30.0 * target_length_m / 200.0);
         let glint_across = self.n(1.0);
-        let echo = rel
-            + EastNorth::from_polar(glint_along, target_heading_deg)
-            + EastNorth::from_polar(glint_across, target_heading_deg + 90.0);
+        let echo = rel + EastNorth::from_polar(glint_along, target_heading_deg) + EastNorth::from_polar(glint_across, target_heading_deg + 90.0);
         let range = echo.norm_m() + self.n(20.0) + self.u(0.01 * NM_M);
         let rel_bearing = (echo.bearing_deg() - own_heading_deg).to_radians();
-        let roll = (2.0 * rel_bearing).sin()
-            * (0.22
-                + 0.22
-                    * (2.0 * std::f64::consts::TAU * t_s / self.roll_period_s + self.roll_phase)
-                        .sin())
-            * self.scale;
-        let bearing = echo.bearing_deg()
-            + roll
-            + self.n(0.05)
-            + self.u(0.05)
-            + self.u(0.1)
-            + self.n(0.03)
-            + self.gyro_error_deg;
+        let roll = (2.0 * rel_bearing).sin() * (0.22 + 0.22 * (2.0 * std::f64::consts::TAU * t_s / self.roll_period_s + self.roll_phase).sin()) * self.scale;
+        let bearing = echo.bearing_deg() + roll + self.n(0.05) + self.u(0.05) + self.u(0.1) + self.n(0.03) + self.gyro_error_deg;
         (range, bearing)
     }
 
     /// Own ship's velocity as gyro and log give it.
     pub fn own_velocity(&self, course_deg: f64, speed_kn: f64) -> EastNorth {
-        EastNorth::from_polar(
-            (speed_kn + self.log_error_kn) * KN_MS,
-            course_deg + self.gyro_error_deg,
-        )
+        EastNorth::from_polar((speed_kn + self.log_error_kn) * KN_MS, course_deg + self.gyro_error_deg)
     }
 }
 
@@ -242,24 +197,14 @@ impl ErrorModel {
 pub fn config_for_imo() -> TrackerConfig {
     TrackerConfig {
         sigma_range_m: (20.0f64.powi(2) + (0.01 * NM_M).powi(2) / 3.0).sqrt(),
-        sigma_bearing_deg: (0.05f64.powi(2)
-            + 0.05f64.powi(2) / 3.0
-            + 0.1f64.powi(2) / 3.0
-            + 0.03f64.powi(2)
-            + 0.27f64.powi(2))
-        .sqrt(),
+        sigma_bearing_deg: (0.05f64.powi(2) + 0.05f64.powi(2) / 3.0 + 0.1f64.powi(2) / 3.0 + 0.03f64.powi(2) + 0.27f64.powi(2)).sqrt(),
         sigma_glint_m: 30.0,
         ..TrackerConfig::default()
     }
 }
 
 /// Errors of the tracker and of the ideal estimator for one run.
-pub fn run_once(
-    sc: &ImoScenario,
-    minutes: u32,
-    seed: u64,
-    config: &TrackerConfig,
-) -> Option<(Errors, Errors)> {
+pub fn run_once(sc: &ImoScenario, minutes: u32, seed: u64, config: &TrackerConfig) -> Option<(Errors, Errors)> {
     let scan_s = 2.5;
     let t_eval = minutes as f64 * 60.0;
     let own_v = EastNorth::from_polar(sc.own_speed_kn * KN_MS, sc.own_course_deg);
@@ -267,8 +212,7 @@ pub fn run_once(
     let tgt_v = own_v + rel_v;
     // own ship at the origin at t_eval; target at the scenario's range and bearing then
     let own_at = |t: f64| own_v * (t - t_eval);
-    let tgt_at =
-        |t: f64| EastNorth::from_polar(sc.range_nm * NM_M, sc.bearing_deg) + tgt_v * (t - t_eval);
+    let tgt_at = |t: f64| EastNorth::from_polar(sc.range_nm * NM_M, sc.bearing_deg) + tgt_v * (t - t_eval);
     let mut em = ErrorModel::new(seed, 1.0);
     let own_v_meas = em.own_velocity(sc.own_course_deg, sc.own_speed_kn);
     let dr_at = |t: f64| own_at(0.0) + own_v_meas * t;
@@ -298,24 +242,13 @@ pub fn run_once(
                 velocity: own_v_meas,
             },
         );
-        if std::env::var("LOOKOUT_DEBUG_IMO")
-            .ok()
-            .and_then(|v| v.parse::<u64>().ok())
-            == Some(seed)
-        {
+        if std::env::var("LOOKOUT_DEBUG_IMO").ok().and_then(|v| v.parse::<u64>().ok()) == Some(seed) {
             eprintln!(
                 "t {t:6.1} r {r:8.1} b {b:7.3} ev {ev:?} tracks {:?}",
                 tracker
                     .tracks()
                     .iter()
-                    .map(|t| (
-                        t.id,
-                        t.status,
-                        t.hits,
-                        t.consecutive_misses,
-                        t.gate_step,
-                        t.manoeuvring
-                    ))
+                    .map(|t| (t.id, t.status, t.hits, t.consecutive_misses, t.gate_step, t.manoeuvring))
                     .collect::<Vec<_>>()
             );
         }
@@ -350,20 +283,9 @@ pub fn least_squares_line(samples: &[(f64, EastNorth)], t: f64) -> (EastNorth, E
     let me = samples.iter().map(|s| s.1.east_m).sum::<f64>() / n;
     let mn = samples.iter().map(|s| s.1.north_m).sum::<f64>() / n;
     let stt: f64 = samples.iter().map(|s| (s.0 - mt).powi(2)).sum();
-    let se: f64 = samples
-        .iter()
-        .map(|s| (s.0 - mt) * (s.1.east_m - me))
-        .sum::<f64>()
-        / stt;
-    let sn: f64 = samples
-        .iter()
-        .map(|s| (s.0 - mt) * (s.1.north_m - mn))
-        .sum::<f64>()
-        / stt;
-    (
-        EastNorth::new(me + se * (t - mt), mn + sn * (t - mt)),
-        EastNorth::new(se, sn),
-    )
+    let se: f64 = samples.iter().map(|s| (s.0 - mt) * (s.1.east_m - me)).sum::<f64>() / stt;
+    let sn: f64 = samples.iter().map(|s| (s.0 - mt) * (s.1.north_m - mn)).sum::<f64>() / stt;
+    (EastNorth::new(me + se * (t - mt), mn + sn * (t - mt)), EastNorth::new(se, sn))
 }
 
 /// 95th percentile of each error over runs.
@@ -378,21 +300,11 @@ pub fn p95(errs: &[Errors]) -> [f64; 6] {
 }
 
 /// Monte Carlo over `runs` seeds: (tracker p95, ideal p95, runs where the tracker held a firm track).
-pub fn evaluate(
-    sc: &ImoScenario,
-    minutes: u32,
-    runs: u64,
-    config: &TrackerConfig,
-) -> ([f64; 6], [f64; 6], usize) {
+pub fn evaluate(sc: &ImoScenario, minutes: u32, runs: u64, config: &TrackerConfig) -> ([f64; 6], [f64; 6], usize) {
     let mut tr = Vec::new();
     let mut id = Vec::new();
     for seed in 0..runs {
-        if let Some((a, b)) = run_once(
-            sc,
-            minutes,
-            seed * 7919 + sc.number as u64 * 104_729 + minutes as u64,
-            config,
-        ) {
+        if let Some((a, b)) = run_once(sc, minutes, seed * 7919 + sc.number as u64 * 104_729 + minutes as u64, config) {
             tr.push(a);
             id.push(b);
         }

@@ -218,10 +218,7 @@ impl Track {
     pub fn state_at(&self, t: UtcTime, own: &OwnMotion) -> (EastNorth, EastNorth) {
         let dt = t.seconds_since(self.time);
         match &self.state {
-            State::Xy { e, n } => (
-                EastNorth::new(e.predicted(dt), n.predicted(dt)),
-                EastNorth::new(e.v, n.v),
-            ),
+            State::Xy { e, n } => (EastNorth::new(e.predicted(dt), n.predicted(dt)), EastNorth::new(e.v, n.v)),
             State::RangeBearing { r, b } => {
                 let (rr, bb) = (r.predicted(dt), b.predicted(dt));
                 let u = EastNorth::new(bb.sin(), bb.cos());
@@ -287,8 +284,7 @@ impl Tracker {
     fn meas_var(&self, range_m: f64) -> (f64, f64) {
         let c = &self.config;
         let var_r = c.sigma_range_m.powi(2) + c.sigma_glint_m.powi(2);
-        let var_cross =
-            (range_m * c.sigma_bearing_deg.to_radians()).powi(2) + c.sigma_glint_m.powi(2);
+        let var_cross = (range_m * c.sigma_bearing_deg.to_radians()).powi(2) + c.sigma_glint_m.powi(2);
         (var_r, var_cross)
     }
 
@@ -347,15 +343,7 @@ impl Tracker {
             let reach = c.max_speed_kn * KN_MS * c.scan_s;
             let var_r = vr + reach * reach / 9.0;
             let var_c = vc + reach * reach / 9.0;
-            return Gate::new(
-                range,
-                rel.bearing_deg(),
-                var_r,
-                var_c / (range * range),
-                0.0,
-                c.scan_s,
-                0,
-            );
+            return Gate::new(range, rel.bearing_deg(), var_r, var_c / (range * range), 0.0, c.scan_s, 0);
         }
         let k = t.prediction_factor();
         let sigma_w2 = 0.5 * (vr + vc);
@@ -378,20 +366,13 @@ impl Tracker {
 
         // gate: a coarse grid keeps this near-linear in tracks + plots
         let cell = 1000.0;
-        let key = |p: EastNorth| {
-            (
-                (p.east_m / cell).floor() as i64,
-                (p.north_m / cell).floor() as i64,
-            )
-        };
-        let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> =
-            std::collections::HashMap::new();
+        let key = |p: EastNorth| ((p.east_m / cell).floor() as i64, (p.north_m / cell).floor() as i64);
+        let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = std::collections::HashMap::new();
         for (i, p) in plots.iter().enumerate() {
             grid.entry(key(p.position())).or_default().push(i);
         }
         let mut candidates = Vec::new();
-        let mut outside_gate: std::collections::HashSet<(usize, usize)> =
-            std::collections::HashSet::new();
+        let mut outside_gate: std::collections::HashSet<(usize, usize)> = std::collections::HashSet::new();
         let scan_time = plots
             .iter()
             .map(|p| p.time)
@@ -403,21 +384,14 @@ impl Tracker {
             let (centre, _) = t.state_at(scan_time, own);
             let firm = t.status != TrackStatus::Tentative;
             let window = if firm { ACCELERATION_WINDOW } else { 1.0 };
-            let reach = window
-                * g.half_range_m
-                    .max(g.half_bearing_deg.to_radians() * g.range_m)
-                + 200.0;
-            let (k0, k1) = (
-                key(centre - EastNorth::new(reach, reach)),
-                key(centre + EastNorth::new(reach, reach)),
-            );
+            let reach = window * g.half_range_m.max(g.half_bearing_deg.to_radians() * g.range_m) + 200.0;
+            let (k0, k1) = (key(centre - EastNorth::new(reach, reach)), key(centre + EastNorth::new(reach, reach)));
             for kx in k0.0..=k1.0 {
                 for ky in k0.1..=k1.1 {
                     for &pi in grid.get(&(kx, ky)).map(|v| v.as_slice()).unwrap_or(&[]) {
                         let p = &plots[pi];
                         // each plot is judged from its own antenna position and time
-                        let gp = if p.time == scan_time && (p.antenna - own.position).norm_m() < 1.0
-                        {
+                        let gp = if p.time == scan_time && (p.antenna - own.position).norm_m() < 1.0 {
                             g
                         } else {
                             self.gate_for(t, p.time, p.antenna, own)
@@ -431,14 +405,8 @@ impl Tracker {
                         } else if firm && gp.scaled(window).contains(p.range_m, p.bearing_deg) {
                             // a plot in the acceleration window beats losing the track, but a plot
                             // inside the gate beats it
-                            let d2 = gp
-                                .distance2(p.range_m, p.bearing_deg)
-                                .min(0.9 * associate::MISS_COST_D2);
-                            candidates.push(Candidate {
-                                track: ti,
-                                plot: pi,
-                                d2,
-                            });
+                            let d2 = gp.distance2(p.range_m, p.bearing_deg).min(0.9 * associate::MISS_COST_D2);
+                            candidates.push(Candidate { track: ti, plot: pi, d2 });
                             outside_gate.insert((ti, pi));
                         }
                     }
@@ -462,9 +430,7 @@ impl Tracker {
             self.config.pd,
             self.config.clutter_per_gate,
         );
-        let taken: Vec<bool> = (0..plots.len())
-            .map(|p| assignment.per_track.iter().flatten().any(|(q, _)| *q == p))
-            .collect();
+        let taken: Vec<bool> = (0..plots.len()).map(|p| assignment.per_track.iter().flatten().any(|(q, _)| *q == p)).collect();
         let rest: Vec<Candidate> = candidates
             .iter()
             .copied()
@@ -497,8 +463,7 @@ impl Tracker {
             if assigned.is_empty() {
                 t.consecutive_misses += 1;
                 t.gate_step += 1;
-                let lost =
-                    t.consecutive_misses >= config.max_missed || t.gate_step >= GATE_STEPS.len();
+                let lost = t.consecutive_misses >= config.max_missed || t.gate_step >= GATE_STEPS.len();
                 t.gate_step = t.gate_step.min(GATE_STEPS.len() - 1);
                 if t.status == TrackStatus::Firm && lost {
                     t.status = TrackStatus::Lost;
@@ -515,9 +480,9 @@ impl Tracker {
                 p0.position()
             } else {
                 let (pred, _) = t.state_at(time, own);
-                let inn = assigned.iter().fold(EastNorth::default(), |acc, (pi, w)| {
-                    acc + (plots[*pi].position() - pred) * *w
-                });
+                let inn = assigned
+                    .iter()
+                    .fold(EastNorth::default(), |acc, (pi, w)| acc + (plots[*pi].position() - pred) * *w);
                 pred + inn
             };
             let dt = time.seconds_since(t.time);
@@ -558,23 +523,17 @@ impl Tracker {
             // manoeuvring, every plot beyond 3σ restarts the memory again, so the filter follows
             // the whole turn; six quiet plots end it
             let g = &gates[ti];
-            let s2 = g
-                .sigma_range_m
-                .powi(2)
-                .max((g.sigma_bearing_deg.to_radians() * g.range_m).powi(2));
+            let s2 = g.sigma_range_m.powi(2).max((g.sigma_bearing_deg.to_radians() * g.range_m).powi(2));
             let nis = (nu.east_m.powi(2) + nu.north_m.powi(2)) / s2;
             t.recent_nis.push_back(nis);
-            t.recent_outside
-                .push_back(outside_gate.contains(&(ti, assigned[0].0)));
+            t.recent_outside.push_back(outside_gate.contains(&(ti, assigned[0].0)));
             if t.recent_nis.len() > 3 {
                 t.recent_nis.pop_front();
                 t.recent_outside.pop_front();
             }
             let nis_sum: f64 = t.recent_nis.iter().sum();
             let outside = t.recent_outside.iter().filter(|o| **o).count();
-            let starts = !t.manoeuvring
-                && t.hits > 6
-                && (outside >= 2 || (t.recent_nis.len() == 3 && nis_sum > config.manoeuvre_nis));
+            let starts = !t.manoeuvring && t.hits > 6 && (outside >= 2 || (t.recent_nis.len() == 3 && nis_sum > config.manoeuvre_nis));
             let continues = t.manoeuvring && nis > 9.0;
             if starts {
                 // the manoeuvre began with the first of the plots that gave it away
@@ -615,10 +574,8 @@ impl Tracker {
             }
         }
         // tentative tracks that did not make it in time are dropped silently
-        self.tracks.retain(|t| {
-            t.status != TrackStatus::Tentative
-                || (t.scans <= config.confirm_window && t.consecutive_misses < 2)
-        });
+        self.tracks
+            .retain(|t| t.status != TrackStatus::Tentative || (t.scans <= config.confirm_window && t.consecutive_misses < 2));
 
         // initiate from leftover plots
         for (pi, p) in plots.iter().enumerate() {

@@ -30,14 +30,7 @@ fn life_of_a_track_input_tentative_firm_lost_deleted() {
     let target = |k: u32| EastNorth::new(2000.0 + 5.0 * 2.5 * k as f64, 3000.0);
     let mut confirmed_at = None;
     for k in 0..10 {
-        let ev = tr.step(
-            &[plot_at(
-                t0.plus_seconds(2.5 * k as f64),
-                own.position,
-                target(k),
-            )],
-            &own,
-        );
+        let ev = tr.step(&[plot_at(t0.plus_seconds(2.5 * k as f64), own.position, target(k))], &own);
         if ev.contains(&TrackEvent::Confirmed { id: 1 }) {
             confirmed_at = Some(k);
         }
@@ -45,10 +38,7 @@ fn life_of_a_track_input_tentative_firm_lost_deleted() {
     assert_eq!(confirmed_at, Some(4), "firm on the fifth hit");
     assert_eq!(tr.tracks().len(), 1);
     let r = tr.reports(t0.plus_seconds(22.5), &own)[0].clone();
-    assert!(
-        (r.speed_kn - 5.0 / KN_MS).abs() < 0.05 && (r.course_deg - 90.0).abs() < 0.5,
-        "{r:?}"
-    );
+    assert!((r.speed_kn - 5.0 / KN_MS).abs() < 0.05 && (r.course_deg - 90.0).abs() < 0.5, "{r:?}");
     // four scans without a plot: lost (reported once), then deleted
     let mut lost_at = None;
     for k in 10..16 {
@@ -62,14 +52,7 @@ fn life_of_a_track_input_tentative_firm_lost_deleted() {
     assert_eq!(lost_at, Some(13), "lost after the fourth missed scan");
     assert!(tr.tracks().is_empty(), "deleted after being reported lost");
     // a single stray plot makes an input track that is dropped when nothing follows
-    tr.step(
-        &[plot_at(
-            t0.plus_seconds(100.0),
-            own.position,
-            EastNorth::new(-5000.0, 0.0),
-        )],
-        &own,
-    );
+    tr.step(&[plot_at(t0.plus_seconds(100.0), own.position, EastNorth::new(-5000.0, 0.0))], &own);
     for _ in 0..3 {
         tr.step(&[], &own);
     }
@@ -80,14 +63,7 @@ fn life_of_a_track_input_tentative_firm_lost_deleted() {
         ..TrackerConfig::default()
     });
     for k in 0..12 {
-        tr.step(
-            &[plot_at(
-                t0.plus_seconds(2.5 * k as f64),
-                own.position,
-                target(k),
-            )],
-            &own,
-        );
+        tr.step(&[plot_at(t0.plus_seconds(2.5 * k as f64), own.position, target(k))], &own);
     }
     assert_eq!(tr.tracks()[0].history.len(), 5);
     assert!((tr.tracks()[0].history.back().unwrap().1 - target(11)).norm_m() < 1e-6);
@@ -102,14 +78,7 @@ fn gates_shrink_with_hits_and_grow_with_misses() {
     };
     let t0 = UtcTime::from_seconds(1e9);
     for k in 0..6 {
-        tr.step(
-            &[plot_at(
-                t0.plus_seconds(2.5 * k as f64),
-                own.position,
-                EastNorth::new(0.0, 4000.0),
-            )],
-            &own,
-        );
+        tr.step(&[plot_at(t0.plus_seconds(2.5 * k as f64), own.position, EastNorth::new(0.0, 4000.0))], &own);
     }
     assert_eq!(tr.tracks()[0].gate_step, 9 - 5);
     tr.step(&[], &own);
@@ -127,11 +96,7 @@ fn imo_scenarios_meet_the_accuracy_limits() {
     for sc in &SCENARIOS {
         for minutes in [1u32, 3] {
             let (tr, id, held) = evaluate(sc, minutes, 100, &config);
-            assert_eq!(
-                held, 100,
-                "scenario {} at {minutes} min: the track was not held in every run",
-                sc.number
-            );
+            assert_eq!(held, 100, "scenario {} at {minutes} min: the track was not held in every run", sc.number);
             let lim = limits(sc.number, minutes);
             let lims = [
                 Some(lim.rel_course_deg),
@@ -215,11 +180,7 @@ fn follows_a_45_degree_turn() {
                 },
             );
             if (t - turn_start).abs() < 1e-9 {
-                id_before_turn = tracker
-                    .tracks()
-                    .iter()
-                    .find(|tr| tr.status == TrackStatus::Firm)
-                    .map(|tr| tr.id);
+                id_before_turn = tracker.tracks().iter().find(|tr| tr.status == TrackStatus::Firm).map(|tr| tr.id);
             }
             for (after, errs, ideal) in [(60.0, &mut e1, &mut i1), (180.0, &mut e3, &mut i3)] {
                 if (t - (turn_end + after)).abs() < 1e-9 {
@@ -232,11 +193,7 @@ fn follows_a_45_degree_turn() {
                         .into_iter()
                         .find(|r| r.status == TrackStatus::Firm)
                         .expect("track held through the turn");
-                    assert_eq!(
-                        Some(rep.id),
-                        id_before_turn,
-                        "the same track, not a new one, follows the turn"
-                    );
+                    assert_eq!(Some(rep.id), id_before_turn, "the same track, not a new one, follows the turn");
                     let tv = EastNorth::from_polar(15.0 * KN_MS, course);
                     let truth_rel_v = tv - own_v_true;
                     errs.push((
@@ -269,19 +226,10 @@ fn follows_a_45_degree_turn() {
     );
     assert!(c1 <= 11.0 || c1 <= 1.1 * ic1, "trend course {c1}");
     // MSC.192: "1.5 kn or 10 %, whichever is greater"; the relative speed after the turn is 17.4 kn
-    let rel_kn = (EastNorth::from_polar(15.0 * KN_MS, 225.0)
-        - EastNorth::from_polar(10.0 * KN_MS, 0.0))
-    .norm_m()
-        / KN_MS;
-    assert!(
-        s1 <= (1.5f64).max(0.1 * rel_kn) || s1 <= 1.1 * is1,
-        "trend speed {s1}"
-    );
+    let rel_kn = (EastNorth::from_polar(15.0 * KN_MS, 225.0) - EastNorth::from_polar(10.0 * KN_MS, 0.0)).norm_m() / KN_MS;
+    assert!(s1 <= (1.5f64).max(0.1 * rel_kn) || s1 <= 1.1 * is1, "trend speed {s1}");
     assert!(c3 <= 3.0 || c3 <= 1.1 * ic3, "prediction course {c3}");
-    assert!(
-        s3 <= (0.8f64).max(0.01 * rel_kn) || s3 <= 1.1 * is3,
-        "prediction speed {s3}"
-    );
+    assert!(s3 <= (0.8f64).max(0.01 * rel_kn) || s3 <= 1.1 * is3, "prediction speed {s3}");
 }
 
 /// OSPA distance (c, p = 1) between truth and estimated positions.
@@ -293,22 +241,11 @@ pub fn ospa(truth: &[EastNorth], est: &[EastNorth], c: f64) -> f64 {
     if m == 0 || n == 0 {
         return c;
     }
-    let (rows, cols, flip) = if m <= n {
-        (truth, est, false)
-    } else {
-        (est, truth, true)
-    };
+    let (rows, cols, flip) = if m <= n { (truth, est, false) } else { (est, truth, true) };
     let _ = flip;
-    let cost: Vec<Vec<f64>> = rows
-        .iter()
-        .map(|a| cols.iter().map(|b| (*a - *b).norm_m().min(c)).collect())
-        .collect();
+    let cost: Vec<Vec<f64>> = rows.iter().map(|a| cols.iter().map(|b| (*a - *b).norm_m().min(c)).collect()).collect();
     let asg = hungarian(&cost);
-    let sum: f64 = asg
-        .iter()
-        .enumerate()
-        .map(|(i, j)| j.map(|j| cost[i][j]).unwrap_or(c))
-        .sum();
+    let sum: f64 = asg.iter().enumerate().map(|(i, j)| j.map(|j| cost[i][j]).unwrap_or(c)).sum();
     (sum + c * (m.max(n) - m.min(n)) as f64) / m.max(n) as f64
 }
 
@@ -337,10 +274,7 @@ fn clutter_run(how: Association, seed: u64) -> ClutterResult {
     while targets.len() < 20 {
         let r = rng.random_range(1.0..4.0) * NM_M;
         let b = rng.random_range(0.0..360.0);
-        let v = EastNorth::from_polar(
-            rng.random_range(4.0..20.0) * KN_MS,
-            rng.random_range(0.0..360.0),
-        );
+        let v = EastNorth::from_polar(rng.random_range(4.0..20.0) * KN_MS, rng.random_range(0.0..360.0));
         targets.push((EastNorth::from_polar(r, b), v));
     }
     let mut tracker = Tracker::new(TrackerConfig {
@@ -352,17 +286,13 @@ fn clutter_run(how: Association, seed: u64) -> ClutterResult {
         ..TrackerConfig::default()
     });
     let poisson = Poisson::new(50.0).unwrap();
-    let (nr, nb) = (
-        Normal::new(0.0, 20.0).unwrap(),
-        Normal::new(0.0, 0.2).unwrap(),
-    );
+    let (nr, nb) = (Normal::new(0.0, 20.0).unwrap(), Normal::new(0.0, 0.2).unwrap());
     let t0 = UtcTime::from_seconds(1.78e9);
     let mut ospa_sum = 0.0;
     let mut ospa_n = 0;
     let mut tracked = vec![0u32; targets.len()];
     let mut counted = 0u32;
-    let mut near_truth: std::collections::HashMap<u32, (u32, u32)> =
-        std::collections::HashMap::new();
+    let mut near_truth: std::collections::HashMap<u32, (u32, u32)> = std::collections::HashMap::new();
     let mut pair_ids = [[None; 2]; 2];
     for k in 0..scans {
         let t = k as f64 * scan;
@@ -379,11 +309,7 @@ fn clutter_run(how: Association, seed: u64) -> ClutterResult {
             }
         }
         for _ in 0..poisson.sample(&mut rng) as usize {
-            let c = own
-                + EastNorth::from_polar(
-                    6.0 * NM_M * rng.random::<f64>().sqrt(),
-                    rng.random_range(0.0..360.0),
-                );
+            let c = own + EastNorth::from_polar(6.0 * NM_M * rng.random::<f64>().sqrt(), rng.random_range(0.0..360.0));
             plots.push(plot_at(t0.plus_seconds(t), own, c));
         }
         // the radar reports plots in azimuth order, not truth-first
@@ -421,11 +347,7 @@ fn clutter_run(how: Association, seed: u64) -> ClutterResult {
                 for i in 0..2 {
                     pair_ids[slot][i] = firm
                         .iter()
-                        .min_by(|a, b| {
-                            (a.position - truth[i])
-                                .norm_m()
-                                .total_cmp(&(b.position - truth[i]).norm_m())
-                        })
+                        .min_by(|a, b| (a.position - truth[i]).norm_m().total_cmp(&(b.position - truth[i]).norm_m()))
                         .map(|r| r.id);
                 }
             }
@@ -433,10 +355,7 @@ fn clutter_run(how: Association, seed: u64) -> ClutterResult {
     }
     ClutterResult {
         mean_ospa_m: ospa_sum / ospa_n as f64,
-        worst_tracked_fraction: tracked
-            .iter()
-            .map(|&n| n as f64 / counted as f64)
-            .fold(1.0, f64::min),
+        worst_tracked_fraction: tracked.iter().map(|&n| n as f64 / counted as f64).fold(1.0, f64::min),
         false_firm_tracks: near_truth
             .values()
             .filter(|(near, total)| *total >= 3 && (*near as f64) < 0.5 * *total as f64)
@@ -455,10 +374,7 @@ fn tracks_twenty_targets_in_clutter() {
     for how in Association::ALL {
         let r: Vec<ClutterResult> = (0..10).map(|s| clutter_run(how, 100 + s)).collect();
         let ospa = r.iter().map(|x| x.mean_ospa_m).sum::<f64>() / r.len() as f64;
-        let worst = r
-            .iter()
-            .map(|x| x.worst_tracked_fraction)
-            .fold(1.0, f64::min);
+        let worst = r.iter().map(|x| x.worst_tracked_fraction).fold(1.0, f64::min);
         let false_max = r.iter().map(|x| x.false_firm_tracks).max().unwrap();
         let swaps = r.iter().filter(|x| x.swapped).count();
         eprintln!(
@@ -468,30 +384,13 @@ fn tracks_twenty_targets_in_clutter() {
         rows.push((how, ospa, worst, false_max, swaps));
     }
     let default = rows.iter().find(|r| r.0 == Association::default()).unwrap();
-    assert!(
-        default.2 >= 0.9,
-        "a target was tracked in only {:.0} % of scans",
-        100.0 * default.2
-    );
-    assert!(
-        default.3 <= 1,
-        "{} false firm tracks in 10 minutes",
-        default.3
-    );
+    assert!(default.2 >= 0.9, "a target was tracked in only {:.0} % of scans", 100.0 * default.2);
+    assert!(default.3 <= 1, "{} false firm tracks in 10 minutes", default.3);
     assert_eq!(default.4, 0, "track swap in the crossing");
     // the default: within 1 % of the best mean OSPA among those that pass, and no more false
     // firm tracks than any of them (GNN; see BENCHMARKS.md)
-    let passing: Vec<_> = rows
-        .iter()
-        .filter(|r| r.2 >= 0.9 && r.3 <= 1 && r.4 == 0)
-        .collect();
+    let passing: Vec<_> = rows.iter().filter(|r| r.2 >= 0.9 && r.3 <= 1 && r.4 == 0).collect();
     let best = passing.iter().map(|r| r.1).fold(f64::MAX, f64::min);
-    assert!(
-        default.1 <= 1.01 * best,
-        "the default association is not among the most accurate: {rows:?}"
-    );
-    assert!(
-        passing.iter().all(|r| default.3 <= r.3),
-        "another association has fewer false tracks: {rows:?}"
-    );
+    assert!(default.1 <= 1.01 * best, "the default association is not among the most accurate: {rows:?}");
+    assert!(passing.iter().all(|r| default.3 <= r.3), "another association has fewer false tracks: {rows:?}");
 }

@@ -23,11 +23,7 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum NmeaError {
     #[error("bad checksum in '{sentence}': expected {expected:02X}, got {got:02X}")]
-    BadChecksum {
-        sentence: String,
-        expected: u8,
-        got: u8,
-    },
+    BadChecksum { sentence: String, expected: u8, got: u8 },
     #[error("malformed sentence '{sentence}': {reason}")]
     Malformed { sentence: String, reason: String },
     #[error("sentence type {kind} is not decoded")]
@@ -122,9 +118,7 @@ fn split_tag_block(line: &str) -> Result<(Option<f64>, Option<String>, &str), Nm
     let Some(rest) = line.strip_prefix('\\') else {
         return Ok((None, None, line));
     };
-    let end = rest
-        .find('\\')
-        .ok_or_else(|| malformed(line, "TAG block has no closing '\\'"))?;
+    let end = rest.find('\\').ok_or_else(|| malformed(line, "TAG block has no closing '\\'"))?;
     let tag = &rest[..end];
     let sentence = &rest[end + 1..];
     let (fields, sum) = match tag.rsplit_once('*') {
@@ -132,8 +126,7 @@ fn split_tag_block(line: &str) -> Result<(Option<f64>, Option<String>, &str), Nm
         None => (tag, None),
     };
     if let Some(s) = sum {
-        let got = u8::from_str_radix(s.trim(), 16)
-            .map_err(|_| malformed(line, "TAG block checksum is not hex"))?;
+        let got = u8::from_str_radix(s.trim(), 16).map_err(|_| malformed(line, "TAG block checksum is not hex"))?;
         let expected = checksum(fields);
         if got != expected {
             return Err(NmeaError::BadChecksum {
@@ -146,9 +139,7 @@ fn split_tag_block(line: &str) -> Result<(Option<f64>, Option<String>, &str), Nm
     let (mut time, mut source) = (None, None);
     for f in fields.split(',') {
         if let Some(v) = f.strip_prefix("c:") {
-            let v: f64 = v
-                .parse()
-                .map_err(|_| malformed(line, format!("TAG time 'c:{v}' is not a number")))?;
+            let v: f64 = v.parse().map_err(|_| malformed(line, format!("TAG time 'c:{v}' is not a number")))?;
             time = Some(if v > 1e11 { v / 1000.0 } else { v });
         } else if let Some(v) = f.strip_prefix("s:") {
             source = Some(v.to_string());
@@ -163,11 +154,8 @@ fn split_sentence(s: &str) -> Result<(&str, Vec<&str>), NmeaError> {
         .strip_prefix('$')
         .or_else(|| s.strip_prefix('!'))
         .ok_or_else(|| malformed(s, "does not start with '$' or '!'"))?;
-    let (body, sum) = body_start
-        .rsplit_once('*')
-        .ok_or_else(|| malformed(s, "no '*' before the checksum"))?;
-    let got = u8::from_str_radix(sum.trim(), 16)
-        .map_err(|_| malformed(s, format!("checksum '{sum}' is not two hex digits")))?;
+    let (body, sum) = body_start.rsplit_once('*').ok_or_else(|| malformed(s, "no '*' before the checksum"))?;
+    let got = u8::from_str_radix(sum.trim(), 16).map_err(|_| malformed(s, format!("checksum '{sum}' is not two hex digits")))?;
     let expected = checksum(body);
     if got != expected {
         return Err(NmeaError::BadChecksum {
@@ -179,10 +167,7 @@ fn split_sentence(s: &str) -> Result<(&str, Vec<&str>), NmeaError> {
     let mut fields: Vec<&str> = body.split(',').collect();
     let head = fields.remove(0);
     if head.len() < 3 || !head.bytes().all(|b| b.is_ascii_alphanumeric()) {
-        return Err(malformed(
-            s,
-            format!("address field '{head}' is not a talker and sentence type"),
-        ));
+        return Err(malformed(s, format!("address field '{head}' is not a talker and sentence type")));
     }
     Ok((head, fields))
 }
@@ -211,21 +196,17 @@ pub fn parse_line(line: &str) -> Result<Parsed, NmeaError> {
                 line: s.to_string(),
                 own: kind == "VDO",
             },
-            _ => NmeaData::Other {
-                kind: kind.to_string(),
-            },
+            _ => NmeaData::Other { kind: kind.to_string() },
         }
     } else {
         match kind {
             "HDG" => {
                 // HDG,heading,deviation,E/W,variation,E/W — true = magnetic + deviation + variation
-                let mag = opt_f64(fields.first().copied().unwrap_or(""), "magnetic heading", s)?
-                    .ok_or_else(|| malformed(s, "HDG without a heading"))?;
-                let signed =
-                    |v: Option<&&str>, d: Option<&&str>, name: &str| -> Result<f64, NmeaError> {
-                        let x = opt_f64(v.copied().unwrap_or(""), name, s)?.unwrap_or(0.0);
-                        Ok(if d.copied() == Some("W") { -x } else { x })
-                    };
+                let mag = opt_f64(fields.first().copied().unwrap_or(""), "magnetic heading", s)?.ok_or_else(|| malformed(s, "HDG without a heading"))?;
+                let signed = |v: Option<&&str>, d: Option<&&str>, name: &str| -> Result<f64, NmeaError> {
+                    let x = opt_f64(v.copied().unwrap_or(""), name, s)?.unwrap_or(0.0);
+                    Ok(if d.copied() == Some("W") { -x } else { x })
+                };
                 let dev = signed(fields.get(1), fields.get(2), "deviation")?;
                 let var = signed(fields.get(3), fields.get(4), "variation")?;
                 NmeaData::Heading {
@@ -237,21 +218,14 @@ pub fn parse_line(line: &str) -> Result<Parsed, NmeaError> {
                 let h = opt_f64(fields.first().copied().unwrap_or(""), "heading", s)?;
                 let mode = fields.get(1).copied().unwrap_or("A");
                 match (h, mode) {
-                    (Some(h), "A" | "E" | "M" | "S") => NmeaData::Heading {
-                        true_deg: h,
-                        sentence: "THS",
-                    },
+                    (Some(h), "A" | "E" | "M" | "S") => NmeaData::Heading { true_deg: h, sentence: "THS" },
                     _ => NmeaData::Other { kind: "THS".into() },
                 }
             }
             _ => parse_with_crate(s, kind)?,
         }
     };
-    Ok(Parsed {
-        data,
-        tag_unix_s,
-        tag_source,
-    })
+    Ok(Parsed { data, tag_unix_s, tag_source })
 }
 
 fn quality_of(f: nmea::sentences::FixType) -> FixQuality {
@@ -297,12 +271,8 @@ fn parse_with_crate(s: &str, kind: &str) -> Result<NmeaData, NmeaError> {
     let talker = s.get(1..3).unwrap_or("").to_string();
     let parsed = match nmea::parse_str(s) {
         Ok(p) => p,
-        Err(nmea::Error::Unknown(_))
-        | Err(nmea::Error::Unsupported(_))
-        | Err(nmea::Error::DisabledSentence) => {
-            return Ok(NmeaData::Other {
-                kind: kind.to_string(),
-            });
+        Err(nmea::Error::Unknown(_)) | Err(nmea::Error::Unsupported(_)) | Err(nmea::Error::DisabledSentence) => {
+            return Ok(NmeaData::Other { kind: kind.to_string() });
         }
         Err(e) => return Err(malformed(s, e.to_string())),
     };
@@ -341,18 +311,14 @@ fn parse_with_crate(s: &str, kind: &str) -> Result<NmeaData, NmeaError> {
                 sog_kn: r.speed_over_ground.map(f64::from),
                 cog_deg: r.true_course.map(f64::from),
                 time_of_day_s: tod(r.fix_time),
-                date_days: r.fix_date.map(|d| {
-                    (d - chrono::NaiveDate::from_ymd_opt(1970, 1, 1).unwrap_or_default()).num_days()
-                }),
+                date_days: r
+                    .fix_date
+                    .map(|d| (d - chrono::NaiveDate::from_ymd_opt(1970, 1, 1).unwrap_or_default()).num_days()),
                 ..fix("RMC")
             })
         }
         P::GLL(g) => NmeaData::Fix(GnssFix {
-            position: if g.valid {
-                latlon(g.latitude, g.longitude)
-            } else {
-                None
-            },
+            position: if g.valid { latlon(g.latitude, g.longitude) } else { None },
             quality: match (g.valid, g.faa_mode) {
                 (false, _) => FixQuality::Invalid,
                 (true, Some(m)) => quality_of_mode(m),
@@ -363,11 +329,7 @@ fn parse_with_crate(s: &str, kind: &str) -> Result<NmeaData, NmeaError> {
         }),
         P::GNS(g) => NmeaData::Fix(GnssFix {
             position: latlon(g.lat, g.lon),
-            quality: if g.lat.is_some() {
-                FixQuality::Gps
-            } else {
-                FixQuality::Invalid
-            },
+            quality: if g.lat.is_some() { FixQuality::Gps } else { FixQuality::Invalid },
             satellites: Some(g.nsattelites as u32),
             hdop: g.hdop,
             time_of_day_s: tod(g.fix_time),

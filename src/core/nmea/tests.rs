@@ -5,11 +5,8 @@ use proptest::prelude::*;
 #[test]
 fn real_sentences_from_the_gpsd_and_signalk_logs() {
     // lines copied from shared/data/nmea (gpsd saab-r4.log, signalk plaka.log)
-    let p =
-        parse_line("$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47").unwrap();
-    let NmeaData::Fix(f) = p.data else {
-        panic!("not a fix")
-    };
+    let p = parse_line("$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47").unwrap();
+    let NmeaData::Fix(f) = p.data else { panic!("not a fix") };
     let pos = f.position.unwrap();
     assert!((pos.lat_deg - (48.0 + 7.038 / 60.0)).abs() < 1e-9);
     assert!((pos.lon_deg - (11.0 + 31.0 / 60.0)).abs() < 1e-9);
@@ -22,19 +19,13 @@ fn real_sentences_from_the_gpsd_and_signalk_logs() {
 fn writers_round_trip_through_the_parser() {
     let t = UtcTime::parse_iso("2026-06-01T08:15:42.25Z").unwrap();
     let p = LatLon::new(37.441_234, 126.587_654);
-    let NmeaData::Fix(g) = parse_line(&gga("GP", t, Some(p), FixQuality::Gps, 9, 0.8))
-        .unwrap()
-        .data
-    else {
+    let NmeaData::Fix(g) = parse_line(&gga("GP", t, Some(p), FixQuality::Gps, 9, 0.8)).unwrap().data else {
         panic!()
     };
     let back = g.position.unwrap();
     assert!(crate::core::geo::distance_m(p, back) < 0.05);
     assert_eq!(g.hdop, Some(0.8));
-    let NmeaData::Fix(r) = parse_line(&rmc("GP", t, Some(p), FixQuality::Gps, 13.4, 251.3))
-        .unwrap()
-        .data
-    else {
+    let NmeaData::Fix(r) = parse_line(&rmc("GP", t, Some(p), FixQuality::Gps, 13.4, 251.3)).unwrap().data else {
         panic!()
     };
     assert_eq!(r.sog_kn.map(|v| (v * 10.0).round()), Some(134.0));
@@ -48,17 +39,11 @@ fn writers_round_trip_through_the_parser() {
                 .num_days()
         )
     );
-    let NmeaData::Fix(v) = parse_line(&rmc("GP", t, None, FixQuality::Invalid, 0.0, 0.0))
-        .unwrap()
-        .data
-    else {
+    let NmeaData::Fix(v) = parse_line(&rmc("GP", t, None, FixQuality::Invalid, 0.0, 0.0)).unwrap().data else {
         panic!()
     };
     assert_eq!((v.position, v.quality), (None, FixQuality::Invalid));
-    let NmeaData::Fix(e) = parse_line(&gga("GP", t, Some(p), FixQuality::Estimated, 0, 99.0))
-        .unwrap()
-        .data
-    else {
+    let NmeaData::Fix(e) = parse_line(&gga("GP", t, Some(p), FixQuality::Estimated, 0, 99.0)).unwrap().data else {
         panic!()
     };
     assert_eq!(e.quality, FixQuality::Estimated);
@@ -69,8 +54,7 @@ fn writers_round_trip_through_the_parser() {
             sentence: "HDT"
         }
     );
-    let NmeaData::WaterSpeed { speed_kn, .. } = parse_line(&vhw("VW", 10.0, 12.5)).unwrap().data
-    else {
+    let NmeaData::WaterSpeed { speed_kn, .. } = parse_line(&vhw("VW", 10.0, 12.5)).unwrap().data else {
         panic!()
     };
     assert_eq!(speed_kn, 12.5);
@@ -103,33 +87,12 @@ fn bad_lines_say_what_is_wrong() {
     let e = parse_line("$GPHDT,12.0,T*00").unwrap_err();
     assert!(e.to_string().contains("expected"), "{e}");
     assert!(matches!(e, NmeaError::BadChecksum { got: 0, .. }));
-    assert!(
-        parse_line("GPHDT,12.0,T*00")
-            .unwrap_err()
-            .to_string()
-            .contains("does not start")
-    );
-    assert!(
-        parse_line("$GPHDT,12.0,T")
-            .unwrap_err()
-            .to_string()
-            .contains("'*'")
-    );
+    assert!(parse_line("GPHDT,12.0,T*00").unwrap_err().to_string().contains("does not start"));
+    assert!(parse_line("$GPHDT,12.0,T").unwrap_err().to_string().contains("'*'"));
     let truncated = sentence("GPGGA,123519,4807.0");
-    assert!(
-        parse_line(&truncated).is_err()
-            || matches!(parse_line(&truncated).unwrap().data, NmeaData::Fix(_))
-    );
-    assert!(
-        parse_line("$GPHDT,1\u{e9}*00")
-            .unwrap_err()
-            .to_string()
-            .contains("non-ASCII")
-    );
-    assert!(matches!(
-        parse_line(&sentence("WIMWV,214.8,R,0.1,K,A")).unwrap().data,
-        NmeaData::Other { .. }
-    ));
+    assert!(parse_line(&truncated).is_err() || matches!(parse_line(&truncated).unwrap().data, NmeaData::Fix(_)));
+    assert!(parse_line("$GPHDT,1\u{e9}*00").unwrap_err().to_string().contains("non-ASCII"));
+    assert!(matches!(parse_line(&sentence("WIMWV,214.8,R,0.1,K,A")).unwrap().data, NmeaData::Other { .. }));
 }
 
 proptest! {

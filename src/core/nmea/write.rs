@@ -12,13 +12,7 @@ pub fn sentence(body: &str) -> String {
 
 fn hhmmss(t: UtcTime) -> String {
     let c = t.to_chrono();
-    format!(
-        "{:02}{:02}{:02}.{:02}",
-        c.hour(),
-        c.minute(),
-        c.second(),
-        c.timestamp_subsec_millis() / 10
-    )
+    format!("{:02}{:02}{:02}.{:02}", c.hour(), c.minute(), c.second(), c.timestamp_subsec_millis() / 10)
 }
 
 fn ddmmyy(t: UtcTime) -> String {
@@ -36,19 +30,9 @@ fn lat_lon_fields(p: LatLon) -> String {
             d += 1.0;
             m = 0.0;
         }
-        format!(
-            "{:0dw$}{:08.5},{}",
-            d as u32,
-            m,
-            if v >= 0.0 { pos } else { neg },
-            dw = deg_width
-        )
+        format!("{:0dw$}{:08.5},{}", d as u32, m, if v >= 0.0 { pos } else { neg }, dw = deg_width)
     };
-    format!(
-        "{},{}",
-        f(p.lat_deg, 2, 'N', 'S'),
-        f(p.lon_deg, 3, 'E', 'W')
-    )
+    format!("{},{}", f(p.lat_deg, 2, 'N', 'S'), f(p.lon_deg, 3, 'E', 'W'))
 }
 
 fn gga_quality(q: FixQuality) -> u8 {
@@ -76,14 +60,7 @@ fn mode_char(q: FixQuality) -> char {
 }
 
 /// GGA: time, position, quality, satellites, HDOP.
-pub fn gga(
-    talker: &str,
-    t: UtcTime,
-    p: Option<LatLon>,
-    q: FixQuality,
-    sats: u32,
-    hdop: f32,
-) -> String {
+pub fn gga(talker: &str, t: UtcTime, p: Option<LatLon>, q: FixQuality, sats: u32, hdop: f32) -> String {
     let pos = p.map(lat_lon_fields).unwrap_or_else(|| ",,,".into());
     sentence(&format!(
         "{talker}GGA,{},{pos},{},{sats:02},{hdop:.1},10.0,M,18.0,M,,",
@@ -93,19 +70,8 @@ pub fn gga(
 }
 
 /// RMC: time, status, position, SOG, COG, date, mode (NMEA 2.3+).
-pub fn rmc(
-    talker: &str,
-    t: UtcTime,
-    p: Option<LatLon>,
-    q: FixQuality,
-    sog_kn: f64,
-    cog_deg: f64,
-) -> String {
-    let valid = if q == FixQuality::Invalid || p.is_none() {
-        'V'
-    } else {
-        'A'
-    };
+pub fn rmc(talker: &str, t: UtcTime, p: Option<LatLon>, q: FixQuality, sog_kn: f64, cog_deg: f64) -> String {
+    let valid = if q == FixQuality::Invalid || p.is_none() { 'V' } else { 'A' };
     let pos = p.map(lat_lon_fields).unwrap_or_else(|| ",,,".into());
     sentence(&format!(
         "{talker}RMC,{},{valid},{pos},{sog_kn:.1},{cog_deg:.1},{},,,{}",
@@ -122,20 +88,11 @@ pub fn hdt(talker: &str, heading_deg: f64) -> String {
 
 /// VHW: heading and speed through the water from the log.
 pub fn vhw(talker: &str, heading_deg: f64, speed_kn: f64) -> String {
-    sentence(&format!(
-        "{talker}VHW,{heading_deg:.1},T,,M,{speed_kn:.2},N,{:.2},K",
-        speed_kn * 1.852
-    ))
+    sentence(&format!("{talker}VHW,{heading_deg:.1},T,,M,{speed_kn:.2},N,{:.2},K", speed_kn * 1.852))
 }
 
 /// ZDA: date and time.
 pub fn zda(talker: &str, t: UtcTime) -> String {
     let c = t.to_chrono();
-    sentence(&format!(
-        "{talker}ZDA,{},{:02},{:02},{:04},00,00",
-        hhmmss(t),
-        c.day(),
-        c.month(),
-        c.year()
-    ))
+    sentence(&format!("{talker}ZDA,{},{:02},{:02},{:04},00,00", hhmmss(t), c.day(), c.month(), c.year()))
 }

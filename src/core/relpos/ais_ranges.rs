@@ -18,16 +18,9 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum AisCsvError {
     #[error("{file}: cannot read: {source}")]
-    Io {
-        file: String,
-        source: std::io::Error,
-    },
+    Io { file: String, source: std::io::Error },
     #[error("{file}:{line}: {what}")]
-    Bad {
-        file: String,
-        line: u64,
-        what: String,
-    },
+    Bad { file: String, line: u64, what: String },
 }
 
 /// Faster than any ship: a report implying this speed from both its neighbours is a bad fix.
@@ -53,14 +46,9 @@ pub struct AisTracks {
 
 pub fn read_ais_csv(path: &Path) -> Result<AisTracks, AisCsvError> {
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| AisCsvError::Io {
-        file: file.clone(),
-        source,
-    })?;
+    let bytes = std::fs::read(path).map_err(|source| AisCsvError::Io { file: file.clone(), source })?;
     let lines = crate::core::csvutil::LineIndex::new(&bytes);
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(bytes.as_slice());
+    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(bytes.as_slice());
     let headers = rdr
         .headers()
         .map_err(|e| AisCsvError::Bad {
@@ -70,17 +58,11 @@ pub fn read_ais_csv(path: &Path) -> Result<AisTracks, AisCsvError> {
         })?
         .clone();
     let col = |name: &str| {
-        headers
-            .iter()
-            .position(|h| h == name)
-            .ok_or_else(|| AisCsvError::Bad {
-                file: file.clone(),
-                line: 1,
-                what: format!(
-                    "no column '{name}' (have: {})",
-                    headers.iter().collect::<Vec<_>>().join(", ")
-                ),
-            })
+        headers.iter().position(|h| h == name).ok_or_else(|| AisCsvError::Bad {
+            file: file.clone(),
+            line: 1,
+            what: format!("no column '{name}' (have: {})", headers.iter().collect::<Vec<_>>().join(", ")),
+        })
     };
     let (ct, cm, cla, clo, cc, cs) = (
         col("Time")?,
@@ -110,18 +92,13 @@ pub fn read_ais_csv(path: &Path) -> Result<AisTracks, AisCsvError> {
         };
         let parsed = (|| -> Result<AisReport, String> {
             let ts = rec.get(ct).unwrap_or("");
-            let time = UtcTime::parse_iso(ts)
-                .ok_or_else(|| format!("{file}:{line}: Time '{ts}' is not a date and time"))?;
-            let mmsi = rec.get(cm).unwrap_or("").parse::<u32>().map_err(|_| {
-                format!(
-                    "{file}:{line}: MMSI '{}' is not a number",
-                    rec.get(cm).unwrap_or("")
-                )
-            })?;
-            let position = LatLon::new(
-                field(cla, "Latitude_degrees")?,
-                field(clo, "Longitude_degrees")?,
-            );
+            let time = UtcTime::parse_iso(ts).ok_or_else(|| format!("{file}:{line}: Time '{ts}' is not a date and time"))?;
+            let mmsi = rec
+                .get(cm)
+                .unwrap_or("")
+                .parse::<u32>()
+                .map_err(|_| format!("{file}:{line}: MMSI '{}' is not a number", rec.get(cm).unwrap_or("")))?;
+            let position = LatLon::new(field(cla, "Latitude_degrees")?, field(clo, "Longitude_degrees")?);
             if !position.is_valid() {
                 return Err(format!(
                     "{file}:{line}: position lat {} lon {} is out of range",
@@ -152,17 +129,14 @@ fn drop_impossible_jumps(tracks: &mut AisTracks, file: &str) {
         by_ship.entry(r.mmsi).or_default().push(i);
     }
     let mut bad = vec![false; tracks.reports.len()];
-    let speed_kn = |a: &AisReport, b: &AisReport| {
-        distance_m(a.position, b.position) / (b.time.seconds_since(a.time).abs().max(1.0)) / KN_MS
-    };
+    let speed_kn = |a: &AisReport, b: &AisReport| distance_m(a.position, b.position) / (b.time.seconds_since(a.time).abs().max(1.0)) / KN_MS;
     for idx in by_ship.values_mut() {
         idx.sort_by_key(|&i| tracks.reports[i].time);
         for k in 0..idx.len() {
             let r = &tracks.reports[idx[k]];
             let prev = k.checked_sub(1).map(|j| &tracks.reports[idx[j]]);
             let next = idx.get(k + 1).map(|&j| &tracks.reports[j]);
-            let too_fast =
-                |o: Option<&AisReport>| o.is_none_or(|o| speed_kn(o, r) > MAX_PLAUSIBLE_KN);
+            let too_fast = |o: Option<&AisReport>| o.is_none_or(|o| speed_kn(o, r) > MAX_PLAUSIBLE_KN);
             if (prev.is_some() || next.is_some()) && too_fast(prev) && too_fast(next) {
                 bad[idx[k]] = true;
             }
@@ -173,7 +147,10 @@ fn drop_impossible_jumps(tracks: &mut AisTracks, file: &str) {
         let keep = !bad[i];
         i += 1;
         if !keep {
-            tracks.skipped.push(format!("{file}:{}: MMSI {} at lat {} lon {} is farther from its neighbouring reports than {MAX_PLAUSIBLE_KN} kn allows", r.line, r.mmsi, r.position.lat_deg, r.position.lon_deg));
+            tracks.skipped.push(format!(
+                "{file}:{}: MMSI {} at lat {} lon {} is farther from its neighbouring reports than {MAX_PLAUSIBLE_KN} kn allows",
+                r.line, r.mmsi, r.position.lat_deg, r.position.lon_deg
+            ));
         }
         keep
     });
@@ -189,10 +166,7 @@ pub fn ranges_between_ships(tracks: &AisTracks) -> Vec<f64> {
     for v in by_ship.values_mut() {
         v.sort_by_key(|r| r.time);
     }
-    let (Some(t0), Some(t1)) = (
-        tracks.reports.iter().map(|r| r.time).min(),
-        tracks.reports.iter().map(|r| r.time).max(),
-    ) else {
+    let (Some(t0), Some(t1)) = (tracks.reports.iter().map(|r| r.time).min(), tracks.reports.iter().map(|r| r.time).max()) else {
         return Vec::new();
     };
     let mut ranges = Vec::new();
@@ -234,8 +208,7 @@ mod tests {
 
     #[test]
     fn solent_file_reads_and_its_bad_longitude_is_skipped_by_line() {
-        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("tests/data/ais/solent_ais_20160112_part_a.csv");
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ais/solent_ais_20160112_part_a.csv");
         let t = read_ais_csv(&p).unwrap();
         assert_eq!(t.reports.len(), 9146);
         assert_eq!(t.skipped.len(), 1, "{:?}", t.skipped);
@@ -256,22 +229,9 @@ mod tests {
         std::fs::write(&p, "Time,MMSI,Latitude_degrees,Longitude_degrees,COG_degrees,SOG_knots\n2016-01-12 13:02:11,1,50.7,-1.1,10,5\nnot a time,2,50.7,-1.1,10,5\n2016-01-12 13:02:12,3,50.7,west,10,5\n").unwrap();
         let t = read_ais_csv(&p).unwrap();
         assert_eq!(t.reports.len(), 1);
-        assert!(
-            t.skipped[0].contains("a.csv:3: Time 'not a time'"),
-            "{:?}",
-            t.skipped
-        );
-        assert!(
-            t.skipped[1].contains("a.csv:4: Longitude_degrees 'west' is not a number"),
-            "{:?}",
-            t.skipped
-        );
+        assert!(t.skipped[0].contains("a.csv:3: Time 'not a time'"), "{:?}", t.skipped);
+        assert!(t.skipped[1].contains("a.csv:4: Longitude_degrees 'west' is not a number"), "{:?}", t.skipped);
         std::fs::write(&p, "time,mmsi\n").unwrap();
-        assert!(
-            read_ais_csv(&p)
-                .unwrap_err()
-                .to_string()
-                .contains("no column 'Time'")
-        );
+        assert!(read_ais_csv(&p).unwrap_err().to_string().contains("no column 'Time'"));
     }
 }

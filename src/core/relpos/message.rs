@@ -31,11 +31,7 @@ pub const MAX_TARGETS: usize = 63;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum MessageError {
     #[error("message ends at bit {have}, but field '{field}' needs bits up to {need}")]
-    Truncated {
-        field: &'static str,
-        need: usize,
-        have: usize,
-    },
+    Truncated { field: &'static str, need: usize, have: usize },
     #[error("unknown message version {0} (this decoder reads version {VERSION})")]
     Version(u32),
     #[error("bad parameters in the message: {0}")]
@@ -96,12 +92,7 @@ impl Reader<'_> {
 /// The format a receiver will reconstruct: α rounded to its 16-bit field.
 pub fn wire_format(f: &RelPosFormat) -> Result<RelPosFormat, RelPosError> {
     let q = ((f.alpha - 1.0) * 65536.0).round().clamp(1.0, 65535.0);
-    RelPosFormat::new(
-        f.dmax_m.round().clamp(1.0, 65535.0),
-        f.range_bits,
-        f.bearing_bits,
-        1.0 + q / 65536.0,
-    )
+    RelPosFormat::new(f.dmax_m.round().clamp(1.0, 65535.0), f.range_bits, f.bearing_bits, 1.0 + q / 65536.0)
 }
 
 /// The default profile's format.
@@ -120,10 +111,7 @@ pub struct NearbyShips {
 
 fn is_default(f: &RelPosFormat) -> bool {
     let d = default_format();
-    f.range_bits == d.range_bits
-        && f.bearing_bits == d.bearing_bits
-        && f.dmax_m == d.dmax_m
-        && f.alpha == d.alpha
+    f.range_bits == d.range_bits && f.bearing_bits == d.bearing_bits && f.dmax_m == d.dmax_m && f.alpha == d.alpha
 }
 
 fn to_ais(deg: f64, bits: u32) -> u64 {
@@ -139,15 +127,7 @@ fn from_ais(v: u64, bits: u32) -> f64 {
 impl NearbyShips {
     /// Header length in bits for a format.
     pub fn header_bits(format: &RelPosFormat) -> usize {
-        3 + 1
-            + if is_default(format) {
-                0
-            } else {
-                4 + 4 + 16 + 16
-            }
-            + 27
-            + 28
-            + 6
+        3 + 1 + if is_default(format) { 0 } else { 4 + 4 + 16 + 16 } + 27 + 28 + 6
     }
 
     pub fn encode(&self) -> Result<Bits, MessageError> {
@@ -201,9 +181,7 @@ impl NearbyShips {
         }
         let count = r.take(6, "count")? as usize;
         let k = format.total_bits();
-        let codes = (0..count)
-            .map(|_| r.take(k, "target").map(|c| c as u32))
-            .collect::<Result<_, _>>()?;
+        let codes = (0..count).map(|_| r.take(k, "target").map(|c| c as u32)).collect::<Result<_, _>>()?;
         Ok(NearbyShips { format, own, codes })
     }
 }
@@ -215,6 +193,5 @@ pub const AIS_MSG8_ONE_SLOT_BITS: usize = 112;
 
 /// How many targets of `format` fit in one slot of message 8, with the full header.
 pub fn targets_per_slot(format: &RelPosFormat) -> usize {
-    AIS_MSG8_ONE_SLOT_BITS.saturating_sub(NearbyShips::header_bits(format))
-        / format.total_bits() as usize
+    AIS_MSG8_ONE_SLOT_BITS.saturating_sub(NearbyShips::header_bits(format)) / format.total_bits() as usize
 }

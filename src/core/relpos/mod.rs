@@ -37,9 +37,7 @@ pub enum RelPosError {
     Alpha(f64),
     #[error("Dmax = {0} m must be a positive number of metres")]
     Dmax(f64),
-    #[error(
-        "alpha = {alpha} is too large for M = {m}: the first levels underflow to 0 (a_1 = {a1:e} m)"
-    )]
+    #[error("alpha = {alpha} is too large for M = {m}: the first levels underflow to 0 (a_1 = {a1:e} m)")]
     Degenerate { alpha: f64, m: u32, a1: f64 },
 }
 
@@ -89,11 +87,7 @@ impl LevelIndex {
         let first = (0..BUCKETS)
             .map(|b| (levels.partition_point(|&a| a <= lo + b as f64 * w).max(1) - 1) as u32)
             .collect();
-        Self {
-            lo,
-            inv_width: 1.0 / w,
-            first,
-        }
+        Self { lo, inv_width: 1.0 / w, first }
     }
 
     #[inline]
@@ -110,12 +104,7 @@ impl LevelIndex {
 }
 
 impl PolarQuantiser {
-    pub fn new(
-        levels_m: Vec<f64>,
-        bearing_bits: u32,
-        max_range_m: f64,
-        label: impl Into<String>,
-    ) -> Self {
+    pub fn new(levels_m: Vec<f64>, bearing_bits: u32, max_range_m: f64, label: impl Into<String>) -> Self {
         let index = LevelIndex::new(&levels_m);
         let step_deg = 360.0 / (1u64 << bearing_bits) as f64;
         Self {
@@ -137,10 +126,7 @@ impl PolarQuantiser {
     /// (distance index, bearing index) for a target at `range_m`, `bearing_deg`.
     #[inline]
     pub fn encode_polar(&self, range_m: f64, bearing_deg: f64) -> Option<(u32, u32)> {
-        if !(range_m.is_finite() && bearing_deg.is_finite())
-            || range_m < 0.0
-            || range_m > self.max_range_m * (1.0 + 1e-12)
-        {
+        if !(range_m.is_finite() && bearing_deg.is_finite()) || range_m < 0.0 || range_m > self.max_range_m * (1.0 + 1e-12) {
             return None;
         }
         let nb = 1i64 << self.bearing_bits;
@@ -157,10 +143,7 @@ impl PolarQuantiser {
             // bearing far outside ±360°: fall back to the exact form
             let j = ((bearing_deg.rem_euclid(360.0) / step).round() as i64 & (nb - 1)) as u32;
             let delta = (bearing_deg - j as f64 * step).to_radians();
-            return Some((
-                self.index.nearest(&self.levels_m, range_m * delta.cos()) as u32,
-                j,
-            ));
+            return Some((self.index.nearest(&self.levels_m, range_m * delta.cos()) as u32, j));
         }
         Some((self.index.nearest(&self.levels_m, projected) as u32, j))
     }
@@ -221,12 +204,7 @@ pub struct RelPosFormat {
 }
 
 impl RelPosFormat {
-    pub fn new(
-        dmax_m: f64,
-        range_bits: u32,
-        bearing_bits: u32,
-        alpha: f64,
-    ) -> Result<Self, RelPosError> {
+    pub fn new(dmax_m: f64, range_bits: u32, bearing_bits: u32, alpha: f64) -> Result<Self, RelPosError> {
         if !(1..=16).contains(&range_bits) {
             return Err(RelPosError::RangeBits(range_bits));
         }
@@ -252,23 +230,12 @@ impl RelPosFormat {
             range_bits,
             bearing_bits,
             alpha,
-            quantiser: PolarQuantiser::new(
-                levels,
-                bearing_bits,
-                dmax_m,
-                format!("polar LUT (alpha {alpha:.4})"),
-            ),
+            quantiser: PolarQuantiser::new(levels, bearing_bits, dmax_m, format!("polar LUT (alpha {alpha:.4})")),
         })
     }
 
     /// As [`new`](Self::new), checking that M + N = K.
-    pub fn with_total_bits(
-        k: u32,
-        dmax_m: f64,
-        range_bits: u32,
-        bearing_bits: u32,
-        alpha: f64,
-    ) -> Result<Self, RelPosError> {
+    pub fn with_total_bits(k: u32, dmax_m: f64, range_bits: u32, bearing_bits: u32, alpha: f64) -> Result<Self, RelPosError> {
         if range_bits + bearing_bits != k {
             return Err(RelPosError::BitsDoNotAddUp {
                 k,

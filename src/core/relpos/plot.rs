@@ -15,13 +15,7 @@ pub fn write_mse_plot(table: &MseTable, title: &str, path: &Path) -> Result<(), 
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let all: Vec<f64> = table
-            .mse_m2
-            .iter()
-            .flatten()
-            .copied()
-            .filter(|v| *v > 0.0)
-            .collect();
+        let all: Vec<f64> = table.mse_m2.iter().flatten().copied().filter(|v| *v > 0.0).collect();
         let lo = all.iter().cloned().fold(f64::MAX, f64::min) * 0.7;
         let hi = all.iter().cloned().fold(f64::MIN, f64::max) * 1.4;
         let xmax = table.radii_m.last().copied().unwrap_or(1000.0);
@@ -48,19 +42,12 @@ pub fn write_mse_plot(table: &MseTable, title: &str, path: &Path) -> Result<(), 
         ];
         for (k, name) in table.schemes.iter().enumerate() {
             let c = colours[k % colours.len()];
-            let pts: Vec<(f64, f64)> = table
-                .radii_m
-                .iter()
-                .zip(&table.mse_m2)
-                .map(|(r, row)| (*r, row[k]))
-                .collect();
+            let pts: Vec<(f64, f64)> = table.radii_m.iter().zip(&table.mse_m2).map(|(r, row)| (*r, row[k])).collect();
             chart
                 .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
                 .map_err(|e| e.to_string())?
                 .label(name.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(2))
-                });
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(2)));
             chart
                 .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, c.filled())))
                 .map_err(|e| e.to_string())?;

@@ -2,9 +2,7 @@
 //! uniform targets and for the real AIS ranges, and the nearby-ships message's capacity.
 
 use super::ais_ranges::{ranges_between_ships, read_ais_csv};
-use super::message::{
-    AIS_MSG1_LATLON_BITS, AIS_MSG8_ONE_SLOT_BITS, NearbyShips, default_format, targets_per_slot,
-};
+use super::message::{AIS_MSG1_LATLON_BITS, AIS_MSG8_ONE_SLOT_BITS, NearbyShips, default_format, targets_per_slot};
 use super::study::*;
 use super::{LatLonGrid, PolarQuantiser, Quantiser, RelPosFormat, uniform_levels};
 use std::fmt::Write;
@@ -15,11 +13,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 /// Runs the study; `ais` adds the real-range case. Returns the report and the Fig. 3 table.
-pub fn study_report(
-    dmax_m: f64,
-    samples: usize,
-    ais: Option<&Path>,
-) -> Result<(String, MseTable), String> {
+pub fn study_report(dmax_m: f64, samples: usize, ais: Option<&Path>) -> Result<(String, MseTable), String> {
     let (m, n) = (8u32, 8u32);
     let grid = LatLonGrid { dmax_m, bits: 8 };
     let uniform = PolarQuantiser::new(uniform_levels(dmax_m, m), n, dmax_m, "polar uniform");
@@ -31,10 +25,7 @@ pub fn study_report(
         "K = 16 bits (M = N = 8), Dmax = {dmax_m} m, targets uniform in discs, {samples} Monte-Carlo targets per radius (seed 1), the same targets for every scheme. MSE in m². Regenerate: `lookout relpos --study --ais tests/data/ais/solent_ais_20160112_part_a.csv --plot docs/relpos_mse.png > docs/relpos_study.md`.\n"
     );
 
-    let _ = writeln!(
-        r,
-        "## Fig. 3 reproduced (α = {FIG3_ALPHA}; the paper gives none)\n"
-    );
+    let _ = writeln!(r, "## Fig. 3 reproduced (α = {FIG3_ALPHA}; the paper gives none)\n");
     let t = mse_table(&[&grid, &uniform, &fig3], dmax_m, samples, 1);
     let _ = writeln!(r, "{}", t.to_markdown());
     let _ = writeln!(
@@ -47,15 +38,10 @@ pub fn study_report(
     );
 
     let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(9);
-    let uniform_ranges: Vec<f64> = (0..samples.min(100_000))
-        .map(|_| dmax_m * rand::Rng::random::<f64>(&mut rng).sqrt())
-        .collect();
+    let uniform_ranges: Vec<f64> = (0..samples.min(100_000)).map(|_| dmax_m * rand::Rng::random::<f64>(&mut rng).sqrt()).collect();
     let (ua, umse) = optimal_alpha(&uniform_ranges, dmax_m, m, n);
     let ulm = lloyd_max_levels(&uniform_ranges, dmax_m, m, 300);
-    let _ = writeln!(
-        r,
-        "## Best α and Lloyd–Max for targets uniform within {dmax_m:.0} m\n"
-    );
+    let _ = writeln!(r, "## Best α and Lloyd–Max for targets uniform within {dmax_m:.0} m\n");
     let _ = writeln!(
         r,
         "| quantiser | MSE m² |\n|---|---|\n| lat/lon 8+8 | {:.3} |\n| polar uniform | {:.3} |\n| LUT α = {FIG3_ALPHA} | {:.3} |\n| LUT best α = {ua:.5} | {umse:.3} |\n| Lloyd–Max distance levels | {:.3} |\n",
@@ -74,20 +60,12 @@ pub fn study_report(
         let all = ranges_between_ships(&tracks);
         let mut near: Vec<f64> = all.iter().copied().filter(|d| *d <= dmax_m).collect();
         near.sort_by(|a, b| a.total_cmp(b));
-        let _ = writeln!(
-            r,
-            "## The real case: AIS tracks of the Solent, 2016-01-12\n"
-        );
+        let _ = writeln!(r, "## The real case: AIS tracks of the Solent, 2016-01-12\n");
         let _ = writeln!(
             r,
             "{} reports of {} vessels read, {} row(s) skipped ({}). Every minute each vessel in turn is own ship: {} ranges in all, {} ({:.1} %) within Dmax.",
             tracks.reports.len(),
-            tracks
-                .reports
-                .iter()
-                .map(|r| r.mmsi)
-                .collect::<std::collections::BTreeSet<_>>()
-                .len(),
+            tracks.reports.iter().map(|r| r.mmsi).collect::<std::collections::BTreeSet<_>>().len(),
             tracks.skipped.len(),
             tracks.skipped.first().cloned().unwrap_or_default(),
             all.len(),
@@ -119,10 +97,7 @@ pub fn study_report(
             r,
             "On real traffic the ranges are spread out (median about 600 m), so the geometric table loses to uniform distance levels, and every polar scheme with N = 8 loses to the lat/lon grid: at 600 m the bearing step of 1.41° alone is a 15 m wide cell. Moving bits from distance to bearing is the better trade — the same 16 bits split otherwise:\n"
         );
-        let _ = writeln!(
-            r,
-            "| M (distance) + N (bearing) | best α | LUT MSE m² | Lloyd–Max MSE m² |\n|---|---|---|---|"
-        );
+        let _ = writeln!(r, "| M (distance) + N (bearing) | best α | LUT MSE m² | Lloyd–Max MSE m² |\n|---|---|---|---|");
         let mut best = (f64::MAX, 0u32);
         for mm in 4..=10u32 {
             let nn = 16 - mm;
@@ -151,9 +126,7 @@ pub fn study_report(
         d.total_bits(),
         AIS_MSG1_LATLON_BITS as f64 / d.total_bits() as f64,
         NearbyShips::header_bits(&d),
-        NearbyShips::header_bits(
-            &RelPosFormat::new(2000.0, 8, 8, 1.01).map_err(|e| e.to_string())?
-        ),
+        NearbyShips::header_bits(&RelPosFormat::new(2000.0, 8, 8, 1.01).map_err(|e| e.to_string())?),
         targets_per_slot(&d),
         targets_per_slot(&RelPosFormat::new(2000.0, 8, 8, 1.01).map_err(|e| e.to_string())?)
     );

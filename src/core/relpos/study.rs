@@ -37,32 +37,16 @@ impl MseTable {
         for (r, row) in self.radii_m.iter().zip(&self.mse_m2) {
             s.push_str(&format!(
                 "| {r:.0} | {} |\n",
-                row.iter()
-                    .map(|v| format!("{v:.3}"))
-                    .collect::<Vec<_>>()
-                    .join(" | ")
+                row.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(" | ")
             ));
         }
         s
     }
 
     pub fn to_csv(&self) -> String {
-        let mut s = format!(
-            "radius_m,{}\n",
-            self.schemes
-                .iter()
-                .map(|n| n.replace(',', ";"))
-                .collect::<Vec<_>>()
-                .join(",")
-        );
+        let mut s = format!("radius_m,{}\n", self.schemes.iter().map(|n| n.replace(',', ";")).collect::<Vec<_>>().join(","));
         for (r, row) in self.radii_m.iter().zip(&self.mse_m2) {
-            s.push_str(&format!(
-                "{r:.0},{}\n",
-                row.iter()
-                    .map(|v| format!("{v:.6}"))
-                    .collect::<Vec<_>>()
-                    .join(",")
-            ));
+            s.push_str(&format!("{r:.0},{}\n", row.iter().map(|v| format!("{v:.6}")).collect::<Vec<_>>().join(",")));
         }
         s
     }
@@ -70,10 +54,7 @@ impl MseTable {
 
 /// Radii 200, 400, … up to `dmax_m`.
 pub fn study_radii(dmax_m: f64) -> Vec<f64> {
-    let mut v: Vec<f64> = (1..)
-        .map(|k| 200.0 * k as f64)
-        .take_while(|r| *r <= dmax_m + 1e-9)
-        .collect();
+    let mut v: Vec<f64> = (1..).map(|k| 200.0 * k as f64).take_while(|r| *r <= dmax_m + 1e-9).collect();
     if v.last().is_none_or(|&r| r < dmax_m - 1e-9) {
         v.push(dmax_m);
     }
@@ -103,12 +84,7 @@ pub fn mse_table(schemes: &[&dyn Quantiser], dmax_m: f64, samples: usize, seed: 
     let mse_m2 = radii_m
         .iter()
         .enumerate()
-        .map(|(k, &r)| {
-            schemes
-                .iter()
-                .map(|q| mse_uniform_disc(*q, r, samples, seed + k as u64))
-                .collect()
-        })
+        .map(|(k, &r)| schemes.iter().map(|q| mse_uniform_disc(*q, r, samples, seed + k as u64)).collect())
         .collect();
     MseTable {
         radii_m,
@@ -120,12 +96,7 @@ pub fn mse_table(schemes: &[&dyn Quantiser], dmax_m: f64, samples: usize, seed: 
 /// Closed form for the polar scheme with uniform distance levels (step Δ = Dmax/(2^M − 1)) and
 /// targets uniform in a disc of radius R: Δ²/12 along the coded ray plus E[d²]·E[sin²δ] across
 /// it, with E[d²] = R²/2 and δ uniform in ±h, h = half the bearing step: E[sin²δ] = ½ − sin 2h / 4h.
-pub fn analytic_mse_polar_uniform(
-    dmax_m: f64,
-    range_bits: u32,
-    bearing_bits: u32,
-    radius_m: f64,
-) -> f64 {
+pub fn analytic_mse_polar_uniform(dmax_m: f64, range_bits: u32, bearing_bits: u32, radius_m: f64) -> f64 {
     let step = dmax_m / ((1u64 << range_bits) - 1) as f64;
     let h = std::f64::consts::PI / (1u64 << bearing_bits) as f64;
     step * step / 12.0 + radius_m * radius_m / 2.0 * (0.5 - (2.0 * h).sin() / (4.0 * h))
@@ -151,19 +122,11 @@ fn mse_for(levels: &[f64], bearing_bits: u32, pairs: &[(f64, f64)]) -> f64 {
 
 fn pairs_for(ranges_m: &[f64], seed: u64) -> Vec<(f64, f64)> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    ranges_m
-        .iter()
-        .map(|&d| (d, rng.random::<f64>() * std::f64::consts::TAU))
-        .collect()
+    ranges_m.iter().map(|&d| (d, rng.random::<f64>() * std::f64::consts::TAU)).collect()
 }
 
 /// The α minimising the MSE for targets at `ranges_m` (bearings uniform); returns (α, MSE m²).
-pub fn optimal_alpha(
-    ranges_m: &[f64],
-    dmax_m: f64,
-    range_bits: u32,
-    bearing_bits: u32,
-) -> (f64, f64) {
+pub fn optimal_alpha(ranges_m: &[f64], dmax_m: f64, range_bits: u32, bearing_bits: u32) -> (f64, f64) {
     let pairs = pairs_for(ranges_m, 0xA1FA);
     let eval = |log_am1: f64| {
         let alpha = 1.0 + log_am1.exp();
@@ -176,16 +139,8 @@ pub fn optimal_alpha(
     };
     let (lo, hi) = ((1e-5f64).ln(), (0.5f64).ln());
     let n = 60;
-    let grid: Vec<(f64, f64)> = (0..=n)
-        .map(|k| lo + (hi - lo) * k as f64 / n as f64)
-        .map(|x| (x, eval(x)))
-        .collect();
-    let best = grid
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.1.total_cmp(&b.1.1))
-        .map(|(i, _)| i)
-        .unwrap_or(0);
+    let grid: Vec<(f64, f64)> = (0..=n).map(|k| lo + (hi - lo) * k as f64 / n as f64).map(|x| (x, eval(x))).collect();
+    let best = grid.iter().enumerate().min_by(|a, b| a.1.1.total_cmp(&b.1.1)).map(|(i, _)| i).unwrap_or(0);
     let (mut a, mut b) = (grid[best.saturating_sub(1)].0, grid[(best + 1).min(n)].0);
     let g = (5f64.sqrt() - 1.0) / 2.0;
     let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
@@ -207,30 +162,15 @@ pub fn optimal_alpha(
     }
     let x = if fc < fd { c } else { d };
     let (fx, fb) = (eval(x), grid[best].1);
-    if fb < fx {
-        (1.0 + grid[best].0.exp(), fb)
-    } else {
-        (1.0 + x.exp(), fx)
-    }
+    if fb < fx { (1.0 + grid[best].0.exp(), fb) } else { (1.0 + x.exp(), fx) }
 }
 
 /// Lloyd–Max distance levels (2^M of them) for the sample `ranges_m`, by Lloyd's iteration
 /// from uniform levels; empty cells keep their level.
-pub fn lloyd_max_levels(
-    ranges_m: &[f64],
-    dmax_m: f64,
-    range_bits: u32,
-    iterations: usize,
-) -> Vec<f64> {
+pub fn lloyd_max_levels(ranges_m: &[f64], dmax_m: f64, range_bits: u32, iterations: usize) -> Vec<f64> {
     let n = 1usize << range_bits;
-    let mut levels: Vec<f64> = (0..n)
-        .map(|i| dmax_m * (i as f64 + 0.5) / n as f64)
-        .collect();
-    let mut sorted: Vec<f64> = ranges_m
-        .iter()
-        .copied()
-        .filter(|d| d.is_finite() && *d >= 0.0 && *d <= dmax_m)
-        .collect();
+    let mut levels: Vec<f64> = (0..n).map(|i| dmax_m * (i as f64 + 0.5) / n as f64).collect();
+    let mut sorted: Vec<f64> = ranges_m.iter().copied().filter(|d| d.is_finite() && *d >= 0.0 && *d <= dmax_m).collect();
     sorted.sort_by(|a, b| a.total_cmp(b));
     if sorted.is_empty() {
         return levels;

@@ -11,22 +11,9 @@ fn lut_is_equation_1() {
     assert_eq!(l.len(), 8);
     assert_eq!(l[0], 0.0);
     // a_i = Dmax / alpha^(2^M - 1 - i)
-    let hand = [
-        746.215_396,
-        783.526_166,
-        822.702_475,
-        863.837_599,
-        907.029_478,
-        952.380_952,
-        1000.0,
-    ];
+    let hand = [746.215_396, 783.526_166, 822.702_475, 863.837_599, 907.029_478, 952.380_952, 1000.0];
     for (i, h) in hand.iter().enumerate() {
-        assert!(
-            (l[i + 1] - h).abs() < 1e-5,
-            "a_{} = {} expected {h}",
-            i + 1,
-            l[i + 1]
-        );
+        assert!((l[i + 1] - h).abs() < 1e-5, "a_{} = {} expected {h}", i + 1, l[i + 1]);
     }
     assert!(l.windows(2).all(|w| w[1] > w[0]));
 }
@@ -48,33 +35,16 @@ fn codes_pack_distance_high_and_bearing_low() {
 #[test]
 fn bad_parameters_get_clear_errors() {
     assert_eq!(
-        RelPosFormat::with_total_bits(16, 1000.0, 8, 7, 1.02)
-            .unwrap_err()
-            .to_string(),
+        RelPosFormat::with_total_bits(16, 1000.0, 8, 7, 1.02).unwrap_err().to_string(),
         "range bits M = 8 plus bearing bits N = 7 is 15, but K = 16"
     );
-    assert!(
-        RelPosFormat::new(1000.0, 8, 8, 1.0)
-            .unwrap_err()
-            .to_string()
-            .contains("greater than 1")
-    );
+    assert!(RelPosFormat::new(1000.0, 8, 8, 1.0).unwrap_err().to_string().contains("greater than 1"));
     assert!(RelPosFormat::new(1000.0, 8, 8, 0.5).is_err());
     assert!(RelPosFormat::new(1000.0, 8, 8, f64::NAN).is_err());
-    assert!(
-        RelPosFormat::new(0.0, 8, 8, 1.02)
-            .unwrap_err()
-            .to_string()
-            .contains("Dmax = 0")
-    );
+    assert!(RelPosFormat::new(0.0, 8, 8, 1.02).unwrap_err().to_string().contains("Dmax = 0"));
     assert!(RelPosFormat::new(-5.0, 8, 8, 1.02).is_err());
     assert!(RelPosFormat::new(1000.0, 0, 8, 1.02).is_err());
-    assert!(
-        RelPosFormat::new(1000.0, 16, 8, 2.0)
-            .unwrap_err()
-            .to_string()
-            .contains("underflow")
-    );
+    assert!(RelPosFormat::new(1000.0, 16, 8, 2.0).unwrap_err().to_string().contains("underflow"));
 }
 
 proptest! {
@@ -135,23 +105,14 @@ proptest! {
 #[test]
 fn uniform_schemes_match_their_analytic_mse_within_2_percent() {
     let polar = PolarQuantiser::new(uniform_levels(1000.0, 8), 8, 1000.0, "u");
-    let grid = LatLonGrid {
-        dmax_m: 1000.0,
-        bits: 8,
-    };
+    let grid = LatLonGrid { dmax_m: 1000.0, bits: 8 };
     for r in [200.0, 600.0, 1000.0] {
         let mc = mse_uniform_disc(&polar, r, 400_000, 11);
         let an = analytic_mse_polar_uniform(1000.0, 8, 8, r);
-        assert!(
-            (mc / an - 1.0).abs() < 0.02,
-            "polar uniform at {r} m: MC {mc:.4} analytic {an:.4}"
-        );
+        assert!((mc / an - 1.0).abs() < 0.02, "polar uniform at {r} m: MC {mc:.4} analytic {an:.4}");
         let mc = mse_uniform_disc(&grid, r, 400_000, 12);
         let an = analytic_mse_latlon(1000.0, 8);
-        assert!(
-            (mc / an - 1.0).abs() < 0.02,
-            "lat/lon at {r} m: MC {mc:.4} analytic {an:.4}"
-        );
+        assert!((mc / an - 1.0).abs() < 0.02, "lat/lon at {r} m: MC {mc:.4} analytic {an:.4}");
     }
 }
 
@@ -160,26 +121,13 @@ fn uniform_schemes_match_their_analytic_mse_within_2_percent() {
 fn figure_3_ordering_holds() {
     let lut = RelPosFormat::new(1000.0, 8, 8, FIG3_ALPHA).unwrap();
     let polar = PolarQuantiser::new(uniform_levels(1000.0, 8), 8, 1000.0, "u");
-    let grid = LatLonGrid {
-        dmax_m: 1000.0,
-        bits: 8,
-    };
+    let grid = LatLonGrid { dmax_m: 1000.0, bits: 8 };
     let t = mse_table(&[&grid, &polar, &lut], 1000.0, 100_000, 3);
     assert_eq!(t.radii_m, vec![200.0, 400.0, 600.0, 800.0, 1000.0]);
     let (near, far) = (&t.mse_m2[0], &t.mse_m2[4]);
-    assert!(
-        near[2] < near[0] && near[2] < near[1],
-        "200 m: LUT should be best: {near:?}"
-    );
-    assert!(
-        t.mse_m2[1][2] < t.mse_m2[1][0],
-        "400 m: LUT beats lat/lon: {:?}",
-        t.mse_m2[1]
-    );
-    assert!(
-        far[2] > far[0] && far[2] > far[1],
-        "1000 m: LUT should be worst: {far:?}"
-    );
+    assert!(near[2] < near[0] && near[2] < near[1], "200 m: LUT should be best: {near:?}");
+    assert!(t.mse_m2[1][2] < t.mse_m2[1][0], "400 m: LUT beats lat/lon: {:?}", t.mse_m2[1]);
+    assert!(far[2] > far[0] && far[2] > far[1], "1000 m: LUT should be worst: {far:?}");
     // the LUT's error grows fastest with radius
     assert!(far[2] / near[2] > far[1] / near[1] && far[1] / near[1] > far[0] / near[0]);
 }
@@ -195,17 +143,11 @@ fn optimal_alpha_beats_neighbours_and_lloyd_max_beats_every_alpha() {
     let (alpha, mse) = optimal_alpha(&ranges, 1000.0, 8, 8);
     for a in [1.0 + (alpha - 1.0) * 0.7, 1.0 + (alpha - 1.0) * 1.4] {
         let other = mse_on_sample(&lut_levels(1000.0, 8, a), 8, &ranges);
-        assert!(
-            mse <= other + 1e-12,
-            "alpha {alpha} mse {mse} vs alpha {a} mse {other}"
-        );
+        assert!(mse <= other + 1e-12, "alpha {alpha} mse {mse} vs alpha {a} mse {other}");
     }
     let lm = lloyd_max_levels(&ranges, 1000.0, 8, 200);
     let lm_mse = mse_on_sample(&lm, 8, &ranges);
-    assert!(
-        lm_mse <= mse * 1.001,
-        "Lloyd-Max {lm_mse} vs best alpha {mse}"
-    );
+    assert!(lm_mse <= mse * 1.001, "Lloyd-Max {lm_mse} vs best alpha {mse}");
 }
 
 #[test]

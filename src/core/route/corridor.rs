@@ -34,14 +34,7 @@ impl LegBox {
     fn len_dir(&self) -> (f64, EastNorth) {
         let d = self.to - self.from;
         let l = d.norm_m();
-        (
-            l,
-            if l > 0.0 {
-                d * (1.0 / l)
-            } else {
-                EastNorth::new(0.0, 1.0)
-            },
-        )
+        (l, if l > 0.0 { d * (1.0 / l) } else { EastNorth::new(0.0, 1.0) })
     }
 
     /// Offset of `p` from this leg's line.
@@ -86,11 +79,7 @@ pub struct Corridor {
 
 impl Corridor {
     pub fn new(route: &Route, plane: &LocalPlane) -> Self {
-        let pts: Vec<EastNorth> = route
-            .waypoints
-            .iter()
-            .map(|w| plane.to_local(w.position))
-            .collect();
+        let pts: Vec<EastNorth> = route.waypoints.iter().map(|w| plane.to_local(w.position)).collect();
         let legs: Vec<LegBox> = (1..pts.len())
             .map(|i| {
                 let (s, p) = route.leg_xtd_m(i);
@@ -119,8 +108,7 @@ impl Corridor {
     }
 
     pub fn contains(&self, p: EastNorth) -> bool {
-        self.legs.iter().any(|l| l.contains(p))
-            || self.circles.iter().any(|(c, r)| (p - *c).norm_m() <= *r)
+        self.legs.iter().any(|l| l.contains(p)) || self.circles.iter().any(|(c, r)| (p - *c).norm_m() <= *r)
     }
 
     /// The offset from the nearest leg (by distance to the segment).

@@ -12,20 +12,13 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum RouteError {
     #[error("{file}: cannot read: {source}")]
-    Io {
-        file: PathBuf,
-        source: std::io::Error,
-    },
+    Io { file: PathBuf, source: std::io::Error },
     #[error("{file}: not a valid zip archive: {reason}")]
     Zip { file: PathBuf, reason: String },
     #[error("{file}: not well-formed XML: {reason}")]
     Xml { file: PathBuf, reason: String },
     #[error("{file}:{line}: {what}")]
-    Invalid {
-        file: PathBuf,
-        line: u32,
-        what: String,
-    },
+    Invalid { file: PathBuf, line: u32, what: String },
 }
 
 /// Upper bound on a believable cross-track limit, nautical miles.
@@ -33,15 +26,9 @@ const MAX_XTD_NM: f64 = 50.0;
 
 /// Reads an RTZ file (plain XML, or a zip archive holding one).
 pub fn read_rtz(path: &Path) -> Result<Route, RouteError> {
-    let bytes = std::fs::read(path).map_err(|source| RouteError::Io {
-        file: path.into(),
-        source,
-    })?;
+    let bytes = std::fs::read(path).map_err(|source| RouteError::Io { file: path.into(), source })?;
     let xml = if bytes.starts_with(b"PK\x03\x04") {
-        unzip_first_rtz(&bytes).map_err(|reason| RouteError::Zip {
-            file: path.into(),
-            reason,
-        })?
+        unzip_first_rtz(&bytes).map_err(|reason| RouteError::Zip { file: path.into(), reason })?
     } else {
         String::from_utf8(bytes).map_err(|e| RouteError::Xml {
             file: path.into(),
@@ -99,8 +86,7 @@ pub fn parse_iso_duration_s(s: &str) -> Option<f64> {
 }
 
 fn child<'a, 'i>(n: roxmltree::Node<'a, 'i>, name: &str) -> Option<roxmltree::Node<'a, 'i>> {
-    n.children()
-        .find(|c| c.is_element() && c.tag_name().name() == name)
+    n.children().find(|c| c.is_element() && c.tag_name().name() == name)
 }
 
 /// Parses RTZ text; `file` names it in errors.
@@ -117,19 +103,10 @@ pub fn parse_rtz(xml: &str, file: &Path) -> Result<Route, RouteError> {
     };
     let root = doc.root_element();
     if root.tag_name().name() != "route" {
-        return Err(invalid(
-            root,
-            format!(
-                "root element is <{}>, expected <route>",
-                root.tag_name().name()
-            ),
-        ));
+        return Err(invalid(root, format!("root element is <{}>, expected <route>", root.tag_name().name())));
     }
     let version = root.attribute("version").unwrap_or("").to_string();
-    let name = child(root, "routeInfo")
-        .and_then(|ri| ri.attribute("routeName"))
-        .unwrap_or("")
-        .to_string();
+    let name = child(root, "routeInfo").and_then(|ri| ri.attribute("routeName")).unwrap_or("").to_string();
 
     let num = |n: roxmltree::Node, attr: &str| -> Result<Option<f64>, RouteError> {
         match n.attribute(attr) {
@@ -146,10 +123,7 @@ pub fn parse_rtz(xml: &str, file: &Path) -> Result<Route, RouteError> {
     let read_leg = |n: roxmltree::Node, base: &Leg| -> Result<Leg, RouteError> {
         let xtd = |attr: &str, dflt: Option<f64>| -> Result<Option<f64>, RouteError> {
             match num(n, attr)? {
-                Some(x) if !(0.0..=MAX_XTD_NM).contains(&x) => Err(invalid(
-                    n,
-                    format!("{attr}=\"{x}\" is out of range (0 … {MAX_XTD_NM} NM)"),
-                )),
+                Some(x) if !(0.0..=MAX_XTD_NM).contains(&x) => Err(invalid(n, format!("{attr}=\"{x}\" is out of range (0 … {MAX_XTD_NM} NM)"))),
                 Some(x) => Ok(Some(x)),
                 None => Ok(dflt),
             }
@@ -161,10 +135,7 @@ pub fn parse_rtz(xml: &str, file: &Path) -> Result<Route, RouteError> {
                 Some("Orthodrome") => LegGeometry::Orthodrome,
                 Some("Loxodrome") => LegGeometry::Loxodrome,
                 Some(other) => {
-                    return Err(invalid(
-                        n,
-                        format!("geometryType=\"{other}\", expected Loxodrome or Orthodrome"),
-                    ));
+                    return Err(invalid(n, format!("geometryType=\"{other}\", expected Loxodrome or Orthodrome")));
                 }
                 None => base.geometry,
             },
@@ -173,8 +144,7 @@ pub fn parse_rtz(xml: &str, file: &Path) -> Result<Route, RouteError> {
         })
     };
 
-    let wps_node =
-        child(root, "waypoints").ok_or_else(|| invalid(root, "no <waypoints> element".into()))?;
+    let wps_node = child(root, "waypoints").ok_or_else(|| invalid(root, "no <waypoints> element".into()))?;
     let default_wp = child(wps_node, "defaultWaypoint");
     let default_leg = match default_wp.and_then(|d| child(d, "leg")) {
         Some(l) => read_leg(l, &Leg::default())?,
@@ -187,13 +157,8 @@ pub fn parse_rtz(xml: &str, file: &Path) -> Result<Route, RouteError> {
 
     let mut waypoints = Vec::new();
     let mut ids = HashSet::new();
-    for w in wps_node
-        .children()
-        .filter(|c| c.is_element() && c.tag_name().name() == "waypoint")
-    {
-        let id_s = w
-            .attribute("id")
-            .ok_or_else(|| invalid(w, "waypoint without an id".into()))?;
+    for w in wps_node.children().filter(|c| c.is_element() && c.tag_name().name() == "waypoint") {
+        let id_s = w.attribute("id").ok_or_else(|| invalid(w, "waypoint without an id".into()))?;
         let id: i64 = id_s
             .trim()
             .parse()
@@ -201,17 +166,11 @@ pub fn parse_rtz(xml: &str, file: &Path) -> Result<Route, RouteError> {
         if !ids.insert(id) {
             return Err(invalid(w, format!("duplicate waypoint id {id}")));
         }
-        let pos = child(w, "position")
-            .ok_or_else(|| invalid(w, format!("waypoint {id} has no <position>")))?;
-        let lat = num(pos, "lat")?
-            .ok_or_else(|| invalid(pos, format!("waypoint {id}: position without lat")))?;
-        let lon = num(pos, "lon")?
-            .ok_or_else(|| invalid(pos, format!("waypoint {id}: position without lon")))?;
+        let pos = child(w, "position").ok_or_else(|| invalid(w, format!("waypoint {id} has no <position>")))?;
+        let lat = num(pos, "lat")?.ok_or_else(|| invalid(pos, format!("waypoint {id}: position without lat")))?;
+        let lon = num(pos, "lon")?.ok_or_else(|| invalid(pos, format!("waypoint {id}: position without lon")))?;
         if !(-90.0..=90.0).contains(&lat) || !(-180.0..=180.0).contains(&lon) {
-            return Err(invalid(
-                pos,
-                format!("waypoint {id}: position lat={lat} lon={lon} is out of range"),
-            ));
+            return Err(invalid(pos, format!("waypoint {id}: position lat={lat} lon={lon} is out of range")));
         }
         let leg = match child(w, "leg") {
             Some(l) => read_leg(l, &default_leg)?,
@@ -230,33 +189,18 @@ pub fn parse_rtz(xml: &str, file: &Path) -> Result<Route, RouteError> {
         });
     }
     if waypoints.len() < 2 {
-        return Err(invalid(
-            wps_node,
-            format!(
-                "a route needs at least two waypoints, found {}",
-                waypoints.len()
-            ),
-        ));
+        return Err(invalid(wps_node, format!("a route needs at least two waypoints, found {}", waypoints.len())));
     }
 
     // Schedule: the first schedule with any ETA; calculated preferred over manual.
     if let Some(schedules) = child(root, "schedules") {
         let mut chosen = None;
-        'outer: for s in schedules
-            .children()
-            .filter(|c| c.is_element() && c.tag_name().name() == "schedule")
-        {
+        'outer: for s in schedules.children().filter(|c| c.is_element() && c.tag_name().name() == "schedule") {
             for part in ["calculated", "manual"] {
                 if let Some(p) = child(s, part) {
                     let elems: Vec<_> = p
                         .children()
-                        .filter(|c| {
-                            c.is_element()
-                                && matches!(
-                                    c.tag_name().name(),
-                                    "scheduleElement" | "sheduleElement"
-                                )
-                        })
+                        .filter(|c| c.is_element() && matches!(c.tag_name().name(), "scheduleElement" | "sheduleElement"))
                         .collect();
                     if elems.iter().any(|e| e.attribute("eta").is_some()) {
                         chosen = Some(elems);
@@ -267,32 +211,28 @@ pub fn parse_rtz(xml: &str, file: &Path) -> Result<Route, RouteError> {
         }
         for e in chosen.unwrap_or_default() {
             let wid_s = e.attribute("waypointId").unwrap_or("");
-            let wid: i64 = wid_s.trim().parse().map_err(|_| {
-                invalid(
-                    e,
-                    format!("scheduleElement waypointId=\"{wid_s}\" is not an integer"),
-                )
-            })?;
-            let wp = waypoints.iter_mut().find(|w| w.id == wid).ok_or_else(|| {
-                invalid(
-                    e,
-                    format!("scheduleElement names waypoint {wid}, which the route does not have"),
-                )
-            })?;
+            let wid: i64 = wid_s
+                .trim()
+                .parse()
+                .map_err(|_| invalid(e, format!("scheduleElement waypointId=\"{wid_s}\" is not an integer")))?;
+            let wp = waypoints
+                .iter_mut()
+                .find(|w| w.id == wid)
+                .ok_or_else(|| invalid(e, format!("scheduleElement names waypoint {wid}, which the route does not have")))?;
             let time = |attr: &str| -> Result<Option<UtcTime>, RouteError> {
                 match e.attribute(attr) {
                     None => Ok(None),
-                    Some(v) => UtcTime::parse_iso(v).map(Some).ok_or_else(|| {
-                        invalid(e, format!("{attr}=\"{v}\" is not an ISO 8601 time"))
-                    }),
+                    Some(v) => UtcTime::parse_iso(v)
+                        .map(Some)
+                        .ok_or_else(|| invalid(e, format!("{attr}=\"{v}\" is not an ISO 8601 time"))),
                 }
             };
             let dur = |attr: &str| -> Result<Option<f64>, RouteError> {
                 match e.attribute(attr) {
                     None => Ok(None),
-                    Some(v) => parse_iso_duration_s(v).map(Some).ok_or_else(|| {
-                        invalid(e, format!("{attr}=\"{v}\" is not an ISO 8601 duration"))
-                    }),
+                    Some(v) => parse_iso_duration_s(v)
+                        .map(Some)
+                        .ok_or_else(|| invalid(e, format!("{attr}=\"{v}\" is not an ISO 8601 duration"))),
                 }
             };
             wp.eta = time("eta")?;
@@ -309,10 +249,7 @@ pub fn parse_rtz(xml: &str, file: &Path) -> Result<Route, RouteError> {
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
 fn fmt_duration(s: f64) -> String {
@@ -324,24 +261,11 @@ pub fn write_rtz(route: &Route) -> String {
     let mut x = String::new();
     x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     x.push_str("<route xmlns=\"http://www.cirm.org/RTZ/1/1\" version=\"1.1\">\n");
-    x.push_str(&format!(
-        "  <routeInfo routeName=\"{}\"/>\n  <waypoints>\n",
-        esc(&route.name)
-    ));
+    x.push_str(&format!("  <routeInfo routeName=\"{}\"/>\n  <waypoints>\n", esc(&route.name)));
     for w in &route.waypoints {
-        let radius = w
-            .radius_nm
-            .map(|r| format!(" radius=\"{r}\""))
-            .unwrap_or_default();
-        x.push_str(&format!(
-            "    <waypoint id=\"{}\" name=\"{}\"{radius}>\n",
-            w.id,
-            esc(&w.name)
-        ));
-        x.push_str(&format!(
-            "      <position lat=\"{}\" lon=\"{}\"/>\n",
-            w.position.lat_deg, w.position.lon_deg
-        ));
+        let radius = w.radius_nm.map(|r| format!(" radius=\"{r}\"")).unwrap_or_default();
+        x.push_str(&format!("    <waypoint id=\"{}\" name=\"{}\"{radius}>\n", w.id, esc(&w.name)));
+        x.push_str(&format!("      <position lat=\"{}\" lon=\"{}\"/>\n", w.position.lat_deg, w.position.lon_deg));
         let l = &w.leg;
         let mut attrs = String::new();
         for (k, v) in [
@@ -358,32 +282,18 @@ pub fn write_rtz(route: &Route) -> String {
             LegGeometry::Loxodrome => "Loxodrome",
             LegGeometry::Orthodrome => "Orthodrome",
         };
-        x.push_str(&format!(
-            "      <leg{attrs} geometryType=\"{geom}\"/>\n    </waypoint>\n"
-        ));
+        x.push_str(&format!("      <leg{attrs} geometryType=\"{geom}\"/>\n    </waypoint>\n"));
     }
     x.push_str("  </waypoints>\n");
-    if route
-        .waypoints
-        .iter()
-        .any(|w| w.eta.is_some() || w.etd.is_some())
-    {
+    if route.waypoints.iter().any(|w| w.eta.is_some() || w.etd.is_some()) {
         x.push_str("  <schedules>\n    <schedule id=\"1\" name=\"Lookout\">\n      <calculated>\n");
         for w in &route.waypoints {
             let mut a = String::new();
             if let Some(t) = w.etd {
-                a.push_str(&format!(
-                    " etd=\"{}\"",
-                    t.to_chrono()
-                        .to_rfc3339_opts(chrono::SecondsFormat::Millis, true)
-                ));
+                a.push_str(&format!(" etd=\"{}\"", t.to_chrono().to_rfc3339_opts(chrono::SecondsFormat::Millis, true)));
             }
             if let Some(t) = w.eta {
-                a.push_str(&format!(
-                    " eta=\"{}\"",
-                    t.to_chrono()
-                        .to_rfc3339_opts(chrono::SecondsFormat::Millis, true)
-                ));
+                a.push_str(&format!(" eta=\"{}\"", t.to_chrono().to_rfc3339_opts(chrono::SecondsFormat::Millis, true)));
             }
             if let Some(s) = w.eta_window_before_s {
                 a.push_str(&format!(" etaWindowBefore=\"{}\"", fmt_duration(s)));
@@ -391,10 +301,7 @@ pub fn write_rtz(route: &Route) -> String {
             if let Some(s) = w.eta_window_after_s {
                 a.push_str(&format!(" etaWindowAfter=\"{}\"", fmt_duration(s)));
             }
-            x.push_str(&format!(
-                "        <scheduleElement waypointId=\"{}\"{a}/>\n",
-                w.id
-            ));
+            x.push_str(&format!("        <scheduleElement waypointId=\"{}\"{a}/>\n", w.id));
         }
         x.push_str("      </calculated>\n    </schedule>\n  </schedules>\n");
     }

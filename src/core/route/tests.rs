@@ -18,14 +18,8 @@ fn reads_rtz_1_1_with_defaults_and_schedule() {
     assert_eq!(r.waypoints[1].leg.geometry, LegGeometry::Loxodrome);
     assert_eq!(r.waypoints[3].leg.geometry, LegGeometry::Orthodrome);
     // first schedule with ETAs, calculated part
-    assert_eq!(
-        r.waypoints[1].eta,
-        UtcTime::parse_iso("2020-02-18T00:04:22Z")
-    );
-    assert_eq!(
-        r.waypoints[0].etd,
-        UtcTime::parse_iso("2020-02-18T00:00:00Z")
-    );
+    assert_eq!(r.waypoints[1].eta, UtcTime::parse_iso("2020-02-18T00:04:22Z"));
+    assert_eq!(r.waypoints[0].etd, UtcTime::parse_iso("2020-02-18T00:00:00Z"));
     assert_eq!(r.waypoints[0].scheduled_time(), r.waypoints[0].etd);
 }
 
@@ -50,10 +44,7 @@ fn every_shared_sample_imports_or_fails_clearly() {
             Err(e) => {
                 assert!(name.contains("Error"), "{name} failed: {e}");
                 let msg = e.to_string();
-                assert!(
-                    msg.contains(&name) && msg.contains("duplicate waypoint id 11"),
-                    "{msg}"
-                );
+                assert!(msg.contains(&name) && msg.contains("duplicate waypoint id 11"), "{msg}");
             }
         }
     }
@@ -75,63 +66,36 @@ fn rtz_1_0_misspelt_schedule_element_is_read() {
 <schedules><schedule id="1"><calculated><sheduleElement waypointId="1" etd="2026-06-01T08:00:00Z"/>
 <sheduleElement waypointId="2" eta="2026-06-01T08:30:00Z" etaWindowBefore="PT5M" etaWindowAfter="PT1M30S"/></calculated></schedule></schedules></route>"#;
     let r = parse_rtz(xml, Path::new("old.rtz")).unwrap();
-    assert_eq!(
-        r.waypoints[1].eta,
-        UtcTime::parse_iso("2026-06-01T08:30:00Z")
-    );
+    assert_eq!(r.waypoints[1].eta, UtcTime::parse_iso("2026-06-01T08:30:00Z"));
     assert_eq!(r.waypoints[1].eta_window_before_s, Some(300.0));
     assert_eq!(r.waypoints[1].eta_window_after_s, Some(90.0));
 }
 
 fn bad(xml_waypoints: &str) -> String {
-    let xml = format!(
-        r#"<route xmlns="urn:vendor" version="1.2"><waypoints>{xml_waypoints}</waypoints></route>"#
-    );
-    parse_rtz(&xml, Path::new("bad.rtz"))
-        .unwrap_err()
-        .to_string()
+    let xml = format!(r#"<route xmlns="urn:vendor" version="1.2"><waypoints>{xml_waypoints}</waypoints></route>"#);
+    parse_rtz(&xml, Path::new("bad.rtz")).unwrap_err().to_string()
 }
 
 #[test]
 fn bad_routes_get_clear_errors() {
     let one = r#"<waypoint id="1"><position lat="37" lon="126"/></waypoint>"#;
-    assert!(
-        bad(one).contains("at least two waypoints, found 1"),
-        "{}",
-        bad(one)
-    );
+    assert!(bad(one).contains("at least two waypoints, found 1"), "{}", bad(one));
     let nan = r#"<waypoint id="1"><position lat="NaN" lon="126"/></waypoint><waypoint id="2"><position lat="37" lon="126"/></waypoint>"#;
-    assert!(
-        bad(nan).contains("lat=\"NaN\" is not a number"),
-        "{}",
-        bad(nan)
-    );
+    assert!(bad(nan).contains("lat=\"NaN\" is not a number"), "{}", bad(nan));
     let far = r#"<waypoint id="1"><position lat="97" lon="126"/></waypoint><waypoint id="2"><position lat="37" lon="126"/></waypoint>"#;
     assert!(bad(far).contains("out of range"));
-    let xtd = r#"<waypoint id="1"><position lat="37" lon="126"/></waypoint><waypoint id="2"><position lat="37.1" lon="126"/><leg starboardXTD="-1"/></waypoint>"#;
+    let xtd =
+        r#"<waypoint id="1"><position lat="37" lon="126"/></waypoint><waypoint id="2"><position lat="37.1" lon="126"/><leg starboardXTD="-1"/></waypoint>"#;
     let e = bad(xtd);
-    assert!(
-        e.starts_with("bad.rtz:1:") && e.contains("starboardXTD=\"-1\" is out of range"),
-        "{e}"
-    );
+    assert!(e.starts_with("bad.rtz:1:") && e.contains("starboardXTD=\"-1\" is out of range"), "{e}");
     assert!(
         parse_rtz("<route><waypoints>", Path::new("t.rtz"))
             .unwrap_err()
             .to_string()
             .contains("not well-formed")
     );
-    assert!(
-        parse_rtz("<gpx/>", Path::new("t.rtz"))
-            .unwrap_err()
-            .to_string()
-            .contains("expected <route>")
-    );
-    assert!(
-        read_rtz(Path::new("/nonexistent.rtz"))
-            .unwrap_err()
-            .to_string()
-            .contains("/nonexistent.rtz")
-    );
+    assert!(parse_rtz("<gpx/>", Path::new("t.rtz")).unwrap_err().to_string().contains("expected <route>"));
+    assert!(read_rtz(Path::new("/nonexistent.rtz")).unwrap_err().to_string().contains("/nonexistent.rtz"));
 }
 
 #[test]
@@ -166,22 +130,12 @@ fn corridor_is_asymmetric_and_has_turn_circles() {
     let r = Route {
         name: "t".into(),
         rtz_version: "1.1".into(),
-        waypoints: vec![
-            mk(1, 0.0, 0.0, 0.2, 0.1),
-            mk(2, 0.0, 10_000.0, 0.2, 0.1),
-            mk(3, 10_000.0, 10_000.0, 0.2, 0.1),
-        ],
+        waypoints: vec![mk(1, 0.0, 0.0, 0.2, 0.1), mk(2, 0.0, 10_000.0, 0.2, 0.1), mk(3, 10_000.0, 10_000.0, 0.2, 0.1)],
     };
     let c = Corridor::new(&r, &plane);
     let nm = crate::core::geo::NM_M;
-    assert!(
-        c.contains(EastNorth::new(0.19 * nm, 5000.0)),
-        "inside to starboard (east of a northbound leg)"
-    );
-    assert!(
-        !c.contains(EastNorth::new(-0.11 * nm, 5000.0)),
-        "outside to port"
-    );
+    assert!(c.contains(EastNorth::new(0.19 * nm, 5000.0)), "inside to starboard (east of a northbound leg)");
+    assert!(!c.contains(EastNorth::new(-0.11 * nm, 5000.0)), "outside to port");
     assert!(c.contains(EastNorth::new(-0.09 * nm, 5000.0)));
     // outside corner of the turn (north-west of waypoint 2) is covered by the circle only
     assert!(c.contains(EastNorth::new(-0.1 * nm, 10_000.0 + 0.1 * nm)));

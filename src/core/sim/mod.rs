@@ -211,9 +211,7 @@ impl Sim {
         if on && !self.radar_on {
             // resume the sweep at the current time
             let period_us = 60e6 / self.sc.radar.rpm / self.sc.radar.spokes as f64;
-            let k = ((self.tick_time.0 - self.spokes_start.0) as f64 / period_us)
-                .ceil()
-                .max(0.0) as u64;
+            let k = ((self.tick_time.0 - self.spokes_start.0) as f64 / period_us).ceil().max(0.0) as u64;
             self.spoke_index = self.spoke_index.max(k);
         }
         self.radar_on = on;
@@ -269,12 +267,7 @@ impl Sim {
                 self.emit_gnss(next, dt, out);
                 self.next_gnss = UtcTime(self.next_gnss.0 + 1_000_000);
             } else if next == self.next_hdt {
-                let h = wrap_360(
-                    self.own.heading_deg
-                        + self.own.rate_of_turn_deg_s * dt
-                        + self.gyro_bias_deg
-                        + 0.05 * self.normal(),
-                );
+                let h = wrap_360(self.own.heading_deg + self.own.rate_of_turn_deg_s * dt + self.gyro_bias_deg + 0.05 * self.normal());
                 out.push(SensorEvent::Nmea {
                     time: next,
                     line: nmea::hdt("HE", h),
@@ -289,9 +282,7 @@ impl Sim {
     }
 
     fn normal(&mut self) -> f64 {
-        Normal::new(0.0, 1.0)
-            .map(|n| n.sample(&mut self.rng))
-            .unwrap_or(0.0)
+        Normal::new(0.0, 1.0).map(|n| n.sample(&mut self.rng)).unwrap_or(0.0)
     }
 
     fn emit_gnss(&mut self, t: UtcTime, dt: f64, out: &mut Vec<SensorEvent>) {
@@ -299,10 +290,7 @@ impl Sim {
         let a = (-1.0 / g.correlation_s).exp();
         let q = g.sigma_m * (1.0 - a * a).sqrt();
         let (ne, nn) = (self.normal(), self.normal());
-        self.gnss_err = EastNorth::new(
-            self.gnss_err.east_m * a + q * ne,
-            self.gnss_err.north_m * a + q * nn,
-        );
+        self.gnss_err = EastNorth::new(self.gnss_err.east_m * a + q * ne, self.gnss_err.north_m * a + q * nn);
         let (we, wn) = (self.normal(), self.normal());
         let true_pos = self.own.position + self.own.velocity * dt;
         let measured = true_pos + self.gnss_err + EastNorth::new(g.white_m * we, g.white_m * wn);
@@ -320,11 +308,7 @@ impl Sim {
         let log_kn = (self.own.speed_ms / KN_MS + 0.05 * self.normal()).max(0.0);
         out.push(SensorEvent::Nmea {
             time: t,
-            line: nmea::vhw(
-                "VW",
-                wrap_360(self.own.heading_deg + self.gyro_bias_deg),
-                log_kn,
-            ),
+            line: nmea::vhw("VW", wrap_360(self.own.heading_deg + self.gyro_bias_deg), log_kn),
         });
         let mut truth = self.truth();
         truth.time = t;
@@ -363,8 +347,7 @@ impl Sim {
             });
         }
         let mut samples = Vec::with_capacity(self.sc.radar.cells);
-        self.video
-            .spoke(&self.sc.land, antenna, bearing, &self.scratch, &mut samples);
+        self.video.spoke(&self.sc.land, antenna, bearing, &self.scratch, &mut samples);
         Spoke {
             time: t,
             spokes_per_rev: self.sc.radar.spokes,
@@ -398,8 +381,7 @@ impl Sim {
             t.truth.course_deg = wrap_360(t.truth.course_deg + dc.clamp(-step, step));
             let ds = t.wanted_speed_kn - t.truth.speed_kn;
             t.truth.speed_kn += ds.clamp(-0.05 * dt / KN_MS, 0.05 * dt / KN_MS);
-            t.truth.position = t.truth.position
-                + EastNorth::from_polar(t.truth.speed_kn * KN_MS, t.truth.course_deg) * dt;
+            t.truth.position = t.truth.position + EastNorth::from_polar(t.truth.speed_kn * KN_MS, t.truth.course_deg) * dt;
         }
         self.tick_time = UtcTime(self.tick_time.0 + TICK_US);
     }
@@ -408,8 +390,7 @@ impl Sim {
         let spec = &self.sc.own_ship;
         let plane = &self.sc.plane;
         let wps = &self.sc.route.waypoints;
-        let current =
-            EastNorth::from_polar(self.sc.current.drift_kn * KN_MS, self.sc.current.set_deg);
+        let current = EastNorth::from_polar(self.sc.current.drift_kn * KN_MS, self.sc.current.set_deg);
         let mut wanted_speed = self.sc.leg_speed_ms[self.leg];
         let a = plane.to_local(wps[self.leg - 1].position);
         let b = plane.to_local(wps[self.leg].position);
@@ -425,9 +406,7 @@ impl Sim {
         // wheel-over: start the turn a turn-radius × tan(Δ/2) before the waypoint
         if !last {
             let c = plane.to_local(wps[self.leg + 1].position);
-            let delta = wrap_180((c - b).bearing_deg() - leg_vec.bearing_deg())
-                .abs()
-                .to_radians();
+            let delta = wrap_180((c - b).bearing_deg() - leg_vec.bearing_deg()).abs().to_radians();
             let radius = self.own.speed_ms / (spec.max_turn_rate_deg_s * 0.7).to_radians();
             if to_go < radius * (delta / 2.0).tan() + self.own.speed_ms * 5.0 {
                 self.leg += 1;
@@ -453,10 +432,7 @@ impl Sim {
         let tu = EastNorth::from_polar(1.0, track);
         let c_perp = current.east_m * tu.north_m - current.north_m * tu.east_m;
         let crab = if self.own.speed_ms > 0.3 {
-            (-c_perp / self.own.speed_ms)
-                .clamp(-0.5, 0.5)
-                .asin()
-                .to_degrees()
+            (-c_perp / self.own.speed_ms).clamp(-0.5, 0.5).asin().to_degrees()
         } else {
             0.0
         };
@@ -467,8 +443,7 @@ impl Sim {
         // rudder/yaw lag: rate of turn follows the order with a 5 s time constant
         self.own.rate_of_turn_deg_s += (wanted_rot - self.own.rate_of_turn_deg_s) * (dt / 5.0);
         self.own.heading_deg = wrap_360(self.own.heading_deg + self.own.rate_of_turn_deg_s * dt);
-        let dv = (wanted_speed - self.own.speed_ms)
-            .clamp(-spec.max_accel_ms2 * dt, spec.max_accel_ms2 * dt);
+        let dv = (wanted_speed - self.own.speed_ms).clamp(-spec.max_accel_ms2 * dt, spec.max_accel_ms2 * dt);
         self.own.speed_ms = (self.own.speed_ms + dv).max(0.0);
         let drift = if self.arriving {
             current * (self.own.speed_ms / (self.sc.leg_speed_ms[self.leg] + 0.1)).min(1.0)

@@ -19,10 +19,7 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum ScenarioError {
     #[error("{file}: cannot read: {source}")]
-    Io {
-        file: PathBuf,
-        source: std::io::Error,
-    },
+    Io { file: PathBuf, source: std::io::Error },
     #[error("{file}: {reason}")]
     Toml { file: PathBuf, reason: String },
     #[error("{file}: {what}")]
@@ -291,10 +288,7 @@ pub const LAND_CELL_M: f64 = 20.0;
 
 impl Scenario {
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-            file: path.into(),
-            source,
-        })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { file: path.into(), source })?;
         Self::parse(&text, path)
     }
 
@@ -303,42 +297,26 @@ impl Scenario {
             file: path.into(),
             reason: one_line(&e.to_string()),
         })?;
-        let invalid = |what: String| ScenarioError::Invalid {
-            file: path.into(),
-            what,
-        };
+        let invalid = |what: String| ScenarioError::Invalid { file: path.into(), what };
         let dir = path.parent().unwrap_or(Path::new("."));
         let route = read_rtz(&dir.join(&f.route))?;
         let coastline = Coastline::read_geojson(&dir.join(&f.coastline))?;
         let start = match &f.start_utc {
-            Some(s) => UtcTime::parse_iso(s)
-                .ok_or_else(|| invalid(format!("start_utc = \"{s}\" is not an ISO 8601 time")))?,
-            None => route.waypoints[0].scheduled_time().ok_or_else(|| {
-                invalid("no start_utc and the route's first waypoint has no ETD".into())
-            })?,
+            Some(s) => UtcTime::parse_iso(s).ok_or_else(|| invalid(format!("start_utc = \"{s}\" is not an ISO 8601 time")))?,
+            None => route.waypoints[0]
+                .scheduled_time()
+                .ok_or_else(|| invalid("no start_utc and the route's first waypoint has no ETD".into()))?,
         };
         let check = |name: &str, v: f64, lo: f64, hi: f64| -> Result<(), ScenarioError> {
             if v.is_finite() && (lo..=hi).contains(&v) {
                 Ok(())
             } else {
-                Err(invalid(format!(
-                    "{name} = {v} is out of range ({lo} … {hi})"
-                )))
+                Err(invalid(format!("{name} = {v} is out of range ({lo} … {hi})")))
             }
         };
         check("own_ship.length_m", f.own_ship.length_m, 2.0, 500.0)?;
-        check(
-            "own_ship.max_turn_rate_deg_s",
-            f.own_ship.max_turn_rate_deg_s,
-            0.01,
-            10.0,
-        )?;
-        check(
-            "own_ship.max_accel_ms2",
-            f.own_ship.max_accel_ms2,
-            0.001,
-            2.0,
-        )?;
+        check("own_ship.max_turn_rate_deg_s", f.own_ship.max_turn_rate_deg_s, 0.01, 10.0)?;
+        check("own_ship.max_accel_ms2", f.own_ship.max_accel_ms2, 0.001, 2.0)?;
         check("own_ship.max_speed_kn", f.own_ship.max_speed_kn, 1.0, 60.0)?;
         check("current.drift_kn", f.current.drift_kn, 0.0, 10.0)?;
         check("gnss.sigma_m", f.gnss.sigma_m, 0.0, 1000.0)?;
@@ -356,11 +334,7 @@ impl Scenario {
 
         let lats: Vec<f64> = route.waypoints.iter().map(|w| w.position.lat_deg).collect();
         let lons: Vec<f64> = route.waypoints.iter().map(|w| w.position.lon_deg).collect();
-        let mid = |v: &[f64]| {
-            (v.iter().cloned().fold(f64::MAX, f64::min)
-                + v.iter().cloned().fold(f64::MIN, f64::max))
-                / 2.0
-        };
+        let mid = |v: &[f64]| (v.iter().cloned().fold(f64::MAX, f64::min) + v.iter().cloned().fold(f64::MIN, f64::max)) / 2.0;
         let plane = LocalPlane::new(LatLon::new(mid(&lats), mid(&lons)));
         let land = LandMask::new(&coastline, &plane, LAND_CELL_M);
         let corridor = Corridor::new(&route, &plane);
@@ -372,9 +346,7 @@ impl Scenario {
             let (a, b) = (&route.waypoints[i - 1], &route.waypoints[i]);
             let len = (plane.to_local(b.position) - plane.to_local(a.position)).norm_m();
             leg_speed_ms[i] = match (a.scheduled_time(), b.eta) {
-                (Some(ta), Some(tb)) if tb.seconds_since(ta) > 0.0 => {
-                    (len / tb.seconds_since(ta)).clamp(1.5, max_ms)
-                }
+                (Some(ta), Some(tb)) if tb.seconds_since(ta) > 0.0 => (len / tb.seconds_since(ta)).clamp(1.5, max_ms),
                 _ => max_ms * 0.8,
             };
         }
@@ -401,12 +373,7 @@ impl Scenario {
             check(&format!("{where_}.speed_kn"), t.speed_kn, 0.0, 60.0)?;
             let (position, course_deg) = match (&t.encounter, &t.position) {
                 (Some(e), None) => {
-                    check(
-                        &format!("{where_}.encounter.at_min"),
-                        e.at_min,
-                        0.0,
-                        24.0 * 60.0,
-                    )?;
+                    check(&format!("{where_}.encounter.at_min"), e.at_min, 0.0, 24.0 * 60.0)?;
                     let (own, own_course) = sc.planned_position(e.at_min * 60.0);
                     let course = wrap_360(own_course + e.from_rel_deg + 180.0);
                     let v = EastNorth::from_polar(t.speed_kn * KN_MS, course);
@@ -417,24 +384,15 @@ impl Scenario {
                 (None, Some(p)) => {
                     let ll = LatLon::new(p.lat, p.lon);
                     if !ll.is_valid() {
-                        return Err(invalid(format!(
-                            "{where_}.position lat {} lon {} is out of range",
-                            p.lat, p.lon
-                        )));
+                        return Err(invalid(format!("{where_}.position lat {} lon {} is out of range", p.lat, p.lon)));
                     }
                     (sc.plane.to_local(ll), p.course_deg)
                 }
                 _ => {
-                    return Err(invalid(format!(
-                        "{where_}: give exactly one of [encounter] or [position]"
-                    )));
+                    return Err(invalid(format!("{where_}: give exactly one of [encounter] or [position]")));
                 }
             };
-            sc.targets.push(TargetStart {
-                spec: t,
-                position,
-                course_deg,
-            });
+            sc.targets.push(TargetStart { spec: t, position, course_deg });
         }
         Ok(sc)
     }
@@ -442,12 +400,7 @@ impl Scenario {
     /// Where own ship is planned to be `t_s` seconds after the start, and its course there:
     /// along the legs at the scheduled speeds.
     pub fn planned_position(&self, t_s: f64) -> (EastNorth, f64) {
-        let pts: Vec<EastNorth> = self
-            .route
-            .waypoints
-            .iter()
-            .map(|w| self.plane.to_local(w.position))
-            .collect();
+        let pts: Vec<EastNorth> = self.route.waypoints.iter().map(|w| self.plane.to_local(w.position)).collect();
         let mut left = t_s.max(0.0);
         for i in 1..pts.len() {
             let d = pts[i] - pts[i - 1];

@@ -3,10 +3,7 @@ use crate::core::geo::{NM_M, distance_m};
 use std::path::Path;
 
 pub(crate) fn demo() -> Scenario {
-    Scenario::load(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/incheon_deokjeokdo.toml"),
-    )
-    .unwrap()
+    Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/incheon_deokjeokdo.toml")).unwrap()
 }
 
 #[test]
@@ -22,20 +19,11 @@ fn events_do_not_depend_on_how_often_the_caller_asks() {
         b.run_until(t, &mut eb);
     }
     assert_eq!(ea.len(), eb.len());
-    assert!(
-        ea == eb,
-        "same scenario, different stepping, different events"
-    );
+    assert!(ea == eb, "same scenario, different stepping, different events");
     // 6 s at 24 rpm = 2.4 revolutions of 2048 spokes
-    let spokes = ea
-        .iter()
-        .filter(|e| matches!(e, SensorEvent::Radar(_)))
-        .count();
+    let spokes = ea.iter().filter(|e| matches!(e, SensorEvent::Radar(_))).count();
     assert_eq!(spokes, 4916);
-    assert!(
-        ea.windows(2).all(|w| w[0].time() <= w[1].time()),
-        "events in time order"
-    );
+    assert!(ea.windows(2).all(|w| w[0].time() <= w[1].time()), "events in time order");
 }
 
 #[test]
@@ -57,13 +45,7 @@ fn own_ship_sails_the_whole_route_inside_its_corridor_and_traffic_stays_off_land
             "own ship left the corridor at {t}: {:?}",
             sc.corridor.nearest_leg(truth.own.position)
         );
-        max_xtd_m = max_xtd_m.max(
-            sc.corridor
-                .nearest_leg(truth.own.position)
-                .unwrap()
-                .xtd_m
-                .abs(),
-        );
+        max_xtd_m = max_xtd_m.max(sc.corridor.nearest_leg(truth.own.position).unwrap().xtd_m.abs());
         for (tg, _) in &truth.targets {
             visible_samples += 1;
             assert!(!sc.land.is_land(tg.position), "{} on land at {t}", tg.name);
@@ -72,24 +54,10 @@ fn own_ship_sails_the_whole_route_inside_its_corridor_and_traffic_stays_off_land
             break;
         }
     }
-    assert!(
-        sim.finished(),
-        "own ship did not reach Deokjeokdo within 150 min"
-    );
+    assert!(sim.finished(), "own ship did not reach Deokjeokdo within 150 min");
     let arrival = t.seconds_since(sc.start) / 60.0;
-    let planned = sc
-        .route
-        .waypoints
-        .last()
-        .unwrap()
-        .eta
-        .unwrap()
-        .seconds_since(sc.start)
-        / 60.0;
-    assert!(
-        (arrival - planned).abs() < 6.0,
-        "arrived after {arrival:.1} min, planned {planned:.1}"
-    );
+    let planned = sc.route.waypoints.last().unwrap().eta.unwrap().seconds_since(sc.start) / 60.0;
+    assert!((arrival - planned).abs() < 6.0, "arrived after {arrival:.1} min, planned {planned:.1}");
     assert!(max_xtd_m < 120.0, "track keeping off by {max_xtd_m:.0} m");
     assert!(visible_samples > 500);
     let last = sc.route.waypoints.last().unwrap().position;
@@ -144,34 +112,20 @@ fn video_shows_targets_land_and_shadow() {
             img.write_spoke(s, None);
         }
     }
-    let (ferry, _) = truth
-        .targets
-        .iter()
-        .find(|(t, _)| t.name.contains("Car Ferry"))
-        .unwrap();
+    let (ferry, _) = truth.targets.iter().find(|(t, _)| t.name.contains("Car Ferry")).unwrap();
     let rel = ferry.position - truth.own.position;
     let at_target = img.sample(rel.bearing_deg(), rel.norm_m());
     assert!(at_target > 120, "ferry echo {at_target}");
     // the open sea 180 degrees away from the ferry at the same range has no such echo
     let sea_median = |range_m: f64| {
-        let mut sea: Vec<u8> = (0..50)
-            .map(|k| img.sample(rel.bearing_deg() + 180.0 + k as f64 * 0.2, range_m))
-            .collect();
+        let mut sea: Vec<u8> = (0..50).map(|k| img.sample(rel.bearing_deg() + 180.0 + k as f64 * 0.2, range_m)).collect();
         sea.sort();
         sea[25]
     };
     let near = sea_median(rel.norm_m());
-    assert!(
-        at_target as f64 > near as f64 + 60.0,
-        "ferry {at_target} vs clutter median {near}"
-    );
+    assert!(at_target as f64 > near as f64 + 60.0, "ferry {at_target} vs clutter median {near}");
     // sea clutter falls off with range
-    assert!(
-        sea_median(4000.0) < near / 2,
-        "clutter at 4 km {} vs {} near",
-        sea_median(4000.0),
-        near
-    );
+    assert!(sea_median(4000.0) < near / 2, "clutter at 4 km {} vs {} near", sea_median(4000.0), near);
     // land: Wolmido/Incheon shore lies east; somewhere along 060..120 degrees there is a strong echo
     let land_echo = (60..120)
         .flat_map(|b| (100..1024).map(move |c| (b, c)))
@@ -198,35 +152,15 @@ fn video_shows_targets_land_and_shadow() {
 fn bad_scenarios_get_one_clear_line() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios");
     let good = std::fs::read_to_string(dir.join("incheon_deokjeokdo.toml")).unwrap();
-    let err = |text: &str| {
-        Scenario::parse(text, &dir.join("bad.toml"))
-            .unwrap_err()
-            .to_string()
-    };
+    let err = |text: &str| Scenario::parse(text, &dir.join("bad.toml")).unwrap_err().to_string();
     let e = err(&good.replace("rpm = 24.0", "rpm = \"fast\""));
-    assert!(
-        e.contains("bad.toml") && e.contains("line") && !e.contains('\n'),
-        "{e}"
-    );
+    assert!(e.contains("bad.toml") && e.contains("line") && !e.contains('\n'), "{e}");
     let e = err(&good.replace("beam_width_deg", "beam_widht_deg"));
-    assert!(
-        e.contains("unknown field") && e.contains("beam_widht_deg"),
-        "{e}"
-    );
+    assert!(e.contains("unknown field") && e.contains("beam_widht_deg"), "{e}");
     let e = err(&good.replace("range_nm = 3.0", "range_nm = -3.0"));
     assert!(e.contains("radar.range_nm = -3 is out of range"), "{e}");
     let e = err(&good.replace("../routes/incheon_deokjeokdo.rtz", "../routes/missing.rtz"));
-    assert!(
-        e.contains("missing.rtz") && e.contains("cannot read"),
-        "{e}"
-    );
-    let e = err(&good.replacen(
-        "encounter = { at_min = 6.0, from_rel_deg = -100.0, pass_nm = 0.15 }",
-        "",
-        1,
-    ));
-    assert!(
-        e.contains("target 1 ('Yeongjong Car Ferry'): give exactly one"),
-        "{e}"
-    );
+    assert!(e.contains("missing.rtz") && e.contains("cannot read"), "{e}");
+    let e = err(&good.replacen("encounter = { at_min = 6.0, from_rel_deg = -100.0, pass_nm = 0.15 }", "", 1));
+    assert!(e.contains("target 1 ('Yeongjong Car Ferry'): give exactly one"), "{e}");
 }

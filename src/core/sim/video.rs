@@ -130,11 +130,7 @@ impl VideoGenerator {
         let r0 = 300.0 + 1500.0 * self.settings.sea_clutter;
         for (j, m) in self.clutter_mean.iter_mut().enumerate() {
             let r = (j as f64 + 0.5) * dr;
-            let v = if r < 30.0 {
-                0.0
-            } else {
-                60.0 * self.settings.sea_clutter * (r0 / r).powi(3)
-            };
+            let v = if r < 30.0 { 0.0 } else { 60.0 * self.settings.sea_clutter * (r0 / r).powi(3) };
             *m = v.min(60.0) as f32;
         }
         // the face toward the antenna paints strongly and fades over a few hundred metres
@@ -205,14 +201,7 @@ impl VideoGenerator {
     }
 
     /// One spoke of `cells` samples at true `bearing_deg` from `antenna`.
-    pub fn spoke(
-        &mut self,
-        land: &LandMask,
-        antenna: EastNorth,
-        bearing_deg: f64,
-        reflectors: &[Reflector],
-        out: &mut Vec<u8>,
-    ) {
+    pub fn spoke(&mut self, land: &LandMask, antenna: EastNorth, bearing_deg: f64, reflectors: &[Reflector], out: &mut Vec<u8>) {
         let n = self.settings.cells;
         let dr = self.settings.range_m / n as f64;
         out.clear();
@@ -221,9 +210,7 @@ impl VideoGenerator {
         // land: the centre ray decides the shadow; the rays a third of a beam width either side
         // (neighbouring spokes' centre rays, cached) widen the coast as the beam does
         let centre = (bearing_deg / RAY_STEP_DEG).round() as i64;
-        let side = ((self.settings.beam_width_deg / 3.0) / RAY_STEP_DEG)
-            .round()
-            .max(1.0) as i64;
+        let side = ((self.settings.beam_width_deg / 3.0) / RAY_STEP_DEG).round().max(1.0) as i64;
         let (ic, il, ir) = (
             self.ray(land, antenna, centre),
             self.ray(land, antenna, centre - side),
@@ -231,16 +218,8 @@ impl VideoGenerator {
         );
         // the cache may have evicted a ray while adding the next: look them up again
         let (ic, il, ir) = {
-            let find = |b: i64| {
-                self.rays
-                    .iter()
-                    .position(|r| r.bearing_index == b.rem_euclid(2048))
-            };
-            (
-                find(centre).unwrap_or(ic),
-                find(centre - side).unwrap_or(il),
-                find(centre + side).unwrap_or(ir),
-            )
+            let find = |b: i64| self.rays.iter().position(|r| r.bearing_index == b.rem_euclid(2048));
+            (find(centre).unwrap_or(ic), find(centre - side).unwrap_or(il), find(centre + side).unwrap_or(ir))
         };
         {
             let (c, l, r) = (&self.rays[ic], &self.rays[il], &self.rays[ir]);
@@ -250,11 +229,7 @@ impl VideoGenerator {
         }
 
         // sea clutter, stronger upwind
-        let upwind = (1.0
-            + 0.6
-                * (bearing_deg - self.settings.wind_from_deg)
-                    .to_radians()
-                    .cos()) as f32;
+        let upwind = (1.0 + 0.6 * (bearing_deg - self.settings.wind_from_deg).to_radians().cos()) as f32;
         let noise = self.settings.noise_level as f32;
         for j in 0..n {
             let clutter = if self.rays[ic].shadow[j] {
@@ -263,9 +238,7 @@ impl VideoGenerator {
                 self.clutter_mean[j] * upwind * self.exp()
             };
             let v = noise * self.exp() + clutter;
-            out[j] = v
-                .max(self.land_echo[j] * (0.85 + 0.15 * self.exp().min(1.0)))
-                .min(255.0) as u8;
+            out[j] = v.max(self.land_echo[j] * (0.85 + 0.15 * self.exp().min(1.0))).min(255.0) as u8;
         }
 
         // targets
@@ -287,22 +260,17 @@ impl VideoGenerator {
             if gain < 0.02 {
                 continue;
             }
-            let half_along =
-                0.5 * (t.length_m * ca + t.beam_m * sa) + 0.5 * self.settings.pulse_length_m;
+            let half_along = 0.5 * (t.length_m * ca + t.beam_m * sa) + 0.5 * self.settings.pulse_length_m;
             let j0 = (((range - half_along) / dr).floor().max(0.0)) as usize;
             let j1 = (((range + half_along) / dr).ceil() as usize).min(n);
             let centre_cell = ((range / dr) as usize).min(n - 1);
             if self.rays[ic].shadow[centre_cell] {
                 continue;
             }
-            let amp = (110.0 + 140.0 * (t.length_m / 120.0).min(1.0).sqrt())
-                * (0.55 + 0.45 * t.fluctuation)
-                * gain;
+            let amp = (110.0 + 140.0 * (t.length_m / 120.0).min(1.0).sqrt()) * (0.55 + 0.45 * t.fluctuation) * gain;
             for (j, o) in out.iter_mut().enumerate().take(j1).skip(j0) {
                 let r = (j as f64 + 0.5) * dr;
-                let edge = ((half_along - (r - range).abs())
-                    / (0.5 * self.settings.pulse_length_m).max(dr))
-                .clamp(0.0, 1.0);
+                let edge = ((half_along - (r - range).abs()) / (0.5 * self.settings.pulse_length_m).max(dr)).clamp(0.0, 1.0);
                 let v = (amp * (0.3 + 0.7 * edge)) as f32 * (0.9 + 0.1 * self.exp().min(1.0));
                 *o = (*o as f32).max(v).min(255.0) as u8;
             }

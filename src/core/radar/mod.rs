@@ -6,7 +6,9 @@
 //! A spoke is rotated from the bow to true north with the heading it carries (or the engine's
 //! heading when it carries none) and resampled to the image's range cells.
 //!
-//! Plot extraction and the tracker read this image; they live in their own modules.
+//! Plot extraction ([`plots`]) reads the spokes as they arrive; the tracker lives in `ata`.
+
+pub mod plots;
 
 use crate::core::sensors::{Spoke, UtcTime};
 
@@ -58,11 +60,7 @@ impl PolarImage {
 
     /// Writes a spoke; `fallback_heading_deg` is used when the spoke has no heading.
     /// Returns the true row written, or `None` when no heading is known at all.
-    pub fn write_spoke(
-        &mut self,
-        spoke: &Spoke,
-        fallback_heading_deg: Option<f64>,
-    ) -> Option<usize> {
+    pub fn write_spoke(&mut self, spoke: &Spoke, fallback_heading_deg: Option<f64>) -> Option<usize> {
         if spoke.samples.is_empty() || spoke.spokes_per_rev == 0 || !(spoke.range_m > 0.0) {
             return None;
         }
@@ -117,8 +115,7 @@ impl PolarImage {
         if range_m < 0.0 || range_m >= self.range_m {
             return 0;
         }
-        let row = ((bearing_deg.rem_euclid(360.0) / 360.0 * self.spokes as f64).round() as usize)
-            % self.spokes;
+        let row = ((bearing_deg.rem_euclid(360.0) / 360.0 * self.spokes as f64).round() as usize) % self.spokes;
         let cell = ((range_m / self.range_m * self.cells as f64) as usize).min(self.cells - 1);
         self.data[row * self.cells + cell]
     }

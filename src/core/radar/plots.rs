@@ -1,0 +1,464 @@
+//! Plot extraction: echoes in the spokes become [`Plot`]s for the tracker.
+//!
+//! Spokes are taken one at a time as they arrive, each with its own time, true bearing and
+//! antenna position (own ship moves during a sweep):
+//! 1. **threshold**: each spoke is first averaged with its neighbours over
+//!    [`ExtractorConfig::azimuth_integration`] spokes centred on it (video integration: sea
+//!    clutter decorrelates from spoke to spoke while a ship fills the beam width; centred, so the
+//!    bearing is not biased — at the cost of one spoke of delay), then cell-averaging CFAR along the
+//!    spoke — a cell is a hit when the integrated video exceeds
+//!    [`ExtractorConfig::cfar_factor`] × the mean of the cells around it (guard cells excluded)
+//!    and [`ExtractorConfig::min_level`], so sea clutter, strong close in, and receiver noise do
+//!    not become plots while a ship in them still does;
+//! 2. **connected components**: runs of hits along range, joined to the runs of the previous
+//!    spoke they overlap (range × azimuth, through north);
+//! 3. **centre of gravity** (seed 002 eq. 26–27): when a component has no continuation in the
+//!    next spoke it is closed; its range and bearing are the echo-strength-weighted means
+//!    Rcc = ΣR·X/ΣX, Bcc = ΣB·X/ΣX, and so are its time and antenna position;
+//! 4. **rejection**: a component larger than a ship ([`ExtractorConfig::max_extent_m`]), smaller
+//!    than one ([`ExtractorConfig::min_cells`], fewer than three spokes), or whose centre is on
+//!    charted land gives no plot.
+
+use crate::core::ata::Plot;
+use crate::core::chart::LandMask;
+use crate::core::geo::{EastNorth, wrap_180};
+use crate::core::sensors::UtcTime;
+use std::sync::Arc;
+
+#[derive(Debug, Clone)]
+pub struct ExtractorConfig {
+    /// Spokes averaged in azimuth before thresholding.
+    pub azimuth_integration: usize,
+    /// Range averaged on each side of the cell under test, metres.
+    pub cfar_window_m: f64,
+    /// Guard range on each side, left out of the average, metres: larger than a ship's echo, or
+    /// a long ship raises its own threshold and hides itself.
+    pub cfar_guard_m: f64,
+    pub cfar_factor: f32,
+    pub min_level: u8,
+    /// Components whose range or cross-range extent exceeds this are not ships.
+    pub max_extent_m: f64,
+    pub min_cells: u32,
+    /// Charted land: components centred on it give no plot.
+    pub land: Option<Arc<LandMask>>,
+}
+
+impl Default for ExtractorConfig {
+    fn default() -> Self {
+        Self {
+            azimuth_integration: 3,
+            cfar_window_m: 300.0,
+            cfar_guard_m: 200.0,
+            cfar_factor: 3.5,
+            min_level: 70,
+            max_extent_m: 450.0,
+            min_cells: 6,
+            land: None,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Default)]
+struct Blob {
+    sum_x: f64,
+    sum_xr: f64,
+    sum_xb: f64,
+    sum_xt: f64,
+    sum_xe: f64,
+    sum_xn: f64,
+    min_r: f64,
+    max_r: f64,
+    min_b: f64,
+    max_b: f64,
+    /// Bearing of the first spoke, for unwrapping through north.
+    b_ref: f64,
+    cells: u32,
+    peak: u8,
+    t_ref: i64,
+    alive: bool,
+}
+
+/// A spoke waiting in the integration window.
+#[derive(Debug, Clone, Default)]
+struct Queued {
+    samples: Vec<u8>,
+    bearing_deg: f64,
+    time: UtcTime,
+    antenna: EastNorth,
+    metres_per_cell: f64,
+    spokes_per_rev: u16,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Run {
+    start: usize,
+    end: usize,
+    blob: usize,
+}
+
+/// Streaming plot extractor.
+#[derive(Debug, Clone)]
+pub struct PlotExtractor {
+    pub config: ExtractorConfig,
+    blobs: Vec<Blob>,
+    free: Vec<usize>,
+    prev: Vec<Run>,
+    cur: Vec<Run>,
+    hits: Vec<bool>,
+    prefix: Vec<u32>,
+    bearing_step_deg: f64,
+    /// Slots of merged blobs, freed once no run points at them.
+    forwarded: Vec<usize>,
+    /// The last spokes' samples, for azimuth integration.
+    recent: std::collections::VecDeque<Queued>,
+    integrated: Vec<u16>,
+}
+
+impl PlotExtractor {
+    pub fn new(config: ExtractorConfig) -> Self {
+        Self {
+            config,
+            blobs: Vec::new(),
+            free: Vec::new(),
+            prev: Vec::new(),
+            cur: Vec::new(),
+            hits: Vec::new(),
+            prefix: Vec::new(),
+            bearing_step_deg: 360.0 / 2048.0,
+            forwarded: Vec::new(),
+            recent: std::collections::VecDeque::new(),
+            integrated: Vec::new(),
+        }
+    }
+
+    fn alloc(&mut self, b: Blob) -> usize {
+        if let Some(i) = self.free.pop() {
+            self.blobs[i] = b;
+            i
+        } else {
+            self.blobs.push(b);
+            self.blobs.len() - 1
+        }
+    }
+
+    fn find(&self, mut i: usize) -> usize {
+        // merged blobs point on through `t_ref` < 0 as -(target + 1)
+        while self.blobs[i].t_ref < 0 && !self.blobs[i].alive {
+            i = (-self.blobs[i].t_ref - 1) as usize;
+        }
+        i
+    }
+
+    /// Takes one spoke; closed components are appended to `out` as plots. The spoke judged is the
+    /// middle one of the integration window, so plots come one spoke late.
+    pub fn push_spoke(
+        &mut self,
+        samples: &[u8],
+        bearing_deg: f64,
+        time: UtcTime,
+        antenna: EastNorth,
+        metres_per_cell: f64,
+        spokes_per_rev: u16,
+        out: &mut Vec<Plot>,
+    ) {
+        let k = self.config.azimuth_integration.max(1);
+        if self.recent.front().is_some_and(|r| r.samples.len() != samples.len()) {
+            self.recent.clear();
+        }
+        let mut slot = if self.recent.len() >= k {
+            self.recent.pop_front().unwrap_or_default()
+        } else {
+            Queued::default()
+        };
+        slot.samples.clear();
+        slot.samples.extend_from_slice(samples);
+        (slot.bearing_deg, slot.time, slot.antenna, slot.metres_per_cell, slot.spokes_per_rev) = (bearing_deg, time, antenna, metres_per_cell, spokes_per_rev);
+        self.recent.push_back(slot);
+        let n = samples.len();
+        self.integrated.clear();
+        self.integrated.resize(n, 0);
+        for r in &self.recent {
+            for (a, &x) in self.integrated.iter_mut().zip(&r.samples) {
+                *a += x as u16;
+            }
+        }
+        let m = self.recent.len() as u16;
+        for a in self.integrated.iter_mut() {
+            *a /= m;
+        }
+        let mid = self.recent.len() / 2;
+        let q = std::mem::take(&mut self.recent[mid]);
+        self.judge(&q, out);
+        self.recent[mid] = q;
+    }
+
+    fn judge(&mut self, q: &Queued, out: &mut Vec<Plot>) {
+        let (samples, bearing_deg, time, antenna, metres_per_cell) = (&q.samples[..], q.bearing_deg, q.time, q.antenna, q.metres_per_cell);
+        let n = samples.len();
+        self.bearing_step_deg = 360.0 / q.spokes_per_rev.max(1) as f64;
+        self.prefix.clear();
+        self.prefix.push(0);
+        let mut acc = 0u32;
+        for &s in &self.integrated {
+            acc += s as u32;
+            self.prefix.push(acc);
+        }
+        self.hits.clear();
+        self.hits.resize(n, false);
+        let cells = |m: f64| (m / metres_per_cell.max(1e-3)).round().max(1.0) as usize;
+        let (w, g) = (cells(self.config.cfar_window_m), cells(self.config.cfar_guard_m));
+        for j in 0..n {
+            let x = self.integrated[j].min(255) as u8;
+            if x < self.config.min_level {
+                continue;
+            }
+            let lo_a = j.saturating_sub(g + w);
+            let lo_b = j.saturating_sub(g);
+            let hi_a = (j + g + 1).min(n);
+            let hi_b = (j + g + 1 + w).min(n);
+            let sum = (self.prefix[lo_b] - self.prefix[lo_a]) + (self.prefix[hi_b] - self.prefix[hi_a]);
+            let cnt = (lo_b - lo_a) + (hi_b - hi_a);
+            let mean = if cnt > 0 { sum as f32 / cnt as f32 } else { 0.0 };
+            self.hits[j] = x as f32 > self.config.cfar_factor * mean;
+        }
+        // 2. runs, joined to the previous spoke's
+        self.cur.clear();
+        let mut j = 0;
+        while j < n {
+            if !self.hits[j] {
+                j += 1;
+                continue;
+            }
+            let start = j;
+            while j < n && self.hits[j] {
+                j += 1;
+            }
+            let end = j;
+            let mut blob: Option<usize> = None;
+            for k in 0..self.prev.len() {
+                let p = self.prev[k];
+                if p.start < end && start < p.end {
+                    let b = self.find(p.blob);
+                    match blob {
+                        None => blob = Some(b),
+                        Some(a) if a != b => {
+                            self.merge(a, b);
+                        }
+                        _ => {}
+                    }
+                }
+            }
+            let b = match blob {
+                Some(b) => b,
+                None => self.alloc(Blob {
+                    min_r: f64::MAX,
+                    max_r: f64::MIN,
+                    min_b: f64::MAX,
+                    max_b: f64::MIN,
+                    b_ref: bearing_deg,
+                    t_ref: time.0,
+                    alive: true,
+                    ..Blob::default()
+                }),
+            };
+            let bl = &mut self.blobs[b];
+            let bu = bl.b_ref + wrap_180(bearing_deg - bl.b_ref);
+            let dt = (time.0 - bl.t_ref) as f64 * 1e-6;
+            for (c, &x) in samples.iter().enumerate().take(end).skip(start) {
+                let x = x as f64;
+                let r = (c as f64 + 0.5) * metres_per_cell;
+                bl.sum_x += x;
+                bl.sum_xr += x * r;
+                bl.sum_xb += x * bu;
+                bl.sum_xt += x * dt;
+                bl.sum_xe += x * antenna.east_m;
+                bl.sum_xn += x * antenna.north_m;
+                bl.peak = bl.peak.max(x as u8);
+            }
+            bl.min_r = bl.min_r.min(start as f64 * metres_per_cell);
+            bl.max_r = bl.max_r.max(end as f64 * metres_per_cell);
+            bl.min_b = bl.min_b.min(bu);
+            bl.max_b = bl.max_b.max(bu);
+            bl.cells += (end - start) as u32;
+            self.cur.push(Run { start, end, blob: b });
+        }
+        // 3. blobs of the previous spoke that did not continue are closed
+        let mut continued: Vec<usize> = self.cur.iter().map(|r| self.find(r.blob)).collect();
+        continued.sort_unstable();
+        let prev = std::mem::take(&mut self.prev);
+        let mut closed: Vec<usize> = prev.iter().map(|r| self.find(r.blob)).filter(|b| continued.binary_search(b).is_err()).collect();
+        closed.sort_unstable();
+        closed.dedup();
+        for b in closed {
+            self.close(b, out);
+        }
+        self.prev = prev;
+        self.prev.clear();
+        for r in &self.cur {
+            let b = self.find(r.blob);
+            self.prev.push(Run { blob: b, ..*r });
+        }
+        for f in std::mem::take(&mut self.forwarded) {
+            self.blobs[f] = Blob::default();
+            self.free.push(f);
+        }
+    }
+
+    /// Blob slots in use (for tests of boundedness).
+    pub fn live_blobs(&self) -> usize {
+        self.blobs.len() - self.free.len()
+    }
+
+    fn merge(&mut self, into: usize, from: usize) {
+        let f = std::mem::take(&mut self.blobs[from]);
+        let t = &mut self.blobs[into];
+        let shift_b = wrap_180(f.b_ref - t.b_ref);
+        let shift_t = (f.t_ref - t.t_ref) as f64 * 1e-6;
+        t.sum_xb += f.sum_xb + (shift_b + t.b_ref - f.b_ref) * f.sum_x;
+        t.sum_xt += f.sum_xt + shift_t * f.sum_x;
+        t.sum_x += f.sum_x;
+        t.sum_xr += f.sum_xr;
+        t.sum_xe += f.sum_xe;
+        t.sum_xn += f.sum_xn;
+        t.min_r = t.min_r.min(f.min_r);
+        t.max_r = t.max_r.max(f.max_r);
+        t.min_b = t.min_b.min(f.min_b + shift_b + t.b_ref - f.b_ref);
+        t.max_b = t.max_b.max(f.max_b + shift_b + t.b_ref - f.b_ref);
+        t.cells += f.cells;
+        t.peak = t.peak.max(f.peak);
+        // leave a forwarding pointer until no run refers to `from`
+        self.blobs[from] = Blob {
+            t_ref: -(into as i64) - 1,
+            alive: false,
+            ..Blob::default()
+        };
+        self.forwarded.push(from);
+    }
+
+    fn close(&mut self, b: usize, out: &mut Vec<Plot>) {
+        let bl = std::mem::take(&mut self.blobs[b]);
+        self.free.push(b);
+        let spokes = ((bl.max_b - bl.min_b) / self.bearing_step_deg).round() as u32 + 1;
+        if bl.cells < self.config.min_cells || spokes < 3 || bl.sum_x <= 0.0 {
+            return;
+        }
+        let range_m = bl.sum_xr / bl.sum_x;
+        let bearing_deg = (bl.sum_xb / bl.sum_x).rem_euclid(360.0);
+        let range_extent_m = bl.max_r - bl.min_r;
+        let bearing_extent_deg = bl.max_b - bl.min_b + self.bearing_step_deg;
+        let cross_m = range_m * bearing_extent_deg.to_radians();
+        if range_extent_m > self.config.max_extent_m || cross_m > self.config.max_extent_m + range_m * 3.0f64.to_radians() {
+            return;
+        }
+        let antenna = EastNorth::new(bl.sum_xe / bl.sum_x, bl.sum_xn / bl.sum_x);
+        let time = UtcTime(bl.t_ref + (bl.sum_xt / bl.sum_x * 1e6).round() as i64);
+        let plot = Plot {
+            time,
+            range_m,
+            bearing_deg,
+            amplitude: bl.peak as f64,
+            range_extent_m,
+            bearing_extent_deg,
+            antenna,
+        };
+        if let Some(land) = &self.config.land {
+            // on charted land, or the face of a coast: the centre of gravity of a shore echo
+            // falls a little seaward of the charted line (pulse length and beam width)
+            let behind = (0..=5).any(|k| land.is_land(plot.antenna + EastNorth::from_polar(plot.range_m + 20.0 * k as f64, plot.bearing_deg)));
+            if behind {
+                return;
+            }
+        }
+        out.push(plot);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A synthetic echo with known weights: the centre of gravity of eq. 26–27.
+    #[test]
+    fn centre_of_gravity_of_a_blob() {
+        let mut ex = PlotExtractor::new(ExtractorConfig {
+            min_level: 50,
+            cfar_factor: 1.5,
+            ..ExtractorConfig::default()
+        });
+        let mut out = Vec::new();
+        let t0 = UtcTime(1_000_000_000);
+        let strengths = [[0u8, 100, 200, 100], [0, 200, 250, 200], [0, 100, 200, 100]];
+        for (i, row) in strengths.iter().enumerate().chain([(3, &[0u8; 4]), (4, &[0u8; 4]), (5, &[0u8; 4])]) {
+            let mut s = vec![10u8; 1024];
+            s[500..504].copy_from_slice(row);
+            ex.push_spoke(
+                &s,
+                90.0 + i as f64 * 0.2,
+                t0.plus_seconds(i as f64 * 0.001),
+                EastNorth::new(i as f64, 0.0),
+                10.0,
+                1800,
+                &mut out,
+            );
+        }
+        assert_eq!(out.len(), 1, "{out:?}");
+        let p = out[0];
+        // weights per spoke: 400, 650, 400 -> bearing centre is the middle spoke
+        assert!((p.bearing_deg - 90.2).abs() < 1e-9, "{}", p.bearing_deg);
+        // range: cells 501..503 at (c + 0.5) * 10 m with weights 400, 650, 400 by range column
+        let (w, wr): (f64, f64) = [(400.0, 5015.0), (650.0, 5025.0), (400.0, 5035.0)]
+            .iter()
+            .fold((0.0, 0.0), |a, (x, r)| (a.0 + x, a.1 + x * r));
+        assert!((p.range_m - wr / w).abs() < 1e-9, "{}", p.range_m);
+        assert!((p.antenna.east_m - 1.0).abs() < 1e-9, "antenna position is weighted too");
+        assert!((p.time.seconds_since(t0) - 0.001).abs() < 1e-6, "so is the time");
+    }
+
+    #[test]
+    fn a_blob_through_north_is_one_plot() {
+        let mut ex = PlotExtractor::new(ExtractorConfig::default());
+        let mut out = Vec::new();
+        for (i, b) in [359.6f64, 359.8, 0.0, 0.2, 0.4, 0.6, 0.8, 1.0].iter().enumerate() {
+            let mut s = vec![5u8; 1024];
+            if i < 5 {
+                s[300..306].fill(220);
+            }
+            ex.push_spoke(&s, *b, UtcTime(i as i64), EastNorth::default(), 10.0, 1800, &mut out);
+        }
+        assert_eq!(out.len(), 1);
+        assert!(wrap_180(out[0].bearing_deg - 0.0).abs() < 0.05, "{}", out[0].bearing_deg);
+    }
+
+    #[test]
+    fn clutter_noise_and_large_blobs_give_no_plots() {
+        let mut ex = PlotExtractor::new(ExtractorConfig::default());
+        let mut out = Vec::new();
+        let mut rng = crate::core::sim::video::FastRng::new(3);
+        for i in 0..400 {
+            // exponential noise around 10 and clutter around 40 close in
+            let s: Vec<u8> = (0..1024)
+                .map(|c| {
+                    let mean = if c < 150 { 45.0 } else { 10.0 };
+                    (-(rng.uniform().max(1e-9)).ln() * mean).min(255.0) as u8
+                })
+                .collect();
+            // a coastline: 100 cells of strong echo on every spoke
+            let mut s = s;
+            s[700..800].fill(230);
+            // and a ship inside the clutter: 10 spokes × 5 cells of 190
+            if (200..210).contains(&i) {
+                s[100..105].fill(190);
+            }
+            ex.push_spoke(&s, i as f64 * 0.1758, UtcTime(i), EastNorth::default(), 10.0, 2048, &mut out);
+        }
+        let ship = out
+            .iter()
+            .filter(|p| (p.range_m - 1025.0).abs() < 30.0 && (p.bearing_deg - 205.0 * 0.1758).abs() < 0.5)
+            .count();
+        assert_eq!(ship, 1, "the ship in the clutter: {out:?}");
+        // heavy clutter close in still leaves a few plots (about 25 a revolution); that is
+        // within what the tracker's confirmation rejects (its clutter test: 50 a scan)
+        assert!(out.len() - ship <= 5, "clutter and noise made {} plots in 400 spokes", out.len() - ship);
+        assert!(ex.live_blobs() < 50, "blob slots leak: {}", ex.live_blobs());
+    }
+}
