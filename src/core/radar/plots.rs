@@ -6,7 +6,7 @@
 //!    [`ExtractorConfig::azimuth_integration`] spokes centred on it (video integration: sea
 //!    clutter decorrelates from spoke to spoke while a ship fills the beam width; centred, so the
 //!    bearing is not biased — at the cost of one spoke of delay), then cell-averaging CFAR along the
-//!    spoke — a cell is a hit when the integrated video exceeds
+//!    spoke (greatest-of, so a clutter edge does not lower it) — a cell is a hit when the integrated video exceeds
 //!    [`ExtractorConfig::cfar_factor`] × the mean of the cells around it (guard cells excluded)
 //!    and [`ExtractorConfig::min_level`], so sea clutter, strong close in, and receiver noise do
 //!    not become plots while a ship in them still does;
@@ -216,9 +216,16 @@ impl PlotExtractor {
             let lo_b = j.saturating_sub(g);
             let hi_a = (j + g + 1).min(n);
             let hi_b = (j + g + 1 + w).min(n);
-            let sum = (self.prefix[lo_b] - self.prefix[lo_a]) + (self.prefix[hi_b] - self.prefix[hi_a]);
-            let cnt = (lo_b - lo_a) + (hi_b - hi_a);
-            let mean = if cnt > 0 { sum as f32 / cnt as f32 } else { 0.0 };
+            // greatest-of: the larger of the near and far windows' means, so the edge of a clutter
+            // patch does not lower the threshold
+            let mean_of = |a: usize, b: usize| {
+                if b > a {
+                    (self.prefix[b] - self.prefix[a]) as f32 / (b - a) as f32
+                } else {
+                    0.0
+                }
+            };
+            let mean = mean_of(lo_a, lo_b).max(mean_of(hi_a, hi_b));
             self.hits[j] = x as f32 > self.config.cfar_factor * mean;
         }
         // 2. runs, joined to the previous spoke's
