@@ -102,3 +102,30 @@ fn range_scale_and_pause_are_driven_through_the_widgets() {
     h.run_steps(8);
     assert_eq!(h.state().picture().radar.range_m, (6.0 * NM_M) as f32 as f64, "the radar took the new range");
 }
+
+/// At minute 26 of the drill the coastal tanker closes: it is tracked from the radar video,
+/// listed, and raises the CPA/TCPA alarm; "Cancel" takes it off the display.
+#[test]
+fn tracked_target_alarms_and_can_be_cancelled() {
+    let sc = Scenario::load(&crate::util::demo_scenario()).unwrap();
+    let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).build_eframe(move |cc| {
+        let mut drill = Drill::new(sc);
+        drill.fast_forward(26.0 * 60.0);
+        let mut app = LookoutApp::new(cc, drill);
+        app.fixed_step_s = Some(2.5);
+        app
+    });
+    h.run_steps(12);
+    let pic = h.state().picture();
+    let alarm = pic.targets.alerts.iter().find_map(|a| match a {
+        lookout::core::engine::TargetAlert::Dangerous { id, .. } => Some(*id),
+        _ => None,
+    });
+    let id = alarm.expect("the tanker's CPA/TCPA alarm");
+    h.get_by_label_contains(&format!("ALARM CPA/TCPA target {id}"));
+    h.get_by_label(&format!("Cancel {id}")).click();
+    h.run_steps(2);
+    let pic = h.state().picture();
+    assert!(pic.targets.targets.iter().all(|t| t.track.id != id), "cancelled target still shown");
+    assert!(h.query_by_label_contains(&format!("ALARM CPA/TCPA target {id}")).is_none());
+}

@@ -9,6 +9,7 @@
 
 pub mod palette;
 pub mod radar_layer;
+pub mod targets;
 pub mod view;
 
 use crate::core::chart::Mesh;
@@ -52,6 +53,7 @@ pub fn run(scenario: &Path, start_min: f64) -> anyhow::Result<()> {
 /// UI-side actions, applied once after the frame is drawn.
 #[derive(Debug, Clone, PartialEq)]
 enum UiCommand {
+    Engine(Command),
     SetPaused(bool),
     SetSpeed(f64),
     SetRangeScale(usize),
@@ -77,12 +79,15 @@ pub struct LookoutApp {
     radar: Option<RadarUploads>,
     /// Radar overlay shown (the navigator can switch it off to read the chart).
     pub show_radar: bool,
+    pub target_settings: targets::TargetSettings,
     geometry: ChartGeometry,
     /// Wall-clock cost of the last advance, seconds, and the sim seconds it covered.
     last_cost: (f64, f64),
     pub achieved_speed: f64,
     /// When set, each frame advances exactly this many simulated seconds (tests).
     pub fixed_step_s: Option<f64>,
+    /// Commands from clicks on the chart, applied after the frame.
+    clicked: Vec<Command>,
 }
 
 impl LookoutApp {
@@ -125,10 +130,12 @@ impl LookoutApp {
             palette: DAY,
             radar,
             show_radar: true,
+            target_settings: targets::TargetSettings::default(),
             geometry: ChartGeometry { land, rings },
             last_cost: (0.0, 0.0),
             achieved_speed: 0.0,
             fixed_step_s: None,
+            clicked: Vec::new(),
         };
         let range_m = RANGE_SCALES[app.range_idx].0 * NM_M;
         app.drill.command(&Command::SetRadarRange { range_m });
@@ -181,6 +188,7 @@ impl LookoutApp {
     fn apply(&mut self, cmds: Vec<UiCommand>) {
         for c in cmds {
             match c {
+                UiCommand::Engine(c) => self.drill.command(&c),
                 UiCommand::SetPaused(p) => self.paused = p,
                 UiCommand::SetSpeed(s) => self.speed = s,
                 UiCommand::SetRangeScale(i) => {
@@ -294,6 +302,12 @@ impl LookoutApp {
         if resp.dragged() {
             self.view.pan(resp.drag_delta());
             self.follow = false;
+        }
+        if resp.clicked() {
+            if let Some(at) = resp.interact_pointer_pos() {
+                let p = self.drill.scenario().plane.to_latlon(self.view.to_plane(at));
+                self.clicked.push(Command::AcquireAt { position: p });
+            }
         }
         if resp.hovered() {
             let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
@@ -438,6 +452,14 @@ impl LookoutApp {
                 painter.circle_stroke(antenna, 11.0, Stroke::new(1.0, pal.own_ship));
             }
         }
+        if let Some(own) = own {
+            let own_v = EastNorth::from_polar(
+                pic.own_ship.sog_kn.unwrap_or(0.0) * crate::core::geo::KN_MS,
+                pic.own_ship.cog_deg.unwrap_or(0.0),
+            );
+            let flash_on = (ui.input(|i| i.time) * 2.0) as i64 % 2 == 0 || self.fixed_step_s.is_some();
+            targets::draw_targets(&painter, &v, pic, own, own_v, &self.target_settings, &pal, flash_on);
+        }
         if self.radar.is_none() {
             painter.text(
                 rect.left_bottom() + vec2(8.0, -8.0),
@@ -477,7 +499,16 @@ impl eframe::App for LookoutApp {
         let mut cmds = Vec::new();
         egui::Panel::top("controls").show(ui, |ui| self.top_bar_ui(ui, &mut cmds));
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar_ui(ui, &pic));
+        let flash_on = (ui.input(|i| i.time) * 2.0) as i64 % 2 == 0 || self.fixed_step_s.is_some();
+        let mut engine_cmds = Vec::new();
+        egui::Panel::right("targets").default_size(360.0).show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                targets::target_list_ui(ui, &pic, &mut self.target_settings, &mut engine_cmds, flash_on)
+            });
+        });
+        cmds.extend(engine_cmds.into_iter().map(UiCommand::Engine));
         egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| self.chart_ui(ui, &pic));
+        cmds.extend(std::mem::take(&mut self.clicked).into_iter().map(UiCommand::Engine));
         self.apply(cmds);
         if !self.paused {
             ui.ctx().request_repaint();

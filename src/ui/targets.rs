@@ -1,0 +1,252 @@
+//! Tracked targets on the chart and in the target list.
+//!
+//! Symbols after IEC 62288: an acquiring (tentative) target is a broken circle, a tracked
+//! target a full circle with its vector, a lost target a circle crossed out, a dangerous target
+//! (CPA and TCPA inside the limits) red, thicker, and flashing until it is no longer dangerous.
+//! Vectors are true or relative, of 3, 6, 12 or 30 minutes; past positions are dots.
+//!
+//! The relative-position view draws each target where a receiver of the nearby-ships message
+//! (seed 001, the default profile) would put it — the decoded position and its quantisation
+//! cell — so the trade-off of the format can be seen against the tracked position.
+
+use super::palette::Palette;
+use super::view::ChartView;
+use crate::core::ata::TrackStatus;
+use crate::core::engine::{Picture, Target, TargetAlert};
+use crate::core::geo::{EastNorth, KN_MS, NM_M};
+use crate::core::relpos::RelPosFormat;
+use crate::core::sensors::Command;
+use egui::{Align2, Color32, FontId, Painter, Pos2, Shape, Stroke, vec2};
+
+pub const VECTOR_TIMES_MIN: [f64; 4] = [3.0, 6.0, 12.0, 30.0];
+
+/// How targets are shown (part of the UI state).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TargetSettings {
+    pub vector_min: f64,
+    pub relative_vectors: bool,
+    pub sort_by_tcpa: bool,
+    pub relpos_view: bool,
+}
+
+impl Default for TargetSettings {
+    fn default() -> Self {
+        Self {
+            vector_min: 6.0,
+            relative_vectors: false,
+            sort_by_tcpa: true,
+            relpos_view: false,
+        }
+    }
+}
+
+fn dashed_circle(painter: &Painter, c: Pos2, r: f32, stroke: Stroke) {
+    for k in 0..4 {
+        let a0 = k as f32 * std::f32::consts::FRAC_PI_2 + 0.25;
+        let pts: Vec<Pos2> = (0..=6)
+            .map(|i| a0 + i as f32 * (std::f32::consts::FRAC_PI_2 - 0.5) / 6.0)
+            .map(|a| c + vec2(a.cos(), a.sin()) * r)
+            .collect();
+        painter.add(Shape::line(pts, stroke));
+    }
+}
+
+/// Draws every shown target.
+pub fn draw_targets(
+    painter: &Painter,
+    v: &ChartView,
+    pic: &Picture,
+    own: EastNorth,
+    own_velocity: EastNorth,
+    s: &TargetSettings,
+    pal: &Palette,
+    flash_on: bool,
+) {
+    for t in &pic.targets.targets {
+        let tr = &t.track;
+        let c = v.to_screen(tr.position);
+        let colour = if t.dangerous { Color32::from_rgb(230, 30, 30) } else { pal.own_ship };
+        // a dangerous target flashes between bold and thin; it never disappears
+        let width = if t.dangerous && flash_on {
+            3.5
+        } else if t.dangerous {
+            1.5
+        } else {
+            1.5
+        };
+        // past positions: a dot each 30 s or so, up to 8
+        let step = (t.past.len() / 8).max(12).min(t.past.len().max(1));
+        for p in t.past.iter().rev().step_by(step).skip(1).take(8) {
+            painter.circle_filled(v.to_screen(*p), 1.8, colour.gamma_multiply(0.7));
+        }
+        match tr.status {
+            TrackStatus::Tentative => dashed_circle(painter, c, 8.0, Stroke::new(width, colour)),
+            TrackStatus::Firm => {
+                painter.circle_stroke(c, 7.0, Stroke::new(width, colour));
+                let vel = if s.relative_vectors { tr.velocity - own_velocity } else { tr.velocity };
+                let tip = v.to_screen(tr.position + vel * (s.vector_min * 60.0));
+                painter.line_segment([c, tip], Stroke::new(width, colour));
+            }
+            TrackStatus::Lost => {
+                painter.circle_stroke(c, 7.0, Stroke::new(width, pal.warning));
+                painter.line_segment([c + vec2(-9.0, -9.0), c + vec2(9.0, 9.0)], Stroke::new(width, pal.warning));
+                painter.line_segment([c + vec2(-9.0, 9.0), c + vec2(9.0, -9.0)], Stroke::new(width, pal.warning));
+            }
+        }
+        painter.text(c + vec2(9.0, 6.0), Align2::LEFT_TOP, format!("{}", tr.id), FontId::monospace(11.0), colour);
+        if s.relpos_view {
+            draw_relpos_cell(painter, v, own, t, pal);
+        }
+    }
+}
+
+/// The decoded position of a target in the nearby-ships message and its quantisation cell.
+fn draw_relpos_cell(painter: &Painter, v: &ChartView, own: EastNorth, t: &Target, pal: &Palette) {
+    let f = crate::core::relpos::message::default_format();
+    let rel = t.track.position - own;
+    let colour = Color32::from_rgb(150, 40, 170);
+    let Some(code) = f.encode(rel.norm_m(), rel.bearing_deg()) else {
+        painter.text(
+            v.to_screen(t.track.position) + vec2(9.0, -16.0),
+            Align2::LEFT_TOP,
+            "beyond Dmax",
+            FontId::proportional(10.0),
+            colour,
+        );
+        return;
+    };
+    let (r, b) = f.decode(code);
+    let (lo, hi) = cell_bounds(&f, r);
+    let half = 0.5 * f.quantiser().bearing_step_deg();
+    let mut pts: Vec<Pos2> = (0..=8)
+        .map(|k| v.to_screen(own + EastNorth::from_polar(lo, b - half + 2.0 * half * k as f64 / 8.0)))
+        .collect();
+    pts.extend(
+        (0..=8)
+            .rev()
+            .map(|k| v.to_screen(own + EastNorth::from_polar(hi, b - half + 2.0 * half * k as f64 / 8.0))),
+    );
+    pts.push(pts[0]);
+    painter.add(Shape::line(pts, Stroke::new(1.0, colour)));
+    let d = v.to_screen(own + EastNorth::from_polar(r, b));
+    painter.add(Shape::convex_polygon(
+        vec![d + vec2(0.0, -4.0), d + vec2(4.0, 0.0), d + vec2(0.0, 4.0), d + vec2(-4.0, 0.0)],
+        colour,
+        Stroke::NONE,
+    ));
+    let _ = pal;
+}
+
+/// The range interval decoded to level `r`: halfway to the neighbouring levels.
+pub fn cell_bounds(f: &RelPosFormat, r: f64) -> (f64, f64) {
+    let l = f.levels_m();
+    let i = l.iter().position(|&a| a == r).unwrap_or(0);
+    let lo = if i == 0 { 0.0 } else { 0.5 * (l[i - 1] + l[i]) };
+    let hi = if i + 1 < l.len() { 0.5 * (l[i] + l[i + 1]) } else { l[i] };
+    (lo, hi)
+}
+
+/// The target list with the alerts above it; pushes Commands.
+pub fn target_list_ui(ui: &mut egui::Ui, pic: &Picture, s: &mut TargetSettings, cmds: &mut Vec<Command>, flash_on: bool) {
+    ui.heading("Targets");
+    for a in &pic.targets.alerts {
+        match a {
+            TargetAlert::Dangerous { id, cpa_m, tcpa_s } => {
+                let c = if flash_on {
+                    Color32::from_rgb(230, 30, 30)
+                } else {
+                    Color32::from_rgb(120, 20, 20)
+                };
+                ui.colored_label(
+                    c,
+                    egui::RichText::new(format!("ALARM CPA/TCPA target {id}: CPA {:.2} NM in {:.1} min", cpa_m / NM_M, tcpa_s / 60.0)).strong(),
+                );
+            }
+            TargetAlert::Lost { id, .. } => {
+                ui.colored_label(Color32::from_rgb(230, 130, 0), format!("WARNING lost target {id}"));
+            }
+        }
+    }
+    ui.horizontal(|ui| {
+        ui.label("Vector");
+        for m in VECTOR_TIMES_MIN {
+            if ui.selectable_label(s.vector_min == m, format!("{m} min")).clicked() {
+                s.vector_min = m;
+            }
+        }
+    });
+    ui.horizontal(|ui| {
+        if ui.selectable_label(!s.relative_vectors, "True").clicked() {
+            s.relative_vectors = false;
+        }
+        if ui.selectable_label(s.relative_vectors, "Relative").clicked() {
+            s.relative_vectors = true;
+        }
+        ui.checkbox(&mut s.relpos_view, "Relpos view");
+    });
+    ui.horizontal(|ui| {
+        let mut cpa_nm = pic.targets.cpa_limit_m / NM_M;
+        let mut tcpa_min = pic.targets.tcpa_limit_s / 60.0;
+        let a = ui.add(egui::DragValue::new(&mut cpa_nm).range(0.0..=5.0).speed(0.05).prefix("CPA ").suffix(" NM"));
+        let b = ui.add(egui::DragValue::new(&mut tcpa_min).range(0.0..=60.0).speed(0.5).prefix("TCPA ").suffix(" min"));
+        if a.changed() || b.changed() {
+            cmds.push(Command::SetCpaLimits {
+                cpa_m: cpa_nm * NM_M,
+                tcpa_s: tcpa_min * 60.0,
+            });
+        }
+    });
+    let mut guard = pic.targets.guard_zone_m.is_some();
+    if ui.checkbox(&mut guard, "Automatic acquisition (guard zone 0.05–6 NM)").changed() {
+        cmds.push(Command::SetGuardZone {
+            zone_m: guard.then_some((0.05 * NM_M, 6.0 * NM_M)),
+        });
+    }
+    ui.horizontal(|ui| {
+        ui.label("Sort");
+        if ui.selectable_label(s.sort_by_tcpa, "by TCPA").clicked() {
+            s.sort_by_tcpa = true;
+        }
+        if ui.selectable_label(!s.sort_by_tcpa, "by ID").clicked() {
+            s.sort_by_tcpa = false;
+        }
+    });
+    let mut rows: Vec<&Target> = pic.targets.targets.iter().collect();
+    if s.sort_by_tcpa {
+        // closing targets first, soonest first; opening ones after
+        rows.sort_by(|a, b| {
+            let key = |t: &Target| if t.track.tcpa_s >= 0.0 { t.track.tcpa_s } else { 1e9 - t.track.tcpa_s };
+            key(a).total_cmp(&key(b))
+        });
+    } else {
+        rows.sort_by_key(|t| t.track.id);
+    }
+    egui::Grid::new("target_list").striped(true).num_columns(8).show(ui, |ui| {
+        for h in ["ID", "RNG NM", "BRG", "CRS", "SPD kn", "CPA NM", "TCPA min", ""] {
+            ui.strong(h);
+        }
+        ui.end_row();
+        for t in rows {
+            let r = &t.track;
+            let colour = if t.dangerous {
+                Color32::from_rgb(230, 30, 30)
+            } else {
+                ui.visuals().text_color()
+            };
+            let cell = |ui: &mut egui::Ui, s: String| ui.colored_label(colour, egui::RichText::new(s).monospace());
+            cell(ui, format!("{}{}", r.id, if r.status == TrackStatus::Tentative { "?" } else { "" }));
+            cell(ui, format!("{:.2}", r.range_m / NM_M));
+            cell(ui, format!("{:05.1}", r.bearing_deg));
+            cell(ui, format!("{:05.1}", r.course_deg));
+            cell(ui, format!("{:.1}", r.speed_kn));
+            cell(ui, format!("{:.2}", r.cpa_m / NM_M));
+            cell(ui, if r.tcpa_s >= 0.0 { format!("{:.1}", r.tcpa_s / 60.0) } else { "past".into() });
+            if ui.small_button(format!("Cancel {}", r.id)).clicked() {
+                cmds.push(Command::CancelTarget { id: r.id });
+            }
+            ui.end_row();
+        }
+    });
+    ui.label(format!("plots last scan: {} · scans: {}", pic.targets.plots_last_scan, pic.targets.scans));
+    let _ = KN_MS;
+}
