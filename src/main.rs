@@ -38,6 +38,16 @@ enum Verb {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Track plots (ATA): P.csv scan,time_s,range_m,bearing_deg[,amplitude]; O.csv time_s,x_m,y_m,hdg_deg.
+    Track {
+        #[arg(long)]
+        plots: PathBuf,
+        /// Own ship in the same local plane (absent: stationary at the origin).
+        #[arg(long)]
+        own: Option<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// The relative-position format of seed 001: MSE table, codes for given targets, plot.
     Relpos {
         /// Largest range sent, metres.
@@ -81,6 +91,7 @@ fn main() {
     }) {
         Verb::Gui { scenario, start_min } => lookout::ui::run(&scenario.unwrap_or_else(lookout::demo_scenario), start_min),
         Verb::Sim { scenario, minutes, out } => sim(&scenario, minutes, &out),
+        Verb::Track { plots, own, out } => track(&plots, own.as_deref(), &out),
         Verb::Relpos {
             study: true,
             dmax,
@@ -274,5 +285,18 @@ fn relpos_study(dmax: f64, samples: usize, ais: Option<&std::path::Path>, plot: 
         lookout::core::relpos::plot::write_mse_plot(&table, &format!("Seed 001 Fig. 3: K = 16 bits, Dmax = {dmax} m"), path)
             .map_err(|e| anyhow::anyhow!("{}: cannot write the plot: {e}", path.display()))?;
     }
+    Ok(())
+}
+
+fn track(plots: &std::path::Path, own: Option<&std::path::Path>, out: &std::path::Path) -> Result<()> {
+    use lookout::core::ata::csvio::{OwnTrack, read_own, read_plots, track_to_csv};
+    let own = match own {
+        Some(p) => read_own(p)?,
+        None => OwnTrack::default(),
+    };
+    let scans = read_plots(plots, &own)?;
+    let csv = track_to_csv(&scans, &own, lookout::core::ata::TrackerConfig::default());
+    std::fs::write(out, &csv).with_context(|| format!("{}: cannot write", out.display()))?;
+    eprintln!("{} scans tracked, {} track rows -> {}", scans.len(), csv.lines().count() - 1, out.display());
     Ok(())
 }

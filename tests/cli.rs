@@ -16,8 +16,11 @@ fn lookout(args: &[&str]) -> (i32, String, String) {
 fn help_lists_only_the_verbs_that_work() {
     let (code, out, _) = lookout(&["--help"]);
     assert_eq!(code, 0);
-    assert!(out.contains("gui") && out.contains("sim") && out.contains("relpos"), "{out}");
-    for not_yet in ["track", "monitor", "match", "import", "replay"] {
+    assert!(
+        out.contains("gui") && out.contains("sim") && out.contains("relpos") && out.contains("track"),
+        "{out}"
+    );
+    for not_yet in ["monitor", "match", "import", "replay"] {
         assert!(
             !out.lines().any(|l| l.trim_start().starts_with(not_yet)),
             "{not_yet} listed before it works:\n{out}"
@@ -171,5 +174,76 @@ fn relpos_bad_parameters_get_one_clear_line() {
     assert_one_clear_line(
         &["relpos", "--samples", "10", "--targets", bad.to_str().unwrap()],
         &["t.csv:2: lon 'east' is not a number"],
+    );
+}
+
+#[test]
+fn track_verb_follows_a_crossing_target_and_names_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    // own ship north at 10 kn; a target 2 NM east heading west at 12 kn, one plot a scan
+    let kn = 1852.0 / 3600.0;
+    let mut plots = String::from("scan,time_s,range_m,bearing_deg,amplitude\n");
+    let mut own = String::from("time_s,x_m,y_m,hdg_deg\n");
+    for k in 0..80 {
+        let t = k as f64 * 2.5;
+        let (ox, oy) = (0.0, 10.0 * kn * t);
+        let (tx, ty) = (3704.0 - 12.0 * kn * t, 500.0);
+        let (dx, dy) = (tx - ox, ty - oy);
+        let noise = ((k * 37 % 11) as f64 - 5.0) * 3.0;
+        plots.push_str(&format!(
+            "{k},{t},{},{},200\n",
+            (dx * dx + dy * dy).sqrt() + noise,
+            dx.atan2(dy).to_degrees().rem_euclid(360.0)
+        ));
+        own.push_str(&format!("{t},{ox},{oy},0\n"));
+    }
+    let (p, o, out) = (dir.path().join("p.csv"), dir.path().join("o.csv"), dir.path().join("t.csv"));
+    std::fs::write(&p, &plots).unwrap();
+    std::fs::write(&o, &own).unwrap();
+    let (code, _, err) = lookout(&[
+        "track",
+        "--plots",
+        p.to_str().unwrap(),
+        "--own",
+        o.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let t = std::fs::read_to_string(&out).unwrap();
+    assert!(t.starts_with("scan,time_s,track_id,status,x_m,y_m,range_m,bearing_deg,course_deg,speed_kn,rel_course_deg,rel_speed_kn,cpa_nm,tcpa_min\n"));
+    let last: Vec<&str> = t.lines().last().unwrap().split(',').collect();
+    assert_eq!(last[0], "79");
+    assert_eq!(last[3], "firm");
+    let (course, speed) = (last[8].parse::<f64>().unwrap(), last[9].parse::<f64>().unwrap());
+    assert!((course - 270.0).abs() < 3.0 && (speed - 12.0).abs() < 0.5, "course {course} speed {speed}");
+    // bad input: a malformed number, a missing column, scans going backwards
+    std::fs::write(&p, "scan,time_s,range_m,bearing_deg\n0,0,1000,90\n1,2.5,10O0,90\n").unwrap();
+    assert_one_clear_line(
+        &["track", "--plots", p.to_str().unwrap(), "--out", out.to_str().unwrap()],
+        &["p.csv:3: range_m '10O0' is not a number"],
+    );
+    std::fs::write(&p, "scan,time_s,range\n0,0,1000\n").unwrap();
+    assert_one_clear_line(
+        &["track", "--plots", p.to_str().unwrap(), "--out", out.to_str().unwrap()],
+        &["p.csv:1: no column 'range_m'"],
+    );
+    std::fs::write(&p, "scan,time_s,range_m,bearing_deg\n5,0,1000,90\n3,2.5,1000,90\n").unwrap();
+    assert_one_clear_line(
+        &["track", "--plots", p.to_str().unwrap(), "--out", out.to_str().unwrap()],
+        &["p.csv:3: scan 3 comes after scan 5"],
+    );
+    std::fs::write(&o, "time_s,x_m,y_m\n0,0,0\n").unwrap();
+    assert_one_clear_line(
+        &[
+            "track",
+            "--plots",
+            p.to_str().unwrap(),
+            "--own",
+            o.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["o.csv:1: no column 'hdg_deg'"],
     );
 }

@@ -27,6 +27,7 @@
 
 pub mod associate;
 pub mod cpa;
+pub mod csvio;
 pub mod filter;
 pub mod gate;
 pub mod imo;

@@ -117,3 +117,25 @@ proptest! {
         let _ = parse_line(&format!("{s}*{:02X}", checksum(s.trim_start_matches('$'))));
     }
 }
+
+#[test]
+fn ttm_and_tll_carry_cpa_tcpa_and_position() {
+    let t = UtcTime::parse_iso("2026-06-01T00:56:34Z").unwrap();
+    let line = ttm("RA", 7, 0.89, 211.4, 11.6, 92.9, 0.45, 2.3, 'T', t, false);
+    assert!(
+        line.starts_with("$RATTM,07,0.89,211.4,T,11.6,92.9,T,0.45,2.3,N,TGT07,T,,005634.00,A*"),
+        "{line}"
+    );
+    // the nmea crate reads it back
+    match nmea::parse_str(&line) {
+        Ok(nmea::ParseResult::TTM(d)) => {
+            assert_eq!(d.target_number, Some(7));
+            assert_eq!(d.distance_of_cpa, Some(0.45));
+            assert_eq!(d.time_to_cpa, Some(2.3));
+        }
+        other => panic!("{other:?}"),
+    }
+    let line = tll("RA", 7, LatLon::new(37.3748, -126.5512), 'T', t);
+    assert!(line.starts_with("$RATLL,07,3722.48800,N,12633.07200,W,TGT07,005634.00,T,*"), "{line}");
+    assert!(parse_line(&line).is_ok());
+}

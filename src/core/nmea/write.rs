@@ -96,3 +96,39 @@ pub fn zda(talker: &str, t: UtcTime) -> String {
     let c = t.to_chrono();
     sentence(&format!("{talker}ZDA,{},{:02},{:02},{:04},00,00", hhmmss(t), c.day(), c.month(), c.year()))
 }
+
+/// TTM: a tracked target, with its CPA and TCPA filled in (IEC 61162-1). `status` is
+/// `T` tracking, `Q` acquiring, `L` lost; `manual` marks a manually acquired target.
+#[allow(clippy::too_many_arguments)]
+pub fn ttm(
+    talker: &str,
+    number: u32,
+    range_nm: f64,
+    bearing_deg: f64,
+    speed_kn: f64,
+    course_deg: f64,
+    cpa_nm: f64,
+    tcpa_min: f64,
+    status: char,
+    t: UtcTime,
+    manual: bool,
+) -> String {
+    sentence(&format!(
+        "{talker}TTM,{:02},{range_nm:.2},{bearing_deg:.1},T,{speed_kn:.1},{course_deg:.1},T,{cpa_nm:.2},{tcpa_min:.1},N,TGT{:02},{status},,{},{}",
+        number % 100,
+        number % 100,
+        hhmmss(t),
+        if manual { 'M' } else { 'A' }
+    ))
+}
+
+/// TLL: a tracked target's latitude and longitude.
+pub fn tll(talker: &str, number: u32, p: LatLon, status: char, t: UtcTime) -> String {
+    sentence(&format!(
+        "{talker}TLL,{:02},{},TGT{:02},{},{status},",
+        number % 100,
+        lat_lon_fields(p),
+        number % 100,
+        hhmmss(t)
+    ))
+}
