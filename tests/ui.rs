@@ -117,15 +117,24 @@ fn tracked_target_alarms_and_can_be_cancelled() {
     });
     h.run_steps(12);
     let pic = h.state().picture();
-    let alarm = pic.targets.alerts.iter().find_map(|a| match a {
-        lookout::core::engine::TargetAlert::Dangerous { id, .. } => Some(*id),
-        _ => None,
-    });
-    let id = alarm.expect("the tanker's CPA/TCPA alarm");
-    h.get_by_label_contains(&format!("ALARM CPA/TCPA target {id}"));
+    let alarm = pic.alerts.iter().find(|a| a.key.starts_with("cpa:")).expect("the tanker's CPA/TCPA alarm");
+    let id: u32 = alarm.key[4..].parse().unwrap();
+    let key = alarm.key.clone();
+    h.get_by_label_contains(&format!("CPA/TCPA target {id}"));
+    // acknowledged at this equipment (category A): active-acknowledged
+    h.get_by_label(&format!("Acknowledge {key}")).click();
+    h.run_steps(1);
+    assert_eq!(
+        h.state().picture().alerts.iter().find(|a| a.key == key).unwrap().state,
+        lookout::core::alerts::AlertState::ActiveAcknowledged
+    );
     h.get_by_label(&format!("Cancel {id}")).click();
     h.run_steps(2);
     let pic = h.state().picture();
     assert!(pic.targets.targets.iter().all(|t| t.track.id != id), "cancelled target still shown");
-    assert!(h.query_by_label_contains(&format!("ALARM CPA/TCPA target {id}")).is_none());
+    h.run_steps(2);
+    assert!(
+        h.state().picture().alerts.iter().all(|a| a.key != key),
+        "a cancelled target's alarm goes back to normal"
+    );
 }

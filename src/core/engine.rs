@@ -17,6 +17,7 @@
 //! with the last COG/SOG and says so (`PositionSource::DeadReckoning`). The full integrity
 //! checks (jamming, spoofing) and the radar fix build on this in `gnss` and `fix`.
 
+use crate::core::alerts::{Alert, AlertManager, Category, Priority};
 use crate::core::ata::{OwnMotion, Plot, TrackEvent, TrackReport, TrackStatus, Tracker, TrackerConfig};
 use crate::core::chart::LandMask;
 use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane};
@@ -108,20 +109,10 @@ pub struct Target {
     pub past: Vec<EastNorth>,
 }
 
-/// Target alerts (the alert management of the route-monitoring work takes these over).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub enum TargetAlert {
-    /// CPA/TCPA alarm.
-    Dangerous { id: u32, cpa_m: f64, tcpa_s: f64 },
-    /// Lost-target warning, from when the track was lost.
-    Lost { id: u32, since: UtcTime },
-}
-
 /// Targets and their settings.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TargetPicture {
     pub targets: Vec<Target>,
-    pub alerts: Vec<TargetAlert>,
     pub cpa_limit_m: f64,
     pub tcpa_limit_s: f64,
     pub guard_zone_m: Option<(f64, f64)>,
@@ -138,6 +129,12 @@ pub struct Picture {
     pub radar: RadarStatus,
     pub input: InputStats,
     pub targets: TargetPicture,
+    /// Active alerts, most important first (bridge alert management).
+    pub alerts: Vec<Alert>,
+    /// An alert sounds now.
+    pub audible: bool,
+    /// The last command the engine refused, and why.
+    pub refused: Option<String>,
 }
 
 /// How long a lost-target warning stays up, seconds.
@@ -169,6 +166,9 @@ pub struct Engine {
     guard_zone_m: Option<(f64, f64)>,
     cpa_limit_m: f64,
     tcpa_limit_s: f64,
+    alerts: AlertManager,
+    dangerous: BTreeSet<u32>,
+    refused: Option<String>,
 }
 
 impl Default for Engine {
@@ -212,6 +212,9 @@ impl Engine {
             guard_zone_m: Some((0.05 * crate::core::geo::NM_M, 6.0 * crate::core::geo::NM_M)),
             cpa_limit_m: 0.5 * crate::core::geo::NM_M,
             tcpa_limit_s: 12.0 * 60.0,
+            alerts: AlertManager::default(),
+            dangerous: BTreeSet::new(),
+            refused: None,
         }
     }
 
@@ -283,6 +286,7 @@ impl Engine {
         }
         self.lost.retain(|_, t| now.seconds_since(*t) <= LOST_WARNING_S);
         self.reports = self.tracker.reports(now, &own);
+        self.raise_target_alerts(now);
         for r in &self.reports {
             if r.status != TrackStatus::Firm || self.acquired.contains_key(&r.id) || self.cancelled.contains(&r.id) {
                 continue;
@@ -356,6 +360,14 @@ impl Engine {
                 self.cancelled.insert(*id);
             }
             Command::SetGuardZone { zone_m } => self.guard_zone_m = *zone_m,
+            Command::AcknowledgeAlert { key } => {
+                let now = self.time.unwrap_or_default();
+                self.refused = self.alerts.acknowledge(key, true, now).err().map(|e| e.to_string());
+            }
+            Command::SilenceAlert { key } => {
+                let now = self.time.unwrap_or_default();
+                self.refused = self.alerts.silence(key, now).err().map(|e| e.to_string());
+            }
             Command::SetCpaLimits { cpa_m, tcpa_s } => {
                 self.cpa_limit_m = cpa_m.max(0.0);
                 self.tcpa_limit_s = tcpa_s.max(0.0);
@@ -433,23 +445,59 @@ impl Engine {
             },
             input: self.input.clone(),
             targets: self.target_picture(),
+            alerts: self.alerts.active().into_iter().cloned().collect(),
+            audible: self.alerts.audible(),
+            refused: self.refused.clone(),
         }
+    }
+
+    /// CPA/TCPA alarms (category A) and lost-target warnings through the alert state machine.
+    fn raise_target_alerts(&mut self, now: UtcTime) {
+        let mut now_dangerous = BTreeSet::new();
+        for r in &self.reports {
+            if !self.acquired.contains_key(&r.id) {
+                continue;
+            }
+            let dangerous = r.status == TrackStatus::Firm && r.cpa_m < self.cpa_limit_m && r.tcpa_s >= 0.0 && r.tcpa_s < self.tcpa_limit_s;
+            if dangerous {
+                now_dangerous.insert(r.id);
+                let text = format!(
+                    "CPA/TCPA target {}: CPA {:.2} NM in {:.1} min",
+                    r.id,
+                    r.cpa_m / crate::core::geo::NM_M,
+                    r.tcpa_s / 60.0
+                );
+                self.alerts.condition(&format!("cpa:{}", r.id), Priority::Alarm, Category::A, &text, true, now);
+            }
+        }
+        for id in self.dangerous.difference(&now_dangerous).copied().collect::<Vec<_>>() {
+            self.alerts.condition(&format!("cpa:{id}"), Priority::Alarm, Category::A, "", false, now);
+        }
+        self.dangerous = now_dangerous;
+        for (id, _) in &self.lost {
+            self.alerts
+                .condition(&format!("lost:{id}"), Priority::Warning, Category::B, &format!("Lost target {id}"), true, now);
+        }
+        let gone: Vec<String> = self
+            .alerts
+            .active()
+            .iter()
+            .filter(|a| a.key.starts_with("lost:"))
+            .map(|a| a.key.clone())
+            .filter(|k| k[5..].parse::<u32>().is_ok_and(|id| !self.lost.contains_key(&id)))
+            .collect();
+        for k in gone {
+            self.alerts.condition(&k, Priority::Warning, Category::B, "", false, now);
+        }
+        self.alerts.tick(now);
     }
 
     fn target_picture(&self) -> TargetPicture {
         let mut targets = Vec::new();
-        let mut alerts = Vec::new();
         if let Some(plane) = &self.plane {
             for r in &self.reports {
                 let Some(&acquisition) = self.acquired.get(&r.id) else { continue };
-                let dangerous = r.status == TrackStatus::Firm && r.cpa_m < self.cpa_limit_m && r.tcpa_s >= 0.0 && r.tcpa_s < self.tcpa_limit_s;
-                if dangerous {
-                    alerts.push(TargetAlert::Dangerous {
-                        id: r.id,
-                        cpa_m: r.cpa_m,
-                        tcpa_s: r.tcpa_s,
-                    });
-                }
+                let dangerous = self.dangerous.contains(&r.id);
                 let past = self
                     .tracker
                     .tracks()
@@ -466,10 +514,8 @@ impl Engine {
                 });
             }
         }
-        alerts.extend(self.lost.iter().map(|(id, since)| TargetAlert::Lost { id: *id, since: *since }));
         TargetPicture {
             targets,
-            alerts,
             cpa_limit_m: self.cpa_limit_m,
             tcpa_limit_s: self.tcpa_limit_s,
             guard_zone_m: self.guard_zone_m,

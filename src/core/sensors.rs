@@ -116,6 +116,10 @@ pub enum Command {
     SetGuardZone { zone_m: Option<(f64, f64)> },
     /// A target closer than `cpa_m` within `tcpa_s` is dangerous.
     SetCpaLimits { cpa_m: f64, tcpa_s: f64 },
+    /// Acknowledge an alert (at this equipment, so category A alerts may be acknowledged).
+    AcknowledgeAlert { key: String },
+    /// Silence an alert for 30 s.
+    SilenceAlert { key: String },
 }
 
 #[cfg(test)]

@@ -11,8 +11,9 @@
 
 use super::palette::Palette;
 use super::view::ChartView;
+use crate::core::alerts::{AlertState, Priority};
 use crate::core::ata::TrackStatus;
-use crate::core::engine::{Picture, Target, TargetAlert};
+use crate::core::engine::{Picture, Target};
 use crate::core::geo::{EastNorth, KN_MS, NM_M};
 use crate::core::relpos::RelPosFormat;
 use crate::core::sensors::Command;
@@ -148,25 +149,46 @@ pub fn cell_bounds(f: &RelPosFormat, r: f64) -> (f64, f64) {
 
 /// The target list with the alerts above it; pushes Commands.
 pub fn target_list_ui(ui: &mut egui::Ui, pic: &Picture, s: &mut TargetSettings, cmds: &mut Vec<Command>, flash_on: bool) {
-    ui.heading("Targets");
-    for a in &pic.targets.alerts {
-        match a {
-            TargetAlert::Dangerous { id, cpa_m, tcpa_s } => {
-                let c = if flash_on {
-                    Color32::from_rgb(230, 30, 30)
-                } else {
-                    Color32::from_rgb(120, 20, 20)
-                };
-                ui.colored_label(
-                    c,
-                    egui::RichText::new(format!("ALARM CPA/TCPA target {id}: CPA {:.2} NM in {:.1} min", cpa_m / NM_M, tcpa_s / 60.0)).strong(),
-                );
-            }
-            TargetAlert::Lost { id, .. } => {
-                ui.colored_label(Color32::from_rgb(230, 130, 0), format!("WARNING lost target {id}"));
-            }
-        }
+    ui.heading("Alerts");
+    if pic.alerts.is_empty() {
+        ui.label("none");
     }
+    for a in &pic.alerts {
+        let (word, base) = match a.priority {
+            Priority::EmergencyAlarm => ("EMERGENCY", Color32::from_rgb(230, 30, 30)),
+            Priority::Alarm => ("ALARM", Color32::from_rgb(230, 30, 30)),
+            Priority::Warning => ("WARNING", Color32::from_rgb(230, 130, 0)),
+            Priority::Caution => ("CAUTION", Color32::from_rgb(220, 200, 0)),
+        };
+        // unacknowledged alarms and warnings flash
+        let colour = if a.state == AlertState::ActiveUnacknowledged && !flash_on {
+            base.gamma_multiply(0.45)
+        } else {
+            base
+        };
+        ui.colored_label(
+            colour,
+            egui::RichText::new(format!("{word} {} [{}] {}", a.raised.to_chrono().format("%H:%M:%S"), a.state.letter(), a.text)).strong(),
+        );
+        ui.horizontal(|ui| {
+            let ackable = matches!(
+                a.state,
+                AlertState::ActiveUnacknowledged | AlertState::ActiveSilenced | AlertState::RectifiedUnacknowledged
+            ) && a.priority != Priority::Caution;
+            if ackable && ui.small_button(format!("Acknowledge {}", a.key)).clicked() {
+                cmds.push(Command::AcknowledgeAlert { key: a.key.clone() });
+            }
+            let silenceable = a.state == AlertState::ActiveUnacknowledged && !matches!(a.priority, Priority::Caution | Priority::EmergencyAlarm);
+            if silenceable && ui.small_button(format!("Silence {}", a.key)).clicked() {
+                cmds.push(Command::SilenceAlert { key: a.key.clone() });
+            }
+        });
+    }
+    if let Some(r) = &pic.refused {
+        ui.colored_label(Color32::from_rgb(230, 130, 0), r);
+    }
+    ui.separator();
+    ui.heading("Targets");
     ui.horizontal(|ui| {
         ui.label("Vector");
         for m in VECTOR_TIMES_MIN {

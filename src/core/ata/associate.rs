@@ -59,6 +59,11 @@ pub struct Assignment {
 /// Cost of leaving a track without a plot in the GNN (a D² beyond which a plot is not worth it).
 pub const MISS_COST_D2: f64 = 25.0;
 
+/// Clusters of more tracks than this are assigned greedily (as algorithm 1): the Hungarian
+/// method is cubic in the cluster, and a cluster this large means gates overlapping in dense
+/// clutter, where the optimum gains nothing over the greedy choice.
+pub const MAX_GNN_CLUSTER: usize = 64;
+
 pub fn associate(how: Association, n_tracks: usize, n_plots: usize, candidates: &[Candidate], pd: f64, clutter_density_per_gate: f64) -> Assignment {
     let mut a = Assignment {
         per_track: vec![Vec::new(); n_tracks],
@@ -103,6 +108,14 @@ pub fn associate(how: Association, n_tracks: usize, n_plots: usize, candidates: 
         }
         Association::Gnn => {
             for (tracks, plots) in clusters(n_tracks, candidates) {
+                if tracks.len() > MAX_GNN_CLUSTER {
+                    let sub: Vec<Candidate> = candidates.iter().copied().filter(|c| tracks.binary_search(&c.track).is_ok()).collect();
+                    let g = associate(Association::Algorithm1, n_tracks, n_plots, &sub, pd, clutter_density_per_gate);
+                    for &t in &tracks {
+                        a.per_track[t] = g.per_track[t].clone();
+                    }
+                    continue;
+                }
                 let cost: Vec<Vec<f64>> = tracks
                     .iter()
                     .map(|&t| {

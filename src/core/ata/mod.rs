@@ -417,7 +417,9 @@ impl Tracker {
         }
         // Established tracks first: a new track's wide gate makes every plot look close to it,
         // and it would otherwise starve the firm track it grew beside. Tentative tracks then
-        // share what is left.
+        // share what is left, greedily (algorithm 1): in dense clutter their wide gates overlap
+        // into clusters too large for an optimal assignment, and a wrong plot there costs only
+        // a tentative track.
         let firm_first: Vec<Candidate> = candidates
             .iter()
             .copied()

@@ -1,0 +1,422 @@
+//! Bridge alert management (IMO MSC.302(87), IEC 62923): priorities, states and timing.
+//!
+//! [`AlertManager`] keeps one [`Alert`] per condition (a stable key such as `cpa:3`). The
+//! detecting functions report each condition every cycle with [`AlertManager::condition`]; the
+//! navigator acknowledges, silences or transfers; [`AlertManager::tick`] runs the timers.
+//!
+//! ```text
+//! NORMAL --condition--> V active-unacknowledged --silence--> S --30 s--> V
+//! V|S --acknowledge--> A active-acknowledged --condition clears--> NORMAL
+//! V|S --condition clears--> U rectified-unacknowledged --acknowledge--> NORMAL;  U --condition--> V
+//! V|S --transfer (category B)--> O --clears--> NORMAL
+//! warning unacknowledged for its repeat time (60 s) --> repeated, or escalated to alarm
+//! caution: active/normal only, no sound, no acknowledgement; emergency alarm: cannot be silenced
+//! ```
+//! Priorities: emergency alarm > alarm > warning > caution. Category A (collision, grounding) is
+//! acknowledged only at the equipment that raised it (`at_source`).
+
+use crate::core::sensors::UtcTime;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use thiserror::Error;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+pub enum Priority {
+    EmergencyAlarm,
+    Alarm,
+    Warning,
+    Caution,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Category {
+    /// Needs the information at the source to decide (collision, grounding).
+    A,
+    B,
+}
+
+/// MSC.302(87) alert states, with their IEC 61162-1 letters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum AlertState {
+    /// V: active, unacknowledged.
+    ActiveUnacknowledged,
+    /// S: active, silenced.
+    ActiveSilenced,
+    /// A: active, acknowledged.
+    ActiveAcknowledged,
+    /// O: active, responsibility transferred.
+    ActiveTransferred,
+    /// U: rectified, unacknowledged.
+    RectifiedUnacknowledged,
+    /// N: normal.
+    Normal,
+}
+
+impl AlertState {
+    pub fn letter(self) -> char {
+        match self {
+            AlertState::ActiveUnacknowledged => 'V',
+            AlertState::ActiveSilenced => 'S',
+            AlertState::ActiveAcknowledged => 'A',
+            AlertState::ActiveTransferred => 'O',
+            AlertState::RectifiedUnacknowledged => 'U',
+            AlertState::Normal => 'N',
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum AlertError {
+    #[error("no alert '{0}'")]
+    Unknown(String),
+    #[error("alert '{0}' is a caution: cautions are not acknowledged or silenced")]
+    Caution(String),
+    #[error("alert '{0}' is an emergency alarm: it cannot be silenced")]
+    Emergency(String),
+    #[error("alert '{0}' is category A: it is acknowledged only at the equipment that raised it")]
+    CategoryA(String),
+    #[error("alert '{0}' is category A: responsibility cannot be transferred")]
+    NotTransferable(String),
+    #[error("alert '{key}' is {state:?}: {what} does not apply")]
+    NotNow { key: String, state: AlertState, what: &'static str },
+}
+
+/// One alert and its history.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Alert {
+    pub key: String,
+    pub priority: Priority,
+    pub category: Category,
+    pub text: String,
+    pub state: AlertState,
+    pub raised: UtcTime,
+    /// When the current unacknowledged period or silence began.
+    pub since: UtcTime,
+    pub repeats: u32,
+    pub escalated: bool,
+    pub history: Vec<(UtcTime, AlertState)>,
+}
+
+impl Alert {
+    /// Sounds now (an unacknowledged alarm or warning).
+    pub fn audible(&self) -> bool {
+        self.state == AlertState::ActiveUnacknowledged && self.priority != Priority::Caution
+    }
+}
+
+/// Timing of the state machine.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AlertTiming {
+    pub silence_s: f64,
+    pub warning_repeat_s: f64,
+    /// Escalate a warning to an alarm after this many unacknowledged repetitions (0: never).
+    pub escalate_after_repeats: u32,
+}
+
+impl Default for AlertTiming {
+    fn default() -> Self {
+        Self {
+            silence_s: 30.0,
+            warning_repeat_s: 60.0,
+            escalate_after_repeats: 2,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct AlertManager {
+    pub timing: AlertTiming,
+    alerts: BTreeMap<String, Alert>,
+    /// Alerts that went back to normal, for the voyage report.
+    pub closed: Vec<Alert>,
+}
+
+impl AlertManager {
+    fn set(a: &mut Alert, s: AlertState, now: UtcTime) {
+        if a.state != s {
+            a.state = s;
+            a.since = now;
+            a.history.push((now, s));
+        }
+    }
+
+    fn close(&mut self, key: &str, now: UtcTime) {
+        if let Some(mut a) = self.alerts.remove(key) {
+            Self::set(&mut a, AlertState::Normal, now);
+            self.closed.push(a);
+        }
+    }
+
+    /// Reports whether the condition behind `key` holds now.
+    pub fn condition(&mut self, key: &str, priority: Priority, category: Category, text: &str, active: bool, now: UtcTime) {
+        match (self.alerts.get_mut(key), active) {
+            (None, true) => {
+                let state = AlertState::ActiveUnacknowledged;
+                self.alerts.insert(
+                    key.to_string(),
+                    Alert {
+                        key: key.into(),
+                        priority,
+                        category,
+                        text: text.into(),
+                        state,
+                        raised: now,
+                        since: now,
+                        repeats: 0,
+                        escalated: false,
+                        history: vec![(now, state)],
+                    },
+                );
+            }
+            (None, false) => {}
+            (Some(a), true) => {
+                a.text = text.into();
+                if a.state == AlertState::RectifiedUnacknowledged {
+                    Self::set(a, AlertState::ActiveUnacknowledged, now);
+                }
+            }
+            (Some(a), false) => match a.state {
+                AlertState::ActiveUnacknowledged | AlertState::ActiveSilenced if a.priority != Priority::Caution => {
+                    Self::set(a, AlertState::RectifiedUnacknowledged, now)
+                }
+                AlertState::RectifiedUnacknowledged => {}
+                _ => self.close(key, now),
+            },
+        }
+    }
+
+    pub fn acknowledge(&mut self, key: &str, at_source: bool, now: UtcTime) -> Result<(), AlertError> {
+        let a = self.alerts.get_mut(key).ok_or_else(|| AlertError::Unknown(key.into()))?;
+        if a.priority == Priority::Caution {
+            return Err(AlertError::Caution(key.into()));
+        }
+        if a.category == Category::A && !at_source {
+            return Err(AlertError::CategoryA(key.into()));
+        }
+        match a.state {
+            AlertState::ActiveUnacknowledged | AlertState::ActiveSilenced => {
+                Self::set(a, AlertState::ActiveAcknowledged, now);
+                Ok(())
+            }
+            AlertState::RectifiedUnacknowledged => {
+                self.close(key, now);
+                Ok(())
+            }
+            state => Err(AlertError::NotNow {
+                key: key.into(),
+                state,
+                what: "acknowledge",
+            }),
+        }
+    }
+
+    pub fn silence(&mut self, key: &str, now: UtcTime) -> Result<(), AlertError> {
+        let a = self.alerts.get_mut(key).ok_or_else(|| AlertError::Unknown(key.into()))?;
+        match (a.priority, a.state) {
+            (Priority::Caution, _) => Err(AlertError::Caution(key.into())),
+            (Priority::EmergencyAlarm, _) => Err(AlertError::Emergency(key.into())),
+            (_, AlertState::ActiveUnacknowledged) => {
+                Self::set(a, AlertState::ActiveSilenced, now);
+                Ok(())
+            }
+            (_, state) => Err(AlertError::NotNow {
+                key: key.into(),
+                state,
+                what: "silence",
+            }),
+        }
+    }
+
+    /// Transfers responsibility (category B, to an alert panel that is alive).
+    pub fn transfer(&mut self, key: &str, now: UtcTime) -> Result<(), AlertError> {
+        let a = self.alerts.get_mut(key).ok_or_else(|| AlertError::Unknown(key.into()))?;
+        if a.category == Category::A {
+            return Err(AlertError::NotTransferable(key.into()));
+        }
+        match a.state {
+            AlertState::ActiveUnacknowledged | AlertState::ActiveSilenced => {
+                Self::set(a, AlertState::ActiveTransferred, now);
+                Ok(())
+            }
+            state => Err(AlertError::NotNow {
+                key: key.into(),
+                state,
+                what: "transfer",
+            }),
+        }
+    }
+
+    /// Runs the timers: a silence ends after 30 s; an unacknowledged warning is repeated each
+    /// repeat period and escalated to an alarm after the set number of repetitions.
+    pub fn tick(&mut self, now: UtcTime) {
+        let t = self.timing.clone();
+        for a in self.alerts.values_mut() {
+            let age = now.seconds_since(a.since);
+            match a.state {
+                AlertState::ActiveSilenced if age >= t.silence_s => Self::set(a, AlertState::ActiveUnacknowledged, now),
+                AlertState::ActiveUnacknowledged if a.priority == Priority::Warning && age >= t.warning_repeat_s => {
+                    a.repeats += 1;
+                    a.since = now;
+                    if t.escalate_after_repeats > 0 && a.repeats >= t.escalate_after_repeats {
+                        a.priority = Priority::Alarm;
+                        a.escalated = true;
+                    }
+                    a.history.push((now, AlertState::ActiveUnacknowledged));
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// Current alerts, most important first (priority, then unacknowledged, then oldest).
+    pub fn active(&self) -> Vec<&Alert> {
+        let mut v: Vec<&Alert> = self.alerts.values().collect();
+        v.sort_by(|a, b| {
+            (a.priority, a.state != AlertState::ActiveUnacknowledged, a.raised).cmp(&(b.priority, b.state != AlertState::ActiveUnacknowledged, b.raised))
+        });
+        v
+    }
+
+    pub fn get(&self, key: &str) -> Option<&Alert> {
+        self.alerts.get(key)
+    }
+
+    pub fn audible(&self) -> bool {
+        self.alerts.values().any(Alert::audible)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::AlertState::*;
+    use super::*;
+
+    fn t(s: f64) -> UtcTime {
+        UtcTime::from_seconds(1.78e9 + s)
+    }
+
+    fn raised(p: Priority, c: Category) -> AlertManager {
+        let mut m = AlertManager::default();
+        m.condition("x", p, c, "test", true, t(0.0));
+        m
+    }
+
+    fn state(m: &AlertManager) -> AlertState {
+        m.get("x").map(|a| a.state).unwrap_or(Normal)
+    }
+
+    #[test]
+    fn normal_to_active_unacknowledged() {
+        let m = raised(Priority::Alarm, Category::B);
+        assert_eq!(state(&m), ActiveUnacknowledged);
+        assert!(m.audible());
+    }
+
+    #[test]
+    fn silence_then_back_to_unacknowledged_after_30_s() {
+        let mut m = raised(Priority::Alarm, Category::B);
+        m.silence("x", t(1.0)).unwrap();
+        assert_eq!(state(&m), ActiveSilenced);
+        assert!(!m.audible());
+        m.tick(t(30.9));
+        assert_eq!(state(&m), ActiveSilenced);
+        m.tick(t(31.0));
+        assert_eq!(state(&m), ActiveUnacknowledged);
+    }
+
+    #[test]
+    fn acknowledge_from_v_and_s_then_clear_to_normal() {
+        for silenced in [false, true] {
+            let mut m = raised(Priority::Alarm, Category::B);
+            if silenced {
+                m.silence("x", t(1.0)).unwrap();
+            }
+            m.acknowledge("x", false, t(2.0)).unwrap();
+            assert_eq!(state(&m), ActiveAcknowledged);
+            m.condition("x", Priority::Alarm, Category::B, "test", false, t(3.0));
+            assert_eq!(state(&m), Normal);
+            assert_eq!(m.closed.last().unwrap().history.last().unwrap().1, Normal);
+        }
+    }
+
+    #[test]
+    fn clear_while_unacknowledged_is_rectified_then_ack_or_recurrence() {
+        for silenced in [false, true] {
+            let mut m = raised(Priority::Warning, Category::B);
+            if silenced {
+                m.silence("x", t(1.0)).unwrap();
+            }
+            m.condition("x", Priority::Warning, Category::B, "test", false, t(2.0));
+            assert_eq!(state(&m), RectifiedUnacknowledged);
+            m.acknowledge("x", false, t(3.0)).unwrap();
+            assert_eq!(state(&m), Normal);
+        }
+        let mut m = raised(Priority::Warning, Category::B);
+        m.condition("x", Priority::Warning, Category::B, "test", false, t(2.0));
+        m.condition("x", Priority::Warning, Category::B, "test", true, t(3.0));
+        assert_eq!(state(&m), ActiveUnacknowledged, "U --condition--> V");
+    }
+
+    #[test]
+    fn transfer_category_b_only_then_clear() {
+        let mut m = raised(Priority::Warning, Category::B);
+        m.transfer("x", t(1.0)).unwrap();
+        assert_eq!(state(&m), ActiveTransferred);
+        m.condition("x", Priority::Warning, Category::B, "test", false, t(2.0));
+        assert_eq!(state(&m), Normal);
+        let mut m = raised(Priority::Alarm, Category::A);
+        assert_eq!(m.transfer("x", t(1.0)), Err(AlertError::NotTransferable("x".into())));
+        let mut m = raised(Priority::Alarm, Category::B);
+        m.silence("x", t(0.5)).unwrap();
+        m.transfer("x", t(1.0)).unwrap();
+        assert_eq!(state(&m), ActiveTransferred, "S --transfer--> O");
+    }
+
+    #[test]
+    fn unacknowledged_warning_repeats_then_escalates() {
+        let mut m = raised(Priority::Warning, Category::B);
+        m.tick(t(59.0));
+        assert_eq!(m.get("x").unwrap().repeats, 0);
+        m.tick(t(60.0));
+        assert_eq!((m.get("x").unwrap().repeats, m.get("x").unwrap().priority), (1, Priority::Warning));
+        m.tick(t(120.0));
+        let a = m.get("x").unwrap();
+        assert_eq!((a.repeats, a.priority, a.escalated), (2, Priority::Alarm, true));
+        // an acknowledged warning does not repeat
+        let mut m = raised(Priority::Warning, Category::B);
+        m.acknowledge("x", false, t(1.0)).unwrap();
+        m.tick(t(200.0));
+        assert_eq!(m.get("x").unwrap().repeats, 0);
+    }
+
+    #[test]
+    fn cautions_are_active_or_normal_only() {
+        let mut m = raised(Priority::Caution, Category::B);
+        assert!(!m.audible(), "no sound");
+        assert_eq!(m.acknowledge("x", true, t(1.0)), Err(AlertError::Caution("x".into())));
+        assert_eq!(m.silence("x", t(1.0)), Err(AlertError::Caution("x".into())));
+        m.condition("x", Priority::Caution, Category::B, "test", false, t(2.0));
+        assert_eq!(state(&m), Normal, "straight back to normal, never rectified-unacknowledged");
+    }
+
+    #[test]
+    fn emergency_alarms_cannot_be_silenced_and_category_a_is_acknowledged_at_source() {
+        let mut m = raised(Priority::EmergencyAlarm, Category::B);
+        assert_eq!(m.silence("x", t(1.0)), Err(AlertError::Emergency("x".into())));
+        let mut m = raised(Priority::Alarm, Category::A);
+        assert_eq!(m.acknowledge("x", false, t(1.0)), Err(AlertError::CategoryA("x".into())));
+        m.acknowledge("x", true, t(1.0)).unwrap();
+        assert_eq!(state(&m), ActiveAcknowledged);
+        assert!(m.acknowledge("nope", true, t(1.0)).is_err());
+    }
+
+    #[test]
+    fn most_important_first() {
+        let mut m = AlertManager::default();
+        m.condition("c", Priority::Caution, Category::B, "c", true, t(0.0));
+        m.condition("w", Priority::Warning, Category::B, "w", true, t(1.0));
+        m.condition("a", Priority::Alarm, Category::A, "a", true, t(2.0));
+        let keys: Vec<&str> = m.active().iter().map(|a| a.key.as_str()).collect();
+        assert_eq!(keys, ["a", "w", "c"]);
+    }
+}
