@@ -56,12 +56,26 @@ pub struct Geodesic12 {
 }
 
 /// Normalises an angle to [0, 360).
+#[inline]
 pub fn wrap_360(deg: f64) -> f64 {
+    // angles are nearly always within a turn of the range: a compare and an add, not `fmod`
+    // (this sits in the tracker's gating loop and the radar video's inner loops)
+    if (0.0..360.0).contains(&deg) {
+        return deg;
+    }
+    if (-360.0..0.0).contains(&deg) {
+        let d = deg + 360.0;
+        return if d >= 360.0 { 0.0 } else { d };
+    }
+    if (360.0..720.0).contains(&deg) {
+        return deg - 360.0;
+    }
     let d = deg % 360.0;
-    if d < 0.0 { d + 360.0 } else { d }
+    if d < 0.0 { if d + 360.0 >= 360.0 { 0.0 } else { d + 360.0 } } else { d }
 }
 
 /// Normalises an angle difference to (-180, 180].
+#[inline]
 pub fn wrap_180(deg: f64) -> f64 {
     let d = wrap_360(deg);
     if d > 180.0 { d - 360.0 } else { d }
@@ -296,5 +310,12 @@ mod tests {
         assert_eq!(wrap_360(-10.0), 350.0);
         assert_eq!(wrap_180(350.0), -10.0);
         assert_eq!(wrap_180(180.0), 180.0);
+        assert_eq!(wrap_360(-1e-20), 0.0, "never 360");
+        for k in -4000..4000 {
+            let d = k as f64 * 0.731;
+            let (w, h) = (wrap_360(d), wrap_180(d));
+            assert!((0.0..360.0).contains(&w) && h > -180.0 && h <= 180.0, "{d}");
+            assert!(((w - d) / 360.0 - ((w - d) / 360.0).round()).abs() < 1e-9, "{d} -> {w}");
+        }
     }
 }

@@ -45,7 +45,36 @@ pub struct Candidate {
     pub track: usize,
     pub plot: usize,
     pub d2: f64,
+    /// Outside the track's gate, inside its acceleration window.
+    pub outside_gate: bool,
 }
+
+/// A fast hasher for small integer keys (grid cells, indices): SipHash's DoS resistance buys
+/// nothing here and costs a tenth of a scan update.
+#[derive(Default, Clone, Copy)]
+pub struct IndexHasher(u64);
+
+impl std::hash::Hasher for IndexHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 = (self.0.rotate_left(5) ^ *b as u64).wrapping_mul(0x51_7C_C1_B7_27_22_0A_95);
+        }
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7C_C1_B7_27_22_0A_95);
+    }
+    fn write_i64(&mut self, v: i64) {
+        self.write_u64(v as u64);
+    }
+    fn write_usize(&mut self, v: usize) {
+        self.write_u64(v as u64);
+    }
+}
+
+pub type IndexMap<K, V> = std::collections::HashMap<K, V, std::hash::BuildHasherDefault<IndexHasher>>;
 
 /// What each track gets: a single plot, or weighted plots (PDA).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -69,13 +98,16 @@ pub fn associate(how: Association, n_tracks: usize, n_plots: usize, candidates: 
         per_track: vec![Vec::new(); n_tracks],
         used: vec![false; n_plots],
     };
+    // each track's hypotheses, grouped once (every strategy below looks them up by track)
+    let mut by_track: Vec<Vec<Candidate>> = vec![Vec::new(); n_tracks];
     for c in candidates {
         a.used[c.plot] = true;
+        by_track[c.track].push(*c);
     }
     match how {
         Association::NearestNeighbour => {
             for t in 0..n_tracks {
-                if let Some(c) = candidates.iter().filter(|c| c.track == t).min_by(|x, y| x.d2.total_cmp(&y.d2)) {
+                if let Some(c) = by_track[t].iter().min_by(|x, y| x.d2.total_cmp(&y.d2)) {
                     a.per_track[t].push((c.plot, 1.0));
                 }
             }
@@ -86,8 +118,7 @@ pub fn associate(how: Association, n_tracks: usize, n_plots: usize, candidates: 
             if how == Association::Algorithm2 {
                 // gates holding exactly one plot are settled first
                 for t in 0..n_tracks {
-                    let mine: Vec<&Candidate> = candidates.iter().filter(|c| c.track == t).collect();
-                    if let [only] = mine[..] {
+                    if let [only] = by_track[t][..] {
                         if !plot_done[only.plot] {
                             a.per_track[t].push((only.plot, 1.0));
                             track_done[t] = true;
@@ -109,7 +140,7 @@ pub fn associate(how: Association, n_tracks: usize, n_plots: usize, candidates: 
         Association::Gnn => {
             for (tracks, plots) in clusters(n_tracks, candidates) {
                 if tracks.len() > MAX_GNN_CLUSTER {
-                    let sub: Vec<Candidate> = candidates.iter().copied().filter(|c| tracks.binary_search(&c.track).is_ok()).collect();
+                    let sub: Vec<Candidate> = tracks.iter().flat_map(|&t| by_track[t].iter().copied()).collect();
                     let g = associate(Association::Algorithm1, n_tracks, n_plots, &sub, pd, clutter_density_per_gate);
                     for &t in &tracks {
                         a.per_track[t] = g.per_track[t].clone();
@@ -121,7 +152,7 @@ pub fn associate(how: Association, n_tracks: usize, n_plots: usize, candidates: 
                     .map(|&t| {
                         let mut row: Vec<f64> = plots
                             .iter()
-                            .map(|&p| candidates.iter().find(|c| c.track == t && c.plot == p).map(|c| c.d2).unwrap_or(f64::INFINITY))
+                            .map(|&p| by_track[t].iter().find(|c| c.plot == p).map(|c| c.d2).unwrap_or(f64::INFINITY))
                             .collect();
                         // one private "missed" column per track
                         row.extend(tracks.iter().map(|&u| if u == t { MISS_COST_D2 } else { f64::INFINITY }));
@@ -139,7 +170,7 @@ pub fn associate(how: Association, n_tracks: usize, n_plots: usize, candidates: 
             // e_i = exp(-D²/2); b from the clutter density and (1 - Pd Pg)/Pd, Pg ≈ 1 (3σ gates)
             let b = clutter_density_per_gate.max(1e-6) * (1.0 - pd * 0.99) / pd.max(1e-3);
             for t in 0..n_tracks {
-                let mine: Vec<&Candidate> = candidates.iter().filter(|c| c.track == t).collect();
+                let mine: Vec<&Candidate> = by_track[t].iter().collect();
                 let e: Vec<f64> = mine.iter().map(|c| (-0.5 * c.d2).exp()).collect();
                 let sum: f64 = e.iter().sum();
                 if mine.is_empty() || sum <= 0.0 {
@@ -163,7 +194,7 @@ fn clusters(n_tracks: usize, candidates: &[Candidate]) -> Vec<(Vec<usize>, Vec<u
         }
         x
     }
-    let mut first_track_of_plot: std::collections::HashMap<usize, usize> = std::collections::HashMap::new();
+    let mut first_track_of_plot: IndexMap<usize, usize> = IndexMap::default();
     for c in candidates {
         if let Some(&t0) = first_track_of_plot.get(&c.plot) {
             let (a, b) = (find(&mut parent, t0), find(&mut parent, c.track));
@@ -274,7 +305,12 @@ mod tests {
         for (plot, row) in m.iter().enumerate() {
             for (track, d) in row.iter().enumerate() {
                 if let Some(d2) = d {
-                    c.push(Candidate { track, plot, d2: *d2 });
+                    c.push(Candidate {
+                        track,
+                        plot,
+                        d2: *d2,
+                        outside_gate: false,
+                    });
                 }
             }
         }

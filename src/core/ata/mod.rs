@@ -310,7 +310,7 @@ impl Tracker {
         };
         let id = self.next_id;
         self.next_id += 1;
-        let mut history = VecDeque::with_capacity(self.config.history_len);
+        let mut history = VecDeque::new();
         history.push_back((p.time, pos));
         Track {
             id,
@@ -368,12 +368,11 @@ impl Tracker {
         // gate: a coarse grid keeps this near-linear in tracks + plots
         let cell = 1000.0;
         let key = |p: EastNorth| ((p.east_m / cell).floor() as i64, (p.north_m / cell).floor() as i64);
-        let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = std::collections::HashMap::new();
+        let mut grid: associate::IndexMap<(i64, i64), Vec<usize>> = associate::IndexMap::default();
         for (i, p) in plots.iter().enumerate() {
             grid.entry(key(p.position())).or_default().push(i);
         }
         let mut candidates = Vec::new();
-        let mut outside_gate: std::collections::HashSet<(usize, usize)> = std::collections::HashSet::new();
         let scan_time = plots
             .iter()
             .map(|p| p.time)
@@ -402,19 +401,27 @@ impl Tracker {
                                 track: ti,
                                 plot: pi,
                                 d2: gp.distance2(p.range_m, p.bearing_deg),
+                                outside_gate: false,
                             });
                         } else if firm && gp.scaled(window).contains(p.range_m, p.bearing_deg) {
                             // a plot in the acceleration window beats losing the track, but a plot
                             // inside the gate beats it
                             let d2 = gp.distance2(p.range_m, p.bearing_deg).min(0.9 * associate::MISS_COST_D2);
-                            candidates.push(Candidate { track: ti, plot: pi, d2 });
-                            outside_gate.insert((ti, pi));
+                            candidates.push(Candidate {
+                                track: ti,
+                                plot: pi,
+                                d2,
+                                outside_gate: true,
+                            });
                         }
                     }
                 }
             }
             gates.push(g);
         }
+        // pairs taken from the acceleration window (rare): sorted for lookup after the update
+        let mut outside_gate: Vec<(usize, usize)> = candidates.iter().filter(|c| c.outside_gate).map(|c| (c.track, c.plot)).collect();
+        outside_gate.sort_unstable();
         // Established tracks first: a new track's wide gate makes every plot look close to it,
         // and it would otherwise starve the firm track it grew beside. Tentative tracks then
         // share what is left, greedily (algorithm 1): in dense clutter their wide gates overlap
@@ -433,7 +440,10 @@ impl Tracker {
             self.config.pd,
             self.config.clutter_per_gate,
         );
-        let taken: Vec<bool> = (0..plots.len()).map(|p| assignment.per_track.iter().flatten().any(|(q, _)| *q == p)).collect();
+        let mut taken = vec![false; plots.len()];
+        for (q, _) in assignment.per_track.iter().flatten() {
+            taken[*q] = true;
+        }
         let rest: Vec<Candidate> = candidates
             .iter()
             .copied()
@@ -529,7 +539,7 @@ impl Tracker {
             let s2 = g.sigma_range_m.powi(2).max((g.sigma_bearing_deg.to_radians() * g.range_m).powi(2));
             let nis = (nu.east_m.powi(2) + nu.north_m.powi(2)) / s2;
             t.recent_nis.push_back(nis);
-            t.recent_outside.push_back(outside_gate.contains(&(ti, assigned[0].0)));
+            t.recent_outside.push_back(outside_gate.binary_search(&(ti, assigned[0].0)).is_ok());
             if t.recent_nis.len() > 3 {
                 t.recent_nis.pop_front();
                 t.recent_outside.pop_front();

@@ -394,3 +394,50 @@ fn tracks_twenty_targets_in_clutter() {
     assert!(default.1 <= 1.01 * best, "the default association is not among the most accurate: {rows:?}");
     assert!(passing.iter().all(|r| default.3 <= r.3), "another association has fewer false tracks: {rows:?}");
 }
+
+/// The paper's separate range and bearing filters against the Cartesian filter, on the same
+/// runs (BENCHMARKS.md). Where the target comes straight down the line of sight (scenarios 1,
+/// 3, 4) range and bearing do change at nearly constant rates and the polar filters, which
+/// weight range and bearing noise separately, are a few per cent better; where it crosses
+/// close (scenario 2) the bearing rate changes fast, the polar model is wrong, and its errors
+/// are several times the Cartesian filter's. The Cartesian filter is the default for that.
+#[test]
+fn cartesian_and_polar_filters_compared() {
+    let cart = config_for_imo();
+    let polar = TrackerConfig {
+        frame: FilterFrame::Polar,
+        ..config_for_imo()
+    };
+    let mut lines = String::from("scenario min | figure | Cartesian p95 | polar p95\n");
+    for sc in &SCENARIOS {
+        for minutes in [1u32, 3] {
+            let (c, _, _) = evaluate(sc, minutes, 100, &cart);
+            let (p, _, _) = evaluate(sc, minutes, 100, &polar);
+            for k in 0..6 {
+                if minutes == 1 && k >= 3 {
+                    continue;
+                }
+                lines.push_str(&format!("{} {} | {} | {:.3} | {:.3}\n", sc.number, minutes, Errors::NAMES[k], c[k], p[k]));
+                if sc.number == 2 && minutes == 3 {
+                    assert!(
+                        c[k] * 2.5 < p[k],
+                        "crossing, {}: Cartesian {:.3} should be far better than polar {:.3}\n{lines}",
+                        Errors::NAMES[k],
+                        c[k],
+                        p[k]
+                    );
+                } else if sc.number != 2 {
+                    assert!(
+                        p[k] > 0.85 * c[k],
+                        "scenario {} {}: polar {:.3} more than 15 % better than Cartesian {:.3}\n{lines}",
+                        sc.number,
+                        Errors::NAMES[k],
+                        p[k],
+                        c[k]
+                    );
+                }
+            }
+        }
+    }
+    eprintln!("{lines}");
+}

@@ -112,6 +112,7 @@ pub struct PlotExtractor {
     /// The last spokes' samples, for azimuth integration.
     recent: std::collections::VecDeque<Queued>,
     integrated: Vec<u16>,
+    spokes_summed: u32,
 }
 
 impl PlotExtractor {
@@ -128,6 +129,7 @@ impl PlotExtractor {
             forwarded: Vec::new(),
             recent: std::collections::VecDeque::new(),
             integrated: Vec::new(),
+            spokes_summed: 1,
         }
     }
 
@@ -182,10 +184,9 @@ impl PlotExtractor {
                 *a += x as u16;
             }
         }
-        let m = self.recent.len() as u16;
-        for a in self.integrated.iter_mut() {
-            *a /= m;
-        }
+        // the integrated video stays a sum of `m` spokes; thresholds are scaled by `m` instead
+        // of dividing every cell
+        self.spokes_summed = self.recent.len() as u32;
         let mid = self.recent.len() / 2;
         let q = std::mem::take(&mut self.recent[mid]);
         self.judge(&q, out);
@@ -207,9 +208,10 @@ impl PlotExtractor {
         self.hits.resize(n, false);
         let cells = |m: f64| (m / metres_per_cell.max(1e-3)).round().max(1.0) as usize;
         let (w, g) = (cells(self.config.cfar_window_m), cells(self.config.cfar_guard_m));
+        let min_sum = self.config.min_level as u32 * self.spokes_summed;
         for j in 0..n {
-            let x = self.integrated[j].min(255) as u8;
-            if x < self.config.min_level {
+            let x = self.integrated[j] as u32;
+            if x < min_sum {
                 continue;
             }
             let lo_a = j.saturating_sub(g + w);
