@@ -56,7 +56,7 @@ fn tracker(c: &mut Criterion) {
     let mut g = c.benchmark_group("tracker");
     g.sample_size(20);
     g.bench_function("scan_500_tracks_5000_plots", |b| {
-        b.iter_batched(|| tr.clone(), |mut t| black_box(t.step(&next, &own)), BatchSize::LargeInput)
+        b.iter_batched_ref(|| tr.clone(), |t| black_box(t.step(&next, &own)), BatchSize::LargeInput)
     });
     g.finish();
 }
