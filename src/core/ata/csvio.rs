@@ -160,17 +160,12 @@ pub fn read_plots(path: &Path, own: &OwnTrack) -> Result<Vec<(i64, Vec<Plot>)>, 
             _ => scans.push((scan, Vec::new())),
         }
         let antenna = own.motion_at(time_s).position;
-        scans.last_mut().map(|s| {
+        if let Some(s) = scans.last_mut() {
             s.1.push(Plot {
-                time: UtcTime::from_seconds(time_s),
-                range_m,
-                bearing_deg,
                 amplitude,
-                range_extent_m: 0.0,
-                bearing_extent_deg: 0.0,
-                antenna,
-            })
-        });
+                ..Plot::measured(UtcTime::from_seconds(time_s), range_m, bearing_deg, antenna)
+            });
+        }
     }
     Ok(scans)
 }

@@ -225,33 +225,15 @@ pub fn run_once(sc: &ImoScenario, minutes: u32, seed: u64, config: &TrackerConfi
         let rel_true = tgt_at(t) - own_at(t);
         let (r, b) = em.measure(rel_true, tgt_v.bearing_deg(), 200.0, sc.own_course_deg, t);
         let antenna = dr_at(t);
-        let plot = Plot {
-            time: t0.plus_seconds(t),
-            range_m: r,
-            bearing_deg: b,
-            amplitude: 200.0,
-            range_extent_m: 200.0,
-            bearing_extent_deg: 1.0,
-            antenna,
-        };
+        let plot = Plot::measured(t0.plus_seconds(t), r, b, antenna);
         fit.push((t, plot.position() - antenna));
-        let ev = tracker.step(
+        tracker.step(
             &[plot],
             &OwnMotion {
                 position: antenna,
                 velocity: own_v_meas,
             },
         );
-        if std::env::var("LOOKOUT_DEBUG_IMO").ok().and_then(|v| v.parse::<u64>().ok()) == Some(seed) {
-            eprintln!(
-                "t {t:6.1} r {r:8.1} b {b:7.3} ev {ev:?} tracks {:?}",
-                tracker
-                    .tracks()
-                    .iter()
-                    .map(|t| (t.id, t.status, t.hits, t.consecutive_misses, t.gate_step, t.manoeuvring))
-                    .collect::<Vec<_>>()
-            );
-        }
     }
     let own = OwnMotion {
         position: dr_at(t_eval),

@@ -59,6 +59,19 @@ pub struct Plot {
 }
 
 impl Plot {
+    /// A point measurement (no extent known): what a plot file or a simulated sensor gives.
+    pub fn measured(time: UtcTime, range_m: f64, bearing_deg: f64, antenna: EastNorth) -> Plot {
+        Plot {
+            time,
+            range_m,
+            bearing_deg,
+            amplitude: 200.0,
+            range_extent_m: 0.0,
+            bearing_extent_deg: 0.0,
+            antenna,
+        }
+    }
+
     pub fn position(&self) -> EastNorth {
         self.antenna + EastNorth::from_polar(self.range_m, self.bearing_deg)
     }

@@ -8,15 +8,7 @@ use rand_distr::{Distribution, Normal, Poisson};
 
 fn plot_at(t: UtcTime, own: EastNorth, p: EastNorth) -> Plot {
     let rel = p - own;
-    Plot {
-        time: t,
-        range_m: rel.norm_m(),
-        bearing_deg: rel.bearing_deg(),
-        amplitude: 200.0,
-        range_extent_m: 50.0,
-        bearing_extent_deg: 1.0,
-        antenna: own,
-    }
+    Plot::measured(t, rel.norm_m(), rel.bearing_deg(), own)
 }
 
 #[test]
@@ -160,15 +152,7 @@ fn follows_a_45_degree_turn() {
             let own_true = own_v_true * t;
             let antenna = own_v * t;
             let (r, b) = em.measure(pos - own_true, course, 200.0, 0.0, t);
-            let p = Plot {
-                time: t0.plus_seconds(t),
-                range_m: r,
-                bearing_deg: b,
-                amplitude: 200.0,
-                range_extent_m: 200.0,
-                bearing_extent_deg: 1.0,
-                antenna,
-            };
+            let p = Plot::measured(t0.plus_seconds(t), r, b, antenna);
             if t >= turn_end {
                 post.push((t, p.position() - antenna));
             }
