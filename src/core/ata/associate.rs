@@ -139,6 +139,13 @@ pub fn associate(how: Association, n_tracks: usize, n_plots: usize, candidates: 
         }
         Association::Gnn => {
             for (tracks, plots) in clusters(n_tracks, candidates) {
+                if let [t] = tracks[..] {
+                    // a gate nobody shares: the optimum is its nearest plot, if better than a miss
+                    if let Some(c) = by_track[t].iter().filter(|c| c.d2 < MISS_COST_D2).min_by(|x, y| x.d2.total_cmp(&y.d2)) {
+                        a.per_track[t].push((c.plot, 1.0));
+                    }
+                    continue;
+                }
                 if tracks.len() > MAX_GNN_CLUSTER {
                     let sub: Vec<Candidate> = tracks.iter().flat_map(|&t| by_track[t].iter().copied()).collect();
                     let g = associate(Association::Algorithm1, n_tracks, n_plots, &sub, pd, clutter_density_per_gate);

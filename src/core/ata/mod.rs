@@ -7,7 +7,8 @@
 //! It returns what happened ([`TrackEvent`]) beside the tracks.
 //!
 //! Track life (seed 002 "input, tentative, firm, deleted", plus the lost state a navigator
-//! sees): an unassociated plot starts an **input** track (shown as tentative); it becomes
+//! sees): an unassociated plot is an **input** track (kept as the plot alone); a plot in the
+//! next scan within the distance a ship can cover makes the pair a **tentative** track; it becomes
 //! **firm** after [`TrackerConfig::confirm_hits`] hits within
 //! [`TrackerConfig::confirm_window`] scans, or is dropped. A firm track with no plot for
 //! [`TrackerConfig::max_missed`] consecutive scans (4, as in the paper), or whose gate would
@@ -278,6 +279,10 @@ impl Track {
 pub struct Tracker {
     pub config: TrackerConfig,
     tracks: Vec<Track>,
+    /// Seed 002's input tracks: last scan's plots that no track took, each waiting for a plot
+    /// within reach in this scan to become a tentative track. Kept as plots, not tracks, so a
+    /// scan of clutter costs a copy, not a track apiece.
+    inputs: Vec<Plot>,
     next_id: u32,
 }
 
@@ -286,6 +291,7 @@ impl Tracker {
         Self {
             config,
             tracks: Vec::new(),
+            inputs: Vec::new(),
             next_id: 1,
         }
     }
@@ -308,7 +314,33 @@ impl Tracker {
         kalata_gains(self.config.gamma_ms2 * self.config.scan_s.powi(2) / sigma_w)
     }
 
-    fn new_track(&mut self, p: &Plot) -> Track {
+    /// A tentative track from an input plot `first` and the plot `p` that followed it.
+    fn new_track(&mut self, first: &Plot, p: &Plot) -> Track {
+        let mut t = self.start_track(first);
+        let dt = p.time.seconds_since(first.time);
+        match &mut t.state {
+            State::Xy { e, n } => {
+                let z = p.position();
+                e.update(z.east_m, dt);
+                n.update(z.north_m, dt);
+            }
+            State::RangeBearing { r, b } => {
+                // the second plot as seen from its own antenna position
+                r.update(p.range_m, dt);
+                let zb = b.x + wrap_180((p.bearing_deg.to_radians() - b.x).to_degrees()).to_radians();
+                b.update(zb, dt);
+            }
+        }
+        t.time = p.time;
+        t.last_update = p.time;
+        t.hits = 2;
+        t.scans = 2;
+        t.gate_step = GATE_STEPS.len() - 2;
+        t.history.push_back((p.time, p.position()));
+        t
+    }
+
+    fn start_track(&mut self, p: &Plot) -> Track {
         let (a, b) = self.steady_gains(p.range_m);
         let pos = p.position();
         let state = match self.config.frame {
@@ -382,8 +414,10 @@ impl Tracker {
         let cell = 1000.0;
         let key = |p: EastNorth| ((p.east_m / cell).floor() as i64, (p.north_m / cell).floor() as i64);
         let mut grid: associate::IndexMap<(i64, i64), Vec<usize>> = associate::IndexMap::default();
-        for (i, p) in plots.iter().enumerate() {
-            grid.entry(key(p.position())).or_default().push(i);
+        // each plot's position once (a sine and a cosine each)
+        let positions: Vec<EastNorth> = plots.iter().map(Plot::position).collect();
+        for (i, p) in positions.iter().enumerate() {
+            grid.entry(key(*p)).or_default().push(i);
         }
         let mut candidates = Vec::new();
         let scan_time = plots
@@ -603,13 +637,48 @@ impl Tracker {
         self.tracks
             .retain(|t| t.status != TrackStatus::Tentative || (t.scans <= config.confirm_window && t.consecutive_misses < 2));
 
-        // initiate from leftover plots
-        for (pi, p) in plots.iter().enumerate() {
-            if !assignment.used[pi] {
-                let t = self.new_track(p);
-                self.tracks.push(t);
+        // initiate: a leftover plot within one scan's reach of an input becomes a tentative
+        // track of the two; the other leftovers are the next scan's inputs
+        let leftovers: Vec<usize> = (0..plots.len()).filter(|pi| !assignment.used[*pi]).collect();
+        let inputs = std::mem::take(&mut self.inputs);
+        let input_pos: Vec<EastNorth> = inputs.iter().map(Plot::position).collect();
+        let mut input_grid: associate::IndexMap<(i64, i64), Vec<usize>> = associate::IndexMap::default();
+        for (i, p) in input_pos.iter().enumerate() {
+            input_grid.entry(key(*p)).or_default().push(i);
+        }
+        let mut input_used = vec![false; inputs.len()];
+        let mut next_inputs = Vec::new();
+        for pi in leftovers {
+            let (p, pos) = (&plots[pi], positions[pi]);
+            let (vr, vc) = self.meas_var(p.range_m);
+            let k = key(pos);
+            let mut best: Option<(f64, usize)> = None;
+            for kx in k.0 - 1..=k.0 + 1 {
+                for ky in k.1 - 1..=k.1 + 1 {
+                    for &ii in input_grid.get(&(kx, ky)).map(|v| v.as_slice()).unwrap_or(&[]) {
+                        if input_used[ii] {
+                            continue;
+                        }
+                        let q = &inputs[ii];
+                        let dt = p.time.seconds_since(q.time);
+                        let reach = self.config.max_speed_kn * KN_MS * dt.max(0.0) + 3.0 * (vr.max(vc) * 2.0).sqrt();
+                        let d = (input_pos[ii] - pos).norm_m();
+                        if dt > 0.0 && d <= reach && best.is_none_or(|b| d < b.0) {
+                            best = Some((d, ii));
+                        }
+                    }
+                }
+            }
+            match best {
+                Some((_, ii)) => {
+                    input_used[ii] = true;
+                    let t = self.new_track(&inputs[ii], p);
+                    self.tracks.push(t);
+                }
+                None => next_inputs.push(*p),
             }
         }
+        self.inputs = next_inputs;
         events
     }
 
