@@ -1,6 +1,7 @@
 //! ATA speed (BENCHMARKS.md):
 //! - `tracker/scan_500_tracks_5000_plots`: one `Tracker::step` with 500 firm tracks and 5000
 //!   plots (500 target plots + 4500 clutter) in a 12 NM disc — issue target ≤ 5 ms;
+//!   `…_in_steady_clutter`: the same scan after eight scans of that clutter density;
 //! - `extraction/revolution`: plot extraction over one revolution of simulated video (2048 × 1024,
 //!   real Incheon coast, 10 ships), in samples/s against the real-time rate of 2048 × 1024 ×
 //!   0.4 rev/s = 0.84 M samples/s — issue target ≥ 200×.
@@ -47,16 +48,29 @@ fn tracker(c: &mut Criterion) {
         v.extend((0..4500).map(|_| plot(t, EastNorth::from_polar(12.0 * NM_M * rng.uniform().sqrt(), 360.0 * rng.uniform()))));
         v
     };
+    // the issue's case: 500 firm tracks, then one scan of 5000 plots (their 500 and 4500 clutter)
     let mut tr = Tracker::new(TrackerConfig::default());
     for k in 0..8 {
-        let p = scan_plots(k, &mut rng);
+        let t = t0.plus_seconds(2.5 * k as f64);
+        let p: Vec<Plot> = targets.iter().map(|(p, vel)| plot(t, *p + *vel * (2.5 * k as f64))).collect();
         tr.step(&p, &own);
+    }
+    assert!(tr.tracks().len() >= 495, "{} tracks", tr.tracks().len());
+    // harsher: the same density of clutter in every scan before, so inputs and tentative
+    // tracks from clutter live beside the 500
+    let mut tr2 = Tracker::new(TrackerConfig::default());
+    for k in 0..8 {
+        let p = scan_plots(k, &mut rng);
+        tr2.step(&p, &own);
     }
     let next = scan_plots(8, &mut rng);
     let mut g = c.benchmark_group("tracker");
     g.sample_size(20);
     g.bench_function("scan_500_tracks_5000_plots", |b| {
         b.iter_batched_ref(|| tr.clone(), |t| black_box(t.step(&next, &own)), BatchSize::LargeInput)
+    });
+    g.bench_function("scan_500_tracks_5000_plots_in_steady_clutter", |b| {
+        b.iter_batched_ref(|| tr2.clone(), |t| black_box(t.step(&next, &own)), BatchSize::LargeInput)
     });
     g.finish();
 }
