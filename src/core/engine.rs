@@ -247,12 +247,20 @@ impl Engine {
     }
 
     fn radar_spoke(&mut self, spoke: &crate::core::sensors::Spoke) {
+        // a spoke that cannot be placed (no azimuth resolution, no samples, no range) is ignored
+        if spoke.spokes_per_rev == 0 || spoke.samples.is_empty() || !(spoke.range_m > 0.0) {
+            return;
+        }
         let Some(own) = self.own_motion() else { return };
-        let Some(bearing) = spoke.bearing_deg().or_else(|| {
-            self.own
-                .heading_deg
-                .map(|h| crate::core::geo::wrap_360(h + spoke.angle_rel_bow as f64 * 360.0 / spoke.spokes_per_rev as f64))
-        }) else {
+        let Some(bearing) = spoke
+            .bearing_deg()
+            .or_else(|| {
+                self.own
+                    .heading_deg
+                    .map(|h| crate::core::geo::wrap_360(h + spoke.angle_rel_bow as f64 * 360.0 / spoke.spokes_per_rev as f64))
+            })
+            .filter(|b| b.is_finite())
+        else {
             return;
         };
         self.extractor.push_spoke(
@@ -573,5 +581,27 @@ mod tests {
             line: hdt("HE", 91.0),
         });
         assert_eq!(e.picture().own_ship.heading_deg, Some(91.0));
+        // broken spokes are ignored, not a panic
+        for (spr, n, range) in [(0u16, 1024usize, 1000.0f32), (2048, 0, 1000.0), (2048, 16, 0.0), (2048, 16, f32::NAN)] {
+            let s = crate::core::sensors::Spoke {
+                time: t0.plus_seconds(7.5),
+                spokes_per_rev: spr,
+                angle_rel_bow: 3,
+                heading_deg: Some(f32::NAN),
+                range_m: range,
+                samples: vec![200; n],
+            };
+            e.handle(&SensorEvent::Radar(s));
+        }
+        let nan_heading = crate::core::sensors::Spoke {
+            time: t0.plus_seconds(7.6),
+            spokes_per_rev: 2048,
+            angle_rel_bow: 3,
+            heading_deg: Some(f32::NAN),
+            range_m: 1000.0,
+            samples: vec![200; 64],
+        };
+        e.handle(&SensorEvent::Radar(nan_heading));
+        assert_eq!(e.picture().input.spokes, 5);
     }
 }
