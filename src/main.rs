@@ -218,30 +218,14 @@ fn relpos(
         eprintln!("plot written to {}", path.display());
     }
     if let Some(path) = targets {
-        let file = path.display().to_string();
-        let bytes = std::fs::read(path).with_context(|| format!("{file}: cannot read"))?;
-        let lines = lookout::core::csvutil::LineIndex::new(&bytes);
-        let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(bytes.as_slice());
-        let headers = rdr.headers().with_context(|| format!("{file}:1: cannot read the header"))?.clone();
-        let col = |name: &str| {
-            headers
-                .iter()
-                .position(|h| h == name)
-                .ok_or_else(|| anyhow::anyhow!("{file}:1: no column '{name}' (expected own_lat,own_lon,lat,lon)"))
-        };
-        let cols = [col("own_lat")?, col("own_lon")?, col("lat")?, col("lon")?];
+        let (table, cols) = lookout::core::csvutil::read_table(path, &["own_lat", "own_lon", "lat", "lon"])?;
+        let file = &table.file;
         println!("own_lat,own_lon,lat,lon,range_m,bearing_deg,code,decoded_range_m,decoded_bearing_deg,decoded_lat,decoded_lon,error_m");
-        for rec in rdr.records() {
-            let rec = rec.with_context(|| format!("{file}: malformed row"))?;
-            let line = lines.line_of_record(&rec);
+        for row in &table.rows {
+            let line = row.0;
             let mut v = [0.0f64; 4];
-            for (i, (&c, name)) in cols.iter().zip(["own_lat", "own_lon", "lat", "lon"]).enumerate() {
-                let s = rec.get(c).unwrap_or("");
-                v[i] = s
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| anyhow::anyhow!("{file}:{line}: {name} '{s}' is not a number"))?;
+            for (x, &c) in v.iter_mut().zip(&cols) {
+                *x = table.num(row, c)?;
             }
             let (own, tgt) = (LatLon::new(v[0], v[1]), LatLon::new(v[2], v[3]));
             if !own.is_valid() || !tgt.is_valid() {

@@ -14,7 +14,7 @@ use super::view::ChartView;
 use crate::core::alerts::{AlertState, Priority};
 use crate::core::ata::TrackStatus;
 use crate::core::engine::{Picture, Target};
-use crate::core::geo::{EastNorth, KN_MS, NM_M};
+use crate::core::geo::{EastNorth, NM_M};
 use crate::core::relpos::RelPosFormat;
 use crate::core::sensors::Command;
 use egui::{Align2, Color32, FontId, Painter, Pos2, Shape, Stroke, vec2};
@@ -96,13 +96,13 @@ pub fn draw_targets(
         }
         painter.text(c + vec2(9.0, 6.0), Align2::LEFT_TOP, format!("{}", tr.id), FontId::monospace(11.0), colour);
         if s.relpos_view {
-            draw_relpos_cell(painter, v, own, t, pal);
+            draw_relpos_cell(painter, v, own, t);
         }
     }
 }
 
 /// The decoded position of a target in the nearby-ships message and its quantisation cell.
-fn draw_relpos_cell(painter: &Painter, v: &ChartView, own: EastNorth, t: &Target, pal: &Palette) {
+fn draw_relpos_cell(painter: &Painter, v: &ChartView, own: EastNorth, t: &Target) {
     let f = crate::core::relpos::message::default_format();
     let rel = t.track.position - own;
     let colour = Color32::from_rgb(150, 40, 170);
@@ -135,7 +135,6 @@ fn draw_relpos_cell(painter: &Painter, v: &ChartView, own: EastNorth, t: &Target
         colour,
         Stroke::NONE,
     ));
-    let _ = pal;
 }
 
 /// The range interval decoded to level `r`: halfway to the neighbouring levels.
@@ -270,5 +269,4 @@ pub fn target_list_ui(ui: &mut egui::Ui, pic: &Picture, s: &mut TargetSettings, 
         }
     });
     ui.label(format!("plots last scan: {} · scans: {}", pic.targets.plots_last_scan, pic.targets.scans));
-    let _ = KN_MS;
 }

@@ -11,71 +11,13 @@
 //! A missing column or a malformed number is a [`TrackCsvError`] naming the file, line and field.
 
 use super::{OwnMotion, Plot, Tracker, TrackerConfig};
-use crate::core::csvutil::LineIndex;
+use crate::core::csvutil::{CsvError, read_table};
 use crate::core::geo::{EastNorth, NM_M};
 use crate::core::sensors::UtcTime;
 use std::path::Path;
-use thiserror::Error;
 
-#[derive(Debug, Error)]
-pub enum TrackCsvError {
-    #[error("{file}: cannot read: {source}")]
-    Io { file: String, source: std::io::Error },
-    #[error("{file}:{line}: {what}")]
-    Bad { file: String, line: u64, what: String },
-}
-
-struct Table {
-    file: String,
-    rows: Vec<(u64, Vec<String>)>,
-    header: Vec<String>,
-}
-
-fn read_table(path: &Path, required: &[&str]) -> Result<(Table, Vec<usize>), TrackCsvError> {
-    let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| TrackCsvError::Io { file: file.clone(), source })?;
-    let lines = LineIndex::new(&bytes);
-    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(bytes.as_slice());
-    let header: Vec<String> = rdr
-        .headers()
-        .map_err(|e| TrackCsvError::Bad {
-            file: file.clone(),
-            line: 1,
-            what: e.to_string(),
-        })?
-        .iter()
-        .map(str::to_string)
-        .collect();
-    let mut cols = Vec::new();
-    for r in required {
-        cols.push(header.iter().position(|h| h == r).ok_or_else(|| TrackCsvError::Bad {
-            file: file.clone(),
-            line: 1,
-            what: format!("no column '{r}' (expected {})", required.join(",")),
-        })?);
-    }
-    let mut rows = Vec::new();
-    for rec in rdr.records() {
-        let rec = rec.map_err(|e| TrackCsvError::Bad {
-            file: file.clone(),
-            line: e.position().map(|p| lines.line_of(p.byte())).unwrap_or(0),
-            what: e.to_string(),
-        })?;
-        rows.push((lines.line_of_record(&rec), rec.iter().map(str::to_string).collect()));
-    }
-    Ok((Table { file, rows, header }, cols))
-}
-
-impl Table {
-    fn num(&self, row: &(u64, Vec<String>), col: usize) -> Result<f64, TrackCsvError> {
-        let s = row.1.get(col).map(String::as_str).unwrap_or("");
-        s.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| TrackCsvError::Bad {
-            file: self.file.clone(),
-            line: row.0,
-            what: format!("{} '{s}' is not a number", self.header[col]),
-        })
-    }
-}
+/// Errors of the track files (the shared CSV table error).
+pub type TrackCsvError = CsvError;
 
 /// Own ship samples, sorted by time.
 #[derive(Debug, Clone, Default)]

@@ -384,13 +384,6 @@ impl Tracker {
         let range = rel.norm_m().max(1.0);
         let (vr, vc) = self.meas_var(range);
         let c = &self.config;
-        if t.hits < 2 {
-            // an input track: the target may be anywhere it can reach in one scan
-            let reach = c.max_speed_kn * KN_MS * c.scan_s;
-            let var_r = vr + reach * reach / 9.0;
-            let var_c = vc + reach * reach / 9.0;
-            return Gate::new(range, rel.bearing_deg(), var_r, var_c / (range * range), 0.0, c.scan_s, 0);
-        }
         let k = t.prediction_factor();
         let sigma_w2 = 0.5 * (vr + vc);
         Gate::new(
@@ -684,11 +677,7 @@ impl Tracker {
 
     /// Reports of every track at `t` (tentative, firm, and lost this scan).
     pub fn reports(&self, t: UtcTime, own: &OwnMotion) -> Vec<TrackReport> {
-        self.tracks
-            .iter()
-            .filter(|tr| tr.hits >= 2 || tr.status != TrackStatus::Tentative)
-            .map(|tr| tr.report(t, own))
-            .collect()
+        self.tracks.iter().map(|tr| tr.report(t, own)).collect()
     }
 }
 

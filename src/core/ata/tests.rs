@@ -225,8 +225,7 @@ pub fn ospa(truth: &[EastNorth], est: &[EastNorth], c: f64) -> f64 {
     if m == 0 || n == 0 {
         return c;
     }
-    let (rows, cols, flip) = if m <= n { (truth, est, false) } else { (est, truth, true) };
-    let _ = flip;
+    let (rows, cols) = if m <= n { (truth, est) } else { (est, truth) };
     let cost: Vec<Vec<f64>> = rows.iter().map(|a| cols.iter().map(|b| (*a - *b).norm_m().min(c)).collect()).collect();
     let asg = hungarian(&cost);
     let sum: f64 = asg.iter().enumerate().map(|(i, j)| j.map(|j| cost[i][j]).unwrap_or(c)).sum();

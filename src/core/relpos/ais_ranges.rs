@@ -13,15 +13,9 @@ use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane, distance_m};
 use crate::core::sensors::UtcTime;
 use std::collections::BTreeMap;
 use std::path::Path;
-use thiserror::Error;
 
-#[derive(Debug, Error)]
-pub enum AisCsvError {
-    #[error("{file}: cannot read: {source}")]
-    Io { file: String, source: std::io::Error },
-    #[error("{file}:{line}: {what}")]
-    Bad { file: String, line: u64, what: String },
-}
+/// Errors that stop reading an AIS file (the shared CSV table error).
+pub type AisCsvError = crate::core::csvutil::CsvError;
 
 /// Faster than any ship: a report implying this speed from both its neighbours is a bad fix.
 pub const MAX_PLAUSIBLE_KN: f64 = 60.0;
@@ -45,60 +39,19 @@ pub struct AisTracks {
 }
 
 pub fn read_ais_csv(path: &Path) -> Result<AisTracks, AisCsvError> {
-    let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| AisCsvError::Io { file: file.clone(), source })?;
-    let lines = crate::core::csvutil::LineIndex::new(&bytes);
-    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(bytes.as_slice());
-    let headers = rdr
-        .headers()
-        .map_err(|e| AisCsvError::Bad {
-            file: file.clone(),
-            line: 1,
-            what: e.to_string(),
-        })?
-        .clone();
-    let col = |name: &str| {
-        headers.iter().position(|h| h == name).ok_or_else(|| AisCsvError::Bad {
-            file: file.clone(),
-            line: 1,
-            what: format!("no column '{name}' (have: {})", headers.iter().collect::<Vec<_>>().join(", ")),
-        })
-    };
-    let (ct, cm, cla, clo, cc, cs) = (
-        col("Time")?,
-        col("MMSI")?,
-        col("Latitude_degrees")?,
-        col("Longitude_degrees")?,
-        col("COG_degrees")?,
-        col("SOG_knots")?,
-    );
+    let (table, c) = crate::core::csvutil::read_table(path, &["Time", "MMSI", "Latitude_degrees", "Longitude_degrees", "COG_degrees", "SOG_knots"])?;
+    let file = table.file.clone();
     let mut out = AisTracks::default();
-    for rec in rdr.records() {
-        let rec = match rec {
-            Ok(r) => r,
-            Err(e) => {
-                let line = e.position().map(|p| lines.line_of(p.byte())).unwrap_or(0);
-                out.skipped.push(format!("{file}:{line}: {e}"));
-                continue;
-            }
-        };
-        let line = lines.line_of_record(&rec);
-        let field = |i: usize, name: &str| -> Result<f64, String> {
-            let s = rec.get(i).unwrap_or("");
-            s.parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| format!("{file}:{line}: {name} '{s}' is not a number"))
-        };
+    for row in &table.rows {
+        let line = row.0;
+        let field = |i: usize| row.1.get(c[i]).map(String::as_str).unwrap_or("");
         let parsed = (|| -> Result<AisReport, String> {
-            let ts = rec.get(ct).unwrap_or("");
-            let time = UtcTime::parse_iso(ts).ok_or_else(|| format!("{file}:{line}: Time '{ts}' is not a date and time"))?;
-            let mmsi = rec
-                .get(cm)
-                .unwrap_or("")
+            let time = UtcTime::parse_iso(field(0)).ok_or_else(|| format!("{file}:{line}: Time '{}' is not a date and time", field(0)))?;
+            let mmsi = field(1)
                 .parse::<u32>()
-                .map_err(|_| format!("{file}:{line}: MMSI '{}' is not a number", rec.get(cm).unwrap_or("")))?;
-            let position = LatLon::new(field(cla, "Latitude_degrees")?, field(clo, "Longitude_degrees")?);
+                .map_err(|_| format!("{file}:{line}: MMSI '{}' is not a number", field(1)))?;
+            let num = |i: usize| table.num(row, c[i]).map_err(|e| e.to_string());
+            let position = LatLon::new(num(2)?, num(3)?);
             if !position.is_valid() {
                 return Err(format!(
                     "{file}:{line}: position lat {} lon {} is out of range",
@@ -110,8 +63,8 @@ pub fn read_ais_csv(path: &Path) -> Result<AisTracks, AisCsvError> {
                 time,
                 mmsi,
                 position,
-                cog_deg: field(cc, "COG_degrees")?,
-                sog_kn: field(cs, "SOG_knots")?,
+                cog_deg: num(4)?,
+                sog_kn: num(5)?,
             })
         })();
         match parsed {
@@ -226,11 +179,16 @@ mod tests {
     fn broken_rows_are_reported_not_fatal() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("a.csv");
-        std::fs::write(&p, "Time,MMSI,Latitude_degrees,Longitude_degrees,COG_degrees,SOG_knots\n2016-01-12 13:02:11,1,50.7,-1.1,10,5\nnot a time,2,50.7,-1.1,10,5\n2016-01-12 13:02:12,3,50.7,west,10,5\n").unwrap();
+        std::fs::write(&p, "Time,MMSI,Latitude_degrees,Longitude_degrees,COG_degrees,SOG_knots\n2016-01-12 13:02:11,1,50.7,-1.1,10,5\nnot a time,2,50.7,-1.1,10,5\n2016-01-12 13:02:12,3,50.7,west,10,5\n2016-01-12 13:02:13,4,50.7\n").unwrap();
         let t = read_ais_csv(&p).unwrap();
         assert_eq!(t.reports.len(), 1);
         assert!(t.skipped[0].contains("a.csv:3: Time 'not a time'"), "{:?}", t.skipped);
         assert!(t.skipped[1].contains("a.csv:4: Longitude_degrees 'west' is not a number"), "{:?}", t.skipped);
+        assert!(
+            t.skipped[2].contains("a.csv:5: Longitude_degrees '' is not a number"),
+            "a short row is skipped too: {:?}",
+            t.skipped
+        );
         std::fs::write(&p, "time,mmsi\n").unwrap();
         assert!(read_ais_csv(&p).unwrap_err().to_string().contains("no column 'Time'"));
     }

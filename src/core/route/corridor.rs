@@ -118,10 +118,8 @@ impl Corridor {
             .enumerate()
             .map(|(i, l)| {
                 let o = l.offset(p, i + 1);
-                let (len, _) = l.len_dir();
                 let t = o.along.clamp(0.0, 1.0);
                 let foot = l.from + (l.to - l.from) * t;
-                let _ = len;
                 ((p - foot).norm_m(), o)
             })
             .min_by(|a, b| a.0.total_cmp(&b.0))
