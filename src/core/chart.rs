@@ -281,6 +281,95 @@ impl LandMask {
     }
 }
 
+/// Distance to the nearest land, from a [`LandMask`], for choosing the look-ahead horizon.
+///
+/// A chamfer (3-4) distance transform on a coarse copy of the mask: within 8 % of the true
+/// distance plus one cell, which is plenty to tell "near port" from "coastal" from "open sea".
+#[derive(Debug, Clone)]
+pub struct CoastDistance {
+    plane: LocalPlane,
+    min: EastNorth,
+    cell_m: f64,
+    width: usize,
+    height: usize,
+    dist_m: Vec<f32>,
+}
+
+impl CoastDistance {
+    pub fn new(mask: &LandMask, plane: LocalPlane, cell_m: f64) -> Self {
+        let k = (cell_m / mask.cell_m).round().max(1.0) as usize;
+        let cell_m = k as f64 * mask.cell_m;
+        let (width, height) = (mask.width.div_ceil(k), mask.height.div_ceil(k));
+        const FAR: f32 = 1e9;
+        let mut d = vec![FAR; width * height];
+        for y in 0..mask.height {
+            for x in 0..mask.width {
+                if mask.is_land_cell(x as f64, y as f64) {
+                    d[(y / k) * width + x / k] = 0.0;
+                }
+            }
+        }
+        let (a, b) = (cell_m as f32, (cell_m * std::f64::consts::SQRT_2) as f32);
+        let idx = |x: usize, y: usize| y * width + x;
+        for y in 0..height {
+            for x in 0..width {
+                let mut v = d[idx(x, y)];
+                if x > 0 {
+                    v = v.min(d[idx(x - 1, y)] + a);
+                }
+                if y > 0 {
+                    v = v.min(d[idx(x, y - 1)] + a);
+                    if x > 0 {
+                        v = v.min(d[idx(x - 1, y - 1)] + b);
+                    }
+                    if x + 1 < width {
+                        v = v.min(d[idx(x + 1, y - 1)] + b);
+                    }
+                }
+                d[idx(x, y)] = v;
+            }
+        }
+        for y in (0..height).rev() {
+            for x in (0..width).rev() {
+                let mut v = d[idx(x, y)];
+                if x + 1 < width {
+                    v = v.min(d[idx(x + 1, y)] + a);
+                }
+                if y + 1 < height {
+                    v = v.min(d[idx(x, y + 1)] + a);
+                    if x + 1 < width {
+                        v = v.min(d[idx(x + 1, y + 1)] + b);
+                    }
+                    if x > 0 {
+                        v = v.min(d[idx(x - 1, y + 1)] + b);
+                    }
+                }
+                d[idx(x, y)] = v;
+            }
+        }
+        CoastDistance {
+            plane,
+            min: mask.min,
+            cell_m,
+            width,
+            height,
+            dist_m: d,
+        }
+    }
+
+    /// Distance from `p` to the nearest land cell, metres. Outside the raster (which reaches
+    /// 20 km past the coastline's extent) the distance to the raster's edge is added.
+    pub fn distance_m(&self, p: LatLon) -> f64 {
+        let q = self.plane.to_local(p);
+        let fx = (q.east_m - self.min.east_m) / self.cell_m;
+        let fy = (q.north_m - self.min.north_m) / self.cell_m;
+        let cx = fx.floor().clamp(0.0, self.width as f64 - 1.0);
+        let cy = fy.floor().clamp(0.0, self.height as f64 - 1.0);
+        let outside = ((fx - cx - 0.5).abs() - 0.5).max(0.0).hypot(((fy - cy - 0.5).abs() - 0.5).max(0.0)) * self.cell_m;
+        self.dist_m[cy as usize * self.width + cx as usize] as f64 + outside
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -108,6 +108,8 @@ pub struct Sim {
     truth_log: Vec<TruthSample>,
     scratch: Vec<Reflector>,
     radar_on: bool,
+    /// The ground track held since a steering fault began.
+    fault_track_deg: Option<f64>,
 }
 
 impl Sim {
@@ -116,7 +118,7 @@ impl Sim {
         let p0 = plane.to_local(sc.route.waypoints[0].position);
         let p1 = plane.to_local(sc.route.waypoints[1].position);
         let heading = (p1 - p0).bearing_deg();
-        let speed = sc.leg_speed_ms[1];
+        let speed = (sc.leg_speed_ms[1] * sc.own_ship.speed_factor).min(sc.own_ship.max_speed_kn * KN_MS);
         let current = EastNorth::from_polar(sc.current.drift_kn * KN_MS, sc.current.set_deg);
         let own = OwnShipTruth {
             position: p0,
@@ -187,6 +189,7 @@ impl Sim {
             truth_log: Vec::new(),
             scratch: Vec::new(),
             radar_on: true,
+            fault_track_deg: None,
         };
         sim.roll_fluctuation(0);
         sim
@@ -391,7 +394,7 @@ impl Sim {
         let plane = &self.sc.plane;
         let wps = &self.sc.route.waypoints;
         let current = EastNorth::from_polar(self.sc.current.drift_kn * KN_MS, self.sc.current.set_deg);
-        let mut wanted_speed = self.sc.leg_speed_ms[self.leg];
+        let mut wanted_speed = (self.sc.leg_speed_ms[self.leg] * spec.speed_factor).min(spec.max_speed_kn * KN_MS);
         let a = plane.to_local(wps[self.leg - 1].position);
         let b = plane.to_local(wps[self.leg].position);
         let leg_vec = b - a;
@@ -399,12 +402,19 @@ impl Sim {
         let u = leg_vec * (1.0 / leg_len);
         let r = self.own.position - a;
         let along = r.east_m * u.east_m + r.north_m * u.north_m;
-        let xtd = r.east_m * u.north_m - r.north_m * u.east_m;
+        let xtd = r.east_m * u.north_m - r.north_m * u.east_m - spec.track_offset_m;
         let to_go = leg_len - along;
         let last = self.leg + 1 == wps.len();
+        if let Some(fault) = spec.steering_fault {
+            if self.fault_track_deg.is_none() && self.tick_time.seconds_since(self.sc.start) >= fault.at_min * 60.0 {
+                self.fault_track_deg = Some(wrap_360(leg_vec.bearing_deg() + fault.course_offset_deg));
+            }
+        }
 
         // wheel-over: start the turn a turn-radius × tan(Δ/2) before the waypoint
-        if !last {
+        if self.fault_track_deg.is_some() {
+            // the faulty autopilot no longer follows the route
+        } else if !last {
             let c = plane.to_local(wps[self.leg + 1].position);
             let delta = wrap_180((c - b).bearing_deg() - leg_vec.bearing_deg()).abs().to_radians();
             let radius = self.own.speed_ms / (spec.max_turn_rate_deg_s * 0.7).to_radians();
@@ -428,7 +438,9 @@ impl Sim {
 
         // line-of-sight guidance on the ground track, allowing for the current
         let lookahead = (self.own.speed_ms * 60.0).max(300.0);
-        let track = wrap_360(leg_vec.bearing_deg() + (-xtd / lookahead).atan().to_degrees());
+        let track = self
+            .fault_track_deg
+            .unwrap_or_else(|| wrap_360(leg_vec.bearing_deg() + (-xtd / lookahead).atan().to_degrees()));
         let tu = EastNorth::from_polar(1.0, track);
         let c_perp = current.east_m * tu.north_m - current.north_m * tu.east_m;
         let crab = if self.own.speed_ms > 0.3 {

@@ -101,6 +101,29 @@ pub struct OwnShipSpec {
     pub max_accel_ms2: f64,
     #[serde(default = "d_max_speed")]
     pub max_speed_kn: f64,
+    /// The autopilot keeps this far off the planned track, metres, positive to starboard
+    /// (a ship that habitually keeps to one side of the fairway; the library's spread).
+    #[serde(default)]
+    pub track_offset_m: f64,
+    /// Speed over the scheduled speed (1.0: on schedule; 0.9: 10 % slow).
+    #[serde(default = "d_speed_factor")]
+    pub speed_factor: f64,
+    /// From this moment the autopilot holds a fixed ground track off the leg (a drifting ship).
+    #[serde(default)]
+    pub steering_fault: Option<SteeringFaultSpec>,
+}
+
+fn d_speed_factor() -> f64 {
+    1.0
+}
+
+/// A steering fault: from `at_min` the ship holds the leg's bearing plus `course_offset_deg` as
+/// its ground track and no longer follows the route.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SteeringFaultSpec {
+    pub at_min: f64,
+    pub course_offset_deg: f64,
 }
 
 /// A uniform tidal current.
@@ -318,6 +341,12 @@ impl Scenario {
         check("own_ship.max_turn_rate_deg_s", f.own_ship.max_turn_rate_deg_s, 0.01, 10.0)?;
         check("own_ship.max_accel_ms2", f.own_ship.max_accel_ms2, 0.001, 2.0)?;
         check("own_ship.max_speed_kn", f.own_ship.max_speed_kn, 1.0, 60.0)?;
+        check("own_ship.track_offset_m", f.own_ship.track_offset_m, -5000.0, 5000.0)?;
+        check("own_ship.speed_factor", f.own_ship.speed_factor, 0.2, 3.0)?;
+        if let Some(fault) = &f.own_ship.steering_fault {
+            check("own_ship.steering_fault.at_min", fault.at_min, 0.0, 24.0 * 60.0)?;
+            check("own_ship.steering_fault.course_offset_deg", fault.course_offset_deg, -180.0, 180.0)?;
+        }
         check("current.drift_kn", f.current.drift_kn, 0.0, 10.0)?;
         check("gnss.sigma_m", f.gnss.sigma_m, 0.0, 1000.0)?;
         check("gnss.correlation_s", f.gnss.correlation_s, 1.0, 1e5)?;

@@ -1,0 +1,502 @@
+//! Route monitoring: seed 000 Ph1, Steps A–D.
+//!
+//! Every position fix (1 Hz) goes through [`Monitor::step`]:
+//!
+//! - **Step A** — the three waypoints nearest the position; is the time between the smallest and
+//!   largest of their scheduled times (widened by `etaWindowBefore/After` where the route gives
+//!   them)? If not: "Check safe navigation (ETA)". Is the position inside the safe width (leg
+//!   rectangles with their own starboard/port XTD, waypoint circles)? If not: "Check route or GPS
+//!   position". Lookout also reports how early or late the ship is against the schedule at its
+//!   position along the route.
+//! - **Step B** — the area earlier voyages kept to at the same elapsed time ± 1 min
+//!   ([`history`]): the paper's quadrilateral, or Lookout's route band (the default, chosen by the
+//!   comparison in `tests`). Outside: "Check route or position".
+//! - **Step C** — look-ahead: the track predicted from COG/SOG, up to the horizon (5 min near
+//!   port, 15 coastal, 30 at sea, from the distance to the coast) and no further than the next
+//!   waypoint (the ship turns there), checked against the safe width; when it leaves, in how
+//!   many minutes. The predicted position at the next waypoint's ETA is reported too.
+//! - **Step D** — the messages, and through [`Monitor::raise_alerts`] the bridge alerts
+//!   ([`crate::core::alerts`]): safe width, history and look-ahead are warnings (repeated, then
+//!   escalated if nobody acknowledges), the ETA check a caution. All steps pass: "safe".
+//!
+//! The paper skips Steps B and C once a step has failed; Lookout evaluates all of them every fix
+//! (a few microseconds) so the record shows each result, and raises the look-ahead alert only
+//! while the ship is still inside the safe width (outside it, the safe-width alert already says
+//! more).
+
+pub mod history;
+pub mod route_index;
+
+use crate::core::alerts::{AlertManager, Category, Priority};
+use crate::core::chart::CoastDistance;
+use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane, NM_M};
+use crate::core::route::Route;
+use crate::core::sensors::UtcTime;
+pub use history::{HistoryAreas, HistoryLibrary, RouteBand};
+pub use route_index::{RouteIndex, RoutePosition};
+use serde::Serialize;
+use std::sync::Arc;
+
+/// Which historical area decides Step B.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+pub enum HistoryMethod {
+    /// Seed 000: the quadrant-farthest quadrilateral.
+    Quadrilateral,
+    /// Lookout: the box in route coordinates, widened by a margin.
+    #[default]
+    RouteBand,
+}
+
+/// The look-ahead horizon by sea area.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Horizons {
+    pub near_port_min: f64,
+    pub coastal_min: f64,
+    pub open_sea_min: f64,
+    /// Closer to the coast than this is "near port".
+    pub near_port_within_m: f64,
+    /// Closer than this (and not near port) is "coastal".
+    pub coastal_within_m: f64,
+}
+
+impl Default for Horizons {
+    fn default() -> Self {
+        Self {
+            near_port_min: 5.0,
+            coastal_min: 15.0,
+            open_sea_min: 30.0,
+            near_port_within_m: 0.5 * NM_M,
+            coastal_within_m: 12.0 * NM_M,
+        }
+    }
+}
+
+/// Settings of the monitor.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MonitorConfig {
+    /// Step B: positions within ± this of the same elapsed time.
+    pub history_window_s: f64,
+    pub history_method: HistoryMethod,
+    /// Margin around the route band, metres.
+    pub band_margin_m: f64,
+    pub horizons: Horizons,
+    /// A fixed horizon instead of the one chosen by sea area.
+    pub horizon_override_min: Option<f64>,
+    /// The look-ahead alert is raised once the prediction has left the corridor this long
+    /// (a turn briefly points the prediction off the new leg).
+    pub lookahead_persist_s: f64,
+}
+
+impl Default for MonitorConfig {
+    fn default() -> Self {
+        Self {
+            history_window_s: 60.0,
+            history_method: HistoryMethod::RouteBand,
+            band_margin_m: 60.0,
+            horizons: Horizons::default(),
+            horizon_override_min: None,
+            lookahead_persist_s: 20.0,
+        }
+    }
+}
+
+/// One position fix.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Fix {
+    pub time: UtcTime,
+    pub position: LatLon,
+    pub cog_deg: f64,
+    pub sog_kn: f64,
+}
+
+/// Message language.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+pub enum Language {
+    #[default]
+    English,
+    Korean,
+}
+
+/// A Step D message.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum Message {
+    /// Step A: outside the ETA window; the schedule offset where known (positive: late).
+    CheckEta { late_s: Option<f64> },
+    /// Step A: outside the safe width.
+    CheckRouteOrGps,
+    /// Step B: outside the area earlier voyages kept to.
+    CheckHistory,
+    /// Step C: predicted to leave the safe width.
+    PredictedToLeave { in_s: f64 },
+    /// All steps passed.
+    Safe,
+}
+
+impl Message {
+    pub fn text(&self, lang: Language) -> String {
+        let late = |s: f64| {
+            if s >= 0.0 {
+                (format!("{:.1} min late", s / 60.0), format!("{:.1}분 늦음", s / 60.0))
+            } else {
+                (format!("{:.1} min early", -s / 60.0), format!("{:.1}분 빠름", -s / 60.0))
+            }
+        };
+        match (self, lang) {
+            (Message::CheckEta { late_s: Some(s) }, Language::English) => format!("Check safe navigation (ETA): {}", late(*s).0),
+            (Message::CheckEta { late_s: None }, Language::English) => "Check safe navigation (ETA)".into(),
+            (Message::CheckEta { late_s: Some(s) }, Language::Korean) => format!("안전운항 확인 필요 (ETA): {}", late(*s).1),
+            (Message::CheckEta { late_s: None }, Language::Korean) => "안전운항 확인 필요 (ETA)".into(),
+            (Message::CheckRouteOrGps, Language::English) => "Check route or GPS position: outside the safe width".into(),
+            (Message::CheckRouteOrGps, Language::Korean) => "경로 또는 GPS 위치 확인이 필요합니다. (안전폭 이탈)".into(),
+            (Message::CheckHistory, Language::English) => "Check route or position: outside the area earlier voyages kept to".into(),
+            (Message::CheckHistory, Language::Korean) => "경로 또는 위치 확인이 필요합니다. (과거 항적 안전구역 이탈)".into(),
+            (Message::PredictedToLeave { in_s }, Language::English) => {
+                format!("Check route or position: predicted to leave the safe width in {:.1} min", in_s / 60.0)
+            }
+            (Message::PredictedToLeave { in_s }, Language::Korean) => {
+                format!("경로 또는 위치 확인이 필요합니다. ({:.1}분 후 안전폭 이탈 예상)", in_s / 60.0)
+            }
+            (Message::Safe, Language::English) => "Safe navigation".into(),
+            (Message::Safe, Language::Korean) => "안전 운항".into(),
+        }
+    }
+}
+
+/// Step A's schedule result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EtaCheck {
+    /// Inside the window of the three nearest waypoints; `None` when they have no schedule.
+    pub ok: Option<bool>,
+    pub window: Option<(UtcTime, UtcTime)>,
+    /// Now minus the planned time at the ship's position along the route (positive: late).
+    pub schedule_offset_s: Option<f64>,
+}
+
+/// Step B's result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HistoryCheck {
+    /// Inside the area of the configured method.
+    pub in_area: bool,
+    pub in_quadrilateral: bool,
+    pub in_band: Option<bool>,
+    pub areas: HistoryAreas,
+}
+
+/// Sea area, for the horizon.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum SeaArea {
+    NearPort,
+    Coastal,
+    OpenSea,
+    /// The navigator set the horizon.
+    Set,
+}
+
+/// Step C's result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Lookahead {
+    pub area: SeaArea,
+    pub horizon_s: f64,
+    /// How far ahead the track was checked (the horizon, or less where the next waypoint is nearer).
+    pub checked_s: f64,
+    pub predicted_at_horizon: LatLon,
+    pub predicted_at_next_eta: Option<LatLon>,
+    /// The predicted track leaves the safe width this long from now.
+    pub leaves_in_s: Option<f64>,
+    pub ok: bool,
+}
+
+/// safe | check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Status {
+    Safe,
+    Check,
+}
+
+impl Status {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Safe => "safe",
+            Status::Check => "check",
+        }
+    }
+}
+
+/// Everything one step found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepResult {
+    pub fix: Fix,
+    /// Seconds since the voyage's first fix.
+    pub elapsed_s: f64,
+    /// Indices into the route's waypoints, nearest first.
+    pub nearest_waypoints: Vec<usize>,
+    pub route: Option<RoutePosition>,
+    pub in_safe_width: bool,
+    pub eta: EtaCheck,
+    pub history: Option<HistoryCheck>,
+    pub lookahead: Lookahead,
+    pub status: Status,
+    pub messages: Vec<Message>,
+}
+
+impl StepResult {
+    /// The messages joined, for one line of a report.
+    pub fn message_text(&self, lang: Language) -> String {
+        self.messages.iter().map(|m| m.text(lang)).collect::<Vec<_>>().join("; ")
+    }
+}
+
+/// The route monitor.
+#[derive(Debug, Clone)]
+pub struct Monitor {
+    pub config: MonitorConfig,
+    route: Arc<Route>,
+    index: Arc<RouteIndex>,
+    history: Option<Arc<HistoryLibrary>>,
+    coast: Option<Arc<CoastDistance>>,
+    departure: Option<UtcTime>,
+    lookahead_since: Option<UtcTime>,
+}
+
+/// Alert keys raised by the monitor.
+pub const ALERT_KEYS: [&str; 4] = ["route:safe_width", "route:history", "route:lookahead", "route:eta"];
+
+impl Monitor {
+    pub fn new(route: Arc<Route>, config: MonitorConfig) -> Self {
+        let index = Arc::new(RouteIndex::new(&route));
+        Monitor {
+            config,
+            route,
+            index,
+            history: None,
+            coast: None,
+            departure: None,
+            lookahead_since: None,
+        }
+    }
+
+    /// Uses a library of earlier voyages for Step B (its route coordinates are computed here).
+    pub fn with_history(mut self, mut library: HistoryLibrary) -> Self {
+        library.attach_route(&self.index);
+        self.history = Some(Arc::new(library));
+        self
+    }
+
+    pub fn with_coast(mut self, coast: Arc<CoastDistance>) -> Self {
+        self.coast = Some(coast);
+        self
+    }
+
+    pub fn route(&self) -> &Arc<Route> {
+        &self.route
+    }
+
+    pub fn index(&self) -> &RouteIndex {
+        &self.index
+    }
+
+    pub fn has_history(&self) -> bool {
+        self.history.is_some()
+    }
+
+    /// Sets the voyage's departure (elapsed time for Step B counts from it); by default the
+    /// first fix.
+    pub fn set_departure(&mut self, t: UtcTime) {
+        self.departure = Some(t);
+    }
+
+    /// The navigator restarts detection (seed 000 Ph1-StepD ②): the persistence timers start
+    /// again. The caller acknowledges the route alerts.
+    pub fn restart(&mut self) {
+        self.lookahead_since = None;
+    }
+
+    fn horizon(&self, p: LatLon) -> (SeaArea, f64) {
+        let h = &self.config.horizons;
+        if let Some(m) = self.config.horizon_override_min {
+            return (SeaArea::Set, m * 60.0);
+        }
+        let d = self.coast.as_ref().map_or(f64::INFINITY, |c| c.distance_m(p));
+        if d < h.near_port_within_m {
+            (SeaArea::NearPort, h.near_port_min * 60.0)
+        } else if d < h.coastal_within_m || self.coast.is_none() {
+            // without a chart the distance to the coast is unknown: coastal is the middle choice
+            (SeaArea::Coastal, h.coastal_min * 60.0)
+        } else {
+            (SeaArea::OpenSea, h.open_sea_min * 60.0)
+        }
+    }
+
+    fn eta_check(&self, now: UtcTime, nearest: &[usize], rp: Option<&RoutePosition>) -> EtaCheck {
+        let wps = &self.route.waypoints;
+        let mut window: Option<(UtcTime, UtcTime)> = None;
+        for &i in nearest {
+            let w = &wps[i];
+            let Some(t) = w.scheduled_time() else { continue };
+            let lo = t.plus_seconds(-w.eta_window_before_s.unwrap_or(0.0));
+            let hi = t.plus_seconds(w.eta_window_after_s.unwrap_or(0.0));
+            window = Some(match window {
+                None => (lo, hi),
+                Some((a, b)) => (a.min(lo), b.max(hi)),
+            });
+        }
+        let schedule_offset_s = rp.and_then(|rp| {
+            let (a, b) = (wps[rp.leg - 1].scheduled_time()?, wps[rp.leg].scheduled_time()?);
+            let planned = a.plus_seconds(b.seconds_since(a) * rp.leg_fraction);
+            Some(now.seconds_since(planned))
+        });
+        EtaCheck {
+            ok: window.map(|(a, b)| a <= now && now <= b),
+            window,
+            schedule_offset_s,
+        }
+    }
+
+    /// One monitor step for a fix.
+    pub fn step(&mut self, fix: Fix) -> StepResult {
+        let departure = *self.departure.get_or_insert(fix.time);
+        let elapsed_s = fix.time.seconds_since(departure);
+        let p = fix.position;
+        let index = self.index.clone();
+
+        // Step A
+        let nearest = index.nearest_waypoints(p, 3);
+        let rp = index.position(p);
+        let in_safe_width = index.contains_near(p, &nearest) || index.contains(p);
+        let eta = self.eta_check(fix.time, &nearest, rp.as_ref());
+
+        // Step B
+        let history = self.history.as_ref().and_then(|lib| {
+            let areas = lib.areas_at(elapsed_s, self.config.history_window_s, self.config.band_margin_m)?;
+            let in_quadrilateral = areas.in_quadrilateral(p);
+            let in_band = match (&areas.band, &rp) {
+                (Some(b), Some(rp)) => Some(b.contains(rp.along_m, rp.xtd_m)),
+                _ => None,
+            };
+            let in_area = match self.config.history_method {
+                HistoryMethod::Quadrilateral => in_quadrilateral,
+                HistoryMethod::RouteBand => in_band.unwrap_or(in_quadrilateral),
+            };
+            Some(HistoryCheck {
+                in_area,
+                in_quadrilateral,
+                in_band,
+                areas,
+            })
+        });
+
+        // Step C
+        let (area, horizon_s) = self.horizon(p);
+        let speed_ms = fix.sog_kn.max(0.0) * KN_MS;
+        let plane = LocalPlane::new(p);
+        let ahead = |t: f64| plane.to_latlon(EastNorth::from_polar(speed_ms * t, fix.cog_deg));
+        let next_wp = rp.map(|r| r.leg);
+        // no further than the point of the predicted track nearest the next waypoint
+        let to_next_s = next_wp.and_then(|i| {
+            let w = plane.to_local(self.route.waypoints[i].position);
+            let u = EastNorth::from_polar(1.0, fix.cog_deg);
+            let along = w.east_m * u.east_m + w.north_m * u.north_m;
+            (speed_ms > 0.1).then(|| (along / speed_ms).max(0.0))
+        });
+        let checked_s = to_next_s.map_or(horizon_s, |t| t.min(horizon_s));
+        let leaves_in_s = if speed_ms > 0.1 && checked_s > 0.0 {
+            index.first_exit(p, ahead(checked_s)).map(|f| f * checked_s)
+        } else if in_safe_width {
+            None
+        } else {
+            Some(0.0)
+        };
+        let predicted_at_next_eta = next_wp
+            .and_then(|i| self.route.waypoints[i].eta)
+            .map(|eta| eta.seconds_since(fix.time))
+            .filter(|&t| t > 0.0 && t <= 2.0 * 3600.0)
+            .map(ahead);
+        let lookahead = Lookahead {
+            area,
+            horizon_s,
+            checked_s,
+            predicted_at_horizon: ahead(horizon_s),
+            predicted_at_next_eta,
+            leaves_in_s,
+            ok: leaves_in_s.is_none(),
+        };
+
+        // Step D
+        let mut messages = Vec::new();
+        if eta.ok == Some(false) {
+            messages.push(Message::CheckEta { late_s: eta.schedule_offset_s });
+        }
+        if !in_safe_width {
+            messages.push(Message::CheckRouteOrGps);
+        }
+        if history.as_ref().is_some_and(|h| !h.in_area) {
+            messages.push(Message::CheckHistory);
+        }
+        if let (true, Some(s)) = (in_safe_width, leaves_in_s) {
+            messages.push(Message::PredictedToLeave { in_s: s });
+        }
+        let status = if messages.is_empty() {
+            messages.push(Message::Safe);
+            Status::Safe
+        } else {
+            Status::Check
+        };
+        if lookahead.ok || !in_safe_width {
+            self.lookahead_since = None;
+        } else if self.lookahead_since.is_none() {
+            self.lookahead_since = Some(fix.time);
+        }
+        StepResult {
+            fix,
+            elapsed_s,
+            nearest_waypoints: nearest,
+            route: rp,
+            in_safe_width,
+            eta,
+            history,
+            lookahead,
+            status,
+            messages,
+        }
+    }
+
+    /// Step D: reports each condition to the bridge alert manager.
+    pub fn raise_alerts(&self, r: &StepResult, alerts: &mut AlertManager, lang: Language) {
+        let now = r.fix.time;
+        let text_of = |want: fn(&Message) -> bool| r.messages.iter().find(|m| want(m)).map(|m| m.text(lang)).unwrap_or_default();
+        let lookahead_due = self.lookahead_since.is_some_and(|t| now.seconds_since(t) >= self.config.lookahead_persist_s);
+        let conditions = [
+            (
+                "route:safe_width",
+                Priority::Warning,
+                !r.in_safe_width,
+                text_of(|m| matches!(m, Message::CheckRouteOrGps)),
+            ),
+            (
+                "route:history",
+                Priority::Warning,
+                r.history.as_ref().is_some_and(|h| !h.in_area),
+                text_of(|m| matches!(m, Message::CheckHistory)),
+            ),
+            (
+                "route:lookahead",
+                Priority::Warning,
+                lookahead_due,
+                text_of(|m| matches!(m, Message::PredictedToLeave { .. })),
+            ),
+            (
+                "route:eta",
+                Priority::Caution,
+                r.eta.ok == Some(false),
+                text_of(|m| matches!(m, Message::CheckEta { .. })),
+            ),
+        ];
+        for (key, priority, active, text) in conditions {
+            alerts.condition(key, priority, Category::B, &text, active, now);
+        }
+        alerts.tick(now);
+    }
+}
+
+#[cfg(test)]
+mod tests;
