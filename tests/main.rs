@@ -6,6 +6,7 @@
 
 mod cli;
 mod layering;
+mod monitor;
 mod route_land;
 mod ui;
 mod util;

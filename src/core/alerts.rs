@@ -123,28 +123,79 @@ impl Default for AlertTiming {
     }
 }
 
+/// One change of an alert, for the voyage record.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AlertEvent {
+    /// Increases by one per event over the manager's life.
+    pub seq: u64,
+    pub time: UtcTime,
+    pub key: String,
+    pub priority: Priority,
+    pub state: AlertState,
+    /// `raised`, `silenced`, `acknowledged`, `rectified`, `normal`, `transferred`,
+    /// `silence ended`, `repeated`, `escalated`, `reactivated`.
+    pub what: &'static str,
+    pub text: String,
+}
+
+/// Events kept for a recorder to collect; older ones are dropped (the recorder collects every
+/// second, so this only bounds memory when nothing records).
+pub const ALERT_LOG_LEN: usize = 10_000;
+
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
 pub struct AlertManager {
     pub timing: AlertTiming,
     alerts: BTreeMap<String, Alert>,
-    /// Alerts that went back to normal, for the voyage report.
+    /// Alerts that went back to normal, for the voyage report (the latest [`ALERT_LOG_LEN`]).
     pub closed: Vec<Alert>,
+    log: std::collections::VecDeque<AlertEvent>,
+    next_seq: u64,
+}
+
+fn log_event(log: &mut std::collections::VecDeque<AlertEvent>, seq: &mut u64, a: &Alert, what: &'static str, now: UtcTime) {
+    if log.len() >= ALERT_LOG_LEN {
+        log.pop_front();
+    }
+    log.push_back(AlertEvent {
+        seq: *seq,
+        time: now,
+        key: a.key.clone(),
+        priority: a.priority,
+        state: a.state,
+        what,
+        text: a.text.clone(),
+    });
+    *seq += 1;
 }
 
 impl AlertManager {
-    fn set(a: &mut Alert, s: AlertState, now: UtcTime) {
+    fn set(a: &mut Alert, s: AlertState, now: UtcTime, log: &mut std::collections::VecDeque<AlertEvent>, seq: &mut u64, what: &'static str) {
         if a.state != s {
             a.state = s;
             a.since = now;
             a.history.push((now, s));
+            log_event(log, seq, a, what, now);
         }
     }
 
     fn close(&mut self, key: &str, now: UtcTime) {
         if let Some(mut a) = self.alerts.remove(key) {
-            Self::set(&mut a, AlertState::Normal, now);
+            Self::set(&mut a, AlertState::Normal, now, &mut self.log, &mut self.next_seq, "normal");
+            if self.closed.len() >= ALERT_LOG_LEN {
+                self.closed.remove(0);
+            }
             self.closed.push(a);
         }
+    }
+
+    /// Events with `seq >= from`, oldest first.
+    pub fn events_since(&self, from: u64) -> impl Iterator<Item = &AlertEvent> {
+        self.log.iter().filter(move |e| e.seq >= from)
+    }
+
+    /// The sequence number the next event will get.
+    pub fn next_seq(&self) -> u64 {
+        self.next_seq
     }
 
     /// Reports whether the condition behind `key` holds now.
@@ -152,32 +203,31 @@ impl AlertManager {
         match (self.alerts.get_mut(key), active) {
             (None, true) => {
                 let state = AlertState::ActiveUnacknowledged;
-                self.alerts.insert(
-                    key.to_string(),
-                    Alert {
-                        key: key.into(),
-                        priority,
-                        category,
-                        text: text.into(),
-                        state,
-                        raised: now,
-                        since: now,
-                        repeats: 0,
-                        escalated: false,
-                        history: vec![(now, state)],
-                    },
-                );
+                let a = Alert {
+                    key: key.into(),
+                    priority,
+                    category,
+                    text: text.into(),
+                    state,
+                    raised: now,
+                    since: now,
+                    repeats: 0,
+                    escalated: false,
+                    history: vec![(now, state)],
+                };
+                log_event(&mut self.log, &mut self.next_seq, &a, "raised", now);
+                self.alerts.insert(key.to_string(), a);
             }
             (None, false) => {}
             (Some(a), true) => {
                 a.text = text.into();
                 if a.state == AlertState::RectifiedUnacknowledged {
-                    Self::set(a, AlertState::ActiveUnacknowledged, now);
+                    Self::set(a, AlertState::ActiveUnacknowledged, now, &mut self.log, &mut self.next_seq, "reactivated");
                 }
             }
             (Some(a), false) => match a.state {
                 AlertState::ActiveUnacknowledged | AlertState::ActiveSilenced if a.priority != Priority::Caution => {
-                    Self::set(a, AlertState::RectifiedUnacknowledged, now)
+                    Self::set(a, AlertState::RectifiedUnacknowledged, now, &mut self.log, &mut self.next_seq, "rectified")
                 }
                 AlertState::RectifiedUnacknowledged => {}
                 _ => self.close(key, now),
@@ -195,7 +245,7 @@ impl AlertManager {
         }
         match a.state {
             AlertState::ActiveUnacknowledged | AlertState::ActiveSilenced => {
-                Self::set(a, AlertState::ActiveAcknowledged, now);
+                Self::set(a, AlertState::ActiveAcknowledged, now, &mut self.log, &mut self.next_seq, "acknowledged");
                 Ok(())
             }
             AlertState::RectifiedUnacknowledged => {
@@ -216,7 +266,7 @@ impl AlertManager {
             (Priority::Caution, _) => Err(AlertError::Caution(key.into())),
             (Priority::EmergencyAlarm, _) => Err(AlertError::Emergency(key.into())),
             (_, AlertState::ActiveUnacknowledged) => {
-                Self::set(a, AlertState::ActiveSilenced, now);
+                Self::set(a, AlertState::ActiveSilenced, now, &mut self.log, &mut self.next_seq, "silenced");
                 Ok(())
             }
             (_, state) => Err(AlertError::NotNow {
@@ -235,7 +285,7 @@ impl AlertManager {
         }
         match a.state {
             AlertState::ActiveUnacknowledged | AlertState::ActiveSilenced => {
-                Self::set(a, AlertState::ActiveTransferred, now);
+                Self::set(a, AlertState::ActiveTransferred, now, &mut self.log, &mut self.next_seq, "transferred");
                 Ok(())
             }
             state => Err(AlertError::NotNow {
@@ -253,15 +303,21 @@ impl AlertManager {
         for a in self.alerts.values_mut() {
             let age = now.seconds_since(a.since);
             match a.state {
-                AlertState::ActiveSilenced if age >= t.silence_s => Self::set(a, AlertState::ActiveUnacknowledged, now),
+                AlertState::ActiveSilenced if age >= t.silence_s => {
+                    Self::set(a, AlertState::ActiveUnacknowledged, now, &mut self.log, &mut self.next_seq, "silence ended")
+                }
                 AlertState::ActiveUnacknowledged if a.priority == Priority::Warning && age >= t.warning_repeat_s => {
                     a.repeats += 1;
                     a.since = now;
-                    if t.escalate_after_repeats > 0 && a.repeats >= t.escalate_after_repeats {
+                    let what = if t.escalate_after_repeats > 0 && a.repeats >= t.escalate_after_repeats {
                         a.priority = Priority::Alarm;
                         a.escalated = true;
-                    }
+                        "escalated"
+                    } else {
+                        "repeated"
+                    };
                     a.history.push((now, AlertState::ActiveUnacknowledged));
+                    log_event(&mut self.log, &mut self.next_seq, a, what, now);
                 }
                 _ => {}
             }

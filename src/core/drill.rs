@@ -7,6 +7,7 @@
 
 use crate::core::engine::Engine;
 use crate::core::geo::NM_M;
+use crate::core::monitor::{HistoryLibrary, Monitor, MonitorConfig};
 use crate::core::sensors::{Command, SensorEvent, UtcTime};
 use crate::core::sim::{Scenario, Sim};
 
@@ -19,7 +20,11 @@ pub struct Drill {
 
 impl Drill {
     pub fn new(sc: Scenario) -> Self {
-        let engine = Engine::new(sc.radar.spokes as usize, sc.radar.cells, sc.radar.range_nm * NM_M).with_chart(sc.plane, Some(sc.land.clone()));
+        let mut monitor = Monitor::new(sc.route.clone(), MonitorConfig::default()).with_coast(sc.coast_distance.clone());
+        monitor.set_departure(sc.start);
+        let engine = Engine::new(sc.radar.spokes as usize, sc.radar.cells, sc.radar.range_nm * NM_M)
+            .with_chart(sc.plane, Some(sc.land.clone()))
+            .with_monitor(monitor);
         let time = sc.start;
         Drill {
             sim: Sim::new(sc),
@@ -27,6 +32,14 @@ impl Drill {
             time,
             events: Vec::new(),
         }
+    }
+
+    /// Uses a library of earlier voyages for route monitoring (Step B).
+    pub fn with_history(mut self, library: HistoryLibrary) -> Self {
+        if let Some(m) = self.engine.monitor_mut() {
+            *m = m.clone().with_history(library);
+        }
+        self
     }
 
     pub fn scenario(&self) -> &Scenario {

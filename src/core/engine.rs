@@ -17,10 +17,11 @@
 //! with the last COG/SOG and says so (`PositionSource::DeadReckoning`). The full integrity
 //! checks (jamming, spoofing) and the radar fix build on this in `gnss` and `fix`.
 
-use crate::core::alerts::{Alert, AlertManager, Category, Priority};
+use crate::core::alerts::{Alert, AlertEvent, AlertManager, Category, Priority};
 use crate::core::ata::{OwnMotion, Plot, TrackEvent, TrackReport, TrackStatus, Tracker, TrackerConfig};
 use crate::core::chart::LandMask;
 use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane};
+use crate::core::monitor::{Fix, Language, Monitor, StepResult};
 use crate::core::nmea::{self, FixQuality, NmeaData};
 use crate::core::radar::plots::{ExtractorConfig, PlotExtractor};
 use crate::core::radar::{PolarImage, RANGE_CELLS, SPOKES_PER_REV};
@@ -135,6 +136,16 @@ pub struct Picture {
     pub audible: bool,
     /// The last command the engine refused, and why.
     pub refused: Option<String>,
+    /// Route monitoring (seed 000 Ph1), when a route is loaded.
+    pub monitor: Option<MonitorPicture>,
+}
+
+/// What the route monitor last found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MonitorPicture {
+    pub last: Option<StepResult>,
+    pub has_history: bool,
+    pub language: Language,
 }
 
 /// How long a lost-target warning stays up, seconds.
@@ -169,6 +180,9 @@ pub struct Engine {
     alerts: AlertManager,
     dangerous: BTreeSet<u32>,
     refused: Option<String>,
+    monitor: Option<Monitor>,
+    monitor_last: Option<StepResult>,
+    language: Language,
 }
 
 impl Default for Engine {
@@ -215,7 +229,47 @@ impl Engine {
             alerts: AlertManager::default(),
             dangerous: BTreeSet::new(),
             refused: None,
+            monitor: None,
+            monitor_last: None,
+            language: Language::English,
         }
+    }
+
+    /// Monitors the route (seed 000 Ph1) on every fix.
+    pub fn with_monitor(mut self, monitor: Monitor) -> Self {
+        self.monitor = Some(monitor);
+        self
+    }
+
+    pub fn monitor(&self) -> Option<&Monitor> {
+        self.monitor.as_ref()
+    }
+
+    pub fn monitor_mut(&mut self) -> Option<&mut Monitor> {
+        self.monitor.as_mut()
+    }
+
+    /// Alert changes with `seq >= from` (for the recorder).
+    pub fn alert_events_since(&self, from: u64) -> Vec<AlertEvent> {
+        self.alerts.events_since(from).cloned().collect()
+    }
+
+    pub fn alert_next_seq(&self) -> u64 {
+        self.alerts.next_seq()
+    }
+
+    fn monitor_step(&mut self, now: UtcTime) {
+        let (Some(m), Some(p)) = (self.monitor.as_mut(), self.own.position) else {
+            return;
+        };
+        let r = m.step(Fix {
+            time: now,
+            position: p,
+            cog_deg: self.own.cog_deg.unwrap_or(0.0),
+            sog_kn: self.own.sog_kn.unwrap_or(0.0),
+        });
+        m.raise_alerts(&r, &mut self.alerts, self.language);
+        self.monitor_last = Some(r);
     }
 
     /// Gives the engine the local plane it tracks in and the charted land that plot extraction
@@ -324,7 +378,13 @@ impl Engine {
             SensorEvent::Nmea { line, .. } => {
                 self.input.nmea_lines += 1;
                 match nmea::parse_line(line) {
-                    Ok(p) => self.apply_nmea(t, p.data),
+                    Ok(p) => {
+                        let rmc = matches!(&p.data, NmeaData::Fix(f) if f.sentence == "RMC");
+                        self.apply_nmea(t, p.data);
+                        if rmc && self.own.source == PositionSource::Gnss && self.own.last_fix == Some(t) {
+                            self.monitor_step(t);
+                        }
+                    }
                     Err(e) => {
                         self.input.nmea_errors += 1;
                         self.input.last_error = Some(e.to_string());
@@ -338,6 +398,9 @@ impl Engine {
             }
         }
         self.update_dead_reckoning();
+        if self.own.source == PositionSource::DeadReckoning && self.monitor_last.as_ref().is_none_or(|r| t.seconds_since(r.fix.time) >= 1.0) {
+            self.monitor_step(t);
+        }
     }
 
     pub fn command(&mut self, c: &Command) {
@@ -375,6 +438,23 @@ impl Engine {
             Command::SilenceAlert { key } => {
                 let now = self.time.unwrap_or_default();
                 self.refused = self.alerts.silence(key, now).err().map(|e| e.to_string());
+            }
+            Command::RestartMonitor => {
+                let now = self.time.unwrap_or_default();
+                for key in crate::core::monitor::ALERT_KEYS {
+                    // a caution needs no acknowledgement; an alert not raised is no error here
+                    let _ = self.alerts.acknowledge(key, true, now);
+                }
+                match self.monitor.as_mut() {
+                    Some(m) => {
+                        m.restart();
+                        self.refused = None;
+                    }
+                    None => self.refused = Some("no route is loaded: nothing to restart".into()),
+                }
+            }
+            Command::SetLanguage { korean } => {
+                self.language = if *korean { Language::Korean } else { Language::English };
             }
             Command::SetCpaLimits { cpa_m, tcpa_s } => {
                 self.cpa_limit_m = cpa_m.max(0.0);
@@ -456,6 +536,11 @@ impl Engine {
             alerts: self.alerts.active().into_iter().cloned().collect(),
             audible: self.alerts.audible(),
             refused: self.refused.clone(),
+            monitor: self.monitor.as_ref().map(|m| MonitorPicture {
+                last: self.monitor_last.clone(),
+                has_history: m.has_history(),
+                language: self.language,
+            }),
         }
     }
 

@@ -16,6 +16,7 @@ pub mod csvutil;
 pub mod drill;
 pub mod engine;
 pub mod geo;
+pub mod library;
 pub mod monitor;
 pub mod nmea;
 pub mod radar;

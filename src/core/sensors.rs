@@ -120,6 +120,11 @@ pub enum Command {
     AcknowledgeAlert { key: String },
     /// Silence an alert for 30 s.
     SilenceAlert { key: String },
+    /// The navigator judges the situation safe: acknowledge the route alerts and restart
+    /// detection (seed 000 Ph1-StepD ②).
+    RestartMonitor,
+    /// Messages in Korean (`true`) or English.
+    SetLanguage { korean: bool },
 }
 
 #[cfg(test)]

@@ -7,13 +7,19 @@
 //!   time, lat, lon, COG, SOG, heading, roll/pitch/yaw and acceleration (NULL where no sensor
 //!   gives them), with the position source and fix quality;
 //! - `nmea_raw` — every NMEA line as received, with its receive time;
-//! - `truth_own_ship`, `truth_targets` — ground truth of simulated voyages.
+//! - `truth_own_ship`, `truth_targets` — ground truth of simulated voyages;
+//! - `monitor_steps` — each route-monitor step (seed 000 Ph1 A–D): position, cross-track
+//!   distance, each step's result, status and message;
+//! - `alert_events` — every change of every alert (bridge alert management), with position.
 //!
 //! The file is in WAL mode and the recorder commits once per second of voyage time, so a crash
 //! loses at most the last second and another process can read a voyage while it is written.
 //! Times are microseconds since the Unix epoch (`time_us`).
 
+use crate::core::alerts::AlertEvent;
 use crate::core::engine::Picture;
+use crate::core::geo::LatLon;
+use crate::core::monitor::{Language, StepResult};
 use crate::core::sensors::{SensorEvent, UtcTime};
 use crate::core::sim::TruthSample;
 use rusqlite::{Connection, OpenFlags, params};
@@ -102,7 +108,7 @@ impl VoyageDb {
         db.conn.pragma_update(None, "synchronous", "NORMAL").map_err(db.err())?;
         db.conn.execute_batch(SCHEMA).map_err(db.err())?;
         db.conn
-            .execute("INSERT OR IGNORE INTO meta(key, value) VALUES ('schema_version', '1')", [])
+            .execute("INSERT OR REPLACE INTO meta(key, value) VALUES ('schema_version', '2')", [])
             .map_err(db.err())?;
         Ok(db)
     }
@@ -143,7 +149,7 @@ impl VoyageDb {
 
     /// Number of rows of `table` for a voyage (for reports and tests).
     pub fn count(&self, table: &str, voyage_id: i64) -> Result<i64, VoyageError> {
-        let allowed = ["nav_samples", "nmea_raw", "truth_own_ship", "truth_targets"];
+        let allowed = ["nav_samples", "nmea_raw", "truth_own_ship", "truth_targets", "monitor_steps", "alert_events"];
         if !allowed.contains(&table) {
             return Err(VoyageError::NotAVoyageDb {
                 file: self.file.clone(),
@@ -165,6 +171,107 @@ impl VoyageDb {
         rows.collect::<Result<_, _>>().map_err(self.err())
     }
 
+    /// Folds the write-ahead log into the file and leaves one self-contained file (for a
+    /// finished library that is copied or moved).
+    pub fn checkpoint(&mut self) -> Result<(), VoyageError> {
+        self.conn.pragma_update(None, "journal_mode", "DELETE").map_err(self.err())
+    }
+
+    /// Marks a voyage as a reference voyage (part of the library of earlier voyages).
+    pub fn set_reference(&mut self, voyage_id: i64, reference: bool) -> Result<(), VoyageError> {
+        self.conn
+            .execute("UPDATE voyages SET is_reference = ?1 WHERE id = ?2", params![reference as i64, voyage_id])
+            .map_err(self.err())?;
+        Ok(())
+    }
+
+    /// The GNSS positions of every reference voyage: name, then (time, position) in time order.
+    pub fn reference_tracks(&self) -> Result<Vec<(String, Vec<(UtcTime, LatLon)>)>, VoyageError> {
+        let mut st = self
+            .conn
+            .prepare("SELECT id, name FROM voyages WHERE is_reference = 1 ORDER BY id")
+            .map_err(self.err())?;
+        let voyages: Vec<(i64, String)> = st
+            .query_map([], |r| Ok((r.get(0)?, r.get(1)?)))
+            .map_err(self.err())?
+            .collect::<Result<_, _>>()
+            .map_err(self.err())?;
+        let mut st = self
+            .conn
+            .prepare(
+                "SELECT time_us, lat, lon FROM nav_samples WHERE voyage_id = ?1 AND source = 'GNSS' AND lat IS NOT NULL AND lon IS NOT NULL ORDER BY time_us",
+            )
+            .map_err(self.err())?;
+        let mut out = Vec::new();
+        for (id, name) in voyages {
+            let fixes = st
+                .query_map([id], |r| Ok((UtcTime(r.get(0)?), LatLon::new(r.get(1)?, r.get(2)?))))
+                .map_err(self.err())?
+                .collect::<Result<_, _>>()
+                .map_err(self.err())?;
+            out.push((name, fixes));
+        }
+        Ok(out)
+    }
+
+    /// The recorded monitor steps of a voyage, in time order.
+    pub fn monitor_steps(&self, voyage_id: i64) -> Result<Vec<MonitorRow>, VoyageError> {
+        let mut st = self
+            .conn
+            .prepare(
+                "SELECT time_us, lat, lon, cog_deg, sog_kn, xtd_m, in_safe_width, eta_ok, schedule_offset_s, in_history_area, \
+                 lookahead_ok, leaves_in_s, horizon_s, status, message FROM monitor_steps WHERE voyage_id = ?1 ORDER BY time_us, rowid",
+            )
+            .map_err(self.err())?;
+        let rows = st
+            .query_map([voyage_id], |r| {
+                Ok(MonitorRow {
+                    time: UtcTime(r.get(0)?),
+                    position: LatLon::new(r.get(1)?, r.get(2)?),
+                    cog_deg: r.get(3)?,
+                    sog_kn: r.get(4)?,
+                    xtd_m: r.get(5)?,
+                    in_safe_width: r.get(6)?,
+                    eta_ok: r.get(7)?,
+                    schedule_offset_s: r.get(8)?,
+                    in_history_area: r.get(9)?,
+                    lookahead_ok: r.get(10)?,
+                    leaves_in_s: r.get(11)?,
+                    horizon_s: r.get(12)?,
+                    status: r.get(13)?,
+                    message: r.get(14)?,
+                })
+            })
+            .map_err(self.err())?;
+        rows.collect::<Result<_, _>>().map_err(self.err())
+    }
+
+    /// The recorded alert changes of a voyage, in order.
+    pub fn alert_events(&self, voyage_id: i64) -> Result<Vec<AlertRow>, VoyageError> {
+        let mut st = self
+            .conn
+            .prepare("SELECT seq, time_us, key, priority, state, what, text, lat, lon FROM alert_events WHERE voyage_id = ?1 ORDER BY seq")
+            .map_err(self.err())?;
+        let rows = st
+            .query_map([voyage_id], |r| {
+                Ok(AlertRow {
+                    seq: r.get(0)?,
+                    time: UtcTime(r.get(1)?),
+                    key: r.get(2)?,
+                    priority: r.get(3)?,
+                    state: r.get(4)?,
+                    what: r.get(5)?,
+                    text: r.get(6)?,
+                    position: match (r.get::<_, Option<f64>>(7)?, r.get::<_, Option<f64>>(8)?) {
+                        (Some(a), Some(b)) => Some(LatLon::new(a, b)),
+                        _ => None,
+                    },
+                })
+            })
+            .map_err(self.err())?;
+        rows.collect::<Result<_, _>>().map_err(self.err())
+    }
+
     /// Starts a voyage and returns a recorder for it.
     pub fn start_voyage(&mut self, name: &str, kind: &str, scenario: Option<&str>, started: UtcTime) -> Result<Recorder<'_>, VoyageError> {
         self.conn
@@ -182,6 +289,38 @@ impl VoyageDb {
             last_time: started,
         })
     }
+}
+
+/// One recorded monitor step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MonitorRow {
+    pub time: UtcTime,
+    pub position: LatLon,
+    pub cog_deg: f64,
+    pub sog_kn: f64,
+    pub xtd_m: Option<f64>,
+    pub in_safe_width: bool,
+    pub eta_ok: Option<bool>,
+    pub schedule_offset_s: Option<f64>,
+    pub in_history_area: Option<bool>,
+    pub lookahead_ok: bool,
+    pub leaves_in_s: Option<f64>,
+    pub horizon_s: f64,
+    pub status: String,
+    pub message: String,
+}
+
+/// One recorded alert change.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AlertRow {
+    pub seq: i64,
+    pub time: UtcTime,
+    pub key: String,
+    pub priority: String,
+    pub state: String,
+    pub what: String,
+    pub text: String,
+    pub position: Option<LatLon>,
 }
 
 /// Writes one voyage; commits once per second of voyage time.
@@ -290,6 +429,72 @@ impl Recorder<'_> {
             }
         }
         self.tick(s.time)
+    }
+
+    /// Records a route-monitor step.
+    pub fn monitor_step(&mut self, r: &StepResult, lang: Language) -> Result<(), VoyageError> {
+        {
+            let mut st = self
+                .db
+                .conn
+                .prepare_cached(
+                    "INSERT INTO monitor_steps(voyage_id, time_us, lat, lon, cog_deg, sog_kn, xtd_m, in_safe_width, eta_ok, schedule_offset_s, \
+                     in_history_area, lookahead_ok, leaves_in_s, horizon_s, status, message) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16)",
+                )
+                .map_err(self.err())?;
+            st.execute(params![
+                self.voyage_id,
+                r.fix.time.0,
+                r.fix.position.lat_deg,
+                r.fix.position.lon_deg,
+                r.fix.cog_deg,
+                r.fix.sog_kn,
+                r.route.map(|p| p.xtd_m),
+                r.in_safe_width,
+                r.eta.ok,
+                r.eta.schedule_offset_s,
+                r.history.as_ref().map(|h| h.in_area),
+                r.lookahead.ok,
+                r.lookahead.leaves_in_s,
+                r.lookahead.horizon_s,
+                r.status.as_str(),
+                r.message_text(lang),
+            ])
+            .map_err(self.err())?;
+        }
+        self.tick(r.fix.time)
+    }
+
+    /// Records alert changes, each with own ship's position at the time.
+    pub fn alert_events(&mut self, events: &[AlertEvent], position: Option<LatLon>) -> Result<(), VoyageError> {
+        let mut last = None;
+        {
+            let mut st = self
+                .db
+                .conn
+                .prepare_cached("INSERT INTO alert_events(voyage_id, seq, time_us, key, priority, state, what, text, lat, lon) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)")
+                .map_err(self.err())?;
+            for e in events {
+                st.execute(params![
+                    self.voyage_id,
+                    e.seq as i64,
+                    e.time.0,
+                    e.key,
+                    format!("{:?}", e.priority),
+                    e.state.letter().to_string(),
+                    e.what,
+                    e.text,
+                    position.map(|p| p.lat_deg),
+                    position.map(|p| p.lon_deg),
+                ])
+                .map_err(self.err())?;
+                last = Some(e.time);
+            }
+        }
+        match last {
+            Some(t) => self.tick(t),
+            None => Ok(()),
+        }
     }
 
     /// Ends the voyage and commits.

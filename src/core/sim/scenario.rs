@@ -7,7 +7,7 @@
 //! schedule — so a drill stays meaningful when the route changes. A plain `position` is
 //! allowed too. Unknown keys are errors, so a misspelt key does not silently do nothing.
 
-use crate::core::chart::{ChartError, Coastline, LandMask};
+use crate::core::chart::{ChartError, CoastDistance, Coastline, LandMask};
 use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane, NM_M, wrap_360};
 use crate::core::route::{Corridor, Route, RouteError, read_rtz};
 use crate::core::sensors::UtcTime;
@@ -296,6 +296,8 @@ pub struct Scenario {
     pub coastline: Arc<Coastline>,
     pub plane: LocalPlane,
     pub land: Arc<LandMask>,
+    /// Distance to land (the look-ahead horizon depends on it).
+    pub coast_distance: Arc<CoastDistance>,
     pub corridor: Arc<Corridor>,
     pub own_ship: OwnShipSpec,
     pub current: CurrentSpec,
@@ -366,6 +368,7 @@ impl Scenario {
         let mid = |v: &[f64]| (v.iter().cloned().fold(f64::MAX, f64::min) + v.iter().cloned().fold(f64::MIN, f64::max)) / 2.0;
         let plane = LocalPlane::new(LatLon::new(mid(&lats), mid(&lons)));
         let land = LandMask::new(&coastline, &plane, LAND_CELL_M);
+        let coast_distance = CoastDistance::new(&land, plane, 100.0);
         let corridor = Corridor::new(&route, &plane);
 
         // Scheduled leg speeds from the ETAs; own ship's max speed where there is no schedule.
@@ -388,6 +391,7 @@ impl Scenario {
             coastline: Arc::new(coastline),
             plane,
             land: Arc::new(land),
+            coast_distance: Arc::new(coast_distance),
             corridor: Arc::new(corridor),
             own_ship: f.own_ship,
             current: f.current,

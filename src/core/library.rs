@@ -1,0 +1,182 @@
+//! The library of earlier voyages: reference voyages in a voyage database.
+//!
+//! Route monitoring Step B needs the positions earlier voyages of the same route had at each
+//! elapsed time. The demo has no real history of the Incheon route, so Lookout simulates one:
+//! [`simulate_reference_voyages`] sails the scenario's route again and again, each time with a
+//! different seed and the spread real ferries show — a habitual offset from the planned track
+//! (σ 30 m), a speed a little off the schedule (σ 1.5 %), a weaker or stronger tidal stream
+//! (0.5–1.5×), a departure a minute or two off — and records each as a reference voyage
+//! (GNSS positions as the engine saw them). [`load_history`] reads the reference voyages of any
+//! voyage database, simulated or recorded, into a [`HistoryLibrary`].
+//!
+//! [`default_library`] keeps the demo's library in the user's cache directory, keyed by the
+//! scenario's contents, and builds it on first use (a few seconds), reporting progress.
+
+use crate::core::engine::{Engine, PositionSource};
+use crate::core::monitor::HistoryLibrary;
+use crate::core::nmea::{NmeaData, parse_line};
+use crate::core::sensors::SensorEvent;
+use crate::core::sim::{Scenario, Sim};
+use crate::core::voyage::{VoyageDb, VoyageError};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use std::path::{Path, PathBuf};
+
+/// Bumped when the simulated library changes, so cached libraries are rebuilt.
+pub const LIBRARY_VERSION: u32 = 1;
+
+/// How the simulated voyages spread.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LibrarySpread {
+    pub voyages: usize,
+    pub seed: u64,
+    pub track_offset_sigma_m: f64,
+    pub speed_sigma: f64,
+    /// The tidal stream is scaled by a factor drawn from this range.
+    pub current_scale: (f64, f64),
+    /// Departure offset drawn from this range, seconds.
+    pub departure_s: (f64, f64),
+    /// Stop each voyage after this many minutes (the whole route when `None`).
+    pub minutes: Option<f64>,
+}
+
+impl Default for LibrarySpread {
+    fn default() -> Self {
+        Self {
+            voyages: 10,
+            seed: 1000,
+            track_offset_sigma_m: 30.0,
+            speed_sigma: 0.015,
+            current_scale: (0.5, 1.5),
+            departure_s: (-60.0, 120.0),
+            minutes: None,
+        }
+    }
+}
+
+/// The scenario of reference voyage `k`.
+pub fn reference_scenario(sc: &Scenario, spread: &LibrarySpread, k: usize) -> Scenario {
+    let mut rng = ChaCha8Rng::seed_from_u64(spread.seed.wrapping_mul(1_000_003).wrapping_add(k as u64));
+    let n = Normal::new(0.0, 1.0).expect("unit normal");
+    let mut v = sc.clone();
+    v.name = format!("{} — reference voyage {}", sc.name, k + 1);
+    v.seed = sc.seed ^ (0xA11CE + k as u64 * 7919);
+    v.own_ship.track_offset_m = spread.track_offset_sigma_m * n.sample(&mut rng);
+    v.own_ship.speed_factor = (1.0 + spread.speed_sigma * n.sample(&mut rng)).clamp(0.8, 1.2);
+    v.own_ship.steering_fault = None;
+    v.current.drift_kn *= rng.random_range(spread.current_scale.0..=spread.current_scale.1);
+    v.start = sc.start.plus_seconds(rng.random_range(spread.departure_s.0..=spread.departure_s.1));
+    v
+}
+
+/// Sails one scenario without radar and records it (GNSS positions at each RMC).
+pub fn record_voyage(sc: Scenario, db: &mut VoyageDb, kind: &str, reference: bool, minutes: Option<f64>) -> Result<i64, VoyageError> {
+    let planned_s = match (sc.route.waypoints[0].scheduled_time(), sc.route.waypoints.last().and_then(|w| w.eta)) {
+        (Some(a), Some(b)) => b.seconds_since(a),
+        _ => sc.route.length_m() / 3.0,
+    };
+    let limit_s = minutes.map_or(planned_s * 1.5 + 600.0, |m| m * 60.0);
+    let name = sc.name.clone();
+    let start = sc.start;
+    let mut sim = Sim::new(sc);
+    sim.set_radar(false);
+    let mut engine = Engine::default();
+    let mut rec = db.start_voyage(&name, kind, None, start)?;
+    let id = rec.voyage_id;
+    let mut events = Vec::new();
+    let mut t = 0.0;
+    while t < limit_s && !sim.finished() {
+        t += 1.0;
+        events.clear();
+        sim.run_until(start.plus_seconds(t), &mut events);
+        for ev in &events {
+            engine.handle(ev);
+            if let SensorEvent::Nmea { line, .. } = ev {
+                if matches!(parse_line(line).map(|p| p.data), Ok(NmeaData::Fix(f)) if f.sentence == "RMC") {
+                    let pic = engine.picture();
+                    if pic.own_ship.source == PositionSource::Gnss {
+                        rec.nav_sample(&pic)?;
+                    }
+                }
+            }
+        }
+        sim.take_truth();
+    }
+    rec.finish()?;
+    db.set_reference(id, reference)?;
+    Ok(id)
+}
+
+/// Simulates `spread.voyages` reference voyages of the scenario's route into `db`;
+/// `progress(done, total)` after each.
+pub fn simulate_reference_voyages(sc: &Scenario, spread: &LibrarySpread, db: &mut VoyageDb, mut progress: impl FnMut(usize, usize)) -> Result<(), VoyageError> {
+    for k in 0..spread.voyages {
+        record_voyage(reference_scenario(sc, spread, k), db, "sim", true, spread.minutes)?;
+        progress(k + 1, spread.voyages);
+    }
+    Ok(())
+}
+
+/// The reference voyages of a database as a library (elapsed time from each voyage's first fix).
+pub fn load_history(db: &VoyageDb) -> Result<HistoryLibrary, VoyageError> {
+    let mut lib = HistoryLibrary::default();
+    for (name, fixes) in db.reference_tracks()? {
+        let Some(&(t0, _)) = fixes.first() else { continue };
+        lib.push(&name, fixes.into_iter().map(|(t, p)| (t.seconds_since(t0), p)));
+    }
+    Ok(lib)
+}
+
+fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
+    for b in bytes {
+        h ^= *b as u64;
+        h = h.wrapping_mul(0x100_0000_01b3);
+    }
+    h
+}
+
+/// Where the demo keeps its library: `$XDG_CACHE_HOME/lookout` or `~/.cache/lookout`, or the
+/// system temporary directory.
+pub fn cache_dir() -> PathBuf {
+    if let Some(d) = std::env::var_os("XDG_CACHE_HOME").filter(|d| !d.is_empty()) {
+        return PathBuf::from(d).join("lookout");
+    }
+    if let Some(h) = std::env::var_os("HOME").filter(|d| !d.is_empty()) {
+        return PathBuf::from(h).join(".cache").join("lookout");
+    }
+    std::env::temp_dir().join("lookout")
+}
+
+/// The library file for a scenario: the name carries a hash of everything that shapes it.
+pub fn library_path(sc: &Scenario, spread: &LibrarySpread, dir: &Path) -> PathBuf {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    h = fnv1a(std::fs::read(&sc.file).unwrap_or_default().as_slice(), h);
+    h = fnv1a(format!("{:?}{:?}{LIBRARY_VERSION}", sc.route.waypoints, spread).as_bytes(), h);
+    let stem = sc
+        .file
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scenario".into());
+    dir.join(format!("library-{stem}-{h:016x}.db"))
+}
+
+/// Opens the scenario's library in `dir`, building it first if it is not there.
+pub fn default_library(sc: &Scenario, spread: &LibrarySpread, dir: &Path, progress: impl FnMut(usize, usize)) -> anyhow::Result<(PathBuf, HistoryLibrary)> {
+    use anyhow::Context;
+    let path = library_path(sc, spread, dir);
+    if !path.exists() {
+        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the library directory", dir.display()))?;
+        // build beside it and rename, so an interrupted build leaves no half library
+        let tmp = path.with_extension(format!("building-{}", std::process::id()));
+        let _ = std::fs::remove_file(&tmp);
+        {
+            let mut db = VoyageDb::create(&tmp)?;
+            simulate_reference_voyages(sc, spread, &mut db, progress)?;
+            db.checkpoint()?;
+        }
+        std::fs::rename(&tmp, &path).with_context(|| format!("{}: cannot move the new library into place", path.display()))?;
+    }
+    let db = VoyageDb::open_read_only(&path)?;
+    Ok((path, load_history(&db)?))
+}
