@@ -3,17 +3,24 @@
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use lookout::core::drill::Drill;
+use lookout::core::library::load_history;
 use lookout::core::nmea::{NmeaData, parse_line};
 use lookout::core::sensors::SensorEvent;
 use lookout::core::sim::Scenario;
 use lookout::core::voyage::VoyageDb;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Parser)]
 #[command(name = "lookout", version, about = "Radar and chart display for navigators (not certified for navigation)")]
 struct Cli {
     #[command(subcommand)]
     command: Option<Verb>,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum HistoryArea {
+    Quadrilateral,
+    Band,
 }
 
 #[derive(Subcommand)]
@@ -26,6 +33,9 @@ enum Verb {
         /// Start this many minutes into the drill (the simulation runs ahead without radar).
         #[arg(long, default_value_t = 0.0)]
         start_min: f64,
+        /// Library of earlier voyages (voyage database); default: the demo's, built on first run.
+        #[arg(long)]
+        history: Option<PathBuf>,
     },
     /// Simulate a scenario headless and record it, with ground truth, into a voyage database.
     Sim {
@@ -37,6 +47,64 @@ enum Verb {
         /// Voyage database (SQLite) to write; a new voyage is added if it exists.
         #[arg(long)]
         out: PathBuf,
+        /// Library of earlier voyages for route monitoring Step B (a voyage database).
+        #[arg(long)]
+        history: Option<PathBuf>,
+    },
+    /// Route monitoring (seed 000 Ph1 A–D) of fixes X.csv (time_utc,lat,lon,cog_deg,sog_kn); one A.csv row per fix.
+    Monitor {
+        /// Route (RTZ 1.0/1.1/1.2).
+        #[arg(long)]
+        route: PathBuf,
+        #[arg(long)]
+        fixes: PathBuf,
+        /// Library of earlier voyages (a voyage database with reference voyages).
+        #[arg(long)]
+        history: Option<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+        /// Coastline (GeoJSON) that sets the look-ahead horizon; default: the bundled one.
+        #[arg(long)]
+        coast: Option<PathBuf>,
+        /// A fixed look-ahead horizon, minutes, instead of 5/15/30 by distance to the coast.
+        #[arg(long)]
+        horizon_min: Option<f64>,
+        /// The Step B area: the paper's quadrilateral or Lookout's route band.
+        #[arg(long, value_enum, default_value = "band")]
+        history_area: HistoryArea,
+        /// Step B: earlier positions within ± this many seconds of the same elapsed time.
+        #[arg(long, default_value_t = 60.0)]
+        history_window_s: f64,
+        /// Messages in Korean.
+        #[arg(long)]
+        korean: bool,
+    },
+    /// Build a library of earlier voyages by sailing a scenario's route again with realistic spread.
+    Library {
+        #[arg(long)]
+        scenario: PathBuf,
+        #[arg(long, default_value_t = 10)]
+        voyages: usize,
+        /// Stop each voyage after this many minutes (default: the whole route).
+        #[arg(long)]
+        minutes: Option<f64>,
+        /// Voyage database to write the reference voyages into.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// The voyage report (Step D): every situation and alert of a recorded voyage, Markdown and CSV.
+    Report {
+        /// Voyage database.
+        db: PathBuf,
+        /// Voyage id (default: the last voyage in the file).
+        #[arg(long)]
+        voyage: Option<i64>,
+        /// Markdown report to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// CSV of the same situations and alerts.
+        #[arg(long)]
+        csv: Option<PathBuf>,
     },
     /// Track plots (ATA): P.csv scan,time_s,range_m,bearing_deg[,amplitude]; O.csv time_s,x_m,y_m,hdg_deg.
     Track {
@@ -88,9 +156,43 @@ fn main() {
     let result = match cli.command.unwrap_or(Verb::Gui {
         scenario: None,
         start_min: 0.0,
+        history: None,
     }) {
-        Verb::Gui { scenario, start_min } => lookout::ui::run(&scenario.unwrap_or_else(lookout::demo_scenario), start_min),
-        Verb::Sim { scenario, minutes, out } => sim(&scenario, minutes, &out),
+        Verb::Gui { scenario, start_min, history } => lookout::ui::run(&scenario.unwrap_or_else(lookout::demo_scenario), start_min, history.as_deref()),
+        Verb::Sim {
+            scenario,
+            minutes,
+            out,
+            history,
+        } => sim(&scenario, minutes, &out, history.as_deref()),
+        Verb::Monitor {
+            route,
+            fixes,
+            history,
+            out,
+            coast,
+            horizon_min,
+            history_area,
+            history_window_s,
+            korean,
+        } => monitor(
+            &route,
+            &fixes,
+            history.as_deref(),
+            &out,
+            coast.as_deref(),
+            horizon_min,
+            history_area,
+            history_window_s,
+            korean,
+        ),
+        Verb::Library {
+            scenario,
+            voyages,
+            minutes,
+            out,
+        } => library(&scenario, voyages, minutes, &out),
+        Verb::Report { db, voyage, out, csv } => report(&db, voyage, &out, csv.as_deref()),
         Verb::Track { plots, own, out } => track(&plots, own.as_deref(), &out),
         Verb::Relpos {
             study: true,
@@ -118,7 +220,7 @@ fn main() {
     }
 }
 
-fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf) -> Result<()> {
+fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf, history: Option<&Path>) -> Result<()> {
     if !(minutes > 0.0 && minutes <= 24.0 * 60.0) {
         anyhow::bail!("--minutes {minutes}: expected a number of minutes in (0, 1440]");
     }
@@ -126,6 +228,10 @@ fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf) -> Result<()> {
     let name = sc.name.clone();
     let start = sc.start;
     let mut drill = Drill::new(sc);
+    if let Some(h) = history {
+        drill = drill.with_history(load_history(&VoyageDb::open_read_only(h)?)?);
+    }
+    let mut alert_seq = 0;
     let mut db = VoyageDb::create(out)?;
     let mut rec = db.start_voyage(&name, "sim", Some(&scenario.display().to_string()), start)?;
     let total_s = (minutes * 60.0).round() as u64;
@@ -140,9 +246,20 @@ fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf) -> Result<()> {
             if let SensorEvent::Nmea { line, .. } = ev {
                 if let Ok(p) = parse_line(line) {
                     if matches!(&p.data, NmeaData::Fix(f) if f.sentence == "RMC") {
-                        r = r.and_then(|_| rec.nav_sample(&engine.picture()));
+                        let pic = engine.picture();
+                        r = r.and_then(|_| rec.nav_sample(&pic));
+                        if let Some(m) = pic.monitor.as_ref().and_then(|m| m.last.as_ref().map(|l| (l, m.language))) {
+                            if Some(m.0.fix.time) == pic.time {
+                                r = r.and_then(|_| rec.monitor_step(m.0, m.1));
+                            }
+                        }
                     }
                 }
+            }
+            if engine.alert_next_seq() > alert_seq {
+                let events = engine.alert_events_since(alert_seq);
+                alert_seq = engine.alert_next_seq();
+                r = r.and_then(|_| rec.alert_events(&events, engine.picture().own_ship.position));
             }
             if let Err(e) = r {
                 failure = Some(e);
@@ -169,14 +286,127 @@ fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf) -> Result<()> {
     rec.finish()?;
     let pic = drill.engine().picture();
     println!(
-        "voyage {id}: {:.1} min, {} NMEA lines ({} bad), {} radar spokes, {} nav samples -> {}",
+        "voyage {id}: {:.1} min, {} NMEA lines ({} bad), {} radar spokes, {} nav samples, {} monitor steps, {} alert changes -> {}",
         drill.elapsed_s() / 60.0,
         pic.input.nmea_lines,
         pic.input.nmea_errors,
         pic.input.spokes,
         db.count("nav_samples", id)?,
+        db.count("monitor_steps", id)?,
+        db.count("alert_events", id)?,
         out.display()
     );
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn monitor(
+    route: &Path,
+    fixes: &Path,
+    history: Option<&Path>,
+    out: &Path,
+    coast: Option<&Path>,
+    horizon_min: Option<f64>,
+    area: HistoryArea,
+    window_s: f64,
+    korean: bool,
+) -> Result<()> {
+    use lookout::core::monitor::report::{STEP_CSV_HEADER, read_fixes, step_csv_row};
+    use lookout::core::monitor::{HistoryMethod, Language, Monitor, MonitorConfig};
+    use std::io::Write;
+    if !(window_s > 0.0 && window_s <= 3600.0) {
+        anyhow::bail!("--history-window-s {window_s}: expected seconds in (0, 3600]");
+    }
+    if let Some(h) = horizon_min.filter(|h| !(*h > 0.0 && *h <= 120.0)) {
+        anyhow::bail!("--horizon-min {h}: expected minutes in (0, 120]");
+    }
+    let route = std::sync::Arc::new(lookout::core::route::read_rtz(route)?);
+    let fixes = read_fixes(fixes)?;
+    let config = MonitorConfig {
+        history_window_s: window_s,
+        history_method: match area {
+            HistoryArea::Quadrilateral => HistoryMethod::Quadrilateral,
+            HistoryArea::Band => HistoryMethod::RouteBand,
+        },
+        horizon_override_min: horizon_min,
+        ..MonitorConfig::default()
+    };
+    let mut m = Monitor::new(route.clone(), config);
+    // the coastline sets the horizon; it is rasterised around the route
+    let coast_file = coast
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| lookout::assets_dir().join("coast/incheon_coast_kostat2018.geojson"));
+    if horizon_min.is_none() {
+        let coastline = lookout::core::chart::Coastline::read_geojson(&coast_file)?;
+        let plane = lookout::core::geo::LocalPlane::new(route.waypoints[route.waypoints.len() / 2].position);
+        let mask = lookout::core::chart::LandMask::new(&coastline, &plane, 20.0);
+        m = m.with_coast(std::sync::Arc::new(lookout::core::chart::CoastDistance::new(&mask, plane, 100.0)));
+    }
+    if let Some(h) = history {
+        let lib = load_history(&VoyageDb::open_read_only(h)?)?;
+        if lib.voyages.is_empty() {
+            anyhow::bail!("{}: no reference voyages in this database", h.display());
+        }
+        m = m.with_history(lib);
+    }
+    let lang = if korean { Language::Korean } else { Language::English };
+    let file = std::fs::File::create(out).with_context(|| format!("{}: cannot create", out.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    writeln!(w, "{STEP_CSV_HEADER}")?;
+    let mut check = 0;
+    for f in &fixes {
+        let r = m.step(*f);
+        check += (r.status.as_str() == "check") as usize;
+        writeln!(w, "{}", step_csv_row(&r, lang))?;
+    }
+    w.flush()?;
+    eprintln!("{} fixes, {check} to check -> {}", fixes.len(), out.display());
+    Ok(())
+}
+
+fn library(scenario: &Path, voyages: usize, minutes: Option<f64>, out: &Path) -> Result<()> {
+    use lookout::core::library::{LibrarySpread, simulate_reference_voyages};
+    if !(1..=1000).contains(&voyages) {
+        anyhow::bail!("--voyages {voyages}: expected 1 … 1000");
+    }
+    if let Some(m) = minutes.filter(|m| !(*m > 0.0 && *m <= 24.0 * 60.0)) {
+        anyhow::bail!("--minutes {m}: expected a number of minutes in (0, 1440]");
+    }
+    let sc = Scenario::load(scenario)?;
+    let mut db = VoyageDb::create(out)?;
+    let spread = LibrarySpread {
+        voyages,
+        minutes,
+        ..LibrarySpread::default()
+    };
+    simulate_reference_voyages(&sc, &spread, &mut db, |done, total| progress_bar("sailing reference voyages", done, total))?;
+    eprintln!();
+    println!("{voyages} reference voyages of {} -> {}", sc.name, out.display());
+    Ok(())
+}
+
+fn progress_bar(what: &str, done: usize, total: usize) {
+    let width = 30;
+    let filled = done * width / total.max(1);
+    eprint!("\r{what} [{}{}] {done}/{total}", "#".repeat(filled), " ".repeat(width - filled));
+}
+
+fn report(db: &Path, voyage: Option<i64>, out: &Path, csv: Option<&Path>) -> Result<()> {
+    let vdb = VoyageDb::open_read_only(db)?;
+    let voyages = vdb.voyages()?;
+    let id = match voyage {
+        Some(id) => id,
+        None => voyages
+            .last()
+            .map(|v| v.id)
+            .ok_or_else(|| anyhow::anyhow!("{}: no voyages in this database", db.display()))?,
+    };
+    let (md, table) = lookout::core::monitor::report::voyage_report(&vdb, id)?;
+    std::fs::write(out, md).with_context(|| format!("{}: cannot write", out.display()))?;
+    if let Some(c) = csv {
+        std::fs::write(c, table).with_context(|| format!("{}: cannot write", c.display()))?;
+    }
+    eprintln!("report of voyage {id} -> {}", out.display());
     Ok(())
 }
 

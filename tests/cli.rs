@@ -17,10 +17,10 @@ fn help_lists_only_the_verbs_that_work() {
     let (code, out, _) = lookout(&["--help"]);
     assert_eq!(code, 0);
     assert!(
-        out.contains("gui") && out.contains("sim") && out.contains("relpos") && out.contains("track"),
+        out.contains("gui") && out.contains("sim") && out.contains("relpos") && out.contains("track") && out.contains("monitor"),
         "{out}"
     );
-    for not_yet in ["monitor", "match", "import", "replay"] {
+    for not_yet in ["match", "import", "replay"] {
         assert!(
             !out.lines().any(|l| l.trim_start().starts_with(not_yet)),
             "{not_yet} listed before it works:\n{out}"
@@ -246,4 +246,125 @@ fn track_verb_follows_a_crossing_target_and_names_bad_input() {
         ],
         &["o.csv:1: no column 'hdg_deg'"],
     );
+}
+
+/// `library` builds reference voyages, `sim --history` records monitor steps and alerts,
+/// `report` writes the Step D report, and `monitor` follows DESIGN.md's contract.
+#[test]
+fn library_sim_report_and_monitor_verbs() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    let scenario = demo_scenario().to_str().unwrap().to_string();
+    let (code, out, err) = lookout(&["library", "--scenario", &scenario, "--voyages", "3", "--minutes", "6", "--out", &p("h.db")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("3 reference voyages"), "{out}");
+    let (code, out, err) = lookout(&["sim", "--scenario", &scenario, "--minutes", "4", "--out", &p("v.db"), "--history", &p("h.db")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("241 monitor steps"), "{out}");
+    let (code, _, err) = lookout(&["report", &p("v.db"), "--out", &p("r.md"), "--csv", &p("r.csv")]);
+    assert_eq!(code, 0, "{err}");
+    let md = std::fs::read_to_string(p("r.md")).unwrap();
+    assert!(
+        md.contains("## Route monitoring") && md.contains("241 fixes") && md.contains("| B: history area | 0 |"),
+        "{md}"
+    );
+    assert!(
+        std::fs::read_to_string(p("r.csv"))
+            .unwrap()
+            .starts_with("record,time_utc,end_utc,lat,lon,item,priority,state,detail")
+    );
+
+    // the recorded fixes, then three 400 m east of the track: X.csv in, A.csv out
+    let vdb = lookout::core::voyage::VoyageDb::open_read_only(std::path::Path::new(&p("v.db"))).unwrap();
+    let fixes = vdb.nav_fixes(1).unwrap();
+    let mut x = String::from("time_utc,lat,lon,cog_deg,sog_kn\n");
+    for (t, ll, cog, sog) in &fixes {
+        x += &format!("{},{},{},{},{}\n", t.iso(), ll.lat_deg, ll.lon_deg, cog.unwrap_or(0.0), sog.unwrap_or(0.0));
+    }
+    let (t, ll, cog, sog) = fixes.last().unwrap();
+    let plane = lookout::core::geo::LocalPlane::new(*ll);
+    for k in 1..=3 {
+        let q = plane.to_latlon(lookout::core::geo::EastNorth::new(400.0, 0.0));
+        x += &format!(
+            "{},{},{},{},{}\n",
+            t.plus_seconds(k as f64).iso(),
+            q.lat_deg,
+            q.lon_deg,
+            cog.unwrap(),
+            sog.unwrap()
+        );
+    }
+    std::fs::write(p("x.csv"), &x).unwrap();
+    let route = lookout::assets_dir().join("routes/incheon_deokjeokdo.rtz");
+    let route = route.to_str().unwrap();
+    let (code, _, err) = lookout(&[
+        "monitor",
+        "--route",
+        route,
+        "--fixes",
+        &p("x.csv"),
+        "--history",
+        &p("h.db"),
+        "--out",
+        &p("a.csv"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let a = std::fs::read_to_string(p("a.csv")).unwrap();
+    let lines: Vec<&str> = a.lines().collect();
+    assert!(
+        lines[0].starts_with("time_utc,xtd_m,in_safe_width,eta_ok,in_history_area,lookahead_ok,status,message"),
+        "{}",
+        lines[0]
+    );
+    assert_eq!(lines.len(), 1 + fixes.len() + 3);
+    assert!(
+        lines[1..=fixes.len()].iter().all(|l| l.contains(",true,true,true,true,safe,Safe navigation,")),
+        "{a}"
+    );
+    for l in &lines[fixes.len() + 1..] {
+        let c: Vec<&str> = l.split(',').collect();
+        assert_eq!((c[2], c[4], c[6]), ("false", "false", "check"), "{l}");
+        assert!(c[1].parse::<f64>().unwrap().abs() > 300.0 && l.contains("Check route or GPS position"), "{l}");
+    }
+    // without a library the history column is empty
+    let (code, _, err) = lookout(&["monitor", "--route", route, "--fixes", &p("x.csv"), "--out", &p("a2.csv"), "--korean"]);
+    assert_eq!(code, 0, "{err}");
+    let a2 = std::fs::read_to_string(p("a2.csv")).unwrap();
+    assert!(a2.lines().nth(1).unwrap().contains(",true,true,,true,safe,안전 운항,"), "{a2}");
+
+    // bad input: one clear line naming the file, the line and the field
+    std::fs::write(
+        p("bad.csv"),
+        "time_utc,lat,lon,cog_deg,sog_kn\n2026-06-01T00:30:00Z,37.44,126.58,200,10\n2026-06-01T00:30:01Z,north,126.58,200,10\n",
+    )
+    .unwrap();
+    assert_one_clear_line(
+        &["monitor", "--route", route, "--fixes", &p("bad.csv"), "--out", &p("a3.csv")],
+        &["bad.csv:3", "lat"],
+    );
+    std::fs::write(p("bad2.csv"), "time_utc,lat,lon,sog_kn\n").unwrap();
+    assert_one_clear_line(
+        &["monitor", "--route", route, "--fixes", &p("bad2.csv"), "--out", &p("a3.csv")],
+        &["bad2.csv", "cog_deg"],
+    );
+    std::fs::write(p("one.rtz"), r#"<route xmlns="http://www.cirm.org/RTZ/1/1" version="1.1"><routeInfo routeName="x"/><waypoints><waypoint id="1"><position lat="37.4" lon="126.5"/></waypoint></waypoints></route>"#).unwrap();
+    assert_one_clear_line(
+        &["monitor", "--route", &p("one.rtz"), "--fixes", &p("x.csv"), "--out", &p("a3.csv")],
+        &["one.rtz", "waypoint"],
+    );
+    assert_one_clear_line(
+        &[
+            "monitor",
+            "--route",
+            route,
+            "--fixes",
+            &p("x.csv"),
+            "--history",
+            &p("x.csv"),
+            "--out",
+            &p("a3.csv"),
+        ],
+        &["x.csv"],
+    );
+    assert_one_clear_line(&["report", &p("nothing.db"), "--out", &p("r2.md")], &["nothing.db"]);
 }

@@ -73,6 +73,22 @@ CREATE TABLE IF NOT EXISTS truth_targets (
     lat REAL NOT NULL, lon REAL NOT NULL, course_deg REAL NOT NULL, speed_kn REAL NOT NULL,
     length_m REAL NOT NULL
 );
+CREATE TABLE IF NOT EXISTS monitor_steps (
+    voyage_id INTEGER NOT NULL REFERENCES voyages(id),
+    time_us INTEGER NOT NULL,
+    lat REAL NOT NULL, lon REAL NOT NULL, cog_deg REAL NOT NULL, sog_kn REAL NOT NULL,
+    xtd_m REAL, in_safe_width INTEGER NOT NULL, eta_ok INTEGER, schedule_offset_s REAL,
+    in_history_area INTEGER, lookahead_ok INTEGER NOT NULL, leaves_in_s REAL, horizon_s REAL NOT NULL,
+    status TEXT NOT NULL, message TEXT NOT NULL
+);
+CREATE INDEX IF NOT EXISTS monitor_steps_time ON monitor_steps(voyage_id, time_us);
+CREATE TABLE IF NOT EXISTS alert_events (
+    voyage_id INTEGER NOT NULL REFERENCES voyages(id),
+    seq INTEGER NOT NULL,
+    time_us INTEGER NOT NULL,
+    key TEXT NOT NULL, priority TEXT NOT NULL, state TEXT NOT NULL, what TEXT NOT NULL, text TEXT NOT NULL,
+    lat REAL, lon REAL
+);
 "#;
 
 /// An open voyage database.
@@ -171,6 +187,10 @@ impl VoyageDb {
         rows.collect::<Result<_, _>>().map_err(self.err())
     }
 
+    pub fn file(&self) -> &Path {
+        &self.file
+    }
+
     /// Folds the write-ahead log into the file and leaves one self-contained file (for a
     /// finished library that is copied or moved).
     pub fn checkpoint(&mut self) -> Result<(), VoyageError> {
@@ -212,6 +232,20 @@ impl VoyageDb {
             out.push((name, fixes));
         }
         Ok(out)
+    }
+
+    /// The GNSS fixes of a voyage as the engine recorded them (time, position, COG, SOG).
+    pub fn nav_fixes(&self, voyage_id: i64) -> Result<Vec<(UtcTime, LatLon, Option<f64>, Option<f64>)>, VoyageError> {
+        let mut st = self
+            .conn
+            .prepare("SELECT time_us, lat, lon, cog_deg, sog_kn FROM nav_samples WHERE voyage_id = ?1 AND lat IS NOT NULL AND lon IS NOT NULL ORDER BY time_us")
+            .map_err(self.err())?;
+        let rows = st
+            .query_map([voyage_id], |r| {
+                Ok((UtcTime(r.get(0)?), LatLon::new(r.get(1)?, r.get(2)?), r.get(3)?, r.get(4)?))
+            })
+            .map_err(self.err())?;
+        rows.collect::<Result<_, _>>().map_err(self.err())
     }
 
     /// The recorded monitor steps of a voyage, in time order.

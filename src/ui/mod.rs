@@ -33,9 +33,29 @@ pub const SPEEDS: [f64; 7] = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0];
 pub const VECTOR_MIN: f64 = 6.0;
 
 /// Opens the window on a scenario.
-pub fn run(scenario: &Path, start_min: f64) -> anyhow::Result<()> {
+pub fn run(scenario: &Path, start_min: f64, history: Option<&Path>) -> anyhow::Result<()> {
     let sc = Scenario::load(scenario)?;
-    let mut drill = Drill::new(sc);
+    let library = match history {
+        Some(h) => crate::core::library::load_history(&crate::core::voyage::VoyageDb::open_read_only(h)?)?,
+        None => {
+            let spread = crate::core::library::LibrarySpread::default();
+            let dir = crate::core::library::cache_dir();
+            let (path, lib) = crate::core::library::default_library(&sc, &spread, &dir, |done, total| {
+                eprint!(
+                    "\rfirst run: building the library of earlier voyages [{}{}] {done}/{total}",
+                    "#".repeat(done * 20 / total),
+                    " ".repeat(20 - done * 20 / total)
+                );
+            })?;
+            eprintln!(
+                "\rlibrary of earlier voyages: {} ({} voyages)                    ",
+                path.display(),
+                lib.voyages.len()
+            );
+            lib
+        }
+    };
+    let mut drill = Drill::new(sc).with_history(library);
     if start_min > 0.0 {
         drill.fast_forward(start_min * 60.0);
     }

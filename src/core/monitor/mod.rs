@@ -25,6 +25,7 @@
 //! more).
 
 pub mod history;
+pub mod report;
 pub mod route_index;
 
 use crate::core::alerts::{AlertManager, Category, Priority};
