@@ -111,7 +111,28 @@ pub fn haversine_m(a: LatLon, b: LatLon) -> f64 {
     2.0 * MEAN_EARTH_RADIUS_M * h.sqrt().min(1.0).asin()
 }
 
-fn to_ecef(p: LatLon) -> [f64; 3] {
+/// The point reached from `from` sailing a constant course (a rhumb line) for `distance_m`:
+/// mid-latitude formulas with the WGS84 radii of curvature, within a metre over 30 km; cheap
+/// enough for a look-ahead every fix.
+pub fn rhumb_direct(from: LatLon, course_deg: f64, distance_m: f64) -> LatLon {
+    let e2 = WGS84_F * (2.0 - WGS84_F);
+    let (sc, cc) = course_deg.to_radians().sin_cos();
+    let lat0 = from.lat_deg.to_radians();
+    let meridian = |lat: f64| {
+        let w = (1.0 - e2 * lat.sin().powi(2)).sqrt();
+        (WGS84_A_M * (1.0 - e2) / (w * w * w), WGS84_A_M / w)
+    };
+    let (m0, _) = meridian(lat0);
+    let dlat_guess = distance_m * cc / m0;
+    let mid = lat0 + dlat_guess / 2.0;
+    let (m, n) = meridian(mid);
+    let dlat = distance_m * cc / m;
+    let dlon = distance_m * sc / (n * mid.cos());
+    LatLon::new(from.lat_deg + dlat.to_degrees(), from.lon_deg + dlon.to_degrees())
+}
+
+/// Earth-centred, earth-fixed coordinates of a point on the WGS84 ellipsoid, metres.
+pub fn to_ecef(p: LatLon) -> [f64; 3] {
     let e2 = WGS84_F * (2.0 - WGS84_F);
     let (lat, lon) = (p.lat_deg.to_radians(), p.lon_deg.to_radians());
     let n = WGS84_A_M / (1.0 - e2 * lat.sin().powi(2)).sqrt();
@@ -195,7 +216,12 @@ impl LocalPlane {
     }
 
     pub fn to_local(&self, p: LatLon) -> EastNorth {
-        let e = to_ecef(p);
+        self.ecef_to_local(to_ecef(p))
+    }
+
+    /// [`to_local`](Self::to_local) of a point already in ECEF (one conversion for many planes).
+    #[inline]
+    pub fn ecef_to_local(&self, e: [f64; 3]) -> EastNorth {
         let d = [e[0] - self.origin_ecef[0], e[1] - self.origin_ecef[1], e[2] - self.origin_ecef[2]];
         let dot = |r: &[f64; 3]| r[0] * d[0] + r[1] * d[1] + r[2] * d[2];
         EastNorth::new(dot(&self.east), dot(&self.north))
@@ -316,6 +342,22 @@ mod tests {
             let (w, h) = (wrap_360(d), wrap_180(d));
             assert!((0.0..360.0).contains(&w) && h > -180.0 && h <= 180.0, "{d}");
             assert!(((w - d) / 360.0 - ((w - d) / 360.0).round()).abs() < 1e-9, "{d} -> {w}");
+        }
+    }
+
+    #[test]
+    fn rhumb_direct_follows_a_constant_course() {
+        // a constant course is a chain of short geodesics each starting on that course (1000 of
+        // 15 m); the mid-latitude formula must land within a metre of it after 15 km
+        for course in [0.0, 37.0, 90.0, 145.0, 200.0, 271.0, 333.0] {
+            for from in [LatLon::new(37.3, 126.4), LatLon::new(-52.0, 10.0), LatLon::new(64.0, -21.0)] {
+                let a = rhumb_direct(from, course, 15_000.0);
+                let mut b = from;
+                for _ in 0..1000 {
+                    b = geodesic_direct(b, course, 15.0);
+                }
+                assert!(distance_m(a, b) < 1.0, "course {course} from {from:?}: {} m", distance_m(a, b));
+            }
         }
     }
 }

@@ -7,8 +7,7 @@
 //! - **Quadrilateral** (the paper): their mid point is the mean latitude and longitude (eq. 1);
 //!   around it the four quadrants (NE, SE, SW, NW by latitude and longitude); in each, the point
 //!   farthest from the mid point by the haversine distance; the four points joined in that order
-//!   are the safe area. Farthest-by-haversine is found from unit vectors (the haversine distance
-//!   grows with the chord, so the largest chord is the farthest point) to keep the step fast.
+//!   are the safe area.
 //! - **Route band** (Lookout's): the same positions in route coordinates (distance along the
 //!   route, cross-track distance), and the box from the smallest to the largest of each, widened
 //!   by a margin. It bends with the route where the quadrilateral cuts corners, and it does not
@@ -28,20 +27,16 @@ pub struct HistoryVoyage {
     pub elapsed_s: Vec<f64>,
     pub lat_deg: Vec<f64>,
     pub lon_deg: Vec<f64>,
-    unit: Vec<[f64; 3]>,
-    along_m: Vec<f64>,
-    xtd_m: Vec<f64>,
+    // route coordinates in f32 (a centimetre at 100 km): the step streams these, and memory
+    // traffic, not arithmetic, is what it costs
+    along_m: Vec<f32>,
+    xtd_m: Vec<f32>,
 }
 
 /// The library of earlier voyages.
 #[derive(Debug, Clone, Default)]
 pub struct HistoryLibrary {
     pub voyages: Vec<HistoryVoyage>,
-}
-
-fn unit(p: LatLon) -> [f64; 3] {
-    let (la, lo) = (p.lat_deg.to_radians(), p.lon_deg.to_radians());
-    [la.cos() * lo.cos(), la.cos() * lo.sin(), la.sin()]
 }
 
 impl HistoryLibrary {
@@ -59,7 +54,6 @@ impl HistoryLibrary {
             v.elapsed_s.push(t);
             v.lat_deg.push(p.lat_deg);
             v.lon_deg.push(p.lon_deg);
-            v.unit.push(unit(p));
         }
         if !v.elapsed_s.is_empty() {
             self.voyages.push(v);
@@ -73,8 +67,8 @@ impl HistoryLibrary {
             v.xtd_m.clear();
             for i in 0..v.elapsed_s.len() {
                 let rp = route.position(LatLon::new(v.lat_deg[i], v.lon_deg[i]));
-                v.along_m.push(rp.map_or(f64::NAN, |r| r.along_m));
-                v.xtd_m.push(rp.map_or(f64::NAN, |r| r.xtd_m));
+                v.along_m.push(rp.map_or(f32::NAN, |r| r.along_m as f32));
+                v.xtd_m.push(rp.map_or(f32::NAN, |r| r.xtd_m as f32));
             }
         }
     }
@@ -90,7 +84,7 @@ impl HistoryLibrary {
             .voyages
             .iter()
             .enumerate()
-            .map(|(k, v)| (k, v.elapsed_s.partition_point(|&t| t < lo), v.elapsed_s.partition_point(|&t| t <= hi)))
+            .map(|(k, v)| (k, lower_bound(&v.elapsed_s, lo, false), lower_bound(&v.elapsed_s, hi, true)))
             .filter(|(_, a, b)| b > a)
             .collect();
         let n: usize = ranges.iter().map(|(_, a, b)| b - a).sum();
@@ -104,26 +98,26 @@ impl HistoryLibrary {
             sum_lon += v.lon_deg[a..b].iter().sum::<f64>();
         }
         let mid = LatLon::new(sum_lat / n as f64, sum_lon / n as f64);
-        let m = unit(mid);
-        // farthest per quadrant: 0 NE, 1 SE, 2 SW, 3 NW
-        let mut best = [(-1.0f64, 0usize, 0usize); 4];
-        let (mut amin, mut amax, mut xmin, mut xmax) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        // Farthest per quadrant (0 NE, 1 SE, 2 SW, 3 NW). Within a few kilometres the
+        // equirectangular distance differs from the haversine by a relative 1e-7, so it picks the
+        // same farthest point (bar ties within a millimetre) without a trigonometric call per point.
+        let k_lon = mid.lat_deg.to_radians().cos();
+        // branch-free: near the mid point consecutive positions fall in any quadrant, and a
+        // mispredicted branch per position cost more than everything else in the loop
+        let mut best_d2 = [-1.0f64; 4];
+        let mut best_at = [(0usize, 0usize); 4];
+        let (mut amin, mut amax, mut xmin, mut xmax) = (f32::MAX, f32::MIN, f32::MAX, f32::MIN);
         for &(k, a, b) in &ranges {
             let v = &self.voyages[k];
-            for i in a..b {
-                let (la, lo) = (v.lat_deg[i], v.lon_deg[i]);
-                let q = match (la > mid.lat_deg, lo > mid.lon_deg) {
-                    (true, true) => 0,
-                    (false, true) => 1,
-                    (false, false) => 2,
-                    (true, false) => 3,
-                };
-                let u = v.unit[i];
-                let chord2 = (u[0] - m[0]).powi(2) + (u[1] - m[1]).powi(2) + (u[2] - m[2]).powi(2);
-                if chord2 > best[q].0 {
-                    best[q] = (chord2, k, i);
-                }
-                if let (Some(&al), Some(&x)) = (v.along_m.get(i), v.xtd_m.get(i)) {
+            for (i, (&la, &lo)) in v.lat_deg[a..b].iter().zip(&v.lon_deg[a..b]).enumerate() {
+                let q = ((la <= mid.lat_deg) as usize) ^ (((lo <= mid.lon_deg) as usize) * 3);
+                let d2 = (la - mid.lat_deg).powi(2) + ((lo - mid.lon_deg) * k_lon).powi(2);
+                let better = d2 > best_d2[q];
+                best_d2[q] = if better { d2 } else { best_d2[q] };
+                best_at[q] = if better { (k, a + i) } else { best_at[q] };
+            }
+            if v.along_m.len() == v.elapsed_s.len() {
+                for (&al, &x) in v.along_m[a..b].iter().zip(&v.xtd_m[a..b]) {
                     amin = amin.min(al);
                     amax = amax.max(al);
                     xmin = xmin.min(x);
@@ -131,10 +125,13 @@ impl HistoryLibrary {
                 }
             }
         }
-        let quadrilateral = best
-            .iter()
-            .filter(|b| b.0 >= 0.0)
-            .map(|&(_, k, i)| LatLon::new(self.voyages[k].lat_deg[i], self.voyages[k].lon_deg[i]))
+        let (amin, amax, xmin, xmax) = (amin as f64, amax as f64, xmin as f64, xmax as f64);
+        let quadrilateral = (0..4)
+            .filter(|&q| best_d2[q] >= 0.0)
+            .map(|q| {
+                let (k, i) = best_at[q];
+                LatLon::new(self.voyages[k].lat_deg[i], self.voyages[k].lon_deg[i])
+            })
             .collect();
         let band = (amin <= amax && xmin <= xmax).then(|| RouteBand {
             along_m: (amin - band_margin_m, amax + band_margin_m),
@@ -148,6 +145,38 @@ impl HistoryLibrary {
             voyages: ranges.len(),
         })
     }
+}
+
+/// The first index whose time is ≥ `x` (> `x` when `after`). Recordings are close to evenly
+/// spaced, so a guess from the mean spacing lands within a step or two and a short walk ends
+/// it; a plain binary search over 100 voyages cost more than the rest of the step.
+fn lower_bound(e: &[f64], x: f64, after: bool) -> usize {
+    let before = |t: f64| if after { t <= x } else { t < x };
+    let n = e.len();
+    if n == 0 || !before(e[0]) {
+        return 0;
+    }
+    if before(e[n - 1]) {
+        return n;
+    }
+    let dt = (e[n - 1] - e[0]) / (n - 1).max(1) as f64;
+    let mut i = (((x - e[0]) / dt) as usize).min(n - 1);
+    let mut steps = 0;
+    while i > 0 && !before(e[i - 1]) {
+        i -= 1;
+        steps += 1;
+        if steps > 8 {
+            return e.partition_point(|&t| before(t));
+        }
+    }
+    while i < n && before(e[i]) {
+        i += 1;
+        steps += 1;
+        if steps > 8 {
+            return e.partition_point(|&t| before(t));
+        }
+    }
+    i
 }
 
 /// A box in route coordinates.
@@ -247,6 +276,18 @@ mod tests {
         assert_eq!(a.positions, 5);
         // outside the window: nothing
         assert!(lib.areas_at(200.0, 60.0, 0.0).is_none());
+    }
+
+    #[test]
+    fn lower_bound_matches_partition_point() {
+        let mut e: Vec<f64> = (0..500).map(|i| i as f64 + if i % 7 == 0 { 0.3 } else { 0.0 }).collect();
+        e.extend((0..50).map(|i| 600.0 + i as f64 * 13.0));
+        for k in -20..16000 {
+            let x = k as f64 * 0.05;
+            assert_eq!(lower_bound(&e, x, false), e.partition_point(|&t| t < x), "{x}");
+            assert_eq!(lower_bound(&e, x, true), e.partition_point(|&t| t <= x), "{x}");
+        }
+        assert_eq!(lower_bound(&[], 1.0, false), 0);
     }
 
     #[test]

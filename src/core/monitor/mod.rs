@@ -30,7 +30,7 @@ pub mod route_index;
 
 use crate::core::alerts::{AlertManager, Category, Priority};
 use crate::core::chart::CoastDistance;
-use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane, NM_M};
+use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane, NM_M, rhumb_direct};
 use crate::core::route::Route;
 use crate::core::sensors::UtcTime;
 pub use history::{HistoryAreas, HistoryLibrary, RouteBand};
@@ -390,7 +390,7 @@ impl Monitor {
         let (area, horizon_s) = self.horizon(p);
         let speed_ms = fix.sog_kn.max(0.0) * KN_MS;
         let plane = LocalPlane::new(p);
-        let ahead = |t: f64| plane.to_latlon(EastNorth::from_polar(speed_ms * t, fix.cog_deg));
+        let ahead = |t: f64| rhumb_direct(p, fix.cog_deg, speed_ms * t);
         let next_wp = rp.map(|r| r.leg);
         // no further than the point of the predicted track nearest the next waypoint
         let to_next_s = next_wp.and_then(|i| {

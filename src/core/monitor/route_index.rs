@@ -11,7 +11,7 @@
 //! leg) and a circle at each waypoint (the larger half-width of the narrower adjacent leg; see
 //! [`crate::core::route::Corridor`], which is the same corridor in one plane for drawing).
 
-use crate::core::geo::{EastNorth, LatLon, LocalPlane, haversine_m};
+use crate::core::geo::{EastNorth, LatLon, LocalPlane, haversine_m, to_ecef};
 use crate::core::route::Route;
 use rstar::primitives::{GeomWithData, Line, Rectangle};
 use rstar::{AABB, RTree};
@@ -180,44 +180,48 @@ impl RouteIndex {
         c.into_iter().take(n).map(|(_, i)| i).collect()
     }
 
-    fn shape_contains(&self, s: Shape, p: LatLon) -> bool {
+    /// `e`: the point in ECEF (converted once for all shapes).
+    fn shape_contains(&self, s: Shape, e: [f64; 3]) -> bool {
         match s {
             Shape::Leg(i) => {
                 let l = &self.legs[i];
-                let (along, xtd) = l.frame(l.plane.to_local(p));
+                let (along, xtd) = l.frame(l.plane.ecef_to_local(e));
                 (0.0..=l.len_m).contains(&along) && xtd <= l.starboard_m && -xtd <= l.port_m
             }
             Shape::Circle(i) => {
                 let (leg, c, r) = self.circles[i];
-                (self.legs[leg].plane.to_local(p) - c).norm_m() <= r
+                (self.legs[leg].plane.ecef_to_local(e) - c).norm_m() <= r
             }
         }
     }
 
     /// Is `p` inside the safe width (any leg rectangle or waypoint circle)?
     pub fn contains(&self, p: LatLon) -> bool {
-        self.shapes.locate_all_at_point(&[p.lon_deg, p.lat_deg]).any(|g| self.shape_contains(g.data, p))
+        let e = to_ecef(p);
+        self.shapes.locate_all_at_point(&[p.lon_deg, p.lat_deg]).any(|g| self.shape_contains(g.data, e))
     }
 
     /// Is `p` inside the safe width of the legs and circles of these waypoints (seed 000
     /// Ph1-StepA: "the safe width of the three nearest waypoints")?
     pub fn contains_near(&self, p: LatLon, waypoints: &[usize]) -> bool {
+        let e = to_ecef(p);
         waypoints.iter().any(|&w| {
-            self.shape_contains(Shape::Circle(w), p)
-                || (w > 0 && self.shape_contains(Shape::Leg(w - 1), p))
-                || (w < self.legs.len() && self.shape_contains(Shape::Leg(w), p))
+            (w < self.circles.len() && self.shape_contains(Shape::Circle(w), e))
+                || (w > 0 && self.shape_contains(Shape::Leg(w - 1), e))
+                || (w < self.legs.len() && self.shape_contains(Shape::Leg(w), e))
         })
     }
 
     /// Where `p` lies relative to the nearest leg.
     pub fn position(&self, p: LatLon) -> Option<RoutePosition> {
+        let e = to_ecef(p);
         self.lines
             .nearest_neighbor_iter(&scaled(p))
             .take(4)
             .map(|g| {
                 let i = g.data;
                 let l = &self.legs[i];
-                let (along, xtd) = l.frame(l.plane.to_local(p));
+                let (along, xtd) = l.frame(l.plane.ecef_to_local(e));
                 let a = along.clamp(0.0, l.len_m);
                 let distance_m = ((along - a).powi(2) + xtd * xtd).sqrt();
                 RoutePosition {
@@ -236,19 +240,20 @@ impl RouteIndex {
     /// all of it is inside. 0 means `from` is already outside.
     pub fn first_exit(&self, from: LatLon, to: LatLon) -> Option<f64> {
         let env = envelope(&[from, to], 0.0);
+        let (ef, et) = (to_ecef(from), to_ecef(to));
         let mut spans: Vec<(f64, f64)> = Vec::new();
         for g in self.shapes.locate_in_envelope_intersecting(&env) {
             let span = match g.data {
                 Shape::Leg(i) => {
                     let l = &self.legs[i];
-                    let (a0, x0) = l.frame(l.plane.to_local(from));
-                    let (a1, x1) = l.frame(l.plane.to_local(to));
+                    let (a0, x0) = l.frame(l.plane.ecef_to_local(ef));
+                    let (a1, x1) = l.frame(l.plane.ecef_to_local(et));
                     clip_box(a0, x0, a1, x1, 0.0, l.len_m, -l.port_m, l.starboard_m)
                 }
                 Shape::Circle(i) => {
                     let (leg, c, r) = self.circles[i];
                     let plane = &self.legs[leg].plane;
-                    clip_circle(plane.to_local(from) - c, plane.to_local(to) - c, r)
+                    clip_circle(plane.ecef_to_local(ef) - c, plane.ecef_to_local(et) - c, r)
                 }
             };
             if let Some(s) = span {
