@@ -138,3 +138,41 @@ fn tracked_target_alarms_and_can_be_cancelled() {
         "a cancelled target's alarm goes back to normal"
     );
 }
+
+/// A ship whose autopilot holds 40° off the first leg leaves the corridor: the route monitor
+/// panel says CHECK, the safe-width warning is listed, and "Restart detection" acknowledges it.
+#[test]
+fn route_monitor_panel_flags_a_ship_off_its_corridor_and_restarts() {
+    let mut sc = Scenario::load(&crate::util::demo_scenario()).unwrap();
+    sc.own_ship.steering_fault = Some(lookout::core::sim::SteeringFaultSpec {
+        at_min: 0.5,
+        course_offset_deg: 40.0,
+    });
+    let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).build_eframe(move |cc| {
+        let mut drill = Drill::new(sc);
+        drill.fast_forward(4.0 * 60.0);
+        let mut app = LookoutApp::new(cc, drill);
+        app.fixed_step_s = Some(1.0);
+        app
+    });
+    h.run_steps(3);
+    let pic = h.state().picture();
+    let r = pic.monitor.as_ref().and_then(|m| m.last.as_ref()).expect("a monitor step");
+    assert!(!r.in_safe_width, "{:?}", r.route);
+    h.get_by_label("CHECK");
+    h.get_by_label("CHECK ROUTE");
+    assert!(
+        h.get_all_by_label_contains("Check route or GPS position").count() >= 2,
+        "in the panel and in the alert list"
+    );
+    h.get_by_label("Restart detection").click();
+    h.run_steps(1);
+    let a = h
+        .state()
+        .picture()
+        .alerts
+        .into_iter()
+        .find(|a| a.key == "route:safe_width")
+        .expect("still outside: the warning stays");
+    assert_eq!(a.state, lookout::core::alerts::AlertState::ActiveAcknowledged);
+}

@@ -307,6 +307,24 @@ impl LookoutApp {
             ui.colored_label(colour, egui::RichText::new(text).monospace().strong());
             ui.separator();
             ui.monospace(format!("T+{:.0} min", self.drill.elapsed_s() / 60.0));
+            if let Some(r) = pic.monitor.as_ref().and_then(|m| m.last.as_ref()) {
+                ui.separator();
+                let next = r.route.map(|p| &self.drill.scenario().route.waypoints[p.leg]);
+                if let (Some(off), Some(w)) = (r.eta.schedule_offset_s, next) {
+                    let c = if r.eta.ok == Some(false) {
+                        self.palette.warning
+                    } else {
+                        ui.visuals().text_color()
+                    };
+                    ui.colored_label(c, egui::RichText::new(format!("ETA {}: {}", w.name, targets::schedule_text(off))).monospace());
+                    ui.separator();
+                }
+                let (text, colour) = match r.status {
+                    crate::core::monitor::Status::Safe => ("SAFE", Color32::from_rgb(40, 160, 60)),
+                    crate::core::monitor::Status::Check => ("CHECK ROUTE", self.palette.warning),
+                };
+                ui.colored_label(colour, egui::RichText::new(text).monospace().strong());
+            }
         });
     }
 
@@ -389,6 +407,47 @@ impl LookoutApp {
                 FontId::proportional(11.0),
                 pal.route,
             );
+        }
+
+        // the area earlier voyages kept to (Step B, the paper's quadrilateral) and the look-ahead
+        if let Some(r) = pic.monitor.as_ref().and_then(|m| m.last.as_ref()) {
+            if let Some(h) = &r.history {
+                let q: Vec<Pos2> = h.areas.quadrilateral.iter().map(|&c| v.to_screen(plane.to_local(c))).collect();
+                if q.len() >= 3 {
+                    let mut closed = q.clone();
+                    closed.push(q[0]);
+                    painter.add(Shape::line(closed, Stroke::new(1.5, pal.history_area)));
+                }
+                painter.circle_stroke(v.to_screen(plane.to_local(h.areas.mid)), 3.0, Stroke::new(1.0, pal.history_area));
+            }
+            let from = v.to_screen(plane.to_local(r.fix.position));
+            let to = v.to_screen(plane.to_local(r.lookahead.predicted_at_horizon));
+            let colour = if r.lookahead.ok { pal.lookahead } else { self.palette.warning };
+            painter.add(Shape::dashed_line(&[from, to], Stroke::new(1.5, colour), 6.0, 4.0));
+            painter.circle_stroke(to, 4.0, Stroke::new(1.5, colour));
+            painter.text(
+                to + vec2(6.0, 0.0),
+                Align2::LEFT_CENTER,
+                format!("{:.0} min", r.lookahead.horizon_s / 60.0),
+                FontId::proportional(11.0),
+                colour,
+            );
+            if let Some(p) = r.lookahead.predicted_at_next_eta {
+                let s = v.to_screen(plane.to_local(p));
+                painter.rect_stroke(
+                    Rect::from_center_size(s, vec2(7.0, 7.0)),
+                    0.0,
+                    Stroke::new(1.5, colour),
+                    egui::StrokeKind::Middle,
+                );
+            }
+            if let Some(t) = r.lookahead.leaves_in_s {
+                let f = (t / r.lookahead.horizon_s).clamp(0.0, 1.0) as f32;
+                let x = from + (to - from) * f;
+                let d = 5.0;
+                painter.line_segment([x + vec2(-d, -d), x + vec2(d, d)], Stroke::new(2.5, self.palette.warning));
+                painter.line_segment([x + vec2(-d, d), x + vec2(d, -d)], Stroke::new(2.5, self.palette.warning));
+            }
         }
 
         let (range_nm, ring_nm) = RANGE_SCALES[self.range_idx];

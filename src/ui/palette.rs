@@ -10,6 +10,10 @@ pub struct Palette {
     pub coastline: Color32,
     pub corridor_fill: Color32,
     pub corridor_edge: Color32,
+    /// Step B's area earlier voyages kept to.
+    pub history_area: Color32,
+    /// Step C's predicted track.
+    pub lookahead: Color32,
     pub route: Color32,
     pub rings: Color32,
     pub own_ship: Color32,
@@ -27,6 +31,8 @@ pub const DAY: Palette = Palette {
     coastline: Color32::from_rgb(90, 80, 60),
     corridor_fill: Color32::from_rgba_premultiplied(20, 45, 20, 28),
     corridor_edge: Color32::from_rgb(40, 140, 60),
+    history_area: Color32::from_rgb(150, 60, 200),
+    lookahead: Color32::from_rgb(20, 110, 200),
     route: Color32::from_rgb(220, 60, 20),
     rings: Color32::from_rgb(70, 90, 110),
     own_ship: Color32::from_rgb(10, 10, 10),
@@ -43,6 +49,8 @@ pub const NIGHT: Palette = Palette {
     coastline: Color32::from_rgb(110, 95, 60),
     corridor_fill: Color32::from_rgba_premultiplied(0, 30, 0, 40),
     corridor_edge: Color32::from_rgb(30, 100, 40),
+    history_area: Color32::from_rgb(120, 60, 150),
+    lookahead: Color32::from_rgb(60, 90, 150),
     route: Color32::from_rgb(150, 50, 20),
     rings: Color32::from_rgb(60, 70, 90),
     own_ship: Color32::from_rgb(170, 170, 150),

@@ -147,7 +147,74 @@ pub fn cell_bounds(f: &RelPosFormat, r: f64) -> (f64, f64) {
 }
 
 /// The target list with the alerts above it; pushes Commands.
+/// The route monitor (seed 000 Ph1): the green "safe" indication or what to check, the steps,
+/// and the navigator's restart.
+pub fn route_monitor_ui(ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<Command>) {
+    let Some(m) = &pic.monitor else { return };
+    ui.heading("Route monitor");
+    let Some(r) = &m.last else {
+        ui.label("waiting for a position");
+        return;
+    };
+    let (text, colour) = match r.status {
+        crate::core::monitor::Status::Safe => ("SAFE", Color32::from_rgb(40, 170, 60)),
+        crate::core::monitor::Status::Check => ("CHECK", Color32::from_rgb(230, 130, 0)),
+    };
+    ui.horizontal(|ui| {
+        ui.colored_label(colour, egui::RichText::new(text.to_string()).strong().size(16.0));
+        if ui.small_button("Restart detection").clicked() {
+            cmds.push(Command::RestartMonitor);
+        }
+    });
+    let mark = |ok: Option<bool>| match ok {
+        Some(true) => "ok  ",
+        Some(false) => "FAIL",
+        None => "-   ",
+    };
+    egui::Grid::new("monitor_steps").num_columns(2).show(ui, |ui| {
+        ui.label("A  safe width");
+        ui.label(format!("{} XTD {:+.0} m", mark(Some(r.in_safe_width)), r.route.map_or(0.0, |p| p.xtd_m)));
+        ui.end_row();
+        ui.label("A  ETA window");
+        ui.label(format!(
+            "{} {}",
+            mark(r.eta.ok),
+            r.eta.schedule_offset_s.map(schedule_text).unwrap_or_else(|| "no schedule".into())
+        ));
+        ui.end_row();
+        ui.label("B  history area");
+        ui.label(match &r.history {
+            Some(h) => format!("{} {} voyages", mark(Some(h.in_area)), h.areas.voyages),
+            None if m.has_history => "-    no earlier voyage at this time".into(),
+            None => "-    no library".into(),
+        });
+        ui.end_row();
+        ui.label("C  look-ahead");
+        ui.label(format!(
+            "{} {:.0} min{}",
+            mark(Some(r.lookahead.ok)),
+            r.lookahead.horizon_s / 60.0,
+            r.lookahead.leaves_in_s.map(|s| format!(", leaves in {:.1} min", s / 60.0)).unwrap_or_default()
+        ));
+        ui.end_row();
+    });
+    ui.label(r.message_text(m.language));
+    ui.separator();
+}
+
+/// "2.3 min late" / "1.0 min early" / "on time".
+pub fn schedule_text(offset_s: f64) -> String {
+    if offset_s.abs() < 30.0 {
+        "on time".into()
+    } else if offset_s > 0.0 {
+        format!("{:.1} min late", offset_s / 60.0)
+    } else {
+        format!("{:.1} min early", -offset_s / 60.0)
+    }
+}
+
 pub fn target_list_ui(ui: &mut egui::Ui, pic: &Picture, s: &mut TargetSettings, cmds: &mut Vec<Command>, flash_on: bool) {
+    route_monitor_ui(ui, pic, cmds);
     ui.heading("Alerts");
     if pic.alerts.is_empty() {
         ui.label("none");
