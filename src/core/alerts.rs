@@ -475,4 +475,30 @@ mod tests {
         let keys: Vec<&str> = m.active().iter().map(|a| a.key.as_str()).collect();
         assert_eq!(keys, ["a", "w", "c"]);
     }
+
+    #[test]
+    fn every_change_is_logged_in_order_for_the_recorder() {
+        let mut m = AlertManager::default();
+        m.condition("x", Priority::Warning, Category::B, "test", true, t(0.0));
+        m.silence("x", t(1.0)).unwrap();
+        m.tick(t(31.0));
+        m.tick(t(91.0));
+        m.acknowledge("x", false, t(92.0)).unwrap();
+        m.condition("x", Priority::Warning, Category::B, "", false, t(93.0));
+        let what: Vec<(&str, char)> = m.events_since(0).map(|e| (e.what, e.state.letter())).collect();
+        assert_eq!(
+            what,
+            vec![
+                ("raised", 'V'),
+                ("silenced", 'S'),
+                ("silence ended", 'V'),
+                ("repeated", 'V'),
+                ("acknowledged", 'A'),
+                ("normal", 'N')
+            ]
+        );
+        let seqs: Vec<u64> = m.events_since(2).map(|e| e.seq).collect();
+        assert_eq!(seqs, vec![2, 3, 4, 5]);
+        assert_eq!(m.next_seq(), 6);
+    }
 }
