@@ -175,4 +175,9 @@ fn route_monitor_panel_flags_a_ship_off_its_corridor_and_restarts() {
         .find(|a| a.key == "route:safe_width")
         .expect("still outside: the warning stays");
     assert_eq!(a.state, lookout::core::alerts::AlertState::ActiveAcknowledged);
+    // messages in Korean, with the bundled Hangul font
+    h.get_by_label("Messages: English").click();
+    h.run_steps(2);
+    h.get_by_label("Messages: 한국어");
+    assert!(h.get_all_by_label_contains("경로 또는 GPS 위치 확인이 필요합니다").count() >= 1);
 }

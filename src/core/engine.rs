@@ -249,6 +249,11 @@ impl Engine {
         self.monitor.as_mut()
     }
 
+    /// The language of alert and monitor messages.
+    pub fn picture_language(&self) -> Language {
+        self.language
+    }
+
     /// Alert changes with `seq >= from` (for the recorder).
     pub fn alert_events_since(&self, from: u64) -> Vec<AlertEvent> {
         self.alerts.events_since(from).cloned().collect()

@@ -70,6 +70,24 @@ pub fn run(scenario: &Path, start_min: f64, history: Option<&Path>) -> anyhow::R
         .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
 }
 
+/// NanumGothicCoding (SIL OFL 1.1, `assets/fonts/`) as the last fallback of both families, so
+/// Korean messages render; Latin text keeps egui's fonts.
+fn install_hangul_font(ctx: &egui::Context) {
+    use egui::epaint::text::{FontInsert, FontPriority, InsertFontFamily};
+    static NANUM: &[u8] = include_bytes!("../../assets/fonts/NanumGothicCoding.ttf");
+    ctx.add_font(FontInsert::new(
+        "NanumGothicCoding",
+        egui::FontData::from_static(NANUM),
+        [egui::FontFamily::Proportional, egui::FontFamily::Monospace]
+            .into_iter()
+            .map(|family| InsertFontFamily {
+                family,
+                priority: FontPriority::Lowest,
+            })
+            .collect(),
+    ));
+}
+
 /// UI-side actions, applied once after the frame is drawn.
 #[derive(Debug, Clone, PartialEq)]
 enum UiCommand {
@@ -112,6 +130,7 @@ pub struct LookoutApp {
 
 impl LookoutApp {
     pub fn new(cc: &eframe::CreationContext<'_>, drill: Drill) -> Self {
+        install_hangul_font(&cc.egui_ctx);
         let sc = drill.scenario();
         let radar = cc.wgpu_render_state.as_ref().map(|rs| {
             PpiResources::install(rs, sc.radar.spokes as u32, sc.radar.cells as u32);
@@ -272,6 +291,11 @@ impl LookoutApp {
             if ui.button(format!("Palette: {}", self.palette.name)).clicked() {
                 cmds.push(UiCommand::TogglePalette);
             }
+            let korean = self.drill.engine().picture_language() == crate::core::monitor::Language::Korean;
+            // the label names the language it switches to, in that language
+            if ui.button(if korean { "Messages: 한국어" } else { "Messages: English" }).clicked() {
+                cmds.push(UiCommand::Engine(Command::SetLanguage { korean: !korean }));
+            }
         });
     }
 
@@ -419,6 +443,19 @@ impl LookoutApp {
                     painter.add(Shape::line(closed, Stroke::new(1.5, pal.history_area)));
                 }
                 painter.circle_stroke(v.to_screen(plane.to_local(h.areas.mid)), 3.0, Stroke::new(1.0, pal.history_area));
+                // Lookout's route band, dashed
+                if let (Some(b), Some(m)) = (h.areas.band, self.drill.engine().monitor()) {
+                    let mut outline: Vec<Pos2> = m
+                        .index()
+                        .band_outline(b.along_m, b.xtd_m, 50.0)
+                        .into_iter()
+                        .map(|p| v.to_screen(plane.to_local(p)))
+                        .collect();
+                    if let Some(&first) = outline.first() {
+                        outline.push(first);
+                        painter.add(Shape::dashed_line(&outline, Stroke::new(1.5, pal.history_area), 5.0, 4.0));
+                    }
+                }
             }
             let from = v.to_screen(plane.to_local(r.fix.position));
             let to = v.to_screen(plane.to_local(r.lookahead.predicted_at_horizon));

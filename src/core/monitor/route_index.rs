@@ -235,6 +235,32 @@ impl RouteIndex {
             .min_by(|a, b| a.distance_m.total_cmp(&b.distance_m))
     }
 
+    /// The position `along_m` along the route and `xtd_m` to starboard of it (for drawing the
+    /// route band).
+    pub fn point_at(&self, along_m: f64, xtd_m: f64) -> Option<LatLon> {
+        if self.legs.is_empty() {
+            return None;
+        }
+        let i = self.cum_m.partition_point(|&c| c <= along_m).saturating_sub(1).min(self.legs.len() - 1);
+        let l = &self.legs[i];
+        let a = along_m - self.cum_m[i];
+        let p = l.dir * a + EastNorth::new(l.dir.north_m, -l.dir.east_m) * xtd_m;
+        Some(l.plane.to_latlon(p))
+    }
+
+    /// The outline of a box in route coordinates, as positions (every ~`step_m` along).
+    pub fn band_outline(&self, along_m: (f64, f64), xtd_m: (f64, f64), step_m: f64) -> Vec<LatLon> {
+        let (a0, a1) = (along_m.0.max(0.0), along_m.1.min(self.length_m()));
+        if a1 <= a0 {
+            return Vec::new();
+        }
+        let n = (((a1 - a0) / step_m.max(1.0)).ceil() as usize).clamp(1, 2000);
+        let at = |k: usize| a0 + (a1 - a0) * k as f64 / n as f64;
+        let mut out: Vec<LatLon> = (0..=n).filter_map(|k| self.point_at(at(k), xtd_m.1)).collect();
+        out.extend((0..=n).rev().filter_map(|k| self.point_at(at(k), xtd_m.0)));
+        out
+    }
+
     /// Follows the straight track from `from` to `to` (a few kilometres to tens of kilometres)
     /// and returns the first fraction of it (0 … 1) that is outside the safe width, or `None` if
     /// all of it is inside. 0 means `from` is already outside.
@@ -406,6 +432,17 @@ mod tests {
         // past the last waypoint's circle
         let s = idx.first_exit(from, plane.to_latlon(EastNorth::new(0.0, 8000.0))).unwrap();
         assert!((s - (6000.0 + 0.1 * NM_M - 500.0) / 7500.0).abs() < 0.002, "{s}");
+    }
+
+    #[test]
+    fn point_at_inverts_position() {
+        let route = straight_route(4, 2000.0, 0.1);
+        let idx = RouteIndex::new(&route);
+        for (a, x) in [(100.0, 30.0), (2500.0, -60.0), (5999.0, 10.0)] {
+            let rp = idx.position(idx.point_at(a, x).unwrap()).unwrap();
+            assert!((rp.along_m - a).abs() < 0.01 && (rp.xtd_m - x).abs() < 0.01, "{a} {x}: {rp:?}");
+        }
+        assert_eq!(idx.band_outline((100.0, 300.0), (-10.0, 10.0), 50.0).len(), 10);
     }
 
     #[test]
