@@ -5,6 +5,7 @@
 //! - `layering`: `src/core` stays headless.
 
 mod cli;
+mod fix;
 mod layering;
 mod monitor;
 mod route_land;

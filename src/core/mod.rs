@@ -15,6 +15,7 @@ pub mod chart;
 pub mod csvutil;
 pub mod drill;
 pub mod engine;
+pub mod fix;
 pub mod geo;
 pub mod library;
 pub mod monitor;
