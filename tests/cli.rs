@@ -20,7 +20,8 @@ fn help_lists_only_the_verbs_that_work() {
         out.contains("gui") && out.contains("sim") && out.contains("relpos") && out.contains("track") && out.contains("monitor"),
         "{out}"
     );
-    for not_yet in ["match", "import", "replay"] {
+    assert!(out.contains("match"), "{out}");
+    for not_yet in ["import", "replay"] {
         assert!(
             !out.lines().any(|l| l.trim_start().starts_with(not_yet)),
             "{not_yet} listed before it works:\n{out}"

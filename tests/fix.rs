@@ -59,10 +59,120 @@ fn current_picture_is_found_in_an_earlier_voyages_picture() {
     );
 }
 
+/// Over twelve moments of the Incheon route (minutes 20 … 42, the drill's jamming window), the
+/// current voyage against an earlier one half a minute behind: the exhaustive search finds the
+/// true offset (within 30 m) wherever the paper's ordered search does, and more often.
 #[test]
-fn dump_frames() {
-    for (seed, m, name) in [(11u64, 25.0, "cur"), (2026, 24.5, "ref")] {
-        let (img, _) = frame_at(seed, m, 1100);
-        img.write_png(std::path::Path::new(&format!("/tmp/{name}.png")), [0, 0, 255, 255]).unwrap();
+fn exhaustive_search_finds_the_fix_wherever_the_ordered_search_does() {
+    let cfg = MatchConfig::default();
+    let (mut ex_ok, mut ord_ok, mut errors) = (0, 0, Vec::new());
+    for k in 0..12 {
+        let minute = 20.0 + 2.0 * k as f64;
+        let (current, at) = frame_at(100 + k, minute, REFERENCE_PX);
+        let (reference, ref_at) = frame_at(2026, minute - 0.5, REFERENCE_PX);
+        let window = image_window(&current, MPP, 3.0 * lookout::core::geo::NM_M, &WindowConfig::default());
+        eprintln!("minute {minute}: frames ready, window {} px, {} echoes", window.width, window.count_ones());
+        let truth = at - ref_at;
+        let truth_px = ((truth.east_m / MPP).round() as i32, (-truth.north_m / MPP).round() as i32);
+        let err = |dx: i32, dy: i32| ((dx as f64 * MPP - truth.east_m).powi(2) + (-dy as f64 * MPP - truth.north_m).powi(2)).sqrt();
+        let (ex, ord) = match (
+            exhaustive_search(&window, &reference, (0, 0), &cfg),
+            ordered_search(&window, &reference, (0, 0), truth_px, &cfg),
+        ) {
+            (Ok(e), Ok(o)) => (e, o),
+            (e, o) => panic!("minute {minute}: {e:?} {o:?}"),
+        };
+        let (e_ex, e_ord) = (err(ex.best.dx_px, ex.best.dy_px), err(ord.best.dx_px, ord.best.dy_px));
+        eprintln!(
+            "minute {minute}: window {} px; exhaustive {e_ex:.0} m (J {:.2}), ordered {e_ord:.0} m (J {:.2})",
+            window.width, ex.best.jaccard, ord.best.jaccard
+        );
+        assert!(
+            !(e_ord <= 30.0 && e_ex > 30.0),
+            "minute {minute}: the ordered search found it and the exhaustive did not"
+        );
+        ex_ok += (e_ex <= 30.0) as usize;
+        ord_ok += (e_ord <= 30.0) as usize;
+        errors.push(e_ex);
+    }
+    eprintln!("exhaustive {ex_ok}/12 within 30 m, ordered {ord_ok}/12");
+    assert!(ex_ok > ord_ok, "exhaustive {ex_ok}, ordered {ord_ok}");
+    assert!(ex_ok >= 10, "exhaustive found only {ex_ok} of 12");
+}
+
+/// `lookout match` on the blue current image and the yellow reference image, as PNG files, and
+/// clear errors for images that cannot be matched.
+#[test]
+fn match_verb_reads_pngs_and_names_bad_images() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    let (current, at) = frame_at(11, 25.0, REFERENCE_PX);
+    let (reference, ref_at) = frame_at(2026, 24.5, REFERENCE_PX);
+    let window = image_window(&current, MPP, 3.0 * lookout::core::geo::NM_M, &WindowConfig::default());
+    window.write_png(std::path::Path::new(&p("current.png")), [0, 0, 255, 255]).unwrap();
+    reference.write_png(std::path::Path::new(&p("reference.png")), [255, 255, 0, 255]).unwrap();
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_lookout")).args(args).output().unwrap();
+        (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stdout).to_string(),
+            String::from_utf8_lossy(&out.stderr).to_string(),
+        )
+    };
+    let (code, out, err) = run(&[
+        "match",
+        "--current",
+        &p("current.png"),
+        "--reference",
+        &p("reference.png"),
+        "--metres-per-pixel",
+        "10",
+        "--score-map",
+        &p("map.png"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let mut lines = out.lines();
+    assert!(lines.next().unwrap().starts_with("dx_m,dy_m,jaccard,candidates"));
+    let v: Vec<f64> = lines.next().unwrap().split(',').take(4).map(|x| x.parse().unwrap()).collect();
+    let truth = at - ref_at;
+    let err_m = ((v[0] - truth.east_m).powi(2) + (v[1] - truth.north_m).powi(2)).sqrt();
+    assert!(err_m < 30.0, "match {v:?}, truth {truth:?}");
+    assert!(v[2] > 0.3 && v[3] > 1000.0, "{v:?}");
+    assert!(std::fs::metadata(p("map.png")).unwrap().len() > 100);
+    // the paper's ordered search, told where to look
+    let (code, out, err) = run(&[
+        "match",
+        "--current",
+        &p("current.png"),
+        "--reference",
+        &p("reference.png"),
+        "--metres-per-pixel",
+        "10",
+        "--method",
+        "ordered",
+        "--start-dx-m",
+        &format!("{}", truth.east_m),
+        "--start-dy-m",
+        &format!("{}", truth.north_m),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.lines().count() == 2, "{out}");
+    // bad images: one clear line each, exit 2
+    std::fs::write(p("corrupt.png"), b"\x89PNG\r\n\x1a\nthis is not a png").unwrap();
+    BinaryImage::new(50, 50)
+        .write_png(std::path::Path::new(&p("empty.png")), [0, 0, 255, 255])
+        .unwrap();
+    for (cur, refe, want) in [
+        ("corrupt.png", "reference.png", "corrupt.png"),
+        ("empty.png", "reference.png", "no echoes"),
+        ("reference.png", "current.png", "must fit inside the reference"),
+        ("missing.png", "reference.png", "missing.png"),
+    ] {
+        let (c, r) = (p(cur), p(refe));
+        let a = ["match", "--current", &c, "--reference", &r, "--metres-per-pixel", "10"];
+        let (code, _, err) = run(&a);
+        assert_eq!(code, 2, "{err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains(want) && !err.contains("panicked"), "{err}");
     }
 }

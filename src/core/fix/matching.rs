@@ -77,14 +77,21 @@ pub struct MatchConfig {
     pub search_px: usize,
     /// Heading errors tried, degrees.
     pub headings_deg: Vec<f64>,
-    /// Halvings for the coarse level (0: exhaustive at full resolution).
+    /// At most this many halvings for the coarse level (fewer for small windows; 0: exhaustive
+    /// at full resolution).
     pub levels: usize,
     /// Peaks carried from one level to the next.
     pub keep: usize,
+    /// Peaks per heading, and distinct places, taken from the coarse level (where blurred
+    /// thin coastlines make the ranking least sure).
+    pub keep_coarse: usize,
     /// The runner-up must lie at least this far from the best.
     pub min_separation_px: i32,
     /// The ordered search accepts the first placement scoring this much.
     pub accept_jaccard: f64,
+    /// When coarse to fine ends below this score (few, thin echoes blur into blobs at coarse
+    /// resolution), every placement is scored at full resolution too.
+    pub full_search_below: f64,
 }
 
 impl Default for MatchConfig {
@@ -94,8 +101,10 @@ impl Default for MatchConfig {
             headings_deg: vec![-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0],
             levels: 3,
             keep: 8,
+            keep_coarse: 24,
             min_separation_px: 5,
             accept_jaccard: 0.5,
+            full_search_below: 0.3,
         }
     }
 }
@@ -273,7 +282,13 @@ fn peaks(mut cands: Vec<Candidate>, keep: usize, sep: i32) -> Vec<Candidate> {
 pub fn exhaustive_search(window: &BinaryImage, reference: &BinaryImage, start: (i32, i32), cfg: &MatchConfig) -> Result<MatchResult, MatchError> {
     check(window, reference, cfg)?;
     let s = cfg.search_px as i32;
-    let scale = 1i32 << cfg.levels;
+    // halve until the coarse window is about 100 px across (at most `levels` times): coarser,
+    // thin coastlines blur into blobs that match anywhere
+    let mut levels = 0;
+    while levels < cfg.levels && window.width.min(window.height) >> (levels + 1) >= 90 {
+        levels += 1;
+    }
+    let scale = 1i32 << levels;
     // the comparison area, centred on the start; sizes a multiple of the coarse scale
     let round_up = |v: usize| v.div_ceil(scale as usize) * scale as usize;
     let (aw, ah) = (
@@ -287,17 +302,17 @@ pub fn exhaustive_search(window: &BinaryImage, reference: &BinaryImage, start: (
         ah,
     );
     let mut refs = vec![area];
-    for _ in 0..cfg.levels {
+    for _ in 0..levels {
         let r = refs.last().unwrap().downsample2();
         refs.push(r);
     }
     // window pyramids per heading, built on demand; index by heading
-    let mut win_levels: Vec<Vec<Option<BinaryImage>>> = vec![vec![None; cfg.levels + 1]; cfg.headings_deg.len()];
+    let mut win_levels: Vec<Vec<Option<BinaryImage>>> = vec![vec![None; levels + 1]; cfg.headings_deg.len()];
     let mut base: Vec<BinaryImage> = Vec::new();
     {
         let mut w = window.clone();
         base.push(w.clone());
-        for _ in 0..cfg.levels {
+        for _ in 0..levels {
             w = w.downsample2();
             base.push(w.clone());
         }
@@ -308,7 +323,7 @@ pub fn exhaustive_search(window: &BinaryImage, reference: &BinaryImage, start: (
         }
         win_levels[hi][level].clone().unwrap()
     };
-    let top = cfg.levels;
+    let top = levels;
     let half = (s + scale - 1) / scale;
     let side = (2 * half + 1) as usize;
     let mut evaluated = 0;
@@ -350,16 +365,16 @@ pub fn exhaustive_search(window: &BinaryImage, reference: &BinaryImage, start: (
     let heading_index = |h: f64| cfg.headings_deg.iter().position(|&x| x == h).unwrap_or(0);
     // the best peaks per heading, and the best distinct places (so a runner-up survives)
     let sep_at = |level: usize| (cfg.min_separation_px >> level).max(1);
-    let seed_set = |c: Vec<Candidate>, keep: usize, level: usize| {
+    let seed_set = |c: Vec<Candidate>, keep: usize, distinct: usize, level: usize| {
         let mut v = peaks(c.clone(), keep, 1);
-        for p in places(c, cfg.keep.div_ceil(2).max(2), sep_at(level)) {
+        for p in places(c, distinct, sep_at(level)) {
             if !v.contains(&p) {
                 v.push(p);
             }
         }
         v
     };
-    let mut seeds = seed_set(to_cands(coarse), cfg.keep * cfg.headings_deg.len().max(1), top);
+    let mut seeds = seed_set(to_cands(coarse), cfg.keep_coarse * cfg.headings_deg.len().max(1), cfg.keep_coarse, top);
     for level in (0..top).rev() {
         let mut next = Vec::new();
         for c in &seeds {
@@ -374,7 +389,7 @@ pub fn exhaustive_search(window: &BinaryImage, reference: &BinaryImage, start: (
                 }
             }
         }
-        seeds = seed_set(to_cands(next), cfg.keep, level);
+        seeds = seed_set(to_cands(next), cfg.keep, cfg.keep.div_ceil(2).max(2), level);
     }
     let mut inside: Vec<Candidate> = seeds
         .into_iter()
@@ -400,12 +415,27 @@ pub fn exhaustive_search(window: &BinaryImage, reference: &BinaryImage, start: (
         }
     }
     let inside = ranked;
-    let best = *inside.first().unwrap_or(&Candidate {
+    // every refined peak ran past the search range: the start itself, scored
+    let mut best = *inside.first().unwrap_or(&Candidate {
         dx_px: start.0,
         dy_px: start.1,
         heading_deg: 0.0,
-        jaccard: 0.0,
+        jaccard: jaccard_at(window, reference, start.0, start.1),
     });
+    let mut inside = inside;
+    if best.jaccard < cfg.full_search_below {
+        let full = brute_force(window, reference, start, s);
+        evaluated += (2 * s as usize + 1).pow(2);
+        if full.jaccard > best.jaccard {
+            if (full.dx_px - best.dx_px).abs() > cfg.min_separation_px || (full.dy_px - best.dy_px).abs() > cfg.min_separation_px {
+                inside.insert(0, full);
+                inside.truncate(2);
+            } else {
+                inside[0] = full;
+            }
+            best = full;
+        }
+    }
     Ok(MatchResult {
         best,
         runner_up: inside.get(1).copied(),

@@ -37,7 +37,8 @@ impl Default for WindowConfig {
 pub fn image_window(frame: &BinaryImage, metres_per_px: f64, range_m: f64, cfg: &WindowConfig) -> BinaryImage {
     let max_side = ((range_m * std::f64::consts::SQRT_2 / metres_per_px) as usize)
         .min(frame.width)
-        .min(frame.height);
+        .min(frame.height)
+        & !1;
     let mut half_diag_m = cfg.ring3_m;
     loop {
         let side = ((half_diag_m * std::f64::consts::SQRT_2 / metres_per_px) as usize).min(max_side) & !1;
@@ -85,4 +86,19 @@ pub fn capture_frame(radar: &PolarImage, metres_per_px: f64, side_px: usize, thr
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_empty_picture_gives_the_largest_window_and_stops() {
+        // an odd largest side once made the growth loop run for ever
+        let frame = BinaryImage::new(1101, 1101);
+        for range_m in [5556.0, 5000.0, 4999.0] {
+            let w = image_window(&frame, 10.0, range_m, &WindowConfig::default());
+            assert_eq!(w.width, ((range_m * std::f64::consts::SQRT_2 / 10.0) as usize) & !1);
+        }
+    }
 }
