@@ -37,6 +37,12 @@ fn matching(c: &mut Criterion) {
     g.bench_function("ordered_paper_1km_10m_per_px", |b| {
         b.iter(|| black_box(ordered_search(&window, &reference, (0, 0), truth_px, &cfg).unwrap()))
     });
+    // the fallback when coarse to fine ends below `full_search_below`: every placement at full
+    // resolution, heading 0
+    g.sample_size(10);
+    g.bench_function("full_resolution_fallback_1km", |b| {
+        b.iter(|| black_box(lookout::core::fix::matching::brute_force(&window, &reference, (0, 0), 100)))
+    });
     g.finish();
 }
 

@@ -8,6 +8,7 @@
 
 mod cli;
 mod fix;
+mod gnss;
 mod layering;
 mod monitor;
 mod route_land;

@@ -66,6 +66,10 @@ pub struct OwnShip {
     pub satellites: Option<u32>,
     /// Time of the last trusted fix.
     pub last_fix: Option<UtcTime>,
+    /// GNSS integrity (seed 000 Ph2 starts when it fails).
+    pub gnss: crate::core::gnss::GnssFlags,
+    /// One-sigma uncertainty of the dead-reckoned position, metres (while dead reckoning).
+    pub dr_sigma_m: Option<f64>,
 }
 
 /// Counters of the NMEA input.
@@ -183,6 +187,7 @@ pub struct Engine {
     monitor: Option<Monitor>,
     monitor_last: Option<StepResult>,
     language: Language,
+    gnss: crate::core::gnss::GnssIntegrity,
 }
 
 impl Default for Engine {
@@ -206,6 +211,8 @@ impl Engine {
                 hdop: None,
                 satellites: None,
                 last_fix: None,
+                gnss: Default::default(),
+                dr_sigma_m: None,
             },
             last_fix_position: None,
             radar: PolarImage::new(spokes, cells, range_m),
@@ -232,6 +239,7 @@ impl Engine {
             monitor: None,
             monitor_last: None,
             language: Language::English,
+            gnss: crate::core::gnss::GnssIntegrity::new(Default::default()),
         }
     }
 
@@ -281,6 +289,9 @@ impl Engine {
     /// ignores. Without a plane the engine keeps no tracks.
     pub fn with_chart(mut self, plane: LocalPlane, land: Option<Arc<LandMask>>) -> Self {
         self.plane = Some(plane);
+        if let Some(l) = &land {
+            self.gnss = self.gnss.clone().with_land(l.clone(), plane);
+        }
         self.extractor = PlotExtractor::new(ExtractorConfig {
             land,
             ..ExtractorConfig::default()
@@ -402,6 +413,9 @@ impl Engine {
                 self.radar_spoke(spoke);
             }
         }
+        if let Some(now) = self.time {
+            self.raise_gnss_alerts(now);
+        }
         self.update_dead_reckoning();
         if self.own.source == PositionSource::DeadReckoning && self.monitor_last.as_ref().is_none_or(|r| t.seconds_since(r.fix.time) >= 1.0) {
             self.monitor_step(t);
@@ -477,20 +491,26 @@ impl Engine {
                     self.own.satellites = f.satellites;
                 }
                 if let (true, Some(p)) = (valid, f.position) {
-                    self.own.position = Some(p);
-                    self.own.source = PositionSource::Gnss;
+                    let dr = self.dead_reckoned(t);
+                    self.gnss.fix(t, p, f.sog_kn, f.cog_deg, f.hdop, f.satellites, dr);
                     self.own.fix_quality = Some(f.quality);
-                    self.own.last_fix = Some(t);
-                    self.last_fix_position = Some(p);
+                    // an untrusted fix (a jump, a drift, on land) moves nothing: dead reckoning goes on
+                    if self.gnss.flags().trusted() {
+                        self.own.position = Some(p);
+                        self.own.source = PositionSource::Gnss;
+                        self.own.last_fix = Some(t);
+                        self.last_fix_position = Some(p);
+                        if let Some(c) = f.cog_deg {
+                            self.own.cog_deg = Some(c);
+                        }
+                        if let Some(s) = f.sog_kn {
+                            self.own.sog_kn = Some(s);
+                        }
+                    }
                 } else if f.sentence == "GGA" || f.sentence == "RMC" {
                     self.own.fix_quality = Some(f.quality);
-                }
-                if valid {
-                    if let Some(c) = f.cog_deg {
-                        self.own.cog_deg = Some(c);
-                    }
-                    if let Some(s) = f.sog_kn {
-                        self.own.sog_kn = Some(s);
+                    if !valid {
+                        self.gnss.no_fix(t);
                     }
                 }
             }
@@ -502,10 +522,70 @@ impl Engine {
                     self.own.sog_kn = sog_kn;
                 }
             }
-            NmeaData::Heading { true_deg, .. } => self.own.heading_deg = Some(true_deg),
-            NmeaData::WaterSpeed { speed_kn, .. } => self.own.water_speed_kn = Some(speed_kn),
+            NmeaData::Heading { true_deg, .. } => {
+                self.own.heading_deg = Some(true_deg);
+                self.gnss.heading(true_deg);
+            }
+            NmeaData::WaterSpeed { speed_kn, .. } => {
+                self.own.water_speed_kn = Some(speed_kn);
+                self.gnss.water_speed(speed_kn);
+            }
             NmeaData::Time { .. } | NmeaData::Ais { .. } | NmeaData::Other { .. } => {}
         }
+    }
+
+    /// Where dead reckoning from the last trusted fix puts the ship at `t`.
+    fn dead_reckoned(&self, t: UtcTime) -> Option<LatLon> {
+        let (fix_t, p0) = (self.own.last_fix?, self.last_fix_position?);
+        let (cog, sog) = (self.own.cog_deg.unwrap_or(0.0), self.own.sog_kn.unwrap_or(0.0));
+        Some(LocalPlane::new(p0).to_latlon(EastNorth::from_polar(sog * KN_MS * t.seconds_since(fix_t).max(0.0), cog)))
+    }
+
+    fn raise_gnss_alerts(&mut self, now: UtcTime) {
+        self.gnss.tick(now);
+        let f = self.gnss.flags();
+        self.own.gnss = f;
+        let conditions = [
+            ("gnss:lost", Priority::Alarm, f.lost, "GNSS position lost: dead reckoning".to_string()),
+            (
+                "gnss:jump",
+                Priority::Alarm,
+                f.jump_m.is_some(),
+                format!(
+                    "GNSS position jumped {:.1} NM: possible spoofing, dead reckoning",
+                    f.jump_m.unwrap_or(0.0) / crate::core::geo::NM_M
+                ),
+            ),
+            (
+                "gnss:drift",
+                Priority::Alarm,
+                f.drift_kn.is_some(),
+                format!(
+                    "GNSS drifting {:.2} kn from the water track: possible spoofing, dead reckoning",
+                    f.drift_kn.unwrap_or(0.0)
+                ),
+            ),
+            (
+                "gnss:on_land",
+                Priority::Alarm,
+                f.on_land,
+                "GNSS position on land: possible spoofing".to_string(),
+            ),
+            (
+                "gnss:degraded",
+                Priority::Caution,
+                f.degraded,
+                format!(
+                    "GNSS degraded: HDOP {}, {} satellites",
+                    self.own.hdop.map_or("-".into(), |h| format!("{h:.1}")),
+                    self.own.satellites.map_or("-".into(), |n| n.to_string())
+                ),
+            ),
+        ];
+        for (key, priority, active, text) in conditions {
+            self.alerts.condition(key, priority, Category::B, &text, active, now);
+        }
+        self.alerts.tick(now);
     }
 
     fn update_dead_reckoning(&mut self) {
@@ -513,9 +593,11 @@ impl Engine {
             return;
         };
         let age = now.seconds_since(fix_t);
-        if age <= FIX_TIMEOUT_S {
+        self.own.dr_sigma_m = None;
+        if age <= FIX_TIMEOUT_S && self.gnss.flags().trusted() {
             return;
         }
+        self.own.dr_sigma_m = Some(self.gnss.dr_sigma_m(age));
         // Dead reckoning from the last trusted fix with the last course and speed over ground.
         let (cog, sog) = (self.own.cog_deg.unwrap_or(0.0), self.own.sog_kn.unwrap_or(0.0));
         let plane = LocalPlane::new(p0);
@@ -650,13 +732,23 @@ mod tests {
             e.handle(&ev);
         }
         assert_eq!(e.picture().own_ship.source, PositionSource::Gnss);
-        // invalid fixes do not move the position; after 5 s the engine dead-reckons
+        // silence: after 5 s without a fix the engine dead-reckons
+        let mut quiet = e.clone();
+        for s in 1..=6 {
+            quiet.handle(&SensorEvent::Nmea {
+                time: t0.plus_seconds(s as f64),
+                line: hdt("HE", 90.0),
+            });
+            assert_eq!(quiet.picture().own_ship.source == PositionSource::DeadReckoning, s > 5, "silent at {s} s");
+        }
+        // a receiver that says it has no fix: dead reckoning at once, and the loss alarm
         for s in 1..=6 {
             for ev in fix(t0.plus_seconds(s as f64), FixQuality::Invalid) {
                 e.handle(&ev);
             }
             let pic = e.picture();
-            assert_eq!(pic.own_ship.source == PositionSource::DeadReckoning, s > 5, "at {s} s");
+            assert_eq!(pic.own_ship.source, PositionSource::DeadReckoning, "at {s} s");
+            assert!(pic.alerts.iter().any(|a| a.key == "gnss:lost"));
         }
         let p = e.picture().own_ship.position.unwrap();
         let moved = crate::core::geo::distance_m(LatLon::new(37.4, 126.5), p);

@@ -17,6 +17,7 @@ pub mod drill;
 pub mod engine;
 pub mod fix;
 pub mod geo;
+pub mod gnss;
 pub mod library;
 pub mod monitor;
 pub mod nmea;

@@ -110,6 +110,8 @@ pub struct Sim {
     radar_on: bool,
     /// The ground track held since a steering fault began.
     fault_track_deg: Option<f64>,
+    /// True positions of the last hour (meaconing replays them late).
+    past_positions: std::collections::VecDeque<(UtcTime, EastNorth)>,
 }
 
 impl Sim {
@@ -190,6 +192,7 @@ impl Sim {
             scratch: Vec::new(),
             radar_on: true,
             fault_track_deg: None,
+            past_positions: std::collections::VecDeque::new(),
         };
         sim.roll_fluctuation(0);
         sim
@@ -296,18 +299,59 @@ impl Sim {
         self.gnss_err = EastNorth::new(self.gnss_err.east_m * a + q * ne, self.gnss_err.north_m * a + q * nn);
         let (we, wn) = (self.normal(), self.normal());
         let true_pos = self.own.position + self.own.velocity * dt;
-        let measured = true_pos + self.gnss_err + EastNorth::new(g.white_m * we, g.white_m * wn);
+        self.past_positions.push_back((t, true_pos));
+        while self.past_positions.front().is_some_and(|(p, _)| t.seconds_since(*p) > 3600.0) {
+            self.past_positions.pop_front();
+        }
+        let mut measured = true_pos + self.gnss_err + EastNorth::new(g.white_m * we, g.white_m * wn);
+        let mut sog = (self.own.sog_kn() + 0.05 * self.normal()).max(0.0);
+        let mut cog = wrap_360(self.own.cog_deg() + if sog > 0.5 { 0.4 * self.normal() } else { 0.0 });
+        let elapsed_min = t.seconds_since(self.sc.start) / 60.0;
+        let mut jammed = false;
+        for f in &self.sc.gnss_faults {
+            let into_s = (elapsed_min - f.at_min) * 60.0;
+            if into_s < 0.0 || elapsed_min >= f.at_min + f.duration_min {
+                continue;
+            }
+            match f.kind.as_str() {
+                "jamming" => jammed = true,
+                "jump" => measured = measured + EastNorth::new(f.east_m, f.north_m),
+                "drift" => {
+                    measured = measured + EastNorth::from_polar(f.rate_kn * KN_MS * into_s, f.towards_deg);
+                    // the spoofer's track is self-consistent: its velocity includes the drift
+                    let v = self.own.velocity + EastNorth::from_polar(f.rate_kn * KN_MS, f.towards_deg);
+                    sog = v.norm_m() / KN_MS;
+                    cog = v.bearing_deg();
+                }
+                "meaconing" => {
+                    let when = t.plus_seconds(-f.delay_s);
+                    if let Some((_, p)) = self.past_positions.iter().rev().find(|(pt, _)| *pt <= when) {
+                        measured = *p + self.gnss_err;
+                    }
+                }
+                _ => {}
+            }
+        }
         let ll = self.sc.plane.to_latlon(measured);
-        let sog = (self.own.sog_kn() + 0.05 * self.normal()).max(0.0);
-        let cog = wrap_360(self.own.cog_deg() + if sog > 0.5 { 0.4 * self.normal() } else { 0.0 });
-        out.push(SensorEvent::Nmea {
-            time: t,
-            line: nmea::gga("GP", t, Some(ll), FixQuality::Gps, g.satellites, g.hdop),
-        });
-        out.push(SensorEvent::Nmea {
-            time: t,
-            line: nmea::rmc("GP", t, Some(ll), FixQuality::Gps, sog, cog),
-        });
+        if jammed {
+            out.push(SensorEvent::Nmea {
+                time: t,
+                line: nmea::gga("GP", t, None, FixQuality::Invalid, 0, 99.9),
+            });
+            out.push(SensorEvent::Nmea {
+                time: t,
+                line: nmea::rmc("GP", t, None, FixQuality::Invalid, 0.0, 0.0),
+            });
+        } else {
+            out.push(SensorEvent::Nmea {
+                time: t,
+                line: nmea::gga("GP", t, Some(ll), FixQuality::Gps, g.satellites, g.hdop),
+            });
+            out.push(SensorEvent::Nmea {
+                time: t,
+                line: nmea::rmc("GP", t, Some(ll), FixQuality::Gps, sog, cog),
+            });
+        }
         let log_kn = (self.own.speed_ms / KN_MS + 0.05 * self.normal()).max(0.0);
         out.push(SensorEvent::Nmea {
             time: t,

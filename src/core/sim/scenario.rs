@@ -117,6 +117,27 @@ fn d_speed_factor() -> f64 {
     1.0
 }
 
+/// A GNSS fault the trainer sets (seed 000 Ph2 drills; hidden from the trainee's display).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GnssFaultSpec {
+    /// `jamming` (no fix), `jump` (the position moved by `east_m`/`north_m`), `drift` (walked
+    /// off at `rate_kn` towards `towards_deg`) or `meaconing` (the position of `delay_s` ago).
+    pub kind: String,
+    pub at_min: f64,
+    pub duration_min: f64,
+    #[serde(default)]
+    pub east_m: f64,
+    #[serde(default)]
+    pub north_m: f64,
+    #[serde(default)]
+    pub rate_kn: f64,
+    #[serde(default)]
+    pub towards_deg: f64,
+    #[serde(default)]
+    pub delay_s: f64,
+}
+
 /// A steering fault: from `at_min` the ship holds the leg's bearing plus `course_offset_deg` as
 /// its ground track and no longer follows the route.
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
@@ -275,6 +296,8 @@ struct ScenarioFile {
     radar: RadarSpec,
     #[serde(default, rename = "target")]
     targets: Vec<TargetSpec>,
+    #[serde(default, rename = "gnss_fault")]
+    gnss_faults: Vec<GnssFaultSpec>,
 }
 
 /// A target resolved to a start state.
@@ -304,6 +327,8 @@ pub struct Scenario {
     pub gnss: GnssSpec,
     pub radar: RadarSpec,
     pub targets: Vec<TargetStart>,
+    /// GNSS faults of the drill.
+    pub gnss_faults: Vec<GnssFaultSpec>,
     /// Scheduled speed on each leg (index = end waypoint), m/s.
     pub leg_speed_ms: Vec<f64>,
 }
@@ -363,6 +388,18 @@ impl Scenario {
             )));
         }
 
+        for (i, g) in f.gnss_faults.iter().enumerate() {
+            let w = format!("gnss_fault {}", i + 1);
+            if !["jamming", "jump", "drift", "meaconing"].contains(&g.kind.as_str()) {
+                return Err(invalid(format!("{w}.kind = \"{}\": expected jamming, jump, drift or meaconing", g.kind)));
+            }
+            check(&format!("{w}.at_min"), g.at_min, 0.0, 24.0 * 60.0)?;
+            check(&format!("{w}.duration_min"), g.duration_min, 0.0, 24.0 * 60.0)?;
+            check(&format!("{w}.rate_kn"), g.rate_kn, 0.0, 50.0)?;
+            check(&format!("{w}.delay_s"), g.delay_s, 0.0, 3600.0)?;
+            check(&format!("{w}.east_m"), g.east_m, -1e6, 1e6)?;
+            check(&format!("{w}.north_m"), g.north_m, -1e6, 1e6)?;
+        }
         let lats: Vec<f64> = route.waypoints.iter().map(|w| w.position.lat_deg).collect();
         let lons: Vec<f64> = route.waypoints.iter().map(|w| w.position.lon_deg).collect();
         let mid = |v: &[f64]| (v.iter().cloned().fold(f64::MAX, f64::min) + v.iter().cloned().fold(f64::MIN, f64::max)) / 2.0;
@@ -398,6 +435,7 @@ impl Scenario {
             gnss: f.gnss,
             radar: f.radar,
             targets: Vec::new(),
+            gnss_faults: f.gnss_faults.clone(),
             leg_speed_ms,
         };
         for (i, t) in f.targets.into_iter().enumerate() {

@@ -1,0 +1,329 @@
+//! GNSS integrity: is the receiver's position to be trusted?
+//!
+//! Every GNSS fix, heading and log reading goes through [`GnssIntegrity`], which raises:
+//! - **lost** — no valid fix for 5 s (MSC.112(73)), or the receiver says it has none (GGA
+//!   quality 0, RMC status V, mode N);
+//! - **degraded** — HDOP above the limit or too few satellites;
+//! - **jump** — a fix farther from the last trusted one than the ship can go:
+//!   v_max·Δt + 3σ (spoofing that moves the ship, such as the Black Sea 2017 incident, and the
+//!   start of meaconing, whose delayed replay puts the ship back where it was);
+//! - **drift** — the apparent current (GNSS velocity minus the water track from gyro and log)
+//!   steps away from its long-run value by more than the limit for a set time: a slow spoof
+//!   that walks the ship off at a fraction of a knot shows as a sudden new "current" (after
+//!   ten minutes of following the current, so that a log's start is no alarm);
+//! - **on land** — a fix on charted land.
+//!
+//! Lost, jump, drift and on land make the position untrusted: the engine dead-reckons from the
+//! last trusted fix instead. A spoofed receiver keeps reporting a self-consistent track after
+//! the jump, so distrust lasts until a fix comes back within the dead reckoning's uncertainty.
+
+use crate::core::chart::LandMask;
+use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane};
+use crate::core::sensors::UtcTime;
+use serde::Serialize;
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+/// Limits of the checks.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GnssConfig {
+    pub loss_timeout_s: f64,
+    pub max_hdop: f32,
+    pub min_satellites: u32,
+    /// The fastest the ship can go over ground, knots (own ship's top speed plus the stream).
+    pub max_speed_kn: f64,
+    /// One-sigma position noise of a good fix, metres.
+    pub sigma_m: f64,
+    /// A step in the apparent current larger than this is a drift, knots.
+    pub drift_step_kn: f64,
+    /// … held this long, seconds.
+    pub drift_persist_s: f64,
+    /// Time constant of the long-run apparent current, seconds.
+    pub current_tau_s: f64,
+    /// No drift alarm until the apparent current has been followed this long, seconds.
+    pub drift_warmup_s: f64,
+    /// Dead-reckoning uncertainty: metres at the start and metres per second of DR.
+    pub dr_sigma0_m: f64,
+    pub dr_sigma_rate_ms: f64,
+}
+
+impl Default for GnssConfig {
+    fn default() -> Self {
+        Self {
+            loss_timeout_s: 5.0,
+            max_hdop: 4.0,
+            min_satellites: 4,
+            max_speed_kn: 25.0,
+            sigma_m: 10.0,
+            drift_step_kn: 0.12,
+            drift_persist_s: 60.0,
+            current_tau_s: 1200.0,
+            drift_warmup_s: 600.0,
+            dr_sigma0_m: 10.0,
+            dr_sigma_rate_ms: 0.15,
+        }
+    }
+}
+
+/// What is wrong with GNSS now.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct GnssFlags {
+    pub lost: bool,
+    pub degraded: bool,
+    /// Distance of the jump that made the position untrusted, metres.
+    pub jump_m: Option<f64>,
+    /// Size of the apparent-current step, knots.
+    pub drift_kn: Option<f64>,
+    pub on_land: bool,
+}
+
+impl GnssFlags {
+    pub fn trusted(&self) -> bool {
+        !self.lost && self.jump_m.is_none() && self.drift_kn.is_none() && !self.on_land
+    }
+}
+
+/// The integrity monitor.
+#[derive(Debug, Clone)]
+pub struct GnssIntegrity {
+    pub config: GnssConfig,
+    land: Option<(Arc<LandMask>, LocalPlane)>,
+    last_valid: Option<UtcTime>,
+    /// Last trusted fix: time, position, and the velocity then.
+    trusted_fix: Option<(UtcTime, LatLon)>,
+    heading_deg: Option<f64>,
+    water_speed_kn: Option<f64>,
+    current_long: Option<EastNorth>,
+    current_since: Option<UtcTime>,
+    residuals: VecDeque<(UtcTime, EastNorth)>,
+    drift_since: Option<UtcTime>,
+    flags: GnssFlags,
+    receiver_says_no_fix: bool,
+}
+
+impl GnssIntegrity {
+    pub fn new(config: GnssConfig) -> Self {
+        GnssIntegrity {
+            config,
+            land: None,
+            last_valid: None,
+            trusted_fix: None,
+            heading_deg: None,
+            water_speed_kn: None,
+            current_long: None,
+            current_since: None,
+            residuals: VecDeque::new(),
+            drift_since: None,
+            flags: GnssFlags::default(),
+            receiver_says_no_fix: false,
+        }
+    }
+
+    pub fn with_land(mut self, land: Arc<LandMask>, plane: LocalPlane) -> Self {
+        self.land = Some((land, plane));
+        self
+    }
+
+    pub fn flags(&self) -> GnssFlags {
+        self.flags
+    }
+
+    /// The last trusted fix.
+    pub fn trusted_fix(&self) -> Option<(UtcTime, LatLon)> {
+        self.trusted_fix
+    }
+
+    pub fn heading(&mut self, deg: f64) {
+        self.heading_deg = Some(deg);
+    }
+
+    pub fn water_speed(&mut self, kn: f64) {
+        self.water_speed_kn = Some(kn);
+    }
+
+    /// One-sigma uncertainty of a dead-reckoned position `age_s` after the last trusted fix.
+    pub fn dr_sigma_m(&self, age_s: f64) -> f64 {
+        self.config.dr_sigma0_m + self.config.dr_sigma_rate_ms * age_s.max(0.0)
+    }
+
+    /// The receiver reported no fix (GGA quality 0, RMC status V or mode N).
+    pub fn no_fix(&mut self, now: UtcTime) {
+        self.receiver_says_no_fix = true;
+        self.tick(now);
+    }
+
+    /// Runs the loss timer.
+    pub fn tick(&mut self, now: UtcTime) {
+        let stale = self.last_valid.is_none_or(|t| now.seconds_since(t) > self.config.loss_timeout_s);
+        self.flags.lost = self.last_valid.is_some() && (stale || self.receiver_says_no_fix);
+    }
+
+    /// A valid fix. `dr` is where dead reckoning from the last trusted fix puts the ship now
+    /// (used to decide when a distrusted receiver is believable again).
+    #[allow(clippy::too_many_arguments)]
+    pub fn fix(&mut self, now: UtcTime, p: LatLon, sog_kn: Option<f64>, cog_deg: Option<f64>, hdop: Option<f32>, satellites: Option<u32>, dr: Option<LatLon>) {
+        let c = self.config.clone();
+        self.receiver_says_no_fix = false;
+        self.last_valid = Some(now);
+        self.flags.lost = false;
+        if let Some(h) = hdop {
+            self.flags.degraded = h > c.max_hdop;
+        }
+        if let Some(n) = satellites {
+            self.flags.degraded |= n < c.min_satellites;
+        }
+        self.flags.on_land = self.land.as_ref().is_some_and(|(m, plane)| m.is_land(plane.to_local(p)));
+        // jump: farther from the last trusted fix than the ship can go
+        if let Some((t0, p0)) = self.trusted_fix {
+            let dt = now.seconds_since(t0).max(0.0);
+            let reach = c.max_speed_kn * KN_MS * dt + 3.0 * c.sigma_m;
+            let d = crate::core::geo::haversine_m(p0, p);
+            if self.flags.jump_m.is_none() && d > reach {
+                self.flags.jump_m = Some(d);
+            }
+        }
+        // a distrusted receiver is believed again when it agrees with dead reckoning
+        if self.flags.jump_m.is_some() || self.flags.drift_kn.is_some() {
+            let back = match (dr, self.trusted_fix) {
+                (Some(dr), Some((t0, _))) => crate::core::geo::haversine_m(dr, p) <= 3.0 * self.dr_sigma_m(now.seconds_since(t0)).max(c.sigma_m),
+                _ => false,
+            };
+            if back {
+                self.flags.jump_m = None;
+                self.flags.drift_kn = None;
+                self.drift_since = None;
+                self.residuals.clear();
+            }
+        }
+        self.drift_check(now, sog_kn, cog_deg);
+        if self.flags.trusted() {
+            self.trusted_fix = Some((now, p));
+        }
+    }
+
+    fn drift_check(&mut self, now: UtcTime, sog_kn: Option<f64>, cog_deg: Option<f64>) {
+        let c = self.config.clone();
+        let (Some(sog), Some(cog), Some(hdg), Some(stw)) = (sog_kn, cog_deg, self.heading_deg, self.water_speed_kn) else {
+            return;
+        };
+        let apparent = EastNorth::from_polar(sog * KN_MS, cog) - EastNorth::from_polar(stw * KN_MS, hdg);
+        let Some(long) = self.current_long else {
+            self.current_long = Some(apparent);
+            self.current_since = Some(now);
+            return;
+        };
+        let warm = self.current_since.is_some_and(|t| now.seconds_since(t) >= c.drift_warmup_s);
+        self.residuals.push_back((now, apparent - long));
+        while self.residuals.front().is_some_and(|(t, _)| now.seconds_since(*t) > 60.0) {
+            self.residuals.pop_front();
+        }
+        let n = self.residuals.len() as f64;
+        let mean = self.residuals.iter().fold(EastNorth::default(), |a, (_, r)| a + *r) * (1.0 / n);
+        let step_kn = mean.norm_m() / KN_MS;
+        let suspicious = warm && step_kn > c.drift_step_kn && self.residuals.len() >= 30;
+        if suspicious {
+            let since = *self.drift_since.get_or_insert(now);
+            if now.seconds_since(since) >= c.drift_persist_s {
+                self.flags.drift_kn.get_or_insert(step_kn);
+            }
+        } else {
+            self.drift_since = None;
+        }
+        // the long-run current follows slowly, and not while something looks wrong
+        if (!warm || step_kn < c.drift_step_kn / 2.0) && self.flags.trusted() {
+            // while warming up, follow faster
+            let tau = if warm { c.current_tau_s } else { 60.0 };
+            let a = (1.0 / tau).min(1.0);
+            self.current_long = Some(long + (apparent - long) * a);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn t(s: f64) -> UtcTime {
+        UtcTime::from_seconds(1.78e9 + s)
+    }
+
+    #[test]
+    fn jump_beyond_reach_is_flagged_on_the_first_fix_and_stays() {
+        let mut g = GnssIntegrity::new(GnssConfig::default());
+        let plane = LocalPlane::new(LatLon::new(37.0, 126.0));
+        let at = |e: f64, n: f64| plane.to_latlon(EastNorth::new(e, n));
+        for s in 0..10 {
+            g.fix(t(s as f64), at(0.0, 5.0 * s as f64), Some(10.0), Some(0.0), Some(0.9), Some(9), None);
+            assert!(g.flags().trusted());
+        }
+        // 25 NM inland, as in the Black Sea 2017
+        g.fix(t(10.0), at(-40_000.0, 20_000.0), Some(10.0), Some(0.0), Some(0.9), Some(9), None);
+        assert!(g.flags().jump_m.unwrap() > 44_000.0);
+        assert!(!g.flags().trusted());
+        // the spoofed track goes on smoothly from there: still untrusted
+        g.fix(t(11.0), at(-40_000.0, 20_005.0), Some(10.0), Some(0.0), Some(0.9), Some(9), Some(at(0.0, 55.0)));
+        assert!(!g.flags().trusted());
+        // the true position again (within the dead reckoning's uncertainty): trusted
+        g.fix(t(12.0), at(0.0, 60.0), Some(10.0), Some(0.0), Some(0.9), Some(9), Some(at(0.0, 58.0)));
+        assert!(g.flags().trusted());
+        // a fast but possible move is no jump: 25 kn for 1 s is 12.9 m, plus 3σ
+        g.fix(t(13.0), at(0.0, 60.0 + 40.0), Some(10.0), Some(0.0), Some(0.9), Some(9), None);
+        assert!(g.flags().trusted(), "{:?}", g.flags());
+    }
+
+    #[test]
+    fn loss_after_five_seconds_or_when_the_receiver_says_so() {
+        let mut g = GnssIntegrity::new(GnssConfig::default());
+        let p = LatLon::new(37.0, 126.0);
+        g.fix(t(0.0), p, None, None, None, None, None);
+        g.tick(t(5.0));
+        assert!(!g.flags().lost);
+        g.tick(t(5.1));
+        assert!(g.flags().lost && !g.flags().trusted());
+        g.fix(t(6.0), p, None, None, None, None, None);
+        assert!(!g.flags().lost);
+        g.no_fix(t(6.5));
+        assert!(g.flags().lost);
+    }
+
+    #[test]
+    fn degraded_by_hdop_or_satellites() {
+        let mut g = GnssIntegrity::new(GnssConfig::default());
+        let p = LatLon::new(37.0, 126.0);
+        g.fix(t(0.0), p, None, None, Some(5.5), Some(9), None);
+        assert!(g.flags().degraded && g.flags().trusted(), "degraded is a caution, not distrust");
+        g.fix(t(1.0), p, None, None, Some(1.0), Some(3), None);
+        assert!(g.flags().degraded);
+        g.fix(t(2.0), p, None, None, Some(1.0), Some(8), None);
+        assert!(!g.flags().degraded);
+    }
+
+    #[test]
+    fn a_slow_drift_shows_as_a_step_in_the_apparent_current() {
+        let mut g = GnssIntegrity::new(GnssConfig::default());
+        let plane = LocalPlane::new(LatLon::new(37.0, 126.0));
+        let current = EastNorth::from_polar(0.4 * KN_MS, 110.0);
+        let water = EastNorth::from_polar(10.0 * KN_MS, 0.0);
+        let mut pos = EastNorth::default();
+        let mut flagged = None;
+        for s in 0..1800 {
+            // from minute 10 the receiver adds 0.2 kn towards 270°
+            let spoof = if s >= 600 {
+                EastNorth::from_polar(0.2 * KN_MS, 270.0)
+            } else {
+                EastNorth::default()
+            };
+            let v = water + current + spoof;
+            pos = pos + v;
+            g.heading(0.0);
+            g.water_speed(10.0);
+            let (sog, cog) = (v.norm_m() / KN_MS, v.bearing_deg());
+            g.fix(t(s as f64), plane.to_latlon(pos), Some(sog), Some(cog), Some(0.9), Some(9), None);
+            if flagged.is_none() && g.flags().drift_kn.is_some() {
+                flagged = Some(s);
+            }
+        }
+        let s = flagged.expect("drift flagged");
+        assert!((600..600 + 300).contains(&s), "flagged at {s} s");
+    }
+}

@@ -1,0 +1,160 @@
+//! GNSS integrity on the demo drill with the trainer's faults (seed 000 Ph2 starts here), and on
+//! real NMEA logs.
+
+use crate::util::{demo_scenario, root};
+use lookout::core::drill::Drill;
+use lookout::core::engine::{Engine, PositionSource};
+use lookout::core::sensors::{SensorEvent, UtcTime};
+use lookout::core::sim::{GnssFaultSpec, Scenario};
+
+fn fault(kind: &str, at_min: f64, duration_min: f64) -> GnssFaultSpec {
+    GnssFaultSpec {
+        kind: kind.into(),
+        at_min,
+        duration_min,
+        east_m: 0.0,
+        north_m: 0.0,
+        rate_kn: 0.0,
+        towards_deg: 0.0,
+        delay_s: 0.0,
+    }
+}
+
+/// Sails the drill without radar; returns the alerts raised (time since start, key) and the
+/// worst distance between the engine's position and the truth while dead reckoning.
+fn sail(seed: u64, faults: Vec<GnssFaultSpec>, minutes: f64) -> (Vec<(f64, String)>, f64, usize) {
+    let mut sc = Scenario::load(&demo_scenario()).unwrap();
+    sc.seed = seed;
+    sc.gnss_faults = faults;
+    let start = sc.start;
+    let plane = sc.plane;
+    let mut d = Drill::new(sc);
+    d.sim_mut().set_radar(false);
+    let (mut raised, mut seq, mut worst_dr, mut dr_seconds) = (Vec::new(), 0, 0.0f64, 0);
+    for _ in 0..(minutes * 60.0) as usize {
+        d.advance(1.0);
+        for e in d.engine().alert_events_since(seq) {
+            seq = e.seq + 1;
+            if e.what == "raised" && e.key.starts_with("gnss:") {
+                raised.push((e.time.seconds_since(start), e.key));
+            }
+        }
+        let pic = d.engine().picture();
+        if pic.own_ship.source == PositionSource::DeadReckoning {
+            let truth = d.sim().truth().own.position;
+            worst_dr = worst_dr.max((plane.to_local(pic.own_ship.position.unwrap()) - truth).norm_m());
+            dr_seconds += 1;
+        }
+        d.sim_mut().take_truth();
+    }
+    (raised, worst_dr, dr_seconds)
+}
+
+#[test]
+fn jamming_raises_the_alarm_within_five_seconds_and_dead_reckons() {
+    for seed in [1, 2, 3] {
+        let (raised, worst_dr_m, dr_s) = sail(seed, vec![fault("jamming", 20.0, 20.0)], 41.0);
+        let lost = raised.iter().find(|(_, k)| k == "gnss:lost").expect("loss alarm");
+        assert!((1200.0..=1205.0).contains(&lost.0), "seed {seed}: alarm at {:.1} s", lost.0);
+        assert!(raised.iter().all(|(t, _)| *t >= 1200.0), "seed {seed}: alarm before the jamming: {raised:?}");
+        assert!(dr_s >= 1195, "dead reckoning for {dr_s} s");
+        eprintln!(
+            "seed {seed}: alarm {:.1} s after jamming began; DR error after 20 min {worst_dr_m:.0} m",
+            lost.0 - 1200.0
+        );
+    }
+}
+
+#[test]
+fn a_25_nm_jump_is_flagged_on_the_first_bad_fix() {
+    let mut f = fault("jump", 20.0, 10.0);
+    // 25 NM inland (north-east, over the mainland), as in the Black Sea 2017 incident
+    f.east_m = 33_000.0;
+    f.north_m = 33_000.0;
+    let (raised, _, dr_s) = sail(4, vec![f], 22.0);
+    let jump = raised.iter().find(|(_, k)| k == "gnss:jump").expect("jump alarm");
+    assert!((1200.0..1201.0).contains(&jump.0), "{raised:?}");
+    assert!(dr_s >= 119, "the spoofed track is not believed: {dr_s} s of DR");
+}
+
+#[test]
+fn a_slow_drift_of_0_2_kn_is_flagged_within_five_minutes() {
+    let mut f = fault("drift", 20.0, 15.0);
+    f.rate_kn = 0.2;
+    f.towards_deg = 300.0;
+    let (raised, _, _) = sail(5, vec![f], 27.0);
+    let drift = raised.iter().find(|(_, k)| k == "gnss:drift").expect("drift alarm");
+    assert!((1200.0..=1500.0).contains(&drift.0), "{raised:?}");
+    eprintln!("0.2 kn drift flagged {:.0} s after it began", drift.0 - 1200.0);
+}
+
+#[test]
+fn meaconing_is_flagged() {
+    let mut f = fault("meaconing", 20.0, 10.0);
+    f.delay_s = 30.0;
+    let (raised, _, _) = sail(6, vec![f], 21.0);
+    assert!(raised.iter().any(|(t, k)| k == "gnss:jump" && (1200.0..1202.0).contains(t)), "{raised:?}");
+}
+
+#[test]
+fn a_normal_drill_raises_no_gnss_alarm() {
+    let (raised, _, dr_s) = sail(7, vec![], 30.0);
+    assert!(raised.is_empty(), "{raised:?}");
+    assert_eq!(dr_s, 0);
+}
+
+/// Every real NMEA log: no spoofing, jump, drift or on-land alarm. Times come from the logs'
+/// own RMC/GGA fields (the logs carry no receive times); a receiver that reports no fix (the
+/// Hemisphere log's GGA quality 0) is a loss, and only there.
+#[test]
+fn real_nmea_logs_raise_no_spoofing_alarm() {
+    let dir = root().join("tests/data/nmea");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "log") {
+            continue;
+        }
+        seen += 1;
+        let text = String::from_utf8_lossy(&std::fs::read(&path).unwrap()).into_owned();
+        let mut engine = Engine::default();
+        let mut t = UtcTime::parse_iso("2020-01-01T00:00:00Z").unwrap();
+        let mut raised = Vec::new();
+        let mut seq = 0;
+        for line in text.lines() {
+            // the log's own time of day, where a fix gives one
+            if let Ok(p) = lookout::core::nmea::parse_line(line) {
+                if let lookout::core::nmea::NmeaData::Fix(f) = &p.data {
+                    if let Some(tod) = f.time_of_day_s {
+                        let day = f.date_days.unwrap_or(18262) as f64 * 86400.0;
+                        let ft = UtcTime::from_seconds(day + tod);
+                        if ft > t {
+                            t = ft;
+                        }
+                    }
+                }
+            }
+            engine.handle(&SensorEvent::Nmea {
+                time: t,
+                line: line.to_string(),
+            });
+            for e in engine.alert_events_since(seq) {
+                seq = e.seq + 1;
+                if e.what == "raised" {
+                    raised.push(e.key);
+                }
+            }
+        }
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        let spoofing: Vec<&String> = raised
+            .iter()
+            .filter(|k| ["gnss:jump", "gnss:drift", "gnss:on_land"].contains(&k.as_str()))
+            .collect();
+        eprintln!("{name}: alerts {raised:?}");
+        assert!(spoofing.is_empty(), "{name}: {spoofing:?}");
+        if name != "hemi.log" {
+            assert!(!raised.iter().any(|k| k == "gnss:lost"), "{name}: loss alarm on a log with fixes");
+        }
+    }
+    assert!(seen >= 6, "{seen} logs");
+}
