@@ -24,7 +24,7 @@ use rand_distr::{Distribution, Normal};
 use std::path::{Path, PathBuf};
 
 /// Bumped when the simulated library changes, so cached libraries are rebuilt.
-pub const LIBRARY_VERSION: u32 = 1;
+pub const LIBRARY_VERSION: u32 = 2;
 
 /// How the simulated voyages spread.
 #[derive(Debug, Clone, PartialEq)]
@@ -65,6 +65,8 @@ pub fn reference_scenario(sc: &Scenario, spread: &LibrarySpread, k: usize) -> Sc
     v.own_ship.track_offset_m = spread.track_offset_sigma_m * n.sample(&mut rng);
     v.own_ship.speed_factor = (1.0 + spread.speed_sigma * n.sample(&mut rng)).clamp(0.8, 1.2);
     v.own_ship.steering_fault = None;
+    // earlier voyages sailed with a working receiver, whatever the drill does to this one
+    v.gnss_faults.clear();
     v.current.drift_kn *= rng.random_range(spread.current_scale.0..=spread.current_scale.1);
     v.start = sc.start.plus_seconds(rng.random_range(spread.departure_s.0..=spread.departure_s.1));
     v

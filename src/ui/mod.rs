@@ -528,6 +528,18 @@ impl LookoutApp {
                 );
                 k += 1;
             }
+            // dead reckoning: the 95 % uncertainty circle around the estimated position
+            if let Some(sigma) = pic.own_ship.dr_sigma_m {
+                let r = (2.45 * sigma / v.metres_per_point) as f32;
+                painter.circle_stroke(antenna, r, Stroke::new(2.0, self.palette.warning));
+                painter.text(
+                    antenna + vec2(r * 0.7071 + 4.0, r * 0.7071 + 4.0),
+                    Align2::LEFT_TOP,
+                    format!("DR ±{:.0} m (95 %)", 2.45 * sigma),
+                    FontId::proportional(12.0),
+                    self.palette.warning,
+                );
+            }
             // own ship: heading line to the range edge, COG/SOG vector, symbol
             if let Some(h) = pic.own_ship.heading_deg {
                 painter.line_segment(
