@@ -56,6 +56,9 @@ enum Verb {
         /// Library of earlier voyages for route monitoring Step B (a voyage database).
         #[arg(long)]
         history: Option<PathBuf>,
+        /// Store a geo-referenced radar frame this often while GNSS is trusted (0: none).
+        #[arg(long, default_value_t = 30.0)]
+        frames_every_s: f64,
     },
     /// Route monitoring (seed 000 Ph1 A–D) of fixes X.csv (time_utc,lat,lon,cog_deg,sog_kn); one A.csv row per fix.
     Monitor {
@@ -195,7 +198,8 @@ fn main() {
             minutes,
             out,
             history,
-        } => sim(&scenario, minutes, &out, history.as_deref()),
+            frames_every_s,
+        } => sim(&scenario, minutes, &out, history.as_deref(), frames_every_s),
         Verb::Monitor {
             route,
             fixes,
@@ -269,9 +273,12 @@ fn main() {
     }
 }
 
-fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf, history: Option<&Path>) -> Result<()> {
+fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf, history: Option<&Path>, frames_every_s: f64) -> Result<()> {
     if !(minutes > 0.0 && minutes <= 24.0 * 60.0) {
         anyhow::bail!("--minutes {minutes}: expected a number of minutes in (0, 1440]");
+    }
+    if !(frames_every_s == 0.0 || (5.0..=3600.0).contains(&frames_every_s)) {
+        anyhow::bail!("--frames-every-s {frames_every_s}: expected 0 (none) or 5 … 3600 seconds");
     }
     let sc = Scenario::load(scenario)?;
     let name = sc.name.clone();
@@ -281,6 +288,8 @@ fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf, history: Option<&Path>) 
         drill = drill.with_history(load_history(&VoyageDb::open_read_only(h)?)?);
     }
     let mut alert_seq = 0;
+    let sweep_s = 60.0 / drill.scenario().radar.rpm;
+    let mut frames = (frames_every_s > 0.0).then(|| lookout::core::fix::FrameRecorder::new(frames_every_s, sweep_s));
     let mut db = VoyageDb::create(out)?;
     let mut rec = db.start_voyage(&name, "sim", Some(&scenario.display().to_string()), start)?;
     let total_s = (minutes * 60.0).round() as u64;
@@ -320,6 +329,11 @@ fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf, history: Option<&Path>) 
         for t in drill.sim_mut().take_truth() {
             rec.truth(&t)?;
         }
+        if let Some(fr) = frames.as_mut() {
+            if let Some((t, centre, cog, image)) = fr.observe(drill.engine()) {
+                rec.radar_frame(t, centre, cog, fr.metres_per_px, &image)?;
+            }
+        }
         let pct = (s + 1) * 100 / total_s;
         if pct / 10 != last_pct / 10 {
             eprint!("\rsimulating {name}: {pct:3}%");
@@ -335,7 +349,7 @@ fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf, history: Option<&Path>) 
     rec.finish()?;
     let pic = drill.engine().picture();
     println!(
-        "voyage {id}: {:.1} min, {} NMEA lines ({} bad), {} radar spokes, {} nav samples, {} monitor steps, {} alert changes -> {}",
+        "voyage {id}: {:.1} min, {} NMEA lines ({} bad), {} radar spokes, {} nav samples, {} monitor steps, {} alert changes, {} radar frames -> {}",
         drill.elapsed_s() / 60.0,
         pic.input.nmea_lines,
         pic.input.nmea_errors,
@@ -343,6 +357,7 @@ fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf, history: Option<&Path>) 
         db.count("nav_samples", id)?,
         db.count("monitor_steps", id)?,
         db.count("alert_events", id)?,
+        db.count("radar_frames", id)?,
         out.display()
     );
     Ok(())

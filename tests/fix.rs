@@ -176,3 +176,56 @@ fn match_verb_reads_pngs_and_names_bad_images() {
         assert!(err.contains(want) && !err.contains("panicked"), "{err}");
     }
 }
+
+/// `lookout sim` stores geo-referenced radar frames while GNSS is trusted (Ph2-B's library); the
+/// frame nearest an estimated position with the closest course is selected and read back, and
+/// the current picture of another voyage is found in it.
+#[test]
+fn recorded_frames_are_selected_and_matched() {
+    let dir = tempfile::tempdir().unwrap();
+    let db_path = dir.path().join("frames.db");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lookout"))
+        .args([
+            "sim",
+            "--scenario",
+            demo_scenario().to_str().unwrap(),
+            "--minutes",
+            "2",
+            "--out",
+            db_path.to_str().unwrap(),
+            "--frames-every-s",
+            "30",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("4 radar frames"),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let db = lookout::core::voyage::VoyageDb::open_read_only(&db_path).unwrap();
+    let frames = db.radar_frame_index().unwrap();
+    assert_eq!(frames.len(), 4);
+    assert!(frames.windows(2).all(|w| (w[1].time.seconds_since(w[0].time) - 30.0).abs() < 3.5));
+    // the current voyage (another seed) at minute 1.75, estimated 150 m off
+    let (current, at) = frame_at(77, 1.75, REFERENCE_PX);
+    let sc = Scenario::load(&demo_scenario()).unwrap();
+    let estimate = sc.plane.to_latlon(at + EastNorth::new(150.0, 0.0));
+    let pick = lookout::core::fix::select_reference(&frames, estimate, 200.0, 300.0, 3000.0).expect("a frame near");
+    let reference = db.radar_frame_image(pick.id).unwrap();
+    assert_eq!((reference.width, reference.height), (REFERENCE_PX, REFERENCE_PX));
+    assert!(reference.count_ones() > 1000);
+    let window = image_window(&current, MPP, 3.0 * lookout::core::geo::NM_M, &WindowConfig::default());
+    let ex = exhaustive_search(&window, &reference, (0, 0), &MatchConfig::default()).unwrap();
+    let truth = at - sc.plane.to_local(pick.centre);
+    let err_m = ((ex.best.dx_px as f64 * MPP - truth.east_m).powi(2) + (-ex.best.dy_px as f64 * MPP - truth.north_m).powi(2)).sqrt();
+    eprintln!(
+        "frame {} at {:.0} m from the estimate; fix error {err_m:.1} m (J {:.2})",
+        pick.id,
+        lookout::core::geo::haversine_m(pick.centre, estimate),
+        ex.best.jaccard
+    );
+    // the frame's centre is GNSS (a few metres of error): within 40 m
+    assert!(err_m < 40.0, "fix {err_m:.1} m from truth");
+}

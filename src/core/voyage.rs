@@ -10,7 +10,9 @@
 //! - `truth_own_ship`, `truth_targets` — ground truth of simulated voyages;
 //! - `monitor_steps` — each route-monitor step (seed 000 Ph1 A–D): position, cross-track
 //!   distance, each step's result, status and message;
-//! - `alert_events` — every change of every alert (bridge alert management), with position.
+//! - `alert_events` — every change of every alert (bridge alert management), with position;
+//! - `radar_frames` — geo-referenced radar frames (seed 000 Ph2-B): north-up, binarised and
+//!   bit-packed, with own ship's trusted position (the centre), COG, metres per pixel and time.
 //!
 //! The file is in WAL mode and the recorder commits once per second of voyage time, so a crash
 //! loses at most the last second and another process can read a voyage while it is written.
@@ -18,6 +20,8 @@
 
 use crate::core::alerts::AlertEvent;
 use crate::core::engine::Picture;
+use crate::core::fix::FrameMeta;
+use crate::core::fix::image::BinaryImage;
 use crate::core::geo::LatLon;
 use crate::core::monitor::{Language, StepResult};
 use crate::core::sensors::{SensorEvent, UtcTime};
@@ -89,6 +93,14 @@ CREATE TABLE IF NOT EXISTS alert_events (
     key TEXT NOT NULL, priority TEXT NOT NULL, state TEXT NOT NULL, what TEXT NOT NULL, text TEXT NOT NULL,
     lat REAL, lon REAL
 );
+CREATE TABLE IF NOT EXISTS radar_frames (
+    voyage_id INTEGER NOT NULL REFERENCES voyages(id),
+    time_us INTEGER NOT NULL,
+    lat REAL NOT NULL, lon REAL NOT NULL, cog_deg REAL NOT NULL, metres_per_px REAL NOT NULL,
+    width INTEGER NOT NULL, height INTEGER NOT NULL,
+    bits_deflate BLOB NOT NULL
+);
+CREATE INDEX IF NOT EXISTS radar_frames_pos ON radar_frames(lat, lon);
 "#;
 
 /// An open voyage database.
@@ -165,7 +177,15 @@ impl VoyageDb {
 
     /// Number of rows of `table` for a voyage (for reports and tests).
     pub fn count(&self, table: &str, voyage_id: i64) -> Result<i64, VoyageError> {
-        let allowed = ["nav_samples", "nmea_raw", "truth_own_ship", "truth_targets", "monitor_steps", "alert_events"];
+        let allowed = [
+            "nav_samples",
+            "nmea_raw",
+            "truth_own_ship",
+            "truth_targets",
+            "monitor_steps",
+            "alert_events",
+            "radar_frames",
+        ];
         if !allowed.contains(&table) {
             return Err(VoyageError::NotAVoyageDb {
                 file: self.file.clone(),
@@ -246,6 +266,59 @@ impl VoyageDb {
             })
             .map_err(self.err())?;
         rows.collect::<Result<_, _>>().map_err(self.err())
+    }
+
+    /// Every geo-referenced radar frame of the reference voyages (or of all voyages when there
+    /// are no reference voyages), without their images.
+    pub fn radar_frame_index(&self) -> Result<Vec<FrameMeta>, VoyageError> {
+        let mut st = self
+            .conn
+            .prepare(
+                "SELECT f.rowid, f.voyage_id, f.time_us, f.lat, f.lon, f.cog_deg, f.metres_per_px FROM radar_frames f JOIN voyages v ON v.id = f.voyage_id \
+                 WHERE v.is_reference = 1 OR NOT EXISTS (SELECT 1 FROM voyages WHERE is_reference = 1) ORDER BY f.rowid",
+            )
+            .map_err(self.err())?;
+        let rows = st
+            .query_map([], |r| {
+                Ok(FrameMeta {
+                    id: r.get(0)?,
+                    voyage_id: r.get(1)?,
+                    time: UtcTime(r.get(2)?),
+                    centre: LatLon::new(r.get(3)?, r.get(4)?),
+                    cog_deg: r.get(5)?,
+                    metres_per_px: r.get(6)?,
+                })
+            })
+            .map_err(self.err())?;
+        rows.collect::<Result<_, _>>().map_err(self.err())
+    }
+
+    /// The image of one radar frame; a damaged one is an error naming the file and the frame.
+    pub fn radar_frame_image(&self, id: i64) -> Result<BinaryImage, VoyageError> {
+        let (w, h, bits): (i64, i64, Vec<u8>) = self
+            .conn
+            .query_row("SELECT width, height, bits_deflate FROM radar_frames WHERE rowid = ?1", [id], |r| {
+                Ok((r.get(0)?, r.get(1)?, r.get(2)?))
+            })
+            .map_err(self.err())?;
+        let bits = {
+            use std::io::Read;
+            let mut out = Vec::new();
+            // a bomb cannot grow past the largest image there is
+            let limit = (crate::core::fix::image::MAX_SIDE * crate::core::fix::image::MAX_SIDE / 8 + 8) as u64;
+            flate2::read::DeflateDecoder::new(&bits[..])
+                .take(limit)
+                .read_to_end(&mut out)
+                .map_err(|e| VoyageError::NotAVoyageDb {
+                    file: self.file.clone(),
+                    why: format!("radar frame {id}: the image data does not inflate: {e}"),
+                })?;
+            out
+        };
+        BinaryImage::from_bytes(w.max(0) as usize, h.max(0) as usize, &bits, &format!("radar frame {id}")).map_err(|e| VoyageError::NotAVoyageDb {
+            file: self.file.clone(),
+            why: e.to_string(),
+        })
     }
 
     /// The recorded monitor steps of a voyage, in time order.
@@ -529,6 +602,34 @@ impl Recorder<'_> {
             Some(t) => self.tick(t),
             None => Ok(()),
         }
+    }
+
+    /// Records a geo-referenced radar frame.
+    pub fn radar_frame(&mut self, time: UtcTime, centre: LatLon, cog_deg: f64, metres_per_px: f64, image: &BinaryImage) -> Result<(), VoyageError> {
+        {
+            let mut st = self
+                .db
+                .conn
+                .prepare_cached("INSERT INTO radar_frames(voyage_id, time_us, lat, lon, cog_deg, metres_per_px, width, height, bits_deflate) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)")
+                .map_err(self.err())?;
+            st.execute(params![
+                self.voyage_id,
+                time.0,
+                centre.lat_deg,
+                centre.lon_deg,
+                cog_deg,
+                metres_per_px,
+                image.width as i64,
+                image.height as i64,
+                {
+                    use std::io::Write;
+                    let mut z = flate2::write::DeflateEncoder::new(Vec::new(), flate2::Compression::fast());
+                    z.write_all(&image.to_bytes()).and_then(|_| z.finish()).expect("deflate into memory")
+                }
+            ])
+            .map_err(self.err())?;
+        }
+        self.tick(time)
     }
 
     /// Ends the voyage and commits.

@@ -14,6 +14,14 @@ pub enum ImageError {
     Empty { what: String, width: usize, height: usize },
     #[error("{what}: {width}×{height} is larger than the 8192×8192 this accepts")]
     TooLarge { what: String, width: usize, height: usize },
+    #[error("{what}: {len} bytes of image data, expected {expected} for {width}×{height}")]
+    BadData {
+        what: String,
+        len: usize,
+        expected: usize,
+        width: usize,
+        height: usize,
+    },
 }
 
 /// A binary image.
@@ -203,6 +211,52 @@ impl BinaryImage {
         out
     }
 
+    /// The packed words as little-endian bytes (for the voyage database).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        self.bits.iter().flat_map(|w| w.to_le_bytes()).collect()
+    }
+
+    /// The inverse of [`to_bytes`](Self::to_bytes); `what` names the data in an error.
+    pub fn from_bytes(width: usize, height: usize, bytes: &[u8], what: &str) -> Result<Self, ImageError> {
+        if width == 0 || height == 0 {
+            return Err(ImageError::Empty {
+                what: what.into(),
+                width,
+                height,
+            });
+        }
+        if width > MAX_SIDE || height > MAX_SIDE {
+            return Err(ImageError::TooLarge {
+                what: what.into(),
+                width,
+                height,
+            });
+        }
+        let mut im = BinaryImage::new(width, height);
+        let expected = im.bits.len() * 8;
+        if bytes.len() != expected {
+            return Err(ImageError::BadData {
+                what: what.into(),
+                len: bytes.len(),
+                expected,
+                width,
+                height,
+            });
+        }
+        for (w, b) in im.bits.iter_mut().zip(bytes.chunks_exact(8)) {
+            *w = u64::from_le_bytes(b.try_into().expect("8 bytes"));
+        }
+        // bits past the width are never set
+        if width % 64 != 0 {
+            let mask = (1u64 << (width % 64)) - 1;
+            for y in 0..height {
+                let i = y * im.words_per_row + im.words_per_row - 1;
+                im.bits[i] &= mask;
+            }
+        }
+        Ok(im)
+    }
+
     /// Reads a PNG (or any format the `image` crate was built with): a pixel is an echo where
     /// it is opaque (alpha ≥ 128) and bright (its largest colour channel ≥ 128) — the blue and
     /// yellow images of the paper, a white-on-black or a grey radar picture alike.
@@ -255,6 +309,18 @@ impl BinaryImage {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn bytes_round_trip_and_bad_data_is_named() {
+        let mut im = BinaryImage::new(100, 3);
+        im.set(99, 2, true);
+        im.set(0, 0, true);
+        let b = im.to_bytes();
+        assert_eq!(BinaryImage::from_bytes(100, 3, &b, "frame 7").unwrap(), im);
+        let e = BinaryImage::from_bytes(100, 3, &b[..10], "frame 7").unwrap_err();
+        assert!(e.to_string().contains("frame 7") && e.to_string().contains("expected 48"), "{e}");
+        assert!(BinaryImage::from_bytes(0, 3, &[], "frame 8").is_err());
+    }
 
     #[test]
     fn word_at_shifts_and_masks() {

@@ -88,9 +88,120 @@ pub fn capture_frame(radar: &PolarImage, metres_per_px: f64, side_px: usize, thr
     out
 }
 
+/// Takes geo-referenced radar frames while GNSS is trusted (seed 000 Ph2-B's library): every
+/// `every_s` seconds it captures the picture, again one sweep later, and keeps the echoes
+/// present in both (land, not sea clutter).
+#[derive(Debug, Clone)]
+pub struct FrameRecorder {
+    pub every_s: f64,
+    pub metres_per_px: f64,
+    pub side_px: usize,
+    pub threshold: u8,
+    pub sweep_s: f64,
+    next: Option<crate::core::sensors::UtcTime>,
+    first: Option<(crate::core::sensors::UtcTime, BinaryImage)>,
+}
+
+/// A frame ready to store: time, centre, COG, image.
+pub type Frame = (crate::core::sensors::UtcTime, crate::core::geo::LatLon, f64, BinaryImage);
+
+impl FrameRecorder {
+    pub fn new(every_s: f64, sweep_s: f64) -> Self {
+        FrameRecorder {
+            every_s,
+            metres_per_px: 10.0,
+            side_px: 1100,
+            threshold: 140,
+            sweep_s,
+            next: None,
+            first: None,
+        }
+    }
+
+    /// Looks at the engine after an advance; returns a frame when one is complete.
+    pub fn observe(&mut self, engine: &crate::core::engine::Engine) -> Option<Frame> {
+        let pic = engine.picture();
+        let now = pic.time?;
+        let trusted = pic.own_ship.source == crate::core::engine::PositionSource::Gnss && pic.own_ship.gnss.trusted();
+        if !trusted || pic.input.spokes == 0 {
+            self.first = None;
+            return None;
+        }
+        if let Some((t0, first)) = &self.first {
+            if now.seconds_since(*t0) >= self.sweep_s {
+                let second = capture_frame(engine.radar_image(), self.metres_per_px, self.side_px, self.threshold);
+                let frame = first.and(&second);
+                self.first = None;
+                return Some((now, pic.own_ship.position?, pic.own_ship.cog_deg.unwrap_or(0.0), frame));
+            }
+            return None;
+        }
+        if self.next.is_none_or(|t| now >= t) {
+            self.next = Some(now.plus_seconds(self.every_s));
+            self.first = Some((now, capture_frame(engine.radar_image(), self.metres_per_px, self.side_px, self.threshold)));
+        }
+        None
+    }
+}
+
+/// A geo-referenced radar frame of the library, without its image (Ph2-B).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FrameMeta {
+    /// Row id in the voyage database.
+    pub id: i64,
+    pub voyage_id: i64,
+    pub time: crate::core::sensors::UtcTime,
+    /// Own ship's (trusted GNSS) position when the frame was taken: the frame's centre.
+    pub centre: crate::core::geo::LatLon,
+    pub cog_deg: f64,
+    pub metres_per_px: f64,
+}
+
+/// Seed 000 Ph2-B ②: of the frames whose centre is near the estimated position, the one whose
+/// COG is closest to the current COG (the same island looks different from another side).
+/// "Near" is within `tolerance_m` of the nearest frame; none farther than `max_distance_m`.
+pub fn select_reference(frames: &[FrameMeta], estimate: crate::core::geo::LatLon, cog_deg: f64, tolerance_m: f64, max_distance_m: f64) -> Option<&FrameMeta> {
+    let d = |f: &FrameMeta| crate::core::geo::haversine_m(f.centre, estimate);
+    let nearest = frames.iter().map(d).fold(f64::INFINITY, f64::min);
+    if nearest > max_distance_m {
+        return None;
+    }
+    frames.iter().filter(|f| d(f) <= nearest + tolerance_m).min_by(|a, b| {
+        let da = crate::core::geo::wrap_180(a.cog_deg - cog_deg).abs();
+        let db = crate::core::geo::wrap_180(b.cog_deg - cog_deg).abs();
+        da.total_cmp(&db).then(d(a).total_cmp(&d(b)))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn reference_is_the_nearest_frame_with_the_closest_course() {
+        use crate::core::geo::{EastNorth, LatLon, LocalPlane};
+        let plane = LocalPlane::new(LatLon::new(37.3, 126.4));
+        let f = |id: i64, e: f64, n: f64, cog: f64| FrameMeta {
+            id,
+            voyage_id: 1,
+            time: crate::core::sensors::UtcTime(0),
+            centre: plane.to_latlon(EastNorth::new(e, n)),
+            cog_deg: cog,
+            metres_per_px: 10.0,
+        };
+        let frames = vec![
+            f(1, 0.0, 0.0, 30.0),
+            f(2, 100.0, 0.0, 210.0),
+            f(3, 2000.0, 0.0, 212.0),
+            f(4, 50.0, 120.0, 205.0),
+        ];
+        let at = plane.to_latlon(EastNorth::new(20.0, 10.0));
+        // frames 1, 2 and 4 are near; of them 2 sails the current course
+        assert_eq!(select_reference(&frames, at, 211.0, 300.0, 5000.0).unwrap().id, 2);
+        assert_eq!(select_reference(&frames, at, 31.0, 300.0, 5000.0).unwrap().id, 1);
+        assert!(select_reference(&frames, plane.to_latlon(EastNorth::new(30_000.0, 0.0)), 0.0, 300.0, 5000.0).is_none());
+        assert!(select_reference(&[], at, 0.0, 300.0, 5000.0).is_none());
+    }
 
     #[test]
     fn an_empty_picture_gives_the_largest_window_and_stops() {
