@@ -229,3 +229,80 @@ fn recorded_frames_are_selected_and_matched() {
     // the frame's centre is GNSS (a few metres of error): within 40 m
     assert!(err_m < 40.0, "fix {err_m:.1} m from truth");
 }
+
+/// The radar fix in the running engine (seed 000 Ph2-A…D): GNSS jammed, the navigator starts
+/// the fix, the engine proposes a position from the radar picture and a frame of an earlier
+/// voyage, the navigator confirms, and dead reckoning goes on from the fix.
+#[test]
+fn engine_radar_fix_after_jamming_is_confirmed_and_dead_reckons_on() {
+    use lookout::core::engine::{PositionSource, RadarFixPicture};
+    use lookout::core::sensors::Command;
+    let dir = tempfile::tempdir().unwrap();
+    let db_path = dir.path().join("library.db");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lookout"))
+        .args([
+            "sim",
+            "--scenario",
+            demo_scenario().to_str().unwrap(),
+            "--minutes",
+            "6",
+            "--out",
+            db_path.to_str().unwrap(),
+            "--frames-every-s",
+            "30",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let db = lookout::core::voyage::VoyageDb::open_read_only(&db_path).unwrap();
+    let library = std::sync::Arc::new(lookout::core::fix::RadarLibrary::load(&db).unwrap());
+    assert_eq!(library.frames.len(), 12);
+
+    let mut sc = Scenario::load(&demo_scenario()).unwrap();
+    sc.seed = 55;
+    sc.gnss_faults = vec![lookout::core::sim::GnssFaultSpec {
+        kind: "jamming".into(),
+        at_min: 2.0,
+        duration_min: 10.0,
+        east_m: 0.0,
+        north_m: 0.0,
+        rate_kn: 0.0,
+        towards_deg: 0.0,
+        delay_s: 0.0,
+    }];
+    let plane = sc.plane;
+    let mut d = Drill::new(sc).with_radar_library(library);
+    d.fast_forward(4.5 * 60.0);
+    let before = d.engine().picture();
+    assert_eq!(before.own_ship.source, PositionSource::DeadReckoning);
+    let dr_error = (plane.to_local(before.own_ship.position.unwrap()) - d.sim().truth().own.position).norm_m();
+    d.command(&Command::StartRadarFix);
+    assert!(matches!(d.engine().picture().radar_fix, Some(RadarFixPicture::Capturing { .. })));
+    d.advance(3.0);
+    let pic = d.engine().picture();
+    let Some(RadarFixPicture::Proposed {
+        position, jaccard, candidates, ..
+    }) = pic.radar_fix
+    else {
+        panic!("no proposal: {:?} refused {:?}", pic.radar_fix, pic.refused)
+    };
+    let truth = d.sim().truth().own.position;
+    let proposal_error = (plane.to_local(position) - truth).norm_m();
+    assert!(candidates >= 1 && jaccard > 0.2, "J {jaccard}");
+    d.command(&Command::ConfirmRadarFix);
+    let pic = d.engine().picture();
+    assert_eq!(pic.own_ship.source, PositionSource::RadarFix);
+    let fix_error = (plane.to_local(pic.own_ship.position.unwrap()) - d.sim().truth().own.position).norm_m();
+    eprintln!("DR error before the fix {dr_error:.0} m; proposal {proposal_error:.0} m (J {jaccard:.2}); after confirming {fix_error:.0} m");
+    assert!(fix_error < 50.0, "radar fix {fix_error:.0} m from truth");
+    d.advance(30.0);
+    let pic = d.engine().picture();
+    assert_eq!(pic.own_ship.source, PositionSource::RadarFix, "dead reckoning from the fix");
+    let later = (plane.to_local(pic.own_ship.position.unwrap()) - d.sim().truth().own.position).norm_m();
+    assert!(later < 60.0, "{later:.0} m after 30 s of DR from the fix");
+    // without a library the engine says why
+    let mut bare = Drill::new(Scenario::load(&demo_scenario()).unwrap());
+    bare.advance(3.0);
+    bare.command(&Command::StartRadarFix);
+    assert!(bare.engine().picture().refused.unwrap().contains("no geo-referenced radar library"));
+}

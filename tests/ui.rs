@@ -161,6 +161,9 @@ fn route_monitor_panel_flags_a_ship_off_its_corridor_and_restarts() {
     assert!(!r.in_safe_width, "{:?}", r.route);
     h.get_by_label("CHECK");
     h.get_by_label("CHECK ROUTE");
+    // the way back, and the radar fix offered (here without a radar library, so disabled)
+    h.get_by_label_contains("Back to the corridor:");
+    h.get_by_label("(no radar library)");
     assert!(
         h.get_all_by_label_contains("Check route or GPS position").count() >= 2,
         "in the panel and in the alert list"

@@ -42,6 +42,12 @@ impl Drill {
         self
     }
 
+    /// Uses geo-referenced radar frames of earlier voyages for the radar fix.
+    pub fn with_radar_library(mut self, library: std::sync::Arc<crate::core::fix::RadarLibrary>) -> Self {
+        self.engine.set_radar_library(library);
+        self
+    }
+
     pub fn scenario(&self) -> &Scenario {
         self.sim.scenario()
     }

@@ -40,6 +40,8 @@ pub enum PositionSource {
     None,
     Gnss,
     DeadReckoning,
+    /// A confirmed radar fix (seed 000 Ph2-D), and dead reckoning from it.
+    RadarFix,
 }
 
 impl PositionSource {
@@ -48,8 +50,41 @@ impl PositionSource {
             PositionSource::None => "NO POSITION",
             PositionSource::Gnss => "GNSS",
             PositionSource::DeadReckoning => "DR",
+            PositionSource::RadarFix => "RADAR FIX + DR",
         }
     }
+}
+
+/// The radar fix in progress (seed 000 Ph2).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum RadarFixPicture {
+    /// Waiting for a second sweep (echoes in both are kept).
+    Capturing { since: UtcTime },
+    /// A candidate position for the navigator to confirm.
+    Proposed {
+        /// Where own ship was believed to be when the picture was taken.
+        estimate: LatLon,
+        captured_at: UtcTime,
+        /// The reference frame's centre and time.
+        reference_centre: LatLon,
+        reference_id: i64,
+        /// The candidate: where the current picture's centre lies.
+        position: LatLon,
+        jaccard: f64,
+        heading_error_deg: f64,
+        /// Candidate index (0: best, 1: runner-up) and how many there are.
+        index: usize,
+        candidates: usize,
+        /// Side of the image window, metres.
+        window_m: f64,
+    },
+}
+
+#[derive(Debug, Clone)]
+struct RadarFixState {
+    first: Option<(crate::core::fix::image::BinaryImage, u64)>,
+    since: UtcTime,
+    proposal: Option<(RadarFixPicture, Vec<LatLon>, Vec<(f64, f64)>)>,
 }
 
 /// Own ship as the engine believes it to be.
@@ -142,6 +177,10 @@ pub struct Picture {
     pub refused: Option<String>,
     /// Route monitoring (seed 000 Ph1), when a route is loaded.
     pub monitor: Option<MonitorPicture>,
+    /// The radar fix in progress, if any.
+    pub radar_fix: Option<RadarFixPicture>,
+    /// A geo-referenced radar library is loaded.
+    pub has_radar_library: bool,
 }
 
 /// What the route monitor last found.
@@ -188,6 +227,9 @@ pub struct Engine {
     monitor_last: Option<StepResult>,
     language: Language,
     gnss: crate::core::gnss::GnssIntegrity,
+    radar_library: Option<Arc<crate::core::fix::RadarLibrary>>,
+    radar_fix: Option<RadarFixState>,
+    last_fix_from_radar: bool,
 }
 
 impl Default for Engine {
@@ -240,6 +282,9 @@ impl Engine {
             monitor_last: None,
             language: Language::English,
             gnss: crate::core::gnss::GnssIntegrity::new(Default::default()),
+            radar_library: None,
+            radar_fix: None,
+            last_fix_from_radar: false,
         }
     }
 
@@ -255,6 +300,140 @@ impl Engine {
 
     pub fn monitor_mut(&mut self) -> Option<&mut Monitor> {
         self.monitor.as_mut()
+    }
+
+    /// Geo-referenced radar frames of earlier voyages, for the radar fix.
+    pub fn with_radar_library(mut self, library: Arc<crate::core::fix::RadarLibrary>) -> Self {
+        self.radar_library = Some(library);
+        self
+    }
+
+    pub fn set_radar_library(&mut self, library: Arc<crate::core::fix::RadarLibrary>) {
+        self.radar_library = Some(library);
+    }
+
+    /// The radar fix: after the second sweep, match and propose (Ph2-A/B/C).
+    fn radar_fix_step(&mut self, now: UtcTime) {
+        use crate::core::fix::{WindowConfig, capture_frame, image_window, matching, select_reference};
+        let (Some(state), Some(lib)) = (self.radar_fix.as_mut(), self.radar_library.clone()) else {
+            return;
+        };
+        if state.proposal.is_some() {
+            return;
+        }
+        let Some((first, spokes_then)) = &state.first else { return };
+        if self.input.spokes < spokes_then + self.radar.spokes as u64 {
+            return;
+        }
+        let mpp = lib.frames.first().map_or(10.0, |f| f.metres_per_px);
+        let side = lib.images.first().map_or(1100, |i| i.width);
+        let picture = first.and(&capture_frame(&self.radar, mpp, side, 140));
+        let (Some(estimate), cog) = (self.own.position, self.own.cog_deg.unwrap_or(0.0)) else {
+            return;
+        };
+        let Some(reference) = select_reference(&lib.frames, estimate, cog, 300.0, 3000.0).cloned() else {
+            self.refused = Some("radar fix: no frame of an earlier voyage within 3 km of the estimated position".into());
+            self.radar_fix = None;
+            return;
+        };
+        let image = lib.image_of(reference.id).expect("indexed frame").clone();
+        let window = image_window(&picture, mpp, self.radar.range_m, &WindowConfig::default());
+        let rplane = LocalPlane::new(reference.centre);
+        let est = rplane.to_local(estimate);
+        let start = ((est.east_m / mpp).round() as i32, (-est.north_m / mpp).round() as i32);
+        let cfg = matching::MatchConfig::default();
+        match matching::exhaustive_search(&window, &image, start, &cfg) {
+            Ok(r) => {
+                let to_pos = |c: &matching::Candidate| rplane.to_latlon(EastNorth::new(c.dx_px as f64 * mpp, -(c.dy_px as f64) * mpp));
+                let cands: Vec<matching::Candidate> = std::iter::once(r.best).chain(r.runner_up).collect();
+                let positions: Vec<LatLon> = cands.iter().map(to_pos).collect();
+                let scores: Vec<(f64, f64)> = cands.iter().map(|c| (c.jaccard, c.heading_deg)).collect();
+                let pic = RadarFixPicture::Proposed {
+                    estimate,
+                    // the picture is of the second sweep, just now
+                    captured_at: now,
+                    reference_centre: reference.centre,
+                    reference_id: reference.id,
+                    position: positions[0],
+                    jaccard: scores[0].0,
+                    heading_error_deg: scores[0].1,
+                    index: 0,
+                    candidates: positions.len(),
+                    window_m: window.width as f64 * mpp,
+                };
+                state.proposal = Some((pic, positions, scores));
+            }
+            Err(e) => {
+                self.refused = Some(format!("radar fix: {e}"));
+                self.radar_fix = None;
+            }
+        }
+    }
+
+    fn radar_fix_command(&mut self, c: &Command) {
+        let now = self.time.unwrap_or_default();
+        match c {
+            Command::StartRadarFix => {
+                if self.radar_library.is_none() {
+                    self.refused = Some("radar fix: no geo-referenced radar library is loaded".into());
+                    return;
+                }
+                if self.input.spokes == 0 || self.own.position.is_none() {
+                    self.refused = Some("radar fix: needs the radar picture and an estimated position".into());
+                    return;
+                }
+                let mpp = self.radar_library.as_ref().and_then(|l| l.frames.first()).map_or(10.0, |f| f.metres_per_px);
+                let side = self.radar_library.as_ref().and_then(|l| l.images.first()).map_or(1100, |i| i.width);
+                self.radar_fix = Some(RadarFixState {
+                    first: Some((crate::core::fix::capture_frame(&self.radar, mpp, side, 140), self.input.spokes)),
+                    since: now,
+                    proposal: None,
+                });
+                self.refused = None;
+            }
+            Command::NextRadarFix => {
+                let Some((
+                    RadarFixPicture::Proposed {
+                        index,
+                        position,
+                        jaccard,
+                        heading_error_deg,
+                        ..
+                    },
+                    positions,
+                    scores,
+                )) = self.radar_fix.as_mut().and_then(|s| s.proposal.as_mut())
+                else {
+                    self.refused = Some("radar fix: no candidate to skip".into());
+                    return;
+                };
+                if *index + 1 >= positions.len() {
+                    self.refused = Some("radar fix: no more candidates; start again or cancel".into());
+                    return;
+                }
+                *index += 1;
+                *position = positions[*index];
+                (*jaccard, *heading_error_deg) = scores[*index];
+            }
+            Command::ConfirmRadarFix => {
+                let Some((RadarFixPicture::Proposed { position, captured_at, .. }, _, _)) = self.radar_fix.as_ref().and_then(|s| s.proposal.clone()) else {
+                    self.refused = Some("radar fix: nothing to confirm".into());
+                    return;
+                };
+                // Ph2-D ②: moved on by COG/SOG for the time the matching took
+                let (cog, sog) = (self.own.cog_deg.unwrap_or(0.0), self.own.sog_kn.unwrap_or(0.0));
+                let moved = LocalPlane::new(position).to_latlon(EastNorth::from_polar(sog * KN_MS * now.seconds_since(captured_at).max(0.0), cog));
+                self.own.position = Some(moved);
+                self.own.last_fix = Some(now);
+                self.last_fix_position = Some(moved);
+                self.own.source = PositionSource::RadarFix;
+                self.last_fix_from_radar = true;
+                self.radar_fix = None;
+                self.refused = None;
+            }
+            Command::CancelRadarFix => self.radar_fix = None,
+            _ => {}
+        }
     }
 
     /// The language of alert and monitor messages.
@@ -381,6 +560,11 @@ impl Engine {
     }
 
     /// The radar image, for the display to upload the rows it has not seen.
+    /// Radar spokes taken so far.
+    pub fn input_spokes(&self) -> u64 {
+        self.input.spokes
+    }
+
     pub fn radar_image(&self) -> &PolarImage {
         &self.radar
     }
@@ -415,9 +599,12 @@ impl Engine {
         }
         if let Some(now) = self.time {
             self.raise_gnss_alerts(now);
+            self.radar_fix_step(now);
         }
         self.update_dead_reckoning();
-        if self.own.source == PositionSource::DeadReckoning && self.monitor_last.as_ref().is_none_or(|r| t.seconds_since(r.fix.time) >= 1.0) {
+        if matches!(self.own.source, PositionSource::DeadReckoning | PositionSource::RadarFix)
+            && self.monitor_last.as_ref().is_none_or(|r| t.seconds_since(r.fix.time) >= 1.0)
+        {
             self.monitor_step(t);
         }
     }
@@ -472,6 +659,7 @@ impl Engine {
                     None => self.refused = Some("no route is loaded: nothing to restart".into()),
                 }
             }
+            Command::StartRadarFix | Command::ConfirmRadarFix | Command::NextRadarFix | Command::CancelRadarFix => self.radar_fix_command(c),
             Command::SetLanguage { korean } => {
                 self.language = if *korean { Language::Korean } else { Language::English };
             }
@@ -496,6 +684,7 @@ impl Engine {
                     self.own.fix_quality = Some(f.quality);
                     // an untrusted fix (a jump, a drift, on land) moves nothing: dead reckoning goes on
                     if self.gnss.flags().trusted() {
+                        self.last_fix_from_radar = false;
                         self.own.position = Some(p);
                         self.own.source = PositionSource::Gnss;
                         self.own.last_fix = Some(t);
@@ -598,6 +787,13 @@ impl Engine {
             return;
         }
         self.own.dr_sigma_m = Some(self.gnss.dr_sigma_m(age));
+        if self.last_fix_from_radar {
+            // dead reckoning from the confirmed radar fix
+            let (cog, sog) = (self.own.cog_deg.unwrap_or(0.0), self.own.sog_kn.unwrap_or(0.0));
+            self.own.position = Some(LocalPlane::new(p0).to_latlon(EastNorth::from_polar(sog * KN_MS * age, cog)));
+            self.own.source = PositionSource::RadarFix;
+            return;
+        }
         // Dead reckoning from the last trusted fix with the last course and speed over ground.
         let (cog, sog) = (self.own.cog_deg.unwrap_or(0.0), self.own.sog_kn.unwrap_or(0.0));
         let plane = LocalPlane::new(p0);
@@ -623,6 +819,11 @@ impl Engine {
             alerts: self.alerts.active().into_iter().cloned().collect(),
             audible: self.alerts.audible(),
             refused: self.refused.clone(),
+            radar_fix: self.radar_fix.as_ref().map(|s| match &s.proposal {
+                Some((p, _, _)) => p.clone(),
+                None => RadarFixPicture::Capturing { since: s.since },
+            }),
+            has_radar_library: self.radar_library.is_some(),
             monitor: self.monitor.as_ref().map(|m| MonitorPicture {
                 last: self.monitor_last.clone(),
                 has_history: m.has_history(),

@@ -10,7 +10,8 @@
 //! voyage database, simulated or recorded, into a [`HistoryLibrary`].
 //!
 //! [`default_library`] keeps the demo's library in the user's cache directory, keyed by the
-//! scenario's contents, and builds it on first use (a few seconds), reporting progress.
+//! scenario's contents, and builds it on first use, reporting progress. The first two voyages
+//! also record a geo-referenced radar frame every minute (the radar fix's library, Ph2-B).
 
 use crate::core::engine::{Engine, PositionSource};
 use crate::core::monitor::HistoryLibrary;
@@ -24,7 +25,7 @@ use rand_distr::{Distribution, Normal};
 use std::path::{Path, PathBuf};
 
 /// Bumped when the simulated library changes, so cached libraries are rebuilt.
-pub const LIBRARY_VERSION: u32 = 2;
+pub const LIBRARY_VERSION: u32 = 3;
 
 /// How the simulated voyages spread.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,6 +40,10 @@ pub struct LibrarySpread {
     pub departure_s: (f64, f64),
     /// Stop each voyage after this many minutes (the whole route when `None`).
     pub minutes: Option<f64>,
+    /// The first this many voyages also record geo-referenced radar frames (Ph2-B) …
+    pub radar_voyages: usize,
+    /// … one every this many seconds.
+    pub frames_every_s: f64,
 }
 
 impl Default for LibrarySpread {
@@ -51,6 +56,8 @@ impl Default for LibrarySpread {
             current_scale: (0.5, 1.5),
             departure_s: (-60.0, 120.0),
             minutes: None,
+            radar_voyages: 2,
+            frames_every_s: 60.0,
         }
     }
 }
@@ -72,8 +79,21 @@ pub fn reference_scenario(sc: &Scenario, spread: &LibrarySpread, k: usize) -> Sc
     v
 }
 
-/// Sails one scenario without radar and records it (GNSS positions at each RMC).
+/// Sails one scenario and records it (GNSS positions at each RMC). The radar runs only in
+/// bursts around each frame when `frames_every_s` is given (video is what costs), and not at all
+/// otherwise.
 pub fn record_voyage(sc: Scenario, db: &mut VoyageDb, kind: &str, reference: bool, minutes: Option<f64>) -> Result<i64, VoyageError> {
+    record_voyage_with_frames(sc, db, kind, reference, minutes, None)
+}
+
+pub fn record_voyage_with_frames(
+    sc: Scenario,
+    db: &mut VoyageDb,
+    kind: &str,
+    reference: bool,
+    minutes: Option<f64>,
+    frames_every_s: Option<f64>,
+) -> Result<i64, VoyageError> {
     let planned_s = match (sc.route.waypoints[0].scheduled_time(), sc.route.waypoints.last().and_then(|w| w.eta)) {
         (Some(a), Some(b)) => b.seconds_since(a),
         _ => sc.route.length_m() / 3.0,
@@ -88,8 +108,18 @@ pub fn record_voyage(sc: Scenario, db: &mut VoyageDb, kind: &str, reference: boo
     let id = rec.voyage_id;
     let mut events = Vec::new();
     let mut t = 0.0;
+    let every = frames_every_s.map(|e| e.max(10.0).round() as u64);
+    let mut first: Option<crate::core::fix::image::BinaryImage> = None;
     while t < limit_s && !sim.finished() {
         t += 1.0;
+        // a frame at each multiple of `every`: radar on 3 s before (one full fresh sweep),
+        // pictures at 0 s and 3 s (one sweep apart), radar off again
+        let phase = every.map(|e| (t as u64) % e);
+        if let (Some(e), Some(ph)) = (every, phase) {
+            if ph == e - 3 {
+                sim.set_radar(true);
+            }
+        }
         events.clear();
         sim.run_until(start.plus_seconds(t), &mut events);
         for ev in &events {
@@ -104,6 +134,18 @@ pub fn record_voyage(sc: Scenario, db: &mut VoyageDb, kind: &str, reference: boo
             }
         }
         sim.take_truth();
+        if phase == Some(0) && engine.input_spokes() > 0 {
+            first = Some(crate::core::fix::capture_frame(engine.radar_image(), 10.0, 1100, 140));
+        } else if phase == Some(3) {
+            if let Some(a) = first.take() {
+                let pic = engine.picture();
+                if let (PositionSource::Gnss, Some(p)) = (pic.own_ship.source, pic.own_ship.position) {
+                    let frame = a.and(&crate::core::fix::capture_frame(engine.radar_image(), 10.0, 1100, 140));
+                    rec.radar_frame(start.plus_seconds(t), p, pic.own_ship.cog_deg.unwrap_or(0.0), 10.0, &frame)?;
+                }
+            }
+            sim.set_radar(false);
+        }
     }
     rec.finish()?;
     db.set_reference(id, reference)?;
@@ -114,7 +156,8 @@ pub fn record_voyage(sc: Scenario, db: &mut VoyageDb, kind: &str, reference: boo
 /// `progress(done, total)` after each.
 pub fn simulate_reference_voyages(sc: &Scenario, spread: &LibrarySpread, db: &mut VoyageDb, mut progress: impl FnMut(usize, usize)) -> Result<(), VoyageError> {
     for k in 0..spread.voyages {
-        record_voyage(reference_scenario(sc, spread, k), db, "sim", true, spread.minutes)?;
+        let frames = (k < spread.radar_voyages).then_some(spread.frames_every_s);
+        record_voyage_with_frames(reference_scenario(sc, spread, k), db, "sim", true, spread.minutes, frames)?;
         progress(k + 1, spread.voyages);
     }
     Ok(())
@@ -164,7 +207,12 @@ pub fn library_path(sc: &Scenario, spread: &LibrarySpread, dir: &Path) -> PathBu
 }
 
 /// Opens the scenario's library in `dir`, building it first if it is not there.
-pub fn default_library(sc: &Scenario, spread: &LibrarySpread, dir: &Path, progress: impl FnMut(usize, usize)) -> anyhow::Result<(PathBuf, HistoryLibrary)> {
+pub fn default_library(
+    sc: &Scenario,
+    spread: &LibrarySpread,
+    dir: &Path,
+    progress: impl FnMut(usize, usize),
+) -> anyhow::Result<(PathBuf, HistoryLibrary, crate::core::fix::RadarLibrary)> {
     use anyhow::Context;
     let path = library_path(sc, spread, dir);
     if !path.exists() {
@@ -180,5 +228,6 @@ pub fn default_library(sc: &Scenario, spread: &LibrarySpread, dir: &Path, progre
         std::fs::rename(&tmp, &path).with_context(|| format!("{}: cannot move the new library into place", path.display()))?;
     }
     let db = VoyageDb::open_read_only(&path)?;
-    Ok((path, load_history(&db)?))
+    let (history, radar) = (load_history(&db)?, crate::core::fix::RadarLibrary::load(&db)?);
+    Ok((path, history, radar))
 }

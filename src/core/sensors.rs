@@ -125,6 +125,14 @@ pub enum Command {
     RestartMonitor,
     /// Messages in Korean (`true`) or English.
     SetLanguage { korean: bool },
+    /// Start the radar fix (seed 000 Ph2), whether or not the monitor says the ship is safe.
+    StartRadarFix,
+    /// Take the proposed radar fix as own ship's position.
+    ConfirmRadarFix,
+    /// Not this one: show the next candidate.
+    NextRadarFix,
+    /// Give up the radar fix.
+    CancelRadarFix,
 }
 
 #[cfg(test)]

@@ -35,12 +35,15 @@ pub const VECTOR_MIN: f64 = 6.0;
 /// Opens the window on a scenario.
 pub fn run(scenario: &Path, start_min: f64, history: Option<&Path>) -> anyhow::Result<()> {
     let sc = Scenario::load(scenario)?;
-    let library = match history {
-        Some(h) => crate::core::library::load_history(&crate::core::voyage::VoyageDb::open_read_only(h)?)?,
+    let (library, radar_library) = match history {
+        Some(h) => {
+            let db = crate::core::voyage::VoyageDb::open_read_only(h)?;
+            (crate::core::library::load_history(&db)?, crate::core::fix::RadarLibrary::load(&db)?)
+        }
         None => {
             let spread = crate::core::library::LibrarySpread::default();
             let dir = crate::core::library::cache_dir();
-            let (path, lib) = crate::core::library::default_library(&sc, &spread, &dir, |done, total| {
+            let (path, lib, radar) = crate::core::library::default_library(&sc, &spread, &dir, |done, total| {
                 eprint!(
                     "\rfirst run: building the library of earlier voyages [{}{}] {done}/{total}",
                     "#".repeat(done * 20 / total),
@@ -48,14 +51,18 @@ pub fn run(scenario: &Path, start_min: f64, history: Option<&Path>) -> anyhow::R
                 );
             })?;
             eprintln!(
-                "\rlibrary of earlier voyages: {} ({} voyages)                    ",
+                "\rlibrary of earlier voyages: {} ({} voyages, {} radar frames)                    ",
                 path.display(),
-                lib.voyages.len()
+                lib.voyages.len(),
+                radar.frames.len()
             );
-            lib
+            (lib, radar)
         }
     };
     let mut drill = Drill::new(sc).with_history(library);
+    if !radar_library.frames.is_empty() {
+        drill = drill.with_radar_library(std::sync::Arc::new(radar_library));
+    }
     if start_min > 0.0 {
         drill.fast_forward(start_min * 60.0);
     }
@@ -326,6 +333,7 @@ impl LookoutApp {
             let (text, colour) = match o.source {
                 PositionSource::Gnss => ("POS GNSS", Color32::from_rgb(40, 160, 60)),
                 PositionSource::DeadReckoning => ("POS DR", self.palette.warning),
+                PositionSource::RadarFix => ("POS RADAR FIX + DR", Color32::from_rgb(60, 120, 230)),
                 PositionSource::None => ("NO POSITION", Color32::RED),
             };
             ui.colored_label(colour, egui::RichText::new(text).monospace().strong());
@@ -484,6 +492,36 @@ impl LookoutApp {
                 let d = 5.0;
                 painter.line_segment([x + vec2(-d, -d), x + vec2(d, d)], Stroke::new(2.5, self.palette.warning));
                 painter.line_segment([x + vec2(-d, d), x + vec2(d, -d)], Stroke::new(2.5, self.palette.warning));
+            }
+        }
+
+        // the radar fix proposal: the window (blue) where the current picture matches the
+        // earlier voyage's frame, its centre (yellow), and the way back into the corridor
+        if let Some(crate::core::engine::RadarFixPicture::Proposed { position, window_m, .. }) = &pic.radar_fix {
+            let c = v.to_screen(plane.to_local(*position));
+            let half = (window_m / 2.0 / v.metres_per_point) as f32;
+            painter.rect_stroke(
+                Rect::from_center_size(c, vec2(2.0 * half, 2.0 * half)),
+                0.0,
+                Stroke::new(1.5, Color32::from_rgb(40, 90, 230)),
+                egui::StrokeKind::Middle,
+            );
+            let d = 8.0;
+            painter.line_segment([c + vec2(-d, 0.0), c + vec2(d, 0.0)], Stroke::new(3.0, Color32::from_rgb(230, 200, 0)));
+            painter.line_segment([c + vec2(0.0, -d), c + vec2(0.0, d)], Stroke::new(3.0, Color32::from_rgb(230, 200, 0)));
+        }
+        if let (Some(r), Some(own_p)) = (pic.monitor.as_ref().and_then(|m| m.last.as_ref()), pic.own_ship.position) {
+            if let Some(g) = &r.guidance {
+                let from = v.to_screen(plane.to_local(own_p));
+                let to = v.to_screen(plane.to_local(g.corridor_point));
+                painter.arrow(from, to - from, Stroke::new(3.0, self.palette.warning));
+                painter.text(
+                    to + vec2(6.0, 6.0),
+                    Align2::LEFT_TOP,
+                    format!("{:03.0}° {:.0} m", g.to_corridor_deg, g.to_corridor_m),
+                    FontId::proportional(13.0),
+                    self.palette.warning,
+                );
             }
         }
 

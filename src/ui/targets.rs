@@ -199,6 +199,59 @@ pub fn route_monitor_ui(ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<Command
         ui.end_row();
     });
     ui.label(r.message_text(m.language));
+    if let Some(g) = &r.guidance {
+        ui.colored_label(
+            Color32::from_rgb(230, 130, 0),
+            format!(
+                "Back to the corridor: {:03.0}° {:.0} m; next waypoint {:03.0}° {:.2} NM",
+                g.to_corridor_deg,
+                g.to_corridor_m,
+                g.to_next_waypoint_deg,
+                g.to_next_waypoint_m / crate::core::geo::NM_M
+            ),
+        );
+    }
+    // seed 000 Ph2: the navigator may start the radar fix whatever the monitor says
+    ui.horizontal(|ui| match &pic.radar_fix {
+        None => {
+            if ui.add_enabled(pic.has_radar_library, egui::Button::new("Radar fix")).clicked() {
+                cmds.push(Command::StartRadarFix);
+            }
+            if !pic.has_radar_library {
+                ui.label("(no radar library)");
+            }
+        }
+        Some(crate::core::engine::RadarFixPicture::Capturing { .. }) => {
+            ui.label("Radar fix: taking the picture…");
+            if ui.small_button("Cancel fix").clicked() {
+                cmds.push(Command::CancelRadarFix);
+            }
+        }
+        Some(crate::core::engine::RadarFixPicture::Proposed {
+            estimate,
+            position,
+            jaccard,
+            index,
+            candidates,
+            ..
+        }) => {
+            ui.label(format!(
+                "Fix {}/{candidates}: match {:.0} %, {:.0} m from DR",
+                index + 1,
+                jaccard * 100.0,
+                crate::core::geo::haversine_m(*estimate, *position)
+            ));
+            if ui.button("Confirm").clicked() {
+                cmds.push(Command::ConfirmRadarFix);
+            }
+            if ui.small_button("Next").clicked() {
+                cmds.push(Command::NextRadarFix);
+            }
+            if ui.small_button("Reject").clicked() {
+                cmds.push(Command::CancelRadarFix);
+            }
+        }
+    });
     ui.separator();
 }
 

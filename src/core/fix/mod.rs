@@ -144,6 +144,29 @@ impl FrameRecorder {
     }
 }
 
+/// The geo-referenced radar library in memory.
+#[derive(Debug, Clone, Default)]
+pub struct RadarLibrary {
+    pub frames: Vec<FrameMeta>,
+    pub images: Vec<std::sync::Arc<BinaryImage>>,
+}
+
+impl RadarLibrary {
+    /// Every frame of a voyage database's reference voyages.
+    pub fn load(db: &crate::core::voyage::VoyageDb) -> Result<Self, crate::core::voyage::VoyageError> {
+        let frames = db.radar_frame_index()?;
+        let images = frames
+            .iter()
+            .map(|f| db.radar_frame_image(f.id).map(std::sync::Arc::new))
+            .collect::<Result<_, _>>()?;
+        Ok(RadarLibrary { frames, images })
+    }
+
+    pub fn image_of(&self, id: i64) -> Option<&std::sync::Arc<BinaryImage>> {
+        self.frames.iter().position(|f| f.id == id).map(|i| &self.images[i])
+    }
+}
+
 /// A geo-referenced radar frame of the library, without its image (Ph2-B).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct FrameMeta {

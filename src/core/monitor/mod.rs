@@ -207,6 +207,17 @@ pub struct Lookahead {
     pub ok: bool,
 }
 
+/// Seed 000 Ph2-D ③: the way back, while outside the safe width.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Guidance {
+    pub to_corridor_deg: f64,
+    pub to_corridor_m: f64,
+    pub corridor_point: LatLon,
+    pub next_waypoint: usize,
+    pub to_next_waypoint_deg: f64,
+    pub to_next_waypoint_m: f64,
+}
+
 /// safe | check.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum Status {
@@ -238,6 +249,8 @@ pub struct StepResult {
     pub lookahead: Lookahead,
     pub status: Status,
     pub messages: Vec<Message>,
+    /// Bearing and distance back into the corridor and to the next waypoint, when outside it.
+    pub guidance: Option<Guidance>,
 }
 
 impl StepResult {
@@ -447,7 +460,26 @@ impl Monitor {
         } else if self.lookahead_since.is_none() {
             self.lookahead_since = Some(fix.time);
         }
+        let guidance = if in_safe_width {
+            None
+        } else {
+            rp.and_then(|r| {
+                let c = index.corridor_point(&r)?;
+                let g = crate::core::geo::geodesic_inverse(p, c);
+                let w = self.route.waypoints[r.leg].position;
+                let gw = crate::core::geo::geodesic_inverse(p, w);
+                Some(Guidance {
+                    to_corridor_deg: g.initial_bearing_deg,
+                    to_corridor_m: g.distance_m,
+                    corridor_point: c,
+                    next_waypoint: r.leg,
+                    to_next_waypoint_deg: gw.initial_bearing_deg,
+                    to_next_waypoint_m: gw.distance_m,
+                })
+            })
+        };
         StepResult {
+            guidance,
             fix,
             elapsed_s,
             nearest_waypoints: nearest,

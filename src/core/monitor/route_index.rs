@@ -248,6 +248,15 @@ impl RouteIndex {
         Some(l.plane.to_latlon(p))
     }
 
+    /// The nearest point of the safe width of the leg `rp` is on (the edge, for a position
+    /// outside it): seed 000 Ph2-D's way back into the corridor.
+    pub fn corridor_point(&self, rp: &RoutePosition) -> Option<LatLon> {
+        let l = self.legs.get(rp.leg.checked_sub(1)?)?;
+        // a little inside the edge, so that steering for it ends inside
+        let x = rp.xtd_m.clamp(-l.port_m * 0.95, l.starboard_m * 0.95);
+        self.point_at(rp.along_m, x)
+    }
+
     /// The outline of a box in route coordinates, as positions (every ~`step_m` along).
     pub fn band_outline(&self, along_m: (f64, f64), xtd_m: (f64, f64), step_m: f64) -> Vec<LatLon> {
         let (a0, a1) = (along_m.0.max(0.0), along_m.1.min(self.length_m()));

@@ -82,6 +82,13 @@ fn step_a_safe_width_is_asymmetric_and_checked_per_leg() {
     assert_eq!(west.status, Status::Check);
     assert!(west.messages.contains(&Message::CheckRouteOrGps));
     assert!(west.route.unwrap().xtd_m < 0.0);
+    // the way back: due east, to just inside the edge
+    let g = west.guidance.unwrap();
+    assert!(
+        (g.to_corridor_deg - 90.0).abs() < 1.0 && (g.to_corridor_m - (10.0 + 0.05 * 0.1 * NM_M)).abs() < 1.0,
+        "{g:?}"
+    );
+    assert_eq!(g.next_waypoint, 2);
     // leg 1 has only 0.1 NM to starboard
     assert!(!m.step(fix_at(1500.0 / speed, 0.2 * NM_M, 1500.0, 0.0, 10.0)).in_safe_width);
 }
