@@ -27,6 +27,27 @@ pub fn frame_at(seed: u64, minute: f64, side_px: usize) -> (BinaryImage, EastNor
     (img, d.sim().truth().own.position)
 }
 
+/// `lookout sim` for `minutes` with a radar frame every 30 s into `dir/name.db`.
+fn record_frames(dir: &std::path::Path, name: &str, minutes: u32) -> (std::path::PathBuf, String) {
+    let db_path = dir.join(format!("{name}.db"));
+    let minutes = minutes.to_string();
+    let scenario = demo_scenario();
+    let args = [
+        "sim",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--minutes",
+        &minutes,
+        "--out",
+        db_path.to_str().unwrap(),
+        "--frames-every-s",
+        "30",
+    ];
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lookout")).args(args).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    (db_path, String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
 #[test]
 fn current_picture_is_found_in_an_earlier_voyages_picture() {
     // the current voyage at minute 21, an earlier voyage (another seed) at minute 20.5
@@ -183,27 +204,8 @@ fn match_verb_reads_pngs_and_names_bad_images() {
 #[test]
 fn recorded_frames_are_selected_and_matched() {
     let dir = tempfile::tempdir().unwrap();
-    let db_path = dir.path().join("frames.db");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lookout"))
-        .args([
-            "sim",
-            "--scenario",
-            demo_scenario().to_str().unwrap(),
-            "--minutes",
-            "2",
-            "--out",
-            db_path.to_str().unwrap(),
-            "--frames-every-s",
-            "30",
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(
-        String::from_utf8_lossy(&out.stdout).contains("4 radar frames"),
-        "{}",
-        String::from_utf8_lossy(&out.stdout)
-    );
+    let (db_path, stdout) = record_frames(dir.path(), "frames", 2);
+    assert!(stdout.contains("4 radar frames"), "{}", stdout);
     let db = lookout::core::voyage::VoyageDb::open_read_only(&db_path).unwrap();
     let frames = db.radar_frame_index().unwrap();
     assert_eq!(frames.len(), 4);
@@ -238,22 +240,8 @@ fn engine_radar_fix_after_jamming_is_confirmed_and_dead_reckons_on() {
     use lookout::core::engine::{PositionSource, RadarFixPicture};
     use lookout::core::sensors::Command;
     let dir = tempfile::tempdir().unwrap();
-    let db_path = dir.path().join("library.db");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lookout"))
-        .args([
-            "sim",
-            "--scenario",
-            demo_scenario().to_str().unwrap(),
-            "--minutes",
-            "6",
-            "--out",
-            db_path.to_str().unwrap(),
-            "--frames-every-s",
-            "30",
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (db_path, stdout) = record_frames(dir.path(), "library", 6);
+    assert!(stdout.contains("12 radar frames"), "{stdout}");
     let db = lookout::core::voyage::VoyageDb::open_read_only(&db_path).unwrap();
     let library = std::sync::Arc::new(lookout::core::fix::RadarLibrary::load(&db).unwrap());
     assert_eq!(library.frames.len(), 12);

@@ -115,15 +115,10 @@ impl RouteIndex {
         let circles: Vec<(usize, EastNorth, f64)> = (0..waypoints.len())
             .filter(|_| !legs.is_empty())
             .map(|i| {
-                let adjacent = [i.checked_sub(1).and_then(|j| legs.get(j)), legs.get(i)];
-                let r = adjacent
-                    .into_iter()
-                    .flatten()
-                    .map(|l| l.starboard_m.max(l.port_m))
-                    .fold(f64::INFINITY, f64::min);
+                let half_widths: Vec<(f64, f64)> = legs.iter().map(|l| (l.starboard_m, l.port_m)).collect();
                 // the circle lives in the plane of the leg leaving it (or arriving, at the end)
                 let (leg, centre) = if i < legs.len() { (i, EastNorth::default()) } else { (i - 1, legs[i - 1].to) };
-                (leg, centre, if r.is_finite() { r } else { 0.0 })
+                (leg, centre, crate::core::route::waypoint_circle_m(&half_widths, i))
             })
             .collect();
         let mut shapes = Vec::new();

@@ -69,6 +69,14 @@ impl LegBox {
     }
 }
 
+/// The radius of waypoint `i`'s circle from the legs' (starboard, port) half-widths: the larger
+/// half-width of the narrower adjacent leg (0 without legs).
+pub fn waypoint_circle_m(legs: &[(f64, f64)], i: usize) -> f64 {
+    let adjacent = [i.checked_sub(1).and_then(|j| legs.get(j)), legs.get(i)];
+    let r = adjacent.into_iter().flatten().map(|(s, p)| s.max(*p)).fold(f64::INFINITY, f64::min);
+    if r.is_finite() { r } else { 0.0 }
+}
+
 /// The corridor of a whole route.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Corridor {
@@ -94,15 +102,7 @@ impl Corridor {
         let circles = pts
             .iter()
             .enumerate()
-            .map(|(i, &c)| {
-                let adjacent = [i.checked_sub(1).and_then(|j| legs.get(j)), legs.get(i)];
-                let r = adjacent
-                    .into_iter()
-                    .flatten()
-                    .map(|l| l.starboard_m.max(l.port_m))
-                    .fold(f64::INFINITY, f64::min);
-                (c, if r.is_finite() { r } else { 0.0 })
-            })
+            .map(|(i, &c)| (c, waypoint_circle_m(&legs.iter().map(|l| (l.starboard_m, l.port_m)).collect::<Vec<_>>(), i)))
             .collect();
         Corridor { legs, circles }
     }
