@@ -294,3 +294,73 @@ fn engine_radar_fix_after_jamming_is_confirmed_and_dead_reckons_on() {
     bare.command(&Command::StartRadarFix);
     assert!(bare.engine().picture().refused.unwrap().contains("no geo-referenced radar library"));
 }
+
+/// The demo drill with GNSS jammed from minute 20 for 20 minutes, 20 seeded runs: after 16
+/// minutes of dead reckoning the navigator starts the radar fix and confirms the proposal. The
+/// fix must be within 50 m of the truth in 95 % of runs (pixel 10 m); the DR error at the same
+/// moment is reported beside it.
+#[test]
+fn jamming_drill_radar_fix_within_50_m_in_95_percent_of_runs() {
+    use lookout::core::engine::RadarFixPicture;
+    use lookout::core::sensors::Command;
+    let dir = tempfile::tempdir().unwrap();
+    let sc = Scenario::load(&demo_scenario()).unwrap();
+    let mut db = lookout::core::voyage::VoyageDb::create(&dir.path().join("library.db")).unwrap();
+    let spread = lookout::core::library::LibrarySpread::default();
+    lookout::core::library::record_voyage_with_frames(
+        lookout::core::library::reference_scenario(&sc, &spread, 0),
+        &mut db,
+        "sim",
+        true,
+        Some(40.0),
+        Some(30.0),
+    )
+    .unwrap();
+    let library = std::sync::Arc::new(lookout::core::fix::RadarLibrary::load(&db).unwrap());
+    let (mut fix_errors, mut dr_errors) = (Vec::new(), Vec::new());
+    for run in 0..20u64 {
+        let mut sc = sc.clone();
+        sc.seed = 3000 + run;
+        sc.gnss_faults = vec![lookout::core::sim::GnssFaultSpec {
+            kind: "jamming".into(),
+            at_min: 20.0,
+            duration_min: 20.0,
+            east_m: 0.0,
+            north_m: 0.0,
+            rate_kn: 0.0,
+            towards_deg: 0.0,
+            delay_s: 0.0,
+        }];
+        let plane = sc.plane;
+        let mut d = Drill::new(sc).with_radar_library(library.clone());
+        d.fast_forward(36.0 * 60.0);
+        let dr = (plane.to_local(d.engine().picture().own_ship.position.unwrap()) - d.sim().truth().own.position).norm_m();
+        d.command(&Command::StartRadarFix);
+        d.advance(3.0);
+        let pic = d.engine().picture();
+        let err = match pic.radar_fix {
+            Some(RadarFixPicture::Proposed { .. }) => {
+                d.command(&Command::ConfirmRadarFix);
+                (plane.to_local(d.engine().picture().own_ship.position.unwrap()) - d.sim().truth().own.position).norm_m()
+            }
+            other => {
+                eprintln!("run {run}: no proposal ({other:?}, {:?})", pic.refused);
+                f64::INFINITY
+            }
+        };
+        fix_errors.push(err);
+        dr_errors.push(dr);
+    }
+    let mut sorted = fix_errors.clone();
+    sorted.sort_by(|a, b| a.total_cmp(b));
+    let within = fix_errors.iter().filter(|e| **e <= 50.0).count();
+    let mut dr_sorted = dr_errors.clone();
+    dr_sorted.sort_by(|a, b| a.total_cmp(b));
+    eprintln!("radar fix errors (m, sorted): {:?}", sorted.iter().map(|e| e.round()).collect::<Vec<_>>());
+    eprintln!(
+        "DR errors at the same moment (m, sorted): {:?}",
+        dr_sorted.iter().map(|e| e.round()).collect::<Vec<_>>()
+    );
+    eprintln!("{within}/20 fixes within 50 m (10 m pixels)");
+    assert!(within >= 19, "{within}/20 within 50 m");
+}

@@ -350,8 +350,8 @@ impl Engine {
                 let scores: Vec<(f64, f64)> = cands.iter().map(|c| (c.jaccard, c.heading_deg)).collect();
                 let pic = RadarFixPicture::Proposed {
                     estimate,
-                    // the picture is of the second sweep, just now
-                    captured_at: now,
+                    // the picture keeps the echoes of both sweeps: it shows own ship midway
+                    captured_at: state.since.plus_seconds(now.seconds_since(state.since) / 2.0),
                     reference_centre: reference.centre,
                     reference_id: reference.id,
                     position: positions[0],
