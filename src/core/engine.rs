@@ -560,6 +560,24 @@ impl Engine {
     }
 
     /// The radar image, for the display to upload the rows it has not seen.
+    /// Own ship's position as NMEA 0183 GGA and RMC (`talker` e.g. "EC"), with its source: a
+    /// GNSS position as received (quality 1, mode A), a dead-reckoned or radar-fixed one as
+    /// estimated (GGA quality 6, RMC mode E), so that other equipment is never told a DR
+    /// position is a GNSS fix. `None` without a position.
+    pub fn own_ship_nmea(&self, talker: &str) -> Option<[String; 2]> {
+        let (t, p) = (self.time?, self.own.position?);
+        let q = match self.own.source {
+            PositionSource::Gnss => FixQuality::Gps,
+            PositionSource::DeadReckoning | PositionSource::RadarFix => FixQuality::Estimated,
+            PositionSource::None => return None,
+        };
+        let (sog, cog) = (self.own.sog_kn.unwrap_or(0.0), self.own.cog_deg.unwrap_or(0.0));
+        Some([
+            crate::core::nmea::gga(talker, t, Some(p), q, self.own.satellites.unwrap_or(0), self.own.hdop.unwrap_or(99.9)),
+            crate::core::nmea::rmc(talker, t, Some(p), q, sog, cog),
+        ])
+    }
+
     /// Radar spokes taken so far.
     pub fn input_spokes(&self) -> u64 {
         self.input.spokes
@@ -942,6 +960,7 @@ mod tests {
             });
             assert_eq!(quiet.picture().own_ship.source == PositionSource::DeadReckoning, s > 5, "silent at {s} s");
         }
+        assert!(e.own_ship_nmea("EC").unwrap()[0].contains(",1,"), "a GNSS position goes out as quality 1");
         // a receiver that says it has no fix: dead reckoning at once, and the loss alarm
         for s in 1..=6 {
             for ev in fix(t0.plus_seconds(s as f64), FixQuality::Invalid) {
@@ -951,6 +970,13 @@ mod tests {
             assert_eq!(pic.own_ship.source, PositionSource::DeadReckoning, "at {s} s");
             assert!(pic.alerts.iter().any(|a| a.key == "gnss:lost"));
         }
+        // the dead-reckoned position goes out as estimated: GGA quality 6, RMC mode E
+        let [gga_out, rmc_out] = e.own_ship_nmea("EC").unwrap();
+        let NmeaData::Fix(g) = crate::core::nmea::parse_line(&gga_out).unwrap().data else {
+            panic!("{gga_out}")
+        };
+        assert_eq!(g.quality, FixQuality::Estimated, "{gga_out}");
+        assert!(rmc_out.contains(",E*"), "{rmc_out}");
         let p = e.picture().own_ship.position.unwrap();
         let moved = crate::core::geo::distance_m(LatLon::new(37.4, 126.5), p);
         assert!((moved - 6.0 * 10.0 * KN_MS).abs() < 0.5, "{moved}");
