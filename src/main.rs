@@ -289,7 +289,8 @@ fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf, history: Option<&Path>, 
     }
     let mut alert_seq = 0;
     let sweep_s = 60.0 / drill.scenario().radar.rpm;
-    let mut frames = (frames_every_s > 0.0).then(|| lookout::core::fix::FrameRecorder::new(frames_every_s, sweep_s));
+    // the first frame once a whole sweep is on the picture
+    let mut frames = (frames_every_s > 0.0).then(|| lookout::core::fix::FrameRecorder::new(start.plus_seconds(sweep_s.ceil()), frames_every_s, sweep_s));
     let mut db = VoyageDb::create(out)?;
     let mut rec = db.start_voyage(&name, "sim", Some(&scenario.display().to_string()), start)?;
     let total_s = (minutes * 60.0).round() as u64;
@@ -331,7 +332,7 @@ fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf, history: Option<&Path>, 
         }
         if let Some(fr) = frames.as_mut() {
             if let Some((t, centre, cog, image)) = fr.observe(drill.engine()) {
-                rec.radar_frame(t, centre, cog, fr.metres_per_px, &image)?;
+                rec.radar_frame(t, centre, cog, lookout::core::fix::FRAME_METRES_PER_PX, &image)?;
             }
         }
         let pct = (s + 1) * 100 / total_s;

@@ -230,6 +230,7 @@ pub struct Engine {
     radar_library: Option<Arc<crate::core::fix::RadarLibrary>>,
     radar_fix: Option<RadarFixState>,
     last_fix_from_radar: bool,
+    gnss_checked: Option<UtcTime>,
 }
 
 impl Default for Engine {
@@ -285,6 +286,7 @@ impl Engine {
             radar_library: None,
             radar_fix: None,
             last_fix_from_radar: false,
+            gnss_checked: None,
         }
     }
 
@@ -325,9 +327,8 @@ impl Engine {
         if self.input.spokes < spokes_then + self.radar.spokes as u64 {
             return;
         }
-        let mpp = lib.frames.first().map_or(10.0, |f| f.metres_per_px);
-        let side = lib.images.first().map_or(1100, |i| i.width);
-        let picture = first.and(&capture_frame(&self.radar, mpp, side, 140));
+        let (mpp, side) = (lib.metres_per_px(), lib.side_px());
+        let picture = first.and(&capture_frame(&self.radar, mpp, side, crate::core::fix::FRAME_THRESHOLD));
         let (Some(estimate), cog) = (self.own.position, self.own.cog_deg.unwrap_or(0.0)) else {
             return;
         };
@@ -382,10 +383,10 @@ impl Engine {
                     self.refused = Some("radar fix: needs the radar picture and an estimated position".into());
                     return;
                 }
-                let mpp = self.radar_library.as_ref().and_then(|l| l.frames.first()).map_or(10.0, |f| f.metres_per_px);
-                let side = self.radar_library.as_ref().and_then(|l| l.images.first()).map_or(1100, |i| i.width);
+                let lib = self.radar_library.as_ref().expect("checked above");
+                let first = crate::core::fix::capture_frame(&self.radar, lib.metres_per_px(), lib.side_px(), crate::core::fix::FRAME_THRESHOLD);
                 self.radar_fix = Some(RadarFixState {
-                    first: Some((crate::core::fix::capture_frame(&self.radar, mpp, side, 140), self.input.spokes)),
+                    first: Some((first, self.input.spokes)),
                     since: now,
                     proposal: None,
                 });
@@ -616,7 +617,13 @@ impl Engine {
             }
         }
         if let Some(now) = self.time {
-            self.raise_gnss_alerts(now);
+            // GNSS conditions change with NMEA; between sentences only the loss timer runs,
+            // so spokes (tens of thousands a second) check it at most every 0.1 s
+            let nmea = matches!(ev, SensorEvent::Nmea { .. });
+            if nmea || self.gnss_checked.is_none_or(|t| now.seconds_since(t) >= 0.1) {
+                self.gnss_checked = Some(now);
+                self.raise_gnss_alerts(now);
+            }
             self.radar_fix_step(now);
         }
         self.update_dead_reckoning();

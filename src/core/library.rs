@@ -14,6 +14,7 @@
 //! also record a geo-referenced radar frame every minute (the radar fix's library, Ph2-B).
 
 use crate::core::engine::{Engine, PositionSource};
+use crate::core::fix::{FRAME_METRES_PER_PX, FrameRecorder};
 use crate::core::monitor::HistoryLibrary;
 use crate::core::nmea::{NmeaData, parse_line};
 use crate::core::sensors::SensorEvent;
@@ -108,18 +109,12 @@ pub fn record_voyage_with_frames(
     let id = rec.voyage_id;
     let mut events = Vec::new();
     let mut t = 0.0;
-    let every = frames_every_s.map(|e| e.max(10.0).round() as u64);
-    let mut first: Option<crate::core::fix::image::BinaryImage> = None;
+    let sweep_s = 60.0 / sim.scenario().radar.rpm;
+    let mut frames = frames_every_s.map(|e| FrameRecorder::new(start.plus_seconds(e), e, sweep_s));
     while t < limit_s && !sim.finished() {
         t += 1.0;
-        // a frame at each multiple of `every`: radar on 3 s before (one full fresh sweep),
-        // pictures at 0 s and 3 s (one sweep apart), radar off again
-        let phase = every.map(|e| (t as u64) % e);
-        if let (Some(e), Some(ph)) = (every, phase) {
-            if ph == e - 3 {
-                sim.set_radar(true);
-            }
-        }
+        // the video (what costs) only around each frame
+        sim.set_radar(frames.as_ref().is_some_and(|f| f.radar_wanted(start.plus_seconds(t))));
         events.clear();
         sim.run_until(start.plus_seconds(t), &mut events);
         for ev in &events {
@@ -134,17 +129,8 @@ pub fn record_voyage_with_frames(
             }
         }
         sim.take_truth();
-        if phase == Some(0) && engine.input_spokes() > 0 {
-            first = Some(crate::core::fix::capture_frame(engine.radar_image(), 10.0, 1100, 140));
-        } else if phase == Some(3) {
-            if let Some(a) = first.take() {
-                let pic = engine.picture();
-                if let (PositionSource::Gnss, Some(p)) = (pic.own_ship.source, pic.own_ship.position) {
-                    let frame = a.and(&crate::core::fix::capture_frame(engine.radar_image(), 10.0, 1100, 140));
-                    rec.radar_frame(start.plus_seconds(t), p, pic.own_ship.cog_deg.unwrap_or(0.0), 10.0, &frame)?;
-                }
-            }
-            sim.set_radar(false);
+        if let Some((time, centre, cog, image)) = frames.as_mut().and_then(|f| f.observe(&engine)) {
+            rec.radar_frame(time, centre, cog, FRAME_METRES_PER_PX, &image)?;
         }
     }
     rec.finish()?;

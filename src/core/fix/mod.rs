@@ -88,17 +88,22 @@ pub fn capture_frame(radar: &PolarImage, metres_per_px: f64, side_px: usize, thr
     out
 }
 
-/// Takes geo-referenced radar frames while GNSS is trusted (seed 000 Ph2-B's library): every
-/// `every_s` seconds it captures the picture, again one sweep later, and keeps the echoes
-/// present in both (land, not sea clutter).
+/// Scale, size and echo threshold of the library's frames and of the pictures matched
+/// against them.
+pub const FRAME_METRES_PER_PX: f64 = 10.0;
+/// 1100 px at 10 m/px: the whole 3 NM picture.
+pub const FRAME_SIDE_PX: usize = 1100;
+/// Echo level (of 255) that counts as an echo in a frame: land and ships, not most clutter.
+pub const FRAME_THRESHOLD: u8 = 140;
+
+/// Takes geo-referenced radar frames while GNSS is trusted (seed 000 Ph2-B's library): from
+/// `first_at`, every `every_s` seconds it captures the picture, again one sweep later, and
+/// keeps the echoes present in both (land, not sea clutter).
 #[derive(Debug, Clone)]
 pub struct FrameRecorder {
     pub every_s: f64,
-    pub metres_per_px: f64,
-    pub side_px: usize,
-    pub threshold: u8,
     pub sweep_s: f64,
-    next: Option<crate::core::sensors::UtcTime>,
+    next: crate::core::sensors::UtcTime,
     first: Option<(crate::core::sensors::UtcTime, BinaryImage)>,
 }
 
@@ -106,16 +111,20 @@ pub struct FrameRecorder {
 pub type Frame = (crate::core::sensors::UtcTime, crate::core::geo::LatLon, f64, BinaryImage);
 
 impl FrameRecorder {
-    pub fn new(every_s: f64, sweep_s: f64) -> Self {
+    pub fn new(first_at: crate::core::sensors::UtcTime, every_s: f64, sweep_s: f64) -> Self {
         FrameRecorder {
-            every_s,
-            metres_per_px: 10.0,
-            side_px: 1100,
-            threshold: 140,
+            // a zero period would never let the schedule move on
+            every_s: every_s.max(1.0),
             sweep_s,
-            next: None,
+            next: first_at,
             first: None,
         }
+    }
+
+    /// Whether the radar must run at `at`: from a full sweep (and a margin) before the next
+    /// frame until its second picture — a simulator can leave the video off otherwise.
+    pub fn radar_wanted(&self, at: crate::core::sensors::UtcTime) -> bool {
+        self.first.is_some() || at >= self.next.plus_seconds(-(self.sweep_s + 0.5))
     }
 
     /// Looks at the engine after an advance; returns a frame when one is complete.
@@ -127,18 +136,20 @@ impl FrameRecorder {
             self.first = None;
             return None;
         }
+        let capture = || capture_frame(engine.radar_image(), FRAME_METRES_PER_PX, FRAME_SIDE_PX, FRAME_THRESHOLD);
         if let Some((t0, first)) = &self.first {
             if now.seconds_since(*t0) >= self.sweep_s {
-                let second = capture_frame(engine.radar_image(), self.metres_per_px, self.side_px, self.threshold);
-                let frame = first.and(&second);
+                let frame = first.and(&capture());
                 self.first = None;
                 return Some((now, pic.own_ship.position?, pic.own_ship.cog_deg.unwrap_or(0.0), frame));
             }
             return None;
         }
-        if self.next.is_none_or(|t| now >= t) {
-            self.next = Some(now.plus_seconds(self.every_s));
-            self.first = Some((now, capture_frame(engine.radar_image(), self.metres_per_px, self.side_px, self.threshold)));
+        if now >= self.next {
+            while self.next <= now {
+                self.next = self.next.plus_seconds(self.every_s);
+            }
+            self.first = Some((now, capture()));
         }
         None
     }
@@ -160,6 +171,16 @@ impl RadarLibrary {
             .map(|f| db.radar_frame_image(f.id).map(std::sync::Arc::new))
             .collect::<Result<_, _>>()?;
         Ok(RadarLibrary { frames, images })
+    }
+
+    /// Scale of the frames (all frames are recorded alike).
+    pub fn metres_per_px(&self) -> f64 {
+        self.frames.first().map_or(FRAME_METRES_PER_PX, |f| f.metres_per_px)
+    }
+
+    /// Side of the frames, pixels.
+    pub fn side_px(&self) -> usize {
+        self.images.first().map_or(FRAME_SIDE_PX, |i| i.width)
     }
 
     pub fn image_of(&self, id: i64) -> Option<&std::sync::Arc<BinaryImage>> {
