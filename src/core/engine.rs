@@ -803,27 +803,21 @@ impl Engine {
     }
 
     fn update_dead_reckoning(&mut self) {
-        let (Some(now), Some(fix_t), Some(p0)) = (self.time, self.own.last_fix, self.last_fix_position) else {
-            return;
-        };
+        let (Some(now), Some(fix_t)) = (self.time, self.own.last_fix) else { return };
         let age = now.seconds_since(fix_t);
         self.own.dr_sigma_m = None;
         if age <= FIX_TIMEOUT_S && self.gnss.flags().trusted() {
             return;
         }
+        // dead reckoning from the last trusted fix (GNSS, or a confirmed radar fix) with the last
+        // course and speed over ground
         self.own.dr_sigma_m = Some(self.gnss.dr_sigma_m(age));
-        if self.last_fix_from_radar {
-            // dead reckoning from the confirmed radar fix
-            let (cog, sog) = (self.own.cog_deg.unwrap_or(0.0), self.own.sog_kn.unwrap_or(0.0));
-            self.own.position = Some(LocalPlane::new(p0).to_latlon(EastNorth::from_polar(sog * KN_MS * age, cog)));
-            self.own.source = PositionSource::RadarFix;
-            return;
-        }
-        // Dead reckoning from the last trusted fix with the last course and speed over ground.
-        let (cog, sog) = (self.own.cog_deg.unwrap_or(0.0), self.own.sog_kn.unwrap_or(0.0));
-        let plane = LocalPlane::new(p0);
-        self.own.position = Some(plane.to_latlon(EastNorth::from_polar(sog * KN_MS * age, cog)));
-        self.own.source = PositionSource::DeadReckoning;
+        self.own.position = self.dead_reckoned(now);
+        self.own.source = if self.last_fix_from_radar {
+            PositionSource::RadarFix
+        } else {
+            PositionSource::DeadReckoning
+        };
     }
 
     /// The picture now.
