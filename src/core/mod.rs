@@ -10,6 +10,7 @@
 //! Nothing here imports egui, eframe, wgpu, winit or rfd (`tests/layering.rs` checks).
 
 pub mod alerts;
+pub mod capture;
 pub mod ata;
 pub mod chart;
 pub mod csvutil;
@@ -18,6 +19,7 @@ pub mod engine;
 pub mod fix;
 pub mod geo;
 pub mod gnss;
+pub mod import;
 pub mod library;
 pub mod monitor;
 pub mod nmea;

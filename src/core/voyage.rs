@@ -1,12 +1,15 @@
 //! The voyage database: one SQLite file holding one or many voyages.
 //!
-//! Tables (this is schema version 1; later features add radar spokes, radar frames and alerts):
+//! Tables (schema version 3):
 //! - `voyages` — one row per voyage: name, kind (`sim`, `import`, `live`), scenario, start/end,
 //!   whether it is a reference voyage for the library of earlier voyages;
 //! - `nav_samples` — the navigation data kinds of seed 000 Table 4 as the engine saw them:
 //!   time, lat, lon, COG, SOG, heading, roll/pitch/yaw and acceleration (NULL where no sensor
 //!   gives them), with the position source and fix quality;
 //! - `nmea_raw` — every NMEA line as received, with its receive time;
+//! - `radar_spokes` — radar spokes as received, in batches of up to [`SPOKES_PER_BATCH`]
+//!   (a Navico frame), deflate-compressed; samples that are all 4-bit values (Navico) are stored
+//!   packed two per byte, others at 8 bits, so decoding gives back exactly what was recorded;
 //! - `truth_own_ship`, `truth_targets` — ground truth of simulated voyages;
 //! - `monitor_steps` — each route-monitor step (seed 000 Ph1 A–D): position, cross-track
 //!   distance, each step's result, status and message;
@@ -24,7 +27,7 @@ use crate::core::fix::FrameMeta;
 use crate::core::fix::image::BinaryImage;
 use crate::core::geo::LatLon;
 use crate::core::monitor::{Language, StepResult};
-use crate::core::sensors::{SensorEvent, UtcTime};
+use crate::core::sensors::{SensorEvent, Spoke, UtcTime};
 use crate::core::sim::TruthSample;
 use rusqlite::{Connection, OpenFlags, params};
 use std::path::{Path, PathBuf};
@@ -101,6 +104,13 @@ CREATE TABLE IF NOT EXISTS radar_frames (
     bits_deflate BLOB NOT NULL
 );
 CREATE INDEX IF NOT EXISTS radar_frames_pos ON radar_frames(lat, lon);
+CREATE TABLE IF NOT EXISTS radar_spokes (
+    voyage_id INTEGER NOT NULL REFERENCES voyages(id),
+    time_us INTEGER NOT NULL,
+    spokes INTEGER NOT NULL,
+    batch_deflate BLOB NOT NULL
+);
+CREATE INDEX IF NOT EXISTS radar_spokes_time ON radar_spokes(voyage_id, time_us);
 "#;
 
 /// An open voyage database.
@@ -136,7 +146,7 @@ impl VoyageDb {
         db.conn.pragma_update(None, "synchronous", "NORMAL").map_err(db.err())?;
         db.conn.execute_batch(SCHEMA).map_err(db.err())?;
         db.conn
-            .execute("INSERT OR REPLACE INTO meta(key, value) VALUES ('schema_version', '2')", [])
+            .execute("INSERT OR REPLACE INTO meta(key, value) VALUES ('schema_version', '3')", [])
             .map_err(db.err())?;
         Ok(db)
     }
@@ -209,6 +219,69 @@ impl VoyageDb {
 
     pub fn file(&self) -> &Path {
         &self.file
+    }
+
+    /// The first and last input event times of a voyage.
+    pub fn input_span(&self, voyage_id: i64) -> Result<Option<(UtcTime, UtcTime)>, VoyageError> {
+        let q = "SELECT (SELECT MIN(time_us) FROM nmea_raw WHERE voyage_id = ?1), (SELECT MAX(time_us) FROM nmea_raw WHERE voyage_id = ?1),
+                        (SELECT MIN(time_us) FROM radar_spokes WHERE voyage_id = ?1), (SELECT MAX(time_us) FROM radar_spokes WHERE voyage_id = ?1)";
+        let (nmea_first, nmea_last, batch_first, batch_last): (Option<i64>, Option<i64>, Option<i64>, Option<i64>) = self
+            .conn
+            .query_row(q, [voyage_id], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)))
+            .map_err(self.err())?;
+        // The last batch's own last spoke ends the radar's part.
+        let spoke_last = match batch_last {
+            Some(t) => self.events_between(voyage_id, UtcTime(t), UtcTime(i64::MAX))?.last().map(|e| e.time().0),
+            None => None,
+        };
+        let first = [nmea_first, batch_first].into_iter().flatten().min();
+        let last = [nmea_last, spoke_last].into_iter().flatten().max();
+        Ok(first.zip(last).map(|(a, b)| (UtcTime(a), UtcTime(b))))
+    }
+
+    /// The recorded input events with `from <= time < to`, in time order (at equal times NMEA
+    /// lines before spokes, each table in recording order), as the engine received them.
+    pub fn events_between(&self, voyage_id: i64, from: UtcTime, to: UtcTime) -> Result<Vec<SensorEvent>, VoyageError> {
+        let mut out: Vec<SensorEvent> = Vec::new();
+        {
+            let mut st = self
+                .conn
+                .prepare_cached("SELECT time_us, line FROM nmea_raw WHERE voyage_id = ?1 AND time_us >= ?2 AND time_us < ?3 ORDER BY time_us, rowid")
+                .map_err(self.err())?;
+            let rows = st
+                .query_map(params![voyage_id, from.0, to.0], |r| Ok(SensorEvent::Nmea { time: UtcTime(r.get(0)?), line: r.get(1)? }))
+                .map_err(self.err())?;
+            for r in rows {
+                out.push(r.map_err(self.err())?);
+            }
+        }
+        let lines = out.len();
+        {
+            // A batch spans well under BATCH_SPAN_S, so one starting that much earlier may reach in.
+            let mut st = self
+                .conn
+                .prepare_cached("SELECT rowid, time_us, batch_deflate FROM radar_spokes WHERE voyage_id = ?1 AND time_us >= ?2 AND time_us < ?3 ORDER BY time_us, rowid")
+                .map_err(self.err())?;
+            let from_batch = from.0.saturating_sub((BATCH_SPAN_S * 2e6) as i64);
+            let mut rows = st.query(params![voyage_id, from_batch, to.0]).map_err(self.err())?;
+            while let Some(r) = rows.next().map_err(self.err())? {
+                let rowid: i64 = r.get(0).map_err(self.err())?;
+                let t: i64 = r.get(1).map_err(self.err())?;
+                let blob: Vec<u8> = r.get(2).map_err(self.err())?;
+                let spokes = decode_spoke_batch(UtcTime(t), &blob).map_err(|why| VoyageError::NotAVoyageDb {
+                    file: self.file.clone(),
+                    why: format!("radar_spokes row {rowid}: {why}"),
+                })?;
+                out.extend(spokes.into_iter().filter(|s| s.time >= from && s.time < to).map(SensorEvent::Radar));
+            }
+        }
+        // Both runs are sorted; a stable sort keeps lines before spokes at equal times.
+        let spokes_sorted = out[lines..].windows(2).all(|w| w[0].time() <= w[1].time());
+        if !spokes_sorted {
+            out[lines..].sort_by_key(|e| e.time());
+        }
+        out.sort_by_key(|e| e.time());
+        Ok(out)
     }
 
     /// Folds the write-ahead log into the file and leaves one self-contained file (for a
@@ -394,6 +467,9 @@ impl VoyageDb {
             voyage_id,
             last_commit: started,
             last_time: started,
+            record_spokes: false,
+            pending_spokes: Vec::new(),
+            spokes_written: 0,
         })
     }
 }
@@ -436,6 +512,95 @@ pub struct Recorder<'a> {
     pub voyage_id: i64,
     last_commit: UtcTime,
     last_time: UtcTime,
+    record_spokes: bool,
+    pending_spokes: Vec<Spoke>,
+    spokes_written: u64,
+}
+
+/// Spokes stored in one `radar_spokes` row at most (one Navico frame).
+pub const SPOKES_PER_BATCH: usize = 32;
+/// A batch is written once its first spoke is this old, whatever its size.
+pub const BATCH_SPAN_S: f64 = 0.5;
+
+/// Encodes spokes (times relative to the first) and deflates them.
+pub fn encode_spoke_batch(spokes: &[Spoke]) -> Vec<u8> {
+    use std::io::Write;
+    let t0 = spokes.first().map_or(0, |s| s.time.0);
+    let mut raw = Vec::with_capacity(spokes.len() * 600);
+    for s in spokes {
+        raw.extend_from_slice(&((s.time.0 - t0) as u32).to_le_bytes());
+        raw.extend_from_slice(&s.spokes_per_rev.to_le_bytes());
+        raw.extend_from_slice(&s.angle_rel_bow.to_le_bytes());
+        raw.extend_from_slice(&s.heading_deg.unwrap_or(f32::NAN).to_bits().to_le_bytes());
+        raw.extend_from_slice(&s.range_m.to_bits().to_le_bytes());
+        raw.extend_from_slice(&(s.samples.len() as u16).to_le_bytes());
+        // Navico's 4-bit echoes arrive scaled to 0…255 in steps of 17: keep them at 4 bits.
+        let four_bit = s.samples.iter().all(|v| v % 17 == 0);
+        raw.push(if four_bit { 4 } else { 8 });
+        if four_bit {
+            for pair in s.samples.chunks(2) {
+                let lo = pair[0] / 17;
+                let hi = pair.get(1).map_or(0, |v| v / 17);
+                raw.push(lo | (hi << 4));
+            }
+        } else {
+            raw.extend_from_slice(&s.samples);
+        }
+    }
+    let mut z = flate2::write::DeflateEncoder::new(Vec::with_capacity(raw.len() / 4), flate2::Compression::fast());
+    z.write_all(&raw).and_then(|_| z.finish()).expect("deflate into memory")
+}
+
+/// Inverse of [`encode_spoke_batch`]; says what is wrong with a damaged blob.
+pub fn decode_spoke_batch(t0: UtcTime, blob: &[u8]) -> Result<Vec<Spoke>, String> {
+    use std::io::Read;
+    let mut raw = Vec::new();
+    flate2::read::DeflateDecoder::new(blob)
+        .take(64 << 20)
+        .read_to_end(&mut raw)
+        .map_err(|e| format!("spoke batch does not inflate: {e}"))?;
+    let mut out = Vec::new();
+    let mut i = 0usize;
+    let take = |i: &mut usize, n: usize| -> Result<&[u8], String> {
+        let s = raw.get(*i..*i + n).ok_or_else(|| format!("spoke batch cut short at byte {}", *i))?;
+        *i += n;
+        Ok(s)
+    };
+    while i < raw.len() {
+        let dt = u32::from_le_bytes(take(&mut i, 4)?.try_into().unwrap_or_default());
+        let per_rev = u16::from_le_bytes(take(&mut i, 2)?.try_into().unwrap_or_default());
+        let angle = u16::from_le_bytes(take(&mut i, 2)?.try_into().unwrap_or_default());
+        let heading = f32::from_bits(u32::from_le_bytes(take(&mut i, 4)?.try_into().unwrap_or_default()));
+        let range_m = f32::from_bits(u32::from_le_bytes(take(&mut i, 4)?.try_into().unwrap_or_default()));
+        let n = u16::from_le_bytes(take(&mut i, 2)?.try_into().unwrap_or_default()) as usize;
+        let depth = take(&mut i, 1)?[0];
+        let samples = match depth {
+            4 => {
+                let packed = take(&mut i, n.div_ceil(2))?;
+                let mut v = Vec::with_capacity(n);
+                for b in packed {
+                    v.push((b & 15) * 17);
+                    v.push((b >> 4) * 17);
+                }
+                v.truncate(n);
+                v
+            }
+            8 => take(&mut i, n)?.to_vec(),
+            d => return Err(format!("spoke batch: sample depth {d}, expected 4 or 8")),
+        };
+        if per_rev == 0 || angle >= per_rev {
+            return Err(format!("spoke batch: angle {angle} of {per_rev} per revolution"));
+        }
+        out.push(Spoke {
+            time: UtcTime(t0.0 + dt as i64),
+            spokes_per_rev: per_rev,
+            angle_rel_bow: angle,
+            heading_deg: (!heading.is_nan()).then_some(heading),
+            range_m,
+            samples,
+        });
+    }
+    Ok(out)
 }
 
 impl Recorder<'_> {
@@ -446,17 +611,58 @@ impl Recorder<'_> {
         }
     }
 
+    /// Records radar spokes too (off by default: a library of voyages needs only their frames).
+    pub fn record_spokes(&mut self, on: bool) {
+        self.record_spokes = on;
+    }
+
+    /// Spokes written so far.
+    pub fn spokes_written(&self) -> u64 {
+        self.spokes_written + self.pending_spokes.len() as u64
+    }
+
+    fn flush_spokes(&mut self) -> Result<(), VoyageError> {
+        if self.pending_spokes.is_empty() {
+            return Ok(());
+        }
+        let blob = encode_spoke_batch(&self.pending_spokes);
+        {
+            let mut st = self
+                .db
+                .conn
+                .prepare_cached("INSERT INTO radar_spokes(voyage_id, time_us, spokes, batch_deflate) VALUES (?1, ?2, ?3, ?4)")
+                .map_err(self.err())?;
+            st.execute(params![self.voyage_id, self.pending_spokes[0].time.0, self.pending_spokes.len() as i64, blob])
+                .map_err(self.err())?;
+        }
+        self.spokes_written += self.pending_spokes.len() as u64;
+        self.pending_spokes.clear();
+        Ok(())
+    }
+
     fn tick(&mut self, t: UtcTime) -> Result<(), VoyageError> {
         self.last_time = self.last_time.max(t);
         if t.seconds_since(self.last_commit) >= 1.0 {
+            self.flush_spokes()?;
             self.db.conn.execute_batch("COMMIT; BEGIN").map_err(self.err())?;
             self.last_commit = t;
         }
         Ok(())
     }
 
-    /// Records an input event (NMEA lines; radar spokes are not recorded by this schema version).
+    /// Records an input event (NMEA lines always; radar spokes when [`Self::record_spokes`]).
     pub fn event(&mut self, ev: &SensorEvent) -> Result<(), VoyageError> {
+        if let SensorEvent::Radar(s) = ev {
+            if self.record_spokes {
+                if self.pending_spokes.first().is_some_and(|f| s.time.seconds_since(f.time) >= BATCH_SPAN_S || s.time < f.time) {
+                    self.flush_spokes()?;
+                }
+                self.pending_spokes.push(s.clone());
+                if self.pending_spokes.len() >= SPOKES_PER_BATCH {
+                    self.flush_spokes()?;
+                }
+            }
+        }
         if let SensorEvent::Nmea { time, line } = ev {
             let mut st = self
                 .db
@@ -633,7 +839,8 @@ impl Recorder<'_> {
     }
 
     /// Ends the voyage and commits.
-    pub fn finish(self) -> Result<(), VoyageError> {
+    pub fn finish(mut self) -> Result<(), VoyageError> {
+        self.flush_spokes()?;
         self.db
             .conn
             .execute("UPDATE voyages SET ended_us = ?1 WHERE id = ?2", params![self.last_time.0, self.voyage_id])

@@ -181,6 +181,19 @@ fn opt_f64(s: &str, field: &str, sentence: &str) -> Result<Option<f64>, NmeaErro
         .map_err(|_| malformed(sentence, format!("{field} '{s}' is not a number")))
 }
 
+/// Checks a line's framing and checksums (TAG block and sentence) without decoding its fields:
+/// returns the TAG block's time (UNIX seconds), if any, and the address field (talker and
+/// sentence type, `GPRMC`, `AIVDM`, `PGHP`). Never panics.
+pub fn sentence_address(line: &str) -> Result<(Option<f64>, &str), NmeaError> {
+    let line = line.trim_end_matches(['\r', '\n']);
+    if !line.is_ascii() {
+        return Err(malformed(line, "contains non-ASCII bytes"));
+    }
+    let (tag_unix_s, _, s) = split_tag_block(line)?;
+    let (head, _) = split_sentence(s)?;
+    Ok((tag_unix_s, head))
+}
+
 /// Parses one line (without its line ending). Never panics.
 pub fn parse_line(line: &str) -> Result<Parsed, NmeaError> {
     let line = line.trim_end_matches(['\r', '\n']);

@@ -8,6 +8,7 @@
 //!
 //! Plot extraction ([`plots`]) reads the spokes as they arrive; the tracker lives in `ata`.
 
+pub mod navico;
 pub mod plots;
 
 use crate::core::sensors::{Spoke, UtcTime};
