@@ -140,6 +140,35 @@ enum Verb {
         #[arg(long)]
         csv: Option<PathBuf>,
     },
+    /// Import a real recording (a network capture or an NMEA 0183 log) into a voyage database.
+    Import {
+        /// pcap or pcapng capture (optionally .gz): Navico BR24/3G/4G/HALO spokes and NMEA on UDP.
+        #[arg(long, conflicts_with = "nmea", required_unless_present = "nmea")]
+        pcap: Option<PathBuf>,
+        /// NMEA 0183 log (optionally .gz), with or without TAG-block times.
+        #[arg(long)]
+        nmea: Option<PathBuf>,
+        /// Voyage database to write; a new voyage is added if it exists.
+        #[arg(long)]
+        out: PathBuf,
+        /// For a log with times of day but no date, or no time at all: when it starts (ISO 8601).
+        #[arg(long)]
+        start: Option<String>,
+        /// Voyage name (default: the file name).
+        #[arg(long)]
+        name: Option<String>,
+    },
+    /// Run the whole engine over a recorded voyage and write the Step-D report.
+    Replay {
+        /// Voyage database.
+        db: PathBuf,
+        /// Voyage id (default: the last voyage in the file).
+        #[arg(long)]
+        voyage: Option<i64>,
+        /// Markdown report to write.
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
     /// Track plots (ATA): P.csv scan,time_s,range_m,bearing_deg[,amplitude]; O.csv time_s,x_m,y_m,hdg_deg.
     Track {
         #[arg(long)]
@@ -246,6 +275,8 @@ fn main() {
             out,
         } => library(&scenario, voyages, minutes, &out),
         Verb::Report { db, voyage, out, csv } => report(&db, voyage, &out, csv.as_deref()),
+        Verb::Import { pcap, nmea, out, start, name } => import(pcap.as_deref(), nmea.as_deref(), &out, start.as_deref(), name),
+        Verb::Replay { db, voyage, report } => replay(&db, voyage, report.as_deref()),
         Verb::Track { plots, own, out } => track(&plots, own.as_deref(), &out),
         Verb::Relpos {
             study: true,
@@ -293,6 +324,10 @@ fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf, history: Option<&Path>, 
     let mut frames = (frames_every_s > 0.0).then(|| lookout::core::fix::FrameRecorder::new(start.plus_seconds(sweep_s.ceil()), frames_every_s, sweep_s));
     let mut db = VoyageDb::create(out)?;
     let mut rec = db.start_voyage(&name, "sim", Some(&scenario.display().to_string()), start)?;
+    rec.record_spokes(true);
+    rec.set_spoke_storage(lookout::core::voyage::SpokeStorage::FourBit {
+        floor: lookout::core::voyage::SIM_SPOKE_FLOOR,
+    });
     let total_s = (minutes * 60.0).round() as u64;
     let mut failure = None;
     let mut last_pct = u64::MAX;
@@ -494,6 +529,114 @@ fn library(scenario: &Path, voyages: usize, minutes: Option<f64>, out: &Path) ->
     simulate_reference_voyages(&sc, &spread, &mut db, |done, total| progress_bar("sailing reference voyages", done, total))?;
     eprintln!();
     println!("{voyages} reference voyages of {} -> {}", sc.name, out.display());
+    Ok(())
+}
+
+fn import(pcap: Option<&Path>, nmea: Option<&Path>, out: &Path, start: Option<&str>, name: Option<String>) -> Result<()> {
+    use lookout::core::import::{import_nmea_log, import_pcap, write_voyage};
+    let start = match start {
+        Some(s) => Some(
+            lookout::core::sensors::UtcTime::parse_iso(s)
+                .ok_or_else(|| anyhow::anyhow!("--start '{s}': expected an ISO 8601 time such as 2024-06-01T08:00:00Z"))?,
+        ),
+        None => None,
+    };
+    let (file, imported) = match (pcap, nmea) {
+        (Some(p), _) => (p, import_pcap(p, |n| eprint!("\rreading {}: {n} datagrams", p.display()))?),
+        (None, Some(n)) => (n, import_nmea_log(n, start)?),
+        (None, None) => anyhow::bail!("give --pcap F or --nmea F"),
+    };
+    eprint!("\r");
+    let name = name.unwrap_or_else(|| file.file_name().map(|f| f.to_string_lossy().to_string()).unwrap_or_default());
+    let mut db = VoyageDb::create(out)?;
+    let id = write_voyage(&mut db, &name, &imported, |done, total| progress_bar("writing", done, total))?;
+    eprintln!();
+    print!("{}", imported.report.summary());
+    println!("voyage {id}: {} events -> {}", imported.events.len(), out.display());
+    Ok(())
+}
+
+fn replay(db: &Path, voyage: Option<i64>, report: Option<&Path>) -> Result<()> {
+    use lookout::core::replay::Replay;
+    use std::fmt::Write as _;
+    let mut r = Replay::open(db, voyage)?;
+    for n in &r.notes {
+        eprintln!("lookout: note: {n}");
+    }
+    let (first, last) = r.span();
+    let info = r.info().clone();
+    // The run's monitor steps and alert changes go into a scratch database for the report.
+    let mut scratch = VoyageDb::create(Path::new(":memory:"))?;
+    let mut rec = scratch.start_voyage(&info.name, &format!("replay of {}", info.kind), None, first)?;
+    let mut alert_seq = 0;
+    let mut failure = None;
+    let mut firm_tracks = std::collections::BTreeSet::new();
+    let total_s = last.seconds_since(first).max(1e-6);
+    let mut t = first;
+    let mut last_pct = u64::MAX;
+    while t <= last {
+        t = t.plus_seconds(1.0);
+        r.advance_observed(t, &mut |ev, engine| {
+            let mut res = Ok(());
+            if let SensorEvent::Nmea { line, .. } = ev {
+                if matches!(parse_line(line).map(|p| p.data), Ok(NmeaData::Fix(f)) if f.sentence == "RMC") {
+                    let pic = engine.picture();
+                    if let Some((step, lang)) = pic.monitor.as_ref().and_then(|m| m.last.as_ref().map(|l| (l, m.language))) {
+                        if Some(step.fix.time) == pic.time {
+                            res = rec.monitor_step(step, lang);
+                        }
+                    }
+                }
+            }
+            if engine.alert_next_seq() > alert_seq {
+                let events = engine.alert_events_since(alert_seq);
+                alert_seq = engine.alert_next_seq();
+                res = res.and_then(|_| rec.alert_events(&events, engine.picture().own_ship.position));
+            }
+            if let Err(e) = res {
+                failure.get_or_insert(e);
+            }
+        })?;
+        for tg in &r.picture().targets.targets {
+            if tg.track.status == lookout::core::ata::TrackStatus::Firm {
+                firm_tracks.insert(tg.track.id);
+            }
+        }
+        let pct = (t.seconds_since(first) / total_s * 100.0).min(100.0) as u64;
+        if pct / 5 != last_pct / 5 {
+            eprint!("\rreplaying {}: {pct:3}%", info.name);
+            last_pct = pct;
+        }
+    }
+    eprintln!();
+    if let Some(e) = failure {
+        return Err(e).context("collecting the replay's monitor steps");
+    }
+    let id = rec.voyage_id;
+    rec.finish()?;
+    let pic = r.picture();
+    let summary = format!(
+        "replayed voyage {} ({}), {:.1} min: {} NMEA lines ({} not understood), {} radar spokes, {} scans, {} targets tracked firm, {} alert changes",
+        info.id,
+        info.kind,
+        total_s / 60.0,
+        pic.input.nmea_lines,
+        pic.input.nmea_errors,
+        pic.input.spokes,
+        pic.targets.scans,
+        firm_tracks.len(),
+        alert_seq
+    );
+    println!("{summary}");
+    if let Some(out) = report {
+        let (md, _) = lookout::core::monitor::report::voyage_report(&scratch, id)?;
+        let mut text = String::new();
+        let _ = writeln!(text, "<!-- lookout replay {} -->\n", db.display());
+        let _ = writeln!(text, "Replay of `{}`: {summary}.\n", db.display());
+        text += &md;
+        std::fs::write(out, text).with_context(|| format!("{}: cannot write", out.display()))?;
+        eprintln!("report -> {}", out.display());
+    }
     Ok(())
 }
 

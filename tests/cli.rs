@@ -20,13 +20,56 @@ fn help_lists_only_the_verbs_that_work() {
         out.contains("gui") && out.contains("sim") && out.contains("relpos") && out.contains("track") && out.contains("monitor"),
         "{out}"
     );
-    assert!(out.contains("match"), "{out}");
-    for not_yet in ["import", "replay"] {
-        assert!(
-            !out.lines().any(|l| l.trim_start().starts_with(not_yet)),
-            "{not_yet} listed before it works:\n{out}"
-        );
+    for verb in ["match", "import", "replay", "report", "library"] {
+        assert!(out.lines().any(|l| l.trim_start().starts_with(verb)), "{verb} missing:\n{out}");
     }
+}
+
+#[test]
+fn import_a_capture_then_replay_it_with_a_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("halo.db");
+    let pcap = crate::util::root().join("tests/data/radar/halo_and_0183.pcap.gz");
+    let (code, out, err) = lookout(&["import", "--pcap", pcap.to_str().unwrap(), "--out", db.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("6528 radar spokes from 236.6.9.51:7059") && out.contains("of [2048] spokes"),
+        "{out}"
+    );
+    let report = dir.path().join("r.md");
+    let (code, out, err) = lookout(&["replay", db.to_str().unwrap(), "--report", report.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("6528 radar spokes, 3 scans"), "{out}");
+    let md = std::fs::read_to_string(&report).unwrap();
+    assert!(md.contains("# Voyage report: halo_and_0183.pcap.gz"), "{md}");
+}
+
+#[test]
+fn import_of_a_log_and_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("log.db");
+    let log = crate::util::root().join("tests/data/nmea/bundg_zeus_9.log");
+    let (code, out, err) = lookout(&["import", "--nmea", log.to_str().unwrap(), "--out", db.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("GPRMC") && out.contains("times from Sentences"), "{out}");
+    // Not a capture, not NMEA, no such file, both or neither source: one clear line each.
+    let text = dir.path().join("notes.txt");
+    std::fs::write(&text, "hello\nworld\n").unwrap();
+    for args in [
+        vec!["import", "--pcap", text.to_str().unwrap(), "--out", db.to_str().unwrap()],
+        vec!["import", "--nmea", text.to_str().unwrap(), "--out", db.to_str().unwrap()],
+        vec!["import", "--nmea", "/nonexistent/x.log", "--out", db.to_str().unwrap()],
+    ] {
+        let (code, _, err) = lookout(&args);
+        assert_eq!(code, 2, "{args:?}");
+        assert!(err.starts_with("lookout: ") && err.trim().lines().count() == 1, "{err}");
+        assert!(err.contains("notes.txt") || err.contains("/nonexistent/x.log"), "{err}");
+    }
+    let (code, _, _) = lookout(&["import", "--out", db.to_str().unwrap()]);
+    assert_ne!(code, 0);
+    let (code, _, err) = lookout(&["replay", text.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("notes.txt"), "{err}");
 }
 
 #[test]

@@ -9,8 +9,10 @@
 mod cli;
 mod fix;
 mod gnss;
+mod import;
 mod layering;
 mod monitor;
+mod replay;
 mod route_land;
 mod ui;
 mod util;

@@ -81,11 +81,7 @@ pub fn read_udp(path: &Path, on_datagram: impl FnMut(UdpDatagram)) -> Result<Cap
 }
 
 /// As [`read_udp`], from any reader; `name` is used in messages.
-pub fn read_udp_from(
-    reader: impl Read + Send,
-    name: &Path,
-    mut on_datagram: impl FnMut(UdpDatagram),
-) -> Result<CaptureStats, CaptureError> {
+pub fn read_udp_from(reader: impl Read + Send, name: &Path, mut on_datagram: impl FnMut(UdpDatagram)) -> Result<CaptureStats, CaptureError> {
     let mut reader = std::io::BufReader::new(reader);
     let gzip = {
         use std::io::BufRead;
@@ -110,10 +106,7 @@ pub fn read_udp_from(
         })
     };
     let take_broken = || broken.lock().ok().and_then(|mut e| e.take());
-    let not_capture = |why: String| CaptureError::NotACapture {
-        file: name.to_path_buf(),
-        why,
-    };
+    let not_capture = |why: String| CaptureError::NotACapture { file: name.to_path_buf(), why };
     let mut pcap = match pcap_parser::create_reader(1 << 20, source) {
         Ok(r) => r,
         Err(PcapError::Eof) => {
@@ -152,10 +145,7 @@ pub fn read_udp_from(
                     }
                     PcapBlockOwned::NG(Block::EnhancedPacket(epb)) => {
                         stats.packets += 1;
-                        let (link, per_s, offset_s) = interfaces
-                            .get(epb.if_id as usize)
-                            .copied()
-                            .unwrap_or((Linktype::ETHERNET, 1_000_000, 0));
+                        let (link, per_s, offset_s) = interfaces.get(epb.if_id as usize).copied().unwrap_or((Linktype::ETHERNET, 1_000_000, 0));
                         let ticks = ((epb.ts_high as u64) << 32) | epb.ts_low as u64;
                         let time_us = offset_s * 1_000_000 + (ticks as i128 * 1_000_000 / per_s as i128) as i64;
                         layers.frame(link, UtcTime(time_us), epb.data, &mut stats, &mut on_datagram);
@@ -228,11 +218,7 @@ pub fn read_udp_from(
     }
     stats.incomplete_fragments += layers.open.len() as u64;
     if let Some(e) = broken.take() {
-        stats.stopped_early = Some(format!(
-            "{}: {e} after packet {}; everything before it was read",
-            name.display(),
-            stats.packets
-        ));
+        stats.stopped_early = Some(format!("{}: {e} after packet {}; everything before it was read", name.display(), stats.packets));
     }
     Ok(stats)
 }
@@ -271,14 +257,7 @@ struct Layers {
 }
 
 impl Layers {
-    fn frame(
-        &mut self,
-        link: Linktype,
-        time: UtcTime,
-        data: &[u8],
-        stats: &mut CaptureStats,
-        on_datagram: &mut impl FnMut(UdpDatagram),
-    ) {
+    fn frame(&mut self, link: Linktype, time: UtcTime, data: &[u8], stats: &mut CaptureStats, on_datagram: &mut impl FnMut(UdpDatagram)) {
         self.latest = self.latest.max(time);
         let sliced = match link {
             Linktype::ETHERNET => SlicedPacket::from_ethernet(data),

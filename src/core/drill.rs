@@ -11,6 +11,15 @@ use crate::core::monitor::{HistoryLibrary, Monitor, MonitorConfig};
 use crate::core::sensors::{Command, SensorEvent, UtcTime};
 use crate::core::sim::{Scenario, Sim};
 
+/// The engine a scenario's ship carries: its radar, its chart and its route monitor.
+pub fn engine_for(sc: &Scenario) -> Engine {
+    let mut monitor = Monitor::new(sc.route.clone(), MonitorConfig::default()).with_coast(sc.coast_distance.clone());
+    monitor.set_departure(sc.start);
+    Engine::new(sc.radar.spokes as usize, sc.radar.cells, sc.radar.range_nm * NM_M)
+        .with_chart(sc.plane, Some(sc.land.clone()))
+        .with_monitor(monitor)
+}
+
 pub struct Drill {
     sim: Sim,
     engine: Engine,
@@ -20,11 +29,7 @@ pub struct Drill {
 
 impl Drill {
     pub fn new(sc: Scenario) -> Self {
-        let mut monitor = Monitor::new(sc.route.clone(), MonitorConfig::default()).with_coast(sc.coast_distance.clone());
-        monitor.set_departure(sc.start);
-        let engine = Engine::new(sc.radar.spokes as usize, sc.radar.cells, sc.radar.range_nm * NM_M)
-            .with_chart(sc.plane, Some(sc.land.clone()))
-            .with_monitor(monitor);
+        let engine = engine_for(&sc);
         let time = sc.start;
         Drill {
             sim: Sim::new(sc),

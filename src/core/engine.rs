@@ -466,7 +466,7 @@ impl Engine {
     }
 
     /// Gives the engine the local plane it tracks in and the charted land that plot extraction
-    /// ignores. Without a plane the engine keeps no tracks.
+    /// ignores. Without one the engine takes a plane at the first position it is given.
     pub fn with_chart(mut self, plane: LocalPlane, land: Option<Arc<LandMask>>) -> Self {
         self.plane = Some(plane);
         if let Some(l) = &land {
@@ -600,6 +600,11 @@ impl Engine {
                     Ok(p) => {
                         let rmc = matches!(&p.data, NmeaData::Fix(f) if f.sentence == "RMC");
                         self.apply_nmea(t, p.data);
+                        if self.plane.is_none() {
+                            // No chart (a real recording from anywhere): track in a plane
+                            // touching the first position.
+                            self.plane = self.own.position.map(LocalPlane::new);
+                        }
                         if rmc && self.own.source == PositionSource::Gnss && self.own.last_fix == Some(t) {
                             self.monitor_step(t);
                         }

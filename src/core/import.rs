@@ -214,39 +214,54 @@ pub fn import_nmea_log(path: &Path, start: Option<UtcTime>) -> Result<Imported, 
     Ok(imported)
 }
 
-/// A time a sentence itself carries, seconds since the epoch; `date_days` is the last date seen.
-fn sentence_time(address: &str, line: &str, date_days: &mut Option<i64>) -> Option<f64> {
+/// A time a sentence itself carries.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum OwnTime {
+    /// Date and time: seconds since the epoch.
+    Full(f64),
+    /// Time of day only (GGA, GLL, a ZDA without its date), seconds since midnight.
+    OfDay(f64),
+}
+
+fn hhmmss(field: &str) -> Option<f64> {
+    if field.len() < 6 || !field.is_char_boundary(6) {
+        return None;
+    }
+    let h: f64 = field[0..2].parse().ok()?;
+    let m: f64 = field[2..4].parse().ok()?;
+    let s: f64 = field[4..].parse().ok()?;
+    (h < 24.0 && m < 60.0 && (0.0..61.0).contains(&s)).then_some(h * 3600.0 + m * 60.0 + s)
+}
+
+fn sentence_time(address: &str, line: &str) -> Option<OwnTime> {
     let kind = address.get(address.len().saturating_sub(3)..).unwrap_or("");
+    let body = line.split('*').next().unwrap_or("");
+    let f: Vec<&str> = body.split(',').collect();
     if address == "PGHP" {
         // $PGHP,1,yyyy,mm,dd,hh,mm,ss,ms,… (Gatehouse): the time the next sentence was received.
-        let body = line.split('*').next().unwrap_or("");
-        let f: Vec<&str> = body.split(',').collect();
         if f.get(1) != Some(&"1") || f.len() < 9 {
             return None;
         }
         let n = |i: usize| f.get(i).and_then(|v| v.parse::<u32>().ok());
         let date = chrono::NaiveDate::from_ymd_opt(n(2)? as i32, n(3)?, n(4)?)?;
         let time = chrono::NaiveTime::from_hms_milli_opt(n(5)?, n(6)?, n(7)?, n(8)?)?;
-        let t = date.and_time(time).and_utc();
-        *date_days = Some(t.timestamp().div_euclid(86_400));
-        return Some(t.timestamp_millis() as f64 / 1000.0);
+        return Some(OwnTime::Full(date.and_time(time).and_utc().timestamp_millis() as f64 / 1000.0));
     }
-    if !matches!(kind, "RMC" | "ZDA" | "GGA" | "GLL") {
-        return None;
-    }
-    match parse_line(line).ok()?.data {
-        NmeaData::Time { unix_s } => {
-            *date_days = Some((unix_s / 86_400.0).floor() as i64);
-            Some(unix_s)
-        }
-        NmeaData::Fix(f) => {
-            let tod = f.time_of_day_s?;
-            if let Some(d) = f.date_days {
-                *date_days = Some(d);
+    match kind {
+        "ZDA" => match parse_line(line).ok()?.data {
+            NmeaData::Time { unix_s } => Some(OwnTime::Full(unix_s)),
+            _ => hhmmss(f.get(1)?).map(OwnTime::OfDay),
+        },
+        "RMC" | "GGA" | "GLL" => match parse_line(line).ok()?.data {
+            NmeaData::Fix(fix) => {
+                let tod = fix.time_of_day_s?;
+                Some(match fix.date_days {
+                    Some(d) => OwnTime::Full(d as f64 * 86_400.0 + tod),
+                    None => OwnTime::OfDay(tod),
+                })
             }
-            let d = (*date_days)?;
-            Some(d as f64 * 86_400.0 + tod)
-        }
+            _ => None,
+        },
         _ => None,
     }
 }
@@ -255,8 +270,7 @@ fn sentence_time(address: &str, line: &str, date_days: &mut Option<i64>) -> Opti
 pub fn import_nmea_bytes(bytes: &[u8], name: &Path, start: Option<UtcTime>) -> Imported {
     let mut report = ImportReport::new(name, TimeSource::Sentences);
     // (line, tag time, sentence time)
-    let mut good: Vec<(String, Option<f64>, Option<f64>)> = Vec::new();
-    let mut date_days: Option<i64> = None;
+    let mut good: Vec<(String, Option<f64>, Option<OwnTime>)> = Vec::new();
     for (i, raw) in bytes.split(|&b| b == b'\n').enumerate() {
         let line_no = i + 1;
         let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
@@ -276,7 +290,7 @@ pub fn import_nmea_bytes(bytes: &[u8], name: &Path, start: Option<UtcTime>) -> I
                     Some(rest) => rest.split_once('\\').map_or(text, |(_, s)| s),
                     None => text,
                 };
-                let own = sentence_time(address, sentence, &mut date_days);
+                let own = sentence_time(address, sentence);
                 good.push((text.to_string(), tag, own));
             }
             Err(e) => report.bad(line_no, e),
@@ -287,8 +301,37 @@ pub fn import_nmea_bytes(bytes: &[u8], name: &Path, start: Option<UtcTime>) -> I
     let tagged = good.iter().filter(|g| g.1.is_some()).count();
     let mut anchors: Vec<(usize, f64)> = Vec::new();
     let mut backwards = 0u64;
+    // Times of day take the date of the latest full time (or the start's), rolling over at midnight.
+    let mut day_s: Option<f64> = None;
+    let start_day_s = (start.unwrap_or_default().seconds() / 86_400.0).floor() * 86_400.0;
+    let mut dateless_day_s = start_day_s;
+    let mut dateless = 0u64;
     for (i, (_, tag, own)) in good.iter().enumerate() {
-        let Some(t) = tag.or(*own) else { continue };
+        let t = match (tag, own) {
+            (Some(t), _) => Some(*t),
+            (None, Some(OwnTime::Full(t))) => {
+                day_s = Some((t / 86_400.0).floor() * 86_400.0);
+                Some(*t)
+            }
+            (None, Some(OwnTime::OfDay(tod))) => {
+                if day_s.is_none() {
+                    dateless += 1;
+                }
+                let day = day_s.unwrap_or(dateless_day_s);
+                let mut t = day + tod;
+                if anchors.last().is_some_and(|&(_, last)| t < last - 43_200.0) {
+                    // past midnight
+                    t += 86_400.0;
+                    match day_s.as_mut() {
+                        Some(d) => *d += 86_400.0,
+                        None => dateless_day_s += 86_400.0,
+                    }
+                }
+                Some(t)
+            }
+            (None, None) => None,
+        };
+        let Some(t) = t else { continue };
         if let Some(&(_, last)) = anchors.last() {
             if t < last - 1.0 {
                 backwards += 1;
@@ -298,8 +341,16 @@ pub fn import_nmea_bytes(bytes: &[u8], name: &Path, start: Option<UtcTime>) -> I
         let t = anchors.last().map_or(t, |&(_, last)| t.max(last));
         anchors.push((i, t));
     }
+    if dateless > 0 {
+        report.time_notes.push(format!(
+            "the log gives times of day but no date: {dateless} were put on {}",
+            UtcTime::from_seconds(start_day_s).iso().get(..10).unwrap_or("")
+        ));
+    }
     if backwards > 0 {
-        report.time_notes.push(format!("{backwards} times went backwards by more than a second and were not used"));
+        report
+            .time_notes
+            .push(format!("{backwards} times went backwards by more than a second and were not used"));
     }
     report.time_source = if anchors.is_empty() {
         TimeSource::None
@@ -333,7 +384,11 @@ pub fn import_nmea_bytes(bytes: &[u8], name: &Path, start: Option<UtcTime>) -> I
         }
         let (last_i, last_t) = *anchors.last().unwrap_or(&(0, 0.0));
         // After the last time: the log's mean spacing.
-        let spacing = if anchors.len() > 1 { (last_t - first_t) / (last_i - first_i).max(1) as f64 } else { 0.0 };
+        let spacing = if anchors.len() > 1 {
+            (last_t - first_t) / (last_i - first_i).max(1) as f64
+        } else {
+            0.0
+        };
         for (k, t) in times.iter_mut().enumerate().skip(last_i) {
             *t = last_t + spacing * (k - last_i) as f64;
         }

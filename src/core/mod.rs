@@ -10,8 +10,8 @@
 //! Nothing here imports egui, eframe, wgpu, winit or rfd (`tests/layering.rs` checks).
 
 pub mod alerts;
-pub mod capture;
 pub mod ata;
+pub mod capture;
 pub mod chart;
 pub mod csvutil;
 pub mod drill;
@@ -25,6 +25,7 @@ pub mod monitor;
 pub mod nmea;
 pub mod radar;
 pub mod relpos;
+pub mod replay;
 pub mod route;
 pub mod sensors;
 pub mod sim;

@@ -10,6 +10,8 @@
 //! - `radar_spokes` — radar spokes as received, in batches of up to [`SPOKES_PER_BATCH`]
 //!   (a Navico frame), deflate-compressed; samples that are all 4-bit values (Navico) are stored
 //!   packed two per byte, others at 8 bits, so decoding gives back exactly what was recorded;
+//! - `commands` — the navigator's commands (acquire, acknowledge, radar fix …) with their time,
+//!   as JSON, so a replay does what the navigator did;
 //! - `truth_own_ship`, `truth_targets` — ground truth of simulated voyages;
 //! - `monitor_steps` — each route-monitor step (seed 000 Ph1 A–D): position, cross-track
 //!   distance, each step's result, status and message;
@@ -27,7 +29,7 @@ use crate::core::fix::FrameMeta;
 use crate::core::fix::image::BinaryImage;
 use crate::core::geo::LatLon;
 use crate::core::monitor::{Language, StepResult};
-use crate::core::sensors::{SensorEvent, Spoke, UtcTime};
+use crate::core::sensors::{Command, SensorEvent, Spoke, UtcTime};
 use crate::core::sim::TruthSample;
 use rusqlite::{Connection, OpenFlags, params};
 use std::path::{Path, PathBuf};
@@ -111,6 +113,11 @@ CREATE TABLE IF NOT EXISTS radar_spokes (
     batch_deflate BLOB NOT NULL
 );
 CREATE INDEX IF NOT EXISTS radar_spokes_time ON radar_spokes(voyage_id, time_us);
+CREATE TABLE IF NOT EXISTS commands (
+    voyage_id INTEGER NOT NULL REFERENCES voyages(id),
+    time_us INTEGER NOT NULL,
+    command_json TEXT NOT NULL
+);
 "#;
 
 /// An open voyage database.
@@ -221,6 +228,45 @@ impl VoyageDb {
         &self.file
     }
 
+    /// The navigator's recorded commands, in order.
+    pub fn commands(&self, voyage_id: i64) -> Result<Vec<(UtcTime, Command)>, VoyageError> {
+        let mut st = self
+            .conn
+            .prepare("SELECT rowid, time_us, command_json FROM commands WHERE voyage_id = ?1 ORDER BY time_us, rowid")
+            .map_err(self.err())?;
+        let rows = st
+            .query_map([voyage_id], |r| Ok((r.get::<_, i64>(0)?, r.get::<_, i64>(1)?, r.get::<_, String>(2)?)))
+            .map_err(self.err())?;
+        let mut out = Vec::new();
+        for r in rows {
+            let (rowid, t, json) = r.map_err(self.err())?;
+            let c: Command = serde_json::from_str(&json).map_err(|e| VoyageError::NotAVoyageDb {
+                file: self.file.clone(),
+                why: format!("commands row {rowid}: '{json}' is not a command: {e}"),
+            })?;
+            out.push((UtcTime(t), c));
+        }
+        Ok(out)
+    }
+
+    /// The voyage row of `voyage_id`.
+    pub fn voyage(&self, voyage_id: i64) -> Result<VoyageInfo, VoyageError> {
+        self.voyages()?
+            .into_iter()
+            .find(|v| v.id == voyage_id)
+            .ok_or_else(|| VoyageError::NotAVoyageDb {
+                file: self.file.clone(),
+                why: format!("no voyage {voyage_id}"),
+            })
+    }
+
+    /// The scenario a simulated voyage was run from, as recorded.
+    pub fn scenario_of(&self, voyage_id: i64) -> Result<Option<String>, VoyageError> {
+        self.conn
+            .query_row("SELECT scenario FROM voyages WHERE id = ?1", [voyage_id], |r| r.get(0))
+            .map_err(self.err())
+    }
+
     /// The first and last input event times of a voyage.
     pub fn input_span(&self, voyage_id: i64) -> Result<Option<(UtcTime, UtcTime)>, VoyageError> {
         let q = "SELECT (SELECT MIN(time_us) FROM nmea_raw WHERE voyage_id = ?1), (SELECT MAX(time_us) FROM nmea_raw WHERE voyage_id = ?1),
@@ -249,7 +295,12 @@ impl VoyageDb {
                 .prepare_cached("SELECT time_us, line FROM nmea_raw WHERE voyage_id = ?1 AND time_us >= ?2 AND time_us < ?3 ORDER BY time_us, rowid")
                 .map_err(self.err())?;
             let rows = st
-                .query_map(params![voyage_id, from.0, to.0], |r| Ok(SensorEvent::Nmea { time: UtcTime(r.get(0)?), line: r.get(1)? }))
+                .query_map(params![voyage_id, from.0, to.0], |r| {
+                    Ok(SensorEvent::Nmea {
+                        time: UtcTime(r.get(0)?),
+                        line: r.get(1)?,
+                    })
+                })
                 .map_err(self.err())?;
             for r in rows {
                 out.push(r.map_err(self.err())?);
@@ -260,7 +311,9 @@ impl VoyageDb {
             // A batch spans well under BATCH_SPAN_S, so one starting that much earlier may reach in.
             let mut st = self
                 .conn
-                .prepare_cached("SELECT rowid, time_us, batch_deflate FROM radar_spokes WHERE voyage_id = ?1 AND time_us >= ?2 AND time_us < ?3 ORDER BY time_us, rowid")
+                .prepare_cached(
+                    "SELECT rowid, time_us, batch_deflate FROM radar_spokes WHERE voyage_id = ?1 AND time_us >= ?2 AND time_us < ?3 ORDER BY time_us, rowid",
+                )
                 .map_err(self.err())?;
             let from_batch = from.0.saturating_sub((BATCH_SPAN_S * 2e6) as i64);
             let mut rows = st.query(params![voyage_id, from_batch, to.0]).map_err(self.err())?;
@@ -468,6 +521,7 @@ impl VoyageDb {
             last_commit: started,
             last_time: started,
             record_spokes: false,
+            spoke_storage: SpokeStorage::Lossless,
             pending_spokes: Vec::new(),
             spokes_written: 0,
         })
@@ -513,6 +567,7 @@ pub struct Recorder<'a> {
     last_commit: UtcTime,
     last_time: UtcTime,
     record_spokes: bool,
+    spoke_storage: SpokeStorage,
     pending_spokes: Vec<Spoke>,
     spokes_written: u64,
 }
@@ -522,8 +577,27 @@ pub const SPOKES_PER_BATCH: usize = 32;
 /// A batch is written once its first spoke is this old, whatever its size.
 pub const BATCH_SPAN_S: f64 = 0.5;
 
+/// Echoes below this (4/15 of full scale, just under the plot extractor's minimum level) are
+/// not stored for a simulated radar: its 8-bit speckle would otherwise fill the recording.
+pub const SIM_SPOKE_FLOOR: u8 = 68;
+
+/// How spoke samples are stored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpokeStorage {
+    /// Exactly as received (4-bit when every sample is a multiple of 17, else 8-bit).
+    Lossless,
+    /// At a display radar's 4 bits, echoes below `floor` stored as none: how a simulated
+    /// radar's 8-bit video is kept within the recording budget.
+    FourBit { floor: u8 },
+}
+
 /// Encodes spokes (times relative to the first) and deflates them.
 pub fn encode_spoke_batch(spokes: &[Spoke]) -> Vec<u8> {
+    encode_spoke_batch_as(spokes, SpokeStorage::Lossless)
+}
+
+/// [`encode_spoke_batch`] with a choice of storage.
+pub fn encode_spoke_batch_as(spokes: &[Spoke], storage: SpokeStorage) -> Vec<u8> {
     use std::io::Write;
     let t0 = spokes.first().map_or(0, |s| s.time.0);
     let mut raw = Vec::with_capacity(spokes.len() * 600);
@@ -535,12 +609,17 @@ pub fn encode_spoke_batch(spokes: &[Spoke]) -> Vec<u8> {
         raw.extend_from_slice(&s.range_m.to_bits().to_le_bytes());
         raw.extend_from_slice(&(s.samples.len() as u16).to_le_bytes());
         // Navico's 4-bit echoes arrive scaled to 0…255 in steps of 17: keep them at 4 bits.
-        let four_bit = s.samples.iter().all(|v| v % 17 == 0);
+        let floor = match storage {
+            SpokeStorage::Lossless => None,
+            SpokeStorage::FourBit { floor } => Some(floor),
+        };
+        let four_bit = floor.is_some() || s.samples.iter().all(|v| v % 17 == 0);
         raw.push(if four_bit { 4 } else { 8 });
         if four_bit {
+            let nibble = |v: u8| if floor.is_some_and(|f| v < f) { 0 } else { v / 17 };
             for pair in s.samples.chunks(2) {
-                let lo = pair[0] / 17;
-                let hi = pair.get(1).map_or(0, |v| v / 17);
+                let lo = nibble(pair[0]);
+                let hi = pair.get(1).map_or(0, |&v| nibble(v));
                 raw.push(lo | (hi << 4));
             }
         } else {
@@ -616,6 +695,11 @@ impl Recorder<'_> {
         self.record_spokes = on;
     }
 
+    /// How spoke samples are kept (default lossless).
+    pub fn set_spoke_storage(&mut self, storage: SpokeStorage) {
+        self.spoke_storage = storage;
+    }
+
     /// Spokes written so far.
     pub fn spokes_written(&self) -> u64 {
         self.spokes_written + self.pending_spokes.len() as u64
@@ -625,7 +709,7 @@ impl Recorder<'_> {
         if self.pending_spokes.is_empty() {
             return Ok(());
         }
-        let blob = encode_spoke_batch(&self.pending_spokes);
+        let blob = encode_spoke_batch_as(&self.pending_spokes, self.spoke_storage);
         {
             let mut st = self
                 .db
@@ -654,7 +738,11 @@ impl Recorder<'_> {
     pub fn event(&mut self, ev: &SensorEvent) -> Result<(), VoyageError> {
         if let SensorEvent::Radar(s) = ev {
             if self.record_spokes {
-                if self.pending_spokes.first().is_some_and(|f| s.time.seconds_since(f.time) >= BATCH_SPAN_S || s.time < f.time) {
+                if self
+                    .pending_spokes
+                    .first()
+                    .is_some_and(|f| s.time.seconds_since(f.time) >= BATCH_SPAN_S || s.time < f.time)
+                {
                     self.flush_spokes()?;
                 }
                 self.pending_spokes.push(s.clone());
@@ -672,6 +760,20 @@ impl Recorder<'_> {
             st.execute(params![self.voyage_id, time.0, line]).map_err(self.err())?;
         }
         self.tick(ev.time())
+    }
+
+    /// Records a navigator's command at `time` (the engine's time when it was given).
+    pub fn command(&mut self, time: UtcTime, c: &Command) -> Result<(), VoyageError> {
+        let json = serde_json::to_string(c).unwrap_or_default();
+        {
+            let mut st = self
+                .db
+                .conn
+                .prepare_cached("INSERT INTO commands(voyage_id, time_us, command_json) VALUES (?1, ?2, ?3)")
+                .map_err(self.err())?;
+            st.execute(params![self.voyage_id, time.0, json]).map_err(self.err())?;
+        }
+        self.tick(time)
     }
 
     /// Records the engine's navigation state.

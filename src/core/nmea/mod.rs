@@ -235,10 +235,56 @@ pub fn parse_line(line: &str) -> Result<Parsed, NmeaError> {
                     _ => NmeaData::Other { kind: "THS".into() },
                 }
             }
+            // Some talkers (the Navico network at Harlingen) drop the leading zeros of the
+            // longitude and the time; the crate wants fixed widths, so GLL is read here.
+            "GLL" => parse_with_crate(s, kind).or_else(|_| gll_tolerant(&fields, s))?,
             _ => parse_with_crate(s, kind)?,
         }
     };
     Ok(Parsed { data, tag_unix_s, tag_source })
+}
+
+/// GLL with numeric (not fixed-width) ddmm.mmmm / dddmm.mmmm fields.
+fn gll_tolerant(fields: &[&str], s: &str) -> Result<NmeaData, NmeaError> {
+    let f = |i: usize| fields.get(i).copied().unwrap_or("");
+    let angle = |v: &str, hemi: &str, neg: &str, name: &str, max: f64| -> Result<Option<f64>, NmeaError> {
+        let Some(x) = opt_f64(v, name, s)? else { return Ok(None) };
+        let deg = (x / 100.0).trunc();
+        let min = x - deg * 100.0;
+        if !(0.0..60.0).contains(&min) || deg > max {
+            return Err(malformed(s, format!("{name} '{v}' is not degrees and minutes")));
+        }
+        let a = deg + min / 60.0;
+        Ok(Some(if hemi == neg { -a } else { a }))
+    };
+    let lat = angle(f(0), f(1), "S", "latitude", 90.0)?;
+    let lon = angle(f(2), f(3), "W", "longitude", 180.0)?;
+    let valid = f(5) == "A" && f(6) != "N";
+    let hms = f(4);
+    let time_of_day_s = if hms.len() >= 6 && hms.is_char_boundary(6) {
+        match (hms[0..2].parse::<f64>(), hms[2..4].parse::<f64>(), hms[4..].parse::<f64>()) {
+            (Ok(h), Ok(m), Ok(x)) => Some(h * 3600.0 + m * 60.0 + x),
+            _ => None,
+        }
+    } else {
+        None
+    };
+    Ok(NmeaData::Fix(GnssFix {
+        talker: s.get(1..3).unwrap_or("").to_string(),
+        sentence: "GLL",
+        position: if valid { latlon(lat, lon) } else { None },
+        quality: if valid {
+            if f(6) == "D" { FixQuality::Differential } else { FixQuality::Gps }
+        } else {
+            FixQuality::Invalid
+        },
+        satellites: None,
+        hdop: None,
+        sog_kn: None,
+        cog_deg: None,
+        time_of_day_s,
+        date_days: None,
+    }))
 }
 
 fn quality_of(f: nmea::sentences::FixType) -> FixQuality {

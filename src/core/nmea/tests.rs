@@ -139,3 +139,18 @@ fn ttm_and_tll_carry_cpa_tcpa_and_position() {
     assert!(line.starts_with("$RATLL,07,3722.48800,N,12633.07200,W,TGT07,005634.00,T,*"), "{line}");
     assert!(parse_line(&line).is_ok());
 }
+
+#[test]
+fn gll_without_leading_zeros_or_time_is_read() {
+    // As the Navico network at Harlingen sends it (tests/data/radar capture).
+    let p = parse_line("$BMGLL,5310.7378,N,516.0582,E,,A,D*5B").unwrap();
+    let NmeaData::Fix(f) = p.data else { panic!("{p:?}") };
+    let pos = f.position.unwrap();
+    assert!((pos.lat_deg - (53.0 + 10.7378 / 60.0)).abs() < 1e-9);
+    assert!((pos.lon_deg - (5.0 + 16.0582 / 60.0)).abs() < 1e-9);
+    assert_eq!(f.time_of_day_s, None);
+    // 70 minutes are not minutes: a clear error, not a position
+    let body = "BMGLL,5370.0,N,516.0582,E,,A,D";
+    let e = parse_line(&format!("${body}*{:02X}", crate::core::nmea::checksum(body))).unwrap_err();
+    assert!(e.to_string().contains("latitude '5370.0' is not degrees and minutes"), "{e}");
+}

@@ -1,0 +1,193 @@
+//! Import of real recordings: every NMEA log in `tests/data/nmea`, and the Navico HALO capture in
+//! `tests/data/radar`, checked against counts made here independently of Lookout's parsers.
+
+use crate::util::root;
+use lookout::core::import::{TimeSource, import_nmea_log, import_pcap, write_voyage};
+use lookout::core::sensors::SensorEvent;
+use lookout::core::voyage::VoyageDb;
+use std::collections::BTreeMap;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+fn read_all(path: &Path) -> Vec<u8> {
+    let bytes = std::fs::read(path).unwrap();
+    if bytes.starts_with(&[0x1f, 0x8b]) {
+        let mut out = Vec::new();
+        flate2::read::GzDecoder::new(&bytes[..]).read_to_end(&mut out).unwrap();
+        out
+    } else {
+        bytes
+    }
+}
+
+/// Sentences per address with a correct checksum, counted the simple way.
+fn reference_counts(text: &str) -> BTreeMap<String, u64> {
+    let mut counts = BTreeMap::new();
+    for line in text.lines() {
+        let line = line.trim();
+        if !(line.starts_with('$') || line.starts_with('!')) {
+            continue;
+        }
+        let Some(star) = line.rfind('*') else { continue };
+        let body = &line[1..star];
+        let Ok(sum) = u8::from_str_radix(line[star + 1..].trim(), 16) else { continue };
+        if body.bytes().fold(0, |a, b| a ^ b) != sum {
+            continue;
+        }
+        let address = body.split(',').next().unwrap();
+        *counts.entry(address.to_string()).or_insert(0) += 1;
+    }
+    counts
+}
+
+fn logs() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(root().join("tests/data/nmea"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let n = p.file_name().unwrap().to_string_lossy().to_string();
+            n.ends_with(".log") || n.ends_with(".log.gz") || n.ends_with(".ais") || n == "nmea_data_sample.txt"
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn every_real_nmea_log_imports_with_every_sentence_counted() {
+    let logs = logs();
+    assert_eq!(logs.len(), 9, "{logs:?}");
+    for log in logs {
+        let text = String::from_utf8_lossy(&read_all(&log)).to_string();
+        let want = reference_counts(&text);
+        let got = import_nmea_log(&log, None).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(got.report.sentences, want, "{}", log.display());
+        assert_eq!(got.events.len() as u64, want.values().sum::<u64>());
+        assert!(got.events.windows(2).all(|w| w[0].time() <= w[1].time()), "{}", log.display());
+        let name = log.file_name().unwrap().to_string_lossy();
+        // Logs with RMC/ZDA/PGHP are timed from them; the AIS sample has no time at all.
+        let expect = if name == "nmea_data_sample.txt" {
+            TimeSource::None
+        } else {
+            TimeSource::Sentences
+        };
+        assert_eq!(got.report.time_source, expect, "{name}");
+    }
+}
+
+#[test]
+fn a_log_is_timed_from_its_own_sentences() {
+    // plaka.log: 4 h in the Gulf of Finland with ZDA and GLL, no RMC.
+    // Its ZDA carries no date, so the day is the one given (the epoch's when none).
+    let start = lookout::core::sensors::UtcTime::parse_iso("2019-07-01T00:00:00Z");
+    let got = import_nmea_log(&root().join("tests/data/nmea/plaka.log.gz"), start).unwrap();
+    let (a, b) = (got.report.first.unwrap(), got.report.last.unwrap());
+    assert!(a.iso().starts_with("2019-07-01T09:5"), "{a}");
+    assert!(got.report.time_notes.iter().any(|n| n.contains("no date")), "{:?}", got.report.time_notes);
+    let hours = b.seconds_since(a) / 3600.0;
+    assert!((3.0..5.0).contains(&hours), "{hours} h");
+    // The Gatehouse sample is timed by $PGHP in 2008 (the one 2009 line goes backwards a year).
+    let got = import_nmea_log(&root().join("tests/data/nmea/timestamped.ais"), None).unwrap();
+    assert!(got.report.first.unwrap().iso().starts_with("2008-05-09"), "{:?}", got.report.first);
+}
+
+/// The capture's NMEA-on-UDP lines (port 10110), counted by walking the legacy pcap by hand.
+fn reference_capture_nmea(pcap: &[u8]) -> BTreeMap<String, u64> {
+    let mut counts = BTreeMap::new();
+    let mut o = 24;
+    while o + 16 <= pcap.len() {
+        let caplen = u32::from_le_bytes(pcap[o + 8..o + 12].try_into().unwrap()) as usize;
+        let frame = &pcap[o + 16..o + 16 + caplen];
+        o += 16 + caplen;
+        if frame.len() < 42 || frame[12..14] != [0x08, 0x00] || frame[23] != 17 {
+            continue;
+        }
+        let ihl = (frame[14] & 15) as usize * 4;
+        let flags = u16::from_be_bytes([frame[20], frame[21]]);
+        if flags & 0x3fff != 0 {
+            continue; // fragment: NMEA datagrams are small and never fragmented
+        }
+        let udp = &frame[14 + ihl..];
+        if u16::from_be_bytes([udp[2], udp[3]]) != 10110 {
+            continue;
+        }
+        for (k, v) in reference_counts(&String::from_utf8_lossy(&udp[8..])) {
+            *counts.entry(k).or_insert(0) += v;
+        }
+    }
+    counts
+}
+
+#[test]
+fn the_halo_capture_imports_whole_revolutions_of_2048_spokes_with_heading() {
+    let path = root().join("tests/data/radar/halo_and_0183.pcap.gz");
+    let got = import_pcap(&path, |_| {}).unwrap();
+    let r = &got.report;
+    eprintln!("{}", r.summary());
+    assert_eq!(r.radar_source.as_deref(), Some("236.6.9.51:7059"));
+    assert!(r.revolution_spokes.len() >= 2, "{:?}", r.revolution_spokes);
+    assert!(r.revolution_spokes.iter().all(|&n| n == 2048), "{:?}", r.revolution_spokes);
+    assert_eq!(r.spokes_with_heading, r.spokes);
+    assert_eq!(r.spokes, 204 * 32);
+    assert_eq!(r.radar_errors, 0);
+    let c = r.capture.as_ref().unwrap();
+    assert_eq!(c.stopped_early, None);
+    // every spoke frame came in fragments
+    assert!(c.reassembled >= 204, "{c:?}");
+    assert_eq!(r.sentences, reference_capture_nmea(&read_all(&path)));
+    assert!(r.sentences["AIVDM"] > 100);
+    // Spokes carry the radar's heading and a range; each spoke has its own time.
+    let spokes: Vec<_> = got
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            SensorEvent::Radar(s) => Some(s),
+            _ => None,
+        })
+        .collect();
+    assert!(spokes.windows(2).all(|w| w[0].time <= w[1].time));
+    let distinct_times = spokes.windows(2).filter(|w| w[0].time != w[1].time).count();
+    assert!(distinct_times > spokes.len() * 9 / 10, "{distinct_times}");
+    assert!(spokes.iter().all(|s| s.samples.len() == 1024 && s.range_m > 0.0));
+}
+
+#[test]
+fn an_import_stored_as_a_voyage_replays_the_same_events() {
+    let dir = tempfile::tempdir().unwrap();
+    let got = import_pcap(&root().join("tests/data/radar/halo_and_0183.pcap.gz"), |_| {}).unwrap();
+    let file = dir.path().join("halo.db");
+    let mut db = VoyageDb::create(&file).unwrap();
+    let id = write_voyage(&mut db, "halo", &got, |_, _| {}).unwrap();
+    drop(db);
+    let db = VoyageDb::open_read_only(&file).unwrap();
+    let (a, b) = db.input_span(id).unwrap().unwrap();
+    assert_eq!(a, got.report.first.unwrap());
+    assert_eq!(b, got.report.last.unwrap());
+    let back = db.events_between(id, a, b.plus_seconds(1e-6)).unwrap();
+    assert_eq!(back.len(), got.events.len());
+    // Same events; at equal times the order within a kind is kept.
+    let key = |e: &SensorEvent| (e.time(), matches!(e, SensorEvent::Radar(_)));
+    let mut want = got.events.clone();
+    want.sort_by_key(key);
+    assert!(back == want, "events differ after the round trip");
+    // A window in the middle holds exactly the events of that window.
+    let (from, to) = (a.plus_seconds(2.0), a.plus_seconds(3.0));
+    let window = db.events_between(id, from, to).unwrap();
+    assert_eq!(window.len(), want.iter().filter(|e| e.time() >= from && e.time() < to).count());
+}
+
+#[test]
+fn a_capture_cut_short_keeps_everything_before_the_cut() {
+    let dir = tempfile::tempdir().unwrap();
+    let bytes = read_all(&root().join("tests/data/radar/halo_and_0183.pcap.gz"));
+    let cut = dir.path().join("cut.pcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2 + 1234]).unwrap();
+    let got = import_pcap(&cut, |_| {}).unwrap();
+    let c = got.report.capture.as_ref().unwrap();
+    assert!(c.stopped_early.as_deref().unwrap().contains("cut short"), "{c:?}");
+    assert!(got.report.spokes > 2048, "{}", got.report.spokes);
+    let not_capture = dir.path().join("notes.pcap");
+    std::fs::write(&not_capture, "$GPHDT,1.0,T*00\n").unwrap();
+    let e = import_pcap(&not_capture, |_| {}).unwrap_err().to_string();
+    assert!(e.contains("notes.pcap") && e.contains("not a pcap"), "{e}");
+}

@@ -1,0 +1,108 @@
+//! Replay: a recorded voyage through the whole engine, seeking and stepping give the same
+//! picture as playing; a recording being written can be read by a second reader.
+
+use crate::util::demo_scenario;
+use lookout::core::drill::Drill;
+use lookout::core::replay::Replay;
+use lookout::core::sensors::Command;
+use lookout::core::sim::Scenario;
+use lookout::core::voyage::{SIM_SPOKE_FLOOR, SpokeStorage, VoyageDb};
+use std::path::Path;
+
+/// Records `seconds` of the demo drill, spokes included, with one navigator command.
+fn record(file: &Path, seconds: u32) {
+    let sc = Scenario::load(&demo_scenario()).unwrap();
+    let start = sc.start;
+    let mut drill = Drill::new(sc);
+    let mut db = VoyageDb::create(file).unwrap();
+    let mut rec = db.start_voyage("drill", "sim", Some(&demo_scenario().display().to_string()), start).unwrap();
+    rec.record_spokes(true);
+    rec.set_spoke_storage(SpokeStorage::FourBit { floor: SIM_SPOKE_FLOOR });
+    for s in 0..seconds {
+        drill.advance_with(1.0, |ev, _| rec.event(ev).unwrap());
+        if s == 40 {
+            let c = Command::SetCpaLimits { cpa_m: 1500.0, tcpa_s: 900.0 };
+            drill.command(&c);
+            rec.command(drill.engine().picture().time.unwrap(), &c).unwrap();
+        }
+    }
+    rec.finish().unwrap();
+}
+
+#[test]
+fn seeking_and_stepping_give_the_picture_that_playing_gives() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("drill.db");
+    record(&file, 150);
+
+    let mut played = Replay::open(&file, None).unwrap();
+    assert!(played.notes.is_empty(), "{:?}", played.notes);
+    let (first, last) = played.span();
+    assert!(last.seconds_since(first) > 145.0);
+    let at = first.plus_seconds(97.3);
+    let mut t = first;
+    while t < at {
+        t = t.plus_seconds(0.7).min(at);
+        played.advance_to(t).unwrap();
+    }
+    let want = played.picture();
+    assert!(want.targets.scans > 30, "{}", want.targets.scans);
+    assert_eq!(want.targets.cpa_limit_m, 1500.0, "the recorded command was replayed");
+
+    // Straight there.
+    let mut sought = Replay::open(&file, None).unwrap();
+    sought.seek(at).unwrap();
+    assert!(sought.picture() == want, "seek differs from play");
+    // Past it, then back (from the keyframe at 60 s).
+    sought.seek(first.plus_seconds(140.0)).unwrap();
+    sought.seek(at).unwrap();
+    assert!(sought.picture() == want, "seeking back differs from play");
+    // Back before the command: it is undone.
+    sought.seek(first.plus_seconds(20.0)).unwrap();
+    assert_ne!(sought.picture().targets.cpa_limit_m, 1500.0);
+
+    // A scan step ends just before a new revolution; playing to the same time agrees.
+    let mut stepped = Replay::open(&file, None).unwrap();
+    stepped.seek(at).unwrap();
+    let scans = stepped.picture().targets.scans;
+    assert!(stepped.step_scan().unwrap());
+    assert!(stepped.step_scan().unwrap());
+    let after = stepped.picture();
+    assert!(after.targets.scans >= scans + 1, "{} -> {}", scans, after.targets.scans);
+    let mut check = Replay::open(&file, None).unwrap();
+    check.seek(stepped.time()).unwrap();
+    assert!(check.picture() == after, "step by scan differs from play");
+    // One event at a time.
+    let before = stepped.picture().input.nmea_lines + stepped.picture().input.spokes;
+    assert!(stepped.step_event().unwrap());
+    let now = stepped.picture().input.nmea_lines + stepped.picture().input.spokes;
+    assert!(now > before && now - before <= 4, "{before} -> {now}");
+    check.seek(stepped.time()).unwrap();
+    assert!(check.picture() == stepped.picture(), "step by event differs from play");
+}
+
+#[test]
+fn a_recording_can_be_read_while_it_is_written_and_a_broken_file_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("live.db");
+    let sc = Scenario::load(&demo_scenario()).unwrap();
+    let start = sc.start;
+    let mut drill = Drill::new(sc);
+    let mut db = VoyageDb::create(&file).unwrap();
+    let mut rec = db.start_voyage("live", "sim", None, start).unwrap();
+    rec.record_spokes(true);
+    for _ in 0..5 {
+        drill.advance_with(1.0, |ev, _| rec.event(ev).unwrap());
+    }
+    // A second reader sees what was committed (up to the last second), while writing goes on.
+    let reader = VoyageDb::open_read_only(&file).unwrap();
+    let (a, b) = reader.input_span(1).unwrap().unwrap();
+    assert!(b.seconds_since(a) >= 3.0, "{a} {b}");
+    drop(reader);
+    rec.finish().unwrap();
+
+    let junk = dir.path().join("junk.db");
+    std::fs::write(&junk, vec![7u8; 10_000]).unwrap();
+    let e = Replay::open(&junk, None).err().unwrap().to_string();
+    assert!(e.contains("junk.db"), "{e}");
+}
