@@ -72,6 +72,11 @@ fn every_real_nmea_log_imports_with_every_sentence_counted() {
             TimeSource::Sentences
         };
         assert_eq!(got.report.time_source, expect, "{name}");
+        if name != "timestamped.ais" && expect != TimeSource::None {
+            // the logs run for hours at most; a day-sized gap would be a dating error
+            let span_s = got.report.last.unwrap().seconds_since(got.report.first.unwrap());
+            assert!((0.0..6.0 * 3600.0).contains(&span_s), "{name}: {span_s} s");
+        }
     }
 }
 

@@ -106,3 +106,48 @@ fn a_recording_can_be_read_while_it_is_written_and_a_broken_file_is_named() {
     let e = Replay::open(&junk, None).err().unwrap().to_string();
     assert!(e.contains("junk.db"), "{e}");
 }
+
+#[test]
+fn kill_9_during_a_recording_loses_at_most_the_last_second() {
+    use std::io::Read;
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("killed.db");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_lookout"))
+        .args([
+            "sim",
+            "--scenario",
+            demo_scenario().to_str().unwrap(),
+            "--minutes",
+            "2",
+            "--out",
+            file.to_str().unwrap(),
+        ])
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // The sim reports 50 % once it has simulated (and handed the recorder) second 60.
+    let mut err = child.stderr.take().unwrap();
+    let mut seen = Vec::new();
+    let mut byte = [0u8; 1];
+    while err.read(&mut byte).unwrap() == 1 {
+        seen.push(byte[0]);
+        if seen.ends_with(b" 50%") {
+            break;
+        }
+    }
+    assert!(seen.ends_with(b" 50%"), "{}", String::from_utf8_lossy(&seen));
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+
+    let db = VoyageDb::open_read_only(&file).unwrap();
+    let v = &db.voyages().unwrap()[0];
+    assert_eq!(v.ended, None, "the voyage was never finished");
+    let (first, last) = db.input_span(v.id).unwrap().unwrap();
+    let kept_s = last.seconds_since(first);
+    assert!(kept_s >= 59.0, "only {kept_s} s of the 60 s simulated before the kill were kept");
+    // what was kept is whole: spokes, lines and navigation samples all reach the same second
+    let spokes = db.events_between(v.id, last.plus_seconds(-1.0), last.plus_seconds(1.0)).unwrap();
+    assert!(spokes.iter().any(|e| matches!(e, lookout::core::sensors::SensorEvent::Radar(_))));
+    assert!(db.count("nav_samples", v.id).unwrap() as f64 >= kept_s - 2.0);
+}

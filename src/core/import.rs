@@ -302,7 +302,13 @@ pub fn import_nmea_bytes(bytes: &[u8], name: &Path, start: Option<UtcTime>) -> I
     let mut anchors: Vec<(usize, f64)> = Vec::new();
     let mut backwards = 0u64;
     // Times of day take the date of the latest full time (or the start's), rolling over at midnight.
-    let mut day_s: Option<f64> = None;
+    // Times of day before the log's first date take that date (or the day before, when they
+    // are more than half a day later than it).
+    let first_full = good.iter().find_map(|(_, tag, own)| match (tag, own) {
+        (Some(t), _) | (None, Some(OwnTime::Full(t))) => Some(*t),
+        _ => None,
+    });
+    let mut day_s: Option<f64> = first_full.map(|t| (t / 86_400.0).floor() * 86_400.0);
     let start_day_s = (start.unwrap_or_default().seconds() / 86_400.0).floor() * 86_400.0;
     let mut dateless_day_s = start_day_s;
     let mut dateless = 0u64;
@@ -319,6 +325,9 @@ pub fn import_nmea_bytes(bytes: &[u8], name: &Path, start: Option<UtcTime>) -> I
                 }
                 let day = day_s.unwrap_or(dateless_day_s);
                 let mut t = day + tod;
+                if anchors.is_empty() && first_full.is_some_and(|f| t > f + 43_200.0) {
+                    t -= 86_400.0;
+                }
                 if anchors.last().is_some_and(|&(_, last)| t < last - 43_200.0) {
                     // past midnight
                     t += 86_400.0;
