@@ -42,6 +42,12 @@ enum Verb {
         /// Library of earlier voyages (voyage database); default: the demo's, built on first run.
         #[arg(long)]
         history: Option<PathBuf>,
+        /// Replay a recorded voyage (voyage database) instead, with a transport bar.
+        #[arg(long, conflicts_with_all = ["scenario", "start_min", "history"])]
+        replay: Option<PathBuf>,
+        /// With --replay: the voyage id (default: the last in the file).
+        #[arg(long, requires = "replay")]
+        voyage: Option<i64>,
     },
     /// Simulate a scenario headless and record it, with ground truth, into a voyage database.
     Sim {
@@ -220,8 +226,13 @@ fn main() {
         scenario: None,
         start_min: 0.0,
         history: None,
+        replay: None,
+        voyage: None,
     }) {
-        Verb::Gui { scenario, start_min, history } => lookout::ui::run(&scenario.unwrap_or_else(lookout::demo_scenario), start_min, history.as_deref()),
+        Verb::Gui { replay: Some(db), voyage, .. } => lookout::ui::run_replay(&db, voyage),
+        Verb::Gui {
+            scenario, start_min, history, ..
+        } => lookout::ui::run(&scenario.unwrap_or_else(lookout::demo_scenario), start_min, history.as_deref()),
         Verb::Sim {
             scenario,
             minutes,

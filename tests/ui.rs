@@ -184,3 +184,39 @@ fn route_monitor_panel_flags_a_ship_off_its_corridor_and_restarts() {
     h.get_by_label("Messages: 한국어");
     assert!(h.get_all_by_label_contains("경로 또는 GPS 위치 확인이 필요합니다").count() >= 1);
 }
+
+/// The replay transport on the real HALO capture: paused at the start, "Step scan" brings in a
+/// revolution of real spokes with the radar's heading and the GLL position, and the slider's
+/// seek goes back.
+#[test]
+fn replay_transport_steps_the_real_capture() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("halo.db");
+    let got = lookout::core::import::import_pcap(&crate::util::root().join("tests/data/radar/halo_and_0183.pcap.gz"), |_| {}).unwrap();
+    let mut db = lookout::core::voyage::VoyageDb::create(&file).unwrap();
+    lookout::core::import::write_voyage(&mut db, "halo", &got, |_, _| {}).unwrap();
+    drop(db);
+    let replay = lookout::core::replay::Replay::open(&file, None).unwrap();
+    let sc = Scenario::load(&crate::util::demo_scenario()).unwrap();
+    let mut h = Harness::builder().with_size(egui::vec2(1100.0, 720.0)).wgpu().build_eframe(move |cc| {
+        let mut app = LookoutApp::with_replay(cc, Drill::new(sc), Some(replay));
+        app.paused = true;
+        app
+    });
+    h.run_steps(2);
+    h.get_by_label("REPLAY");
+    assert_eq!(h.state().picture().input.spokes, 0);
+    h.get_by_label("Step scan").click();
+    h.run_steps(2);
+    h.get_by_label("Step scan").click();
+    h.run_steps(2);
+    let pic = h.state().picture();
+    assert!(pic.input.spokes > 2048, "{:?}", pic.input);
+    assert_eq!(pic.own_ship.heading_deg.map(|h| h.round()), Some(296.0));
+    let p = pic.own_ship.position.expect("the GLL position");
+    h.get_by_label_contains(&fmt_lat(p.lat_deg));
+    assert!(h.state().paused, "stepping pauses");
+    let t = h.state().replay.as_ref().unwrap().time();
+    h.state_mut().replay.as_mut().unwrap().seek(t.plus_seconds(-1.0)).unwrap();
+    assert!(h.state().picture().input.spokes < pic.input.spokes);
+}

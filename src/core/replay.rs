@@ -50,6 +50,8 @@ pub struct Replay {
     last_angle: Option<u16>,
     /// Notes about how the replay was set up (scenario not found …).
     pub notes: Vec<String>,
+    /// The scenario the engine was built from, when the voyage was simulated and it loaded.
+    pub scenario: Option<std::path::PathBuf>,
 }
 
 impl Replay {
@@ -69,7 +71,8 @@ impl Replay {
             why: format!("voyage {id} has no recorded input to replay"),
         })?;
         let mut notes = Vec::new();
-        let engine = Self::engine_for_voyage(&db, &info, first, &mut notes)?;
+        let mut scenario = None;
+        let engine = Self::engine_for_voyage(&db, &info, first, &mut notes, &mut scenario)?;
         let commands = db.commands(id)?;
         let mut r = Replay {
             db,
@@ -86,15 +89,25 @@ impl Replay {
             keyframes: Vec::new(),
             last_angle: None,
             notes,
+            scenario,
         };
         r.keyframes.push((first, r.engine.clone(), 0));
         Ok(r)
     }
 
-    fn engine_for_voyage(db: &VoyageDb, info: &VoyageInfo, first: UtcTime, notes: &mut Vec<String>) -> Result<Engine, VoyageError> {
-        if let Some(sc) = db.scenario_of(info.id)? {
-            match Scenario::load(Path::new(&sc)) {
-                Ok(sc) => return Ok(engine_for(&sc)),
+    fn engine_for_voyage(
+        db: &VoyageDb,
+        info: &VoyageInfo,
+        first: UtcTime,
+        notes: &mut Vec<String>,
+        scenario: &mut Option<std::path::PathBuf>,
+    ) -> Result<Engine, VoyageError> {
+        if let Some(path) = db.scenario_of(info.id)? {
+            match Scenario::load(Path::new(&path)) {
+                Ok(sc) => {
+                    *scenario = Some(path.into());
+                    return Ok(engine_for(&sc));
+                }
                 Err(e) => notes.push(format!(
                     "the voyage's scenario could not be loaded ({e}); replaying without its route and chart"
                 )),
@@ -109,6 +122,18 @@ impl Replay {
             Some(s) => Engine::new(s.spokes_per_rev as usize, s.samples.len().max(1), s.range_m.max(1.0) as f64),
             None => Engine::default(),
         })
+    }
+
+    /// The first position the recording gives (GNSS sentences of its first two minutes).
+    pub fn first_position(&self) -> Result<Option<crate::core::geo::LatLon>, VoyageError> {
+        let evs = self.db.events_between(self.info.id, self.first, self.first.plus_seconds(120.0))?;
+        Ok(evs.iter().find_map(|e| match e {
+            SensorEvent::Nmea { line, .. } => match crate::core::nmea::parse_line(line).map(|p| p.data) {
+                Ok(crate::core::nmea::NmeaData::Fix(f)) => f.position,
+                _ => None,
+            },
+            _ => None,
+        }))
     }
 
     pub fn info(&self) -> &VoyageInfo {
@@ -247,6 +272,8 @@ impl Replay {
     /// a new revolution); false when no spoke follows.
     pub fn step_scan(&mut self) -> Result<bool, VoyageError> {
         let mut last = self.last_angle;
+        // the spoke that starts this scan is taken whatever came before it
+        let mut started = false;
         loop {
             self.fill(UtcTime(i64::MAX))?;
             let Some(e) = self.ahead.front() else {
@@ -255,11 +282,12 @@ impl Replay {
             };
             let t = e.time();
             if let SensorEvent::Radar(s) = e {
-                if last.is_some_and(|a| s.angle_rel_bow < a && a - s.angle_rel_bow > s.spokes_per_rev / 2) {
+                if started && last.is_some_and(|a| s.angle_rel_bow < a && a - s.angle_rel_bow > s.spokes_per_rev / 2) {
                     self.advance_to(t)?;
                     return Ok(true);
                 }
                 last = Some(s.angle_rel_bow);
+                started = true;
             }
             self.advance_to(UtcTime(t.0 + 1))?;
         }

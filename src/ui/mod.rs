@@ -77,6 +77,37 @@ pub fn run(scenario: &Path, start_min: f64, history: Option<&Path>) -> anyhow::R
         .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
 }
 
+/// Opens the window on a recorded voyage (`lookout gui --replay V.db`), paused at its start.
+pub fn run_replay(db: &Path, voyage: Option<i64>) -> anyhow::Result<()> {
+    let replay = crate::core::replay::Replay::open(db, voyage)?;
+    for n in &replay.notes {
+        eprintln!("lookout: note: {n}");
+    }
+    // The chart: the voyage's own scenario, or (for an import) none; the drill is never run.
+    let sc = match replay.scenario.as_ref() {
+        Some(p) => Scenario::load(p)?,
+        None => Scenario::load(&crate::demo_scenario())?,
+    };
+    let drill = Drill::new(sc);
+    let options = eframe::NativeOptions {
+        renderer: eframe::Renderer::Wgpu,
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1280.0, 800.0])
+            .with_title(format!("Lookout — replay of {}", db.display())),
+        ..Default::default()
+    };
+    eframe::run_native(
+        "Lookout",
+        options,
+        Box::new(move |cc| {
+            let mut app = LookoutApp::with_replay(cc, drill, Some(replay));
+            app.paused = true;
+            Ok(Box::new(app))
+        }),
+    )
+    .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
+}
+
 /// NanumGothicCoding (SIL OFL 1.1, `assets/fonts/`) as the last fallback of both families, so
 /// Korean messages render; Latin text keeps egui's fonts.
 fn install_hangul_font(ctx: &egui::Context) {
@@ -106,6 +137,14 @@ enum UiCommand {
     CentreOnOwnShip,
     TogglePalette,
     ToggleRadar,
+    /// Replay: the next event (and any at the same instant).
+    StepEvent,
+    /// Replay: to the end of the radar scan.
+    StepScan,
+    /// Replay: to this time.
+    Seek(crate::core::sensors::UtcTime),
+    /// Replay: choose a voyage database with a file dialog.
+    OpenVoyage,
 }
 
 struct ChartGeometry {
@@ -133,34 +172,44 @@ pub struct LookoutApp {
     pub fixed_step_s: Option<f64>,
     /// Commands from clicks on the chart, applied after the frame.
     clicked: Vec<Command>,
+    /// A recorded voyage being replayed instead of the drill (`gui --replay`).
+    pub replay: Option<crate::core::replay::Replay>,
+    /// The plane the chart is drawn in.
+    plane: crate::core::geo::LocalPlane,
+    /// The scenario's coastline and route belong to this voyage (false for a replayed import).
+    scenario_geometry: bool,
+    /// Why the last replay action failed, shown in the transport bar.
+    replay_error: Option<String>,
 }
 
 impl LookoutApp {
     pub fn new(cc: &eframe::CreationContext<'_>, drill: Drill) -> Self {
+        Self::with_replay(cc, drill, None)
+    }
+
+    /// A replay of a recorded voyage; `drill` gives the chart when the voyage came from its
+    /// scenario, and is never run.
+    pub fn with_replay(cc: &eframe::CreationContext<'_>, drill: Drill, replay: Option<crate::core::replay::Replay>) -> Self {
         install_hangul_font(&cc.egui_ctx);
+        let scenario_geometry = replay.as_ref().is_none_or(|r| r.scenario.is_some());
+        let own_plane = replay
+            .as_ref()
+            .filter(|_| !scenario_geometry)
+            .and_then(|r| r.first_position().ok().flatten())
+            .map(crate::core::geo::LocalPlane::new);
         let sc = drill.scenario();
         let radar = cc.wgpu_render_state.as_ref().map(|rs| {
             PpiResources::install(rs, sc.radar.spokes as u32, sc.radar.cells as u32);
             RadarUploads::default()
         });
-        let plane = sc.plane;
-        let land = sc.coastline.triangulate(&plane);
-        let rings = sc
-            .coastline
-            .rings_in_plane(&plane)
-            .into_iter()
-            .map(|r| {
-                let lo = r.iter().fold(EastNorth::new(f64::MAX, f64::MAX), |a, p| {
-                    EastNorth::new(a.east_m.min(p.east_m), a.north_m.min(p.north_m))
-                });
-                let hi = r.iter().fold(EastNorth::new(f64::MIN, f64::MIN), |a, p| {
-                    EastNorth::new(a.east_m.max(p.east_m), a.north_m.max(p.north_m))
-                });
-                (r, (lo, hi))
-            })
-            .collect();
+        let plane = own_plane.unwrap_or(sc.plane);
+        let geometry = chart_geometry(sc, &plane, scenario_geometry);
         let range_idx = RANGE_SCALES.iter().position(|(r, _)| (*r - sc.radar.range_nm).abs() < 1e-6).unwrap_or(2);
-        let start = plane.to_local(sc.route.waypoints[0].position);
+        let start = if scenario_geometry {
+            plane.to_local(sc.route.waypoints[0].position)
+        } else {
+            EastNorth::new(0.0, 0.0)
+        };
         let view = ChartView {
             centre: start,
             metres_per_point: 10.0,
@@ -177,15 +226,102 @@ impl LookoutApp {
             radar,
             show_radar: true,
             target_settings: targets::TargetSettings::default(),
-            geometry: ChartGeometry { land, rings },
+            geometry,
             last_cost: (0.0, 0.0),
             achieved_speed: 0.0,
             fixed_step_s: None,
             clicked: Vec::new(),
+            replay,
+            plane,
+            scenario_geometry,
+            replay_error: None,
         };
         let range_m = RANGE_SCALES[app.range_idx].0 * NM_M;
-        app.drill.command(&Command::SetRadarRange { range_m });
+        app.engine_command(&Command::SetRadarRange { range_m });
         app
+    }
+
+    /// Replaces the replayed voyage (the chart follows when the new one has its own scenario).
+    pub fn open_replay(&mut self, path: &Path) {
+        match crate::core::replay::Replay::open(path, None) {
+            Ok(r) => {
+                if let Some(sc) = r.scenario.as_ref().and_then(|p| Scenario::load(p).ok()) {
+                    self.plane = sc.plane;
+                    self.geometry = chart_geometry(&sc, &self.plane, true);
+                    self.scenario_geometry = true;
+                    self.drill = Drill::new(sc);
+                } else {
+                    if let Some(p) = r.first_position().ok().flatten() {
+                        self.plane = crate::core::geo::LocalPlane::new(p);
+                    }
+                    self.geometry = ChartGeometry {
+                        land: Mesh::default(),
+                        rings: Vec::new(),
+                    };
+                    self.scenario_geometry = false;
+                }
+                self.replay = Some(r);
+                self.replay_error = None;
+                self.follow = true;
+                self.paused = true;
+                let range_m = RANGE_SCALES[self.range_idx].0 * NM_M;
+                self.engine_command(&Command::SetRadarRange { range_m });
+            }
+            Err(e) => self.replay_error = Some(e.to_string()),
+        }
+    }
+
+    fn transport_ui(&self, ui: &mut egui::Ui, cmds: &mut Vec<UiCommand>) {
+        let Some(r) = &self.replay else { return };
+        let (first, last) = r.span();
+        ui.horizontal(|ui| {
+            ui.label(egui::RichText::new("REPLAY").strong());
+            ui.label(format!("{} ({})", r.info().name, r.info().kind));
+            if ui.button("Open…").clicked() {
+                cmds.push(UiCommand::OpenVoyage);
+            }
+            ui.separator();
+            if ui.button("Step event").on_hover_text("The next recorded event").clicked() {
+                cmds.push(UiCommand::StepEvent);
+            }
+            if ui.button("Step scan").on_hover_text("To the end of the radar scan").clicked() {
+                cmds.push(UiCommand::StepScan);
+            }
+            let total_s = last.seconds_since(first).max(1e-3);
+            let mut at_s = r.time().seconds_since(first).clamp(0.0, total_s);
+            let slider = egui::Slider::new(&mut at_s, 0.0..=total_s).show_value(false).text(format!(
+                "{:.1} / {:.1} s",
+                r.time().seconds_since(first).clamp(0.0, total_s),
+                total_s
+            ));
+            if ui.add(slider).changed() {
+                cmds.push(UiCommand::Seek(first.plus_seconds(at_s)));
+            }
+            if let Some(e) = &self.replay_error {
+                ui.colored_label(self.palette.warning, e);
+            }
+        });
+    }
+
+    /// The engine shown: the replay's, or the drill's.
+    pub fn engine(&self) -> &crate::core::engine::Engine {
+        match &self.replay {
+            Some(r) => r.engine(),
+            None => self.drill.engine(),
+        }
+    }
+
+    fn engine_command(&mut self, c: &Command) {
+        match self.replay.as_mut() {
+            Some(r) => r.command(c),
+            None => self.drill.command(c),
+        }
+    }
+
+    fn replay_do(&mut self, f: impl FnOnce(&mut crate::core::replay::Replay) -> Result<(), crate::core::voyage::VoyageError>) {
+        if let Some(r) = self.replay.as_mut() {
+            self.replay_error = f(r).err().map(|e| e.to_string());
+        }
     }
 
     /// The chart scale now, metres per point.
@@ -201,11 +337,11 @@ impl LookoutApp {
     /// Where own ship (the antenna) is drawn, in points.
     pub fn own_ship_on_screen(&self) -> Option<Pos2> {
         let p = self.picture().own_ship.position?;
-        Some(self.view.to_screen(self.drill.scenario().plane.to_local(p)))
+        Some(self.view.to_screen(self.plane.to_local(p)))
     }
 
     pub fn picture(&self) -> Picture {
-        self.drill.engine().picture()
+        self.engine().picture()
     }
 
     fn step_simulation(&mut self, frame_dt: f64) {
@@ -223,7 +359,14 @@ impl LookoutApp {
         };
         let dt = wanted.min(affordable.max(0.01));
         let t0 = std::time::Instant::now();
-        self.drill.advance(dt);
+        if self.replay.is_some() {
+            self.replay_do(|r| r.advance_to(r.time().plus_seconds(dt)));
+            if self.replay.as_ref().is_some_and(|r| r.at_end()) {
+                self.paused = true;
+            }
+        } else {
+            self.drill.advance(dt);
+        }
         self.last_cost = (t0.elapsed().as_secs_f64(), dt);
         if frame_dt > 0.0 {
             let inst = dt / frame_dt.min(0.1).max(1e-3);
@@ -234,13 +377,13 @@ impl LookoutApp {
     fn apply(&mut self, cmds: Vec<UiCommand>) {
         for c in cmds {
             match c {
-                UiCommand::Engine(c) => self.drill.command(&c),
+                UiCommand::Engine(c) => self.engine_command(&c),
                 UiCommand::SetPaused(p) => self.paused = p,
                 UiCommand::SetSpeed(s) => self.speed = s,
                 UiCommand::SetRangeScale(i) => {
                     self.range_idx = i.min(RANGE_SCALES.len() - 1);
                     let range_m = RANGE_SCALES[self.range_idx].0 * NM_M;
-                    self.drill.command(&Command::SetRadarRange { range_m });
+                    self.engine_command(&Command::SetRadarRange { range_m });
                     self.view.fit_radius(range_m);
                     self.follow = true;
                 }
@@ -251,6 +394,20 @@ impl LookoutApp {
                 UiCommand::CentreOnOwnShip => self.follow = true,
                 UiCommand::TogglePalette => self.palette = if self.palette.name == "Day" { NIGHT } else { DAY },
                 UiCommand::ToggleRadar => self.show_radar = !self.show_radar,
+                UiCommand::StepEvent => {
+                    self.paused = true;
+                    self.replay_do(|r| r.step_event().map(|_| ()));
+                }
+                UiCommand::StepScan => {
+                    self.paused = true;
+                    self.replay_do(|r| r.step_scan().map(|_| ()));
+                }
+                UiCommand::Seek(t) => self.replay_do(|r| r.seek(t)),
+                UiCommand::OpenVoyage => {
+                    if let Some(path) = rfd::FileDialog::new().add_filter("Voyage database", &["db", "sqlite"]).pick_file() {
+                        self.open_replay(&path);
+                    }
+                }
             }
         }
     }
@@ -261,8 +418,9 @@ impl LookoutApp {
             if ui.button(label).clicked() {
                 cmds.push(UiCommand::SetPaused(!self.paused));
             }
+            let speeds: &[f64] = if self.replay.is_some() { &crate::core::replay::SPEEDS } else { &SPEEDS };
             egui::ComboBox::from_label("Speed").selected_text(format!("×{}", self.speed)).show_ui(ui, |ui| {
-                for s in SPEEDS {
+                for &s in speeds {
                     if ui.selectable_label(self.speed == s, format!("×{s}")).clicked() {
                         cmds.push(UiCommand::SetSpeed(s));
                     }
@@ -298,7 +456,7 @@ impl LookoutApp {
             if ui.button(format!("Palette: {}", self.palette.name)).clicked() {
                 cmds.push(UiCommand::TogglePalette);
             }
-            let korean = self.drill.engine().picture_language() == crate::core::monitor::Language::Korean;
+            let korean = self.engine().picture_language() == crate::core::monitor::Language::Korean;
             // the label names the language it switches to, in that language
             if ui.button(if korean { "Messages: 한국어" } else { "Messages: English" }).clicked() {
                 cmds.push(UiCommand::Engine(Command::SetLanguage { korean: !korean }));
@@ -338,10 +496,16 @@ impl LookoutApp {
             };
             ui.colored_label(colour, egui::RichText::new(text).monospace().strong());
             ui.separator();
-            ui.monospace(format!("T+{:.0} min", self.drill.elapsed_s() / 60.0));
+            match &self.replay {
+                Some(r) => ui.monospace(format!("REPLAY T+{:.1} min", r.time().seconds_since(r.span().0).max(0.0) / 60.0)),
+                None => ui.monospace(format!("T+{:.0} min", self.drill.elapsed_s() / 60.0)),
+            };
             if let Some(r) = pic.monitor.as_ref().and_then(|m| m.last.as_ref()) {
                 ui.separator();
-                let next = r.route.map(|p| &self.drill.scenario().route.waypoints[p.leg]);
+                let next = r
+                    .route
+                    .and_then(|p| self.drill.scenario().route.waypoints.get(p.leg))
+                    .filter(|_| self.scenario_geometry);
                 if let (Some(off), Some(w)) = (r.eta.schedule_offset_s, next) {
                     let c = if r.eta.ok == Some(false) {
                         self.palette.warning
@@ -367,7 +531,7 @@ impl LookoutApp {
         if first_frame {
             self.view.fit_radius(RANGE_SCALES[self.range_idx].0 * NM_M);
         }
-        let plane = self.drill.scenario().plane;
+        let plane = self.plane;
         let own = pic.own_ship.position.map(|p| plane.to_local(p));
         if resp.dragged() {
             self.view.pan(resp.drag_delta());
@@ -375,7 +539,7 @@ impl LookoutApp {
         }
         if resp.clicked() {
             if let Some(at) = resp.interact_pointer_pos() {
-                let p = self.drill.scenario().plane.to_latlon(self.view.to_plane(at));
+                let p = self.plane.to_latlon(self.view.to_plane(at));
                 self.clicked.push(Command::AcquireAt { position: p });
             }
         }
@@ -414,13 +578,18 @@ impl LookoutApp {
             painter.add(Shape::line(ring.iter().map(|p| v.to_screen(*p)).collect(), Stroke::new(1.0, pal.coastline)));
         }
 
-        // corridor and route
+        // corridor and route (a replayed import has none)
         let sc = self.drill.scenario();
-        for leg in &sc.corridor.legs {
+        let (legs, circles, waypoints) = if self.scenario_geometry {
+            (&sc.corridor.legs[..], &sc.corridor.circles[..], &sc.route.waypoints[..])
+        } else {
+            (&[][..], &[][..], &[][..])
+        };
+        for leg in legs {
             let pts: Vec<Pos2> = leg.corners().iter().map(|p| v.to_screen(*p)).collect();
             painter.add(Shape::convex_polygon(pts, pal.corridor_fill, Stroke::new(1.0, pal.corridor_edge)));
         }
-        for (c, r) in &sc.corridor.circles {
+        for (c, r) in circles {
             painter.circle(
                 v.to_screen(*c),
                 (*r / v.metres_per_point) as f32,
@@ -428,9 +597,9 @@ impl LookoutApp {
                 Stroke::new(1.0, pal.corridor_edge),
             );
         }
-        let wps: Vec<Pos2> = sc.route.waypoints.iter().map(|w| v.to_screen(plane.to_local(w.position))).collect();
+        let wps: Vec<Pos2> = waypoints.iter().map(|w| v.to_screen(plane.to_local(w.position))).collect();
         painter.add(Shape::line(wps.clone(), Stroke::new(2.0, pal.route)));
-        for (w, s) in sc.route.waypoints.iter().zip(&wps) {
+        for (w, s) in waypoints.iter().zip(&wps) {
             painter.circle_stroke(*s, 5.0, Stroke::new(1.5, pal.route));
             painter.text(
                 *s + vec2(8.0, -8.0),
@@ -452,7 +621,7 @@ impl LookoutApp {
                 }
                 painter.circle_stroke(v.to_screen(plane.to_local(h.areas.mid)), 3.0, Stroke::new(1.0, pal.history_area));
                 // Lookout's route band, dashed
-                if let (Some(b), Some(m)) = (h.areas.band, self.drill.engine().monitor()) {
+                if let (Some(b), Some(m)) = (h.areas.band, self.engine().monitor()) {
                     let mut outline: Vec<Pos2> = m
                         .index()
                         .band_outline(b.along_m, b.xtd_m, 50.0)
@@ -545,7 +714,11 @@ impl LookoutApp {
                     _pad: [0.0; 2],
                     colour: pal.echo,
                 };
-                let cb = uploads.callback(self.drill.engine().radar_image(), u, now);
+                let engine = match &self.replay {
+                    Some(r) => r.engine(),
+                    None => self.drill.engine(),
+                };
+                let cb = uploads.callback(engine.radar_image(), u, now);
                 painter.add(egui_wgpu::Callback::new_paint_callback(rect, cb));
             }
             // sweep line
@@ -638,11 +811,41 @@ impl LookoutApp {
         painter.text(
             rect.right_bottom() + vec2(-6.0, -4.0),
             Align2::RIGHT_BOTTOM,
-            "Coastline: Statistics Korea (SGIS) 2018 · not for navigation",
+            if self.scenario_geometry {
+                "Coastline: Statistics Korea (SGIS) 2018 · not for navigation"
+            } else {
+                "No chart for this voyage · not for navigation"
+            },
             FontId::proportional(10.0),
             pal.text,
         );
     }
+}
+
+/// The chart's land mesh and coastline rings in `plane` (none for a voyage from elsewhere).
+fn chart_geometry(sc: &Scenario, plane: &crate::core::geo::LocalPlane, with_coast: bool) -> ChartGeometry {
+    if !with_coast {
+        return ChartGeometry {
+            land: Mesh::default(),
+            rings: Vec::new(),
+        };
+    }
+    let land = sc.coastline.triangulate(plane);
+    let rings = sc
+        .coastline
+        .rings_in_plane(plane)
+        .into_iter()
+        .map(|r| {
+            let lo = r.iter().fold(EastNorth::new(f64::MAX, f64::MAX), |a, p| {
+                EastNorth::new(a.east_m.min(p.east_m), a.north_m.min(p.north_m))
+            });
+            let hi = r.iter().fold(EastNorth::new(f64::MIN, f64::MIN), |a, p| {
+                EastNorth::new(a.east_m.max(p.east_m), a.north_m.max(p.north_m))
+            });
+            (r, (lo, hi))
+        })
+        .collect();
+    ChartGeometry { land, rings }
 }
 
 /// 37°26.520′N
@@ -665,6 +868,9 @@ impl eframe::App for LookoutApp {
         let mut cmds = Vec::new();
         egui::Panel::top("controls").show(ui, |ui| self.top_bar_ui(ui, &mut cmds));
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar_ui(ui, &pic));
+        if self.replay.is_some() {
+            egui::Panel::bottom("transport").show(ui, |ui| self.transport_ui(ui, &mut cmds));
+        }
         let flash_on = (ui.input(|i| i.time) * 2.0) as i64 % 2 == 0 || self.fixed_step_s.is_some();
         let mut engine_cmds = Vec::new();
         egui::Panel::right("targets").default_size(360.0).show(ui, |ui| {
