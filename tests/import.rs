@@ -196,3 +196,36 @@ fn a_capture_cut_short_keeps_everything_before_the_cut() {
     let e = import_pcap(&not_capture, |_| {}).unwrap_err().to_string();
     assert!(e.contains("notes.pcap") && e.contains("not a pcap"), "{e}");
 }
+
+#[test]
+fn ais_targets_of_the_real_recordings_appear_with_positions_near_own_ship() {
+    use lookout::core::engine::Engine;
+    // The HALO capture and the GoFree log, both Harlingen: AIS targets within VHF range (80 km) of own ship.
+    for (got, min_targets) in [
+        (import_pcap(&root().join("tests/data/radar/halo_and_0183.pcap.gz"), |_| {}).unwrap(), 10),
+        (import_nmea_log(&root().join("tests/data/nmea/gofree-merrimac.log"), None).unwrap(), 40),
+    ] {
+        let mut e = Engine::default();
+        for ev in &got.events {
+            e.handle(ev);
+        }
+        let pic = e.picture();
+        let own = pic.own_ship.position.expect("own position");
+        let with_pos: Vec<_> = pic.ais.iter().filter(|a| a.position.is_some()).collect();
+        assert!(
+            with_pos.len() >= min_targets,
+            "{} AIS targets with a position: {:?}",
+            with_pos.len(),
+            pic.ais_stats
+        );
+        for a in &with_pos {
+            let d = lookout::core::geo::distance_m(own, a.position.unwrap());
+            assert!(d < 80_000.0, "MMSI {} {d:.0} m away", a.target.mmsi);
+            assert!(a.range_m.is_some() && a.cpa_m.is_some());
+        }
+        // nearly every sentence decodes (a few are fragments cut off at the start of the recording)
+        let s = &pic.ais_stats;
+        assert!(s.errors * 20 <= s.sentences, "{s:?}");
+        assert!(pic.ais.iter().any(|a| a.target.name.is_some()), "static data gives names");
+    }
+}

@@ -181,7 +181,37 @@ pub struct Picture {
     pub radar_fix: Option<RadarFixPicture>,
     /// A geo-referenced radar library is loaded.
     pub has_radar_library: bool,
+    /// AIS targets heard, nearest first, with CPA/TCPA and their radar track when associated.
+    pub ais: Vec<AisContact>,
+    pub ais_stats: crate::core::ais::AisStats,
 }
+
+/// An AIS target as the display shows it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AisContact {
+    pub target: crate::core::ais::AisTarget,
+    /// Dead-reckoned from its last report to the picture's time with its COG/SOG.
+    pub position: Option<LatLon>,
+    pub range_m: Option<f64>,
+    pub bearing_deg: Option<f64>,
+    pub cpa_m: Option<f64>,
+    pub tcpa_s: Option<f64>,
+    /// Not heard for [`crate::core::ais::LOST_AFTER_S`].
+    pub lost: bool,
+    /// CPA below the limit within the TCPA limit.
+    pub dangerous: bool,
+    /// The radar track that is the same ship (MSC.192(79) 5.28: position, course and speed agree).
+    pub track: Option<u32>,
+}
+
+/// An AIS target and a radar track are the same ship when their positions differ by less than
+/// this plus [`AIS_ASSOCIATION_RANGE_FRACTION`] of the range…
+pub const AIS_ASSOCIATION_M: f64 = 150.0;
+pub const AIS_ASSOCIATION_RANGE_FRACTION: f64 = 0.02;
+/// …their speeds by less than this…
+pub const AIS_ASSOCIATION_SPEED_KN: f64 = 3.0;
+/// …and, above 2 kn, their courses by less than this.
+pub const AIS_ASSOCIATION_COURSE_DEG: f64 = 30.0;
 
 /// What the route monitor last found.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -231,6 +261,7 @@ pub struct Engine {
     radar_fix: Option<RadarFixState>,
     last_fix_from_radar: bool,
     gnss_checked: Option<UtcTime>,
+    ais: crate::core::ais::AisDecoder,
 }
 
 impl Default for Engine {
@@ -287,6 +318,7 @@ impl Engine {
             radar_fix: None,
             last_fix_from_radar: false,
             gnss_checked: None,
+            ais: crate::core::ais::AisDecoder::new(),
         }
     }
 
@@ -749,7 +781,11 @@ impl Engine {
                 self.own.water_speed_kn = Some(speed_kn);
                 self.gnss.water_speed(speed_kn);
             }
-            NmeaData::Time { .. } | NmeaData::Ais { .. } | NmeaData::Other { .. } => {}
+            NmeaData::Ais { line, .. } => {
+                self.ais.sentence(t, &line);
+                self.ais.prune(t);
+            }
+            NmeaData::Time { .. } | NmeaData::Other { .. } => {}
         }
     }
 
@@ -853,7 +889,82 @@ impl Engine {
                 has_history: m.has_history(),
                 language: self.language,
             }),
+            ais: self.ais_picture(),
+            ais_stats: self.ais.stats.clone(),
         }
+    }
+
+    fn ais_picture(&self) -> Vec<AisContact> {
+        let now = self.time.unwrap_or_default();
+        let own = self.own_motion();
+        let mut out: Vec<AisContact> = self
+            .ais
+            .targets()
+            .map(|t| {
+                let position = match (t.position, t.last_position) {
+                    (Some(p), Some(at)) => {
+                        let dt = now.seconds_since(at).clamp(0.0, crate::core::ais::LOST_AFTER_S);
+                        match (t.sog_kn, t.cog_deg) {
+                            (Some(v), Some(c)) if v > 0.0 => Some(crate::core::geo::rhumb_direct(p, c, v * KN_MS * dt)),
+                            _ => Some(p),
+                        }
+                    }
+                    _ => None,
+                };
+                let lost = now.seconds_since(t.last_heard) > crate::core::ais::LOST_AFTER_S;
+                let (mut range_m, mut bearing_deg, mut cpa_m, mut tcpa_s) = (None, None, None, None);
+                if let (Some(p), Some(own), Some(plane)) = (position, own.as_ref(), self.plane.as_ref()) {
+                    let rel = plane.to_local(p) - own.position;
+                    range_m = Some(rel.norm_m());
+                    bearing_deg = Some(rel.bearing_deg());
+                    let v = EastNorth::from_polar(t.sog_kn.unwrap_or(0.0) * KN_MS, t.cog_deg.unwrap_or(0.0));
+                    let c = crate::core::ata::cpa::cpa(rel, v - own.velocity);
+                    cpa_m = Some(c.cpa_m);
+                    tcpa_s = Some(c.tcpa_s);
+                }
+                let dangerous = !lost && matches!((cpa_m, tcpa_s), (Some(c), Some(t)) if c < self.cpa_limit_m && t >= 0.0 && t < self.tcpa_limit_s);
+                AisContact {
+                    target: t.clone(),
+                    position,
+                    range_m,
+                    bearing_deg,
+                    cpa_m,
+                    tcpa_s,
+                    lost,
+                    dangerous,
+                    track: None,
+                }
+            })
+            .collect();
+        // Association, nearest pairs first, one track per AIS target.
+        if let Some(plane) = &self.plane {
+            let mut pairs = Vec::new();
+            for (i, a) in out.iter().enumerate() {
+                let (Some(p), false) = (a.position, a.lost) else { continue };
+                for r in self.reports.iter().filter(|r| r.status == TrackStatus::Firm) {
+                    let d = (plane.to_local(p) - r.position).norm_m();
+                    let gate = AIS_ASSOCIATION_M + AIS_ASSOCIATION_RANGE_FRACTION * r.range_m;
+                    let sog = a.target.sog_kn.unwrap_or(0.0);
+                    let speed_ok = (sog - r.speed_kn).abs() < AIS_ASSOCIATION_SPEED_KN;
+                    let course_ok = sog < 2.0
+                        || a.target
+                            .cog_deg
+                            .is_some_and(|c| crate::core::geo::wrap_180(c - r.course_deg).abs() < AIS_ASSOCIATION_COURSE_DEG);
+                    if d < gate && speed_ok && course_ok {
+                        pairs.push((d, i, r.id));
+                    }
+                }
+            }
+            pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut used = BTreeSet::new();
+            for (_, i, id) in pairs {
+                if out[i].track.is_none() && used.insert(id) {
+                    out[i].track = Some(id);
+                }
+            }
+        }
+        out.sort_by(|a, b| a.range_m.unwrap_or(f64::MAX).total_cmp(&b.range_m.unwrap_or(f64::MAX)));
+        out
     }
 
     /// CPA/TCPA alarms (category A) and lost-target warnings through the alert state machine.

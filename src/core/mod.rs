@@ -9,6 +9,7 @@
 //!
 //! Nothing here imports egui, eframe, wgpu, winit or rfd (`tests/layering.rs` checks).
 
+pub mod ais;
 pub mod alerts;
 pub mod ata;
 pub mod capture;

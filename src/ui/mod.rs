@@ -798,6 +798,8 @@ impl LookoutApp {
             );
             let flash_on = (ui.input(|i| i.time) * 2.0) as i64 % 2 == 0 || self.fixed_step_s.is_some();
             targets::draw_targets(&painter, &v, pic, own, own_v, &self.target_settings, &pal, flash_on);
+            let plane = self.plane;
+            targets::draw_ais(&painter, &v, pic, &|p| plane.to_local(p), own_v, &self.target_settings, &pal, flash_on);
         }
         if self.radar.is_none() {
             painter.text(

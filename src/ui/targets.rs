@@ -101,6 +101,75 @@ pub fn draw_targets(
     }
 }
 
+/// AIS targets (IEC 62288): a triangle pointing along the heading (COG without one) with a
+/// dashed COG/SOG vector; an aid to navigation a diamond, a base station a square; a lost target
+/// crossed out; a dangerous one red, flashing bold/thin. A target associated with a radar track
+/// is labelled with both.
+pub fn draw_ais(
+    painter: &Painter,
+    v: &ChartView,
+    pic: &Picture,
+    to_plane: &dyn Fn(crate::core::geo::LatLon) -> EastNorth,
+    own_velocity: EastNorth,
+    s: &TargetSettings,
+    pal: &Palette,
+    flash_on: bool,
+) {
+    use crate::core::ais::AisClass;
+    let base = Color32::from_rgb(20, 140, 60);
+    for a in &pic.ais {
+        let Some(p) = a.position else { continue };
+        let at = to_plane(p);
+        let c = v.to_screen(at);
+        if !painter.clip_rect().expand(40.0).contains(c) {
+            continue;
+        }
+        let colour = if a.dangerous {
+            Color32::from_rgb(230, 30, 30)
+        } else if a.lost {
+            pal.warning
+        } else {
+            base
+        };
+        let width = if a.dangerous && flash_on { 3.5 } else { 1.5 };
+        let stroke = Stroke::new(width, colour);
+        match a.target.class {
+            AisClass::AidToNavigation => {
+                painter.add(Shape::closed_line(
+                    vec![c + vec2(0.0, -7.0), c + vec2(7.0, 0.0), c + vec2(0.0, 7.0), c + vec2(-7.0, 0.0)],
+                    stroke,
+                ));
+            }
+            AisClass::BaseStation => {
+                painter.rect_stroke(egui::Rect::from_center_size(c, vec2(11.0, 11.0)), 0.0, stroke, egui::StrokeKind::Middle);
+            }
+            _ => {
+                let dir = a.target.heading_deg.or(a.target.cog_deg).unwrap_or(0.0).to_radians() as f32;
+                let (f, r) = (vec2(dir.sin(), -dir.cos()), vec2(dir.cos(), dir.sin()));
+                let tri = vec![c + f * 11.0, c - f * 6.0 + r * 6.0, c - f * 6.0 - r * 6.0];
+                painter.add(Shape::closed_line(tri, stroke));
+                if let (Some(sog), Some(cog), false) = (a.target.sog_kn, a.target.cog_deg, a.lost) {
+                    let vel = EastNorth::from_polar(sog * crate::core::geo::KN_MS, cog);
+                    let vel = if s.relative_vectors { vel - own_velocity } else { vel };
+                    let tip = v.to_screen(at + vel * (s.vector_min * 60.0));
+                    painter.add(Shape::dashed_line(&[c, tip], Stroke::new(width, colour), 5.0, 3.0));
+                }
+            }
+        }
+        if a.lost {
+            painter.line_segment([c + vec2(-9.0, -9.0), c + vec2(9.0, 9.0)], stroke);
+            painter.line_segment([c + vec2(-9.0, 9.0), c + vec2(9.0, -9.0)], stroke);
+        }
+        let label = match (&a.target.name, a.track) {
+            (Some(n), Some(id)) => format!("{n} = {id}"),
+            (Some(n), None) => n.clone(),
+            (None, Some(id)) => format!("{} = {id}", a.target.mmsi),
+            (None, None) => format!("{}", a.target.mmsi),
+        };
+        painter.text(c + vec2(9.0, -14.0), Align2::LEFT_TOP, label, FontId::proportional(10.0), colour);
+    }
+}
+
 /// The decoded position of a target in the nearby-ships message and its quantisation cell.
 fn draw_relpos_cell(painter: &Painter, v: &ChartView, own: EastNorth, t: &Target) {
     let f = crate::core::relpos::message::default_format();
@@ -389,4 +458,52 @@ pub fn target_list_ui(ui: &mut egui::Ui, pic: &Picture, s: &mut TargetSettings, 
         }
     });
     ui.label(format!("plots last scan: {} · scans: {}", pic.targets.plots_last_scan, pic.targets.scans));
+    ais_list_ui(ui, pic, s);
+}
+
+/// AIS targets, nearest first (or soonest CPA first when sorting by TCPA), the 20 nearest.
+fn ais_list_ui(ui: &mut egui::Ui, pic: &Picture, s: &TargetSettings) {
+    if pic.ais.is_empty() {
+        return;
+    }
+    ui.separator();
+    ui.heading(format!("AIS ({})", pic.ais.len()));
+    let mut rows: Vec<_> = pic.ais.iter().filter(|a| a.position.is_some()).collect();
+    if s.sort_by_tcpa {
+        let key = |a: &crate::core::engine::AisContact| match a.tcpa_s {
+            Some(t) if t >= 0.0 => t,
+            Some(t) => 1e9 - t,
+            None => 2e9,
+        };
+        rows.sort_by(|a, b| key(a).total_cmp(&key(b)));
+    }
+    egui::Grid::new("ais_list").striped(true).num_columns(7).show(ui, |ui| {
+        for h in ["MMSI / name", "RNG NM", "BRG", "COG", "SOG kn", "CPA NM", "TCPA min"] {
+            ui.strong(h);
+        }
+        ui.end_row();
+        for a in rows.into_iter().take(20) {
+            let colour = if a.dangerous {
+                Color32::from_rgb(230, 30, 30)
+            } else if a.lost {
+                Color32::from_rgb(230, 130, 0)
+            } else {
+                ui.visuals().text_color()
+            };
+            let cell = |ui: &mut egui::Ui, s: String| ui.colored_label(colour, egui::RichText::new(s).monospace());
+            let name = a.target.name.clone().unwrap_or_else(|| a.target.mmsi.to_string());
+            cell(ui, format!("{}{}", name, if a.lost { " (lost)" } else { "" }));
+            let opt = |v: Option<f64>, f: &dyn Fn(f64) -> String| v.map(f).unwrap_or_else(|| "--".into());
+            cell(ui, opt(a.range_m, &|r| format!("{:.2}", r / NM_M)));
+            cell(ui, opt(a.bearing_deg, &|b| format!("{b:05.1}")));
+            cell(ui, opt(a.target.cog_deg, &|c| format!("{c:05.1}")));
+            cell(ui, opt(a.target.sog_kn, &|v| format!("{v:.1}")));
+            cell(ui, opt(a.cpa_m, &|c| format!("{:.2}", c / NM_M)));
+            cell(ui, opt(a.tcpa_s, &|t| if t >= 0.0 { format!("{:.1}", t / 60.0) } else { "past".into() }));
+            ui.end_row();
+        }
+    });
+    if pic.ais_stats.errors > 0 {
+        ui.label(format!("AIS: {} sentences, {} not decoded", pic.ais_stats.sentences, pic.ais_stats.errors));
+    }
 }
