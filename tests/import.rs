@@ -229,3 +229,50 @@ fn ais_targets_of_the_real_recordings_appear_with_positions_near_own_ship() {
         assert!(pic.ais.iter().any(|a| a.target.name.is_some()), "static data gives names");
     }
 }
+
+/// Real echoes against an independent truth: in the HALO capture the AIS ships under way within
+/// 8 km lie a median 218 m from the nearest radar plot after three sweeps (pulse, beam and the
+/// few seconds' age of the AIS reports), and the same plots turned ±10° about own ship or scaled by
+/// ±10 % lie at least 1.3× further off (326–756 m). So the spokes' heading, angle and range scale
+/// are read right.
+#[test]
+fn real_radar_plots_lie_on_the_ais_ships() {
+    use lookout::core::engine::Engine;
+    use lookout::core::geo::{EastNorth, LocalPlane};
+    let got = import_pcap(&root().join("tests/data/radar/halo_and_0183.pcap.gz"), |_| {}).unwrap();
+    let mut e = Engine::default();
+    for ev in &got.events {
+        e.handle(ev);
+    }
+    let pic = e.picture();
+    assert!(pic.targets.scans >= 2);
+    let own = pic.own_ship.position.unwrap();
+    let plane = LocalPlane::new(own); // the engine's plane: it starts at the first fix, which is this one
+    let origin = plane.to_local(own);
+    let plots: Vec<EastNorth> = e.last_plots().iter().map(|p| p.position() - origin).collect();
+    assert!(plots.len() > 50, "{}", plots.len());
+    let ships: Vec<EastNorth> = pic
+        .ais
+        .iter()
+        .filter(|a| !a.lost && a.target.sog_kn.is_some_and(|s| s > 1.0) && a.range_m.is_some_and(|r| r < 8000.0))
+        .map(|a| plane.to_local(a.position.unwrap()) - origin)
+        .collect();
+    assert!(ships.len() >= 6, "{} AIS ships under way within 8 km", ships.len());
+    // the median distance from each AIS ship to its nearest plot
+    let median = |f: &dyn Fn(EastNorth) -> EastNorth| {
+        let mut d: Vec<f64> = ships
+            .iter()
+            .map(|s| plots.iter().map(|p| (f(*p) - *s).norm_m()).fold(f64::MAX, f64::min))
+            .collect();
+        d.sort_by(f64::total_cmp);
+        d[d.len() / 2]
+    };
+    let as_read = median(&|p| p);
+    let turned = [-10.0, 10.0].map(|deg| median(&|p: EastNorth| EastNorth::from_polar(p.norm_m(), p.bearing_deg() + deg)));
+    let scaled = [0.9, 1.1].map(|k| median(&|p: EastNorth| p * k));
+    eprintln!("median nearest plot: as read {as_read:.0} m, turned ±10° {turned:.0?}, scaled ±10 % {scaled:.0?}");
+    assert!(as_read < 300.0, "{as_read} m");
+    for other in turned.into_iter().chain(scaled) {
+        assert!(as_read * 1.3 < other, "as read {as_read:.0} m is not clearly better than {other:.0} m");
+    }
+}
