@@ -151,3 +151,35 @@ fn kill_9_during_a_recording_loses_at_most_the_last_second() {
     assert!(spokes.iter().any(|e| matches!(e, lookout::core::sensors::SensorEvent::Radar(_))));
     assert!(db.count("nav_samples", v.id).unwrap() as f64 >= kept_s - 2.0);
 }
+
+#[test]
+fn a_truncated_or_corrupt_database_gets_a_clear_message_and_is_left_as_it_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("whole.db");
+    record(&file, 20);
+    {
+        let mut db = VoyageDb::create(&file).unwrap();
+        db.checkpoint().unwrap();
+    }
+    let bytes = std::fs::read(&file).unwrap();
+    let cut = dir.path().join("cut.db");
+    std::fs::write(&cut, &bytes[..bytes.len() / 3]).unwrap();
+    let mut spoilt = bytes.clone();
+    spoilt[..16].copy_from_slice(b"not sqlite at al");
+    let corrupt = dir.path().join("corrupt.db");
+    std::fs::write(&corrupt, &spoilt).unwrap();
+    for f in [&cut, &corrupt] {
+        let before = std::fs::read(f).unwrap();
+        let e = match Replay::open(f, None) {
+            Ok(mut r) => {
+                // what opens must fail clearly where it is damaged, not panic
+                let (a, b) = r.span();
+                r.seek(b).err().map(|e| e.to_string()).unwrap_or_else(|| format!("read {a}…{b}"))
+            }
+            Err(e) => e.to_string(),
+        };
+        assert!(e.contains(f.file_name().unwrap().to_str().unwrap()), "{e}");
+        assert!(e.contains("damaged") || e.contains("not a Lookout voyage database"), "{e}");
+        assert_eq!(std::fs::read(f).unwrap(), before, "{} was changed", f.display());
+    }
+}

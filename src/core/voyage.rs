@@ -39,8 +39,24 @@ use thiserror::Error;
 pub enum VoyageError {
     #[error("{file}: {source}")]
     Sqlite { file: PathBuf, source: rusqlite::Error },
+    #[error("{file}: the voyage database is damaged ({why}); it was opened read-only and left as it is (a recording's -wal file, if there is one, holds its last second)")]
+    Damaged { file: PathBuf, why: String },
     #[error("{file}: not a Lookout voyage database ({why})")]
     NotAVoyageDb { file: PathBuf, why: String },
+}
+
+/// A database error, told apart when it means the file itself is damaged.
+fn sqlite_error(file: &Path, source: rusqlite::Error) -> VoyageError {
+    match source.sqlite_error_code() {
+        Some(rusqlite::ErrorCode::DatabaseCorrupt) | Some(rusqlite::ErrorCode::NotADatabase) => VoyageError::Damaged {
+            file: file.to_path_buf(),
+            why: source.to_string(),
+        },
+        _ => VoyageError::Sqlite {
+            file: file.to_path_buf(),
+            source,
+        },
+    }
 }
 
 const SCHEMA: &str = r#"
@@ -138,16 +154,13 @@ pub struct VoyageInfo {
 
 impl VoyageDb {
     fn err(&self) -> impl Fn(rusqlite::Error) -> VoyageError + '_ {
-        |source| VoyageError::Sqlite {
-            file: self.file.clone(),
-            source,
-        }
+        |source| sqlite_error(&self.file, source)
     }
 
     /// Creates (or opens for writing) a database, in WAL mode, with the schema.
     pub fn create(path: &Path) -> Result<Self, VoyageError> {
         let file = path.to_path_buf();
-        let conn = Connection::open(path).map_err(|source| VoyageError::Sqlite { file: file.clone(), source })?;
+        let conn = Connection::open(path).map_err(|source| sqlite_error(&file, source))?;
         let db = VoyageDb { conn, file };
         db.conn.pragma_update(None, "journal_mode", "WAL").map_err(db.err())?;
         db.conn.pragma_update(None, "synchronous", "NORMAL").map_err(db.err())?;
@@ -161,15 +174,21 @@ impl VoyageDb {
     /// Opens an existing database read-only, checking that it is one of ours.
     pub fn open_read_only(path: &Path) -> Result<Self, VoyageError> {
         let file = path.to_path_buf();
-        let conn = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY).map_err(|source| VoyageError::Sqlite { file: file.clone(), source })?;
+        let conn = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY).map_err(|source| sqlite_error(&file, source))?;
         let db = VoyageDb { conn, file };
         let v: Result<String, _> = db.conn.query_row("SELECT value FROM meta WHERE key = 'schema_version'", [], |r| r.get(0));
         match v {
             Ok(_) => Ok(db),
-            Err(e) => Err(VoyageError::NotAVoyageDb {
-                file: db.file.clone(),
-                why: e.to_string(),
-            }),
+            Err(e) => match sqlite_error(&db.file, e) {
+                damaged @ VoyageError::Damaged { .. } => Err(damaged),
+                other => Err(VoyageError::NotAVoyageDb {
+                    file: db.file.clone(),
+                    why: match other {
+                        VoyageError::Sqlite { source, .. } => source.to_string(),
+                        o => o.to_string(),
+                    },
+                }),
+            },
         }
     }
 
@@ -684,10 +703,7 @@ pub fn decode_spoke_batch(t0: UtcTime, blob: &[u8]) -> Result<Vec<Spoke>, String
 
 impl Recorder<'_> {
     fn err(&self) -> impl Fn(rusqlite::Error) -> VoyageError + '_ {
-        |source| VoyageError::Sqlite {
-            file: self.db.file.clone(),
-            source,
-        }
+        |source| sqlite_error(&self.db.file, source)
     }
 
     /// Records radar spokes too (off by default: a library of voyages needs only their frames).
