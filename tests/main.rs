@@ -8,6 +8,7 @@
 
 mod cli;
 mod fix;
+mod flood;
 mod gnss;
 mod import;
 mod layering;

@@ -23,6 +23,8 @@ pub const FORGET_AFTER_S: f64 = 1200.0;
 const FRAGMENT_TIMEOUT_S: f64 = 10.0;
 /// Targets kept at most (a busy port has a few hundred; this bounds memory on a flood).
 pub const MAX_TARGETS: usize = 4096;
+/// Multi-sentence messages being gathered at most (the sequential id has ten values per channel).
+const MAX_PENDING: usize = 64;
 
 /// What kind of station sends.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -128,6 +130,11 @@ impl AisDecoder {
             let key = (f.get(3).unwrap_or(&"").to_string(), f.get(4).unwrap_or(&"").to_string());
             self.pending.retain(|_, (t, _)| time.seconds_since(*t) <= FRAGMENT_TIMEOUT_S);
             if number == 1 {
+                if self.pending.len() >= MAX_PENDING {
+                    if let Some(oldest) = self.pending.iter().min_by_key(|(_, (t, _))| *t).map(|(k, _)| k.clone()) {
+                        self.pending.remove(&oldest);
+                    }
+                }
                 self.pending.insert(key.clone(), (time, vec![line.to_string()]));
             } else if let Some((_, got)) = self.pending.get_mut(&key) {
                 if got.len() + 1 == number as usize {

@@ -214,7 +214,8 @@ impl GnssIntegrity {
         };
         let warm = self.current_since.is_some_and(|t| now.seconds_since(t) >= c.drift_warmup_s);
         self.residuals.push_back((now, apparent - long));
-        while self.residuals.front().is_some_and(|(t, _)| now.seconds_since(*t) > 60.0) {
+        // a minute of residuals, and never more than a minute at 10 Hz (a flooded feed)
+        while self.residuals.front().is_some_and(|(t, _)| now.seconds_since(*t) > 60.0) || self.residuals.len() > 600 {
             self.residuals.pop_front();
         }
         let n = self.residuals.len() as f64;

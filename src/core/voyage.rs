@@ -39,7 +39,9 @@ use thiserror::Error;
 pub enum VoyageError {
     #[error("{file}: {source}")]
     Sqlite { file: PathBuf, source: rusqlite::Error },
-    #[error("{file}: the voyage database is damaged ({why}); it was opened read-only and left as it is (a recording's -wal file, if there is one, holds its last second)")]
+    #[error(
+        "{file}: the voyage database is damaged ({why}); it was opened read-only and left as it is (a recording's -wal file, if there is one, holds its last second)"
+    )]
     Damaged { file: PathBuf, why: String },
     #[error("{file}: not a Lookout voyage database ({why})")]
     NotAVoyageDb { file: PathBuf, why: String },
