@@ -1,0 +1,156 @@
+//! Mutation fuzzing of every parser that reads outside input, from the real recordings in
+//! `tests/data` as the seed corpus: NMEA lines (`nmea::parse_line`), NMEA logs
+//! (`import::import_nmea_bytes`), AIS sentences (`ais::AisDecoder`), Navico spoke frames
+//! (`radar::navico::parse_frame`) and whole pcap captures (`capture::read_udp_from`).
+//! Each input is a seed with random bit flips, byte replacements, insertions, deletions,
+//! truncation and splices of another seed. A panic anywhere aborts with the failing input
+//! written to `fuzz-crash.bin`.
+//!
+//! Run: `cargo run --release --example fuzz_inputs -- 1000000 [seed]`
+
+use lookout::core::ais::AisDecoder;
+use lookout::core::capture::read_udp_from;
+use lookout::core::import::import_nmea_bytes;
+use lookout::core::nmea::parse_line;
+use lookout::core::radar::navico::parse_frame;
+use lookout::core::sensors::UtcTime;
+use rand::{Rng, SeedableRng};
+use std::io::Read;
+use std::path::Path;
+
+fn data(p: &str) -> Vec<u8> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(p);
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    if bytes.starts_with(&[0x1f, 0x8b]) {
+        let mut out = Vec::new();
+        flate2::read::GzDecoder::new(&bytes[..]).read_to_end(&mut out).unwrap();
+        out
+    } else {
+        bytes
+    }
+}
+
+fn mutate(rng: &mut rand_chacha::ChaCha8Rng, seed: &[u8], other: &[u8]) -> Vec<u8> {
+    let mut v = seed.to_vec();
+    for _ in 0..rng.random_range(1..6) {
+        match rng.random_range(0..7) {
+            0 if !v.is_empty() => {
+                let i = rng.random_range(0..v.len());
+                v[i] ^= 1 << rng.random_range(0..8);
+            }
+            1 if !v.is_empty() => {
+                let i = rng.random_range(0..v.len());
+                v[i] = *[b',', b'*', b'$', b'!', b'\\', 0, 0xff, b'9', b'.'].get(rng.random_range(0..9)).unwrap_or(&0);
+            }
+            2 => {
+                let i = rng.random_range(0..=v.len());
+                let n = rng.random_range(1..16);
+                let ins: Vec<u8> = (0..n).map(|_| rng.random()).collect();
+                v.splice(i..i, ins);
+            }
+            3 if !v.is_empty() => {
+                let i = rng.random_range(0..v.len());
+                let n = rng.random_range(1..=(v.len() - i).min(64));
+                v.drain(i..i + n);
+            }
+            4 => {
+                let n = rng.random_range(0..=v.len());
+                v.truncate(n);
+            }
+            5 if !other.is_empty() => {
+                let i = rng.random_range(0..=v.len());
+                let a = rng.random_range(0..other.len());
+                let b = rng.random_range(a..=other.len().min(a + 256));
+                v.splice(i..i, other[a..b].iter().copied());
+            }
+            _ => {}
+        }
+    }
+    v
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let n: u64 = args.get(1).and_then(|v| v.parse().ok()).unwrap_or(100_000);
+    let seed: u64 = args.get(2).and_then(|v| v.parse().ok()).unwrap_or(2026);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut lines: Vec<Vec<u8>> = Vec::new();
+    for log in ["nmea/bundg_zeus_9.log", "nmea/gofree-merrimac.log", "nmea/saab-r4.log", "nmea/hemi.log", "nmea/nmea_data_sample.txt", "nmea/timestamped.ais"] {
+        lines.extend(data(log).split(|&b| b == b'\n').filter(|l| l.len() > 5).map(|l| l.to_vec()));
+    }
+    let pcap = data("radar/halo_and_0183.pcap.gz");
+    // the capture's first 60 records, and one spoke frame from it
+    let head = pcap[..pcap.len().min(120_000)].to_vec();
+    let mut frame = Vec::new();
+    let _ = read_udp_from(&pcap[..], Path::new("seed"), |d| {
+        if frame.is_empty() && d.payload.len() == 17_160 {
+            frame = d.payload;
+        }
+    });
+    let crash = |what: &str, input: &[u8]| {
+        std::fs::write("fuzz-crash.bin", input).ok();
+        eprintln!("{what}: input written to fuzz-crash.bin");
+    };
+    let started = std::time::Instant::now();
+    let mut ais = AisDecoder::new();
+    let (mut by_kind, mut accepted, mut datagrams) = ([0u64; 5], 0u64, 0u64);
+    for i in 0..n {
+        let kind = (i % 20) as usize;
+        let kind = match kind {
+            0..=11 => 0,  // lines
+            12..=14 => 1, // logs
+            15..=17 => 2, // AIS
+            18 => 3,      // spoke frames
+            _ => 4,       // captures
+        };
+        by_kind[kind] += 1;
+        let a = &lines[rng.random_range(0..lines.len())];
+        let b = &lines[rng.random_range(0..lines.len())];
+        let input = match kind {
+            0 | 2 => mutate(&mut rng, a, b),
+            1 => {
+                let k = rng.random_range(2..30);
+                let mut log = Vec::new();
+                for _ in 0..k {
+                    let pick = rng.random_range(0..lines.len());
+                    log.extend(mutate(&mut rng, &lines[pick], b));
+                    log.push(b'\n');
+                }
+                log
+            }
+            3 => mutate(&mut rng, &frame, a),
+            _ => mutate(&mut rng, &head, &frame),
+        };
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| match kind {
+            0 => {
+                let s = String::from_utf8_lossy(&input);
+                parse_line(&s).is_ok() as u64
+            }
+            1 => import_nmea_bytes(&input, Path::new("fuzz.log"), None).events.len() as u64,
+            2 => ais.sentence(UtcTime(i as i64), &String::from_utf8_lossy(&input)).is_some() as u64,
+            3 => parse_frame(&input).map(|f| f.spokes.len() as u64).unwrap_or(0),
+            _ => {
+                let mut k = 0;
+                let _ = read_udp_from(&input[..], Path::new("fuzz.pcap"), |_| k += 1);
+                datagrams += k;
+                k
+            }
+        }));
+        match r {
+            Ok(x) => accepted += x.min(1),
+            Err(_) => {
+                crash(["parse_line", "import_nmea_bytes", "AisDecoder", "parse_frame", "read_udp_from"][kind], &input);
+                std::process::exit(1);
+            }
+        }
+    }
+    println!(
+        "{n} inputs in {:.1} s, no panic: {} lines, {} logs, {} AIS sentences, {} spoke frames, {} captures ({datagrams} datagrams read from them); {accepted} produced output",
+        started.elapsed().as_secs_f64(),
+        by_kind[0],
+        by_kind[1],
+        by_kind[2],
+        by_kind[3],
+        by_kind[4]
+    );
+}
