@@ -75,7 +75,14 @@ fn main() {
     let seed: u64 = args.get(2).and_then(|v| v.parse().ok()).unwrap_or(2026);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let mut lines: Vec<Vec<u8>> = Vec::new();
-    for log in ["nmea/bundg_zeus_9.log", "nmea/gofree-merrimac.log", "nmea/saab-r4.log", "nmea/hemi.log", "nmea/nmea_data_sample.txt", "nmea/timestamped.ais"] {
+    for log in [
+        "nmea/bundg_zeus_9.log",
+        "nmea/gofree-merrimac.log",
+        "nmea/saab-r4.log",
+        "nmea/hemi.log",
+        "nmea/nmea_data_sample.txt",
+        "nmea/timestamped.ais",
+    ] {
         lines.extend(data(log).split(|&b| b == b'\n').filter(|l| l.len() > 5).map(|l| l.to_vec()));
     }
     let pcap = data("radar/halo_and_0183.pcap.gz");

@@ -48,6 +48,9 @@ enum Verb {
         /// With --replay: the voyage id (default: the last in the file).
         #[arg(long, requires = "replay")]
         voyage: Option<i64>,
+        /// Record every input and command of the session into this voyage database.
+        #[arg(long, conflicts_with = "replay")]
+        record: Option<PathBuf>,
     },
     /// Simulate a scenario headless and record it, with ground truth, into a voyage database.
     Sim {
@@ -228,11 +231,21 @@ fn main() {
         history: None,
         replay: None,
         voyage: None,
+        record: None,
     }) {
         Verb::Gui { replay: Some(db), voyage, .. } => lookout::ui::run_replay(&db, voyage),
         Verb::Gui {
-            scenario, start_min, history, ..
-        } => lookout::ui::run(&scenario.unwrap_or_else(lookout::demo_scenario), start_min, history.as_deref()),
+            scenario,
+            start_min,
+            history,
+            record,
+            ..
+        } => lookout::ui::run_recording(
+            &scenario.unwrap_or_else(lookout::demo_scenario),
+            start_min,
+            history.as_deref(),
+            record.as_deref(),
+        ),
         Verb::Sim {
             scenario,
             minutes,

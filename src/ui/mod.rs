@@ -34,7 +34,13 @@ pub const VECTOR_MIN: f64 = 6.0;
 
 /// Opens the window on a scenario.
 pub fn run(scenario: &Path, start_min: f64, history: Option<&Path>) -> anyhow::Result<()> {
+    run_recording(scenario, start_min, history, None)
+}
+
+/// [`run`], recording every input and command of the session into `record` (a voyage database).
+pub fn run_recording(scenario: &Path, start_min: f64, history: Option<&Path>, record: Option<&Path>) -> anyhow::Result<()> {
     let sc = Scenario::load(scenario)?;
+    let scenario_name = scenario.display().to_string();
     let (library, radar_library) = match history {
         Some(h) => {
             let db = crate::core::voyage::VoyageDb::open_read_only(h)?;
@@ -66,6 +72,21 @@ pub fn run(scenario: &Path, start_min: f64, history: Option<&Path>) -> anyhow::R
     if start_min > 0.0 {
         drill.fast_forward(start_min * 60.0);
     }
+    let recording = match record {
+        Some(path) => {
+            // The recording lives as long as the window; the voyage is finished when it closes.
+            let db: &'static mut crate::core::voyage::VoyageDb = Box::leak(Box::new(crate::core::voyage::VoyageDb::create(path)?));
+            let name = drill.scenario().name.clone();
+            let mut rec = db.start_voyage(&name, "gui", Some(&scenario_name), drill.time())?;
+            rec.record_spokes(true);
+            rec.set_spoke_storage(crate::core::voyage::SpokeStorage::FourBit {
+                floor: crate::core::voyage::SIM_SPOKE_FLOOR,
+            });
+            eprintln!("recording the session into {}", path.display());
+            Some(rec)
+        }
+        None => None,
+    };
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
         viewport: egui::ViewportBuilder::default()
@@ -73,8 +94,16 @@ pub fn run(scenario: &Path, start_min: f64, history: Option<&Path>) -> anyhow::R
             .with_title("Lookout — radar and chart"),
         ..Default::default()
     };
-    eframe::run_native("Lookout", options, Box::new(move |cc| Ok(Box::new(LookoutApp::new(cc, drill)))))
-        .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
+    eframe::run_native(
+        "Lookout",
+        options,
+        Box::new(move |cc| {
+            let mut app = LookoutApp::new(cc, drill);
+            app.recording = recording;
+            Ok(Box::new(app))
+        }),
+    )
+    .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
 }
 
 /// Opens the window on a recorded voyage (`lookout gui --replay V.db`), paused at its start.
@@ -180,6 +209,9 @@ pub struct LookoutApp {
     scenario_geometry: bool,
     /// Why the last replay action failed, shown in the transport bar.
     replay_error: Option<String>,
+    /// The session's recording (`gui --record`): every input event and command.
+    pub recording: Option<crate::core::voyage::Recorder<'static>>,
+    recording_error: Option<String>,
 }
 
 impl LookoutApp {
@@ -235,6 +267,8 @@ impl LookoutApp {
             plane,
             scenario_geometry,
             replay_error: None,
+            recording: None,
+            recording_error: None,
         };
         let range_m = RANGE_SCALES[app.range_idx].0 * NM_M;
         app.engine_command(&Command::SetRadarRange { range_m });
@@ -314,7 +348,15 @@ impl LookoutApp {
     fn engine_command(&mut self, c: &Command) {
         match self.replay.as_mut() {
             Some(r) => r.command(c),
-            None => self.drill.command(c),
+            None => {
+                self.drill.command(c);
+                if let (Some(rec), Some(t)) = (self.recording.as_mut(), self.drill.engine().picture().time) {
+                    if let Err(e) = rec.command(t, c) {
+                        self.recording_error = Some(format!("recording stopped: {e}"));
+                        self.recording = None;
+                    }
+                }
+            }
         }
     }
 
@@ -363,6 +405,17 @@ impl LookoutApp {
             self.replay_do(|r| r.advance_to(r.time().plus_seconds(dt)));
             if self.replay.as_ref().is_some_and(|r| r.at_end()) {
                 self.paused = true;
+            }
+        } else if let Some(rec) = self.recording.as_mut() {
+            let mut failed = None;
+            self.drill.advance_with(dt, |ev, _| {
+                if failed.is_none() {
+                    failed = rec.event(ev).err();
+                }
+            });
+            if let Some(e) = failed {
+                self.recording_error = Some(format!("recording stopped: {e}"));
+                self.recording = None;
             }
         } else {
             self.drill.advance(dt);
@@ -500,6 +553,16 @@ impl LookoutApp {
                 Some(r) => ui.monospace(format!("REPLAY T+{:.1} min", r.time().seconds_since(r.span().0).max(0.0) / 60.0)),
                 None => ui.monospace(format!("T+{:.0} min", self.drill.elapsed_s() / 60.0)),
             };
+            if let Some(rec) = &self.recording {
+                ui.colored_label(
+                    Color32::from_rgb(200, 30, 30),
+                    egui::RichText::new(format!("● REC {} spokes", rec.spokes_written())).monospace(),
+                )
+                .on_hover_text("Every input and command of this session is being recorded (gui --record)");
+            }
+            if let Some(e) = &self.recording_error {
+                ui.colored_label(self.palette.warning, e);
+            }
             if let Some(r) = pic.monitor.as_ref().and_then(|m| m.last.as_ref()) {
                 ui.separator();
                 let next = r
@@ -860,6 +923,16 @@ pub fn fmt_lat(lat: f64) -> String {
 pub fn fmt_lon(lon: f64) -> String {
     let a = lon.abs();
     format!("{:03}°{:06.3}′{}", a.trunc() as u32, a.fract() * 60.0, if lon >= 0.0 { 'E' } else { 'W' })
+}
+
+impl Drop for LookoutApp {
+    fn drop(&mut self) {
+        if let Some(rec) = self.recording.take() {
+            if let Err(e) = rec.finish() {
+                eprintln!("lookout: finishing the recording: {e}");
+            }
+        }
+    }
 }
 
 impl eframe::App for LookoutApp {
