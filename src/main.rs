@@ -167,6 +167,17 @@ enum Verb {
         #[arg(long)]
         name: Option<String>,
     },
+    /// Run the engine on live sensors (NMEA over UDP/TCP/serial, IEC 61162-450, Navico spokes) and send TTM/TLL/OSD/ALF.
+    Live {
+        /// Config file (TOML) naming the sources and outputs.
+        config: PathBuf,
+        /// Stop after this many seconds (default: run until interrupted).
+        #[arg(long)]
+        seconds: Option<f64>,
+        /// Record every input into this voyage database.
+        #[arg(long)]
+        record: Option<PathBuf>,
+    },
     /// Run the whole engine over a recorded voyage and write the Step-D report.
     Replay {
         /// Voyage database.
@@ -301,6 +312,7 @@ fn main() {
         Verb::Report { db, voyage, out, csv } => report(&db, voyage, &out, csv.as_deref()),
         Verb::Import { pcap, nmea, out, start, name } => import(pcap.as_deref(), nmea.as_deref(), &out, start.as_deref(), name),
         Verb::Replay { db, voyage, report } => replay(&db, voyage, report.as_deref()),
+        Verb::Live { config, seconds, record } => live(&config, seconds, record.as_deref()),
         Verb::Track { plots, own, out } => track(&plots, own.as_deref(), &out),
         Verb::Relpos {
             study: true,
@@ -577,6 +589,61 @@ fn import(pcap: Option<&Path>, nmea: Option<&Path>, out: &Path, start: Option<&s
     eprintln!();
     print!("{}", imported.report.summary());
     println!("voyage {id}: {} events -> {}", imported.events.len(), out.display());
+    Ok(())
+}
+
+fn live(config: &Path, seconds: Option<f64>, record: Option<&Path>) -> Result<()> {
+    use lookout::live::{Live, LiveConfig, NmeaOutput};
+    let cfg = LiveConfig::load(config)?;
+    let live = Live::start(&cfg)?;
+    let mut out = NmeaOutput::open(&cfg.outputs)?;
+    eprintln!("live: {} -> {} output(s)", live.names.join(", "), cfg.outputs.len());
+    let mut db = match record {
+        Some(p) => Some(VoyageDb::create(p)?),
+        None => None,
+    };
+    let mut rec = match db.as_mut() {
+        Some(db) => {
+            let mut r = db.start_voyage("live", "live", None, lookout::core::sensors::UtcTime::from_chrono(chrono::Utc::now()))?;
+            r.record_spokes(true);
+            Some(r)
+        }
+        None => None,
+    };
+    let mut engine = lookout::core::engine::Engine::default();
+    let started = std::time::Instant::now();
+    let mut last_status = std::time::Instant::now();
+    while seconds.is_none_or(|s| started.elapsed().as_secs_f64() < s) {
+        for ev in live.take(std::time::Duration::from_millis(100), 8192) {
+            engine.handle(&ev);
+            if let Some(r) = rec.as_mut() {
+                r.event(&ev)?;
+            }
+        }
+        out.send(&engine);
+        if last_status.elapsed().as_secs_f64() >= 10.0 {
+            last_status = std::time::Instant::now();
+            let pic = engine.picture();
+            eprintln!(
+                "live: {} events ({} dropped), {} NMEA, {} spokes, {} targets, {} AIS, {} sentences out",
+                live.received.load(std::sync::atomic::Ordering::Relaxed),
+                live.dropped.load(std::sync::atomic::Ordering::Relaxed),
+                pic.input.nmea_lines,
+                pic.input.spokes,
+                pic.targets.targets.len(),
+                pic.ais.len(),
+                out.sent
+            );
+        }
+    }
+    if let Some(r) = rec {
+        r.finish()?;
+    }
+    let pic = engine.picture();
+    println!(
+        "live: {} NMEA lines ({} not understood), {} spokes, {} sentences sent",
+        pic.input.nmea_lines, pic.input.nmea_errors, pic.input.spokes, out.sent
+    );
     Ok(())
 }
 

@@ -12,6 +12,7 @@ mod flood;
 mod gnss;
 mod import;
 mod layering;
+mod live;
 mod monitor;
 mod replay;
 mod route_land;

@@ -154,3 +154,23 @@ fn gll_without_leading_zeros_or_time_is_read() {
     let e = parse_line(&format!("${body}*{:02X}", crate::core::nmea::checksum(body))).unwrap_err();
     assert!(e.to_string().contains("latitude '5370.0' is not degrees and minutes"), "{e}");
 }
+
+#[test]
+fn osd_and_alf_are_well_formed() {
+    let o = write::osd("RA", Some(296.0), Some(308.0), Some(0.7));
+    assert_eq!(
+        o,
+        format!("$RAOSD,296.0,A,308.0,P,0.7,P,,,N*{:02X}", checksum("RAOSD,296.0,A,308.0,P,0.7,P,,,N"))
+    );
+    assert!(parse_line(&o).is_ok());
+    let t = UtcTime::parse_iso("2024-08-11T09:25:44.5Z").unwrap();
+    let long = "CPA/TCPA target 12: CPA 0.21 NM in 4.5 min, and a lot more words than fit";
+    let a = write::alf("RA", 3, t, 'A', 'A', 'V', 10012, 1, 1, 0, long);
+    assert!(
+        a.starts_with("$RAALF,1,1,3,092544.50,A,A,V,LKO,10012,1,1,0,CPA/TCPA target 12: CPA 0.21 NM in*"),
+        "{a}"
+    );
+    assert!(a.len() <= 82, "{} chars: {a}", a.len());
+    assert!(!a[1..a.len() - 3].contains(['*', '$']));
+    assert_eq!(sentence_address(&a).map(|(_, h)| h.to_string()), Ok("RAALF".to_string()));
+}

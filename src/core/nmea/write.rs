@@ -132,3 +132,50 @@ pub fn tll(talker: &str, number: u32, p: LatLon, status: char, t: UtcTime) -> St
         hhmmss(t)
     ))
 }
+
+/// OSD: own ship data — heading, course and speed over ground (reference P: positioning
+/// system), no set and drift.
+pub fn osd(talker: &str, heading_deg: Option<f64>, cog_deg: Option<f64>, sog_kn: Option<f64>) -> String {
+    let f = |v: Option<f64>| v.map(|x| format!("{x:.1}")).unwrap_or_default();
+    sentence(&format!(
+        "{talker}OSD,{},{},{},P,{},P,,,N",
+        f(heading_deg),
+        if heading_deg.is_some() { 'A' } else { 'V' },
+        f(cog_deg),
+        f(sog_kn)
+    ))
+}
+
+/// ALF: one alert's state (IEC 61162-1 bridge alert management). A proprietary alert of
+/// manufacturer `LKO` with identifier `id`; `category` A/B/C, `priority` E/A/W/C, `state` the
+/// alert state letter; the text is cut so the sentence keeps to 82 characters.
+#[allow(clippy::too_many_arguments)]
+pub fn alf(
+    talker: &str,
+    sequence: u32,
+    t: UtcTime,
+    category: char,
+    priority: char,
+    state: char,
+    id: u32,
+    instance: u32,
+    revision: u32,
+    escalation: u32,
+    text: &str,
+) -> String {
+    let head = format!(
+        "{talker}ALF,1,1,{},{},{category},{priority},{state},LKO,{id},{instance},{},{},",
+        sequence % 10,
+        hhmmss(t),
+        revision % 100,
+        escalation % 10
+    );
+    // $ + head + text + *hh = at most 82; the text keeps to printable characters without delimiters
+    let room = 82usize.saturating_sub(1 + head.len() + 3);
+    let text: String = text
+        .chars()
+        .filter(|c| c.is_ascii() && !matches!(c, '*' | ',' | '$' | '!' | '\\' | '^' | '~') && !c.is_ascii_control())
+        .take(room)
+        .collect();
+    sentence(&format!("{head}{text}"))
+}

@@ -1,0 +1,436 @@
+//! Live sensors and outputs: the sockets and serial ports around the headless engine.
+//!
+//! This is the only place Lookout opens sockets; what arrives is handed on as the same
+//! [`SensorEvent`]s a recording holds, stamped with the time it was received, so the engine
+//! cannot tell a live feed from a replay. Parsing stays in `core` (NMEA, Navico spoke frames).
+//!
+//! A config file (TOML) names the sources and outputs:
+//!
+//! ```toml
+//! [[source]]                 # NMEA 0183 over UDP (listen)
+//! kind = "udp"
+//! bind = "127.0.0.1:10110"   # loopback by default; name the interface's address to listen on it
+//! [[source]]                 # NMEA 0183 over TCP (client; reconnects)
+//! kind = "tcp"
+//! connect = "192.168.1.10:2000"
+//! [[source]]                 # NMEA 0183 on a serial port (set its baud rate with stty)
+//! kind = "serial"
+//! path = "/dev/ttyUSB0"
+//! [[source]]                 # IEC 61162-450 multicast (UdPbC datagrams with TAG blocks)
+//! kind = "iec61162-450"
+//! group = "239.192.0.1:60001"
+//! interface = "127.0.0.1"
+//! [[source]]                 # Navico radar spokes (multicast; Lookout does not control the radar)
+//! kind = "navico"
+//! group = "236.6.9.51:7059"
+//! interface = "127.0.0.1"
+//! [[output]]                 # TTM/TLL/OSD/ALF over UDP
+//! to = "127.0.0.1:10111"
+//! sentences = ["TTM", "TLL", "OSD", "ALF"]
+//! ```
+//!
+//! Every source runs on its own thread into one bounded queue ([`QUEUE_LEN`] events); when the
+//! engine falls behind (a flood), the newest events are dropped and counted, never queued
+//! without bound.
+
+use crate::core::engine::Engine;
+use crate::core::nmea;
+use crate::core::radar::navico;
+use crate::core::sensors::{SensorEvent, Spoke, UtcTime};
+use serde::Deserialize;
+use std::io::{BufRead, BufReader};
+use std::net::{Ipv4Addr, SocketAddr, TcpStream, UdpSocket};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
+use std::time::Duration;
+
+/// Events waiting for the engine at most.
+pub const QUEUE_LEN: usize = 65_536;
+/// The longest NMEA line accepted from a stream (IEC 61162-1: 82 characters; TAG blocks add more).
+const MAX_LINE: usize = 1024;
+
+/// One input.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Source {
+    Udp {
+        #[serde(default = "default_bind")]
+        bind: SocketAddr,
+    },
+    Tcp {
+        connect: SocketAddr,
+    },
+    Serial {
+        path: PathBuf,
+    },
+    #[serde(rename = "iec61162-450")]
+    Iec61162_450 {
+        group: SocketAddr,
+        #[serde(default = "loopback")]
+        interface: Ipv4Addr,
+    },
+    Navico {
+        group: SocketAddr,
+        #[serde(default = "loopback")]
+        interface: Ipv4Addr,
+    },
+}
+
+fn default_bind() -> SocketAddr {
+    SocketAddr::from(([127, 0, 0, 1], 10110))
+}
+fn loopback() -> Ipv4Addr {
+    Ipv4Addr::LOCALHOST
+}
+
+/// One output: sentences sent by UDP to `to`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    pub to: SocketAddr,
+    #[serde(default = "all_sentences")]
+    pub sentences: Vec<String>,
+}
+
+fn all_sentences() -> Vec<String> {
+    ["TTM", "TLL", "OSD", "ALF"].map(String::from).to_vec()
+}
+
+/// The live config file.
+#[derive(Debug, Clone, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct LiveConfig {
+    #[serde(default, rename = "source")]
+    pub sources: Vec<Source>,
+    #[serde(default, rename = "output")]
+    pub outputs: Vec<Output>,
+}
+
+impl LiveConfig {
+    pub fn load(path: &Path) -> anyhow::Result<LiveConfig> {
+        let text = std::fs::read_to_string(path).map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
+        let cfg: LiveConfig = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        if cfg.sources.is_empty() {
+            anyhow::bail!("{}: no [[source]]: name at least one input", path.display());
+        }
+        for o in &cfg.outputs {
+            for s in &o.sentences {
+                if !["TTM", "TLL", "OSD", "ALF"].contains(&s.as_str()) {
+                    anyhow::bail!("{}: output sentence '{s}': expected TTM, TLL, OSD or ALF", path.display());
+                }
+            }
+        }
+        Ok(cfg)
+    }
+}
+
+fn now() -> UtcTime {
+    UtcTime::from_chrono(chrono::Utc::now())
+}
+
+/// The running inputs.
+pub struct Live {
+    rx: Receiver<SensorEvent>,
+    pub dropped: Arc<AtomicU64>,
+    pub received: Arc<AtomicU64>,
+    stop: Arc<AtomicBool>,
+    /// What each source is (for the status line).
+    pub names: Vec<String>,
+}
+
+impl Drop for Live {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+}
+
+struct Feed {
+    tx: SyncSender<SensorEvent>,
+    dropped: Arc<AtomicU64>,
+    received: Arc<AtomicU64>,
+    stop: Arc<AtomicBool>,
+}
+
+impl Feed {
+    fn send(&self, ev: SensorEvent) {
+        self.received.fetch_add(1, Ordering::Relaxed);
+        if let Err(TrySendError::Full(_)) = self.tx.try_send(ev) {
+            self.dropped.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+    fn lines(&self, text: &str) {
+        let t = now();
+        for l in text.split(['\r', '\n']).map(str::trim).filter(|l| !l.is_empty() && l.len() <= MAX_LINE) {
+            self.send(SensorEvent::Nmea { time: t, line: l.to_string() });
+        }
+    }
+    fn stopped(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+}
+
+fn read_stream(feed: &Feed, reader: impl std::io::Read) {
+    let mut r = BufReader::new(reader);
+    let mut buf = Vec::new();
+    while !feed.stopped() {
+        buf.clear();
+        match std::io::Read::take(&mut r, MAX_LINE as u64).read_until(b'\n', &mut buf) {
+            Ok(0) => return,
+            Ok(_) => feed.lines(&String::from_utf8_lossy(&buf)),
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut | std::io::ErrorKind::Interrupted
+                ) => {}
+            Err(_) => return,
+        }
+    }
+}
+
+fn multicast(group: SocketAddr, interface: Ipv4Addr) -> anyhow::Result<UdpSocket> {
+    let SocketAddr::V4(g) = group else {
+        anyhow::bail!("multicast group {group}: expected an IPv4 address");
+    };
+    let sock = UdpSocket::bind(SocketAddr::from(([0, 0, 0, 0], g.port()))).map_err(|e| anyhow::anyhow!("{group}: cannot listen: {e}"))?;
+    sock.join_multicast_v4(g.ip(), &interface)
+        .map_err(|e| anyhow::anyhow!("{group}: cannot join on interface {interface}: {e}"))?;
+    Ok(sock)
+}
+
+impl Live {
+    /// Opens every source (an error names the one that could not be opened) and starts reading.
+    pub fn start(cfg: &LiveConfig) -> anyhow::Result<Live> {
+        let (tx, rx) = sync_channel(QUEUE_LEN);
+        let dropped = Arc::new(AtomicU64::new(0));
+        let received = Arc::new(AtomicU64::new(0));
+        let stop = Arc::new(AtomicBool::new(false));
+        let mut names = Vec::new();
+        for s in &cfg.sources {
+            let feed = Feed {
+                tx: tx.clone(),
+                dropped: dropped.clone(),
+                received: received.clone(),
+                stop: stop.clone(),
+            };
+            match s.clone() {
+                Source::Udp { bind } => {
+                    let sock = UdpSocket::bind(bind).map_err(|e| anyhow::anyhow!("udp source {bind}: cannot listen: {e}"))?;
+                    sock.set_read_timeout(Some(Duration::from_millis(200)))?;
+                    names.push(format!("NMEA/UDP {bind}"));
+                    std::thread::spawn(move || {
+                        let mut buf = vec![0u8; 65_536];
+                        while !feed.stopped() {
+                            if let Ok(n) = sock.recv(&mut buf) {
+                                feed.lines(&String::from_utf8_lossy(&buf[..n]));
+                            }
+                        }
+                    });
+                }
+                Source::Tcp { connect } => {
+                    names.push(format!("NMEA/TCP {connect}"));
+                    std::thread::spawn(move || {
+                        while !feed.stopped() {
+                            match TcpStream::connect_timeout(&connect, Duration::from_secs(2)) {
+                                Ok(stream) => {
+                                    let _ = stream.set_read_timeout(Some(Duration::from_millis(500)));
+                                    read_stream(&feed, stream);
+                                }
+                                Err(_) => std::thread::sleep(Duration::from_secs(1)),
+                            }
+                        }
+                    });
+                }
+                Source::Serial { path } => {
+                    let port = std::fs::File::open(&path).map_err(|e| anyhow::anyhow!("serial source {}: cannot open: {e}", path.display()))?;
+                    names.push(format!("NMEA/serial {}", path.display()));
+                    std::thread::spawn(move || read_stream(&feed, port));
+                }
+                Source::Iec61162_450 { group, interface } => {
+                    let sock = multicast(group, interface)?;
+                    sock.set_read_timeout(Some(Duration::from_millis(200)))?;
+                    names.push(format!("IEC 61162-450 {group}"));
+                    std::thread::spawn(move || {
+                        let mut buf = vec![0u8; 65_536];
+                        while !feed.stopped() {
+                            if let Ok(n) = sock.recv(&mut buf) {
+                                // UdPbC\0 then TAG-blocked sentences
+                                let body = buf[..n].strip_prefix(b"UdPbC\0").unwrap_or(&buf[..n]);
+                                feed.lines(&String::from_utf8_lossy(body));
+                            }
+                        }
+                    });
+                }
+                Source::Navico { group, interface } => {
+                    let sock = multicast(group, interface)?;
+                    sock.set_read_timeout(Some(Duration::from_millis(200)))?;
+                    names.push(format!("Navico spokes {group}"));
+                    std::thread::spawn(move || {
+                        let mut buf = vec![0u8; 65_536];
+                        while !feed.stopped() {
+                            let Ok(n) = sock.recv(&mut buf) else { continue };
+                            let Ok(frame) = navico::parse_frame(&buf[..n]) else { continue };
+                            let t = now();
+                            for s in frame.spokes {
+                                feed.send(SensorEvent::Radar(Spoke {
+                                    time: t,
+                                    spokes_per_rev: navico::SPOKES_PER_REV,
+                                    angle_rel_bow: s.angle,
+                                    heading_deg: s.heading_deg,
+                                    range_m: s.range_m,
+                                    samples: s.samples.iter().map(|v| v * 17).collect(),
+                                }));
+                            }
+                        }
+                    });
+                }
+            }
+        }
+        Ok(Live {
+            rx,
+            dropped,
+            received,
+            stop,
+            names,
+        })
+    }
+
+    /// Waits up to `wait` for the first event, then takes what is queued (at most `max`).
+    pub fn take(&self, wait: Duration, max: usize) -> Vec<SensorEvent> {
+        let mut out = Vec::new();
+        if let Ok(ev) = self.rx.recv_timeout(wait) {
+            out.push(ev);
+            while out.len() < max {
+                match self.rx.try_recv() {
+                    Ok(ev) => out.push(ev),
+                    Err(_) => break,
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Sends what the engine knows as IEC 61162-1 sentences: OSD and each target's TTM and TLL
+/// once a second, an ALF at every alert change.
+pub struct NmeaOutput {
+    outputs: Vec<(UdpSocket, Output)>,
+    last: Option<UtcTime>,
+    alert_seq: u64,
+    alf_sequence: u32,
+    pub sent: u64,
+}
+
+impl NmeaOutput {
+    pub fn open(outputs: &[Output]) -> anyhow::Result<NmeaOutput> {
+        let mut v = Vec::new();
+        for o in outputs {
+            let local: SocketAddr = if o.to.is_ipv4() { ([0, 0, 0, 0], 0).into() } else { "[::]:0".parse()? };
+            let sock = UdpSocket::bind(local).map_err(|e| anyhow::anyhow!("output to {}: {e}", o.to))?;
+            if o.to.ip().is_multicast() {
+                let _ = sock.set_multicast_ttl_v4(1);
+            }
+            v.push((sock, o.clone()));
+        }
+        Ok(NmeaOutput {
+            outputs: v,
+            last: None,
+            alert_seq: 0,
+            alf_sequence: 0,
+            sent: 0,
+        })
+    }
+
+    /// The sentences due now for `engine` (at most one set per second of engine time).
+    pub fn sentences(&mut self, engine: &Engine) -> Vec<(&'static str, String)> {
+        let pic = engine.picture();
+        let Some(t) = pic.time else { return Vec::new() };
+        let mut out: Vec<(&'static str, String)> = Vec::new();
+        // talker RA: radar / ARPA
+        let talker = "RA";
+        if engine.alert_next_seq() > self.alert_seq {
+            for e in engine.alert_events_since(self.alert_seq) {
+                let id = 10_000 + (e.key.bytes().fold(0u32, |h, b| h.wrapping_mul(31).wrapping_add(b as u32)) % 90_000);
+                let (cat, pri) = match e.priority {
+                    crate::core::alerts::Priority::EmergencyAlarm => ('A', 'E'),
+                    crate::core::alerts::Priority::Alarm => ('A', 'A'),
+                    crate::core::alerts::Priority::Warning => ('B', 'W'),
+                    crate::core::alerts::Priority::Caution => ('C', 'C'),
+                };
+                out.push((
+                    "ALF",
+                    nmea::alf(
+                        talker,
+                        self.alf_sequence,
+                        e.time,
+                        cat,
+                        pri,
+                        e.state.letter(),
+                        id,
+                        1,
+                        (e.seq % 100) as u32,
+                        0,
+                        &e.text,
+                    ),
+                ));
+                self.alf_sequence = (self.alf_sequence + 1) % 10;
+            }
+            self.alert_seq = engine.alert_next_seq();
+        }
+        if self.last.is_some_and(|l| t.seconds_since(l) < 1.0) {
+            return out;
+        }
+        self.last = Some(t);
+        let o = &pic.own_ship;
+        out.push(("OSD", nmea::osd(talker, o.heading_deg, o.cog_deg, o.sog_kn)));
+        for tg in &pic.targets.targets {
+            let r = &tg.track;
+            let status = match r.status {
+                crate::core::ata::TrackStatus::Tentative => 'Q',
+                crate::core::ata::TrackStatus::Firm => 'T',
+                crate::core::ata::TrackStatus::Lost => 'L',
+            };
+            let manual = tg.acquisition == crate::core::engine::Acquisition::Manual;
+            out.push((
+                "TTM",
+                nmea::ttm(
+                    talker,
+                    r.id,
+                    r.range_m / crate::core::geo::NM_M,
+                    r.bearing_deg,
+                    r.speed_kn,
+                    r.course_deg,
+                    r.cpa_m / crate::core::geo::NM_M,
+                    r.tcpa_s / 60.0,
+                    status,
+                    t,
+                    manual,
+                ),
+            ));
+            out.push(("TLL", nmea::tll(talker, r.id, tg.position, status, t)));
+        }
+        out
+    }
+
+    /// Sends what is due; returns how many sentences went out.
+    pub fn send(&mut self, engine: &Engine) -> usize {
+        let due = self.sentences(engine);
+        let mut n = 0;
+        for (sock, o) in &self.outputs {
+            let mine: Vec<&str> = due
+                .iter()
+                .filter(|(k, _)| o.sentences.iter().any(|s| s == k))
+                .map(|(_, l)| l.as_str())
+                .collect();
+            // one datagram per sentence, as IEC 61162-1 receivers on UDP expect
+            for l in mine {
+                if sock.send_to(format!("{l}\r\n").as_bytes(), o.to).is_ok() {
+                    n += 1;
+                }
+            }
+        }
+        self.sent += n as u64;
+        n
+    }
+}

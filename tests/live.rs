@@ -1,0 +1,91 @@
+//! `lookout live`: NMEA in over UDP, TCP and a serial device, IEC 61162-1 sentences out over UDP.
+
+use lookout::core::nmea::{checksum, sentence_address};
+use std::io::Write;
+use std::net::{TcpListener, UdpSocket};
+use std::time::{Duration, Instant};
+
+fn sentence(body: &str) -> String {
+    format!("${body}*{:02X}", checksum(body))
+}
+
+#[test]
+fn live_nmea_in_over_udp_tcp_and_serial_gives_osd_and_alf_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let free_udp = UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap();
+    let tcp = TcpListener::bind("127.0.0.1:0").unwrap();
+    let out = UdpSocket::bind("127.0.0.1:0").unwrap();
+    out.set_read_timeout(Some(Duration::from_millis(300))).unwrap();
+    // a "serial port": a file of lines (a tty is read the same way)
+    let serial = dir.path().join("ttyS9");
+    std::fs::write(&serial, format!("{}\r\n", sentence("VWVHW,,T,,M,5.0,N,,K"))).unwrap();
+    let cfg = dir.path().join("live.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "[[source]]\nkind = \"udp\"\nbind = \"{free_udp}\"\n\n[[source]]\nkind = \"tcp\"\nconnect = \"{}\"\n\n[[source]]\nkind = \"serial\"\npath = \"{}\"\n\n[[output]]\nto = \"{}\"\nsentences = [\"OSD\", \"ALF\"]\n",
+            tcp.local_addr().unwrap(),
+            serial.display(),
+            out.local_addr().unwrap()
+        ),
+    )
+    .unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_lookout"))
+        .args(["live", cfg.to_str().unwrap(), "--seconds", "8"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (mut stream, _) = tcp.accept().unwrap();
+    let gps = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let mut got: Vec<String> = Vec::new();
+    let start = Instant::now();
+    let mut k = 0;
+    while start.elapsed() < Duration::from_secs(7) {
+        // heading over TCP, fixes over UDP; from the third second the receiver says it has no fix
+        let status = if k < 4 { "A" } else { "V" };
+        let t = chrono::Utc::now().format("%H%M%S.00").to_string();
+        let d = chrono::Utc::now().format("%d%m%y").to_string();
+        let rmc = sentence(&format!("GPRMC,{t},{status},5310.740,N,00516.061,E,6.0,308.0,{d},,,A"));
+        gps.send_to(format!("{rmc}\r\n").as_bytes(), free_udp).unwrap();
+        let _ = stream.write_all(format!("{}\r\n", sentence("HEHDT,296.0,T")).as_bytes());
+        k += 1;
+        let mut buf = [0u8; 2048];
+        let until = Instant::now() + Duration::from_millis(500);
+        while Instant::now() < until {
+            if let Ok(n) = out.recv(&mut buf) {
+                got.push(String::from_utf8_lossy(&buf[..n]).trim().to_string());
+            }
+        }
+    }
+    let status = child.wait().unwrap();
+    let mut stdout = String::new();
+    std::io::Read::read_to_string(child.stdout.as_mut().unwrap(), &mut stdout).unwrap();
+    assert!(status.success(), "{stdout}");
+    let osd: Vec<&String> = got.iter().filter(|l| l.starts_with("$RAOSD")).collect();
+    assert!(osd.len() >= 3, "{got:?}");
+    assert!(osd.iter().any(|l| l.starts_with("$RAOSD,296.0,A,308.0,P,6.0,P,,,N*")), "{osd:?}");
+    let alf: Vec<&String> = got.iter().filter(|l| l.starts_with("$RAALF")).collect();
+    assert!(
+        alf.iter().any(|l| l.contains(",V,LKO,") && l.to_lowercase().contains("gnss")),
+        "no GNSS alarm sent: {got:?}"
+    );
+    for l in &got {
+        assert!(sentence_address(l).is_ok(), "bad sentence out: {l}");
+    }
+    assert!(stdout.contains("NMEA lines"), "{stdout}");
+}
+
+#[test]
+fn a_bad_live_config_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("bad.toml");
+    std::fs::write(&cfg, "[[source]]\nkind = \"carrier-pigeon\"\n").unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lookout"))
+        .args(["live", cfg.to_str().unwrap(), "--seconds", "1"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.toml") && err.contains("carrier-pigeon"), "{err}");
+}
