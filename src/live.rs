@@ -193,6 +193,10 @@ fn multicast(group: SocketAddr, interface: Ipv4Addr) -> anyhow::Result<UdpSocket
     let SocketAddr::V4(g) = group else {
         anyhow::bail!("multicast group {group}: expected an IPv4 address");
     };
+    if !g.ip().is_multicast() {
+        // a unicast address (a relay, a test): listen on it directly
+        return UdpSocket::bind(group).map_err(|e| anyhow::anyhow!("{group}: cannot listen: {e}"));
+    }
     let sock = UdpSocket::bind(SocketAddr::from(([0, 0, 0, 0], g.port()))).map_err(|e| anyhow::anyhow!("{group}: cannot listen: {e}"))?;
     sock.join_multicast_v4(g.ip(), &interface)
         .map_err(|e| anyhow::anyhow!("{group}: cannot join on interface {interface}: {e}"))?;

@@ -51,6 +51,9 @@ enum Verb {
         /// Record every input and command of the session into this voyage database.
         #[arg(long, conflicts_with = "replay")]
         record: Option<PathBuf>,
+        /// Live sensors instead (a config file naming the sources and outputs; see `lookout live`).
+        #[arg(long, conflicts_with_all = ["replay", "scenario", "record"])]
+        live: Option<PathBuf>,
     },
     /// Simulate a scenario headless and record it, with ground truth, into a voyage database.
     Sim {
@@ -243,8 +246,10 @@ fn main() {
         replay: None,
         voyage: None,
         record: None,
+        live: None,
     }) {
         Verb::Gui { replay: Some(db), voyage, .. } => lookout::ui::run_replay(&db, voyage),
+        Verb::Gui { live: Some(cfg), .. } => lookout::ui::run_live(&cfg),
         Verb::Gui {
             scenario,
             start_min,

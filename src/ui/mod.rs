@@ -106,6 +106,50 @@ pub fn run_recording(scenario: &Path, start_min: f64, history: Option<&Path>, re
     .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
 }
 
+/// A live session: the sources, the engine they feed and the NMEA output.
+pub struct LiveSession {
+    pub live: crate::live::Live,
+    pub engine: crate::core::engine::Engine,
+    pub output: crate::live::NmeaOutput,
+    /// The chart's plane has been put at own ship's first position.
+    placed: bool,
+}
+
+/// Opens the window on live sensors (`lookout gui --live L.toml`).
+pub fn run_live(config: &Path) -> anyhow::Result<()> {
+    let cfg = crate::live::LiveConfig::load(config)?;
+    let live = crate::live::Live::start(&cfg)?;
+    eprintln!("live: {}", live.names.join(", "));
+    let output = crate::live::NmeaOutput::open(&cfg.outputs)?;
+    let drill = Drill::new(Scenario::load(&crate::demo_scenario())?);
+    let options = eframe::NativeOptions {
+        renderer: eframe::Renderer::Wgpu,
+        viewport: egui::ViewportBuilder::default().with_inner_size([1280.0, 800.0]).with_title("Lookout — live"),
+        ..Default::default()
+    };
+    let session = LiveSession {
+        live,
+        engine: crate::core::engine::Engine::default(),
+        output,
+        placed: false,
+    };
+    eframe::run_native(
+        "Lookout",
+        options,
+        Box::new(move |cc| {
+            let mut app = LookoutApp::with_replay(cc, drill, None);
+            // no chart for a ship anywhere: drawn around own ship once it reports a position
+            app.geometry = chart_geometry(app.drill.scenario(), &app.plane, false);
+            app.scenario_geometry = false;
+            app.live = Some(session);
+            let range_m = RANGE_SCALES[app.range_idx].0 * NM_M;
+            app.engine_command(&Command::SetRadarRange { range_m });
+            Ok(Box::new(app))
+        }),
+    )
+    .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
+}
+
 /// Opens the window on a recorded voyage (`lookout gui --replay V.db`), paused at its start.
 pub fn run_replay(db: &Path, voyage: Option<i64>) -> anyhow::Result<()> {
     let replay = crate::core::replay::Replay::open(db, voyage)?;
@@ -209,6 +253,8 @@ pub struct LookoutApp {
     scenario_geometry: bool,
     /// Why the last replay action failed, shown in the transport bar.
     replay_error: Option<String>,
+    /// Live sensors (`gui --live`): their engine and NMEA output.
+    pub live: Option<LiveSession>,
     /// The session's recording (`gui --record`): every input event and command.
     pub recording: Option<crate::core::voyage::Recorder<'static>>,
     recording_error: Option<String>,
@@ -269,6 +315,7 @@ impl LookoutApp {
             replay_error: None,
             recording: None,
             recording_error: None,
+            live: None,
         };
         let range_m = RANGE_SCALES[app.range_idx].0 * NM_M;
         app.engine_command(&Command::SetRadarRange { range_m });
@@ -337,15 +384,20 @@ impl LookoutApp {
         });
     }
 
-    /// The engine shown: the replay's, or the drill's.
+    /// The engine shown: live, the replay's, or the drill's.
     pub fn engine(&self) -> &crate::core::engine::Engine {
-        match &self.replay {
-            Some(r) => r.engine(),
-            None => self.drill.engine(),
+        match (&self.live, &self.replay) {
+            (Some(l), _) => &l.engine,
+            (None, Some(r)) => r.engine(),
+            (None, None) => self.drill.engine(),
         }
     }
 
     fn engine_command(&mut self, c: &Command) {
+        if let Some(l) = self.live.as_mut() {
+            l.engine.command(c);
+            return;
+        }
         match self.replay.as_mut() {
             Some(r) => r.command(c),
             None => {
@@ -387,6 +439,22 @@ impl LookoutApp {
     }
 
     fn step_simulation(&mut self, frame_dt: f64) {
+        if let Some(l) = self.live.as_mut() {
+            // live: take what arrived (bounded per frame so drawing keeps up), send what is due
+            for ev in l.live.take(std::time::Duration::from_millis(0), 50_000) {
+                l.engine.handle(&ev);
+            }
+            l.output.send(&l.engine);
+            if !self.scenario_geometry && !l.placed {
+                if let Some(p) = l.engine.picture().own_ship.position {
+                    self.plane = crate::core::geo::LocalPlane::new(p);
+                    l.placed = true;
+                    self.follow = true;
+                }
+            }
+            self.achieved_speed = 1.0;
+            return;
+        }
         if self.paused {
             self.achieved_speed = 0.0;
             return;
@@ -777,9 +845,10 @@ impl LookoutApp {
                     _pad: [0.0; 2],
                     colour: pal.echo,
                 };
-                let engine = match &self.replay {
-                    Some(r) => r.engine(),
-                    None => self.drill.engine(),
+                let engine = match (&self.live, &self.replay) {
+                    (Some(l), _) => &l.engine,
+                    (None, Some(r)) => r.engine(),
+                    (None, None) => self.drill.engine(),
                 };
                 let cb = uploads.callback(engine.radar_image(), u, now);
                 painter.add(egui_wgpu::Callback::new_paint_callback(rect, cb));
