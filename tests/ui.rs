@@ -220,3 +220,36 @@ fn replay_transport_steps_the_real_capture() {
     h.state_mut().replay.as_mut().unwrap().seek(t.plus_seconds(-1.0)).unwrap();
     assert!(h.state().picture().input.spokes < pic.input.spokes);
 }
+
+/// Live: NMEA arriving over UDP is shown as it comes (position, heading, GNSS source).
+#[test]
+fn live_nmea_over_udp_reaches_the_display() {
+    use lookout::live::{Live, LiveConfig, NmeaOutput, Source};
+    let port = std::net::UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap();
+    let cfg = LiveConfig {
+        sources: vec![Source::Udp { bind: port }],
+        outputs: vec![],
+    };
+    let session = lookout::ui::LiveSession::new(Live::start(&cfg).unwrap(), NmeaOutput::open(&[]).unwrap());
+    let sc = Scenario::load(&crate::util::demo_scenario()).unwrap();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1100.0, 720.0))
+        .wgpu()
+        .build_eframe(move |cc| LookoutApp::with_live(cc, Drill::new(sc), session));
+    let tx = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    let line = |b: &str| format!("${b}*{:02X}\r\n", lookout::core::nmea::checksum(b));
+    for _ in 0..20 {
+        let t = chrono::Utc::now().format("%H%M%S.00").to_string();
+        tx.send_to(line(&format!("GPRMC,{t},A,5310.740,N,00516.061,E,6.0,308.0,111224,,,A")).as_bytes(), port)
+            .unwrap();
+        tx.send_to(line("HEHDT,296.0,T").as_bytes(), port).unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        h.run_steps(1);
+    }
+    h.run_steps(2);
+    let pic = h.state().picture();
+    assert!(pic.input.nmea_lines >= 30, "{:?}", pic.input);
+    h.get_by_label_contains(&fmt_lat(53.0 + 10.740 / 60.0));
+    h.get_by_label_contains("HDG 296.0°");
+    h.get_by_label_contains("POS GNSS");
+}

@@ -115,6 +115,30 @@ pub struct LiveSession {
     placed: bool,
 }
 
+impl LiveSession {
+    pub fn new(live: crate::live::Live, output: crate::live::NmeaOutput) -> Self {
+        LiveSession {
+            live,
+            engine: crate::core::engine::Engine::default(),
+            output,
+            placed: false,
+        }
+    }
+}
+
+impl LookoutApp {
+    /// The app on live sensors, with no chart.
+    pub fn with_live(cc: &eframe::CreationContext<'_>, drill: Drill, session: LiveSession) -> Self {
+        let mut app = LookoutApp::with_replay(cc, drill, None);
+        app.geometry = chart_geometry(app.drill.scenario(), &app.plane, false);
+        app.scenario_geometry = false;
+        app.live = Some(session);
+        let range_m = RANGE_SCALES[app.range_idx].0 * NM_M;
+        app.engine_command(&Command::SetRadarRange { range_m });
+        app
+    }
+}
+
 /// Opens the window on live sensors (`lookout gui --live L.toml`).
 pub fn run_live(config: &Path) -> anyhow::Result<()> {
     let cfg = crate::live::LiveConfig::load(config)?;
@@ -127,27 +151,10 @@ pub fn run_live(config: &Path) -> anyhow::Result<()> {
         viewport: egui::ViewportBuilder::default().with_inner_size([1280.0, 800.0]).with_title("Lookout — live"),
         ..Default::default()
     };
-    let session = LiveSession {
-        live,
-        engine: crate::core::engine::Engine::default(),
-        output,
-        placed: false,
-    };
-    eframe::run_native(
-        "Lookout",
-        options,
-        Box::new(move |cc| {
-            let mut app = LookoutApp::with_replay(cc, drill, None);
-            // no chart for a ship anywhere: drawn around own ship once it reports a position
-            app.geometry = chart_geometry(app.drill.scenario(), &app.plane, false);
-            app.scenario_geometry = false;
-            app.live = Some(session);
-            let range_m = RANGE_SCALES[app.range_idx].0 * NM_M;
-            app.engine_command(&Command::SetRadarRange { range_m });
-            Ok(Box::new(app))
-        }),
-    )
-    .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
+    let session = LiveSession::new(live, output);
+    // no chart for a ship anywhere: drawn around own ship once it reports a position
+    eframe::run_native("Lookout", options, Box::new(move |cc| Ok(Box::new(LookoutApp::with_live(cc, drill, session)))))
+        .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
 }
 
 /// Opens the window on a recorded voyage (`lookout gui --replay V.db`), paused at its start.
