@@ -33,39 +33,8 @@ fn held() -> isize {
     HELD.with(|h| h.get())
 }
 
-/// Six-bit armouring of a type 1 position report for `mmsi` near 53.2 N 5.3 E.
 fn type1(mmsi: u32, k: u32) -> String {
-    let mut bits: Vec<u8> = Vec::new();
-    let mut put = |v: i64, n: usize| {
-        for i in (0..n).rev() {
-            bits.push(((v >> i) & 1) as u8);
-        }
-    };
-    put(1, 6);
-    put(0, 2);
-    put(mmsi as i64, 30);
-    put(0, 4);
-    put(0, 8);
-    put(50 + (k % 50) as i64, 10);
-    put(0, 1);
-    put(((5.3 + (k % 100) as f64 * 1e-3) * 600_000.0) as i64, 28);
-    put((53.2 * 600_000.0) as i64, 27);
-    put(900, 12);
-    put(90, 9);
-    put(30, 6);
-    put(0, 2);
-    put(0, 3);
-    put(0, 1);
-    put(0, 19);
-    let payload: String = bits
-        .chunks(6)
-        .map(|c| {
-            let v = c.iter().fold(0u8, |a, b| a << 1 | b) << (6 - c.len());
-            (if v < 40 { v + 48 } else { v + 56 }) as char
-        })
-        .collect();
-    let body = format!("AIVDM,1,1,,A,{payload},0");
-    format!("!{body}*{:02X}", checksum(&body))
+    crate::util::ais_type1(mmsi, 53.2, 5.3 + (k % 100) as f64 * 1e-3, 5.0 + (k % 50) as f64 * 0.1, 90.0, 90)
 }
 
 fn sentence(body: String) -> String {

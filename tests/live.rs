@@ -13,6 +13,7 @@ fn sentence(body: &str) -> String {
 fn live_nmea_in_over_udp_tcp_and_serial_gives_osd_and_alf_out() {
     let dir = tempfile::tempdir().unwrap();
     let free_udp = UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap();
+    let free_450 = UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap();
     let tcp = TcpListener::bind("127.0.0.1:0").unwrap();
     let out = UdpSocket::bind("127.0.0.1:0").unwrap();
     out.set_read_timeout(Some(Duration::from_millis(300))).unwrap();
@@ -23,7 +24,7 @@ fn live_nmea_in_over_udp_tcp_and_serial_gives_osd_and_alf_out() {
     std::fs::write(
         &cfg,
         format!(
-            "[[source]]\nkind = \"udp\"\nbind = \"{free_udp}\"\n\n[[source]]\nkind = \"tcp\"\nconnect = \"{}\"\n\n[[source]]\nkind = \"serial\"\npath = \"{}\"\n\n[[output]]\nto = \"{}\"\nsentences = [\"OSD\", \"ALF\"]\n",
+            "[[source]]\nkind = \"udp\"\nbind = \"{free_udp}\"\n\n[[source]]\nkind = \"tcp\"\nconnect = \"{}\"\n\n[[source]]\nkind = \"serial\"\npath = \"{}\"\n\n[[source]]\nkind = \"iec61162-450\"\ngroup = \"{free_450}\"\n\n[[output]]\nto = \"{}\"\nsentences = [\"OSD\", \"ALF\"]\n",
             tcp.local_addr().unwrap(),
             serial.display(),
             out.local_addr().unwrap()
@@ -49,6 +50,11 @@ fn live_nmea_in_over_udp_tcp_and_serial_gives_osd_and_alf_out() {
         let rmc = sentence(&format!("GPRMC,{t},{status},5310.740,N,00516.061,E,6.0,308.0,{d},,,A"));
         gps.send_to(format!("{rmc}\r\n").as_bytes(), free_udp).unwrap();
         let _ = stream.write_all(format!("{}\r\n", sentence("HEHDT,296.0,T")).as_bytes());
+        // IEC 61162-450: UdPbC, then a TAG block naming the source, then the sentence
+        let tag = "s:VD0001";
+        let mut d = b"UdPbC\0".to_vec();
+        d.extend(format!("\\{tag}*{:02X}\\{}\r\n", checksum(tag), sentence("VDVBW,1.0,0.1,A,,,V")).as_bytes());
+        gps.send_to(&d, free_450).unwrap();
         k += 1;
         let mut buf = [0u8; 2048];
         let until = Instant::now() + Duration::from_millis(500);
@@ -73,7 +79,14 @@ fn live_nmea_in_over_udp_tcp_and_serial_gives_osd_and_alf_out() {
     for l in &got {
         assert!(sentence_address(l).is_ok(), "bad sentence out: {l}");
     }
-    assert!(stdout.contains("NMEA lines"), "{stdout}");
+    // every line of every source reached the engine: k fixes, k headings, k 450 datagrams, 1 serial line
+    let lines: u64 = stdout
+        .split("live: ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0);
+    assert_eq!(lines, 3 * k + 1, "{stdout}");
 }
 
 #[test]
@@ -88,4 +101,34 @@ fn a_bad_live_config_is_named() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("bad.toml") && err.contains("carrier-pigeon"), "{err}");
+}
+
+#[test]
+fn ttm_and_tll_go_out_for_each_tracked_target_once_a_second() {
+    use lookout::core::drill::Drill;
+    use lookout::core::sim::Scenario;
+    let mut drill = Drill::new(Scenario::load(&crate::util::demo_scenario()).unwrap());
+    drill.fast_forward(26.0 * 60.0);
+    drill.advance(30.0);
+    let mut out = lookout::live::NmeaOutput::open(&[]).unwrap();
+    let first = out.sentences(drill.engine());
+    let pic = drill.engine().picture();
+    let n = pic.targets.targets.len();
+    assert!(n > 0);
+    let ttm: Vec<&String> = first.iter().filter(|(k, _)| *k == "TTM").map(|(_, l)| l).collect();
+    let tll = first.iter().filter(|(k, _)| *k == "TLL").count();
+    assert_eq!((ttm.len(), tll), (n, n));
+    for (_, l) in &first {
+        assert!(sentence_address(l).is_ok() && l.len() <= 82, "{l}");
+    }
+    // TTM carries CPA (NM) and TCPA (min) of the track
+    let t = &pic.targets.targets[0].track;
+    let line = ttm.iter().find(|l| l.starts_with(&format!("$RATTM,{:02},", t.id % 100))).unwrap();
+    let f: Vec<&str> = line.split(',').collect();
+    assert!((f[8].parse::<f64>().unwrap() - t.cpa_m / 1852.0).abs() < 0.006, "{line}");
+    assert!((f[9].parse::<f64>().unwrap() - t.tcpa_s / 60.0).abs() < 0.06, "{line}");
+    assert!(
+        out.sentences(drill.engine()).iter().all(|(k, _)| *k == "ALF"),
+        "nothing more within the same second"
+    );
 }

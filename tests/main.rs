@@ -6,6 +6,7 @@
 //! - `route_land`: the shipped route and its corridor against the real coastline;
 //! - `layering`: `src/core` stays headless.
 
+mod ais;
 mod cli;
 mod fix;
 mod flood;

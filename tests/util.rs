@@ -24,3 +24,38 @@ pub fn broken_scenario(dir: &std::path::Path, from: &str, to: &str) -> PathBuf {
     std::fs::write(&p, text).unwrap();
     p
 }
+
+/// An AIS type 1 position report (class A) as a whole !AIVDM sentence.
+pub fn ais_type1(mmsi: u32, lat_deg: f64, lon_deg: f64, sog_kn: f64, cog_deg: f64, heading_deg: u32) -> String {
+    let mut bits: Vec<u8> = Vec::new();
+    let mut put = |v: i64, n: usize| {
+        for i in (0..n).rev() {
+            bits.push(((v >> i) & 1) as u8);
+        }
+    };
+    put(1, 6);
+    put(0, 2);
+    put(mmsi as i64, 30);
+    put(0, 4);
+    put(0, 8);
+    put((sog_kn * 10.0).round() as i64, 10);
+    put(1, 1);
+    put((lon_deg * 600_000.0).round() as i64, 28);
+    put((lat_deg * 600_000.0).round() as i64, 27);
+    put((cog_deg * 10.0).round() as i64, 12);
+    put(heading_deg as i64, 9);
+    put(30, 6);
+    put(0, 2);
+    put(0, 3);
+    put(0, 1);
+    put(0, 19);
+    let payload: String = bits
+        .chunks(6)
+        .map(|c| {
+            let v = c.iter().fold(0u8, |a, b| a << 1 | b) << (6 - c.len());
+            (if v < 40 { v + 48 } else { v + 56 }) as char
+        })
+        .collect();
+    let body = format!("AIVDM,1,1,,A,{payload},0");
+    format!("!{body}*{:02X}", lookout::core::nmea::checksum(&body))
+}

@@ -59,6 +59,10 @@ impl Drill {
     pub fn engine(&self) -> &Engine {
         &self.engine
     }
+    /// The engine, to give it an event the simulator does not make (tests, injected sensors).
+    pub fn engine_mut(&mut self) -> &mut Engine {
+        &mut self.engine
+    }
     pub fn sim(&self) -> &Sim {
         &self.sim
     }
