@@ -277,6 +277,30 @@ fn engine_radar_fix_after_jamming_is_confirmed_and_dead_reckons_on() {
     let truth = d.sim().truth().own.position;
     let proposal_error = (plane.to_local(position) - truth).norm_m();
     assert!(candidates >= 1 && jaccard > 0.2, "J {jaccard}");
+    // The overlay the display draws: the current window (blue) at the candidate position lies on
+    // the earlier voyage's echoes (yellow) at least as well as the match score says.
+    let im = d.engine().radar_fix_images().expect("overlay images while proposed");
+    assert_eq!(im.current_centre, position);
+    let rp = lookout::core::geo::LocalPlane::new(im.reference_centre);
+    let off = rp.to_local(im.current_centre);
+    let (ox, oy) = (
+        (im.reference.width as f64 / 2.0 + off.east_m / im.metres_per_px - im.current.width as f64 / 2.0).round() as isize,
+        (im.reference.height as f64 / 2.0 - off.north_m / im.metres_per_px - im.current.height as f64 / 2.0).round() as isize,
+    );
+    let (mut on, mut both) = (0u64, 0u64);
+    for y in 0..im.current.height {
+        for x in 0..im.current.width {
+            if im.current.get(x, y) {
+                on += 1;
+                let (rx, ry) = (x as isize + ox, y as isize + oy);
+                if rx >= 0 && ry >= 0 && (rx as usize) < im.reference.width && (ry as usize) < im.reference.height && im.reference.get(rx as usize, ry as usize)
+                {
+                    both += 1;
+                }
+            }
+        }
+    }
+    assert!(on > 0 && both as f64 / on as f64 >= 0.8 * jaccard, "overlay overlap {both}/{on}, J {jaccard}");
     d.command(&Command::ConfirmRadarFix);
     let pic = d.engine().picture();
     assert_eq!(pic.own_ship.source, PositionSource::RadarFix);

@@ -85,6 +85,23 @@ struct RadarFixState {
     first: Option<(crate::core::fix::image::BinaryImage, u64)>,
     since: UtcTime,
     proposal: Option<(RadarFixPicture, Vec<LatLon>, Vec<(f64, f64)>)>,
+    /// The matched window of the current picture and the reference frame (for the overlay).
+    images: Option<Arc<(crate::core::fix::image::BinaryImage, Arc<crate::core::fix::image::BinaryImage>)>>,
+}
+
+/// What the display overlays while a radar fix is proposed (DESIGN: the current picture blue,
+/// the earlier voyage's yellow, both transparent where there is no echo).
+#[derive(Debug, Clone, Copy)]
+pub struct RadarFixImages<'a> {
+    /// The current picture's window, north up, drawn centred on the candidate position.
+    pub current: &'a crate::core::fix::image::BinaryImage,
+    pub current_centre: LatLon,
+    /// The earlier voyage's frame, north up, at its own centre.
+    pub reference: &'a crate::core::fix::image::BinaryImage,
+    pub reference_centre: LatLon,
+    pub metres_per_px: f64,
+    /// Changes when either image or the candidate changes (for texture caching).
+    pub key: (i64, UtcTime, usize),
 }
 
 /// Own ship as the engine believes it to be.
@@ -395,6 +412,7 @@ impl Engine {
                     window_m: window.width as f64 * mpp,
                 };
                 state.proposal = Some((pic, positions, scores));
+                state.images = Some(Arc::new((window, image)));
             }
             Err(e) => {
                 self.refused = Some(format!("radar fix: {e}"));
@@ -421,6 +439,7 @@ impl Engine {
                     first: Some((first, self.input.spokes)),
                     since: now,
                     proposal: None,
+                    images: None,
                 });
                 self.refused = None;
             }
@@ -612,6 +631,35 @@ impl Engine {
     }
 
     /// Radar spokes taken so far.
+    /// The images of the radar fix being proposed, for the blue/yellow overlay.
+    pub fn radar_fix_images(&self) -> Option<RadarFixImages<'_>> {
+        let s = self.radar_fix.as_ref()?;
+        let images = s.images.as_ref()?;
+        let (
+            RadarFixPicture::Proposed {
+                position,
+                reference_centre,
+                reference_id,
+                captured_at,
+                index,
+                ..
+            },
+            _,
+            _,
+        ) = s.proposal.as_ref()?
+        else {
+            return None;
+        };
+        Some(RadarFixImages {
+            current: &images.0,
+            current_centre: *position,
+            reference: &images.1,
+            reference_centre: *reference_centre,
+            metres_per_px: self.radar_library.as_ref().map_or(crate::core::fix::FRAME_METRES_PER_PX, |l| l.metres_per_px()),
+            key: (*reference_id, *captured_at, *index),
+        })
+    }
+
     pub fn input_spokes(&self) -> u64 {
         self.input.spokes
     }

@@ -262,6 +262,9 @@ pub struct LookoutApp {
     replay_error: Option<String>,
     /// Live sensors (`gui --live`): their engine and NMEA output.
     pub live: Option<LiveSession>,
+    /// The radar-fix overlay's textures (current picture blue, earlier voyage's yellow), and
+    /// which proposal they show.
+    fix_textures: Option<((i64, crate::core::sensors::UtcTime, usize), egui::TextureHandle, egui::TextureHandle)>,
     /// The session's recording (`gui --record`): every input event and command.
     pub recording: Option<crate::core::voyage::Recorder<'static>>,
     recording_error: Option<String>,
@@ -323,6 +326,7 @@ impl LookoutApp {
             recording: None,
             recording_error: None,
             live: None,
+            fix_textures: None,
         };
         let range_m = RANGE_SCALES[app.range_idx].0 * NM_M;
         app.engine_command(&Command::SetRadarRange { range_m });
@@ -802,8 +806,55 @@ impl LookoutApp {
             }
         }
 
-        // the radar fix proposal: the window (blue) where the current picture matches the
-        // earlier voyage's frame, its centre (yellow), and the way back into the corridor
+        // the radar fix proposal: the earlier voyage's frame (yellow) and, over it, the current
+        // picture's window (blue) placed where the match puts it; transparent where no echo
+        let overlay = {
+            let engine = match (&self.live, &self.replay) {
+                (Some(l), _) => &l.engine,
+                (None, Some(r)) => r.engine(),
+                (None, None) => self.drill.engine(),
+            };
+            engine.radar_fix_images().map(|im| {
+                let fresh = self.fix_textures.as_ref().is_none_or(|(k, _, _)| *k != im.key);
+                let textures = fresh.then(|| {
+                    let ctx = ui.ctx();
+                    (
+                        ctx.load_texture(
+                            "radar-fix-reference",
+                            binary_to_colour(im.reference, Color32::from_rgba_unmultiplied(250, 235, 0, 210)),
+                            egui::TextureOptions::NEAREST,
+                        ),
+                        ctx.load_texture(
+                            "radar-fix-current",
+                            binary_to_colour(im.current, Color32::from_rgba_unmultiplied(0, 70, 255, 210)),
+                            egui::TextureOptions::NEAREST,
+                        ),
+                    )
+                });
+                (
+                    im.key,
+                    textures,
+                    (im.reference_centre, im.reference.width as f64 * im.metres_per_px),
+                    (im.current_centre, im.current.width as f64 * im.metres_per_px),
+                )
+            })
+        };
+        match overlay {
+            Some((key, textures, reference, current)) => {
+                if let Some((r, c)) = textures {
+                    self.fix_textures = Some((key, r, c));
+                }
+                if let Some((_, rt, ct)) = &self.fix_textures {
+                    let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
+                    for ((centre, side_m), tex) in [(reference, rt), (current, ct)] {
+                        let c = v.to_screen(plane.to_local(centre));
+                        let half = (side_m / 2.0 / v.metres_per_point) as f32;
+                        painter.image(tex.id(), Rect::from_center_size(c, vec2(2.0 * half, 2.0 * half)), uv, Color32::WHITE);
+                    }
+                }
+            }
+            None => self.fix_textures = None,
+        }
         if let Some(crate::core::engine::RadarFixPicture::Proposed { position, window_m, .. }) = &pic.radar_fix {
             let c = v.to_screen(plane.to_local(*position));
             let half = (window_m / 2.0 / v.metres_per_point) as f32;
@@ -960,6 +1011,23 @@ impl LookoutApp {
             FontId::proportional(10.0),
             pal.text,
         );
+    }
+}
+
+/// A binary radar image as a texture: `on` where there is an echo, transparent elsewhere.
+fn binary_to_colour(im: &crate::core::fix::image::BinaryImage, on: Color32) -> egui::ColorImage {
+    let mut px = vec![Color32::TRANSPARENT; im.width * im.height];
+    for y in 0..im.height {
+        for x in 0..im.width {
+            if im.get(x, y) {
+                px[y * im.width + x] = on;
+            }
+        }
+    }
+    egui::ColorImage {
+        size: [im.width, im.height],
+        pixels: px,
+        source_size: egui::vec2(im.width as f32, im.height as f32),
     }
 }
 
