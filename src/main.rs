@@ -4,8 +4,6 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use lookout::core::drill::Drill;
 use lookout::core::library::load_history;
-use lookout::core::nmea::{NmeaData, parse_line};
-use lookout::core::sensors::SensorEvent;
 use lookout::core::sim::Scenario;
 use lookout::core::voyage::VoyageDb;
 use std::path::{Path, PathBuf};
@@ -192,6 +190,20 @@ enum Verb {
         #[arg(long)]
         report: Option<PathBuf>,
     },
+    /// The trainer's drill debrief: time to alarm, time to a confirmed radar fix, each fix's error, the tracks plotted.
+    Debrief {
+        /// Voyage database of the drill (`lookout sim` or `gui --record`).
+        db: PathBuf,
+        /// Voyage id (default: the last voyage in the file).
+        #[arg(long)]
+        voyage: Option<i64>,
+        /// Markdown debrief to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// The true, GNSS, dead-reckoned and radar-fixed tracks as a PNG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
     /// Track plots (ATA): P.csv scan,time_s,range_m,bearing_deg[,amplitude]; O.csv time_s,x_m,y_m,hdg_deg.
     Track {
         #[arg(long)]
@@ -318,6 +330,7 @@ fn main() {
         Verb::Import { pcap, nmea, out, start, name } => import(pcap.as_deref(), nmea.as_deref(), &out, start.as_deref(), name),
         Verb::Replay { db, voyage, report } => replay(&db, voyage, report.as_deref()),
         Verb::Live { config, seconds, record } => live(&config, seconds, record.as_deref()),
+        Verb::Debrief { db, voyage, out, plot } => debrief(&db, voyage, &out, plot.as_deref()),
         Verb::Track { plots, own, out } => track(&plots, own.as_deref(), &out),
         Verb::Relpos {
             study: true,
@@ -359,7 +372,6 @@ fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf, history: Option<&Path>, 
     if let Some(h) = history {
         drill = drill.with_history(load_history(&VoyageDb::open_read_only(h)?)?);
     }
-    let mut alert_seq = 0;
     let sweep_s = 60.0 / drill.scenario().radar.rpm;
     // the first frame once a whole sweep is on the picture
     let mut frames = (frames_every_s > 0.0).then(|| lookout::core::fix::FrameRecorder::new(start.plus_seconds(sweep_s.ceil()), frames_every_s, sweep_s));
@@ -374,30 +386,8 @@ fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf, history: Option<&Path>, 
     let mut last_pct = u64::MAX;
     for s in 0..total_s {
         drill.advance_with(1.0, |ev, engine| {
-            if failure.is_some() {
-                return;
-            }
-            let mut r = rec.event(ev);
-            if let SensorEvent::Nmea { line, .. } = ev {
-                if let Ok(p) = parse_line(line) {
-                    if matches!(&p.data, NmeaData::Fix(f) if f.sentence == "RMC") {
-                        let pic = engine.picture();
-                        r = r.and_then(|_| rec.nav_sample(&pic));
-                        if let Some(m) = pic.monitor.as_ref().and_then(|m| m.last.as_ref().map(|l| (l, m.language))) {
-                            if Some(m.0.fix.time) == pic.time {
-                                r = r.and_then(|_| rec.monitor_step(m.0, m.1));
-                            }
-                        }
-                    }
-                }
-            }
-            if engine.alert_next_seq() > alert_seq {
-                let events = engine.alert_events_since(alert_seq);
-                alert_seq = engine.alert_next_seq();
-                r = r.and_then(|_| rec.alert_events(&events, engine.picture().own_ship.position));
-            }
-            if let Err(e) = r {
-                failure = Some(e);
+            if failure.is_none() {
+                failure = rec.event(ev).and_then(|_| rec.observe(ev, engine)).err();
             }
         });
         if let Some(e) = failure.take() {
@@ -623,6 +613,7 @@ fn live(config: &Path, seconds: Option<f64>, record: Option<&Path>) -> Result<()
             engine.handle(&ev);
             if let Some(r) = rec.as_mut() {
                 r.event(&ev)?;
+                r.observe(&ev, &engine)?;
             }
         }
         out.send(&engine);
@@ -664,7 +655,6 @@ fn replay(db: &Path, voyage: Option<i64>, report: Option<&Path>) -> Result<()> {
     // The run's monitor steps and alert changes go into a scratch database for the report.
     let mut scratch = VoyageDb::create(Path::new(":memory:"))?;
     let mut rec = scratch.start_voyage(&info.name, &format!("replay of {}", info.kind), None, first)?;
-    let mut alert_seq = 0;
     let mut failure = None;
     let mut firm_tracks = std::collections::BTreeSet::new();
     let total_s = last.seconds_since(first).max(1e-6);
@@ -673,24 +663,8 @@ fn replay(db: &Path, voyage: Option<i64>, report: Option<&Path>) -> Result<()> {
     while t <= last {
         t = t.plus_seconds(1.0);
         r.advance_observed(t, &mut |ev, engine| {
-            let mut res = Ok(());
-            if let SensorEvent::Nmea { line, .. } = ev {
-                if matches!(parse_line(line).map(|p| p.data), Ok(NmeaData::Fix(f)) if f.sentence == "RMC") {
-                    let pic = engine.picture();
-                    if let Some((step, lang)) = pic.monitor.as_ref().and_then(|m| m.last.as_ref().map(|l| (l, m.language))) {
-                        if Some(step.fix.time) == pic.time {
-                            res = rec.monitor_step(step, lang);
-                        }
-                    }
-                }
-            }
-            if engine.alert_next_seq() > alert_seq {
-                let events = engine.alert_events_since(alert_seq);
-                alert_seq = engine.alert_next_seq();
-                res = res.and_then(|_| rec.alert_events(&events, engine.picture().own_ship.position));
-            }
-            if let Err(e) = res {
-                failure.get_or_insert(e);
+            if failure.is_none() {
+                failure = rec.observe(ev, engine).err();
             }
         })?;
         for tg in &r.picture().targets.targets {
@@ -721,7 +695,7 @@ fn replay(db: &Path, voyage: Option<i64>, report: Option<&Path>) -> Result<()> {
         pic.input.spokes,
         pic.targets.scans,
         firm_tracks.len(),
-        alert_seq
+        scratch_alerts(&r)
     );
     println!("{summary}");
     if let Some(out) = report {
@@ -733,6 +707,30 @@ fn replay(db: &Path, voyage: Option<i64>, report: Option<&Path>) -> Result<()> {
         std::fs::write(out, text).with_context(|| format!("{}: cannot write", out.display()))?;
         eprintln!("report -> {}", out.display());
     }
+    Ok(())
+}
+
+/// Alert changes the replayed engine has made.
+fn scratch_alerts(r: &lookout::core::replay::Replay) -> u64 {
+    r.engine().alert_next_seq()
+}
+
+fn debrief(db: &Path, voyage: Option<i64>, out: &Path, plot: Option<&Path>) -> Result<()> {
+    let vdb = VoyageDb::open_read_only(db)?;
+    let id = match voyage {
+        Some(id) => id,
+        None => vdb
+            .voyages()?
+            .last()
+            .map(|v| v.id)
+            .ok_or_else(|| anyhow::anyhow!("{}: no voyages in this database", db.display()))?,
+    };
+    let d = lookout::core::debrief::debrief(&vdb, id)?;
+    std::fs::write(out, d.markdown()).with_context(|| format!("{}: cannot write", out.display()))?;
+    if let Some(p) = plot {
+        d.write_plot(p).map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    eprintln!("debrief of voyage {id} -> {}", out.display());
     Ok(())
 }
 

@@ -388,3 +388,71 @@ fn jamming_drill_radar_fix_within_50_m_in_95_percent_of_runs() {
     eprintln!("{within}/20 fixes within 50 m (10 m pixels)");
     assert!(within >= 19, "{within}/20 within 50 m");
 }
+
+/// The trainer's debrief of a recorded jamming drill: the alarm within 5 s of the fault, the
+/// navigator's radar fix within 50 m of the truth, the dead reckoning's error before it, and the
+/// tracks plotted.
+#[test]
+fn drill_debrief_gives_time_to_alarm_fix_errors_and_the_tracks() {
+    use lookout::core::sensors::Command;
+    use lookout::core::voyage::VoyageDb;
+    let dir = tempfile::tempdir().unwrap();
+    let (lib_path, _) = record_frames(dir.path(), "library", 6);
+    let library = std::sync::Arc::new(lookout::core::fix::RadarLibrary::load(&VoyageDb::open_read_only(&lib_path).unwrap()).unwrap());
+    // the drill's scenario: the demo with GNSS jammed from minute 2 for 10 minutes
+    let scenario = dir.path().join("drill.toml");
+    let mut text = std::fs::read_to_string(demo_scenario()).unwrap();
+    text = text.replace("seed = 2026", "seed = 55");
+    let assets = crate::util::root().join("assets");
+    text = text.replace("\"../", &format!("\"{}/", assets.display()));
+    text += "\n[[gnss_fault]]\nkind = \"jamming\"\nat_min = 2.0\nduration_min = 10.0\n";
+    std::fs::write(&scenario, text).unwrap();
+    let sc = Scenario::load(&scenario).unwrap();
+    let start = sc.start;
+    let mut d = Drill::new(sc).with_radar_library(library);
+    let file = dir.path().join("drill.db");
+    let mut db = VoyageDb::create(&file).unwrap();
+    let mut rec = db.start_voyage("jamming drill", "sim", Some(scenario.to_str().unwrap()), start).unwrap();
+    let run = |d: &mut Drill, rec: &mut lookout::core::voyage::Recorder, seconds: u32| {
+        for _ in 0..seconds {
+            d.advance_with(1.0, |ev, engine| {
+                rec.event(ev).unwrap();
+                rec.observe(ev, engine).unwrap();
+            });
+            for t in d.sim_mut().take_truth() {
+                rec.truth(&t).unwrap();
+            }
+        }
+    };
+    run(&mut d, &mut rec, 270);
+    for (c, then) in [(Command::StartRadarFix, 3), (Command::ConfirmRadarFix, 30)] {
+        d.command(&c);
+        rec.command(d.engine().time().unwrap(), &c).unwrap();
+        run(&mut d, &mut rec, then);
+    }
+    rec.finish().unwrap();
+    drop(db);
+
+    let db = VoyageDb::open_read_only(&file).unwrap();
+    let b = lookout::core::debrief::debrief(&db, 1).unwrap();
+    assert!(b.notes.is_empty(), "{:?}", b.notes);
+    let f = &b.faults[0];
+    assert_eq!(f.kind, "jamming");
+    let (alarm_at, text) = f.alarm.clone().expect("a GNSS alarm");
+    let delay = alarm_at.seconds_since(f.start);
+    assert!((0.0..=5.0).contains(&delay), "alarm {delay} s after the fault: {text}");
+    assert_eq!(b.fixes.len(), 1);
+    let fix = &b.fixes[0];
+    let (err, dr) = (fix.error_m.unwrap(), fix.dr_error_before_m.unwrap());
+    // (on the straight leg 2.5 min of dead reckoning is still good: both are small here)
+    assert!(err < 50.0 && dr > 0.0, "fix {err:.0} m, DR before {dr:.0} m");
+    assert!(fix.started.is_some());
+    let md = b.markdown();
+    assert!(md.contains("| jamming |") && md.contains("time to alarm") && md.contains("fix error"), "{md}");
+    let png = dir.path().join("debrief.png");
+    b.write_plot(&png).unwrap();
+    let img = image::open(&png).unwrap().to_rgb8();
+    // the radar-fixed track is drawn (blue), as is dead reckoning (orange)
+    assert!(img.pixels().any(|p| p.0 == [40, 90, 230]) && img.pixels().any(|p| p.0 == [230, 130, 0]));
+    eprintln!("{md}");
+}

@@ -631,6 +631,21 @@ impl Engine {
     }
 
     /// Radar spokes taken so far.
+    /// The time of the latest event taken.
+    pub fn time(&self) -> Option<UtcTime> {
+        self.time
+    }
+
+    /// The route monitor's latest step.
+    pub fn last_monitor_step(&self) -> Option<&StepResult> {
+        self.monitor_last.as_ref()
+    }
+
+    /// Own ship's position as the engine believes it.
+    pub fn own_position(&self) -> Option<LatLon> {
+        self.own.position
+    }
+
     /// The images of the radar fix being proposed, for the blue/yellow overlay.
     pub fn radar_fix_images(&self) -> Option<RadarFixImages<'_>> {
         let s = self.radar_fix.as_ref()?;

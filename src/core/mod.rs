@@ -15,6 +15,7 @@ pub mod ata;
 pub mod capture;
 pub mod chart;
 pub mod csvutil;
+pub mod debrief;
 pub mod drill;
 pub mod engine;
 pub mod fix;

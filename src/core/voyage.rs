@@ -401,6 +401,30 @@ impl VoyageDb {
         Ok(out)
     }
 
+    /// Own ship's recorded positions with their source (`GNSS`, `DR`, `RADAR FIX + DR`).
+    pub fn nav_track(&self, voyage_id: i64) -> Result<Vec<(UtcTime, LatLon, String)>, VoyageError> {
+        let mut st = self
+            .conn
+            .prepare("SELECT time_us, lat, lon, source FROM nav_samples WHERE voyage_id = ?1 AND lat IS NOT NULL AND lon IS NOT NULL ORDER BY time_us")
+            .map_err(self.err())?;
+        let rows = st
+            .query_map([voyage_id], |r| Ok((UtcTime(r.get(0)?), LatLon::new(r.get(1)?, r.get(2)?), r.get(3)?)))
+            .map_err(self.err())?;
+        rows.collect::<Result<_, _>>().map_err(self.err())
+    }
+
+    /// Own ship's true track (simulated voyages).
+    pub fn truth_track(&self, voyage_id: i64) -> Result<Vec<(UtcTime, LatLon)>, VoyageError> {
+        let mut st = self
+            .conn
+            .prepare("SELECT time_us, lat, lon FROM truth_own_ship WHERE voyage_id = ?1 ORDER BY time_us")
+            .map_err(self.err())?;
+        let rows = st
+            .query_map([voyage_id], |r| Ok((UtcTime(r.get(0)?), LatLon::new(r.get(1)?, r.get(2)?))))
+            .map_err(self.err())?;
+        rows.collect::<Result<_, _>>().map_err(self.err())
+    }
+
     /// The GNSS fixes of a voyage as the engine recorded them (time, position, COG, SOG).
     pub fn nav_fixes(&self, voyage_id: i64) -> Result<Vec<(UtcTime, LatLon, Option<f64>, Option<f64>)>, VoyageError> {
         let mut st = self
@@ -543,6 +567,7 @@ impl VoyageDb {
             last_time: started,
             record_spokes: false,
             spoke_storage: SpokeStorage::Lossless,
+            observed: Observed::default(),
             pending_spokes: Vec::new(),
             spokes_written: 0,
         })
@@ -581,6 +606,14 @@ pub struct AlertRow {
     pub position: Option<LatLon>,
 }
 
+/// What [`Recorder::observe`] has written so far.
+#[derive(Debug, Clone, Default)]
+struct Observed {
+    last_nav: Option<UtcTime>,
+    last_step: Option<UtcTime>,
+    alert_seq: u64,
+}
+
 /// Writes one voyage; commits once per second of voyage time.
 pub struct Recorder<'a> {
     db: &'a mut VoyageDb,
@@ -589,6 +622,7 @@ pub struct Recorder<'a> {
     last_time: UtcTime,
     record_spokes: bool,
     spoke_storage: SpokeStorage,
+    observed: Observed,
     pending_spokes: Vec<Spoke>,
     spokes_written: u64,
 }
@@ -778,6 +812,30 @@ impl Recorder<'_> {
             st.execute(params![self.voyage_id, time.0, line]).map_err(self.err())?;
         }
         self.tick(ev.time())
+    }
+
+    /// Records what the engine made of an event it has just taken: a navigation sample each
+    /// second of voyage time (whatever the position source, so dead reckoning and radar fixes are
+    /// kept too), each route-monitor step and every alert change. The recorder of `lookout sim`,
+    /// `lookout replay` and `gui --record` alike.
+    pub fn observe(&mut self, ev: &SensorEvent, engine: &crate::core::engine::Engine) -> Result<(), VoyageError> {
+        let t = ev.time();
+        if self.observed.last_nav.is_none_or(|l| t.seconds_since(l) >= 1.0) {
+            self.observed.last_nav = Some(t);
+            self.nav_sample(&engine.picture())?;
+        }
+        if let Some(step) = engine.last_monitor_step() {
+            if self.observed.last_step != Some(step.fix.time) {
+                self.observed.last_step = Some(step.fix.time);
+                self.monitor_step(step, engine.picture_language())?;
+            }
+        }
+        if engine.alert_next_seq() > self.observed.alert_seq {
+            let events = engine.alert_events_since(self.observed.alert_seq);
+            self.observed.alert_seq = engine.alert_next_seq();
+            self.alert_events(&events, engine.own_position())?;
+        }
+        Ok(())
     }
 
     /// Records a navigator's command at `time` (the engine's time when it was given).

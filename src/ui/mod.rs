@@ -487,11 +487,17 @@ impl LookoutApp {
             }
         } else if let Some(rec) = self.recording.as_mut() {
             let mut failed = None;
-            self.drill.advance_with(dt, |ev, _| {
+            self.drill.advance_with(dt, |ev, engine| {
                 if failed.is_none() {
-                    failed = rec.event(ev).err();
+                    failed = rec.event(ev).and_then(|_| rec.observe(ev, engine)).err();
                 }
             });
+            // the trainer's debrief compares with the truth
+            for t in self.drill.sim_mut().take_truth() {
+                if failed.is_none() {
+                    failed = rec.truth(&t).err();
+                }
+            }
             if let Some(e) = failed {
                 self.recording_error = Some(format!("recording stopped: {e}"));
                 self.recording = None;

@@ -1,0 +1,281 @@
+//! The trainer's drill debrief (seed 000 Ph2, issue: GNSS failure drills): from a recorded drill
+//! (`lookout sim`, `gui --record`) — when each GNSS fault began, how long until the alarm, how
+//! long until the navigator confirmed a radar fix, how far each fix and the dead reckoning before
+//! it were from the truth — and a plot of the true, GNSS, dead-reckoned and radar-fixed tracks.
+//!
+//! Faults come from the drill's scenario file (as recorded with the voyage); alarms from the
+//! recorded alert changes; fixes from the recorded commands and navigation samples; the truth
+//! from the simulator's ground truth. Nothing here runs the engine again.
+
+use crate::core::geo::{LatLon, LocalPlane, distance_m};
+use crate::core::sensors::{Command, UtcTime};
+use crate::core::sim::Scenario;
+use crate::core::voyage::{VoyageDb, VoyageError, VoyageInfo};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// One GNSS fault of the drill and how the bridge met it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaultOutcome {
+    pub kind: String,
+    pub start: UtcTime,
+    pub end: UtcTime,
+    /// The first GNSS alert raised at or after the fault began.
+    pub alarm: Option<(UtcTime, String)>,
+}
+
+/// One confirmed radar fix.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FixOutcome {
+    pub started: Option<UtcTime>,
+    pub confirmed: UtcTime,
+    /// The fixed position's distance from the truth.
+    pub error_m: Option<f64>,
+    /// The dead-reckoned position's distance from the truth just before.
+    pub dr_error_before_m: Option<f64>,
+}
+
+/// Everything the debrief says.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Debrief {
+    pub voyage: VoyageInfo,
+    pub faults: Vec<FaultOutcome>,
+    pub fixes: Vec<FixOutcome>,
+    /// Largest distance of a dead-reckoned position from the truth.
+    pub dr_error_max_m: Option<f64>,
+    pub track: Vec<(UtcTime, LatLon, String)>,
+    pub truth: Vec<(UtcTime, LatLon)>,
+    pub notes: Vec<String>,
+}
+
+fn truth_at(truth: &[(UtcTime, LatLon)], t: UtcTime) -> Option<LatLon> {
+    let i = truth.partition_point(|(tt, _)| *tt < t);
+    let after = truth.get(i);
+    let before = i.checked_sub(1).and_then(|j| truth.get(j));
+    match (before, after) {
+        (Some(a), Some(b)) if b.0 > a.0 && b.0.seconds_since(a.0) <= 10.0 => {
+            let k = t.seconds_since(a.0) / b.0.seconds_since(a.0);
+            Some(LatLon::new(
+                a.1.lat_deg + (b.1.lat_deg - a.1.lat_deg) * k,
+                a.1.lon_deg + (b.1.lon_deg - a.1.lon_deg) * k,
+            ))
+        }
+        // no truth either side close by: the nearest sample within 5 s
+        _ => [before, after]
+            .into_iter()
+            .flatten()
+            .min_by(|p, q| t.seconds_since(p.0).abs().total_cmp(&t.seconds_since(q.0).abs()))
+            .filter(|p| t.seconds_since(p.0).abs() <= 5.0)
+            .map(|p| p.1),
+    }
+}
+
+/// The debrief of voyage `voyage_id`.
+pub fn debrief(db: &VoyageDb, voyage_id: i64) -> Result<Debrief, VoyageError> {
+    let voyage = db.voyage(voyage_id)?;
+    let mut notes = Vec::new();
+    let truth = db.truth_track(voyage_id)?;
+    if truth.is_empty() {
+        notes.push("no ground truth in this voyage (not a simulated drill): errors cannot be given".into());
+    }
+    let track = db.nav_track(voyage_id)?;
+    let alerts = db.alert_events(voyage_id)?;
+    let commands = db.commands(voyage_id)?;
+    let mut faults = Vec::new();
+    match db.scenario_of(voyage_id)? {
+        Some(path) => match Scenario::load(Path::new(&path)) {
+            Ok(sc) => {
+                for f in &sc.gnss_faults {
+                    let start = sc.start.plus_seconds(f.at_min * 60.0);
+                    let end = start.plus_seconds(f.duration_min * 60.0);
+                    let alarm = alerts
+                        .iter()
+                        .filter(|a| a.key.starts_with("gnss") && a.what == "raised" && a.time >= start)
+                        .min_by_key(|a| a.time)
+                        .map(|a| (a.time, a.text.clone()));
+                    faults.push(FaultOutcome {
+                        kind: f.kind.clone(),
+                        start,
+                        end,
+                        alarm,
+                    });
+                }
+            }
+            Err(e) => notes.push(format!("the drill's scenario could not be read ({e}): fault times unknown")),
+        },
+        None => notes.push("no scenario recorded with the voyage: fault times unknown".into()),
+    }
+    let mut fixes = Vec::new();
+    let mut started = None;
+    for (t, c) in &commands {
+        match c {
+            Command::StartRadarFix => started = Some(*t),
+            Command::ConfirmRadarFix => {
+                let fixed = track.iter().find(|(tt, _, s)| *tt >= *t && s.starts_with("RADAR FIX"));
+                let dr = track.iter().rev().find(|(tt, _, s)| *tt <= *t && s == "DR");
+                let err = |p: Option<&(UtcTime, LatLon, String)>| p.and_then(|(tt, p, _)| truth_at(&truth, *tt).map(|q| distance_m(*p, q)));
+                fixes.push(FixOutcome {
+                    started: started.take(),
+                    confirmed: *t,
+                    error_m: err(fixed),
+                    dr_error_before_m: err(dr),
+                });
+            }
+            Command::CancelRadarFix => started = None,
+            _ => {}
+        }
+    }
+    let dr_error_max_m = track
+        .iter()
+        .filter(|(_, _, s)| s == "DR")
+        .filter_map(|(t, p, _)| truth_at(&truth, *t).map(|q| distance_m(*p, q)))
+        .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.max(d))));
+    Ok(Debrief {
+        voyage,
+        faults,
+        fixes,
+        dr_error_max_m,
+        track,
+        truth,
+        notes,
+    })
+}
+
+impl Debrief {
+    /// The debrief as Markdown.
+    pub fn markdown(&self) -> String {
+        let mut md = String::new();
+        let v = &self.voyage;
+        let _ = writeln!(md, "# Drill debrief: {}\n", v.name);
+        let _ = writeln!(md, "Voyage {} ({}), from {}.\n", v.id, v.kind, v.started.iso());
+        let _ = writeln!(md, "## GNSS faults and alarms\n");
+        if self.faults.is_empty() {
+            let _ = writeln!(md, "No GNSS fault in the drill.\n");
+        } else {
+            let _ = writeln!(md, "| fault | began | ended | alarm | time to alarm |\n|---|---|---|---|---|");
+            for f in &self.faults {
+                let (alarm, delay) = match &f.alarm {
+                    Some((t, text)) => (text.clone(), format!("{:.1} s", t.seconds_since(f.start))),
+                    None => ("none".into(), "—".into()),
+                };
+                let _ = writeln!(md, "| {} | {} | {} | {alarm} | {delay} |", f.kind, f.start.iso(), f.end.iso());
+            }
+            md.push('\n');
+        }
+        let _ = writeln!(md, "## Radar fixes\n");
+        if self.fixes.is_empty() {
+            let _ = writeln!(md, "No radar fix was confirmed.\n");
+        } else {
+            let alarm = self.faults.iter().filter_map(|f| f.alarm.as_ref().map(|a| a.0)).min();
+            let _ = writeln!(
+                md,
+                "| confirmed | after the alarm | matching took | fix error | DR error just before |\n|---|---|---|---|---|"
+            );
+            let m = |v: Option<f64>| v.map(|x| format!("{x:.0} m")).unwrap_or_else(|| "—".into());
+            for f in &self.fixes {
+                let after = alarm
+                    .map(|a| format!("{:.1} min", f.confirmed.seconds_since(a) / 60.0))
+                    .unwrap_or_else(|| "—".into());
+                let took = f
+                    .started
+                    .map(|s| format!("{:.1} s", f.confirmed.seconds_since(s)))
+                    .unwrap_or_else(|| "—".into());
+                let _ = writeln!(
+                    md,
+                    "| {} | {after} | {took} | {} | {} |",
+                    f.confirmed.iso(),
+                    m(f.error_m),
+                    m(f.dr_error_before_m)
+                );
+            }
+            md.push('\n');
+        }
+        if let Some(d) = self.dr_error_max_m {
+            let _ = writeln!(md, "Largest dead-reckoning error: {d:.0} m.\n");
+        }
+        for n in &self.notes {
+            let _ = writeln!(md, "Note: {n}.\n");
+        }
+        md
+    }
+
+    /// The true, GNSS, dead-reckoned and radar-fixed tracks as a PNG.
+    pub fn write_plot(&self, path: &Path) -> Result<(), String> {
+        use plotters::prelude::*;
+        static FONT: &[u8] = include_bytes!("../../assets/fonts/Hack-Regular.ttf");
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+        let origin = self
+            .truth
+            .first()
+            .map(|t| t.1)
+            .or(self.track.first().map(|t| t.1))
+            .ok_or("nothing to plot: no positions recorded")?;
+        let plane = LocalPlane::new(origin);
+        let xy = |p: LatLon| {
+            let e = plane.to_local(p);
+            (e.east_m, e.north_m)
+        };
+        let all: Vec<(f64, f64)> = self.truth.iter().map(|t| xy(t.1)).chain(self.track.iter().map(|t| xy(t.1))).collect();
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for (x, y) in &all {
+            (x0, x1, y0, y1) = (x0.min(*x), x1.max(*x), y0.min(*y), y1.max(*y));
+        }
+        let pad = ((x1 - x0).max(y1 - y0) * 0.05).max(100.0);
+        let (w, h) = (1000u32, 800u32);
+        let mut rgb = vec![0u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| e.to_string())?;
+            let mut chart = ChartBuilder::on(&root)
+                .caption(format!("Drill debrief: {}", self.voyage.name), ("sans-serif", 20))
+                .margin(16)
+                .x_label_area_size(40)
+                .y_label_area_size(70)
+                .build_cartesian_2d(x0 - pad..x1 + pad, y0 - pad..y1 + pad)
+                .map_err(|e| e.to_string())?;
+            chart
+                .configure_mesh()
+                .x_desc("east (m)")
+                .y_desc("north (m)")
+                .label_style(("sans-serif", 13))
+                .draw()
+                .map_err(|e| e.to_string())?;
+            let truth: Vec<(f64, f64)> = self.truth.iter().map(|t| xy(t.1)).collect();
+            chart
+                .draw_series(LineSeries::new(truth, BLACK.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label("true track")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(2)));
+            for (source, colour) in [
+                ("GNSS", RGBColor(40, 160, 60)),
+                ("DR", RGBColor(230, 130, 0)),
+                ("RADAR FIX + DR", RGBColor(40, 90, 230)),
+            ] {
+                let pts: Vec<(f64, f64)> = self.track.iter().filter(|t| t.2 == source).map(|t| xy(t.1)).collect();
+                chart
+                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 2, colour.filled())))
+                    .map_err(|e| e.to_string())?
+                    .label(if source == "DR" { "dead reckoning" } else { source })
+                    .legend(move |(x, y)| Circle::new((x + 12, y), 4, colour.filled()));
+            }
+            for f in &self.fixes {
+                if let Some((_, p, _)) = self.track.iter().find(|(t, _, s)| *t >= f.confirmed && s.starts_with("RADAR FIX")) {
+                    chart
+                        .draw_series(std::iter::once(Cross::new(xy(*p), 8, RGBColor(40, 90, 230).stroke_width(3))))
+                        .map_err(|e| e.to_string())?;
+                }
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.9))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 14))
+                .draw()
+                .map_err(|e| e.to_string())?;
+            root.present().map_err(|e| e.to_string())?;
+        }
+        let img = image::RgbImage::from_raw(w, h, rgb).ok_or("plot buffer has the wrong size")?;
+        img.save(path).map_err(|e| format!("{}: {e}", path.display()))
+    }
+}
