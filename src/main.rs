@@ -49,6 +49,9 @@ enum Verb {
         /// Record every input and command of the session into this voyage database.
         #[arg(long, conflicts_with = "replay")]
         record: Option<PathBuf>,
+        /// Open the instructor's window too: GNSS faults injected into the drill, out of the trainee's view.
+        #[arg(long, conflicts_with_all = ["replay", "live"])]
+        instructor: bool,
         /// Live sensors instead (a config file naming the sources and outputs; see `lookout live`).
         #[arg(long, conflicts_with_all = ["replay", "scenario", "record"])]
         live: Option<PathBuf>,
@@ -259,6 +262,7 @@ fn main() {
         voyage: None,
         record: None,
         live: None,
+        instructor: false,
     }) {
         Verb::Gui { replay: Some(db), voyage, .. } => lookout::ui::run_replay(&db, voyage),
         Verb::Gui { live: Some(cfg), .. } => lookout::ui::run_live(&cfg),
@@ -267,12 +271,14 @@ fn main() {
             start_min,
             history,
             record,
+            instructor,
             ..
         } => lookout::ui::run_recording(
             &scenario.unwrap_or_else(lookout::demo_scenario),
             start_min,
             history.as_deref(),
             record.as_deref(),
+            instructor,
         ),
         Verb::Sim {
             scenario,

@@ -253,3 +253,26 @@ fn live_nmea_over_udp_reaches_the_display() {
     h.get_by_label_contains("HDG 296.0°");
     h.get_by_label_contains("POS GNSS");
 }
+
+/// The instructor's window (embedded here, where the test backend has one window): jamming
+/// injected from it reaches the trainee's display as the GNSS alarm and dead reckoning.
+#[test]
+fn instructor_injects_jamming_and_the_trainee_sees_the_alarm() {
+    let mut h = harness(0.5);
+    h.state_mut().instructor = true;
+    h.run_steps(8);
+    assert_eq!(h.state().picture().own_ship.source, lookout::core::engine::PositionSource::Gnss);
+    h.get_by_label("Jam GNSS (10 min)").click();
+    h.run_steps(16);
+    let pic = h.state().picture();
+    assert_eq!(pic.own_ship.source, lookout::core::engine::PositionSource::DeadReckoning);
+    assert!(pic.alerts.iter().any(|a| a.key.starts_with("gnss")), "{:?}", pic.alerts);
+    h.get_by_label_contains("jamming from T+");
+    h.get_by_label("End all faults").click();
+    h.run_steps(16);
+    assert_eq!(
+        h.state().picture().own_ship.source,
+        lookout::core::engine::PositionSource::Gnss,
+        "GNSS trusted again once it agrees with DR"
+    );
+}

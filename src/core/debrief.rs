@@ -101,10 +101,25 @@ pub fn debrief(db: &VoyageDb, voyage_id: i64) -> Result<Debrief, VoyageError> {
                     });
                 }
             }
-            Err(e) => notes.push(format!("the drill's scenario could not be read ({e}): fault times unknown")),
+            Err(e) => notes.push(format!("the drill's scenario could not be read ({e}): its fault times are unknown")),
         },
-        None => notes.push("no scenario recorded with the voyage: fault times unknown".into()),
+        None => notes.push("no scenario recorded with the voyage: its planned fault times are unknown".into()),
     }
+    // faults the instructor injected during the drill
+    for (t, f) in db.injected_faults(voyage_id)? {
+        let alarm = alerts
+            .iter()
+            .filter(|a| a.key.starts_with("gnss") && a.what == "raised" && a.time >= t)
+            .min_by_key(|a| a.time)
+            .map(|a| (a.time, a.text.clone()));
+        faults.push(FaultOutcome {
+            kind: format!("{} (injected)", f.kind),
+            start: t,
+            end: t.plus_seconds(f.duration_min * 60.0),
+            alarm,
+        });
+    }
+    faults.sort_by_key(|f| f.start);
     let mut fixes = Vec::new();
     let mut started = None;
     for (t, c) in &commands {

@@ -100,6 +100,16 @@ impl Drill {
         self.advance(sweep_s.min(seconds));
     }
 
+    /// The instructor injects a GNSS fault now; returns it as it was set (with its start).
+    pub fn inject_gnss_fault(&mut self, fault: crate::core::sim::GnssFaultSpec) -> crate::core::sim::GnssFaultSpec {
+        self.sim.inject_gnss_fault(fault)
+    }
+
+    /// The instructor ends every GNSS fault now.
+    pub fn end_gnss_faults(&mut self) {
+        self.sim.end_gnss_faults();
+    }
+
     pub fn command(&mut self, c: &Command) {
         if let Command::SetRadarRange { range_m } = c {
             self.sim.set_radar_range(*range_m);

@@ -10,6 +10,7 @@
 //! - `radar_spokes` — radar spokes as received, in batches of up to [`SPOKES_PER_BATCH`]
 //!   (a Navico frame), deflate-compressed; samples that are all 4-bit values (Navico) are stored
 //!   packed two per byte, others at 8 bits, so decoding gives back exactly what was recorded;
+//! - `injected_faults` — GNSS faults the instructor injected during a drill (for the debrief);
 //! - `commands` — the navigator's commands (acquire, acknowledge, radar fix …) with their time,
 //!   as JSON, so a replay does what the navigator did;
 //! - `truth_own_ship`, `truth_targets` — ground truth of simulated voyages;
@@ -131,6 +132,11 @@ CREATE TABLE IF NOT EXISTS radar_spokes (
     batch_deflate BLOB NOT NULL
 );
 CREATE INDEX IF NOT EXISTS radar_spokes_time ON radar_spokes(voyage_id, time_us);
+CREATE TABLE IF NOT EXISTS injected_faults (
+    voyage_id INTEGER NOT NULL REFERENCES voyages(id),
+    time_us INTEGER NOT NULL,
+    fault_json TEXT NOT NULL
+);
 CREATE TABLE IF NOT EXISTS commands (
     voyage_id INTEGER NOT NULL REFERENCES voyages(id),
     time_us INTEGER NOT NULL,
@@ -266,6 +272,27 @@ impl VoyageDb {
                 why: format!("commands row {rowid}: '{json}' is not a command: {e}"),
             })?;
             out.push((UtcTime(t), c));
+        }
+        Ok(out)
+    }
+
+    /// GNSS faults the instructor injected, with the scenario's fault description (JSON).
+    pub fn injected_faults(&self, voyage_id: i64) -> Result<Vec<(UtcTime, crate::core::sim::GnssFaultSpec)>, VoyageError> {
+        let mut st = self
+            .conn
+            .prepare("SELECT time_us, fault_json FROM injected_faults WHERE voyage_id = ?1 ORDER BY time_us")
+            .map_err(self.err())?;
+        let rows = st
+            .query_map([voyage_id], |r| Ok((r.get::<_, i64>(0)?, r.get::<_, String>(1)?)))
+            .map_err(self.err())?;
+        let mut out = Vec::new();
+        for r in rows {
+            let (t, json) = r.map_err(self.err())?;
+            let f = serde_json::from_str(&json).map_err(|e| VoyageError::NotAVoyageDb {
+                file: self.file.clone(),
+                why: format!("injected fault '{json}': {e}"),
+            })?;
+            out.push((UtcTime(t), f));
         }
         Ok(out)
     }
@@ -836,6 +863,19 @@ impl Recorder<'_> {
             self.alert_events(&events, engine.own_position())?;
         }
         Ok(())
+    }
+
+    /// Records a GNSS fault the instructor injected at `time`.
+    pub fn injected_fault(&mut self, time: UtcTime, f: &crate::core::sim::GnssFaultSpec) -> Result<(), VoyageError> {
+        let json = serde_json::to_string(f).unwrap_or_default();
+        self.db
+            .conn
+            .execute(
+                "INSERT INTO injected_faults(voyage_id, time_us, fault_json) VALUES (?1, ?2, ?3)",
+                params![self.voyage_id, time.0, json],
+            )
+            .map_err(self.err())?;
+        self.tick(time)
     }
 
     /// Records a navigator's command at `time` (the engine's time when it was given).

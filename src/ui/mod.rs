@@ -34,11 +34,11 @@ pub const VECTOR_MIN: f64 = 6.0;
 
 /// Opens the window on a scenario.
 pub fn run(scenario: &Path, start_min: f64, history: Option<&Path>) -> anyhow::Result<()> {
-    run_recording(scenario, start_min, history, None)
+    run_recording(scenario, start_min, history, None, false)
 }
 
 /// [`run`], recording every input and command of the session into `record` (a voyage database).
-pub fn run_recording(scenario: &Path, start_min: f64, history: Option<&Path>, record: Option<&Path>) -> anyhow::Result<()> {
+pub fn run_recording(scenario: &Path, start_min: f64, history: Option<&Path>, record: Option<&Path>, instructor: bool) -> anyhow::Result<()> {
     let sc = Scenario::load(scenario)?;
     let scenario_name = scenario.display().to_string();
     let (library, radar_library) = match history {
@@ -100,6 +100,7 @@ pub fn run_recording(scenario: &Path, start_min: f64, history: Option<&Path>, re
         Box::new(move |cc| {
             let mut app = LookoutApp::new(cc, drill);
             app.recording = recording;
+            app.instructor = instructor;
             Ok(Box::new(app))
         }),
     )
@@ -225,6 +226,10 @@ enum UiCommand {
     Seek(crate::core::sensors::UtcTime),
     /// Replay: choose a voyage database with a file dialog.
     OpenVoyage,
+    /// Instructor: inject a GNSS fault into the drill now.
+    InjectFault(crate::core::sim::GnssFaultSpec),
+    /// Instructor: end every GNSS fault now.
+    EndFaults,
 }
 
 struct ChartGeometry {
@@ -262,6 +267,11 @@ pub struct LookoutApp {
     replay_error: Option<String>,
     /// Live sensors (`gui --live`): their engine and NMEA output.
     pub live: Option<LiveSession>,
+    /// The instructor's window (`gui --instructor`): GNSS faults injected into the drill, in a
+    /// window of its own so the trainee's display never shows them.
+    pub instructor: bool,
+    /// Faults injected so far (for the instructor's window).
+    pub injected: Vec<crate::core::sim::GnssFaultSpec>,
     /// The radar-fix overlay's textures (current picture blue, earlier voyage's yellow), and
     /// which proposal they show.
     fix_textures: Option<((i64, crate::core::sensors::UtcTime, usize), egui::TextureHandle, egui::TextureHandle)>,
@@ -327,6 +337,8 @@ impl LookoutApp {
             recording_error: None,
             live: None,
             fix_textures: None,
+            instructor: false,
+            injected: Vec::new(),
         };
         let range_m = RANGE_SCALES[app.range_idx].0 * NM_M;
         app.engine_command(&Command::SetRadarRange { range_m });
@@ -360,6 +372,61 @@ impl LookoutApp {
                 self.engine_command(&Command::SetRadarRange { range_m });
             }
             Err(e) => self.replay_error = Some(e.to_string()),
+        }
+    }
+
+    /// The instructor's controls: GNSS faults as the trainer's drills need them.
+    fn instructor_ui(&self, ui: &mut egui::Ui, cmds: &mut Vec<UiCommand>) {
+        use crate::core::sim::GnssFaultSpec;
+        let fault = |kind: &str| GnssFaultSpec {
+            kind: kind.into(),
+            at_min: 0.0,
+            duration_min: 10.0,
+            east_m: 0.0,
+            north_m: 0.0,
+            rate_kn: 0.0,
+            towards_deg: 0.0,
+            delay_s: 0.0,
+        };
+        ui.heading("Instructor");
+        ui.label(format!(
+            "Drill T+{:.1} min. The trainee's display does not show this window.",
+            self.drill.elapsed_s() / 60.0
+        ));
+        if ui.button("Jam GNSS (10 min)").clicked() {
+            cmds.push(UiCommand::InjectFault(fault("jamming")));
+        }
+        if ui.button("Spoof: jump 25 NM inland").clicked() {
+            // east, onto the Korean mainland, as the Black Sea 2017 positions moved inland
+            cmds.push(UiCommand::InjectFault(GnssFaultSpec {
+                east_m: 25.0 * NM_M,
+                ..fault("jump")
+            }));
+        }
+        if ui.button("Spoof: drift 0.2 kn to the north").clicked() {
+            cmds.push(UiCommand::InjectFault(GnssFaultSpec {
+                rate_kn: 0.2,
+                ..fault("drift")
+            }));
+        }
+        if ui.button("Meaconing (30 s delay)").clicked() {
+            cmds.push(UiCommand::InjectFault(GnssFaultSpec {
+                delay_s: 30.0,
+                ..fault("meaconing")
+            }));
+        }
+        if ui.button("End all faults").clicked() {
+            cmds.push(UiCommand::EndFaults);
+        }
+        ui.separator();
+        let now_min = self.drill.elapsed_s() / 60.0;
+        for f in &self.injected {
+            let left = f.at_min + f.duration_min - now_min;
+            let state = if left > 0.0 { format!("active, {left:.1} min left") } else { "ended".into() };
+            ui.label(format!("{} from T+{:.1} min: {state}", f.kind, f.at_min));
+        }
+        if self.recording.is_none() {
+            ui.label("Not recording: start with --record V.db for the debrief (lookout debrief).");
         }
     }
 
@@ -541,6 +608,25 @@ impl LookoutApp {
                     self.replay_do(|r| r.step_scan().map(|_| ()));
                 }
                 UiCommand::Seek(t) => self.replay_do(|r| r.seek(t)),
+                UiCommand::InjectFault(f) => {
+                    if self.replay.is_none() && self.live.is_none() {
+                        let set = self.drill.inject_gnss_fault(f);
+                        if let Some(rec) = self.recording.as_mut() {
+                            if let Err(e) = rec.injected_fault(self.drill.time(), &set) {
+                                self.recording_error = Some(format!("recording stopped: {e}"));
+                                self.recording = None;
+                            }
+                        }
+                        self.injected.push(set);
+                    }
+                }
+                UiCommand::EndFaults => {
+                    self.drill.end_gnss_faults();
+                    let now_min = self.drill.elapsed_s() / 60.0;
+                    for f in &mut self.injected {
+                        f.duration_min = f.duration_min.min((now_min - f.at_min).max(0.0));
+                    }
+                }
                 UiCommand::OpenVoyage => {
                     if let Some(path) = rfd::FileDialog::new().add_filter("Voyage database", &["db", "sqlite"]).pick_file() {
                         self.open_replay(&path);
@@ -1095,6 +1181,24 @@ impl eframe::App for LookoutApp {
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar_ui(ui, &pic));
         if self.replay.is_some() {
             egui::Panel::bottom("transport").show(ui, |ui| self.transport_ui(ui, &mut cmds));
+        }
+        if self.instructor && self.replay.is_none() && self.live.is_none() {
+            let mut inst = Vec::new();
+            ui.ctx().show_viewport_immediate(
+                egui::ViewportId::from_hash_of("instructor"),
+                egui::ViewportBuilder::default()
+                    .with_title("Lookout — instructor")
+                    .with_inner_size([380.0, 320.0]),
+                |ui, class| {
+                    if class == egui::ViewportClass::EmbeddedWindow {
+                        // a backend with one window (tests): shown as a window inside it
+                        egui::Window::new("Instructor window").show(ui.ctx(), |ui| self.instructor_ui(ui, &mut inst));
+                    } else {
+                        egui::CentralPanel::default().show(ui, |ui| self.instructor_ui(ui, &mut inst));
+                    }
+                },
+            );
+            cmds.extend(inst);
         }
         let flash_on = (ui.input(|i| i.time) * 2.0) as i64 % 2 == 0 || self.fixed_step_s.is_some();
         let mut engine_cmds = Vec::new();

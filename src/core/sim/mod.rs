@@ -198,6 +198,23 @@ impl Sim {
         sim
     }
 
+    /// The trainer injects a GNSS fault now (the instructor panel); `fault.at_min` is ignored.
+    pub fn inject_gnss_fault(&mut self, mut fault: crate::core::sim::GnssFaultSpec) -> crate::core::sim::GnssFaultSpec {
+        fault.at_min = self.tick_time.seconds_since(self.sc.start) / 60.0;
+        self.sc.gnss_faults.push(fault.clone());
+        fault
+    }
+
+    /// Ends every GNSS fault now.
+    pub fn end_gnss_faults(&mut self) {
+        let now_min = self.tick_time.seconds_since(self.sc.start) / 60.0;
+        for f in &mut self.sc.gnss_faults {
+            if f.at_min + f.duration_min > now_min {
+                f.duration_min = (now_min - f.at_min).max(0.0);
+            }
+        }
+    }
+
     pub fn scenario(&self) -> &Scenario {
         &self.sc
     }

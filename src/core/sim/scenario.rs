@@ -118,7 +118,7 @@ fn d_speed_factor() -> f64 {
 }
 
 /// A GNSS fault the trainer sets (seed 000 Ph2 drills; hidden from the trainee's display).
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, serde::Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct GnssFaultSpec {
     /// `jamming` (no fix), `jump` (the position moved by `east_m`/`north_m`), `drift` (walked
