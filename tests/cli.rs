@@ -20,7 +20,7 @@ fn help_lists_only_the_verbs_that_work() {
         out.contains("gui") && out.contains("sim") && out.contains("relpos") && out.contains("track") && out.contains("monitor"),
         "{out}"
     );
-    for verb in ["match", "import", "replay", "report", "library", "live"] {
+    for verb in ["match", "import", "replay", "report", "library", "live", "debrief"] {
         assert!(out.lines().any(|l| l.trim_start().starts_with(verb)), "{verb} missing:\n{out}");
     }
 }

@@ -257,6 +257,9 @@ impl VoyageDb {
 
     /// The navigator's recorded commands, in order.
     pub fn commands(&self, voyage_id: i64) -> Result<Vec<(UtcTime, Command)>, VoyageError> {
+        if !self.has_table("commands")? {
+            return Ok(Vec::new());
+        }
         let mut st = self
             .conn
             .prepare("SELECT rowid, time_us, command_json FROM commands WHERE voyage_id = ?1 ORDER BY time_us, rowid")
@@ -276,8 +279,20 @@ impl VoyageDb {
         Ok(out)
     }
 
+    /// Whether the file has this table (files from older versions lack the newer ones).
+    pub fn has_table(&self, name: &str) -> Result<bool, VoyageError> {
+        let n: i64 = self
+            .conn
+            .query_row("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name = ?1", [name], |r| r.get(0))
+            .map_err(self.err())?;
+        Ok(n > 0)
+    }
+
     /// GNSS faults the instructor injected, with the scenario's fault description (JSON).
     pub fn injected_faults(&self, voyage_id: i64) -> Result<Vec<(UtcTime, crate::core::sim::GnssFaultSpec)>, VoyageError> {
+        if !self.has_table("injected_faults")? {
+            return Ok(Vec::new());
+        }
         let mut st = self
             .conn
             .prepare("SELECT time_us, fault_json FROM injected_faults WHERE voyage_id = ?1 ORDER BY time_us")
@@ -317,6 +332,15 @@ impl VoyageDb {
 
     /// The first and last input event times of a voyage.
     pub fn input_span(&self, voyage_id: i64) -> Result<Option<(UtcTime, UtcTime)>, VoyageError> {
+        if !self.has_table("radar_spokes")? {
+            let (a, b): (Option<i64>, Option<i64>) = self
+                .conn
+                .query_row("SELECT MIN(time_us), MAX(time_us) FROM nmea_raw WHERE voyage_id = ?1", [voyage_id], |r| {
+                    Ok((r.get(0)?, r.get(1)?))
+                })
+                .map_err(self.err())?;
+            return Ok(a.zip(b).map(|(a, b)| (UtcTime(a), UtcTime(b))));
+        }
         let q = "SELECT (SELECT MIN(time_us) FROM nmea_raw WHERE voyage_id = ?1), (SELECT MAX(time_us) FROM nmea_raw WHERE voyage_id = ?1),
                         (SELECT MIN(time_us) FROM radar_spokes WHERE voyage_id = ?1), (SELECT MAX(time_us) FROM radar_spokes WHERE voyage_id = ?1)";
         let (nmea_first, nmea_last, batch_first, batch_last): (Option<i64>, Option<i64>, Option<i64>, Option<i64>) = self
@@ -355,7 +379,7 @@ impl VoyageDb {
             }
         }
         let lines = out.len();
-        {
+        if self.has_table("radar_spokes")? {
             // A batch spans well under BATCH_SPAN_S, so one starting that much earlier may reach in.
             let mut st = self
                 .conn
