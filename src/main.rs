@@ -723,14 +723,7 @@ fn scratch_alerts(r: &lookout::core::replay::Replay) -> u64 {
 
 fn debrief(db: &Path, voyage: Option<i64>, out: &Path, plot: Option<&Path>) -> Result<()> {
     let vdb = VoyageDb::open_read_only(db)?;
-    let id = match voyage {
-        Some(id) => id,
-        None => vdb
-            .voyages()?
-            .last()
-            .map(|v| v.id)
-            .ok_or_else(|| anyhow::anyhow!("{}: no voyages in this database", db.display()))?,
-    };
+    let id = vdb.voyage_or_last(voyage)?;
     let d = lookout::core::debrief::debrief(&vdb, id)?;
     std::fs::write(out, d.markdown()).with_context(|| format!("{}: cannot write", out.display()))?;
     if let Some(p) = plot {
@@ -748,14 +741,7 @@ fn progress_bar(what: &str, done: usize, total: usize) {
 
 fn report(db: &Path, voyage: Option<i64>, out: &Path, csv: Option<&Path>) -> Result<()> {
     let vdb = VoyageDb::open_read_only(db)?;
-    let voyages = vdb.voyages()?;
-    let id = match voyage {
-        Some(id) => id,
-        None => voyages
-            .last()
-            .map(|v| v.id)
-            .ok_or_else(|| anyhow::anyhow!("{}: no voyages in this database", db.display()))?,
-    };
+    let id = vdb.voyage_or_last(voyage)?;
     let (md, table) = lookout::core::monitor::report::voyage_report(&vdb, id)?;
     std::fs::write(out, md).with_context(|| format!("{}: cannot write", out.display()))?;
     if let Some(c) = csv {

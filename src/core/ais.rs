@@ -53,6 +53,16 @@ pub struct AisTarget {
     pub last_heard: UtcTime,
 }
 
+impl AisTarget {
+    /// Keeps a reported name (AIS pads names with spaces; an empty one says nothing).
+    fn set_name(&mut self, name: &str) {
+        let name = name.trim();
+        if !name.is_empty() {
+            self.name = Some(name.to_string());
+        }
+    }
+}
+
 /// Counters for the developer's view.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct AisStats {
@@ -270,21 +280,13 @@ impl AisDecoder {
                     r.speed_over_ground,
                     r.true_heading,
                 );
-                let t = self.entry(r.mmsi, AisClass::B, time, own);
-                let name = r.name.trim().to_string();
-                if !name.is_empty() {
-                    t.name = Some(name);
-                }
+                self.entry(r.mmsi, AisClass::B, time, own).set_name(&r.name);
                 id
             }
             M::BaseStationReport(r) => self.position(time, own, r.mmsi, AisClass::BaseStation, r.latitude, r.longitude, None, None, None),
             M::AidToNavigationReport(r) => {
                 let id = self.position(time, own, r.mmsi, AisClass::AidToNavigation, r.latitude, r.longitude, None, None, None);
-                let t = self.entry(r.mmsi, AisClass::AidToNavigation, time, own);
-                let name = r.name.trim().to_string();
-                if !name.is_empty() {
-                    t.name = Some(name);
-                }
+                self.entry(r.mmsi, AisClass::AidToNavigation, time, own).set_name(&r.name);
                 id
             }
             M::StandardAircraftPositionReport(r) => self.position(
@@ -300,10 +302,7 @@ impl AisDecoder {
             ),
             M::StaticAndVoyageRelatedData(r) => {
                 let t = self.entry(r.mmsi, AisClass::A, time, own);
-                let name = r.vessel_name.trim().to_string();
-                if !name.is_empty() {
-                    t.name = Some(name);
-                }
+                t.set_name(&r.vessel_name);
                 let l = (r.dimension_to_bow + r.dimension_to_stern) as f64;
                 let b = (r.dimension_to_port + r.dimension_to_starboard) as f64;
                 t.length_m = (l > 0.0).then_some(l);
@@ -314,12 +313,7 @@ impl AisDecoder {
                 use ais::messages::static_data_report::MessagePart as P;
                 let t = self.entry(r.mmsi, AisClass::B, time, own);
                 match r.message_part {
-                    P::PartA { vessel_name } => {
-                        let name = vessel_name.trim().to_string();
-                        if !name.is_empty() {
-                            t.name = Some(name);
-                        }
-                    }
+                    P::PartA { vessel_name } => t.set_name(&vessel_name),
                     P::PartB {
                         dimension_to_bow,
                         dimension_to_stern,

@@ -58,13 +58,7 @@ impl Replay {
     /// Opens voyage `voyage` (default: the last) of the database at `path`, read-only.
     pub fn open(path: &Path, voyage: Option<i64>) -> Result<Replay, VoyageError> {
         let db = VoyageDb::open_read_only(path)?;
-        let id = match voyage {
-            Some(id) => id,
-            None => db.voyages()?.last().map(|v| v.id).ok_or_else(|| VoyageError::NotAVoyageDb {
-                file: path.to_path_buf(),
-                why: "it holds no voyage".into(),
-            })?,
-        };
+        let id = db.voyage_or_last(voyage)?;
         let info = db.voyage(id)?;
         let (first, last) = db.input_span(id)?.ok_or_else(|| VoyageError::NotAVoyageDb {
             file: path.to_path_buf(),

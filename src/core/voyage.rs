@@ -312,6 +312,17 @@ impl VoyageDb {
         Ok(out)
     }
 
+    /// `voyage` when given, else the last voyage in the file.
+    pub fn voyage_or_last(&self, voyage: Option<i64>) -> Result<i64, VoyageError> {
+        match voyage {
+            Some(id) => Ok(id),
+            None => self.voyages()?.last().map(|v| v.id).ok_or_else(|| VoyageError::NotAVoyageDb {
+                file: self.file.clone(),
+                why: "it holds no voyage".into(),
+            }),
+        }
+    }
+
     /// The voyage row of `voyage_id`.
     pub fn voyage(&self, voyage_id: i64) -> Result<VoyageInfo, VoyageError> {
         self.voyages()?
