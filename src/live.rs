@@ -24,9 +24,9 @@
 //! kind = "navico"
 //! group = "236.6.9.51:7059"
 //! interface = "127.0.0.1"
-//! [[output]]                 # TTM/TLL/OSD/ALF over UDP
+//! [[output]]                 # TTM/TLL/OSD/ALF (and own ship's GGA/RMC) over UDP
 //! to = "127.0.0.1:10111"
-//! sentences = ["TTM", "TLL", "OSD", "ALF"]
+//! sentences = ["TTM", "TLL", "OSD", "ALF", "GGA", "RMC"]
 //! ```
 //!
 //! Every source runs on its own thread into one bounded queue ([`QUEUE_LEN`] events); when the
@@ -98,6 +98,10 @@ fn all_sentences() -> Vec<String> {
     ["TTM", "TLL", "OSD", "ALF"].map(String::from).to_vec()
 }
 
+/// What an output may send: the radar's sentences, and own ship's position with its source
+/// (GGA quality 6 and RMC mode E while dead reckoning or on a radar fix).
+const OUTPUT_SENTENCES: [&str; 6] = ["TTM", "TLL", "OSD", "ALF", "GGA", "RMC"];
+
 /// The live config file.
 #[derive(Debug, Clone, Deserialize, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
@@ -117,8 +121,8 @@ impl LiveConfig {
         }
         for o in &cfg.outputs {
             for s in &o.sentences {
-                if !["TTM", "TLL", "OSD", "ALF"].contains(&s.as_str()) {
-                    anyhow::bail!("{}: output sentence '{s}': expected TTM, TLL, OSD or ALF", path.display());
+                if !OUTPUT_SENTENCES.contains(&s.as_str()) {
+                    anyhow::bail!("{}: output sentence '{s}': expected one of {}", path.display(), OUTPUT_SENTENCES.join(", "));
                 }
             }
         }
@@ -388,6 +392,11 @@ impl NmeaOutput {
         self.last = Some(t);
         let o = &pic.own_ship;
         out.push(("OSD", nmea::osd(talker, o.heading_deg, o.cog_deg, o.sog_kn)));
+        // own ship's position as Lookout holds it (talker IN: integrated navigation)
+        if let Some([gga, rmc]) = engine.own_ship_nmea("IN") {
+            out.push(("GGA", gga));
+            out.push(("RMC", rmc));
+        }
         for tg in &pic.targets.targets {
             let r = &tg.track;
             let status = match r.status {

@@ -24,7 +24,7 @@ fn live_nmea_in_over_udp_tcp_and_serial_gives_osd_and_alf_out() {
     std::fs::write(
         &cfg,
         format!(
-            "[[source]]\nkind = \"udp\"\nbind = \"{free_udp}\"\n\n[[source]]\nkind = \"tcp\"\nconnect = \"{}\"\n\n[[source]]\nkind = \"serial\"\npath = \"{}\"\n\n[[source]]\nkind = \"iec61162-450\"\ngroup = \"{free_450}\"\n\n[[output]]\nto = \"{}\"\nsentences = [\"OSD\", \"ALF\"]\n",
+            "[[source]]\nkind = \"udp\"\nbind = \"{free_udp}\"\n\n[[source]]\nkind = \"tcp\"\nconnect = \"{}\"\n\n[[source]]\nkind = \"serial\"\npath = \"{}\"\n\n[[source]]\nkind = \"iec61162-450\"\ngroup = \"{free_450}\"\n\n[[output]]\nto = \"{}\"\nsentences = [\"OSD\", \"ALF\", \"GGA\"]\n",
             tcp.local_addr().unwrap(),
             serial.display(),
             out.local_addr().unwrap()
@@ -76,6 +76,10 @@ fn live_nmea_in_over_udp_tcp_and_serial_gives_osd_and_alf_out() {
         alf.iter().any(|l| l.contains(",V,LKO,") && l.to_lowercase().contains("gnss")),
         "no GNSS alarm sent: {got:?}"
     );
+    // own ship's position goes out with its source: GNSS (quality 1), then dead reckoning (6)
+    let gga: Vec<&String> = got.iter().filter(|l| l.starts_with("$INGGA")).collect();
+    let quality = |l: &str| l.split(',').nth(6).unwrap_or("").to_string();
+    assert!(gga.iter().any(|l| quality(l) == "1") && gga.iter().any(|l| quality(l) == "6"), "{gga:?}");
     for l in &got {
         assert!(sentence_address(l).is_ok(), "bad sentence out: {l}");
     }

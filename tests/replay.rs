@@ -137,6 +137,12 @@ fn kill_9_during_a_recording_loses_at_most_the_last_second() {
         }
     }
     assert!(seen.ends_with(b" 50%"), "{}", String::from_utf8_lossy(&seen));
+    {
+        // a second process reads the recording while the first still writes it
+        let reader = VoyageDb::open_read_only(&file).unwrap();
+        let (a, b) = reader.input_span(1).unwrap().unwrap();
+        assert!(b.seconds_since(a) >= 58.0, "{a} … {b}");
+    }
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
 

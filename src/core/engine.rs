@@ -630,7 +630,6 @@ impl Engine {
         ])
     }
 
-    /// Radar spokes taken so far.
     /// The time of the latest event taken.
     pub fn time(&self) -> Option<UtcTime> {
         self.time
@@ -675,6 +674,7 @@ impl Engine {
         })
     }
 
+    /// Radar spokes taken so far.
     pub fn input_spokes(&self) -> u64 {
         self.input.spokes
     }

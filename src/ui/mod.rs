@@ -456,6 +456,12 @@ impl LookoutApp {
             if ui.add(slider).changed() {
                 cmds.push(UiCommand::Seek(first.plus_seconds(at_s)));
             }
+            // or straight to a time: seconds from the start, typed or dragged
+            let mut go_s = r.time().seconds_since(first).clamp(0.0, total_s);
+            let go = ui.add(egui::DragValue::new(&mut go_s).range(0.0..=total_s).speed(1.0).prefix("go to ").suffix(" s"));
+            if go.changed() {
+                cmds.push(UiCommand::Seek(first.plus_seconds(go_s)));
+            }
             if let Some(e) = &self.replay_error {
                 ui.colored_label(self.palette.warning, e);
             }
