@@ -278,6 +278,8 @@ pub struct Engine {
     radar_fix: Option<RadarFixState>,
     last_fix_from_radar: bool,
     gnss_checked: Option<UtcTime>,
+    /// Dead reckoning so far: (time, offset from the last trusted fix).
+    dr_track: Option<(UtcTime, EastNorth)>,
     ais: crate::core::ais::AisDecoder,
 }
 
@@ -335,6 +337,7 @@ impl Engine {
             radar_fix: None,
             last_fix_from_radar: false,
             gnss_checked: None,
+            dr_track: None,
             ais: crate::core::ais::AisDecoder::new(),
         }
     }
@@ -472,12 +475,12 @@ impl Engine {
                     self.refused = Some("radar fix: nothing to confirm".into());
                     return;
                 };
-                // Ph2-D ②: moved on by COG/SOG for the time the matching took
-                let (cog, sog) = (self.own.cog_deg.unwrap_or(0.0), self.own.sog_kn.unwrap_or(0.0));
-                let moved = LocalPlane::new(position).to_latlon(EastNorth::from_polar(sog * KN_MS * now.seconds_since(captured_at).max(0.0), cog));
+                // Ph2-D ②: moved on for the time the matching took (gyro/log and current when known)
+                let moved = LocalPlane::new(position).to_latlon(self.dr_velocity() * now.seconds_since(captured_at).max(0.0));
                 self.own.position = Some(moved);
                 self.own.last_fix = Some(now);
                 self.last_fix_position = Some(moved);
+                self.dr_track = None;
                 self.own.source = PositionSource::RadarFix;
                 self.last_fix_from_radar = true;
                 self.radar_fix = None;
@@ -814,6 +817,7 @@ impl Engine {
                         self.own.source = PositionSource::Gnss;
                         self.own.last_fix = Some(t);
                         self.last_fix_position = Some(p);
+                        self.dr_track = None;
                         if let Some(c) = f.cog_deg {
                             self.own.cog_deg = Some(c);
                         }
@@ -853,10 +857,23 @@ impl Engine {
     }
 
     /// Where dead reckoning from the last trusted fix puts the ship at `t`.
+    /// Own ship's velocity for dead reckoning: the gyro heading and the log's speed through the
+    /// water plus the current GNSS and the water track agreed on before GNSS was lost; without
+    /// gyro, log or a current estimate, the last course and speed over ground.
+    fn dr_velocity(&self) -> EastNorth {
+        match (self.own.heading_deg, self.own.water_speed_kn, self.gnss.current()) {
+            (Some(h), Some(stw), Some(current)) => EastNorth::from_polar(stw * KN_MS, h) + current,
+            _ => EastNorth::from_polar(self.own.sog_kn.unwrap_or(0.0) * KN_MS, self.own.cog_deg.unwrap_or(0.0)),
+        }
+    }
+
+    /// The dead-reckoned position at `t`: from the last trusted fix, integrated step by step so
+    /// that the gyro's turns are followed.
     fn dead_reckoned(&self, t: UtcTime) -> Option<LatLon> {
         let (fix_t, p0) = (self.own.last_fix?, self.last_fix_position?);
-        let (cog, sog) = (self.own.cog_deg.unwrap_or(0.0), self.own.sog_kn.unwrap_or(0.0));
-        Some(LocalPlane::new(p0).to_latlon(EastNorth::from_polar(sog * KN_MS * t.seconds_since(fix_t).max(0.0), cog)))
+        let (since, offset) = self.dr_track.filter(|(s, _)| *s >= fix_t).unwrap_or((fix_t, EastNorth::default()));
+        let offset = offset + self.dr_velocity() * t.seconds_since(since).max(0.0);
+        Some(LocalPlane::new(p0).to_latlon(offset))
     }
 
     fn raise_gnss_alerts(&mut self, now: UtcTime) {
@@ -913,10 +930,17 @@ impl Engine {
         if age <= FIX_TIMEOUT_S && self.gnss.flags().trusted() {
             return;
         }
-        // dead reckoning from the last trusted fix (GNSS, or a confirmed radar fix) with the last
-        // course and speed over ground
+        // dead reckoning from the last trusted fix (GNSS, or a confirmed radar fix)
         self.own.dr_sigma_m = Some(self.gnss.dr_sigma_m(age));
         self.own.position = self.dead_reckoned(now);
+        let (since, offset) = self.dr_track.filter(|(s, _)| *s >= fix_t).unwrap_or((fix_t, EastNorth::default()));
+        let v = self.dr_velocity();
+        self.dr_track = Some((now, offset + v * now.seconds_since(since).max(0.0)));
+        if self.gnss.current().is_some() && self.own.heading_deg.is_some() && self.own.water_speed_kn.is_some() {
+            // the estimated course and speed over ground are those of the dead reckoning
+            self.own.cog_deg = Some(v.bearing_deg());
+            self.own.sog_kn = Some(v.norm_m() / KN_MS);
+        }
         self.own.source = if self.last_fix_from_radar {
             PositionSource::RadarFix
         } else {

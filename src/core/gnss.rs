@@ -201,6 +201,14 @@ impl GnssIntegrity {
         }
     }
 
+    /// The current (set and drift) as GNSS and the gyro/log water track have agreed on it, once
+    /// a minute of both has been seen: ground velocity minus water velocity.
+    pub fn current(&self) -> Option<EastNorth> {
+        let since = self.current_since?;
+        let last = self.trusted_fix.map(|(t, _)| t)?;
+        (last.seconds_since(since) >= 60.0).then_some(self.current_long?)
+    }
+
     fn drift_check(&mut self, now: UtcTime, sog_kn: Option<f64>, cog_deg: Option<f64>) {
         let c = self.config.clone();
         let (Some(sog), Some(cog), Some(hdg), Some(stw)) = (sog_kn, cog_deg, self.heading_deg, self.water_speed_kn) else {

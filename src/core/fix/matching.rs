@@ -92,6 +92,10 @@ pub struct MatchConfig {
     /// When coarse to fine ends below this score (few, thin echoes blur into blobs at coarse
     /// resolution), every placement is scored at full resolution too.
     pub full_search_below: f64,
+    /// A heading error is believed only when it scores better than this over the best placement
+    /// with a smaller one: a turned window shifted a little matches nearly as well, and the gyro
+    /// is good to about a degree.
+    pub heading_prior_jaccard: f64,
 }
 
 impl Default for MatchConfig {
@@ -101,10 +105,11 @@ impl Default for MatchConfig {
             headings_deg: vec![-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0],
             levels: 3,
             keep: 8,
-            keep_coarse: 24,
+            keep_coarse: 20,
             min_separation_px: 5,
             accept_jaccard: 0.5,
             full_search_below: 0.3,
+            heading_prior_jaccard: 0.01,
         }
     }
 }
@@ -400,8 +405,50 @@ pub fn exhaustive_search(window: &BinaryImage, reference: &BinaryImage, start: (
             ..c
         })
         .collect();
-    // the runner-up is another place, not the same place at another heading
+    // full resolution, ±2 px around the best two places, at their heading, its neighbours and
+    // none: the coarse grid's phase (which depends on the start) must not decide the answer
     inside.sort_by(rank);
+    let polish: Vec<Candidate> = places(inside.clone(), 2, cfg.min_separation_px);
+    for c in polish {
+        for hi in 0..cfg.headings_deg.len() {
+            let h = cfg.headings_deg[hi];
+            if (h - c.heading_deg).abs() > 1.0 + 1e-9 && h != 0.0 {
+                continue;
+            }
+            let w = win_at(hi, 0);
+            for dy in -2..=2 {
+                for dx in -2..=2 {
+                    let (x, y) = (c.dx_px - start.0 + dx, c.dy_px - start.1 + dy);
+                    if x.abs() > s || y.abs() > s {
+                        continue;
+                    }
+                    inside.push(Candidate {
+                        dx_px: x + start.0,
+                        dy_px: y + start.1,
+                        heading_deg: cfg.headings_deg[hi],
+                        jaccard: jaccard_at(&w, &refs[0], x, y),
+                    });
+                    evaluated += 1;
+                }
+            }
+        }
+    }
+    inside.sort_by(rank);
+    inside.dedup();
+    // the smallest heading error that scores nearly the best goes first
+    if let Some(top) = inside.first().map(|c| c.jaccard) {
+        if let Some(k) = inside
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.jaccard >= top - cfg.heading_prior_jaccard)
+            .min_by(|(_, a), (_, b)| a.heading_deg.abs().total_cmp(&b.heading_deg.abs()).then(rank(a, b)))
+            .map(|(k, _)| k)
+        {
+            let c = inside.remove(k);
+            inside.insert(0, c);
+        }
+    }
+    // the runner-up is another place, not the same place at another heading
     let mut ranked: Vec<Candidate> = Vec::new();
     for c in inside {
         if ranked
