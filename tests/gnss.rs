@@ -56,10 +56,19 @@ fn jamming_raises_the_alarm_within_five_seconds_and_dead_reckons() {
         let (raised, worst_dr_m, dr_s) = sail(seed, vec![fault("jamming", 20.0, 20.0)], 41.0);
         let lost = raised.iter().find(|(_, k)| k == "gnss:lost").expect("loss alarm");
         assert!((1200.0..=1205.0).contains(&lost.0), "seed {seed}: alarm at {:.1} s", lost.0);
+        // the jamming signature (C/N0 falling on every satellite) comes before the loss of lock
+        let jam = raised.iter().find(|(_, k)| k == "gnss:jamming").expect("jamming warning");
+        assert!(
+            (1200.0..=lost.0).contains(&jam.0),
+            "seed {seed}: jamming warning at {:.1} s, loss at {:.1} s",
+            jam.0,
+            lost.0
+        );
         assert!(raised.iter().all(|(t, _)| *t >= 1200.0), "seed {seed}: alarm before the jamming: {raised:?}");
         assert!(dr_s >= 1195, "dead reckoning for {dr_s} s");
         eprintln!(
-            "seed {seed}: alarm {:.1} s after jamming began; DR error after 20 min {worst_dr_m:.0} m",
+            "seed {seed}: jamming warning {:.1} s, loss alarm {:.1} s after jamming began; DR error after 20 min {worst_dr_m:.0} m",
+            jam.0 - 1200.0,
             lost.0 - 1200.0
         );
     }
@@ -148,7 +157,7 @@ fn real_nmea_logs_raise_no_spoofing_alarm() {
         let name = path.file_name().unwrap().to_string_lossy().to_string();
         let spoofing: Vec<&String> = raised
             .iter()
-            .filter(|k| ["gnss:jump", "gnss:drift", "gnss:on_land"].contains(&k.as_str()))
+            .filter(|k| ["gnss:jump", "gnss:drift", "gnss:on_land", "gnss:jamming"].contains(&k.as_str()))
             .collect();
         eprintln!("{name}: alerts {raised:?}");
         assert!(spoofing.is_empty(), "{name}: {spoofing:?}");

@@ -852,6 +852,7 @@ impl Engine {
                 self.ais.sentence(t, &line);
                 self.ais.prune(t);
             }
+            NmeaData::Satellites { sentence, total, snr } => self.gnss.satellites(sentence, total, &snr),
             NmeaData::Time { .. } | NmeaData::Other { .. } => {}
         }
     }
@@ -882,6 +883,15 @@ impl Engine {
         self.own.gnss = f;
         let conditions = [
             ("gnss:lost", Priority::Alarm, f.lost, "GNSS position lost: dead reckoning".to_string()),
+            (
+                "gnss:jamming",
+                Priority::Warning,
+                f.jamming_db.is_some(),
+                format!(
+                    "GNSS jamming suspected: signal strength down {:.0} dB on nearly every satellite",
+                    f.jamming_db.unwrap_or(0.0)
+                ),
+            ),
             (
                 "gnss:jump",
                 Priority::Alarm,

@@ -75,6 +75,8 @@ pub struct GnssFlags {
     /// Size of the apparent-current step, knots.
     pub drift_kn: Option<f64>,
     pub on_land: bool,
+    /// C/N0 fell together on most satellites (the jamming signature), by this many dB (median).
+    pub jamming_db: Option<f64>,
 }
 
 impl GnssFlags {
@@ -82,6 +84,11 @@ impl GnssFlags {
         !self.lost && self.jump_m.is_none() && self.drift_kn.is_none() && !self.on_land
     }
 }
+
+/// Satellites with a usual C/N0 needed before the jamming signature is believed.
+pub const JAMMING_MIN_SATELLITES: usize = 4;
+/// A satellite's C/N0 this far below its usual value counts as down.
+pub const JAMMING_DROP_DB: f64 = 6.0;
 
 /// The integrity monitor.
 #[derive(Debug, Clone)]
@@ -94,6 +101,9 @@ pub struct GnssIntegrity {
     heading_deg: Option<f64>,
     water_speed_kn: Option<f64>,
     current_long: Option<EastNorth>,
+    /// Each satellite's usual C/N0 while GNSS is trusted, and the GSV cycle being read.
+    cn0_baseline: std::collections::BTreeMap<u32, f64>,
+    cn0_cycle: Vec<(u32, Option<f64>)>,
     current_since: Option<UtcTime>,
     residuals: VecDeque<(UtcTime, EastNorth)>,
     drift_since: Option<UtcTime>,
@@ -111,6 +121,8 @@ impl GnssIntegrity {
             heading_deg: None,
             water_speed_kn: None,
             current_long: None,
+            cn0_baseline: Default::default(),
+            cn0_cycle: Vec::new(),
             current_since: None,
             residuals: VecDeque::new(),
             drift_since: None,
@@ -207,6 +219,38 @@ impl GnssIntegrity {
         let since = self.current_since?;
         let last = self.trusted_fix.map(|(t, _)| t)?;
         (last.seconds_since(since) >= 60.0).then_some(self.current_long?)
+    }
+
+    /// One GSV sentence. At the end of a cycle, the jamming signature is looked for: at least
+    /// [`JAMMING_MIN_SATELLITES`] satellites with a usual C/N0, and three quarters of them down by
+    /// [`JAMMING_DROP_DB`] or more (or lost) at once. A satellite setting or hidden by the
+    /// superstructure drops alone; jamming takes them all.
+    pub fn satellites(&mut self, sentence: u32, total: u32, snr: &[(u32, Option<f64>)]) {
+        if sentence <= 1 {
+            self.cn0_cycle.clear();
+        }
+        self.cn0_cycle.extend_from_slice(snr);
+        if sentence < total {
+            return;
+        }
+        let known: Vec<(f64, Option<f64>)> = self
+            .cn0_cycle
+            .iter()
+            .filter_map(|(prn, c)| self.cn0_baseline.get(prn).map(|b| (*b, *c)))
+            .collect();
+        let mut drops: Vec<f64> = known.iter().map(|(b, c)| c.map_or(*b, |c| b - c)).collect();
+        drops.sort_by(f64::total_cmp);
+        let down = drops.iter().filter(|d| **d >= JAMMING_DROP_DB).count();
+        let jammed = known.len() >= JAMMING_MIN_SATELLITES && down * 4 >= known.len() * 3;
+        self.flags.jamming_db = jammed.then(|| drops[drops.len() / 2]);
+        if !jammed && self.flags.trusted() {
+            for (prn, c) in &self.cn0_cycle {
+                if let Some(c) = c {
+                    let b = self.cn0_baseline.entry(*prn).or_insert(*c);
+                    *b += (*c - *b) * 0.1;
+                }
+            }
+        }
     }
 
     fn drift_check(&mut self, now: UtcTime, sog_kn: Option<f64>, cog_deg: Option<f64>) {

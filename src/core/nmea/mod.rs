@@ -76,6 +76,13 @@ pub enum NmeaData {
         speed_kn: f64,
         heading_deg: Option<f64>,
     },
+    /// GSV: one sentence of a cycle (`sentence` of `total`), with each satellite's PRN and
+    /// C/N0 (dB-Hz; none when not tracked).
+    Satellites {
+        sentence: u32,
+        total: u32,
+        snr: Vec<(u32, Option<f64>)>,
+    },
     /// ZDA: seconds since the Unix epoch.
     Time {
         unix_s: f64,
@@ -226,6 +233,29 @@ pub fn parse_line(line: &str) -> Result<Parsed, NmeaError> {
                     true_deg: crate::core::geo::wrap_360(mag + dev + var),
                     sentence: "HDG",
                 }
+            }
+            "GSV" => {
+                let n = |i: usize, what: &str| -> Result<u32, NmeaError> {
+                    fields
+                        .get(i)
+                        .and_then(|v| v.trim().parse::<u32>().ok())
+                        .ok_or_else(|| malformed(s, format!("GSV {what} is not a number")))
+                };
+                let (total, sentence) = (n(0, "sentence count")?, n(1, "sentence number")?);
+                let mut snr = Vec::new();
+                // groups of PRN, elevation, azimuth, C/N0 (a trailing signal id may follow)
+                let mut i = 3;
+                while i + 3 < fields.len() + 1 && i < fields.len() {
+                    if let Ok(prn) = fields[i].trim().parse::<u32>() {
+                        let c = fields
+                            .get(i + 3)
+                            .and_then(|v| v.trim().parse::<f64>().ok())
+                            .filter(|v| (0.0..=99.0).contains(v));
+                        snr.push((prn, c));
+                    }
+                    i += 4;
+                }
+                NmeaData::Satellites { sentence, total, snr }
             }
             "THS" => {
                 let h = opt_f64(fields.first().copied().unwrap_or(""), "heading", s)?;

@@ -174,3 +174,31 @@ fn osd_and_alf_are_well_formed() {
     assert!(!a[1..a.len() - 3].contains(['*', '$']));
     assert_eq!(sentence_address(&a).map(|(_, h)| h.to_string()), Ok("RAALF".to_string()));
 }
+
+#[test]
+fn gsv_round_trips_and_reads_real_sentences() {
+    let sats = [
+        (2, 62, 45, Some(46.0)),
+        (5, 35, 120, None),
+        (7, 18, 200, Some(38.0)),
+        (9, 51, 260, Some(45.0)),
+        (13, 27, 310, Some(41.0)),
+    ];
+    let lines = write::gsv("GP", &sats);
+    assert_eq!(lines.len(), 2);
+    let mut got = Vec::new();
+    for (k, l) in lines.iter().enumerate() {
+        let NmeaData::Satellites { sentence, total, snr } = parse_line(l).unwrap().data else {
+            panic!("{l}")
+        };
+        assert_eq!((sentence, total), (k as u32 + 1, 2));
+        got.extend(snr);
+    }
+    assert_eq!(got, vec![(2, Some(46.0)), (5, None), (7, Some(38.0)), (9, Some(45.0)), (13, Some(41.0))]);
+    // from tests/data/nmea/bundg_zeus_9.log
+    let p = parse_line("$GPGSV,3,1,12,07,10,333,39,08,12,279,35,10,16,158,33,16,74,249,37*73").unwrap();
+    let NmeaData::Satellites { total: 3, sentence: 1, snr } = p.data else {
+        panic!("{p:?}")
+    };
+    assert_eq!(snr, vec![(7, Some(39.0)), (8, Some(35.0)), (10, Some(33.0)), (16, Some(37.0))]);
+}

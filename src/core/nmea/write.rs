@@ -179,3 +179,17 @@ pub fn alf(
         .collect();
     sentence(&format!("{head}{text}"))
 }
+
+/// GSV: the satellites in view, four per sentence; `sats` are (PRN, elevation°, azimuth°, C/N0 dB-Hz or none).
+pub fn gsv(talker: &str, sats: &[(u32, u32, u32, Option<f64>)]) -> Vec<String> {
+    let total = sats.len().div_ceil(4).max(1);
+    (0..total)
+        .map(|k| {
+            let mut body = format!("{talker}GSV,{total},{},{:02}", k + 1, sats.len());
+            for (prn, el, az, c) in sats.iter().skip(4 * k).take(4) {
+                body += &format!(",{prn:02},{el:02},{az:03},{}", c.map(|v| format!("{:02.0}", v)).unwrap_or_default());
+            }
+            sentence(&body)
+        })
+        .collect()
+}

@@ -52,6 +52,22 @@ impl OwnShipTruth {
 }
 
 /// True state of a traffic ship.
+/// The satellites the simulated receiver sees: PRN, elevation°, azimuth°, usual C/N0 dB-Hz.
+const SATELLITES: [(u32, u32, u32, f64); 8] = [
+    (2, 62, 45, 46.0),
+    (5, 35, 120, 43.0),
+    (7, 18, 200, 38.0),
+    (9, 51, 260, 45.0),
+    (13, 27, 310, 41.0),
+    (16, 70, 150, 47.0),
+    (21, 12, 80, 36.0),
+    (29, 40, 20, 44.0),
+];
+/// C/N0 lost per second as a jammer's power rises, dB.
+const JAM_DB_PER_S: f64 = 8.0;
+/// The receiver loses lock this long after jamming begins.
+const JAM_LOCK_LOST_S: f64 = 3.0;
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct TargetTruth {
     pub id: u32,
@@ -325,13 +341,18 @@ impl Sim {
         let mut cog = wrap_360(self.own.cog_deg() + if sog > 0.5 { 0.4 * self.normal() } else { 0.0 });
         let elapsed_min = t.seconds_since(self.sc.start) / 60.0;
         let mut jammed = false;
+        // a jammer's power rises: C/N0 falls on every satellite, then the receiver loses lock
+        let mut jam_db = 0.0f64;
         for f in &self.sc.gnss_faults {
             let into_s = (elapsed_min - f.at_min) * 60.0;
             if into_s < 0.0 || elapsed_min >= f.at_min + f.duration_min {
                 continue;
             }
             match f.kind.as_str() {
-                "jamming" => jammed = true,
+                "jamming" => {
+                    jam_db = jam_db.max(JAM_DB_PER_S * into_s);
+                    jammed |= into_s >= JAM_LOCK_LOST_S;
+                }
                 "jump" => measured = measured + EastNorth::new(f.east_m, f.north_m),
                 "drift" => {
                     measured = measured + EastNorth::from_polar(f.rate_kn * KN_MS * into_s, f.towards_deg);
@@ -368,6 +389,20 @@ impl Sim {
                 time: t,
                 line: nmea::rmc("GP", t, Some(ll), FixQuality::Gps, sog, cog),
             });
+        }
+        // the satellites in view, their C/N0 with a little scintillation (a hash, so the
+        // simulator's random stream is not disturbed)
+        let sats: Vec<(u32, u32, u32, Option<f64>)> = SATELLITES
+            .iter()
+            .map(|&(prn, el, az, cn0)| {
+                let h = (t.0 / 1_000_000).wrapping_mul(2_654_435_761).wrapping_add(prn as i64 * 40_503) as u64;
+                let wobble = ((h >> 7) % 21) as f64 / 10.0 - 1.0;
+                let c = cn0 + wobble - jam_db;
+                (prn, el, az, (!jammed && c >= 22.0).then_some(c))
+            })
+            .collect();
+        for line in nmea::gsv("GP", &sats) {
+            out.push(SensorEvent::Nmea { time: t, line });
         }
         let log_kn = (self.own.speed_ms / KN_MS + 0.05 * self.normal()).max(0.0);
         out.push(SensorEvent::Nmea {
