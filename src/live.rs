@@ -36,7 +36,7 @@
 use crate::core::engine::Engine;
 use crate::core::nmea;
 use crate::core::radar::navico;
-use crate::core::sensors::{SensorEvent, Spoke, UtcTime};
+use crate::core::sensors::{SensorEvent, UtcTime};
 use serde::Deserialize;
 use std::io::{BufRead, BufReader};
 use std::net::{Ipv4Addr, SocketAddr, TcpStream, UdpSocket};
@@ -281,14 +281,7 @@ impl Live {
                             let Ok(frame) = navico::parse_frame(&buf[..n]) else { continue };
                             let t = now();
                             for s in frame.spokes {
-                                feed.send(SensorEvent::Radar(Spoke {
-                                    time: t,
-                                    spokes_per_rev: navico::SPOKES_PER_REV,
-                                    angle_rel_bow: s.angle,
-                                    heading_deg: s.heading_deg,
-                                    range_m: s.range_m,
-                                    samples: s.samples.iter().map(|v| v * 17).collect(),
-                                }));
+                                feed.send(SensorEvent::Radar(s.to_spoke(t)));
                             }
                         }
                     });

@@ -871,10 +871,15 @@ impl Engine {
     /// The dead-reckoned position at `t`: from the last trusted fix, integrated step by step so
     /// that the gyro's turns are followed.
     fn dead_reckoned(&self, t: UtcTime) -> Option<LatLon> {
-        let (fix_t, p0) = (self.own.last_fix?, self.last_fix_position?);
+        let p0 = self.last_fix_position?;
+        Some(LocalPlane::new(p0).to_latlon(self.dr_offset_at(t)?))
+    }
+
+    /// How far dead reckoning has carried own ship from the last trusted fix by `t`.
+    fn dr_offset_at(&self, t: UtcTime) -> Option<EastNorth> {
+        let fix_t = self.own.last_fix?;
         let (since, offset) = self.dr_track.filter(|(s, _)| *s >= fix_t).unwrap_or((fix_t, EastNorth::default()));
-        let offset = offset + self.dr_velocity() * t.seconds_since(since).max(0.0);
-        Some(LocalPlane::new(p0).to_latlon(offset))
+        Some(offset + self.dr_velocity() * t.seconds_since(since).max(0.0))
     }
 
     fn raise_gnss_alerts(&mut self, now: UtcTime) {
@@ -943,9 +948,8 @@ impl Engine {
         // dead reckoning from the last trusted fix (GNSS, or a confirmed radar fix)
         self.own.dr_sigma_m = Some(self.gnss.dr_sigma_m(age));
         self.own.position = self.dead_reckoned(now);
-        let (since, offset) = self.dr_track.filter(|(s, _)| *s >= fix_t).unwrap_or((fix_t, EastNorth::default()));
+        self.dr_track = self.dr_offset_at(now).map(|o| (now, o));
         let v = self.dr_velocity();
-        self.dr_track = Some((now, offset + v * now.seconds_since(since).max(0.0)));
         if self.gnss.current().is_some() && self.own.heading_deg.is_some() && self.own.water_speed_kn.is_some() {
             // the estimated course and speed over ground are those of the dead reckoning
             self.own.cog_deg = Some(v.bearing_deg());

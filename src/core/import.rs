@@ -19,7 +19,7 @@
 use crate::core::capture::{self, CaptureError, CaptureStats, UdpDatagram};
 use crate::core::nmea::{NmeaData, parse_line, sentence_address};
 use crate::core::radar::navico;
-use crate::core::sensors::{SensorEvent, Spoke, UtcTime};
+use crate::core::sensors::{SensorEvent, UtcTime};
 use crate::core::voyage::{VoyageDb, VoyageError};
 use std::collections::BTreeMap;
 use std::io::Read;
@@ -427,18 +427,6 @@ fn nmea_lines_of(payload: &[u8]) -> Option<Vec<&str>> {
     Some(text.split(['\r', '\n']).map(str::trim).filter(|l| !l.is_empty()).collect())
 }
 
-/// Converts a Navico spoke to an engine spoke (4-bit echoes scaled to 0…255).
-fn engine_spoke(s: &navico::NavicoSpoke, time: UtcTime) -> Spoke {
-    Spoke {
-        time,
-        spokes_per_rev: navico::SPOKES_PER_REV,
-        angle_rel_bow: s.angle,
-        heading_deg: s.heading_deg,
-        range_m: s.range_m,
-        samples: s.samples.iter().map(|v| v * 17).collect(),
-    }
-}
-
 /// Imports a capture; `progress(datagrams)` is called now and then on long files.
 pub fn import_pcap(path: &Path, mut progress: impl FnMut(u64)) -> Result<Imported, ImportError> {
     let mut report = ImportReport::new(path, TimeSource::Capture);
@@ -512,7 +500,7 @@ pub fn import_pcap(path: &Path, mut progress: impl FnMut(u64)) -> Result<Importe
                 last_angle = Some(s.angle);
                 report.spokes += 1;
                 report.spokes_with_heading += s.heading_deg.is_some() as u64;
-                spokes.push(SensorEvent::Radar(engine_spoke(s, time)));
+                spokes.push(SensorEvent::Radar(s.to_spoke(time)));
             }
         }
     }

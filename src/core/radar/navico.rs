@@ -79,6 +79,20 @@ pub struct NavicoSpoke {
     pub samples: Vec<u8>,
 }
 
+impl NavicoSpoke {
+    /// The engine's spoke, received at `time`, with the 4-bit echoes scaled to 0…255.
+    pub fn to_spoke(&self, time: crate::core::sensors::UtcTime) -> crate::core::sensors::Spoke {
+        crate::core::sensors::Spoke {
+            time,
+            spokes_per_rev: SPOKES_PER_REV,
+            angle_rel_bow: self.angle,
+            heading_deg: self.heading_deg,
+            range_m: self.range_m,
+            samples: self.samples.iter().map(|v| v * 17).collect(),
+        }
+    }
+}
+
 /// A frame's spokes, and the lines that could not be read (the rest are kept).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct FrameSpokes {
