@@ -42,7 +42,8 @@ fn live_nmea_in_over_udp_tcp_and_serial_gives_osd_and_alf_out() {
     let mut got: Vec<String> = Vec::new();
     let start = Instant::now();
     let mut k = 0;
-    while start.elapsed() < Duration::from_secs(7) {
+    // stop sending 3 s before the process does, so every line is taken even on a loaded machine
+    while start.elapsed() < Duration::from_secs(5) {
         // heading over TCP, fixes over UDP; from the third second the receiver says it has no fix
         let status = if k < 4 { "A" } else { "V" };
         let t = chrono::Utc::now().format("%H%M%S.00").to_string();
