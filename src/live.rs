@@ -215,6 +215,9 @@ impl Live {
         let received = Arc::new(AtomicU64::new(0));
         let stop = Arc::new(AtomicBool::new(false));
         let mut names = Vec::new();
+        // every socket is bound and every file opened before any reader starts, so a TCP peer that
+        // sees us connect can rely on the UDP sources already listening
+        let mut readers: Vec<Box<dyn FnOnce() + Send>> = Vec::new();
         for s in &cfg.sources {
             let feed = Feed {
                 tx: tx.clone(),
@@ -227,18 +230,18 @@ impl Live {
                     let sock = UdpSocket::bind(bind).map_err(|e| anyhow::anyhow!("udp source {bind}: cannot listen: {e}"))?;
                     sock.set_read_timeout(Some(Duration::from_millis(200)))?;
                     names.push(format!("NMEA/UDP {bind}"));
-                    std::thread::spawn(move || {
+                    readers.push(Box::new(move || {
                         let mut buf = vec![0u8; 65_536];
                         while !feed.stopped() {
                             if let Ok(n) = sock.recv(&mut buf) {
                                 feed.lines(&String::from_utf8_lossy(&buf[..n]));
                             }
                         }
-                    });
+                    }));
                 }
                 Source::Tcp { connect } => {
                     names.push(format!("NMEA/TCP {connect}"));
-                    std::thread::spawn(move || {
+                    readers.push(Box::new(move || {
                         while !feed.stopped() {
                             match TcpStream::connect_timeout(&connect, Duration::from_secs(2)) {
                                 Ok(stream) => {
@@ -248,18 +251,18 @@ impl Live {
                                 Err(_) => std::thread::sleep(Duration::from_secs(1)),
                             }
                         }
-                    });
+                    }));
                 }
                 Source::Serial { path } => {
                     let port = std::fs::File::open(&path).map_err(|e| anyhow::anyhow!("serial source {}: cannot open: {e}", path.display()))?;
                     names.push(format!("NMEA/serial {}", path.display()));
-                    std::thread::spawn(move || read_stream(&feed, port));
+                    readers.push(Box::new(move || read_stream(&feed, port)));
                 }
                 Source::Iec61162_450 { group, interface } => {
                     let sock = multicast(group, interface)?;
                     sock.set_read_timeout(Some(Duration::from_millis(200)))?;
                     names.push(format!("IEC 61162-450 {group}"));
-                    std::thread::spawn(move || {
+                    readers.push(Box::new(move || {
                         let mut buf = vec![0u8; 65_536];
                         while !feed.stopped() {
                             if let Ok(n) = sock.recv(&mut buf) {
@@ -268,13 +271,13 @@ impl Live {
                                 feed.lines(&String::from_utf8_lossy(body));
                             }
                         }
-                    });
+                    }));
                 }
                 Source::Navico { group, interface } => {
                     let sock = multicast(group, interface)?;
                     sock.set_read_timeout(Some(Duration::from_millis(200)))?;
                     names.push(format!("Navico spokes {group}"));
-                    std::thread::spawn(move || {
+                    readers.push(Box::new(move || {
                         let mut buf = vec![0u8; 65_536];
                         while !feed.stopped() {
                             let Ok(n) = sock.recv(&mut buf) else { continue };
@@ -284,9 +287,12 @@ impl Live {
                                 feed.send(SensorEvent::Radar(s.to_spoke(t)));
                             }
                         }
-                    });
+                    }));
                 }
             }
+        }
+        for reader in readers {
+            std::thread::spawn(reader);
         }
         Ok(Live {
             rx,
