@@ -384,9 +384,6 @@ fn sim(scenario: &PathBuf, minutes: f64, out: &PathBuf, history: Option<&Path>, 
     let mut db = VoyageDb::create(out)?;
     let mut rec = db.start_voyage(&name, "sim", Some(&scenario.display().to_string()), start)?;
     rec.record_spokes(true);
-    rec.set_spoke_storage(lookout::core::voyage::SpokeStorage::FourBit {
-        floor: lookout::core::voyage::SIM_SPOKE_FLOOR,
-    });
     let total_s = (minutes * 60.0).round() as u64;
     let mut failure = None;
     let mut last_pct = u64::MAX;

@@ -6,18 +6,18 @@ use lookout::core::drill::Drill;
 use lookout::core::replay::Replay;
 use lookout::core::sensors::Command;
 use lookout::core::sim::Scenario;
-use lookout::core::voyage::{SIM_SPOKE_FLOOR, SpokeStorage, VoyageDb};
+use lookout::core::voyage::VoyageDb;
 use std::path::Path;
 
-/// Records `seconds` of the demo drill, spokes included, with one navigator command.
-fn record(file: &Path, seconds: u32) {
+/// Records `seconds` of the demo drill, spokes included, with one navigator command; gives the
+/// live drill's targets and time at the end.
+fn record(file: &Path, seconds: u32) -> (lookout::core::engine::TargetPicture, lookout::core::sensors::UtcTime) {
     let sc = Scenario::load(&demo_scenario()).unwrap();
     let start = sc.start;
     let mut drill = Drill::new(sc);
     let mut db = VoyageDb::create(file).unwrap();
     let mut rec = db.start_voyage("drill", "sim", Some(&demo_scenario().display().to_string()), start).unwrap();
     rec.record_spokes(true);
-    rec.set_spoke_storage(SpokeStorage::FourBit { floor: SIM_SPOKE_FLOOR });
     for s in 0..seconds {
         drill.advance_with(1.0, |ev, _| rec.event(ev).unwrap());
         if s == 40 {
@@ -27,13 +27,31 @@ fn record(file: &Path, seconds: u32) {
         }
     }
     rec.finish().unwrap();
+    (drill.engine().picture().targets.clone(), drill.time())
 }
 
 #[test]
 fn seeking_and_stepping_give_the_picture_that_playing_gives() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("drill.db");
-    record(&file, 150);
+    let (live_targets, live_end) = record(&file, 150);
+
+    // the recording holds exactly what the radar sent: replayed, the tracks are the live ones
+    let mut whole = Replay::open(&file, None).unwrap();
+    whole.advance_to(live_end).unwrap();
+    assert!(!live_targets.targets.is_empty());
+    assert!(whole.picture().targets == live_targets, "replayed tracks differ from the live drill's");
+    // and within the recording budget: ≤ 3 MB a minute for a 2048 × 1024 radar at 24 rpm
+    let conn = rusqlite::Connection::open(&file).unwrap();
+    let (spokes, bytes): (i64, i64) = conn
+        .query_row("SELECT sum(spokes), sum(length(batch_deflate)) FROM radar_spokes", [], |r| {
+            Ok((r.get(0)?, r.get(1)?))
+        })
+        .unwrap();
+    let mb_per_min = bytes as f64 / spokes as f64 * 2048.0 * 24.0 / 1e6;
+    println!("recording: {bytes} B for {spokes} spokes = {mb_per_min:.2} MB/min at 24 rpm");
+    assert!(spokes > 2048 * 24 * 2 && mb_per_min <= 3.0, "{mb_per_min:.2} MB/min");
+    drop(conn);
 
     let mut played = Replay::open(&file, None).unwrap();
     assert!(played.notes.is_empty(), "{:?}", played.notes);

@@ -8,7 +8,8 @@
 //!   gives them), with the position source and fix quality;
 //! - `nmea_raw` — every NMEA line as received, with its receive time;
 //! - `radar_spokes` — radar spokes as received, in batches of up to [`SPOKES_PER_BATCH`]
-//!   (a Navico frame), deflate-compressed; samples that are all 4-bit values (Navico) are stored
+//!   (an eighth of a revolution, or half a second), deflate-compressed; samples that are all
+//!   4-bit values (Navico, the simulator) are stored
 //!   packed two per byte, others at 8 bits, so decoding gives back exactly what was recorded;
 //! - `injected_faults` — GNSS faults the instructor injected during a drill (for the debrief);
 //! - `commands` — the navigator's commands (acquire, acknowledge, radar fix …) with their time,
@@ -628,7 +629,6 @@ impl VoyageDb {
             last_commit: started,
             last_time: started,
             record_spokes: false,
-            spoke_storage: SpokeStorage::Lossless,
             observed: Observed::default(),
             pending_spokes: Vec::new(),
             spokes_written: 0,
@@ -683,38 +683,20 @@ pub struct Recorder<'a> {
     last_commit: UtcTime,
     last_time: UtcTime,
     record_spokes: bool,
-    spoke_storage: SpokeStorage,
     observed: Observed,
     pending_spokes: Vec<Spoke>,
     spokes_written: u64,
 }
 
-/// Spokes stored in one `radar_spokes` row at most (one Navico frame).
-pub const SPOKES_PER_BATCH: usize = 32;
+/// Spokes stored in one `radar_spokes` row at most: an eighth of a 2048-spoke revolution, enough
+/// for deflate to find the echoes a spoke shares with its neighbours.
+pub const SPOKES_PER_BATCH: usize = 256;
 /// A batch is written once its first spoke is this old, whatever its size.
 pub const BATCH_SPAN_S: f64 = 0.5;
 
-/// Echoes below this (4/15 of full scale, just under the plot extractor's minimum level) are
-/// not stored for a simulated radar: its 8-bit speckle would otherwise fill the recording.
-pub const SIM_SPOKE_FLOOR: u8 = 68;
-
-/// How spoke samples are stored.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SpokeStorage {
-    /// Exactly as received (4-bit when every sample is a multiple of 17, else 8-bit).
-    Lossless,
-    /// At a display radar's 4 bits, echoes below `floor` stored as none: how a simulated
-    /// radar's 8-bit video is kept within the recording budget.
-    FourBit { floor: u8 },
-}
-
-/// Encodes spokes (times relative to the first) and deflates them.
+/// Encodes spokes (times relative to the first) and deflates them, exactly as received: at 4 bits
+/// when every sample is a multiple of 17 (a Navico radar's and the simulator's), else at 8.
 pub fn encode_spoke_batch(spokes: &[Spoke]) -> Vec<u8> {
-    encode_spoke_batch_as(spokes, SpokeStorage::Lossless)
-}
-
-/// [`encode_spoke_batch`] with a choice of storage.
-pub fn encode_spoke_batch_as(spokes: &[Spoke], storage: SpokeStorage) -> Vec<u8> {
     use std::io::Write;
     let t0 = spokes.first().map_or(0, |s| s.time.0);
     let mut raw = Vec::with_capacity(spokes.len() * 600);
@@ -725,15 +707,11 @@ pub fn encode_spoke_batch_as(spokes: &[Spoke], storage: SpokeStorage) -> Vec<u8>
         raw.extend_from_slice(&s.heading_deg.unwrap_or(f32::NAN).to_bits().to_le_bytes());
         raw.extend_from_slice(&s.range_m.to_bits().to_le_bytes());
         raw.extend_from_slice(&(s.samples.len() as u16).to_le_bytes());
-        // Navico's 4-bit echoes arrive scaled to 0…255 in steps of 17: keep them at 4 bits.
-        let floor = match storage {
-            SpokeStorage::Lossless => None,
-            SpokeStorage::FourBit { floor } => Some(floor),
-        };
-        let four_bit = floor.is_some() || s.samples.iter().all(|v| v % 17 == 0);
+        // 4-bit echoes arrive scaled to 0…255 in steps of 17: keep them at 4 bits.
+        let four_bit = s.samples.iter().all(|v| v % 17 == 0);
         raw.push(if four_bit { 4 } else { 8 });
         if four_bit {
-            let nibble = |v: u8| if floor.is_some_and(|f| v < f) { 0 } else { v / 17 };
+            let nibble = |v: u8| v / 17;
             for pair in s.samples.chunks(2) {
                 let lo = nibble(pair[0]);
                 let hi = pair.get(1).map_or(0, |&v| nibble(v));
@@ -743,7 +721,7 @@ pub fn encode_spoke_batch_as(spokes: &[Spoke], storage: SpokeStorage) -> Vec<u8>
             raw.extend_from_slice(&s.samples);
         }
     }
-    let mut z = flate2::write::DeflateEncoder::new(Vec::with_capacity(raw.len() / 4), flate2::Compression::fast());
+    let mut z = flate2::write::DeflateEncoder::new(Vec::with_capacity(raw.len() / 4), flate2::Compression::default());
     z.write_all(&raw).and_then(|_| z.finish()).expect("deflate into memory")
 }
 
@@ -809,11 +787,6 @@ impl Recorder<'_> {
         self.record_spokes = on;
     }
 
-    /// How spoke samples are kept (default lossless).
-    pub fn set_spoke_storage(&mut self, storage: SpokeStorage) {
-        self.spoke_storage = storage;
-    }
-
     /// Spokes written so far.
     pub fn spokes_written(&self) -> u64 {
         self.spokes_written + self.pending_spokes.len() as u64
@@ -823,7 +796,7 @@ impl Recorder<'_> {
         if self.pending_spokes.is_empty() {
             return Ok(());
         }
-        let blob = encode_spoke_batch_as(&self.pending_spokes, self.spoke_storage);
+        let blob = encode_spoke_batch(&self.pending_spokes);
         {
             let mut st = self
                 .db

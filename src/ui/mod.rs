@@ -79,9 +79,6 @@ pub fn run_recording(scenario: &Path, start_min: f64, history: Option<&Path>, re
             let name = drill.scenario().name.clone();
             let mut rec = db.start_voyage(&name, "gui", Some(&scenario_name), drill.time())?;
             rec.record_spokes(true);
-            rec.set_spoke_storage(crate::core::voyage::SpokeStorage::FourBit {
-                floor: crate::core::voyage::SIM_SPOKE_FLOOR,
-            });
             eprintln!("recording the session into {}", path.display());
             Some(rec)
         }

@@ -9,7 +9,10 @@
 //!    spoke (greatest-of, so a clutter edge does not lower it) — a cell is a hit when the integrated video exceeds
 //!    [`ExtractorConfig::cfar_factor`] × the mean of the cells around it (guard cells excluded)
 //!    and [`ExtractorConfig::min_level`], so sea clutter, strong close in, and receiver noise do
-//!    not become plots while a ship in them still does;
+//!    not become plots while a ship in them still does; and every spoke of the window must reach
+//!    `min_level` there (binary integration): a ship fills the beam, while the sparse speckle a
+//!    radar's own sea-clutter control leaves (Navico's video, the simulator's) is in one spoke,
+//!    and the CFAR, whose mean is then near zero, cannot tell them apart;
 //! 2. **connected components**: runs of hits along range, joined to the runs of the previous
 //!    spoke they overlap (range × azimuth, through north);
 //! 3. **centre of gravity** (seed 002 eq. 26–27): when a component has no continuation in the
@@ -112,6 +115,8 @@ pub struct PlotExtractor {
     /// The last spokes' samples, for azimuth integration.
     recent: std::collections::VecDeque<Queued>,
     integrated: Vec<u16>,
+    /// How many of the integrated spokes reach `min_level` in each cell.
+    present: Vec<u8>,
     spokes_summed: u32,
 }
 
@@ -129,6 +134,7 @@ impl PlotExtractor {
             forwarded: Vec::new(),
             recent: std::collections::VecDeque::new(),
             integrated: Vec::new(),
+            present: Vec::new(),
             spokes_summed: 1,
         }
     }
@@ -179,14 +185,22 @@ impl PlotExtractor {
         let n = samples.len();
         self.integrated.clear();
         self.integrated.resize(n, 0);
+        self.present.clear();
+        self.present.resize(n, 0);
+        let level = self.config.min_level;
         for r in &self.recent {
-            for (a, &x) in self.integrated.iter_mut().zip(&r.samples) {
+            for ((a, p), &x) in self.integrated.iter_mut().zip(self.present.iter_mut()).zip(&r.samples) {
                 *a += x as u16;
+                *p += (x >= level) as u8;
             }
         }
         // the integrated video stays a sum of `m` spokes; thresholds are scaled by `m` instead
         // of dividing every cell
         self.spokes_summed = self.recent.len() as u32;
+        // judged only once the window is full, so every spoke is judged once and alike
+        if self.recent.len() < k {
+            return;
+        }
         let mid = self.recent.len() / 2;
         let q = std::mem::take(&mut self.recent[mid]);
         self.judge(&q, out);
@@ -211,7 +225,9 @@ impl PlotExtractor {
         let min_sum = self.config.min_level as u32 * self.spokes_summed;
         for j in 0..n {
             let x = self.integrated[j] as u32;
-            if x < min_sum {
+            // binary integration too: a ship fills the beam, so it is in every spoke of the window;
+            // a speckle of clutter that passed the radar's own sea-clutter control is in one
+            if x < min_sum || (self.present[j] as u32) < self.spokes_summed {
                 continue;
             }
             let lo_a = j.saturating_sub(g + w);
@@ -392,6 +408,7 @@ mod tests {
         let mut ex = PlotExtractor::new(ExtractorConfig {
             min_level: 50,
             cfar_factor: 1.5,
+            azimuth_integration: 1,
             ..ExtractorConfig::default()
         });
         let mut out = Vec::new();
@@ -427,9 +444,10 @@ mod tests {
     fn a_blob_through_north_is_one_plot() {
         let mut ex = PlotExtractor::new(ExtractorConfig::default());
         let mut out = Vec::new();
-        for (i, b) in [359.6f64, 359.8, 0.0, 0.2, 0.4, 0.6, 0.8, 1.0].iter().enumerate() {
+        // the echo fills five spokes; binary integration over three keeps the middle three
+        for (i, b) in [359.2f64, 359.4, 359.6, 359.8, 0.0, 0.2, 0.4, 0.6, 0.8, 1.0].iter().enumerate() {
             let mut s = vec![5u8; 1024];
-            if i < 5 {
+            if (2..7).contains(&i) {
                 s[300..306].fill(220);
             }
             ex.push_spoke(&s, *b, UtcTime(i as i64), EastNorth::default(), 10.0, 1800, &mut out);
@@ -469,5 +487,45 @@ mod tests {
         // within what the tracker's confirmation rejects (its clutter test: 50 a scan)
         assert!(out.len() - ship <= 5, "clutter and noise made {} plots in 400 spokes", out.len() - ship);
         assert!(ex.live_blobs() < 50, "blob slots leak: {}", ex.live_blobs());
+    }
+
+    /// The video a radar sends after its own sea-clutter control (a Navico radar's, the
+    /// simulator's): the clutter is gone but for a sparse speckle of strong cells, which the
+    /// range CFAR cannot judge (its mean is near zero) and binary integration does.
+    #[test]
+    fn sparse_speckle_left_by_the_radars_sea_control_gives_no_plots_a_ship_in_it_does() {
+        let mut ex = PlotExtractor::new(ExtractorConfig::default());
+        let mut out = Vec::new();
+        let mut rng = crate::core::sim::video::FastRng::new(11);
+        let revolution = 2048;
+        for i in 0..revolution {
+            // 5 % of the cells out to 1.5 km survive, at 200 … 255, independently spoke to spoke
+            let mut s: Vec<u8> = (0..1024)
+                .map(|c| {
+                    if c < 150 && rng.uniform() < 0.05 {
+                        (200.0 + 55.0 * rng.uniform()) as u8
+                    } else {
+                        0
+                    }
+                })
+                .collect();
+            // a ship in it: the beam width (10 spokes) × 5 cells of 204
+            if (200..210).contains(&i) {
+                s[100..105].fill(204);
+            }
+            ex.push_spoke(
+                &s,
+                i as f64 * 360.0 / revolution as f64,
+                UtcTime(i as i64),
+                EastNorth::default(),
+                10.0,
+                2048,
+                &mut out,
+            );
+        }
+        let is_ship = |p: &Plot| (p.range_m - 1025.0).abs() < 30.0 && (p.bearing_deg - 204.5 * 360.0 / 2048.0).abs() < 0.5;
+        assert_eq!(out.iter().filter(|p| is_ship(p)).count(), 1, "the ship in the speckle: {out:?}");
+        let speckle = out.iter().filter(|p| !is_ship(p)).count();
+        assert!(speckle <= 2, "a revolution of speckle made {speckle} plots");
     }
 }

@@ -124,8 +124,19 @@ fn video_shows_targets_land_and_shadow() {
     };
     let near = sea_median(rel.norm_m());
     assert!(at_target as f64 > near as f64 + 60.0, "ferry {at_target} vs clutter median {near}");
-    // sea clutter falls off with range
-    assert!(sea_median(4000.0) < near / 2, "clutter at 4 km {} vs {} near", sea_median(4000.0), near);
+    // sea clutter, after the radar's own sea-clutter control, is a sparse speckle close in that
+    // dies out with range; the radar sends 4-bit video
+    let speckle = |range_m: f64| {
+        let cells: Vec<u8> = (0..400)
+            .flat_map(|k| (-5..=5).map(move |d| (k, d)))
+            .map(|(k, d)| img.sample(rel.bearing_deg() + 100.0 + k as f64 * 0.2, range_m + 10.0 * d as f64))
+            .collect();
+        cells.iter().filter(|&&v| v > 0).count() as f64 / cells.len() as f64
+    };
+    let (close, far) = (speckle(500.0), speckle(4000.0));
+    assert!(close > 0.01 && close < 0.2, "speckle close in: {close}");
+    assert!(far < close / 4.0, "speckle at 4 km {far} vs {close} at 500 m");
+    assert!(img.row(0).iter().chain(img.row(1000)).all(|v| v % 17 == 0), "4-bit video");
     // land: Wolmido/Incheon shore lies east; somewhere along 060..120 degrees there is a strong echo
     let land_echo = (60..120)
         .flat_map(|b| (100..1024).map(move |c| (b, c)))

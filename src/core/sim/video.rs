@@ -12,6 +12,9 @@
 //!   spread in azimuth by the two-way Gaussian beam pattern and in range by the pulse length,
 //!   with a scan-to-scan fluctuation (Swerling I-like) and amplitude growing with ship length.
 //!
+//! - **the radar's own processing**: automatic sea clutter, gain and 4-bit output, as a Navico
+//!   radar sends its spokes, so a recording stores exactly what the radar sent.
+//!
 //! Random numbers come from a xorshift generator seeded by the scenario, so a drill's video is
 //! the same every time. Exponential variates are drawn from a 256-entry table: the video must
 //! run at ≥ 50× real time on one core (see BENCHMARKS.md).
@@ -237,8 +240,9 @@ impl VideoGenerator {
             } else {
                 self.clutter_mean[j] * upwind * self.exp()
             };
+            // land is the same terrain from one pulse to the next: it does not speckle as the sea does
             let v = noise * self.exp() + clutter;
-            out[j] = v.max(self.land_echo[j] * (0.85 + 0.15 * self.exp().min(1.0))).min(255.0) as u8;
+            out[j] = v.max(self.land_echo[j]).min(255.0) as u8;
         }
 
         // targets
@@ -275,5 +279,21 @@ impl VideoGenerator {
                 *o = (*o as f32).max(v).min(255.0) as u8;
             }
         }
+
+        // What the radar itself does before it sends the spoke, as a Navico radar does: automatic
+        // sea clutter drops a cell under SEA_AUTO_FACTOR × the clutter mean there (capped, so a
+        // large ship close in still shows), gain drops a cell under GAIN_FLOOR (the light speckle
+        // of noise a navigator leaves), and the video goes out at 4 bits (0, 17, … 255).
+        let shadow = &self.rays[ic].shadow;
+        for (j, o) in out.iter_mut().enumerate() {
+            let sea = if shadow[j] { 0.0 } else { SEA_AUTO_FACTOR * self.clutter_mean[j] * upwind };
+            let v = *o as f32;
+            *o = if v < GAIN_FLOOR.max(sea) { 0 } else { *o / 17 * 17 };
+        }
     }
 }
+
+/// Automatic sea clutter: a cell must exceed this many times the local clutter mean.
+const SEA_AUTO_FACTOR: f32 = 3.0;
+/// The gain's threshold, echo units: noise and weak clutter under it are not sent.
+const GAIN_FLOOR: f32 = 68.0;
