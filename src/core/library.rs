@@ -192,6 +192,26 @@ pub fn library_path(sc: &Scenario, spread: &LibrarySpread, dir: &Path) -> PathBu
     dir.join(format!("library-{stem}-{h:016x}.db"))
 }
 
+/// Removes half-built copies of `path` left by a build that was killed: those whose process is
+/// gone (where the system says so; elsewhere they are left).
+fn remove_abandoned_builds(path: &Path) {
+    let (Some(dir), Some(stem)) = (path.parent(), path.file_stem().and_then(|s| s.to_str())) else {
+        return;
+    };
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let prefix = format!("{stem}.building-");
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let Some(pid) = name.to_str().and_then(|n| n.strip_prefix(&prefix)).and_then(|p| p.parse::<u32>().ok()) else {
+            continue;
+        };
+        let proc_dir = Path::new("/proc");
+        if proc_dir.is_dir() && !proc_dir.join(pid.to_string()).exists() {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
 /// Opens the scenario's library in `dir`, building it first if it is not there.
 pub fn default_library(
     sc: &Scenario,
@@ -204,6 +224,7 @@ pub fn default_library(
     if !path.exists() {
         std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the library directory", dir.display()))?;
         // build beside it and rename, so an interrupted build leaves no half library
+        remove_abandoned_builds(&path);
         let tmp = path.with_extension(format!("building-{}", std::process::id()));
         let _ = std::fs::remove_file(&tmp);
         {
@@ -216,4 +237,25 @@ pub fn default_library(
     let db = VoyageDb::open_read_only(&path)?;
     let (history, radar) = (load_history(&db)?, crate::core::fix::RadarLibrary::load(&db)?);
     Ok((path, history, radar))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_killed_builds_half_library_is_removed_a_running_ones_is_not() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("library-demo-0123.db");
+        // no process has a PID above the kernel's limit (2^22)
+        let killed = dir.path().join("library-demo-0123.building-4999999");
+        let running = dir.path().join(format!("library-demo-0123.building-{}", std::process::id()));
+        let other = dir.path().join("library-other-4567.building-4999999");
+        for f in [&killed, &running, &other] {
+            std::fs::write(f, b"half").unwrap();
+        }
+        remove_abandoned_builds(&path);
+        assert!(!killed.exists());
+        assert!(running.exists() && other.exists());
+    }
 }
