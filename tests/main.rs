@@ -7,6 +7,7 @@
 //! - `layering`: `src/core` stays headless.
 
 mod ais;
+mod ata;
 mod cli;
 mod fix;
 mod flood;
