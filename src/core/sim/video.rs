@@ -281,12 +281,18 @@ impl VideoGenerator {
         }
 
         // What the radar itself does before it sends the spoke, as a Navico radar does: automatic
-        // sea clutter drops a cell under SEA_AUTO_FACTOR × the clutter mean there (capped, so a
-        // large ship close in still shows), gain drops a cell under GAIN_FLOOR (the light speckle
-        // of noise a navigator leaves), and the video goes out at 4 bits (0, 17, … 255).
+        // sea clutter drops a cell under SEA_AUTO_FACTOR × the clutter mean there (in the
+        // heaviest clutter close in upwind all but a saturated echo: a sparse speckle, and a weak
+        // ship goes with the clutter, as on a real radar), gain
+        // drops a cell under GAIN_FLOOR (the light speckle of noise a navigator leaves), and the
+        // video goes out at 4 bits (0, 17, … 255).
         let shadow = &self.rays[ic].shadow;
         for (j, o) in out.iter_mut().enumerate() {
-            let sea = if shadow[j] { 0.0 } else { SEA_AUTO_FACTOR * self.clutter_mean[j] * upwind };
+            let sea = if shadow[j] {
+                0.0
+            } else {
+                (SEA_AUTO_FACTOR * self.clutter_mean[j] * upwind).min(255.0)
+            };
             let v = *o as f32;
             *o = if v < GAIN_FLOOR.max(sea) { 0 } else { *o / 17 * 17 };
         }
