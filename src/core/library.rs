@@ -26,7 +26,7 @@ use rand_distr::{Distribution, Normal};
 use std::path::{Path, PathBuf};
 
 /// Bumped when the simulated library changes, so cached libraries are rebuilt.
-pub const LIBRARY_VERSION: u32 = 4;
+pub const LIBRARY_VERSION: u32 = 5;
 
 /// How the simulated voyages spread.
 #[derive(Debug, Clone, PartialEq)]
