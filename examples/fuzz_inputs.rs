@@ -15,19 +15,11 @@ use lookout::core::nmea::parse_line;
 use lookout::core::radar::navico::parse_frame;
 use lookout::core::sensors::UtcTime;
 use rand::{Rng, SeedableRng};
-use std::io::Read;
 use std::path::Path;
 
 fn data(p: &str) -> Vec<u8> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(p);
-    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    if bytes.starts_with(&[0x1f, 0x8b]) {
-        let mut out = Vec::new();
-        flate2::read::GzDecoder::new(&bytes[..]).read_to_end(&mut out).unwrap();
-        out
-    } else {
-        bytes
-    }
+    lookout::core::import::read_maybe_gzip(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn mutate(rng: &mut rand_chacha::ChaCha8Rng, seed: &[u8], other: &[u8]) -> Vec<u8> {

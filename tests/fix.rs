@@ -248,16 +248,7 @@ fn engine_radar_fix_after_jamming_is_confirmed_and_dead_reckons_on() {
 
     let mut sc = Scenario::load(&demo_scenario()).unwrap();
     sc.seed = 55;
-    sc.gnss_faults = vec![lookout::core::sim::GnssFaultSpec {
-        kind: "jamming".into(),
-        at_min: 2.0,
-        duration_min: 10.0,
-        east_m: 0.0,
-        north_m: 0.0,
-        rate_kn: 0.0,
-        towards_deg: 0.0,
-        delay_s: 0.0,
-    }];
+    sc.gnss_faults = vec![lookout::core::sim::GnssFaultSpec::new("jamming", 2.0, 10.0)];
     let plane = sc.plane;
     let mut d = Drill::new(sc).with_radar_library(library);
     d.fast_forward(4.5 * 60.0);
@@ -345,16 +336,7 @@ fn jamming_drill_radar_fix_within_50_m_in_95_percent_of_runs() {
     for run in 0..20u64 {
         let mut sc = sc.clone();
         sc.seed = 3000 + run;
-        sc.gnss_faults = vec![lookout::core::sim::GnssFaultSpec {
-            kind: "jamming".into(),
-            at_min: 20.0,
-            duration_min: 20.0,
-            east_m: 0.0,
-            north_m: 0.0,
-            rate_kn: 0.0,
-            towards_deg: 0.0,
-            delay_s: 0.0,
-        }];
+        sc.gnss_faults = vec![lookout::core::sim::GnssFaultSpec::new("jamming", 20.0, 20.0)];
         let plane = sc.plane;
         let mut d = Drill::new(sc).with_radar_library(library.clone());
         d.fast_forward(36.0 * 60.0);

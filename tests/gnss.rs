@@ -8,16 +8,7 @@ use lookout::core::sensors::{SensorEvent, UtcTime};
 use lookout::core::sim::{GnssFaultSpec, Scenario};
 
 fn fault(kind: &str, at_min: f64, duration_min: f64) -> GnssFaultSpec {
-    GnssFaultSpec {
-        kind: kind.into(),
-        at_min,
-        duration_min,
-        east_m: 0.0,
-        north_m: 0.0,
-        rate_kn: 0.0,
-        towards_deg: 0.0,
-        delay_s: 0.0,
-    }
+    GnssFaultSpec::new(kind, at_min, duration_min)
 }
 
 /// Sails the drill without radar; returns the alerts raised (time since start, key) and the

@@ -182,7 +182,8 @@ pub struct Imported {
     pub report: ImportReport,
 }
 
-fn read_maybe_gzip(path: &Path) -> Result<Vec<u8>, ImportError> {
+/// A file's bytes, gunzipped when it is gzip (every member of it).
+pub fn read_maybe_gzip(path: &Path) -> Result<Vec<u8>, ImportError> {
     let io = |source| ImportError::Io {
         file: path.to_path_buf(),
         source,

@@ -375,16 +375,7 @@ impl LookoutApp {
     /// The instructor's controls: GNSS faults as the trainer's drills need them.
     fn instructor_ui(&self, ui: &mut egui::Ui, cmds: &mut Vec<UiCommand>) {
         use crate::core::sim::GnssFaultSpec;
-        let fault = |kind: &str| GnssFaultSpec {
-            kind: kind.into(),
-            at_min: 0.0,
-            duration_min: 10.0,
-            east_m: 0.0,
-            north_m: 0.0,
-            rate_kn: 0.0,
-            towards_deg: 0.0,
-            delay_s: 0.0,
-        };
+        let fault = |kind: &str| GnssFaultSpec::new(kind, 0.0, 10.0);
         ui.heading("Instructor");
         ui.label(format!(
             "Drill T+{:.1} min. The trainee's display does not show this window.",

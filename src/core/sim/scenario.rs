@@ -138,6 +138,23 @@ pub struct GnssFaultSpec {
     pub delay_s: f64,
 }
 
+impl GnssFaultSpec {
+    /// A fault of `kind` from `at_min` for `duration_min`, its other settings zero (as a scenario
+    /// file that leaves them out): set the one the kind needs with `..GnssFaultSpec::new(…)`.
+    pub fn new(kind: &str, at_min: f64, duration_min: f64) -> Self {
+        Self {
+            kind: kind.into(),
+            at_min,
+            duration_min,
+            east_m: 0.0,
+            north_m: 0.0,
+            rate_kn: 0.0,
+            towards_deg: 0.0,
+            delay_s: 0.0,
+        }
+    }
+}
+
 /// A steering fault: from `at_min` the ship holds the leg's bearing plus `course_offset_deg` as
 /// its ground track and no longer follows the route.
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
