@@ -248,7 +248,7 @@ fn engine_radar_fix_after_jamming_is_confirmed_and_dead_reckons_on() {
 
     let mut sc = Scenario::load(&demo_scenario()).unwrap();
     sc.seed = 55;
-    sc.gnss_faults = vec![lookout::core::sim::GnssFaultSpec::new("jamming", 2.0, 10.0)];
+    sc.gnss_faults = vec![lookout::core::truth::GnssFault::jamming(2.0, 10.0)];
     let plane = sc.plane;
     let mut d = Drill::new(sc).with_radar_library(library);
     d.fast_forward(4.5 * 60.0);
@@ -336,7 +336,7 @@ fn jamming_drill_radar_fix_within_50_m_in_95_percent_of_runs() {
     for run in 0..20u64 {
         let mut sc = sc.clone();
         sc.seed = 3000 + run;
-        sc.gnss_faults = vec![lookout::core::sim::GnssFaultSpec::new("jamming", 20.0, 20.0)];
+        sc.gnss_faults = vec![lookout::core::truth::GnssFault::jamming(20.0, 20.0)];
         let plane = sc.plane;
         let mut d = Drill::new(sc).with_radar_library(library.clone());
         d.fast_forward(36.0 * 60.0);

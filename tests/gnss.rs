@@ -5,15 +5,12 @@ use crate::util::{demo_scenario, root};
 use lookout::core::drill::Drill;
 use lookout::core::engine::{Engine, PositionSource};
 use lookout::core::sensors::{SensorEvent, UtcTime};
-use lookout::core::sim::{GnssFaultSpec, Scenario};
-
-fn fault(kind: &str, at_min: f64, duration_min: f64) -> GnssFaultSpec {
-    GnssFaultSpec::new(kind, at_min, duration_min)
-}
+use lookout::core::sim::Scenario;
+use lookout::core::truth::GnssFault;
 
 /// Sails the drill without radar; returns the alerts raised (time since start, key) and the
 /// worst distance between the engine's position and the truth while dead reckoning.
-fn sail(seed: u64, faults: Vec<GnssFaultSpec>, minutes: f64) -> (Vec<(f64, String)>, f64, usize) {
+fn sail(seed: u64, faults: Vec<GnssFault>, minutes: f64) -> (Vec<(f64, String)>, f64, usize) {
     let mut sc = Scenario::load(&demo_scenario()).unwrap();
     sc.seed = seed;
     sc.gnss_faults = faults;
@@ -44,7 +41,7 @@ fn sail(seed: u64, faults: Vec<GnssFaultSpec>, minutes: f64) -> (Vec<(f64, Strin
 #[test]
 fn jamming_raises_the_alarm_within_five_seconds_and_dead_reckons() {
     for seed in [1, 2, 3] {
-        let (raised, worst_dr_m, dr_s) = sail(seed, vec![fault("jamming", 20.0, 20.0)], 41.0);
+        let (raised, worst_dr_m, dr_s) = sail(seed, vec![GnssFault::jamming(20.0, 20.0)], 41.0);
         let lost = raised.iter().find(|(_, k)| k == "gnss:lost").expect("loss alarm");
         assert!((1200.0..=1205.0).contains(&lost.0), "seed {seed}: alarm at {:.1} s", lost.0);
         // the jamming signature (C/N0 falling on every satellite) comes before the loss of lock
@@ -57,6 +54,8 @@ fn jamming_raises_the_alarm_within_five_seconds_and_dead_reckons() {
         );
         assert!(raised.iter().all(|(t, _)| *t >= 1200.0), "seed {seed}: alarm before the jamming: {raised:?}");
         assert!(dr_s >= 1195, "dead reckoning for {dr_s} s");
+        // gyro, log and the current learnt before the loss carry the ship through 20 minutes
+        assert!(worst_dr_m < 30.0, "seed {seed}: dead reckoning {worst_dr_m:.0} m off after 20 min of jamming");
         eprintln!(
             "seed {seed}: jamming warning {:.1} s, loss alarm {:.1} s after jamming began; DR error after 20 min {worst_dr_m:.0} m",
             jam.0 - 1200.0,
@@ -67,10 +66,8 @@ fn jamming_raises_the_alarm_within_five_seconds_and_dead_reckons() {
 
 #[test]
 fn a_25_nm_jump_is_flagged_on_the_first_bad_fix() {
-    let mut f = fault("jump", 20.0, 10.0);
     // 25 NM inland (north-east, over the mainland), as in the Black Sea 2017 incident
-    f.east_m = 33_000.0;
-    f.north_m = 33_000.0;
+    let f = GnssFault::jump(20.0, 10.0, 33_000.0, 33_000.0);
     let (raised, _, dr_s) = sail(4, vec![f], 22.0);
     let jump = raised.iter().find(|(_, k)| k == "gnss:jump").expect("jump alarm");
     assert!((1200.0..1201.0).contains(&jump.0), "{raised:?}");
@@ -79,9 +76,7 @@ fn a_25_nm_jump_is_flagged_on_the_first_bad_fix() {
 
 #[test]
 fn a_slow_drift_of_0_2_kn_is_flagged_within_five_minutes() {
-    let mut f = fault("drift", 20.0, 15.0);
-    f.rate_kn = 0.2;
-    f.towards_deg = 300.0;
+    let f = GnssFault::drift(20.0, 15.0, 0.2, 300.0);
     let (raised, _, _) = sail(5, vec![f], 27.0);
     let drift = raised.iter().find(|(_, k)| k == "gnss:drift").expect("drift alarm");
     assert!((1200.0..=1500.0).contains(&drift.0), "{raised:?}");
@@ -90,8 +85,7 @@ fn a_slow_drift_of_0_2_kn_is_flagged_within_five_minutes() {
 
 #[test]
 fn meaconing_is_flagged() {
-    let mut f = fault("meaconing", 20.0, 10.0);
-    f.delay_s = 30.0;
+    let f = GnssFault::meaconing(20.0, 10.0, 30.0);
     let (raised, _, _) = sail(6, vec![f], 21.0);
     assert!(raised.iter().any(|(t, k)| k == "gnss:jump" && (1200.0..1202.0).contains(t)), "{raised:?}");
 }

@@ -94,7 +94,7 @@ pub fn debrief(db: &VoyageDb, voyage_id: i64) -> Result<Debrief, VoyageError> {
                         .min_by_key(|a| a.time)
                         .map(|a| (a.time, a.text.clone()));
                     faults.push(FaultOutcome {
-                        kind: f.kind.clone(),
+                        kind: f.kind.name().to_string(),
                         start,
                         end,
                         alarm,
@@ -113,7 +113,7 @@ pub fn debrief(db: &VoyageDb, voyage_id: i64) -> Result<Debrief, VoyageError> {
             .min_by_key(|a| a.time)
             .map(|a| (a.time, a.text.clone()));
         faults.push(FaultOutcome {
-            kind: format!("{} (injected)", f.kind),
+            kind: format!("{} (injected)", f.kind.name()),
             start: t,
             end: t.plus_seconds(f.duration_min * 60.0),
             alarm,

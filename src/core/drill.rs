@@ -101,7 +101,7 @@ impl Drill {
     }
 
     /// The instructor injects a GNSS fault now; returns it as it was set (with its start).
-    pub fn inject_gnss_fault(&mut self, fault: crate::core::sim::GnssFaultSpec) -> crate::core::sim::GnssFaultSpec {
+    pub fn inject_gnss_fault(&mut self, fault: crate::core::truth::GnssFault) -> crate::core::truth::GnssFault {
         self.sim.inject_gnss_fault(fault)
     }
 

@@ -31,4 +31,5 @@ pub mod replay;
 pub mod route;
 pub mod sensors;
 pub mod sim;
+pub mod truth;
 pub mod voyage;

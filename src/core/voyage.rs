@@ -290,7 +290,7 @@ impl VoyageDb {
     }
 
     /// GNSS faults the instructor injected, with the scenario's fault description (JSON).
-    pub fn injected_faults(&self, voyage_id: i64) -> Result<Vec<(UtcTime, crate::core::sim::GnssFaultSpec)>, VoyageError> {
+    pub fn injected_faults(&self, voyage_id: i64) -> Result<Vec<(UtcTime, crate::core::truth::GnssFault)>, VoyageError> {
         if !self.has_table("injected_faults")? {
             return Ok(Vec::new());
         }
@@ -874,7 +874,7 @@ impl Recorder<'_> {
     }
 
     /// Records a GNSS fault the instructor injected at `time`.
-    pub fn injected_fault(&mut self, time: UtcTime, f: &crate::core::sim::GnssFaultSpec) -> Result<(), VoyageError> {
+    pub fn injected_fault(&mut self, time: UtcTime, f: &crate::core::truth::GnssFault) -> Result<(), VoyageError> {
         let json = serde_json::to_string(f).unwrap_or_default();
         self.db
             .conn

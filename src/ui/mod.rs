@@ -224,7 +224,7 @@ enum UiCommand {
     /// Replay: choose a voyage database with a file dialog.
     OpenVoyage,
     /// Instructor: inject a GNSS fault into the drill now.
-    InjectFault(crate::core::sim::GnssFaultSpec),
+    InjectFault(crate::core::truth::GnssFault),
     /// Instructor: end every GNSS fault now.
     EndFaults,
 }
@@ -268,7 +268,7 @@ pub struct LookoutApp {
     /// window of its own so the trainee's display never shows them.
     pub instructor: bool,
     /// Faults injected so far (for the instructor's window).
-    pub injected: Vec<crate::core::sim::GnssFaultSpec>,
+    pub injected: Vec<crate::core::truth::GnssFault>,
     /// The radar-fix overlay's textures (current picture blue, earlier voyage's yellow), and
     /// which proposal they show.
     fix_textures: Option<((i64, crate::core::sensors::UtcTime, usize), egui::TextureHandle, egui::TextureHandle)>,
@@ -374,34 +374,24 @@ impl LookoutApp {
 
     /// The instructor's controls: GNSS faults as the trainer's drills need them.
     fn instructor_ui(&self, ui: &mut egui::Ui, cmds: &mut Vec<UiCommand>) {
-        use crate::core::sim::GnssFaultSpec;
-        let fault = |kind: &str| GnssFaultSpec::new(kind, 0.0, 10.0);
+        use crate::core::truth::GnssFault;
         ui.heading("Instructor");
         ui.label(format!(
             "Drill T+{:.1} min. The trainee's display does not show this window.",
             self.drill.elapsed_s() / 60.0
         ));
         if ui.button("Jam GNSS (10 min)").clicked() {
-            cmds.push(UiCommand::InjectFault(fault("jamming")));
+            cmds.push(UiCommand::InjectFault(GnssFault::jamming(0.0, 10.0)));
         }
         if ui.button("Spoof: jump 25 NM inland").clicked() {
             // east, onto the Korean mainland, as the Black Sea 2017 positions moved inland
-            cmds.push(UiCommand::InjectFault(GnssFaultSpec {
-                east_m: 25.0 * NM_M,
-                ..fault("jump")
-            }));
+            cmds.push(UiCommand::InjectFault(GnssFault::jump(0.0, 10.0, 25.0 * NM_M, 0.0)));
         }
         if ui.button("Spoof: drift 0.2 kn to the north").clicked() {
-            cmds.push(UiCommand::InjectFault(GnssFaultSpec {
-                rate_kn: 0.2,
-                ..fault("drift")
-            }));
+            cmds.push(UiCommand::InjectFault(GnssFault::drift(0.0, 10.0, 0.2, 0.0)));
         }
         if ui.button("Meaconing (30 s delay)").clicked() {
-            cmds.push(UiCommand::InjectFault(GnssFaultSpec {
-                delay_s: 30.0,
-                ..fault("meaconing")
-            }));
+            cmds.push(UiCommand::InjectFault(GnssFault::meaconing(0.0, 10.0, 30.0)));
         }
         if ui.button("End all faults").clicked() {
             cmds.push(UiCommand::EndFaults);
@@ -411,7 +401,7 @@ impl LookoutApp {
         for f in &self.injected {
             let left = f.at_min + f.duration_min - now_min;
             let state = if left > 0.0 { format!("active, {left:.1} min left") } else { "ended".into() };
-            ui.label(format!("{} from T+{:.1} min: {state}", f.kind, f.at_min));
+            ui.label(format!("{} from T+{:.1} min: {state}", f.kind.name(), f.at_min));
         }
         if self.recording.is_none() {
             ui.label("Not recording: start with --record V.db for the debrief (lookout debrief).");

@@ -16,9 +16,10 @@
 mod scenario;
 pub mod video;
 
+pub use crate::core::truth::{OwnShipTruth, TargetTruth, TruthSample};
 pub use scenario::*;
 
-use crate::core::geo::{EastNorth, KN_MS, LatLon, wrap_180, wrap_360};
+use crate::core::geo::{EastNorth, KN_MS, wrap_180, wrap_360};
 use crate::core::nmea::{self, FixQuality};
 use crate::core::sensors::{SensorEvent, Spoke, UtcTime};
 use rand::{Rng, SeedableRng};
@@ -30,28 +31,6 @@ use video::{Reflector, VideoGenerator, VideoSettings};
 pub const TICK_S: f64 = 0.1;
 const TICK_US: i64 = 100_000;
 
-/// True state of own ship.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct OwnShipTruth {
-    pub position: EastNorth,
-    pub heading_deg: f64,
-    pub rate_of_turn_deg_s: f64,
-    /// Speed through the water, m/s.
-    pub speed_ms: f64,
-    /// Velocity over ground, m/s east/north.
-    pub velocity: EastNorth,
-}
-
-impl OwnShipTruth {
-    pub fn sog_kn(&self) -> f64 {
-        self.velocity.norm_m() / KN_MS
-    }
-    pub fn cog_deg(&self) -> f64 {
-        self.velocity.bearing_deg()
-    }
-}
-
-/// True state of a traffic ship.
 /// The satellites the simulated receiver sees: PRN, elevation°, azimuth°, usual C/N0 dB-Hz.
 const SATELLITES: [(u32, u32, u32, f64); 8] = [
     (2, 62, 45, 46.0),
@@ -67,25 +46,6 @@ const SATELLITES: [(u32, u32, u32, f64); 8] = [
 const JAM_DB_PER_S: f64 = 8.0;
 /// The receiver loses lock this long after jamming begins.
 const JAM_LOCK_LOST_S: f64 = 3.0;
-
-#[derive(Debug, Clone, PartialEq)]
-pub struct TargetTruth {
-    pub id: u32,
-    pub name: String,
-    pub position: EastNorth,
-    pub course_deg: f64,
-    pub speed_kn: f64,
-    pub length_m: f64,
-}
-
-/// Everything true at one instant.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TruthSample {
-    pub time: UtcTime,
-    pub own: OwnShipTruth,
-    pub own_latlon: LatLon,
-    pub targets: Vec<(TargetTruth, LatLon)>,
-}
 
 #[derive(Debug, Clone)]
 struct Traffic {
@@ -215,9 +175,9 @@ impl Sim {
     }
 
     /// The trainer injects a GNSS fault now (the instructor panel); `fault.at_min` is ignored.
-    pub fn inject_gnss_fault(&mut self, mut fault: crate::core::sim::GnssFaultSpec) -> crate::core::sim::GnssFaultSpec {
+    pub fn inject_gnss_fault(&mut self, mut fault: GnssFault) -> GnssFault {
         fault.at_min = self.tick_time.seconds_since(self.sc.start) / 60.0;
-        self.sc.gnss_faults.push(fault.clone());
+        self.sc.gnss_faults.push(fault);
         fault
     }
 
@@ -348,26 +308,25 @@ impl Sim {
             if into_s < 0.0 || elapsed_min >= f.at_min + f.duration_min {
                 continue;
             }
-            match f.kind.as_str() {
-                "jamming" => {
+            match f.kind {
+                GnssFaultKind::Jamming => {
                     jam_db = jam_db.max(JAM_DB_PER_S * into_s);
                     jammed |= into_s >= JAM_LOCK_LOST_S;
                 }
-                "jump" => measured = measured + EastNorth::new(f.east_m, f.north_m),
-                "drift" => {
-                    measured = measured + EastNorth::from_polar(f.rate_kn * KN_MS * into_s, f.towards_deg);
+                GnssFaultKind::Jump { east_m, north_m } => measured = measured + EastNorth::new(east_m, north_m),
+                GnssFaultKind::Drift { rate_kn, towards_deg } => {
+                    measured = measured + EastNorth::from_polar(rate_kn * KN_MS * into_s, towards_deg);
                     // the spoofer's track is self-consistent: its velocity includes the drift
-                    let v = self.own.velocity + EastNorth::from_polar(f.rate_kn * KN_MS, f.towards_deg);
+                    let v = self.own.velocity + EastNorth::from_polar(rate_kn * KN_MS, towards_deg);
                     sog = v.norm_m() / KN_MS;
                     cog = v.bearing_deg();
                 }
-                "meaconing" => {
-                    let when = t.plus_seconds(-f.delay_s);
+                GnssFaultKind::Meaconing { delay_s } => {
+                    let when = t.plus_seconds(-delay_s);
                     if let Some((_, p)) = self.past_positions.iter().rev().find(|(pt, _)| *pt <= when) {
                         measured = *p + self.gnss_err;
                     }
                 }
-                _ => {}
             }
         }
         let ll = self.sc.plane.to_latlon(measured);

@@ -11,6 +11,7 @@ use crate::core::chart::{ChartError, CoastDistance, Coastline, LandMask};
 use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane, NM_M, wrap_360};
 use crate::core::route::{Corridor, Route, RouteError, read_rtz};
 use crate::core::sensors::UtcTime;
+pub use crate::core::truth::{GnssFault, GnssFaultKind};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -115,44 +116,6 @@ pub struct OwnShipSpec {
 
 fn d_speed_factor() -> f64 {
     1.0
-}
-
-/// A GNSS fault the trainer sets (seed 000 Ph2 drills; hidden from the trainee's display).
-#[derive(Debug, Clone, Deserialize, serde::Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct GnssFaultSpec {
-    /// `jamming` (no fix), `jump` (the position moved by `east_m`/`north_m`), `drift` (walked
-    /// off at `rate_kn` towards `towards_deg`) or `meaconing` (the position of `delay_s` ago).
-    pub kind: String,
-    pub at_min: f64,
-    pub duration_min: f64,
-    #[serde(default)]
-    pub east_m: f64,
-    #[serde(default)]
-    pub north_m: f64,
-    #[serde(default)]
-    pub rate_kn: f64,
-    #[serde(default)]
-    pub towards_deg: f64,
-    #[serde(default)]
-    pub delay_s: f64,
-}
-
-impl GnssFaultSpec {
-    /// A fault of `kind` from `at_min` for `duration_min`, its other settings zero (as a scenario
-    /// file that leaves them out): set the one the kind needs with `..GnssFaultSpec::new(…)`.
-    pub fn new(kind: &str, at_min: f64, duration_min: f64) -> Self {
-        Self {
-            kind: kind.into(),
-            at_min,
-            duration_min,
-            east_m: 0.0,
-            north_m: 0.0,
-            rate_kn: 0.0,
-            towards_deg: 0.0,
-            delay_s: 0.0,
-        }
-    }
 }
 
 /// A steering fault: from `at_min` the ship holds the leg's bearing plus `course_offset_deg` as
@@ -314,7 +277,7 @@ struct ScenarioFile {
     #[serde(default, rename = "target")]
     targets: Vec<TargetSpec>,
     #[serde(default, rename = "gnss_fault")]
-    gnss_faults: Vec<GnssFaultSpec>,
+    gnss_faults: Vec<GnssFault>,
 }
 
 /// A target resolved to a start state.
@@ -345,7 +308,7 @@ pub struct Scenario {
     pub radar: RadarSpec,
     pub targets: Vec<TargetStart>,
     /// GNSS faults of the drill.
-    pub gnss_faults: Vec<GnssFaultSpec>,
+    pub gnss_faults: Vec<GnssFault>,
     /// Scheduled speed on each leg (index = end waypoint), m/s.
     pub leg_speed_ms: Vec<f64>,
 }
@@ -406,16 +369,9 @@ impl Scenario {
         }
 
         for (i, g) in f.gnss_faults.iter().enumerate() {
-            let w = format!("gnss_fault {}", i + 1);
-            if !["jamming", "jump", "drift", "meaconing"].contains(&g.kind.as_str()) {
-                return Err(invalid(format!("{w}.kind = \"{}\": expected jamming, jump, drift or meaconing", g.kind)));
+            if let Some(why) = g.out_of_range() {
+                return Err(invalid(format!("gnss_fault {}.{why}", i + 1)));
             }
-            check(&format!("{w}.at_min"), g.at_min, 0.0, 24.0 * 60.0)?;
-            check(&format!("{w}.duration_min"), g.duration_min, 0.0, 24.0 * 60.0)?;
-            check(&format!("{w}.rate_kn"), g.rate_kn, 0.0, 50.0)?;
-            check(&format!("{w}.delay_s"), g.delay_s, 0.0, 3600.0)?;
-            check(&format!("{w}.east_m"), g.east_m, -1e6, 1e6)?;
-            check(&format!("{w}.north_m"), g.north_m, -1e6, 1e6)?;
         }
         let lats: Vec<f64> = route.waypoints.iter().map(|w| w.position.lat_deg).collect();
         let lons: Vec<f64> = route.waypoints.iter().map(|w| w.position.lon_deg).collect();
