@@ -33,10 +33,11 @@
 //! engine falls behind (a flood), the newest events are dropped and counted, never queued
 //! without bound.
 
-use crate::core::engine::Engine;
-use crate::core::nmea;
+use crate::core::engine::{Changes, Engine, Picture};
 use crate::core::radar::navico;
 use crate::core::sensors::{SensorEvent, UtcTime};
+use crate::core::session::nmea_out::{NmeaSentences, OUTPUT_SENTENCES};
+use crate::core::session::{Session, Sink};
 use serde::Deserialize;
 use std::io::{BufRead, BufReader};
 use std::net::{Ipv4Addr, SocketAddr, TcpStream, UdpSocket};
@@ -98,10 +99,6 @@ fn all_sentences() -> Vec<String> {
     ["TTM", "TLL", "OSD", "ALF"].map(String::from).to_vec()
 }
 
-/// What an output may send: the radar's sentences, and own ship's position with its source
-/// (GGA quality 6 and RMC mode E while dead reckoning or on a radar fix).
-const OUTPUT_SENTENCES: [&str; 6] = ["TTM", "TLL", "OSD", "ALF", "GGA", "RMC"];
-
 /// The live config file.
 #[derive(Debug, Clone, Deserialize, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
@@ -142,6 +139,10 @@ pub struct Live {
     stop: Arc<AtomicBool>,
     /// What each source is (for the status line).
     pub names: Vec<String>,
+    /// How long an advance waits for the first event, and how many it takes at most (a GUI
+    /// takes what is there and draws; a headless run waits a little).
+    pub wait: Duration,
+    pub max_per_advance: usize,
 }
 
 impl Drop for Live {
@@ -300,7 +301,16 @@ impl Live {
             received,
             stop,
             names,
+            wait: Duration::from_millis(100),
+            max_per_advance: 8192,
         })
+    }
+
+    /// Takes what has arrived, in a GUI frame: no waiting, many at most.
+    pub fn for_display(mut self) -> Self {
+        self.wait = Duration::ZERO;
+        self.max_per_advance = 50_000;
+        self
     }
 
     /// Waits up to `wait` for the first event, then takes what is queued (at most `max`).
@@ -319,14 +329,32 @@ impl Live {
     }
 }
 
-/// Sends what the engine knows as IEC 61162-1 sentences: OSD and each target's TTM and TLL
-/// once a second, an ALF at every alert change.
+impl crate::core::session::Source for Live {
+    fn now(&self) -> UtcTime {
+        now()
+    }
+
+    /// What has arrived; a live feed cannot be asked for the future.
+    fn fill(&mut self, until: UtcTime, out: &mut Vec<crate::core::session::Input>) -> anyhow::Result<UtcTime> {
+        out.extend(self.take(self.wait, self.max_per_advance).into_iter().map(crate::core::session::Input::Event));
+        Ok(until)
+    }
+}
+
+/// A session on live sensors: no chart (a ship anywhere), a plane at own ship's first position.
+pub type LiveSession = Session<Live>;
+
+/// The engine a live session starts with.
+pub fn live_session(live: Live) -> LiveSession {
+    Session::start(Engine::default(), live)
+}
+
+/// Sends what the engine knows as IEC 61162-1 sentences over UDP: a session's sink (the
+/// sentences themselves are [`NmeaSentences`]').
 pub struct NmeaOutput {
     outputs: Vec<(UdpSocket, Output)>,
-    last: Option<UtcTime>,
-    alert_seq: u64,
-    alf_sequence: u32,
-    pub sent: u64,
+    sentences: NmeaSentences,
+    pub sent: Arc<AtomicU64>,
 }
 
 impl NmeaOutput {
@@ -342,107 +370,39 @@ impl NmeaOutput {
         }
         Ok(NmeaOutput {
             outputs: v,
-            last: None,
-            alert_seq: 0,
-            alf_sequence: 0,
-            sent: 0,
+            sentences: NmeaSentences::default(),
+            sent: Arc::new(AtomicU64::new(0)),
         })
     }
+}
 
-    /// The sentences due now for `engine` (at most one set per second of engine time).
-    pub fn sentences(&mut self, engine: &Engine) -> Vec<(&'static str, String)> {
-        let pic = engine.picture();
-        let Some(t) = pic.time else { return Vec::new() };
-        let mut out: Vec<(&'static str, String)> = Vec::new();
-        // talker RA: radar / ARPA
-        let talker = "RA";
-        if engine.alert_next_seq() > self.alert_seq {
-            for e in engine.alert_events_since(self.alert_seq) {
-                let id = 10_000 + (e.key.bytes().fold(0u32, |h, b| h.wrapping_mul(31).wrapping_add(b as u32)) % 90_000);
-                let (cat, pri) = match e.priority {
-                    crate::core::alerts::Priority::EmergencyAlarm => ('A', 'E'),
-                    crate::core::alerts::Priority::Alarm => ('A', 'A'),
-                    crate::core::alerts::Priority::Warning => ('B', 'W'),
-                    crate::core::alerts::Priority::Caution => ('C', 'C'),
-                };
-                out.push((
-                    "ALF",
-                    nmea::alf(
-                        talker,
-                        self.alf_sequence,
-                        e.time,
-                        cat,
-                        pri,
-                        e.state.letter(),
-                        id,
-                        1,
-                        (e.seq % 100) as u32,
-                        0,
-                        &e.text,
-                    ),
-                ));
-                self.alf_sequence = (self.alf_sequence + 1) % 10;
-            }
-            self.alert_seq = engine.alert_next_seq();
-        }
-        if self.last.is_some_and(|l| t.seconds_since(l) < 1.0) {
-            return out;
-        }
-        self.last = Some(t);
-        let o = &pic.own_ship;
-        out.push(("OSD", nmea::osd(talker, o.heading_deg, o.cog_deg, o.sog_kn)));
-        // own ship's position as Lookout holds it (talker IN: integrated navigation)
-        if let Some([gga, rmc]) = engine.own_ship_nmea("IN") {
-            out.push(("GGA", gga));
-            out.push(("RMC", rmc));
-        }
-        for tg in &pic.targets.targets {
-            let r = &tg.track;
-            let status = match r.status {
-                crate::core::ata::TrackStatus::Tentative => 'Q',
-                crate::core::ata::TrackStatus::Firm => 'T',
-                crate::core::ata::TrackStatus::Lost => 'L',
-            };
-            let manual = tg.acquisition == crate::core::engine::Acquisition::Manual;
-            out.push((
-                "TTM",
-                nmea::ttm(
-                    talker,
-                    r.id,
-                    r.range_m / crate::core::geo::NM_M,
-                    r.bearing_deg,
-                    r.speed_kn,
-                    r.course_deg,
-                    r.cpa_m / crate::core::geo::NM_M,
-                    r.tcpa_s / 60.0,
-                    status,
-                    t,
-                    manual,
-                ),
-            ));
-            out.push(("TLL", nmea::tll(talker, r.id, tg.position, status, t)));
-        }
-        out
+impl Sink for NmeaOutput {
+    fn name(&self) -> &'static str {
+        "NMEA output"
     }
 
-    /// Sends what is due; returns how many sentences went out.
-    pub fn send(&mut self, engine: &Engine) -> usize {
-        let due = self.sentences(engine);
+    fn event(&mut self, _ev: &SensorEvent, changes: &Changes<'_>) -> anyhow::Result<()> {
+        self.sentences.changes(changes.time, changes.alerts);
+        Ok(())
+    }
+
+    fn wants_picture(&self) -> bool {
+        !self.outputs.is_empty() && self.sentences.anything_due()
+    }
+
+    /// Sends what is due; a datagram that cannot be sent is not an error (the peer may be gone).
+    fn picture(&mut self, pic: &Picture) -> anyhow::Result<()> {
+        let due = self.sentences.due(pic);
         let mut n = 0;
         for (sock, o) in &self.outputs {
-            let mine: Vec<&str> = due
-                .iter()
-                .filter(|(k, _)| o.sentences.iter().any(|s| s == k))
-                .map(|(_, l)| l.as_str())
-                .collect();
             // one datagram per sentence, as IEC 61162-1 receivers on UDP expect
-            for l in mine {
+            for (_, l) in due.iter().filter(|(k, _)| o.sentences.iter().any(|s| s == k)) {
                 if sock.send_to(format!("{l}\r\n").as_bytes(), o.to).is_ok() {
                     n += 1;
                 }
             }
         }
-        self.sent += n as u64;
-        n
+        self.sent.fetch_add(n, Ordering::Relaxed);
+        Ok(())
     }
 }

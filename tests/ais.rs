@@ -10,7 +10,7 @@ use lookout::core::sim::Scenario;
 fn ais_targets_are_associated_with_the_radar_tracks_of_the_same_ships() {
     let mut drill = Drill::new(Scenario::load(&demo_scenario()).unwrap());
     drill.fast_forward(26.0 * 60.0);
-    drill.advance(45.0);
+    drill.run(45.0);
     let firm: Vec<_> = drill
         .engine()
         .picture()
@@ -46,11 +46,11 @@ fn ais_targets_are_associated_with_the_radar_tracks_of_the_same_ships() {
             ship.course_deg,
             ship.course_deg.round() as u32 % 360,
         );
-        drill.engine_mut().handle(&SensorEvent::Nmea { time: t, line });
+        drill.inject(SensorEvent::Nmea { time: t, line });
         expect.push((mmsi, track.track.id));
         let off = plane.to_latlon(ship.position + lookout::core::geo::EastNorth::new(1200.0, 0.0));
         let liar = ais_type1(mmsi + 100, off.lat_deg, off.lon_deg, ship.speed_kn, ship.course_deg, 0);
-        drill.engine_mut().handle(&SensorEvent::Nmea { time: t, line: liar });
+        drill.inject(SensorEvent::Nmea { time: t, line: liar });
     }
     assert!(!expect.is_empty());
     let pic = drill.engine().picture();

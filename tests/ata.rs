@@ -12,7 +12,7 @@ fn tracks_from_the_drills_radar_video_lie_on_its_ships() {
     let mut drill = Drill::new(Scenario::load(&crate::util::demo_scenario()).unwrap());
     let (mut on_ships, mut fixed, mut moving, mut plots) = (0u32, 0u32, 0u32, 0usize);
     for _ in 0..20 {
-        drill.advance(60.0);
+        drill.run(60.0);
         let pic = drill.engine().picture();
         let truth = drill.sim().truth();
         plots = plots.max(pic.targets.plots_last_scan);

@@ -19,9 +19,9 @@ pub fn frame_at(seed: u64, minute: f64, side_px: usize) -> (BinaryImage, EastNor
     sc.seed = seed;
     let mut d = Drill::new(sc);
     d.fast_forward(minute * 60.0);
-    d.advance(2.5);
+    d.run(2.5);
     let first = capture_frame(d.engine().radar_image(), MPP, side_px, THRESHOLD);
-    d.advance(2.5);
+    d.run(2.5);
     // echoes in two sweeps running: land, not clutter
     let img = first.and(&capture_frame(d.engine().radar_image(), MPP, side_px, THRESHOLD));
     (img, d.sim().truth().own.position)
@@ -243,7 +243,7 @@ fn engine_radar_fix_after_jamming_is_confirmed_and_dead_reckons_on() {
     let (db_path, stdout) = record_frames(dir.path(), "library", 6);
     assert!(stdout.contains("12 radar frames"), "{stdout}");
     let db = lookout::core::voyage::VoyageDb::open_read_only(&db_path).unwrap();
-    let library = std::sync::Arc::new(lookout::core::fix::RadarLibrary::load(&db).unwrap());
+    let library = std::sync::Arc::new(db.radar_library().unwrap());
     assert_eq!(library.frames.len(), 12);
 
     let mut sc = Scenario::load(&demo_scenario()).unwrap();
@@ -257,11 +257,11 @@ fn engine_radar_fix_after_jamming_is_confirmed_and_dead_reckons_on() {
     let dr_error = (plane.to_local(before.own_ship.position.unwrap()) - d.sim().truth().own.position).norm_m();
     d.command(&Command::StartRadarFix);
     assert!(matches!(d.engine().picture().radar_fix, Some(RadarFixPicture::Capturing { .. })));
-    d.advance(3.0);
+    d.run(3.0);
     let pic = d.engine().picture();
-    let Some(RadarFixPicture::Proposed {
+    let Some(RadarFixPicture::Proposed(lookout::core::engine::RadarFixProposal {
         position, jaccard, candidates, ..
-    }) = pic.radar_fix
+    })) = pic.radar_fix
     else {
         panic!("no proposal: {:?} refused {:?}", pic.radar_fix, pic.refused)
     };
@@ -270,7 +270,7 @@ fn engine_radar_fix_after_jamming_is_confirmed_and_dead_reckons_on() {
     assert!(candidates >= 1 && jaccard > 0.2, "J {jaccard}");
     // The overlay the display draws: the current window (blue) at the candidate position lies on
     // the earlier voyage's echoes (yellow) at least as well as the match score says.
-    let im = d.engine().radar_fix_images().expect("overlay images while proposed");
+    let im = pic.radar_fix_overlay.clone().expect("overlay images while proposed");
     assert_eq!(im.current_centre, position);
     let rp = lookout::core::geo::LocalPlane::new(im.reference_centre);
     let off = rp.to_local(im.current_centre);
@@ -298,14 +298,14 @@ fn engine_radar_fix_after_jamming_is_confirmed_and_dead_reckons_on() {
     let fix_error = (plane.to_local(pic.own_ship.position.unwrap()) - d.sim().truth().own.position).norm_m();
     eprintln!("DR error before the fix {dr_error:.0} m; proposal {proposal_error:.0} m (J {jaccard:.2}); after confirming {fix_error:.0} m");
     assert!(fix_error < 50.0, "radar fix {fix_error:.0} m from truth");
-    d.advance(30.0);
+    d.run(30.0);
     let pic = d.engine().picture();
     assert_eq!(pic.own_ship.source, PositionSource::RadarFix, "dead reckoning from the fix");
     let later = (plane.to_local(pic.own_ship.position.unwrap()) - d.sim().truth().own.position).norm_m();
     assert!(later < 60.0, "{later:.0} m after 30 s of DR from the fix");
     // without a library the engine says why
     let mut bare = Drill::new(Scenario::load(&demo_scenario()).unwrap());
-    bare.advance(3.0);
+    bare.run(3.0);
     bare.command(&Command::StartRadarFix);
     assert!(bare.engine().picture().refused.unwrap().contains("no geo-referenced radar library"));
 }
@@ -331,7 +331,7 @@ fn jamming_drill_radar_fix_within_50_m_in_95_percent_of_runs() {
         Some(30.0),
     )
     .unwrap();
-    let library = std::sync::Arc::new(lookout::core::fix::RadarLibrary::load(&db).unwrap());
+    let library = std::sync::Arc::new(db.radar_library().unwrap());
     let (mut fix_errors, mut dr_errors) = (Vec::new(), Vec::new());
     for run in 0..20u64 {
         let mut sc = sc.clone();
@@ -342,10 +342,10 @@ fn jamming_drill_radar_fix_within_50_m_in_95_percent_of_runs() {
         d.fast_forward(36.0 * 60.0);
         let dr = (plane.to_local(d.engine().picture().own_ship.position.unwrap()) - d.sim().truth().own.position).norm_m();
         d.command(&Command::StartRadarFix);
-        d.advance(3.0);
+        d.run(3.0);
         let pic = d.engine().picture();
         let err = match pic.radar_fix {
-            Some(RadarFixPicture::Proposed { .. }) => {
+            Some(RadarFixPicture::Proposed(_)) => {
                 d.command(&Command::ConfirmRadarFix);
                 (plane.to_local(d.engine().picture().own_ship.position.unwrap()) - d.sim().truth().own.position).norm_m()
             }
@@ -380,7 +380,7 @@ fn drill_debrief_gives_time_to_alarm_fix_errors_and_the_tracks() {
     use lookout::core::voyage::VoyageDb;
     let dir = tempfile::tempdir().unwrap();
     let (lib_path, _) = record_frames(dir.path(), "library", 6);
-    let library = std::sync::Arc::new(lookout::core::fix::RadarLibrary::load(&VoyageDb::open_read_only(&lib_path).unwrap()).unwrap());
+    let library = std::sync::Arc::new(VoyageDb::open_read_only(&lib_path).unwrap().radar_library().unwrap());
     // the drill's scenario: the demo with GNSS jammed from minute 2 for 10 minutes
     let scenario = dir.path().join("drill.toml");
     let mut text = std::fs::read_to_string(demo_scenario()).unwrap();
@@ -393,27 +393,27 @@ fn drill_debrief_gives_time_to_alarm_fix_errors_and_the_tracks() {
     let start = sc.start;
     let mut d = Drill::new(sc).with_radar_library(library);
     let file = dir.path().join("drill.db");
-    let mut db = VoyageDb::create(&file).unwrap();
-    let mut rec = db.start_voyage("jamming drill", "sim", Some(scenario.to_str().unwrap()), start).unwrap();
-    let run = |d: &mut Drill, rec: &mut lookout::core::voyage::Recorder, seconds: u32| {
+    let rec = VoyageDb::create(&file)
+        .unwrap()
+        .into_recorder("jamming drill", "sim", Some(scenario.to_str().unwrap()), start)
+        .unwrap();
+    d.add_sink(Box::new(lookout::core::session::RecorderSink::new(
+        rec,
+        lookout::core::session::NavSampling::EverySecond,
+    )));
+    let run = |d: &mut Drill, seconds: u32| {
         for _ in 0..seconds {
-            d.advance_with(1.0, |ev, engine| {
-                rec.event(ev).unwrap();
-                rec.observe(ev, engine).unwrap();
-            });
-            for t in d.sim_mut().take_truth() {
-                rec.truth(&t).unwrap();
-            }
+            d.run(1.0);
         }
     };
-    run(&mut d, &mut rec, 270);
+    run(&mut d, 270);
     for (c, then) in [(Command::StartRadarFix, 3), (Command::ConfirmRadarFix, 30)] {
+        // the session records the command with the engine's time, as the GUI's recording does
         d.command(&c);
-        rec.command(d.engine().time().unwrap(), &c).unwrap();
-        run(&mut d, &mut rec, then);
+        run(&mut d, then);
     }
-    rec.finish().unwrap();
-    drop(db);
+    d.finish().unwrap();
+    assert!(d.take_failure().is_none());
 
     let db = VoyageDb::open_read_only(&file).unwrap();
     let b = lookout::core::debrief::debrief(&db, 1).unwrap();

@@ -20,11 +20,11 @@ fn sail(seed: u64, faults: Vec<GnssFault>, minutes: f64) -> (Vec<(f64, String)>,
     d.sim_mut().set_radar(false);
     let (mut raised, mut seq, mut worst_dr, mut dr_seconds) = (Vec::new(), 0, 0.0f64, 0);
     for _ in 0..(minutes * 60.0) as usize {
-        d.advance(1.0);
+        d.run(1.0);
         for e in d.engine().alert_events_since(seq) {
             seq = e.seq + 1;
-            if e.what == "raised" && e.key.starts_with("gnss:") {
-                raised.push((e.time.seconds_since(start), e.key));
+            if e.what == "raised" && e.key.is_gnss() {
+                raised.push((e.time.seconds_since(start), e.key.to_string()));
             }
         }
         let pic = d.engine().picture();
@@ -33,7 +33,6 @@ fn sail(seed: u64, faults: Vec<GnssFault>, minutes: f64) -> (Vec<(f64, String)>,
             worst_dr = worst_dr.max((plane.to_local(pic.own_ship.position.unwrap()) - truth).norm_m());
             dr_seconds += 1;
         }
-        d.sim_mut().take_truth();
     }
     (raised, worst_dr, dr_seconds)
 }
@@ -135,7 +134,7 @@ fn real_nmea_logs_raise_no_spoofing_alarm() {
             for e in engine.alert_events_since(seq) {
                 seq = e.seq + 1;
                 if e.what == "raised" {
-                    raised.push(e.key);
+                    raised.push(e.key.to_string());
                 }
             }
         }

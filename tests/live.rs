@@ -114,9 +114,9 @@ fn ttm_and_tll_go_out_for_each_tracked_target_once_a_second() {
     use lookout::core::sim::Scenario;
     let mut drill = Drill::new(Scenario::load(&crate::util::demo_scenario()).unwrap());
     drill.fast_forward(26.0 * 60.0);
-    drill.advance(30.0);
-    let mut out = lookout::live::NmeaOutput::open(&[]).unwrap();
-    let first = out.sentences(drill.engine());
+    drill.run(30.0);
+    let mut out = lookout::core::session::nmea_out::NmeaSentences::default();
+    let first = out.due(&drill.picture());
     let pic = drill.engine().picture();
     let n = pic.targets.targets.len();
     assert!(n > 0);
@@ -133,7 +133,7 @@ fn ttm_and_tll_go_out_for_each_tracked_target_once_a_second() {
     assert!((f[8].parse::<f64>().unwrap() - t.cpa_m / 1852.0).abs() < 0.006, "{line}");
     assert!((f[9].parse::<f64>().unwrap() - t.tcpa_s / 60.0).abs() < 0.06, "{line}");
     assert!(
-        out.sentences(drill.engine()).iter().all(|(k, _)| *k == "ALF"),
+        out.due(&drill.picture()).iter().all(|(k, _)| *k == "ALF"),
         "nothing more within the same second"
     );
 }

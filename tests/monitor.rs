@@ -20,14 +20,16 @@ fn demo() -> Scenario {
 fn sail(sc: Scenario, minutes: f64) -> (Vec<StepResult>, Vec<(UtcTime, LatLon)>, Vec<(UtcTime, String)>) {
     let mut d = Drill::new(sc);
     d.sim_mut().set_radar(false);
-    let (mut steps, mut truth, mut raised) = (Vec::new(), Vec::new(), Vec::new());
+    let truth_log = crate::util::TruthLog::default();
+    d.add_sink(Box::new(truth_log.clone()));
+    let (mut steps, mut raised) = (Vec::new(), Vec::new());
     let mut seq = 0;
     for _ in 0..(minutes * 60.0) as usize {
-        d.advance(1.0);
+        d.run(1.0);
         for e in d.engine().alert_events_since(seq) {
             seq = e.seq + 1;
             if e.what == "raised" {
-                raised.push((e.time, e.key));
+                raised.push((e.time, e.key.to_string()));
             }
         }
         if let Some(r) = d.engine().picture().monitor.and_then(|m| m.last) {
@@ -35,8 +37,8 @@ fn sail(sc: Scenario, minutes: f64) -> (Vec<StepResult>, Vec<(UtcTime, LatLon)>,
                 steps.push(r);
             }
         }
-        truth.extend(d.sim_mut().take_truth().into_iter().map(|t| (t.time, t.own_latlon)));
     }
+    let truth = truth_log.take().into_iter().map(|t| (t.time, t.own_latlon)).collect();
     (steps, truth, raised)
 }
 

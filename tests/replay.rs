@@ -5,6 +5,7 @@ use crate::util::demo_scenario;
 use lookout::core::drill::Drill;
 use lookout::core::replay::Replay;
 use lookout::core::sensors::Command;
+use lookout::core::session::{NavSampling, RecorderSink};
 use lookout::core::sim::Scenario;
 use lookout::core::voyage::VoyageDb;
 use std::path::Path;
@@ -15,18 +16,20 @@ fn record(file: &Path, seconds: u32) -> (lookout::core::engine::TargetPicture, l
     let sc = Scenario::load(&demo_scenario()).unwrap();
     let start = sc.start;
     let mut drill = Drill::new(sc);
-    let mut db = VoyageDb::create(file).unwrap();
-    let mut rec = db.start_voyage("drill", "sim", Some(&demo_scenario().display().to_string()), start).unwrap();
+    let mut rec = VoyageDb::create(file)
+        .unwrap()
+        .into_recorder("drill", "sim", Some(&demo_scenario().display().to_string()), start)
+        .unwrap();
     rec.record_spokes(true);
+    drill.add_sink(Box::new(RecorderSink::new(rec, NavSampling::EverySecond)));
     for s in 0..seconds {
-        drill.advance_with(1.0, |ev, _| rec.event(ev).unwrap());
+        drill.run(1.0);
         if s == 40 {
-            let c = Command::SetCpaLimits { cpa_m: 1500.0, tcpa_s: 900.0 };
-            drill.command(&c);
-            rec.command(drill.engine().picture().time.unwrap(), &c).unwrap();
+            // recorded by the session with the engine's time
+            drill.command(&Command::SetCpaLimits { cpa_m: 1500.0, tcpa_s: 900.0 });
         }
     }
-    rec.finish().unwrap();
+    drill.finish().unwrap();
     (drill.engine().picture().targets.clone(), drill.time())
 }
 
@@ -54,7 +57,7 @@ fn seeking_and_stepping_give_the_picture_that_playing_gives() {
     drop(conn);
 
     let mut played = Replay::open(&file, None).unwrap();
-    assert!(played.notes.is_empty(), "{:?}", played.notes);
+    assert!(played.notes().is_empty(), "{:?}", played.notes());
     let (first, last) = played.span();
     assert!(last.seconds_since(first) > 145.0);
     let at = first.plus_seconds(97.3);
@@ -106,18 +109,18 @@ fn a_recording_can_be_read_while_it_is_written_and_a_broken_file_is_named() {
     let sc = Scenario::load(&demo_scenario()).unwrap();
     let start = sc.start;
     let mut drill = Drill::new(sc);
-    let mut db = VoyageDb::create(&file).unwrap();
-    let mut rec = db.start_voyage("live", "sim", None, start).unwrap();
+    let mut rec = VoyageDb::create(&file).unwrap().into_recorder("live", "sim", None, start).unwrap();
     rec.record_spokes(true);
+    drill.add_sink(Box::new(RecorderSink::new(rec, NavSampling::EverySecond)));
     for _ in 0..5 {
-        drill.advance_with(1.0, |ev, _| rec.event(ev).unwrap());
+        drill.run(1.0);
     }
     // A second reader sees what was committed (up to the last second), while writing goes on.
     let reader = VoyageDb::open_read_only(&file).unwrap();
     let (a, b) = reader.input_span(1).unwrap().unwrap();
     assert!(b.seconds_since(a) >= 3.0, "{a} {b}");
     drop(reader);
-    rec.finish().unwrap();
+    drill.finish().unwrap();
 
     let junk = dir.path().join("junk.db");
     std::fs::write(&junk, vec![7u8; 10_000]).unwrap();

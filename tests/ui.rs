@@ -85,16 +85,17 @@ fn app_metres_per_point(app: &LookoutApp) -> f64 {
 fn range_scale_and_pause_are_driven_through_the_widgets() {
     let mut h = harness(0.5);
     h.run_steps(4);
-    let t0 = h.state().drill.time();
+    let time = |h: &Harness<'static, LookoutApp>| h.state().mode.drill().unwrap().time();
+    let t0 = time(&h);
     h.get_by_label("Pause").click();
     h.run_steps(4);
-    let t1 = h.state().drill.time();
+    let t1 = time(&h);
     h.run_steps(4);
-    assert_eq!(h.state().drill.time(), t1, "paused, time stands still");
+    assert_eq!(time(&h), t1, "paused, time stands still");
     assert!(t1 > t0);
     h.get_by_label("Play").click();
     h.run_steps(2);
-    assert!(h.state().drill.time() > t1);
+    assert!(time(&h) > t1);
 
     h.get_by_label("Range").click();
     h.run_steps(2);
@@ -117,9 +118,13 @@ fn tracked_target_alarms_and_can_be_cancelled() {
     });
     h.run_steps(12);
     let pic = h.state().picture();
-    let alarm = pic.alerts.iter().find(|a| a.key.starts_with("cpa:")).expect("the tanker's CPA/TCPA alarm");
-    let id: u32 = alarm.key[4..].parse().unwrap();
-    let key = alarm.key.clone();
+    let alarm = pic
+        .alerts
+        .iter()
+        .find(|a| a.key.to_string().starts_with("cpa:"))
+        .expect("the tanker's CPA/TCPA alarm");
+    let key = alarm.key;
+    let id: u32 = key.to_string()[4..].parse().unwrap();
     h.get_by_label_contains(&format!("CPA/TCPA target {id}"));
     // acknowledged at this equipment (category A): active-acknowledged
     h.get_by_label(&format!("Acknowledge {key}")).click();
@@ -197,9 +202,8 @@ fn replay_transport_steps_the_real_capture() {
     lookout::core::import::write_voyage(&mut db, "halo", &got, |_, _| {}).unwrap();
     drop(db);
     let replay = lookout::core::replay::Replay::open(&file, None).unwrap();
-    let sc = Scenario::load(&crate::util::demo_scenario()).unwrap();
     let mut h = Harness::builder().with_size(egui::vec2(1100.0, 720.0)).wgpu().build_eframe(move |cc| {
-        let mut app = LookoutApp::with_replay(cc, Drill::new(sc), Some(replay));
+        let mut app = LookoutApp::with_replay(cc, replay);
         app.paused = true;
         app
     });
@@ -216,26 +220,26 @@ fn replay_transport_steps_the_real_capture() {
     let p = pic.own_ship.position.expect("the GLL position");
     h.get_by_label_contains(&fmt_lat(p.lat_deg));
     assert!(h.state().paused, "stepping pauses");
-    let t = h.state().replay.as_ref().unwrap().time();
-    h.state_mut().replay.as_mut().unwrap().seek(t.plus_seconds(-1.0)).unwrap();
+    let t = h.state().mode.replay().unwrap().time();
+    h.state_mut().mode.replay_mut().unwrap().seek(t.plus_seconds(-1.0)).unwrap();
     assert!(h.state().picture().input.spokes < pic.input.spokes);
 }
 
 /// Live: NMEA arriving over UDP is shown as it comes (position, heading, GNSS source).
 #[test]
 fn live_nmea_over_udp_reaches_the_display() {
-    use lookout::live::{Live, LiveConfig, NmeaOutput, Source};
+    use lookout::live::{Live, LiveConfig, NmeaOutput, Source, live_session};
     let port = std::net::UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap();
     let cfg = LiveConfig {
         sources: vec![Source::Udp { bind: port }],
         outputs: vec![],
     };
-    let session = lookout::ui::LiveSession::new(Live::start(&cfg).unwrap(), NmeaOutput::open(&[]).unwrap());
-    let sc = Scenario::load(&crate::util::demo_scenario()).unwrap();
+    let mut session = live_session(Live::start(&cfg).unwrap().for_display());
+    session.add_sink(Box::new(NmeaOutput::open(&[]).unwrap()));
     let mut h = Harness::builder()
         .with_size(egui::vec2(1100.0, 720.0))
         .wgpu()
-        .build_eframe(move |cc| LookoutApp::with_live(cc, Drill::new(sc), session));
+        .build_eframe(move |cc| LookoutApp::with_live(cc, session));
     let tx = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
     let line = |b: &str| format!("${b}*{:02X}\r\n", lookout::core::nmea::checksum(b));
     for _ in 0..20 {
@@ -259,14 +263,14 @@ fn live_nmea_over_udp_reaches_the_display() {
 #[test]
 fn instructor_injects_jamming_and_the_trainee_sees_the_alarm() {
     let mut h = harness(0.5);
-    h.state_mut().instructor = true;
+    h.state_mut().set_instructor(true);
     h.run_steps(8);
     assert_eq!(h.state().picture().own_ship.source, lookout::core::engine::PositionSource::Gnss);
     h.get_by_label("Jam GNSS (10 min)").click();
     h.run_steps(16);
     let pic = h.state().picture();
     assert_eq!(pic.own_ship.source, lookout::core::engine::PositionSource::DeadReckoning);
-    assert!(pic.alerts.iter().any(|a| a.key.starts_with("gnss")), "{:?}", pic.alerts);
+    assert!(pic.alerts.iter().any(|a| a.key.is_gnss()), "{:?}", pic.alerts);
     h.get_by_label_contains("jamming from T+");
     h.get_by_label("End all faults").click();
     h.run_steps(16);

@@ -59,3 +59,27 @@ pub fn ais_type1(mmsi: u32, lat_deg: f64, lon_deg: f64, sog_kn: f64, cog_deg: f6
     let body = format!("AIVDM,1,1,,A,{payload},0");
     format!("!{body}*{:02X}", lookout::core::nmea::checksum(&body))
 }
+
+/// A sink that keeps the ground truth a drill hands it (tests compare with it).
+#[derive(Clone, Default)]
+pub struct TruthLog(std::sync::Arc<std::sync::Mutex<Vec<lookout::core::truth::TruthSample>>>);
+
+impl TruthLog {
+    /// The truth collected so far.
+    pub fn take(&self) -> Vec<lookout::core::truth::TruthSample> {
+        std::mem::take(&mut self.0.lock().unwrap())
+    }
+}
+
+impl lookout::core::session::Sink for TruthLog {
+    fn name(&self) -> &'static str {
+        "truth log"
+    }
+    fn event(&mut self, _: &lookout::core::sensors::SensorEvent, _: &lookout::core::engine::Changes<'_>) -> anyhow::Result<()> {
+        Ok(())
+    }
+    fn truth(&mut self, s: &lookout::core::truth::TruthSample) -> anyhow::Result<()> {
+        self.0.lock().unwrap().push(s.clone());
+        Ok(())
+    }
+}

@@ -1,6 +1,6 @@
 //! Bridge alert management (IMO MSC.302(87), IEC 62923): priorities, states and timing.
 //!
-//! [`AlertManager`] keeps one [`Alert`] per condition (a stable key such as `cpa:3`). The
+//! [`AlertManager`] keeps one [`Alert`] per condition (an [`AlertKey`], written `cpa:3`). The
 //! detecting functions report each condition every cycle with [`AlertManager::condition`]; the
 //! navigator acknowledges, silences or transfers; [`AlertManager::tick`] runs the timers.
 //!
@@ -15,10 +15,143 @@
 //! Priorities: emergency alarm > alarm > warning > caution. Category A (collision, grounding) is
 //! acknowledged only at the equipment that raised it (`at_source`).
 
-use crate::core::sensors::UtcTime;
+use crate::core::time::UtcTime;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use thiserror::Error;
+
+/// What an alert is about: one key per condition, so a condition that holds again is the same
+/// alert. Written (in recordings, commands and on the wire) as `cpa:3`, `lost:3`, `gnss:jump`,
+/// `route:safe_width`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum AlertKey {
+    /// A shown target closer than the CPA limit within the TCPA limit.
+    Cpa {
+        track: u32,
+    },
+    /// A shown target the tracker lost.
+    LostTarget {
+        track: u32,
+    },
+    Gnss(GnssAlert),
+    Route(RouteAlert),
+}
+
+/// The GNSS integrity alerts (seed 000 Ph2 starts on them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum GnssAlert {
+    Lost,
+    Jamming,
+    Jump,
+    Drift,
+    OnLand,
+    Degraded,
+}
+
+/// The route monitor's alerts (seed 000 Ph1 Step D).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum RouteAlert {
+    SafeWidth,
+    History,
+    Lookahead,
+    Eta,
+}
+
+const GNSS_ALERT_NAMES: [(GnssAlert, &str); 6] = [
+    (GnssAlert::Lost, "lost"),
+    (GnssAlert::Jamming, "jamming"),
+    (GnssAlert::Jump, "jump"),
+    (GnssAlert::Drift, "drift"),
+    (GnssAlert::OnLand, "on_land"),
+    (GnssAlert::Degraded, "degraded"),
+];
+const ROUTE_ALERT_NAMES: [(RouteAlert, &str); 4] = [
+    (RouteAlert::SafeWidth, "safe_width"),
+    (RouteAlert::History, "history"),
+    (RouteAlert::Lookahead, "lookahead"),
+    (RouteAlert::Eta, "eta"),
+];
+
+fn name_of<K: PartialEq>(names: &[(K, &'static str)], k: K) -> &'static str {
+    names.iter().find(|(n, _)| *n == k).map_or("?", |(_, s)| *s)
+}
+
+impl AlertKey {
+    /// A GNSS integrity alert.
+    pub fn is_gnss(&self) -> bool {
+        matches!(self, AlertKey::Gnss(_))
+    }
+}
+
+impl std::fmt::Display for AlertKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            AlertKey::Cpa { track } => write!(f, "cpa:{track}"),
+            AlertKey::LostTarget { track } => write!(f, "lost:{track}"),
+            AlertKey::Gnss(g) => write!(f, "gnss:{}", name_of(&GNSS_ALERT_NAMES, g)),
+            AlertKey::Route(r) => write!(f, "route:{}", name_of(&ROUTE_ALERT_NAMES, r)),
+        }
+    }
+}
+
+impl std::str::FromStr for AlertKey {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad =
+            || format!("alert key '{s}': expected cpa:N, lost:N, gnss:(lost|jamming|jump|drift|on_land|degraded) or route:(safe_width|history|lookahead|eta)");
+        let (kind, what) = s.split_once(':').ok_or_else(bad)?;
+        let track = || what.parse::<u32>().map_err(|_| bad());
+        match kind {
+            "cpa" => Ok(AlertKey::Cpa { track: track()? }),
+            "lost" => Ok(AlertKey::LostTarget { track: track()? }),
+            "gnss" => GNSS_ALERT_NAMES
+                .iter()
+                .find(|(_, n)| *n == what)
+                .map(|(g, _)| AlertKey::Gnss(*g))
+                .ok_or_else(bad),
+            "route" => ROUTE_ALERT_NAMES
+                .iter()
+                .find(|(_, n)| *n == what)
+                .map(|(r, _)| AlertKey::Route(*r))
+                .ok_or_else(bad),
+            _ => Err(bad()),
+        }
+    }
+}
+
+/// Alerts are kept in the order of their written keys, as they always were: equal-priority
+/// alerts are listed in that order.
+impl Ord for AlertKey {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.to_string().cmp(&other.to_string())
+    }
+}
+
+impl PartialOrd for AlertKey {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl PartialEq<&str> for AlertKey {
+    fn eq(&self, other: &&str) -> bool {
+        self.to_string() == *other
+    }
+}
+
+impl Serialize for AlertKey {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for AlertKey {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        s.parse().map_err(serde::de::Error::custom)
+    }
+}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 pub enum Priority {
@@ -68,23 +201,23 @@ impl AlertState {
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 pub enum AlertError {
     #[error("no alert '{0}'")]
-    Unknown(String),
+    Unknown(AlertKey),
     #[error("alert '{0}' is a caution: cautions are not acknowledged or silenced")]
-    Caution(String),
+    Caution(AlertKey),
     #[error("alert '{0}' is an emergency alarm: it cannot be silenced")]
-    Emergency(String),
+    Emergency(AlertKey),
     #[error("alert '{0}' is category A: it is acknowledged only at the equipment that raised it")]
-    CategoryA(String),
+    CategoryA(AlertKey),
     #[error("alert '{0}' is category A: responsibility cannot be transferred")]
-    NotTransferable(String),
+    NotTransferable(AlertKey),
     #[error("alert '{key}' is {state:?}: {what} does not apply")]
-    NotNow { key: String, state: AlertState, what: &'static str },
+    NotNow { key: AlertKey, state: AlertState, what: &'static str },
 }
 
 /// One alert and its history.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Alert {
-    pub key: String,
+    pub key: AlertKey,
     pub priority: Priority,
     pub category: Category,
     pub text: String,
@@ -129,7 +262,7 @@ pub struct AlertEvent {
     /// Increases by one per event over the manager's life.
     pub seq: u64,
     pub time: UtcTime,
-    pub key: String,
+    pub key: AlertKey,
     pub priority: Priority,
     pub state: AlertState,
     /// `raised`, `silenced`, `acknowledged`, `rectified`, `normal`, `transferred`,
@@ -145,7 +278,7 @@ pub const ALERT_LOG_LEN: usize = 10_000;
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
 pub struct AlertManager {
     pub timing: AlertTiming,
-    alerts: BTreeMap<String, Alert>,
+    alerts: BTreeMap<AlertKey, Alert>,
     /// Alerts that went back to normal, for the voyage report (the latest [`ALERT_LOG_LEN`]).
     pub closed: Vec<Alert>,
     log: std::collections::VecDeque<AlertEvent>,
@@ -159,7 +292,7 @@ fn log_event(log: &mut std::collections::VecDeque<AlertEvent>, seq: &mut u64, a:
     log.push_back(AlertEvent {
         seq: *seq,
         time: now,
-        key: a.key.clone(),
+        key: a.key,
         priority: a.priority,
         state: a.state,
         what,
@@ -178,8 +311,8 @@ impl AlertManager {
         }
     }
 
-    fn close(&mut self, key: &str, now: UtcTime) {
-        if let Some(mut a) = self.alerts.remove(key) {
+    fn close(&mut self, key: AlertKey, now: UtcTime) {
+        if let Some(mut a) = self.alerts.remove(&key) {
             Self::set(&mut a, AlertState::Normal, now, &mut self.log, &mut self.next_seq, "normal");
             if self.closed.len() >= ALERT_LOG_LEN {
                 self.closed.remove(0);
@@ -190,7 +323,9 @@ impl AlertManager {
 
     /// Events with `seq >= from`, oldest first.
     pub fn events_since(&self, from: u64) -> impl Iterator<Item = &AlertEvent> {
-        self.log.iter().filter(move |e| e.seq >= from)
+        // the log holds consecutive sequence numbers, so the first wanted is found by arithmetic
+        let first = self.log.front().map_or(0, |e| e.seq);
+        self.log.range(from.saturating_sub(first).min(self.log.len() as u64) as usize..)
     }
 
     /// The sequence number the next event will get.
@@ -199,12 +334,12 @@ impl AlertManager {
     }
 
     /// Reports whether the condition behind `key` holds now.
-    pub fn condition(&mut self, key: &str, priority: Priority, category: Category, text: &str, active: bool, now: UtcTime) {
-        match (self.alerts.get_mut(key), active) {
+    pub fn condition(&mut self, key: AlertKey, priority: Priority, category: Category, text: &str, active: bool, now: UtcTime) {
+        match (self.alerts.get_mut(&key), active) {
             (None, true) => {
                 let state = AlertState::ActiveUnacknowledged;
                 let a = Alert {
-                    key: key.into(),
+                    key,
                     priority,
                     category,
                     text: text.into(),
@@ -216,7 +351,7 @@ impl AlertManager {
                     history: vec![(now, state)],
                 };
                 log_event(&mut self.log, &mut self.next_seq, &a, "raised", now);
-                self.alerts.insert(key.to_string(), a);
+                self.alerts.insert(key, a);
             }
             (None, false) => {}
             (Some(a), true) => {
@@ -235,13 +370,13 @@ impl AlertManager {
         }
     }
 
-    pub fn acknowledge(&mut self, key: &str, at_source: bool, now: UtcTime) -> Result<(), AlertError> {
-        let a = self.alerts.get_mut(key).ok_or_else(|| AlertError::Unknown(key.into()))?;
+    pub fn acknowledge(&mut self, key: AlertKey, at_source: bool, now: UtcTime) -> Result<(), AlertError> {
+        let a = self.alerts.get_mut(&key).ok_or(AlertError::Unknown(key))?;
         if a.priority == Priority::Caution {
-            return Err(AlertError::Caution(key.into()));
+            return Err(AlertError::Caution(key));
         }
         if a.category == Category::A && !at_source {
-            return Err(AlertError::CategoryA(key.into()));
+            return Err(AlertError::CategoryA(key));
         }
         match a.state {
             AlertState::ActiveUnacknowledged | AlertState::ActiveSilenced => {
@@ -253,46 +388,38 @@ impl AlertManager {
                 Ok(())
             }
             state => Err(AlertError::NotNow {
-                key: key.into(),
+                key,
                 state,
                 what: "acknowledge",
             }),
         }
     }
 
-    pub fn silence(&mut self, key: &str, now: UtcTime) -> Result<(), AlertError> {
-        let a = self.alerts.get_mut(key).ok_or_else(|| AlertError::Unknown(key.into()))?;
+    pub fn silence(&mut self, key: AlertKey, now: UtcTime) -> Result<(), AlertError> {
+        let a = self.alerts.get_mut(&key).ok_or(AlertError::Unknown(key))?;
         match (a.priority, a.state) {
-            (Priority::Caution, _) => Err(AlertError::Caution(key.into())),
-            (Priority::EmergencyAlarm, _) => Err(AlertError::Emergency(key.into())),
+            (Priority::Caution, _) => Err(AlertError::Caution(key)),
+            (Priority::EmergencyAlarm, _) => Err(AlertError::Emergency(key)),
             (_, AlertState::ActiveUnacknowledged) => {
                 Self::set(a, AlertState::ActiveSilenced, now, &mut self.log, &mut self.next_seq, "silenced");
                 Ok(())
             }
-            (_, state) => Err(AlertError::NotNow {
-                key: key.into(),
-                state,
-                what: "silence",
-            }),
+            (_, state) => Err(AlertError::NotNow { key, state, what: "silence" }),
         }
     }
 
     /// Transfers responsibility (category B, to an alert panel that is alive).
-    pub fn transfer(&mut self, key: &str, now: UtcTime) -> Result<(), AlertError> {
-        let a = self.alerts.get_mut(key).ok_or_else(|| AlertError::Unknown(key.into()))?;
+    pub fn transfer(&mut self, key: AlertKey, now: UtcTime) -> Result<(), AlertError> {
+        let a = self.alerts.get_mut(&key).ok_or(AlertError::Unknown(key))?;
         if a.category == Category::A {
-            return Err(AlertError::NotTransferable(key.into()));
+            return Err(AlertError::NotTransferable(key));
         }
         match a.state {
             AlertState::ActiveUnacknowledged | AlertState::ActiveSilenced => {
                 Self::set(a, AlertState::ActiveTransferred, now, &mut self.log, &mut self.next_seq, "transferred");
                 Ok(())
             }
-            state => Err(AlertError::NotNow {
-                key: key.into(),
-                state,
-                what: "transfer",
-            }),
+            state => Err(AlertError::NotNow { key, state, what: "transfer" }),
         }
     }
 
@@ -333,8 +460,8 @@ impl AlertManager {
         v
     }
 
-    pub fn get(&self, key: &str) -> Option<&Alert> {
-        self.alerts.get(key)
+    pub fn get(&self, key: AlertKey) -> Option<&Alert> {
+        self.alerts.get(&key)
     }
 
     pub fn audible(&self) -> bool {
@@ -347,18 +474,35 @@ mod tests {
     use super::AlertState::*;
     use super::*;
 
+    const X: AlertKey = AlertKey::Cpa { track: 1 };
+    const A: AlertKey = AlertKey::Cpa { track: 2 };
+    const W: AlertKey = AlertKey::LostTarget { track: 3 };
+    const C: AlertKey = AlertKey::Route(RouteAlert::Eta);
+
+    #[test]
+    fn keys_read_back_as_they_are_written() {
+        for k in [X, W, C, AlertKey::Gnss(GnssAlert::OnLand), AlertKey::Route(RouteAlert::SafeWidth)] {
+            assert_eq!(k.to_string().parse::<AlertKey>(), Ok(k));
+        }
+        assert_eq!(AlertKey::Gnss(GnssAlert::OnLand).to_string(), "gnss:on_land");
+        assert_eq!(serde_json::to_string(&X).unwrap(), "\"cpa:1\"");
+        for bad in ["cpa", "cpa:x", "gnss:fog", "radar:1", ""] {
+            assert!(bad.parse::<AlertKey>().unwrap_err().contains(bad), "{bad}");
+        }
+    }
+
     fn t(s: f64) -> UtcTime {
         UtcTime::from_seconds(1.78e9 + s)
     }
 
     fn raised(p: Priority, c: Category) -> AlertManager {
         let mut m = AlertManager::default();
-        m.condition("x", p, c, "test", true, t(0.0));
+        m.condition(X, p, c, "test", true, t(0.0));
         m
     }
 
     fn state(m: &AlertManager) -> AlertState {
-        m.get("x").map(|a| a.state).unwrap_or(Normal)
+        m.get(X).map(|a| a.state).unwrap_or(Normal)
     }
 
     #[test]
@@ -371,7 +515,7 @@ mod tests {
     #[test]
     fn silence_then_back_to_unacknowledged_after_30_s() {
         let mut m = raised(Priority::Alarm, Category::B);
-        m.silence("x", t(1.0)).unwrap();
+        m.silence(X, t(1.0)).unwrap();
         assert_eq!(state(&m), ActiveSilenced);
         assert!(!m.audible());
         m.tick(t(30.9));
@@ -385,11 +529,11 @@ mod tests {
         for silenced in [false, true] {
             let mut m = raised(Priority::Alarm, Category::B);
             if silenced {
-                m.silence("x", t(1.0)).unwrap();
+                m.silence(X, t(1.0)).unwrap();
             }
-            m.acknowledge("x", false, t(2.0)).unwrap();
+            m.acknowledge(X, false, t(2.0)).unwrap();
             assert_eq!(state(&m), ActiveAcknowledged);
-            m.condition("x", Priority::Alarm, Category::B, "test", false, t(3.0));
+            m.condition(X, Priority::Alarm, Category::B, "test", false, t(3.0));
             assert_eq!(state(&m), Normal);
             assert_eq!(m.closed.last().unwrap().history.last().unwrap().1, Normal);
         }
@@ -400,31 +544,31 @@ mod tests {
         for silenced in [false, true] {
             let mut m = raised(Priority::Warning, Category::B);
             if silenced {
-                m.silence("x", t(1.0)).unwrap();
+                m.silence(X, t(1.0)).unwrap();
             }
-            m.condition("x", Priority::Warning, Category::B, "test", false, t(2.0));
+            m.condition(X, Priority::Warning, Category::B, "test", false, t(2.0));
             assert_eq!(state(&m), RectifiedUnacknowledged);
-            m.acknowledge("x", false, t(3.0)).unwrap();
+            m.acknowledge(X, false, t(3.0)).unwrap();
             assert_eq!(state(&m), Normal);
         }
         let mut m = raised(Priority::Warning, Category::B);
-        m.condition("x", Priority::Warning, Category::B, "test", false, t(2.0));
-        m.condition("x", Priority::Warning, Category::B, "test", true, t(3.0));
+        m.condition(X, Priority::Warning, Category::B, "test", false, t(2.0));
+        m.condition(X, Priority::Warning, Category::B, "test", true, t(3.0));
         assert_eq!(state(&m), ActiveUnacknowledged, "U --condition--> V");
     }
 
     #[test]
     fn transfer_category_b_only_then_clear() {
         let mut m = raised(Priority::Warning, Category::B);
-        m.transfer("x", t(1.0)).unwrap();
+        m.transfer(X, t(1.0)).unwrap();
         assert_eq!(state(&m), ActiveTransferred);
-        m.condition("x", Priority::Warning, Category::B, "test", false, t(2.0));
+        m.condition(X, Priority::Warning, Category::B, "test", false, t(2.0));
         assert_eq!(state(&m), Normal);
         let mut m = raised(Priority::Alarm, Category::A);
-        assert_eq!(m.transfer("x", t(1.0)), Err(AlertError::NotTransferable("x".into())));
+        assert_eq!(m.transfer(X, t(1.0)), Err(AlertError::NotTransferable(X)));
         let mut m = raised(Priority::Alarm, Category::B);
-        m.silence("x", t(0.5)).unwrap();
-        m.transfer("x", t(1.0)).unwrap();
+        m.silence(X, t(0.5)).unwrap();
+        m.transfer(X, t(1.0)).unwrap();
         assert_eq!(state(&m), ActiveTransferred, "S --transfer--> O");
     }
 
@@ -432,59 +576,59 @@ mod tests {
     fn unacknowledged_warning_repeats_then_escalates() {
         let mut m = raised(Priority::Warning, Category::B);
         m.tick(t(59.0));
-        assert_eq!(m.get("x").unwrap().repeats, 0);
+        assert_eq!(m.get(X).unwrap().repeats, 0);
         m.tick(t(60.0));
-        assert_eq!((m.get("x").unwrap().repeats, m.get("x").unwrap().priority), (1, Priority::Warning));
+        assert_eq!((m.get(X).unwrap().repeats, m.get(X).unwrap().priority), (1, Priority::Warning));
         m.tick(t(120.0));
-        let a = m.get("x").unwrap();
+        let a = m.get(X).unwrap();
         assert_eq!((a.repeats, a.priority, a.escalated), (2, Priority::Alarm, true));
         // an acknowledged warning does not repeat
         let mut m = raised(Priority::Warning, Category::B);
-        m.acknowledge("x", false, t(1.0)).unwrap();
+        m.acknowledge(X, false, t(1.0)).unwrap();
         m.tick(t(200.0));
-        assert_eq!(m.get("x").unwrap().repeats, 0);
+        assert_eq!(m.get(X).unwrap().repeats, 0);
     }
 
     #[test]
     fn cautions_are_active_or_normal_only() {
         let mut m = raised(Priority::Caution, Category::B);
         assert!(!m.audible(), "no sound");
-        assert_eq!(m.acknowledge("x", true, t(1.0)), Err(AlertError::Caution("x".into())));
-        assert_eq!(m.silence("x", t(1.0)), Err(AlertError::Caution("x".into())));
-        m.condition("x", Priority::Caution, Category::B, "test", false, t(2.0));
+        assert_eq!(m.acknowledge(X, true, t(1.0)), Err(AlertError::Caution(X)));
+        assert_eq!(m.silence(X, t(1.0)), Err(AlertError::Caution(X)));
+        m.condition(X, Priority::Caution, Category::B, "test", false, t(2.0));
         assert_eq!(state(&m), Normal, "straight back to normal, never rectified-unacknowledged");
     }
 
     #[test]
     fn emergency_alarms_cannot_be_silenced_and_category_a_is_acknowledged_at_source() {
         let mut m = raised(Priority::EmergencyAlarm, Category::B);
-        assert_eq!(m.silence("x", t(1.0)), Err(AlertError::Emergency("x".into())));
+        assert_eq!(m.silence(X, t(1.0)), Err(AlertError::Emergency(X)));
         let mut m = raised(Priority::Alarm, Category::A);
-        assert_eq!(m.acknowledge("x", false, t(1.0)), Err(AlertError::CategoryA("x".into())));
-        m.acknowledge("x", true, t(1.0)).unwrap();
+        assert_eq!(m.acknowledge(X, false, t(1.0)), Err(AlertError::CategoryA(X)));
+        m.acknowledge(X, true, t(1.0)).unwrap();
         assert_eq!(state(&m), ActiveAcknowledged);
-        assert!(m.acknowledge("nope", true, t(1.0)).is_err());
+        assert!(m.acknowledge(AlertKey::Cpa { track: 99 }, true, t(1.0)).is_err());
     }
 
     #[test]
     fn most_important_first() {
         let mut m = AlertManager::default();
-        m.condition("c", Priority::Caution, Category::B, "c", true, t(0.0));
-        m.condition("w", Priority::Warning, Category::B, "w", true, t(1.0));
-        m.condition("a", Priority::Alarm, Category::A, "a", true, t(2.0));
-        let keys: Vec<&str> = m.active().iter().map(|a| a.key.as_str()).collect();
-        assert_eq!(keys, ["a", "w", "c"]);
+        m.condition(C, Priority::Caution, Category::B, "c", true, t(0.0));
+        m.condition(W, Priority::Warning, Category::B, "w", true, t(1.0));
+        m.condition(A, Priority::Alarm, Category::A, "a", true, t(2.0));
+        let keys: Vec<AlertKey> = m.active().iter().map(|a| a.key).collect();
+        assert_eq!(keys, [A, W, C]);
     }
 
     #[test]
     fn every_change_is_logged_in_order_for_the_recorder() {
         let mut m = AlertManager::default();
-        m.condition("x", Priority::Warning, Category::B, "test", true, t(0.0));
-        m.silence("x", t(1.0)).unwrap();
+        m.condition(X, Priority::Warning, Category::B, "test", true, t(0.0));
+        m.silence(X, t(1.0)).unwrap();
         m.tick(t(31.0));
         m.tick(t(91.0));
-        m.acknowledge("x", false, t(92.0)).unwrap();
-        m.condition("x", Priority::Warning, Category::B, "", false, t(93.0));
+        m.acknowledge(X, false, t(92.0)).unwrap();
+        m.condition(X, Priority::Warning, Category::B, "", false, t(93.0));
         let what: Vec<(&str, char)> = m.events_since(0).map(|e| (e.what, e.state.letter())).collect();
         assert_eq!(
             what,

@@ -1,15 +1,31 @@
-//! A drill: the simulator feeding the engine, advanced in simulated seconds.
+//! A drill: the simulator as a session's source, advanced in simulated seconds.
 //!
-//! [`Drill`] is what the GUI and `lookout sim` run: it pulls events from the [`Sim`] up to the
-//! requested time, hands each to the [`Engine`] (and to an observer, such as the recorder),
-//! and routes the navigator's [`Command`]s to the engine and, for radar settings, to the
-//! simulated radar. It never reads the wall clock; the caller decides how fast time runs.
+//! [`DrillSource`] pulls events from the [`Sim`] up to the requested time, with the ground truth
+//! beside them, and routes the navigator's radar settings to the simulated radar. [`Drill`] is a
+//! [`Session`] on it: what the GUI, `lookout sim`, the library builder and the tests run. It never
+//! reads the wall clock; the caller decides how fast time runs.
 
 use crate::core::engine::Engine;
 use crate::core::geo::NM_M;
 use crate::core::monitor::{HistoryLibrary, Monitor, MonitorConfig};
+use crate::core::picture::SessionChart;
 use crate::core::sensors::{Command, SensorEvent, UtcTime};
+use crate::core::session::{Input, Session, Source};
 use crate::core::sim::{Scenario, Sim};
+use crate::core::truth::GnssFault;
+use std::sync::Arc;
+
+/// The chart and route a scenario's display shows.
+pub fn session_chart(sc: &Scenario) -> Arc<SessionChart> {
+    Arc::new(SessionChart {
+        plane: sc.plane,
+        coastline: sc.coastline.clone(),
+        route: sc.route.clone(),
+        corridor: sc.corridor.clone(),
+        own_ship_length_m: sc.own_ship.length_m,
+        attribution: "Coastline: Statistics Korea (SGIS) 2018 · not for navigation".into(),
+    })
+}
 
 /// The engine a scenario's ship carries: its radar, its chart and its route monitor.
 pub fn engine_for(sc: &Scenario) -> Engine {
@@ -18,182 +34,118 @@ pub fn engine_for(sc: &Scenario) -> Engine {
     Engine::new(sc.radar.spokes as usize, sc.radar.cells, sc.radar.range_nm * NM_M)
         .with_chart(sc.plane, Some(sc.land.clone()))
         .with_monitor(monitor)
+        .with_session_chart(session_chart(sc))
 }
 
-pub struct Drill {
+/// The simulator as a source.
+pub struct DrillSource {
     sim: Sim,
-    engine: Engine,
     time: UtcTime,
     events: Vec<SensorEvent>,
 }
 
-impl Drill {
+impl DrillSource {
     pub fn new(sc: Scenario) -> Self {
-        let engine = engine_for(&sc);
         let time = sc.start;
-        Drill {
+        DrillSource {
             sim: Sim::new(sc),
-            engine,
             time,
             events: Vec::new(),
         }
     }
+}
+
+impl Source for DrillSource {
+    fn now(&self) -> UtcTime {
+        self.time
+    }
+
+    fn fill(&mut self, until: UtcTime, out: &mut Vec<Input>) -> anyhow::Result<UtcTime> {
+        self.time = until.max(self.time);
+        self.events.clear();
+        self.sim.run_until(self.time, &mut self.events);
+        out.extend(self.events.drain(..).map(Input::Event));
+        out.extend(self.sim.take_truth().into_iter().map(Input::Truth));
+        Ok(until)
+    }
+
+    fn command(&mut self, c: &Command) {
+        if let Command::SetRadarRange { range_m } = c {
+            self.sim.set_radar_range(*range_m);
+        }
+    }
+}
+
+/// A session on the simulator.
+pub type Drill = Session<DrillSource>;
+
+impl Session<DrillSource> {
+    /// The drill of a scenario, on the engine its ship carries.
+    pub fn new(sc: Scenario) -> Self {
+        let engine = engine_for(&sc);
+        Session::start(engine, DrillSource::new(sc))
+    }
 
     /// Uses a library of earlier voyages for route monitoring (Step B).
     pub fn with_history(mut self, library: HistoryLibrary) -> Self {
-        if let Some(m) = self.engine.monitor_mut() {
+        if let Some(m) = self.engine_mut().monitor_mut() {
             *m = m.clone().with_history(library);
         }
         self
     }
 
     /// Uses geo-referenced radar frames of earlier voyages for the radar fix.
-    pub fn with_radar_library(mut self, library: std::sync::Arc<crate::core::fix::RadarLibrary>) -> Self {
-        self.engine.set_radar_library(library);
+    pub fn with_radar_library(mut self, library: Arc<crate::core::fix::RadarLibrary>) -> Self {
+        self.engine_mut().set_radar_library(library);
         self
     }
 
     pub fn scenario(&self) -> &Scenario {
-        self.sim.scenario()
-    }
-    pub fn engine(&self) -> &Engine {
-        &self.engine
-    }
-    /// The engine, to give it an event the simulator does not make (tests, injected sensors).
-    pub fn engine_mut(&mut self) -> &mut Engine {
-        &mut self.engine
+        self.source.sim.scenario()
     }
     pub fn sim(&self) -> &Sim {
-        &self.sim
+        &self.source.sim
     }
     pub fn sim_mut(&mut self) -> &mut Sim {
-        &mut self.sim
+        &mut self.source.sim
     }
     pub fn time(&self) -> UtcTime {
-        self.time
+        self.source.time
     }
     pub fn elapsed_s(&self) -> f64 {
-        self.time.seconds_since(self.scenario().start)
+        self.source.time.seconds_since(self.scenario().start)
     }
 
-    /// Runs `seconds` of simulated time, calling `observe` after the engine has taken each event.
-    pub fn advance_with(&mut self, seconds: f64, mut observe: impl FnMut(&SensorEvent, &Engine)) {
-        self.time = self.time.plus_seconds(seconds.max(0.0));
-        self.events.clear();
-        self.sim.run_until(self.time, &mut self.events);
-        for ev in &self.events {
-            self.engine.handle(ev);
-            observe(ev, &self.engine);
-        }
-    }
-
-    pub fn advance(&mut self, seconds: f64) {
-        self.advance_with(seconds, |_, _| {});
+    /// Runs `seconds` of simulated time. A drill has no input that can fail; a sink that fails
+    /// is dropped and reported by [`Session::take_failure`].
+    pub fn run(&mut self, seconds: f64) {
+        let until = self.source.time.plus_seconds(seconds.max(0.0));
+        self.advance_until(until).expect("the simulator's input cannot fail");
     }
 
     /// Skips ahead without radar video (fast), then gives the radar one sweep to fill the picture.
     pub fn fast_forward(&mut self, seconds: f64) {
         let sweep_s = 60.0 / self.scenario().radar.rpm;
-        self.sim.set_radar(false);
-        self.advance((seconds - sweep_s).max(0.0));
-        self.sim.set_radar(true);
-        self.advance(sweep_s.min(seconds));
+        self.sim_mut().set_radar(false);
+        self.run((seconds - sweep_s).max(0.0));
+        self.sim_mut().set_radar(true);
+        self.run(sweep_s.min(seconds));
     }
 
-    /// The instructor injects a GNSS fault now; returns it as it was set (with its start).
-    pub fn inject_gnss_fault(&mut self, fault: crate::core::truth::GnssFault) -> crate::core::truth::GnssFault {
-        self.sim.inject_gnss_fault(fault)
+    /// The instructor injects a GNSS fault now; returns it as it was set (with its start). The
+    /// sinks are told (the debrief compares with it).
+    pub fn inject_gnss_fault(&mut self, fault: GnssFault) -> GnssFault {
+        let set = self.source.sim.inject_gnss_fault(fault);
+        let now = self.source.time;
+        self.injected_fault(now, &set);
+        set
     }
 
     /// The instructor ends every GNSS fault now.
     pub fn end_gnss_faults(&mut self) {
-        self.sim.end_gnss_faults();
-    }
-
-    pub fn command(&mut self, c: &Command) {
-        if let Command::SetRadarRange { range_m } = c {
-            self.sim.set_radar_range(*range_m);
-        }
-        self.engine.command(c);
+        self.source.sim.end_gnss_faults();
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::core::engine::PositionSource;
-
-    /// The engine is deterministic: the same events give the same Picture, and the same
-    /// radar image, whatever the step pattern.
-    #[test]
-    fn same_events_same_picture() {
-        let sc = crate::core::sim::tests::demo();
-        let (mut a, mut b) = (Drill::new(sc.clone()), Drill::new(sc));
-        a.advance(7.5);
-        for _ in 0..75 {
-            b.advance(0.1);
-        }
-        let (pa, pb) = (a.engine().picture(), b.engine().picture());
-        assert_eq!(pa.time, pb.time);
-        assert_eq!(pa, pb);
-        assert!(a.engine().radar_image() == b.engine().radar_image());
-        assert_eq!(pa.own_ship.source, PositionSource::Gnss);
-        assert!(pa.input.spokes > 6000 && pa.input.nmea_errors == 0, "{:?}", pa.input);
-        // a range change reaches the simulated radar and the image
-        a.command(&Command::SetRadarRange { range_m: 6.0 * NM_M });
-        a.advance(1.0);
-        assert_eq!(a.engine().picture().radar.range_m, (6.0 * NM_M) as f32 as f64);
-    }
-}
-
-#[cfg(test)]
-mod tracking_tests {
-    use super::*;
-    use crate::core::ata::TrackStatus;
-    use crate::core::geo::KN_MS;
-
-    /// From the radar video alone, the engine tracks the drill's traffic: every ship of 50 m
-    /// and more within 2.5 NM has a firm track within 150 m of it, moving as it does.
-    #[test]
-    fn tracks_the_drill_traffic_from_the_video() {
-        let sc = crate::core::sim::tests::demo();
-        let mut d = Drill::new(sc);
-        d.fast_forward(23.0 * 60.0);
-        d.advance(150.0);
-        let pic = d.engine().picture();
-        let truth = d.sim().truth();
-        let mut checked = 0;
-        for (t, _) in truth.targets.iter().filter(|(t, _)| t.length_m >= 50.0) {
-            let range = (t.position - truth.own.position).norm_m();
-            if range > 2.5 * NM_M || range < 400.0 {
-                continue;
-            }
-            checked += 1;
-            let best = pic
-                .targets
-                .targets
-                .iter()
-                .filter(|x| x.track.status == TrackStatus::Firm)
-                .min_by(|a, b| (a.track.position - t.position).norm_m().total_cmp(&(b.track.position - t.position).norm_m()));
-            let best = best.unwrap_or_else(|| panic!("{} at {range:.0} m has no track; targets {:?}", t.name, pic.targets.targets.len()));
-            let miss = (best.track.position - t.position).norm_m();
-            assert!(miss < 150.0, "{}: nearest track {miss:.0} m away", t.name);
-            assert!(
-                (best.track.speed_kn - t.speed_kn).abs() < 2.5,
-                "{}: speed {:.1} kn, truth {:.1}",
-                t.name,
-                best.track.speed_kn,
-                t.speed_kn
-            );
-            assert!(
-                crate::core::ata::angle_error_deg(best.track.course_deg, t.course_deg) < 15.0 || t.speed_kn * KN_MS < 1.0,
-                "{}: course {:.0}, truth {:.0}",
-                t.name,
-                best.track.course_deg,
-                t.course_deg
-            );
-        }
-        assert!(checked >= 1, "no ship in range to check");
-        assert!(pic.targets.scans >= 55, "{} scans", pic.targets.scans);
-    }
-}
+mod tests;

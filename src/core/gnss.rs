@@ -17,6 +17,7 @@
 //! last trusted fix instead. A spoofed receiver keeps reporting a self-consistent track after
 //! the jump, so distrust lasts until a fix comes back within the dead reckoning's uncertainty.
 
+use crate::core::alerts::{AlertKey, AlertManager, Category, GnssAlert, Priority};
 use crate::core::chart::LandMask;
 use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane};
 use crate::core::sensors::UtcTime;
@@ -251,6 +252,63 @@ impl GnssIntegrity {
                 }
             }
         }
+    }
+
+    /// Reports each integrity condition to the bridge alert manager (the loss as an alarm, the
+    /// jamming signature as a warning before lock is lost, a degraded fix as a caution).
+    /// `hdop` and `satellites` are the receiver's last, for the degraded alert's text.
+    pub fn raise_alerts(&self, hdop: Option<f32>, satellites: Option<u32>, alerts: &mut AlertManager, now: UtcTime) {
+        let f = self.flags;
+        let conditions = [
+            (GnssAlert::Lost, Priority::Alarm, f.lost, "GNSS position lost: dead reckoning".to_string()),
+            (
+                GnssAlert::Jamming,
+                Priority::Warning,
+                f.jamming_db.is_some(),
+                format!(
+                    "GNSS jamming suspected: signal strength down {:.0} dB on nearly every satellite",
+                    f.jamming_db.unwrap_or(0.0)
+                ),
+            ),
+            (
+                GnssAlert::Jump,
+                Priority::Alarm,
+                f.jump_m.is_some(),
+                format!(
+                    "GNSS position jumped {:.1} NM: possible spoofing, dead reckoning",
+                    f.jump_m.unwrap_or(0.0) / crate::core::geo::NM_M
+                ),
+            ),
+            (
+                GnssAlert::Drift,
+                Priority::Alarm,
+                f.drift_kn.is_some(),
+                format!(
+                    "GNSS drifting {:.2} kn from the water track: possible spoofing, dead reckoning",
+                    f.drift_kn.unwrap_or(0.0)
+                ),
+            ),
+            (
+                GnssAlert::OnLand,
+                Priority::Alarm,
+                f.on_land,
+                "GNSS position on land: possible spoofing".to_string(),
+            ),
+            (
+                GnssAlert::Degraded,
+                Priority::Caution,
+                f.degraded,
+                format!(
+                    "GNSS degraded: HDOP {}, {} satellites",
+                    hdop.map_or("-".into(), |h| format!("{h:.1}")),
+                    satellites.map_or("-".into(), |n| n.to_string())
+                ),
+            ),
+        ];
+        for (kind, priority, active, text) in conditions {
+            alerts.condition(AlertKey::Gnss(kind), priority, Category::B, &text, active, now);
+        }
+        alerts.tick(now);
     }
 
     fn drift_check(&mut self, now: UtcTime, sog_kn: Option<f64>, cog_deg: Option<f64>) {

@@ -13,12 +13,12 @@
 //! scenario's contents, and builds it on first use, reporting progress. The first two voyages
 //! also record a geo-referenced radar frame every minute (the radar fix's library, Ph2-B).
 
-use crate::core::engine::{Engine, PositionSource};
-use crate::core::fix::{FRAME_METRES_PER_PX, FrameRecorder};
+use crate::core::drill::DrillSource;
+use crate::core::engine::Engine;
+use crate::core::fix::FrameRecorder;
 use crate::core::monitor::HistoryLibrary;
-use crate::core::nmea::{NmeaData, parse_line};
-use crate::core::sensors::SensorEvent;
-use crate::core::sim::{Scenario, Sim};
+use crate::core::session::{NavSampling, RecorderSink, Session};
+use crate::core::sim::Scenario;
 use crate::core::voyage::{VoyageDb, VoyageError};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -100,40 +100,36 @@ pub fn record_voyage_with_frames(
         _ => sc.route.length_m() / 3.0,
     };
     let limit_s = minutes.map_or(planned_s * 1.5 + 600.0, |m| m * 60.0);
-    let name = sc.name.clone();
-    let start = sc.start;
-    let mut sim = Sim::new(sc);
-    sim.set_radar(false);
-    let mut engine = Engine::default();
-    let mut rec = db.start_voyage(&name, kind, None, start)?;
-    let id = rec.voyage_id;
-    let mut events = Vec::new();
+    let (name, start) = (sc.name.clone(), sc.start);
+    let sweep_s = 60.0 / sc.radar.rpm;
+    // the own-ship track only: a plain engine, no chart, no monitor
+    let mut drill = Session::start(Engine::default(), DrillSource::new(sc));
+    drill.sim_mut().set_radar(false);
+    if let Some(e) = frames_every_s {
+        drill.record_frames(FrameRecorder::new(start.plus_seconds(e), e, sweep_s));
+    }
+    // a second connection to the same file: the session's recorder owns its own
+    let recorder = VoyageDb::create(db.file())?.into_recorder(&name, kind, None, start)?;
+    let id = recorder.voyage_id;
+    drill.add_sink(Box::new(RecorderSink::new(recorder, NavSampling::AtEachGnssFix).without_input()));
     let mut t = 0.0;
-    let sweep_s = 60.0 / sim.scenario().radar.rpm;
-    let mut frames = frames_every_s.map(|e| FrameRecorder::new(start.plus_seconds(e), e, sweep_s));
-    while t < limit_s && !sim.finished() {
+    while t < limit_s && !drill.sim().finished() {
         t += 1.0;
         // the video (what costs) only around each frame
-        sim.set_radar(frames.as_ref().is_some_and(|f| f.radar_wanted(start.plus_seconds(t))));
-        events.clear();
-        sim.run_until(start.plus_seconds(t), &mut events);
-        for ev in &events {
-            engine.handle(ev);
-            if let SensorEvent::Nmea { line, .. } = ev {
-                if matches!(parse_line(line).map(|p| p.data), Ok(NmeaData::Fix(f)) if f.sentence == "RMC") {
-                    let pic = engine.picture();
-                    if pic.own_ship.source == PositionSource::Gnss {
-                        rec.nav_sample(&pic)?;
-                    }
-                }
-            }
-        }
-        sim.take_truth();
-        if let Some((time, centre, cog, image)) = frames.as_mut().and_then(|f| f.observe(&engine)) {
-            rec.radar_frame(time, centre, cog, FRAME_METRES_PER_PX, &image)?;
+        let wanted = drill.radar_wanted_for_frames(start.plus_seconds(t));
+        drill.sim_mut().set_radar(wanted);
+        drill.run(1.0);
+        if let Some(why) = drill.take_failure() {
+            return Err(VoyageError::NotAVoyageDb {
+                file: db.file().to_path_buf(),
+                why,
+            });
         }
     }
-    rec.finish()?;
+    drill.finish().map_err(|e| VoyageError::NotAVoyageDb {
+        file: db.file().to_path_buf(),
+        why: format!("{e:#}"),
+    })?;
     db.set_reference(id, reference)?;
     Ok(id)
 }
@@ -235,7 +231,7 @@ pub fn default_library(
         std::fs::rename(&tmp, &path).with_context(|| format!("{}: cannot move the new library into place", path.display()))?;
     }
     let db = VoyageDb::open_read_only(&path)?;
-    let (history, radar) = (load_history(&db)?, crate::core::fix::RadarLibrary::load(&db)?);
+    let (history, radar) = (load_history(&db)?, db.radar_library()?);
     Ok((path, history, radar))
 }
 

@@ -9,6 +9,7 @@
 //!
 //! Nothing here imports egui, eframe, wgpu, winit or rfd (`tests/layering.rs` checks).
 
+pub mod acquisition;
 pub mod ais;
 pub mod alerts;
 pub mod ata;
@@ -25,11 +26,16 @@ pub mod import;
 pub mod library;
 pub mod monitor;
 pub mod nmea;
+pub mod own_ship;
+pub mod picture;
 pub mod radar;
 pub mod relpos;
 pub mod replay;
+pub mod report;
 pub mod route;
 pub mod sensors;
+pub mod session;
 pub mod sim;
+pub mod time;
 pub mod truth;
 pub mod voyage;

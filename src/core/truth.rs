@@ -111,9 +111,8 @@ impl GnssFault {
 
     /// The fault's settings that are out of range, as `field = value …`, or `None`.
     pub fn out_of_range(&self) -> Option<String> {
-        let check = |name: &str, v: f64, lo: f64, hi: f64| {
-            (!(v.is_finite() && (lo..=hi).contains(&v))).then(|| format!("{name} = {v} is out of range ({lo} … {hi})"))
-        };
+        let check =
+            |name: &str, v: f64, lo: f64, hi: f64| (!(v.is_finite() && (lo..=hi).contains(&v))).then(|| format!("{name} = {v} is out of range ({lo} … {hi})"));
         let day_min = 24.0 * 60.0;
         let own = match self.kind {
             GnssFaultKind::Jamming => None,

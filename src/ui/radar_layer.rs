@@ -43,9 +43,24 @@ pub struct RowRun {
 pub struct RadarUploads {
     uploaded_serial: Arc<AtomicU64>,
     epoch: Option<UtcTime>,
+    /// The texture's size, spokes × cells.
+    size: (u32, u32),
 }
 
 impl RadarUploads {
+    /// For a texture of `spokes` × `cells` (as [`PpiResources::install`] made it).
+    pub fn new(spokes: u32, cells: u32) -> Self {
+        RadarUploads {
+            size: (spokes, cells),
+            ..Default::default()
+        }
+    }
+
+    /// The texture's size, spokes × cells.
+    pub fn size(&self) -> (u32, u32) {
+        self.size
+    }
+
     /// Serial of the image content last written to the texture.
     pub fn uploaded_serial(&self) -> u64 {
         self.uploaded_serial.load(Ordering::Acquire)

@@ -10,6 +10,10 @@
 //! The decoder holds only plain data (pending fragment lines, targets), so it can be cloned
 //! with the engine for replay keyframes.
 
+mod contacts;
+
+pub use contacts::{AIS_ASSOCIATION_COURSE_DEG, AIS_ASSOCIATION_M, AIS_ASSOCIATION_RANGE_FRACTION, AIS_ASSOCIATION_SPEED_KN, AisContact, contacts};
+
 use crate::core::geo::LatLon;
 use crate::core::sensors::UtcTime;
 use std::collections::BTreeMap;

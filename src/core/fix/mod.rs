@@ -5,10 +5,18 @@
 //! - [`matching`]: the Jaccard index (eq. 3), the paper's ordered search and an exhaustive
 //!   coarse-to-fine search with a small heading-error search;
 //! - [`capture_frame`]: the current radar picture (the engine's north-up polar image) as a
-//!   binary image around the antenna (Ph2-A).
+//!   binary image around the antenna (Ph2-A);
+//! - [`FrameRecorder`]: geo-referenced frames taken while GNSS is trusted (the library, Ph2-B);
+//! - [`RadarLibrary`] and [`select_reference`]: the earlier voyages' frames in memory and the
+//!   one to match against;
+//! - [`session`]: the radar fix as the navigator runs it (start, propose, next, confirm).
+//!
+//! Nothing here reads a database or knows the engine: the store loads a [`RadarLibrary`], and
+//! the caller hands [`FrameRecorder`] the picture.
 
 pub mod image;
 pub mod matching;
+pub mod session;
 
 /// How the image window is cut from the current picture (Ph2-C ①).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -107,8 +115,22 @@ pub struct FrameRecorder {
     first: Option<(crate::core::sensors::UtcTime, BinaryImage)>,
 }
 
-/// A frame ready to store: time, centre, COG, image.
-pub type Frame = (crate::core::sensors::UtcTime, crate::core::geo::LatLon, f64, BinaryImage);
+/// A geo-referenced frame ready to store.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    pub time: crate::core::sensors::UtcTime,
+    /// Own ship's trusted position: the frame's centre.
+    pub centre: crate::core::geo::LatLon,
+    pub cog_deg: f64,
+    pub image: BinaryImage,
+}
+
+/// Own ship when a frame may be taken: GNSS trusted, with its position and course.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrustedShip {
+    pub position: crate::core::geo::LatLon,
+    pub cog_deg: f64,
+}
 
 impl FrameRecorder {
     pub fn new(first_at: crate::core::sensors::UtcTime, every_s: f64, sweep_s: f64) -> Self {
@@ -127,21 +149,25 @@ impl FrameRecorder {
         self.first.is_some() || at >= self.next.plus_seconds(-(self.sweep_s + 0.5))
     }
 
-    /// Looks at the engine after an advance; returns a frame when one is complete.
-    pub fn observe(&mut self, engine: &crate::core::engine::Engine) -> Option<Frame> {
-        let pic = engine.picture();
-        let now = pic.time?;
-        let trusted = pic.own_ship.source == crate::core::engine::PositionSource::Gnss && pic.own_ship.gnss.trusted();
-        if !trusted || pic.input.spokes == 0 {
+    /// Looks at the picture at `now`: `ship` is own ship when GNSS is trusted and the radar has
+    /// sent spokes (else `None`, and a half-taken frame is dropped). Returns a frame when one
+    /// is complete.
+    pub fn observe(&mut self, now: crate::core::sensors::UtcTime, ship: Option<TrustedShip>, radar: &PolarImage) -> Option<Frame> {
+        let Some(ship) = ship else {
             self.first = None;
             return None;
-        }
-        let capture = || capture_frame(engine.radar_image(), FRAME_METRES_PER_PX, FRAME_SIDE_PX, FRAME_THRESHOLD);
+        };
+        let capture = || capture_frame(radar, FRAME_METRES_PER_PX, FRAME_SIDE_PX, FRAME_THRESHOLD);
         if let Some((t0, first)) = &self.first {
             if now.seconds_since(*t0) >= self.sweep_s {
-                let frame = first.and(&capture());
+                let image = first.and(&capture());
                 self.first = None;
-                return Some((now, pic.own_ship.position?, pic.own_ship.cog_deg.unwrap_or(0.0), frame));
+                return Some(Frame {
+                    time: now,
+                    centre: ship.position,
+                    cog_deg: ship.cog_deg,
+                    image,
+                });
             }
             return None;
         }
@@ -155,36 +181,45 @@ impl FrameRecorder {
     }
 }
 
+/// One frame of the library: where and when it was taken, and its image.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LibraryFrame {
+    pub meta: FrameMeta,
+    pub image: std::sync::Arc<BinaryImage>,
+}
+
+impl AsRef<FrameMeta> for LibraryFrame {
+    fn as_ref(&self) -> &FrameMeta {
+        &self.meta
+    }
+}
+
+impl AsRef<FrameMeta> for FrameMeta {
+    fn as_ref(&self) -> &FrameMeta {
+        self
+    }
+}
+
 /// The geo-referenced radar library in memory.
 #[derive(Debug, Clone, Default)]
 pub struct RadarLibrary {
-    pub frames: Vec<FrameMeta>,
-    pub images: Vec<std::sync::Arc<BinaryImage>>,
+    pub frames: Vec<LibraryFrame>,
 }
 
 impl RadarLibrary {
-    /// Every frame of a voyage database's reference voyages.
-    pub fn load(db: &crate::core::voyage::VoyageDb) -> Result<Self, crate::core::voyage::VoyageError> {
-        let frames = db.radar_frame_index()?;
-        let images = frames
-            .iter()
-            .map(|f| db.radar_frame_image(f.id).map(std::sync::Arc::new))
-            .collect::<Result<_, _>>()?;
-        Ok(RadarLibrary { frames, images })
-    }
-
     /// Scale of the frames (all frames are recorded alike).
     pub fn metres_per_px(&self) -> f64 {
-        self.frames.first().map_or(FRAME_METRES_PER_PX, |f| f.metres_per_px)
+        self.frames.first().map_or(FRAME_METRES_PER_PX, |f| f.meta.metres_per_px)
     }
 
     /// Side of the frames, pixels.
     pub fn side_px(&self) -> usize {
-        self.images.first().map_or(FRAME_SIDE_PX, |i| i.width)
+        self.frames.first().map_or(FRAME_SIDE_PX, |f| f.image.width)
     }
 
-    pub fn image_of(&self, id: i64) -> Option<&std::sync::Arc<BinaryImage>> {
-        self.frames.iter().position(|f| f.id == id).map(|i| &self.images[i])
+    /// The frame to match against near `estimate` on `cog_deg` ([`select_reference`]).
+    pub fn select(&self, estimate: crate::core::geo::LatLon, cog_deg: f64, tolerance_m: f64, max_distance_m: f64) -> Option<&LibraryFrame> {
+        select_reference(&self.frames, estimate, cog_deg, tolerance_m, max_distance_m)
     }
 }
 
@@ -204,15 +239,21 @@ pub struct FrameMeta {
 /// Seed 000 Ph2-B ②: of the frames whose centre is near the estimated position, the one whose
 /// COG is closest to the current COG (the same island looks different from another side).
 /// "Near" is within `tolerance_m` of the nearest frame; none farther than `max_distance_m`.
-pub fn select_reference(frames: &[FrameMeta], estimate: crate::core::geo::LatLon, cog_deg: f64, tolerance_m: f64, max_distance_m: f64) -> Option<&FrameMeta> {
-    let d = |f: &FrameMeta| crate::core::geo::haversine_m(f.centre, estimate);
+pub fn select_reference<F: AsRef<FrameMeta>>(
+    frames: &[F],
+    estimate: crate::core::geo::LatLon,
+    cog_deg: f64,
+    tolerance_m: f64,
+    max_distance_m: f64,
+) -> Option<&F> {
+    let d = |f: &F| crate::core::geo::haversine_m(f.as_ref().centre, estimate);
     let nearest = frames.iter().map(d).fold(f64::INFINITY, f64::min);
     if nearest > max_distance_m {
         return None;
     }
     frames.iter().filter(|f| d(f) <= nearest + tolerance_m).min_by(|a, b| {
-        let da = crate::core::geo::wrap_180(a.cog_deg - cog_deg).abs();
-        let db = crate::core::geo::wrap_180(b.cog_deg - cog_deg).abs();
+        let da = crate::core::geo::wrap_180(a.as_ref().cog_deg - cog_deg).abs();
+        let db = crate::core::geo::wrap_180(b.as_ref().cog_deg - cog_deg).abs();
         da.total_cmp(&db).then(d(a).total_cmp(&d(b)))
     })
 }
@@ -244,7 +285,7 @@ mod tests {
         assert_eq!(select_reference(&frames, at, 211.0, 300.0, 5000.0).unwrap().id, 2);
         assert_eq!(select_reference(&frames, at, 31.0, 300.0, 5000.0).unwrap().id, 1);
         assert!(select_reference(&frames, plane.to_latlon(EastNorth::new(30_000.0, 0.0)), 0.0, 300.0, 5000.0).is_none());
-        assert!(select_reference(&[], at, 0.0, 300.0, 5000.0).is_none());
+        assert!(select_reference::<FrameMeta>(&[], at, 0.0, 300.0, 5000.0).is_none());
     }
 
     #[test]

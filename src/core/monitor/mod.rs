@@ -28,7 +28,7 @@ pub mod history;
 pub mod report;
 pub mod route_index;
 
-use crate::core::alerts::{AlertManager, Category, Priority};
+use crate::core::alerts::{AlertKey, AlertManager, Category, Priority, RouteAlert};
 use crate::core::chart::CoastDistance;
 use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane, NM_M, rhumb_direct};
 use crate::core::route::Route;
@@ -273,7 +273,12 @@ pub struct Monitor {
 }
 
 /// Alert keys raised by the monitor.
-pub const ALERT_KEYS: [&str; 4] = ["route:safe_width", "route:history", "route:lookahead", "route:eta"];
+pub const ALERT_KEYS: [AlertKey; 4] = [
+    AlertKey::Route(RouteAlert::SafeWidth),
+    AlertKey::Route(RouteAlert::History),
+    AlertKey::Route(RouteAlert::Lookahead),
+    AlertKey::Route(RouteAlert::Eta),
+];
 
 impl Monitor {
     pub fn new(route: Arc<Route>, config: MonitorConfig) -> Self {
@@ -500,25 +505,25 @@ impl Monitor {
         let lookahead_due = self.lookahead_since.is_some_and(|t| now.seconds_since(t) >= self.config.lookahead_persist_s);
         let conditions = [
             (
-                "route:safe_width",
+                ALERT_KEYS[0],
                 Priority::Warning,
                 !r.in_safe_width,
                 text_of(|m| matches!(m, Message::CheckRouteOrGps)),
             ),
             (
-                "route:history",
+                ALERT_KEYS[1],
                 Priority::Warning,
                 r.history.as_ref().is_some_and(|h| !h.in_area),
                 text_of(|m| matches!(m, Message::CheckHistory)),
             ),
             (
-                "route:lookahead",
+                ALERT_KEYS[2],
                 Priority::Warning,
                 lookahead_due,
                 text_of(|m| matches!(m, Message::PredictedToLeave { .. })),
             ),
             (
-                "route:eta",
+                ALERT_KEYS[3],
                 Priority::Caution,
                 r.eta.ok == Some(false),
                 text_of(|m| matches!(m, Message::CheckEta { .. })),

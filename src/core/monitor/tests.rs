@@ -211,7 +211,7 @@ fn step_d_alerts_follow_bridge_alert_management() {
     // off the safe width: a warning, unacknowledged, audible
     t += 1.0;
     step(&mut m, &mut alerts, t, 300.0);
-    let a = alerts.get("route:safe_width").unwrap();
+    let a = alerts.get(ALERT_KEYS[0]).unwrap();
     assert_eq!((a.priority, a.state), (Priority::Warning, AlertState::ActiveUnacknowledged));
     assert!(a.text.contains("Check route or GPS position"));
     assert!(alerts.audible());
@@ -220,14 +220,14 @@ fn step_d_alerts_follow_bridge_alert_management() {
         t += 1.0;
         step(&mut m, &mut alerts, t, 300.0);
     }
-    let a = alerts.get("route:safe_width").unwrap();
+    let a = alerts.get(ALERT_KEYS[0]).unwrap();
     assert!(a.escalated && a.priority == Priority::Alarm, "{a:?}");
-    alerts.acknowledge("route:safe_width", true, t0().plus_seconds(t)).unwrap();
+    alerts.acknowledge(ALERT_KEYS[0], true, t0().plus_seconds(t)).unwrap();
     // back inside: the acknowledged alert goes to normal
     t += 1.0;
     step(&mut m, &mut alerts, t, 0.0);
-    assert!(alerts.get("route:safe_width").is_none());
-    assert!(alerts.closed.iter().any(|a| a.key == "route:safe_width"));
+    assert!(alerts.get(ALERT_KEYS[0]).is_none());
+    assert!(alerts.closed.iter().any(|a| a.key == ALERT_KEYS[0]));
 }
 
 #[test]
@@ -240,13 +240,13 @@ fn lookahead_alert_waits_for_persistence_and_restart_resets_it() {
         let r = m.step(fix_at(t, 100.0, t * speed, 3.0, 10.0));
         assert!(!r.lookahead.ok);
         m.raise_alerts(&r, &mut alerts, Language::English);
-        let raised = alerts.get("route:lookahead").is_some();
+        let raised = alerts.get(ALERT_KEYS[2]).is_some();
         assert_eq!(raised, s >= 20, "second {s}");
     }
     m.restart();
     let r = m.step(fix_at(125.0, 100.0, 125.0 * speed, 3.0, 10.0));
     m.raise_alerts(&r, &mut alerts, Language::English);
     // the alert is still active (the condition has not gone away), but the timer restarted
-    let a = alerts.get("route:lookahead").unwrap();
+    let a = alerts.get(ALERT_KEYS[2]).unwrap();
     assert_eq!(a.state, AlertState::RectifiedUnacknowledged);
 }

@@ -100,6 +100,38 @@ pub fn default_format() -> RelPosFormat {
     RelPosFormat::new(DEFAULT_DMAX_M, 8, 8, DEFAULT_ALPHA).expect("the default profile is valid")
 }
 
+/// Where a receiver of the nearby-ships message (the default profile) puts a target: the
+/// decoded range and bearing from own ship and the quantisation cell around them, so the
+/// display can show the format's trade-off against the tracked position.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ReceivedCell {
+    pub range_m: f64,
+    pub bearing_deg: f64,
+    /// The cell: the ranges halfway to the neighbouring levels, and ± half a bearing step.
+    pub range_lo_m: f64,
+    pub range_hi_m: f64,
+    pub bearing_half_width_deg: f64,
+}
+
+/// The cell a target `rel` from own ship is received in; `None` beyond Dmax.
+pub fn received_cell(rel: crate::core::geo::EastNorth) -> Option<ReceivedCell> {
+    static FORMAT: std::sync::OnceLock<RelPosFormat> = std::sync::OnceLock::new();
+    let f = FORMAT.get_or_init(default_format);
+    let code = f.encode(rel.norm_m(), rel.bearing_deg())?;
+    let (r, b) = f.decode(code);
+    let l = f.levels_m();
+    let i = l.iter().position(|&a| a == r).unwrap_or(0);
+    let lo = if i == 0 { 0.0 } else { 0.5 * (l[i - 1] + l[i]) };
+    let hi = if i + 1 < l.len() { 0.5 * (l[i] + l[i + 1]) } else { l[i] };
+    Some(ReceivedCell {
+        range_m: r,
+        bearing_deg: b,
+        range_lo_m: lo,
+        range_hi_m: hi,
+        bearing_half_width_deg: 0.5 * f.quantiser().bearing_step_deg(),
+    })
+}
+
 /// A decoded nearby-ships message.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NearbyShips {

@@ -1,0 +1,78 @@
+//! The `lookout` command line: the clap types, one file per verb, and what they share.
+
+mod debrief;
+mod gui;
+mod import;
+mod library;
+mod live;
+mod match_images;
+mod monitor;
+mod relpos;
+mod replay;
+mod report;
+mod sim;
+mod track;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "lookout", version, about = "Radar and chart display for navigators (not certified for navigation)")]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Option<Verb>,
+}
+
+#[derive(Subcommand)]
+enum Verb {
+    /// Open the chart and radar display (the default: the built-in Incheon–Deokjeokdo drill).
+    Gui(gui::GuiArgs),
+    /// Simulate a scenario headless and record it, with ground truth, into a voyage database.
+    Sim(sim::SimArgs),
+    /// Route monitoring (seed 000 Ph1 A–D) of fixes X.csv (time_utc,lat,lon,cog_deg,sog_kn); one A.csv row per fix.
+    Monitor(monitor::MonitorArgs),
+    /// Radar fix (seed 000 Ph2-C): where the current radar image lies in the reference image.
+    Match(match_images::MatchArgs),
+    /// Build a library of earlier voyages by sailing a scenario's route again with realistic spread.
+    Library(library::LibraryArgs),
+    /// The voyage report (Step D): every situation and alert of a recorded voyage, Markdown and CSV.
+    Report(report::ReportArgs),
+    /// Import a real recording (a network capture or an NMEA 0183 log) into a voyage database.
+    Import(import::ImportArgs),
+    /// Run the engine on live sensors (NMEA over UDP/TCP/serial, IEC 61162-450, Navico spokes) and send TTM/TLL/OSD/ALF.
+    Live(live::LiveArgs),
+    /// Run the whole engine over a recorded voyage and write the Step-D report.
+    Replay(replay::ReplayArgs),
+    /// The trainer's drill debrief: time to alarm, time to a confirmed radar fix, each fix's error, the tracks plotted.
+    Debrief(debrief::DebriefArgs),
+    /// Track plots (ATA): P.csv scan,time_s,range_m,bearing_deg[,amplitude]; O.csv time_s,x_m,y_m,hdg_deg.
+    Track(track::TrackArgs),
+    /// The relative-position format of seed 001: MSE table, codes for given targets, plot.
+    Relpos(relpos::RelposArgs),
+}
+
+impl Cli {
+    /// Runs the verb (the GUI on the built-in drill without one).
+    pub fn run(self) -> anyhow::Result<()> {
+        match self.command.unwrap_or(Verb::Gui(gui::GuiArgs::default())) {
+            Verb::Gui(a) => gui::run(a),
+            Verb::Sim(a) => sim::run(a),
+            Verb::Monitor(a) => monitor::run(a),
+            Verb::Match(a) => match_images::run(a),
+            Verb::Library(a) => library::run(a),
+            Verb::Report(a) => report::run(a),
+            Verb::Import(a) => import::run(a),
+            Verb::Live(a) => live::run(a),
+            Verb::Replay(a) => replay::run(a),
+            Verb::Debrief(a) => debrief::run(a),
+            Verb::Track(a) => track::run(a),
+            Verb::Relpos(a) => relpos::run(a),
+        }
+    }
+}
+
+/// A progress bar on stderr: `what [#####     ] done/total`.
+pub fn progress_bar(what: &str, done: usize, total: usize) {
+    let width = 30;
+    let filled = done * width / total.max(1);
+    eprint!("\r{what} [{}{}] {done}/{total}", "#".repeat(filled), " ".repeat(width - filled));
+}

@@ -1,0 +1,200 @@
+//! Which tracked targets the navigator sees, and their alarms (beside the ATA tracker).
+//!
+//! The tracker ([`crate::core::ata`]) follows every echo it can; a target is *shown* (drawn,
+//! listed and alarmed) once it is acquired — automatically when a firm track is inside the
+//! guard zone, or by the navigator's click — and until cancelled. [`TargetWatch`] keeps that
+//! choice and, once a scan, raises through bridge alert management:
+//! - a CPA/TCPA alarm (category A) for a shown target closer than the CPA limit within the TCPA
+//!   limit;
+//! - a lost-target warning for [`LOST_WARNING_S`] when the tracker loses a shown target.
+//!
+//! It knows nothing of the engine, the radar picture or the route.
+
+use crate::core::alerts::{AlertKey, AlertManager, Category, Priority};
+use crate::core::ata::{Track, TrackEvent, TrackReport, TrackStatus};
+use crate::core::geo::{EastNorth, LatLon, LocalPlane, NM_M};
+use crate::core::time::UtcTime;
+use serde::Serialize;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// How long a lost-target warning stays up, seconds.
+pub const LOST_WARNING_S: f64 = 60.0;
+/// A click acquires the echo within this distance.
+pub const ACQUIRE_RADIUS_M: f64 = 300.0;
+
+/// How a target came to be shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Acquisition {
+    /// Entered the guard zone.
+    Auto,
+    /// The navigator acquired it.
+    Manual,
+}
+
+/// A tracked target as the display shows it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Target {
+    pub track: TrackReport,
+    pub position: LatLon,
+    pub acquisition: Acquisition,
+    /// CPA below the limit within the TCPA limit.
+    pub dangerous: bool,
+    /// Past plot positions in the local plane, oldest first.
+    pub past: Vec<EastNorth>,
+}
+
+/// The navigator's choice of targets and the limits that make one dangerous.
+#[derive(Debug, Clone)]
+pub struct TargetWatch {
+    acquired: BTreeMap<u32, Acquisition>,
+    cancelled: BTreeSet<u32>,
+    /// Clicks where no track was yet: the next track that firms up there is acquired.
+    pending: Vec<EastNorth>,
+    /// Shown targets the tracker lost, and when.
+    lost: BTreeMap<u32, UtcTime>,
+    dangerous: BTreeSet<u32>,
+    pub guard_zone_m: Option<(f64, f64)>,
+    pub cpa_limit_m: f64,
+    pub tcpa_limit_s: f64,
+}
+
+impl Default for TargetWatch {
+    fn default() -> Self {
+        TargetWatch {
+            acquired: BTreeMap::new(),
+            cancelled: BTreeSet::new(),
+            pending: Vec::new(),
+            lost: BTreeMap::new(),
+            dangerous: BTreeSet::new(),
+            guard_zone_m: Some((0.05 * NM_M, 6.0 * NM_M)),
+            cpa_limit_m: 0.5 * NM_M,
+            tcpa_limit_s: 12.0 * 60.0,
+        }
+    }
+}
+
+impl TargetWatch {
+    /// After a scan: the tracker's events and reports. Lost targets warn, the alarms are
+    /// raised, then firm tracks in the guard zone or where the navigator clicked are acquired.
+    pub fn after_scan(&mut self, events: &[TrackEvent], reports: &[TrackReport], now: UtcTime, alerts: &mut AlertManager) {
+        for e in events {
+            if let TrackEvent::Lost { id } = e {
+                if self.acquired.remove(id).is_some() {
+                    self.lost.insert(*id, now);
+                }
+            }
+        }
+        self.lost.retain(|_, t| now.seconds_since(*t) <= LOST_WARNING_S);
+        self.raise_alerts(reports, now, alerts);
+        for r in reports {
+            if r.status != TrackStatus::Firm || self.acquired.contains_key(&r.id) || self.cancelled.contains(&r.id) {
+                continue;
+            }
+            if let Some(i) = self.pending.iter().position(|p| (*p - r.position).norm_m() <= ACQUIRE_RADIUS_M) {
+                self.pending.remove(i);
+                self.acquired.insert(r.id, Acquisition::Manual);
+            } else if let Some((inner, outer)) = self.guard_zone_m {
+                if (inner..=outer).contains(&r.range_m) {
+                    self.acquired.insert(r.id, Acquisition::Auto);
+                }
+            }
+        }
+    }
+
+    /// The navigator clicked at `p` (local plane): the nearest live track within
+    /// [`ACQUIRE_RADIUS_M`] is acquired, or the next that firms up there.
+    pub fn acquire_at(&mut self, p: EastNorth, reports: &[TrackReport]) {
+        let nearest = reports
+            .iter()
+            .filter(|r| r.status != TrackStatus::Lost)
+            .map(|r| ((r.position - p).norm_m(), r.id))
+            .filter(|(d, _)| *d <= ACQUIRE_RADIUS_M)
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        match nearest {
+            Some((_, id)) => {
+                self.cancelled.remove(&id);
+                self.acquired.insert(id, Acquisition::Manual);
+            }
+            None => self.pending.push(p),
+        }
+    }
+
+    /// Stop showing and alarming a target.
+    pub fn cancel(&mut self, id: u32) {
+        self.acquired.remove(&id);
+        self.lost.remove(&id);
+        self.cancelled.insert(id);
+    }
+
+    /// A target with this CPA and TCPA is dangerous.
+    pub fn is_dangerous(&self, cpa_m: f64, tcpa_s: f64) -> bool {
+        cpa_m < self.cpa_limit_m && tcpa_s >= 0.0 && tcpa_s < self.tcpa_limit_s
+    }
+
+    /// CPA/TCPA alarms (category A) and lost-target warnings through the alert state machine.
+    fn raise_alerts(&mut self, reports: &[TrackReport], now: UtcTime, alerts: &mut AlertManager) {
+        let mut now_dangerous = BTreeSet::new();
+        for r in reports {
+            if !self.acquired.contains_key(&r.id) {
+                continue;
+            }
+            if r.status == TrackStatus::Firm && self.is_dangerous(r.cpa_m, r.tcpa_s) {
+                now_dangerous.insert(r.id);
+                let text = format!("CPA/TCPA target {}: CPA {:.2} NM in {:.1} min", r.id, r.cpa_m / NM_M, r.tcpa_s / 60.0);
+                alerts.condition(AlertKey::Cpa { track: r.id }, Priority::Alarm, Category::A, &text, true, now);
+            }
+        }
+        for id in self.dangerous.difference(&now_dangerous).copied().collect::<Vec<_>>() {
+            alerts.condition(AlertKey::Cpa { track: id }, Priority::Alarm, Category::A, "", false, now);
+        }
+        self.dangerous = now_dangerous;
+        for id in self.lost.keys() {
+            alerts.condition(
+                AlertKey::LostTarget { track: *id },
+                Priority::Warning,
+                Category::B,
+                &format!("Lost target {id}"),
+                true,
+                now,
+            );
+        }
+        let gone: Vec<AlertKey> = alerts
+            .active()
+            .iter()
+            .filter_map(|a| match a.key {
+                AlertKey::LostTarget { track } if !self.lost.contains_key(&track) => Some(a.key),
+                _ => None,
+            })
+            .collect();
+        for k in gone {
+            alerts.condition(k, Priority::Warning, Category::B, "", false, now);
+        }
+        alerts.tick(now);
+    }
+
+    /// The reports of the shown targets.
+    pub fn shown<'a>(&'a self, reports: &'a [TrackReport]) -> impl Iterator<Item = &'a TrackReport> + 'a {
+        reports.iter().filter(|r| self.acquired.contains_key(&r.id))
+    }
+
+    /// The shown targets, with their past positions from the tracker's `tracks`.
+    pub fn targets(&self, reports: &[TrackReport], tracks: &[Track], plane: &LocalPlane) -> Vec<Target> {
+        let mut targets = Vec::new();
+        for r in reports {
+            let Some(&acquisition) = self.acquired.get(&r.id) else { continue };
+            let past = tracks
+                .iter()
+                .find(|t| t.id == r.id)
+                .map(|t| t.history.iter().map(|h| h.1).collect())
+                .unwrap_or_default();
+            targets.push(Target {
+                track: r.clone(),
+                position: plane.to_latlon(r.position),
+                acquisition,
+                dangerous: self.dangerous.contains(&r.id),
+                past,
+            });
+        }
+        targets
+    }
+}

@@ -1,0 +1,93 @@
+//! The engine's own-ship handling end to end: GNSS, then dead reckoning, and what goes out.
+
+use super::*;
+use crate::core::geo::{KN_MS, LatLon};
+use crate::core::nmea::{FixQuality, gga, hdt, rmc};
+
+fn fix(t: UtcTime, q: FixQuality) -> Vec<SensorEvent> {
+    let p = LatLon::new(37.4, 126.5);
+    vec![
+        SensorEvent::Nmea {
+            time: t,
+            line: gga("GP", t, Some(p), q, 9, 0.9),
+        },
+        SensorEvent::Nmea {
+            time: t,
+            line: rmc("GP", t, Some(p), q, 10.0, 90.0),
+        },
+    ]
+}
+
+#[test]
+fn gnss_then_dead_reckoning_after_five_seconds() {
+    let t0 = UtcTime::parse_iso("2026-06-01T00:00:00Z").unwrap();
+    let mut e = Engine::default();
+    for ev in fix(t0, FixQuality::Gps) {
+        e.handle(&ev);
+    }
+    assert_eq!(e.picture().own_ship.source, PositionSource::Gnss);
+    // silence: after 5 s without a fix the engine dead-reckons
+    let mut quiet = e.clone();
+    for s in 1..=6 {
+        quiet.handle(&SensorEvent::Nmea {
+            time: t0.plus_seconds(s as f64),
+            line: hdt("HE", 90.0),
+        });
+        assert_eq!(quiet.picture().own_ship.source == PositionSource::DeadReckoning, s > 5, "silent at {s} s");
+    }
+    assert!(
+        e.picture().own_ship.sentences(e.time(), "EC").unwrap()[0].contains(",1,"),
+        "a GNSS position goes out as quality 1"
+    );
+    // a receiver that says it has no fix: dead reckoning at once, and the loss alarm
+    for s in 1..=6 {
+        for ev in fix(t0.plus_seconds(s as f64), FixQuality::Invalid) {
+            e.handle(&ev);
+        }
+        let pic = e.picture();
+        assert_eq!(pic.own_ship.source, PositionSource::DeadReckoning, "at {s} s");
+        assert!(pic.alerts.iter().any(|a| a.key == "gnss:lost"));
+    }
+    // the dead-reckoned position goes out as estimated: GGA quality 6, RMC mode E
+    let [gga_out, rmc_out] = e.picture().own_ship.sentences(e.time(), "EC").unwrap();
+    let NmeaData::Fix(g) = crate::core::nmea::parse_line(&gga_out).unwrap().data else {
+        panic!("{gga_out}")
+    };
+    assert_eq!(g.quality, FixQuality::Estimated, "{gga_out}");
+    assert!(rmc_out.contains(",E*"), "{rmc_out}");
+    let p = e.picture().own_ship.position.unwrap();
+    let moved = crate::core::geo::distance_m(LatLon::new(37.4, 126.5), p);
+    assert!((moved - 6.0 * 10.0 * KN_MS).abs() < 0.5, "{moved}");
+    e.handle(&SensorEvent::Nmea {
+        time: t0.plus_seconds(7.0),
+        line: "$GPGGA,garbage*00".into(),
+    });
+    assert_eq!(e.picture().input.nmea_errors, 1);
+    e.handle(&SensorEvent::Nmea {
+        time: t0.plus_seconds(7.0),
+        line: hdt("HE", 91.0),
+    });
+    assert_eq!(e.picture().own_ship.heading_deg, Some(91.0));
+    // broken spokes are ignored, not a panic
+    for (spr, n, range) in [(0u16, 1024usize, 1000.0f32), (2048, 0, 1000.0), (2048, 16, 0.0), (2048, 16, f32::NAN)] {
+        let s = crate::core::sensors::Spoke {
+            time: t0.plus_seconds(7.5),
+            spokes_per_rev: spr,
+            angle_rel_bow: 3,
+            heading_deg: Some(f32::NAN),
+            range_m: range,
+            samples: vec![200; n],
+        };
+        e.handle(&SensorEvent::Radar(s));
+    }
+    let nan_heading = crate::core::sensors::Spoke {
+        time: t0.plus_seconds(7.6),
+        spokes_per_rev: 2048,
+        angle_rel_bow: 3,
+        heading_deg: Some(f32::NAN),
+        range_m: 1000.0,
+        samples: vec![200; 64],
+    };
+    e.handle(&SensorEvent::Radar(nan_heading));
+    assert_eq!(e.picture().input.spokes, 5);
+}

@@ -1,0 +1,290 @@
+//! The own-ship estimator: where own ship is, and where that belief comes from.
+//!
+//! [`OwnShipEstimator`] takes the parsed navigation sentences (GNSS fixes, course and speed,
+//! heading, speed through the water, satellites), runs every fix through [`GnssIntegrity`], and
+//! keeps [`OwnShip`] with its [`PositionSource`]:
+//! - a GNSS fix is used while it is valid (quality not 0, RMC status A), fresh and trusted;
+//! - after [`FIX_TIMEOUT_S`] without one, or while the integrity checks distrust the receiver,
+//!   it dead-reckons from the last trusted fix — gyro heading and log speed plus the current
+//!   GNSS and the water track agreed on, integrated step by step so turns are followed; without
+//!   gyro, log or a current estimate, the last course and speed over ground;
+//! - a confirmed radar fix (seed 000 Ph2-D) becomes the last trusted fix, and dead reckoning goes
+//!   on from it.
+//!
+//! The GNSS alerts are raised by [`GnssIntegrity::raise_alerts`]; this module only decides when
+//! (on each sentence, and at most every 0.1 s between them for the loss timer). It knows nothing
+//! of radar, tracks or the route.
+
+use crate::core::alerts::AlertManager;
+use crate::core::ata::OwnMotion;
+use crate::core::chart::LandMask;
+use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane};
+use crate::core::gnss::{GnssConfig, GnssFlags, GnssIntegrity};
+use crate::core::nmea::{FixQuality, NmeaData};
+use crate::core::time::UtcTime;
+use serde::Serialize;
+use std::sync::Arc;
+
+/// MSC.74(69): an indication within 5 s when no new position arrives.
+pub const FIX_TIMEOUT_S: f64 = 5.0;
+/// Between sentences only the loss timer can change the GNSS conditions, so spokes (tens of
+/// thousands a second) check them at most this often.
+const INTEGRITY_CHECK_EVERY_S: f64 = 0.1;
+
+/// Where own ship's position comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum PositionSource {
+    /// No position yet.
+    None,
+    Gnss,
+    DeadReckoning,
+    /// A confirmed radar fix (seed 000 Ph2-D), and dead reckoning from it.
+    RadarFix,
+}
+
+impl PositionSource {
+    pub fn label(self) -> &'static str {
+        match self {
+            PositionSource::None => "NO POSITION",
+            PositionSource::Gnss => "GNSS",
+            PositionSource::DeadReckoning => "DR",
+            PositionSource::RadarFix => "RADAR FIX + DR",
+        }
+    }
+}
+
+/// Own ship as the engine believes it to be.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OwnShip {
+    pub position: Option<LatLon>,
+    pub source: PositionSource,
+    pub cog_deg: Option<f64>,
+    pub sog_kn: Option<f64>,
+    pub heading_deg: Option<f64>,
+    pub water_speed_kn: Option<f64>,
+    pub fix_quality: Option<FixQuality>,
+    pub hdop: Option<f32>,
+    pub satellites: Option<u32>,
+    /// Time of the last trusted fix.
+    pub last_fix: Option<UtcTime>,
+    /// GNSS integrity (seed 000 Ph2 starts when it fails).
+    pub gnss: GnssFlags,
+    /// One-sigma uncertainty of the dead-reckoned position, metres (while dead reckoning).
+    pub dr_sigma_m: Option<f64>,
+}
+
+impl OwnShip {
+    fn unknown() -> Self {
+        OwnShip {
+            position: None,
+            source: PositionSource::None,
+            cog_deg: None,
+            sog_kn: None,
+            heading_deg: None,
+            water_speed_kn: None,
+            fix_quality: None,
+            hdop: None,
+            satellites: None,
+            last_fix: None,
+            gnss: Default::default(),
+            dr_sigma_m: None,
+        }
+    }
+
+    /// Own ship's position at `time` as NMEA 0183 GGA and RMC (`talker` e.g. "EC"), with its
+    /// source: a GNSS position as received (quality 1, mode A), a dead-reckoned or radar-fixed
+    /// one as estimated (GGA quality 6, RMC mode E), so that other equipment is never told a DR
+    /// position is a GNSS fix. `None` without a position.
+    pub fn sentences(&self, time: Option<UtcTime>, talker: &str) -> Option<[String; 2]> {
+        let (t, p) = (time?, self.position?);
+        let q = match self.source {
+            PositionSource::Gnss => FixQuality::Gps,
+            PositionSource::DeadReckoning | PositionSource::RadarFix => FixQuality::Estimated,
+            PositionSource::None => return None,
+        };
+        let (sog, cog) = (self.sog_kn.unwrap_or(0.0), self.cog_deg.unwrap_or(0.0));
+        Some([
+            crate::core::nmea::gga(talker, t, Some(p), q, self.satellites.unwrap_or(0), self.hdop.unwrap_or(99.9)),
+            crate::core::nmea::rmc(talker, t, Some(p), q, sog, cog),
+        ])
+    }
+
+    /// Own ship's position and velocity over ground in `plane`.
+    pub fn motion_in(&self, plane: &LocalPlane) -> Option<OwnMotion> {
+        let p = plane.to_local(self.position?);
+        let v = EastNorth::from_polar(self.sog_kn.unwrap_or(0.0) * KN_MS, self.cog_deg.unwrap_or(0.0));
+        Some(OwnMotion { position: p, velocity: v })
+    }
+}
+
+/// The estimator.
+#[derive(Debug, Clone)]
+pub struct OwnShipEstimator {
+    own: OwnShip,
+    /// Where the last trusted fix (GNSS or radar) put own ship.
+    last_fix_position: Option<LatLon>,
+    gnss: GnssIntegrity,
+    last_fix_from_radar: bool,
+    integrity_checked: Option<UtcTime>,
+    /// Dead reckoning so far: (time, offset from the last trusted fix).
+    dr_track: Option<(UtcTime, EastNorth)>,
+}
+
+impl Default for OwnShipEstimator {
+    fn default() -> Self {
+        OwnShipEstimator {
+            own: OwnShip::unknown(),
+            last_fix_position: None,
+            gnss: GnssIntegrity::new(GnssConfig::default()),
+            last_fix_from_radar: false,
+            integrity_checked: None,
+            dr_track: None,
+        }
+    }
+}
+
+impl OwnShipEstimator {
+    /// Flags fixes on this charted land.
+    pub fn with_land(mut self, land: Arc<LandMask>, plane: LocalPlane) -> Self {
+        self.gnss = self.gnss.clone().with_land(land, plane);
+        self
+    }
+
+    pub fn own_ship(&self) -> &OwnShip {
+        &self.own
+    }
+
+    /// A parsed navigation sentence at `t`. Sentences that say nothing of own ship are ignored.
+    pub fn sentence(&mut self, t: UtcTime, d: &NmeaData) {
+        match d {
+            NmeaData::Fix(f) => {
+                let valid = f.quality != FixQuality::Invalid && f.quality != FixQuality::Estimated;
+                if f.sentence == "GGA" || f.sentence == "GNS" {
+                    self.own.hdop = f.hdop;
+                    self.own.satellites = f.satellites;
+                }
+                if let (true, Some(p)) = (valid, f.position) {
+                    self.gnss_fix(t, p, f.quality, f.sog_kn, f.cog_deg, f.hdop, f.satellites);
+                } else if f.sentence == "GGA" || f.sentence == "RMC" {
+                    self.own.fix_quality = Some(f.quality);
+                    if !valid {
+                        self.gnss.no_fix(t);
+                    }
+                }
+            }
+            NmeaData::CourseSpeed { cog_deg, sog_kn } => {
+                if cog_deg.is_some() {
+                    self.own.cog_deg = *cog_deg;
+                }
+                if sog_kn.is_some() {
+                    self.own.sog_kn = *sog_kn;
+                }
+            }
+            NmeaData::Heading { true_deg, .. } => {
+                self.own.heading_deg = Some(*true_deg);
+                self.gnss.heading(*true_deg);
+            }
+            NmeaData::WaterSpeed { speed_kn, .. } => {
+                self.own.water_speed_kn = Some(*speed_kn);
+                self.gnss.water_speed(*speed_kn);
+            }
+            NmeaData::Satellites { sentence, total, snr } => self.gnss.satellites(*sentence, *total, snr),
+            NmeaData::Ais { .. } | NmeaData::Time { .. } | NmeaData::Other { .. } => {}
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn gnss_fix(&mut self, t: UtcTime, p: LatLon, quality: FixQuality, sog_kn: Option<f64>, cog_deg: Option<f64>, hdop: Option<f32>, satellites: Option<u32>) {
+        let dr = self.dead_reckoned(t);
+        self.gnss.fix(t, p, sog_kn, cog_deg, hdop, satellites, dr);
+        self.own.fix_quality = Some(quality);
+        // an untrusted fix (a jump, a drift, on land) moves nothing: dead reckoning goes on
+        if self.gnss.flags().trusted() {
+            self.last_fix_from_radar = false;
+            self.own.position = Some(p);
+            self.own.source = PositionSource::Gnss;
+            self.own.last_fix = Some(t);
+            self.last_fix_position = Some(p);
+            self.dr_track = None;
+            if let Some(c) = cog_deg {
+                self.own.cog_deg = Some(c);
+            }
+            if let Some(s) = sog_kn {
+                self.own.sog_kn = Some(s);
+            }
+        }
+    }
+
+    /// Runs the integrity checks at `now` and reports them to `alerts`: after every sentence
+    /// (`after_sentence`), and otherwise at most every 0.1 s.
+    pub fn check_integrity(&mut self, now: UtcTime, after_sentence: bool, alerts: &mut AlertManager) {
+        if after_sentence || self.integrity_checked.is_none_or(|t| now.seconds_since(t) >= INTEGRITY_CHECK_EVERY_S) {
+            self.integrity_checked = Some(now);
+            self.gnss.tick(now);
+            self.own.gnss = self.gnss.flags();
+            self.gnss.raise_alerts(self.own.hdop, self.own.satellites, alerts, now);
+        }
+    }
+
+    /// Dead-reckons to `now` when the last trusted fix is too old or GNSS is not trusted.
+    pub fn dead_reckon(&mut self, now: UtcTime) {
+        let Some(fix_t) = self.own.last_fix else { return };
+        let age = now.seconds_since(fix_t);
+        self.own.dr_sigma_m = None;
+        if age <= FIX_TIMEOUT_S && self.gnss.flags().trusted() {
+            return;
+        }
+        // dead reckoning from the last trusted fix (GNSS, or a confirmed radar fix)
+        self.own.dr_sigma_m = Some(self.gnss.dr_sigma_m(age));
+        self.own.position = self.dead_reckoned(now);
+        self.dr_track = self.dr_offset_at(now).map(|o| (now, o));
+        let v = self.dr_velocity();
+        if self.gnss.current().is_some() && self.own.heading_deg.is_some() && self.own.water_speed_kn.is_some() {
+            // the estimated course and speed over ground are those of the dead reckoning
+            self.own.cog_deg = Some(v.bearing_deg());
+            self.own.sog_kn = Some(v.norm_m() / KN_MS);
+        }
+        self.own.source = if self.last_fix_from_radar {
+            PositionSource::RadarFix
+        } else {
+            PositionSource::DeadReckoning
+        };
+    }
+
+    /// The navigator confirmed a radar fix: own ship was at `position` at `captured_at`; it is
+    /// moved on for the time the matching took (gyro/log and current when known) and becomes the
+    /// last trusted fix (Ph2-D ②).
+    pub fn confirm_radar_fix(&mut self, position: LatLon, captured_at: UtcTime, now: UtcTime) {
+        let moved = LocalPlane::new(position).to_latlon(self.dr_velocity() * now.seconds_since(captured_at).max(0.0));
+        self.own.position = Some(moved);
+        self.own.last_fix = Some(now);
+        self.last_fix_position = Some(moved);
+        self.dr_track = None;
+        self.own.source = PositionSource::RadarFix;
+        self.last_fix_from_radar = true;
+    }
+
+    /// Own ship's velocity for dead reckoning: the gyro heading and the log's speed through the
+    /// water plus the current GNSS and the water track agreed on before GNSS was lost; without
+    /// gyro, log or a current estimate, the last course and speed over ground.
+    fn dr_velocity(&self) -> EastNorth {
+        match (self.own.heading_deg, self.own.water_speed_kn, self.gnss.current()) {
+            (Some(h), Some(stw), Some(current)) => EastNorth::from_polar(stw * KN_MS, h) + current,
+            _ => EastNorth::from_polar(self.own.sog_kn.unwrap_or(0.0) * KN_MS, self.own.cog_deg.unwrap_or(0.0)),
+        }
+    }
+
+    /// The dead-reckoned position at `t`: from the last trusted fix, integrated step by step so
+    /// that the gyro's turns are followed.
+    fn dead_reckoned(&self, t: UtcTime) -> Option<LatLon> {
+        let p0 = self.last_fix_position?;
+        Some(LocalPlane::new(p0).to_latlon(self.dr_offset_at(t)?))
+    }
+
+    /// How far dead reckoning has carried own ship from the last trusted fix by `t`.
+    fn dr_offset_at(&self, t: UtcTime) -> Option<EastNorth> {
+        let fix_t = self.own.last_fix?;
+        let (since, offset) = self.dr_track.filter(|(s, _)| *s >= fix_t).unwrap_or((fix_t, EastNorth::default()));
+        Some(offset + self.dr_velocity() * t.seconds_since(since).max(0.0))
+    }
+}

@@ -1,0 +1,144 @@
+//! The [`Picture`]: an immutable snapshot of everything the display draws, and nothing more.
+//!
+//! The engine makes one on request; the UI, the NMEA output and the recorder read it. It holds
+//! plain data and cheap shared handles (the radar image, the radar-fix overlay images, the
+//! session's chart), so a picture a frame costs little. Nothing here computes.
+
+use crate::core::alerts::{Alert, AlertEvent};
+use crate::core::chart::Coastline;
+use crate::core::geo::{LatLon, LocalPlane};
+use crate::core::monitor::{Language, StepResult};
+use crate::core::radar::PolarImage;
+use crate::core::relpos::message::ReceivedCell;
+use crate::core::route::{Corridor, Route};
+use crate::core::time::UtcTime;
+use serde::Serialize;
+use std::sync::Arc;
+
+pub use crate::core::acquisition::{Acquisition, Target};
+pub use crate::core::ais::AisContact;
+pub use crate::core::fix::session::{OverlayKey, RadarFixOverlay, RadarFixPicture, RadarFixProposal};
+pub use crate::core::own_ship::{OwnShip, PositionSource};
+
+/// Counters of the input.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct InputStats {
+    pub nmea_lines: u64,
+    pub nmea_errors: u64,
+    pub last_error: Option<String>,
+    pub spokes: u64,
+}
+
+/// What the radar layer shows.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RadarStatus {
+    pub range_m: f64,
+    pub spokes: usize,
+    pub cells: usize,
+    pub sweep_bearing_deg: f64,
+    pub last_spoke: Option<UtcTime>,
+    /// Write serial of the polar image (see [`PolarImage::rows_written_since`]).
+    pub serial: u64,
+}
+
+/// Targets and their settings.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TargetPicture {
+    pub targets: Vec<Target>,
+    pub cpa_limit_m: f64,
+    pub tcpa_limit_s: f64,
+    pub guard_zone_m: Option<(f64, f64)>,
+    /// Plots of the last complete scan (for the developer's view).
+    pub plots_last_scan: usize,
+    pub scans: u64,
+}
+
+/// What the route monitor last found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MonitorPicture {
+    pub last: Option<StepResult>,
+    pub has_history: bool,
+    pub language: Language,
+    /// Outline of Lookout's route band (Step B) around the last step, when it has one.
+    pub band_outline: Option<Vec<LatLon>>,
+}
+
+/// The chart and route of the session (a drill's scenario, a replayed voyage's, or none for a
+/// recording or a live feed from anywhere).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SessionChart {
+    /// The plane the chart is drawn and tracked in.
+    pub plane: LocalPlane,
+    pub coastline: Arc<Coastline>,
+    pub route: Arc<Route>,
+    /// The route's safe-width corridor in `plane`.
+    pub corridor: Arc<Corridor>,
+    /// Own ship's length, metres (drawn to scale when zoomed in).
+    pub own_ship_length_m: f64,
+    /// The chart's source, as the display must credit it.
+    pub attribution: String,
+}
+
+/// A shown target as a receiver of the nearby-ships message sees it: its cell, or `None`
+/// beyond the message's range.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RelposTarget {
+    pub track: u32,
+    pub cell: Option<ReceivedCell>,
+}
+
+/// An immutable snapshot of everything the UI shows.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Picture {
+    pub time: Option<UtcTime>,
+    pub own_ship: OwnShip,
+    pub radar: RadarStatus,
+    pub input: InputStats,
+    pub targets: TargetPicture,
+    /// Active alerts, most important first (bridge alert management).
+    pub alerts: Vec<Alert>,
+    /// An alert sounds now.
+    pub audible: bool,
+    /// The last command the engine refused, and why.
+    pub refused: Option<String>,
+    /// The language of the alerts' and the monitor's messages.
+    pub language: Language,
+    /// Route monitoring (seed 000 Ph1), when a route is loaded.
+    pub monitor: Option<MonitorPicture>,
+    /// The radar fix in progress, if any.
+    pub radar_fix: Option<RadarFixPicture>,
+    /// A geo-referenced radar library is loaded.
+    pub has_radar_library: bool,
+    /// Where a receiver of the nearby-ships message (seed 001) would put each shown target.
+    pub relpos: Vec<RelposTarget>,
+    /// AIS targets heard, nearest first, with CPA/TCPA and their radar track when associated.
+    pub ais: Vec<AisContact>,
+    pub ais_stats: crate::core::ais::AisStats,
+    /// The local plane positions are tracked in (the chart's, or one touching own ship's first
+    /// position), once there is one.
+    #[serde(skip)]
+    pub plane: Option<LocalPlane>,
+    /// The session's chart and route.
+    #[serde(skip)]
+    pub chart: Option<Arc<SessionChart>>,
+    /// The north-up radar image; the display uploads the rows written since it last looked.
+    #[serde(skip)]
+    pub radar_image: Arc<PolarImage>,
+    /// The radar fix proposal's overlay images.
+    #[serde(skip)]
+    pub radar_fix_overlay: Option<RadarFixOverlay>,
+}
+
+/// What taking one event changed, for the session's sinks.
+#[derive(Debug, Clone, Copy)]
+pub struct Changes<'a> {
+    /// The engine's time: the latest event's.
+    pub time: Option<UtcTime>,
+    /// Alert changes since the last event (commands in between included), oldest first.
+    pub alerts: &'a [AlertEvent],
+    /// The route monitor's step, when it stepped on this event.
+    pub monitor_step: Option<&'a StepResult>,
+    /// The language of the monitor's and the alerts' messages.
+    pub language: Language,
+    pub own_ship: &'a OwnShip,
+}

@@ -1,0 +1,336 @@
+//! The app: its mode, the view and the navigator's display settings; each frame it advances
+//! the session, draws the panels and the chart, then applies the commands they gave.
+
+use super::chart::{ChartGeometry, FixTextures};
+use super::mode::Mode;
+use super::palette::{DAY, NIGHT, Palette};
+use super::panels::{self, UiCommand};
+use super::radar_layer::{PpiResources, RadarUploads};
+use super::view::ChartView;
+use super::{RANGE_SCALES, install_hangul_font};
+use crate::core::drill::Drill;
+use crate::core::engine::Picture;
+use crate::core::geo::{EastNorth, NM_M};
+use crate::core::replay::Replay;
+use crate::core::sensors::Command;
+use crate::live::LiveSession;
+use egui::{Pos2, Rect, vec2};
+use std::path::Path;
+
+pub struct LookoutApp {
+    pub mode: Mode,
+    pub(super) view: ChartView,
+    pub(super) range_idx: usize,
+    pub paused: bool,
+    pub speed: f64,
+    pub(super) follow: bool,
+    pub(super) palette: Palette,
+    pub(super) radar: Option<RadarUploads>,
+    /// Radar overlay shown (the navigator can switch it off to read the chart).
+    pub show_radar: bool,
+    pub target_settings: panels::targets::TargetSettings,
+    pub(super) geometry: ChartGeometry,
+    /// Wall-clock cost of the last advance, seconds, and the sim seconds it covered.
+    last_cost: (f64, f64),
+    pub achieved_speed: f64,
+    /// When set, each frame advances exactly this many simulated seconds (tests).
+    pub fixed_step_s: Option<f64>,
+    /// Commands from clicks on the chart, applied after the frame.
+    pub(super) clicked: Vec<Command>,
+    /// The radar-fix overlay's textures (current picture blue, earlier voyage's yellow).
+    pub(super) fix_textures: Option<FixTextures>,
+    /// Why the session's recording (or another sink) stopped.
+    pub(super) recording_error: Option<String>,
+}
+
+impl LookoutApp {
+    /// The app on a drill.
+    pub fn new(cc: &eframe::CreationContext<'_>, drill: Drill) -> Self {
+        let mode = Mode::Drill {
+            session: drill,
+            instructor: false,
+            injected: Vec::new(),
+        };
+        Self::with_mode(cc, mode)
+    }
+
+    /// The app on a recorded voyage, with the transport bar.
+    pub fn with_replay(cc: &eframe::CreationContext<'_>, replay: Replay) -> Self {
+        Self::with_mode(cc, Mode::Replay { session: replay, error: None })
+    }
+
+    /// The app on live sensors, with no chart.
+    pub fn with_live(cc: &eframe::CreationContext<'_>, session: LiveSession) -> Self {
+        Self::with_mode(cc, Mode::Live { session, placed: false })
+    }
+
+    /// Opens the instructor's window beside the drill's (a drill only).
+    pub fn set_instructor(&mut self, on: bool) {
+        if let Mode::Drill { instructor, .. } = &mut self.mode {
+            *instructor = on;
+        }
+    }
+
+    fn with_mode(cc: &eframe::CreationContext<'_>, mode: Mode) -> Self {
+        install_hangul_font(&cc.egui_ctx);
+        let pic = mode.session().picture();
+        let radar = cc.wgpu_render_state.as_ref().map(|rs| {
+            PpiResources::install(rs, pic.radar.spokes as u32, pic.radar.cells as u32);
+            RadarUploads::new(pic.radar.spokes as u32, pic.radar.cells as u32)
+        });
+        let range_nm = pic.radar.range_m / NM_M;
+        let range_idx = RANGE_SCALES.iter().position(|r| (r.range_nm - range_nm).abs() < 1e-6).unwrap_or(2);
+        let start = pic
+            .chart
+            .as_ref()
+            .map_or(EastNorth::new(0.0, 0.0), |c| c.plane.to_local(c.route.waypoints[0].position));
+        let view = ChartView {
+            centre: start,
+            metres_per_point: 10.0,
+            rect: Rect::from_min_size(Pos2::ZERO, vec2(800.0, 600.0)),
+        };
+        let mut app = LookoutApp {
+            mode,
+            view,
+            range_idx,
+            paused: false,
+            speed: 1.0,
+            follow: true,
+            palette: DAY,
+            radar,
+            show_radar: true,
+            target_settings: Default::default(),
+            geometry: ChartGeometry::for_chart(pic.chart.as_ref()),
+            last_cost: (0.0, 0.0),
+            achieved_speed: 0.0,
+            fixed_step_s: None,
+            clicked: Vec::new(),
+            fix_textures: None,
+            recording_error: None,
+        };
+        app.set_range_command();
+        app
+    }
+
+    fn set_range_command(&mut self) {
+        let range_m = RANGE_SCALES[self.range_idx].range_nm * NM_M;
+        self.mode.session_mut().command(&Command::SetRadarRange { range_m });
+    }
+
+    /// Replaces the display's session with a recorded voyage.
+    pub fn open_replay(&mut self, path: &Path) {
+        match Replay::open(path, None) {
+            Ok(r) => {
+                self.mode = Mode::Replay { session: r, error: None };
+                self.follow = true;
+                self.paused = true;
+                self.set_range_command();
+            }
+            Err(e) => {
+                if let Mode::Replay { error, .. } = &mut self.mode {
+                    *error = Some(e.to_string());
+                }
+            }
+        }
+    }
+
+    /// The chart scale now, metres per point.
+    pub fn metres_per_point(&self) -> f64 {
+        self.view.metres_per_point
+    }
+
+    /// The chart area, in points.
+    pub fn chart_rect(&self) -> Rect {
+        self.view.rect
+    }
+
+    /// Where own ship (the antenna) is drawn, in points.
+    pub fn own_ship_on_screen(&self) -> Option<Pos2> {
+        let pic = self.picture();
+        let p = pic.own_ship.position?;
+        Some(self.view.to_screen(pic.plane?.to_local(p)))
+    }
+
+    pub fn picture(&self) -> Picture {
+        self.mode.session().picture()
+    }
+
+    fn step(&mut self, frame_dt: f64) {
+        if let Mode::Live { session, placed } = &mut self.mode {
+            // live: take what arrived (bounded per frame so drawing keeps up), send what is due
+            let _ = session.advance(0.0);
+            if !*placed && session.picture().own_ship.position.is_some() {
+                *placed = true;
+                self.follow = true;
+            }
+            self.achieved_speed = 1.0;
+            self.take_sink_failure();
+            return;
+        }
+        if self.paused {
+            self.achieved_speed = 0.0;
+            return;
+        }
+        let wanted = self.fixed_step_s.unwrap_or(frame_dt.min(0.1) * self.speed);
+        // keep the display responsive: never spend much more than 40 ms of a frame simulating
+        let (cost, covered) = self.last_cost;
+        let affordable = if self.fixed_step_s.is_none() && cost > 0.04 && covered > 0.0 {
+            covered * 0.04 / cost
+        } else {
+            f64::INFINITY
+        };
+        let dt = wanted.min(affordable.max(0.01));
+        let t0 = std::time::Instant::now();
+        match &mut self.mode {
+            Mode::Replay { session, error } => {
+                *error = session.advance_to(session.time().plus_seconds(dt)).err().map(|e| e.to_string());
+                if session.at_end() {
+                    self.paused = true;
+                }
+            }
+            Mode::Drill { session, .. } => session.run(dt),
+            Mode::Live { .. } => {}
+        }
+        self.take_sink_failure();
+        self.last_cost = (t0.elapsed().as_secs_f64(), dt);
+        if frame_dt > 0.0 {
+            let inst = dt / frame_dt.min(0.1).max(1e-3);
+            self.achieved_speed = 0.9 * self.achieved_speed + 0.1 * inst;
+        }
+    }
+
+    fn take_sink_failure(&mut self) {
+        if let Some(e) = self.mode.session_mut().take_failure() {
+            self.recording_error = Some(e);
+        }
+    }
+
+    fn replay_do(&mut self, f: impl FnOnce(&mut Replay) -> anyhow::Result<()>) {
+        if let Mode::Replay { session, error } = &mut self.mode {
+            *error = f(session).err().map(|e| e.to_string());
+        }
+    }
+
+    fn apply(&mut self, cmds: Vec<UiCommand>) {
+        for c in cmds {
+            match c {
+                UiCommand::Engine(c) => {
+                    self.mode.session_mut().command(&c);
+                    self.take_sink_failure();
+                }
+                UiCommand::SetPaused(p) => self.paused = p,
+                UiCommand::SetSpeed(s) => self.speed = s,
+                UiCommand::SetRangeScale(i) => {
+                    self.range_idx = i.min(RANGE_SCALES.len() - 1);
+                    self.set_range_command();
+                    self.view.fit_radius(RANGE_SCALES[self.range_idx].range_nm * NM_M);
+                    self.follow = true;
+                }
+                UiCommand::Zoom(f) => {
+                    let c = self.view.rect.center();
+                    self.view.zoom_at(f, c);
+                }
+                UiCommand::CentreOnOwnShip => self.follow = true,
+                UiCommand::TogglePalette => self.palette = if self.palette.name == "Day" { NIGHT } else { DAY },
+                UiCommand::ToggleRadar => self.show_radar = !self.show_radar,
+                UiCommand::StepEvent => {
+                    self.paused = true;
+                    self.replay_do(|r| r.step_event().map(|_| ()));
+                }
+                UiCommand::StepScan => {
+                    self.paused = true;
+                    self.replay_do(|r| r.step_scan().map(|_| ()));
+                }
+                UiCommand::Seek(t) => self.replay_do(|r| r.seek(t)),
+                UiCommand::InjectFault(f) => {
+                    if let Mode::Drill { session, injected, .. } = &mut self.mode {
+                        injected.push(session.inject_gnss_fault(f));
+                    }
+                    self.take_sink_failure();
+                }
+                UiCommand::EndFaults => {
+                    if let Mode::Drill { session, injected, .. } = &mut self.mode {
+                        session.end_gnss_faults();
+                        let now_min = session.elapsed_s() / 60.0;
+                        for f in injected.iter_mut() {
+                            f.duration_min = f.duration_min.min((now_min - f.at_min).max(0.0));
+                        }
+                    }
+                }
+                UiCommand::OpenVoyage => {
+                    if let Some(path) = rfd::FileDialog::new().add_filter("Voyage database", &["db", "sqlite"]).pick_file() {
+                        self.open_replay(&path);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The radar texture fits the picture's image (a replay of another radar, a new session).
+    fn fit_radar_texture(&mut self, frame: &eframe::Frame, pic: &Picture) {
+        let (Some(uploads), Some(rs)) = (self.radar.as_mut(), frame.wgpu_render_state()) else {
+            return;
+        };
+        let size = (pic.radar.spokes as u32, pic.radar.cells as u32);
+        if uploads.size() != size {
+            PpiResources::install(rs, size.0, size.1);
+            *uploads = RadarUploads::new(size.0, size.1);
+        }
+    }
+}
+
+impl Drop for LookoutApp {
+    fn drop(&mut self) {
+        let finished = match &mut self.mode {
+            Mode::Drill { session, .. } => session.finish(),
+            Mode::Replay { session, .. } => session.finish(),
+            Mode::Live { session, .. } => session.finish(),
+        };
+        if let Err(e) = finished {
+            eprintln!("lookout: finishing the recording: {e:#}");
+        }
+    }
+}
+
+impl eframe::App for LookoutApp {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let dt = ui.input(|i| i.stable_dt) as f64;
+        self.step(dt);
+        let pic = self.picture();
+        self.fit_radar_texture(frame, &pic);
+        self.geometry.follow_chart(pic.chart.as_ref());
+        let mut cmds = Vec::new();
+        egui::Panel::top("controls").show(ui, |ui| panels::top_bar::ui(self, ui, &pic, &mut cmds));
+        egui::Panel::bottom("status").show(ui, |ui| panels::status_bar::ui(self, ui, &pic));
+        if let Some(r) = self.mode.replay() {
+            let error = match &self.mode {
+                Mode::Replay { error, .. } => error.as_deref(),
+                _ => None,
+            };
+            egui::Panel::bottom("transport").show(ui, |ui| panels::transport::ui(r, error, &self.palette, ui, &mut cmds));
+        }
+        if let Mode::Drill {
+            session,
+            instructor: true,
+            injected,
+        } = &self.mode
+        {
+            cmds.extend(panels::instructor::window(ui, session, injected, !session.status().is_empty()));
+        }
+        let flash_on = (ui.input(|i| i.time) * 2.0) as i64 % 2 == 0 || self.fixed_step_s.is_some();
+        let mut engine_cmds = Vec::new();
+        let pal = self.palette;
+        egui::Panel::right("targets").default_size(360.0).show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                panels::side_panel_ui(ui, &pic, &mut self.target_settings, &pal, &mut engine_cmds, flash_on)
+            });
+        });
+        cmds.extend(engine_cmds.into_iter().map(UiCommand::Engine));
+        egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| self.chart_ui(ui, &pic));
+        cmds.extend(std::mem::take(&mut self.clicked).into_iter().map(UiCommand::Engine));
+        self.apply(cmds);
+        if !self.paused {
+            ui.ctx().request_repaint();
+        }
+    }
+}

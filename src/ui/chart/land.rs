@@ -1,0 +1,75 @@
+//! Land (triangulated once per chart) and the coastline.
+
+use super::Layer;
+use crate::core::chart::Mesh;
+use crate::core::geo::EastNorth;
+use crate::core::picture::SessionChart;
+use egui::{Shape, Stroke};
+use std::sync::Arc;
+
+/// The chart's land mesh and coastline rings (with their bounding boxes) in the chart's plane,
+/// built once for the session's chart.
+#[derive(Default)]
+pub struct ChartGeometry {
+    chart: Option<Arc<SessionChart>>,
+    land: Mesh,
+    rings: Vec<(Vec<EastNorth>, (EastNorth, EastNorth))>,
+}
+
+impl ChartGeometry {
+    pub fn for_chart(chart: Option<&Arc<SessionChart>>) -> Self {
+        let Some(c) = chart else { return Self::default() };
+        let land = c.coastline.triangulate(&c.plane);
+        let rings = c
+            .coastline
+            .rings_in_plane(&c.plane)
+            .into_iter()
+            .map(|r| {
+                let lo = r.iter().fold(EastNorth::new(f64::MAX, f64::MAX), |a, p| {
+                    EastNorth::new(a.east_m.min(p.east_m), a.north_m.min(p.north_m))
+                });
+                let hi = r.iter().fold(EastNorth::new(f64::MIN, f64::MIN), |a, p| {
+                    EastNorth::new(a.east_m.max(p.east_m), a.north_m.max(p.north_m))
+                });
+                (r, (lo, hi))
+            })
+            .collect();
+        ChartGeometry {
+            chart: Some(c.clone()),
+            land,
+            rings,
+        }
+    }
+
+    /// Rebuilt when the session's chart is another (a replay of another voyage was opened).
+    pub fn follow_chart(&mut self, chart: Option<&Arc<SessionChart>>) {
+        let same = match (&self.chart, chart) {
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            (None, None) => true,
+            _ => false,
+        };
+        if !same {
+            *self = Self::for_chart(chart);
+        }
+    }
+}
+
+pub fn draw(layer: &Layer<'_>, g: &ChartGeometry) {
+    let (v, pal, painter) = (&layer.view, &layer.pal, layer.painter);
+    let mut mesh = egui::Mesh::default();
+    mesh.vertices.reserve(g.land.vertices.len());
+    for p in &g.land.vertices {
+        mesh.colored_vertex(v.to_screen(*p), pal.land);
+    }
+    mesh.indices.extend_from_slice(&g.land.indices);
+    painter.add(Shape::mesh(mesh));
+    let rect = painter.clip_rect();
+    let vis_lo = v.to_plane(rect.left_bottom());
+    let vis_hi = v.to_plane(rect.right_top());
+    for (ring, (lo, hi)) in &g.rings {
+        if hi.east_m < vis_lo.east_m || lo.east_m > vis_hi.east_m || hi.north_m < vis_lo.north_m || lo.north_m > vis_hi.north_m {
+            continue;
+        }
+        painter.add(Shape::line(ring.iter().map(|p| v.to_screen(*p)).collect(), Stroke::new(1.0, pal.coastline)));
+    }
+}

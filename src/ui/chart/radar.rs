@@ -1,0 +1,53 @@
+//! The radar on the chart: the sweep on the GPU (the polar image through `shaders/ppi.wgsl`),
+//! the sweep line, and the range rings with their labels.
+
+use super::Layer;
+use crate::core::engine::Picture;
+use crate::core::geo::{EastNorth, NM_M};
+use crate::ui::RangeScale;
+use crate::ui::radar_layer::{PpiUniforms, RadarUploads};
+use eframe::egui_wgpu;
+use egui::{Align2, FontId, Pos2, Rect, Stroke, vec2};
+
+/// The radar image drawn around the antenna.
+pub fn sweep(layer: &Layer<'_>, pic: &Picture, antenna: Pos2, rect: Rect, uploads: &mut RadarUploads) {
+    let Some(now) = pic.time else { return };
+    let u = PpiUniforms {
+        rect_min: [rect.min.x, rect.min.y],
+        rect_size: [rect.width(), rect.height()],
+        antenna: [antenna.x, antenna.y],
+        metres_per_point: layer.view.metres_per_point as f32,
+        range_m: pic.radar.range_m as f32,
+        now_s: 0.0,
+        afterglow_s: 2.0,
+        threshold: 35.0 / 255.0,
+        spokes: 0.0,
+        cells: 0.0,
+        max_age_s: 7.5,
+        _pad: [0.0; 2],
+        colour: layer.pal.echo,
+    };
+    let cb = uploads.callback(&pic.radar_image, u, now);
+    layer.painter.add(egui_wgpu::Callback::new_paint_callback(rect, cb));
+}
+
+/// The sweep line and the range rings of the range scale.
+pub fn rings(layer: &Layer<'_>, pic: &Picture, own: EastNorth, antenna: Pos2, range: RangeScale) {
+    let (pal, painter, v) = (&layer.pal, layer.painter, &layer.view);
+    let sweep = EastNorth::from_polar(pic.radar.range_m, pic.radar.sweep_bearing_deg);
+    painter.line_segment([antenna, v.to_screen(own + sweep)], Stroke::new(1.5, pal.sweep));
+    let mut k = 1;
+    while (k as f64) * range.ring_nm <= range.range_nm + 1e-9 {
+        let r_nm = k as f64 * range.ring_nm;
+        let r = (r_nm * NM_M / v.metres_per_point) as f32;
+        painter.circle_stroke(antenna, r, Stroke::new(1.0, pal.rings));
+        painter.text(
+            antenna + vec2(r * 0.7071 + 3.0, -r * 0.7071 - 3.0),
+            Align2::LEFT_BOTTOM,
+            format!("{r_nm}"),
+            FontId::monospace(11.0),
+            pal.rings,
+        );
+        k += 1;
+    }
+}

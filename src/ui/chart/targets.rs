@@ -1,0 +1,156 @@
+//! Radar and AIS targets on the chart.
+//!
+//! Radar targets after IEC 62288: an acquiring (tentative) target is a broken circle, a tracked
+//! target a full circle with its vector, a lost target a circle crossed out, a dangerous target
+//! (CPA and TCPA inside the limits) red, thicker, and flashing until it is no longer dangerous.
+//! Vectors are true or relative, of 3, 6, 12 or 30 minutes; past positions are dots.
+//!
+//! AIS targets: a triangle pointing along the heading (COG without one) with a dashed COG/SOG
+//! vector; an aid to navigation a diamond, a base station a square; a lost target crossed out; a
+//! dangerous one red, flashing bold/thin. A target associated with a radar track is labelled
+//! with both.
+//!
+//! The relative-position view draws each target where a receiver of the nearby-ships message
+//! (seed 001, the default profile) would put it — the decoded position and its quantisation
+//! cell, which the Picture carries — so the trade-off of the format can be seen against the
+//! tracked position.
+
+use super::Layer;
+use crate::core::ais::AisClass;
+use crate::core::ata::TrackStatus;
+use crate::core::engine::{Picture, Target};
+use crate::core::geo::{EastNorth, KN_MS};
+use crate::ui::panels::targets::TargetSettings;
+use egui::{Align2, FontId, Painter, Pos2, Shape, Stroke, vec2};
+
+fn dashed_circle(painter: &Painter, c: Pos2, r: f32, stroke: Stroke) {
+    for k in 0..4 {
+        let a0 = k as f32 * std::f32::consts::FRAC_PI_2 + 0.25;
+        let pts: Vec<Pos2> = (0..=6)
+            .map(|i| a0 + i as f32 * (std::f32::consts::FRAC_PI_2 - 0.5) / 6.0)
+            .map(|a| c + vec2(a.cos(), a.sin()) * r)
+            .collect();
+        painter.add(Shape::line(pts, stroke));
+    }
+}
+
+fn cross(painter: &Painter, c: Pos2, stroke: Stroke) {
+    painter.line_segment([c + vec2(-9.0, -9.0), c + vec2(9.0, 9.0)], stroke);
+    painter.line_segment([c + vec2(-9.0, 9.0), c + vec2(9.0, -9.0)], stroke);
+}
+
+/// Draws every shown radar target.
+pub fn draw_targets(layer: &Layer<'_>, pic: &Picture, own: EastNorth, own_velocity: EastNorth, s: &TargetSettings, flash_on: bool) {
+    let (v, pal, painter) = (&layer.view, &layer.pal, layer.painter);
+    for t in &pic.targets.targets {
+        let tr = &t.track;
+        let c = v.to_screen(tr.position);
+        let colour = if t.dangerous { pal.danger } else { pal.own_ship };
+        // a dangerous target flashes between bold and thin; it never disappears
+        let width = if t.dangerous && flash_on { 3.5 } else { 1.5 };
+        // past positions: a dot each 30 s or so, up to 8
+        let step = (t.past.len() / 8).max(12).min(t.past.len().max(1));
+        for p in t.past.iter().rev().step_by(step).skip(1).take(8) {
+            painter.circle_filled(v.to_screen(*p), 1.8, colour.gamma_multiply(0.7));
+        }
+        match tr.status {
+            TrackStatus::Tentative => dashed_circle(painter, c, 8.0, Stroke::new(width, colour)),
+            TrackStatus::Firm => {
+                painter.circle_stroke(c, 7.0, Stroke::new(width, colour));
+                let vel = if s.relative_vectors { tr.velocity - own_velocity } else { tr.velocity };
+                let tip = v.to_screen(tr.position + vel * (s.vector_min * 60.0));
+                painter.line_segment([c, tip], Stroke::new(width, colour));
+            }
+            TrackStatus::Lost => {
+                painter.circle_stroke(c, 7.0, Stroke::new(width, pal.warning));
+                cross(painter, c, Stroke::new(width, pal.warning));
+            }
+        }
+        painter.text(c + vec2(9.0, 6.0), Align2::LEFT_TOP, format!("{}", tr.id), FontId::monospace(11.0), colour);
+        if s.relpos_view {
+            relpos_cell(layer, own, t, pic);
+        }
+    }
+}
+
+/// Draws every AIS target with a position, on the screen.
+pub fn draw_ais(layer: &Layer<'_>, pic: &Picture, own_velocity: EastNorth, s: &TargetSettings, flash_on: bool) {
+    let (v, pal, painter) = (&layer.view, &layer.pal, layer.painter);
+    for a in &pic.ais {
+        let Some(p) = a.position else { continue };
+        let at = layer.plane.to_local(p);
+        let c = v.to_screen(at);
+        if !painter.clip_rect().expand(40.0).contains(c) {
+            continue;
+        }
+        let colour = if a.dangerous {
+            pal.danger
+        } else if a.lost {
+            pal.warning
+        } else {
+            pal.ais
+        };
+        let width = if a.dangerous && flash_on { 3.5 } else { 1.5 };
+        let stroke = Stroke::new(width, colour);
+        match a.target.class {
+            AisClass::AidToNavigation => {
+                painter.add(Shape::closed_line(
+                    vec![c + vec2(0.0, -7.0), c + vec2(7.0, 0.0), c + vec2(0.0, 7.0), c + vec2(-7.0, 0.0)],
+                    stroke,
+                ));
+            }
+            AisClass::BaseStation => {
+                painter.rect_stroke(egui::Rect::from_center_size(c, vec2(11.0, 11.0)), 0.0, stroke, egui::StrokeKind::Middle);
+            }
+            _ => {
+                let dir = a.target.heading_deg.or(a.target.cog_deg).unwrap_or(0.0).to_radians() as f32;
+                let (f, r) = (vec2(dir.sin(), -dir.cos()), vec2(dir.cos(), dir.sin()));
+                let tri = vec![c + f * 11.0, c - f * 6.0 + r * 6.0, c - f * 6.0 - r * 6.0];
+                painter.add(Shape::closed_line(tri, stroke));
+                if let (Some(sog), Some(cog), false) = (a.target.sog_kn, a.target.cog_deg, a.lost) {
+                    let vel = EastNorth::from_polar(sog * KN_MS, cog);
+                    let vel = if s.relative_vectors { vel - own_velocity } else { vel };
+                    let tip = v.to_screen(at + vel * (s.vector_min * 60.0));
+                    painter.add(Shape::dashed_line(&[c, tip], Stroke::new(width, colour), 5.0, 3.0));
+                }
+            }
+        }
+        if a.lost {
+            cross(painter, c, stroke);
+        }
+        let label = match (&a.target.name, a.track) {
+            (Some(n), Some(id)) => format!("{n} = {id}"),
+            (Some(n), None) => n.clone(),
+            (None, Some(id)) => format!("{} = {id}", a.target.mmsi),
+            (None, None) => format!("{}", a.target.mmsi),
+        };
+        painter.text(c + vec2(9.0, -14.0), Align2::LEFT_TOP, label, FontId::proportional(10.0), colour);
+    }
+}
+
+/// The decoded position of a target in the nearby-ships message and its quantisation cell.
+fn relpos_cell(layer: &Layer<'_>, own: EastNorth, t: &Target, pic: &Picture) {
+    let (v, painter, colour) = (&layer.view, layer.painter, layer.pal.relpos);
+    let Some(cell) = pic.relpos.iter().find(|r| r.track == t.track.id).and_then(|r| r.cell) else {
+        painter.text(
+            v.to_screen(t.track.position) + vec2(9.0, -16.0),
+            Align2::LEFT_TOP,
+            "beyond Dmax",
+            FontId::proportional(10.0),
+            colour,
+        );
+        return;
+    };
+    let (b, half) = (cell.bearing_deg, cell.bearing_half_width_deg);
+    let arc = |r: f64, k: i32| v.to_screen(own + EastNorth::from_polar(r, b - half + 2.0 * half * k as f64 / 8.0));
+    let mut pts: Vec<Pos2> = (0..=8).map(|k| arc(cell.range_lo_m, k)).collect();
+    pts.extend((0..=8).rev().map(|k| arc(cell.range_hi_m, k)));
+    pts.push(pts[0]);
+    painter.add(Shape::line(pts, Stroke::new(1.0, colour)));
+    let d = v.to_screen(own + EastNorth::from_polar(cell.range_m, b));
+    painter.add(Shape::convex_polygon(
+        vec![d + vec2(0.0, -4.0), d + vec2(4.0, 0.0), d + vec2(0.0, 4.0), d + vec2(-4.0, 0.0)],
+        colour,
+        Stroke::NONE,
+    ));
+}

@@ -1,0 +1,62 @@
+//! The instructor's window: GNSS faults as the trainer's drills need them, in a window of its
+//! own so the trainee's display never shows them.
+
+use super::UiCommand;
+use crate::core::drill::Drill;
+use crate::core::geo::NM_M;
+use crate::core::truth::GnssFault;
+
+/// Shows the instructor's window (a viewport of its own, or a window inside the only one);
+/// returns what the instructor asked for.
+pub fn window(ui: &egui::Ui, drill: &Drill, injected: &[GnssFault], recording: bool) -> Vec<UiCommand> {
+    let mut cmds = Vec::new();
+    ui.ctx().show_viewport_immediate(
+        egui::ViewportId::from_hash_of("instructor"),
+        egui::ViewportBuilder::default()
+            .with_title("Lookout — instructor")
+            .with_inner_size([380.0, 320.0]),
+        |ui, class| {
+            if class == egui::ViewportClass::EmbeddedWindow {
+                // a backend with one window (tests): shown as a window inside it
+                egui::Window::new("Instructor window").show(ui.ctx(), |ui| contents(ui, drill, injected, recording, &mut cmds));
+            } else {
+                egui::CentralPanel::default().show(ui, |ui| contents(ui, drill, injected, recording, &mut cmds));
+            }
+        },
+    );
+    cmds
+}
+
+fn contents(ui: &mut egui::Ui, drill: &Drill, injected: &[GnssFault], recording: bool, cmds: &mut Vec<UiCommand>) {
+    ui.heading("Instructor");
+    ui.label(format!(
+        "Drill T+{:.1} min. The trainee's display does not show this window.",
+        drill.elapsed_s() / 60.0
+    ));
+    if ui.button("Jam GNSS (10 min)").clicked() {
+        cmds.push(UiCommand::InjectFault(GnssFault::jamming(0.0, 10.0)));
+    }
+    if ui.button("Spoof: jump 25 NM inland").clicked() {
+        // east, onto the Korean mainland, as the Black Sea 2017 positions moved inland
+        cmds.push(UiCommand::InjectFault(GnssFault::jump(0.0, 10.0, 25.0 * NM_M, 0.0)));
+    }
+    if ui.button("Spoof: drift 0.2 kn to the north").clicked() {
+        cmds.push(UiCommand::InjectFault(GnssFault::drift(0.0, 10.0, 0.2, 0.0)));
+    }
+    if ui.button("Meaconing (30 s delay)").clicked() {
+        cmds.push(UiCommand::InjectFault(GnssFault::meaconing(0.0, 10.0, 30.0)));
+    }
+    if ui.button("End all faults").clicked() {
+        cmds.push(UiCommand::EndFaults);
+    }
+    ui.separator();
+    let now_min = drill.elapsed_s() / 60.0;
+    for f in injected {
+        let left = f.at_min + f.duration_min - now_min;
+        let state = if left > 0.0 { format!("active, {left:.1} min left") } else { "ended".into() };
+        ui.label(format!("{} from T+{:.1} min: {state}", f.kind.name(), f.at_min));
+    }
+    if !recording {
+        ui.label("Not recording: start with --record V.db for the debrief (lookout debrief).");
+    }
+}

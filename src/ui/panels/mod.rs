@@ -1,0 +1,50 @@
+//! The panels, one file each (egui's demo layout): a function of the Picture (and what the app
+//! shows it with) that pushes commands, never changing anything itself.
+
+pub mod ais;
+pub mod alerts;
+pub mod instructor;
+pub mod route_monitor;
+pub mod status_bar;
+pub mod targets;
+pub mod top_bar;
+pub mod transport;
+
+use super::palette::Palette;
+use crate::core::engine::Picture;
+use crate::core::sensors::{Command, UtcTime};
+use crate::core::truth::GnssFault;
+
+/// UI-side actions, applied once after the frame is drawn.
+#[derive(Debug, Clone, PartialEq)]
+pub enum UiCommand {
+    /// A command for the session's engine.
+    Engine(Command),
+    SetPaused(bool),
+    SetSpeed(f64),
+    SetRangeScale(usize),
+    Zoom(f64),
+    CentreOnOwnShip,
+    TogglePalette,
+    ToggleRadar,
+    /// Replay: the next event (and any at the same instant).
+    StepEvent,
+    /// Replay: to the end of the radar scan.
+    StepScan,
+    /// Replay: to this time.
+    Seek(UtcTime),
+    /// Replay: choose a voyage database with a file dialog.
+    OpenVoyage,
+    /// Instructor: inject a GNSS fault into the drill now.
+    InjectFault(GnssFault),
+    /// Instructor: end every GNSS fault now.
+    EndFaults,
+}
+
+/// The right-hand panel: route monitor, alerts, targets, AIS.
+pub fn side_panel_ui(ui: &mut egui::Ui, pic: &Picture, s: &mut targets::TargetSettings, pal: &Palette, cmds: &mut Vec<Command>, flash_on: bool) {
+    route_monitor::ui(ui, pic, pal, cmds);
+    alerts::ui(ui, pic, pal, cmds, flash_on);
+    targets::ui(ui, pic, s, pal, cmds);
+    ais::ui(ui, pic, s, pal);
+}

@@ -1,0 +1,117 @@
+//! The route monitor (seed 000 Ph1): the green "safe" indication or what to check, the steps,
+//! the navigator's restart, the way back into the corridor, and the radar fix (Ph2), which the
+//! navigator may start whatever the monitor says.
+
+use super::super::palette::Palette;
+use super::targets::schedule_text;
+use crate::core::engine::{Picture, RadarFixPicture};
+use crate::core::geo::{NM_M, haversine_m};
+use crate::core::monitor::{Status, StepResult};
+use crate::core::sensors::Command;
+
+pub fn ui(ui: &mut egui::Ui, pic: &Picture, pal: &Palette, cmds: &mut Vec<Command>) {
+    let Some(m) = &pic.monitor else { return };
+    ui.heading("Route monitor");
+    let Some(r) = &m.last else {
+        ui.label("waiting for a position");
+        return;
+    };
+    let (text, colour) = match r.status {
+        Status::Safe => ("SAFE", pal.safe_heading),
+        Status::Check => ("CHECK", pal.alert_warning),
+    };
+    ui.horizontal(|ui| {
+        ui.colored_label(colour, egui::RichText::new(text.to_string()).strong().size(16.0));
+        if ui.small_button("Restart detection").clicked() {
+            cmds.push(Command::RestartMonitor);
+        }
+    });
+    steps_ui(ui, r, m.has_history);
+    ui.label(r.message_text(m.language));
+    if let Some(g) = &r.guidance {
+        ui.colored_label(
+            pal.alert_warning,
+            format!(
+                "Back to the corridor: {:03.0}° {:.0} m; next waypoint {:03.0}° {:.2} NM",
+                g.to_corridor_deg,
+                g.to_corridor_m,
+                g.to_next_waypoint_deg,
+                g.to_next_waypoint_m / NM_M
+            ),
+        );
+    }
+    radar_fix_ui(ui, pic, cmds);
+    ui.separator();
+}
+
+fn steps_ui(ui: &mut egui::Ui, r: &StepResult, has_history: bool) {
+    let mark = |ok: Option<bool>| match ok {
+        Some(true) => "ok  ",
+        Some(false) => "FAIL",
+        None => "-   ",
+    };
+    egui::Grid::new("monitor_steps").num_columns(2).show(ui, |ui| {
+        ui.label("A  safe width");
+        ui.label(format!("{} XTD {:+.0} m", mark(Some(r.in_safe_width)), r.route.map_or(0.0, |p| p.xtd_m)));
+        ui.end_row();
+        ui.label("A  ETA window");
+        ui.label(format!(
+            "{} {}",
+            mark(r.eta.ok),
+            r.eta.schedule_offset_s.map(schedule_text).unwrap_or_else(|| "no schedule".into())
+        ));
+        ui.end_row();
+        ui.label("B  history area");
+        ui.label(match &r.history {
+            Some(h) => format!("{} {} voyages", mark(Some(h.in_area)), h.areas.voyages),
+            None if has_history => "-    no earlier voyage at this time".into(),
+            None => "-    no library".into(),
+        });
+        ui.end_row();
+        ui.label("C  look-ahead");
+        ui.label(format!(
+            "{} {:.0} min{}",
+            mark(Some(r.lookahead.ok)),
+            r.lookahead.horizon_s / 60.0,
+            r.lookahead.leaves_in_s.map(|s| format!(", leaves in {:.1} min", s / 60.0)).unwrap_or_default()
+        ));
+        ui.end_row();
+    });
+}
+
+fn radar_fix_ui(ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<Command>) {
+    ui.horizontal(|ui| match &pic.radar_fix {
+        None => {
+            if ui.add_enabled(pic.has_radar_library, egui::Button::new("Radar fix")).clicked() {
+                cmds.push(Command::StartRadarFix);
+            }
+            if !pic.has_radar_library {
+                ui.label("(no radar library)");
+            }
+        }
+        Some(RadarFixPicture::Capturing { .. }) => {
+            ui.label("Radar fix: taking the picture…");
+            if ui.small_button("Cancel fix").clicked() {
+                cmds.push(Command::CancelRadarFix);
+            }
+        }
+        Some(RadarFixPicture::Proposed(p)) => {
+            ui.label(format!(
+                "Fix {}/{}: match {:.0} %, {:.0} m from DR",
+                p.index + 1,
+                p.candidates,
+                p.jaccard * 100.0,
+                haversine_m(p.estimate, p.position)
+            ));
+            if ui.button("Confirm").clicked() {
+                cmds.push(Command::ConfirmRadarFix);
+            }
+            if ui.small_button("Next").clicked() {
+                cmds.push(Command::NextRadarFix);
+            }
+            if ui.small_button("Reject").clicked() {
+                cmds.push(Command::CancelRadarFix);
+            }
+        }
+    });
+}

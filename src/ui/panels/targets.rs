@@ -1,0 +1,123 @@
+//! The target list: vector time and mode, the relative-position view, the CPA/TCPA limits,
+//! automatic acquisition, and each shown target with its range, bearing, course, speed, CPA and
+//! TCPA, sorted by TCPA (closing targets first) or by ID, with its cancel button.
+
+use super::super::palette::Palette;
+use crate::core::ata::TrackStatus;
+use crate::core::engine::{Picture, Target};
+use crate::core::geo::NM_M;
+use crate::core::sensors::Command;
+
+pub const VECTOR_TIMES_MIN: [f64; 4] = [3.0, 6.0, 12.0, 30.0];
+
+/// How targets are shown (part of the UI state).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TargetSettings {
+    pub vector_min: f64,
+    pub relative_vectors: bool,
+    pub sort_by_tcpa: bool,
+    pub relpos_view: bool,
+}
+
+impl Default for TargetSettings {
+    fn default() -> Self {
+        Self {
+            vector_min: 6.0,
+            relative_vectors: false,
+            sort_by_tcpa: true,
+            relpos_view: false,
+        }
+    }
+}
+
+/// "2.3 min late" / "1.0 min early" / "on time".
+pub fn schedule_text(offset_s: f64) -> String {
+    if offset_s.abs() < 30.0 {
+        "on time".into()
+    } else if offset_s > 0.0 {
+        format!("{:.1} min late", offset_s / 60.0)
+    } else {
+        format!("{:.1} min early", -offset_s / 60.0)
+    }
+}
+
+pub fn ui(ui: &mut egui::Ui, pic: &Picture, s: &mut TargetSettings, pal: &Palette, cmds: &mut Vec<Command>) {
+    ui.heading("Targets");
+    ui.horizontal(|ui| {
+        ui.label("Vector");
+        for m in VECTOR_TIMES_MIN {
+            if ui.selectable_label(s.vector_min == m, format!("{m} min")).clicked() {
+                s.vector_min = m;
+            }
+        }
+    });
+    ui.horizontal(|ui| {
+        if ui.selectable_label(!s.relative_vectors, "True").clicked() {
+            s.relative_vectors = false;
+        }
+        if ui.selectable_label(s.relative_vectors, "Relative").clicked() {
+            s.relative_vectors = true;
+        }
+        ui.checkbox(&mut s.relpos_view, "Relpos view");
+    });
+    ui.horizontal(|ui| {
+        let mut cpa_nm = pic.targets.cpa_limit_m / NM_M;
+        let mut tcpa_min = pic.targets.tcpa_limit_s / 60.0;
+        let a = ui.add(egui::DragValue::new(&mut cpa_nm).range(0.0..=5.0).speed(0.05).prefix("CPA ").suffix(" NM"));
+        let b = ui.add(egui::DragValue::new(&mut tcpa_min).range(0.0..=60.0).speed(0.5).prefix("TCPA ").suffix(" min"));
+        if a.changed() || b.changed() {
+            cmds.push(Command::SetCpaLimits {
+                cpa_m: cpa_nm * NM_M,
+                tcpa_s: tcpa_min * 60.0,
+            });
+        }
+    });
+    let mut guard = pic.targets.guard_zone_m.is_some();
+    if ui.checkbox(&mut guard, "Automatic acquisition (guard zone 0.05–6 NM)").changed() {
+        cmds.push(Command::SetGuardZone {
+            zone_m: guard.then_some((0.05 * NM_M, 6.0 * NM_M)),
+        });
+    }
+    ui.horizontal(|ui| {
+        ui.label("Sort");
+        if ui.selectable_label(s.sort_by_tcpa, "by TCPA").clicked() {
+            s.sort_by_tcpa = true;
+        }
+        if ui.selectable_label(!s.sort_by_tcpa, "by ID").clicked() {
+            s.sort_by_tcpa = false;
+        }
+    });
+    let mut rows: Vec<&Target> = pic.targets.targets.iter().collect();
+    if s.sort_by_tcpa {
+        // closing targets first, soonest first; opening ones after
+        rows.sort_by(|a, b| {
+            let key = |t: &Target| if t.track.tcpa_s >= 0.0 { t.track.tcpa_s } else { 1e9 - t.track.tcpa_s };
+            key(a).total_cmp(&key(b))
+        });
+    } else {
+        rows.sort_by_key(|t| t.track.id);
+    }
+    egui::Grid::new("target_list").striped(true).num_columns(8).show(ui, |ui| {
+        for h in ["ID", "RNG NM", "BRG", "CRS", "SPD kn", "CPA NM", "TCPA min", ""] {
+            ui.strong(h);
+        }
+        ui.end_row();
+        for t in rows {
+            let r = &t.track;
+            let colour = if t.dangerous { pal.danger } else { ui.visuals().text_color() };
+            let cell = |ui: &mut egui::Ui, s: String| ui.colored_label(colour, egui::RichText::new(s).monospace());
+            cell(ui, format!("{}{}", r.id, if r.status == TrackStatus::Tentative { "?" } else { "" }));
+            cell(ui, format!("{:.2}", r.range_m / NM_M));
+            cell(ui, format!("{:05.1}", r.bearing_deg));
+            cell(ui, format!("{:05.1}", r.course_deg));
+            cell(ui, format!("{:.1}", r.speed_kn));
+            cell(ui, format!("{:.2}", r.cpa_m / NM_M));
+            cell(ui, if r.tcpa_s >= 0.0 { format!("{:.1}", r.tcpa_s / 60.0) } else { "past".into() });
+            if ui.small_button(format!("Cancel {}", r.id)).clicked() {
+                cmds.push(Command::CancelTarget { id: r.id });
+            }
+            ui.end_row();
+        }
+    });
+    ui.label(format!("plots last scan: {} · scans: {}", pic.targets.plots_last_scan, pic.targets.scans));
+}

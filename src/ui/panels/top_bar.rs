@@ -1,0 +1,65 @@
+//! The top bar: play/pause and speed, range scale and zoom, centre on own ship, orientation,
+//! radar on/off, palette, the messages' language.
+
+use super::UiCommand;
+use crate::core::engine::Picture;
+use crate::core::monitor::Language;
+use crate::core::sensors::Command;
+use crate::ui::app::LookoutApp;
+use crate::ui::{Mode, RANGE_SCALES, SPEEDS};
+
+pub fn ui(app: &LookoutApp, ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<UiCommand>) {
+    ui.horizontal(|ui| {
+        let label = if app.paused { "Play" } else { "Pause" };
+        if ui.button(label).clicked() {
+            cmds.push(UiCommand::SetPaused(!app.paused));
+        }
+        let speeds: &[f64] = if matches!(app.mode, Mode::Replay { .. }) {
+            &crate::core::replay::SPEEDS
+        } else {
+            &SPEEDS
+        };
+        egui::ComboBox::from_label("Speed").selected_text(format!("×{}", app.speed)).show_ui(ui, |ui| {
+            for &s in speeds {
+                if ui.selectable_label(app.speed == s, format!("×{s}")).clicked() {
+                    cmds.push(UiCommand::SetSpeed(s));
+                }
+            }
+        });
+        if !app.paused && app.achieved_speed < 0.8 * app.speed && app.fixed_step_s.is_none() {
+            ui.colored_label(app.palette.warning, format!("(running ×{:.0})", app.achieved_speed));
+        }
+        ui.separator();
+        egui::ComboBox::from_label("Range")
+            .selected_text(format!("{} NM", RANGE_SCALES[app.range_idx].range_nm))
+            .show_ui(ui, |ui| {
+                for (i, r) in RANGE_SCALES.iter().enumerate() {
+                    if ui.selectable_label(app.range_idx == i, format!("{} NM", r.range_nm)).clicked() {
+                        cmds.push(UiCommand::SetRangeScale(i));
+                    }
+                }
+            });
+        if ui.button("−").on_hover_text("Zoom out").clicked() {
+            cmds.push(UiCommand::Zoom(1.0 / 1.5));
+        }
+        if ui.button("+").on_hover_text("Zoom in").clicked() {
+            cmds.push(UiCommand::Zoom(1.5));
+        }
+        if ui.add_enabled(!app.follow, egui::Button::new("Centre own ship")).clicked() {
+            cmds.push(UiCommand::CentreOnOwnShip);
+        }
+        ui.separator();
+        ui.label("NORTH UP");
+        if ui.button(if app.show_radar { "Radar: On" } else { "Radar: Off" }).clicked() {
+            cmds.push(UiCommand::ToggleRadar);
+        }
+        if ui.button(format!("Palette: {}", app.palette.name)).clicked() {
+            cmds.push(UiCommand::TogglePalette);
+        }
+        let korean = pic.language == Language::Korean;
+        // the label names the language it switches to, in that language
+        if ui.button(if korean { "Messages: 한국어" } else { "Messages: English" }).clicked() {
+            cmds.push(UiCommand::Engine(Command::SetLanguage { korean: !korean }));
+        }
+    });
+}
