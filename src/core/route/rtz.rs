@@ -95,20 +95,50 @@ pub fn parse_rtz(xml: &str, file: &Path) -> Result<Route, RouteError> {
         file: file.into(),
         reason: e.to_string(),
     })?;
-    let line_of = |n: roxmltree::Node| doc.text_pos_at(n.range().start).row;
-    let invalid = |n: roxmltree::Node, what: String| RouteError::Invalid {
-        file: file.into(),
-        line: line_of(n),
-        what,
-    };
+    let rtz = RtzDoc { doc: &doc, file };
     let root = doc.root_element();
     if root.tag_name().name() != "route" {
-        return Err(invalid(root, format!("root element is <{}>, expected <route>", root.tag_name().name())));
+        return Err(rtz.invalid(root, format!("root element is <{}>, expected <route>", root.tag_name().name())));
     }
     let version = root.attribute("version").unwrap_or("").to_string();
     let name = child(root, "routeInfo").and_then(|ri| ri.attribute("routeName")).unwrap_or("").to_string();
+    let wps_node = child(root, "waypoints").ok_or_else(|| rtz.invalid(root, "no <waypoints> element".into()))?;
+    let mut waypoints = rtz.waypoints(wps_node)?;
+    if let Some(schedules) = child(root, "schedules") {
+        for e in chosen_schedule(schedules) {
+            rtz.schedule_element(e, &mut waypoints)?;
+        }
+    }
+    Ok(Route {
+        name,
+        rtz_version: version,
+        waypoints,
+    })
+}
 
-    let num = |n: roxmltree::Node, attr: &str| -> Result<Option<f64>, RouteError> {
+/// The leg and radius a waypoint takes when it gives none of its own (`<defaultWaypoint>`).
+struct WaypointDefaults {
+    leg: Leg,
+    radius_nm: Option<f64>,
+}
+
+/// A parsed RTZ document with its file name, so that every error names the file and line.
+struct RtzDoc<'a, 'i> {
+    doc: &'a roxmltree::Document<'i>,
+    file: &'a Path,
+}
+
+impl RtzDoc<'_, '_> {
+    fn invalid(&self, n: roxmltree::Node, what: String) -> RouteError {
+        RouteError::Invalid {
+            file: self.file.into(),
+            line: self.doc.text_pos_at(n.range().start).row,
+            what,
+        }
+    }
+
+    /// An optional numeric attribute: absent is `None`, present but not a finite number an error.
+    fn num(&self, n: roxmltree::Node, attr: &str) -> Result<Option<f64>, RouteError> {
         match n.attribute(attr) {
             None => Ok(None),
             Some(v) => v
@@ -117,135 +147,155 @@ pub fn parse_rtz(xml: &str, file: &Path) -> Result<Route, RouteError> {
                 .ok()
                 .filter(|x| x.is_finite())
                 .map(Some)
-                .ok_or_else(|| invalid(n, format!("{attr}=\"{v}\" is not a number"))),
+                .ok_or_else(|| self.invalid(n, format!("{attr}=\"{v}\" is not a number"))),
         }
-    };
-    let read_leg = |n: roxmltree::Node, base: &Leg| -> Result<Leg, RouteError> {
-        let xtd = |attr: &str, dflt: Option<f64>| -> Result<Option<f64>, RouteError> {
-            match num(n, attr)? {
-                Some(x) if !(0.0..=MAX_XTD_NM).contains(&x) => Err(invalid(n, format!("{attr}=\"{x}\" is out of range (0 … {MAX_XTD_NM} NM)"))),
-                Some(x) => Ok(Some(x)),
-                None => Ok(dflt),
-            }
-        };
+    }
+
+    /// A cross-track limit, or `default_nm` when the leg gives none.
+    fn xtd_nm(&self, n: roxmltree::Node, attr: &str, default_nm: Option<f64>) -> Result<Option<f64>, RouteError> {
+        match self.num(n, attr)? {
+            Some(x) if !(0.0..=MAX_XTD_NM).contains(&x) => Err(self.invalid(n, format!("{attr}=\"{x}\" is out of range (0 … {MAX_XTD_NM} NM)"))),
+            Some(x) => Ok(Some(x)),
+            None => Ok(default_nm),
+        }
+    }
+
+    /// A `<leg>`; what it leaves out comes from `base` (the default waypoint's leg).
+    fn leg(&self, n: roxmltree::Node, base: &Leg) -> Result<Leg, RouteError> {
         Ok(Leg {
-            starboard_xtd_nm: xtd("starboardXTD", base.starboard_xtd_nm)?,
-            portside_xtd_nm: xtd("portsideXTD", base.portside_xtd_nm)?,
+            starboard_xtd_nm: self.xtd_nm(n, "starboardXTD", base.starboard_xtd_nm)?,
+            portside_xtd_nm: self.xtd_nm(n, "portsideXTD", base.portside_xtd_nm)?,
             geometry: match n.attribute("geometryType") {
                 Some("Orthodrome") => LegGeometry::Orthodrome,
                 Some("Loxodrome") => LegGeometry::Loxodrome,
                 Some(other) => {
-                    return Err(invalid(n, format!("geometryType=\"{other}\", expected Loxodrome or Orthodrome")));
+                    return Err(self.invalid(n, format!("geometryType=\"{other}\", expected Loxodrome or Orthodrome")));
                 }
                 None => base.geometry,
             },
-            speed_min_kn: num(n, "speedMin")?.or(base.speed_min_kn),
-            speed_max_kn: num(n, "speedMax")?.or(base.speed_max_kn),
+            speed_min_kn: self.num(n, "speedMin")?.or(base.speed_min_kn),
+            speed_max_kn: self.num(n, "speedMax")?.or(base.speed_max_kn),
         })
-    };
+    }
 
-    let wps_node = child(root, "waypoints").ok_or_else(|| invalid(root, "no <waypoints> element".into()))?;
-    let default_wp = child(wps_node, "defaultWaypoint");
-    let default_leg = match default_wp.and_then(|d| child(d, "leg")) {
-        Some(l) => read_leg(l, &Leg::default())?,
-        None => Leg::default(),
-    };
-    let default_radius = match default_wp {
-        Some(d) => num(d, "radius")?,
-        None => None,
-    };
+    fn defaults(&self, wps_node: roxmltree::Node) -> Result<WaypointDefaults, RouteError> {
+        let default_wp = child(wps_node, "defaultWaypoint");
+        let leg = match default_wp.and_then(|d| child(d, "leg")) {
+            Some(l) => self.leg(l, &Leg::default())?,
+            None => Leg::default(),
+        };
+        let radius_nm = match default_wp {
+            Some(d) => self.num(d, "radius")?,
+            None => None,
+        };
+        Ok(WaypointDefaults { leg, radius_nm })
+    }
 
-    let mut waypoints = Vec::new();
-    let mut ids = HashSet::new();
-    for w in wps_node.children().filter(|c| c.is_element() && c.tag_name().name() == "waypoint") {
-        let id_s = w.attribute("id").ok_or_else(|| invalid(w, "waypoint without an id".into()))?;
+    /// The `<waypoint>`s of `<waypoints>`, in file order; a route needs two.
+    fn waypoints(&self, wps_node: roxmltree::Node) -> Result<Vec<Waypoint>, RouteError> {
+        let defaults = self.defaults(wps_node)?;
+        let mut waypoints = Vec::new();
+        let mut ids = HashSet::new();
+        for w in wps_node.children().filter(|c| c.is_element() && c.tag_name().name() == "waypoint") {
+            waypoints.push(self.waypoint(w, &defaults, &mut ids)?);
+        }
+        if waypoints.len() < 2 {
+            return Err(self.invalid(wps_node, format!("a route needs at least two waypoints, found {}", waypoints.len())));
+        }
+        Ok(waypoints)
+    }
+
+    /// One `<waypoint>`; `ids` holds the ids seen so far, for a duplicate to be named.
+    fn waypoint(&self, w: roxmltree::Node, defaults: &WaypointDefaults, ids: &mut HashSet<i64>) -> Result<Waypoint, RouteError> {
+        let id_s = w.attribute("id").ok_or_else(|| self.invalid(w, "waypoint without an id".into()))?;
         let id: i64 = id_s
             .trim()
             .parse()
-            .map_err(|_| invalid(w, format!("waypoint id=\"{id_s}\" is not an integer")))?;
+            .map_err(|_| self.invalid(w, format!("waypoint id=\"{id_s}\" is not an integer")))?;
         if !ids.insert(id) {
-            return Err(invalid(w, format!("duplicate waypoint id {id}")));
+            return Err(self.invalid(w, format!("duplicate waypoint id {id}")));
         }
-        let pos = child(w, "position").ok_or_else(|| invalid(w, format!("waypoint {id} has no <position>")))?;
-        let lat = num(pos, "lat")?.ok_or_else(|| invalid(pos, format!("waypoint {id}: position without lat")))?;
-        let lon = num(pos, "lon")?.ok_or_else(|| invalid(pos, format!("waypoint {id}: position without lon")))?;
+        let pos = child(w, "position").ok_or_else(|| self.invalid(w, format!("waypoint {id} has no <position>")))?;
+        let lat = self
+            .num(pos, "lat")?
+            .ok_or_else(|| self.invalid(pos, format!("waypoint {id}: position without lat")))?;
+        let lon = self
+            .num(pos, "lon")?
+            .ok_or_else(|| self.invalid(pos, format!("waypoint {id}: position without lon")))?;
         if !(-90.0..=90.0).contains(&lat) || !(-180.0..=180.0).contains(&lon) {
-            return Err(invalid(pos, format!("waypoint {id}: position lat={lat} lon={lon} is out of range")));
+            return Err(self.invalid(pos, format!("waypoint {id}: position lat={lat} lon={lon} is out of range")));
         }
         let leg = match child(w, "leg") {
-            Some(l) => read_leg(l, &default_leg)?,
-            None => default_leg.clone(),
+            Some(l) => self.leg(l, &defaults.leg)?,
+            None => defaults.leg.clone(),
         };
-        waypoints.push(Waypoint {
+        Ok(Waypoint {
             id,
             name: w.attribute("name").unwrap_or("").to_string(),
             position: LatLon::new(lat, lon),
-            radius_nm: num(w, "radius")?.or(default_radius),
+            radius_nm: self.num(w, "radius")?.or(defaults.radius_nm),
             leg,
             eta: None,
             etd: None,
             eta_window_before_s: None,
             eta_window_after_s: None,
-        });
-    }
-    if waypoints.len() < 2 {
-        return Err(invalid(wps_node, format!("a route needs at least two waypoints, found {}", waypoints.len())));
+        })
     }
 
-    // Schedule: the first schedule with any ETA; calculated preferred over manual.
-    if let Some(schedules) = child(root, "schedules") {
-        let mut chosen = None;
-        'outer: for s in schedules.children().filter(|c| c.is_element() && c.tag_name().name() == "schedule") {
-            for part in ["calculated", "manual"] {
-                if let Some(p) = child(s, part) {
-                    let elems: Vec<_> = p
-                        .children()
-                        .filter(|c| c.is_element() && matches!(c.tag_name().name(), "scheduleElement" | "sheduleElement"))
-                        .collect();
-                    if elems.iter().any(|e| e.attribute("eta").is_some()) {
-                        chosen = Some(elems);
-                        break 'outer;
-                    }
+    /// Puts one `<scheduleElement>`'s times on the waypoint it names.
+    fn schedule_element(&self, e: roxmltree::Node, waypoints: &mut [Waypoint]) -> Result<(), RouteError> {
+        let wid_s = e.attribute("waypointId").unwrap_or("");
+        let wid: i64 = wid_s
+            .trim()
+            .parse()
+            .map_err(|_| self.invalid(e, format!("scheduleElement waypointId=\"{wid_s}\" is not an integer")))?;
+        let wp = waypoints
+            .iter_mut()
+            .find(|w| w.id == wid)
+            .ok_or_else(|| self.invalid(e, format!("scheduleElement names waypoint {wid}, which the route does not have")))?;
+        wp.eta = self.time(e, "eta")?;
+        wp.etd = self.time(e, "etd")?;
+        wp.eta_window_before_s = self.duration_s(e, "etaWindowBefore")?;
+        wp.eta_window_after_s = self.duration_s(e, "etaWindowAfter")?;
+        Ok(())
+    }
+
+    fn time(&self, e: roxmltree::Node, attr: &str) -> Result<Option<UtcTime>, RouteError> {
+        match e.attribute(attr) {
+            None => Ok(None),
+            Some(v) => UtcTime::parse_iso(v)
+                .map(Some)
+                .ok_or_else(|| self.invalid(e, format!("{attr}=\"{v}\" is not an ISO 8601 time"))),
+        }
+    }
+
+    fn duration_s(&self, e: roxmltree::Node, attr: &str) -> Result<Option<f64>, RouteError> {
+        match e.attribute(attr) {
+            None => Ok(None),
+            Some(v) => parse_iso_duration_s(v)
+                .map(Some)
+                .ok_or_else(|| self.invalid(e, format!("{attr}=\"{v}\" is not an ISO 8601 duration"))),
+        }
+    }
+}
+
+/// The schedule elements to use: those of the first schedule with any ETA, calculated preferred
+/// over manual.
+fn chosen_schedule<'a, 'i>(schedules: roxmltree::Node<'a, 'i>) -> Vec<roxmltree::Node<'a, 'i>> {
+    for s in schedules.children().filter(|c| c.is_element() && c.tag_name().name() == "schedule") {
+        for part in ["calculated", "manual"] {
+            if let Some(p) = child(s, part) {
+                let elems: Vec<_> = p
+                    .children()
+                    .filter(|c| c.is_element() && matches!(c.tag_name().name(), "scheduleElement" | "sheduleElement"))
+                    .collect();
+                if elems.iter().any(|e| e.attribute("eta").is_some()) {
+                    return elems;
                 }
             }
         }
-        for e in chosen.unwrap_or_default() {
-            let wid_s = e.attribute("waypointId").unwrap_or("");
-            let wid: i64 = wid_s
-                .trim()
-                .parse()
-                .map_err(|_| invalid(e, format!("scheduleElement waypointId=\"{wid_s}\" is not an integer")))?;
-            let wp = waypoints
-                .iter_mut()
-                .find(|w| w.id == wid)
-                .ok_or_else(|| invalid(e, format!("scheduleElement names waypoint {wid}, which the route does not have")))?;
-            let time = |attr: &str| -> Result<Option<UtcTime>, RouteError> {
-                match e.attribute(attr) {
-                    None => Ok(None),
-                    Some(v) => UtcTime::parse_iso(v)
-                        .map(Some)
-                        .ok_or_else(|| invalid(e, format!("{attr}=\"{v}\" is not an ISO 8601 time"))),
-                }
-            };
-            let dur = |attr: &str| -> Result<Option<f64>, RouteError> {
-                match e.attribute(attr) {
-                    None => Ok(None),
-                    Some(v) => parse_iso_duration_s(v)
-                        .map(Some)
-                        .ok_or_else(|| invalid(e, format!("{attr}=\"{v}\" is not an ISO 8601 duration"))),
-                }
-            };
-            wp.eta = time("eta")?;
-            wp.etd = time("etd")?;
-            wp.eta_window_before_s = dur("etaWindowBefore")?;
-            wp.eta_window_after_s = dur("etaWindowAfter")?;
-        }
     }
-    Ok(Route {
-        name,
-        rtz_version: version,
-        waypoints,
-    })
+    Vec::new()
 }
 
 fn esc(s: &str) -> String {
