@@ -15,13 +15,15 @@
 //! Parsing of the container is `pcap-parser` (pcap and pcapng, both byte orders, nanosecond
 //! and custom timestamp resolutions); the packet layers and the fragment pool are `etherparse`.
 
+mod layers;
+
 use crate::core::sensors::UtcTime;
-use etherparse::defrag::IpDefragPool;
-use etherparse::{NetSlice, SlicedPacket, TransportSlice};
+use layers::Layers;
 use pcap_parser::pcapng::Block;
+use pcap_parser::traits::PcapReaderIterator;
 use pcap_parser::{Linktype, PcapBlockOwned, PcapError};
 use std::io::Read;
-use std::net::{IpAddr, SocketAddr};
+use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -82,6 +84,35 @@ pub fn read_udp(path: &Path, on_datagram: impl FnMut(UdpDatagram)) -> Result<Cap
 
 /// As [`read_udp`], from any reader; `name` is used in messages.
 pub fn read_udp_from(reader: impl Read + Send, name: &Path, mut on_datagram: impl FnMut(UdpDatagram)) -> Result<CaptureStats, CaptureError> {
+    let stream_error = BrokenStream::default();
+    let source = stopping_source(reader, name, &stream_error)?;
+    let mut pcap = match pcap_parser::create_reader(1 << 20, source) {
+        Ok(r) => r,
+        Err(PcapError::Eof) => {
+            return Err(not_a_capture(name, take_broken(&stream_error).unwrap_or_else(|| "the file is empty".into())));
+        }
+        Err(PcapError::HeaderNotRecognized) => {
+            return Err(not_a_capture(name, "no pcap magic number and no pcapng section header".into()));
+        }
+        Err(e) => return Err(not_a_capture(name, format!("{e:?}"))),
+    };
+    walk(&mut *pcap, name, &stream_error, &mut on_datagram)
+}
+
+fn not_a_capture(name: &Path, why: String) -> CaptureError {
+    CaptureError::NotACapture { file: name.to_path_buf(), why }
+}
+
+/// Where [`StopOnError`] keeps the error that ended a damaged stream.
+type BrokenStream = std::sync::Arc<std::sync::Mutex<Option<String>>>;
+
+fn take_broken(stream_error: &BrokenStream) -> Option<String> {
+    stream_error.lock().ok().and_then(|mut e| e.take())
+}
+
+/// The reader, gunzipped when it starts as gzip does, ending at its first read error (kept in
+/// `stream_error`) so that what came before the break is still read.
+fn stopping_source<'r>(reader: impl Read + Send + 'r, name: &Path, stream_error: &BrokenStream) -> Result<Box<dyn Read + Send + 'r>, CaptureError> {
     let mut reader = std::io::BufReader::new(reader);
     let gzip = {
         use std::io::BufRead;
@@ -91,136 +122,155 @@ pub fn read_udp_from(reader: impl Read + Send, name: &Path, mut on_datagram: imp
         })?;
         head.starts_with(&[0x1f, 0x8b])
     };
-    let broken = std::sync::Arc::new(std::sync::Mutex::new(None::<String>));
-    let source: Box<dyn Read + Send> = if gzip {
+    Ok(if gzip {
         Box::new(StopOnError {
             inner: flate2::read::MultiGzDecoder::new(reader),
-            error: broken.clone(),
+            error: stream_error.clone(),
             what: "the gzip stream breaks off",
         })
     } else {
         Box::new(StopOnError {
             inner: reader,
-            error: broken.clone(),
+            error: stream_error.clone(),
             what: "a read error",
         })
-    };
-    let take_broken = || broken.lock().ok().and_then(|mut e| e.take());
-    let not_capture = |why: String| CaptureError::NotACapture { file: name.to_path_buf(), why };
-    let mut pcap = match pcap_parser::create_reader(1 << 20, source) {
-        Ok(r) => r,
-        Err(PcapError::Eof) => {
-            return Err(not_capture(take_broken().unwrap_or_else(|| "the file is empty".into())));
-        }
-        Err(PcapError::HeaderNotRecognized) => {
-            return Err(not_capture("no pcap magic number and no pcapng section header".into()));
-        }
-        Err(e) => return Err(not_capture(format!("{e:?}"))),
-    };
+    })
+}
 
-    let mut broken = take_broken();
-    let mut stats = CaptureStats::default();
-    let mut layers = Layers::default();
-    // Per pcapng interface: link type, timestamp resolution (units per second) and offset.
-    let mut interfaces: Vec<(Linktype, u64, i64)> = Vec::new();
-    let mut legacy: Option<(Linktype, u64)> = None;
+/// Reads the capture's blocks to its end, or to where it breaks: a capture cut short keeps every
+/// datagram before the cut and says where it stopped in [`CaptureStats::stopped_early`].
+fn walk(
+    pcap: &mut dyn PcapReaderIterator,
+    name: &Path,
+    stream_error: &BrokenStream,
+    on_datagram: &mut impl FnMut(UdpDatagram),
+) -> Result<CaptureStats, CaptureError> {
+    let mut broken = take_broken(stream_error);
+    let mut blocks = Blocks::default();
     loop {
         match pcap.next() {
             Ok((offset, block)) => {
-                match block {
-                    PcapBlockOwned::LegacyHeader(h) => {
-                        let per_s = if h.is_nanosecond_precision() { 1_000_000_000 } else { 1_000_000 };
-                        legacy = Some((h.network, per_s));
-                    }
-                    PcapBlockOwned::Legacy(b) => {
-                        stats.packets += 1;
-                        let (link, per_s) = legacy.unwrap_or((Linktype::ETHERNET, 1_000_000));
-                        let time_us = b.ts_sec as i64 * 1_000_000 + (b.ts_usec as i64 * 1_000_000) / per_s as i64;
-                        layers.frame(link, UtcTime(time_us), b.data, &mut stats, &mut on_datagram);
-                    }
-                    PcapBlockOwned::NG(Block::SectionHeader(_)) => interfaces.clear(),
-                    PcapBlockOwned::NG(Block::InterfaceDescription(idb)) => {
-                        let per_s = idb.ts_resolution().unwrap_or(1_000_000).max(1);
-                        interfaces.push((idb.linktype, per_s, idb.ts_offset()));
-                    }
-                    PcapBlockOwned::NG(Block::EnhancedPacket(epb)) => {
-                        stats.packets += 1;
-                        let (link, per_s, offset_s) = interfaces.get(epb.if_id as usize).copied().unwrap_or((Linktype::ETHERNET, 1_000_000, 0));
-                        let ticks = ((epb.ts_high as u64) << 32) | epb.ts_low as u64;
-                        let time_us = offset_s * 1_000_000 + (ticks as i128 * 1_000_000 / per_s as i128) as i64;
-                        layers.frame(link, UtcTime(time_us), epb.data, &mut stats, &mut on_datagram);
-                    }
-                    PcapBlockOwned::NG(Block::SimplePacket(spb)) => {
-                        stats.packets += 1;
-                        // A simple packet has no time: it takes the latest one seen.
-                        let link = interfaces.first().map(|i| i.0).unwrap_or(Linktype::ETHERNET);
-                        let t = layers.latest;
-                        layers.frame(link, t, spb.data, &mut stats, &mut on_datagram);
-                    }
-                    PcapBlockOwned::NG(_) => {}
-                }
+                blocks.take(block, on_datagram);
                 pcap.consume(offset);
             }
             Err(PcapError::Eof) => {
-                broken = broken.or_else(take_broken);
+                broken = broken.or_else(|| take_broken(stream_error));
                 break;
             }
             Err(PcapError::Incomplete(_)) => {
                 if let Err(e) = pcap.refill() {
-                    stats.stopped_early = Some(format!(
+                    blocks.stats.stopped_early = Some(format!(
                         "{}: reading stopped after {} packets: {e:?} (the file or its gzip stream is cut short)",
                         name.display(),
-                        stats.packets
+                        blocks.stats.packets
                     ));
                     break;
                 }
             }
             Err(PcapError::BufferTooSmall) => {
-                let grown = pcap.data().len().max(1 << 20) * 2;
-                if grown > MAX_RECORD_BYTES * 2 || !pcap.grow(grown) {
-                    stats.stopped_early = Some(format!(
-                        "{}: a record after packet {} is larger than {} MiB",
-                        name.display(),
-                        stats.packets,
-                        MAX_RECORD_BYTES >> 20
-                    ));
-                    break;
-                }
-                if let Err(e) = pcap.refill() {
-                    stats.stopped_early = Some(format!("{}: {e:?} after packet {}", name.display(), stats.packets));
+                if let Some(why) = grow_buffer(pcap, name, blocks.stats.packets) {
+                    blocks.stats.stopped_early = Some(why);
                     break;
                 }
             }
             Err(PcapError::UnexpectedEof) => {
-                if let Some(e) = broken.take().or_else(take_broken) {
+                if let Some(e) = broken.take().or_else(|| take_broken(stream_error)) {
                     broken = Some(e);
                     break;
                 }
-                stats.stopped_early = Some(format!(
+                blocks.stats.stopped_early = Some(format!(
                     "{}: the capture ends inside a record after packet {} (cut short); everything before it was read",
                     name.display(),
-                    stats.packets
+                    blocks.stats.packets
                 ));
                 break;
             }
             Err(e) => {
-                if stats.packets == 0 {
-                    return Err(not_capture(format!("{e:?}")));
+                if blocks.stats.packets == 0 {
+                    return Err(not_a_capture(name, format!("{e:?}")));
                 }
-                stats.stopped_early = Some(format!(
+                blocks.stats.stopped_early = Some(format!(
                     "{}: unreadable record after packet {}: {e:?}; everything before it was read",
                     name.display(),
-                    stats.packets
+                    blocks.stats.packets
                 ));
                 break;
             }
         }
     }
-    stats.incomplete_fragments += layers.open.len() as u64;
+    let mut stats = blocks.stats;
+    stats.incomplete_fragments += blocks.layers.incomplete_datagrams();
     if let Some(e) = broken.take() {
         stats.stopped_early = Some(format!("{}: {e} after packet {}; everything before it was read", name.display(), stats.packets));
     }
     Ok(stats)
+}
+
+/// Makes room for a record larger than the buffer, up to [`MAX_RECORD_BYTES`]; `Some(why)` when
+/// reading has to stop there.
+fn grow_buffer(pcap: &mut dyn PcapReaderIterator, name: &Path, packets: u64) -> Option<String> {
+    let grown = pcap.data().len().max(1 << 20) * 2;
+    if grown > MAX_RECORD_BYTES * 2 || !pcap.grow(grown) {
+        return Some(format!(
+            "{}: a record after packet {} is larger than {} MiB",
+            name.display(),
+            packets,
+            MAX_RECORD_BYTES >> 20
+        ));
+    }
+    if let Err(e) = pcap.refill() {
+        return Some(format!("{}: {e:?} after packet {}", name.display(), packets));
+    }
+    None
+}
+
+/// The capture's blocks as they are read: what each packet's link and clock are, and what the
+/// packets held so far.
+#[derive(Default)]
+struct Blocks {
+    stats: CaptureStats,
+    layers: Layers,
+    /// Per pcapng interface: link type, timestamp resolution (units per second) and offset.
+    interfaces: Vec<(Linktype, u64, i64)>,
+    /// A legacy pcap's link type and timestamp resolution.
+    legacy: Option<(Linktype, u64)>,
+}
+
+impl Blocks {
+    fn take(&mut self, block: PcapBlockOwned, on_datagram: &mut impl FnMut(UdpDatagram)) {
+        match block {
+            PcapBlockOwned::LegacyHeader(h) => {
+                let per_s = if h.is_nanosecond_precision() { 1_000_000_000 } else { 1_000_000 };
+                self.legacy = Some((h.network, per_s));
+            }
+            PcapBlockOwned::Legacy(b) => {
+                self.stats.packets += 1;
+                let (link, per_s) = self.legacy.unwrap_or((Linktype::ETHERNET, 1_000_000));
+                let time_us = b.ts_sec as i64 * 1_000_000 + (b.ts_usec as i64 * 1_000_000) / per_s as i64;
+                self.layers.frame(link, UtcTime(time_us), b.data, &mut self.stats, on_datagram);
+            }
+            PcapBlockOwned::NG(Block::SectionHeader(_)) => self.interfaces.clear(),
+            PcapBlockOwned::NG(Block::InterfaceDescription(idb)) => {
+                let per_s = idb.ts_resolution().unwrap_or(1_000_000).max(1);
+                self.interfaces.push((idb.linktype, per_s, idb.ts_offset()));
+            }
+            PcapBlockOwned::NG(Block::EnhancedPacket(epb)) => {
+                self.stats.packets += 1;
+                let (link, per_s, offset_s) = self.interfaces.get(epb.if_id as usize).copied().unwrap_or((Linktype::ETHERNET, 1_000_000, 0));
+                let ticks = ((epb.ts_high as u64) << 32) | epb.ts_low as u64;
+                let time_us = offset_s * 1_000_000 + (ticks as i128 * 1_000_000 / per_s as i128) as i64;
+                self.layers.frame(link, UtcTime(time_us), epb.data, &mut self.stats, on_datagram);
+            }
+            PcapBlockOwned::NG(Block::SimplePacket(spb)) => {
+                self.stats.packets += 1;
+                // A simple packet has no time: it takes the latest one seen.
+                let link = self.interfaces.first().map(|i| i.0).unwrap_or(Linktype::ETHERNET);
+                let t = self.layers.latest();
+                self.layers.frame(link, t, spb.data, &mut self.stats, on_datagram);
+            }
+            PcapBlockOwned::NG(_) => {}
+        }
+    }
 }
 
 /// Passes reads through until the first error, then reports end of file and keeps the error,
@@ -242,117 +292,6 @@ impl<R: Read> Read for StopOnError<R> {
                 }
                 Ok(0)
             }
-        }
-    }
-}
-
-/// Decodes link, network and transport layers and keeps the fragment pool.
-#[derive(Default)]
-struct Layers {
-    pool: Option<IpDefragPool<UtcTime, ()>>,
-    latest: UtcTime,
-    last_prune: UtcTime,
-    /// Datagrams with fragments in the pool, and when their first fragment came.
-    open: std::collections::HashMap<(IpAddr, IpAddr, u32), UtcTime>,
-}
-
-impl Layers {
-    fn frame(&mut self, link: Linktype, time: UtcTime, data: &[u8], stats: &mut CaptureStats, on_datagram: &mut impl FnMut(UdpDatagram)) {
-        self.latest = self.latest.max(time);
-        let sliced = match link {
-            Linktype::ETHERNET => SlicedPacket::from_ethernet(data),
-            Linktype::LINUX_SLL => SlicedPacket::from_linux_sll(data),
-            Linktype::RAW | Linktype::IPV4 | Linktype::IPV6 => SlicedPacket::from_ip(data),
-            Linktype::NULL | Linktype::LOOP => {
-                // BSD loopback: a 4-byte address family, then IP.
-                match data.get(4..) {
-                    Some(ip) => SlicedPacket::from_ip(ip),
-                    None => {
-                        stats.undecodable += 1;
-                        return;
-                    }
-                }
-            }
-            _ => {
-                stats.unknown_link_records += 1;
-                return;
-            }
-        };
-        let sliced = match sliced {
-            Ok(s) => s,
-            Err(_) => {
-                stats.undecodable += 1;
-                return;
-            }
-        };
-        let (source_ip, destination_ip, fragmenting, id): (IpAddr, IpAddr, bool, u32) = match &sliced.net {
-            Some(NetSlice::Ipv4(v4)) => (
-                v4.header().source_addr().into(),
-                v4.header().destination_addr().into(),
-                v4.header().is_fragmenting_payload(),
-                v4.header().identification() as u32,
-            ),
-            Some(NetSlice::Ipv6(v6)) => (
-                v6.header().source_addr().into(),
-                v6.header().destination_addr().into(),
-                v6.is_payload_fragmented(),
-                0,
-            ),
-            _ => {
-                stats.not_udp += 1;
-                return;
-            }
-        };
-        if fragmenting {
-            let pool = self.pool.get_or_insert_with(IpDefragPool::new);
-            let key = (source_ip, destination_ip, id);
-            self.open.entry(key).or_insert(time);
-            match pool.process_sliced_packet(&sliced, time, ()) {
-                Ok(Some(whole)) => {
-                    self.open.remove(&key);
-                    if whole.ip_number != etherparse::IpNumber::UDP {
-                        stats.not_udp += 1;
-                    } else {
-                        match etherparse::UdpSlice::from_slice(&whole.payload) {
-                            Ok(udp) => {
-                                stats.udp_datagrams += 1;
-                                stats.reassembled += 1;
-                                on_datagram(UdpDatagram {
-                                    time,
-                                    source: SocketAddr::new(source_ip, udp.source_port()),
-                                    destination: SocketAddr::new(destination_ip, udp.destination_port()),
-                                    payload: udp.payload().to_vec(),
-                                });
-                            }
-                            Err(_) => stats.undecodable += 1,
-                        }
-                    }
-                    pool.return_buf(whole);
-                }
-                Ok(None) => {}
-                Err(_) => stats.undecodable += 1,
-            }
-            if time.seconds_since(self.last_prune) > FRAGMENT_TIMEOUT_S {
-                let cutoff = time.plus_seconds(-FRAGMENT_TIMEOUT_S);
-                pool.retain(|started| *started >= cutoff);
-                let before = self.open.len();
-                self.open.retain(|_, started| *started >= cutoff);
-                stats.incomplete_fragments += (before - self.open.len()) as u64;
-                self.last_prune = time;
-            }
-            return;
-        }
-        match &sliced.transport {
-            Some(TransportSlice::Udp(udp)) => {
-                stats.udp_datagrams += 1;
-                on_datagram(UdpDatagram {
-                    time,
-                    source: SocketAddr::new(source_ip, udp.source_port()),
-                    destination: SocketAddr::new(destination_ip, udp.destination_port()),
-                    payload: udp.payload().to_vec(),
-                });
-            }
-            _ => stats.not_udp += 1,
         }
     }
 }
