@@ -327,71 +327,16 @@ impl Scenario {
             file: path.into(),
             reason: one_line(&e.to_string()),
         })?;
-        let invalid = |what: String| ScenarioError::Invalid { file: path.into(), what };
         let dir = path.parent().unwrap_or(Path::new("."));
         let route = read_rtz(&dir.join(&f.route))?;
         let coastline = Coastline::read_geojson(&dir.join(&f.coastline))?;
-        let start = match &f.start_utc {
-            Some(s) => UtcTime::parse_iso(s).ok_or_else(|| invalid(format!("start_utc = \"{s}\" is not an ISO 8601 time")))?,
-            None => route.waypoints[0]
-                .scheduled_time()
-                .ok_or_else(|| invalid("no start_utc and the route's first waypoint has no ETD".into()))?,
-        };
-        let check = |name: &str, v: f64, lo: f64, hi: f64| -> Result<(), ScenarioError> {
-            if v.is_finite() && (lo..=hi).contains(&v) {
-                Ok(())
-            } else {
-                Err(invalid(format!("{name} = {v} is out of range ({lo} … {hi})")))
-            }
-        };
-        check("own_ship.length_m", f.own_ship.length_m, 2.0, 500.0)?;
-        check("own_ship.max_turn_rate_deg_s", f.own_ship.max_turn_rate_deg_s, 0.01, 10.0)?;
-        check("own_ship.max_accel_ms2", f.own_ship.max_accel_ms2, 0.001, 2.0)?;
-        check("own_ship.max_speed_kn", f.own_ship.max_speed_kn, 1.0, 60.0)?;
-        check("own_ship.track_offset_m", f.own_ship.track_offset_m, -5000.0, 5000.0)?;
-        check("own_ship.speed_factor", f.own_ship.speed_factor, 0.2, 3.0)?;
-        if let Some(fault) = &f.own_ship.steering_fault {
-            check("own_ship.steering_fault.at_min", fault.at_min, 0.0, 24.0 * 60.0)?;
-            check("own_ship.steering_fault.course_offset_deg", fault.course_offset_deg, -180.0, 180.0)?;
-        }
-        check("current.drift_kn", f.current.drift_kn, 0.0, 10.0)?;
-        check("gnss.sigma_m", f.gnss.sigma_m, 0.0, 1000.0)?;
-        check("gnss.correlation_s", f.gnss.correlation_s, 1.0, 1e5)?;
-        check("radar.rpm", f.radar.rpm, 6.0, 120.0)?;
-        check("radar.range_nm", f.radar.range_nm, 0.125, 96.0)?;
-        check("radar.beam_width_deg", f.radar.beam_width_deg, 0.1, 30.0)?;
-        check("radar.sea_clutter", f.radar.sea_clutter, 0.0, 1.0)?;
-        if !(64..=8192).contains(&f.radar.spokes) || !(64..=4096).contains(&f.radar.cells) {
-            return Err(invalid(format!(
-                "radar.spokes = {} / radar.cells = {} out of range (64 … 8192 / 64 … 4096)",
-                f.radar.spokes, f.radar.cells
-            )));
-        }
-
-        for (i, g) in f.gnss_faults.iter().enumerate() {
-            if let Some(why) = g.out_of_range() {
-                return Err(invalid(format!("gnss_fault {}.{why}", i + 1)));
-            }
-        }
-        let lats: Vec<f64> = route.waypoints.iter().map(|w| w.position.lat_deg).collect();
-        let lons: Vec<f64> = route.waypoints.iter().map(|w| w.position.lon_deg).collect();
-        let mid = |v: &[f64]| (v.iter().cloned().fold(f64::MAX, f64::min) + v.iter().cloned().fold(f64::MIN, f64::max)) / 2.0;
-        let plane = LocalPlane::new(LatLon::new(mid(&lats), mid(&lons)));
+        let start = start_time(&f, &route, path)?;
+        check_settings(&f, path)?;
+        let plane = plane_around(&route);
         let land = LandMask::new(&coastline, &plane, LAND_CELL_M);
         let coast_distance = CoastDistance::new(&land, plane, 100.0);
         let corridor = Corridor::new(&route, &plane);
-
-        // Scheduled leg speeds from the ETAs; own ship's max speed where there is no schedule.
-        let max_ms = f.own_ship.max_speed_kn * KN_MS;
-        let mut leg_speed_ms = vec![0.0; route.waypoints.len()];
-        for i in 1..route.waypoints.len() {
-            let (a, b) = (&route.waypoints[i - 1], &route.waypoints[i]);
-            let len = (plane.to_local(b.position) - plane.to_local(a.position)).norm_m();
-            leg_speed_ms[i] = match (a.scheduled_time(), b.eta) {
-                (Some(ta), Some(tb)) if tb.seconds_since(ta) > 0.0 => (len / tb.seconds_since(ta)).clamp(1.5, max_ms),
-                _ => max_ms * 0.8,
-            };
-        }
+        let leg_speed_ms = scheduled_leg_speeds_ms(&route, &plane, f.own_ship.max_speed_kn * KN_MS);
         let mut sc = Scenario {
             name: f.name,
             file: path.into(),
@@ -412,33 +357,40 @@ impl Scenario {
             leg_speed_ms,
         };
         for (i, t) in f.targets.into_iter().enumerate() {
-            let where_ = format!("target {} ('{}')", i + 1, t.name);
-            check(&format!("{where_}.length_m"), t.length_m, 2.0, 500.0)?;
-            check(&format!("{where_}.speed_kn"), t.speed_kn, 0.0, 60.0)?;
-            let (position, course_deg) = match (&t.encounter, &t.position) {
-                (Some(e), None) => {
-                    check(&format!("{where_}.encounter.at_min"), e.at_min, 0.0, 24.0 * 60.0)?;
-                    let (own, own_course) = sc.planned_position(e.at_min * 60.0);
-                    let course = wrap_360(own_course + e.from_rel_deg + 180.0);
-                    let v = EastNorth::from_polar(t.speed_kn * KN_MS, course);
-                    // passing side: to the right of the target's track
-                    let side = EastNorth::from_polar(e.pass_nm * NM_M, course + 90.0);
-                    (own + side - v * (e.at_min * 60.0), course)
-                }
-                (None, Some(p)) => {
-                    let ll = LatLon::new(p.lat, p.lon);
-                    if !ll.is_valid() {
-                        return Err(invalid(format!("{where_}.position lat {} lon {} is out of range", p.lat, p.lon)));
-                    }
-                    (sc.plane.to_local(ll), p.course_deg)
-                }
-                _ => {
-                    return Err(invalid(format!("{where_}: give exactly one of [encounter] or [position]")));
-                }
-            };
-            sc.targets.push(TargetStart { spec: t, position, course_deg });
+            let target = sc.target_start(i, t, path)?;
+            sc.targets.push(target);
         }
         Ok(sc)
+    }
+
+    /// Places target `i` (from 0): where it starts and on what course. An encounter is placed
+    /// from own ship's planned track, which is why the rest of the scenario is read first.
+    fn target_start(&self, i: usize, t: TargetSpec, path: &Path) -> Result<TargetStart, ScenarioError> {
+        let where_ = format!("target {} ('{}')", i + 1, t.name);
+        check_range(path, &format!("{where_}.length_m"), t.length_m, 2.0, 500.0)?;
+        check_range(path, &format!("{where_}.speed_kn"), t.speed_kn, 0.0, 60.0)?;
+        let (position, course_deg) = match (&t.encounter, &t.position) {
+            (Some(e), None) => {
+                check_range(path, &format!("{where_}.encounter.at_min"), e.at_min, 0.0, 24.0 * 60.0)?;
+                let (own, own_course) = self.planned_position(e.at_min * 60.0);
+                let course = wrap_360(own_course + e.from_rel_deg + 180.0);
+                let v = EastNorth::from_polar(t.speed_kn * KN_MS, course);
+                // passing side: to the right of the target's track
+                let side = EastNorth::from_polar(e.pass_nm * NM_M, course + 90.0);
+                (own + side - v * (e.at_min * 60.0), course)
+            }
+            (None, Some(p)) => {
+                let ll = LatLon::new(p.lat, p.lon);
+                if !ll.is_valid() {
+                    return Err(invalid(path, format!("{where_}.position lat {} lon {} is out of range", p.lat, p.lon)));
+                }
+                (self.plane.to_local(ll), p.course_deg)
+            }
+            _ => {
+                return Err(invalid(path, format!("{where_}: give exactly one of [encounter] or [position]")));
+            }
+        };
+        Ok(TargetStart { spec: t, position, course_deg })
     }
 
     /// Where own ship is planned to be `t_s` seconds after the start, and its course there:
@@ -457,6 +409,91 @@ impl Scenario {
         }
         (pts[0], 0.0)
     }
+}
+
+fn invalid(path: &Path, what: String) -> ScenarioError {
+    ScenarioError::Invalid { file: path.into(), what }
+}
+
+/// `name = v` must be a finite number in `lo … hi`, so that a misprint is named instead of
+/// running a drill that cannot happen.
+fn check_range(path: &Path, name: &str, v: f64, lo: f64, hi: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(invalid(path, format!("{name} = {v} is out of range ({lo} … {hi})")))
+    }
+}
+
+/// The drill's start: `start_utc`, or else the ETD of the route's first waypoint.
+fn start_time(f: &ScenarioFile, route: &Route, path: &Path) -> Result<UtcTime, ScenarioError> {
+    match &f.start_utc {
+        Some(s) => UtcTime::parse_iso(s).ok_or_else(|| invalid(path, format!("start_utc = \"{s}\" is not an ISO 8601 time"))),
+        None => route.waypoints[0]
+            .scheduled_time()
+            .ok_or_else(|| invalid(path, "no start_utc and the route's first waypoint has no ETD".into())),
+    }
+}
+
+/// The own ship, current, GNSS, radar and GNSS fault settings, each within its believable range.
+fn check_settings(f: &ScenarioFile, path: &Path) -> Result<(), ScenarioError> {
+    let check = |name: &str, v: f64, lo: f64, hi: f64| check_range(path, name, v, lo, hi);
+    check("own_ship.length_m", f.own_ship.length_m, 2.0, 500.0)?;
+    check("own_ship.max_turn_rate_deg_s", f.own_ship.max_turn_rate_deg_s, 0.01, 10.0)?;
+    check("own_ship.max_accel_ms2", f.own_ship.max_accel_ms2, 0.001, 2.0)?;
+    check("own_ship.max_speed_kn", f.own_ship.max_speed_kn, 1.0, 60.0)?;
+    check("own_ship.track_offset_m", f.own_ship.track_offset_m, -5000.0, 5000.0)?;
+    check("own_ship.speed_factor", f.own_ship.speed_factor, 0.2, 3.0)?;
+    if let Some(fault) = &f.own_ship.steering_fault {
+        check("own_ship.steering_fault.at_min", fault.at_min, 0.0, 24.0 * 60.0)?;
+        check("own_ship.steering_fault.course_offset_deg", fault.course_offset_deg, -180.0, 180.0)?;
+    }
+    check("current.drift_kn", f.current.drift_kn, 0.0, 10.0)?;
+    check("gnss.sigma_m", f.gnss.sigma_m, 0.0, 1000.0)?;
+    check("gnss.correlation_s", f.gnss.correlation_s, 1.0, 1e5)?;
+    check("radar.rpm", f.radar.rpm, 6.0, 120.0)?;
+    check("radar.range_nm", f.radar.range_nm, 0.125, 96.0)?;
+    check("radar.beam_width_deg", f.radar.beam_width_deg, 0.1, 30.0)?;
+    check("radar.sea_clutter", f.radar.sea_clutter, 0.0, 1.0)?;
+    if !(64..=8192).contains(&f.radar.spokes) || !(64..=4096).contains(&f.radar.cells) {
+        return Err(invalid(
+            path,
+            format!(
+                "radar.spokes = {} / radar.cells = {} out of range (64 … 8192 / 64 … 4096)",
+                f.radar.spokes, f.radar.cells
+            ),
+        ));
+    }
+    for (i, g) in f.gnss_faults.iter().enumerate() {
+        if let Some(why) = g.out_of_range() {
+            return Err(invalid(path, format!("gnss_fault {}.{why}", i + 1)));
+        }
+    }
+    Ok(())
+}
+
+/// The simulator's plane, centred on the middle of the route's waypoints: a plane's distances
+/// are truest near its origin ([`LocalPlane`]), and the drill happens along the route.
+fn plane_around(route: &Route) -> LocalPlane {
+    let lats: Vec<f64> = route.waypoints.iter().map(|w| w.position.lat_deg).collect();
+    let lons: Vec<f64> = route.waypoints.iter().map(|w| w.position.lon_deg).collect();
+    let mid = |v: &[f64]| (v.iter().cloned().fold(f64::MAX, f64::min) + v.iter().cloned().fold(f64::MIN, f64::max)) / 2.0;
+    LocalPlane::new(LatLon::new(mid(&lats), mid(&lons)))
+}
+
+/// Speed on each leg (index = end waypoint), m/s: what the ETAs need, or 0.8 × own ship's
+/// `max_ms` where the leg has no schedule.
+fn scheduled_leg_speeds_ms(route: &Route, plane: &LocalPlane, max_ms: f64) -> Vec<f64> {
+    let mut leg_speed_ms = vec![0.0; route.waypoints.len()];
+    for i in 1..route.waypoints.len() {
+        let (a, b) = (&route.waypoints[i - 1], &route.waypoints[i]);
+        let len = (plane.to_local(b.position) - plane.to_local(a.position)).norm_m();
+        leg_speed_ms[i] = match (a.scheduled_time(), b.eta) {
+            (Some(ta), Some(tb)) if tb.seconds_since(ta) > 0.0 => (len / tb.seconds_since(ta)).clamp(1.5, max_ms),
+            _ => max_ms * 0.8,
+        };
+    }
+    leg_speed_ms
 }
 
 fn one_line(s: &str) -> String {
