@@ -205,13 +205,20 @@ impl VideoGenerator {
 
     /// One spoke of `cells` samples at true `bearing_deg` from `antenna`.
     pub fn spoke(&mut self, land: &LandMask, antenna: EastNorth, bearing_deg: f64, reflectors: &[Reflector], out: &mut Vec<u8>) {
-        let n = self.settings.cells;
-        let dr = self.settings.range_m / n as f64;
         out.clear();
-        out.resize(n, 0);
+        out.resize(self.settings.cells, 0);
+        let ic = self.land_rays(land, antenna, bearing_deg);
+        // sea clutter, stronger upwind
+        let upwind = (1.0 + 0.6 * (bearing_deg - self.settings.wind_from_deg).to_radians().cos()) as f32;
+        self.noise_and_clutter(ic, upwind, out);
+        self.paint_targets(reflectors, antenna, bearing_deg, ic, out);
+        self.radar_processing(ic, upwind, out);
+    }
 
-        // land: the centre ray decides the shadow; the rays a third of a beam width either side
-        // (neighbouring spokes' centre rays, cached) widen the coast as the beam does
+    /// Fills `land_echo` for the spoke and returns the index of its centre ray. The centre ray
+    /// decides the shadow; the rays a third of a beam width either side (neighbouring spokes'
+    /// centre rays, cached) widen the coast as the beam does.
+    fn land_rays(&mut self, land: &LandMask, antenna: EastNorth, bearing_deg: f64) -> usize {
         let centre = (bearing_deg / RAY_STEP_DEG).round() as i64;
         let side = ((self.settings.beam_width_deg / 3.0) / RAY_STEP_DEG).round().max(1.0) as i64;
         let (ic, il, ir) = (
@@ -224,17 +231,17 @@ impl VideoGenerator {
             let find = |b: i64| self.rays.iter().position(|r| r.bearing_index == b.rem_euclid(2048));
             (find(centre).unwrap_or(ic), find(centre - side).unwrap_or(il), find(centre + side).unwrap_or(ir))
         };
-        {
-            let (c, l, r) = (&self.rays[ic], &self.rays[il], &self.rays[ir]);
-            for j in 0..n {
-                self.land_echo[j] = c.echo[j].max(0.7 * l.echo[j]).max(0.7 * r.echo[j]);
-            }
+        let (c, l, r) = (&self.rays[ic], &self.rays[il], &self.rays[ir]);
+        for j in 0..self.settings.cells {
+            self.land_echo[j] = c.echo[j].max(0.7 * l.echo[j]).max(0.7 * r.echo[j]);
         }
+        ic
+    }
 
-        // sea clutter, stronger upwind
-        let upwind = (1.0 + 0.6 * (bearing_deg - self.settings.wind_from_deg).to_radians().cos()) as f32;
+    /// Receiver noise and sea clutter (none in the shadow of land), under the land's echo.
+    fn noise_and_clutter(&mut self, ic: usize, upwind: f32, out: &mut [u8]) {
         let noise = self.settings.noise_level as f32;
-        for j in 0..n {
+        for j in 0..self.settings.cells {
             let clutter = if self.rays[ic].shadow[j] {
                 0.0
             } else {
@@ -244,8 +251,13 @@ impl VideoGenerator {
             let v = noise * self.exp() + clutter;
             out[j] = v.max(self.land_echo[j]).min(255.0) as u8;
         }
+    }
 
-        // targets
+    /// The ships' echoes over what is already in `out`; a ship in the shadow of land (centre ray
+    /// `ic`) is hidden.
+    fn paint_targets(&mut self, reflectors: &[Reflector], antenna: EastNorth, bearing_deg: f64, ic: usize, out: &mut [u8]) {
+        let n = self.settings.cells;
+        let dr = self.settings.range_m / n as f64;
         let bw = self.settings.beam_width_deg;
         for t in reflectors {
             let rel = t.position - antenna;
@@ -279,13 +291,15 @@ impl VideoGenerator {
                 *o = (*o as f32).max(v).min(255.0) as u8;
             }
         }
+    }
 
-        // What the radar itself does before it sends the spoke, as a Navico radar does: automatic
-        // sea clutter drops a cell under SEA_AUTO_FACTOR × the clutter mean there (in the
-        // heaviest clutter close in upwind all but a saturated echo: a sparse speckle, and a weak
-        // ship goes with the clutter, as on a real radar), gain
-        // drops a cell under GAIN_FLOOR (the light speckle of noise a navigator leaves), and the
-        // video goes out at 4 bits (0, 17, … 255).
+    /// What the radar itself does before it sends the spoke, as a Navico radar does: automatic
+    /// sea clutter drops a cell under SEA_AUTO_FACTOR × the clutter mean there (in the
+    /// heaviest clutter close in upwind all but a saturated echo: a sparse speckle, and a weak
+    /// ship goes with the clutter, as on a real radar), gain
+    /// drops a cell under GAIN_FLOOR (the light speckle of noise a navigator leaves), and the
+    /// video goes out at 4 bits (0, 17, … 255).
+    fn radar_processing(&self, ic: usize, upwind: f32, out: &mut [u8]) {
         let shadow = &self.rays[ic].shadow;
         for (j, o) in out.iter_mut().enumerate() {
             let sea = if shadow[j] {
