@@ -47,6 +47,32 @@ const JAM_DB_PER_S: f64 = 8.0;
 /// The receiver loses lock this long after jamming begins.
 const JAM_LOCK_LOST_S: f64 = 3.0;
 
+/// One second of the GNSS receiver: the truth, and what it reports.
+struct GnssReading {
+    true_pos: EastNorth,
+    measured: EastNorth,
+    sog_kn: f64,
+    cog_deg: f64,
+    /// C/N0 lost to a jammer, dB.
+    jam_db: f64,
+    /// The receiver has lost lock to a jammer.
+    jammed: bool,
+}
+
+/// The satellites in view at `t`, with their C/N0 (`None` when not tracked): a little
+/// scintillation from a hash of the time, so that the simulator's random stream is not disturbed.
+fn satellites_in_view(t: UtcTime, jam_db: f64, jammed: bool) -> Vec<(u32, u32, u32, Option<f64>)> {
+    SATELLITES
+        .iter()
+        .map(|&(prn, el, az, cn0)| {
+            let h = (t.0 / 1_000_000).wrapping_mul(2_654_435_761).wrapping_add(prn as i64 * 40_503) as u64;
+            let wobble = ((h >> 7) % 21) as f64 / 10.0 - 1.0;
+            let c = cn0 + wobble - jam_db;
+            (prn, el, az, (!jammed && c >= 22.0).then_some(c))
+        })
+        .collect()
+}
+
 #[derive(Debug, Clone)]
 struct Traffic {
     truth: TargetTruth,
@@ -59,6 +85,67 @@ struct Traffic {
     appear_min: f64,
     disappear_min: f64,
     visible: bool,
+}
+
+impl Traffic {
+    /// Target `i` (from 0) at the start of the drill, visible unless it appears later.
+    fn at_start(i: usize, t: &TargetStart) -> Traffic {
+        Traffic {
+            truth: TargetTruth {
+                id: i as u32 + 1,
+                name: t.spec.name.clone(),
+                position: t.position,
+                course_deg: t.course_deg,
+                speed_kn: t.spec.speed_kn,
+                length_m: t.spec.length_m,
+            },
+            beam_m: t.spec.beam_m.unwrap_or(t.spec.length_m / 6.0),
+            wanted_course_deg: t.course_deg,
+            wanted_speed_kn: t.spec.speed_kn,
+            turn_rate_deg_s: t.spec.turn_rate_deg_s,
+            manoeuvres: t.spec.manoeuvres.clone(),
+            next_manoeuvre: 0,
+            appear_min: t.spec.appear_min,
+            disappear_min: t.spec.disappear_min.unwrap_or(f64::INFINITY),
+            visible: t.spec.appear_min <= 0.0,
+        }
+    }
+}
+
+/// Own ship at the first waypoint, heading along the first leg at its scheduled speed (times the
+/// scenario's speed factor), already carried by the current.
+fn own_ship_at_start(sc: &Scenario) -> OwnShipTruth {
+    let plane = sc.plane;
+    let p0 = plane.to_local(sc.route.waypoints[0].position);
+    let p1 = plane.to_local(sc.route.waypoints[1].position);
+    let heading = (p1 - p0).bearing_deg();
+    let speed = (sc.leg_speed_ms[1] * sc.own_ship.speed_factor).min(sc.own_ship.max_speed_kn * KN_MS);
+    let current = EastNorth::from_polar(sc.current.drift_kn * KN_MS, sc.current.set_deg);
+    OwnShipTruth {
+        position: p0,
+        heading_deg: heading,
+        rate_of_turn_deg_s: 0.0,
+        speed_ms: speed,
+        velocity: EastNorth::from_polar(speed, heading) + current,
+    }
+}
+
+/// The radar video for the scenario's radar, on a random stream of its own so that the video
+/// does not disturb the sensors' noise.
+fn video_generator(sc: &Scenario) -> VideoGenerator {
+    let r = &sc.radar;
+    VideoGenerator::new(
+        VideoSettings {
+            cells: r.cells,
+            range_m: r.range_nm * crate::core::geo::NM_M,
+            beam_width_deg: r.beam_width_deg,
+            pulse_length_m: r.pulse_length_m,
+            sea_clutter: r.sea_clutter,
+            wind_from_deg: r.wind_from_deg,
+            noise_level: r.noise_level,
+        },
+        sc.seed ^ 0x5EED_0F_7ADA,
+    )
 }
 
 /// The running simulation.
@@ -92,58 +179,11 @@ pub struct Sim {
 
 impl Sim {
     pub fn new(sc: Scenario) -> Self {
-        let plane = sc.plane;
-        let p0 = plane.to_local(sc.route.waypoints[0].position);
-        let p1 = plane.to_local(sc.route.waypoints[1].position);
-        let heading = (p1 - p0).bearing_deg();
-        let speed = (sc.leg_speed_ms[1] * sc.own_ship.speed_factor).min(sc.own_ship.max_speed_kn * KN_MS);
-        let current = EastNorth::from_polar(sc.current.drift_kn * KN_MS, sc.current.set_deg);
-        let own = OwnShipTruth {
-            position: p0,
-            heading_deg: heading,
-            rate_of_turn_deg_s: 0.0,
-            speed_ms: speed,
-            velocity: EastNorth::from_polar(speed, heading) + current,
-        };
-        let traffic = sc
-            .targets
-            .iter()
-            .enumerate()
-            .map(|(i, t)| Traffic {
-                truth: TargetTruth {
-                    id: i as u32 + 1,
-                    name: t.spec.name.clone(),
-                    position: t.position,
-                    course_deg: t.course_deg,
-                    speed_kn: t.spec.speed_kn,
-                    length_m: t.spec.length_m,
-                },
-                beam_m: t.spec.beam_m.unwrap_or(t.spec.length_m / 6.0),
-                wanted_course_deg: t.course_deg,
-                wanted_speed_kn: t.spec.speed_kn,
-                turn_rate_deg_s: t.spec.turn_rate_deg_s,
-                manoeuvres: t.spec.manoeuvres.clone(),
-                next_manoeuvre: 0,
-                appear_min: t.spec.appear_min,
-                disappear_min: t.spec.disappear_min.unwrap_or(f64::INFINITY),
-                visible: t.spec.appear_min <= 0.0,
-            })
-            .collect::<Vec<_>>();
+        let own = own_ship_at_start(&sc);
+        let traffic = sc.targets.iter().enumerate().map(|(i, t)| Traffic::at_start(i, t)).collect::<Vec<_>>();
         let mut rng = ChaCha8Rng::seed_from_u64(sc.seed);
         let gyro_bias_deg = rng.random_range(-0.3..0.3);
-        let r = &sc.radar;
-        let video = VideoGenerator::new(
-            VideoSettings {
-                cells: r.cells,
-                range_m: r.range_nm * crate::core::geo::NM_M,
-                beam_width_deg: r.beam_width_deg,
-                pulse_length_m: r.pulse_length_m,
-                sea_clutter: r.sea_clutter,
-                wind_from_deg: r.wind_from_deg,
-                noise_level: r.noise_level,
-            },
-            sc.seed ^ 0x5EED_0F_7ADA,
-        );
+        let video = video_generator(&sc);
         let n = traffic.len();
         let start = sc.start;
         let mut sim = Sim {
@@ -286,51 +326,10 @@ impl Sim {
 
     fn emit_gnss(&mut self, t: UtcTime, dt: f64, out: &mut Vec<SensorEvent>) {
         let g = self.sc.gnss.clone();
-        let a = (-1.0 / g.correlation_s).exp();
-        let q = g.sigma_m * (1.0 - a * a).sqrt();
-        let (ne, nn) = (self.normal(), self.normal());
-        self.gnss_err = EastNorth::new(self.gnss_err.east_m * a + q * ne, self.gnss_err.north_m * a + q * nn);
-        let (we, wn) = (self.normal(), self.normal());
-        let true_pos = self.own.position + self.own.velocity * dt;
-        self.past_positions.push_back((t, true_pos));
-        while self.past_positions.front().is_some_and(|(p, _)| t.seconds_since(*p) > 3600.0) {
-            self.past_positions.pop_front();
-        }
-        let mut measured = true_pos + self.gnss_err + EastNorth::new(g.white_m * we, g.white_m * wn);
-        let mut sog = (self.own.sog_kn() + 0.05 * self.normal()).max(0.0);
-        let mut cog = wrap_360(self.own.cog_deg() + if sog > 0.5 { 0.4 * self.normal() } else { 0.0 });
-        let elapsed_min = t.seconds_since(self.sc.start) / 60.0;
-        let mut jammed = false;
-        // a jammer's power rises: C/N0 falls on every satellite, then the receiver loses lock
-        let mut jam_db = 0.0f64;
-        for f in &self.sc.gnss_faults {
-            let into_s = (elapsed_min - f.at_min) * 60.0;
-            if into_s < 0.0 || elapsed_min >= f.at_min + f.duration_min {
-                continue;
-            }
-            match f.kind {
-                GnssFaultKind::Jamming => {
-                    jam_db = jam_db.max(JAM_DB_PER_S * into_s);
-                    jammed |= into_s >= JAM_LOCK_LOST_S;
-                }
-                GnssFaultKind::Jump { east_m, north_m } => measured = measured + EastNorth::new(east_m, north_m),
-                GnssFaultKind::Drift { rate_kn, towards_deg } => {
-                    measured = measured + EastNorth::from_polar(rate_kn * KN_MS * into_s, towards_deg);
-                    // the spoofer's track is self-consistent: its velocity includes the drift
-                    let v = self.own.velocity + EastNorth::from_polar(rate_kn * KN_MS, towards_deg);
-                    sog = v.norm_m() / KN_MS;
-                    cog = v.bearing_deg();
-                }
-                GnssFaultKind::Meaconing { delay_s } => {
-                    let when = t.plus_seconds(-delay_s);
-                    if let Some((_, p)) = self.past_positions.iter().rev().find(|(pt, _)| *pt <= when) {
-                        measured = *p + self.gnss_err;
-                    }
-                }
-            }
-        }
-        let ll = self.sc.plane.to_latlon(measured);
-        if jammed {
+        let mut reading = self.receiver_reading(t, dt, &g);
+        self.apply_gnss_faults(t, &mut reading);
+        let ll = self.sc.plane.to_latlon(reading.measured);
+        if reading.jammed {
             out.push(SensorEvent::Nmea {
                 time: t,
                 line: nmea::gga("GP", t, None, FixQuality::Invalid, 0, 99.9),
@@ -346,21 +345,10 @@ impl Sim {
             });
             out.push(SensorEvent::Nmea {
                 time: t,
-                line: nmea::rmc("GP", t, Some(ll), FixQuality::Gps, sog, cog),
+                line: nmea::rmc("GP", t, Some(ll), FixQuality::Gps, reading.sog_kn, reading.cog_deg),
             });
         }
-        // the satellites in view, their C/N0 with a little scintillation (a hash, so the
-        // simulator's random stream is not disturbed)
-        let sats: Vec<(u32, u32, u32, Option<f64>)> = SATELLITES
-            .iter()
-            .map(|&(prn, el, az, cn0)| {
-                let h = (t.0 / 1_000_000).wrapping_mul(2_654_435_761).wrapping_add(prn as i64 * 40_503) as u64;
-                let wobble = ((h >> 7) % 21) as f64 / 10.0 - 1.0;
-                let c = cn0 + wobble - jam_db;
-                (prn, el, az, (!jammed && c >= 22.0).then_some(c))
-            })
-            .collect();
-        for line in nmea::gsv("GP", &sats) {
+        for line in nmea::gsv("GP", &satellites_in_view(t, reading.jam_db, reading.jammed)) {
             out.push(SensorEvent::Nmea { time: t, line });
         }
         let log_kn = (self.own.speed_ms / KN_MS + 0.05 * self.normal()).max(0.0);
@@ -370,9 +358,68 @@ impl Sim {
         });
         let mut truth = self.truth();
         truth.time = t;
-        truth.own.position = true_pos;
-        truth.own_latlon = self.sc.plane.to_latlon(true_pos);
+        truth.own.position = reading.true_pos;
+        truth.own_latlon = self.sc.plane.to_latlon(reading.true_pos);
         self.truth_log.push(truth);
+    }
+
+    /// What a sound receiver measures at `t`: the true position plus its correlated error (a
+    /// first-order Gauss–Markov process of `correlation_s`) and white noise, and SOG/COG with
+    /// their own noise. The true position is kept an hour for meaconing to replay.
+    fn receiver_reading(&mut self, t: UtcTime, dt: f64, g: &GnssSpec) -> GnssReading {
+        let a = (-1.0 / g.correlation_s).exp();
+        let q = g.sigma_m * (1.0 - a * a).sqrt();
+        let (ne, nn) = (self.normal(), self.normal());
+        self.gnss_err = EastNorth::new(self.gnss_err.east_m * a + q * ne, self.gnss_err.north_m * a + q * nn);
+        let (we, wn) = (self.normal(), self.normal());
+        let true_pos = self.own.position + self.own.velocity * dt;
+        self.past_positions.push_back((t, true_pos));
+        while self.past_positions.front().is_some_and(|(p, _)| t.seconds_since(*p) > 3600.0) {
+            self.past_positions.pop_front();
+        }
+        let measured = true_pos + self.gnss_err + EastNorth::new(g.white_m * we, g.white_m * wn);
+        let sog_kn = (self.own.sog_kn() + 0.05 * self.normal()).max(0.0);
+        let cog_deg = wrap_360(self.own.cog_deg() + if sog_kn > 0.5 { 0.4 * self.normal() } else { 0.0 });
+        GnssReading {
+            true_pos,
+            measured,
+            sog_kn,
+            cog_deg,
+            jam_db: 0.0,
+            jammed: false,
+        }
+    }
+
+    /// The drill's GNSS faults active at `t`, applied to the reading in the order they were set.
+    fn apply_gnss_faults(&self, t: UtcTime, reading: &mut GnssReading) {
+        let elapsed_min = t.seconds_since(self.sc.start) / 60.0;
+        for f in &self.sc.gnss_faults {
+            let into_s = (elapsed_min - f.at_min) * 60.0;
+            if into_s < 0.0 || elapsed_min >= f.at_min + f.duration_min {
+                continue;
+            }
+            match f.kind {
+                // a jammer's power rises: C/N0 falls on every satellite, then the receiver loses lock
+                GnssFaultKind::Jamming => {
+                    reading.jam_db = reading.jam_db.max(JAM_DB_PER_S * into_s);
+                    reading.jammed |= into_s >= JAM_LOCK_LOST_S;
+                }
+                GnssFaultKind::Jump { east_m, north_m } => reading.measured = reading.measured + EastNorth::new(east_m, north_m),
+                GnssFaultKind::Drift { rate_kn, towards_deg } => {
+                    reading.measured = reading.measured + EastNorth::from_polar(rate_kn * KN_MS * into_s, towards_deg);
+                    // the spoofer's track is self-consistent: its velocity includes the drift
+                    let v = self.own.velocity + EastNorth::from_polar(rate_kn * KN_MS, towards_deg);
+                    reading.sog_kn = v.norm_m() / KN_MS;
+                    reading.cog_deg = v.bearing_deg();
+                }
+                GnssFaultKind::Meaconing { delay_s } => {
+                    let when = t.plus_seconds(-delay_s);
+                    if let Some((_, p)) = self.past_positions.iter().rev().find(|(pt, _)| *pt <= when) {
+                        reading.measured = *p + self.gnss_err;
+                    }
+                }
+            }
+        }
     }
 
     fn roll_fluctuation(&mut self, revolution: u64) {
