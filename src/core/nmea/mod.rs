@@ -365,8 +365,42 @@ fn parse_with_crate(s: &str, kind: &str) -> Result<NmeaData, NmeaError> {
         }
         Err(e) => return Err(malformed(s, e.to_string())),
     };
-    let fix = |sentence: &'static str| GnssFix {
-        talker: talker.clone(),
+    Ok(match parsed {
+        P::GGA(g) => NmeaData::Fix(GnssFix {
+            position: latlon(g.latitude, g.longitude),
+            quality: g.fix_type.map(quality_of).unwrap_or(FixQuality::Invalid),
+            satellites: g.fix_satellites,
+            hdop: g.hdop,
+            time_of_day_s: tod(g.fix_time),
+            ..no_fix(talker, "GGA")
+        }),
+        P::RMC(r) => NmeaData::Fix(rmc_fix(&r, talker)),
+        P::GLL(g) => NmeaData::Fix(GnssFix {
+            position: if g.valid { latlon(g.latitude, g.longitude) } else { None },
+            quality: match (g.valid, g.faa_mode) {
+                (false, _) => FixQuality::Invalid,
+                (true, Some(m)) => quality_of_mode(m),
+                (true, None) => FixQuality::Gps,
+            },
+            time_of_day_s: tod(g.fix_time),
+            ..no_fix(talker, "GLL")
+        }),
+        P::GNS(g) => NmeaData::Fix(GnssFix {
+            position: latlon(g.lat, g.lon),
+            quality: if g.lat.is_some() { FixQuality::Gps } else { FixQuality::Invalid },
+            satellites: Some(g.nsattelites as u32),
+            hdop: g.hdop,
+            time_of_day_s: tod(g.fix_time),
+            ..no_fix(talker, "GNS")
+        }),
+        other => non_fix_data(other),
+    })
+}
+
+/// A fix sentence with nothing in it yet: what the sentence gives is filled in over it.
+fn no_fix(talker: String, sentence: &'static str) -> GnssFix {
+    GnssFix {
+        talker,
         sentence,
         position: None,
         quality: FixQuality::Invalid,
@@ -376,54 +410,37 @@ fn parse_with_crate(s: &str, kind: &str) -> Result<NmeaData, NmeaError> {
         cog_deg: None,
         time_of_day_s: None,
         date_days: None,
+    }
+}
+
+/// RMC's fix: its FAA mode, where it has one, says more than its status.
+fn rmc_fix(r: &nmea::sentences::RmcData, talker: String) -> GnssFix {
+    use nmea::sentences::rmc::RmcStatusOfFix as St;
+    let quality = match (r.status_of_fix, r.faa_mode) {
+        (St::Invalid, _) => FixQuality::Invalid,
+        (_, Some(m)) => quality_of_mode(m),
+        (St::Differential, None) => FixQuality::Differential,
+        (St::Autonomous, None) => FixQuality::Gps,
     };
-    Ok(match parsed {
-        P::GGA(g) => NmeaData::Fix(GnssFix {
-            position: latlon(g.latitude, g.longitude),
-            quality: g.fix_type.map(quality_of).unwrap_or(FixQuality::Invalid),
-            satellites: g.fix_satellites,
-            hdop: g.hdop,
-            time_of_day_s: tod(g.fix_time),
-            ..fix("GGA")
-        }),
-        P::RMC(r) => {
-            use nmea::sentences::rmc::RmcStatusOfFix as St;
-            let quality = match (r.status_of_fix, r.faa_mode) {
-                (St::Invalid, _) => FixQuality::Invalid,
-                (_, Some(m)) => quality_of_mode(m),
-                (St::Differential, None) => FixQuality::Differential,
-                (St::Autonomous, None) => FixQuality::Gps,
-            };
-            NmeaData::Fix(GnssFix {
-                position: latlon(r.lat, r.lon),
-                quality,
-                sog_kn: r.speed_over_ground.map(f64::from),
-                cog_deg: r.true_course.map(f64::from),
-                time_of_day_s: tod(r.fix_time),
-                date_days: r
-                    .fix_date
-                    .map(|d| (d - chrono::NaiveDate::from_ymd_opt(1970, 1, 1).unwrap_or_default()).num_days()),
-                ..fix("RMC")
-            })
-        }
-        P::GLL(g) => NmeaData::Fix(GnssFix {
-            position: if g.valid { latlon(g.latitude, g.longitude) } else { None },
-            quality: match (g.valid, g.faa_mode) {
-                (false, _) => FixQuality::Invalid,
-                (true, Some(m)) => quality_of_mode(m),
-                (true, None) => FixQuality::Gps,
-            },
-            time_of_day_s: tod(g.fix_time),
-            ..fix("GLL")
-        }),
-        P::GNS(g) => NmeaData::Fix(GnssFix {
-            position: latlon(g.lat, g.lon),
-            quality: if g.lat.is_some() { FixQuality::Gps } else { FixQuality::Invalid },
-            satellites: Some(g.nsattelites as u32),
-            hdop: g.hdop,
-            time_of_day_s: tod(g.fix_time),
-            ..fix("GNS")
-        }),
+    GnssFix {
+        position: latlon(r.lat, r.lon),
+        quality,
+        sog_kn: r.speed_over_ground.map(f64::from),
+        cog_deg: r.true_course.map(f64::from),
+        time_of_day_s: tod(r.fix_time),
+        date_days: r
+            .fix_date
+            .map(|d| (d - chrono::NaiveDate::from_ymd_opt(1970, 1, 1).unwrap_or_default()).num_days()),
+        ..no_fix(talker, "RMC")
+    }
+}
+
+/// The sentences that are not position fixes: course and speed, heading, water speed, time,
+/// and the rest by name. A heading, speed or time sentence with its value empty says nothing:
+/// it is only named.
+fn non_fix_data(parsed: nmea::ParseResult) -> NmeaData {
+    use nmea::ParseResult as P;
+    match parsed {
         P::VTG(v) => NmeaData::CourseSpeed {
             cog_deg: v.true_course.map(f64::from),
             sog_kn: v.speed_over_ground.map(f64::from),
@@ -451,7 +468,7 @@ fn parse_with_crate(s: &str, kind: &str) -> Result<NmeaData, NmeaError> {
         other => NmeaData::Other {
             kind: format!("{:?}", nmea::SentenceType::from(&other)),
         },
-    })
+    }
 }
 
 #[cfg(test)]
