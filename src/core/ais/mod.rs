@@ -65,6 +65,15 @@ impl AisTarget {
             self.name = Some(name.to_string());
         }
     }
+
+    /// Keeps the reported size from the antenna's distances to bow, stern, port and starboard,
+    /// metres (0 on both sides: not available).
+    fn set_dimensions(&mut self, to_bow_m: u16, to_stern_m: u16, to_port_m: u16, to_starboard_m: u16) {
+        let l = (to_bow_m + to_stern_m) as f64;
+        let b = (to_port_m + to_starboard_m) as f64;
+        self.length_m = (l > 0.0).then_some(l);
+        self.beam_m = (b > 0.0).then_some(b);
+    }
 }
 
 /// Counters for the developer's view.
@@ -250,6 +259,37 @@ impl AisDecoder {
     fn apply(&mut self, time: UtcTime, m: ais::messages::AisMessage, own: bool) -> Option<u32> {
         use ais::messages::AisMessage as M;
         match m {
+            M::StaticAndVoyageRelatedData(r) => {
+                let t = self.entry(r.mmsi, AisClass::A, time, own);
+                t.set_name(&r.vessel_name);
+                t.set_dimensions(r.dimension_to_bow, r.dimension_to_stern, r.dimension_to_port, r.dimension_to_starboard);
+                Some(r.mmsi)
+            }
+            M::StaticDataReport(r) => {
+                use ais::messages::static_data_report::MessagePart as P;
+                let t = self.entry(r.mmsi, AisClass::B, time, own);
+                match r.message_part {
+                    P::PartA { vessel_name } => t.set_name(&vessel_name),
+                    P::PartB {
+                        dimension_to_bow,
+                        dimension_to_stern,
+                        dimension_to_port,
+                        dimension_to_starboard,
+                        ..
+                    } => t.set_dimensions(dimension_to_bow, dimension_to_stern, dimension_to_port, dimension_to_starboard),
+                    _ => {}
+                }
+                Some(r.mmsi)
+            }
+            other => self.apply_position(time, other, own),
+        }
+    }
+
+    /// The messages that place a station: ships of class A and B, base stations, aids to
+    /// navigation and SAR aircraft. Any other message is not used (`None`).
+    fn apply_position(&mut self, time: UtcTime, m: ais::messages::AisMessage, own: bool) -> Option<u32> {
+        use ais::messages::AisMessage as M;
+        match m {
             M::PositionReport(r) => self.position(
                 time,
                 own,
@@ -304,36 +344,6 @@ impl AisDecoder {
                 r.speed_over_ground,
                 None,
             ),
-            M::StaticAndVoyageRelatedData(r) => {
-                let t = self.entry(r.mmsi, AisClass::A, time, own);
-                t.set_name(&r.vessel_name);
-                let l = (r.dimension_to_bow + r.dimension_to_stern) as f64;
-                let b = (r.dimension_to_port + r.dimension_to_starboard) as f64;
-                t.length_m = (l > 0.0).then_some(l);
-                t.beam_m = (b > 0.0).then_some(b);
-                Some(r.mmsi)
-            }
-            M::StaticDataReport(r) => {
-                use ais::messages::static_data_report::MessagePart as P;
-                let t = self.entry(r.mmsi, AisClass::B, time, own);
-                match r.message_part {
-                    P::PartA { vessel_name } => t.set_name(&vessel_name),
-                    P::PartB {
-                        dimension_to_bow,
-                        dimension_to_stern,
-                        dimension_to_port,
-                        dimension_to_starboard,
-                        ..
-                    } => {
-                        let l = (dimension_to_bow + dimension_to_stern) as f64;
-                        let b = (dimension_to_port + dimension_to_starboard) as f64;
-                        t.length_m = (l > 0.0).then_some(l);
-                        t.beam_m = (b > 0.0).then_some(b);
-                    }
-                    _ => {}
-                }
-                Some(r.mmsi)
-            }
             _ => None,
         }
     }
