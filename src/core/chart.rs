@@ -63,83 +63,36 @@ impl Coastline {
             column: e.column(),
             reason: e.to_string(),
         })?;
-        let invalid = |what: String| ChartError::Invalid { file: file.into(), what };
-        let features: Vec<&serde_json::Value> = match v.get("type").and_then(|t| t.as_str()) {
-            Some("FeatureCollection") => v
-                .get("features")
-                .and_then(|f| f.as_array())
-                .ok_or_else(|| invalid("FeatureCollection without a 'features' array".into()))?
-                .iter()
-                .collect(),
-            Some("Feature") => vec![&v],
-            Some(t) => {
-                return Err(invalid(format!("top-level type '{t}', expected FeatureCollection or Feature")));
-            }
-            None => return Err(invalid("no top-level 'type'".into())),
-        };
-        let ring = |r: &serde_json::Value, where_: &str| -> Result<Vec<LatLon>, ChartError> {
-            let pts = r.as_array().ok_or_else(|| invalid(format!("{where_}: a ring is not an array")))?;
-            let mut out = Vec::with_capacity(pts.len());
-            for (k, p) in pts.iter().enumerate() {
-                let c = p
-                    .as_array()
-                    .filter(|c| c.len() >= 2)
-                    .ok_or_else(|| invalid(format!("{where_}, point {k}: not a [lon, lat] pair")))?;
-                let (lon, lat) = (c[0].as_f64(), c[1].as_f64());
-                let ll = match (lat, lon) {
-                    (Some(lat), Some(lon)) => LatLon::new(lat, lon),
-                    _ => {
-                        return Err(invalid(format!("{where_}, point {k}: coordinates are not numbers")));
-                    }
-                };
-                if !ll.is_valid() {
-                    return Err(invalid(format!("{where_}, point {k}: lon {} lat {} out of range", ll.lon_deg, ll.lat_deg)));
-                }
-                out.push(ll);
-            }
-            if out.len() < 4 {
-                return Err(invalid(format!("{where_}: a ring needs at least 4 positions, has {}", out.len())));
-            }
-            Ok(out)
-        };
-        let polygon = |p: &serde_json::Value, where_: &str| -> Result<LandPolygon, ChartError> {
-            let rings = p.as_array().ok_or_else(|| invalid(format!("{where_}: polygon coordinates are not an array")))?;
-            if rings.is_empty() {
-                return Err(invalid(format!("{where_}: polygon has no rings")));
-            }
-            Ok(LandPolygon {
-                rings: rings
-                    .iter()
-                    .enumerate()
-                    .map(|(i, r)| ring(r, &format!("{where_}, ring {i}")))
-                    .collect::<Result<_, _>>()?,
-            })
-        };
         let mut polygons = Vec::new();
-        for (i, f) in features.iter().enumerate() {
+        for (i, f) in features(&v, file)?.iter().enumerate() {
             let where_ = format!("feature {i}");
-            let g = f.get("geometry").ok_or_else(|| invalid(format!("{where_}: no geometry")))?;
-            let coords = g.get("coordinates").ok_or_else(|| invalid(format!("{where_}: geometry without coordinates")))?;
+            let g = f.get("geometry").ok_or_else(|| invalid(file, format!("{where_}: no geometry")))?;
+            let coords = g
+                .get("coordinates")
+                .ok_or_else(|| invalid(file, format!("{where_}: geometry without coordinates")))?;
             match g.get("type").and_then(|t| t.as_str()) {
-                Some("Polygon") => polygons.push(polygon(coords, &where_)?),
+                Some("Polygon") => polygons.push(polygon(coords, &where_, file)?),
                 Some("MultiPolygon") => {
                     for (j, p) in coords
                         .as_array()
-                        .ok_or_else(|| invalid(format!("{where_}: MultiPolygon coordinates are not an array")))?
+                        .ok_or_else(|| invalid(file, format!("{where_}: MultiPolygon coordinates are not an array")))?
                         .iter()
                         .enumerate()
                     {
-                        polygons.push(polygon(p, &format!("{where_}, part {j}"))?);
+                        polygons.push(polygon(p, &format!("{where_}, part {j}"), file)?);
                     }
                 }
                 Some(t) => {
-                    return Err(invalid(format!("{where_}: geometry type '{t}' is not land (expected Polygon or MultiPolygon)")));
+                    return Err(invalid(
+                        file,
+                        format!("{where_}: geometry type '{t}' is not land (expected Polygon or MultiPolygon)"),
+                    ));
                 }
-                None => return Err(invalid(format!("{where_}: geometry without a type"))),
+                None => return Err(invalid(file, format!("{where_}: geometry without a type"))),
             }
         }
         if polygons.is_empty() {
-            return Err(invalid("no land polygons".into()));
+            return Err(invalid(file, "no land polygons".into()));
         }
         let attribution = v.get("license").and_then(|l| l.as_str()).unwrap_or("").to_string();
         Ok(Coastline { polygons, attribution })
@@ -186,6 +139,72 @@ impl Coastline {
             .map(|r| r.iter().map(|&ll| plane.to_local(ll)).collect())
             .collect()
     }
+}
+
+fn invalid(file: &Path, what: String) -> ChartError {
+    ChartError::Invalid { file: file.into(), what }
+}
+
+/// The features of a GeoJSON document: those of a FeatureCollection, or a lone Feature.
+fn features<'v>(v: &'v serde_json::Value, file: &Path) -> Result<Vec<&'v serde_json::Value>, ChartError> {
+    match v.get("type").and_then(|t| t.as_str()) {
+        Some("FeatureCollection") => Ok(v
+            .get("features")
+            .and_then(|f| f.as_array())
+            .ok_or_else(|| invalid(file, "FeatureCollection without a 'features' array".into()))?
+            .iter()
+            .collect()),
+        Some("Feature") => Ok(vec![v]),
+        Some(t) => Err(invalid(file, format!("top-level type '{t}', expected FeatureCollection or Feature"))),
+        None => Err(invalid(file, "no top-level 'type'".into())),
+    }
+}
+
+/// A polygon's coordinates: its outer ring, then its holes; `where_` names it in errors.
+fn polygon(p: &serde_json::Value, where_: &str, file: &Path) -> Result<LandPolygon, ChartError> {
+    let rings = p
+        .as_array()
+        .ok_or_else(|| invalid(file, format!("{where_}: polygon coordinates are not an array")))?;
+    if rings.is_empty() {
+        return Err(invalid(file, format!("{where_}: polygon has no rings")));
+    }
+    Ok(LandPolygon {
+        rings: rings
+            .iter()
+            .enumerate()
+            .map(|(i, r)| ring(r, &format!("{where_}, ring {i}"), file))
+            .collect::<Result<_, _>>()?,
+    })
+}
+
+/// One ring of `[lon, lat]` positions; a GeoJSON ring is closed, so it has at least four.
+fn ring(r: &serde_json::Value, where_: &str, file: &Path) -> Result<Vec<LatLon>, ChartError> {
+    let pts = r.as_array().ok_or_else(|| invalid(file, format!("{where_}: a ring is not an array")))?;
+    let mut out = Vec::with_capacity(pts.len());
+    for (k, p) in pts.iter().enumerate() {
+        let c = p
+            .as_array()
+            .filter(|c| c.len() >= 2)
+            .ok_or_else(|| invalid(file, format!("{where_}, point {k}: not a [lon, lat] pair")))?;
+        let (lon, lat) = (c[0].as_f64(), c[1].as_f64());
+        let ll = match (lat, lon) {
+            (Some(lat), Some(lon)) => LatLon::new(lat, lon),
+            _ => {
+                return Err(invalid(file, format!("{where_}, point {k}: coordinates are not numbers")));
+            }
+        };
+        if !ll.is_valid() {
+            return Err(invalid(
+                file,
+                format!("{where_}, point {k}: lon {} lat {} out of range", ll.lon_deg, ll.lat_deg),
+            ));
+        }
+        out.push(ll);
+    }
+    if out.len() < 4 {
+        return Err(invalid(file, format!("{where_}: a ring needs at least 4 positions, has {}", out.len())));
+    }
+    Ok(out)
 }
 
 /// A bit raster of land cells in a local plane.
