@@ -208,9 +208,15 @@ impl PlotExtractor {
     }
 
     fn judge(&mut self, q: &Queued, out: &mut Vec<Plot>) {
-        let (samples, bearing_deg, time, antenna, metres_per_cell) = (&q.samples[..], q.bearing_deg, q.time, q.antenna, q.metres_per_cell);
-        let n = samples.len();
         self.bearing_step_deg = 360.0 / q.spokes_per_rev.max(1) as f64;
+        self.threshold(q.samples.len(), q.metres_per_cell);
+        self.join_runs(q);
+        self.close_ended(out);
+    }
+
+    /// 1. The cells of the integrated spoke that are hits (`hits`): over the CFAR threshold, and
+    /// at `min_level` in every spoke of the window.
+    fn threshold(&mut self, n: usize, metres_per_cell: f64) {
         self.prefix.clear();
         self.prefix.push(0);
         let mut acc = 0u32;
@@ -246,7 +252,12 @@ impl PlotExtractor {
             let mean = mean_of(lo_a, lo_b).max(mean_of(hi_a, hi_b));
             self.hits[j] = x as f32 > self.config.cfar_factor * mean;
         }
-        // 2. runs, joined to the previous spoke's
+    }
+
+    /// 2. Runs of hits along the spoke (`cur`), each added to the blob of the previous spoke's
+    /// runs it overlaps (those blobs merged into one), or to a new blob.
+    fn join_runs(&mut self, q: &Queued) {
+        let n = q.samples.len();
         self.cur.clear();
         let mut j = 0;
         while j < n {
@@ -259,55 +270,72 @@ impl PlotExtractor {
                 j += 1;
             }
             let end = j;
-            let mut blob: Option<usize> = None;
-            for k in 0..self.prev.len() {
-                let p = self.prev[k];
-                if p.start < end && start < p.end {
-                    let b = self.find(p.blob);
-                    match blob {
-                        None => blob = Some(b),
-                        Some(a) if a != b => {
-                            self.merge(a, b);
-                        }
-                        _ => {}
-                    }
-                }
-            }
-            let b = match blob {
-                Some(b) => b,
-                None => self.alloc(Blob {
-                    min_r: f64::MAX,
-                    max_r: f64::MIN,
-                    min_b: f64::MAX,
-                    max_b: f64::MIN,
-                    b_ref: bearing_deg,
-                    t_ref: time.0,
-                    alive: true,
-                    ..Blob::default()
-                }),
-            };
-            let bl = &mut self.blobs[b];
-            let bu = bl.b_ref + wrap_180(bearing_deg - bl.b_ref);
-            let dt = (time.0 - bl.t_ref) as f64 * 1e-6;
-            for (c, &x) in samples.iter().enumerate().take(end).skip(start) {
-                let x = x as f64;
-                let r = (c as f64 + 0.5) * metres_per_cell;
-                bl.sum_x += x;
-                bl.sum_xr += x * r;
-                bl.sum_xb += x * bu;
-                bl.sum_xt += x * dt;
-                bl.sum_xe += x * antenna.east_m;
-                bl.sum_xn += x * antenna.north_m;
-                bl.peak = bl.peak.max(x as u8);
-            }
-            bl.min_r = bl.min_r.min(start as f64 * metres_per_cell);
-            bl.max_r = bl.max_r.max(end as f64 * metres_per_cell);
-            bl.min_b = bl.min_b.min(bu);
-            bl.max_b = bl.max_b.max(bu);
-            bl.cells += (end - start) as u32;
+            let b = self.blob_for_run(start, end, q);
+            self.add_run(b, start, end, q);
             self.cur.push(Run { start, end, blob: b });
         }
-        // 3. blobs of the previous spoke that did not continue are closed
+    }
+
+    /// The blob the run `start..end` belongs to: that of the previous spoke's runs it overlaps,
+    /// merging them when it joins several, or a new one.
+    fn blob_for_run(&mut self, start: usize, end: usize, q: &Queued) -> usize {
+        let mut blob: Option<usize> = None;
+        for k in 0..self.prev.len() {
+            let p = self.prev[k];
+            if p.start < end && start < p.end {
+                let b = self.find(p.blob);
+                match blob {
+                    None => blob = Some(b),
+                    Some(a) if a != b => {
+                        self.merge(a, b);
+                    }
+                    _ => {}
+                }
+            }
+        }
+        match blob {
+            Some(b) => b,
+            None => self.alloc(Blob {
+                min_r: f64::MAX,
+                max_r: f64::MIN,
+                min_b: f64::MAX,
+                max_b: f64::MIN,
+                b_ref: q.bearing_deg,
+                t_ref: q.time.0,
+                alive: true,
+                ..Blob::default()
+            }),
+        }
+    }
+
+    /// Adds the run's echo to blob `b`'s sums (bearing unwrapped about the blob's first, so a
+    /// blob through north keeps one bearing) and extent.
+    fn add_run(&mut self, b: usize, start: usize, end: usize, q: &Queued) {
+        let metres_per_cell = q.metres_per_cell;
+        let bl = &mut self.blobs[b];
+        let bu = bl.b_ref + wrap_180(q.bearing_deg - bl.b_ref);
+        let dt = (q.time.0 - bl.t_ref) as f64 * 1e-6;
+        for (c, &x) in q.samples.iter().enumerate().take(end).skip(start) {
+            let x = x as f64;
+            let r = (c as f64 + 0.5) * metres_per_cell;
+            bl.sum_x += x;
+            bl.sum_xr += x * r;
+            bl.sum_xb += x * bu;
+            bl.sum_xt += x * dt;
+            bl.sum_xe += x * q.antenna.east_m;
+            bl.sum_xn += x * q.antenna.north_m;
+            bl.peak = bl.peak.max(x as u8);
+        }
+        bl.min_r = bl.min_r.min(start as f64 * metres_per_cell);
+        bl.max_r = bl.max_r.max(end as f64 * metres_per_cell);
+        bl.min_b = bl.min_b.min(bu);
+        bl.max_b = bl.max_b.max(bu);
+        bl.cells += (end - start) as u32;
+    }
+
+    /// 3. Blobs of the previous spoke that did not continue in this one are closed (into `out`
+    /// as plots); this spoke's runs become the previous spoke's, and merged blobs' slots are freed.
+    fn close_ended(&mut self, out: &mut Vec<Plot>) {
         let mut continued: Vec<usize> = self.cur.iter().map(|r| self.find(r.blob)).collect();
         continued.sort_unstable();
         let prev = std::mem::take(&mut self.prev);
