@@ -260,6 +260,29 @@ impl StepResult {
     }
 }
 
+/// Step D: the messages of the checks that failed, in the order the steps run, or "safe".
+fn step_d_messages(eta: &EtaCheck, in_safe_width: bool, history: Option<&HistoryCheck>, leaves_in_s: Option<f64>) -> (Status, Vec<Message>) {
+    let mut messages = Vec::new();
+    if eta.ok == Some(false) {
+        messages.push(Message::CheckEta { late_s: eta.schedule_offset_s });
+    }
+    if !in_safe_width {
+        messages.push(Message::CheckRouteOrGps);
+    }
+    if history.is_some_and(|h| !h.in_area) {
+        messages.push(Message::CheckHistory);
+    }
+    if let (true, Some(s)) = (in_safe_width, leaves_in_s) {
+        messages.push(Message::PredictedToLeave { in_s: s });
+    }
+    if messages.is_empty() {
+        messages.push(Message::Safe);
+        (Status::Safe, messages)
+    } else {
+        (Status::Check, messages)
+    }
+}
+
 /// The route monitor.
 #[derive(Debug, Clone)]
 pub struct Monitor {
@@ -376,35 +399,63 @@ impl Monitor {
         let departure = *self.departure.get_or_insert(fix.time);
         let elapsed_s = fix.time.seconds_since(departure);
         let p = fix.position;
-        let index = self.index.clone();
 
         // Step A
-        let nearest = index.nearest_waypoints(p, 3);
-        let rp = index.position(p);
-        let in_safe_width = index.contains_near(p, &nearest) || index.contains(p);
+        let nearest = self.index.nearest_waypoints(p, 3);
+        let rp = self.index.position(p);
+        let in_safe_width = self.index.contains_near(p, &nearest) || self.index.contains(p);
         let eta = self.eta_check(fix.time, &nearest, rp.as_ref());
 
-        // Step B
-        let history = self.history.as_ref().and_then(|lib| {
-            let areas = lib.areas_at(elapsed_s, self.config.history_window_s, self.config.band_margin_m)?;
-            let in_quadrilateral = areas.in_quadrilateral(p);
-            let in_band = match (&areas.band, &rp) {
-                (Some(b), Some(rp)) => Some(b.contains(rp.along_m, rp.xtd_m)),
-                _ => None,
-            };
-            let in_area = match self.config.history_method {
-                HistoryMethod::Quadrilateral => in_quadrilateral,
-                HistoryMethod::RouteBand => in_band.unwrap_or(in_quadrilateral),
-            };
-            Some(HistoryCheck {
-                in_area,
-                in_quadrilateral,
-                in_band,
-                areas,
-            })
-        });
+        let history = self.history_check(p, elapsed_s, rp.as_ref());
+        let lookahead = self.lookahead(&fix, rp.as_ref(), in_safe_width);
+        let (status, messages) = step_d_messages(&eta, in_safe_width, history.as_ref(), lookahead.leaves_in_s);
+        if lookahead.ok || !in_safe_width {
+            self.lookahead_since = None;
+        } else if self.lookahead_since.is_none() {
+            self.lookahead_since = Some(fix.time);
+        }
+        let guidance = if in_safe_width { None } else { rp.and_then(|r| self.guidance(p, &r)) };
+        StepResult {
+            guidance,
+            fix,
+            elapsed_s,
+            nearest_waypoints: nearest,
+            route: rp,
+            in_safe_width,
+            eta,
+            history,
+            lookahead,
+            status,
+            messages,
+        }
+    }
 
-        // Step C
+    /// Step B: is the ship inside the area earlier voyages kept to at this elapsed time? `None`
+    /// without a library, or when no earlier voyage was there then.
+    fn history_check(&self, p: LatLon, elapsed_s: f64, rp: Option<&RoutePosition>) -> Option<HistoryCheck> {
+        let lib = self.history.as_ref()?;
+        let areas = lib.areas_at(elapsed_s, self.config.history_window_s, self.config.band_margin_m)?;
+        let in_quadrilateral = areas.in_quadrilateral(p);
+        let in_band = match (&areas.band, rp) {
+            (Some(b), Some(rp)) => Some(b.contains(rp.along_m, rp.xtd_m)),
+            _ => None,
+        };
+        let in_area = match self.config.history_method {
+            HistoryMethod::Quadrilateral => in_quadrilateral,
+            HistoryMethod::RouteBand => in_band.unwrap_or(in_quadrilateral),
+        };
+        Some(HistoryCheck {
+            in_area,
+            in_quadrilateral,
+            in_band,
+            areas,
+        })
+    }
+
+    /// Step C: the track predicted from COG/SOG, checked against the safe width up to the
+    /// horizon, and no further than the next waypoint, where the ship turns.
+    fn lookahead(&self, fix: &Fix, rp: Option<&RoutePosition>, in_safe_width: bool) -> Lookahead {
+        let p = fix.position;
         let (area, horizon_s) = self.horizon(p);
         let speed_ms = fix.sog_kn.max(0.0) * KN_MS;
         let plane = LocalPlane::new(p);
@@ -419,7 +470,7 @@ impl Monitor {
         });
         let checked_s = to_next_s.map_or(horizon_s, |t| t.min(horizon_s));
         let leaves_in_s = if speed_ms > 0.1 && checked_s > 0.0 {
-            index.first_exit(p, ahead(checked_s)).map(|f| f * checked_s)
+            self.index.first_exit(p, ahead(checked_s)).map(|f| f * checked_s)
         } else if in_safe_width {
             None
         } else {
@@ -430,7 +481,7 @@ impl Monitor {
             .map(|eta| eta.seconds_since(fix.time))
             .filter(|&t| t > 0.0 && t <= 2.0 * 3600.0)
             .map(ahead);
-        let lookahead = Lookahead {
+        Lookahead {
             area,
             horizon_s,
             checked_s,
@@ -438,64 +489,23 @@ impl Monitor {
             predicted_at_next_eta,
             leaves_in_s,
             ok: leaves_in_s.is_none(),
-        };
+        }
+    }
 
-        // Step D
-        let mut messages = Vec::new();
-        if eta.ok == Some(false) {
-            messages.push(Message::CheckEta { late_s: eta.schedule_offset_s });
-        }
-        if !in_safe_width {
-            messages.push(Message::CheckRouteOrGps);
-        }
-        if history.as_ref().is_some_and(|h| !h.in_area) {
-            messages.push(Message::CheckHistory);
-        }
-        if let (true, Some(s)) = (in_safe_width, leaves_in_s) {
-            messages.push(Message::PredictedToLeave { in_s: s });
-        }
-        let status = if messages.is_empty() {
-            messages.push(Message::Safe);
-            Status::Safe
-        } else {
-            Status::Check
-        };
-        if lookahead.ok || !in_safe_width {
-            self.lookahead_since = None;
-        } else if self.lookahead_since.is_none() {
-            self.lookahead_since = Some(fix.time);
-        }
-        let guidance = if in_safe_width {
-            None
-        } else {
-            rp.and_then(|r| {
-                let c = index.corridor_point(&r)?;
-                let g = crate::core::geo::geodesic_inverse(p, c);
-                let w = self.route.waypoints[r.leg].position;
-                let gw = crate::core::geo::geodesic_inverse(p, w);
-                Some(Guidance {
-                    to_corridor_deg: g.initial_bearing_deg,
-                    to_corridor_m: g.distance_m,
-                    corridor_point: c,
-                    next_waypoint: r.leg,
-                    to_next_waypoint_deg: gw.initial_bearing_deg,
-                    to_next_waypoint_m: gw.distance_m,
-                })
-            })
-        };
-        StepResult {
-            guidance,
-            fix,
-            elapsed_s,
-            nearest_waypoints: nearest,
-            route: rp,
-            in_safe_width,
-            eta,
-            history,
-            lookahead,
-            status,
-            messages,
-        }
+    /// The way back into the corridor and on to the next waypoint, from outside the safe width.
+    fn guidance(&self, p: LatLon, r: &RoutePosition) -> Option<Guidance> {
+        let c = self.index.corridor_point(r)?;
+        let g = crate::core::geo::geodesic_inverse(p, c);
+        let w = self.route.waypoints[r.leg].position;
+        let gw = crate::core::geo::geodesic_inverse(p, w);
+        Some(Guidance {
+            to_corridor_deg: g.initial_bearing_deg,
+            to_corridor_m: g.distance_m,
+            corridor_point: c,
+            next_waypoint: r.leg,
+            to_next_waypoint_deg: gw.initial_bearing_deg,
+            to_next_waypoint_m: gw.distance_m,
+        })
     }
 
     /// Step D: reports each condition to the bridge alert manager.
