@@ -43,8 +43,9 @@ pub fn study_report(dmax_m: f64, samples: usize, ais: Option<&Path>) -> Result<(
 struct Study {
     dmax_m: f64,
     samples: usize,
-    /// Distance and bearing bits of the 16-bit formats.
+    /// Distance bits (M) of the Fig. 3 formats.
     m: u32,
+    /// Bearing bits (N) of the Fig. 3 formats.
     n: u32,
     grid: LatLonGrid,
     uniform: PolarQuantiser,

@@ -113,7 +113,7 @@ impl Traffic {
 }
 
 /// Own ship at the first waypoint, heading along the first leg at its scheduled speed (times the
-/// scenario's speed factor), already carried by the current.
+/// scenario's speed factor, no more than its maximum), already carried by the current.
 fn own_ship_at_start(sc: &Scenario) -> OwnShipTruth {
     let plane = sc.plane;
     let p0 = plane.to_local(sc.route.waypoints[0].position);
