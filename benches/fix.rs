@@ -15,9 +15,9 @@ fn frame(seed: u64, minute: f64) -> (lookout::core::fix::image::BinaryImage, loo
     sc.seed = seed;
     let mut d = Drill::new(sc);
     d.fast_forward(minute * 60.0);
-    d.advance(2.5);
+    d.run(2.5);
     let a = capture_frame(d.engine().radar_image(), 10.0, 1100, 140);
-    d.advance(2.5);
+    d.run(2.5);
     let b = capture_frame(d.engine().radar_image(), 10.0, 1100, 140);
     (a.and(&b), d.sim().truth().own.position)
 }

@@ -66,34 +66,56 @@ fn along(pts: &[EastNorth], s: f64, off: f64) -> EastNorth {
     pts[i] + u * f + EastNorth::new(u.north_m, -u.east_m) * off
 }
 
-fn step(c: &mut Criterion) {
-    let t0 = UtcTime::parse_iso("2026-06-01T00:00:00Z").unwrap();
-    let (route, pts, plane) = route(t0);
+/// The library: `VOYAGES` voyages along the route, each with its own offset and speed.
+fn library(pts: &[EastNorth], plane: &LocalPlane, v: f64) -> HistoryLibrary {
     let total_m = LEG_M * (WAYPOINTS - 1) as f64;
-    let v = SPEED_KN * KN_MS;
     let mut lib = HistoryLibrary::default();
     for k in 0..VOYAGES {
         let off = ((k as f64 * 0.618_034).fract() - 0.5) * 80.0;
         let speed = v * (1.0 + ((k as f64 * 0.754_877).fract() - 0.5) * 0.04);
         let n = (total_m / speed) as usize;
-        lib.push(
-            &format!("v{k}"),
-            (0..n).map(|s| (s as f64, plane.to_latlon(along(&pts, s as f64 * speed, off)))),
-        );
+        lib.push(&format!("v{k}"), (0..n).map(|s| (s as f64, plane.to_latlon(along(pts, s as f64 * speed, off)))));
     }
-    let samples = lib.samples();
-    // as fixes arrive: one a second (the window moves by a second, most of it still in cache)
-    let fixes: Vec<Fix> = (0..600)
+    lib
+}
+
+/// 600 fixes 20 m to starboard of the route from an hour in, `every_s` apart.
+fn fixes(t0: UtcTime, pts: &[EastNorth], plane: &LocalPlane, v: f64, every_s: f64) -> Vec<Fix> {
+    (0..600)
         .map(|k| {
-            let t = 3600.0 + k as f64;
+            let t = 3600.0 + k as f64 * every_s;
             Fix {
                 time: t0.plus_seconds(t),
-                position: plane.to_latlon(along(&pts, t * v, 20.0)),
+                position: plane.to_latlon(along(pts, t * v, 20.0)),
                 cog_deg: 45.0,
                 sog_kn: SPEED_KN,
             }
         })
-        .collect();
+        .collect()
+}
+
+fn monitor(route: &Route, lib: &HistoryLibrary, method: HistoryMethod, t0: UtcTime) -> Monitor {
+    let mut m = Monitor::new(
+        Arc::new(route.clone()),
+        MonitorConfig {
+            history_method: method,
+            horizon_override_min: Some(15.0),
+            ..MonitorConfig::default()
+        },
+    )
+    .with_history(lib.clone());
+    m.set_departure(t0);
+    m
+}
+
+fn step(c: &mut Criterion) {
+    let t0 = UtcTime::parse_iso("2026-06-01T00:00:00Z").unwrap();
+    let (route, pts, plane) = route(t0);
+    let v = SPEED_KN * KN_MS;
+    let lib = library(&pts, &plane, v);
+    let samples = lib.samples();
+    // as fixes arrive: one a second (the window moves by a second, most of it still in cache)
+    let fixes = fixes(t0, &pts, &plane, v, 1.0);
     let mut g = c.benchmark_group("monitor");
     {
         let mut lib = lib.clone();
@@ -118,16 +140,7 @@ fn step(c: &mut Criterion) {
         ("step_1000wp_100voyages_band", HistoryMethod::RouteBand),
         ("step_1000wp_100voyages_quadrilateral", HistoryMethod::Quadrilateral),
     ] {
-        let mut m = Monitor::new(
-            Arc::new(route.clone()),
-            MonitorConfig {
-                history_method: method,
-                horizon_override_min: Some(15.0),
-                ..MonitorConfig::default()
-            },
-        )
-        .with_history(lib.clone());
-        m.set_departure(t0);
+        let mut m = monitor(&route, &lib, method, t0);
         let r = m.step(fixes[0]);
         assert!(r.history.as_ref().is_some_and(|h| h.areas.voyages == VOYAGES), "every voyage in the window");
         eprintln!("{samples} library samples; {} in one window", r.history.unwrap().areas.positions);
@@ -140,26 +153,8 @@ fn step(c: &mut Criterion) {
         });
     }
     // the worst case: every step in a different part of the voyage (cold cache), 37 s apart
-    let scattered: Vec<Fix> = (0..600)
-        .map(|k| {
-            let t = 3600.0 + k as f64 * 37.0;
-            Fix {
-                time: t0.plus_seconds(t),
-                position: plane.to_latlon(along(&pts, t * v, 20.0)),
-                cog_deg: 45.0,
-                sog_kn: SPEED_KN,
-            }
-        })
-        .collect();
-    let mut m = Monitor::new(
-        Arc::new(route.clone()),
-        MonitorConfig {
-            horizon_override_min: Some(15.0),
-            ..MonitorConfig::default()
-        },
-    )
-    .with_history(lib.clone());
-    m.set_departure(t0);
+    let scattered = self::fixes(t0, &pts, &plane, v, 37.0);
+    let mut m = monitor(&route, &lib, HistoryMethod::RouteBand, t0);
     let mut i = 0;
     g.bench_function("step_1000wp_100voyages_band_scattered", |b| {
         b.iter(|| {

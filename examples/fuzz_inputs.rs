@@ -61,84 +61,109 @@ fn mutate(rng: &mut rand_chacha::ChaCha8Rng, seed: &[u8], other: &[u8]) -> Vec<u
     v
 }
 
+/// The seed corpus: NMEA and AIS lines from the real logs, the start of the real capture, and
+/// one Navico spoke frame from it.
+struct Seeds {
+    lines: Vec<Vec<u8>>,
+    head: Vec<u8>,
+    frame: Vec<u8>,
+}
+
+impl Seeds {
+    fn load() -> Self {
+        let mut lines: Vec<Vec<u8>> = Vec::new();
+        for log in [
+            "nmea/bundg_zeus_9.log",
+            "nmea/gofree-merrimac.log",
+            "nmea/saab-r4.log",
+            "nmea/hemi.log",
+            "nmea/nmea_data_sample.txt",
+            "nmea/timestamped.ais",
+        ] {
+            lines.extend(data(log).split(|&b| b == b'\n').filter(|l| l.len() > 5).map(|l| l.to_vec()));
+        }
+        let pcap = data("radar/halo_and_0183.pcap.gz");
+        // the capture's first 60 records, and one spoke frame from it
+        let head = pcap[..pcap.len().min(120_000)].to_vec();
+        let mut frame = Vec::new();
+        let _ = read_udp_from(&pcap[..], Path::new("seed"), |d| {
+            if frame.is_empty() && d.payload.len() == 17_160 {
+                frame = d.payload;
+            }
+        });
+        Seeds { lines, head, frame }
+    }
+}
+
+/// The parsers, and which of every 20 inputs goes to each.
+const PARSERS: [&str; 5] = ["parse_line", "import_nmea_bytes", "AisDecoder", "parse_frame", "read_udp_from"];
+
+fn parser_of(i: u64) -> usize {
+    match i % 20 {
+        0..=11 => 0,  // lines
+        12..=14 => 1, // logs
+        15..=17 => 2, // AIS
+        18 => 3,      // spoke frames
+        _ => 4,       // captures
+    }
+}
+
+/// A mutated input for parser `kind`.
+fn input_for(kind: usize, rng: &mut rand_chacha::ChaCha8Rng, seeds: &Seeds) -> Vec<u8> {
+    let lines = &seeds.lines;
+    let a = &lines[rng.random_range(0..lines.len())];
+    let b = &lines[rng.random_range(0..lines.len())];
+    match kind {
+        0 | 2 => mutate(rng, a, b),
+        1 => {
+            let k = rng.random_range(2..30);
+            let mut log = Vec::new();
+            for _ in 0..k {
+                let pick = rng.random_range(0..lines.len());
+                log.extend(mutate(rng, &lines[pick], b));
+                log.push(b'\n');
+            }
+            log
+        }
+        3 => mutate(rng, &seeds.frame, a),
+        _ => mutate(rng, &seeds.head, &seeds.frame),
+    }
+}
+
+/// Runs parser `kind` on `input`: how much output it made (datagrams counted for captures).
+fn parse(kind: usize, input: &[u8], i: u64, ais: &mut AisDecoder, datagrams: &mut u64) -> u64 {
+    match kind {
+        0 => parse_line(&String::from_utf8_lossy(input)).is_ok() as u64,
+        1 => import_nmea_bytes(input, Path::new("fuzz.log"), None).events.len() as u64,
+        2 => ais.sentence(UtcTime(i as i64), &String::from_utf8_lossy(input)).is_some() as u64,
+        3 => parse_frame(input).map(|f| f.spokes.len() as u64).unwrap_or(0),
+        _ => {
+            let mut k = 0;
+            let _ = read_udp_from(input, Path::new("fuzz.pcap"), |_| k += 1);
+            *datagrams += k;
+            k
+        }
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let n: u64 = args.get(1).and_then(|v| v.parse().ok()).unwrap_or(100_000);
     let seed: u64 = args.get(2).and_then(|v| v.parse().ok()).unwrap_or(2026);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let mut lines: Vec<Vec<u8>> = Vec::new();
-    for log in [
-        "nmea/bundg_zeus_9.log",
-        "nmea/gofree-merrimac.log",
-        "nmea/saab-r4.log",
-        "nmea/hemi.log",
-        "nmea/nmea_data_sample.txt",
-        "nmea/timestamped.ais",
-    ] {
-        lines.extend(data(log).split(|&b| b == b'\n').filter(|l| l.len() > 5).map(|l| l.to_vec()));
-    }
-    let pcap = data("radar/halo_and_0183.pcap.gz");
-    // the capture's first 60 records, and one spoke frame from it
-    let head = pcap[..pcap.len().min(120_000)].to_vec();
-    let mut frame = Vec::new();
-    let _ = read_udp_from(&pcap[..], Path::new("seed"), |d| {
-        if frame.is_empty() && d.payload.len() == 17_160 {
-            frame = d.payload;
-        }
-    });
-    let crash = |what: &str, input: &[u8]| {
-        std::fs::write("fuzz-crash.bin", input).ok();
-        eprintln!("{what}: input written to fuzz-crash.bin");
-    };
+    let seeds = Seeds::load();
     let started = std::time::Instant::now();
     let mut ais = AisDecoder::new();
     let (mut by_kind, mut accepted, mut datagrams) = ([0u64; 5], 0u64, 0u64);
     for i in 0..n {
-        let kind = (i % 20) as usize;
-        let kind = match kind {
-            0..=11 => 0,  // lines
-            12..=14 => 1, // logs
-            15..=17 => 2, // AIS
-            18 => 3,      // spoke frames
-            _ => 4,       // captures
-        };
+        let kind = parser_of(i);
         by_kind[kind] += 1;
-        let a = &lines[rng.random_range(0..lines.len())];
-        let b = &lines[rng.random_range(0..lines.len())];
-        let input = match kind {
-            0 | 2 => mutate(&mut rng, a, b),
-            1 => {
-                let k = rng.random_range(2..30);
-                let mut log = Vec::new();
-                for _ in 0..k {
-                    let pick = rng.random_range(0..lines.len());
-                    log.extend(mutate(&mut rng, &lines[pick], b));
-                    log.push(b'\n');
-                }
-                log
-            }
-            3 => mutate(&mut rng, &frame, a),
-            _ => mutate(&mut rng, &head, &frame),
-        };
-        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| match kind {
-            0 => {
-                let s = String::from_utf8_lossy(&input);
-                parse_line(&s).is_ok() as u64
-            }
-            1 => import_nmea_bytes(&input, Path::new("fuzz.log"), None).events.len() as u64,
-            2 => ais.sentence(UtcTime(i as i64), &String::from_utf8_lossy(&input)).is_some() as u64,
-            3 => parse_frame(&input).map(|f| f.spokes.len() as u64).unwrap_or(0),
-            _ => {
-                let mut k = 0;
-                let _ = read_udp_from(&input[..], Path::new("fuzz.pcap"), |_| k += 1);
-                datagrams += k;
-                k
-            }
-        }));
-        match r {
+        let input = input_for(kind, &mut rng, &seeds);
+        match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| parse(kind, &input, i, &mut ais, &mut datagrams))) {
             Ok(x) => accepted += x.min(1),
             Err(_) => {
-                crash(["parse_line", "import_nmea_bytes", "AisDecoder", "parse_frame", "read_udp_from"][kind], &input);
+                std::fs::write("fuzz-crash.bin", &input).ok();
+                eprintln!("{}: input written to fuzz-crash.bin", PARSERS[kind]);
                 std::process::exit(1);
             }
         }

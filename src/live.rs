@@ -208,6 +208,69 @@ fn multicast(group: SocketAddr, interface: Ipv4Addr) -> anyhow::Result<UdpSocket
     Ok(sock)
 }
 
+/// A source opened and bound, and the reader that will run on its thread.
+type Reader = Box<dyn FnOnce() + Send>;
+
+/// Reads datagrams until the feed stops, handing each to `take`.
+fn datagrams(sock: UdpSocket, feed: Feed, mut take: impl FnMut(&Feed, &[u8]) + Send + 'static) -> Reader {
+    Box::new(move || {
+        let mut buf = vec![0u8; 65_536];
+        while !feed.stopped() {
+            if let Ok(n) = sock.recv(&mut buf) {
+                take(&feed, &buf[..n]);
+            }
+        }
+    })
+}
+
+/// Opens one source (binds its socket, opens its file); returns its name and its reader.
+fn open_source(s: &Source, feed: Feed) -> anyhow::Result<(String, Reader)> {
+    Ok(match s.clone() {
+        Source::Udp { bind } => {
+            let sock = UdpSocket::bind(bind).map_err(|e| anyhow::anyhow!("udp source {bind}: cannot listen: {e}"))?;
+            sock.set_read_timeout(Some(Duration::from_millis(200)))?;
+            (format!("NMEA/UDP {bind}"), datagrams(sock, feed, |f, d| f.lines(&String::from_utf8_lossy(d))))
+        }
+        Source::Tcp { connect } => {
+            let reader: Reader = Box::new(move || {
+                while !feed.stopped() {
+                    match TcpStream::connect_timeout(&connect, Duration::from_secs(2)) {
+                        Ok(stream) => {
+                            let _ = stream.set_read_timeout(Some(Duration::from_millis(500)));
+                            read_stream(&feed, stream);
+                        }
+                        Err(_) => std::thread::sleep(Duration::from_secs(1)),
+                    }
+                }
+            });
+            (format!("NMEA/TCP {connect}"), reader)
+        }
+        Source::Serial { path } => {
+            let port = std::fs::File::open(&path).map_err(|e| anyhow::anyhow!("serial source {}: cannot open: {e}", path.display()))?;
+            (format!("NMEA/serial {}", path.display()), Box::new(move || read_stream(&feed, port)))
+        }
+        Source::Iec61162_450 { group, interface } => {
+            let sock = multicast(group, interface)?;
+            sock.set_read_timeout(Some(Duration::from_millis(200)))?;
+            // UdPbC\0 then TAG-blocked sentences
+            let take = |f: &Feed, d: &[u8]| f.lines(&String::from_utf8_lossy(d.strip_prefix(b"UdPbC\0").unwrap_or(d)));
+            (format!("IEC 61162-450 {group}"), datagrams(sock, feed, take))
+        }
+        Source::Navico { group, interface } => {
+            let sock = multicast(group, interface)?;
+            sock.set_read_timeout(Some(Duration::from_millis(200)))?;
+            let take = |f: &Feed, d: &[u8]| {
+                let Ok(frame) = navico::parse_frame(d) else { return };
+                let t = now();
+                for s in frame.spokes {
+                    f.send(SensorEvent::Radar(s.to_spoke(t)));
+                }
+            };
+            (format!("Navico spokes {group}"), datagrams(sock, feed, take))
+        }
+    })
+}
+
 impl Live {
     /// Opens every source (an error names the one that could not be opened) and starts reading.
     pub fn start(cfg: &LiveConfig) -> anyhow::Result<Live> {
@@ -218,7 +281,7 @@ impl Live {
         let mut names = Vec::new();
         // every socket is bound and every file opened before any reader starts, so a TCP peer that
         // sees us connect can rely on the UDP sources already listening
-        let mut readers: Vec<Box<dyn FnOnce() + Send>> = Vec::new();
+        let mut readers = Vec::new();
         for s in &cfg.sources {
             let feed = Feed {
                 tx: tx.clone(),
@@ -226,71 +289,9 @@ impl Live {
                 received: received.clone(),
                 stop: stop.clone(),
             };
-            match s.clone() {
-                Source::Udp { bind } => {
-                    let sock = UdpSocket::bind(bind).map_err(|e| anyhow::anyhow!("udp source {bind}: cannot listen: {e}"))?;
-                    sock.set_read_timeout(Some(Duration::from_millis(200)))?;
-                    names.push(format!("NMEA/UDP {bind}"));
-                    readers.push(Box::new(move || {
-                        let mut buf = vec![0u8; 65_536];
-                        while !feed.stopped() {
-                            if let Ok(n) = sock.recv(&mut buf) {
-                                feed.lines(&String::from_utf8_lossy(&buf[..n]));
-                            }
-                        }
-                    }));
-                }
-                Source::Tcp { connect } => {
-                    names.push(format!("NMEA/TCP {connect}"));
-                    readers.push(Box::new(move || {
-                        while !feed.stopped() {
-                            match TcpStream::connect_timeout(&connect, Duration::from_secs(2)) {
-                                Ok(stream) => {
-                                    let _ = stream.set_read_timeout(Some(Duration::from_millis(500)));
-                                    read_stream(&feed, stream);
-                                }
-                                Err(_) => std::thread::sleep(Duration::from_secs(1)),
-                            }
-                        }
-                    }));
-                }
-                Source::Serial { path } => {
-                    let port = std::fs::File::open(&path).map_err(|e| anyhow::anyhow!("serial source {}: cannot open: {e}", path.display()))?;
-                    names.push(format!("NMEA/serial {}", path.display()));
-                    readers.push(Box::new(move || read_stream(&feed, port)));
-                }
-                Source::Iec61162_450 { group, interface } => {
-                    let sock = multicast(group, interface)?;
-                    sock.set_read_timeout(Some(Duration::from_millis(200)))?;
-                    names.push(format!("IEC 61162-450 {group}"));
-                    readers.push(Box::new(move || {
-                        let mut buf = vec![0u8; 65_536];
-                        while !feed.stopped() {
-                            if let Ok(n) = sock.recv(&mut buf) {
-                                // UdPbC\0 then TAG-blocked sentences
-                                let body = buf[..n].strip_prefix(b"UdPbC\0").unwrap_or(&buf[..n]);
-                                feed.lines(&String::from_utf8_lossy(body));
-                            }
-                        }
-                    }));
-                }
-                Source::Navico { group, interface } => {
-                    let sock = multicast(group, interface)?;
-                    sock.set_read_timeout(Some(Duration::from_millis(200)))?;
-                    names.push(format!("Navico spokes {group}"));
-                    readers.push(Box::new(move || {
-                        let mut buf = vec![0u8; 65_536];
-                        while !feed.stopped() {
-                            let Ok(n) = sock.recv(&mut buf) else { continue };
-                            let Ok(frame) = navico::parse_frame(&buf[..n]) else { continue };
-                            let t = now();
-                            for s in frame.spokes {
-                                feed.send(SensorEvent::Radar(s.to_spoke(t)));
-                            }
-                        }
-                    }));
-                }
-            }
+            let (name, reader) = open_source(s, feed)?;
+            names.push(name);
+            readers.push(reader);
         }
         for reader in readers {
             std::thread::spawn(reader);

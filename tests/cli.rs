@@ -1,16 +1,6 @@
 //! The `lookout` command as a user runs it.
 
-use crate::util::{broken_scenario, demo_scenario};
-use std::process::Command;
-
-fn lookout(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_lookout")).args(args).output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+use crate::util::{broken_scenario, demo_scenario, lookout};
 
 #[test]
 fn help_lists_only_the_verbs_that_work() {
@@ -298,6 +288,17 @@ fn track_verb_follows_a_crossing_target_and_names_bad_input() {
 fn library_sim_report_and_monitor_verbs() {
     let dir = tempfile::tempdir().unwrap();
     let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    library_sim_and_report(&p);
+    let (x, fixes) = recorded_fixes_and_three_off_track(&p("v.db"));
+    std::fs::write(p("x.csv"), &x).unwrap();
+    let route = lookout::assets_dir().join("routes/incheon_deokjeokdo.rtz");
+    let route = route.to_str().unwrap();
+    monitor_follows_the_contract(&p, route, fixes);
+    monitor_names_bad_input(&p, route);
+}
+
+/// `library`, then `sim --history` and `report` of the voyage it recorded.
+fn library_sim_and_report(p: &dyn Fn(&str) -> String) {
     let scenario = demo_scenario().to_str().unwrap().to_string();
     let (code, out, err) = lookout(&["library", "--scenario", &scenario, "--voyages", "3", "--minutes", "6", "--out", &p("h.db")]);
     assert_eq!(code, 0, "{err}");
@@ -317,9 +318,12 @@ fn library_sim_report_and_monitor_verbs() {
             .unwrap()
             .starts_with("record,time_utc,end_utc,lat,lon,item,priority,state,detail")
     );
+}
 
-    // the recorded fixes, then three 400 m east of the track: X.csv in, A.csv out
-    let vdb = lookout::core::voyage::VoyageDb::open_read_only(std::path::Path::new(&p("v.db"))).unwrap();
+/// The fixes `sim` recorded, then three 400 m east of the track: X.csv's text, and the number
+/// of recorded fixes.
+fn recorded_fixes_and_three_off_track(db: &str) -> (String, usize) {
+    let vdb = lookout::core::voyage::VoyageDb::open_read_only(std::path::Path::new(db)).unwrap();
     let fixes = vdb.nav_fixes(1).unwrap();
     let mut x = String::from("time_utc,lat,lon,cog_deg,sog_kn\n");
     for (t, ll, cog, sog) in &fixes {
@@ -338,9 +342,11 @@ fn library_sim_report_and_monitor_verbs() {
             sog.unwrap()
         );
     }
-    std::fs::write(p("x.csv"), &x).unwrap();
-    let route = lookout::assets_dir().join("routes/incheon_deokjeokdo.rtz");
-    let route = route.to_str().unwrap();
+    (x, fixes.len())
+}
+
+/// `monitor` on X.csv: A.csv's columns, the recorded fixes safe, the three off track to check.
+fn monitor_follows_the_contract(p: &dyn Fn(&str) -> String, route: &str, fixes: usize) {
     let (code, _, err) = lookout(&[
         "monitor",
         "--route",
@@ -360,12 +366,9 @@ fn library_sim_report_and_monitor_verbs() {
         "{}",
         lines[0]
     );
-    assert_eq!(lines.len(), 1 + fixes.len() + 3);
-    assert!(
-        lines[1..=fixes.len()].iter().all(|l| l.contains(",true,true,true,true,safe,Safe navigation,")),
-        "{a}"
-    );
-    for l in &lines[fixes.len() + 1..] {
+    assert_eq!(lines.len(), 1 + fixes + 3);
+    assert!(lines[1..=fixes].iter().all(|l| l.contains(",true,true,true,true,safe,Safe navigation,")), "{a}");
+    for l in &lines[fixes + 1..] {
         let c: Vec<&str> = l.split(',').collect();
         assert_eq!((c[2], c[4], c[6]), ("false", "false", "check"), "{l}");
         assert!(c[1].parse::<f64>().unwrap().abs() > 300.0 && l.contains("Check route or GPS position"), "{l}");
@@ -375,8 +378,10 @@ fn library_sim_report_and_monitor_verbs() {
     assert_eq!(code, 0, "{err}");
     let a2 = std::fs::read_to_string(p("a2.csv")).unwrap();
     assert!(a2.lines().nth(1).unwrap().contains(",true,true,,true,safe,안전 운항,"), "{a2}");
+}
 
-    // bad input: one clear line naming the file, the line and the field
+/// Bad input to `monitor` and `report`: one clear line naming the file, the line and the field.
+fn monitor_names_bad_input(p: &dyn Fn(&str) -> String, route: &str) {
     std::fs::write(
         p("bad.csv"),
         "time_utc,lat,lon,cog_deg,sog_kn\n2026-06-01T00:30:00Z,37.44,126.58,200,10\n2026-06-01T00:30:01Z,north,126.58,200,10\n",

@@ -43,9 +43,9 @@ fn record_frames(dir: &std::path::Path, name: &str, minutes: u32) -> (std::path:
         "--frames-every-s",
         "30",
     ];
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lookout")).args(args).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    (db_path, String::from_utf8_lossy(&out.stdout).into_owned())
+    let (code, out, err) = crate::util::lookout(&args);
+    assert_eq!(code, 0, "{err}");
+    (db_path, out)
 }
 
 #[test]
@@ -132,14 +132,7 @@ fn match_verb_reads_pngs_and_names_bad_images() {
     let window = image_window(&current, MPP, 3.0 * lookout::core::geo::NM_M, &WindowConfig::default());
     window.write_png(std::path::Path::new(&p("current.png")), [0, 0, 255, 255]).unwrap();
     reference.write_png(std::path::Path::new(&p("reference.png")), [255, 255, 0, 255]).unwrap();
-    let run = |args: &[&str]| {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_lookout")).args(args).output().unwrap();
-        (
-            out.status.code().unwrap_or(-1),
-            String::from_utf8_lossy(&out.stdout).to_string(),
-            String::from_utf8_lossy(&out.stderr).to_string(),
-        )
-    };
+    let run = crate::util::lookout;
     let (code, out, err) = run(&[
         "match",
         "--current",

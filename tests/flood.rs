@@ -1,6 +1,10 @@
 //! A flooded NMEA feed (10× the normal rate, AIS from ever new ships) keeps the engine's memory
 //! bounded: the heap this thread holds after 20 minutes of flood is no larger than after 5.
 
+// the shared fixtures; this binary uses only some of them
+#[allow(dead_code)]
+mod util;
+
 use lookout::core::engine::Engine;
 use lookout::core::nmea::checksum;
 use lookout::core::sensors::{SensorEvent, UtcTime};
@@ -34,7 +38,7 @@ fn held() -> isize {
 }
 
 fn type1(mmsi: u32, k: u32) -> String {
-    crate::util::ais_type1(mmsi, 53.2, 5.3 + (k % 100) as f64 * 1e-3, 5.0 + (k % 50) as f64 * 0.1, 90.0, 90)
+    util::ais_type1(mmsi, 53.2, 5.3 + (k % 100) as f64 * 1e-3, 5.0 + (k % 50) as f64 * 0.1, 90.0, 90)
 }
 
 fn sentence(body: String) -> String {

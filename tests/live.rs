@@ -31,8 +31,7 @@ fn live_nmea_in_over_udp_tcp_and_serial_gives_osd_and_alf_out() {
         ),
     )
     .unwrap();
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_lookout"))
-        .args(["live", cfg.to_str().unwrap(), "--seconds", "8"])
+    let mut child = crate::util::lookout_command(&["live", cfg.to_str().unwrap(), "--seconds", "8"])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -69,6 +68,12 @@ fn live_nmea_in_over_udp_tcp_and_serial_gives_osd_and_alf_out() {
     let mut stdout = String::new();
     std::io::Read::read_to_string(child.stdout.as_mut().unwrap(), &mut stdout).unwrap();
     assert!(status.success(), "{stdout}");
+    check_what_went_out(&got, &stdout, k);
+}
+
+/// OSD, ALF and GGA out as IEC 61162-1 sentences, and every line of every source taken in
+/// (`k` sends of each, plus one serial line).
+fn check_what_went_out(got: &[String], stdout: &str, k: u64) {
     let osd: Vec<&String> = got.iter().filter(|l| l.starts_with("$RAOSD")).collect();
     assert!(osd.len() >= 3, "{got:?}");
     assert!(osd.iter().any(|l| l.starts_with("$RAOSD,296.0,A,308.0,P,6.0,P,,,N*")), "{osd:?}");
@@ -81,7 +86,7 @@ fn live_nmea_in_over_udp_tcp_and_serial_gives_osd_and_alf_out() {
     let gga: Vec<&String> = got.iter().filter(|l| l.starts_with("$INGGA")).collect();
     let quality = |l: &str| l.split(',').nth(6).unwrap_or("").to_string();
     assert!(gga.iter().any(|l| quality(l) == "1") && gga.iter().any(|l| quality(l) == "6"), "{gga:?}");
-    for l in &got {
+    for l in got {
         assert!(sentence_address(l).is_ok(), "bad sentence out: {l}");
     }
     // every line of every source reached the engine: k fixes, k headings, k 450 datagrams, 1 serial line
@@ -99,12 +104,8 @@ fn a_bad_live_config_is_named() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = dir.path().join("bad.toml");
     std::fs::write(&cfg, "[[source]]\nkind = \"carrier-pigeon\"\n").unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lookout"))
-        .args(["live", cfg.to_str().unwrap(), "--seconds", "1"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let (code, _, err) = crate::util::lookout(&["live", cfg.to_str().unwrap(), "--seconds", "1"]);
+    assert_eq!(code, 2);
     assert!(err.contains("bad.toml") && err.contains("carrier-pigeon"), "{err}");
 }
 

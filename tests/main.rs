@@ -1,16 +1,25 @@
-//! Integration tests, one binary (linking the eframe stack once):
+//! Integration tests, one binary (linking the eframe stack once), a module per area:
+//! - `ais`: AIS targets on the drill associated with the radar tracks of the same ships;
+//! - `ata`: tracking from the drill's radar video against the truth, minute by minute;
 //! - `cli`: the `lookout` verbs as a user runs them, bad input included;
+//! - `fix`: radar-fix matching on simulated radar pictures with ground truth, and the drill's fix;
+//! - `gnss`: GNSS integrity on the drill's faults and on real NMEA logs;
+//! - `import`: real captures and logs into voyage databases, bad input included;
+//! - `layering`: the layers of DESIGN.md and the size of the code's units;
+//! - `live`: live sources and outputs end to end, over real sockets;
 //! - `monitor`: route monitoring on simulated voyages with ground truth;
-//! - `fix`: radar-fix matching on simulated radar pictures with ground truth;
-//! - `ui`: the real app off-screen through egui_kittest on wgpu (software Vulkan/GL here);
+//! - `replay`: replay, seeking and stepping, recordings read while written, `kill -9`;
 //! - `route_land`: the shipped route and its corridor against the real coastline;
-//! - `layering`: `src/core` stays headless.
+//! - `ui`: the real app off-screen through egui_kittest on wgpu (software Vulkan/GL here);
+//! - `util`: shared fixtures (the `lookout` command, scenarios, AIS sentences, a truth sink).
+//!
+//! The flooded-feed test is a binary of its own (`tests/flood.rs`): its counting allocator
+//! would otherwise wrap every test here.
 
 mod ais;
 mod ata;
 mod cli;
 mod fix;
-mod flood;
 mod gnss;
 mod import;
 mod layering;

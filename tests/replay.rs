@@ -133,20 +133,19 @@ fn kill_9_during_a_recording_loses_at_most_the_last_second() {
     use std::io::Read;
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("killed.db");
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_lookout"))
-        .args([
-            "sim",
-            "--scenario",
-            demo_scenario().to_str().unwrap(),
-            "--minutes",
-            "2",
-            "--out",
-            file.to_str().unwrap(),
-        ])
-        .stderr(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = crate::util::lookout_command(&[
+        "sim",
+        "--scenario",
+        demo_scenario().to_str().unwrap(),
+        "--minutes",
+        "2",
+        "--out",
+        file.to_str().unwrap(),
+    ])
+    .stderr(std::process::Stdio::piped())
+    .stdout(std::process::Stdio::null())
+    .spawn()
+    .unwrap();
     // The sim reports 50 % once it has simulated (and handed the recorder) second 60.
     let mut err = child.stderr.take().unwrap();
     let mut seen = Vec::new();

@@ -1,6 +1,24 @@
 //! Shared fixtures.
 
 use std::path::PathBuf;
+use std::process::Command;
+
+/// The `lookout` command as a user runs it, with `args`.
+pub fn lookout_command(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_lookout"));
+    c.args(args);
+    c
+}
+
+/// Runs `lookout` with `args` to its end: exit status (−1 when killed), stdout, stderr.
+pub fn lookout(args: &[&str]) -> (i32, String, String) {
+    let out = lookout_command(args).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
 
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -35,12 +35,14 @@ pub fn run(a: GuiArgs) -> Result<()> {
     match (a.replay, a.live) {
         (Some(db), _) => lookout::ui::run_replay(&db, a.voyage),
         (None, Some(cfg)) => lookout::ui::run_live(&cfg),
-        (None, None) => lookout::ui::run_drill(
-            &a.scenario.unwrap_or_else(lookout::demo_scenario),
-            a.start_min,
-            a.history.as_deref(),
-            a.record.as_deref(),
-            a.instructor,
-        ),
+        (None, None) => {
+            let setup = lookout::core::drill::DrillSetup {
+                scenario: a.scenario.unwrap_or_else(lookout::demo_scenario),
+                start_min: a.start_min,
+                history: a.history,
+                record: a.record,
+            };
+            lookout::ui::run_drill(&setup, a.instructor)
+        }
     }
 }

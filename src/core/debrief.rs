@@ -10,7 +10,7 @@
 use crate::core::geo::{LatLon, LocalPlane, distance_m};
 use crate::core::sensors::{Command, UtcTime};
 use crate::core::sim::Scenario;
-use crate::core::voyage::{VoyageDb, VoyageError, VoyageInfo};
+use crate::core::voyage::{AlertRow, VoyageDb, VoyageError, VoyageInfo};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -80,66 +80,18 @@ pub fn debrief(db: &VoyageDb, voyage_id: i64) -> Result<Debrief, VoyageError> {
     }
     let track = db.nav_track(voyage_id)?;
     let alerts = db.alert_events(voyage_id)?;
-    let commands = db.commands(voyage_id)?;
-    let mut faults = Vec::new();
-    match db.scenario_of(voyage_id)? {
-        Some(path) => match Scenario::load(Path::new(&path)) {
-            Ok(sc) => {
-                for f in &sc.gnss_faults {
-                    let start = sc.start.plus_seconds(f.at_min * 60.0);
-                    let end = start.plus_seconds(f.duration_min * 60.0);
-                    let alarm = alerts
-                        .iter()
-                        .filter(|a| a.key.starts_with("gnss") && a.what == "raised" && a.time >= start)
-                        .min_by_key(|a| a.time)
-                        .map(|a| (a.time, a.text.clone()));
-                    faults.push(FaultOutcome {
-                        kind: f.kind.name().to_string(),
-                        start,
-                        end,
-                        alarm,
-                    });
-                }
-            }
-            Err(e) => notes.push(format!("the drill's scenario could not be read ({e}): its fault times are unknown")),
-        },
-        None => notes.push("no scenario recorded with the voyage: its planned fault times are unknown".into()),
-    }
+    let mut faults = planned_faults(db, voyage_id, &alerts, &mut notes)?;
     // faults the instructor injected during the drill
     for (t, f) in db.injected_faults(voyage_id)? {
-        let alarm = alerts
-            .iter()
-            .filter(|a| a.key.starts_with("gnss") && a.what == "raised" && a.time >= t)
-            .min_by_key(|a| a.time)
-            .map(|a| (a.time, a.text.clone()));
         faults.push(FaultOutcome {
             kind: format!("{} (injected)", f.kind.name()),
             start: t,
             end: t.plus_seconds(f.duration_min * 60.0),
-            alarm,
+            alarm: first_gnss_alarm(&alerts, t),
         });
     }
     faults.sort_by_key(|f| f.start);
-    let mut fixes = Vec::new();
-    let mut started = None;
-    for (t, c) in &commands {
-        match c {
-            Command::StartRadarFix => started = Some(*t),
-            Command::ConfirmRadarFix => {
-                let fixed = track.iter().find(|(tt, _, s)| *tt >= *t && s.starts_with("RADAR FIX"));
-                let dr = track.iter().rev().find(|(tt, _, s)| *tt <= *t && s == "DR");
-                let err = |p: Option<&(UtcTime, LatLon, String)>| p.and_then(|(tt, p, _)| truth_at(&truth, *tt).map(|q| distance_m(*p, q)));
-                fixes.push(FixOutcome {
-                    started: started.take(),
-                    confirmed: *t,
-                    error_m: err(fixed),
-                    dr_error_before_m: err(dr),
-                });
-            }
-            Command::CancelRadarFix => started = None,
-            _ => {}
-        }
-    }
+    let fixes = fix_outcomes(&db.commands(voyage_id)?, &track, &truth);
     let dr_error_max_m = track
         .iter()
         .filter(|(_, _, s)| s == "DR")
@@ -154,6 +106,69 @@ pub fn debrief(db: &VoyageDb, voyage_id: i64) -> Result<Debrief, VoyageError> {
         truth,
         notes,
     })
+}
+
+/// The first GNSS alarm raised at or after `t`: its time and text.
+fn first_gnss_alarm(alerts: &[AlertRow], t: UtcTime) -> Option<(UtcTime, String)> {
+    alerts
+        .iter()
+        .filter(|a| a.key.starts_with("gnss") && a.what == "raised" && a.time >= t)
+        .min_by_key(|a| a.time)
+        .map(|a| (a.time, a.text.clone()))
+}
+
+/// The faults the drill's scenario planned, each with the alarm it raised.
+fn planned_faults(db: &VoyageDb, voyage_id: i64, alerts: &[AlertRow], notes: &mut Vec<String>) -> Result<Vec<FaultOutcome>, VoyageError> {
+    let Some(path) = db.scenario_of(voyage_id)? else {
+        notes.push("no scenario recorded with the voyage: its planned fault times are unknown".into());
+        return Ok(Vec::new());
+    };
+    let sc = match Scenario::load(Path::new(&path)) {
+        Ok(sc) => sc,
+        Err(e) => {
+            notes.push(format!("the drill's scenario could not be read ({e}): its fault times are unknown"));
+            return Ok(Vec::new());
+        }
+    };
+    Ok(sc
+        .gnss_faults
+        .iter()
+        .map(|f| {
+            let start = sc.start.plus_seconds(f.at_min * 60.0);
+            FaultOutcome {
+                kind: f.kind.name().to_string(),
+                start,
+                end: start.plus_seconds(f.duration_min * 60.0),
+                alarm: first_gnss_alarm(alerts, start),
+            }
+        })
+        .collect())
+}
+
+/// Each confirmed radar fix: when it was started and confirmed, its error and the dead
+/// reckoning's error just before it.
+fn fix_outcomes(commands: &[(UtcTime, Command)], track: &[(UtcTime, LatLon, String)], truth: &[(UtcTime, LatLon)]) -> Vec<FixOutcome> {
+    let mut fixes = Vec::new();
+    let mut started = None;
+    for (t, c) in commands {
+        match c {
+            Command::StartRadarFix => started = Some(*t),
+            Command::ConfirmRadarFix => {
+                let fixed = track.iter().find(|(tt, _, s)| *tt >= *t && s.starts_with("RADAR FIX"));
+                let dr = track.iter().rev().find(|(tt, _, s)| *tt <= *t && s == "DR");
+                let err = |p: Option<&(UtcTime, LatLon, String)>| p.and_then(|(tt, p, _)| truth_at(truth, *tt).map(|q| distance_m(*p, q)));
+                fixes.push(FixOutcome {
+                    started: started.take(),
+                    confirmed: *t,
+                    error_m: err(fixed),
+                    dr_error_before_m: err(dr),
+                });
+            }
+            Command::CancelRadarFix => started = None,
+            _ => {}
+        }
+    }
+    fixes
 }
 
 impl Debrief {

@@ -7,12 +7,15 @@
 
 use crate::core::engine::Engine;
 use crate::core::geo::NM_M;
+use crate::core::library::{LibrarySpread, cache_dir, default_library, load_history};
 use crate::core::monitor::{HistoryLibrary, Monitor, MonitorConfig};
 use crate::core::picture::SessionChart;
 use crate::core::sensors::{Command, SensorEvent, UtcTime};
-use crate::core::session::{Input, Session, Source};
+use crate::core::session::{Input, NavSampling, RecorderSink, Session, Source};
 use crate::core::sim::{Scenario, Sim};
 use crate::core::truth::GnssFault;
+use crate::core::voyage::VoyageDb;
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// The chart and route a scenario's display shows.
@@ -78,6 +81,57 @@ impl Source for DrillSource {
 
 /// A session on the simulator.
 pub type Drill = Session<DrillSource>;
+
+/// What a drill on the display starts from.
+#[derive(Debug, Clone, Default)]
+pub struct DrillSetup {
+    pub scenario: PathBuf,
+    /// Minutes into the drill it starts (the simulation runs ahead without radar).
+    pub start_min: f64,
+    /// The library of earlier voyages; `None`: the demo's, built into the cache on first use.
+    pub history: Option<PathBuf>,
+    /// Record every input and command of the session into this voyage database.
+    pub record: Option<PathBuf>,
+}
+
+/// The drill a setup asks for, with its libraries (route monitoring and the radar fix) and its
+/// recording. `progress(done, total)` while a first run builds the demo's library; `notice` for
+/// what the navigator should know (where the library is, that the session is recorded).
+pub fn open_drill(setup: &DrillSetup, progress: impl FnMut(usize, usize), mut notice: impl FnMut(String)) -> anyhow::Result<Drill> {
+    let sc = Scenario::load(&setup.scenario)?;
+    let (history, radar) = match &setup.history {
+        Some(h) => {
+            let db = VoyageDb::open_read_only(h)?;
+            (load_history(&db)?, db.radar_library()?)
+        }
+        None => {
+            let (path, history, radar) = default_library(&sc, &LibrarySpread::default(), &cache_dir(), progress)?;
+            notice(format!(
+                "library of earlier voyages: {} ({} voyages, {} radar frames)",
+                path.display(),
+                history.voyages.len(),
+                radar.frames.len()
+            ));
+            (history, radar)
+        }
+    };
+    let mut drill = Drill::new(sc).with_history(history);
+    if !radar.frames.is_empty() {
+        drill = drill.with_radar_library(Arc::new(radar));
+    }
+    if setup.start_min > 0.0 {
+        drill.fast_forward(setup.start_min * 60.0);
+    }
+    if let Some(path) = &setup.record {
+        // The recording lives as long as the session; the voyage is finished with it.
+        let name = drill.scenario().name.clone();
+        let mut rec = VoyageDb::create(path)?.into_recorder(&name, "gui", Some(&setup.scenario.display().to_string()), drill.time())?;
+        rec.record_spokes(true);
+        drill.add_sink(Box::new(RecorderSink::new(rec, NavSampling::EverySecond)));
+        notice(format!("recording the session into {}", path.display()));
+    }
+    Ok(drill)
+}
 
 impl Session<DrillSource> {
     /// The drill of a scenario, on the engine its ship carries.

@@ -32,6 +32,7 @@ pub mod radar;
 pub mod relpos;
 pub mod replay;
 pub mod report;
+pub mod rng;
 pub mod route;
 pub mod sensors;
 pub mod session;

@@ -24,10 +24,8 @@ pub mod view;
 pub use app::LookoutApp;
 pub use mode::Mode;
 
-use crate::core::drill::Drill;
+use crate::core::drill::{DrillSetup, open_drill};
 use crate::core::replay::Replay;
-use crate::core::session::{NavSampling, RecorderSink};
-use crate::core::sim::Scenario;
 use std::path::Path;
 
 /// A radar range scale and its ring interval, after IEC 62388.
@@ -65,35 +63,28 @@ fn window_options(title: String) -> eframe::NativeOptions {
 
 /// Opens the window on a scenario's drill.
 pub fn run(scenario: &Path, start_min: f64, history: Option<&Path>) -> anyhow::Result<()> {
-    run_drill(scenario, start_min, history, None, false)
+    let setup = DrillSetup {
+        scenario: scenario.to_path_buf(),
+        start_min,
+        history: history.map(Path::to_path_buf),
+        record: None,
+    };
+    run_drill(&setup, false)
 }
 
-/// Opens the window on a scenario's drill, recording every input and command of the session
-/// into `record` (a voyage database), with the instructor's window when asked.
-pub fn run_drill(scenario: &Path, start_min: f64, history: Option<&Path>, record: Option<&Path>, instructor: bool) -> anyhow::Result<()> {
-    let sc = Scenario::load(scenario)?;
-    let (library, radar_library) = match history {
-        Some(h) => {
-            let db = crate::core::voyage::VoyageDb::open_read_only(h)?;
-            (crate::core::library::load_history(&db)?, db.radar_library()?)
-        }
-        None => demo_library(&sc)?,
-    };
-    let mut drill = Drill::new(sc).with_history(library);
-    if !radar_library.frames.is_empty() {
-        drill = drill.with_radar_library(std::sync::Arc::new(radar_library));
-    }
-    if start_min > 0.0 {
-        drill.fast_forward(start_min * 60.0);
-    }
-    if let Some(path) = record {
-        // The recording lives as long as the session; the voyage is finished when it closes.
-        let name = drill.scenario().name.clone();
-        let mut rec = crate::core::voyage::VoyageDb::create(path)?.into_recorder(&name, "gui", Some(&scenario.display().to_string()), drill.time())?;
-        rec.record_spokes(true);
-        drill.add_sink(Box::new(RecorderSink::new(rec, NavSampling::EverySecond)));
-        eprintln!("recording the session into {}", path.display());
-    }
+/// Opens the window on a drill, with the instructor's window when asked.
+pub fn run_drill(setup: &DrillSetup, instructor: bool) -> anyhow::Result<()> {
+    let drill = open_drill(
+        setup,
+        |done, total| {
+            eprint!(
+                "\rfirst run: building the library of earlier voyages [{}{}] {done}/{total}",
+                "#".repeat(done * 20 / total),
+                " ".repeat(20 - done * 20 / total)
+            );
+        },
+        |notice| eprintln!("\r{notice}                    "),
+    )?;
     eframe::run_native(
         "Lookout",
         window_options("Lookout — radar and chart".into()),
@@ -104,26 +95,6 @@ pub fn run_drill(scenario: &Path, start_min: f64, history: Option<&Path>, record
         }),
     )
     .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
-}
-
-/// The demo's library of earlier voyages, built into the cache on the first run.
-fn demo_library(sc: &Scenario) -> anyhow::Result<(crate::core::monitor::HistoryLibrary, crate::core::fix::RadarLibrary)> {
-    let spread = crate::core::library::LibrarySpread::default();
-    let dir = crate::core::library::cache_dir();
-    let (path, lib, radar) = crate::core::library::default_library(sc, &spread, &dir, |done, total| {
-        eprint!(
-            "\rfirst run: building the library of earlier voyages [{}{}] {done}/{total}",
-            "#".repeat(done * 20 / total),
-            " ".repeat(20 - done * 20 / total)
-        );
-    })?;
-    eprintln!(
-        "\rlibrary of earlier voyages: {} ({} voyages, {} radar frames)                    ",
-        path.display(),
-        lib.voyages.len(),
-        radar.frames.len()
-    );
-    Ok((lib, radar))
 }
 
 /// Opens the window on live sensors (`lookout gui --live L.toml`).

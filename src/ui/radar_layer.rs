@@ -168,13 +168,8 @@ impl PpiResources {
         })
     }
 
-    /// Builds the pipeline and inserts the resources into the renderer.
-    pub fn install(rs: &egui_wgpu::RenderState, spokes: u32, cells: u32) {
-        let device = &rs.device;
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("ppi.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/ppi.wgsl").into()),
-        });
+    /// The bind group layout: the uniforms, the echo texture and the row-age texture.
+    fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
         let tex_entry = |binding| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::FRAGMENT,
@@ -185,7 +180,7 @@ impl PpiResources {
             },
             count: None,
         };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("ppi"),
             entries: &[
                 wgpu::BindGroupLayoutEntry {
@@ -201,13 +196,21 @@ impl PpiResources {
                 tex_entry(1),
                 tex_entry(2),
             ],
+        })
+    }
+
+    /// The PPI's render pipeline (`shaders/ppi.wgsl`), premultiplied-alpha blended over the chart.
+    fn pipeline(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, target_format: wgpu::TextureFormat) -> wgpu::RenderPipeline {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("ppi.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/ppi.wgsl").into()),
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("ppi"),
-            bind_group_layouts: &[Some(&layout)],
+            bind_group_layouts: &[Some(layout)],
             immediate_size: 0,
         });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("ppi"),
             layout: Some(&pipeline_layout),
             vertex: wgpu::VertexState {
@@ -223,7 +226,7 @@ impl PpiResources {
                 module: &module,
                 entry_point: Some("fs_main"),
                 targets: &[Some(wgpu::ColorTargetState {
-                    format: rs.target_format,
+                    format: target_format,
                     blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
                     write_mask: wgpu::ColorWrites::ALL,
                 })],
@@ -231,7 +234,14 @@ impl PpiResources {
             }),
             multiview_mask: None,
             cache: None,
-        });
+        })
+    }
+
+    /// Builds the pipeline and inserts the resources into the renderer.
+    pub fn install(rs: &egui_wgpu::RenderState, spokes: u32, cells: u32) {
+        let device = &rs.device;
+        let layout = Self::bind_group_layout(device);
+        let pipeline = Self::pipeline(device, &layout, rs.target_format);
         let uniform_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("ppi uniforms"),
             size: std::mem::size_of::<PpiUniforms>() as u64,

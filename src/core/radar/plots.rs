@@ -488,7 +488,7 @@ mod tests {
     fn clutter_noise_and_large_blobs_give_no_plots() {
         let mut ex = PlotExtractor::new(ExtractorConfig::default());
         let mut out = Vec::new();
-        let mut rng = crate::core::sim::video::FastRng::new(3);
+        let mut rng = crate::core::rng::FastRng::new(3);
         for i in 0..400 {
             // exponential noise around 10 and clutter around 40 close in
             let s: Vec<u8> = (0..1024)
@@ -524,7 +524,7 @@ mod tests {
     fn sparse_speckle_left_by_the_radars_sea_control_gives_no_plots_a_ship_in_it_does() {
         let mut ex = PlotExtractor::new(ExtractorConfig::default());
         let mut out = Vec::new();
-        let mut rng = crate::core::sim::video::FastRng::new(11);
+        let mut rng = crate::core::rng::FastRng::new(11);
         let revolution = 2048;
         for i in 0..revolution {
             // 5 % of the cells out to 1.5 km survive, at 200 … 255, independently spoke to spoke

@@ -4,9 +4,9 @@
 //! width, the arrow back into the corridor.
 
 use super::Layer;
-use crate::core::engine::{OverlayKey, Picture, RadarFixOverlay, RadarFixPicture};
 use crate::core::fix::image::BinaryImage;
 use crate::core::geo::LatLon;
+use crate::core::picture::{OverlayKey, Picture, RadarFixOverlay, RadarFixPicture};
 use egui::{Align2, Color32, FontId, Pos2, Rect, Stroke, vec2};
 
 /// The overlay's two textures and which proposal they show (uploaded once per proposal).

@@ -20,8 +20,8 @@ use super::RANGE_SCALES;
 use super::app::LookoutApp;
 use super::palette::Palette;
 use super::view::ChartView;
-use crate::core::engine::Picture;
 use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane, NM_M};
+use crate::core::picture::Picture;
 use crate::core::sensors::Command;
 use egui::{Align2, FontId, Painter, Pos2, Sense, vec2};
 

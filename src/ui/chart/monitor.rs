@@ -3,8 +3,8 @@
 //! predicted positions.
 
 use super::Layer;
-use crate::core::engine::Picture;
 use crate::core::monitor::StepResult;
+use crate::core::picture::Picture;
 use egui::{Align2, FontId, Pos2, Rect, Shape, Stroke, vec2};
 
 pub fn draw(layer: &Layer<'_>, pic: &Picture) {

@@ -2,8 +2,8 @@
 //! COG/SOG vector with minute marks, and the symbol (to scale when zoomed in).
 
 use super::Layer;
-use crate::core::engine::Picture;
 use crate::core::geo::{EastNorth, NM_M};
+use crate::core::picture::Picture;
 use crate::ui::VECTOR_MIN;
 use egui::{Align2, Color32, FontId, Pos2, Shape, Stroke, vec2};
 

@@ -2,8 +2,8 @@
 //! the sweep line, and the range rings with their labels.
 
 use super::Layer;
-use crate::core::engine::Picture;
 use crate::core::geo::{EastNorth, NM_M};
+use crate::core::picture::Picture;
 use crate::ui::RangeScale;
 use crate::ui::radar_layer::{PpiUniforms, RadarUploads};
 use eframe::egui_wgpu;

@@ -18,8 +18,8 @@
 use super::Layer;
 use crate::core::ais::AisClass;
 use crate::core::ata::TrackStatus;
-use crate::core::engine::{Picture, Target};
 use crate::core::geo::{EastNorth, KN_MS};
+use crate::core::picture::{Picture, Target};
 use crate::ui::panels::targets::TargetSettings;
 use egui::{Align2, FontId, Painter, Pos2, Shape, Stroke, vec2};
 

@@ -2,8 +2,8 @@
 
 use super::super::palette::Palette;
 use super::targets::TargetSettings;
-use crate::core::engine::{AisContact, Picture};
 use crate::core::geo::NM_M;
+use crate::core::picture::{AisContact, Picture};
 
 /// AIS targets, nearest first (or soonest CPA first when sorting by TCPA), the 20 nearest.
 pub fn ui(ui: &mut egui::Ui, pic: &Picture, s: &TargetSettings, pal: &Palette) {

@@ -4,7 +4,7 @@
 
 use super::super::palette::Palette;
 use crate::core::alerts::{AlertState, Priority};
-use crate::core::engine::Picture;
+use crate::core::picture::Picture;
 use crate::core::sensors::Command;
 
 pub fn ui(ui: &mut egui::Ui, pic: &Picture, pal: &Palette, cmds: &mut Vec<Command>, flash_on: bool) {

@@ -11,7 +11,7 @@ pub mod top_bar;
 pub mod transport;
 
 use super::palette::Palette;
-use crate::core::engine::Picture;
+use crate::core::picture::Picture;
 use crate::core::sensors::{Command, UtcTime};
 use crate::core::truth::GnssFault;
 

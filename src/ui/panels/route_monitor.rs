@@ -4,9 +4,9 @@
 
 use super::super::palette::Palette;
 use super::targets::schedule_text;
-use crate::core::engine::{Picture, RadarFixPicture};
 use crate::core::geo::{NM_M, haversine_m};
 use crate::core::monitor::{Status, StepResult};
+use crate::core::picture::{Picture, RadarFixPicture};
 use crate::core::sensors::Command;
 
 pub fn ui(ui: &mut egui::Ui, pic: &Picture, pal: &Palette, cmds: &mut Vec<Command>) {

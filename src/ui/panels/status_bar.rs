@@ -2,8 +2,8 @@
 //! the recording, and the route monitor's ETA and SAFE indication.
 
 use super::targets::schedule_text;
-use crate::core::engine::{Picture, PositionSource};
 use crate::core::monitor::Status;
+use crate::core::picture::{Picture, PositionSource};
 use crate::ui::app::LookoutApp;
 use crate::ui::{Mode, fmt_lat, fmt_lon};
 

@@ -4,8 +4,8 @@
 
 use super::super::palette::Palette;
 use crate::core::ata::TrackStatus;
-use crate::core::engine::{Picture, Target};
 use crate::core::geo::NM_M;
+use crate::core::picture::{Picture, Target};
 use crate::core::sensors::Command;
 
 pub const VECTOR_TIMES_MIN: [f64; 4] = [3.0, 6.0, 12.0, 30.0];

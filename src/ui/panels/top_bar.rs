@@ -2,8 +2,8 @@
 //! radar on/off, palette, the messages' language.
 
 use super::UiCommand;
-use crate::core::engine::Picture;
 use crate::core::monitor::Language;
+use crate::core::picture::Picture;
 use crate::core::sensors::Command;
 use crate::ui::app::LookoutApp;
 use crate::ui::{Mode, RANGE_SCALES, SPEEDS};
