@@ -1,4 +1,5 @@
-//! Data association: which plot updates which track.
+//! Associator: which plot updates which track (seed 002 §3.1, the correlation rules for
+//! situations 1–3 and the distance matrix of Fig. 7).
 //!
 //! Input is, per track, the plots inside its gate with their statistical distance D² (the
 //! hypotheses, best first; a track may also go without — the missed hypothesis). Strategies:
@@ -15,8 +16,10 @@
 //!   is updated with the probability-weighted mean of all plots in its gate.
 //!
 //! The default is chosen by measured accuracy in clutter (BENCHMARKS.md, `tests` in
-//! `ata::tests::clutter`).
+//! `ata::tests::clutter`). The tracker runs it twice a scan, established tracks first
+//! ([`associate_established_first`]).
 
+use super::{Track, TrackStatus, TrackerConfig};
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -105,90 +108,135 @@ pub fn associate(how: Association, n_tracks: usize, n_plots: usize, candidates: 
         by_track[c.track].push(*c);
     }
     match how {
-        Association::NearestNeighbour => {
-            for t in 0..n_tracks {
-                if let Some(c) = by_track[t].iter().min_by(|x, y| x.d2.total_cmp(&y.d2)) {
-                    a.per_track[t].push((c.plot, 1.0));
-                }
-            }
+        Association::NearestNeighbour => nearest_neighbour(&by_track, &mut a.per_track),
+        Association::Algorithm1 => closest_pairs_first(None, n_plots, candidates, &mut a.per_track),
+        Association::Algorithm2 => closest_pairs_first(Some(&by_track), n_plots, candidates, &mut a.per_track),
+        Association::Gnn => global_nearest_neighbour(n_plots, candidates, &by_track, &mut a.per_track),
+        Association::Pda => probabilistic(&by_track, pd, clutter_density_per_gate, &mut a.per_track),
+    }
+    a
+}
+
+/// Established tracks first: a new track's wide gate makes every plot look close to it, and it
+/// would otherwise starve the firm track it grew beside. Tentative tracks then share the plots
+/// no established track took, with the same strategy: in dense clutter their wide gates
+/// overlap into clusters too large for an optimal assignment (the GNN goes greedy there), and a
+/// wrong plot costs only a tentative track.
+pub fn associate_established_first(config: &TrackerConfig, tracks: &[Track], n_plots: usize, candidates: &[Candidate]) -> Assignment {
+    let tentative = |c: &Candidate| tracks[c.track].status == TrackStatus::Tentative;
+    let run = |these: &[Candidate]| associate(config.association, tracks.len(), n_plots, these, config.pd, config.clutter_per_gate);
+    let established: Vec<Candidate> = candidates.iter().copied().filter(|c| !tentative(c)).collect();
+    let mut assignment = run(&established);
+    let mut taken = vec![false; n_plots];
+    for (q, _) in assignment.per_track.iter().flatten() {
+        taken[*q] = true;
+    }
+    let rest: Vec<Candidate> = candidates.iter().copied().filter(|c| tentative(c) && !taken[c.plot]).collect();
+    let second = run(&rest);
+    for (t, a) in second.per_track.into_iter().enumerate() {
+        if !a.is_empty() {
+            assignment.per_track[t] = a;
         }
-        Association::Algorithm1 | Association::Algorithm2 => {
-            let mut track_done = vec![false; n_tracks];
-            let mut plot_done = vec![false; n_plots];
-            if how == Association::Algorithm2 {
-                // gates holding exactly one plot are settled first
-                for t in 0..n_tracks {
-                    if let [only] = by_track[t][..] {
-                        if !plot_done[only.plot] {
-                            a.per_track[t].push((only.plot, 1.0));
-                            track_done[t] = true;
-                            plot_done[only.plot] = true;
-                        }
-                    }
-                }
-            }
-            let mut sorted: Vec<&Candidate> = candidates.iter().collect();
-            sorted.sort_by(|x, y| x.d2.total_cmp(&y.d2));
-            for c in sorted {
-                if !track_done[c.track] && !plot_done[c.plot] {
-                    a.per_track[c.track].push((c.plot, 1.0));
-                    track_done[c.track] = true;
-                    plot_done[c.plot] = true;
-                }
-            }
+    }
+    for (u, v) in assignment.used.iter_mut().zip(second.used) {
+        *u |= v;
+    }
+    assignment
+}
+
+/// Seed 002 ① "simple": each track its nearest plot, shared or not (situations 1 and 2).
+fn nearest_neighbour(by_track: &[Vec<Candidate>], per_track: &mut [Vec<(usize, f64)>]) {
+    for (mine, out) in by_track.iter().zip(per_track.iter_mut()) {
+        if let Some(c) = mine.iter().min_by(|x, y| x.d2.total_cmp(&y.d2)) {
+            out.push((c.plot, 1.0));
         }
-        Association::Gnn => {
-            for (tracks, plots) in clusters(n_tracks, candidates) {
-                if let [t] = tracks[..] {
-                    // a gate nobody shares: the optimum is its nearest plot, if better than a miss
-                    if let Some(c) = by_track[t].iter().filter(|c| c.d2 < MISS_COST_D2).min_by(|x, y| x.d2.total_cmp(&y.d2)) {
-                        a.per_track[t].push((c.plot, 1.0));
-                    }
-                    continue;
-                }
-                if tracks.len() > MAX_GNN_CLUSTER {
-                    let sub: Vec<Candidate> = tracks.iter().flat_map(|&t| by_track[t].iter().copied()).collect();
-                    let g = associate(Association::Algorithm1, n_tracks, n_plots, &sub, pd, clutter_density_per_gate);
-                    for &t in &tracks {
-                        a.per_track[t] = g.per_track[t].clone();
-                    }
-                    continue;
-                }
-                let cost: Vec<Vec<f64>> = tracks
-                    .iter()
-                    .map(|&t| {
-                        let mut row: Vec<f64> = plots
-                            .iter()
-                            .map(|&p| by_track[t].iter().find(|c| c.plot == p).map(|c| c.d2).unwrap_or(f64::INFINITY))
-                            .collect();
-                        // one private "missed" column per track
-                        row.extend(tracks.iter().map(|&u| if u == t { MISS_COST_D2 } else { f64::INFINITY }));
-                        row
-                    })
-                    .collect();
-                for (row, col) in hungarian(&cost).into_iter().enumerate() {
-                    if let Some(col) = col.filter(|&c| c < plots.len()) {
-                        a.per_track[tracks[row]].push((plots[col], 1.0));
-                    }
-                }
-            }
-        }
-        Association::Pda => {
-            // e_i = exp(-D²/2); b from the clutter density and (1 - Pd Pg)/Pd, Pg ≈ 1 (3σ gates)
-            let b = clutter_density_per_gate.max(1e-6) * (1.0 - pd * 0.99) / pd.max(1e-3);
-            for t in 0..n_tracks {
-                let mine: Vec<&Candidate> = by_track[t].iter().collect();
-                let e: Vec<f64> = mine.iter().map(|c| (-0.5 * c.d2).exp()).collect();
-                let sum: f64 = e.iter().sum();
-                if mine.is_empty() || sum <= 0.0 {
-                    continue;
-                }
-                let norm = b + sum;
-                a.per_track[t] = mine.iter().zip(&e).map(|(c, e)| (c.plot, e / norm)).collect();
+    }
+}
+
+/// Fig. 7, algorithm 1: the closest (track, plot) pair of the distance matrix first, strike
+/// both, repeat. Given each track's hypotheses (`lone_gates_first`), algorithm 2: every gate
+/// holding exactly one plot is settled before that.
+fn closest_pairs_first(lone_gates_first: Option<&[Vec<Candidate>]>, n_plots: usize, candidates: &[Candidate], per_track: &mut [Vec<(usize, f64)>]) {
+    let mut track_done = vec![false; per_track.len()];
+    let mut plot_done = vec![false; n_plots];
+    for (t, mine) in lone_gates_first.unwrap_or_default().iter().enumerate() {
+        if let [only] = mine[..] {
+            if !plot_done[only.plot] {
+                per_track[t].push((only.plot, 1.0));
+                track_done[t] = true;
+                plot_done[only.plot] = true;
             }
         }
     }
-    a
+    let mut sorted: Vec<&Candidate> = candidates.iter().collect();
+    sorted.sort_by(|x, y| x.d2.total_cmp(&y.d2));
+    for c in sorted {
+        if !track_done[c.track] && !plot_done[c.plot] {
+            per_track[c.track].push((c.plot, 1.0));
+            track_done[c.track] = true;
+            plot_done[c.plot] = true;
+        }
+    }
+}
+
+/// Global nearest neighbour: per cluster of shared gates, the assignment with the least total
+/// D², a miss costing [`MISS_COST_D2`].
+fn global_nearest_neighbour(n_plots: usize, candidates: &[Candidate], by_track: &[Vec<Candidate>], per_track: &mut [Vec<(usize, f64)>]) {
+    for (tracks, plots) in clusters(by_track.len(), candidates) {
+        if let [t] = tracks[..] {
+            // a gate nobody shares: the optimum is its nearest plot, if better than a miss
+            if let Some(c) = by_track[t].iter().filter(|c| c.d2 < MISS_COST_D2).min_by(|x, y| x.d2.total_cmp(&y.d2)) {
+                per_track[t].push((c.plot, 1.0));
+            }
+            continue;
+        }
+        if tracks.len() > MAX_GNN_CLUSTER {
+            let sub: Vec<Candidate> = tracks.iter().flat_map(|&t| by_track[t].iter().copied()).collect();
+            let mut greedy = vec![Vec::new(); by_track.len()];
+            closest_pairs_first(None, n_plots, &sub, &mut greedy);
+            for &t in &tracks {
+                per_track[t] = std::mem::take(&mut greedy[t]);
+            }
+            continue;
+        }
+        for (row, col) in hungarian(&cluster_costs(&tracks, &plots, by_track)).into_iter().enumerate() {
+            if let Some(col) = col.filter(|&c| c < plots.len()) {
+                per_track[tracks[row]].push((plots[col], 1.0));
+            }
+        }
+    }
+}
+
+/// A cluster's cost matrix: a row per track, a column per plot (D², or forbidden outside the
+/// gate) and one private "missed" column per track.
+fn cluster_costs(tracks: &[usize], plots: &[usize], by_track: &[Vec<Candidate>]) -> Vec<Vec<f64>> {
+    tracks
+        .iter()
+        .map(|&t| {
+            let mut row: Vec<f64> = plots
+                .iter()
+                .map(|&p| by_track[t].iter().find(|c| c.plot == p).map(|c| c.d2).unwrap_or(f64::INFINITY))
+                .collect();
+            row.extend(tracks.iter().map(|&u| if u == t { MISS_COST_D2 } else { f64::INFINITY }));
+            row
+        })
+        .collect()
+}
+
+/// Seed 002 ② all-neighbour (PDA): each track takes every plot in its gate, weighted by its
+/// likelihood; the weights sum below 1, the rest being the chance that none is the target.
+fn probabilistic(by_track: &[Vec<Candidate>], pd: f64, clutter_density_per_gate: f64, per_track: &mut [Vec<(usize, f64)>]) {
+    // e_i = exp(-D²/2); b from the clutter density and (1 - Pd Pg)/Pd, Pg ≈ 1 (3σ gates)
+    let b = clutter_density_per_gate.max(1e-6) * (1.0 - pd * 0.99) / pd.max(1e-3);
+    for (mine, out) in by_track.iter().zip(per_track.iter_mut()) {
+        let e: Vec<f64> = mine.iter().map(|c| (-0.5 * c.d2).exp()).collect();
+        let sum: f64 = e.iter().sum();
+        if mine.is_empty() || sum <= 0.0 {
+            continue;
+        }
+        let norm = b + sum;
+        *out = mine.iter().zip(&e).map(|(c, e)| (c.plot, e / norm)).collect();
+    }
 }
 
 /// Groups tracks and plots connected through shared gates.
@@ -303,6 +351,10 @@ pub fn hungarian(cost: &[Vec<f64>]) -> Vec<Option<usize>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::core::ata::Plot;
+    use crate::core::ata::initiator::tentative_track;
+    use crate::core::geo::EastNorth;
+    use crate::core::sensors::UtcTime;
 
     /// Seed 002 Fig. 7: measurements 7, 8, 9 against tracks 1, 2, 3.
     fn fig7() -> Vec<Candidate> {
@@ -348,6 +400,37 @@ mod tests {
         let pda = associate(Association::Pda, 3, 3, &c, 0.9, 0.01);
         let w: f64 = pda.per_track[0].iter().map(|p| p.1).sum();
         assert!(w > 0.0 && w < 1.0 && pda.per_track[0].len() == 2);
+    }
+
+    #[test]
+    fn established_tracks_choose_before_tentative_ones() {
+        let config = TrackerConfig::default();
+        let at = |t: f64, north_m: f64| Plot::measured(UtcTime::from_seconds(1e9 + t), north_m, 0.0, EastNorth::default());
+        let young = tentative_track(&config, 1, &at(0.0, 3000.0), &at(2.5, 3000.0));
+        let firm = Track {
+            id: 2,
+            status: TrackStatus::Firm,
+            ..young.clone()
+        };
+        let tracks = [firm, young];
+        let c = |track, plot, d2| Candidate {
+            track,
+            plot,
+            d2,
+            outside_gate: false,
+        };
+        // plot 0 lies nearer the tentative track but in the firm one's gate too; plot 1 only in
+        // the tentative one's (algorithm 1 alone would give plot 0 to the tentative track)
+        let candidates = [c(0, 0, 4.0), c(1, 0, 1.0), c(1, 1, 2.0)];
+        for how in Association::ALL {
+            let cfg = TrackerConfig {
+                association: how,
+                ..config.clone()
+            };
+            let a = associate_established_first(&cfg, &tracks, 2, &candidates);
+            assert_eq!(plots_of(&a), vec![Some(0), Some(1)], "{how:?}");
+            assert_eq!(a.used, vec![true, true]);
+        }
     }
 
     #[test]

@@ -14,6 +14,18 @@ use crate::core::geo::wrap_180;
 /// Window scale of each gate step, smallest first.
 pub const GATE_STEPS: [f64; 10] = [1.0, 1.12, 1.26, 1.42, 1.6, 1.8, 2.05, 2.35, 2.7, 3.1];
 
+/// The step after a hit: one smaller, down to the smallest.
+pub fn step_after_hit(step: usize) -> usize {
+    step.saturating_sub(1)
+}
+
+/// The step after a miss: one larger, up to the largest; and whether the gate would have
+/// grown past the largest, which loses the track.
+pub fn step_after_miss(step: usize) -> (usize, bool) {
+    let grown = step + 1;
+    (grown.min(GATE_STEPS.len() - 1), grown >= GATE_STEPS.len())
+}
+
 /// A range/bearing window.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gate {
@@ -83,5 +95,14 @@ mod tests {
         let big = Gate::new(5000.0, 90.0, 400.0, 0.2f64.to_radians().powi(2), 0.5, 2.5, 9);
         assert!((big.half_range_m / g.half_range_m - 3.1).abs() < 1e-9);
         assert!(GATE_STEPS.windows(2).all(|w| w[1] > w[0]));
+    }
+
+    #[test]
+    fn a_hit_shrinks_the_gate_a_miss_grows_it_and_beyond_the_largest_is_lost() {
+        assert_eq!(step_after_hit(4), 3);
+        assert_eq!(step_after_hit(0), 0);
+        assert_eq!(step_after_miss(4), (5, false));
+        assert_eq!(step_after_miss(GATE_STEPS.len() - 2), (GATE_STEPS.len() - 1, false));
+        assert_eq!(step_after_miss(GATE_STEPS.len() - 1), (GATE_STEPS.len() - 1, true));
     }
 }

@@ -1,7 +1,8 @@
 use super::associate::{Association, hungarian};
 use super::imo::*;
 use super::*;
-use crate::core::geo::NM_M;
+use crate::core::geo::{EastNorth, KN_MS, NM_M};
+use crate::core::sensors::UtcTime;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal, Poisson};

@@ -1,0 +1,94 @@
+//! Deleter: seed 002 §2.1, the fourth process — "a track is deleted when no data associated
+//! with it is found in 4 consecutive scans" ([`TrackerConfig::max_missed`]), and §3.3 (1): a
+//! track whose gate would grow past the largest step is lost too.
+//!
+//! A firm track is **lost** first, reported once with a lost-target event (the navigator must
+//! be told), and deleted at the start of the next scan. Tentative tracks are the initiator's:
+//! they are dropped silently.
+
+use super::{Track, TrackEvent, TrackStatus};
+
+/// Deletes the tracks reported lost last scan.
+pub(super) fn delete_reported_lost(tracks: &mut Vec<Track>) {
+    tracks.retain(|t| t.status != TrackStatus::Lost);
+}
+
+/// After a miss: a firm track that has now missed `max_missed` scans running, or whose gate
+/// grew past the largest step, is lost; returns the event the navigator is told.
+pub(super) fn lose_if_missed(track: &mut Track, beyond_largest_gate: bool, max_missed: u32) -> Option<TrackEvent> {
+    let lost = track.consecutive_misses >= max_missed || beyond_largest_gate;
+    if track.status == TrackStatus::Firm && lost {
+        track.status = TrackStatus::Lost;
+        return Some(TrackEvent::Lost { id: track.id });
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::ata::gate::GATE_STEPS;
+    use crate::core::ata::initiator::tentative_track;
+    use crate::core::ata::updater::coast;
+    use crate::core::ata::{Plot, TrackerConfig};
+    use crate::core::geo::EastNorth;
+    use crate::core::sensors::UtcTime;
+
+    fn track(status: TrackStatus, gate_step: usize) -> Track {
+        let at = |t: f64, north_m: f64| Plot::measured(UtcTime::from_seconds(1e9 + t), north_m, 0.0, EastNorth::default());
+        let t = tentative_track(&TrackerConfig::default(), 9, &at(0.0, 3000.0), &at(2.5, 3010.0));
+        Track { status, gate_step, ..t }
+    }
+
+    /// Coasts `t` and asks the deleter, as a scan without a plot does.
+    fn miss(t: &mut Track, max_missed: u32) -> Option<TrackEvent> {
+        let beyond_largest_gate = coast(t);
+        lose_if_missed(t, beyond_largest_gate, max_missed)
+    }
+
+    #[test]
+    fn a_firm_track_is_lost_on_exactly_the_fourth_missed_scan() {
+        let max_missed = TrackerConfig::default().max_missed;
+        assert_eq!(max_missed, 4, "seed 002");
+        let mut t = track(TrackStatus::Firm, 0);
+        for missed in 1..max_missed {
+            assert_eq!(miss(&mut t, max_missed), None, "{missed} missed");
+            assert_eq!(t.status, TrackStatus::Firm);
+        }
+        assert_eq!(miss(&mut t, max_missed), Some(TrackEvent::Lost { id: 9 }));
+        assert_eq!(t.status, TrackStatus::Lost);
+    }
+
+    #[test]
+    fn a_gate_grown_past_the_largest_step_loses_the_track_sooner() {
+        let mut t = track(TrackStatus::Firm, GATE_STEPS.len() - 1);
+        assert_eq!(miss(&mut t, 4), Some(TrackEvent::Lost { id: 9 }));
+        assert_eq!(t.consecutive_misses, 1);
+    }
+
+    #[test]
+    fn a_tentative_track_is_never_reported_lost() {
+        let mut t = track(TrackStatus::Tentative, 0);
+        for _ in 0..6 {
+            assert_eq!(miss(&mut t, 4), None);
+        }
+        assert_eq!(t.status, TrackStatus::Tentative);
+    }
+
+    #[test]
+    fn only_the_tracks_reported_lost_are_deleted() {
+        let mut tracks = vec![
+            track(TrackStatus::Firm, 0),
+            Track {
+                id: 10,
+                ..track(TrackStatus::Lost, 0)
+            },
+            Track {
+                id: 11,
+                ..track(TrackStatus::Tentative, 0)
+            },
+        ];
+        delete_reported_lost(&mut tracks);
+        assert_eq!(tracks.iter().map(|t| t.id).collect::<Vec<_>>(), vec![9, 11]);
+    }
+}

@@ -1,0 +1,58 @@
+//! The measurement noise σ_w of eq. 8 and 14 in metres, and the steady-state gains it gives.
+//!
+//! A plot's error is range noise along the line of sight and bearing noise × range across it,
+//! each with the target's glint added (a large ship's echo wanders along its length). The
+//! gates (eq. 1–4), the filter gains (eq. 15–21, through Kalata's tracking index) and the
+//! initiator's reach all start from these two variances.
+
+use super::TrackerConfig;
+use super::filter::kalata_gains;
+
+impl TrackerConfig {
+    /// Measurement variance per axis, m², at `range_m`: (along the line of sight, across it).
+    pub(super) fn measurement_variance_m2(&self, range_m: f64) -> (f64, f64) {
+        let var_r = self.sigma_range_m.powi(2) + self.sigma_glint_m.powi(2);
+        let var_cross = (range_m * self.sigma_bearing_deg.to_radians()).powi(2) + self.sigma_glint_m.powi(2);
+        (var_r, var_cross)
+    }
+
+    /// Kalata's steady-state (α, β) at `range_m`: the tracking index from the scan's
+    /// acceleration γT² against the mean of the two axes' noise.
+    pub(super) fn steady_gains(&self, range_m: f64) -> (f64, f64) {
+        let (var_along_m2, var_across_m2) = self.measurement_variance_m2(range_m);
+        let sigma_w_m = (0.5 * (var_along_m2 + var_across_m2)).sqrt();
+        kalata_gains(self.gamma_ms2 * self.scan_s.powi(2) / sigma_w_m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cross_range_noise_grows_with_range_and_glint_adds_to_both() {
+        let c = TrackerConfig {
+            sigma_range_m: 20.0,
+            sigma_bearing_deg: 0.2,
+            sigma_glint_m: 10.0,
+            ..TrackerConfig::default()
+        };
+        let (along_m2, across_m2) = c.measurement_variance_m2(5000.0);
+        assert_eq!(along_m2, 400.0 + 100.0);
+        assert!((across_m2 - ((5000.0 * 0.2f64.to_radians()).powi(2) + 100.0)).abs() < 1e-9);
+        let (_, near_m2) = c.measurement_variance_m2(500.0);
+        assert!(near_m2 < across_m2);
+    }
+
+    #[test]
+    fn steady_gains_fall_as_the_noise_grows() {
+        let c = TrackerConfig::default();
+        let (near_alpha, _) = c.steady_gains(1000.0);
+        let (far_alpha, _) = c.steady_gains(20_000.0);
+        // more noise, smaller tracking index, more smoothing
+        assert!(far_alpha < near_alpha, "{far_alpha} {near_alpha}");
+        let (along_m2, across_m2) = c.measurement_variance_m2(1000.0);
+        let lambda = c.gamma_ms2 * c.scan_s.powi(2) / (0.5 * (along_m2 + across_m2)).sqrt();
+        assert_eq!(c.steady_gains(1000.0), kalata_gains(lambda));
+    }
+}
