@@ -137,67 +137,11 @@ fn follows_a_45_degree_turn() {
     let runs = 50;
     let (mut e1, mut e3, mut i1, mut i3) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for seed in 0..runs {
-        let mut em = ErrorModel::new(seed + 5000, 1.0);
-        let own_v_true = EastNorth::from_polar(10.0 * KN_MS, 0.0);
-        let own_v = em.own_velocity(0.0, 10.0);
-        let mut tracker = Tracker::new(config.clone());
-        let t0 = UtcTime::from_seconds(1.78e9);
-        // target 3 NM ahead-starboard, 15 kn on 270, turns 45° to port at 1°/s after 4 min
-        let mut pos = EastNorth::from_polar(3.0 * NM_M, 30.0);
-        let mut course = 270.0f64;
-        let (turn_start, turn_end) = (240.0, 285.0);
-        let mut post = Vec::new();
-        let mut id_before_turn = None;
-        for k in 0..=((turn_end + 180.0) / 2.5) as usize {
-            let t = k as f64 * 2.5;
-            let own_true = own_v_true * t;
-            let antenna = own_v * t;
-            let (r, b) = em.measure(pos - own_true, course, 200.0, 0.0, t);
-            let p = Plot::measured(t0.plus_seconds(t), r, b, antenna);
-            if t >= turn_end {
-                post.push((t, p.position() - antenna));
-            }
-            tracker.step(
-                &[p],
-                &OwnMotion {
-                    position: antenna,
-                    velocity: own_v,
-                },
-            );
-            if (t - turn_start).abs() < 1e-9 {
-                id_before_turn = tracker.tracks().iter().find(|tr| tr.status == TrackStatus::Firm).map(|tr| tr.id);
-            }
-            for (after, errs, ideal) in [(60.0, &mut e1, &mut i1), (180.0, &mut e3, &mut i3)] {
-                if (t - (turn_end + after)).abs() < 1e-9 {
-                    let own = OwnMotion {
-                        position: antenna,
-                        velocity: own_v,
-                    };
-                    let rep = tracker
-                        .reports(t0.plus_seconds(t), &own)
-                        .into_iter()
-                        .find(|r| r.status == TrackStatus::Firm)
-                        .expect("track held through the turn");
-                    assert_eq!(Some(rep.id), id_before_turn, "the same track, not a new one, follows the turn");
-                    let tv = EastNorth::from_polar(15.0 * KN_MS, course);
-                    let truth_rel_v = tv - own_v_true;
-                    errs.push((
-                        angle_error_deg(rep.rel_course_deg, truth_rel_v.bearing_deg()),
-                        (rep.rel_speed_kn - truth_rel_v.norm_m() / KN_MS).abs(),
-                    ));
-                    let (_, lv) = least_squares_line(&post, t);
-                    ideal.push((
-                        angle_error_deg(lv.bearing_deg(), truth_rel_v.bearing_deg()),
-                        (lv.norm_m() - truth_rel_v.norm_m()).abs() / KN_MS,
-                    ));
-                }
-            }
-            let dt = 2.5;
-            if t >= turn_start && t < turn_end {
-                course -= 1.0 * dt;
-            }
-            pos = pos + EastNorth::from_polar(15.0 * KN_MS * dt, course);
-        }
+        let r = turn_run(seed, &config);
+        e1.push(r.tracker[0]);
+        e3.push(r.tracker[1]);
+        i1.push(r.ideal[0]);
+        i3.push(r.ideal[1]);
     }
     let p95 = |v: &Vec<(f64, f64)>, k: usize| {
         let mut x: Vec<f64> = v.iter().map(|e| if k == 0 { e.0 } else { e.1 }).collect();
@@ -215,6 +159,83 @@ fn follows_a_45_degree_turn() {
     assert!(s1 <= (1.5f64).max(0.1 * rel_kn) || s1 <= 1.1 * is1, "trend speed {s1}");
     assert!(c3 <= 3.0 || c3 <= 1.1 * ic3, "prediction course {c3}");
     assert!(s3 <= (0.8f64).max(0.01 * rel_kn) || s3 <= 1.1 * is3, "prediction speed {s3}");
+}
+
+/// One run's (relative course °, relative speed kn) errors 1 and 3 minutes after the turn: the
+/// tracker's, and the least-squares line's through the plots since the turn.
+struct TurnErrors {
+    tracker: [(f64, f64); 2],
+    ideal: [(f64, f64); 2],
+}
+
+/// Own ship 10 kn north; the target 3 NM ahead-starboard, 15 kn on 270, turns 45° to port at
+/// 1°/s after 4 min. The same track must follow the turn.
+fn turn_run(seed: u64, config: &TrackerConfig) -> TurnErrors {
+    let mut em = ErrorModel::new(seed + 5000, 1.0);
+    let own_v_true = EastNorth::from_polar(10.0 * KN_MS, 0.0);
+    let own_v = em.own_velocity(0.0, 10.0);
+    let mut tracker = Tracker::new(config.clone());
+    let t0 = UtcTime::from_seconds(1.78e9);
+    let mut pos = EastNorth::from_polar(3.0 * NM_M, 30.0);
+    let mut course = 270.0f64;
+    let (turn_start, turn_end) = (240.0, 285.0);
+    let mut post = Vec::new();
+    let mut id_before_turn = None;
+    let mut errors = TurnErrors {
+        tracker: [(f64::NAN, f64::NAN); 2],
+        ideal: [(f64::NAN, f64::NAN); 2],
+    };
+    for k in 0..=((turn_end + 180.0) / 2.5) as usize {
+        let t = k as f64 * 2.5;
+        let own_true = own_v_true * t;
+        let antenna = own_v * t;
+        let (r, b) = em.measure(pos - own_true, course, 200.0, 0.0, t);
+        let p = Plot::measured(t0.plus_seconds(t), r, b, antenna);
+        if t >= turn_end {
+            post.push((t, p.position() - antenna));
+        }
+        let own = OwnMotion {
+            position: antenna,
+            velocity: own_v,
+        };
+        tracker.step(&[p], &own);
+        if (t - turn_start).abs() < 1e-9 {
+            id_before_turn = tracker.tracks().iter().find(|tr| tr.status == TrackStatus::Firm).map(|tr| tr.id);
+        }
+        for (i, after) in [60.0, 180.0].into_iter().enumerate() {
+            if (t - (turn_end + after)).abs() < 1e-9 {
+                let rep = tracker
+                    .reports(t0.plus_seconds(t), &own)
+                    .into_iter()
+                    .find(|r| r.status == TrackStatus::Firm)
+                    .expect("track held through the turn");
+                assert_eq!(Some(rep.id), id_before_turn, "the same track, not a new one, follows the turn");
+                let truth_rel_v = EastNorth::from_polar(15.0 * KN_MS, course) - own_v_true;
+                (errors.tracker[i], errors.ideal[i]) = trend_errors(&rep, &post, t, truth_rel_v);
+            }
+        }
+        let dt = 2.5;
+        if t >= turn_start && t < turn_end {
+            course -= 1.0 * dt;
+        }
+        pos = pos + EastNorth::from_polar(15.0 * KN_MS * dt, course);
+    }
+    errors
+}
+
+/// (relative course °, relative speed kn) errors of a report and of the least-squares line
+/// through `post` at `t`, against the true relative velocity.
+fn trend_errors(rep: &TrackReport, post: &[(f64, EastNorth)], t: f64, truth_rel_v: EastNorth) -> ((f64, f64), (f64, f64)) {
+    let tracker = (
+        angle_error_deg(rep.rel_course_deg, truth_rel_v.bearing_deg()),
+        (rep.rel_speed_kn - truth_rel_v.norm_m() / KN_MS).abs(),
+    );
+    let (_, lv) = least_squares_line(post, t);
+    let ideal = (
+        angle_error_deg(lv.bearing_deg(), truth_rel_v.bearing_deg()),
+        (lv.norm_m() - truth_rel_v.norm_m()).abs() / KN_MS,
+    );
+    (tracker, ideal)
 }
 
 /// OSPA distance (c, p = 1) between truth and estimated positions.
@@ -247,8 +268,42 @@ fn clutter_run(how: Association, seed: u64) -> ClutterResult {
     let own_v = EastNorth::from_polar(10.0 * KN_MS, 0.0);
     let scan = 2.5;
     let scans = 240;
+    let targets = clutter_targets(&mut rng, own_v);
+    let mut tracker = Tracker::new(TrackerConfig {
+        association: how,
+        sigma_range_m: 20.0,
+        sigma_bearing_deg: 0.2,
+        sigma_glint_m: 10.0,
+        clutter_per_gate: 0.02,
+        ..TrackerConfig::default()
+    });
+    let mut radar = ClutterRadar::new(rng);
+    let t0 = UtcTime::from_seconds(1.78e9);
+    let mut score = ClutterScore::new(targets.len());
+    for k in 0..scans {
+        let t = k as f64 * scan;
+        let own = own_v * t;
+        let truth: Vec<EastNorth> = targets.iter().map(|(p, v)| *p + *v * t).collect();
+        let plots = radar.scan(t0.plus_seconds(t), own, &truth);
+        let om = OwnMotion {
+            position: own,
+            velocity: own_v,
+        };
+        tracker.step(&plots, &om);
+        let firm: Vec<TrackReport> = tracker
+            .reports(t0.plus_seconds(t), &om)
+            .into_iter()
+            .filter(|r| r.status == TrackStatus::Firm)
+            .collect();
+        score.add(t, &truth, &firm);
+    }
+    score.result()
+}
+
+/// The crossing pair first (at minute 5 they pass 0.3 NM apart, 2 NM east of own ship), then
+/// random targets 1–4 NM off at 4–20 kn: (position at the start, velocity).
+fn clutter_targets(rng: &mut ChaCha8Rng, own_v: EastNorth) -> Vec<(EastNorth, EastNorth)> {
     let mut targets: Vec<(EastNorth, EastNorth)> = Vec::new();
-    // the crossing pair: at minute 5 they pass 0.3 NM apart, 2 NM east of own ship
     let meet = own_v * 300.0 + EastNorth::new(2.0 * NM_M, 0.0);
     for (course, side) in [(45.0f64, 0.15), (135.0, -0.15)] {
         let v = EastNorth::from_polar(12.0 * KN_MS, course);
@@ -261,75 +316,98 @@ fn clutter_run(how: Association, seed: u64) -> ClutterResult {
         let v = EastNorth::from_polar(rng.random_range(4.0..20.0) * KN_MS, rng.random_range(0.0..360.0));
         targets.push((EastNorth::from_polar(r, b), v));
     }
-    let mut tracker = Tracker::new(TrackerConfig {
-        association: how,
-        sigma_range_m: 20.0,
-        sigma_bearing_deg: 0.2,
-        sigma_glint_m: 10.0,
-        clutter_per_gate: 0.02,
-        ..TrackerConfig::default()
-    });
-    let poisson = Poisson::new(50.0).unwrap();
-    let (nr, nb) = (Normal::new(0.0, 20.0).unwrap(), Normal::new(0.0, 0.2).unwrap());
-    let t0 = UtcTime::from_seconds(1.78e9);
-    let mut ospa_sum = 0.0;
-    let mut ospa_n = 0;
-    let mut tracked = vec![0u32; targets.len()];
-    let mut counted = 0u32;
-    let mut near_truth: std::collections::HashMap<u32, (u32, u32)> = std::collections::HashMap::new();
-    let mut pair_ids = [[None; 2]; 2];
-    for k in 0..scans {
-        let t = k as f64 * scan;
-        let own = own_v * t;
-        let truth: Vec<EastNorth> = targets.iter().map(|(p, v)| *p + *v * t).collect();
+    targets
+}
+
+/// The clutter scene's radar: each target seen with Pd 0.9 (range σ 20 m, bearing σ 0.2°),
+/// 50 Poisson clutter plots a scan within 6 NM.
+struct ClutterRadar {
+    rng: ChaCha8Rng,
+    clutter: Poisson<f64>,
+    range_noise: Normal<f64>,
+    bearing_noise: Normal<f64>,
+}
+
+impl ClutterRadar {
+    fn new(rng: ChaCha8Rng) -> Self {
+        ClutterRadar {
+            rng,
+            clutter: Poisson::new(50.0).unwrap(),
+            range_noise: Normal::new(0.0, 20.0).unwrap(),
+            bearing_noise: Normal::new(0.0, 0.2).unwrap(),
+        }
+    }
+
+    fn scan(&mut self, time: UtcTime, own: EastNorth, truth: &[EastNorth]) -> Vec<Plot> {
+        let rng = &mut self.rng;
         let mut plots = Vec::new();
-        for p in &truth {
+        for p in truth {
             if rng.random::<f64>() < 0.9 {
                 let rel = *p - own;
-                let mut pl = plot_at(t0.plus_seconds(t), own, *p);
-                pl.range_m = rel.norm_m() + nr.sample(&mut rng);
-                pl.bearing_deg = rel.bearing_deg() + nb.sample(&mut rng);
+                let mut pl = plot_at(time, own, *p);
+                pl.range_m = rel.norm_m() + self.range_noise.sample(rng);
+                pl.bearing_deg = rel.bearing_deg() + self.bearing_noise.sample(rng);
                 plots.push(pl);
             }
         }
-        for _ in 0..poisson.sample(&mut rng) as usize {
+        for _ in 0..self.clutter.sample(rng) as usize {
             let c = own + EastNorth::from_polar(6.0 * NM_M * rng.random::<f64>().sqrt(), rng.random_range(0.0..360.0));
-            plots.push(plot_at(t0.plus_seconds(t), own, c));
+            plots.push(plot_at(time, own, c));
         }
         // the radar reports plots in azimuth order, not truth-first
         plots.sort_by(|a, b| a.bearing_deg.total_cmp(&b.bearing_deg));
-        let om = OwnMotion {
-            position: own,
-            velocity: own_v,
-        };
-        tracker.step(&plots, &om);
-        let firm: Vec<TrackReport> = tracker
-            .reports(t0.plus_seconds(t), &om)
-            .into_iter()
-            .filter(|r| r.status == TrackStatus::Firm)
-            .collect();
-        for r in &firm {
-            let e = near_truth.entry(r.id).or_default();
+        plots
+    }
+}
+
+/// The clutter scene's figures, scan by scan.
+struct ClutterScore {
+    ospa_sum: f64,
+    ospa_n: u32,
+    /// Scans (from minute 1) in which each target had a firm track within 250 m.
+    tracked: Vec<u32>,
+    counted: u32,
+    /// Per firm track: scans within 300 m of some target, and scans in all.
+    near_truth: std::collections::HashMap<u32, (u32, u32)>,
+    /// The crossing pair's nearest firm tracks at minutes 3 and 8.
+    pair_ids: [[Option<u32>; 2]; 2],
+}
+
+impl ClutterScore {
+    fn new(n_targets: usize) -> Self {
+        ClutterScore {
+            ospa_sum: 0.0,
+            ospa_n: 0,
+            tracked: vec![0; n_targets],
+            counted: 0,
+            near_truth: std::collections::HashMap::new(),
+            pair_ids: [[None; 2]; 2],
+        }
+    }
+
+    fn add(&mut self, t: f64, truth: &[EastNorth], firm: &[TrackReport]) {
+        for r in firm {
+            let e = self.near_truth.entry(r.id).or_default();
             e.1 += 1;
             if truth.iter().any(|p| (*p - r.position).norm_m() < 300.0) {
                 e.0 += 1;
             }
         }
         if t >= 60.0 {
-            counted += 1;
+            self.counted += 1;
             for (i, p) in truth.iter().enumerate() {
                 if firm.iter().any(|r| (*p - r.position).norm_m() < 250.0) {
-                    tracked[i] += 1;
+                    self.tracked[i] += 1;
                 }
             }
             let est: Vec<EastNorth> = firm.iter().map(|r| r.position).collect();
-            ospa_sum += ospa(&truth, &est, 500.0);
-            ospa_n += 1;
+            self.ospa_sum += ospa(truth, &est, 500.0);
+            self.ospa_n += 1;
         }
         for (slot, at) in [(0usize, 180.0), (1, 480.0)] {
             if (t - at).abs() < 1e-9 {
                 for i in 0..2 {
-                    pair_ids[slot][i] = firm
+                    self.pair_ids[slot][i] = firm
                         .iter()
                         .min_by(|a, b| (a.position - truth[i]).norm_m().total_cmp(&(b.position - truth[i]).norm_m()))
                         .map(|r| r.id);
@@ -337,14 +415,18 @@ fn clutter_run(how: Association, seed: u64) -> ClutterResult {
             }
         }
     }
-    ClutterResult {
-        mean_ospa_m: ospa_sum / ospa_n as f64,
-        worst_tracked_fraction: tracked.iter().map(|&n| n as f64 / counted as f64).fold(1.0, f64::min),
-        false_firm_tracks: near_truth
-            .values()
-            .filter(|(near, total)| *total >= 3 && (*near as f64) < 0.5 * *total as f64)
-            .count(),
-        swapped: pair_ids[0] != pair_ids[1] || pair_ids[0][0].is_none(),
+
+    fn result(&self) -> ClutterResult {
+        ClutterResult {
+            mean_ospa_m: self.ospa_sum / self.ospa_n as f64,
+            worst_tracked_fraction: self.tracked.iter().map(|&n| n as f64 / self.counted as f64).fold(1.0, f64::min),
+            false_firm_tracks: self
+                .near_truth
+                .values()
+                .filter(|(near, total)| *total >= 3 && (*near as f64) < 0.5 * *total as f64)
+                .count(),
+            swapped: self.pair_ids[0] != self.pair_ids[1] || self.pair_ids[0][0].is_none(),
+        }
     }
 }
 
