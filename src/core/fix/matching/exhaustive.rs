@@ -1,4 +1,5 @@
-//! The exhaustive search (seed 000 Ph2-C, every offset of the comparison area), coarse to fine:
+//! The exhaustive search (seed 000 Ph2-C ③–⑤: the Jaccard index of eq. 3 at every offset of
+//! the comparison area, though not in the paper's order), coarse to fine:
 //! the coarsest level of the [`Pyramid`] scores every offset at every heading error; the best
 //! distinct peaks, whatever their heading, are refined level by level with the window turned at
 //! that level's resolution; the [`polish`](super::polish) settles the answer at full resolution.

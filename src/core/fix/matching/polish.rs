@@ -1,5 +1,6 @@
-//! The polish of the exhaustive search: the refined peaks settled at full resolution (seed
-//! 000 Ph2-C ③, the best placement and the runner-up offered to the navigator).
+//! The polish of the exhaustive search: the refined peaks settled at full resolution, into the
+//! best placement and a runner-up (seed 000 Ph2-C ⑥: the navigator confirms the match, and
+//! sees what else nearly matched).
 //!
 //! ±2 px around the best two places, at their heading error, its neighbours and none: the
 //! coarse grid's phase (which depends on the start) must not decide the answer. Then the

@@ -1,7 +1,8 @@
-//! The images the exhaustive search runs on (seed 000 Ph2-C, made fast): the reference cut to
-//! the comparison area (the window plus the search range) and halved a few times, and the
-//! window halved as often and turned to each heading error when first asked for. An echo pixel
-//! survives halving, so a placement's score at a coarse level bounds what is near it below.
+//! The images the exhaustive search runs on (seed 000 Ph2-C ⑤'s comparison area, made fast):
+//! the reference cut to the comparison area (the window plus the search range) and halved a few
+//! times, and the window halved as often and turned to each heading error when first asked for.
+//! An echo pixel survives halving (a coarse pixel is set where any of its four is), so thin
+//! coastlines stay in the coarse images.
 
 use super::MatchConfig;
 use crate::core::fix::image::BinaryImage;
