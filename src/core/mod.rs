@@ -1,13 +1,18 @@
 //! Lookout's headless core: every algorithm, no UI.
 //!
 //! # Brief overview
-//! Sources ([`sim::Sim`], recordings, live feeds) produce timestamped [`sensors::SensorEvent`]s;
-//! the [`engine::Engine`] turns them, with the navigator's [`sensors::Command`]s, into an
-//! immutable [`engine::Picture`] that the UI draws. Around it:
-//! [`geo`] (WGS84, local plane), [`nmea`] (IEC 61162-1 in/out), [`route`] (RTZ, corridor),
-//! [`chart`] (coastline, land raster), [`radar`] (polar image), [`voyage`] (SQLite recording).
+//! A [`session::Session`] feeds a source's inputs — the simulator ([`drill`]), a recording
+//! ([`replay`]) or live sensors (`crate::live`) — to the [`engine::Engine`], which says what
+//! each event changed ([`picture::Changes`]) and makes the immutable [`picture::Picture`] the UI
+//! draws; the session hands both to its sinks (the [`voyage`] recorder, the NMEA output).
 //!
-//! Nothing here imports egui, eframe, wgpu, winit or rfd (`tests/layering.rs` checks).
+//! The algorithms know nothing of the engine, the store or the simulator: [`nmea`], [`route`],
+//! [`chart`], [`radar`], [`ata`] with [`acquisition`], [`ais`], [`alerts`], [`gnss`] with
+//! [`own_ship`], [`monitor`], [`fix`], [`relpos`], [`capture`], on the base data of [`time`],
+//! [`sensors`], [`geo`] and [`truth`]. `docs/ARCHITECTURE.md` is the map.
+//!
+//! Nothing here imports egui, eframe, wgpu, winit or rfd, or opens a socket
+//! (`tests/layering.rs` checks, with the other layer rules).
 
 pub mod acquisition;
 pub mod ais;
