@@ -24,6 +24,7 @@ fn plot(t: UtcTime, p: EastNorth) -> Plot {
         range_extent_m: 50.0,
         bearing_extent_deg: 1.0,
         antenna: EastNorth::default(),
+        still: false,
     }
 }
 

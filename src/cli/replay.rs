@@ -2,7 +2,7 @@
 
 use anyhow::{Context, Result};
 use lookout::core::replay::Replay;
-use lookout::core::session::{NavSampling, RecorderSink};
+use lookout::core::session::{NavSampling, RecorderSink, TracksCsvSink};
 use lookout::core::voyage::VoyageDb;
 use std::path::{Path, PathBuf};
 
@@ -16,14 +16,21 @@ pub struct ReplayArgs {
     /// Markdown report to write.
     #[arg(long)]
     pub report: Option<PathBuf>,
+    /// Every scan's tracks as CSV, the columns of `lookout track --out` (time_s from the start).
+    #[arg(long)]
+    pub tracks: Option<PathBuf>,
 }
 
 pub fn run(a: ReplayArgs) -> Result<()> {
-    replay(&a.db, a.voyage, a.report.as_deref())
+    replay(&a.db, a.voyage, a.report.as_deref(), a.tracks.as_deref())
 }
 
-fn replay(db: &Path, voyage: Option<i64>, report: Option<&Path>) -> Result<()> {
+fn replay(db: &Path, voyage: Option<i64>, report: Option<&Path>, tracks: Option<&Path>) -> Result<()> {
     let mut r = Replay::open(db, voyage)?;
+    if let Some(p) = tracks {
+        let file = std::fs::File::create(p).with_context(|| format!("{}: cannot create", p.display()))?;
+        r.add_sink(Box::new(TracksCsvSink::new(std::io::BufWriter::new(file), r.span().0)?));
+    }
     for n in r.notes() {
         eprintln!("lookout: note: {n}");
     }

@@ -35,7 +35,9 @@ pub enum Acquisition {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Target {
     pub track: TrackReport,
-    pub position: LatLon,
+    /// On the chart; `None` while the radar's targets are tracked in its own frame (no position
+    /// or no heading).
+    pub position: Option<LatLon>,
     pub acquisition: Acquisition,
     /// CPA below the limit within the TCPA limit.
     pub dangerous: bool,
@@ -126,6 +128,15 @@ impl TargetWatch {
         self.cancelled.insert(id);
     }
 
+    /// Forgets the tracks (the tracker starts again in another frame); the settings stay.
+    pub fn forget_tracks(&mut self) {
+        self.acquired.clear();
+        self.cancelled.clear();
+        self.pending.clear();
+        self.lost.clear();
+        self.dangerous.clear();
+    }
+
     /// A target with this CPA and TCPA is dangerous.
     pub fn is_dangerous(&self, cpa_m: f64, tcpa_s: f64) -> bool {
         cpa_m < self.cpa_limit_m && tcpa_s >= 0.0 && tcpa_s < self.tcpa_limit_s
@@ -177,8 +188,9 @@ impl TargetWatch {
         reports.iter().filter(|r| self.acquired.contains_key(&r.id))
     }
 
-    /// The shown targets, with their past positions from the tracker's `tracks`.
-    pub fn targets(&self, reports: &[TrackReport], tracks: &[Track], plane: &LocalPlane) -> Vec<Target> {
+    /// The shown targets, with their past positions from the tracker's `tracks`; placed on the
+    /// chart when `plane` is the tracks' frame.
+    pub fn targets(&self, reports: &[TrackReport], tracks: &[Track], plane: Option<&LocalPlane>) -> Vec<Target> {
         let mut targets = Vec::new();
         for r in reports {
             let Some(&acquisition) = self.acquired.get(&r.id) else { continue };
@@ -189,7 +201,7 @@ impl TargetWatch {
                 .unwrap_or_default();
             targets.push(Target {
                 track: r.clone(),
-                position: plane.to_latlon(r.position),
+                position: plane.map(|p| p.to_latlon(r.position)),
                 acquisition,
                 dangerous: self.dangerous.contains(&r.id),
                 past,

@@ -21,15 +21,16 @@
 use crate::core::acquisition::TargetWatch;
 use crate::core::ais::AisDecoder;
 use crate::core::alerts::{AlertEvent, AlertManager};
-use crate::core::ata::{Plot, TrackReport, Tracker, TrackerConfig};
+use crate::core::ata::{OwnMotion, Plot, TrackReport, Tracker, TrackerConfig};
 use crate::core::chart::LandMask;
 use crate::core::fix::RadarLibrary;
 use crate::core::fix::session::RadarFixSession;
-use crate::core::geo::{LatLon, LocalPlane, NM_M};
+use crate::core::geo::{EastNorth, LatLon, LocalPlane, NM_M, wrap_360};
 use crate::core::monitor::{Fix, Language, Monitor, StepResult};
 use crate::core::nmea::{self, NmeaData};
 use crate::core::own_ship::OwnShipEstimator;
 use crate::core::radar::plots::{ExtractorConfig, PlotExtractor};
+use crate::core::radar::stationary::StationaryEchoes;
 use crate::core::radar::{PolarImage, RANGE_CELLS, SPOKES_PER_REV};
 use crate::core::sensors::{Command, SensorEvent, Spoke, UtcTime};
 use std::sync::Arc;
@@ -41,6 +42,10 @@ pub use crate::core::picture::*;
 /// The radar's scan being collected for the tracker.
 #[derive(Debug, Clone, Default)]
 struct Scan {
+    /// The frame the tracks are in.
+    frame: RadarFrame,
+    /// The radar's range the tracker's measurement model is scaled to.
+    range_m: f64,
     plots: Vec<Plot>,
     spokes: usize,
     /// The plots of the last complete scan.
@@ -58,6 +63,8 @@ pub struct Engine {
     plane: Option<LocalPlane>,
     chart: Option<Arc<SessionChart>>,
     extractor: PlotExtractor,
+    /// Which parts of the picture hold still (land-like echoes are not tracked).
+    stationary: StationaryEchoes,
     tracker: Tracker,
     scan: Scan,
     reports: Vec<TrackReport>,
@@ -74,6 +81,7 @@ pub struct Engine {
     alerts_reported: u64,
     changed_alerts: Vec<AlertEvent>,
     stepped: bool,
+    scanned: bool,
 }
 
 impl Default for Engine {
@@ -92,6 +100,7 @@ impl Engine {
             plane: None,
             chart: None,
             extractor: PlotExtractor::new(ExtractorConfig::default()),
+            stationary: StationaryEchoes::default(),
             tracker: Tracker::new(TrackerConfig::default()),
             scan: Scan::default(),
             reports: Vec::new(),
@@ -107,6 +116,7 @@ impl Engine {
             alerts_reported: 0,
             changed_alerts: Vec::new(),
             stepped: false,
+            scanned: false,
         }
     }
 
@@ -187,12 +197,16 @@ impl Engine {
             self.time = Some(t);
         }
         self.stepped = false;
+        self.scanned = false;
         match ev {
             SensorEvent::Nmea { line, .. } => self.nmea_line(t, line),
             SensorEvent::Radar(spoke) => {
                 self.input.spokes += 1;
                 let heading = self.estimator.own_ship().heading_deg;
-                Arc::make_mut(&mut self.radar).write_spoke(spoke, heading);
+                let image = Arc::make_mut(&mut self.radar);
+                if image.write_spoke(spoke, heading).is_some() {
+                    self.stationary.update_rows(image, image.last_write.0, image.last_write.1);
+                }
                 self.radar_spoke(spoke);
             }
         }
@@ -214,6 +228,7 @@ impl Engine {
             monitor_step: self.monitor_last.as_ref().filter(|_| self.stepped),
             language: self.language,
             own_ship: self.estimator.own_ship(),
+            scan: self.scanned.then_some((self.scan.scans, &self.reports[..])),
         }
     }
 
@@ -270,25 +285,45 @@ impl Engine {
         self.stepped = true;
     }
 
+    /// The frame a spoke's echoes are tracked in, and own ship's motion in it.
+    fn radar_frame_of(&self, spoke: &Spoke) -> (RadarFrame, f64, OwnMotion) {
+        let own = self.estimator.own_ship();
+        let heading = spoke.heading_deg.map(f64::from).filter(|h| h.is_finite()).or(own.heading_deg);
+        let rel_deg = spoke.angle_rel_bow as f64 * 360.0 / spoke.spokes_per_rev as f64;
+        let at_antenna = OwnMotion {
+            position: EastNorth::default(),
+            velocity: EastNorth::default(),
+        };
+        match (heading, self.plane.as_ref().and_then(|plane| own.motion_in(plane))) {
+            (Some(h), Some(motion)) => (RadarFrame::Chart, wrap_360(h + rel_deg), motion),
+            (Some(h), None) => (RadarFrame::NorthUpRelative, wrap_360(h + rel_deg), at_antenna),
+            (None, _) => (RadarFrame::HeadUpRelative, rel_deg, at_antenna),
+        }
+    }
+
     fn radar_spoke(&mut self, spoke: &Spoke) {
         // a spoke that cannot be placed (no azimuth resolution, no samples, no range) is ignored
         if spoke.spokes_per_rev == 0 || spoke.samples.is_empty() || !(spoke.range_m > 0.0) {
             return;
         }
-        let own = self.estimator.own_ship();
-        let Some(motion) = self.plane.as_ref().and_then(|plane| own.motion_in(plane)) else {
-            return;
-        };
-        let Some(bearing) = spoke
-            .bearing_deg()
-            .or_else(|| {
-                own.heading_deg
-                    .map(|h| crate::core::geo::wrap_360(h + spoke.angle_rel_bow as f64 * 360.0 / spoke.spokes_per_rev as f64))
-            })
-            .filter(|b| b.is_finite())
-        else {
-            return;
-        };
+        let (frame, bearing, motion) = self.radar_frame_of(spoke);
+        if frame != self.scan.frame {
+            // heading or position came (or went): the tracks start again in the new frame
+            self.scan = Scan {
+                frame,
+                scans: self.scan.scans,
+                ..Scan::default()
+            };
+            self.tracker = Tracker::new(self.tracker.config.clone());
+            self.extractor = PlotExtractor::new(self.extractor.config.clone());
+            self.reports.clear();
+            self.watch.forget_tracks();
+        }
+        if spoke.range_m as f64 != self.scan.range_m {
+            // the tracks stay (they are in metres); the noise they are judged by follows the scale
+            self.scan.range_m = spoke.range_m as f64;
+            self.tracker.config = self.tracker.config.scaled_to_range(self.scan.range_m);
+        }
         self.extractor.push_spoke(
             &spoke.samples,
             bearing,
@@ -301,12 +336,19 @@ impl Engine {
         self.scan.spokes += 1;
         if self.scan.spokes >= spoke.spokes_per_rev as usize {
             self.scan.spokes = 0;
-            let plots = std::mem::take(&mut self.scan.plots);
+            let mut plots = std::mem::take(&mut self.scan.plots);
+            // land, quays and piers, charted or not: large or elongated echoes that hold still
+            self.stationary.end_of_scan();
+            plots.retain(|p| !self.stationary.is_land_like(p));
+            for p in &mut plots {
+                p.still = self.stationary.is_still(p);
+            }
             self.scan.scans += 1;
             let events = self.tracker.step(&plots, &motion);
             self.scan.last_plots = plots;
             self.reports = self.tracker.reports(spoke.time, &motion);
             self.watch.after_scan(&events, &self.reports, spoke.time, &mut self.alerts);
+            self.scanned = true;
         }
     }
 
@@ -365,8 +407,14 @@ impl Engine {
         match c {
             Command::SetRadarRange { range_m } => Arc::make_mut(&mut self.radar).clear(*range_m),
             Command::AcquireAt { position } => {
-                if let Some(plane) = self.plane.as_ref() {
-                    self.watch.acquire_at(plane.to_local(*position), &self.reports);
+                if let Some(plane) = self.tracks_plane() {
+                    let p = plane.to_local(*position);
+                    self.watch.acquire_at(p, &self.reports);
+                }
+            }
+            Command::AcquireAtOffset { east_m, north_m } => {
+                if !self.scan.frame.on_chart() {
+                    self.watch.acquire_at(EastNorth::new(*east_m, *north_m), &self.reports);
                 }
             }
             Command::CancelTarget { id } => self.watch.cancel(*id),
@@ -405,6 +453,7 @@ impl Engine {
             time: self.time,
             own_ship: own.clone(),
             radar: RadarStatus {
+                frame: self.scan.frame,
                 range_m: radar.range_m,
                 spokes: radar.spokes,
                 cells: radar.cells,
@@ -414,11 +463,7 @@ impl Engine {
             },
             input: self.input.clone(),
             targets: TargetPicture {
-                targets: self
-                    .plane
-                    .as_ref()
-                    .map(|p| self.watch.targets(&self.reports, self.tracker.tracks(), p))
-                    .unwrap_or_default(),
+                targets: self.watch.targets(&self.reports, self.tracker.tracks(), self.tracks_plane()),
                 cpa_limit_m: self.watch.cpa_limit_m,
                 tcpa_limit_s: self.watch.tcpa_limit_s,
                 guard_zone_m: self.watch.guard_zone_m,
@@ -442,7 +487,7 @@ impl Engine {
                 self.time.unwrap_or_default(),
                 self.plane.as_ref().and_then(|p| own.motion_in(p)).as_ref(),
                 self.plane.as_ref(),
-                &self.reports,
+                if self.scan.frame.on_chart() { &self.reports } else { &[] },
                 |cpa_m, tcpa_s| self.watch.is_dangerous(cpa_m, tcpa_s),
             ),
             ais_stats: self.ais.stats.clone(),
@@ -457,12 +502,19 @@ impl Engine {
         }
     }
 
+    /// The plane the tracks are in, when they are on the chart.
+    fn tracks_plane(&self) -> Option<&LocalPlane> {
+        self.plane.as_ref().filter(|_| self.scan.frame.on_chart())
+    }
+
     /// Where a receiver of the nearby-ships message would put each shown target now.
     fn relpos_view(&self) -> Vec<RelposTarget> {
-        let (Some(plane), Some(own)) = (self.plane.as_ref(), self.estimator.own_ship().position) else {
-            return Vec::new();
+        let own = match (self.tracks_plane(), self.estimator.own_ship().position) {
+            (Some(plane), Some(own)) => plane.to_local(own),
+            // in the radar's own frame own ship is at the origin
+            (None, _) => EastNorth::default(),
+            (Some(_), None) => return Vec::new(),
         };
-        let own = plane.to_local(own);
         self.watch
             .shown(&self.reports)
             .map(|r| RelposTarget {

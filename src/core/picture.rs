@@ -5,6 +5,7 @@
 //! session's chart), so a picture a frame costs little. Nothing here computes.
 
 use crate::core::alerts::{Alert, AlertEvent};
+use crate::core::ata::TrackReport;
 use crate::core::chart::Coastline;
 use crate::core::geo::{LatLon, LocalPlane};
 use crate::core::monitor::{Language, StepResult};
@@ -29,9 +30,32 @@ pub struct InputStats {
     pub spokes: u64,
 }
 
+/// The frame radar targets are tracked and drawn in: the chart's, when own ship's position and
+/// heading are known; otherwise the radar's own, with the antenna at the origin and the ship's
+/// motion unknown (vectors, course and speed relative, CPA/TCPA from relative motion).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+pub enum RadarFrame {
+    /// North up in the chart's plane.
+    #[default]
+    Chart,
+    /// A heading but no position: north up, around the antenna.
+    NorthUpRelative,
+    /// No heading: bow up, around the antenna; bearings relative to the bow.
+    HeadUpRelative,
+}
+
+impl RadarFrame {
+    /// Targets are placed on the chart (true motion, latitude and longitude).
+    pub fn on_chart(self) -> bool {
+        self == RadarFrame::Chart
+    }
+}
+
 /// What the radar layer shows.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RadarStatus {
+    /// The frame of the radar image and of the tracks.
+    pub frame: RadarFrame,
     pub range_m: f64,
     pub spokes: usize,
     pub cells: usize,
@@ -141,4 +165,6 @@ pub struct Changes<'a> {
     /// The language of the monitor's and the alerts' messages.
     pub language: Language,
     pub own_ship: &'a OwnShip,
+    /// A radar scan ended on this event: its number and every track the tracker reported.
+    pub scan: Option<(u64, &'a [TrackReport])>,
 }

@@ -60,6 +60,9 @@ pub enum Command {
     SetRadarRange { range_m: f64 },
     /// Acquire the echo nearest to this position (the navigator clicked it).
     AcquireAt { position: crate::core::geo::LatLon },
+    /// Acquire the echo nearest to this offset from the antenna, in the radar's own frame (no
+    /// position or no heading: east/north, or starboard/ahead when head up).
+    AcquireAtOffset { east_m: f64, north_m: f64 },
     /// Stop showing and alarming a tracked target.
     CancelTarget { id: u32 },
     /// Targets entering the ring between these ranges are acquired automatically; `None` turns

@@ -41,6 +41,8 @@ pub struct LookoutApp {
     pub(super) fix_textures: Option<FixTextures>,
     /// Why the session's recording (or another sink) stopped.
     pub(super) recording_error: Option<String>,
+    /// The recorded or live radar's range the scale was last set for.
+    radar_range_shown_m: Option<f64>,
 }
 
 impl LookoutApp {
@@ -79,7 +81,8 @@ impl LookoutApp {
             RadarUploads::new(pic.radar.spokes as u32, pic.radar.cells as u32)
         });
         let range_nm = pic.radar.range_m / NM_M;
-        let range_idx = RANGE_SCALES.iter().position(|r| (r.range_nm - range_nm).abs() < 1e-6).unwrap_or(2);
+        let default_idx = RANGE_SCALES.iter().position(|r| r.range_nm == super::DEFAULT_RANGE_NM).unwrap_or(0);
+        let range_idx = RANGE_SCALES.iter().position(|r| (r.range_nm - range_nm).abs() < 1e-6).unwrap_or(default_idx);
         let start = pic
             .chart
             .as_ref()
@@ -107,14 +110,30 @@ impl LookoutApp {
             clicked: Vec::new(),
             fix_textures: None,
             recording_error: None,
+            radar_range_shown_m: None,
         };
         app.set_range_command();
         app
     }
 
+    /// The drill's radar takes the range scale; a recorded or live radar is not ours to set, so
+    /// there the scale only zooms (and follows the radar's own range, [`Self::follow_radar_range`]).
     fn set_range_command(&mut self) {
-        let range_m = RANGE_SCALES[self.range_idx].range_nm * NM_M;
-        self.mode.session_mut().command(&Command::SetRadarRange { range_m });
+        if let Mode::Drill { session, .. } = &mut self.mode {
+            let range_m = RANGE_SCALES[self.range_idx].range_nm * NM_M;
+            session.command(&Command::SetRadarRange { range_m });
+        }
+    }
+
+    /// A recorded or live radar changed range: the scale that shows its picture, and the view on it.
+    fn follow_radar_range(&mut self, pic: &Picture) {
+        if matches!(self.mode, Mode::Drill { .. }) || pic.input.spokes == 0 || self.radar_range_shown_m == Some(pic.radar.range_m) {
+            return;
+        }
+        self.radar_range_shown_m = Some(pic.radar.range_m);
+        self.range_idx = super::scale_for(pic.radar.range_m);
+        self.view.fit_radius(RANGE_SCALES[self.range_idx].range_nm * NM_M);
+        self.follow = true;
     }
 
     /// Replaces the display's session with a recorded voyage.
@@ -124,7 +143,7 @@ impl LookoutApp {
                 self.mode = Mode::Replay { session: r, error: None };
                 self.follow = true;
                 self.paused = true;
-                self.set_range_command();
+                self.radar_range_shown_m = None;
             }
             Err(e) => {
                 if let Mode::Replay { error, .. } = &mut self.mode {
@@ -298,6 +317,7 @@ impl eframe::App for LookoutApp {
         self.step(dt);
         let pic = self.picture();
         self.fit_radar_texture(frame, &pic);
+        self.follow_radar_range(&pic);
         self.geometry.follow_chart(pic.chart.as_ref());
         let mut cmds = Vec::new();
         egui::Panel::top("controls").show(ui, |ui| panels::top_bar::ui(self, ui, &pic, &mut cmds));

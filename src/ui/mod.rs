@@ -39,8 +39,12 @@ const fn scale(range_nm: f64, ring_nm: f64) -> RangeScale {
     RangeScale { range_nm, ring_nm }
 }
 
-/// The range scales offered.
-pub const RANGE_SCALES: [RangeScale; 6] = [
+/// The range scales offered: IEC 62388's from ¾ NM, and the short ones a small craft's radar
+/// has in a marina.
+pub const RANGE_SCALES: [RangeScale; 9] = [
+    scale(0.125, 0.025),
+    scale(0.25, 0.05),
+    scale(0.5, 0.1),
     scale(0.75, 0.25),
     scale(1.5, 0.25),
     scale(3.0, 0.5),
@@ -48,6 +52,17 @@ pub const RANGE_SCALES: [RangeScale; 6] = [
     scale(12.0, 2.0),
     scale(24.0, 4.0),
 ];
+/// The scale a drill starts on when its radar's range is none of them.
+const DEFAULT_RANGE_NM: f64 = 3.0;
+
+/// The range scale that shows a picture reaching `range_m`: the smallest that holds nine
+/// tenths of it, or the largest.
+pub fn scale_for(range_m: f64) -> usize {
+    RANGE_SCALES
+        .iter()
+        .position(|s| s.range_nm * crate::core::geo::NM_M >= 0.9 * range_m)
+        .unwrap_or(RANGE_SCALES.len() - 1)
+}
 /// Simulation speeds offered.
 pub const SPEEDS: [f64; 7] = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0];
 /// True and COG/SOG vector time, minutes.

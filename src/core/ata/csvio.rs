@@ -10,7 +10,7 @@
 //!
 //! A missing column or a malformed number is a [`TrackCsvError`] naming the file, line and field.
 
-use super::{OwnMotion, Plot, Tracker, TrackerConfig};
+use super::{OwnMotion, Plot, TrackReport, Tracker, TrackerConfig};
 use crate::core::csvutil::{CsvError, read_table};
 use crate::core::geo::{EastNorth, NM_M};
 use crate::core::sensors::UtcTime;
@@ -113,30 +113,37 @@ pub fn read_plots(path: &Path, own: &OwnTrack) -> Result<Vec<(i64, Vec<Plot>)>, 
 }
 
 /// Runs the tracker over the scans and writes the tracks CSV.
+/// The header of T.csv (`lookout track --out`, `lookout replay --tracks`).
+pub const TRACK_CSV_HEADER: &str = "scan,time_s,track_id,status,x_m,y_m,range_m,bearing_deg,course_deg,speed_kn,rel_course_deg,rel_speed_kn,cpa_nm,tcpa_min";
+
+/// One track of one scan as a T.csv row (with its line end).
+pub fn track_csv_row(scan: i64, time_s: f64, r: &TrackReport) -> String {
+    format!(
+        "{scan},{time_s:.3},{},{},{:.1},{:.1},{:.1},{:.2},{:.2},{:.2},{:.2},{:.2},{:.3},{:.2}\n",
+        r.id,
+        r.status.label(),
+        r.position.east_m,
+        r.position.north_m,
+        r.range_m,
+        r.bearing_deg,
+        r.course_deg,
+        r.speed_kn,
+        r.rel_course_deg,
+        r.rel_speed_kn,
+        r.cpa_m / NM_M,
+        r.tcpa_s / 60.0
+    )
+}
+
 pub fn track_to_csv(scans: &[(i64, Vec<Plot>)], own: &OwnTrack, config: TrackerConfig) -> String {
-    let mut out = String::from("scan,time_s,track_id,status,x_m,y_m,range_m,bearing_deg,course_deg,speed_kn,rel_course_deg,rel_speed_kn,cpa_nm,tcpa_min\n");
+    let mut out = format!("{TRACK_CSV_HEADER}\n");
     let mut tracker = Tracker::new(config);
     for (scan, plots) in scans {
         let Some(t) = plots.iter().map(|p| p.time).max() else { continue };
         let om = own.motion_at(t.seconds());
         tracker.step(plots, &om);
         for r in tracker.reports(t, &om) {
-            out.push_str(&format!(
-                "{scan},{:.3},{},{},{:.1},{:.1},{:.1},{:.2},{:.2},{:.2},{:.2},{:.2},{:.3},{:.2}\n",
-                t.seconds(),
-                r.id,
-                r.status.label(),
-                r.position.east_m,
-                r.position.north_m,
-                r.range_m,
-                r.bearing_deg,
-                r.course_deg,
-                r.speed_kn,
-                r.rel_course_deg,
-                r.rel_speed_kn,
-                r.cpa_m / NM_M,
-                r.tcpa_s / 60.0
-            ));
+            out.push_str(&track_csv_row(*scan, t.seconds(), &r));
         }
     }
     out

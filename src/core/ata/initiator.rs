@@ -2,8 +2,8 @@
 //! the track types input → tentative → firm).
 //!
 //! A leftover plot is an **input** track, kept as the plot alone. A plot of the next scan
-//! within the distance a ship can cover (the fastest relative speed plus 3σ of noise) makes the
-//! pair a **tentative** track, started on the growing-memory gains (`filter`: after two plots
+//! within the distance a ship can cover (the fastest relative speed plus 3σ of noise; only the
+//! noise when both echoes held still, [`Plot::still`]) makes the pair a **tentative** track, started on the growing-memory gains (`filter`: after two plots
 //! the line through them) with its gate at the next-to-largest step; the other leftovers are
 //! the next scan's inputs. A tentative track becomes **firm** on its
 //! [`TrackerConfig::confirm_hits`]-th hit, or is dropped silently once it has been tracked for
@@ -83,7 +83,14 @@ impl InputPlots {
                 continue;
             }
             let dt = p.time.seconds_since(self.plots[ii].time);
-            let reach_m = config.max_speed_kn * KN_MS * dt.max(0.0) + 3.0 * (vr.max(vc) * 2.0).sqrt();
+            let noise_m = 3.0 * (vr.max(vc) * 2.0).sqrt();
+            // two echoes that held still are one moored boat or none: no motion between them
+            let moving_m = if p.still && self.plots[ii].still {
+                0.0
+            } else {
+                config.max_speed_kn * KN_MS * dt.max(0.0)
+            };
+            let reach_m = moving_m + noise_m;
             let d = (self.positions[ii] - position).norm_m();
             if dt > 0.0 && d <= reach_m && best.is_none_or(|b| d < b.0) {
                 best = Some((d, ii));

@@ -8,7 +8,25 @@
 use super::TrackerConfig;
 use super::filter::kalata_gains;
 
+/// The range scale the default measurement model is for (the drill's 3 NM).
+pub const REFERENCE_RANGE_M: f64 = 3.0 * crate::core::geo::NM_M;
+/// The smallest range noise and glint a picture is given, metres.
+const MIN_SIGMA_M: f64 = 2.0;
+
 impl TrackerConfig {
+    /// This model for a picture reaching `range_m`: below the reference scale, range noise and
+    /// glint shrink with it (a short range has a short pulse, fine cells and, in a marina, small
+    /// targets a few metres apart); at and above it they are the defaults'.
+    pub fn scaled_to_range(&self, range_m: f64) -> TrackerConfig {
+        let k = (range_m / REFERENCE_RANGE_M).clamp(0.0, 1.0);
+        let base = TrackerConfig::default();
+        TrackerConfig {
+            sigma_range_m: (base.sigma_range_m * k).max(MIN_SIGMA_M),
+            sigma_glint_m: (base.sigma_glint_m * k).max(MIN_SIGMA_M),
+            ..self.clone()
+        }
+    }
+
     /// Measurement variance per axis, m², at `range_m`: (along the line of sight, across it).
     pub(super) fn measurement_variance_m2(&self, range_m: f64) -> (f64, f64) {
         let var_r = self.sigma_range_m.powi(2) + self.sigma_glint_m.powi(2);

@@ -65,6 +65,9 @@ pub struct Plot {
     pub bearing_extent_deg: f64,
     /// Antenna position when the echo was received.
     pub antenna: EastNorth,
+    /// The echo has held still for sweeps (a moored boat, a buoy): a new track on it starts
+    /// from rest and is paired only with an echo where it was.
+    pub still: bool,
 }
 
 impl Plot {
@@ -78,6 +81,7 @@ impl Plot {
             range_extent_m: 0.0,
             bearing_extent_deg: 0.0,
             antenna,
+            still: false,
         }
     }
 

@@ -112,9 +112,12 @@ pub fn ttm(
     status: char,
     t: UtcTime,
     manual: bool,
+    relative: bool,
 ) -> String {
+    // T: true bearing and course over ground; R: relative to the bow and to own ship's motion
+    let reference = if relative { 'R' } else { 'T' };
     sentence(&format!(
-        "{talker}TTM,{:02},{range_nm:.2},{bearing_deg:.1},T,{speed_kn:.1},{course_deg:.1},T,{cpa_nm:.2},{tcpa_min:.1},N,TGT{:02},{status},,{},{}",
+        "{talker}TTM,{:02},{range_nm:.2},{bearing_deg:.1},{reference},{speed_kn:.1},{course_deg:.1},{reference},{cpa_nm:.2},{tcpa_min:.1},N,TGT{:02},{status},,{},{}",
         number % 100,
         number % 100,
         hhmmss(t),

@@ -10,6 +10,7 @@
 
 pub mod navico;
 pub mod plots;
+pub mod stationary;
 
 use crate::core::sensors::{Spoke, UtcTime};
 
@@ -34,6 +35,10 @@ pub struct PolarImage {
     pub serial: u64,
     /// True azimuth count of the latest spoke (the sweep line).
     pub sweep_row: usize,
+    /// Rows are bearings relative to the bow (no heading known), not true bearings.
+    pub head_up: bool,
+    /// The rows the last spoke was written into: first row and how many.
+    pub last_write: (usize, usize),
 }
 
 impl PolarImage {
@@ -47,6 +52,8 @@ impl PolarImage {
             row_serial: vec![0; spokes],
             serial: 0,
             sweep_row: 0,
+            head_up: false,
+            last_write: (0, 0),
         }
     }
 
@@ -59,21 +66,29 @@ impl PolarImage {
         self.row_serial.fill(self.serial);
     }
 
-    /// Writes a spoke; `fallback_heading_deg` is used when the spoke has no heading.
-    /// Returns the true row written, or `None` when no heading is known at all.
+    /// Writes a spoke; `fallback_heading_deg` is used when the spoke has no heading. With no
+    /// heading at all the spoke is written at its bearing relative to the bow: the image is then
+    /// head up ([`Self::head_up`]), and it is cleared whenever it turns from one to the other.
+    /// Returns the row written.
     pub fn write_spoke(&mut self, spoke: &Spoke, fallback_heading_deg: Option<f64>) -> Option<usize> {
         if spoke.samples.is_empty() || spoke.spokes_per_rev == 0 || !(spoke.range_m > 0.0) {
             return None;
         }
-        let heading = spoke.heading_deg.map(f64::from).or(fallback_heading_deg)?;
-        if (spoke.range_m as f64 - self.range_m).abs() > 0.5 {
+        let heading = spoke.heading_deg.map(f64::from).filter(|h| h.is_finite()).or(fallback_heading_deg);
+        if (spoke.range_m as f64 - self.range_m).abs() > 0.5 || heading.is_none() != self.head_up {
             self.clear(spoke.range_m as f64);
+            self.head_up = heading.is_none();
         }
+        let heading = heading.unwrap_or(0.0);
         let rel = spoke.angle_rel_bow as f64 / spoke.spokes_per_rev as f64;
         let true_frac = (rel + heading / 360.0).rem_euclid(1.0);
         let row = ((true_frac * self.spokes as f64).round() as usize) % self.spokes;
-        // A spoke may cover several rows when the radar sends fewer spokes than the image has.
-        let rows_per_spoke = (self.spokes / spoke.spokes_per_rev as usize).max(1);
+        // A spoke covers the rows up to the next spoke's when the radar sends fewer spokes than
+        // the image has (Garmin 1440, Raymarine Quantum 250), so no row is left empty.
+        let per_row = self.spokes as f64 / spoke.spokes_per_rev as f64;
+        let at = |a: f64| ((a * per_row) + heading / 360.0 * self.spokes as f64).round() as i64;
+        let a = spoke.angle_rel_bow as f64;
+        let rows_per_spoke = (at(a + 1.0) - at(a)).max(1) as usize;
         let n = spoke.samples.len();
         for k in 0..rows_per_spoke {
             let r = (row + k) % self.spokes;
@@ -90,6 +105,7 @@ impl PolarImage {
             self.row_time[r] = spoke.time;
         }
         self.sweep_row = row;
+        self.last_write = (row, rows_per_spoke);
         Some(row)
     }
 
@@ -146,12 +162,34 @@ mod tests {
         assert_eq!(img.row(1024), &[7u8; 1024][..]);
         assert_eq!(img.sample(180.0, 999.0), 7);
         assert_eq!(img.sample(0.0, 500.0), 0);
-        // no heading on the spoke: the engine's heading is used; none at all: nothing written
+        // no heading on the spoke: the engine's heading is used
         assert_eq!(img.write_spoke(&spoke(0, None, 3), Some(45.0)), Some(256));
-        assert_eq!(img.write_spoke(&spoke(0, None, 3), None), None);
         assert_eq!(img.rows_written_since(0), vec![(256, 1), (1024, 1)]);
         let s = img.serial;
         assert!(img.rows_written_since(s).is_empty());
+        assert!(!img.head_up);
+        // none at all: head up, at the bearing relative to the bow, on a cleared picture
+        assert_eq!(img.write_spoke(&spoke(512, None, 5), None), Some(512));
+        assert!(img.head_up);
+        assert_eq!((img.sample(90.0, 500.0), img.sample(180.0, 999.0)), (5, 0));
+        // and back to north up, cleared again, when a heading comes
+        img.write_spoke(&spoke(0, Some(10.0), 2), None);
+        assert!(!img.head_up && img.sample(90.0, 500.0) == 0);
+    }
+
+    #[test]
+    fn a_radar_with_fewer_spokes_leaves_no_row_empty() {
+        for spokes_per_rev in [250u16, 720, 1440, 2048] {
+            let mut img = PolarImage::new(2048, 64, 1000.0);
+            for angle in 0..spokes_per_rev {
+                let mut s = spoke(angle, Some(33.3), 9);
+                s.spokes_per_rev = spokes_per_rev;
+                s.samples = vec![9; 64];
+                img.write_spoke(&s, None);
+            }
+            let empty = (0..2048).filter(|&r| img.row(r)[0] == 0).count();
+            assert_eq!(empty, 0, "{spokes_per_rev} spokes a revolution left {empty} rows empty");
+        }
     }
 
     #[test]

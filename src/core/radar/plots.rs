@@ -170,6 +170,15 @@ impl PlotExtractor {
         out: &mut Vec<Plot>,
     ) {
         let k = self.config.azimuth_integration.max(1);
+        // the range changed (cells of another size): what was integrated and joined so far is
+        // in the old cells, so it is dropped and extraction starts again at the new scale
+        if self
+            .recent
+            .back()
+            .is_some_and(|r| (r.metres_per_cell - metres_per_cell).abs() > 0.01 * metres_per_cell)
+        {
+            *self = PlotExtractor::new(self.config.clone());
+        }
         if self.recent.front().is_some_and(|r| r.samples.len() != samples.len()) {
             self.recent.clear();
         }
@@ -413,6 +422,7 @@ impl PlotExtractor {
             range_extent_m,
             bearing_extent_deg,
             antenna,
+            still: false,
         };
         if let Some(land) = &self.config.land {
             // on charted land, or the face of a coast: the centre of gravity of a shore echo
@@ -482,6 +492,28 @@ mod tests {
         }
         assert_eq!(out.len(), 1);
         assert!(wrap_180(out[0].bearing_deg - 0.0).abs() < 0.05, "{}", out[0].bearing_deg);
+    }
+
+    /// A range change mid-scan: the ship seen before and after it is one plot at the right
+    /// range each time, never a blob joined across two scales.
+    #[test]
+    fn a_range_change_rescales_extraction() {
+        let mut ex = PlotExtractor::new(ExtractorConfig::default());
+        let mut out = Vec::new();
+        // a ship at 1000 m: 12 spokes at 10 m cells, then the range doubles (20 m cells)
+        for (i, m) in [(0..40, 10.0), (40..80, 20.0)].into_iter().flat_map(|(r, m)| r.map(move |i| (i, m))) {
+            let mut s = vec![0u8; 512];
+            if (14..26).contains(&(i % 40)) {
+                let c = (1000.0 / m) as usize;
+                s[c..c + 4].fill(200);
+            }
+            ex.push_spoke(&s, i as f64 * 0.2, UtcTime(i as i64), EastNorth::default(), m, 1800, &mut out);
+        }
+        assert_eq!(out.len(), 2, "{out:?}");
+        // four cells from the one at 1000 m: their centre two cells out, at each scale
+        for (p, m) in out.iter().zip([10.0, 20.0]) {
+            assert!((p.range_m - (1000.0 + 2.0 * m)).abs() <= 0.5 * m, "{m} m cells: {p:?}");
+        }
     }
 
     #[test]

@@ -18,7 +18,7 @@
 pub mod nmea_out;
 mod sinks;
 
-pub use sinks::{NavSampling, RecorderSink};
+pub use sinks::{NavSampling, RecorderSink, TracksCsvSink};
 
 use crate::core::engine::{Changes, Engine, Picture, PositionSource};
 use crate::core::fix::{Frame, FrameRecorder, TrustedShip};

@@ -76,9 +76,12 @@ impl NmeaSentences {
                     status,
                     t,
                     manual,
+                    !pic.radar.frame.on_chart(),
                 ),
             ));
-            out.push(("TLL", nmea::tll(RADAR_TALKER, r.id, tg.position, status, t)));
+            if let Some(p) = tg.position {
+                out.push(("TLL", nmea::tll(RADAR_TALKER, r.id, p, status, t)));
+            }
         }
         out
     }

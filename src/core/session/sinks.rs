@@ -129,3 +129,45 @@ impl Sink for RecorderSink {
         Ok(())
     }
 }
+
+/// Writes every scan's tracks as T.csv (the columns of `lookout track --out`), `time_s` in
+/// seconds from `start` and positions in the tracker's frame (the chart's plane, or the radar's
+/// own around the antenna).
+pub struct TracksCsvSink<W: std::io::Write> {
+    out: W,
+    start: UtcTime,
+    rows: u64,
+}
+
+impl<W: std::io::Write> TracksCsvSink<W> {
+    pub fn new(mut out: W, start: UtcTime) -> std::io::Result<Self> {
+        writeln!(out, "{}", crate::core::ata::csvio::TRACK_CSV_HEADER)?;
+        Ok(TracksCsvSink { out, start, rows: 0 })
+    }
+}
+
+impl<W: std::io::Write> Sink for TracksCsvSink<W> {
+    fn name(&self) -> &'static str {
+        "tracks file"
+    }
+
+    fn event(&mut self, ev: &SensorEvent, changes: &Changes<'_>) -> anyhow::Result<()> {
+        if let Some((scan, reports)) = changes.scan {
+            let t = ev.time().seconds_since(self.start);
+            for r in reports {
+                self.out.write_all(crate::core::ata::csvio::track_csv_row(scan as i64, t, r).as_bytes())?;
+                self.rows += 1;
+            }
+        }
+        Ok(())
+    }
+
+    fn status(&self) -> Option<String> {
+        None
+    }
+
+    fn finish(mut self: Box<Self>) -> anyhow::Result<()> {
+        self.out.flush()?;
+        Ok(())
+    }
+}

@@ -51,8 +51,14 @@ impl LookoutApp {
         }
         // no plane until there is a chart or a position: nothing is drawn in it then
         let plane = pic.plane.unwrap_or_else(|| LocalPlane::new(LatLon::new(0.0, 0.0)));
-        let own = pic.own_ship.position.map(|p| plane.to_local(p));
-        self.navigate(ui, &resp, rect, plane);
+        let on_chart = pic.radar.frame.on_chart();
+        // the radar's own frame (no position or no heading): the antenna at the origin
+        let own = if on_chart {
+            pic.own_ship.position.map(|p| plane.to_local(p))
+        } else {
+            Some(EastNorth::default())
+        };
+        self.navigate(ui, &resp, rect, plane, on_chart);
         if self.follow {
             if let Some(p) = own {
                 self.view.centre = p;
@@ -66,12 +72,14 @@ impl LookoutApp {
             plane,
             pal: self.palette,
         };
-        land::draw(&layer, &self.geometry);
-        if let Some(chart) = &pic.chart {
-            route::draw(&layer, chart);
+        if on_chart {
+            land::draw(&layer, &self.geometry);
+            if let Some(chart) = &pic.chart {
+                route::draw(&layer, chart);
+            }
+            monitor::draw(&layer, pic);
+            fix::draw(&layer, pic, ui.ctx(), &mut self.fix_textures);
         }
-        monitor::draw(&layer, pic);
-        fix::draw(&layer, pic, ui.ctx(), &mut self.fix_textures);
         let range = RANGE_SCALES[self.range_idx];
         if let Some(own) = own {
             let antenna = layer.view.to_screen(own);
@@ -88,15 +96,22 @@ impl LookoutApp {
         self.footer(&layer, pic, rect);
     }
 
-    fn navigate(&mut self, ui: &egui::Ui, resp: &egui::Response, rect: egui::Rect, plane: LocalPlane) {
+    fn navigate(&mut self, ui: &egui::Ui, resp: &egui::Response, rect: egui::Rect, plane: LocalPlane, on_chart: bool) {
         if resp.dragged() {
             self.view.pan(resp.drag_delta());
             self.follow = false;
         }
         if resp.clicked() {
             if let Some(at) = resp.interact_pointer_pos() {
-                let p = plane.to_latlon(self.view.to_plane(at));
-                self.clicked.push(Command::AcquireAt { position: p });
+                let p = self.view.to_plane(at);
+                self.clicked.push(if on_chart {
+                    Command::AcquireAt { position: plane.to_latlon(p) }
+                } else {
+                    Command::AcquireAtOffset {
+                        east_m: p.east_m,
+                        north_m: p.north_m,
+                    }
+                });
             }
         }
         if resp.hovered() {
@@ -119,10 +134,11 @@ impl LookoutApp {
                 layer.pal.warning,
             );
         }
-        let credit = pic
-            .chart
-            .as_ref()
-            .map_or("No chart for this voyage · not for navigation", |c| c.attribution.as_str());
+        let credit = match &pic.chart {
+            Some(c) if pic.radar.frame.on_chart() => c.attribution.as_str(),
+            Some(_) => "Chart not drawn: the radar has no heading or no position · not for navigation",
+            None => "No chart for this voyage · not for navigation",
+        };
         layer.painter.text(
             rect.right_bottom() + vec2(-6.0, -4.0),
             Align2::RIGHT_BOTTOM,

@@ -20,7 +20,13 @@ pub fn draw(layer: &Layer<'_>, pic: &Picture, own: EastNorth, antenna: Pos2, ran
             pal.warning,
         );
     }
-    if let Some(h) = pic.own_ship.heading_deg {
+    // head up with no heading: the heading line is the bow's, straight up
+    let heading = if pic.radar.frame == crate::core::picture::RadarFrame::HeadUpRelative {
+        Some(0.0)
+    } else {
+        pic.own_ship.heading_deg
+    };
+    if let Some(h) = heading {
         painter.line_segment(
             [antenna, v.to_screen(own + EastNorth::from_polar(range_nm * NM_M, h))],
             Stroke::new(1.0, pal.own_ship),

@@ -38,7 +38,8 @@ pub fn rings(layer: &Layer<'_>, pic: &Picture, own: EastNorth, antenna: Pos2, ra
     painter.line_segment([antenna, v.to_screen(own + sweep)], Stroke::new(1.5, pal.sweep));
     let mut k = 1;
     while (k as f64) * range.ring_nm <= range.range_nm + 1e-9 {
-        let r_nm = k as f64 * range.ring_nm;
+        // to a thousandth: 0.3, not 0.30000000000000004
+        let r_nm = (k as f64 * range.ring_nm * 1000.0).round() / 1000.0;
         let r = (r_nm * NM_M / v.metres_per_point) as f32;
         painter.circle_stroke(antenna, r, Stroke::new(1.0, pal.rings));
         painter.text(

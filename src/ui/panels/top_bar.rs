@@ -3,7 +3,7 @@
 
 use super::UiCommand;
 use crate::core::monitor::Language;
-use crate::core::picture::Picture;
+use crate::core::picture::{Picture, RadarFrame};
 use crate::core::sensors::Command;
 use crate::ui::app::LookoutApp;
 use crate::ui::{Mode, RANGE_SCALES, SPEEDS};
@@ -49,7 +49,11 @@ pub fn ui(app: &LookoutApp, ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<UiC
             cmds.push(UiCommand::CentreOnOwnShip);
         }
         ui.separator();
-        ui.label("NORTH UP");
+        ui.label(match pic.radar.frame {
+            RadarFrame::Chart => "NORTH UP",
+            RadarFrame::NorthUpRelative => "NORTH UP — no position",
+            RadarFrame::HeadUpRelative => "HEAD UP — no heading",
+        });
         if ui.button(if app.show_radar { "Radar: On" } else { "Radar: Off" }).clicked() {
             cmds.push(UiCommand::ToggleRadar);
         }
