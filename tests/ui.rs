@@ -280,3 +280,47 @@ fn instructor_injects_jamming_and_the_trainee_sees_the_alarm() {
         "GNSS trusted again once it agrees with DR"
     );
 }
+
+/// "Open…" on a capture imports it beside itself on a thread, shows its progress, and replays
+/// it; a file that is no recording gets a window naming it, and the drill goes on.
+#[test]
+fn open_imports_a_capture_and_replays_it_or_says_why_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let capture = dir.path().join("halo_and_0183.pcap.gz");
+    std::fs::copy(crate::util::root().join("tests/data/radar/halo_and_0183.pcap.gz"), &capture).unwrap();
+    let not_a_recording = dir.path().join("notes.txt");
+    std::fs::write(&not_a_recording, "shopping list\n").unwrap();
+    let mut h = harness(0.1);
+    h.run_steps(2);
+    let ctx = h.ctx.clone();
+    h.state_mut().open_recording(&not_a_recording, &ctx);
+    h.run_steps(2);
+    let err = h.state().open_error().expect("an error for a text file that is no log").to_owned();
+    assert!(err.contains("notes.txt"), "{err}");
+    h.get_by_label("Cannot open the recording");
+    h.get_by_label("OK").click();
+    h.run_steps(2);
+    assert!(h.state().open_error().is_none());
+    assert!(h.state().mode.drill().is_some(), "the drill goes on");
+
+    h.state_mut().open_recording(&capture, &ctx);
+    h.run_steps(1);
+    let mut waited = 0;
+    while h.state().importing().is_some() {
+        assert!(waited < 600, "the import of a 2 MB capture ends");
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        h.run_steps(1);
+        waited += 1;
+    }
+    h.run_steps(2);
+    assert!(h.state().open_error().is_none(), "{:?}", h.state().open_error());
+    assert!(h.state().mode.replay().is_some(), "replaying the imported capture");
+    h.get_by_label("REPLAY");
+    assert!(
+        dir.path()
+            .read_dir()
+            .unwrap()
+            .any(|e| e.unwrap().file_name().to_string_lossy().ends_with(".db")),
+        "the voyage is kept beside the capture"
+    );
+}

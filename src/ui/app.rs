@@ -2,6 +2,7 @@
 //! the session, draws the panels and the chart, then applies the commands they gave.
 
 use super::chart::{ChartGeometry, FixTextures};
+use super::import_job::ImportJob;
 use super::mode::Mode;
 use super::palette::{DAY, NIGHT, Palette};
 use super::panels::{self, UiCommand};
@@ -43,6 +44,10 @@ pub struct LookoutApp {
     pub(super) recording_error: Option<String>,
     /// The recorded or live radar's range the scale was last set for.
     radar_range_shown_m: Option<f64>,
+    /// A capture or log being imported to be replayed.
+    importing: Option<ImportJob>,
+    /// Why the last recording could not be opened, until the navigator dismisses it.
+    open_error: Option<String>,
 }
 
 impl LookoutApp {
@@ -111,6 +116,8 @@ impl LookoutApp {
             fix_textures: None,
             recording_error: None,
             radar_range_shown_m: None,
+            importing: None,
+            open_error: None,
         };
         app.set_range_command();
         app
@@ -140,16 +147,79 @@ impl LookoutApp {
     pub fn open_replay(&mut self, path: &Path) {
         match Replay::open(path, None) {
             Ok(r) => {
+                if let Err(e) = self.mode.finish() {
+                    self.recording_error = Some(format!("finishing the recording: {e:#}"));
+                }
                 self.mode = Mode::Replay { session: r, error: None };
                 self.follow = true;
                 self.paused = true;
                 self.radar_range_shown_m = None;
+                self.open_error = None;
             }
-            Err(e) => {
-                if let Mode::Replay { error, .. } = &mut self.mode {
-                    *error = Some(e.to_string());
-                }
+            Err(e) => self.open_error = Some(format!("{e:#}")),
+        }
+    }
+
+    /// Opens any recording: a voyage database at once; a capture or an NMEA log is imported
+    /// first (beside it, once) on a thread of its own, with its progress shown, and then replayed.
+    pub fn open_recording(&mut self, path: &Path, ctx: &egui::Context) {
+        match crate::core::import::kind_of(path) {
+            Ok(crate::core::import::RecordingKind::VoyageDb) => self.open_replay(path),
+            Ok(_) => {
+                self.open_error = None;
+                self.importing = Some(ImportJob::start(path, ctx.clone()));
             }
+            Err(e) => self.open_error = Some(e.to_string()),
+        }
+    }
+
+    /// The recording being imported, if any.
+    pub fn importing(&self) -> Option<&ImportJob> {
+        self.importing.as_ref()
+    }
+
+    /// Why the last recording could not be opened.
+    pub fn open_error(&self) -> Option<&str> {
+        self.open_error.as_deref()
+    }
+
+    /// An import that has ended is replayed, or its error shown.
+    fn poll_import(&mut self) {
+        let Some(done) = self.importing.as_mut().and_then(ImportJob::finished) else {
+            return;
+        };
+        self.importing = None;
+        match done {
+            Ok(db) => self.open_replay(&db),
+            Err(e) => self.open_error = Some(e),
+        }
+    }
+
+    /// The import's progress, or why opening failed, in a small window over the chart.
+    fn open_windows(&mut self, ui: &mut egui::Ui) {
+        if let Some(job) = &self.importing {
+            let name = job.recording.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            egui::Window::new("Importing").collapsible(false).resizable(false).show(ui.ctx(), |ui| {
+                ui.label(format!("{name}: {}", job.describe()));
+                match job.fraction() {
+                    Some(f) => ui.add(egui::ProgressBar::new(f).show_percentage()),
+                    None => ui.add(egui::Spinner::new()),
+                };
+                ui.label("Kept beside the recording; opened at once next time.");
+            });
+        }
+        let mut dismissed = false;
+        if let Some(e) = &self.open_error {
+            egui::Window::new("Cannot open the recording")
+                .collapsible(false)
+                .resizable(false)
+                .show(ui.ctx(), |ui| {
+                    ui.colored_label(self.palette.warning, e);
+                    dismissed = ui.button("OK").clicked();
+                });
+        }
+        if dismissed {
+            self.open_error = None;
         }
     }
 
@@ -230,7 +300,7 @@ impl LookoutApp {
         }
     }
 
-    fn apply(&mut self, cmds: Vec<UiCommand>) {
+    fn apply(&mut self, cmds: Vec<UiCommand>, ctx: &egui::Context) {
         for c in cmds {
             match c {
                 UiCommand::Engine(c) => {
@@ -277,8 +347,15 @@ impl LookoutApp {
                     }
                 }
                 UiCommand::OpenVoyage => {
-                    if let Some(path) = rfd::FileDialog::new().add_filter("Voyage database", &["db", "sqlite"]).pick_file() {
-                        self.open_replay(&path);
+                    let picked = rfd::FileDialog::new()
+                        .add_filter(
+                            "Recording (voyage, capture, NMEA log)",
+                            &["db", "sqlite", "pcap", "pcapng", "cap", "gz", "log", "nmea", "txt"],
+                        )
+                        .add_filter("All files", &["*"])
+                        .pick_file();
+                    if let Some(path) = picked {
+                        self.open_recording(&path, ctx);
                     }
                 }
             }
@@ -300,12 +377,7 @@ impl LookoutApp {
 
 impl Drop for LookoutApp {
     fn drop(&mut self) {
-        let finished = match &mut self.mode {
-            Mode::Drill { session, .. } => session.finish(),
-            Mode::Replay { session, .. } => session.finish(),
-            Mode::Live { session, .. } => session.finish(),
-        };
-        if let Err(e) = finished {
+        if let Err(e) = self.mode.finish() {
             eprintln!("lookout: finishing the recording: {e:#}");
         }
     }
@@ -314,6 +386,7 @@ impl Drop for LookoutApp {
 impl eframe::App for LookoutApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let dt = ui.input(|i| i.stable_dt) as f64;
+        self.poll_import();
         self.step(dt);
         let pic = self.picture();
         self.fit_radar_texture(frame, &pic);
@@ -348,7 +421,8 @@ impl eframe::App for LookoutApp {
         cmds.extend(engine_cmds.into_iter().map(UiCommand::Engine));
         egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| self.chart_ui(ui, &pic));
         cmds.extend(std::mem::take(&mut self.clicked).into_iter().map(UiCommand::Engine));
-        self.apply(cmds);
+        self.apply(cmds, ui.ctx());
+        self.open_windows(ui);
         if !self.paused {
             ui.ctx().request_repaint();
         }

@@ -15,6 +15,7 @@
 
 mod app;
 mod chart;
+mod import_job;
 mod mode;
 pub mod palette;
 mod panels;
@@ -128,9 +129,23 @@ pub fn run_live(config: &Path) -> anyhow::Result<()> {
     .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
 }
 
-/// Opens the window on a recorded voyage (`lookout gui --replay V.db`), paused at its start.
-pub fn run_replay(db: &Path, voyage: Option<i64>) -> anyhow::Result<()> {
-    let replay = Replay::open(db, voyage)?;
+/// Opens the window on a recording (`lookout gui --replay V.db`, or a capture or NMEA log,
+/// imported first beside it), paused at its start.
+pub fn run_replay(recording: &Path, voyage: Option<i64>) -> anyhow::Result<()> {
+    let db = crate::core::import::open_as_voyage(recording, &crate::core::library::cache_dir(), |p| {
+        use crate::core::import::ImportProgress;
+        match p {
+            ImportProgress::Reading { datagrams } if datagrams % 10_000 == 0 => eprint!("\rimporting {}: {datagrams} datagrams", recording.display()),
+            ImportProgress::Writing { done, total } if done % 5_000 == 0 || done == total => {
+                eprint!("\rimporting {}: writing {done}/{total} events      ", recording.display())
+            }
+            _ => {}
+        }
+    })?;
+    if db != recording {
+        eprintln!("\rreplaying {} (from {})                    ", db.display(), recording.display());
+    }
+    let replay = Replay::open(&db, voyage)?;
     for n in replay.notes() {
         eprintln!("lookout: note: {n}");
     }

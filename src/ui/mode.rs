@@ -46,6 +46,15 @@ impl Mode {
         }
     }
 
+    /// Ends the session: its sinks (a recording) write what is pending.
+    pub fn finish(&mut self) -> anyhow::Result<()> {
+        match self {
+            Mode::Drill { session, .. } => session.finish(),
+            Mode::Replay { session, .. } => session.finish(),
+            Mode::Live { session, .. } => session.finish(),
+        }
+    }
+
     /// The drill, when this is one.
     pub fn drill(&self) -> Option<&Drill> {
         match self {

@@ -18,10 +18,12 @@
 
 mod nmea_log;
 mod pcap;
+mod recording;
 mod to_voyage;
 
 pub use nmea_log::{import_nmea_bytes, import_nmea_log};
 pub use pcap::import_pcap;
+pub use recording::{ImportProgress, RecordingKind, kind_of, open_as_voyage, voyage_beside};
 pub use to_voyage::write_voyage;
 
 use crate::core::capture::{CaptureError, CaptureStats};

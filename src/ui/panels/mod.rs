@@ -33,7 +33,7 @@ pub enum UiCommand {
     StepScan,
     /// Replay: to this time.
     Seek(UtcTime),
-    /// Replay: choose a voyage database with a file dialog.
+    /// Choose a recording (voyage database, capture, NMEA log) with a file dialog and replay it.
     OpenVoyage,
     /// Instructor: inject a GNSS fault into the drill now.
     InjectFault(GnssFault),

@@ -60,6 +60,14 @@ pub fn ui(app: &LookoutApp, ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<UiC
         if ui.button(format!("Palette: {}", app.palette.name)).clicked() {
             cmds.push(UiCommand::TogglePalette);
         }
+        if !matches!(app.mode, Mode::Replay { .. })
+            && ui
+                .button("Open…")
+                .on_hover_text("Replay a voyage database, a network capture or an NMEA log")
+                .clicked()
+        {
+            cmds.push(UiCommand::OpenVoyage);
+        }
         let korean = pic.language == Language::Korean;
         // the label names the language it switches to, in that language
         if ui.button(if korean { "Messages: 한국어" } else { "Messages: English" }).clicked() {
