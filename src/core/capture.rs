@@ -1,21 +1,29 @@
-//! Network captures (pcap, pcapng, either gzip-compressed) read into UDP datagrams.
+//! Network captures (pcap, pcapng, either gzip-compressed) read into UDP datagrams and TCP
+//! byte streams.
 //!
 //! [`read_udp`] walks a capture file once, decodes Ethernet, Linux cooked (SLL/SLL2) or raw IP
 //! frames, reassembles fragmented IPv4/IPv6 datagrams (a Navico spoke frame of 17 160 bytes
 //! travels as twelve fragments) and hands each complete UDP datagram to a callback with its
-//! capture time. What the datagrams carry (NMEA, IEC 61162-450, radar spokes) is decided by the
-//! caller (`core::import`); this module knows nothing of ships.
+//! capture time. [`read_capture`] does the same and also rebuilds every TCP flow's byte stream
+//! (`tcp`: order, retransmissions, holes), handing both on as [`CaptureItem`]s. What the
+//! datagrams and streams carry (NMEA, IEC 61162-450, radar spokes) is decided by the caller
+//! (`core::import`); this module knows nothing of ships.
 //!
 //! Reading never panics on bad input. A capture that ends in the middle of a packet (a recording
 //! cut short) or a gzip stream that breaks off keeps every datagram read before the break and
 //! reports where it stopped in [`CaptureStats::stopped_early`]; a file that is not a capture at
 //! all is an error naming the file. Fragments that never complete are dropped after
-//! [`FRAGMENT_TIMEOUT_S`] so that memory stays bounded on a long or damaged capture.
+//! [`FRAGMENT_TIMEOUT_S`] so that memory stays bounded on a long or damaged capture; TCP flows
+//! are bounded likewise ([`MAX_TCP_FLOWS`] flows, [`MAX_TCP_BUFFERED_BYTES`] out of order each,
+//! gaps skipped after [`TCP_HOLE_TIMEOUT_S`]).
 //!
 //! Parsing of the container is `pcap-parser` (pcap and pcapng, both byte orders, nanosecond
 //! and custom timestamp resolutions); the packet layers and the fragment pool are `etherparse`.
 
 mod layers;
+mod tcp;
+
+pub use tcp::{MAX_TCP_BUFFERED_BYTES, MAX_TCP_FLOWS, TCP_FLOW_IDLE_S, TCP_HOLE_TIMEOUT_S, TcpChunk, TcpEnd, TcpHole, TcpStats};
 
 use crate::core::sensors::UtcTime;
 use layers::Layers;
@@ -52,6 +60,31 @@ pub struct UdpDatagram {
     pub payload: Vec<u8>,
 }
 
+/// What [`read_capture`] hands on, in capture order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum CaptureItem {
+    /// A complete UDP datagram.
+    Udp(UdpDatagram),
+    /// The next bytes of a TCP flow's stream.
+    TcpData(TcpChunk),
+    /// Bytes of a TCP flow that never came; the flow's next chunk follows the gap.
+    TcpHole(TcpHole),
+    /// A TCP flow that gave chunks or holes has ended; nothing more comes from it.
+    TcpEnd(TcpEnd),
+}
+
+impl CaptureItem {
+    /// The item's capture time.
+    pub fn time(&self) -> UtcTime {
+        match self {
+            CaptureItem::Udp(d) => d.time,
+            CaptureItem::TcpData(c) => c.time,
+            CaptureItem::TcpHole(h) => h.time,
+            CaptureItem::TcpEnd(e) => e.time,
+        }
+    }
+}
+
 /// What a capture held, for the import summary.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct CaptureStats {
@@ -63,6 +96,8 @@ pub struct CaptureStats {
     pub reassembled: u64,
     /// Records that were not IP (ARP, LLDP …) or not UDP (TCP, ICMP, IGMP).
     pub not_udp: u64,
+    /// TCP segments and streams ([`read_capture`] only; zero from [`read_udp`]).
+    pub tcp: TcpStats,
     /// Records whose layers could not be decoded (cut short by the snapshot length, garbage).
     pub undecodable: u64,
     /// Fragmented datagrams dropped incomplete.
@@ -73,17 +108,43 @@ pub struct CaptureStats {
     pub stopped_early: Option<String>,
 }
 
-/// Reads every UDP datagram of the capture at `path` (pcap or pcapng, plain or gzip).
+/// Reads every UDP datagram of the capture at `path` (pcap or pcapng, plain or gzip). TCP
+/// segments are counted in [`CaptureStats::not_udp`] and not followed.
 pub fn read_udp(path: &Path, on_datagram: impl FnMut(UdpDatagram)) -> Result<CaptureStats, CaptureError> {
-    let file = std::fs::File::open(path).map_err(|source| CaptureError::Io {
-        file: path.to_path_buf(),
-        source,
-    })?;
-    read_udp_from(std::io::BufReader::new(file), path, on_datagram)
+    read_udp_from(open(path)?, path, on_datagram)
 }
 
 /// As [`read_udp`], from any reader; `name` is used in messages.
 pub fn read_udp_from(reader: impl Read + Send, name: &Path, mut on_datagram: impl FnMut(UdpDatagram)) -> Result<CaptureStats, CaptureError> {
+    read_from(reader, name, false, &mut |item| {
+        if let CaptureItem::Udp(d) = item {
+            on_datagram(d)
+        }
+    })
+}
+
+/// Reads every UDP datagram and every TCP flow's byte stream of the capture at `path`, in
+/// capture order. TCP segments are still counted in [`CaptureStats::not_udp`] as well, so that
+/// the UDP figures are those of [`read_udp`].
+pub fn read_capture(path: &Path, mut on_item: impl FnMut(CaptureItem)) -> Result<CaptureStats, CaptureError> {
+    read_from(open(path)?, path, true, &mut on_item)
+}
+
+/// As [`read_capture`], from any reader; `name` is used in messages.
+pub fn read_capture_from(reader: impl Read + Send, name: &Path, mut on_item: impl FnMut(CaptureItem)) -> Result<CaptureStats, CaptureError> {
+    read_from(reader, name, true, &mut on_item)
+}
+
+fn open(path: &Path) -> Result<std::io::BufReader<std::fs::File>, CaptureError> {
+    let file = std::fs::File::open(path).map_err(|source| CaptureError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    Ok(std::io::BufReader::new(file))
+}
+
+/// The capture read from `reader`; TCP flows followed when `tcp`.
+fn read_from(reader: impl Read + Send, name: &Path, tcp: bool, on_item: &mut impl FnMut(CaptureItem)) -> Result<CaptureStats, CaptureError> {
     let stream_error = BrokenStream::default();
     let source = stopping_source(reader, name, &stream_error)?;
     let mut pcap = match pcap_parser::create_reader(1 << 20, source) {
@@ -96,7 +157,7 @@ pub fn read_udp_from(reader: impl Read + Send, name: &Path, mut on_datagram: imp
         }
         Err(e) => return Err(not_a_capture(name, format!("{e:?}"))),
     };
-    walk(&mut *pcap, name, &stream_error, &mut on_datagram)
+    walk(&mut *pcap, name, &stream_error, Blocks::new(tcp), on_item)
 }
 
 fn not_a_capture(name: &Path, why: String) -> CaptureError {
@@ -143,14 +204,14 @@ fn walk(
     pcap: &mut dyn PcapReaderIterator,
     name: &Path,
     stream_error: &BrokenStream,
-    on_datagram: &mut impl FnMut(UdpDatagram),
+    mut blocks: Blocks,
+    on_item: &mut impl FnMut(CaptureItem),
 ) -> Result<CaptureStats, CaptureError> {
     let mut broken = take_broken(stream_error);
-    let mut blocks = Blocks::default();
     loop {
         match pcap.next() {
             Ok((offset, block)) => {
-                blocks.take(block, on_datagram);
+                blocks.take(block, on_item);
                 pcap.consume(offset);
             }
             Err(PcapError::Eof) => {
@@ -198,6 +259,7 @@ fn walk(
             }
         }
     }
+    blocks.layers.finish(&mut blocks.stats, on_item);
     let mut stats = blocks.stats;
     stats.incomplete_fragments += blocks.layers.incomplete_datagrams();
     if let Some(e) = broken.take() {
@@ -226,7 +288,6 @@ fn grow_buffer(pcap: &mut dyn PcapReaderIterator, name: &Path, packets: u64) -> 
 
 /// The capture's blocks as they are read: what each packet's link and clock are, and what the
 /// packets held so far.
-#[derive(Default)]
 struct Blocks {
     stats: CaptureStats,
     layers: Layers,
@@ -237,7 +298,16 @@ struct Blocks {
 }
 
 impl Blocks {
-    fn take(&mut self, block: PcapBlockOwned, on_datagram: &mut impl FnMut(UdpDatagram)) {
+    fn new(tcp: bool) -> Self {
+        Blocks {
+            stats: CaptureStats::default(),
+            layers: Layers::new(tcp),
+            interfaces: Vec::new(),
+            legacy: None,
+        }
+    }
+
+    fn take(&mut self, block: PcapBlockOwned, on_item: &mut impl FnMut(CaptureItem)) {
         match block {
             PcapBlockOwned::LegacyHeader(h) => {
                 let per_s = if h.is_nanosecond_precision() { 1_000_000_000 } else { 1_000_000 };
@@ -247,7 +317,7 @@ impl Blocks {
                 self.stats.packets += 1;
                 let (link, per_s) = self.legacy.unwrap_or((Linktype::ETHERNET, 1_000_000));
                 let time_us = b.ts_sec as i64 * 1_000_000 + (b.ts_usec as i64 * 1_000_000) / per_s as i64;
-                self.layers.frame(link, UtcTime(time_us), b.data, &mut self.stats, on_datagram);
+                self.layers.frame(link, UtcTime(time_us), b.data, &mut self.stats, on_item);
             }
             PcapBlockOwned::NG(Block::SectionHeader(_)) => self.interfaces.clear(),
             PcapBlockOwned::NG(Block::InterfaceDescription(idb)) => {
@@ -259,14 +329,14 @@ impl Blocks {
                 let (link, per_s, offset_s) = self.interfaces.get(epb.if_id as usize).copied().unwrap_or((Linktype::ETHERNET, 1_000_000, 0));
                 let ticks = ((epb.ts_high as u64) << 32) | epb.ts_low as u64;
                 let time_us = offset_s * 1_000_000 + (ticks as i128 * 1_000_000 / per_s as i128) as i64;
-                self.layers.frame(link, UtcTime(time_us), epb.data, &mut self.stats, on_datagram);
+                self.layers.frame(link, UtcTime(time_us), epb.data, &mut self.stats, on_item);
             }
             PcapBlockOwned::NG(Block::SimplePacket(spb)) => {
                 self.stats.packets += 1;
                 // A simple packet has no time: it takes the latest one seen.
                 let link = self.interfaces.first().map(|i| i.0).unwrap_or(Linktype::ETHERNET);
                 let t = self.layers.latest();
-                self.layers.frame(link, t, spb.data, &mut self.stats, on_datagram);
+                self.layers.frame(link, t, spb.data, &mut self.stats, on_item);
             }
             PcapBlockOwned::NG(_) => {}
         }
@@ -302,7 +372,7 @@ mod tests {
     use etherparse::PacketBuilder;
 
     /// A legacy little-endian pcap with Ethernet frames.
-    fn pcap_file(frames: &[(f64, Vec<u8>)]) -> Vec<u8> {
+    pub(super) fn pcap_file(frames: &[(f64, Vec<u8>)]) -> Vec<u8> {
         let mut out = Vec::new();
         out.extend_from_slice(&0xa1b2_c3d4u32.to_le_bytes());
         out.extend_from_slice(&2u16.to_le_bytes());

@@ -1,12 +1,14 @@
-//! A captured frame's layers (Ethernet, Linux cooked, raw IP or BSD loopback; IPv4/IPv6; UDP)
-//! decoded into UDP datagrams, with IP fragments reassembled in a pool bounded by
-//! [`FRAGMENT_TIMEOUT_S`]. The capture container (pcap blocks, timestamps, a file cut short) is
-//! the parent module's; what a datagram carries is not looked at here.
+//! A captured frame's layers (Ethernet, Linux cooked, raw IP or BSD loopback; IPv4/IPv6; UDP
+//! and TCP) decoded into UDP datagrams and TCP segments, with IP fragments reassembled in a
+//! pool bounded by [`FRAGMENT_TIMEOUT_S`]. TCP segments go on to the flows of `tcp` when they
+//! are followed. The capture container (pcap blocks, timestamps, a file cut short) is the
+//! parent module's; what a datagram or stream carries is not looked at here.
 
-use super::{CaptureStats, FRAGMENT_TIMEOUT_S, UdpDatagram};
+use super::tcp::{Segment, TcpFlows};
+use super::{CaptureItem, CaptureStats, FRAGMENT_TIMEOUT_S, UdpDatagram};
 use crate::core::sensors::UtcTime;
 use etherparse::defrag::{IpDefragPayloadVec, IpDefragPool};
-use etherparse::{NetSlice, SlicedPacket, TransportSlice};
+use etherparse::{NetSlice, SlicedPacket, TcpSlice, TransportSlice};
 use pcap_parser::Linktype;
 use std::net::{IpAddr, SocketAddr};
 
@@ -18,9 +20,26 @@ pub(super) struct Layers {
     last_prune: UtcTime,
     /// Datagrams with fragments in the pool, and when their first fragment came.
     open: std::collections::HashMap<(IpAddr, IpAddr, u32), UtcTime>,
+    /// The TCP flows, when they are followed.
+    tcp: Option<TcpFlows>,
 }
 
 impl Layers {
+    /// Layers that follow TCP flows when `tcp`, and only count TCP segments otherwise.
+    pub(super) fn new(tcp: bool) -> Self {
+        Layers {
+            tcp: tcp.then(TcpFlows::default),
+            ..Layers::default()
+        }
+    }
+
+    /// The end of the capture: every TCP flow still open is ended (its holes skipped).
+    pub(super) fn finish(&mut self, stats: &mut CaptureStats, on_item: &mut impl FnMut(CaptureItem)) {
+        if let Some(tcp) = &mut self.tcp {
+            tcp.finish(self.latest, &mut stats.tcp, on_item);
+        }
+    }
+
     /// The latest capture time seen, for a packet that has none of its own.
     pub(super) fn latest(&self) -> UtcTime {
         self.latest
@@ -31,26 +50,33 @@ impl Layers {
         self.open.len() as u64
     }
 
-    pub(super) fn frame(&mut self, link: Linktype, time: UtcTime, data: &[u8], stats: &mut CaptureStats, on_datagram: &mut impl FnMut(UdpDatagram)) {
+    pub(super) fn frame(&mut self, link: Linktype, time: UtcTime, data: &[u8], stats: &mut CaptureStats, on_item: &mut impl FnMut(CaptureItem)) {
         self.latest = self.latest.max(time);
+        if let Some(tcp) = &mut self.tcp {
+            tcp.sweep(time, &mut stats.tcp, on_item);
+        }
         let Some(sliced) = slice_link(link, data, stats) else { return };
         let Some(ip) = IpEnds::of(&sliced) else {
             stats.not_udp += 1;
             return;
         };
         if ip.fragmenting {
-            self.fragment(&sliced, ip, time, stats, on_datagram);
+            self.fragment(&sliced, ip, time, stats, on_item);
             return;
         }
         match &sliced.transport {
             Some(TransportSlice::Udp(udp)) => {
                 stats.udp_datagrams += 1;
-                on_datagram(UdpDatagram {
+                on_item(CaptureItem::Udp(UdpDatagram {
                     time,
                     source: SocketAddr::new(ip.source, udp.source_port()),
                     destination: SocketAddr::new(ip.destination, udp.destination_port()),
                     payload: udp.payload().to_vec(),
-                });
+                }));
+            }
+            Some(TransportSlice::Tcp(segment)) => {
+                stats.not_udp += 1;
+                tcp_segment(&mut self.tcp, segment, ip, time, stats, on_item);
             }
             _ => stats.not_udp += 1,
         }
@@ -58,14 +84,22 @@ impl Layers {
 
     /// Adds a fragment to the pool, delivers the datagram it completes, and drops fragments older
     /// than [`FRAGMENT_TIMEOUT_S`] so that a damaged capture cannot fill memory.
-    fn fragment(&mut self, sliced: &SlicedPacket, ip: IpEnds, time: UtcTime, stats: &mut CaptureStats, on_datagram: &mut impl FnMut(UdpDatagram)) {
+    fn fragment(&mut self, sliced: &SlicedPacket, ip: IpEnds, time: UtcTime, stats: &mut CaptureStats, on_item: &mut impl FnMut(CaptureItem)) {
         let pool = self.pool.get_or_insert_with(IpDefragPool::new);
         let key = (ip.source, ip.destination, ip.id);
         self.open.entry(key).or_insert(time);
         match pool.process_sliced_packet(sliced, time, ()) {
             Ok(Some(whole)) => {
                 self.open.remove(&key);
-                reassembled(&whole, ip, time, stats, on_datagram);
+                if whole.ip_number == etherparse::IpNumber::TCP {
+                    stats.not_udp += 1;
+                    match TcpSlice::from_slice(&whole.payload) {
+                        Ok(segment) => tcp_segment(&mut self.tcp, &segment, ip, time, stats, on_item),
+                        Err(_) => stats.undecodable += 1,
+                    }
+                } else {
+                    reassembled(&whole, ip, time, stats, on_item);
+                }
                 pool.return_buf(whole);
             }
             Ok(None) => {}
@@ -142,8 +176,24 @@ impl IpEnds {
     }
 }
 
+/// Hands a TCP segment to the flows, when they are followed.
+fn tcp_segment(tcp: &mut Option<TcpFlows>, segment: &TcpSlice, ip: IpEnds, time: UtcTime, stats: &mut CaptureStats, on_item: &mut impl FnMut(CaptureItem)) {
+    let Some(tcp) = tcp else { return };
+    let seg = Segment {
+        time,
+        source: SocketAddr::new(ip.source, segment.source_port()),
+        destination: SocketAddr::new(ip.destination, segment.destination_port()),
+        seq: segment.sequence_number(),
+        syn: segment.syn(),
+        fin: segment.fin(),
+        rst: segment.rst(),
+        payload: segment.payload(),
+    };
+    tcp.segment(seg, &mut stats.tcp, on_item);
+}
+
 /// Delivers a datagram rebuilt from fragments, when it is UDP.
-fn reassembled(whole: &IpDefragPayloadVec, ip: IpEnds, time: UtcTime, stats: &mut CaptureStats, on_datagram: &mut impl FnMut(UdpDatagram)) {
+fn reassembled(whole: &IpDefragPayloadVec, ip: IpEnds, time: UtcTime, stats: &mut CaptureStats, on_item: &mut impl FnMut(CaptureItem)) {
     if whole.ip_number != etherparse::IpNumber::UDP {
         stats.not_udp += 1;
         return;
@@ -152,12 +202,12 @@ fn reassembled(whole: &IpDefragPayloadVec, ip: IpEnds, time: UtcTime, stats: &mu
         Ok(udp) => {
             stats.udp_datagrams += 1;
             stats.reassembled += 1;
-            on_datagram(UdpDatagram {
+            on_item(CaptureItem::Udp(UdpDatagram {
                 time,
                 source: SocketAddr::new(ip.source, udp.source_port()),
                 destination: SocketAddr::new(ip.destination, udp.destination_port()),
                 payload: udp.payload().to_vec(),
-            });
+            }));
         }
         Err(_) => stats.undecodable += 1,
     }
