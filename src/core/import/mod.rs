@@ -8,7 +8,8 @@
 //! known, Gatehouse `$PGHP`), spread evenly over the lines between two such times.
 //! [`import_pcap`] reads a pcap/pcapng capture ([`crate::core::capture`]) and takes from its UDP
 //! datagrams the NMEA lines (plain, TAG-blocked or IEC 61162-450 `UdPbC`) and the Navico radar
-//! spokes ([`crate::core::radar::navico`]), each at its capture time.
+//! spokes ([`crate::core::radar::navico`]), each at its capture time, and from its TCP streams
+//! the NMEA lines (`tcp_lines`), each at the time of the segment that completed it.
 //!
 //! Either way the result is [`Imported`]: the events in time order, as the engine would have
 //! received them, and an [`ImportReport`] that counts every sentence type, every radar
@@ -19,14 +20,16 @@
 mod nmea_log;
 mod pcap;
 mod recording;
+mod tcp_lines;
 mod to_voyage;
 
 pub use nmea_log::{import_nmea_bytes, import_nmea_log};
 pub use pcap::import_pcap;
 pub use recording::{ImportProgress, RecordingKind, kind_of, open_as_voyage, voyage_beside};
+pub use tcp_lines::MAX_TCP_LINE_BYTES;
 pub use to_voyage::write_voyage;
 
-use crate::core::capture::{CaptureError, CaptureStats};
+use crate::core::capture::{CaptureError, CaptureStats, TcpHole};
 use crate::core::sensors::{SensorEvent, UtcTime};
 use crate::core::voyage::VoyageError;
 use std::collections::BTreeMap;
@@ -92,6 +95,14 @@ pub struct ImportReport {
     pub other_radar_frames: u64,
     /// Datagrams that were neither NMEA nor spokes, by destination.
     pub other_datagrams: BTreeMap<String, u64>,
+    /// TCP flows that carried bytes and gave at least one good sentence.
+    pub tcp_nmea_flows: u64,
+    /// TCP flows that carried bytes but no good sentence (JSON, HTTP, TLS …): not NMEA.
+    pub tcp_flows_without_nmea: u64,
+    /// Lines in those flows that looked like NMEA and were not; not counted as bad lines.
+    pub tcp_lines_in_flows_without_nmea: u64,
+    /// The first [`QUOTED_BAD_LINES`] holes in TCP streams (all are counted in `capture.tcp`).
+    pub tcp_holes: Vec<TcpHole>,
     pub capture: Option<CaptureStats>,
     pub first: Option<UtcTime>,
     pub last: Option<UtcTime>,
@@ -114,6 +125,10 @@ impl ImportReport {
             radar_errors: 0,
             other_radar_frames: 0,
             other_datagrams: BTreeMap::new(),
+            tcp_nmea_flows: 0,
+            tcp_flows_without_nmea: 0,
+            tcp_lines_in_flows_without_nmea: 0,
+            tcp_holes: Vec::new(),
             capture: None,
             first: None,
             last: None,
@@ -175,12 +190,61 @@ impl ImportReport {
                 "  capture: {} packets, {} UDP datagrams ({} reassembled from fragments), {} not UDP, {} undecodable, {} incomplete fragment sets\n",
                 c.packets, c.udp_datagrams, c.reassembled, c.not_udp, c.undecodable, c.incomplete_fragments
             );
+            if c.tcp.segments > 0 {
+                s += &format!("  {}\n", self.tcp_summary(&c.tcp));
+            }
             if let Some(e) = &c.stopped_early {
                 s += &format!("  warning: {e}\n");
             }
         }
         s
     }
+
+    /// One line on the capture's TCP streams: flows, bytes, what was dropped, and the holes.
+    fn tcp_summary(&self, t: &crate::core::capture::TcpStats) -> String {
+        let mut s = format!(
+            "TCP: {}, {} with data ({} with NMEA, {} without), {} bytes, {} dropped, {} out of order",
+            plural(t.segments, "segment"),
+            plural(self.tcp_nmea_flows + self.tcp_flows_without_nmea, "flow"),
+            self.tcp_nmea_flows,
+            self.tcp_flows_without_nmea,
+            t.bytes_delivered,
+            plural(t.retransmitted_segments, "retransmitted segment"),
+            t.out_of_order_segments,
+        );
+        s += &format!(", {} of {} bytes", plural(t.holes, "hole"), t.hole_bytes);
+        if !self.tcp_holes.is_empty() {
+            let named: Vec<String> = self
+                .tcp_holes
+                .iter()
+                .take(5)
+                .map(|h| {
+                    let at = self
+                        .first
+                        .map_or(h.time.to_string(), |f| format!("{:.1} s", h.time.0.saturating_sub(f.0) as f64 * 1e-6));
+                    if t.holes == 1 {
+                        format!("{} → {} at {at}", h.source, h.destination)
+                    } else {
+                        format!("{} bytes, {} → {} at {at}", h.bytes, h.source, h.destination)
+                    }
+                })
+                .collect();
+            let more = if t.holes > 5 { "; …" } else { "" };
+            s += &format!(" ({}{more})", named.join("; "));
+        }
+        if self.tcp_lines_in_flows_without_nmea > 0 {
+            s += &format!(
+                "; {} NMEA-looking lines in flows without NMEA not counted as bad",
+                self.tcp_lines_in_flows_without_nmea
+            );
+        }
+        s
+    }
+}
+
+/// `n thing` or `n things`.
+fn plural(n: u64, thing: &str) -> String {
+    if n == 1 { format!("1 {thing}") } else { format!("{n} {thing}s") }
 }
 
 /// An import: events in time order and what was found.

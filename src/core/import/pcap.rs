@@ -1,13 +1,17 @@
-//! Network captures: the NMEA lines and Navico radar spokes in a capture's UDP datagrams.
+//! Network captures: the NMEA lines and Navico radar spokes in a capture's UDP datagrams, and
+//! the NMEA lines in its TCP streams.
 //!
-//! Each NMEA line takes its datagram's capture time; each spoke frame is spread back over the
-//! time since the frame before it, and the radar is the data address with the most frames.
-//! Decoding the capture itself (pcap, fragments) is [`crate::core::capture`]'s, and the spoke
-//! format [`navico`]'s; this module only sorts datagrams and times spokes.
+//! Each NMEA line takes its datagram's capture time, or on TCP the time of the segment that
+//! completed it; each spoke frame is spread back over the time since the frame before it, and
+//! the radar is the data address with the most frames. Decoding the capture itself (pcap,
+//! fragments, TCP reassembly) is [`crate::core::capture`]'s, cutting a stream into lines is
+//! `tcp_lines`', and the spoke format is [`navico`]'s; this module only sorts datagrams and
+//! lines and times spokes.
 
+use super::tcp_lines::TcpLines;
 use super::{ImportError, ImportReport, Imported, TimeSource};
-use crate::core::capture::{self, UdpDatagram};
-use crate::core::nmea::sentence_address;
+use crate::core::capture::{self, CaptureItem, UdpDatagram};
+use crate::core::nmea::{NmeaError, sentence_address};
 use crate::core::radar::navico;
 use crate::core::sensors::{SensorEvent, UtcTime};
 use std::collections::BTreeMap;
@@ -32,14 +36,27 @@ pub(super) fn nmea_lines_of(payload: &[u8]) -> Option<Vec<&str>> {
 pub fn import_pcap(path: &Path, mut progress: impl FnMut(u64)) -> Result<Imported, ImportError> {
     let mut report = ImportReport::new(path, TimeSource::Capture);
     let mut found = Datagrams::default();
+    let mut tcp = TcpLines::default();
     let mut datagrams = 0u64;
-    let stats = capture::read_udp(path, |d: UdpDatagram| {
-        datagrams += 1;
-        if datagrams % 4096 == 0 {
-            progress(datagrams);
+    let mut latest = UtcTime::default();
+    let stats = capture::read_capture(path, |item| match item {
+        CaptureItem::Udp(d) => {
+            datagrams += 1;
+            if datagrams % 4096 == 0 {
+                progress(datagrams);
+            }
+            found.add(d, &mut report);
         }
-        found.add(d, &mut report);
+        tcp_item => {
+            latest = latest.max(tcp_item.time());
+            tcp.take(tcp_item, &mut report, &mut |r, time, line| {
+                take_nmea_line(&mut found.nmea, r, time, line).map_err(|e| e.to_string())
+            })
+        }
     })?;
+    tcp.finish(latest, &mut report, &mut |r, time, line| {
+        take_nmea_line(&mut found.nmea, r, time, line).map_err(|e| e.to_string())
+    });
     report.capture = Some(stats);
     let mut events = found.nmea;
     events.extend(radar_spokes(found.radars, &mut report));
@@ -74,21 +91,22 @@ impl Datagrams {
         }
         if let Some(lines) = nmea_lines_of(&d.payload) {
             for (k, l) in lines.into_iter().enumerate() {
-                match sentence_address(l) {
-                    Ok((_, address)) => {
-                        *report.sentences.entry(address.to_string()).or_default() += 1;
-                        self.nmea.push(SensorEvent::Nmea {
-                            time: d.time,
-                            line: l.to_string(),
-                        });
-                    }
-                    Err(e) => report.bad(k + 1, format_args!("datagram from {} at {}: {e}", d.source, d.time)),
+                if let Err(e) = take_nmea_line(&mut self.nmea, report, d.time, l) {
+                    report.bad(k + 1, format_args!("datagram from {} at {}: {e}", d.source, d.time));
                 }
             }
             return;
         }
         *report.other_datagrams.entry(d.destination.to_string()).or_default() += 1;
     }
+}
+
+/// One NMEA line, from a datagram or a TCP stream: an event and a count when it is a sentence.
+pub(super) fn take_nmea_line(nmea: &mut Vec<SensorEvent>, report: &mut ImportReport, time: UtcTime, line: &str) -> Result<(), NmeaError> {
+    let (_, address) = sentence_address(line)?;
+    *report.sentences.entry(address.to_string()).or_default() += 1;
+    nmea.push(SensorEvent::Nmea { time, line: line.to_string() });
+    Ok(())
 }
 
 /// The spokes of the capture's radar: the data address with the most frames. Frames from other

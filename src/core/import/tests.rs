@@ -103,3 +103,185 @@ proptest::proptest! {
         proptest::prop_assert_eq!(got.events.len() as u64, got.report.sentence_count());
     }
 }
+
+// ---- NMEA lines from TCP streams ----
+
+mod tcp {
+    use super::super::pcap::take_nmea_line;
+    use super::super::tcp_lines::TcpLines;
+    use super::*;
+    use crate::core::capture::{CaptureItem, TcpChunk, TcpEnd, TcpHole};
+    use std::net::SocketAddr;
+
+    const FROM: &str = "192.168.1.10:10110";
+    const TO: &str = "192.168.1.20:51234";
+
+    /// Feeds one flow's chunks (`Some(bytes)`) and holes (`None` with its size) and ends it.
+    struct Feed {
+        lines: TcpLines,
+        events: Vec<SensorEvent>,
+        report: ImportReport,
+    }
+
+    impl Feed {
+        fn new() -> Self {
+            Feed {
+                lines: TcpLines::default(),
+                events: Vec::new(),
+                report: ImportReport::new(Path::new("tcp.pcap"), TimeSource::Capture),
+            }
+        }
+
+        fn item(&mut self, item: CaptureItem) {
+            let events = &mut self.events;
+            self.lines.take(item, &mut self.report, &mut |r, t, l| {
+                take_nmea_line(events, r, t, l).map_err(|e| e.to_string())
+            });
+        }
+
+        fn chunk_of(&mut self, from: &str, t_s: f64, bytes: &[u8]) {
+            self.item(CaptureItem::TcpData(TcpChunk {
+                time: UtcTime::from_seconds(t_s),
+                source: from.parse().unwrap(),
+                destination: TO.parse().unwrap(),
+                bytes: bytes.to_vec(),
+            }));
+        }
+
+        fn chunk(&mut self, t_s: f64, bytes: &[u8]) {
+            self.chunk_of(FROM, t_s, bytes);
+        }
+
+        fn hole(&mut self, t_s: f64, bytes: u64) {
+            self.item(CaptureItem::TcpHole(TcpHole {
+                time: UtcTime::from_seconds(t_s),
+                source: FROM.parse().unwrap(),
+                destination: TO.parse().unwrap(),
+                bytes,
+            }));
+        }
+
+        fn end_of(&mut self, from: &str, t_s: f64) {
+            let source: SocketAddr = from.parse().unwrap();
+            self.item(CaptureItem::TcpEnd(TcpEnd {
+                time: UtcTime::from_seconds(t_s),
+                source,
+                destination: TO.parse().unwrap(),
+            }));
+        }
+
+        fn finish(&mut self, t_s: f64) {
+            let events = &mut self.events;
+            let on_line = &mut |r: &mut ImportReport, t, l: &str| take_nmea_line(events, r, t, l).map_err(|e| e.to_string());
+            self.lines.finish(UtcTime::from_seconds(t_s), &mut self.report, on_line);
+        }
+
+        /// The lines imported, with their times.
+        fn got(&self) -> Vec<(f64, String)> {
+            self.events
+                .iter()
+                .map(|e| match e {
+                    SensorEvent::Nmea { time, line } => (time.seconds(), line.clone()),
+                    other => panic!("{other:?}"),
+                })
+                .collect()
+        }
+    }
+
+    #[test]
+    fn lines_split_across_chunks_are_joined_at_the_time_of_the_chunk_that_ends_them() {
+        let (hdt, rmc) = (sentence("GPHDT,10.0,T"), sentence("GPRMC,120000.00,A,5300.0,N,00500.0,E,5.0,10.0,010124,,,A"));
+        let tagged = format!("\\s:GP0001*{:02X}\\{hdt}", checksum("s:GP0001"));
+        let stream = format!("{hdt}\r\n{rmc}\n{tagged}\r\r\n\n{hdt}");
+        let mut f = Feed::new();
+        let (a, b) = stream.as_bytes().split_at(10);
+        let (b, c) = b.split_at(b.len() - 3);
+        f.chunk(1.0, a);
+        f.chunk(2.0, b);
+        f.chunk(3.0, c);
+        f.end_of(FROM, 4.0);
+        let want = vec![(2.0, hdt.clone()), (2.0, rmc), (2.0, tagged), (4.0, hdt)];
+        assert_eq!(f.got(), want);
+        assert_eq!(f.report.sentences["GPHDT"], 3);
+        assert_eq!((f.report.bad_lines, f.report.tcp_nmea_flows, f.report.tcp_flows_without_nmea), (0, 1, 0));
+    }
+
+    #[test]
+    fn a_line_cut_by_a_hole_is_dropped_and_named_never_glued_to_what_follows() {
+        let (whole, next) = (sentence("GPHDT,10.0,T"), sentence("GPHDT,11.0,T"));
+        let mut f = Feed::new();
+        f.chunk(1.0, format!("{next}\r\n{}", &whole[..8]).as_bytes());
+        // The 4 bytes missing are whole[8..12]; the rest would complete the line if glued.
+        f.hole(7.0, 4);
+        f.chunk(7.0, format!("{}\r\n{next}\r\n", &whole[8..]).as_bytes());
+        f.chunk(8.0, b"$GPHDT,1");
+        f.hole(14.0, 100);
+        f.chunk(14.0, format!("{next}\r\n").as_bytes()); // the hole ended at a line start
+        f.end_of(FROM, 15.0);
+        assert_eq!(f.got(), vec![(1.0, next.clone()), (7.0, next.clone()), (14.0, next.clone())]);
+        assert_eq!(f.report.bad_lines, 3, "{:?}", f.report.first_bad);
+        let bad = &f.report.first_bad;
+        assert!(
+            bad[0].contains("line cut by a hole of 4 bytes") && bad[0].contains(&format!("{FROM} → {TO}")),
+            "{bad:?}"
+        );
+        assert!(bad[1].contains("the rest of a line cut by a hole"), "{bad:?}");
+        assert!(bad[2].contains("hole of 100 bytes"), "{bad:?}");
+        assert_eq!(f.report.tcp_holes.len(), 2);
+    }
+
+    #[test]
+    fn a_stream_without_nmea_is_counted_as_such_and_gives_no_bad_lines() {
+        let mut f = Feed::new();
+        f.chunk(1.0, b"\x81~\x00\xa6{\"name\":\"Batt Voltage\",\"value\":26.37}");
+        f.chunk(1.1, b"HTTP/1.1 101 Switching Protocols\r\n\r\n\x81\x05hello\n$not,nmea\n!neither\r\n");
+        f.hole(2.0, 10);
+        f.chunk(2.0, b"more json}\n");
+        f.end_of(FROM, 3.0);
+        assert!(f.events.is_empty());
+        assert_eq!(f.report.bad_lines, 0, "{:?}", f.report.first_bad);
+        assert_eq!((f.report.tcp_nmea_flows, f.report.tcp_flows_without_nmea), (0, 1));
+        assert_eq!(f.report.tcp_lines_in_flows_without_nmea, 3);
+    }
+
+    #[test]
+    fn bad_lines_before_the_first_good_sentence_count_once_the_flow_speaks_nmea() {
+        let mut f = Feed::new();
+        let long = format!("${}\r\n", "A".repeat(MAX_TCP_LINE_BYTES + 10));
+        f.chunk(1.0, format!("0,T*00\r\n$GPHDT,1.0,T*00\r\n{long}{}\r\n", sentence("GPHDT,1.0,T")).as_bytes());
+        // a second flow interleaved, with its own line buffer
+        f.chunk_of("10.0.0.1:2000", 1.5, b"$GPHDT,2");
+        f.chunk(2.0, b"$GPHDT,3");
+        f.chunk_of("10.0.0.1:2000", 2.5, b".0,T*");
+        f.chunk_of("10.0.0.1:2000", 2.6, format!("{:02X}\n", checksum("GPHDT,2.0,T")).as_bytes());
+        f.end_of("10.0.0.1:2000", 3.0);
+        f.finish(4.0);
+        // The mid-stream start "0,T*00" does not look like NMEA: passed over. The bad checksum
+        // and the overlong line are bad; the last "$GPHDT,3" ends with the capture, bad too.
+        assert_eq!(f.got().iter().map(|(t, _)| *t).collect::<Vec<_>>(), vec![1.0, 2.6]);
+        assert_eq!(f.report.bad_lines, 3, "{:?}", f.report.first_bad);
+        assert!(f.report.first_bad[0].contains("tcp.pcap:2: TCP"), "{:?}", f.report.first_bad);
+        assert!(f.report.first_bad[1].contains("longer than 1024 bytes"), "{:?}", f.report.first_bad);
+        assert_eq!(f.report.tcp_nmea_flows, 2);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(500))]
+        /// Any chunks and holes never panic; every event is a counted sentence.
+        #[test]
+        fn arbitrary_streams_never_panic(parts in proptest::collection::vec(
+            (proptest::prelude::any::<bool>(), proptest::collection::vec(
+                proptest::prop_oneof![proptest::prelude::any::<u8>(), proptest::sample::select(b"$!\\\r\n,*GPHDT0123456789".to_vec())], 0..200)), 0..30)) {
+            let mut f = Feed::new();
+            for (i, (hole, bytes)) in parts.iter().enumerate() {
+                if *hole {
+                    f.hole(i as f64, bytes.len() as u64);
+                } else {
+                    f.chunk(i as f64, bytes);
+                }
+            }
+            f.end_of(FROM, 99.0);
+            proptest::prop_assert_eq!(f.events.len() as u64, f.report.sentence_count());
+        }
+    }
+}
