@@ -5,6 +5,8 @@
 //! - `fix`: radar-fix matching on simulated radar pictures with ground truth, and the drill's fix;
 //! - `gnss`: GNSS integrity on the drill's faults and on real NMEA logs;
 //! - `import`: real captures and logs into voyage databases, bad input included;
+//! - `import_tcp`: NMEA over TCP in captures built here (reordered, retransmitted, lost
+//!   segments) and the real capture's TCP flows;
 //! - `layering`: the layers of DESIGN.md and the size of the code's units;
 //! - `live`: live sources and outputs end to end, over real sockets;
 //! - `monitor`: route monitoring on simulated voyages with ground truth;
@@ -22,6 +24,7 @@ mod cli;
 mod fix;
 mod gnss;
 mod import;
+mod import_tcp;
 mod layering;
 mod live;
 mod monitor;

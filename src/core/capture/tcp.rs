@@ -23,8 +23,9 @@
 //!   [`TCP_HOLE_TIMEOUT_S`]: then the stream jumps to it (a hole).
 //! - **Holes.** A gap is given up and skipped, counted with its size, when the segment after
 //!   it has waited [`TCP_HOLE_TIMEOUT_S`], when the buffer is full, on RST, and when the flow
-//!   ends (idle, evicted, end of capture). Bytes after the hole are delivered at the time it is
-//!   skipped.
+//!   ends (idle, evicted, end of capture). The bytes after the hole keep the time they came
+//!   (never earlier than the bytes before them): the receiver had them then, only the capture
+//!   missed the gap. The hole is handed on with the time the first segment past it was seen.
 //! - **End.** FIN ends a flow once every byte before it is delivered; RST ends it at once.
 //!   An ended flow is kept (late retransmissions are dropped against it) until it has been
 //!   idle [`TCP_FLOW_IDLE_S`]; an open flow idle that long is ended too, and restarts as a
@@ -58,17 +59,20 @@ const TCP_SWEEP_INTERVAL_S: f64 = 1.0;
 /// A chunk of a TCP flow's byte stream, in order.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TcpChunk {
-    /// Capture time of the segment that made these bytes readable in order.
+    /// Capture time of the segment that made these bytes readable in order. After a hole that
+    /// was given up, bytes are readable from when they came (never earlier than the bytes
+    /// before them), not from when the hole was given up.
     pub time: UtcTime,
     pub source: SocketAddr,
     pub destination: SocketAddr,
     pub bytes: Vec<u8>,
 }
 
-/// Bytes of a flow that never came and were skipped; the next chunk follows the gap.
+/// Bytes of a flow that never came and were skipped; the next chunk follows the gap. It is
+/// handed on when the gap is given up, which may be [`TCP_HOLE_TIMEOUT_S`] later than `time`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TcpHole {
-    /// Capture time when the gap was given up.
+    /// Where the hole lies in the capture: the time of the first segment seen past the gap.
     pub time: UtcTime,
     pub source: SocketAddr,
     pub destination: SocketAddr,
@@ -151,6 +155,8 @@ struct Flow {
     pending_cost: usize,
     last_seen: UtcTime,
     last_progress: UtcTime,
+    /// When the last byte delivered became readable: later bytes are never earlier.
+    readable_at: UtcTime,
     /// Whether a chunk or hole was handed on (so that its end is too).
     spoke: bool,
 }
@@ -160,30 +166,48 @@ fn waited_s(now: UtcTime, since: UtcTime) -> f64 {
     now.0.saturating_sub(since.0) as f64 * 1e-6
 }
 
-/// Hands a flow's output on in stream order: bytes gathered into one chunk, flushed before a
-/// hole or the end.
+/// Hands a flow's output on in stream order: bytes of one time gathered into one chunk, flushed
+/// before bytes of another time, a hole or the end.
 struct Emit<'o, F: FnMut(CaptureItem)> {
     key: FlowKey,
-    time: UtcTime,
+    /// The capture time being handled (a segment's, a sweep's, the end's).
+    now: UtcTime,
+    chunk_time: UtcTime,
     bytes: Vec<u8>,
     out: &'o mut F,
 }
 
-impl<F: FnMut(CaptureItem)> Emit<'_, F> {
+impl<'o, F: FnMut(CaptureItem)> Emit<'o, F> {
+    fn new(key: FlowKey, now: UtcTime, out: &'o mut F) -> Self {
+        Emit {
+            key,
+            now,
+            chunk_time: now,
+            bytes: Vec::new(),
+            out,
+        }
+    }
+    fn data(&mut self, bytes: &[u8], time: UtcTime) {
+        if time != self.chunk_time {
+            self.flush();
+            self.chunk_time = time;
+        }
+        self.bytes.extend_from_slice(bytes);
+    }
     fn flush(&mut self) {
         if !self.bytes.is_empty() {
             (self.out)(CaptureItem::TcpData(TcpChunk {
-                time: self.time,
+                time: self.chunk_time,
                 source: self.key.0,
                 destination: self.key.1,
                 bytes: std::mem::take(&mut self.bytes),
             }));
         }
     }
-    fn hole(&mut self, bytes: u64) {
+    fn hole(&mut self, bytes: u64, time: UtcTime) {
         self.flush();
         (self.out)(CaptureItem::TcpHole(TcpHole {
-            time: self.time,
+            time,
             source: self.key.0,
             destination: self.key.1,
             bytes,
@@ -192,7 +216,7 @@ impl<F: FnMut(CaptureItem)> Emit<'_, F> {
     fn end(&mut self) {
         self.flush();
         (self.out)(CaptureItem::TcpEnd(TcpEnd {
-            time: self.time,
+            time: self.now,
             source: self.key.0,
             destination: self.key.1,
         }));
@@ -205,12 +229,7 @@ impl TcpFlows {
         stats.segments += 1;
         self.sweep(seg.time, stats, out);
         let key = (seg.source, seg.destination);
-        let mut emit = Emit {
-            key,
-            time: seg.time,
-            bytes: Vec::new(),
-            out,
-        };
+        let mut emit = Emit::new(key, seg.time, out);
         // Sequence number of the first payload byte, and the flow's base if it starts here.
         let data_seq = seg.seq.wrapping_add(seg.syn as u32);
         let restart = seg.syn && self.flows.get(&key).is_some_and(|f| f.base != data_seq);
@@ -236,12 +255,7 @@ impl TcpFlows {
     /// Ends every flow (end of capture): holes skipped, kept bytes delivered, at `now`.
     pub(super) fn finish(&mut self, now: UtcTime, stats: &mut TcpStats, out: &mut impl FnMut(CaptureItem)) {
         for (key, mut flow) in std::mem::take(&mut self.flows) {
-            let mut emit = Emit {
-                key,
-                time: now.max(flow.last_seen),
-                bytes: Vec::new(),
-                out,
-            };
+            let mut emit = Emit::new(key, now.max(flow.last_seen), out);
             flow.finish(&mut emit, stats);
         }
     }
@@ -254,12 +268,7 @@ impl TcpFlows {
         self.last_sweep = Some(now);
         let mut idle = Vec::new();
         for (key, flow) in self.flows.iter_mut() {
-            let mut emit = Emit {
-                key: *key,
-                time: now,
-                bytes: Vec::new(),
-                out,
-            };
+            let mut emit = Emit::new(*key, now, out);
             if waited_s(now, flow.last_seen) > TCP_FLOW_IDLE_S {
                 flow.finish(&mut emit, stats);
                 idle.push(*key);
@@ -283,12 +292,7 @@ impl TcpFlows {
         };
         if let Some(mut flow) = self.flows.remove(&key) {
             stats.evicted_flows += 1;
-            let mut emit = Emit {
-                key,
-                time: now,
-                bytes: Vec::new(),
-                out,
-            };
+            let mut emit = Emit::new(key, now, out);
             flow.finish(&mut emit, stats);
         }
     }
@@ -317,6 +321,7 @@ impl Flow {
             pending_cost: 0,
             last_seen: time,
             last_progress: time,
+            readable_at: time,
             spoke: false,
         }
     }
@@ -379,7 +384,7 @@ impl Flow {
                 stats.retransmitted_bytes += already as u64;
             }
             self.deliver(&payload[already..], time, emit, stats);
-            self.drain(emit, stats);
+            self.drain(Some(time), emit, stats);
             return;
         }
         let ahead = (offset - next) as u64;
@@ -391,7 +396,7 @@ impl Flow {
             // Stalled with data far ahead: the capture lost more than a window. Jump to it.
             self.skip_all_pending(emit, stats);
             if offset as u64 > self.next {
-                self.skip_hole(offset as u64 - self.next, emit, stats);
+                self.skip_hole(offset as u64 - self.next, time, emit, stats);
             }
             self.data(offset, payload, time, emit, stats);
             return;
@@ -403,13 +408,15 @@ impl Flow {
         }
     }
 
+    /// Hands on bytes that follow on, readable at `time` (or when the bytes before them were).
     fn deliver(&mut self, bytes: &[u8], time: UtcTime, emit: &mut Emit<impl FnMut(CaptureItem)>, stats: &mut TcpStats) {
         if bytes.is_empty() {
             return;
         }
-        emit.bytes.extend_from_slice(bytes);
+        self.readable_at = self.readable_at.max(time);
+        emit.data(bytes, self.readable_at);
         self.next += bytes.len() as u64;
-        self.last_progress = self.last_progress.max(time);
+        self.last_progress = self.last_progress.max(emit.now);
         stats.bytes_delivered += bytes.len() as u64;
         self.spoke = true;
     }
@@ -435,8 +442,9 @@ impl Flow {
         );
     }
 
-    /// Delivers kept segments that now follow on, dropping what was delivered already.
-    fn drain(&mut self, emit: &mut Emit<impl FnMut(CaptureItem)>, stats: &mut TcpStats) {
+    /// Delivers kept segments that now follow on, dropping what was delivered already. They are
+    /// readable at `filled` (the segment that filled the gap) or, after a hole, when they came.
+    fn drain(&mut self, filled: Option<UtcTime>, emit: &mut Emit<impl FnMut(CaptureItem)>, stats: &mut TcpStats) {
         while let Some(entry) = self.pending.first_entry() {
             let offset = *entry.key();
             if offset > self.next {
@@ -454,33 +462,35 @@ impl Flow {
                 stats.retransmitted_segments += 1;
                 stats.retransmitted_bytes += already as u64;
             }
-            let time = emit.time;
+            let time = filled.map_or(p.arrived, |f| f.max(p.arrived));
             self.deliver(&p.bytes[already..], time, emit, stats);
         }
     }
 
-    fn skip_hole(&mut self, bytes: u64, emit: &mut Emit<impl FnMut(CaptureItem)>, stats: &mut TcpStats) {
+    /// Gives up `bytes` bytes, the first segment past them seen at `seen`.
+    fn skip_hole(&mut self, bytes: u64, seen: UtcTime, emit: &mut Emit<impl FnMut(CaptureItem)>, stats: &mut TcpStats) {
         stats.holes += 1;
         stats.hole_bytes += bytes;
         self.next += bytes;
         self.spoke = true;
-        emit.hole(bytes);
+        emit.hole(bytes, seen);
     }
 
     /// Gives up the gap before the first kept segment, and delivers what follows it.
     fn skip_first_hole(&mut self, emit: &mut Emit<impl FnMut(CaptureItem)>, stats: &mut TcpStats) {
         let Some(first) = self.pending.keys().next().copied() else { return };
         if first > self.next {
-            self.skip_hole(first - self.next, emit, stats);
+            let seen = self.pending.values().map(|p| p.arrived).min().unwrap_or(emit.now);
+            self.skip_hole(first - self.next, seen, emit, stats);
         }
-        self.drain(emit, stats);
+        self.drain(None, emit, stats);
     }
 
     /// Skips gaps, first to last, while a segment kept behind them has waited more than
     /// [`TCP_HOLE_TIMEOUT_S`].
     fn skip_timed_out(&mut self, emit: &mut Emit<impl FnMut(CaptureItem)>, stats: &mut TcpStats) {
         while let Some(oldest) = self.pending.values().map(|p| p.arrived).min() {
-            if waited_s(emit.time, oldest) <= TCP_HOLE_TIMEOUT_S {
+            if waited_s(emit.now, oldest) <= TCP_HOLE_TIMEOUT_S {
                 break;
             }
             self.skip_first_hole(emit, stats);
@@ -513,7 +523,8 @@ impl Flow {
         }
         self.skip_all_pending(emit, stats);
         if let Some(fin) = self.fin_at.filter(|f| *f > self.next) {
-            self.skip_hole(fin - self.next, emit, stats);
+            let seen = self.last_seen;
+            self.skip_hole(fin - self.next, seen, emit, stats);
         }
         self.ended = true;
         if self.spoke {

@@ -160,7 +160,10 @@ fn a_hole_that_never_fills_is_skipped_after_the_timeout_and_counted() {
     assert_eq!(r.text(), "before ");
     r.seg(2.0 + TCP_HOLE_TIMEOUT_S + 0.5, 32, "", b"still");
     assert_eq!(r.text(), "before [hole 13]after more still");
-    assert!(r.chunks_at(&[1.0, 7.5, 7.5]), "{:?}", r.items);
+    // The bytes after the hole are readable from when they came, not from when it was given up.
+    assert!(r.chunks_at(&[1.0, 2.0, 3.0, 7.5]), "{:?}", r.items);
+    let hole = r.items.iter().find_map(|i| if let CaptureItem::TcpHole(h) = i { Some(h.time) } else { None });
+    assert_eq!(hole, Some(UtcTime::from_seconds(2.0)), "the hole lies where the bytes after it were seen");
     assert_eq!((r.stats.holes, r.stats.hole_bytes, r.stats.holes_for_memory), (1, 13, 0));
     // A late retransmission of the hole's bytes is dropped: they were given up.
     r.seg(8.0, 8, "", b"missing bytes");
