@@ -1,16 +1,20 @@
 //! Mutation fuzzing of every parser that reads outside input, from the real recordings in
 //! `tests/data` as the seed corpus: NMEA lines (`nmea::parse_line`), NMEA logs
 //! (`import::import_nmea_bytes`), AIS sentences (`ais::AisDecoder`), Navico spoke frames
-//! (`radar::navico::parse_frame`) and whole pcap captures (`capture::read_udp_from`).
-//! Each input is a seed with random bit flips, byte replacements, insertions, deletions,
-//! truncation and splices of another seed. A panic anywhere aborts with the failing input
-//! written to `fuzz-crash.bin`.
+//! (`radar::navico::parse_frame`), whole pcap captures (`capture::read_udp_from`) and captures
+//! carrying NMEA over TCP (`import::import_pcap_from`: TCP reassembly and lines from streams,
+//! seeded with `tests/data/tcp/nmea_over_tcp.pcap`). Each input is a seed with random bit
+//! flips, byte replacements, insertions, deletions, truncation and splices of another seed. A
+//! panic anywhere aborts with the failing input written to `fuzz-crash.bin`.
+//!
+//! The TCP captures come on top of the others, one after every 20 inputs, from an RNG of their
+//! own: the other parsers see the same inputs for a seed as before they were added.
 //!
 //! Run: `cargo run --release --example fuzz_inputs -- 1000000 [seed]`
 
 use lookout::core::ais::AisDecoder;
 use lookout::core::capture::read_udp_from;
-use lookout::core::import::import_nmea_bytes;
+use lookout::core::import::{import_nmea_bytes, import_pcap_from};
 use lookout::core::nmea::parse_line;
 use lookout::core::radar::navico::parse_frame;
 use lookout::core::sensors::UtcTime;
@@ -61,12 +65,13 @@ fn mutate(rng: &mut rand_chacha::ChaCha8Rng, seed: &[u8], other: &[u8]) -> Vec<u
     v
 }
 
-/// The seed corpus: NMEA and AIS lines from the real logs, the start of the real capture, and
-/// one Navico spoke frame from it.
+/// The seed corpus: NMEA and AIS lines from the real logs, the start of the real capture, one
+/// Navico spoke frame from it, and the built capture of NMEA over TCP.
 struct Seeds {
     lines: Vec<Vec<u8>>,
     head: Vec<u8>,
     frame: Vec<u8>,
+    tcp: Vec<u8>,
 }
 
 impl Seeds {
@@ -91,12 +96,24 @@ impl Seeds {
                 frame = d.payload;
             }
         });
-        Seeds { lines, head, frame }
+        let tcp = data("tcp/nmea_over_tcp.pcap");
+        Seeds { lines, head, frame, tcp }
     }
 }
 
-/// The parsers, and which of every 20 inputs goes to each.
-const PARSERS: [&str; 5] = ["parse_line", "import_nmea_bytes", "AisDecoder", "parse_frame", "read_udp_from"];
+/// The parsers, and which of every 20 inputs goes to each; the last, [`TCP_KIND`], takes one
+/// input more after every 20.
+const PARSERS: [&str; 6] = [
+    "parse_line",
+    "import_nmea_bytes",
+    "AisDecoder",
+    "parse_frame",
+    "read_udp_from",
+    "import_pcap_from (TCP)",
+];
+const TCP_KIND: usize = 5;
+/// Mixed into the seed for the TCP captures' own RNG.
+const TCP_RNG_SALT: u64 = 0x7c9_0183;
 
 fn parser_of(i: u64) -> usize {
     match i % 20 {
@@ -126,6 +143,7 @@ fn input_for(kind: usize, rng: &mut rand_chacha::ChaCha8Rng, seeds: &Seeds) -> V
             log
         }
         3 => mutate(rng, &seeds.frame, a),
+        TCP_KIND => mutate(rng, &seeds.tcp, a),
         _ => mutate(rng, &seeds.head, &seeds.frame),
     }
 }
@@ -137,6 +155,7 @@ fn parse(kind: usize, input: &[u8], i: u64, ais: &mut AisDecoder, datagrams: &mu
         1 => import_nmea_bytes(input, Path::new("fuzz.log"), None).events.len() as u64,
         2 => ais.sentence(UtcTime(i as i64), &String::from_utf8_lossy(input)).is_some() as u64,
         3 => parse_frame(input).map(|f| f.spokes.len() as u64).unwrap_or(0),
+        TCP_KIND => import_pcap_from(input, Path::new("fuzz-tcp.pcap"), |_| {}).map_or(0, |got| got.events.len() as u64),
         _ => {
             let mut k = 0;
             let _ = read_udp_from(input, Path::new("fuzz.pcap"), |_| k += 1);
@@ -151,30 +170,43 @@ fn main() {
     let n: u64 = args.get(1).and_then(|v| v.parse().ok()).unwrap_or(100_000);
     let seed: u64 = args.get(2).and_then(|v| v.parse().ok()).unwrap_or(2026);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut tcp_rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ TCP_RNG_SALT);
     let seeds = Seeds::load();
     let started = std::time::Instant::now();
     let mut ais = AisDecoder::new();
-    let (mut by_kind, mut accepted, mut datagrams) = ([0u64; 5], 0u64, 0u64);
+    let (mut by_kind, mut accepted, mut datagrams) = ([0u64; 6], 0u64, 0u64);
     for i in 0..n {
         let kind = parser_of(i);
-        by_kind[kind] += 1;
         let input = input_for(kind, &mut rng, &seeds);
-        match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| parse(kind, &input, i, &mut ais, &mut datagrams))) {
-            Ok(x) => accepted += x.min(1),
-            Err(_) => {
-                std::fs::write("fuzz-crash.bin", &input).ok();
-                eprintln!("{}: input written to fuzz-crash.bin", PARSERS[kind]);
-                std::process::exit(1);
-            }
+        accepted += run_one(kind, &input, i, &mut ais, &mut datagrams);
+        by_kind[kind] += 1;
+        if i % 20 == 19 {
+            let input = input_for(TCP_KIND, &mut tcp_rng, &seeds);
+            accepted += run_one(TCP_KIND, &input, i, &mut ais, &mut datagrams);
+            by_kind[TCP_KIND] += 1;
         }
     }
     println!(
-        "{n} inputs in {:.1} s, no panic: {} lines, {} logs, {} AIS sentences, {} spoke frames, {} captures ({datagrams} datagrams read from them); {accepted} produced output",
+        "{n} inputs in {:.1} s, no panic: {} lines, {} logs, {} AIS sentences, {} spoke frames, {} captures ({datagrams} datagrams read from them), and {} TCP captures; {accepted} produced output",
         started.elapsed().as_secs_f64(),
         by_kind[0],
         by_kind[1],
         by_kind[2],
         by_kind[3],
-        by_kind[4]
+        by_kind[4],
+        by_kind[TCP_KIND]
     );
+}
+
+/// Runs one input (1 when it produced output); a panic ends the run with the input written to
+/// `fuzz-crash.bin`.
+fn run_one(kind: usize, input: &[u8], i: u64, ais: &mut AisDecoder, datagrams: &mut u64) -> u64 {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| parse(kind, input, i, ais, datagrams))) {
+        Ok(x) => x.min(1),
+        Err(_) => {
+            std::fs::write("fuzz-crash.bin", input).ok();
+            eprintln!("{}: input written to fuzz-crash.bin", PARSERS[kind]);
+            std::process::exit(1);
+        }
+    }
 }

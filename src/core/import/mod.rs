@@ -24,7 +24,7 @@ mod tcp_lines;
 mod to_voyage;
 
 pub use nmea_log::{import_nmea_bytes, import_nmea_log};
-pub use pcap::import_pcap;
+pub use pcap::{import_pcap, import_pcap_from};
 pub use recording::{ImportProgress, RecordingKind, kind_of, open_as_voyage, voyage_beside};
 pub use tcp_lines::MAX_TCP_LINE_BYTES;
 pub use to_voyage::write_voyage;

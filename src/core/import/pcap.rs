@@ -33,13 +33,22 @@ pub(super) fn nmea_lines_of(payload: &[u8]) -> Option<Vec<&str>> {
 }
 
 /// Imports a capture; `progress(datagrams)` is called now and then on long files.
-pub fn import_pcap(path: &Path, mut progress: impl FnMut(u64)) -> Result<Imported, ImportError> {
+pub fn import_pcap(path: &Path, progress: impl FnMut(u64)) -> Result<Imported, ImportError> {
+    let file = std::fs::File::open(path).map_err(|source| capture::CaptureError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    import_pcap_from(std::io::BufReader::new(file), path, progress)
+}
+
+/// As [`import_pcap`], from any reader (a capture in memory); `path` names it in the report.
+pub fn import_pcap_from(reader: impl std::io::Read + Send, path: &Path, mut progress: impl FnMut(u64)) -> Result<Imported, ImportError> {
     let mut report = ImportReport::new(path, TimeSource::Capture);
     let mut found = Datagrams::default();
     let mut tcp = TcpLines::default();
     let mut datagrams = 0u64;
     let mut latest = UtcTime::default();
-    let stats = capture::read_capture(path, |item| match item {
+    let stats = capture::read_capture_from(reader, path, |item| match item {
         CaptureItem::Udp(d) => {
             datagrams += 1;
             if datagrams % 4096 == 0 {
