@@ -13,9 +13,10 @@
 //! [[source]]                 # NMEA 0183 over TCP (client; reconnects)
 //! kind = "tcp"
 //! connect = "192.168.1.10:2000"
-//! [[source]]                 # NMEA 0183 on a serial port (set its baud rate with stty)
+//! [[source]]                 # NMEA 0183 on a serial port, 8N1
 //! kind = "serial"
 //! path = "/dev/ttyUSB0"
+//! baud = 4800                # IEC 61162-1; 38400 for AIS and IEC 61162-2 (the default is 4800)
 //! [[source]]                 # IEC 61162-450 multicast (UdPbC datagrams with TAG blocks)
 //! kind = "iec61162-450"
 //! group = "239.192.0.1:60001"
@@ -65,6 +66,8 @@ pub enum Source {
     },
     Serial {
         path: PathBuf,
+        #[serde(default = "default_baud")]
+        baud: u32,
     },
     #[serde(rename = "iec61162-450")]
     Iec61162_450 {
@@ -82,6 +85,12 @@ pub enum Source {
 fn default_bind() -> SocketAddr {
     SocketAddr::from(([127, 0, 0, 1], 10110))
 }
+/// IEC 61162-1's rate; AIS transponders and IEC 61162-2 talkers use 38400.
+fn default_baud() -> u32 {
+    4800
+}
+/// The rates serial NMEA and the adapters that carry it use.
+const SERIAL_BAUDS: [u32; 7] = [4800, 9600, 19200, 38400, 57600, 115_200, 230_400];
 fn loopback() -> Ipv4Addr {
     Ipv4Addr::LOCALHOST
 }
@@ -115,6 +124,17 @@ impl LiveConfig {
         let cfg: LiveConfig = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         if cfg.sources.is_empty() {
             anyhow::bail!("{}: no [[source]]: name at least one input", path.display());
+        }
+        for s in &cfg.sources {
+            if let Source::Serial { path: port, baud } = s {
+                if !SERIAL_BAUDS.contains(baud) {
+                    anyhow::bail!(
+                        "{}: serial source {}: baud {baud}: expected one of {SERIAL_BAUDS:?}",
+                        path.display(),
+                        port.display()
+                    );
+                }
+            }
         }
         for o in &cfg.outputs {
             for s in &o.sentences {
@@ -223,6 +243,30 @@ fn datagrams(sock: UdpSocket, feed: Feed, mut take: impl FnMut(&Feed, &[u8]) + S
     })
 }
 
+/// A serial port (a tty) at `baud`, 8N1, no flow control; a plain file or a FIFO (a recorded
+/// log fed as if it were the port) is read as it is.
+fn open_serial(path: &Path, baud: u32, feed: Feed) -> anyhow::Result<(String, Reader)> {
+    use std::os::unix::fs::FileTypeExt;
+    let what = |e: &dyn std::fmt::Display| anyhow::anyhow!("serial source {}: cannot open: {e}", path.display());
+    let kind = std::fs::metadata(path).map_err(|e| what(&e))?.file_type();
+    if !kind.is_char_device() {
+        let file = std::fs::File::open(path).map_err(|e| what(&e))?;
+        return Ok((format!("NMEA/file {}", path.display()), Box::new(move || read_stream(&feed, file))));
+    }
+    let port = serialport::new(path.to_string_lossy(), baud)
+        .data_bits(serialport::DataBits::Eight)
+        .parity(serialport::Parity::None)
+        .stop_bits(serialport::StopBits::One)
+        .flow_control(serialport::FlowControl::None)
+        .timeout(Duration::from_millis(500))
+        .open()
+        .map_err(|e| what(&e))?;
+    Ok((
+        format!("NMEA/serial {} {baud} baud", path.display()),
+        Box::new(move || read_stream(&feed, port)),
+    ))
+}
+
 /// Opens one source (binds its socket, opens its file); returns its name and its reader.
 fn open_source(s: &Source, feed: Feed) -> anyhow::Result<(String, Reader)> {
     Ok(match s.clone() {
@@ -245,10 +289,7 @@ fn open_source(s: &Source, feed: Feed) -> anyhow::Result<(String, Reader)> {
             });
             (format!("NMEA/TCP {connect}"), reader)
         }
-        Source::Serial { path } => {
-            let port = std::fs::File::open(&path).map_err(|e| anyhow::anyhow!("serial source {}: cannot open: {e}", path.display()))?;
-            (format!("NMEA/serial {}", path.display()), Box::new(move || read_stream(&feed, port)))
-        }
+        Source::Serial { path, baud } => open_serial(&path, baud, feed)?,
         Source::Iec61162_450 { group, interface } => {
             let sock = multicast(group, interface)?;
             sock.set_read_timeout(Some(Duration::from_millis(200)))?;

@@ -138,3 +138,35 @@ fn ttm_and_tll_go_out_for_each_tracked_target_once_a_second() {
         "nothing more within the same second"
     );
 }
+
+/// A serial source is a real tty opened at the config's baud rate (here a pseudo-terminal, the
+/// kernel's own serial line discipline): the rate is set on the port and the lines written to
+/// it reach the engine; a rate no serial NMEA uses is refused when the config is read.
+#[test]
+fn serial_source_opens_the_tty_at_the_named_baud_rate() {
+    use serialport::SerialPort;
+    let (mut master, slave) = serialport::TTYPort::pair().expect("a pseudo-terminal pair");
+    let tty = slave.name().expect("the pty's path");
+    let dir = tempfile::tempdir().unwrap();
+    let cfg_path = dir.path().join("live.toml");
+    std::fs::write(&cfg_path, format!("[[source]]\nkind = \"serial\"\npath = \"{tty}\"\nbaud = 9600\n")).unwrap();
+    let cfg = lookout::live::LiveConfig::load(&cfg_path).unwrap();
+    let live = lookout::live::Live::start(&cfg).unwrap();
+    assert_eq!(live.names, [format!("NMEA/serial {tty} 9600 baud")]);
+    assert_eq!(slave.baud_rate().unwrap(), 9600, "the port was set to the config's rate");
+    let hdt = sentence("HEHDT,296.0,T");
+    master.write_all(format!("{hdt}\r\n").as_bytes()).unwrap();
+    let mut got = Vec::new();
+    let until = Instant::now() + Duration::from_secs(5);
+    while got.is_empty() && Instant::now() < until {
+        got.extend(live.take(Duration::from_millis(200), 10));
+    }
+    match got.as_slice() {
+        [lookout::core::sensors::SensorEvent::Nmea { line, .. }] => assert_eq!(line, &hdt),
+        other => panic!("expected the one HDT line, got {other:?}"),
+    }
+
+    std::fs::write(&cfg_path, format!("[[source]]\nkind = \"serial\"\npath = \"{tty}\"\nbaud = 4700\n")).unwrap();
+    let e = lookout::live::LiveConfig::load(&cfg_path).unwrap_err().to_string();
+    assert!(e.contains("baud 4700") && e.contains("4800"), "{e}");
+}
