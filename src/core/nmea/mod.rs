@@ -102,7 +102,8 @@ pub enum NmeaData {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parsed {
     pub data: NmeaData,
-    /// `c:` of an IEC 61162-450 / NMEA 4 TAG block: UNIX time in seconds (ms if > 10^11).
+    /// `c:` of an IEC 61162-450 / NMEA 4 TAG block: UNIX time in seconds (ms if > 10^11); or,
+    /// without one, the receive time a receiver appended after the checksum.
     pub tag_unix_s: Option<f64>,
     /// `s:` source identifier of a TAG block.
     pub tag_source: Option<String>,
@@ -155,14 +156,43 @@ fn split_tag_block(line: &str) -> Result<(Option<f64>, Option<String>, &str), Nm
     Ok((time, source, sentence))
 }
 
-/// Verifies the checksum and returns (talker+type, fields).
-fn split_sentence(s: &str) -> Result<(&str, Vec<&str>), NmeaError> {
+/// A sentence taken apart: its address (talker and type), its fields, the sentence itself up to
+/// its checksum, and the receive time a receiver appended after the checksum, if any.
+struct Sentence<'a> {
+    head: &'a str,
+    fields: Vec<&'a str>,
+    sentence: &'a str,
+    trailer_unix_s: Option<f64>,
+}
+
+/// Verifies the checksum and splits the sentence.
+///
+/// Real-world variants, each decided on purpose:
+/// - lower-case hex digits (`*5c`): accepted, the standard's letter case is not worth a lost fix;
+/// - fields a receiver appends after the checksum (`*52,d-106,S9999,r14xkaa1,1264100667`: signal
+///   level, slot, receiver id, UNIX time): accepted; a last field of 9–10 digits is the receive
+///   time;
+/// - no checksum at all: refused (IEC 61162-1 requires it, and a line cut short in transit looks
+///   the same);
+/// - `\r\r\n` and other doubled line ends: the caller trims them.
+fn split_sentence(s: &str) -> Result<Sentence<'_>, NmeaError> {
     let body_start = s
         .strip_prefix('$')
         .or_else(|| s.strip_prefix('!'))
         .ok_or_else(|| malformed(s, "does not start with '$' or '!'"))?;
-    let (body, sum) = body_start.rsplit_once('*').ok_or_else(|| malformed(s, "no '*' before the checksum"))?;
-    let got = u8::from_str_radix(sum.trim(), 16).map_err(|_| malformed(s, format!("checksum '{sum}' is not two hex digits")))?;
+    // '*' is reserved: the first one ends the sentence (AIS armouring never uses it)
+    let (body, after) = body_start
+        .split_once('*')
+        .ok_or_else(|| malformed(s, "no '*' before the checksum (IEC 61162-1 requires one)"))?;
+    let (sum, trailer) = match after.split_once(',') {
+        Some((sum, trailer)) => (sum, Some(trailer)),
+        None => (after, None),
+    };
+    let sum = sum.trim();
+    let got = (sum.len() == 2)
+        .then(|| u8::from_str_radix(sum, 16).ok())
+        .flatten()
+        .ok_or_else(|| malformed(s, format!("checksum '{sum}' is not two hex digits")))?;
     let expected = checksum(body);
     if got != expected {
         return Err(NmeaError::BadChecksum {
@@ -171,12 +201,22 @@ fn split_sentence(s: &str) -> Result<(&str, Vec<&str>), NmeaError> {
             got,
         });
     }
+    let trailer_unix_s = trailer
+        .and_then(|t| t.rsplit(',').next())
+        .map(str::trim)
+        .filter(|t| (9..=10).contains(&t.len()) && t.bytes().all(|b| b.is_ascii_digit()))
+        .and_then(|t| t.parse::<f64>().ok());
     let mut fields: Vec<&str> = body.split(',').collect();
     let head = fields.remove(0);
     if head.len() < 3 || !head.bytes().all(|b| b.is_ascii_alphanumeric()) {
         return Err(malformed(s, format!("address field '{head}' is not a talker and sentence type")));
     }
-    Ok((head, fields))
+    Ok(Sentence {
+        head,
+        fields,
+        sentence: &s[..1 + body.len() + 1 + after.len() - trailer.map_or(0, |t| t.len() + 1)],
+        trailer_unix_s,
+    })
 }
 
 fn opt_f64(s: &str, field: &str, sentence: &str) -> Result<Option<f64>, NmeaError> {
@@ -197,8 +237,8 @@ pub fn sentence_address(line: &str) -> Result<(Option<f64>, &str), NmeaError> {
         return Err(malformed(line, "contains non-ASCII bytes"));
     }
     let (tag_unix_s, _, s) = split_tag_block(line)?;
-    let (head, _) = split_sentence(s)?;
-    Ok((tag_unix_s, head))
+    let sentence = split_sentence(s)?;
+    Ok((tag_unix_s.or(sentence.trailer_unix_s), sentence.head))
 }
 
 /// Parses one line (without its line ending). Never panics.
@@ -208,7 +248,13 @@ pub fn parse_line(line: &str) -> Result<Parsed, NmeaError> {
         return Err(malformed(line, "contains non-ASCII bytes"));
     }
     let (tag_unix_s, tag_source, s) = split_tag_block(line)?;
-    let (head, fields) = split_sentence(s)?;
+    let Sentence {
+        head,
+        fields,
+        sentence: s,
+        trailer_unix_s,
+    } = split_sentence(s)?;
+    let tag_unix_s = tag_unix_s.or(trailer_unix_s);
     let kind = &head[head.len() - 3..];
     let data = if s.starts_with('!') {
         match kind {

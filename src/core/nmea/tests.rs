@@ -82,6 +82,40 @@ fn tag_blocks_carry_time_and_source() {
     assert_eq!(p.tag_source.as_deref(), Some("GP0001"));
 }
 
+/// The variants real talkers send, each decided (see `split_sentence`): receiver fields after
+/// the checksum are read and their receive time kept, lower-case hex is accepted, doubled line
+/// ends are trimmed; a line with no checksum, or one digit of it, is refused and named.
+#[test]
+fn real_world_variants_of_the_sentence_frame() {
+    let vdm = "!AIVDM,1,1,,A,15NBj>PP1gG>1PVKTDTUJOv00<0M,0";
+    let plain = format!("{vdm}*{:02X}", checksum(&vdm[1..]));
+    let with_receiver = format!("{plain},d-106,S9999,r14xkaa1,1264100667");
+    let p = parse_line(&with_receiver).unwrap();
+    assert_eq!(p.tag_unix_s, Some(1_264_100_667.0));
+    let NmeaData::Ais { line, .. } = &p.data else { panic!("{:?}", p.data) };
+    assert_eq!(line, &plain, "the AIS decoder gets the sentence without the receiver's fields");
+    assert_eq!(sentence_address(&with_receiver).unwrap(), (Some(1_264_100_667.0), "AIVDM"));
+    // receiver fields without a time: accepted, no time
+    assert_eq!(parse_line(&format!("{plain},d-106,S9999")).unwrap().tag_unix_s, None);
+    // a TAG block's time wins over the trailer's
+    let tag = "c:1780301742";
+    let tagged = format!("\\{tag}*{:02X}\\{with_receiver}", checksum(tag));
+    assert_eq!(parse_line(&tagged).unwrap().tag_unix_s, Some(1_780_301_742.0));
+
+    let hdt = "HEHDT,12.5,T";
+    // VHW's checksum is 0x7E: written "7e"
+    assert!(
+        matches!(parse_line("$IIVHW,,T,,M,5.0,N,,K*7e").unwrap().data, NmeaData::WaterSpeed { .. }),
+        "lower-case hex"
+    );
+    assert!(parse_line(&format!("${hdt}*{:02X}\r\r\n", checksum(hdt))).is_ok());
+
+    let e = parse_line(&format!("${hdt}")).unwrap_err().to_string();
+    assert!(e.contains("no '*'") && e.contains("IEC 61162-1"), "{e}");
+    let e = parse_line(&format!("${hdt}*{:X}", checksum(hdt) & 0xF)).unwrap_err().to_string();
+    assert!(e.contains("two hex digits"), "{e}");
+}
+
 #[test]
 fn bad_lines_say_what_is_wrong() {
     let e = parse_line("$GPHDT,12.0,T*00").unwrap_err();
