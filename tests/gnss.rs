@@ -96,7 +96,7 @@ fn a_normal_drill_raises_no_gnss_alarm() {
     assert_eq!(dr_s, 0);
 }
 
-/// Every real NMEA log: no spoofing, jump, drift or on-land alarm. Times come from the logs'
+/// Every real NMEA log in tests/data/nmea (gzip too): no spoofing, jump, drift, on-land or degraded alarm. Times come from the logs'
 /// own RMC/GGA fields (the logs carry no receive times); a receiver that reports no fix (the
 /// Hemisphere log's GGA quality 0) is a loss, and only there.
 #[test]
@@ -105,11 +105,18 @@ fn real_nmea_logs_raise_no_spoofing_alarm() {
     let mut seen = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_none_or(|e| e != "log") {
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        if name.starts_with("LICENSE") || name.starts_with("COPYING") || name.ends_with(".md") {
             continue;
         }
         seen += 1;
-        let text = String::from_utf8_lossy(&std::fs::read(&path).unwrap()).into_owned();
+        let mut bytes = std::fs::read(&path).unwrap();
+        if name.ends_with(".gz") {
+            let mut plain = Vec::new();
+            std::io::Read::read_to_end(&mut flate2::read::MultiGzDecoder::new(&bytes[..]), &mut plain).unwrap();
+            bytes = plain;
+        }
+        let text = String::from_utf8_lossy(&bytes).into_owned();
         let mut engine = Engine::default();
         let mut t = UtcTime::parse_iso("2020-01-01T00:00:00Z").unwrap();
         let mut raised = Vec::new();
@@ -138,16 +145,17 @@ fn real_nmea_logs_raise_no_spoofing_alarm() {
                 }
             }
         }
-        let name = path.file_name().unwrap().to_string_lossy().to_string();
         let spoofing: Vec<&String> = raised
             .iter()
             .filter(|k| ["gnss:jump", "gnss:drift", "gnss:on_land", "gnss:jamming"].contains(&k.as_str()))
             .collect();
         eprintln!("{name}: alerts {raised:?}");
         assert!(spoofing.is_empty(), "{name}: {spoofing:?}");
+        // "00" satellites beside a fix is a count not reported (gofree-merrimac, hemi)
+        assert!(!raised.iter().any(|k| k == "gnss:degraded"), "{name}: degraded alarm: {raised:?}");
         if name != "hemi.log" {
             assert!(!raised.iter().any(|k| k == "gnss:lost"), "{name}: loss alarm on a log with fixes");
         }
     }
-    assert!(seen >= 6, "{seen} logs");
+    assert!(seen >= 9, "{seen} logs");
 }

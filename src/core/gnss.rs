@@ -182,7 +182,9 @@ impl GnssIntegrity {
         if let Some(h) = hdop {
             self.flags.degraded = h > c.max_hdop;
         }
-        if let Some(n) = satellites {
+        // a receiver with a fix has used satellites: "00" (gofree-merrimac.log, hemi.log) is a
+        // count it does not report, not a count of none
+        if let Some(n) = satellites.filter(|&n| n > 0) {
             self.flags.degraded |= n < c.min_satellites;
         }
         self.flags.on_land = self.land.as_ref().is_some_and(|(m, plane)| m.is_land(plane.to_local(p)));
@@ -407,6 +409,8 @@ mod tests {
         assert!(g.flags().degraded);
         g.fix(t(2.0), p, None, None, Some(1.0), Some(8), None);
         assert!(!g.flags().degraded);
+        g.fix(t(3.0), p, None, None, Some(1.1), Some(0), None);
+        assert!(!g.flags().degraded, "a fix with 0 satellites: the count is not reported");
     }
 
     #[test]
