@@ -19,7 +19,16 @@ use crate::core::session::{Input, Session, Source};
 use crate::core::sim::Scenario;
 use crate::core::voyage::{VoyageDb, VoyageError, VoyageInfo};
 use std::collections::VecDeque;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+pub use crate::core::import::{ImportError, ImportProgress, RecordingKind, kind_of as recording_kind};
+
+/// The voyage database to replay `recording` from, whatever it is: the database itself, or a
+/// capture or NMEA log imported once into a database beside it (or in the cache when its folder
+/// is read-only), with `progress` as the import goes.
+pub fn voyage_for(recording: &Path, progress: impl FnMut(ImportProgress)) -> Result<PathBuf, ImportError> {
+    crate::core::import::open_as_voyage(recording, &crate::core::library::cache_dir(), progress)
+}
 
 /// Events are read from the database this many seconds at a time.
 pub const READ_CHUNK_S: f64 = 2.0;

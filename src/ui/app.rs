@@ -163,8 +163,8 @@ impl LookoutApp {
     /// Opens any recording: a voyage database at once; a capture or an NMEA log is imported
     /// first (beside it, once) on a thread of its own, with its progress shown, and then replayed.
     pub fn open_recording(&mut self, path: &Path, ctx: &egui::Context) {
-        match crate::core::import::kind_of(path) {
-            Ok(crate::core::import::RecordingKind::VoyageDb) => self.open_replay(path),
+        match crate::core::replay::recording_kind(path) {
+            Ok(crate::core::replay::RecordingKind::VoyageDb) => self.open_replay(path),
             Ok(_) => {
                 self.open_error = None;
                 self.importing = Some(ImportJob::start(path, ctx.clone()));

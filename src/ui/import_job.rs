@@ -1,7 +1,7 @@
 //! A capture or NMEA log opened from the window: imported into a voyage database on a thread of
 //! its own while the display goes on with what it shows, then replayed.
 
-use crate::core::import::{ImportProgress, open_as_voyage};
+use crate::core::replay::{ImportProgress, voyage_for};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
@@ -22,7 +22,7 @@ impl ImportJob {
         let path = recording.to_path_buf();
         let handle = std::thread::spawn(move || {
             let mut last_repaint = std::time::Instant::now();
-            let res = open_as_voyage(&path, &crate::core::library::cache_dir(), |p| {
+            let res = voyage_for(&path, |p| {
                 if let Ok(mut slot) = shared.lock() {
                     *slot = Some(p);
                 }

@@ -132,8 +132,8 @@ pub fn run_live(config: &Path) -> anyhow::Result<()> {
 /// Opens the window on a recording (`lookout gui --replay V.db`, or a capture or NMEA log,
 /// imported first beside it), paused at its start.
 pub fn run_replay(recording: &Path, voyage: Option<i64>) -> anyhow::Result<()> {
-    let db = crate::core::import::open_as_voyage(recording, &crate::core::library::cache_dir(), |p| {
-        use crate::core::import::ImportProgress;
+    let db = crate::core::replay::voyage_for(recording, |p| {
+        use crate::core::replay::ImportProgress;
         match p {
             ImportProgress::Reading { datagrams } if datagrams % 10_000 == 0 => eprint!("\rimporting {}: {datagrams} datagrams", recording.display()),
             ImportProgress::Writing { done, total } if done % 5_000 == 0 || done == total => {
