@@ -155,8 +155,18 @@ impl TargetWatch {
                 alerts.condition(AlertKey::Cpa { track: r.id }, Priority::Alarm, Category::A, &text, true, now);
             }
         }
-        for id in self.dangerous.difference(&now_dangerous).copied().collect::<Vec<_>>() {
-            alerts.condition(AlertKey::Cpa { track: id }, Priority::Alarm, Category::A, "", false, now);
+        // every CPA alert no longer dangerous is reported clear until the alert manager has held
+        // it long enough to let it go (a cancelled or deleted track included)
+        let cleared: Vec<AlertKey> = alerts
+            .active()
+            .iter()
+            .filter_map(|a| match a.key {
+                AlertKey::Cpa { track } if !now_dangerous.contains(&track) => Some(a.key),
+                _ => None,
+            })
+            .collect();
+        for k in cleared {
+            alerts.condition(k, Priority::Alarm, Category::A, "", false, now);
         }
         self.dangerous = now_dangerous;
         for id in self.lost.keys() {

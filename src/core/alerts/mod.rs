@@ -8,6 +8,8 @@
 //! NORMAL --condition--> V active-unacknowledged --silence--> S --30 s--> V
 //! V|S --acknowledge--> A active-acknowledged --condition clears--> NORMAL
 //! V|S --condition clears--> U rectified-unacknowledged --acknowledge--> NORMAL;  U --condition--> V
+//! "clears" means clear for 3 s (a condition back within that stays one alert); a state the
+//! condition drives lasts at least 1 s
 //! V|S --transfer (category B)--> O --clears--> NORMAL
 //! warning unacknowledged for its repeat time (60 s) --> repeated, or escalated to alarm
 //! caution: active/normal only, no sound, no acknowledgement; emergency alarm: cannot be silenced
@@ -228,6 +230,10 @@ pub struct Alert {
     pub repeats: u32,
     pub escalated: bool,
     pub history: Vec<(UtcTime, AlertState)>,
+    /// Since when the condition has been reported clear (the alert stays as it is for
+    /// [`AlertTiming::clear_hold_s`]).
+    #[serde(skip)]
+    pub clear_since: Option<UtcTime>,
 }
 
 impl Alert {
@@ -244,6 +250,11 @@ pub struct AlertTiming {
     pub warning_repeat_s: f64,
     /// Escalate a warning to an alarm after this many unacknowledged repetitions (0: never).
     pub escalate_after_repeats: u32,
+    /// A condition must stay clear this long before its alert is rectified or closed, so one
+    /// that clears and returns within it stays one alert (hysteresis against chatter).
+    pub clear_hold_s: f64,
+    /// The least time between two changes of an alert's state that the condition drives.
+    pub min_state_s: f64,
 }
 
 impl Default for AlertTiming {
@@ -252,6 +263,8 @@ impl Default for AlertTiming {
             silence_s: 30.0,
             warning_repeat_s: 60.0,
             escalate_after_repeats: 2,
+            clear_hold_s: 3.0,
+            min_state_s: 1.0,
         }
     }
 }
@@ -349,6 +362,7 @@ impl AlertManager {
                     repeats: 0,
                     escalated: false,
                     history: vec![(now, state)],
+                    clear_since: None,
                 };
                 log_event(&mut self.log, &mut self.next_seq, &a, "raised", now);
                 self.alerts.insert(key, a);
@@ -356,17 +370,24 @@ impl AlertManager {
             (None, false) => {}
             (Some(a), true) => {
                 a.text = text.into();
-                if a.state == AlertState::RectifiedUnacknowledged {
+                a.clear_since = None;
+                // a rectified alert that returns sounds again, but not in the same second it went quiet
+                if a.state == AlertState::RectifiedUnacknowledged && now.seconds_since(a.since) >= self.timing.min_state_s {
                     Self::set(a, AlertState::ActiveUnacknowledged, now, &mut self.log, &mut self.next_seq, "reactivated");
                 }
             }
-            (Some(a), false) => match a.state {
-                AlertState::ActiveUnacknowledged | AlertState::ActiveSilenced if a.priority != Priority::Caution => {
-                    Self::set(a, AlertState::RectifiedUnacknowledged, now, &mut self.log, &mut self.next_seq, "rectified")
+            (Some(a), false) => {
+                let clear_since = *a.clear_since.get_or_insert(now);
+                let settled = now.seconds_since(clear_since) >= self.timing.clear_hold_s && now.seconds_since(a.since) >= self.timing.min_state_s;
+                match a.state {
+                    _ if !settled => {}
+                    AlertState::ActiveUnacknowledged | AlertState::ActiveSilenced if a.priority != Priority::Caution => {
+                        Self::set(a, AlertState::RectifiedUnacknowledged, now, &mut self.log, &mut self.next_seq, "rectified")
+                    }
+                    AlertState::RectifiedUnacknowledged => {}
+                    _ => self.close(key, now),
                 }
-                AlertState::RectifiedUnacknowledged => {}
-                _ => self.close(key, now),
-            },
+            }
         }
     }
 

@@ -30,6 +30,15 @@ fn raised(p: Priority, c: Category) -> AlertManager {
     m
 }
 
+/// Reports the condition clear at `at` and again once it has been clear for the hold time.
+fn clear(m: &mut AlertManager, p: Priority, c: Category, at: f64) {
+    m.condition(X, p, c, "test", false, t(at));
+    let before = state(m);
+    m.condition(X, p, c, "test", false, t(at + m.timing.clear_hold_s - 0.1));
+    assert_eq!(state(m), before, "nothing changes before the condition has been clear for the hold time");
+    m.condition(X, p, c, "test", false, t(at + m.timing.clear_hold_s));
+}
+
 fn state(m: &AlertManager) -> AlertState {
     m.get(X).map(|a| a.state).unwrap_or(Normal)
 }
@@ -62,7 +71,7 @@ fn acknowledge_from_v_and_s_then_clear_to_normal() {
         }
         m.acknowledge(X, false, t(2.0)).unwrap();
         assert_eq!(state(&m), ActiveAcknowledged);
-        m.condition(X, Priority::Alarm, Category::B, "test", false, t(3.0));
+        clear(&mut m, Priority::Alarm, Category::B, 3.0);
         assert_eq!(state(&m), Normal);
         assert_eq!(m.closed.last().unwrap().history.last().unwrap().1, Normal);
     }
@@ -75,14 +84,16 @@ fn clear_while_unacknowledged_is_rectified_then_ack_or_recurrence() {
         if silenced {
             m.silence(X, t(1.0)).unwrap();
         }
-        m.condition(X, Priority::Warning, Category::B, "test", false, t(2.0));
+        clear(&mut m, Priority::Warning, Category::B, 2.0);
         assert_eq!(state(&m), RectifiedUnacknowledged);
         m.acknowledge(X, false, t(3.0)).unwrap();
         assert_eq!(state(&m), Normal);
     }
     let mut m = raised(Priority::Warning, Category::B);
-    m.condition(X, Priority::Warning, Category::B, "test", false, t(2.0));
-    m.condition(X, Priority::Warning, Category::B, "test", true, t(3.0));
+    clear(&mut m, Priority::Warning, Category::B, 2.0);
+    m.condition(X, Priority::Warning, Category::B, "test", true, t(5.5));
+    assert_eq!(state(&m), RectifiedUnacknowledged, "not again within a second of being rectified");
+    m.condition(X, Priority::Warning, Category::B, "test", true, t(6.0));
     assert_eq!(state(&m), ActiveUnacknowledged, "U --condition--> V");
 }
 
@@ -91,7 +102,7 @@ fn transfer_category_b_only_then_clear() {
     let mut m = raised(Priority::Warning, Category::B);
     m.transfer(X, t(1.0)).unwrap();
     assert_eq!(state(&m), ActiveTransferred);
-    m.condition(X, Priority::Warning, Category::B, "test", false, t(2.0));
+    clear(&mut m, Priority::Warning, Category::B, 2.0);
     assert_eq!(state(&m), Normal);
     let mut m = raised(Priority::Alarm, Category::A);
     assert_eq!(m.transfer(X, t(1.0)), Err(AlertError::NotTransferable(X)));
@@ -124,7 +135,7 @@ fn cautions_are_active_or_normal_only() {
     assert!(!m.audible(), "no sound");
     assert_eq!(m.acknowledge(X, true, t(1.0)), Err(AlertError::Caution(X)));
     assert_eq!(m.silence(X, t(1.0)), Err(AlertError::Caution(X)));
-    m.condition(X, Priority::Caution, Category::B, "test", false, t(2.0));
+    clear(&mut m, Priority::Caution, Category::B, 2.0);
     assert_eq!(state(&m), Normal, "straight back to normal, never rectified-unacknowledged");
 }
 
@@ -157,7 +168,7 @@ fn every_change_is_logged_in_order_for_the_recorder() {
     m.tick(t(31.0));
     m.tick(t(91.0));
     m.acknowledge(X, false, t(92.0)).unwrap();
-    m.condition(X, Priority::Warning, Category::B, "", false, t(93.0));
+    clear(&mut m, Priority::Warning, Category::B, 93.0);
     let what: Vec<(&str, char)> = m.events_since(0).map(|e| (e.what, e.state.letter())).collect();
     assert_eq!(
         what,
@@ -173,4 +184,30 @@ fn every_change_is_logged_in_order_for_the_recorder() {
     let seqs: Vec<u64> = m.events_since(2).map(|e| e.seq).collect();
     assert_eq!(seqs, vec![2, 3, 4, 5]);
     assert_eq!(m.next_seq(), 6);
+}
+
+/// A condition that flaps (a relayed fix a second late, a target on the gate's edge) stays one
+/// alert: clear and back within the hold time changes nothing, and no alert changes state more
+/// than once a second whatever the condition does.
+#[test]
+fn a_flapping_condition_is_one_alert_that_never_changes_twice_a_second() {
+    let mut m = AlertManager::default();
+    for i in 0..40 {
+        let active = i % 4 != 3; // clear for 0.5 s in every 2 s
+        m.condition(X, Priority::Warning, Category::B, "test", active, t(i as f64 * 0.5));
+    }
+    let what: Vec<&str> = m.events_since(0).map(|e| e.what).collect();
+    assert_eq!(what, ["raised"]);
+    // clear long enough to be rectified, then flapping at 10 Hz for a minute
+    let mut now: f64 = 20.0;
+    for _ in 0..600 {
+        now += 0.1;
+        let active = ((now * 10.0).round() as i64) % 70 < 35;
+        m.condition(X, Priority::Warning, Category::B, "test", active, t(now));
+    }
+    let times: Vec<f64> = m.events_since(0).map(|e| e.time.seconds_since(t(0.0))).collect();
+    assert!(times.len() > 3, "it was rectified and reactivated: {times:?}");
+    for w in times.windows(2) {
+        assert!(w[1] - w[0] >= 1.0 - 1e-9, "two changes within a second: {times:?}");
+    }
 }

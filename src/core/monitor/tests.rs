@@ -223,9 +223,14 @@ fn step_d_alerts_follow_bridge_alert_management() {
     let a = alerts.get(ALERT_KEYS[0]).unwrap();
     assert!(a.escalated && a.priority == Priority::Alarm, "{a:?}");
     alerts.acknowledge(ALERT_KEYS[0], true, t0().plus_seconds(t)).unwrap();
-    // back inside: the acknowledged alert goes to normal
+    // back inside: the acknowledged alert goes to normal once inside for the hold time
     t += 1.0;
     step(&mut m, &mut alerts, t, 0.0);
+    assert!(alerts.get(ALERT_KEYS[0]).is_some(), "held while the condition may return");
+    for _ in 0..alerts.timing.clear_hold_s as usize {
+        t += 1.0;
+        step(&mut m, &mut alerts, t, 0.0);
+    }
     assert!(alerts.get(ALERT_KEYS[0]).is_none());
     assert!(alerts.closed.iter().any(|a| a.key == ALERT_KEYS[0]));
 }
@@ -244,9 +249,13 @@ fn lookahead_alert_waits_for_persistence_and_restart_resets_it() {
         assert_eq!(raised, s >= 20, "second {s}");
     }
     m.restart();
-    let r = m.step(fix_at(125.0, 100.0, 125.0 * speed, 3.0, 10.0));
-    m.raise_alerts(&r, &mut alerts, Language::English);
-    // the alert is still active (the condition has not gone away), but the timer restarted
+    // the timer restarted: the condition is not reported for the next 20 s, so the alert is
+    // rectified once the hold time has passed (still unacknowledged: the danger has not gone away)
+    for s in 0..=alerts.timing.clear_hold_s as usize {
+        let t = 125.0 + s as f64;
+        let r = m.step(fix_at(t, 100.0, t * speed, 3.0, 10.0));
+        m.raise_alerts(&r, &mut alerts, Language::English);
+    }
     let a = alerts.get(ALERT_KEYS[2]).unwrap();
     assert_eq!(a.state, AlertState::RectifiedUnacknowledged);
 }
