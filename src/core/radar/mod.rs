@@ -8,6 +8,8 @@
 //!
 //! Plot extraction ([`plots`]) reads the spokes as they arrive; the tracker lives in `ata`.
 
+#[cfg(test)]
+pub(crate) mod captures;
 pub mod navico;
 pub mod plots;
 
