@@ -10,6 +10,7 @@
 
 #[cfg(test)]
 pub(crate) mod captures;
+pub mod garmin;
 pub mod navico;
 pub mod plots;
 
