@@ -13,6 +13,7 @@ pub(crate) mod captures;
 pub mod garmin;
 pub mod navico;
 pub mod plots;
+pub mod raymarine;
 
 use crate::core::sensors::{Spoke, UtcTime};
 
