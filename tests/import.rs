@@ -276,3 +276,156 @@ fn real_radar_plots_lie_on_the_ais_ships() {
         assert!(as_read * 1.3 < other, "as read {as_read:.0} m is not clearly better than {other:.0} m");
     }
 }
+
+/// The radar spokes of an import.
+fn spokes_of(got: &lookout::core::import::Imported) -> Vec<&lookout::core::sensors::Spoke> {
+    got.events
+        .iter()
+        .filter_map(|e| match e {
+            SensorEvent::Radar(s) => Some(s),
+            _ => None,
+        })
+        .collect()
+}
+
+/// One real capture of each brand (radar_pi's test data, GPL-2.0), and what
+/// `research/radar_protocols.md` counted in it.
+struct BrandCapture {
+    file: &'static str,
+    brand: &'static str,
+    /// The data address of the spokes.
+    source: &'static str,
+    spokes: u64,
+    per_rev: u16,
+    /// Revolutions run from one wrap of the angle relative to the bow to the next; Raymarine's
+    /// half-turn (see `core::radar::raymarine`) moves the wrap, so the Quantum's
+    /// 2 + 11 × 250 + 85 raw spokes are 127 + 10 × 250 + 210 here.
+    whole: usize,
+    samples: usize,
+    /// The nearest and farthest extent of the spokes (distance of the last sample), metres.
+    extent_m: (f32, f32),
+}
+
+const BRAND_CAPTURES: [BrandCapture; 5] = [
+    BrandCapture {
+        file: "navico_4g_no_position.pcap.gz",
+        brand: "Navico 4G",
+        source: "236.6.7.8:6678",
+        spokes: 38176,
+        per_rev: 2048,
+        whole: 17,
+        samples: 1024,
+        extent_m: (488.0, 488.0),
+    },
+    BrandCapture {
+        file: "navico_halo20_range_changes.pcap.gz",
+        brand: "Navico HALO20",
+        source: "236.6.7.8:6678",
+        spokes: 43872,
+        per_rev: 2048,
+        whole: 20,
+        samples: 1024,
+        extent_m: (98.0, 57860.0),
+    },
+    BrandCapture {
+        file: "garmin_xhd_tx_on_off.pcap.gz",
+        brand: "Garmin xHD",
+        source: "239.254.2.0:50102",
+        spokes: 2227,
+        per_rev: 1440,
+        whole: 1,
+        samples: 698,
+        // display_meters, not the selected 1 852 m (see `core::radar::garmin`)
+        extent_m: (2093.0, 2093.0),
+    },
+    BrandCapture {
+        file: "raymarine_quantum2_power_up_transmit.pcapng.gz",
+        brand: "Raymarine Quantum Q24D",
+        source: "232.1.215.1:2574",
+        spokes: 2837,
+        per_rev: 250,
+        whole: 10,
+        samples: 231,
+        // 2 nm × 231 / 103 samples
+        extent_m: (8307.0, 8307.0),
+    },
+    BrandCapture {
+        file: "raymarine_e120_tx_standby.pcapng.gz",
+        brand: "Raymarine RD (via E-series MFD)",
+        source: "224.29.69.231:2566",
+        spokes: 11745,
+        per_rev: 2048,
+        whole: 3,
+        samples: 512,
+        // twice the selected ¼ nm
+        extent_m: (926.0, 926.0),
+    },
+];
+
+#[test]
+fn a_capture_of_each_brand_imports_its_spokes_and_whole_revolutions() {
+    for c in BRAND_CAPTURES {
+        let file = c.file;
+        let got = import_pcap(&root().join("tests/data/radar").join(file), |_| {}).unwrap_or_else(|e| panic!("{e}"));
+        let r = &got.report;
+        let summary = r.summary();
+        assert_eq!(r.radar.map(|b| b.display_name()).as_deref(), Some(c.brand), "{file}");
+        assert_eq!(r.radar_source.as_deref(), Some(c.source), "{file}");
+        assert_eq!(
+            (r.spokes, r.spokes_per_rev, r.whole_revolutions()),
+            (c.spokes, Some(c.per_rev), c.whole),
+            "{file}"
+        );
+        assert_eq!((r.radar_errors, r.other_radar_frames), (0, 0), "{file}: {:?}", r.first_radar_errors);
+        let (near, far) = r.spoke_extent_m.unwrap();
+        assert!(
+            (near - c.extent_m.0).abs() < 0.5 && (far - c.extent_m.1).abs() < 0.5,
+            "{file}: {near} … {far} m"
+        );
+        let (brand, spokes, source, whole, per_rev) = (c.brand, c.spokes, c.source, c.whole, c.per_rev);
+        assert!(summary.contains(&format!("{brand}: {spokes} radar spokes from {source}")), "{summary}");
+        assert!(summary.contains(&format!("{whole} whole revolutions of [{per_rev}] spokes")), "{summary}");
+        let s = spokes_of(&got);
+        assert!(
+            s.iter().all(|s| s.samples.len() == c.samples && s.range_m > 0.0 && s.spokes_per_rev == per_rev),
+            "{file}"
+        );
+        assert!(s.iter().all(|s| s.heading_deg.is_none()), "{file}: no heading flagged in any of these");
+        // the spokes are timed as swept: their span over their count is a 24 rpm antenna's
+        let span_s = s.last().unwrap().time.seconds_since(s[0].time);
+        let revolution_s = span_s / spokes as f64 * per_rev as f64;
+        assert!((2.3..2.8).contains(&revolution_s), "{file}: {revolution_s:.3} s a revolution");
+    }
+}
+
+#[test]
+fn the_4g_capture_reads_488_m_and_the_halo20_follows_its_28_ranges() {
+    let got = import_pcap(&root().join("tests/data/radar/navico_4g_no_position.pcap.gz"), |_| {}).unwrap();
+    assert!(spokes_of(&got).iter().all(|s| s.range_m == 488.0));
+    // the spin-up revolution after the azimuth jump lacks spokes, and so does the last
+    assert_eq!(got.report.revolution_spokes.iter().filter(|&&n| n != 2048).collect::<Vec<_>>(), vec![&1603]);
+    let got = import_pcap(&root().join("tests/data/radar/navico_halo20_range_changes.pcap.gz"), |_| {}).unwrap();
+    let mut extents: Vec<f32> = spokes_of(&got).iter().map(|s| s.range_m).collect();
+    extents.dedup();
+    // research §2.7: the extent of every range setting in turn, small/4 to 6 366 m, then large
+    let want = [
+        796.0, 397.0, 198.0, 98.0, 198.0, 397.0, 796.0, 1592.0, 2387.0, 3183.0, 4775.0, 6366.0, 9549.0, 12732.0, 19099.0, 25465.0, 38197.0, 50930.0, 57860.0,
+        50930.0, 38197.0, 25465.0, 19099.0, 12732.0, 9549.0, 6366.0, 4775.0, 3183.0,
+    ];
+    assert_eq!(extents, want);
+    let at_3183 = spokes_of(&got).iter().filter(|s| s.range_m == 3183.0).count();
+    assert_eq!(at_3183, 31963);
+}
+
+#[test]
+fn a_capture_without_radar_or_nmea_names_where_its_datagrams_went() {
+    let dir = tempfile::tempdir().unwrap();
+    // the xHD capture's first seconds: reports and heartbeats in standby, no spokes yet
+    let bytes = read_all(&root().join("tests/data/radar/garmin_xhd_tx_on_off.pcap.gz"));
+    let standby = dir.path().join("standby.pcap");
+    std::fs::write(&standby, &bytes[..30_000]).unwrap();
+    let e = import_pcap(&standby, |_| {}).unwrap_err().to_string();
+    assert!(e.contains("standby.pcap: nothing to import"), "{e}");
+    assert!(e.contains("no radar spokes (Navico, Garmin or Raymarine)"), "{e}");
+    assert!(e.contains("its datagrams went to 239.254.2.0:50100 ("), "{e}");
+}

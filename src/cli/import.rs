@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
 pub struct ImportArgs {
-    /// pcap or pcapng capture (optionally .gz): Navico BR24/3G/4G/HALO spokes and NMEA on UDP.
+    /// pcap or pcapng capture (optionally .gz): radar spokes (Navico BR24/3G/4G/HALO, Garmin xHD/HD, Raymarine Quantum/RD) and NMEA on UDP.
     #[arg(long, conflicts_with = "nmea", required_unless_present = "nmea")]
     pub pcap: Option<PathBuf>,
     /// NMEA 0183 log (optionally .gz), with or without TAG-block times.

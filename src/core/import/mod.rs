@@ -7,24 +7,29 @@
 //! sentences themselves carry (RMC date and time, ZDA, GGA/GLL time of day once the date is
 //! known, Gatehouse `$PGHP`), spread evenly over the lines between two such times.
 //! [`import_pcap`] reads a pcap/pcapng capture ([`crate::core::capture`]) and takes from its UDP
-//! datagrams the NMEA lines (plain, TAG-blocked or IEC 61162-450 `UdPbC`) and the Navico radar
-//! spokes ([`crate::core::radar::navico`]), each at its capture time.
+//! datagrams the NMEA lines (plain, TAG-blocked or IEC 61162-450 `UdPbC`) and the radar spokes
+//! of a Navico, Garmin or Raymarine radar ([`crate::core::radar::brand`]), each at its capture
+//! time, naming the radar from its reports and beacons.
 //!
 //! Either way the result is [`Imported`]: the events in time order, as the engine would have
 //! received them, and an [`ImportReport`] that counts every sentence type, every radar
-//! revolution and everything skipped, naming file and line of the first bad lines. A bad line
+//! revolution and everything skipped, naming file and line of the first bad lines (and brand,
+//! time and byte offset of the first unreadable spokes). A bad line
 //! is skipped and counted; it never stops the import or loses a good line.
 //! [`write_voyage`] stores an import as a voyage (kind `import`) for `lookout replay`.
 
 mod nmea_log;
 mod pcap;
+mod radar;
 mod to_voyage;
 
 pub use nmea_log::{import_nmea_bytes, import_nmea_log};
 pub use pcap::import_pcap;
+pub use radar::QUOTED_RADAR_ERRORS;
 pub use to_voyage::write_voyage;
 
 use crate::core::capture::{CaptureError, CaptureStats};
+use crate::core::radar::brand::RadarBrand;
 use crate::core::sensors::{SensorEvent, UtcTime};
 use crate::core::voyage::VoyageError;
 use std::collections::BTreeMap;
@@ -77,16 +82,25 @@ pub struct ImportReport {
     pub time_source: TimeSource,
     /// Times that went backwards and were not used, and similar notes.
     pub time_notes: Vec<String>,
+    /// The radar the spokes came from: brand, and model as far as its reports say.
+    pub radar: Option<RadarBrand>,
     /// Radar spokes imported.
     pub spokes: u64,
     pub spokes_with_heading: u64,
-    /// Whole revolutions (from one angle wrap to the next) and their spoke counts.
+    /// Spokes in one revolution of the radar (2048 Navico, 1440 Garmin xHD, 250 Quantum …).
+    pub spokes_per_rev: Option<u16>,
+    /// Spoke counts from one angle wrap to the next; those of `spokes_per_rev` spokes are
+    /// whole revolutions ([`ImportReport::whole_revolutions`]).
     pub revolution_spokes: Vec<u64>,
+    /// The nearest and farthest extent (distance of the last sample) of the spokes, metres.
+    pub spoke_extent_m: Option<(f32, f32)>,
     /// Where the spokes came from (the capture's radar data address).
     pub radar_source: Option<String>,
-    /// Spoke lines that could not be read.
+    /// Spokes (or spoke lines, or whole spoke datagrams) that could not be read.
     pub radar_errors: u64,
-    /// Spoke frames from other radar addresses (a second range or radar), not imported.
+    /// The first [`QUOTED_RADAR_ERRORS`] of them, as `brand spoke at T s: why (offset N)`.
+    pub first_radar_errors: Vec<String>,
+    /// Spoke datagrams from other radar addresses (a second range or radar), not imported.
     pub other_radar_frames: u64,
     /// Datagrams that were neither NMEA nor spokes, by destination.
     pub other_datagrams: BTreeMap<String, u64>,
@@ -105,11 +119,15 @@ impl ImportReport {
             comments: 0,
             time_source,
             time_notes: Vec::new(),
+            radar: None,
             spokes: 0,
             spokes_with_heading: 0,
+            spokes_per_rev: None,
             revolution_spokes: Vec::new(),
+            spoke_extent_m: None,
             radar_source: None,
             radar_errors: 0,
+            first_radar_errors: Vec::new(),
             other_radar_frames: 0,
             other_datagrams: BTreeMap::new(),
             capture: None,
@@ -128,6 +146,12 @@ impl ImportReport {
     /// Good sentences in all.
     pub fn sentence_count(&self) -> u64 {
         self.sentences.values().sum()
+    }
+
+    /// Revolutions with every spoke, from one angle wrap to the next.
+    pub fn whole_revolutions(&self) -> usize {
+        let per_rev = self.spokes_per_rev.unwrap_or(0) as u64;
+        self.revolution_spokes.iter().filter(|&&n| n == per_rev).count()
     }
 
     /// A few lines for the terminal.
@@ -150,23 +174,8 @@ impl ImportReport {
                 s += &format!("    {b}\n");
             }
         }
-        if self.spokes > 0 {
-            s += &format!(
-                "  {} radar spokes from {} ({} with heading), {} whole revolutions of {:?} spokes",
-                self.spokes,
-                self.radar_source.as_deref().unwrap_or("?"),
-                self.spokes_with_heading,
-                self.revolution_spokes.len(),
-                {
-                    let mut r = self.revolution_spokes.clone();
-                    r.dedup();
-                    r
-                }
-            );
-            if self.radar_errors > 0 {
-                s += &format!(", {} unreadable spoke lines", self.radar_errors);
-            }
-            s += "\n";
+        if self.spokes > 0 || self.radar_errors > 0 {
+            s += &self.radar_summary();
         }
         if let Some(c) = &self.capture {
             s += &format!(
@@ -178,6 +187,41 @@ impl ImportReport {
             }
         }
         s
+    }
+}
+
+impl ImportReport {
+    /// The radar's lines of [`ImportReport::summary`]: brand, spokes, revolutions, errors.
+    fn radar_summary(&self) -> String {
+        let radar = self.radar.map_or("radar".to_string(), |r| r.display_name());
+        let per_rev = self.spokes_per_rev.unwrap_or(0);
+        let whole = self.whole_revolutions();
+        let mut s = format!(
+            "  {radar}: {} radar spokes from {} ({} with heading), {whole} whole revolutions of [{per_rev}] spokes",
+            self.spokes,
+            self.radar_source.as_deref().unwrap_or("?"),
+            self.spokes_with_heading,
+        );
+        let mut partial: Vec<u64> = self.revolution_spokes.iter().copied().filter(|&n| n != per_rev as u64).collect();
+        if !partial.is_empty() {
+            partial.dedup();
+            s += &format!(" (and wrap to wrap {partial:?} with spokes missing)");
+        }
+        match self.spoke_extent_m {
+            Some((near, far)) if near == far => s += &format!(", extent {near:.0} m"),
+            Some((near, far)) => s += &format!(", extents {near:.0} … {far:.0} m"),
+            None => {}
+        }
+        if self.radar_errors > 0 {
+            s += &format!(", {} unreadable spokes, the first:", self.radar_errors);
+            for e in self.first_radar_errors.iter().take(5) {
+                s += &format!("\n    {e}");
+            }
+        }
+        if self.other_radar_frames > 0 {
+            s += &format!("\n  {} spoke datagrams to other addresses not imported", self.other_radar_frames);
+        }
+        s + "\n"
     }
 }
 

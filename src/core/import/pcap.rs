@@ -1,20 +1,20 @@
-//! Network captures: the NMEA lines and Navico radar spokes in a capture's UDP datagrams.
+//! Network captures: the NMEA lines and radar spokes in a capture's UDP datagrams.
 //!
-//! Each NMEA line takes its datagram's capture time; each spoke frame is spread back over the
-//! time since the frame before it, and the radar is the data address with the most frames.
-//! Decoding the capture itself (pcap, fragments) is [`crate::core::capture`]'s, and the spoke
-//! format [`navico`]'s; this module only sorts datagrams and times spokes.
+//! Each NMEA line takes its datagram's capture time. Radar datagrams (Navico, Garmin and
+//! Raymarine spokes, and the reports that name the radar) go to [`super::radar`], which times
+//! the spokes and picks the radar. Decoding the capture itself (pcap, fragments) is
+//! [`crate::core::capture`]'s, and the spoke formats are the brands' in [`crate::core::radar`];
+//! this module only sorts datagrams.
 
+use super::radar::{RadarDatagram, Radars};
 use super::{ImportError, ImportReport, Imported, TimeSource};
 use crate::core::capture::{self, UdpDatagram};
 use crate::core::nmea::sentence_address;
-use crate::core::radar::navico;
-use crate::core::sensors::{SensorEvent, UtcTime};
-use std::collections::BTreeMap;
+use crate::core::sensors::SensorEvent;
 use std::path::Path;
 
-/// A spoke frame and its capture time.
-type TimedFrame = (UtcTime, navico::FrameSpokes);
+/// Destinations named when a capture holds nothing to import.
+const NAMED_DESTINATIONS: usize = 5;
 
 /// NMEA lines inside one UDP payload: plain lines, TAG-blocked lines, or an IEC 61162-450
 /// datagram (`UdPbC\0` header).
@@ -35,19 +35,19 @@ pub fn import_pcap(path: &Path, mut progress: impl FnMut(u64)) -> Result<Importe
     let mut datagrams = 0u64;
     let stats = capture::read_udp(path, |d: UdpDatagram| {
         datagrams += 1;
-        if datagrams % 4096 == 0 {
+        if datagrams.is_multiple_of(4096) {
             progress(datagrams);
         }
         found.add(d, &mut report);
     })?;
     report.capture = Some(stats);
     let mut events = found.nmea;
-    events.extend(radar_spokes(found.radars, &mut report));
+    events.extend(found.radar.finish(&mut report));
     events.sort_by_key(|e| e.time());
     if events.is_empty() {
         return Err(ImportError::Empty {
             file: path.to_path_buf(),
-            why: "the capture holds no NMEA lines and no Navico radar spokes".into(),
+            why: nothing_found(&report),
         });
     }
     report.first = events.first().map(|e| e.time());
@@ -59,18 +59,20 @@ pub fn import_pcap(path: &Path, mut progress: impl FnMut(u64)) -> Result<Importe
 #[derive(Default)]
 struct Datagrams {
     nmea: Vec<SensorEvent>,
-    /// Spoke frames per radar data address.
-    radars: BTreeMap<String, Vec<TimedFrame>>,
+    /// Radar spokes per data address, and the radars the reports name.
+    radar: Radars,
 }
 
 impl Datagrams {
     /// Files one datagram as spokes, NMEA lines, or (counted in `report`) something else.
     fn add(&mut self, d: UdpDatagram, report: &mut ImportReport) {
-        if navico::looks_like_spoke_frame(&d.payload) {
-            if let Ok(f) = navico::parse_frame(&d.payload) {
-                self.radars.entry(d.destination.to_string()).or_default().push((d.time, f));
+        match self.radar.add(&d) {
+            RadarDatagram::Spokes => return,
+            RadarDatagram::Report => {
+                *report.other_datagrams.entry(d.destination.to_string()).or_default() += 1;
                 return;
             }
+            RadarDatagram::Other => {}
         }
         if let Some(lines) = nmea_lines_of(&d.payload) {
             for (k, l) in lines.into_iter().enumerate() {
@@ -91,52 +93,22 @@ impl Datagrams {
     }
 }
 
-/// The spokes of the capture's radar: the data address with the most frames. Frames from other
-/// addresses (a second range or radar) are counted, not imported.
-fn radar_spokes(mut radars: BTreeMap<String, Vec<TimedFrame>>, report: &mut ImportReport) -> Vec<SensorEvent> {
-    let Some(main) = radars.iter().max_by_key(|(_, f)| f.len()).map(|(k, _)| k.clone()) else {
-        return Vec::new();
-    };
-    for (k, frames) in &radars {
-        if *k != main {
-            report.other_radar_frames += frames.len() as u64;
-        }
+/// Why a capture gave no events: what it held instead, the busiest destinations first.
+fn nothing_found(report: &ImportReport) -> String {
+    let mut why = String::from("the capture holds no NMEA lines and no radar spokes (Navico, Garmin or Raymarine)");
+    if report.radar_errors > 0 {
+        let first = report.first_radar_errors.first().map_or(String::new(), |e| format!(", the first: {e}"));
+        why += &format!("; {} radar spokes could not be read{first}", report.radar_errors);
     }
-    let frames = radars.remove(&main).unwrap_or_default();
-    report.radar_source = Some(main);
-    timed_spokes(&frames, report)
-}
-
-/// The frames' spokes, each at the time it was swept. A frame's spokes were swept before it was
-/// sent: they are spread back over the time since the previous frame (at most the nominal
-/// 24 rpm spacing when the gap is long). Whole revolutions are counted in `report`.
-fn timed_spokes(frames: &[TimedFrame], report: &mut ImportReport) -> Vec<SensorEvent> {
-    let nominal_s = 2.5 / navico::SPOKES_PER_REV as f64;
-    let mut spokes: Vec<SensorEvent> = Vec::new();
-    let mut previous: Option<UtcTime> = None;
-    let mut last_angle: Option<u16> = None;
-    let mut in_revolution: Option<u64> = None;
-    for (t, f) in frames {
-        report.radar_errors += f.errors.len() as u64;
-        let n = f.spokes.len();
-        let dt = previous.map_or(nominal_s, |p| (t.seconds_since(p) / n.max(1) as f64).clamp(0.0, nominal_s * 4.0));
-        previous = Some(*t);
-        for (i, s) in f.spokes.iter().enumerate() {
-            let time = t.plus_seconds(-dt * (n - 1 - i) as f64);
-            if last_angle.is_some_and(|a| s.angle < a && a - s.angle > navico::SPOKES_PER_REV / 2) {
-                if let Some(c) = in_revolution {
-                    report.revolution_spokes.push(c);
-                }
-                in_revolution = Some(0);
-            }
-            if let Some(c) = in_revolution.as_mut() {
-                *c += 1;
-            }
-            last_angle = Some(s.angle);
-            report.spokes += 1;
-            report.spokes_with_heading += s.heading_deg.is_some() as u64;
-            spokes.push(SensorEvent::Radar(s.to_spoke(time)));
-        }
+    let mut seen: Vec<(&String, &u64)> = report.other_datagrams.iter().collect();
+    seen.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
+    if seen.is_empty() && report.radar_errors == 0 {
+        why += "; it holds no UDP datagrams";
+    } else if !seen.is_empty() {
+        let top: Vec<String> = seen.iter().take(NAMED_DESTINATIONS).map(|(k, v)| format!("{k} ({v})")).collect();
+        let more = seen.len().saturating_sub(NAMED_DESTINATIONS);
+        let more = if more > 0 { format!(" and {more} more") } else { String::new() };
+        why += &format!("; its datagrams went to {}{more}", top.join(", "));
     }
-    spokes
+    why
 }

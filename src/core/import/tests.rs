@@ -103,3 +103,103 @@ proptest::proptest! {
         proptest::prop_assert_eq!(got.events.len() as u64, got.report.sentence_count());
     }
 }
+
+/// The datagrams of a real capture through the radar side of the import.
+fn radar_import(datagrams: &[crate::core::capture::UdpDatagram]) -> (Vec<crate::core::sensors::SensorEvent>, ImportReport) {
+    let mut radars = super::radar::Radars::default();
+    for d in datagrams {
+        radars.add(d);
+    }
+    let mut report = ImportReport::new(Path::new("r.pcap"), TimeSource::Capture);
+    let events = radars.finish(&mut report);
+    (events, report)
+}
+
+#[test]
+fn unreadable_spokes_are_counted_and_named_with_brand_time_and_offset_and_the_rest_kept() {
+    let mut all = crate::core::radar::captures::datagrams("garmin_xhd_tx_on_off.pcap.gz");
+    let k = all.iter().position(|d| d.destination.port() == 50102).unwrap() + 100;
+    all[k].payload.truncate(636);
+    let (events, report) = radar_import(&all);
+    assert_eq!((events.len(), report.radar_errors), (2226, 1));
+    let t = all[k].time.seconds_since(all[0].time);
+    let want = format!("garmin spoke at {t:.3} s: sample count 698 but 600 bytes follow (offset 30)");
+    assert_eq!(report.first_radar_errors, vec![want.clone()]);
+    assert!(
+        report.summary().contains(&format!("1 unreadable spokes, the first:\n    {want}")),
+        "{}",
+        report.summary()
+    );
+}
+
+#[test]
+fn raymarine_spokes_before_any_status_report_are_named_unreadable() {
+    let all = crate::core::radar::captures::datagrams("raymarine_quantum2_power_up_transmit.pcapng.gz");
+    let no_status: Vec<_> = all
+        .into_iter()
+        .filter(|d| crate::core::radar::raymarine::message_id(&d.payload) != Some(0x0028_0002))
+        .collect();
+    let (events, report) = radar_import(&no_status);
+    assert!(events.is_empty());
+    assert_eq!(report.radar_errors, 2837);
+    assert!(
+        report.first_radar_errors[0].starts_with("raymarine spoke at "),
+        "{:?}",
+        report.first_radar_errors
+    );
+    assert!(
+        report.first_radar_errors[0].ends_with("the range is unknown (offset 0)"),
+        "{:?}",
+        report.first_radar_errors
+    );
+    assert_eq!(report.first_radar_errors.len(), QUOTED_RADAR_ERRORS);
+}
+
+/// The datagrams of the brands' captures, read once: the seeds of the proptest below.
+fn brand_datagrams() -> &'static [crate::core::capture::UdpDatagram] {
+    static D: std::sync::OnceLock<Vec<crate::core::capture::UdpDatagram>> = std::sync::OnceLock::new();
+    D.get_or_init(|| {
+        [
+            "navico_halo20_range_changes.pcap.gz",
+            "garmin_xhd_tx_on_off.pcap.gz",
+            "raymarine_quantum2_power_up_transmit.pcapng.gz",
+            "raymarine_e120_tx_standby.pcapng.gz",
+        ]
+        .into_iter()
+        .flat_map(crate::core::radar::captures::datagrams)
+        .collect()
+    })
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(500))]
+    /// Runs of real radar datagrams, some bytes replaced and some cut, never panic the radar
+    /// import, and every spoke it keeps is counted and lies inside its revolution.
+    #[test]
+    fn mutated_radar_datagrams_never_panic(
+        pick in 0usize..1_000_000,
+        edits in proptest::collection::vec((0usize..40, 0usize..20_000, proptest::prelude::any::<u8>()), 0..12),
+        cuts in proptest::collection::vec((0usize..40, 0usize..20_000), 0..4),
+    ) {
+        let all = brand_datagrams();
+        let start = pick % (all.len() - 40);
+        let mut run: Vec<_> = all[start..start + 40].to_vec();
+        for (k, i, b) in edits {
+            let p = &mut run[k].payload;
+            if !p.is_empty() {
+                let n = p.len();
+                p[i % n] = b;
+            }
+        }
+        for (k, n) in cuts {
+            run[k].payload.truncate(n);
+        }
+        let (events, report) = radar_import(&run);
+        proptest::prop_assert_eq!(events.len() as u64, report.spokes);
+        for e in &events {
+            if let crate::core::sensors::SensorEvent::Radar(s) = e {
+                proptest::prop_assert!(s.angle_rel_bow < s.spokes_per_rev && s.range_m > 0.0);
+            }
+        }
+    }
+}

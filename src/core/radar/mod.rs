@@ -7,7 +7,12 @@
 //! heading when it carries none) and resampled to the image's range cells.
 //!
 //! Plot extraction ([`plots`]) reads the spokes as they arrive; the tracker lives in `ata`.
+//!
+//! The radars' own formats are pure parsers, one module per brand ([`navico`], [`garmin`],
+//! [`raymarine`]); [`brand`] says which of them a datagram belongs to and names the radar.
+//! Each brand's spokes become the engine's [`Spoke`] through a `to_spoke(time)`.
 
+pub mod brand;
 #[cfg(test)]
 pub(crate) mod captures;
 pub mod garmin;
@@ -18,6 +23,7 @@ pub mod raymarine;
 use crate::core::sensors::{Spoke, UtcTime};
 
 /// Default image size: Navico and the simulator send 2048 spokes of up to 1024 cells.
+/// (Garmin xHD sends 1440 a revolution, a Quantum 250, an RD 2048; see the brands' modules.)
 pub const SPOKES_PER_REV: usize = 2048;
 pub const RANGE_CELLS: usize = 1024;
 
@@ -66,7 +72,7 @@ impl PolarImage {
     /// Writes a spoke; `fallback_heading_deg` is used when the spoke has no heading.
     /// Returns the true row written, or `None` when no heading is known at all.
     pub fn write_spoke(&mut self, spoke: &Spoke, fallback_heading_deg: Option<f64>) -> Option<usize> {
-        if spoke.samples.is_empty() || spoke.spokes_per_rev == 0 || !(spoke.range_m > 0.0) {
+        if spoke.samples.is_empty() || spoke.spokes_per_rev == 0 || spoke.range_m.is_nan() || spoke.range_m <= 0.0 {
             return None;
         }
         let heading = spoke.heading_deg.map(f64::from).or(fallback_heading_deg)?;
