@@ -82,8 +82,9 @@ impl PolarImage {
         let rel = spoke.angle_rel_bow as f64 / spoke.spokes_per_rev as f64;
         let true_frac = (rel + heading / 360.0).rem_euclid(1.0);
         let row = ((true_frac * self.spokes as f64).round() as usize) % self.spokes;
-        // A spoke may cover several rows when the radar sends fewer spokes than the image has.
-        let rows_per_spoke = (self.spokes / spoke.spokes_per_rev as usize).max(1);
+        // A spoke covers several rows when the radar sends fewer spokes than the image has:
+        // enough that a revolution leaves no row out (1440 or 250 spokes into 2048 rows).
+        let rows_per_spoke = self.spokes.div_ceil(spoke.spokes_per_rev as usize).max(1);
         let n = spoke.samples.len();
         for k in 0..rows_per_spoke {
             let r = (row + k) % self.spokes;
@@ -162,6 +163,19 @@ mod tests {
         assert_eq!(img.rows_written_since(0), vec![(256, 1), (1024, 1)]);
         let s = img.serial;
         assert!(img.rows_written_since(s).is_empty());
+    }
+
+    #[test]
+    fn a_revolution_of_fewer_spokes_than_rows_leaves_no_row_out() {
+        for per_rev in [1440u16, 720, 250] {
+            let mut img = PolarImage::new(2048, 1024, 1000.0);
+            for a in 0..per_rev {
+                let mut s = spoke(a, Some(0.0), 5);
+                s.spokes_per_rev = per_rev;
+                img.write_spoke(&s, None);
+            }
+            assert_eq!(img.rows_written_since(0), vec![(0, 2048)], "{per_rev} spokes a revolution");
+        }
     }
 
     #[test]
