@@ -1,10 +1,17 @@
 //! Mutation fuzzing of every parser that reads outside input, from the real recordings in
 //! `tests/data` as the seed corpus: NMEA lines (`nmea::parse_line`), NMEA logs
 //! (`import::import_nmea_bytes`), AIS sentences (`ais::AisDecoder`), Navico spoke frames
-//! (`radar::navico::parse_frame`) and whole pcap captures (`capture::read_udp_from`).
+//! (`radar::navico::parse_frame`), whole pcap captures (`capture::read_udp_from`), and the radar
+//! brands' parsers: Garmin spokes, reports and heartbeats (`radar::garmin`), Navico beacons and
+//! reports (`radar::navico::report`), Raymarine messages and beacons (`radar::raymarine`), and
+//! the datagram classifier (`radar::brand::classify`).
 //! Each input is a seed with random bit flips, byte replacements, insertions, deletions,
 //! truncation and splices of another seed. A panic anywhere aborts with the failing input
 //! written to `fuzz-crash.bin`.
+//!
+//! The first five parsers draw their inputs from one RNG in the same order as before the brand
+//! parsers were added, so a seed reproduces the same inputs for them; the brand parsers get one
+//! more input at every spoke-frame slot, from an RNG of their own.
 //!
 //! Run: `cargo run --release --example fuzz_inputs -- 1000000 [seed]`
 
@@ -12,9 +19,12 @@ use lookout::core::ais::AisDecoder;
 use lookout::core::capture::read_udp_from;
 use lookout::core::import::import_nmea_bytes;
 use lookout::core::nmea::parse_line;
+use lookout::core::radar::brand::classify;
 use lookout::core::radar::navico::parse_frame;
+use lookout::core::radar::{garmin, navico, raymarine};
 use lookout::core::sensors::UtcTime;
 use rand::{Rng, SeedableRng};
+use std::net::SocketAddr;
 use std::path::Path;
 
 fn data(p: &str) -> Vec<u8> {
@@ -146,35 +156,155 @@ fn parse(kind: usize, input: &[u8], i: u64, ais: &mut AisDecoder, datagrams: &mu
     }
 }
 
+/// Seeds for the brand parsers, each a real datagram with its destination: Garmin, Navico
+/// reports and beacons, Raymarine messages and beacons.
+struct BrandSeeds {
+    garmin: Vec<Vec<u8>>,
+    navico: Vec<Vec<u8>>,
+    raymarine: Vec<Vec<u8>>,
+    /// A status report, so that mutated spokes get as far as their samples.
+    raymarine_status: Vec<Vec<u8>>,
+    datagrams: Vec<(SocketAddr, Vec<u8>)>,
+}
+
+impl BrandSeeds {
+    fn load() -> Self {
+        let mut b = BrandSeeds {
+            garmin: Vec::new(),
+            navico: Vec::new(),
+            raymarine: Vec::new(),
+            raymarine_status: Vec::new(),
+            datagrams: Vec::new(),
+        };
+        for capture in [
+            "radar/garmin_xhd_tx_on_off.pcap.gz",
+            "radar/navico_halo20_range_changes.pcap.gz",
+            "radar/raymarine_quantum2_power_up_transmit.pcapng.gz",
+            "radar/raymarine_e120_tx_standby.pcapng.gz",
+        ] {
+            let _ = read_udp_from(&data(capture)[..], Path::new(capture), |d| b.take(d.destination, d.payload));
+        }
+        b
+    }
+
+    /// Keeps a few datagrams of every kind (the first of each type or size).
+    fn take(&mut self, to: SocketAddr, p: Vec<u8>) {
+        let fresh = |v: &Vec<Vec<u8>>, p: &[u8]| v.len() < 64 && !v.iter().any(|q| q.len() == p.len() && q.get(..4) == p.get(..4));
+        let port = to.port();
+        let id = raymarine::message_id(&p);
+        if [garmin::SPOKE_PORT, garmin::REPORT_PORT, garmin::report::HEARTBEAT_PORT].contains(&port) && fresh(&self.garmin, &p) {
+            self.garmin.push(p.clone());
+        } else if p.get(1) == Some(&navico::report::REPORT_MARK) || p.starts_with(&navico::report::BEACON) {
+            if fresh(&self.navico, &p) {
+                self.navico.push(p.clone());
+            }
+        } else if id == Some(raymarine::quantum::STATUS_ID) || id == Some(raymarine::rd::STATUS_ID) {
+            self.raymarine_status.push(p.clone());
+        } else if (port == raymarine::BEACON_PORT || id.is_some_and(|i| i >> 16 == 0x28 || i >> 16 == 0x01)) && fresh(&self.raymarine, &p) {
+            self.raymarine.push(p.clone());
+        }
+        if self.datagrams.len() < 4000 && p.len() < 2000 {
+            self.datagrams.push((to, p));
+        }
+    }
+}
+
+/// The brand parsers, in the order their inputs come round.
+const BRAND_PARSERS: [&str; 4] = ["garmin", "navico reports", "raymarine", "classify"];
+
+/// A mutated input for a brand parser: the bytes, where they were sent (for the classifier),
+/// and a status report to give a Raymarine decoder first.
+struct BrandInput {
+    bytes: Vec<u8>,
+    to: SocketAddr,
+    status: Vec<u8>,
+}
+
+fn brand_input(kind: usize, rng: &mut rand_chacha::ChaCha8Rng, s: &BrandSeeds) -> BrandInput {
+    let pick = |rng: &mut rand_chacha::ChaCha8Rng, v: &[Vec<u8>]| v[rng.random_range(0..v.len())].clone();
+    let (seed, to) = match kind {
+        0 => (pick(rng, &s.garmin), None),
+        1 => (pick(rng, &s.navico), None),
+        2 => (pick(rng, &s.raymarine), None),
+        _ => {
+            let (to, seed) = &s.datagrams[rng.random_range(0..s.datagrams.len())];
+            (seed.clone(), Some(*to))
+        }
+    };
+    let other = pick(rng, &s.garmin);
+    BrandInput {
+        bytes: mutate(rng, &seed, &other),
+        to: to.unwrap_or_else(|| SocketAddr::from(([239, 254, 2, 0], 50100))),
+        status: pick(rng, &s.raymarine_status),
+    }
+}
+
+/// Runs brand parser `kind` on `input`: how much output it made.
+fn brand_parse(kind: usize, input: &BrandInput) -> u64 {
+    let b = &input.bytes[..];
+    match kind {
+        0 => {
+            garmin::parse_xhd_spoke(b).is_ok() as u64
+                + garmin::parse_hd_spokes(b).is_ok() as u64
+                + garmin::report::parse_report(b).is_ok() as u64
+                + garmin::report::parse_heartbeat(b).is_ok() as u64
+        }
+        1 => navico::report::parse_beacon(b).is_ok() as u64 + navico::report::parse_report(b).is_ok() as u64,
+        2 => {
+            let mut d = raymarine::RaymarineDecoder::new();
+            let _ = d.message(&input.status);
+            d.message(b).is_ok() as u64 + raymarine::parse_beacon(b).is_ok() as u64
+        }
+        _ => !matches!(classify(input.to, b), lookout::core::radar::brand::Classified::Unknown) as u64,
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let n: u64 = args.get(1).and_then(|v| v.parse().ok()).unwrap_or(100_000);
     let seed: u64 = args.get(2).and_then(|v| v.parse().ok()).unwrap_or(2026);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let seeds = Seeds::load();
+    let mut brand_rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_b4a2d);
+    let (seeds, brand_seeds) = (Seeds::load(), BrandSeeds::load());
     let started = std::time::Instant::now();
     let mut ais = AisDecoder::new();
-    let (mut by_kind, mut accepted, mut datagrams) = ([0u64; 5], 0u64, 0u64);
+    let (mut by_kind, mut by_brand, mut accepted, mut datagrams) = ([0u64; 5], [0u64; 4], 0u64, 0u64);
     for i in 0..n {
         let kind = parser_of(i);
         by_kind[kind] += 1;
         let input = input_for(kind, &mut rng, &seeds);
         match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| parse(kind, &input, i, &mut ais, &mut datagrams))) {
             Ok(x) => accepted += x.min(1),
-            Err(_) => {
-                std::fs::write("fuzz-crash.bin", &input).ok();
-                eprintln!("{}: input written to fuzz-crash.bin", PARSERS[kind]);
-                std::process::exit(1);
+            Err(_) => crashed(PARSERS[kind], &input),
+        }
+        if kind == 3 {
+            let b = (i / 20) as usize % BRAND_PARSERS.len();
+            by_brand[b] += 1;
+            let input = brand_input(b, &mut brand_rng, &brand_seeds);
+            match std::panic::catch_unwind(|| brand_parse(b, &input)) {
+                Ok(x) => accepted += x.min(1),
+                Err(_) => crashed(BRAND_PARSERS[b], &input.bytes),
             }
         }
     }
     println!(
-        "{n} inputs in {:.1} s, no panic: {} lines, {} logs, {} AIS sentences, {} spoke frames, {} captures ({datagrams} datagrams read from them); {accepted} produced output",
+        "{n} inputs in {:.1} s, no panic: {} lines, {} logs, {} AIS sentences, {} spoke frames, {} captures ({datagrams} datagrams read from them), and {} Garmin, {} Navico report, {} Raymarine, {} classifier inputs; {accepted} produced output",
         started.elapsed().as_secs_f64(),
         by_kind[0],
         by_kind[1],
         by_kind[2],
         by_kind[3],
-        by_kind[4]
+        by_kind[4],
+        by_brand[0],
+        by_brand[1],
+        by_brand[2],
+        by_brand[3],
     );
+}
+
+/// Ends the run: the failing input goes to `fuzz-crash.bin`.
+fn crashed(parser: &str, input: &[u8]) -> ! {
+    std::fs::write("fuzz-crash.bin", input).ok();
+    eprintln!("{parser}: input written to fuzz-crash.bin");
+    std::process::exit(1);
 }
