@@ -21,10 +21,14 @@
 //! kind = "iec61162-450"
 //! group = "239.192.0.1:60001"
 //! interface = "127.0.0.1"
-//! [[source]]                 # Navico radar spokes (multicast; Lookout does not control the radar)
-//! kind = "navico"
-//! group = "236.6.9.51:7059"
-//! interface = "127.0.0.1"
+//! [[source]]                 # radar spokes (multicast; Lookout does not control the radar)
+//! kind = "radar"
+//! brand = "garmin"           # navico, garmin or raymarine
+//! group = "239.254.2.0:50102"
+//! interface = "192.168.1.5"  # the address of the interface the radar is on
+//! # `lookout radars` (and the GUI's live window) lists the radars on the network with their groups;
+//! # `kind = "navico"` without a brand is read as a Navico radar
+//! # discovery_interface = "192.168.1.5"  # (at the top) where `gui --live` looks for radars
 //! [[output]]                 # TTM/TLL/OSD/ALF (and own ship's GGA/RMC) over UDP
 //! to = "127.0.0.1:10111"
 //! sentences = ["TTM", "TLL", "OSD", "ALF", "GGA", "RMC"]
@@ -35,7 +39,7 @@
 //! without bound.
 
 use crate::core::engine::{Changes, Engine, Picture};
-use crate::core::radar::navico;
+use crate::core::radar::receive::{DISCOVERY_GROUPS, FoundRadar, Maker, SpokeStream, announced};
 use crate::core::sensors::{SensorEvent, UtcTime};
 use crate::core::session::nmea_out::{NmeaSentences, OUTPUT_SENTENCES};
 use crate::core::session::{Session, Sink};
@@ -80,6 +84,12 @@ pub enum Source {
         #[serde(default = "loopback")]
         interface: Ipv4Addr,
     },
+    Radar {
+        brand: Maker,
+        group: SocketAddr,
+        #[serde(default = "loopback")]
+        interface: Ipv4Addr,
+    },
 }
 
 fn default_bind() -> SocketAddr {
@@ -116,6 +126,10 @@ pub struct LiveConfig {
     pub sources: Vec<Source>,
     #[serde(default, rename = "output")]
     pub outputs: Vec<Output>,
+    /// The interface to look for radars on (`gui --live`; before the first `[[source]]`);
+    /// every interface when not given.
+    #[serde(default)]
+    pub discovery_interface: Option<Ipv4Addr>,
 }
 
 impl LiveConfig {
@@ -154,6 +168,8 @@ fn now() -> UtcTime {
 /// The running inputs.
 pub struct Live {
     rx: Receiver<SensorEvent>,
+    /// Kept to start sources later ([`Live::add_source`]).
+    tx: SyncSender<SensorEvent>,
     pub dropped: Arc<AtomicU64>,
     pub received: Arc<AtomicU64>,
     stop: Arc<AtomicBool>,
@@ -163,6 +179,12 @@ pub struct Live {
     /// takes what is there and draws; a headless run waits a little).
     pub wait: Duration,
     pub max_per_advance: usize,
+    /// The radars that announced themselves since [`Live::start_discovery`].
+    found: Arc<std::sync::Mutex<Vec<FoundRadar>>>,
+    /// Discovery groups that could not be listened on.
+    pub discovery_notes: Vec<String>,
+    /// The interface discovery listens on, and a radar found is read on.
+    pub discovery_interface: Ipv4Addr,
 }
 
 impl Drop for Live {
@@ -222,7 +244,14 @@ fn multicast(group: SocketAddr, interface: Ipv4Addr) -> anyhow::Result<UdpSocket
         // a unicast address (a relay, a test): listen on it directly
         return UdpSocket::bind(group).map_err(|e| anyhow::anyhow!("{group}: cannot listen: {e}"));
     }
-    let sock = UdpSocket::bind(SocketAddr::from(([0, 0, 0, 0], g.port()))).map_err(|e| anyhow::anyhow!("{group}: cannot listen: {e}"))?;
+    // shared: a chart plotter app, OpenCPN or a second Lookout may listen to the same group
+    let shared = || -> std::io::Result<UdpSocket> {
+        let s = socket2::Socket::new(socket2::Domain::IPV4, socket2::Type::DGRAM, Some(socket2::Protocol::UDP))?;
+        s.set_reuse_address(true)?;
+        s.bind(&SocketAddr::from(([0, 0, 0, 0], g.port())).into())?;
+        Ok(s.into())
+    };
+    let sock = shared().map_err(|e| anyhow::anyhow!("{group}: cannot listen: {e}"))?;
     sock.join_multicast_v4(g.ip(), &interface)
         .map_err(|e| anyhow::anyhow!("{group}: cannot join on interface {interface}: {e}"))?;
     Ok(sock)
@@ -297,19 +326,65 @@ fn open_source(s: &Source, feed: Feed) -> anyhow::Result<(String, Reader)> {
             let take = |f: &Feed, d: &[u8]| f.lines(&String::from_utf8_lossy(d.strip_prefix(b"UdPbC\0").unwrap_or(d)));
             (format!("IEC 61162-450 {group}"), datagrams(sock, feed, take))
         }
-        Source::Navico { group, interface } => {
-            let sock = multicast(group, interface)?;
-            sock.set_read_timeout(Some(Duration::from_millis(200)))?;
-            let take = |f: &Feed, d: &[u8]| {
-                let Ok(frame) = navico::parse_frame(d) else { return };
-                let t = now();
-                for s in frame.spokes {
-                    f.send(SensorEvent::Radar(s.to_spoke(t)));
-                }
-            };
-            (format!("Navico spokes {group}"), datagrams(sock, feed, take))
-        }
+        Source::Navico { group, interface } => radar_source(Maker::Navico, group, interface, feed)?,
+        Source::Radar { brand, group, interface } => radar_source(brand, group, interface, feed)?,
     })
+}
+
+/// A radar's spoke group: each datagram decoded by its maker's parser as it comes.
+fn radar_source(maker: Maker, group: SocketAddr, interface: Ipv4Addr, feed: Feed) -> anyhow::Result<(String, Reader)> {
+    let sock = multicast(group, interface)?;
+    sock.set_read_timeout(Some(Duration::from_millis(200)))?;
+    let mut stream = SpokeStream::new(maker);
+    let take = move |f: &Feed, d: &[u8]| {
+        for s in stream.datagram(d, now()) {
+            f.send(SensorEvent::Radar(s));
+        }
+    };
+    Ok((format!("{} spokes {group}", maker.name()), datagrams(sock, feed, take)))
+}
+
+/// Listens on every brand's discovery group on `interface` and collects the radars that announce
+/// themselves into `found`, until `stop`. A group that cannot be joined (another program holds
+/// its port) is named in `notes` and the others go on.
+fn discovery(interface: Ipv4Addr, found: Arc<std::sync::Mutex<Vec<FoundRadar>>>, notes: &mut Vec<String>, stop: Arc<AtomicBool>) {
+    for (group, maker) in DISCOVERY_GROUPS {
+        let sock = match multicast(SocketAddr::V4(group), interface) {
+            Ok(s) => s,
+            Err(e) => {
+                notes.push(format!("{} discovery: {e}", maker.name()));
+                continue;
+            }
+        };
+        let _ = sock.set_read_timeout(Some(Duration::from_millis(200)));
+        let (found, stop) = (found.clone(), stop.clone());
+        std::thread::spawn(move || {
+            let mut buf = vec![0u8; 65_536];
+            while !stop.load(Ordering::Relaxed) {
+                let Ok(n) = sock.recv(&mut buf) else { continue };
+                if let Some(radar) = announced(SocketAddr::V4(group), &buf[..n]) {
+                    if let Ok(mut f) = found.lock() {
+                        if !f.contains(&radar) {
+                            f.push(radar);
+                        }
+                    }
+                }
+            }
+        });
+    }
+}
+
+/// The radars announcing themselves on `interface` within `listen` (`lookout radars`), and the
+/// groups that could not be listened on.
+pub fn discover(interface: Ipv4Addr, listen: Duration) -> (Vec<FoundRadar>, Vec<String>) {
+    let found = Arc::new(std::sync::Mutex::new(Vec::new()));
+    let stop = Arc::new(AtomicBool::new(false));
+    let mut notes = Vec::new();
+    discovery(interface, found.clone(), &mut notes, stop.clone());
+    std::thread::sleep(listen);
+    stop.store(true, Ordering::Relaxed);
+    let radars = found.lock().map(|f| f.clone()).unwrap_or_default();
+    (radars, notes)
 }
 
 impl Live {
@@ -339,13 +414,44 @@ impl Live {
         }
         Ok(Live {
             rx,
+            tx,
             dropped,
             received,
             stop,
             names,
             wait: Duration::from_millis(100),
             max_per_advance: 8192,
+            found: Arc::default(),
+            discovery_notes: Vec::new(),
+            discovery_interface: Ipv4Addr::UNSPECIFIED,
         })
+    }
+
+    /// Listens for radars announcing themselves on `interface` while the session runs.
+    pub fn start_discovery(&mut self, interface: Ipv4Addr) {
+        self.discovery_interface = interface;
+        let mut notes = Vec::new();
+        discovery(interface, self.found.clone(), &mut notes, self.stop.clone());
+        self.discovery_notes = notes;
+    }
+
+    /// The radars found so far.
+    pub fn found_radars(&self) -> Vec<FoundRadar> {
+        self.found.lock().map(|f| f.clone()).unwrap_or_default()
+    }
+
+    /// Opens one more source and starts reading it (a radar chosen from those found).
+    pub fn add_source(&mut self, s: &Source) -> anyhow::Result<()> {
+        let feed = Feed {
+            tx: self.tx.clone(),
+            dropped: self.dropped.clone(),
+            received: self.received.clone(),
+            stop: self.stop.clone(),
+        };
+        let (name, reader) = open_source(s, feed)?;
+        self.names.push(name);
+        std::thread::spawn(reader);
+        Ok(())
     }
 
     /// Takes what has arrived, in a GUI frame: no waiting, many at most.

@@ -170,3 +170,57 @@ fn serial_source_opens_the_tty_at_the_named_baud_rate() {
     let e = lookout::live::LiveConfig::load(&cfg_path).unwrap_err().to_string();
     assert!(e.contains("baud 4700") && e.contains("4800"), "{e}");
 }
+
+/// Each brand's real datagrams, sent over UDP in their captured order to a live `radar` source
+/// that knows only the radar's maker (a relay's address, not the radar's group), become the
+/// same spokes as the capture import gives: Garmin's 1440 a revolution and Raymarine's 250 with
+/// the range of the status reports sent between them.
+#[test]
+fn live_radar_sources_read_navico_garmin_and_raymarine_spokes() {
+    use lookout::core::radar::brand::{Classified, classify};
+    use lookout::core::sensors::SensorEvent;
+    let cases = [
+        ("garmin_xhd_tx_on_off.pcap.gz", "garmin", 2_227, 1440),
+        ("raymarine_quantum2_power_up_transmit.pcapng.gz", "raymarine", 2_837, 250),
+        ("navico_halo20_range_changes.pcap.gz", "navico", 43_872, 2048),
+    ];
+    for (file, brand, spokes, per_rev) in cases {
+        let mut datagrams = Vec::new();
+        lookout::core::capture::read_udp(&crate::util::root().join("tests/data/radar").join(file), |d| datagrams.push(d)).unwrap();
+        let group = datagrams
+            .iter()
+            .find(|d| matches!(classify(d.destination, &d.payload), Classified::Spokes(_)))
+            .map(|d| d.destination)
+            .unwrap();
+        let relay = UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let cfg_path = dir.path().join("live.toml");
+        std::fs::write(&cfg_path, format!("[[source]]\nkind = \"radar\"\nbrand = \"{brand}\"\ngroup = \"{relay}\"\n")).unwrap();
+        let live = lookout::live::Live::start(&lookout::live::LiveConfig::load(&cfg_path).unwrap()).unwrap();
+        let send = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let mut got = Vec::new();
+        for (i, d) in datagrams.iter().filter(|d| d.destination == group).enumerate() {
+            send.send_to(&d.payload, relay).unwrap();
+            // paced (a radar sends a datagram every millisecond or so) and drained as it goes,
+            // so that no socket buffer overflows on a loaded machine
+            std::thread::sleep(Duration::from_micros(700));
+            if i % 16 == 15 {
+                got.extend(live.take(Duration::ZERO, 100_000));
+            }
+        }
+        let until = Instant::now() + Duration::from_secs(10);
+        while got.len() < spokes && Instant::now() < until {
+            got.extend(live.take(Duration::from_millis(100), 100_000));
+        }
+        let radar: Vec<_> = got
+            .iter()
+            .filter_map(|e| match e {
+                SensorEvent::Radar(s) => Some(s),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(radar.len(), spokes, "{file}");
+        assert!(radar.iter().all(|s| s.spokes_per_rev == per_rev && s.range_m > 0.0), "{file}");
+        assert_eq!(live.dropped.load(std::sync::atomic::Ordering::Relaxed), 0, "{file}");
+    }
+}

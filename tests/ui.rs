@@ -233,6 +233,7 @@ fn live_nmea_over_udp_reaches_the_display() {
     let cfg = LiveConfig {
         sources: vec![Source::Udp { bind: port }],
         outputs: vec![],
+        discovery_interface: None,
     };
     let mut session = live_session(Live::start(&cfg).unwrap().for_display());
     session.add_sink(Box::new(NmeaOutput::open(&[]).unwrap()));
@@ -322,5 +323,81 @@ fn open_imports_a_capture_and_replays_it_or_says_why_not() {
             .unwrap()
             .any(|e| e.unwrap().file_name().to_string_lossy().ends_with(".db")),
         "the voyage is kept beside the capture"
+    );
+}
+
+/// Live: a Garmin radar on the network announces itself (its real CDM heartbeat, multicast on
+/// the loopback interface); the Sources list shows it with "Show", a click starts reading its
+/// spoke group, and its real spokes reach the picture. `lookout radars` finds it too.
+#[test]
+fn a_radar_found_on_the_network_is_shown_with_one_click() {
+    use lookout::core::radar::receive::{GARMIN_HEARTBEAT_GROUP, GARMIN_SPOKE_GROUP};
+    use lookout::live::{Live, LiveConfig, live_session};
+    let mut garmin = Vec::new();
+    lookout::core::capture::read_udp(&crate::util::root().join("tests/data/radar/garmin_xhd_tx_on_off.pcap.gz"), |d| garmin.push(d)).unwrap();
+    let heartbeat = garmin
+        .iter()
+        .find(|d| d.destination.port() == GARMIN_HEARTBEAT_GROUP.port())
+        .unwrap()
+        .payload
+        .clone();
+    let spokes: Vec<Vec<u8>> = garmin
+        .iter()
+        .filter(|d| d.destination == std::net::SocketAddr::V4(GARMIN_SPOKE_GROUP))
+        .map(|d| d.payload.clone())
+        .collect();
+    // bound to the loopback address, its multicast goes out on the loopback interface
+    let tx = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    tx.set_multicast_loop_v4(true).unwrap();
+
+    let cfg = LiveConfig {
+        sources: vec![],
+        outputs: vec![],
+        discovery_interface: Some(std::net::Ipv4Addr::LOCALHOST),
+    };
+    let mut live = Live::start(&cfg).unwrap().for_display();
+    live.start_discovery(std::net::Ipv4Addr::LOCALHOST);
+    assert!(live.discovery_notes.is_empty(), "{:?}", live.discovery_notes);
+    let session = live_session(live);
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1100.0, 720.0))
+        .wgpu()
+        .build_eframe(move |cc| LookoutApp::with_live(cc, session));
+    h.run_steps(1);
+    for _ in 0..50 {
+        tx.send_to(&heartbeat, GARMIN_HEARTBEAT_GROUP).unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        h.run_steps(1);
+        if h.query_by_label_contains("Garmin xHD — spokes on 239.254.2.0:50102").is_some() {
+            break;
+        }
+    }
+    h.get_by_label_contains("Garmin xHD — spokes on 239.254.2.0:50102");
+    h.get_by_label("Show").click();
+    h.run_steps(2);
+    h.get_by_label("Garmin spokes 239.254.2.0:50102");
+    for s in &spokes[..400] {
+        tx.send_to(s, GARMIN_SPOKE_GROUP).unwrap();
+        std::thread::sleep(std::time::Duration::from_micros(700));
+    }
+    h.run_steps(3);
+    let pic = h.state().picture();
+    assert!(pic.input.spokes >= 390, "{:?}", pic.input);
+    drop(h);
+
+    // the same radar from the command line, with its config
+    let mut child = crate::util::lookout_command(&["radars", "--interface", "127.0.0.1", "--seconds", "3"])
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    for _ in 0..10 {
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        tx.send_to(&heartbeat, GARMIN_HEARTBEAT_GROUP).unwrap();
+    }
+    let out = child.wait_with_output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("Garmin xHD: spokes on 239.254.2.0:50102") && text.contains("brand = \"garmin\""),
+        "{text}"
     );
 }

@@ -7,6 +7,7 @@ mod library;
 mod live;
 mod match_images;
 mod monitor;
+mod radars;
 mod relpos;
 mod replay;
 mod report;
@@ -38,8 +39,10 @@ enum Verb {
     Report(report::ReportArgs),
     /// Import a real recording (a network capture or an NMEA 0183 log) into a voyage database.
     Import(import::ImportArgs),
-    /// Run the engine on live sensors (NMEA over UDP/TCP/serial, IEC 61162-450, Navico spokes) and send TTM/TLL/OSD/ALF.
+    /// Run the engine on live sensors (NMEA over UDP/TCP/serial, IEC 61162-450, Navico/Garmin/Raymarine spokes) and send TTM/TLL/OSD/ALF.
     Live(live::LiveArgs),
+    /// Radars on the network (Navico, Garmin, Raymarine), found from their beacons, with the config that shows each.
+    Radars(radars::RadarsArgs),
     /// Run the whole engine over a recorded voyage and write the Step-D report.
     Replay(replay::ReplayArgs),
     /// The trainer's drill debrief: time to alarm, time to a confirmed radar fix, each fix's error, the tracks plotted.
@@ -62,6 +65,7 @@ impl Cli {
             Verb::Report(a) => report::run(a),
             Verb::Import(a) => import::run(a),
             Verb::Live(a) => live::run(a),
+            Verb::Radars(a) => radars::run(a),
             Verb::Replay(a) => replay::run(a),
             Verb::Debrief(a) => debrief::run(a),
             Verb::Track(a) => track::run(a),

@@ -346,6 +346,18 @@ impl LookoutApp {
                         }
                     }
                 }
+                UiCommand::AddRadar(found) => {
+                    if let Mode::Live { session, .. } = &mut self.mode {
+                        let source = crate::live::Source::Radar {
+                            brand: found.maker,
+                            group: std::net::SocketAddr::V4(found.spokes),
+                            interface: session.source.discovery_interface,
+                        };
+                        if let Err(e) = session.source.add_source(&source) {
+                            self.open_error = Some(format!("{}: {e:#}", found.radar));
+                        }
+                    }
+                }
                 UiCommand::OpenVoyage => {
                     let picked = rfd::FileDialog::new()
                         .add_filter(
@@ -415,6 +427,9 @@ impl eframe::App for LookoutApp {
         let pal = self.palette;
         egui::Panel::right("targets").default_size(360.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
+                if let Mode::Live { session, .. } = &self.mode {
+                    panels::sources::ui(ui, &session.source, &pal, &mut cmds);
+                }
                 panels::side_panel_ui(ui, &pic, &mut self.target_settings, &pal, &mut engine_cmds, flash_on)
             });
         });

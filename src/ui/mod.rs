@@ -116,7 +116,8 @@ pub fn run_drill(setup: &DrillSetup, instructor: bool) -> anyhow::Result<()> {
 /// Opens the window on live sensors (`lookout gui --live L.toml`).
 pub fn run_live(config: &Path) -> anyhow::Result<()> {
     let cfg = crate::live::LiveConfig::load(config)?;
-    let live = crate::live::Live::start(&cfg)?.for_display();
+    let mut live = crate::live::Live::start(&cfg)?.for_display();
+    live.start_discovery(cfg.discovery_interface.unwrap_or(std::net::Ipv4Addr::UNSPECIFIED));
     eprintln!("live: {}", live.names.join(", "));
     let mut session = crate::live::live_session(live);
     session.add_sink(Box::new(crate::live::NmeaOutput::open(&cfg.outputs)?));

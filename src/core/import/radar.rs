@@ -13,8 +13,8 @@
 use super::ImportReport;
 use crate::core::capture::UdpDatagram;
 use crate::core::radar::brand::{Classified, RadarBrand, SpokeFormat, classify};
-use crate::core::radar::raymarine::{RaymarineDecoder, RaymarineMessage};
-use crate::core::radar::{garmin, navico};
+use crate::core::radar::raymarine::RaymarineDecoder;
+use crate::core::radar::receive::decode_spokes;
 use crate::core::sensors::{SensorEvent, Spoke, UtcTime};
 use std::collections::BTreeMap;
 use std::net::{IpAddr, SocketAddr};
@@ -95,32 +95,10 @@ impl Radars {
 
     /// One spoke datagram decoded: its spokes at the datagram's time and what could not be read.
     fn decode(&mut self, format: SpokeFormat, d: &UdpDatagram) -> Decoded {
-        let p = &d.payload[..];
-        let one = |r: Result<Spoke, String>| match r {
-            Ok(s) => Decoded::frame(vec![s], Vec::new()),
+        let raymarine = self.decoders.entry(d.destination).or_default();
+        match decode_spokes(format, &d.payload, d.time, raymarine) {
+            Ok((spokes, errors)) => Decoded::frame(spokes, errors),
             Err(e) => Decoded::failed(e),
-        };
-        match format {
-            SpokeFormat::Navico => match navico::parse_frame(p) {
-                Ok(f) => Decoded::frame(
-                    f.spokes.iter().map(|s| s.to_spoke(d.time)).collect(),
-                    f.errors.iter().map(|e| format!("{e} (offset {})", e.offset())).collect(),
-                ),
-                Err(e) => Decoded::failed(format!("{e} (offset {})", e.offset())),
-            },
-            SpokeFormat::GarminXhd => one(garmin::parse_xhd_spoke(p).map(|s| s.to_spoke(d.time)).map_err(|e| e.to_string())),
-            SpokeFormat::GarminHd => match garmin::parse_hd_spokes(p) {
-                Ok(s) => Decoded::frame(s.iter().map(|s| s.to_spoke(d.time)).collect(), Vec::new()),
-                Err(e) => Decoded::failed(e.to_string()),
-            },
-            SpokeFormat::RaymarineQuantum | SpokeFormat::RaymarineRd => match self.decoders.entry(d.destination).or_default().message(p) {
-                Ok(RaymarineMessage::Spokes { spokes, errors }) => Decoded::frame(
-                    spokes.iter().map(|s| s.to_spoke(d.time)).collect(),
-                    errors.iter().map(|e| e.to_string()).collect(),
-                ),
-                Ok(_) => Decoded::frame(Vec::new(), Vec::new()),
-                Err(e) => Decoded::failed(e.to_string()),
-            },
         }
     }
 

@@ -10,7 +10,8 @@
 //!
 //! The radars' own formats are pure parsers, one module per brand ([`navico`], [`garmin`],
 //! [`raymarine`]); [`brand`] says which of them a datagram belongs to and names the radar.
-//! Each brand's spokes become the engine's [`Spoke`] through a `to_spoke(time)`.
+//! Each brand's spokes become the engine's [`Spoke`] through a `to_spoke(time)`; [`receive`]
+//! decodes any brand's datagrams as they arrive and finds the radars a network announces.
 
 pub mod brand;
 #[cfg(test)]
@@ -19,6 +20,7 @@ pub mod garmin;
 pub mod navico;
 pub mod plots;
 pub mod raymarine;
+pub mod receive;
 pub mod stationary;
 
 use crate::core::sensors::{Spoke, UtcTime};

@@ -5,6 +5,7 @@ pub mod ais;
 pub mod alerts;
 pub mod instructor;
 pub mod route_monitor;
+pub mod sources;
 pub mod status_bar;
 pub mod targets;
 pub mod top_bar;
@@ -39,6 +40,8 @@ pub enum UiCommand {
     InjectFault(GnssFault),
     /// Instructor: end every GNSS fault now.
     EndFaults,
+    /// Live: read the spokes of a radar found on the network.
+    AddRadar(crate::core::radar::receive::FoundRadar),
 }
 
 /// The right-hand panel: route monitor, alerts, targets, AIS.
