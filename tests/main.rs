@@ -10,6 +10,8 @@
 //! - `layering`: the layers of DESIGN.md and the size of the code's units;
 //! - `live`: live sources and outputs end to end, over real sockets;
 //! - `monitor`: route monitoring on simulated voyages with ground truth;
+//! - `radar_tracks`: real radar captures through the whole engine: head-up scans and tracks
+//!   without position or heading, the moored 4G's still echoes, the HALO20's range changes;
 //! - `replay`: replay, seeking and stepping, recordings read while written, `kill -9`;
 //! - `route_land`: the shipped route and its corridor against the real coastline;
 //! - `ui`: the real app off-screen through egui_kittest on wgpu (software Vulkan/GL here);
@@ -28,6 +30,7 @@ mod import_tcp;
 mod layering;
 mod live;
 mod monitor;
+mod radar_tracks;
 mod replay;
 mod route_land;
 mod ui;

@@ -1,0 +1,108 @@
+//! Real radar captures through the whole engine, as `gui --replay` plays them: radars with no
+//! position or heading make head-up scans and tracks, and a navigator's range changes rescale
+//! the picture while the tracks keep their places.
+
+use crate::util::root;
+use lookout::core::ata::TrackStatus;
+use lookout::core::picture::{Picture, RadarFrame};
+use lookout::core::replay::Replay;
+use std::collections::BTreeMap;
+
+/// The capture imported into a voyage database in a temporary folder, and a replay of it.
+fn replay_of(capture: &str) -> (tempfile::TempDir, Replay) {
+    let dir = tempfile::tempdir().unwrap();
+    let db_path = dir.path().join("capture.db");
+    let got = lookout::core::import::import_pcap(&root().join("tests/data/radar").join(capture), |_| {}).unwrap();
+    let mut db = lookout::core::voyage::VoyageDb::create(&db_path).unwrap();
+    lookout::core::import::write_voyage(&mut db, capture, &got, |_, _| {}).unwrap();
+    drop(db);
+    let replay = Replay::open(&db_path, None).unwrap();
+    (dir, replay)
+}
+
+/// Every scan's picture, to the end of the recording.
+fn scans(replay: &mut Replay) -> Vec<Picture> {
+    let mut out = Vec::new();
+    while replay.step_scan().unwrap() {
+        out.push(replay.picture());
+    }
+    out.push(replay.picture());
+    out
+}
+
+/// Radars with no heading and no position: the picture is head up around the antenna, scans
+/// are made and targets tracked in the radar's own frame, whatever the brand.
+#[test]
+fn radars_without_position_or_heading_make_head_up_scans_and_tracks() {
+    for (capture, min_scans) in [
+        ("navico_4g_no_position.pcap.gz", 15),
+        ("raymarine_e120_tx_standby.pcapng.gz", 3),
+        ("raymarine_quantum2_power_up_transmit.pcapng.gz", 8),
+    ] {
+        let (_dir, mut replay) = replay_of(capture);
+        let pictures = scans(&mut replay);
+        let last = pictures.last().unwrap();
+        assert_eq!(last.radar.frame, RadarFrame::HeadUpRelative, "{capture}");
+        assert!(last.own_ship.position.is_none() && last.own_ship.heading_deg.is_none(), "{capture}");
+        assert!(last.targets.scans >= min_scans, "{capture}: {} scans", last.targets.scans);
+        let firm = last.targets.targets.iter().filter(|t| t.track.status == TrackStatus::Firm).count();
+        assert!(firm > 0, "{capture}: no firm target");
+        assert!(
+            last.targets.targets.iter().all(|t| t.position.is_none()),
+            "{capture}: no chart position without a fix"
+        );
+    }
+}
+
+/// The 4G at its berth: most of the moored boats and pier ends it tracks are still — the median
+/// firm track is under 1 kn, four in five under 3 kn. A guard at today's level, not the goal:
+/// the rest are false tracks on the piers (BENCHMARKS.md counts them).
+#[test]
+fn a_moored_boat_s_radar_tracks_still_echoes_as_still() {
+    let (_dir, mut replay) = replay_of("navico_4g_no_position.pcap.gz");
+    let pictures = scans(&mut replay);
+    let last = pictures.last().unwrap();
+    assert!((last.radar.range_m - 488.0).abs() < 1.0, "{}", last.radar.range_m);
+    let mut speeds: Vec<f64> = last
+        .targets
+        .targets
+        .iter()
+        .filter(|t| t.track.status == TrackStatus::Firm)
+        .map(|t| t.track.speed_kn)
+        .collect();
+    speeds.sort_by(f64::total_cmp);
+    let n = speeds.len();
+    eprintln!("4G: {n} firm targets, speeds {speeds:.2?}");
+    assert!(n >= 10, "{n} firm targets");
+    assert!(speeds[n / 2] < 1.0, "median {:.2} kn", speeds[n / 2]);
+    assert!(speeds[n * 4 / 5] < 3.0, "80th percentile {:.2} kn", speeds[n * 4 / 5]);
+}
+
+/// The HALO20's navigator steps through six ranges in the first six scans, then stays on
+/// 3 183 m: the picture follows each (its range is the spokes'), and a target tracked across a
+/// change stays where it was, in metres.
+#[test]
+fn a_range_change_rescales_the_picture_and_tracks_keep_their_places() {
+    let (_dir, mut replay) = replay_of("navico_halo20_range_changes.pcap.gz");
+    let pictures = scans(&mut replay);
+    let ranges: Vec<f64> = pictures.iter().map(|p| p.radar.range_m.round()).collect();
+    assert_eq!(ranges[..7], [796.0, 98.0, 12732.0, 25465.0, 57860.0, 38197.0, 3183.0], "{ranges:?}");
+    assert!(ranges[6..].iter().all(|&r| r == 3183.0), "{ranges:?}");
+    let mut across = Vec::new();
+    for w in pictures.windows(2) {
+        if (w[0].radar.range_m - w[1].radar.range_m).abs() < 1.0 {
+            continue;
+        }
+        let before: BTreeMap<u32, &lookout::core::picture::Target> = w[0].targets.targets.iter().map(|t| (t.track.id, t)).collect();
+        for t in &w[1].targets.targets {
+            let Some(b) = before.get(&t.track.id) else { continue };
+            let dt = t.track.time.seconds_since(b.track.time);
+            let moved = (t.track.position - b.track.position).norm_m();
+            across.push((t.track.id, moved - b.track.velocity.norm_m() * dt));
+        }
+    }
+    assert!(!across.is_empty(), "no target was tracked across a range change");
+    assert!(across.iter().all(|j| j.1.abs() < 30.0), "{across:?}");
+    // and the picture at the last range has tracks
+    assert!(!pictures.last().unwrap().targets.targets.is_empty());
+}
