@@ -159,3 +159,66 @@ fn real_nmea_logs_raise_no_spoofing_alarm() {
     }
     assert!(seen >= 9, "{seen} logs");
 }
+
+/// A real log (a boat under way) with its GPS relayed by an instrument bus: every GPRMC/GPGGA
+/// line comes again a second later as IIRMC/IIGGA (the same fix, older when it arrives). The
+/// relay is not a new fix: own ship never steps back to a position it has left, no alarm is
+/// raised, and the position source named is the GP talker.
+#[test]
+fn a_fix_relayed_a_second_late_by_a_second_talker_is_not_a_new_fix() {
+    let text = std::fs::read_to_string(root().join("tests/data/nmea/bundg_zeus_9.log")).unwrap();
+    let relay = |line: &str| -> Option<String> {
+        let body = line.strip_prefix("$GP")?.split('*').next()?;
+        (body.starts_with("RMC") || body.starts_with("GGA")).then(|| {
+            let b = format!("II{body}");
+            format!("${b}*{:02X}", lookout::core::nmea::checksum(&b))
+        })
+    };
+    let mut engine = Engine::default();
+    let mut t = UtcTime::parse_iso("2020-01-01T00:00:00Z").unwrap();
+    let mut pending: Vec<(UtcTime, String)> = Vec::new();
+    let (mut raised, mut seq) = (Vec::new(), 0);
+    let mut positions: Vec<lookout::core::geo::LatLon> = Vec::new();
+    let mut stepped_back = 0;
+    let mut feed = |engine: &mut Engine, time: UtcTime, line: &str| {
+        engine.handle(&SensorEvent::Nmea { time, line: line.to_string() });
+        if let Some(p) = engine.picture().own_ship.position {
+            if positions.last() != Some(&p) {
+                stepped_back += positions.iter().rev().skip(1).take(5).any(|q| *q == p) as usize;
+                positions.push(p);
+            }
+        }
+    };
+    for line in text.lines() {
+        if let Ok(p) = lookout::core::nmea::parse_line(line) {
+            if let lookout::core::nmea::NmeaData::Fix(f) = &p.data {
+                if let (Some(tod), "GP") = (f.time_of_day_s, f.talker.as_str()) {
+                    let ft = UtcTime::from_seconds(f.date_days.unwrap_or(18262) as f64 * 86400.0 + tod);
+                    if ft > t {
+                        t = ft;
+                    }
+                }
+            }
+        }
+        // the relayed lines due by now go first
+        while pending.first().is_some_and(|(due, _)| *due <= t) {
+            let (due, l) = pending.remove(0);
+            feed(&mut engine, due, &l);
+        }
+        feed(&mut engine, t, line);
+        if let Some(r) = relay(line) {
+            pending.push((t.plus_seconds(1.0), r));
+        }
+        for e in engine.alert_events_since(seq) {
+            seq = e.seq + 1;
+            if e.what == "raised" {
+                raised.push(e.key.to_string());
+            }
+        }
+    }
+    assert!(positions.len() > 100, "{} positions", positions.len());
+    assert_eq!(stepped_back, 0, "own ship stepped back to a position it had left");
+    assert!(raised.is_empty(), "alarms from a relayed fix: {raised:?}");
+    let own = engine.picture().own_ship;
+    assert_eq!(own.gnss_talker.as_deref(), Some("GP"), "{own:?}");
+}

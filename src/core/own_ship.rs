@@ -71,6 +71,8 @@ pub struct OwnShip {
     pub gnss: GnssFlags,
     /// One-sigma uncertainty of the dead-reckoned position, metres (while dead reckoning).
     pub dr_sigma_m: Option<f64>,
+    /// The talker whose fixes are the position source (`GP`, `GN`, `II`…), when there is one.
+    pub gnss_talker: Option<String>,
 }
 
 impl OwnShip {
@@ -88,6 +90,7 @@ impl OwnShip {
             last_fix: None,
             gnss: Default::default(),
             dr_sigma_m: None,
+            gnss_talker: None,
         }
     }
 
@@ -128,6 +131,31 @@ pub struct OwnShipEstimator {
     integrity_checked: Option<UtcTime>,
     /// Dead reckoning so far: (time, offset from the last trusted fix).
     dr_track: Option<(UtcTime, EastNorth)>,
+    /// The talker whose fixes are used: its name, fix quality, when last heard, and the time of
+    /// day of its newest fix.
+    talker: Option<ChosenTalker>,
+}
+
+/// The position source among the talkers sending fixes.
+#[derive(Debug, Clone, PartialEq)]
+struct ChosenTalker {
+    name: String,
+    quality: FixQuality,
+    heard: UtcTime,
+    newest_fix_tod_s: Option<f64>,
+}
+
+/// A chosen talker silent this long gives way to another.
+const TALKER_SILENT_S: f64 = 3.0;
+
+/// Better fixes first: RTK, differential, plain GNSS, anything else.
+fn quality_rank(q: FixQuality) -> u8 {
+    match q {
+        FixQuality::Rtk => 3,
+        FixQuality::Differential => 2,
+        FixQuality::Gps => 1,
+        _ => 0,
+    }
 }
 
 impl Default for OwnShipEstimator {
@@ -139,6 +167,7 @@ impl Default for OwnShipEstimator {
             last_fix_from_radar: false,
             integrity_checked: None,
             dr_track: None,
+            talker: None,
         }
     }
 }
@@ -154,9 +183,44 @@ impl OwnShipEstimator {
         &self.own
     }
 
+    /// Whether a valid fix is one to use: from the chosen talker (the first heard, or one with a
+    /// better fix, or any once the chosen one has been silent [`TALKER_SILENT_S`]), and not older
+    /// than its newest. Another talker relaying the same receiver a second late (an instrument
+    /// bus's `II`), or a second receiver, is not a new fix.
+    fn from_chosen_talker(&mut self, t: UtcTime, f: &crate::core::nmea::GnssFix) -> bool {
+        let switch = self
+            .talker
+            .as_ref()
+            .is_none_or(|c| c.name != f.talker && (t.seconds_since(c.heard) > TALKER_SILENT_S || quality_rank(f.quality) > quality_rank(c.quality)));
+        if switch {
+            self.talker = Some(ChosenTalker {
+                name: f.talker.clone(),
+                quality: f.quality,
+                heard: t,
+                newest_fix_tod_s: None,
+            });
+            self.own.gnss_talker = Some(f.talker.clone());
+        }
+        let Some(c) = self.talker.as_mut().filter(|c| c.name == f.talker) else {
+            return false;
+        };
+        c.heard = t;
+        c.quality = f.quality;
+        if let (Some(tod), Some(newest)) = (f.time_of_day_s, c.newest_fix_tod_s) {
+            // older, unless the day turned over in between
+            let behind = newest - tod;
+            if behind > 0.0 && behind < 43_200.0 {
+                return false;
+            }
+        }
+        c.newest_fix_tod_s = f.time_of_day_s.or(c.newest_fix_tod_s);
+        true
+    }
+
     /// A parsed navigation sentence at `t`. Sentences that say nothing of own ship are ignored.
     pub fn sentence(&mut self, t: UtcTime, d: &NmeaData) {
         match d {
+            NmeaData::Fix(f) if f.quality != FixQuality::Invalid && f.position.is_some() && !self.from_chosen_talker(t, f) => {}
             NmeaData::Fix(f) => {
                 let valid = f.quality != FixQuality::Invalid && f.quality != FixQuality::Estimated;
                 if f.sentence == "GGA" || f.sentence == "GNS" {

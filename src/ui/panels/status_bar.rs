@@ -38,7 +38,14 @@ pub fn ui(app: &LookoutApp, ui: &mut egui::Ui, pic: &Picture) {
             PositionSource::RadarFix => ("POS RADAR FIX + DR", pal.radar_fix),
             PositionSource::None => ("NO POSITION", pal.no_position),
         };
-        ui.colored_label(colour, egui::RichText::new(text).monospace().strong());
+        let response = ui.colored_label(colour, egui::RichText::new(text).monospace().strong());
+        if let Some(talker) = o.gnss_talker.as_deref().filter(|_| o.source == PositionSource::Gnss) {
+            // which receiver the position comes from, when more than one talker sends fixes
+            response.on_hover_text(format!(
+                "Position from the {talker} talker; other talkers' fixes are not used while it is heard"
+            ));
+            ui.monospace(talker);
+        }
         ui.separator();
         session_ui(app, ui);
         route_ui(app, ui, pic);
