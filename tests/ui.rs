@@ -386,7 +386,7 @@ fn a_radar_found_on_the_network_is_shown_with_one_click() {
     drop(h);
 
     // the same radar from the command line, with its config
-    let mut child = crate::util::lookout_command(&["radars", "--interface", "127.0.0.1", "--seconds", "3"])
+    let child = crate::util::lookout_command(&["radars", "--interface", "127.0.0.1", "--seconds", "3"])
         .stdout(std::process::Stdio::piped())
         .spawn()
         .unwrap();
