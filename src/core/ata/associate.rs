@@ -16,7 +16,7 @@
 //!   is updated with the probability-weighted mean of all plots in its gate.
 //!
 //! The default is chosen by measured accuracy in clutter (BENCHMARKS.md, `tests` in
-//! `ata::tests::clutter`). The tracker runs it twice a scan, established tracks first
+//! `ata::clutter_tests`). The tracker runs it twice a scan, established tracks first
 //! ([`associate_established_first`]).
 
 use super::{Track, TrackStatus, TrackerConfig};
@@ -406,7 +406,7 @@ mod tests {
     fn established_tracks_choose_before_tentative_ones() {
         let config = TrackerConfig::default();
         let at = |t: f64, north_m: f64| Plot::measured(UtcTime::from_seconds(1e9 + t), north_m, 0.0, EastNorth::default());
-        let young = tentative_track(&config, 1, &at(0.0, 3000.0), &at(2.5, 3000.0));
+        let young = tentative_track(&config, 1, &at(0.0, 3000.0), &at(2.5, 3000.0), 1e-8);
         let firm = Track {
             id: 2,
             status: TrackStatus::Firm,

@@ -2,21 +2,28 @@
 //! with it is found in 4 consecutive scans" ([`TrackerConfig::max_missed`]), and §3.3 (1): a
 //! track whose gate would grow past the largest step is lost too.
 //!
+//! With score-based confirmation (`score.rs`) a firm track is also lost at a miss that leaves
+//! its score [`FIRM_DROP`] below its highest: a track whose last plots fitted poorly goes
+//! before the fourth miss.
+//!
 //! A firm track is **lost** first, reported once with a lost-target event (the navigator must
 //! be told), and deleted at the start of the next scan. Tentative tracks are the initiator's:
 //! they are dropped silently.
 
-use super::{Track, TrackEvent, TrackStatus};
+use super::score::{Confirmation, FIRM_DROP};
+use super::{Track, TrackEvent, TrackStatus, TrackerConfig};
 
 /// Deletes the tracks reported lost last scan.
 pub(super) fn delete_reported_lost(tracks: &mut Vec<Track>) {
     tracks.retain(|t| t.status != TrackStatus::Lost);
 }
 
-/// After a miss: a firm track that has now missed `max_missed` scans running, or whose gate
-/// grew past the largest step, is lost; returns the event the navigator is told.
-pub(super) fn lose_if_missed(track: &mut Track, beyond_largest_gate: bool, max_missed: u32) -> Option<TrackEvent> {
-    let lost = track.consecutive_misses >= max_missed || beyond_largest_gate;
+/// After a miss: a firm track that has now missed `max_missed` scans running, whose gate
+/// grew past the largest step, or whose score fell too far, is lost; returns the event the
+/// navigator is told.
+pub(super) fn lose_if_missed(track: &mut Track, beyond_largest_gate: bool, config: &TrackerConfig) -> Option<TrackEvent> {
+    let score_fell = config.confirmation == Confirmation::Score && track.score < track.score_max - FIRM_DROP;
+    let lost = track.consecutive_misses >= config.max_missed || beyond_largest_gate || score_fell;
     if track.status == TrackStatus::Firm && lost {
         track.status = TrackStatus::Lost;
         return Some(TrackEvent::Lost { id: track.id });
@@ -36,14 +43,19 @@ mod tests {
 
     fn track(status: TrackStatus, gate_step: usize) -> Track {
         let at = |t: f64, north_m: f64| Plot::measured(UtcTime::from_seconds(1e9 + t), north_m, 0.0, EastNorth::default());
-        let t = tentative_track(&TrackerConfig::default(), 9, &at(0.0, 3000.0), &at(2.5, 3010.0));
+        let t = tentative_track(&TrackerConfig::default(), 9, &at(0.0, 3000.0), &at(2.5, 3010.0), 1e-8);
         Track { status, gate_step, ..t }
     }
 
     /// Coasts `t` and asks the deleter, as a scan without a plot does.
     fn miss(t: &mut Track, max_missed: u32) -> Option<TrackEvent> {
+        let config = TrackerConfig {
+            max_missed,
+            ..TrackerConfig::default()
+        };
         let beyond_largest_gate = coast(t);
-        lose_if_missed(t, beyond_largest_gate, max_missed)
+        t.add_score(config.miss_gain());
+        lose_if_missed(t, beyond_largest_gate, &config)
     }
 
     #[test]
@@ -57,6 +69,27 @@ mod tests {
         }
         assert_eq!(miss(&mut t, max_missed), Some(TrackEvent::Lost { id: 9 }));
         assert_eq!(t.status, TrackStatus::Lost);
+    }
+
+    #[test]
+    fn a_firm_track_whose_plots_fitted_poorly_is_lost_before_the_fourth_miss() {
+        let mut t = track(TrackStatus::Firm, 0);
+        // its last plot was far from where it was predicted
+        t.score_max = t.score + 3.0;
+        assert_eq!(miss(&mut t, 4), None);
+        assert_eq!(miss(&mut t, 4), None);
+        assert_eq!(miss(&mut t, 4), Some(TrackEvent::Lost { id: 9 }), "3 + 3 × 2.3 below its highest");
+        let mut m_of_n = track(TrackStatus::Firm, 0);
+        m_of_n.score_max = m_of_n.score + 3.0;
+        let config = TrackerConfig {
+            confirmation: Confirmation::MOfN,
+            ..TrackerConfig::default()
+        };
+        for _ in 0..3 {
+            coast(&mut m_of_n);
+            m_of_n.add_score(config.miss_gain());
+            assert_eq!(lose_if_missed(&mut m_of_n, false, &config), None, "M-of-N counts misses only");
+        }
     }
 
     #[test]

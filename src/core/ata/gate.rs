@@ -64,6 +64,11 @@ impl Gate {
         }
     }
 
+    /// The innovation's σ across the line of sight, metres.
+    pub fn sigma_across_m(&self) -> f64 {
+        self.sigma_bearing_deg.to_radians() * self.range_m.max(1.0)
+    }
+
     pub fn contains(&self, range_m: f64, bearing_deg: f64) -> bool {
         (range_m - self.range_m).abs() <= self.half_range_m && wrap_180(bearing_deg - self.bearing_deg).abs() <= self.half_bearing_deg
     }

@@ -33,6 +33,16 @@ pub(super) struct Hypotheses {
 }
 
 impl Hypotheses {
+    /// D² of plot `plot` in `track`'s gate (candidates are in track order).
+    pub(super) fn d2(&self, track: usize, plot: usize) -> f64 {
+        let from = self.candidates.partition_point(|c| c.track < track);
+        self.candidates[from..]
+            .iter()
+            .take_while(|c| c.track == track)
+            .find(|c| c.plot == plot)
+            .map_or(super::associate::MISS_COST_D2, |c| c.d2)
+    }
+
     /// Whether `plot` lay outside `track`'s gate, inside its acceleration window.
     pub(super) fn outside_gate(&self, track: usize, plot: usize) -> bool {
         self.outside_gate.binary_search(&(track, plot)).is_ok()

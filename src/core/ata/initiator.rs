@@ -5,23 +5,30 @@
 //! within the distance a ship can cover (the fastest relative speed plus 3σ of noise; only the
 //! noise when both echoes held still, [`Plot::still`]) makes the pair a **tentative** track, started on the growing-memory gains (`filter`: after two plots
 //! the line through them) with its gate at the next-to-largest step; the other leftovers are
-//! the next scan's inputs. A tentative track becomes **firm** on its
-//! [`TrackerConfig::confirm_hits`]-th hit, or is dropped silently once it has been tracked for
-//! more than [`TrackerConfig::confirm_window`] scans or missed two running.
+//! the next scan's inputs. A tentative track becomes **firm** when its score reaches the
+//! confirmation threshold (`score.rs`), or is dropped silently once its score has fallen too far
+//! or it has been tentative for [`MAX_TENTATIVE_SCANS`] scans; with
+//! [`Confirmation::MOfN`], firm on its [`TrackerConfig::confirm_hits`]-th hit, dropped once it
+//! has been tracked for more than [`TrackerConfig::confirm_window`] scans or missed two running.
 
 use super::filter::AlphaBeta;
 use super::gate::GATE_STEPS;
 use super::grid::{PlotGrid, cell_of};
+use super::score::{Confirmation, MAX_TENTATIVE_SCANS};
 use super::track::State;
 use super::{FilterFrame, Plot, Track, TrackEvent, TrackStatus, Tracker, TrackerConfig};
 use crate::core::geo::{EastNorth, KN_MS, wrap_180};
 use std::collections::VecDeque;
 
 impl Tracker {
-    /// Pairs this scan's leftover plots (those not `used` by any gate) with last scan's inputs
-    /// into tentative tracks; the leftovers that found none are the next scan's inputs.
-    pub(super) fn initiate(&mut self, plots: &[Plot], positions: &[EastNorth], used: &[bool]) {
-        let mut inputs = InputPlots::new(std::mem::take(&mut self.inputs));
+    /// Pairs this scan's leftover plots (those not `used` by any gate) with earlier scans'
+    /// inputs into tentative tracks; the leftovers that found none are the next scan's inputs.
+    /// Returns the confirmations of tracks firm on their second plot.
+    pub(super) fn initiate(&mut self, plots: &[Plot], positions: &[EastNorth], used: &[bool]) -> Vec<TrackEvent> {
+        let mut events = Vec::new();
+        let before = std::mem::take(&mut self.inputs);
+        let mut inputs = InputPlots::new(before.iter().map(|i| i.plot).collect());
+        let at_start = self.scans_stepped == 1;
         let mut next_inputs = Vec::new();
         for pi in (0..plots.len()).filter(|pi| !used[*pi]) {
             let p = &plots[pi];
@@ -30,18 +37,43 @@ impl Tracker {
                     inputs.taken[ii] = true;
                     let id = self.next_id;
                     self.next_id += 1;
-                    self.tracks.push(tentative_track(&self.config, id, &inputs.plots[ii], p));
+                    let clutter = self.clutter.density_per_m2(positions[pi], self.config.clutter_floor_per_m2());
+                    let mut t = tentative_track(&self.config, id, &inputs.plots[ii], p, clutter);
+                    t.add_score(self.config.miss_gain() * before[ii].missed as f64);
+                    if before[ii].at_start {
+                        // at switch-on every echo in the picture is new: targets are not rarer
+                        // among them than the picture's targets are
+                        t.add_score((self.config.targets_at_start / self.config.new_targets_per_scan).ln());
+                    }
+                    t.scans += before[ii].missed;
+                    // sparse clutter and a plot where a ship would be: firm on its second plot
+                    events.extend(confirm(&mut t, &self.config));
+                    self.tracks.push(t);
                 }
-                None => next_inputs.push(*p),
+                None => next_inputs.push(Input { plot: *p, missed: 0, at_start }),
+            }
+        }
+        // by score, an input waits one scan more: a target missed once (P_D 0.9) still starts
+        // in its third scan, and the miss is in its score
+        if self.config.confirmation == Confirmation::Score {
+            for (ii, input) in before.iter().enumerate() {
+                if !inputs.taken[ii] && input.missed == 0 {
+                    next_inputs.push(Input { missed: 1, ..*input });
+                }
             }
         }
         self.inputs = next_inputs;
+        events
     }
 }
 
-/// Firm on the rule's hit: returns the event the navigator is told.
-pub(super) fn confirm(track: &mut Track, confirm_hits: u32) -> Option<TrackEvent> {
-    if track.status == TrackStatus::Tentative && track.hits >= confirm_hits {
+/// Firm on the rule's score or hit: returns the event the navigator is told.
+pub(super) fn confirm(track: &mut Track, config: &TrackerConfig) -> Option<TrackEvent> {
+    let due = match config.confirmation {
+        Confirmation::Score => track.score >= config.confirm_score(),
+        Confirmation::MOfN => track.hits >= config.confirm_hits,
+    };
+    if track.status == TrackStatus::Tentative && due {
         track.status = TrackStatus::Firm;
         return Some(TrackEvent::Confirmed { id: track.id });
     }
@@ -50,7 +82,24 @@ pub(super) fn confirm(track: &mut Track, confirm_hits: u32) -> Option<TrackEvent
 
 /// Drops the tentative tracks that did not make it in time.
 pub(super) fn drop_unconfirmed(tracks: &mut Vec<Track>, config: &TrackerConfig) {
-    tracks.retain(|t| t.status != TrackStatus::Tentative || (t.scans <= config.confirm_window && t.consecutive_misses < 2));
+    let drop = config.delete_drop();
+    tracks.retain(|t| {
+        t.status != TrackStatus::Tentative
+            || match config.confirmation {
+                Confirmation::Score => t.scans <= MAX_TENTATIVE_SCANS && t.score > t.score_max - drop,
+                Confirmation::MOfN => t.scans <= config.confirm_window && t.consecutive_misses < 2,
+            }
+    });
+}
+
+/// A plot no track took, waiting for one within reach in a later scan.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub(super) struct Input {
+    pub(super) plot: Plot,
+    /// Scans it has waited without one.
+    pub(super) missed: u32,
+    /// Seen in the tracker's first scan.
+    pub(super) at_start: bool,
 }
 
 /// Last scan's inputs, by grid cell.
@@ -100,9 +149,12 @@ impl InputPlots {
     }
 }
 
-/// A tentative track `id` from an input plot `first` and the plot `p` that followed it.
-pub(super) fn tentative_track(config: &TrackerConfig, id: u32, first: &Plot, p: &Plot) -> Track {
+/// A tentative track `id` from an input plot `first` and the plot `p` that followed it, where
+/// clutter is `clutter_per_m2`.
+pub(super) fn tentative_track(config: &TrackerConfig, id: u32, first: &Plot, p: &Plot, clutter_per_m2: f64) -> Track {
     let mut t = input_track(config, id, first);
+    t.score = config.initial_score(clutter_per_m2) + config.pair_gain(first, p, clutter_per_m2);
+    t.score_max = t.score;
     let dt = p.time.seconds_since(first.time);
     match &mut t.state {
         State::Xy { e, n } => {
@@ -159,6 +211,8 @@ fn input_track(config: &TrackerConfig, id: u32, p: &Plot) -> Track {
         calm_updates: 0,
         manoeuvre_since: None,
         history,
+        score: 0.0,
+        score_max: 0.0,
     }
 }
 
@@ -206,27 +260,81 @@ mod tests {
         assert!(tracker.tracks().is_empty());
     }
 
+    fn m_of_n() -> TrackerConfig {
+        TrackerConfig {
+            confirmation: Confirmation::MOfN,
+            ..TrackerConfig::default()
+        }
+    }
+
     #[test]
     fn a_tentative_track_is_confirmed_on_the_rules_hit_and_not_before() {
-        let config = TrackerConfig::default();
-        let mut track = tentative_track(&config, 7, &plot(0.0, EastNorth::new(0.0, 3000.0)), &plot(2.5, EastNorth::new(0.0, 3010.0)));
+        let config = m_of_n();
+        let mut track = tentative_track(
+            &config,
+            7,
+            &plot(0.0, EastNorth::new(0.0, 3000.0)),
+            &plot(2.5, EastNorth::new(0.0, 3010.0)),
+            1e-8,
+        );
         for hits in 2..config.confirm_hits {
             track.hits = hits;
-            assert_eq!(confirm(&mut track, config.confirm_hits), None, "{hits} hits");
+            assert_eq!(confirm(&mut track, &config), None, "{hits} hits");
         }
         track.hits = config.confirm_hits;
-        assert_eq!(confirm(&mut track, config.confirm_hits), Some(TrackEvent::Confirmed { id: 7 }));
+        assert_eq!(confirm(&mut track, &config), Some(TrackEvent::Confirmed { id: 7 }));
         assert_eq!(track.status, TrackStatus::Firm);
         track.hits += 1;
-        assert_eq!(confirm(&mut track, config.confirm_hits), None, "confirmed once");
+        assert_eq!(confirm(&mut track, &config), None, "confirmed once");
+    }
+
+    #[test]
+    fn a_tentative_track_is_confirmed_when_its_score_reaches_the_threshold() {
+        let config = TrackerConfig::default();
+        let mut track = tentative_track(
+            &config,
+            7,
+            &plot(0.0, EastNorth::new(0.0, 3000.0)),
+            &plot(2.5, EastNorth::new(0.0, 3010.0)),
+            1e-6,
+        );
+        track.score = config.confirm_score() - 0.01;
+        assert_eq!(confirm(&mut track, &config), None);
+        track.add_score(0.02);
+        assert_eq!(confirm(&mut track, &config), Some(TrackEvent::Confirmed { id: 7 }));
+    }
+
+    #[test]
+    fn the_same_echoes_are_firm_sooner_where_clutter_is_sparse() {
+        use rand::{Rng, SeedableRng};
+        // a ship at 10 kn 3 km north, seen every scan; clutter strewn around it sets the density
+        let firm_after = |clutter_plots: usize| {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+            let mut tracker = Tracker::new(TrackerConfig::default());
+            let ship = |t: f64| EastNorth::new(5.0 * t, 3000.0);
+            for k in 0..12 {
+                let t = 2.5 * k as f64;
+                let mut plots = vec![plot(t, ship(t))];
+                for _ in 0..clutter_plots {
+                    plots.push(plot(t, EastNorth::new(rng.random_range(-1500.0..1500.0), rng.random_range(1500.0..4500.0))));
+                }
+                tracker.step(&plots, &own());
+                let on_ship = |tr: &&Track| tr.status == TrackStatus::Firm && (tr.history.back().unwrap().1 - ship(t)).norm_m() < 1.0;
+                if tracker.tracks().iter().any(|tr| on_ship(&tr)) {
+                    return Some(k + 1);
+                }
+            }
+            None
+        };
+        let sparse = firm_after(0).unwrap();
+        let dense = firm_after(60).unwrap();
+        assert!(sparse <= 3, "firm on scan {sparse} in empty sea");
+        assert!(dense > sparse, "firm on scan {dense} in dense clutter, {sparse} without");
     }
 
     #[test]
     fn the_tracker_confirms_on_the_configured_hit() {
-        let mut tracker = Tracker::new(TrackerConfig {
-            confirm_hits: 3,
-            ..TrackerConfig::default()
-        });
+        let mut tracker = Tracker::new(TrackerConfig { confirm_hits: 3, ..m_of_n() });
         let events: Vec<Vec<TrackEvent>> = (0..5)
             .map(|k| tracker.step(&[plot(2.5 * k as f64, EastNorth::new(10.0 * k as f64, 3000.0))], &own()))
             .collect();
@@ -235,8 +343,14 @@ mod tests {
 
     #[test]
     fn tentative_tracks_that_miss_twice_or_take_too_long_are_dropped() {
-        let config = TrackerConfig::default();
-        let young = tentative_track(&config, 1, &plot(0.0, EastNorth::new(0.0, 3000.0)), &plot(2.5, EastNorth::new(0.0, 3010.0)));
+        let config = m_of_n();
+        let young = tentative_track(
+            &config,
+            1,
+            &plot(0.0, EastNorth::new(0.0, 3000.0)),
+            &plot(2.5, EastNorth::new(0.0, 3010.0)),
+            1e-8,
+        );
         let twice_missed = Track {
             id: 2,
             consecutive_misses: 2,
@@ -254,8 +368,28 @@ mod tests {
             consecutive_misses: 3,
             ..young.clone()
         };
-        let mut tracks = vec![young, twice_missed, too_slow, firm_and_old];
+        let mut tracks = vec![young.clone(), twice_missed, too_slow, firm_and_old.clone()];
         drop_unconfirmed(&mut tracks, &config);
         assert_eq!(tracks.iter().map(|t| t.id).collect::<Vec<_>>(), vec![1, 4]);
+        // by score: dropped when it has fallen far enough below its highest, or kept too long
+        let config = TrackerConfig::default();
+        let fallen = Track {
+            id: 5,
+            score: young.score_max - config.delete_drop() - 0.01,
+            ..young.clone()
+        };
+        let slipping = Track {
+            id: 6,
+            score: young.score_max - config.delete_drop() + 0.01,
+            ..young.clone()
+        };
+        let too_long = Track {
+            id: 7,
+            scans: MAX_TENTATIVE_SCANS + 1,
+            ..young.clone()
+        };
+        let mut tracks = vec![fallen, slipping, too_long, firm_and_old];
+        drop_unconfirmed(&mut tracks, &config);
+        assert_eq!(tracks.iter().map(|t| t.id).collect::<Vec<_>>(), vec![6, 4]);
     }
 }

@@ -10,19 +10,29 @@ use super::filter::kalata_gains;
 
 /// The range scale the default measurement model is for (the drill's 3 NM).
 pub const REFERENCE_RANGE_M: f64 = 3.0 * crate::core::geo::NM_M;
+/// A small-craft radar's pulse, as a fraction of its range scale (Navico: about 10 m at ½ NM to
+/// 150 m at 24 NM; the stationary-echo map's figure).
+pub const PULSE_FRACTION_OF_RANGE: f64 = 0.006;
+/// The clutter map's cells: this many to the range scale.
+pub const CLUTTER_CELLS_PER_RANGE: f64 = 8.0;
 /// The smallest range noise and glint a picture is given, metres.
 const MIN_SIGMA_M: f64 = 2.0;
 
 impl TrackerConfig {
     /// This model for a picture reaching `range_m`: below the reference scale, range noise and
     /// glint shrink with it (a short range has a short pulse, fine cells and, in a marina, small
-    /// targets a few metres apart); at and above it they are the defaults'.
+    /// targets a few metres apart); above it the range noise is at least half the pulse's
+    /// length, which grows with the range scale (a plot 50 km off is not known to 25 m). The
+    /// track score's picture area and clutter cells follow the range at every scale.
     pub fn scaled_to_range(&self, range_m: f64) -> TrackerConfig {
         let k = (range_m / REFERENCE_RANGE_M).clamp(0.0, 1.0);
         let base = TrackerConfig::default();
+        let half_pulse_m = 0.5 * PULSE_FRACTION_OF_RANGE * range_m;
         TrackerConfig {
-            sigma_range_m: (base.sigma_range_m * k).max(MIN_SIGMA_M),
+            sigma_range_m: (base.sigma_range_m * k).max(MIN_SIGMA_M).max(half_pulse_m),
             sigma_glint_m: (base.sigma_glint_m * k).max(MIN_SIGMA_M),
+            picture_range_m: range_m,
+            clutter_cell_m: range_m / CLUTTER_CELLS_PER_RANGE,
             ..self.clone()
         }
     }

@@ -12,8 +12,11 @@
 //! Track life (seed 002 "input, tentative, firm, deleted", plus the lost state a navigator
 //! sees): an unassociated plot is an **input** track (kept as the plot alone); a plot in the
 //! next scan within the distance a ship can cover makes the pair a **tentative** track; it becomes
-//! **firm** after [`TrackerConfig::confirm_hits`] hits within
-//! [`TrackerConfig::confirm_window`] scans, or is dropped. A firm track with no plot for
+//! **firm** when its track score — the log-likelihood ratio of target against clutter, with the
+//! clutter density measured where its plots are (`score.rs`) — passes the threshold for the
+//! chosen false-track probability, or is dropped when the score falls; or, with
+//! [`Confirmation::MOfN`], after [`TrackerConfig::confirm_hits`] hits within
+//! [`TrackerConfig::confirm_window`] scans. A firm track with no plot for
 //! [`TrackerConfig::max_missed`] consecutive scans (4, as in the paper), or whose gate would
 //! grow past the largest step, is **lost** — reported once with a lost-target event — and then
 //! deleted. Each track keeps its past plot positions in a ring buffer (the paper's linked list).
@@ -40,11 +43,13 @@ mod hypothesiser;
 pub mod imo;
 mod initiator;
 mod manoeuvre;
-mod measurement;
+pub mod measurement;
+pub mod score;
 mod track;
 mod updater;
 
 pub use hypothesiser::ACCELERATION_WINDOW;
+pub use score::Confirmation;
 pub use track::{Track, TrackReport};
 
 use crate::core::geo::{EastNorth, wrap_180, wrap_360};
@@ -142,8 +147,27 @@ pub struct TrackerConfig {
     pub scan_s: f64,
     /// Fastest relative speed a new track may have (MSC.192: 100 kn).
     pub max_speed_kn: f64,
+    /// Score-based (default) or M-of-N confirmation and deletion (`score.rs`).
+    pub confirmation: Confirmation,
+    /// M-of-N: hits to confirm, within this many scans.
     pub confirm_hits: u32,
     pub confirm_window: u32,
+    /// Score: the probability of confirming a false track (α of Wald's test).
+    pub false_track_probability: f64,
+    /// Score: the probability of dropping a true tentative track (β).
+    pub true_track_deletion_probability: f64,
+    /// Score: new targets expected in the picture per scan (β_NT over the picture's area).
+    pub new_targets_per_scan: f64,
+    /// Score: targets expected in the picture when the tracker starts (its first scan's
+    /// echoes are all new).
+    pub targets_at_start: f64,
+    /// Score: the speed over ground a new target is expected to have, per axis (the second
+    /// plot's reach in its score; the initiator's reach is [`Self::max_speed_kn`]).
+    pub typical_speed_kn: f64,
+    /// The picture's range scale, metres (its area is where new targets and clutter are).
+    pub picture_range_m: f64,
+    /// Side of the clutter map's cells, metres.
+    pub clutter_cell_m: f64,
     /// Consecutive missed scans after which a firm track is lost (seed 002: 4).
     pub max_missed: u32,
     /// Sum of the last three normalised innovations above which a manoeuvre is declared.
@@ -166,8 +190,16 @@ impl Default for TrackerConfig {
             gamma_ms2: 0.005,
             scan_s: 2.5,
             max_speed_kn: 100.0,
+            confirmation: Confirmation::default(),
             confirm_hits: 5,
             confirm_window: 6,
+            false_track_probability: 1e-4,
+            true_track_deletion_probability: 0.01,
+            new_targets_per_scan: 0.5,
+            targets_at_start: 10.0,
+            typical_speed_kn: 15.0,
+            picture_range_m: measurement::REFERENCE_RANGE_M,
+            clutter_cell_m: measurement::REFERENCE_RANGE_M / measurement::CLUTTER_CELLS_PER_RANGE,
             max_missed: 4,
             manoeuvre_nis: 40.0,
             pd: 0.9,
@@ -192,8 +224,13 @@ pub struct Tracker {
     /// Seed 002's input tracks: last scan's plots that no track took, each waiting for a plot
     /// within reach in this scan to become a tentative track. Kept as plots, not tracks, so a
     /// scan of clutter costs a copy, not a track apiece.
-    inputs: Vec<Plot>,
+    /// With each, the scans it has waited without a plot within reach.
+    inputs: Vec<initiator::Input>,
     next_id: u32,
+    /// Scans stepped so far.
+    scans_stepped: u32,
+    /// Where clutter plots fall, for the track score.
+    clutter: score::ClutterMap,
 }
 
 impl Tracker {
@@ -203,6 +240,8 @@ impl Tracker {
             tracks: Vec::new(),
             inputs: Vec::new(),
             next_id: 1,
+            scans_stepped: 0,
+            clutter: score::ClutterMap::default(),
         }
     }
 
@@ -213,28 +252,51 @@ impl Tracker {
     /// One scan: delete the tracks reported lost, gate, associate, update or coast, confirm or
     /// lose, and initiate from the plots left over.
     pub fn step(&mut self, plots: &[Plot], own: &OwnMotion) -> Vec<TrackEvent> {
+        self.scans_stepped += 1;
         deleter::delete_reported_lost(&mut self.tracks);
         // each plot's position once (a sine and a cosine each)
         let positions: Vec<EastNorth> = plots.iter().map(Plot::position).collect();
         let hypotheses = hypothesiser::hypothesise(&self.config, &self.tracks, plots, &positions, own);
         let assignment = associate::associate_established_first(&self.config, &self.tracks, plots.len(), &hypotheses.candidates);
+        self.observe_clutter(&positions, &assignment.per_track);
         let mut events = Vec::new();
         for (ti, assigned) in assignment.per_track.iter().enumerate() {
             let track = &mut self.tracks[ti];
             track.scans += 1;
             let event = if assigned.is_empty() {
                 let beyond_largest_gate = updater::coast(track);
-                deleter::lose_if_missed(track, beyond_largest_gate, self.config.max_missed)
+                track.add_score(self.config.miss_gain());
+                deleter::lose_if_missed(track, beyond_largest_gate, &self.config)
             } else {
-                let outside_gate = hypotheses.outside_gate(ti, assigned[0].0);
-                updater::update(track, assigned, plots, &hypotheses.gates[ti], outside_gate, own, &self.config);
-                initiator::confirm(track, self.config.confirm_hits)
+                let (pi, gate) = (assigned[0].0, &hypotheses.gates[ti]);
+                let d2 = hypotheses.d2(ti, pi);
+                let clutter = self.clutter.density_per_m2(positions[pi], self.config.clutter_floor_per_m2());
+                track.add_score(self.config.detection_gain(gate.sigma_range_m, gate.sigma_across_m(), d2, clutter));
+                let outside_gate = hypotheses.outside_gate(ti, pi);
+                updater::update(track, assigned, plots, gate, outside_gate, own, &self.config);
+                initiator::confirm(track, &self.config)
             };
             events.extend(event);
         }
         initiator::drop_unconfirmed(&mut self.tracks, &self.config);
-        self.initiate(plots, &positions, &assignment.used);
+        events.extend(self.initiate(plots, &positions, &assignment.used));
         events
+    }
+
+    /// The clutter map takes every plot of the scan that no firm track took, nor a tentative
+    /// one more likely a target than not (score above 0): where ships are close together their
+    /// own echoes would otherwise count as clutter and slow their confirmation.
+    fn observe_clutter(&mut self, positions: &[EastNorth], per_track: &[Vec<(usize, f64)>]) {
+        let mut firm_plot = vec![false; positions.len()];
+        for (t, assigned) in self.tracks.iter().zip(per_track) {
+            if t.status == TrackStatus::Firm || t.score > 0.0 {
+                for (pi, _) in assigned {
+                    firm_plot[*pi] = true;
+                }
+            }
+        }
+        let clutter = positions.iter().zip(&firm_plot).filter(|(_, f)| !**f).map(|(p, _)| *p);
+        self.clutter.observe(self.config.clutter_cell_m, clutter);
     }
 
     /// Reports of every track at `t` (tentative, firm, and lost this scan).
@@ -248,5 +310,7 @@ pub fn angle_error_deg(a: f64, b: f64) -> f64 {
     wrap_180(wrap_360(a) - wrap_360(b)).abs()
 }
 
+#[cfg(test)]
+mod clutter_tests;
 #[cfg(test)]
 mod tests;

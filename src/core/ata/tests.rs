@@ -1,20 +1,20 @@
-use super::associate::{Association, hungarian};
 use super::imo::*;
 use super::*;
 use crate::core::geo::{EastNorth, KN_MS, NM_M};
 use crate::core::sensors::UtcTime;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal, Poisson};
 
-fn plot_at(t: UtcTime, own: EastNorth, p: EastNorth) -> Plot {
+pub(super) fn plot_at(t: UtcTime, own: EastNorth, p: EastNorth) -> Plot {
     let rel = p - own;
     Plot::measured(t, rel.norm_m(), rel.bearing_deg(), own)
 }
 
 #[test]
 fn life_of_a_track_input_tentative_firm_lost_deleted() {
-    let mut tr = Tracker::new(TrackerConfig::default());
+    let m_of_n = TrackerConfig {
+        confirmation: Confirmation::MOfN,
+        ..TrackerConfig::default()
+    };
+    let mut tr = Tracker::new(m_of_n.clone());
     let own = OwnMotion {
         position: EastNorth::default(),
         velocity: EastNorth::default(),
@@ -30,6 +30,13 @@ fn life_of_a_track_input_tentative_firm_lost_deleted() {
     }
     assert_eq!(confirmed_at, Some(4), "firm on the fifth hit");
     assert_eq!(tr.tracks().len(), 1);
+    // by score, alone in an empty sea: firm on its second or third plot
+    let mut by_score = Tracker::new(TrackerConfig::default());
+    let firm_on = (0..10).find(|&k| {
+        let ev = by_score.step(&[plot_at(t0.plus_seconds(2.5 * k as f64), own.position, target(k))], &own);
+        ev.contains(&TrackEvent::Confirmed { id: 1 })
+    });
+    assert!(matches!(firm_on, Some(1 | 2)), "firm on scan {firm_on:?}");
     let r = tr.reports(t0.plus_seconds(22.5), &own)[0].clone();
     assert!((r.speed_kn - 5.0 / KN_MS).abs() < 0.05 && (r.course_deg - 90.0).abs() < 0.5, "{r:?}");
     // four scans without a plot: lost (reported once), then deleted
@@ -236,229 +243,6 @@ fn trend_errors(rep: &TrackReport, post: &[(f64, EastNorth)], t: f64, truth_rel_
         (lv.norm_m() - truth_rel_v.norm_m()).abs() / KN_MS,
     );
     (tracker, ideal)
-}
-
-/// OSPA distance (c, p = 1) between truth and estimated positions.
-pub fn ospa(truth: &[EastNorth], est: &[EastNorth], c: f64) -> f64 {
-    let (m, n) = (truth.len(), est.len());
-    if m == 0 && n == 0 {
-        return 0.0;
-    }
-    if m == 0 || n == 0 {
-        return c;
-    }
-    let (rows, cols) = if m <= n { (truth, est) } else { (est, truth) };
-    let cost: Vec<Vec<f64>> = rows.iter().map(|a| cols.iter().map(|b| (*a - *b).norm_m().min(c)).collect()).collect();
-    let asg = hungarian(&cost);
-    let sum: f64 = asg.iter().enumerate().map(|(i, j)| j.map(|j| cost[i][j]).unwrap_or(c)).sum();
-    (sum + c * (m.max(n) - m.min(n)) as f64) / m.max(n) as f64
-}
-
-struct ClutterResult {
-    mean_ospa_m: f64,
-    worst_tracked_fraction: f64,
-    false_firm_tracks: usize,
-    swapped: bool,
-}
-
-/// 20 targets, 50 Poisson clutter plots per scan, Pd 0.9, 10 minutes; two of the targets cross
-/// at 0.3 NM.
-fn clutter_run(how: Association, seed: u64) -> ClutterResult {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let own_v = EastNorth::from_polar(10.0 * KN_MS, 0.0);
-    let scan = 2.5;
-    let scans = 240;
-    let targets = clutter_targets(&mut rng, own_v);
-    let mut tracker = Tracker::new(TrackerConfig {
-        association: how,
-        sigma_range_m: 20.0,
-        sigma_bearing_deg: 0.2,
-        sigma_glint_m: 10.0,
-        clutter_per_gate: 0.02,
-        ..TrackerConfig::default()
-    });
-    let mut radar = ClutterRadar::new(rng);
-    let t0 = UtcTime::from_seconds(1.78e9);
-    let mut score = ClutterScore::new(targets.len());
-    for k in 0..scans {
-        let t = k as f64 * scan;
-        let own = own_v * t;
-        let truth: Vec<EastNorth> = targets.iter().map(|(p, v)| *p + *v * t).collect();
-        let plots = radar.scan(t0.plus_seconds(t), own, &truth);
-        let om = OwnMotion {
-            position: own,
-            velocity: own_v,
-        };
-        tracker.step(&plots, &om);
-        let firm: Vec<TrackReport> = tracker
-            .reports(t0.plus_seconds(t), &om)
-            .into_iter()
-            .filter(|r| r.status == TrackStatus::Firm)
-            .collect();
-        score.add(t, &truth, &firm);
-    }
-    score.result()
-}
-
-/// The crossing pair first (at minute 5 they pass 0.3 NM apart, 2 NM east of own ship), then
-/// random targets 1–4 NM off at 4–20 kn: (position at the start, velocity).
-fn clutter_targets(rng: &mut ChaCha8Rng, own_v: EastNorth) -> Vec<(EastNorth, EastNorth)> {
-    let mut targets: Vec<(EastNorth, EastNorth)> = Vec::new();
-    let meet = own_v * 300.0 + EastNorth::new(2.0 * NM_M, 0.0);
-    for (course, side) in [(45.0f64, 0.15), (135.0, -0.15)] {
-        let v = EastNorth::from_polar(12.0 * KN_MS, course);
-        let p = meet + EastNorth::new(0.0, side * NM_M) - v * 300.0;
-        targets.push((p, v));
-    }
-    while targets.len() < 20 {
-        let r = rng.random_range(1.0..4.0) * NM_M;
-        let b = rng.random_range(0.0..360.0);
-        let v = EastNorth::from_polar(rng.random_range(4.0..20.0) * KN_MS, rng.random_range(0.0..360.0));
-        targets.push((EastNorth::from_polar(r, b), v));
-    }
-    targets
-}
-
-/// The clutter scene's radar: each target seen with Pd 0.9 (range σ 20 m, bearing σ 0.2°),
-/// 50 Poisson clutter plots a scan within 6 NM.
-struct ClutterRadar {
-    rng: ChaCha8Rng,
-    clutter: Poisson<f64>,
-    range_noise: Normal<f64>,
-    bearing_noise: Normal<f64>,
-}
-
-impl ClutterRadar {
-    fn new(rng: ChaCha8Rng) -> Self {
-        ClutterRadar {
-            rng,
-            clutter: Poisson::new(50.0).unwrap(),
-            range_noise: Normal::new(0.0, 20.0).unwrap(),
-            bearing_noise: Normal::new(0.0, 0.2).unwrap(),
-        }
-    }
-
-    fn scan(&mut self, time: UtcTime, own: EastNorth, truth: &[EastNorth]) -> Vec<Plot> {
-        let rng = &mut self.rng;
-        let mut plots = Vec::new();
-        for p in truth {
-            if rng.random::<f64>() < 0.9 {
-                let rel = *p - own;
-                let mut pl = plot_at(time, own, *p);
-                pl.range_m = rel.norm_m() + self.range_noise.sample(rng);
-                pl.bearing_deg = rel.bearing_deg() + self.bearing_noise.sample(rng);
-                plots.push(pl);
-            }
-        }
-        for _ in 0..self.clutter.sample(rng) as usize {
-            let c = own + EastNorth::from_polar(6.0 * NM_M * rng.random::<f64>().sqrt(), rng.random_range(0.0..360.0));
-            plots.push(plot_at(time, own, c));
-        }
-        // the radar reports plots in azimuth order, not truth-first
-        plots.sort_by(|a, b| a.bearing_deg.total_cmp(&b.bearing_deg));
-        plots
-    }
-}
-
-/// The clutter scene's figures, scan by scan.
-struct ClutterScore {
-    ospa_sum: f64,
-    ospa_n: u32,
-    /// Scans (from minute 1) in which each target had a firm track within 250 m.
-    tracked: Vec<u32>,
-    counted: u32,
-    /// Per firm track: scans within 300 m of some target, and scans in all.
-    near_truth: std::collections::HashMap<u32, (u32, u32)>,
-    /// The crossing pair's nearest firm tracks at minutes 3 and 8.
-    pair_ids: [[Option<u32>; 2]; 2],
-}
-
-impl ClutterScore {
-    fn new(n_targets: usize) -> Self {
-        ClutterScore {
-            ospa_sum: 0.0,
-            ospa_n: 0,
-            tracked: vec![0; n_targets],
-            counted: 0,
-            near_truth: std::collections::HashMap::new(),
-            pair_ids: [[None; 2]; 2],
-        }
-    }
-
-    fn add(&mut self, t: f64, truth: &[EastNorth], firm: &[TrackReport]) {
-        for r in firm {
-            let e = self.near_truth.entry(r.id).or_default();
-            e.1 += 1;
-            if truth.iter().any(|p| (*p - r.position).norm_m() < 300.0) {
-                e.0 += 1;
-            }
-        }
-        if t >= 60.0 {
-            self.counted += 1;
-            for (i, p) in truth.iter().enumerate() {
-                if firm.iter().any(|r| (*p - r.position).norm_m() < 250.0) {
-                    self.tracked[i] += 1;
-                }
-            }
-            let est: Vec<EastNorth> = firm.iter().map(|r| r.position).collect();
-            self.ospa_sum += ospa(truth, &est, 500.0);
-            self.ospa_n += 1;
-        }
-        for (slot, at) in [(0usize, 180.0), (1, 480.0)] {
-            if (t - at).abs() < 1e-9 {
-                for i in 0..2 {
-                    self.pair_ids[slot][i] = firm
-                        .iter()
-                        .min_by(|a, b| (a.position - truth[i]).norm_m().total_cmp(&(b.position - truth[i]).norm_m()))
-                        .map(|r| r.id);
-                }
-            }
-        }
-    }
-
-    fn result(&self) -> ClutterResult {
-        ClutterResult {
-            mean_ospa_m: self.ospa_sum / self.ospa_n as f64,
-            worst_tracked_fraction: self.tracked.iter().map(|&n| n as f64 / self.counted as f64).fold(1.0, f64::min),
-            false_firm_tracks: self
-                .near_truth
-                .values()
-                .filter(|(near, total)| *total >= 3 && (*near as f64) < 0.5 * *total as f64)
-                .count(),
-            swapped: self.pair_ids[0] != self.pair_ids[1] || self.pair_ids[0][0].is_none(),
-        }
-    }
-}
-
-/// Clutter: every target tracked, no swap in the crossing, at most one false firm track in
-/// 10 minutes, for the default association. All five are run on the same 10 seeded scenes;
-/// the default must be the most accurate (lowest mean OSPA, c = 500 m, p = 1) of those that
-/// meet the requirements (within 1 %), with no more false firm tracks than any of them.
-#[test]
-fn tracks_twenty_targets_in_clutter() {
-    let mut rows = Vec::new();
-    for how in Association::ALL {
-        let r: Vec<ClutterResult> = (0..10).map(|s| clutter_run(how, 100 + s)).collect();
-        let ospa = r.iter().map(|x| x.mean_ospa_m).sum::<f64>() / r.len() as f64;
-        let worst = r.iter().map(|x| x.worst_tracked_fraction).fold(1.0, f64::min);
-        let false_max = r.iter().map(|x| x.false_firm_tracks).max().unwrap();
-        let swaps = r.iter().filter(|x| x.swapped).count();
-        eprintln!(
-            "{how:?}: mean OSPA {ospa:.1} m, worst target tracked {:.0} % of scans, false firm tracks per 10 min (worst run) {false_max}, runs with a swap {swaps}",
-            100.0 * worst
-        );
-        rows.push((how, ospa, worst, false_max, swaps));
-    }
-    let default = rows.iter().find(|r| r.0 == Association::default()).unwrap();
-    assert!(default.2 >= 0.9, "a target was tracked in only {:.0} % of scans", 100.0 * default.2);
-    assert!(default.3 <= 1, "{} false firm tracks in 10 minutes", default.3);
-    assert_eq!(default.4, 0, "track swap in the crossing");
-    // the default: within 1 % of the best mean OSPA among those that pass, and no more false
-    // firm tracks than any of them (GNN; see BENCHMARKS.md)
-    let passing: Vec<_> = rows.iter().filter(|r| r.2 >= 0.9 && r.3 <= 1 && r.4 == 0).collect();
-    let best = passing.iter().map(|r| r.1).fold(f64::MAX, f64::min);
-    assert!(default.1 <= 1.01 * best, "the default association is not among the most accurate: {rows:?}");
-    assert!(passing.iter().all(|r| default.3 <= r.3), "another association has fewer false tracks: {rows:?}");
 }
 
 /// The paper's separate range and bearing filters against the Cartesian filter, on the same

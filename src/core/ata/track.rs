@@ -74,6 +74,10 @@ pub struct Track {
     pub(super) manoeuvre_since: Option<UtcTime>,
     /// Past plot positions (ring buffer), oldest first.
     pub history: VecDeque<(UtcTime, EastNorth)>,
+    /// The track score (`score.rs`): log-likelihood ratio of target against clutter, and the
+    /// highest it has been.
+    pub score: f64,
+    pub score_max: f64,
 }
 
 /// What a track reports each scan.
@@ -95,6 +99,12 @@ pub struct TrackReport {
 }
 
 impl Track {
+    /// Adds ΔL to the score.
+    pub(super) fn add_score(&mut self, gain: f64) {
+        self.score += gain;
+        self.score_max = self.score_max.max(self.score);
+    }
+
     /// Position and velocity (ground frame) at time `t`.
     pub fn state_at(&self, t: UtcTime, own: &OwnMotion) -> (EastNorth, EastNorth) {
         let dt = t.seconds_since(self.time);
@@ -160,6 +170,7 @@ mod tests {
             1,
             &at(0.0, EastNorth::new(-100.0, 3000.0)),
             &at(2.5, EastNorth::new(-75.0, 3000.0)),
+            1e-8,
         );
         let later = track.time.plus_seconds(10.0);
         let (p, v) = track.state_at(later, &own);

@@ -103,7 +103,13 @@ mod tests {
 
     /// A tentative track from two plots 2.5 s apart, moving 10 m/s east.
     fn young_track(config: &TrackerConfig) -> Track {
-        tentative_track(config, 1, &plot(0.0, EastNorth::new(0.0, 3000.0)), &plot(2.5, EastNorth::new(25.0, 3000.0)))
+        tentative_track(
+            config,
+            1,
+            &plot(0.0, EastNorth::new(0.0, 3000.0)),
+            &plot(2.5, EastNorth::new(25.0, 3000.0)),
+            1e-8,
+        )
     }
 
     fn gate_of(track: &Track) -> Gate {

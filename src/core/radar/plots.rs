@@ -19,10 +19,11 @@
 //!    next spoke it is closed; its range and bearing are the echo-strength-weighted means
 //!    Rcc = ΣR·X/ΣX, Bcc = ΣB·X/ΣX, and so are its time and antenna position;
 //! 4. **rejection**: a component larger than a ship ([`ExtractorConfig::max_extent_m`]), smaller
-//!    than one ([`ExtractorConfig::min_cells`], fewer than three spokes), or whose centre is on
-//!    charted land gives no plot.
+//!    than one ([`ExtractorConfig::min_cells`], fewer than three spokes), in the main bang
+//!    ([`ExtractorConfig::main_bang_pulses`]), or centred on charted land gives no plot.
 
 use crate::core::ata::Plot;
+use crate::core::ata::measurement::PULSE_FRACTION_OF_RANGE;
 use crate::core::chart::LandMask;
 use crate::core::geo::{EastNorth, wrap_180};
 use crate::core::sensors::UtcTime;
@@ -42,6 +43,8 @@ pub struct ExtractorConfig {
     /// Components whose range or cross-range extent exceeds this are not ships.
     pub max_extent_m: f64,
     pub min_cells: u32,
+    /// Components within this many pulse lengths of the antenna are the main bang, own ship.
+    pub main_bang_pulses: f64,
     /// Charted land: components centred on it give no plot.
     pub land: Option<Arc<LandMask>>,
 }
@@ -56,6 +59,7 @@ impl Default for ExtractorConfig {
             min_level: 70,
             max_extent_m: 450.0,
             min_cells: 6,
+            main_bang_pulses: 2.0,
             land: None,
         }
     }
@@ -118,6 +122,8 @@ pub struct PlotExtractor {
     /// How many of the integrated spokes reach `min_level` in each cell.
     present: Vec<u8>,
     spokes_summed: u32,
+    /// The main bang's reach at this range scale, metres.
+    main_bang_m: f64,
 }
 
 impl PlotExtractor {
@@ -136,6 +142,7 @@ impl PlotExtractor {
             integrated: Vec::new(),
             present: Vec::new(),
             spokes_summed: 1,
+            main_bang_m: 0.0,
         }
     }
 
@@ -182,6 +189,7 @@ impl PlotExtractor {
         if self.recent.front().is_some_and(|r| r.samples.len() != samples.len()) {
             self.recent.clear();
         }
+        self.main_bang_m = self.config.main_bang_pulses * PULSE_FRACTION_OF_RANGE * metres_per_cell * samples.len() as f64;
         let mut slot = if self.recent.len() >= k {
             self.recent.pop_front().unwrap_or_default()
         } else {
@@ -409,7 +417,8 @@ impl PlotExtractor {
         let range_extent_m = bl.max_r - bl.min_r;
         let bearing_extent_deg = bl.max_b - bl.min_b + self.bearing_step_deg;
         let cross_m = range_m * bearing_extent_deg.to_radians();
-        if range_extent_m > self.config.max_extent_m || cross_m > self.config.max_extent_m + range_m * 3.0f64.to_radians() {
+        let too_large = range_extent_m > self.config.max_extent_m || cross_m > self.config.max_extent_m + range_m * 3.0f64.to_radians();
+        if too_large || bl.min_r < self.main_bang_m {
             return;
         }
         let antenna = EastNorth::new(bl.sum_xe / bl.sum_x, bl.sum_xn / bl.sum_x);
