@@ -4,6 +4,7 @@
 //! - `cli`: the `lookout` verbs as a user runs them, bad input included;
 //! - `fix`: radar-fix matching on simulated radar pictures with ground truth, and the drill's fix;
 //! - `gnss`: GNSS integrity on the drill's faults and on real NMEA logs;
+//! - `gnss_faults`: a jump and a loss put into real NMEA logs, found within their limits;
 //! - `import`: real captures and logs into voyage databases, bad input included;
 //! - `import_tcp`: NMEA over TCP in captures built here (reordered, retransmitted, lost
 //!   segments) and the real capture's TCP flows;
@@ -25,6 +26,7 @@ mod ata;
 mod cli;
 mod fix;
 mod gnss;
+mod gnss_faults;
 mod import;
 mod import_tcp;
 mod layering;
