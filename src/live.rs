@@ -29,6 +29,8 @@
 //! # `lookout radars` (and the GUI's live window) lists the radars on the network with their groups;
 //! # `kind = "navico"` without a brand is read as a Navico radar
 //! # discovery_interface = "192.168.1.5"  # (at the top) where `gui --live` looks for radars
+//! # preferred_talkers = ["GN", "GP"]      # (at the top) the GNSS talkers to take own ship's
+//! #   position from first when their fixes are as good (otherwise the first heard stays)
 //! [[output]]                 # TTM/TLL/OSD/ALF (and own ship's GGA/RMC) over UDP
 //! to = "127.0.0.1:10111"
 //! sentences = ["TTM", "TLL", "OSD", "ALF", "GGA", "RMC"]
@@ -130,6 +132,10 @@ pub struct LiveConfig {
     /// every interface when not given.
     #[serde(default)]
     pub discovery_interface: Option<Ipv4Addr>,
+    /// GNSS talkers (`GP`, `GN`, `II` …) to take own ship's position from first, in order,
+    /// between fixes of equal quality.
+    #[serde(default)]
+    pub preferred_talkers: Vec<String>,
 }
 
 impl LiveConfig {
@@ -149,6 +155,16 @@ impl LiveConfig {
                     );
                 }
             }
+        }
+        if let Some(bad) = cfg
+            .preferred_talkers
+            .iter()
+            .find(|t| t.len() != 2 || !t.bytes().all(|b| b.is_ascii_uppercase()))
+        {
+            anyhow::bail!(
+                "{}: preferred_talkers: {bad:?}: expected a talker of two capital letters, such as \"GP\" or \"GN\"",
+                path.display()
+            );
         }
         for o in &cfg.outputs {
             for s in &o.sentences {
@@ -495,6 +511,16 @@ pub type LiveSession = Session<Live>;
 /// The engine a live session starts with.
 pub fn live_session(live: Live) -> LiveSession {
     Session::start(Engine::default(), live)
+}
+
+/// Gives the session the config's settings for the engine, as commands (recorded with the
+/// session, so a replay makes the same choices): call once its sinks are added.
+pub fn apply_config(session: &mut LiveSession, cfg: &LiveConfig) {
+    if !cfg.preferred_talkers.is_empty() {
+        session.command(&crate::core::sensors::Command::PreferTalkers {
+            talkers: cfg.preferred_talkers.clone(),
+        });
+    }
 }
 
 /// Sends what the engine knows as IEC 61162-1 sentences over UDP: a session's sink (the

@@ -222,3 +222,38 @@ fn a_fix_relayed_a_second_late_by_a_second_talker_is_not_a_new_fix() {
     let own = engine.picture().own_ship;
     assert_eq!(own.gnss_talker.as_deref(), Some("GP"), "{own:?}");
 }
+
+/// Two receivers' fixes of equal quality (GP and GN): the first heard is used until the
+/// configured preference names the other; a better fix still beats the preference; and the
+/// preference given before the first input is recorded, so the replay chooses the same.
+#[test]
+fn the_configured_talker_is_preferred_between_fixes_of_equal_quality() {
+    use lookout::core::sensors::Command;
+    let gga = |talker: &str, s: u32, quality: u32| {
+        let b = format!("{talker}GGA,1200{s:02}.00,5310.{:03},N,00516.061,E,{quality},09,0.9,1.0,M,45.0,M,,", 740 + s);
+        format!("${b}*{:02X}", lookout::core::nmea::checksum(&b))
+    };
+    let t0 = UtcTime::parse_iso("2024-05-01T12:00:00Z").unwrap();
+    let feed = |engine: &mut Engine, from: u32, to: u32, gp_quality: u32| {
+        for s in from..to {
+            for (talker, q) in [("GP", gp_quality), ("GN", 1)] {
+                let line = gga(talker, s, q);
+                engine.handle(&SensorEvent::Nmea {
+                    time: t0.plus_seconds(s as f64),
+                    line,
+                });
+            }
+        }
+    };
+    let talker = |engine: &Engine| engine.picture().own_ship.gnss_talker.clone();
+    let mut engine = Engine::default();
+    feed(&mut engine, 0, 5, 1);
+    assert_eq!(talker(&engine).as_deref(), Some("GP"), "the first heard");
+    engine.command(&Command::PreferTalkers {
+        talkers: vec!["GN".into(), "GP".into()],
+    });
+    feed(&mut engine, 5, 10, 1);
+    assert_eq!(talker(&engine).as_deref(), Some("GN"), "the preferred, at equal quality");
+    feed(&mut engine, 10, 15, 2);
+    assert_eq!(talker(&engine).as_deref(), Some("GP"), "a differential fix beats the preference");
+}

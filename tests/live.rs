@@ -171,6 +171,22 @@ fn serial_source_opens_the_tty_at_the_named_baud_rate() {
     assert!(e.contains("baud 4700") && e.contains("4800"), "{e}");
 }
 
+/// The boat's preferred GNSS talkers are read from the config, and a talker that is not two
+/// capital letters is refused, named.
+#[test]
+fn preferred_talkers_are_read_from_the_config_and_a_bad_one_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg_path = dir.path().join("live.toml");
+    std::fs::write(&cfg_path, "preferred_talkers = [\"GN\", \"GP\"]\n[[source]]\nkind = \"udp\"\n").unwrap();
+    assert_eq!(lookout::live::LiveConfig::load(&cfg_path).unwrap().preferred_talkers, ["GN", "GP"]);
+    std::fs::write(&cfg_path, "preferred_talkers = [\"GN\", \"$GP\"]\n[[source]]\nkind = \"udp\"\n").unwrap();
+    let e = lookout::live::LiveConfig::load(&cfg_path).unwrap_err().to_string();
+    assert!(
+        e.contains("preferred_talkers") && e.contains("\"$GP\"") && e.contains("two capital letters"),
+        "{e}"
+    );
+}
+
 /// Each brand's real datagrams, sent over UDP in their captured order to a live `radar` source
 /// that knows only the radar's maker (a relay's address, not the radar's group), become the
 /// same spokes as the capture import gives: Garmin's 1440 a revolution and Raymarine's 250 with

@@ -209,3 +209,29 @@ fn a_truncated_or_corrupt_database_gets_a_clear_message_and_is_left_as_it_is() {
         assert_eq!(std::fs::read(f).unwrap(), before, "{} was changed", f.display());
     }
 }
+
+/// A command given before the session's first input (a range chosen before the radar's first
+/// spoke, a setting from the boat's config) is recorded, and the replay applies it before the
+/// first event as the live session did.
+#[test]
+fn a_command_before_the_first_input_is_recorded_and_replayed() {
+    use lookout::core::geo::NM_M;
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("drill.db");
+    let sc = Scenario::load(&demo_scenario()).unwrap();
+    let start = sc.start;
+    let mut drill = Drill::new(sc);
+    let rec = VoyageDb::create(&file).unwrap().into_recorder("drill", "sim", None, start).unwrap();
+    drill.add_sink(Box::new(RecorderSink::new(rec, NavSampling::EverySecond)));
+    drill.command(&Command::SetRadarRange { range_m: 1.5 * NM_M });
+    drill.run(10.0);
+    let live_range_m = drill.engine().picture().radar.range_m;
+    assert!((live_range_m - 1.5 * NM_M).abs() < 1.0, "{live_range_m}");
+    drill.finish().unwrap();
+    let commands = VoyageDb::open_read_only(&file).unwrap().commands(1).unwrap();
+    assert_eq!(commands.len(), 1, "{commands:?}");
+    let mut replay = Replay::open(&file, None).unwrap();
+    let (_, last) = replay.span();
+    replay.advance_to(last).unwrap();
+    assert_eq!(replay.picture().radar.range_m, live_range_m);
+}

@@ -234,6 +234,7 @@ fn live_nmea_over_udp_reaches_the_display() {
         sources: vec![Source::Udp { bind: port }],
         outputs: vec![],
         discovery_interface: None,
+        preferred_talkers: vec![],
     };
     let mut session = live_session(Live::start(&cfg).unwrap().for_display());
     session.add_sink(Box::new(NmeaOutput::open(&[]).unwrap()));
@@ -354,6 +355,7 @@ fn a_radar_found_on_the_network_is_shown_with_one_click() {
         sources: vec![],
         outputs: vec![],
         discovery_interface: Some(std::net::Ipv4Addr::LOCALHOST),
+        preferred_talkers: vec![],
     };
     let mut live = Live::start(&cfg).unwrap().for_display();
     live.start_discovery(std::net::Ipv4Addr::LOCALHOST);

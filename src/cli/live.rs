@@ -23,7 +23,7 @@ pub fn run(a: LiveArgs) -> Result<()> {
 }
 
 fn live(config: &Path, seconds: Option<f64>, record: Option<&Path>) -> Result<()> {
-    use lookout::live::{Live, LiveConfig, NmeaOutput, live_session};
+    use lookout::live::{Live, LiveConfig, NmeaOutput, apply_config, live_session};
     let cfg = LiveConfig::load(config)?;
     let out = NmeaOutput::open(&cfg.outputs)?;
     let sent = out.sent.clone();
@@ -36,6 +36,7 @@ fn live(config: &Path, seconds: Option<f64>, record: Option<&Path>) -> Result<()
         rec.record_spokes(true);
         session.add_sink(Box::new(RecorderSink::new(rec, NavSampling::EverySecond)));
     }
+    apply_config(&mut session, &cfg);
     let started = std::time::Instant::now();
     let mut last_status = std::time::Instant::now();
     while seconds.is_none_or(|s| started.elapsed().as_secs_f64() < s) {

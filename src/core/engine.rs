@@ -442,6 +442,7 @@ impl Engine {
                 self.watch.cpa_limit_m = cpa_m.max(0.0);
                 self.watch.tcpa_limit_s = tcpa_s.max(0.0);
             }
+            Command::PreferTalkers { talkers } => self.estimator.prefer_talkers(talkers.clone()),
         }
     }
 

@@ -134,6 +134,8 @@ pub struct OwnShipEstimator {
     /// The talker whose fixes are used: its name, fix quality, when last heard, and the time of
     /// day of its newest fix.
     talker: Option<ChosenTalker>,
+    /// Talkers to choose first between fixes of equal quality, best first.
+    preferred_talkers: Vec<String>,
 }
 
 /// The position source among the talkers sending fixes.
@@ -168,6 +170,7 @@ impl Default for OwnShipEstimator {
             integrity_checked: None,
             dr_track: None,
             talker: None,
+            preferred_talkers: Vec::new(),
         }
     }
 }
@@ -183,15 +186,27 @@ impl OwnShipEstimator {
         &self.own
     }
 
+    /// Talkers to take fixes from first, between fixes of equal quality (best first).
+    pub fn prefer_talkers(&mut self, talkers: Vec<String>) {
+        self.preferred_talkers = talkers;
+    }
+
+    /// A talker's place in the preference: listed ones first, in order; the rest after them.
+    fn preference(&self, talker: &str) -> usize {
+        self.preferred_talkers.iter().position(|p| p == talker).unwrap_or(self.preferred_talkers.len())
+    }
+
     /// Whether a valid fix is one to use: from the chosen talker (the first heard, or one with a
-    /// better fix, or any once the chosen one has been silent [`TALKER_SILENT_S`]), and not older
-    /// than its newest. Another talker relaying the same receiver a second late (an instrument
-    /// bus's `II`), or a second receiver, is not a new fix.
+    /// better fix, or one of equal quality that comes earlier in the configured preference, or
+    /// any once the chosen one has been silent [`TALKER_SILENT_S`]), and not older than its
+    /// newest. Another talker relaying the same receiver a second late (an instrument bus's
+    /// `II`), or a second receiver, is not a new fix.
     fn from_chosen_talker(&mut self, t: UtcTime, f: &crate::core::nmea::GnssFix) -> bool {
-        let switch = self
-            .talker
-            .as_ref()
-            .is_none_or(|c| c.name != f.talker && (t.seconds_since(c.heard) > TALKER_SILENT_S || quality_rank(f.quality) > quality_rank(c.quality)));
+        let switch = self.talker.as_ref().is_none_or(|c| {
+            let (new, old) = (quality_rank(f.quality), quality_rank(c.quality));
+            c.name != f.talker
+                && (t.seconds_since(c.heard) > TALKER_SILENT_S || new > old || (new == old && self.preference(&f.talker) < self.preference(&c.name)))
+        });
         if switch {
             self.talker = Some(ChosenTalker {
                 name: f.talker.clone(),

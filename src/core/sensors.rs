@@ -87,4 +87,7 @@ pub enum Command {
     NextRadarFix,
     /// Give up the radar fix.
     CancelRadarFix,
+    /// GNSS talkers to take own ship's position from first, in this order, between fixes of
+    /// equal quality (the boat's `preferred_talkers`, given at the start of a live session).
+    PreferTalkers { talkers: Vec<String> },
 }

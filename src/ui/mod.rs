@@ -121,6 +121,7 @@ pub fn run_live(config: &Path) -> anyhow::Result<()> {
     eprintln!("live: {}", live.names.join(", "));
     let mut session = crate::live::live_session(live);
     session.add_sink(Box::new(crate::live::NmeaOutput::open(&cfg.outputs)?));
+    crate::live::apply_config(&mut session, &cfg);
     // no chart for a ship anywhere: drawn around own ship once it reports a position
     eframe::run_native(
         "Lookout",

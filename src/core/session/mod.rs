@@ -98,6 +98,9 @@ pub struct Session<S> {
     frames: Option<FrameRecorder>,
     inputs: Vec<Input>,
     failure: Option<String>,
+    /// Commands given before the engine had any input (a setting from the boat's config, a
+    /// range chosen before the radar's first spoke): recorded just before the first input.
+    before_first_input: Vec<Command>,
 }
 
 impl<S: Source> Session<S> {
@@ -110,6 +113,7 @@ impl<S: Source> Session<S> {
             frames: None,
             inputs: Vec::new(),
             failure: None,
+            before_first_input: Vec::new(),
         }
     }
 
@@ -195,14 +199,22 @@ impl<S: Source> Session<S> {
     fn take(&mut self, input: &Input) {
         match input {
             Input::Event(ev) => {
+                if !self.before_first_input.is_empty() {
+                    // a replay applies a command before the first event later than it
+                    let t = ev.time().plus_seconds(-1e-6);
+                    for c in std::mem::take(&mut self.before_first_input) {
+                        self.each_sink(|s| s.command(t, &c));
+                    }
+                }
                 let changes = self.engine.handle(ev);
                 let (sinks, failure) = (&mut self.sinks, &mut self.failure);
                 each(sinks, failure, |s| s.event(ev, &changes));
             }
             Input::Command(c) => {
                 self.engine.command(c);
-                if let Some(t) = self.engine.time() {
-                    self.each_sink(|s| s.command(t, c));
+                match self.engine.time() {
+                    Some(t) => self.each_sink(|s| s.command(t, c)),
+                    None => self.before_first_input.push(c.clone()),
                 }
             }
             Input::Truth(t) => self.each_sink(|s| s.truth(t)),
