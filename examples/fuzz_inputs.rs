@@ -16,7 +16,11 @@
 //! The brand parsers get one more input at every spoke-frame slot, from an RNG of their own
 //! too, so the first five parsers see the same inputs for a seed as before either was added.
 //!
-//! Run: `cargo run --release --example fuzz_inputs -- 1000000 [seed]`
+//! Run: `cargo run --release --example fuzz_inputs -- 1000000 [seed]` (the mix above), or one
+//! parser at a time: `cargo run --release --example fuzz_inputs -- --only NAME 10000000 [seed]`,
+//! NAME one of [`ONLY`]'s: the ones above, and the route (RTZ), scenario (TOML) and voyage
+//! database readers (spoke batches, radar-fix frame images, recorded commands and faults) and
+//! the nearby-ships message decoder, seeded from `tests/data/rtz`, `assets/` and real spokes.
 
 use lookout::core::ais::AisDecoder;
 use lookout::core::capture::read_udp_from;
@@ -178,6 +182,8 @@ fn parse(kind: usize, input: &[u8], i: u64, ais: &mut AisDecoder, datagrams: &mu
 /// reports and beacons, Raymarine messages and beacons.
 struct BrandSeeds {
     garmin: Vec<Vec<u8>>,
+    /// Garmin's seeds by port (spokes, reports, heartbeats).
+    garmin_by_port: [Vec<Vec<u8>>; 3],
     navico: Vec<Vec<u8>>,
     raymarine: Vec<Vec<u8>>,
     /// A status report, so that mutated spokes get as far as their samples.
@@ -189,6 +195,7 @@ impl BrandSeeds {
     fn load() -> Self {
         let mut b = BrandSeeds {
             garmin: Vec::new(),
+            garmin_by_port: Default::default(),
             navico: Vec::new(),
             raymarine: Vec::new(),
             raymarine_status: Vec::new(),
@@ -210,8 +217,14 @@ impl BrandSeeds {
         let fresh = |v: &Vec<Vec<u8>>, p: &[u8]| v.len() < 64 && !v.iter().any(|q| q.len() == p.len() && q.get(..4) == p.get(..4));
         let port = to.port();
         let id = raymarine::message_id(&p);
-        if [garmin::SPOKE_PORT, garmin::REPORT_PORT, garmin::report::HEARTBEAT_PORT].contains(&port) && fresh(&self.garmin, &p) {
-            self.garmin.push(p.clone());
+        // Garmin's spokes come after many reports of other sizes: each port gets its own share
+        let garmin_ports = [garmin::SPOKE_PORT, garmin::REPORT_PORT, garmin::report::HEARTBEAT_PORT];
+        if let Some(k) = garmin_ports.iter().position(|gp| *gp == port) {
+            let share = &mut self.garmin_by_port[k];
+            if share.len() < 24 && !share.iter().any(|q: &Vec<u8>| q.len() == p.len() && q.get(..4) == p.get(..4)) {
+                share.push(p.clone());
+                self.garmin = self.garmin_by_port.concat();
+            }
         } else if p.get(1) == Some(&navico::report::REPORT_MARK) || p.starts_with(&navico::report::BEACON) {
             if fresh(&self.navico, &p) {
                 self.navico.push(p.clone());
@@ -277,8 +290,220 @@ fn brand_parse(kind: usize, input: &BrandInput) -> u64 {
     }
 }
 
+/// Seeds for the readers of files and blobs.
+struct FileSeeds {
+    rtz: Vec<Vec<u8>>,
+    scenarios: Vec<Vec<u8>>,
+    /// A batch of real spokes as the voyage database stores it, and the same uncompressed.
+    spoke_batch: Vec<u8>,
+    spoke_raw: Vec<u8>,
+    frame_bits: Vec<u8>,
+    json: Vec<Vec<u8>>,
+    nearby: Vec<u8>,
+}
+
+impl FileSeeds {
+    fn load(frame: &[u8]) -> Self {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let files = |dir: &str, ext: &str| -> Vec<Vec<u8>> {
+            let mut v: Vec<(std::path::PathBuf, Vec<u8>)> = std::fs::read_dir(root.join(dir))
+                .unwrap()
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == ext))
+                .map(|p| (p.clone(), std::fs::read(&p).unwrap()))
+                .collect();
+            v.sort();
+            v.into_iter().map(|(_, b)| b).collect()
+        };
+        let mut rtz = files("tests/data/rtz", "rtz");
+        rtz.extend(files("assets/routes", "rtz"));
+        let t0 = UtcTime(1_700_000_000_000_000);
+        let spokes: Vec<lookout::core::sensors::Spoke> = parse_frame(frame)
+            .map(|f| f.spokes.iter().map(|s| s.to_spoke(t0)).collect())
+            .unwrap_or_default();
+        let spoke_batch = lookout::core::voyage::spokes::encode_spoke_batch(&spokes);
+        let spoke_raw = {
+            use std::io::Read;
+            let mut raw = Vec::new();
+            flate2::read::DeflateDecoder::new(&spoke_batch[..]).read_to_end(&mut raw).unwrap();
+            raw
+        };
+        // a 64 × 64 radar-fix frame with a ring of echoes, packed a bit a pixel
+        let frame_bits: Vec<u8> = (0..64 * 64 / 8).map(|i| if (i / 8) % 7 == 3 { 0xf0 } else { 0 }).collect();
+        let json = [
+            r#"{"SetRadarRange":{"range_m":5556.0}}"#,
+            r#"{"PreferTalkers":{"talkers":["GN","GP"]}}"#,
+            r#"{"AcknowledgeAlert":{"key":{"Gnss":"Lost"}}}"#,
+            r#"{"SetGuardZone":{"zone_m":[100.0,4000.0]}}"#,
+        ]
+        .iter()
+        .map(|s| s.as_bytes().to_vec())
+        .collect();
+        let nearby = lookout::core::relpos::message::NearbyShips {
+            format: lookout::core::relpos::message::default_format(),
+            own: lookout::core::geo::LatLon::new(37.44, 126.58),
+            codes: vec![17, 4000, 123_456, 9],
+        }
+        .encode()
+        .map(|b| b.bytes)
+        .unwrap_or_default();
+        FileSeeds {
+            rtz,
+            scenarios: files("assets/scenarios", "toml"),
+            spoke_batch,
+            spoke_raw,
+            frame_bits,
+            json,
+            nearby,
+        }
+    }
+}
+
+/// The parsers `--only` takes, by name.
+const ONLY: [&str; 18] = [
+    "parse_line",
+    "import_nmea_bytes",
+    "AisDecoder",
+    "parse_frame",
+    "read_udp_from",
+    "import_pcap_from",
+    "garmin",
+    "navico_reports",
+    "raymarine",
+    "classify",
+    "rtz",
+    "scenario",
+    "spoke_batch",
+    "spoke_batch_layout",
+    "frame_image",
+    "command_json",
+    "nearby_ships",
+    "scenario_deep",
+];
+
+/// `--only NAME N [seed]`: N inputs to one parser; prints the count, the time and the peak
+/// input size.
+fn only(name: &str, n: u64, seed: u64) {
+    let kind = ONLY.iter().position(|p| *p == name).unwrap_or_else(|| {
+        eprintln!("--only {name}: expected one of {ONLY:?}");
+        std::process::exit(2)
+    });
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let (seeds, brands) = (Seeds::load(), BrandSeeds::load());
+    let files = FileSeeds::load(&seeds.frame);
+    let mut ais = AisDecoder::new();
+    let (mut accepted, mut datagrams, mut largest) = (0u64, 0u64, 0usize);
+    let started = std::time::Instant::now();
+    let pick = |rng: &mut rand_chacha::ChaCha8Rng, v: &[Vec<u8>]| v[rng.random_range(0..v.len())].clone();
+    for i in 0..n {
+        let produced = match kind {
+            0..=5 => {
+                let input = input_for(kind, &mut rng, &seeds);
+                largest = largest.max(input.len());
+                run_one(kind, &input, i, &mut ais, &mut datagrams)
+            }
+            6..=9 => {
+                let input = brand_input(kind - 6, &mut rng, &brands);
+                largest = largest.max(input.bytes.len());
+                match std::panic::catch_unwind(|| brand_parse(kind - 6, &input)) {
+                    Ok(x) => x.min(1),
+                    Err(_) => crashed(name, &input.bytes),
+                }
+            }
+            _ => {
+                let input = match kind {
+                    10 => {
+                        let (a, b) = (pick(&mut rng, &files.rtz), pick(&mut rng, &files.rtz));
+                        mutate(&mut rng, &a, &b)
+                    }
+                    11 | 17 => {
+                        let (a, b) = (pick(&mut rng, &files.scenarios), pick(&mut rng, &files.scenarios));
+                        mutate(&mut rng, &a, &b)
+                    }
+                    12 => mutate(&mut rng, &files.spoke_batch, &files.spoke_raw),
+                    13 => mutate(&mut rng, &files.spoke_raw, &files.spoke_raw),
+                    14 => mutate(&mut rng, &files.frame_bits, &files.frame_bits),
+                    15 => {
+                        let (a, b) = (pick(&mut rng, &files.json), pick(&mut rng, &files.json));
+                        mutate(&mut rng, &a, &b)
+                    }
+                    16 => mutate(&mut rng, &files.nearby, &files.nearby),
+                    _ => unreachable!("every name has its input"),
+                };
+                largest = largest.max(input.len());
+                // a frame's stated size: mostly the seed's, sometimes anything
+                let (w, h) = if rng.random_bool(0.5) {
+                    (64, 64)
+                } else {
+                    (rng.random_range(0..200usize), rng.random_range(0..200usize))
+                };
+                match std::panic::catch_unwind(|| file_parse(kind, &input, w, h)) {
+                    Ok(x) => x.min(1),
+                    Err(_) => crashed(name, &input),
+                }
+            }
+        };
+        accepted += produced;
+    }
+    // the process's peak resident memory: bounded whatever the inputs
+    let peak = std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM"))
+                .map(|l| l.split_whitespace().nth(1).unwrap_or("?").to_string())
+        })
+        .unwrap_or_else(|| "?".into());
+    println!(
+        "{name}: {n} inputs in {:.1} s, no panic; {accepted} produced output; largest input {largest} B; peak memory {peak} kB",
+        started.elapsed().as_secs_f64()
+    );
+}
+
+/// Runs one of the file and blob readers (`ONLY[10..]`); `w`, `h` are a frame's stated size.
+fn file_parse(kind: usize, input: &[u8], w: usize, h: usize) -> u64 {
+    let text = || String::from_utf8_lossy(input).into_owned();
+    match kind {
+        10 => lookout::core::route::parse_rtz(&text(), Path::new("fuzz.rtz")).is_ok() as u64,
+        // the TOML and its fields (the files it names are not found: loading a coastline takes
+        // 0.1 s, which `scenario_deep` pays)
+        11 => lookout::core::sim::Scenario::parse(&text(), Path::new("/nonexistent/fuzz.toml")).is_ok() as u64,
+        // beside the real scenarios, so that the route and coast files they name are found
+        17 => lookout::core::sim::Scenario::parse(&text(), &Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/fuzz.toml")).is_ok() as u64,
+        12 => lookout::core::voyage::spokes::decode_spoke_batch(UtcTime(0), input).is_ok() as u64,
+        13 => {
+            let blob = {
+                use std::io::Write;
+                let mut z = flate2::write::DeflateEncoder::new(Vec::new(), flate2::Compression::fast());
+                z.write_all(input).unwrap();
+                z.finish().unwrap()
+            };
+            lookout::core::voyage::spokes::decode_spoke_batch(UtcTime(0), &blob).is_ok() as u64
+        }
+        14 => lookout::core::fix::image::BinaryImage::from_bytes(w, h, input, "fuzz frame").is_ok() as u64,
+        15 => {
+            serde_json::from_slice::<lookout::core::sensors::Command>(input).is_ok() as u64
+                + serde_json::from_slice::<lookout::core::truth::GnssFault>(input).is_ok() as u64
+        }
+        16 => {
+            let bits = lookout::core::relpos::message::Bits {
+                len: input.len() * 8 - (w % 8).min(input.len() * 8),
+                bytes: input.to_vec(),
+            };
+            lookout::core::relpos::message::NearbyShips::decode(&bits).is_ok() as u64
+        }
+        _ => unreachable!("every name has its parser"),
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
+    if args.get(1).map(String::as_str) == Some("--only") {
+        let name = args.get(2).map(String::as_str).unwrap_or("");
+        let n: u64 = args.get(3).and_then(|v| v.parse().ok()).unwrap_or(100_000);
+        let seed: u64 = args.get(4).and_then(|v| v.parse().ok()).unwrap_or(2026);
+        return only(name, n, seed);
+    }
     let n: u64 = args.get(1).and_then(|v| v.parse().ok()).unwrap_or(100_000);
     let seed: u64 = args.get(2).and_then(|v| v.parse().ok()).unwrap_or(2026);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);

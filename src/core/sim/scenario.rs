@@ -489,7 +489,9 @@ fn scheduled_leg_speeds_ms(route: &Route, plane: &LocalPlane, max_ms: f64) -> Ve
         let (a, b) = (&route.waypoints[i - 1], &route.waypoints[i]);
         let len = (plane.to_local(b.position) - plane.to_local(a.position)).norm_m();
         leg_speed_ms[i] = match (a.scheduled_time(), b.eta) {
-            (Some(ta), Some(tb)) if tb.seconds_since(ta) > 0.0 => (len / tb.seconds_since(ta)).clamp(1.5, max_ms),
+            // not slower than 1.5 m/s for a far ETA, never faster than the ship (which may be
+            // slower than that)
+            (Some(ta), Some(tb)) if tb.seconds_since(ta) > 0.0 => (len / tb.seconds_since(ta)).max(1.5).min(max_ms),
             _ => max_ms * 0.8,
         };
     }

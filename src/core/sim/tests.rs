@@ -175,3 +175,18 @@ fn bad_scenarios_get_one_clear_line() {
     let e = err(&good.replacen("encounter = { at_min = 6.0, from_rel_deg = -100.0, pass_nm = 0.15 }", "", 1));
     assert!(e.contains("target 1 ('Yeongjong Car Ferry'): give exactly one"), "{e}");
 }
+
+/// Found by the fuzzer (`fuzz_inputs --only scenario`): a ship slower than the 1.5 m/s the
+/// scheduled legs are held to made the leg speeds panic (`clamp` with min > max).
+#[test]
+fn a_ship_slower_than_the_slowest_scheduled_leg_is_a_scenario_not_a_panic() {
+    let path = crate::demo_scenario();
+    let text = std::fs::read_to_string(&path).unwrap().replace("max_speed_kn = 16.0", "max_speed_kn = 1.0");
+    assert!(text.contains("max_speed_kn = 1.0"));
+    let sc = Scenario::parse(&text, &path).unwrap();
+    assert!(
+        sc.leg_speed_ms.iter().all(|&v| v <= 1.0 * crate::core::geo::KN_MS + 1e-9),
+        "{:?}",
+        sc.leg_speed_ms
+    );
+}
