@@ -8,9 +8,11 @@
 //!   v_max·Δt + 3σ (spoofing that moves the ship, such as the Black Sea 2017 incident, and the
 //!   start of meaconing, whose delayed replay puts the ship back where it was);
 //! - **drift** — the apparent current (GNSS velocity minus the water track from gyro and log)
-//!   steps away from its long-run value by more than the limit for a set time: a slow spoof
-//!   that walks the ship off at a fraction of a knot shows as a sudden new "current" (after
-//!   ten minutes of following the current, so that a log's start is no alarm);
+//!   steps away from what the current and the log's scale error explain ([`CurrentFilter`],
+//!   learned while GNSS is trusted) by more than the limit for a set time: a slow spoof that
+//!   walks the ship off at a fraction of a knot shows as a sudden new "current", while a real
+//!   current that changes, or a log a few per cent wrong when the ship changes speed, is
+//!   explained (after ten minutes of following, so that a log's start is no alarm);
 //! - **on land** — a fix on charted land.
 //!
 //! Lost, jump, drift and on land make the position untrusted: the engine dead-reckons from the
@@ -19,6 +21,7 @@
 
 use crate::core::alerts::{AlertKey, AlertManager, Category, GnssAlert, Priority};
 use crate::core::chart::LandMask;
+use crate::core::current::CurrentFilter;
 use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane};
 use crate::core::sensors::UtcTime;
 use serde::Serialize;
@@ -101,7 +104,8 @@ pub struct GnssIntegrity {
     trusted_fix: Option<(UtcTime, LatLon)>,
     heading_deg: Option<f64>,
     water_speed_kn: Option<f64>,
-    current_long: Option<EastNorth>,
+    /// The current and the log's scale error, as GNSS and the water track have agreed on them.
+    current: CurrentFilter,
     /// Each satellite's usual C/N0 while GNSS is trusted, and the GSV cycle being read.
     cn0_baseline: std::collections::BTreeMap<u32, f64>,
     cn0_cycle: Vec<(u32, Option<f64>)>,
@@ -121,7 +125,7 @@ impl GnssIntegrity {
             trusted_fix: None,
             heading_deg: None,
             water_speed_kn: None,
-            current_long: None,
+            current: CurrentFilter::default(),
             cn0_baseline: Default::default(),
             cn0_cycle: Vec::new(),
             current_since: None,
@@ -221,7 +225,13 @@ impl GnssIntegrity {
     pub fn current(&self) -> Option<EastNorth> {
         let since = self.current_since?;
         let last = self.trusted_fix.map(|(t, _)| t)?;
-        (last.seconds_since(since) >= 60.0).then_some(self.current_long?)
+        (last.seconds_since(since) >= 60.0).then_some(self.current.current())
+    }
+
+    /// The speed log's scale error learned with the current (true = (1 + this) × read), once
+    /// the current is known.
+    pub fn log_scale_error(&self) -> Option<f64> {
+        self.current().map(|_| self.current.log_scale_error())
     }
 
     /// One GSV sentence. At the end of a cycle, the jamming signature is looked for: at least
@@ -318,14 +328,16 @@ impl GnssIntegrity {
         let (Some(sog), Some(cog), Some(hdg), Some(stw)) = (sog_kn, cog_deg, self.heading_deg, self.water_speed_kn) else {
             return;
         };
-        let apparent = EastNorth::from_polar(sog * KN_MS, cog) - EastNorth::from_polar(stw * KN_MS, hdg);
-        let Some(long) = self.current_long else {
-            self.current_long = Some(apparent);
+        let water = EastNorth::from_polar(stw * KN_MS, hdg);
+        let apparent = EastNorth::from_polar(sog * KN_MS, cog) - water;
+        let t_s = now.0 as f64 * 1e-6;
+        if self.current_since.is_none() {
             self.current_since = Some(now);
+            self.current.update(t_s, apparent, water);
             return;
-        };
+        }
         let warm = self.current_since.is_some_and(|t| now.seconds_since(t) >= c.drift_warmup_s);
-        self.residuals.push_back((now, apparent - long));
+        self.residuals.push_back((now, self.current.innovation(apparent, water)));
         // a minute of residuals, and never more than a minute at 10 Hz (a flooded feed)
         while self.residuals.front().is_some_and(|(t, _)| now.seconds_since(*t) > 60.0) || self.residuals.len() > 600 {
             self.residuals.pop_front();
@@ -342,12 +354,10 @@ impl GnssIntegrity {
         } else {
             self.drift_since = None;
         }
-        // the long-run current follows slowly, and not while something looks wrong
+        // the current and the log are learned from what is trusted, and not while something
+        // looks wrong (a spoofer's pull is not learned as current)
         if (!warm || step_kn < c.drift_step_kn / 2.0) && self.flags.trusted() {
-            // while warming up, follow faster
-            let tau = if warm { c.current_tau_s } else { 60.0 };
-            let a = (1.0 / tau).min(1.0);
-            self.current_long = Some(long + (apparent - long) * a);
+            self.current.update(t_s, apparent, water);
         }
     }
 }
@@ -440,5 +450,63 @@ mod tests {
         }
         let s = flagged.expect("drift flagged");
         assert!((600..600 + 300).contains(&s), "flagged at {s} s");
+    }
+
+    /// Sails `seconds` at 1 Hz from `from_s`: water velocity `water(s)` as the log reads it
+    /// (`scale_error` low), a current `current(s)`, a spoofer adding `spoof(s)` to GNSS; the
+    /// first second the drift is flagged.
+    #[allow(clippy::too_many_arguments)]
+    fn sail(
+        g: &mut GnssIntegrity,
+        pos: &mut EastNorth,
+        from_s: u32,
+        seconds: u32,
+        water: impl Fn(u32) -> EastNorth,
+        current: impl Fn(u32) -> EastNorth,
+        spoof: impl Fn(u32) -> EastNorth,
+        scale_error: f64,
+    ) -> Option<u32> {
+        let plane = LocalPlane::new(LatLon::new(37.0, 126.0));
+        let mut flagged = None;
+        for s in from_s..from_s + seconds {
+            let v = water(s) + current(s) + spoof(s);
+            *pos = *pos + v;
+            let read = water(s) * (1.0 / (1.0 + scale_error));
+            g.heading(read.bearing_deg());
+            g.water_speed(read.norm_m() / KN_MS);
+            g.fix(
+                t(s as f64),
+                plane.to_latlon(*pos),
+                Some(v.norm_m() / KN_MS),
+                Some(v.bearing_deg()),
+                Some(0.9),
+                Some(9),
+                None,
+            );
+            if flagged.is_none() && g.flags().drift_kn.is_some() {
+                flagged = Some(s);
+            }
+        }
+        flagged
+    }
+
+    /// Normal life that the step detector on a long-run mean took for a spoofer: a log 5 % low
+    /// when the ship slows from 12 to 5 kn, and a tide turning at 3 kn an hour. Neither is a
+    /// drift; a 0.2 kn spoofer's pull on top of them still is, within 5 minutes.
+    #[test]
+    fn a_wrong_log_and_a_turning_tide_are_no_drift_a_spoofer_is() {
+        let none = |_| EastNorth::default();
+        let tide = |s: u32| EastNorth::from_polar(1.5 * KN_MS * (1.0 - 2.0 * s as f64 / 3600.0), 45.0);
+        let speed = |s: u32| if (1200..2400).contains(&s) { 5.0 } else { 12.0 };
+        let water = move |s: u32| EastNorth::from_polar(speed(s) * KN_MS, 300.0);
+        for (what, current) in [("log 5 % low", None), ("and the tide turning", Some(tide))] {
+            let current = move |s: u32| current.map_or(EastNorth::from_polar(0.4 * KN_MS, 110.0), |c| c(s));
+            let (mut g, mut pos) = (GnssIntegrity::new(GnssConfig::default()), EastNorth::default());
+            assert_eq!(sail(&mut g, &mut pos, 0, 3600, water, current, none, 0.05), None, "{what}: a drift alarm");
+            assert!((g.log_scale_error().unwrap() - 0.05).abs() < 0.01, "{what}: {:?}", g.log_scale_error());
+            let spoof = |_| EastNorth::from_polar(0.2 * KN_MS, 200.0);
+            let flagged = sail(&mut g, &mut pos, 3600, 600, water, current, spoof, 0.05).expect("the spoofer's pull is flagged");
+            assert!(flagged - 3600 <= 300, "{what}: flagged {} s after the pull began", flagged - 3600);
+        }
     }
 }

@@ -21,6 +21,7 @@ pub mod ata;
 pub mod capture;
 pub mod chart;
 pub mod csvutil;
+pub mod current;
 pub mod debrief;
 pub mod drill;
 pub mod engine;

@@ -344,11 +344,15 @@ impl OwnShipEstimator {
     }
 
     /// Own ship's velocity for dead reckoning: the gyro heading and the log's speed through the
-    /// water plus the current GNSS and the water track agreed on before GNSS was lost; without
-    /// gyro, log or a current estimate, the last course and speed over ground.
+    /// water (its scale error taken out) plus the current GNSS and the water track agreed on
+    /// before GNSS was lost; without gyro, log or a current estimate, the last course and speed
+    /// over ground.
     fn dr_velocity(&self) -> EastNorth {
         match (self.own.heading_deg, self.own.water_speed_kn, self.gnss.current()) {
-            (Some(h), Some(stw), Some(current)) => EastNorth::from_polar(stw * KN_MS, h) + current,
+            (Some(h), Some(stw), Some(current)) => {
+                let scale = 1.0 + self.gnss.log_scale_error().unwrap_or(0.0);
+                EastNorth::from_polar(stw * KN_MS, h) * scale + current
+            }
             _ => EastNorth::from_polar(self.own.sog_kn.unwrap_or(0.0) * KN_MS, self.own.cog_deg.unwrap_or(0.0)),
         }
     }
