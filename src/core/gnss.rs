@@ -42,8 +42,6 @@ pub struct GnssConfig {
     pub drift_step_kn: f64,
     /// … held this long, seconds.
     pub drift_persist_s: f64,
-    /// Time constant of the long-run apparent current, seconds.
-    pub current_tau_s: f64,
     /// No drift alarm until the apparent current has been followed this long, seconds.
     pub drift_warmup_s: f64,
     /// Dead-reckoning uncertainty: metres at the start and metres per second of DR.
@@ -61,7 +59,6 @@ impl Default for GnssConfig {
             sigma_m: 10.0,
             drift_step_kn: 0.12,
             drift_persist_s: 60.0,
-            current_tau_s: 1200.0,
             drift_warmup_s: 600.0,
             dr_sigma0_m: 10.0,
             dr_sigma_rate_ms: 0.15,
