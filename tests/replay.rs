@@ -10,18 +10,24 @@ use lookout::core::sim::Scenario;
 use lookout::core::voyage::VoyageDb;
 use std::path::Path;
 
-/// Records `seconds` of the demo drill, spokes included, with one navigator command; gives the
-/// live drill's targets and time at the end.
-fn record(file: &Path, seconds: u32) -> (lookout::core::engine::TargetPicture, lookout::core::sensors::UtcTime) {
+/// The demo drill recording into `file` (a new voyage database), spokes included or not.
+fn recording_drill(file: &Path, name: &str, spokes: bool) -> Drill {
     let sc = Scenario::load(&demo_scenario()).unwrap();
     let start = sc.start;
     let mut drill = Drill::new(sc);
     let mut rec = VoyageDb::create(file)
         .unwrap()
-        .into_recorder("drill", "sim", Some(&demo_scenario().display().to_string()), start)
+        .into_recorder(name, "sim", Some(&demo_scenario().display().to_string()), start)
         .unwrap();
-    rec.record_spokes(true);
+    rec.record_spokes(spokes);
     drill.add_sink(Box::new(RecorderSink::new(rec, NavSampling::EverySecond)));
+    drill
+}
+
+/// Records `seconds` of the demo drill, spokes included, with one navigator command; gives the
+/// live drill's targets and time at the end.
+fn record(file: &Path, seconds: u32) -> (lookout::core::engine::TargetPicture, lookout::core::sensors::UtcTime) {
+    let mut drill = recording_drill(file, "drill", true);
     for s in 0..seconds {
         drill.run(1.0);
         if s == 40 {
@@ -106,12 +112,7 @@ fn seeking_and_stepping_give_the_picture_that_playing_gives() {
 fn a_recording_can_be_read_while_it_is_written_and_a_broken_file_is_named() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("live.db");
-    let sc = Scenario::load(&demo_scenario()).unwrap();
-    let start = sc.start;
-    let mut drill = Drill::new(sc);
-    let mut rec = VoyageDb::create(&file).unwrap().into_recorder("live", "sim", None, start).unwrap();
-    rec.record_spokes(true);
-    drill.add_sink(Box::new(RecorderSink::new(rec, NavSampling::EverySecond)));
+    let mut drill = recording_drill(&file, "live", true);
     for _ in 0..5 {
         drill.run(1.0);
     }
@@ -218,11 +219,7 @@ fn a_command_before_the_first_input_is_recorded_and_replayed() {
     use lookout::core::geo::NM_M;
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("drill.db");
-    let sc = Scenario::load(&demo_scenario()).unwrap();
-    let start = sc.start;
-    let mut drill = Drill::new(sc);
-    let rec = VoyageDb::create(&file).unwrap().into_recorder("drill", "sim", None, start).unwrap();
-    drill.add_sink(Box::new(RecorderSink::new(rec, NavSampling::EverySecond)));
+    let mut drill = recording_drill(&file, "drill", false);
     drill.command(&Command::SetRadarRange { range_m: 1.5 * NM_M });
     drill.run(10.0);
     let live_range_m = drill.engine().picture().radar.range_m;
