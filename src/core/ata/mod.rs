@@ -221,10 +221,10 @@ pub enum TrackEvent {
 pub struct Tracker {
     pub config: TrackerConfig,
     tracks: Vec<Track>,
-    /// Seed 002's input tracks: last scan's plots that no track took, each waiting for a plot
-    /// within reach in this scan to become a tentative track. Kept as plots, not tracks, so a
-    /// scan of clutter costs a copy, not a track apiece.
-    /// With each, the scans it has waited without a plot within reach.
+    /// Seed 002's input tracks: the plots of the last scan (by score, of the last two) that no
+    /// track took, each waiting for a plot within reach to become a tentative track, with the
+    /// scans it has waited. Kept as plots, not tracks, so a scan of clutter costs a copy, not a
+    /// track apiece.
     inputs: Vec<initiator::Input>,
     next_id: u32,
     /// Scans stepped so far.
