@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 /// The algorithm modules (DESIGN.md's list, with the own-ship estimator and the target watch
 /// that the engine was split into).
-const ALGORITHMS: [&str; 20] = [
+const ALGORITHMS: [&str; 21] = [
     "acquisition",
     "ais",
     "alerts",
@@ -23,6 +23,7 @@ const ALGORITHMS: [&str; 20] = [
     "capture",
     "chart",
     "csvutil",
+    "current",
     "fix",
     "geo",
     "gnss",
