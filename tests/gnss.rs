@@ -257,3 +257,49 @@ fn the_configured_talker_is_preferred_between_fixes_of_equal_quality() {
     feed(&mut engine, 10, 15, 2);
     assert_eq!(talker(&engine).as_deref(), Some("GP"), "a differential fix beats the preference");
 }
+
+/// A receiver that gives its position in GLL and its velocity in VTG (as the Gulf of Finland
+/// log's does), beside a gyro and a log: the drift check has the fix's velocity from the VTG, so
+/// a 0.2 kn pull is found within 5 minutes, and without it nothing is raised.
+#[test]
+fn a_gll_and_vtg_receiver_gets_the_drift_check_too() {
+    use lookout::core::geo::{EastNorth, KN_MS, LocalPlane};
+    let line = |b: String| format!("${b}*{:02X}", lookout::core::nmea::checksum(&b));
+    let dm = |deg: f64, width: usize| {
+        let d = deg.abs().floor();
+        format!("{:0w$}{:07.4}", d as u32, (deg.abs() - d) * 60.0, w = width)
+    };
+    let plane = LocalPlane::new(lookout::core::geo::LatLon::new(59.5, 23.5));
+    let t0 = UtcTime::parse_iso("2024-06-01T10:00:00Z").unwrap();
+    let run = |pull_from_s: Option<u32>| -> Option<f64> {
+        let mut engine = Engine::default();
+        let mut pos = EastNorth::default();
+        let (water, current) = (EastNorth::from_polar(9.0 * KN_MS, 20.0), EastNorth::from_polar(0.4 * KN_MS, 250.0));
+        for s in 0..1800u32 {
+            let pull = match pull_from_s {
+                Some(from) if s >= from => EastNorth::from_polar(0.2 * KN_MS, 160.0),
+                _ => EastNorth::default(),
+            };
+            let v = water + current + pull;
+            pos = pos + v;
+            let p = plane.to_latlon(pos);
+            let time = t0.plus_seconds(s as f64);
+            let hms = format!("{:02}{:02}{:02}.00", 10 + s / 3600, (s / 60) % 60, s % 60);
+            for l in [
+                line("HEHDT,20.0,T".into()),
+                line("VWVHW,,T,,M,9.00,N,,K".into()),
+                line(format!("GPVTG,{:.1},T,,M,{:.2},N,,K,A", v.bearing_deg(), v.norm_m() / KN_MS)),
+                line(format!("GPGLL,{},N,{},E,{hms},A,A", dm(p.lat_deg, 2), dm(p.lon_deg, 3))),
+            ] {
+                engine.handle(&SensorEvent::Nmea { time, line: l });
+                if engine.picture().own_ship.gnss.drift_kn.is_some() {
+                    return Some(s as f64);
+                }
+            }
+        }
+        None
+    };
+    assert_eq!(run(None), None, "a drift alarm with nothing pulling");
+    let found = run(Some(900)).expect("the pull is found");
+    assert!(found - 900.0 <= 300.0, "found {} s after the pull began", found - 900.0);
+}

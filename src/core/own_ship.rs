@@ -30,6 +30,8 @@ pub const FIX_TIMEOUT_S: f64 = 5.0;
 /// Between sentences only the loss timer can change the GNSS conditions, so spokes (tens of
 /// thousands a second) check them at most this often.
 const INTEGRITY_CHECK_EVERY_S: f64 = 0.1;
+/// A VTG this recent gives the course and speed of a fix sentence that has none (GLL, GGA).
+const COURSE_SPEED_FRESH_S: f64 = 2.0;
 
 /// Where own ship's position comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -136,6 +138,8 @@ pub struct OwnShipEstimator {
     talker: Option<ChosenTalker>,
     /// Talkers to choose first between fixes of equal quality, best first.
     preferred_talkers: Vec<String>,
+    /// The last VTG: when, course and speed over ground.
+    course_speed: Option<(UtcTime, Option<f64>, Option<f64>)>,
 }
 
 /// The position source among the talkers sending fixes.
@@ -171,6 +175,7 @@ impl Default for OwnShipEstimator {
             dr_track: None,
             talker: None,
             preferred_talkers: Vec::new(),
+            course_speed: None,
         }
     }
 }
@@ -243,7 +248,11 @@ impl OwnShipEstimator {
                     self.own.satellites = f.satellites;
                 }
                 if let (true, Some(p)) = (valid, f.position) {
-                    self.gnss_fix(t, p, f.quality, f.sog_kn, f.cog_deg, f.hdop, f.satellites);
+                    // a receiver that gives GLL or GGA and VTG: the fix's velocity is the VTG's
+                    let vtg = self.course_speed.filter(|(at, _, _)| t.seconds_since(*at).abs() <= COURSE_SPEED_FRESH_S);
+                    let sog = f.sog_kn.or(vtg.and_then(|v| v.2));
+                    let cog = f.cog_deg.or(vtg.and_then(|v| v.1));
+                    self.gnss_fix(t, p, f.quality, sog, cog, f.hdop, f.satellites);
                 } else if f.sentence == "GGA" || f.sentence == "RMC" {
                     self.own.fix_quality = Some(f.quality);
                     if !valid {
@@ -252,6 +261,7 @@ impl OwnShipEstimator {
                 }
             }
             NmeaData::CourseSpeed { cog_deg, sog_kn } => {
+                self.course_speed = Some((t, *cog_deg, *sog_kn));
                 if cog_deg.is_some() {
                     self.own.cog_deg = *cog_deg;
                 }
