@@ -101,43 +101,15 @@ fn a_normal_drill_raises_no_gnss_alarm() {
 /// Hemisphere log's GGA quality 0) is a loss, and only there.
 #[test]
 fn real_nmea_logs_raise_no_spoofing_alarm() {
-    let dir = root().join("tests/data/nmea");
     let mut seen = 0;
-    for entry in std::fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path();
-        let name = path.file_name().unwrap().to_string_lossy().to_string();
-        if name.starts_with("LICENSE") || name.starts_with("COPYING") || name.ends_with(".md") {
-            continue;
-        }
+    for (name, text) in crate::util::real_nmea_logs() {
         seen += 1;
-        let mut bytes = std::fs::read(&path).unwrap();
-        if name.ends_with(".gz") {
-            let mut plain = Vec::new();
-            std::io::Read::read_to_end(&mut flate2::read::MultiGzDecoder::new(&bytes[..]), &mut plain).unwrap();
-            bytes = plain;
-        }
-        let text = String::from_utf8_lossy(&bytes).into_owned();
         let mut engine = Engine::default();
-        let mut t = UtcTime::parse_iso("2020-01-01T00:00:00Z").unwrap();
         let mut raised = Vec::new();
         let mut seq = 0;
-        for line in text.lines() {
-            // the log's own time of day, where a fix gives one
-            if let Ok(p) = lookout::core::nmea::parse_line(line) {
-                if let lookout::core::nmea::NmeaData::Fix(f) = &p.data {
-                    if let Some(tod) = f.time_of_day_s {
-                        let day = f.date_days.unwrap_or(18262) as f64 * 86400.0;
-                        let ft = UtcTime::from_seconds(day + tod);
-                        if ft > t {
-                            t = ft;
-                        }
-                    }
-                }
-            }
-            engine.handle(&SensorEvent::Nmea {
-                time: t,
-                line: line.to_string(),
-            });
+        // each line at the log's own time of day, where a fix gives one
+        for l in crate::util::timed_lines(&text) {
+            engine.handle(&SensorEvent::Nmea { time: l.time, line: l.line });
             for e in engine.alert_events_since(seq) {
                 seq = e.seq + 1;
                 if e.what == "raised" {

@@ -10,45 +10,13 @@
 //! hold 2½ minutes, the Gulf of Finland log four hours without a heading), so the drift is tried
 //! on the drill (`tests/gnss.rs`).
 
-use crate::util::root;
+use crate::util::{TimedLine, real_nmea_logs as real_logs, timed_lines};
 use lookout::core::engine::Engine;
-use lookout::core::nmea::{NmeaData, checksum, parse_line};
+use lookout::core::nmea::{checksum, parse_line};
 use lookout::core::sensors::{SensorEvent, UtcTime};
 
 /// Alarms that say the position is not to be trusted, or gone.
 const INTEGRITY_ALARMS: [&str; 5] = ["gnss:jump", "gnss:drift", "gnss:on_land", "gnss:jamming", "gnss:lost"];
-
-/// One line of a log with the time it is fed at: the log's own time of day from its fixes.
-struct TimedLine {
-    time: UtcTime,
-    line: String,
-    is_fix: bool,
-}
-
-fn timed_lines(text: &str) -> Vec<TimedLine> {
-    let mut t = UtcTime::parse_iso("2020-01-01T00:00:00Z").unwrap();
-    text.lines()
-        .map(|line| {
-            let mut is_fix = false;
-            if let Ok(p) = parse_line(line) {
-                if let NmeaData::Fix(f) = &p.data {
-                    is_fix = f.position.is_some();
-                    if let Some(tod) = f.time_of_day_s {
-                        let ft = UtcTime::from_seconds(f.date_days.unwrap_or(18262) as f64 * 86400.0 + tod);
-                        if ft > t {
-                            t = ft;
-                        }
-                    }
-                }
-            }
-            TimedLine {
-                time: t,
-                line: line.to_string(),
-                is_fix,
-            }
-        })
-        .collect()
-}
 
 /// Feeds `lines` to a new engine; returns the integrity alarms raised, with their times.
 fn alarms<'a>(lines: impl Iterator<Item = (UtcTime, &'a str)>) -> Vec<(UtcTime, String)> {
@@ -92,28 +60,6 @@ fn moved_north(line: &str, minutes: f64) -> Option<String> {
     fields[lat_at + 1] = if lat_min < 0.0 { "S" } else { "N" }.into();
     let new_body = fields.join(",");
     Some(format!("{}${new_body}*{:02X}{}", &line[..start], checksum(&new_body), &line[end + 3..]))
-}
-
-/// The real logs with fixes, as text.
-fn real_logs() -> Vec<(String, String)> {
-    let dir = root().join("tests/data/nmea");
-    let mut logs = Vec::new();
-    for entry in std::fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path();
-        let name = path.file_name().unwrap().to_string_lossy().to_string();
-        if name.starts_with("LICENSE") || name.starts_with("COPYING") || name.ends_with(".md") {
-            continue;
-        }
-        let mut bytes = std::fs::read(&path).unwrap();
-        if name.ends_with(".gz") {
-            let mut plain = Vec::new();
-            std::io::Read::read_to_end(&mut flate2::read::MultiGzDecoder::new(&bytes[..]), &mut plain).unwrap();
-            bytes = plain;
-        }
-        logs.push((name, String::from_utf8_lossy(&bytes).into_owned()));
-    }
-    logs.sort();
-    logs
 }
 
 /// The index of the fix 60 % of the way through, if the log has enough fixes either side.

@@ -3,6 +3,62 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+/// The real NMEA logs of `tests/data/nmea` (licence and read-me files left out, gzip opened),
+/// as (file name, text), by name.
+pub fn real_nmea_logs() -> Vec<(String, String)> {
+    let dir = root().join("tests/data/nmea");
+    let mut logs: Vec<(String, String)> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter_map(|path| {
+            let name = path.file_name().unwrap().to_string_lossy().to_string();
+            let other = name.starts_with("LICENSE") || name.starts_with("COPYING") || name.ends_with(".md");
+            (!other).then(|| {
+                let bytes = lookout::core::import::read_maybe_gzip(&path).unwrap_or_else(|e| panic!("{e}"));
+                (name, String::from_utf8_lossy(&bytes).into_owned())
+            })
+        })
+        .collect();
+    logs.sort();
+    logs
+}
+
+/// One line of a log with the time it is fed at: the log's own time of day from its fixes
+/// (2020-01-01 until a fix gives a date), never going back.
+pub struct TimedLine {
+    pub time: lookout::core::sensors::UtcTime,
+    pub line: String,
+    /// A fix sentence with a position.
+    pub is_fix: bool,
+}
+
+pub fn timed_lines(text: &str) -> Vec<TimedLine> {
+    use lookout::core::nmea::{NmeaData, parse_line};
+    use lookout::core::sensors::UtcTime;
+    let mut t = UtcTime::parse_iso("2020-01-01T00:00:00Z").unwrap();
+    text.lines()
+        .map(|line| {
+            let mut is_fix = false;
+            if let Ok(p) = parse_line(line) {
+                if let NmeaData::Fix(f) = &p.data {
+                    is_fix = f.position.is_some();
+                    if let Some(tod) = f.time_of_day_s {
+                        let ft = UtcTime::from_seconds(f.date_days.unwrap_or(18262) as f64 * 86400.0 + tod);
+                        if ft > t {
+                            t = ft;
+                        }
+                    }
+                }
+            }
+            TimedLine {
+                time: t,
+                line: line.to_string(),
+                is_fix,
+            }
+        })
+        .collect()
+}
+
 /// The `lookout` command as a user runs it, with `args`.
 pub fn lookout_command(args: &[&str]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_lookout"));

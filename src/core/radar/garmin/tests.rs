@@ -4,7 +4,7 @@
 
 use super::report::*;
 use super::*;
-use crate::core::radar::captures;
+use crate::core::radar::captures::{self, mutated};
 use std::collections::BTreeSet;
 use std::sync::OnceLock;
 
@@ -155,19 +155,6 @@ fn a_legacy_hd_packet_gives_four_one_bit_spokes() {
         parse_hd_spokes(&hd_packet(360, &[[0; 2]; 4], 0)),
         Err(GarminError::Angle { offset: 8, .. })
     ));
-}
-
-/// Random edits of a real packet: bit flips, replaced bytes, cuts.
-fn mutated(seed: &[u8], edits: &[(usize, u8)], cut: usize) -> Vec<u8> {
-    let mut v = seed.to_vec();
-    for &(i, b) in edits {
-        if !v.is_empty() {
-            let n = v.len();
-            v[i % n] = b;
-        }
-    }
-    v.truncate(cut.min(v.len()));
-    v
 }
 
 fn any_packet(b: &[u8]) {

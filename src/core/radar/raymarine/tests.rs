@@ -2,7 +2,7 @@
 //! counts of `research/radar_protocols.md` §4, and the research's worked examples.
 
 use super::*;
-use crate::core::radar::captures;
+use crate::core::radar::captures::{self, mutated};
 use std::collections::BTreeSet;
 use std::sync::OnceLock;
 
@@ -208,18 +208,6 @@ fn a_status_report_whose_range_is_zero_is_named_and_leaves_the_range_unknown() {
         panic!("the real report reads")
     };
     assert!(selected_range_m > 0.0 && d.selected_range_m() == Some(selected_range_m));
-}
-
-fn mutated(seed: &[u8], edits: &[(usize, u8)], cut: usize) -> Vec<u8> {
-    let mut v = seed.to_vec();
-    for &(i, b) in edits {
-        if !v.is_empty() {
-            let n = v.len();
-            v[i % n] = b;
-        }
-    }
-    v.truncate(cut.min(v.len()));
-    v
 }
 
 fn any_message(b: &[u8]) {
