@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 /// The algorithm modules (DESIGN.md's list, with the own-ship estimator and the target watch
 /// that the engine was split into).
-const ALGORITHMS: [&str; 21] = [
+const ALGORITHMS: [&str; 22] = [
     "acquisition",
     "ais",
     "alerts",
@@ -31,6 +31,7 @@ const ALGORITHMS: [&str; 21] = [
     "nmea",
     "own_ship",
     "radar",
+    "radar_tools",
     "relpos",
     "rng",
     "route",
@@ -47,8 +48,22 @@ const ABOVE_STORE: [&str; 9] = ["debrief", "drill", "engine", "import", "library
 /// What the simulator may not use.
 const ABOVE_SIM: [&str; 9] = ["debrief", "drill", "engine", "import", "library", "replay", "report", "session", "voyage"];
 /// What the UI may use: the Picture and the types it carries, Commands, the sessions.
-const UI_MAY_USE: [&str; 14] = [
-    "ais", "alerts", "ata", "chart", "drill", "fix", "geo", "monitor", "picture", "radar", "replay", "sensors", "session", "truth",
+const UI_MAY_USE: [&str; 15] = [
+    "ais",
+    "alerts",
+    "ata",
+    "chart",
+    "drill",
+    "fix",
+    "geo",
+    "monitor",
+    "picture",
+    "radar",
+    "radar_tools",
+    "replay",
+    "sensors",
+    "session",
+    "truth",
 ];
 
 fn rust_files(dir: &Path) -> Vec<PathBuf> {

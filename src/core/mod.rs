@@ -35,6 +35,7 @@ pub mod nmea;
 pub mod own_ship;
 pub mod picture;
 pub mod radar;
+pub mod radar_tools;
 pub mod relpos;
 pub mod replay;
 pub mod report;
