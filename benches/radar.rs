@@ -97,7 +97,8 @@ fn ingest(c: &mut Criterion) {
         spokes: 0.0,
         cells: 0.0,
         max_age_s: 7.5,
-        _pad: [0.0; 2],
+        up_rad: 0.0,
+        _pad: 0.0,
         colour: [1.0; 4],
     };
     g.bench_function("pack_uploads", |b| {

@@ -17,7 +17,8 @@ struct Uniforms {
     spokes: f32,
     cells: f32,
     max_age_s: f32,           // rows older than this are not shown (stale after a range change)
-    _pad: vec2<f32>,
+    up_rad: f32,              // frame bearing at the top of the screen (head up, course up)
+    _pad: f32,
     colour: vec4<f32>,        // echo colour, straight alpha
 };
 
@@ -46,8 +47,12 @@ const TAU: f32 = 6.283185307179586;
 fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     let pt = u.rect_min + in.uv * u.rect_size;
     let d = (pt - u.antenna) * u.metres_per_point;
-    let east = d.x;
-    let north = -d.y;
+    // the screen turned back to the frame: right and up by the bearing at the top
+    let c = cos(u.up_rad);
+    let s = sin(u.up_rad);
+    let up = -d.y;
+    let east = d.x * c + up * s;
+    let north = -d.x * s + up * c;
     let r = length(vec2<f32>(east, north));
     if (r >= u.range_m) {
         discard;

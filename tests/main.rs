@@ -13,6 +13,8 @@
 //! - `monitor`: route monitoring on simulated voyages with ground truth;
 //! - `radar_tracks`: real radar captures through the whole engine: head-up scans and tracks
 //!   without position or heading, the moored 4G's still echoes, the HALO20's range changes;
+//! - `radar_tools`: the operator's tools (EBL/VRM, orientation, motion, palettes, trial) in the
+//!   real app, checked on the readouts and the rendered pixels;
 //! - `replay`: replay, seeking and stepping, recordings read while written, `kill -9`;
 //! - `route_land`: the shipped route and its corridor against the real coastline;
 //! - `ui`: the real app off-screen through egui_kittest on wgpu (software Vulkan/GL here);
@@ -32,6 +34,7 @@ mod import_tcp;
 mod layering;
 mod live;
 mod monitor;
+mod radar_tools;
 mod radar_tracks;
 mod replay;
 mod route_land;

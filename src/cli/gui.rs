@@ -29,12 +29,31 @@ pub struct GuiArgs {
     /// Live sensors instead (a config file naming the sources and outputs; see `lookout live`).
     #[arg(long, conflicts_with_all = ["replay", "scenario", "record"])]
     pub live: Option<PathBuf>,
+    /// The display's view (TOML: orientation, motion, palette, EBL/VRM, index lines…).
+    #[arg(long)]
+    pub view: Option<PathBuf>,
+    /// Render one frame off-screen at the window's size through the same wgpu path, write this PNG, exit.
+    #[arg(long, conflicts_with = "live")]
+    pub screenshot: Option<PathBuf>,
+    /// With --screenshot: seconds to run before the frame (a drill from --start-min; a replay from its start).
+    #[arg(long, default_value_t = 10.0, requires = "screenshot")]
+    pub run_s: f64,
+    /// With --screenshot: the window's size in points, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x800", requires = "screenshot")]
+    pub size: String,
+    /// With --screenshot: a trial manoeuvre in progress, COURSE_DEG,SPEED_KN,DELAY_MIN (planned at the frame's time less a minute).
+    #[arg(long, requires = "screenshot")]
+    pub trial: Option<String>,
 }
 
 pub fn run(a: GuiArgs) -> Result<()> {
+    let view = a.view.as_deref().map(lookout::core::radar_tools::view_file::ViewSettings::load).transpose()?;
+    if let Some(out) = &a.screenshot {
+        return screenshot(&a, view, out);
+    }
     match (a.replay, a.live) {
-        (Some(db), _) => lookout::ui::run_replay(&db, a.voyage),
-        (None, Some(cfg)) => lookout::ui::run_live(&cfg),
+        (Some(db), _) => lookout::ui::run_replay(&db, a.voyage, view),
+        (None, Some(cfg)) => lookout::ui::run_live(&cfg, view),
         (None, None) => {
             let setup = lookout::core::drill::DrillSetup {
                 scenario: a.scenario.unwrap_or_else(lookout::demo_scenario),
@@ -42,7 +61,50 @@ pub fn run(a: GuiArgs) -> Result<()> {
                 history: a.history,
                 record: a.record,
             };
-            lookout::ui::run_drill(&setup, a.instructor)
+            lookout::ui::run_drill(&setup, a.instructor, view)
         }
+    }
+}
+
+fn screenshot(a: &GuiArgs, view: Option<lookout::core::radar_tools::view_file::ViewSettings>, out: &std::path::Path) -> Result<()> {
+    let size = parse_size(&a.size)?;
+    let trial = a.trial.as_deref().map(parse_trial).transpose()?;
+    let shot = lookout::ui::Screenshot {
+        view,
+        size,
+        run_s: a.run_s,
+        trial,
+        instructor: a.instructor,
+    };
+    let source = match &a.replay {
+        Some(db) => lookout::ui::ShotSource::Replay(db.clone(), a.voyage),
+        None => lookout::ui::ShotSource::Drill(lookout::core::drill::DrillSetup {
+            scenario: a.scenario.clone().unwrap_or_else(lookout::demo_scenario),
+            start_min: a.start_min,
+            history: a.history.clone(),
+            record: None,
+        }),
+    };
+    lookout::ui::screenshot(source, &shot, out)?;
+    eprintln!("wrote {}", out.display());
+    Ok(())
+}
+
+fn parse_size(s: &str) -> Result<(f32, f32)> {
+    let bad = || anyhow::anyhow!("--size {s}: expected WIDTHxHEIGHT in points, e.g. 1920x1080");
+    let (w, h) = s.split_once('x').ok_or_else(bad)?;
+    let (w, h): (f32, f32) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
+    if !(200.0..=8000.0).contains(&w) || !(200.0..=8000.0).contains(&h) {
+        return Err(bad());
+    }
+    Ok((w, h))
+}
+
+fn parse_trial(s: &str) -> Result<(f64, f64, f64)> {
+    let bad = || anyhow::anyhow!("--trial {s}: expected COURSE_DEG,SPEED_KN,DELAY_MIN, e.g. 060,12,3");
+    let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad())?;
+    match v[..] {
+        [c, sp, d] if (0.0..360.0).contains(&c) && (0.0..=40.0).contains(&sp) && d > 0.0 && d <= 60.0 => Ok((c, sp, d)),
+        _ => Err(bad()),
     }
 }

@@ -4,14 +4,17 @@
 use super::chart::{ChartGeometry, FixTextures};
 use super::import_job::ImportJob;
 use super::mode::Mode;
-use super::palette::{DAY, NIGHT, Palette};
+use super::palette::{DAY, Palette};
 use super::panels::{self, UiCommand};
 use super::radar_layer::{PpiResources, RadarUploads};
+use super::tools::ToolState;
 use super::view::ChartView;
 use super::{RANGE_SCALES, install_hangul_font};
 use crate::core::drill::Drill;
 use crate::core::geo::{EastNorth, NM_M};
 use crate::core::picture::Picture;
+use crate::core::radar_tools::CourseUp;
+use crate::core::radar_tools::view_file::ViewSettings;
 use crate::core::replay::Replay;
 use crate::core::sensors::Command;
 use crate::live::LiveSession;
@@ -47,7 +50,12 @@ pub struct LookoutApp {
     /// A capture or log being imported to be replayed.
     importing: Option<ImportJob>,
     /// Why the last recording could not be opened, until the navigator dismisses it.
-    open_error: Option<String>,
+    pub(super) open_error: Option<String>,
+    /// The navigator's display choices: orientation, motion, palette, markers (the view file).
+    pub view_settings: ViewSettings,
+    pub(super) course_up: CourseUp,
+    /// The operator's tools between frames.
+    pub tools: ToolState,
 }
 
 impl LookoutApp {
@@ -92,11 +100,7 @@ impl LookoutApp {
             .chart
             .as_ref()
             .map_or(EastNorth::new(0.0, 0.0), |c| c.plane.to_local(c.route.waypoints[0].position));
-        let view = ChartView {
-            centre: start,
-            metres_per_point: 10.0,
-            rect: Rect::from_min_size(Pos2::ZERO, vec2(800.0, 600.0)),
-        };
+        let view = ChartView::new(start, 10.0, Rect::from_min_size(Pos2::ZERO, vec2(800.0, 600.0)));
         let mut app = LookoutApp {
             mode,
             view,
@@ -118,14 +122,20 @@ impl LookoutApp {
             radar_range_shown_m: None,
             importing: None,
             open_error: None,
+            view_settings: ViewSettings::default(),
+            course_up: CourseUp::default(),
+            tools: ToolState::default(),
         };
         app.set_range_command();
+        if let Some(storage) = cc.storage {
+            app.restore(storage);
+        }
         app
     }
 
     /// The drill's radar takes the range scale; a recorded or live radar is not ours to set, so
     /// there the scale only zooms (and follows the radar's own range, [`Self::follow_radar_range`]).
-    fn set_range_command(&mut self) {
+    pub(super) fn set_range_command(&mut self) {
         if let Mode::Drill { session, .. } = &mut self.mode {
             let range_m = RANGE_SCALES[self.range_idx].range_nm * NM_M;
             session.command(&Command::SetRadarRange { range_m });
@@ -233,6 +243,16 @@ impl LookoutApp {
         self.view.rect
     }
 
+    /// A screen point in the display's frame (the chart's plane, or the radar's own).
+    pub fn view_to_plane(&self, at: Pos2) -> EastNorth {
+        self.view.to_plane(at)
+    }
+
+    /// Where a point of the display's frame is drawn, in points.
+    pub fn view_to_screen(&self, p: EastNorth) -> Pos2 {
+        self.view.to_screen(p)
+    }
+
     /// Where own ship (the antenna) is drawn, in points.
     pub fn own_ship_on_screen(&self) -> Option<Pos2> {
         let pic = self.picture();
@@ -317,18 +337,15 @@ impl LookoutApp {
                 }
                 UiCommand::SetPaused(p) => self.paused = p,
                 UiCommand::SetSpeed(s) => self.speed = s,
-                UiCommand::SetRangeScale(i) => {
-                    self.range_idx = i.min(RANGE_SCALES.len() - 1);
-                    self.set_range_command();
-                    self.view.fit_radius(RANGE_SCALES[self.range_idx].range_nm * NM_M);
-                    self.follow = true;
-                }
+                UiCommand::SetRangeScale(i) => self.set_range_scale(i),
                 UiCommand::Zoom(f) => {
                     let c = self.view.rect.center();
                     self.view.zoom_at(f, c);
                 }
                 UiCommand::CentreOnOwnShip => self.follow = true,
-                UiCommand::TogglePalette => self.palette = if self.palette.name == "Day" { NIGHT } else { DAY },
+                UiCommand::TogglePalette => self.view_settings.palette = self.view_settings.palette.next(),
+                UiCommand::Key(k) => self.key(k),
+                UiCommand::LoadView | UiCommand::SaveView => self.view_file_dialog(c == UiCommand::LoadView),
                 UiCommand::ToggleRadar => self.show_radar = !self.show_radar,
                 UiCommand::StepEvent => {
                     self.paused = true;
@@ -404,8 +421,14 @@ impl Drop for LookoutApp {
 }
 
 impl eframe::App for LookoutApp {
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        storage.set_string(super::VIEW_STORAGE_KEY, self.view().to_toml());
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let dt = ui.input(|i| i.stable_dt) as f64;
+        self.palette = Palette::for_view(self.view_settings.palette, self.view_settings.brightness);
+        ui.ctx().set_visuals(super::palette::visuals(&self.palette));
         self.poll_import();
         self.step(dt);
         let pic = self.picture();
@@ -413,6 +436,10 @@ impl eframe::App for LookoutApp {
         self.follow_radar_range(&pic);
         self.geometry.follow_chart(pic.chart.as_ref());
         let mut cmds = Vec::new();
+        if !ui.ctx().egui_wants_keyboard_input() {
+            let keys = ui.input(|i| super::tools::read_keys(i, &mut self.tools));
+            cmds.extend(keys.into_iter().map(UiCommand::Key));
+        }
         egui::Panel::top("controls").show(ui, |ui| panels::top_bar::ui(self, ui, &pic, &mut cmds));
         egui::Panel::bottom("status").show(ui, |ui| panels::status_bar::ui(self, ui, &pic));
         if let Some(r) = self.mode.replay() {
@@ -438,6 +465,17 @@ impl eframe::App for LookoutApp {
                 if let Mode::Live { session, .. } = &self.mode {
                     panels::sources::ui(ui, &session.source, &pal, &mut cmds);
                 }
+                let plane = pic
+                    .plane
+                    .unwrap_or_else(|| crate::core::geo::LocalPlane::new(crate::core::geo::LatLon::new(0.0, 0.0)));
+                let cx = panels::tools::ToolsContext {
+                    pic: &pic,
+                    own: super::chart::own_frame(&pic, plane),
+                    range_nm: RANGE_SCALES[self.range_idx].range_nm,
+                    pal: &pal,
+                    own_velocity: super::chart::own_velocity(&pic),
+                };
+                panels::tools::ui(ui, &mut self.view_settings, &mut self.tools, &cx, &mut cmds);
                 panels::side_panel_ui(ui, &pic, &mut self.target_settings, &pal, &mut engine_cmds, flash_on)
             });
         });
@@ -446,6 +484,7 @@ impl eframe::App for LookoutApp {
         cmds.extend(std::mem::take(&mut self.clicked).into_iter().map(UiCommand::Engine));
         self.apply(cmds, ui.ctx());
         self.open_windows(ui);
+        super::panels::help::window(ui, &mut self.tools.help_open);
         if !self.paused {
             ui.ctx().request_repaint();
         }

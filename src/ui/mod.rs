@@ -14,18 +14,23 @@
 //! (logic-only UI tests): the radar layer is then simply not drawn.
 
 mod app;
+mod app_view;
 mod chart;
 mod import_job;
 mod mode;
 pub mod palette;
 mod panels;
 pub mod radar_layer;
+mod screenshot;
+pub mod tools;
 pub mod view;
 
 pub use app::LookoutApp;
 pub use mode::Mode;
+pub use screenshot::{Screenshot, ShotSource, screenshot};
 
 use crate::core::drill::{DrillSetup, open_drill};
+use crate::core::radar_tools::view_file::ViewSettings;
 use crate::core::replay::Replay;
 use std::path::Path;
 
@@ -64,6 +69,8 @@ pub fn scale_for(range_m: f64) -> usize {
         .position(|s| s.range_nm * crate::core::geo::NM_M >= 0.9 * range_m)
         .unwrap_or(RANGE_SCALES.len() - 1)
 }
+/// Where the window's storage keeps the navigator's view (as the view file's text).
+pub const VIEW_STORAGE_KEY: &str = "lookout.view";
 /// Simulation speeds offered.
 pub const SPEEDS: [f64; 7] = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0];
 /// True and COG/SOG vector time, minutes.
@@ -77,19 +84,9 @@ fn window_options(title: String) -> eframe::NativeOptions {
     }
 }
 
-/// Opens the window on a scenario's drill.
-pub fn run(scenario: &Path, start_min: f64, history: Option<&Path>) -> anyhow::Result<()> {
-    let setup = DrillSetup {
-        scenario: scenario.to_path_buf(),
-        start_min,
-        history: history.map(Path::to_path_buf),
-        record: None,
-    };
-    run_drill(&setup, false)
-}
-
-/// Opens the window on a drill, with the instructor's window when asked.
-pub fn run_drill(setup: &DrillSetup, instructor: bool) -> anyhow::Result<()> {
+/// Opens the window on a drill, with the instructor's window when asked, and on `view` when
+/// given (else the navigator's view of the last run).
+pub fn run_drill(setup: &DrillSetup, instructor: bool, view: Option<ViewSettings>) -> anyhow::Result<()> {
     let drill = open_drill(
         setup,
         |done, total| {
@@ -107,6 +104,9 @@ pub fn run_drill(setup: &DrillSetup, instructor: bool) -> anyhow::Result<()> {
         Box::new(move |cc| {
             let mut app = LookoutApp::new(cc, drill);
             app.set_instructor(instructor);
+            if let Some(v) = view {
+                app.set_view(v);
+            }
             Ok(Box::new(app))
         }),
     )
@@ -114,7 +114,7 @@ pub fn run_drill(setup: &DrillSetup, instructor: bool) -> anyhow::Result<()> {
 }
 
 /// Opens the window on live sensors (`lookout gui --live L.toml`).
-pub fn run_live(config: &Path) -> anyhow::Result<()> {
+pub fn run_live(config: &Path, view: Option<ViewSettings>) -> anyhow::Result<()> {
     let cfg = crate::live::LiveConfig::load(config)?;
     let mut live = crate::live::Live::start(&cfg)?.for_display();
     live.start_discovery(cfg.discovery_interface.unwrap_or(std::net::Ipv4Addr::UNSPECIFIED));
@@ -126,14 +126,20 @@ pub fn run_live(config: &Path) -> anyhow::Result<()> {
     eframe::run_native(
         "Lookout",
         window_options("Lookout — live".into()),
-        Box::new(move |cc| Ok(Box::new(LookoutApp::with_live(cc, session)))),
+        Box::new(move |cc| {
+            let mut app = LookoutApp::with_live(cc, session);
+            if let Some(v) = view {
+                app.set_view(v);
+            }
+            Ok(Box::new(app))
+        }),
     )
     .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
 }
 
 /// Opens the window on a recording (`lookout gui --replay V.db`, or a capture or NMEA log,
 /// imported first beside it), paused at its start.
-pub fn run_replay(recording: &Path, voyage: Option<i64>) -> anyhow::Result<()> {
+pub fn run_replay(recording: &Path, voyage: Option<i64>, view: Option<ViewSettings>) -> anyhow::Result<()> {
     let db = crate::core::replay::voyage_for(recording, |p| {
         use crate::core::replay::ImportProgress;
         match p {
@@ -157,6 +163,9 @@ pub fn run_replay(recording: &Path, voyage: Option<i64>) -> anyhow::Result<()> {
         Box::new(move |cc| {
             let mut app = LookoutApp::with_replay(cc, replay);
             app.paused = true;
+            if let Some(v) = view {
+                app.set_view(v);
+            }
             Ok(Box::new(app))
         }),
     )

@@ -27,7 +27,9 @@ pub struct PpiUniforms {
     pub spokes: f32,
     pub cells: f32,
     pub max_age_s: f32,
-    pub _pad: [f32; 2],
+    /// The frame bearing at the top of the screen, radians (head up, course up).
+    pub up_rad: f32,
+    pub _pad: f32,
     pub colour: [f32; 4],
 }
 

@@ -5,9 +5,9 @@
 
 use super::Layer;
 use crate::core::fix::image::BinaryImage;
-use crate::core::geo::LatLon;
+use crate::core::geo::{EastNorth, LatLon};
 use crate::core::picture::{OverlayKey, Picture, RadarFixOverlay, RadarFixPicture};
-use egui::{Align2, Color32, FontId, Pos2, Rect, Stroke, vec2};
+use egui::{Align2, Color32, FontId, Pos2, Stroke, vec2};
 
 /// The overlay's two textures and which proposal they show (uploaded once per proposal).
 pub struct FixTextures {
@@ -24,13 +24,10 @@ pub fn draw(layer: &Layer<'_>, pic: &Picture, ctx: &egui::Context, textures: &mu
     let (pal, painter) = (&layer.pal, layer.painter);
     if let Some(RadarFixPicture::Proposed(p)) = &pic.radar_fix {
         let c = layer.screen(p.position);
-        let half = (p.window_m / 2.0 / layer.view.metres_per_point) as f32;
-        painter.rect_stroke(
-            Rect::from_center_size(c, vec2(2.0 * half, 2.0 * half)),
-            0.0,
+        painter.add(egui::Shape::closed_line(
+            square(layer, p.position, p.window_m).to_vec(),
             Stroke::new(1.5, pal.fix_window),
-            egui::StrokeKind::Middle,
-        );
+        ));
         let d = 8.0;
         painter.line_segment([c + vec2(-d, 0.0), c + vec2(d, 0.0)], Stroke::new(3.0, pal.fix_candidate));
         painter.line_segment([c + vec2(0.0, -d), c + vec2(0.0, d)], Stroke::new(3.0, pal.fix_candidate));
@@ -69,18 +66,35 @@ fn overlay(layer: &Layer<'_>, im: &RadarFixOverlay, ctx: &egui::Context, texture
         });
     }
     let Some(t) = textures else { return };
-    let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
     let placed: [(LatLon, f64, &egui::TextureHandle); 2] = [
         (im.reference_centre, im.reference.width as f64 * im.metres_per_px, &t.reference),
         (im.current_centre, im.current.width as f64 * im.metres_per_px, &t.current),
     ];
     for (centre, side_m, tex) in placed {
-        let c = layer.screen(centre);
-        let half = (side_m / 2.0 / layer.view.metres_per_point) as f32;
-        layer
-            .painter
-            .image(tex.id(), Rect::from_center_size(c, vec2(2.0 * half, 2.0 * half)), uv, Color32::WHITE);
+        // north-up images, turned with the view (head up, course up)
+        let corners = square(layer, centre, side_m);
+        let mut mesh = egui::Mesh::with_texture(tex.id());
+        for (p, uv) in corners
+            .iter()
+            .zip([Pos2::new(0.0, 0.0), Pos2::new(1.0, 0.0), Pos2::new(1.0, 1.0), Pos2::new(0.0, 1.0)])
+        {
+            mesh.vertices.push(egui::epaint::Vertex {
+                pos: *p,
+                uv,
+                color: Color32::WHITE,
+            });
+        }
+        mesh.indices.extend_from_slice(&[0, 1, 2, 0, 2, 3]);
+        layer.painter.add(egui::Shape::mesh(mesh));
     }
+}
+
+/// The screen corners of a north-up square of `side_m` around `centre`: north-west, north-east,
+/// south-east, south-west.
+fn square(layer: &Layer<'_>, centre: LatLon, side_m: f64) -> [Pos2; 4] {
+    let c = layer.plane.to_local(centre);
+    let h = side_m / 2.0;
+    [(-h, h), (h, h), (h, -h), (-h, -h)].map(|(e, n)| layer.view.to_screen(c + EastNorth::new(e, n)))
 }
 
 /// A binary radar image as a texture: `on` where there is an echo, transparent elsewhere.

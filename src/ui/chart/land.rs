@@ -63,9 +63,7 @@ pub fn draw(layer: &Layer<'_>, g: &ChartGeometry) {
     }
     mesh.indices.extend_from_slice(&g.land.indices);
     painter.add(Shape::mesh(mesh));
-    let rect = painter.clip_rect();
-    let vis_lo = v.to_plane(rect.left_bottom());
-    let vis_hi = v.to_plane(rect.right_top());
+    let (vis_lo, vis_hi) = v.visible_bounds();
     for (ring, (lo, hi)) in &g.rings {
         if hi.east_m < vis_lo.east_m || lo.east_m > vis_hi.east_m || hi.north_m < vis_lo.north_m || lo.north_m > vis_hi.north_m {
             continue;

@@ -2,6 +2,10 @@
 //! land and coastline, the route and its corridor, the route monitor's areas, the radar fix's
 //! overlay, the radar sweep (GPU) with its rings, own ship, radar and AIS targets.
 //!
+//! The view turns for head up and course up and follows own ship in relative motion, or lets it
+//! cross the screen in true motion; every layer draws through the same view, so the picture,
+//! the chart, the targets and the tools turn and move together.
+//!
 //! Each layer is a function of the Picture and a [`Layer`] (painter, view, plane, palette) in a
 //! file of its own; nothing here changes the session.
 
@@ -12,6 +16,7 @@ mod own_ship;
 mod radar;
 mod route;
 mod targets;
+mod tools;
 
 pub use fix::FixTextures;
 pub use land::ChartGeometry;
@@ -19,15 +24,54 @@ pub use land::ChartGeometry;
 use super::RANGE_SCALES;
 use super::app::LookoutApp;
 use super::palette::Palette;
+use super::tools::{Selected, Tool};
 use super::view::ChartView;
+use super::view::true_motion_reset;
 use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane, NM_M};
-use crate::core::picture::Picture;
+use crate::core::picture::{Picture, RadarFrame};
+use crate::core::radar_tools::{Motion, Orientation, Origin, OwnFrame, shown_orientation, up_bearing};
 use crate::core::sensors::Command;
 use egui::{Align2, FontId, Painter, Pos2, Sense, vec2};
+
+/// Own ship in the display's frame: on the chart when the picture has a position and heading,
+/// else the antenna at the origin of the radar's own frame.
+pub fn own_frame(pic: &Picture, plane: LocalPlane) -> Option<OwnFrame> {
+    let (position, bow_deg) = match pic.radar.frame {
+        RadarFrame::Chart => (pic.own_ship.position.map(|p| plane.to_local(p))?, pic.own_ship.heading_deg),
+        RadarFrame::NorthUpRelative => (EastNorth::default(), pic.own_ship.heading_deg),
+        RadarFrame::HeadUpRelative => (EastNorth::default(), Some(0.0)),
+    };
+    Some(OwnFrame {
+        position,
+        bow_deg,
+        north_up: pic.radar.frame != RadarFrame::HeadUpRelative,
+    })
+}
+
+/// Own ship's velocity over the ground, as the vectors use it (zero when unknown).
+pub fn own_velocity(pic: &Picture) -> EastNorth {
+    EastNorth::from_polar(pic.own_ship.sog_kn.unwrap_or(0.0) * KN_MS, pic.own_ship.cog_deg.unwrap_or(0.0))
+}
+
+/// The shown radar target or AIS target drawn within 14 points of `at`, the nearest.
+fn target_at(pic: &Picture, view: &ChartView, at: Pos2, plane: LocalPlane, on_chart: bool) -> Option<Selected> {
+    let radar = pic
+        .targets
+        .targets
+        .iter()
+        .map(|t| (view.to_screen(t.track.position).distance(at), Selected::Track(t.track.id)));
+    let ais = pic.ais.iter().filter(|_| on_chart).filter_map(|a| {
+        a.position
+            .map(|p| (view.to_screen(plane.to_local(p)).distance(at), Selected::Ais(a.target.mmsi)))
+    });
+    radar.chain(ais).filter(|(d, _)| *d < 14.0).min_by(|a, b| a.0.total_cmp(&b.0)).map(|(_, s)| s)
+}
 
 /// What every layer draws with.
 pub struct Layer<'a> {
     pub painter: &'a Painter,
+    /// For the readouts drawn as labels over the chart.
+    pub ctx: Option<&'a egui::Context>,
     pub view: ChartView,
     pub plane: LocalPlane,
     pub pal: Palette,
@@ -52,22 +96,16 @@ impl LookoutApp {
         // no plane until there is a chart or a position: nothing is drawn in it then
         let plane = pic.plane.unwrap_or_else(|| LocalPlane::new(LatLon::new(0.0, 0.0)));
         let on_chart = pic.radar.frame.on_chart();
-        // the radar's own frame (no position or no heading): the antenna at the origin
-        let own = if on_chart {
-            pic.own_ship.position.map(|p| plane.to_local(p))
-        } else {
-            Some(EastNorth::default())
-        };
-        self.navigate(ui, &resp, rect, plane, on_chart);
-        if self.follow {
-            if let Some(p) = own {
-                self.view.centre = p;
-            }
+        let frame = own_frame(pic, plane);
+        if let Some(f) = &frame {
+            self.orient_and_place(pic, f);
         }
+        self.navigate(ui, &resp, plane, on_chart, frame.as_ref());
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 0.0, self.palette.sea);
         let layer = Layer {
             painter: &painter,
+            ctx: Some(ui.ctx()),
             view: self.view,
             plane,
             pal: self.palette,
@@ -81,47 +119,192 @@ impl LookoutApp {
             fix::draw(&layer, pic, ui.ctx(), &mut self.fix_textures);
         }
         let range = RANGE_SCALES[self.range_idx];
-        if let Some(own) = own {
-            let antenna = layer.view.to_screen(own);
-            if let (Some(uploads), true) = (self.radar.as_mut(), self.show_radar) {
-                radar::sweep(&layer, pic, antenna, rect, uploads);
-            }
-            radar::rings(&layer, pic, own, antenna, range);
-            own_ship::draw(&layer, pic, own, antenna, range.range_nm);
-            let own_v = EastNorth::from_polar(pic.own_ship.sog_kn.unwrap_or(0.0) * KN_MS, pic.own_ship.cog_deg.unwrap_or(0.0));
-            let flash_on = (ui.input(|i| i.time) * 2.0) as i64 % 2 == 0 || self.fixed_step_s.is_some();
-            targets::draw_targets(&layer, pic, own, own_v, &self.target_settings, flash_on);
-            targets::draw_ais(&layer, pic, own_v, &self.target_settings, flash_on);
+        if let Some(f) = frame {
+            self.own_layers(ui, &layer, pic, f, range);
         }
         self.footer(&layer, pic, rect);
     }
 
-    fn navigate(&mut self, ui: &egui::Ui, resp: &egui::Response, rect: egui::Rect, plane: LocalPlane, on_chart: bool) {
+    /// The radar, rings, own ship, targets and the operator's tools, around own ship.
+    fn own_layers(&mut self, ui: &egui::Ui, layer: &Layer<'_>, pic: &Picture, f: OwnFrame, range: crate::ui::RangeScale) {
+        let own = f.position;
+        let antenna = layer.view.to_screen(own);
+        if let (Some(uploads), true) = (self.radar.as_mut(), self.show_radar) {
+            radar::sweep(layer, pic, antenna, layer.view.rect, uploads);
+        }
+        radar::rings(layer, pic, own, antenna, range, self.view_settings.range_rings);
+        let shown = own_ship::Shown {
+            heading_line: !self.tools.heading_line_hidden,
+            bow_deg: f.bow_deg,
+        };
+        own_ship::draw(layer, pic, own, antenna, range.range_nm, shown);
+        let own_v = own_velocity(pic);
+        let flash_on = (ui.input(|i| i.time) * 2.0) as i64 % 2 == 0 || self.fixed_step_s.is_some();
+        targets::draw_targets(layer, pic, own, own_v, &self.target_settings, flash_on);
+        targets::draw_ais(layer, pic, own_v, &self.target_settings, flash_on);
+        let input = tools::ToolsInput {
+            pic,
+            settings: &self.view_settings,
+            state: &self.tools,
+            own: f,
+            own_velocity: own_v,
+            range_m: range.range_nm * NM_M,
+            vector_min: self.target_settings.vector_min,
+        };
+        tools::draw(layer, &input);
+        let rings = self.view_settings.range_rings.then(|| crate::ui::tools::ring_text(range.ring_nm));
+        tools::readouts(layer, &input, &self.orientation_text(pic, &f), rings);
+    }
+
+    /// "HEAD UP  TRUE MOTION", and why when the chosen one cannot be shown.
+    pub(super) fn orientation_text(&self, pic: &Picture, f: &OwnFrame) -> String {
+        let shown = shown_orientation(self.view_settings.orientation, f);
+        let motion = match self.effective_motion(pic) {
+            Motion::True => "TRUE MOTION",
+            Motion::Relative => "RELATIVE MOTION",
+        };
+        let why = match pic.radar.frame {
+            RadarFrame::HeadUpRelative => " — no heading",
+            RadarFrame::NorthUpRelative => " — no position",
+            RadarFrame::Chart if shown != self.view_settings.orientation => " — no heading",
+            RadarFrame::Chart => "",
+        };
+        format!("{}  {motion}{why}", shown.label())
+    }
+
+    /// True motion needs the ground: the chart's frame.
+    pub(super) fn effective_motion(&self, pic: &Picture) -> Motion {
+        if pic.radar.frame.on_chart() {
+            self.view_settings.motion
+        } else {
+            Motion::Relative
+        }
+    }
+
+    /// Turns the view for the orientation (about own ship, so it does not jump) and keeps own
+    /// ship where the motion mode puts it.
+    fn orient_and_place(&mut self, pic: &Picture, f: &OwnFrame) {
+        let shown = shown_orientation(self.view_settings.orientation, f);
+        if shown == Orientation::CourseUp {
+            if let Some(t) = pic.time {
+                self.course_up.update(t, f.bow_deg);
+            }
+        }
+        let up = up_bearing(shown, f, &self.course_up);
+        if (up - self.view.up_deg).abs() > 1e-9 {
+            let at = self.view.to_screen(f.position);
+            self.view.up_deg = up;
+            self.view.place(f.position, at);
+        }
+        if !self.follow {
+            return;
+        }
+        match self.effective_motion(pic) {
+            Motion::Relative => {
+                let at = self.view.off_centre_point(self.view_settings.off_centre);
+                self.view.place(f.position, at);
+            }
+            Motion::True => {
+                if let Some(c) = true_motion_reset(&self.view, f.position, pic.own_ship.cog_deg.or(f.bow_deg)) {
+                    self.view.centre = c;
+                }
+            }
+        }
+    }
+
+    fn navigate(&mut self, ui: &egui::Ui, resp: &egui::Response, plane: LocalPlane, on_chart: bool, frame: Option<&OwnFrame>) {
+        let chart_plane = on_chart.then_some(&plane);
+        let range_m = RANGE_SCALES[self.range_idx].range_nm * NM_M;
+        let tolerance_m = 8.0 * self.view.metres_per_point;
+        self.tools.cursor = resp.hover_pos().or(resp.interact_pointer_pos()).map(|p| self.view.to_plane(p));
+        if resp.drag_started() {
+            let at = resp.interact_pointer_pos().map(|p| self.view.to_plane(p));
+            self.tools.grab = at
+                .zip(frame)
+                .and_then(|(p, f)| crate::ui::tools::marker_near(p, &self.view_settings, f, chart_plane, range_m, tolerance_m));
+            if self.tools.grab.is_some() {
+                self.tools.active = self.tools.grab;
+            }
+        }
+        if resp.drag_stopped() {
+            self.tools.grab = None;
+        }
         if resp.dragged() {
-            self.view.pan(resp.drag_delta());
-            self.follow = false;
+            match (self.tools.grab, self.tools.cursor, frame) {
+                (Some(t), Some(p), Some(f)) => self.set_marker(t, p, f, chart_plane),
+                _ => {
+                    self.view.pan(resp.drag_delta());
+                    self.follow = false;
+                }
+            }
+        }
+        if resp.secondary_clicked() {
+            if let (Some(t), Some(p), Some(f)) = (self.tools.active, self.tools.cursor, frame) {
+                self.set_marker(t, p, f, chart_plane);
+            }
         }
         if resp.clicked() {
-            if let Some(at) = resp.interact_pointer_pos() {
-                let p = self.view.to_plane(at);
-                self.clicked.push(if on_chart {
-                    Command::AcquireAt { position: plane.to_latlon(p) }
-                } else {
-                    Command::AcquireAtOffset {
-                        east_m: p.east_m,
-                        north_m: p.north_m,
-                    }
-                });
+            if let (Some(at), Some(f)) = (resp.interact_pointer_pos(), frame) {
+                self.click(at, f, plane, on_chart);
             }
         }
         if resp.hovered() {
             let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
             let f = (scroll as f64 / 300.0).exp() * zoom as f64;
             if (f - 1.0).abs() > 1e-4 {
-                let at = ui.input(|i| i.pointer.hover_pos()).unwrap_or(rect.center());
+                let at = ui.input(|i| i.pointer.hover_pos()).unwrap_or(self.view.rect.center());
                 self.view.zoom_at(f, at);
             }
         }
+    }
+
+    /// A marker put on the cursor (dragged, or a right click).
+    fn set_marker(&mut self, t: Tool, p: EastNorth, f: &OwnFrame, plane: Option<&LocalPlane>) {
+        crate::ui::tools::ensure(t, &mut self.view_settings, f, RANGE_SCALES[self.range_idx].range_nm);
+        match t {
+            Tool::Ebl(i) => self.view_settings.ebl[i].point_at(p, f, plane),
+            Tool::Vrm(i) => self.view_settings.vrm[i].reach(p, f, plane),
+        }
+    }
+
+    /// A click: places a marker's origin when asked to, selects the target under the pointer,
+    /// or else acquires the echo there.
+    fn click(&mut self, at: Pos2, f: &OwnFrame, plane: LocalPlane, on_chart: bool) {
+        let p = self.view.to_plane(at);
+        if let (Some(ground), Some(t)) = (self.tools.placing_origin.take(), self.tools.active) {
+            let origin = if ground && on_chart {
+                let ll = plane.to_latlon(p);
+                Origin::Ground {
+                    lat_deg: ll.lat_deg,
+                    lon_deg: ll.lon_deg,
+                }
+            } else {
+                let d = p - f.position;
+                Origin::Carried {
+                    east_m: d.east_m,
+                    north_m: d.north_m,
+                }
+            };
+            match t {
+                Tool::Ebl(i) => self.view_settings.ebl[i].origin = origin,
+                Tool::Vrm(i) => self.view_settings.vrm[i].origin = origin,
+            }
+            return;
+        }
+        let pic = self.picture();
+        if let Some(sel) = target_at(&pic, &self.view, at, plane, on_chart) {
+            self.tools.selected = Some(sel);
+            return;
+        }
+        self.tools.selected = None;
+        self.clicked.push(if on_chart {
+            Command::AcquireAt { position: plane.to_latlon(p) }
+        } else {
+            Command::AcquireAtOffset {
+                east_m: p.east_m,
+                north_m: p.north_m,
+            }
+        });
     }
 
     fn footer(&self, layer: &Layer<'_>, pic: &Picture, rect: egui::Rect) {

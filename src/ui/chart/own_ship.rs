@@ -7,7 +7,16 @@ use crate::core::picture::Picture;
 use crate::ui::VECTOR_MIN;
 use egui::{Align2, Color32, FontId, Pos2, Shape, Stroke, vec2};
 
-pub fn draw(layer: &Layer<'_>, pic: &Picture, own: EastNorth, antenna: Pos2, range_nm: f64) {
+/// What the navigator chose to see of own ship.
+#[derive(Debug, Clone, Copy)]
+pub struct Shown {
+    /// Off only while its key is held (IEC 62388: the heading line may be hidden temporarily).
+    pub heading_line: bool,
+    /// The bow in the display's frame.
+    pub bow_deg: Option<f64>,
+}
+
+pub fn draw(layer: &Layer<'_>, pic: &Picture, own: EastNorth, antenna: Pos2, range_nm: f64, shown: Shown) {
     let (pal, painter, v) = (&layer.pal, layer.painter, &layer.view);
     if let Some(sigma) = pic.own_ship.dr_sigma_m {
         let r = (2.45 * sigma / v.metres_per_point) as f32;
@@ -20,13 +29,8 @@ pub fn draw(layer: &Layer<'_>, pic: &Picture, own: EastNorth, antenna: Pos2, ran
             pal.warning,
         );
     }
-    // head up with no heading: the heading line is the bow's, straight up
-    let heading = if pic.radar.frame == crate::core::picture::RadarFrame::HeadUpRelative {
-        Some(0.0)
-    } else {
-        pic.own_ship.heading_deg
-    };
-    if let Some(h) = heading {
+    // in the radar's bow-up frame (no heading) the heading line is the bow's, straight up
+    if let (Some(h), true) = (shown.bow_deg, shown.heading_line) {
         painter.line_segment(
             [antenna, v.to_screen(own + EastNorth::from_polar(range_nm * NM_M, h))],
             Stroke::new(1.0, pal.own_ship),
@@ -43,7 +47,7 @@ pub fn draw(layer: &Layer<'_>, pic: &Picture, own: EastNorth, antenna: Pos2, ran
     }
     let length_m = pic.chart.as_ref().map(|c| c.own_ship_length_m);
     match length_m.filter(|l| (l / v.metres_per_point) as f32 > 12.0) {
-        Some(l) => hull(layer, pic.own_ship.heading_deg.unwrap_or(0.0), own, l),
+        Some(l) => hull(layer, shown.bow_deg.unwrap_or(0.0), own, l),
         None => {
             painter.circle_stroke(antenna, 6.0, Stroke::new(1.5, pal.own_ship));
             painter.circle_stroke(antenna, 11.0, Stroke::new(1.0, pal.own_ship));

@@ -24,18 +24,22 @@ pub fn sweep(layer: &Layer<'_>, pic: &Picture, antenna: Pos2, rect: Rect, upload
         spokes: 0.0,
         cells: 0.0,
         max_age_s: 7.5,
-        _pad: [0.0; 2],
+        up_rad: layer.view.up_deg.to_radians() as f32,
+        _pad: 0.0,
         colour: layer.pal.echo,
     };
     let cb = uploads.callback(&pic.radar_image, u, now);
     layer.painter.add(egui_wgpu::Callback::new_paint_callback(rect, cb));
 }
 
-/// The sweep line and the range rings of the range scale.
-pub fn rings(layer: &Layer<'_>, pic: &Picture, own: EastNorth, antenna: Pos2, range: RangeScale) {
+/// The sweep line and, when on, the range rings of the range scale.
+pub fn rings(layer: &Layer<'_>, pic: &Picture, own: EastNorth, antenna: Pos2, range: RangeScale, rings_on: bool) {
     let (pal, painter, v) = (&layer.pal, layer.painter, &layer.view);
     let sweep = EastNorth::from_polar(pic.radar.range_m, pic.radar.sweep_bearing_deg);
     painter.line_segment([antenna, v.to_screen(own + sweep)], Stroke::new(1.5, pal.sweep));
+    if !rings_on {
+        return;
+    }
     let mut k = 1;
     while (k as f64) * range.ring_nm <= range.range_nm + 1e-9 {
         // to a thousandth: 0.3, not 0.30000000000000004

@@ -103,7 +103,7 @@ pub fn draw_ais(layer: &Layer<'_>, pic: &Picture, own_velocity: EastNorth, s: &T
                 painter.rect_stroke(egui::Rect::from_center_size(c, vec2(11.0, 11.0)), 0.0, stroke, egui::StrokeKind::Middle);
             }
             _ => {
-                let dir = a.target.heading_deg.or(a.target.cog_deg).unwrap_or(0.0).to_radians() as f32;
+                let dir = v.screen_angle(a.target.heading_deg.or(a.target.cog_deg).unwrap_or(0.0));
                 let (f, r) = (vec2(dir.sin(), -dir.cos()), vec2(dir.cos(), dir.sin()));
                 let tri = vec![c + f * 11.0, c - f * 6.0 + r * 6.0, c - f * 6.0 - r * 6.0];
                 painter.add(Shape::closed_line(tri, stroke));

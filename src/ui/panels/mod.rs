@@ -3,11 +3,13 @@
 
 pub mod ais;
 pub mod alerts;
+pub mod help;
 pub mod instructor;
 pub mod route_monitor;
 pub mod sources;
 pub mod status_bar;
 pub mod targets;
+pub mod tools;
 pub mod top_bar;
 pub mod transport;
 
@@ -42,6 +44,12 @@ pub enum UiCommand {
     EndFaults,
     /// Live: read the spokes of a radar found on the network.
     AddRadar(crate::core::radar::receive::FoundRadar),
+    /// A key of the display's keyboard.
+    Key(crate::ui::tools::KeyAction),
+    /// Load a view file chosen with a file dialog.
+    LoadView,
+    /// Save the view to a file chosen with a file dialog.
+    SaveView,
 }
 
 /// The right-hand panel: route monitor, alerts, targets, AIS.

@@ -49,15 +49,29 @@ pub fn ui(app: &LookoutApp, ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<UiC
             cmds.push(UiCommand::CentreOnOwnShip);
         }
         ui.separator();
-        ui.label(match pic.radar.frame {
-            RadarFrame::Chart => "NORTH UP",
-            RadarFrame::NorthUpRelative => "NORTH UP — no position",
-            RadarFrame::HeadUpRelative => "HEAD UP — no heading",
-        });
+        let plane = pic
+            .plane
+            .unwrap_or_else(|| crate::core::geo::LocalPlane::new(crate::core::geo::LatLon::new(0.0, 0.0)));
+        let text = match crate::ui::chart::own_frame(pic, plane) {
+            Some(f) => app.orientation_text(pic, &f),
+            None if pic.radar.frame == RadarFrame::HeadUpRelative => "HEAD UP — no heading".into(),
+            None => "NORTH UP — no position".into(),
+        };
+        if ui
+            .button(text)
+            .on_hover_text("Orientation: north up, head up, course up (O); motion (M)")
+            .clicked()
+        {
+            cmds.push(UiCommand::Key(crate::ui::tools::KeyAction::Orientation));
+        }
         if ui.button(if app.show_radar { "Radar: On" } else { "Radar: Off" }).clicked() {
             cmds.push(UiCommand::ToggleRadar);
         }
-        if ui.button(format!("Palette: {}", app.palette.name)).clicked() {
+        if ui
+            .button(format!("Palette: {}", app.palette.name))
+            .on_hover_text("Day, dusk, night (P)")
+            .clicked()
+        {
             cmds.push(UiCommand::TogglePalette);
         }
         if !matches!(app.mode, Mode::Replay { .. })

@@ -1,0 +1,378 @@
+//! The radar operator's tools in the real app, off-screen (egui_kittest on wgpu): each driven
+//! as the navigator drives it, and checked on what the display shows — the readouts' text, the
+//! pixels of the markers against the geometry, the night palette's luminance.
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::{NodeT, Queryable};
+use lookout::core::drill::Drill;
+use lookout::core::geo::{NM_M, wrap_180};
+use lookout::core::radar_tools::view_file::{PaletteName, ViewSettings};
+use lookout::core::radar_tools::{Ebl, Motion, Orientation, Vrm};
+use lookout::core::sim::Scenario;
+use lookout::ui::LookoutApp;
+
+fn harness(minute: f64, step_s: f64, view: ViewSettings) -> Harness<'static, LookoutApp> {
+    let sc = Scenario::load(&crate::util::demo_scenario()).unwrap();
+    Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .with_pixels_per_point(1.0)
+        .wgpu()
+        .build_eframe(move |cc| {
+            let mut drill = Drill::new(sc);
+            drill.fast_forward(minute * 60.0);
+            let mut app = LookoutApp::new(cc, drill);
+            app.fixed_step_s = Some(step_s);
+            app.set_view(view);
+            // the echoes are orange too: the marker pixels are looked for without them
+            app.show_radar = false;
+            app
+        })
+}
+
+fn near(a: &image::Rgba<u8>, c: egui::Color32) -> bool {
+    (0..3).map(|k| (a[k] as i32 - c[k] as i32).abs()).sum::<i32>() < 45
+}
+
+/// The screen bearing (clockwise from up) and distance of every pixel of colour `c` in an annulus
+/// around `centre`.
+fn pixels_of(img: &image::RgbaImage, centre: egui::Pos2, c: egui::Color32, r: (f32, f32)) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for (x, y, p) in img.enumerate_pixels() {
+        let (dx, dy) = (x as f32 + 0.5 - centre.x, y as f32 + 0.5 - centre.y);
+        let d = dx.hypot(dy);
+        if d >= r.0 && d <= r.1 && near(p, c) {
+            out.push(((dx as f64).atan2(-dy as f64).to_degrees().rem_euclid(360.0), d as f64));
+        }
+    }
+    out
+}
+
+/// A press and a release of the primary button at `pos`, a frame apart.
+fn click_at(h: &mut Harness<'static, LookoutApp>, pos: egui::Pos2) {
+    h.drag_at(pos);
+    h.run_steps(1);
+    h.event(egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.run_steps(2);
+}
+
+fn tool_colour() -> egui::Color32 {
+    lookout::ui::palette::Palette::for_view(PaletteName::Day, 1.0).tool
+}
+
+/// The EBL's line lies at its bearing within 1° and the VRM's ring at its range within 1 % or
+/// 30 m (IEC 62388), read from the rendered pixels, in north up and in head up.
+fn check_markers(h: &mut Harness<'static, LookoutApp>, screen_bearing: f64, vrm_nm: f64) {
+    let img = h.render().unwrap();
+    let app = h.state();
+    let antenna = app.own_ship_on_screen().unwrap();
+    let mpp = app.metres_per_point();
+    let vrm_px = (vrm_nm * NM_M / mpp) as f32;
+    let px = pixels_of(&img, antenna, tool_colour(), (40.0, vrm_px - 8.0));
+    let on_line: Vec<f64> = px.iter().map(|p| p.0).filter(|b| wrap_180(b - screen_bearing).abs() < 10.0).collect();
+    assert!(on_line.len() > 25, "EBL pixels near {screen_bearing:.1}°: {}", on_line.len());
+    let mean = screen_bearing + on_line.iter().map(|b| wrap_180(b - screen_bearing)).sum::<f64>() / on_line.len() as f64;
+    assert!(
+        wrap_180(mean - screen_bearing).abs() < 1.0,
+        "EBL drawn at {mean:.2}°, set to {screen_bearing:.1}°"
+    );
+    let ring = pixels_of(&img, antenna, tool_colour(), (vrm_px - 6.0, vrm_px + 6.0));
+    let bearings: std::collections::BTreeSet<i32> = ring.iter().map(|p| (p.0 / 10.0) as i32).collect();
+    assert!(bearings.len() >= 30, "VRM ring found in {} of 36 sectors", bearings.len());
+    let r_m = ring.iter().map(|p| p.1).sum::<f64>() / ring.len() as f64 * mpp;
+    let err_m = (r_m - vrm_nm * NM_M).abs();
+    assert!(
+        err_m <= (0.01 * vrm_nm * NM_M).max(30.0),
+        "VRM drawn at {r_m:.0} m, set to {:.0} m",
+        vrm_nm * NM_M
+    );
+}
+
+#[test]
+fn ebl_and_vrm_are_set_from_the_keyboard_drawn_true_and_read_out() {
+    let mut h = harness(3.0, 0.5, ViewSettings::default());
+    h.run_steps(4);
+    // E makes EBL1 on the bow; the arrows move it 0.1° (×10 with shift)
+    h.key_press(egui::Key::E);
+    h.run_steps(1);
+    let heading = h.state().picture().own_ship.heading_deg.unwrap();
+    let start = h.state().view_settings.ebl[0].bearing_deg;
+    assert_eq!(start, heading.round().rem_euclid(360.0), "EBL1 starts on the bow");
+    for _ in 0..5 {
+        h.key_press_modifiers(egui::Modifiers::SHIFT, egui::Key::ArrowRight);
+        h.run_steps(1);
+    }
+    h.key_press(egui::Key::ArrowLeft);
+    h.run_steps(2);
+    let ebl = h.state().view_settings.ebl[0].bearing_deg;
+    assert!((ebl - (start + 4.9).rem_euclid(360.0)).abs() < 1e-9, "EBL1 at {ebl}");
+    h.get_by_label(&format!("> EBL1 {ebl:05.1}° T"));
+    // V makes VRM1; up arrow 0.01 NM
+    h.key_press(egui::Key::V);
+    h.run_steps(1);
+    let v0 = h.state().view_settings.vrm[0].range_nm;
+    for _ in 0..3 {
+        h.key_press(egui::Key::ArrowUp);
+        h.run_steps(1);
+    }
+    let v = h.state().view_settings.vrm[0].range_nm;
+    assert!((v - (v0 + 0.03)).abs() < 1e-9);
+    h.get_by_label(&format!("> VRM1 {v:.2} NM"));
+    h.get_by_label(&format!("  EBL1 {ebl:05.1}° T"));
+    h.state_mut().paused = true;
+    h.run_steps(2);
+    check_markers(&mut h, ebl, v);
+}
+
+#[test]
+fn head_up_turns_the_picture_and_the_markers_with_it() {
+    let view = ViewSettings {
+        orientation: Orientation::HeadUp,
+        ebl: vec![Ebl::new(60.0)],
+        vrm: vec![Vrm::new(1.1)],
+        ..Default::default()
+    };
+    let mut h = harness(8.0, 0.5, view);
+    h.run_steps(6);
+    h.state_mut().paused = true;
+    h.run_steps(2);
+    let heading = h.state().picture().own_ship.heading_deg.unwrap();
+    assert_eq!(
+        h.query_all_by_label_contains("HEAD UP  RELATIVE MOTION").count(),
+        2,
+        "in the top bar and over the chart"
+    );
+    // a true EBL of 060 sits 060 − heading from the top
+    check_markers(&mut h, (60.0 - heading).rem_euclid(360.0), 1.1);
+    // the heading line points straight up
+    let img = h.render().unwrap();
+    let antenna = h.state().own_ship_on_screen().unwrap();
+    let pal = lookout::ui::palette::Palette::for_view(PaletteName::Day, 1.0);
+    let up: Vec<(f64, f64)> = pixels_of(&img, antenna, pal.own_ship, (60.0, 300.0));
+    let straight = up.iter().filter(|p| wrap_180(p.0).abs() < 1.0).count();
+    assert!(straight > 150, "heading line pixels straight up: {straight}");
+    // holding H hides it
+    h.key_down(egui::Key::H);
+    h.run_steps(2);
+    let img = h.render().unwrap();
+    let hidden = pixels_of(&img, antenna, pal.own_ship, (60.0, 300.0))
+        .iter()
+        .filter(|p| wrap_180(p.0).abs() < 1.0)
+        .count();
+    assert!(hidden < straight / 4, "heading line still drawn while H is held: {hidden}");
+    h.key_up(egui::Key::H);
+}
+
+fn luminance(img: &image::RgbaImage, x0: u32, x1: u32) -> (f64, f64) {
+    let mut v: Vec<f64> = img
+        .enumerate_pixels()
+        .filter(|(x, _, _)| *x >= x0 && *x < x1)
+        .map(|(_, _, p)| 0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64)
+        .collect();
+    v.sort_by(f64::total_cmp);
+    (v.iter().sum::<f64>() / v.len() as f64, v[v.len() * 99 / 100])
+}
+
+/// At night everything — chart, echoes, panels, text — is dim; the brightness control dims
+/// further; P cycles day → dusk → night.
+#[test]
+fn the_night_palette_is_dark_everywhere_and_the_brightness_dims_it() {
+    let mut h = harness(3.0, 0.25, ViewSettings::default());
+    h.state_mut().show_radar = true;
+    h.run_steps(12);
+    let day = h.render().unwrap();
+    for _ in 0..2 {
+        h.key_press(egui::Key::P);
+        h.run_steps(1);
+    }
+    assert_eq!(h.state().view_settings.palette, PaletteName::Night);
+    h.run_steps(3);
+    let night = h.render().unwrap();
+    let chart_right = h.state().chart_rect().right() as u32;
+    let (day_chart, _) = luminance(&day, 0, chart_right);
+    let (night_chart, night_chart_p99) = luminance(&night, 0, chart_right);
+    let (day_panel, _) = luminance(&day, chart_right + 4, day.width());
+    let (night_panel, night_panel_p99) = luminance(&night, chart_right + 4, night.width());
+    assert!(day_chart > 150.0 && day_panel > 150.0, "day: chart {day_chart:.0}, panel {day_panel:.0}");
+    assert!(
+        night_chart < 0.12 * day_chart,
+        "night chart mean {night_chart:.0} against {day_chart:.0} by day"
+    );
+    assert!(
+        night_panel < 0.1 * day_panel,
+        "night panels mean {night_panel:.0} against {day_panel:.0} by day"
+    );
+    assert!(
+        night_chart_p99 < 110.0 && night_panel_p99 < 110.0,
+        "bright pixels at night: chart {night_chart_p99:.0}, panels {night_panel_p99:.0}"
+    );
+    h.state_mut().view_settings.brightness = 0.4;
+    h.run_steps(3);
+    let dimmed = h.render().unwrap();
+    let (dim_chart, _) = luminance(&dimmed, 0, chart_right);
+    assert!(dim_chart < 0.7 * night_chart, "brightness 0.4: {dim_chart:.1} against {night_chart:.1}");
+}
+
+/// The cursor's range, bearing and position are read out as the pointer moves; a click on a
+/// target selects it and shows its data with the bow crossing.
+#[test]
+fn the_cursor_reads_range_bearing_and_position_and_a_click_selects_a_target() {
+    let mut h = harness(26.0, 2.5, ViewSettings::default());
+    h.run_steps(12);
+    h.state_mut().paused = true;
+    h.run_steps(1);
+    let app = h.state();
+    let antenna = app.own_ship_on_screen().unwrap();
+    let px_per_nm = (NM_M / app.metres_per_point()) as f32;
+    // 1 NM on 135°
+    let at = antenna + egui::vec2(0.7071, 0.7071) * px_per_nm;
+    h.hover_at(at);
+    h.run_steps(2);
+    let label = h.get_by_label_contains("CURSOR").accesskit_node().value().unwrap_or_default();
+    assert!(label.starts_with("CURSOR 1.00 NM 135.0° T"), "{label}");
+    let pic = h.state().picture();
+    let plane = pic.plane.unwrap();
+    let ll = plane.to_latlon(h.state().view_to_plane(at));
+    assert!(
+        label.contains(&lookout::ui::fmt_lat(ll.lat_deg)) && label.contains(&lookout::ui::fmt_lon(ll.lon_deg)),
+        "{label}"
+    );
+    // the closing tanker, selected with a click
+    let t = pic.targets.targets.iter().find(|t| t.dangerous).expect("a dangerous target at minute 26");
+    let on_screen = h.state().view_to_screen(t.track.position);
+    h.hover_at(on_screen + egui::vec2(3.0, 2.0));
+    h.run_steps(1);
+    click_at(&mut h, on_screen + egui::vec2(3.0, 2.0));
+    let head = h
+        .get_by_label_contains(&format!("TARGET {}", t.track.id))
+        .accesskit_node()
+        .value()
+        .unwrap_or_default();
+    assert!(head.contains("radar"), "{head}");
+    h.get_by_label_contains(&format!("CPA {:.2} NM  TCPA", t.track.cpa_m / NM_M));
+    h.get_by_label_contains("BCR");
+}
+
+/// A trial manoeuvre: "T" with its countdown, every target's CPA under the trial listed, the
+/// tracking going on underneath; it ends by itself when the delay has run.
+#[test]
+fn a_trial_manoeuvre_counts_down_recomputes_cpa_and_ends_by_itself() {
+    let mut h = harness(26.0, 2.5, ViewSettings::default());
+    h.run_steps(10);
+    {
+        let app = h.state_mut();
+        app.tools.trial_draft.course_deg = 300.0;
+        app.tools.trial_draft.speed_kn = 8.0;
+        app.tools.trial_draft.delay_min = 1.0;
+    }
+    h.get_by_label("Radar tools").click();
+    h.run_steps(1);
+    h.get_by_label("Start trial").click();
+    h.run_steps(2);
+    let label = h
+        .get_by_label_contains("T  TRIAL 300.0° 8.0 kn in 0:")
+        .accesskit_node()
+        .value()
+        .unwrap_or_default();
+    let left: u32 = label.rsplit(':').next().unwrap().trim().parse().unwrap();
+    assert!((50..=57).contains(&left), "{label}");
+    h.get_by_label("trial CPA NM");
+    let scans = h.state().picture().targets.scans;
+    h.run_steps(6);
+    assert!(h.state().picture().targets.scans > scans, "tracking goes on under the trial");
+    h.get_by_label("End trial");
+    h.run_steps(20);
+    assert!(h.query_by_label_contains("T  TRIAL").is_none(), "the trial ended by itself");
+    h.get_by_label("Start trial");
+}
+
+/// The view the navigator set is kept by the window's storage and comes back the next run.
+#[test]
+fn the_view_lasts_across_runs() {
+    #[derive(Default)]
+    struct Memory(std::collections::HashMap<String, String>);
+    impl eframe::Storage for Memory {
+        fn get_string(&self, key: &str) -> Option<String> {
+            self.0.get(key).cloned()
+        }
+        fn set_string(&mut self, key: &str, value: String) {
+            self.0.insert(key.into(), value);
+        }
+        fn remove_string(&mut self, key: &str) {
+            self.0.remove(key);
+        }
+        fn flush(&mut self) {}
+    }
+    let view = ViewSettings {
+        orientation: Orientation::CourseUp,
+        motion: Motion::True,
+        palette: PaletteName::Dusk,
+        ebl: vec![Ebl::new(123.4)],
+        vrm: vec![Vrm::new(0.75)],
+        vector_min: 12.0,
+        ..Default::default()
+    };
+    let mut h = harness(1.0, 0.5, view);
+    h.run_steps(2);
+    let mut store = Memory::default();
+    eframe::App::save(h.state_mut(), &mut store);
+    let kept = h.state().view();
+    let mut again = harness(1.0, 0.5, ViewSettings::default());
+    again.run_steps(1);
+    assert_ne!(again.state().view(), kept);
+    again.state_mut().restore(&store);
+    again.run_steps(1);
+    assert_eq!(again.state().view(), kept);
+    assert_eq!(again.state().target_settings.vector_min, 12.0);
+}
+
+/// True motion: own ship crosses the still picture, and at 75 % of the radius the picture resets
+/// to put it that far astern of the centre; relative motion off-centred keeps it where it was put.
+#[test]
+fn true_motion_moves_own_ship_and_resets_at_the_edge() {
+    let view = ViewSettings {
+        motion: Motion::True,
+        range_nm: Some(0.75),
+        ..Default::default()
+    };
+    let mut h = harness(3.0, 2.0, view);
+    h.run_steps(2);
+    let radius = {
+        let r = h.state().chart_rect();
+        0.5 * r.width().min(r.height())
+    };
+    let mut furthest = 0.0f32;
+    let mut resets = 0;
+    let mut last = h.state().own_ship_on_screen().unwrap();
+    for _ in 0..200 {
+        h.run_steps(1);
+        let at = h.state().own_ship_on_screen().unwrap();
+        let centre = h.state().chart_rect().center();
+        let d = (at - centre).length() / radius;
+        assert!(d <= 0.77, "own ship {d:.2} of the radius from the centre");
+        // a reset takes own ship from ahead to astern of the centre at once
+        if (at - last).length() > 0.5 * radius {
+            resets += 1;
+            let course = h.state().picture().own_ship.cog_deg.unwrap();
+            let astern = (course + 180.0).to_radians() as f32;
+            let dir = (at - centre).normalized();
+            assert!(
+                (dir - egui::vec2(astern.sin(), -astern.cos())).length() < 0.2,
+                "reset to {dir:?}, not astern of {course:.0}°"
+            );
+        }
+        furthest = furthest.max(d);
+        last = at;
+    }
+    assert!(furthest > 0.7 && resets >= 1, "furthest {furthest:.2}, resets {resets}");
+    // relative motion, off-centred: held at the offset
+    h.state_mut().view_settings.motion = Motion::Relative;
+    h.state_mut().view_settings.off_centre = [0.0, -0.5];
+    h.run_steps(10);
+    let off = h.state().own_ship_on_screen().unwrap() - h.state().chart_rect().center();
+    assert!(off.x.abs() < 1.0 && (off.y - 0.5 * radius).abs() < 1.0, "{off:?}");
+}
