@@ -100,6 +100,7 @@ fn ingest(c: &mut Criterion) {
         up_rad: 0.0,
         _pad: 0.0,
         colour: [1.0; 4],
+        ..bytemuck::Zeroable::zeroed()
     };
     g.bench_function("pack_uploads", |b| {
         b.iter_batched(
@@ -112,7 +113,7 @@ fn ingest(c: &mut Criterion) {
                 }
                 (img, up)
             },
-            |(img, mut up): (PolarImage, RadarUploads)| black_box(up.callback(&img, uniforms, UtcTime(2_500_000))),
+            |(img, mut up): (PolarImage, RadarUploads)| black_box(up.callback(&img, uniforms, UtcTime(2_500_000), None)),
             criterion::BatchSize::LargeInput,
         )
     });

@@ -20,11 +20,18 @@ struct Uniforms {
     up_rad: f32,              // frame bearing at the top of the screen (head up, course up)
     _pad: f32,
     colour: vec4<f32>,        // echo colour, straight alpha
+    trail_offset: vec2<f32>,  // echo trails' grid centre from the antenna, metres (east, north)
+    trail_cell_m: f32,
+    trail_cells: f32,
+    trail_now_s: f32,         // seconds since the trails' epoch
+    trail_span_s: f32,        // how long trails last; 0 = off
+    _pad2: vec2<f32>,
 };
 
 @group(0) @binding(0) var<uniform> u: Uniforms;
 @group(0) @binding(1) var echo_tex: texture_2d<f32>;
 @group(0) @binding(2) var age_tex: texture_2d<f32>;
+@group(0) @binding(3) var trail_tex: texture_2d<u32>;
 
 struct VsOut {
     @builtin(position) pos: vec4<f32>,
@@ -42,6 +49,30 @@ fn vs_main(@builtin(vertex_index) i: u32) -> VsOut {
 }
 
 const TAU: f32 = 6.283185307179586;
+
+// The echo trail at a point of the frame (metres from the antenna): its opacity, fading with
+// age over the trail's span; 0 where no echo was in that span.
+fn trail_alpha(east: f32, north: f32) -> f32 {
+    if (u.trail_span_s <= 0.0) {
+        return 0.0;
+    }
+    let p = vec2<f32>(east, north) - u.trail_offset;
+    let half = u.trail_cells * 0.5;
+    let x = floor(p.x / u.trail_cell_m + half);
+    let y = floor(half - p.y / u.trail_cell_m);
+    if (x < 0.0 || y < 0.0 || x >= u.trail_cells || y >= u.trail_cells) {
+        return 0.0;
+    }
+    let s = textureLoad(trail_tex, vec2<i32>(i32(x), i32(y)), 0).r;
+    if (s == 0u) {
+        return 0.0;
+    }
+    let age = u.trail_now_s - f32(s - 1u);
+    if (age < 0.0 || age > u.trail_span_s) {
+        return 0.0;
+    }
+    return 0.4 * (1.0 - 0.6 * min(age / u.trail_span_s, 1.0));
+}
 
 @fragment
 fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
@@ -61,18 +92,21 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     if (b < 0.0) {
         b = b + TAU;
     }
+    let trail = trail_alpha(east, north);
     let n_spokes = i32(u.spokes);
     let row = (i32(floor(b / TAU * u.spokes + 0.5))) % n_spokes;
     let cell = min(i32(r / u.range_m * u.cells), i32(u.cells) - 1);
     let v = textureLoad(echo_tex, vec2<i32>(cell, row), 0).r;
     let t = textureLoad(age_tex, vec2<i32>(row, 0), 0).r;
     let age = u.now_s - t;
-    if (age < -0.5 || age > u.max_age_s) {
-        discard;
+    var a = 0.0;
+    // rows older than max_age (stale after a range change) show no echo, but their trails
+    if (age >= -0.5 && age <= u.max_age_s) {
+        let fade = exp(-max(age, 0.0) / u.afterglow_s);
+        let strength = clamp((v - u.threshold) / (1.0 - u.threshold), 0.0, 1.0);
+        a = u.colour.a * fade * min(1.0, strength * 1.6);
     }
-    let fade = exp(-max(age, 0.0) / u.afterglow_s);
-    let strength = clamp((v - u.threshold) / (1.0 - u.threshold), 0.0, 1.0);
-    let a = u.colour.a * fade * min(1.0, strength * 1.6);
+    a = max(a, u.colour.a * trail);
     if (a <= 0.004) {
         discard;
     }

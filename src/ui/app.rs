@@ -56,6 +56,9 @@ pub struct LookoutApp {
     pub(super) course_up: CourseUp,
     /// The operator's tools between frames.
     pub tools: ToolState,
+    /// Where echoes have been (the trails), and the frame they were gathered in.
+    pub trails: crate::core::radar::trails::EchoTrails,
+    pub(super) trails_frame: Option<crate::core::picture::RadarFrame>,
 }
 
 impl LookoutApp {
@@ -125,6 +128,8 @@ impl LookoutApp {
             view_settings: ViewSettings::default(),
             course_up: CourseUp::default(),
             tools: ToolState::default(),
+            trails: crate::core::radar::trails::EchoTrails::new(Default::default(), pic.radar.range_m),
+            trails_frame: None,
         };
         app.set_range_command();
         if let Some(storage) = cc.storage {
@@ -347,6 +352,7 @@ impl LookoutApp {
                 UiCommand::Key(k) => self.key(k),
                 UiCommand::LoadView | UiCommand::SaveView => self.view_file_dialog(c == UiCommand::LoadView),
                 UiCommand::ToggleRadar => self.show_radar = !self.show_radar,
+                UiCommand::ClearTrails => self.trails.clear(),
                 UiCommand::StepEvent => {
                     self.paused = true;
                     self.replay_do(|r| r.step_event().map(|_| ()));

@@ -5,9 +5,12 @@
 //! `callback_resources`. Each frame the app adds one [`PpiCallback`] carrying only the rows
 //! written since the last upload that actually reached the GPU ([`RadarUploads`]); `prepare`
 //! writes those rows with `queue.write_texture` — the echo texture is never re-uploaded whole
-//! unless the image was cleared — and `paint` binds and draws one triangle.
+//! unless the image was cleared — and `paint` binds and draws one triangle. The echo trails'
+//! grid (`core::radar::trails`, R16Uint `TRAIL_CELLS²`, the last second an echo was seen) goes
+//! up the same way, by the rows that changed.
 
 use crate::core::radar::PolarImage;
+use crate::core::radar::trails::{EchoTrails, TRAIL_CELLS};
 use crate::core::sensors::UtcTime;
 use eframe::egui_wgpu::{self, wgpu};
 use std::sync::Arc;
@@ -31,6 +34,15 @@ pub struct PpiUniforms {
     pub up_rad: f32,
     pub _pad: f32,
     pub colour: [f32; 4],
+    /// The echo trails' grid centre from the antenna, metres (east, north).
+    pub trail_offset: [f32; 2],
+    pub trail_cell_m: f32,
+    pub trail_cells: f32,
+    /// Seconds since the trails' epoch.
+    pub trail_now_s: f32,
+    /// How long trails last, seconds: 0 off, very large continuous.
+    pub trail_span_s: f32,
+    pub _pad2: [f32; 2],
 }
 
 /// Rows of the polar image on their way to the GPU.
@@ -44,6 +56,8 @@ pub struct RowRun {
 #[derive(Clone, Default)]
 pub struct RadarUploads {
     uploaded_serial: Arc<AtomicU64>,
+    /// Serial of the echo trails' grid last written to its texture.
+    trails_uploaded: Arc<AtomicU64>,
     epoch: Option<UtcTime>,
     /// The texture's size, spokes × cells.
     size: (u32, u32),
@@ -68,8 +82,8 @@ impl RadarUploads {
         self.uploaded_serial.load(Ordering::Acquire)
     }
 
-    /// Builds this frame's callback for `image`.
-    pub fn callback(&mut self, image: &PolarImage, mut uniforms: PpiUniforms, now: UtcTime) -> PpiCallback {
+    /// Builds this frame's callback for `image`, and the trails' changed rows when they are shown.
+    pub fn callback(&mut self, image: &PolarImage, mut uniforms: PpiUniforms, now: UtcTime, trails: Option<&EchoTrails>) -> PpiCallback {
         let epoch = *self.epoch.get_or_insert(now);
         let since = self.uploaded_serial();
         let since = if since > image.serial { 0 } else { since };
@@ -90,9 +104,30 @@ impl RadarUploads {
         uniforms.now_s = now.seconds_since(epoch) as f32;
         uniforms.spokes = image.spokes as f32;
         uniforms.cells = image.cells as f32;
+        let trail_runs = trails.map_or_else(Vec::new, |t| {
+            let since = self.trails_uploaded.load(Ordering::Acquire);
+            let since = if since > t.serial { 0 } else { since };
+            uniforms.trail_cell_m = t.cell_m as f32;
+            uniforms.trail_cells = t.cells as f32;
+            uniforms.trail_now_s = t.seconds(now) as f32;
+            t.rows_changed_since(since)
+                .into_iter()
+                .map(|(first, count)| RowRun {
+                    first_row: first as u32,
+                    rows: count as u32,
+                    data: bytemuck::cast_slice(&t.seen[first * t.cells..(first + count) * t.cells]).to_vec(),
+                })
+                .collect()
+        });
+        if trails.is_none() {
+            uniforms.trail_span_s = 0.0;
+        }
         PpiCallback {
             uniforms,
             runs,
+            trail_runs,
+            trail_serial: trails.map(|t| t.serial),
+            trails_uploaded: self.trails_uploaded.clone(),
             row_times,
             spokes: image.spokes as u32,
             cells: image.cells as u32,
@@ -105,6 +140,9 @@ impl RadarUploads {
 pub struct PpiCallback {
     uniforms: PpiUniforms,
     runs: Vec<RowRun>,
+    trail_runs: Vec<RowRun>,
+    trail_serial: Option<u64>,
+    trails_uploaded: Arc<AtomicU64>,
     row_times: Vec<f32>,
     spokes: u32,
     cells: u32,
@@ -118,6 +156,7 @@ pub struct PpiResources {
     uniform_buffer: wgpu::Buffer,
     echo: wgpu::Texture,
     age: wgpu::Texture,
+    trails: wgpu::Texture,
     bind_group: wgpu::BindGroup,
     spokes: u32,
     cells: u32,
@@ -147,9 +186,33 @@ impl PpiResources {
         )
     }
 
-    fn bind(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, ub: &wgpu::Buffer, echo: &wgpu::Texture, age: &wgpu::Texture) -> wgpu::BindGroup {
+    /// The trails' grid: 1 + the last second an echo was seen, per cell.
+    fn trail_texture(device: &wgpu::Device) -> wgpu::Texture {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("radar echo trails"),
+            size: wgpu::Extent3d {
+                width: TRAIL_CELLS as u32,
+                height: TRAIL_CELLS as u32,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::R16Uint,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        })
+    }
+
+    fn bind(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        ub: &wgpu::Buffer,
+        (echo, age, trails): (&wgpu::Texture, &wgpu::Texture, &wgpu::Texture),
+    ) -> wgpu::BindGroup {
         let ev = echo.create_view(&wgpu::TextureViewDescriptor::default());
         let av = age.create_view(&wgpu::TextureViewDescriptor::default());
+        let tv = trails.create_view(&wgpu::TextureViewDescriptor::default());
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ppi"),
             layout,
@@ -166,17 +229,21 @@ impl PpiResources {
                     binding: 2,
                     resource: wgpu::BindingResource::TextureView(&av),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&tv),
+                },
             ],
         })
     }
 
-    /// The bind group layout: the uniforms, the echo texture and the row-age texture.
+    /// The bind group layout: the uniforms, the echo texture, the row-age texture, the trails.
     fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-        let tex_entry = |binding| wgpu::BindGroupLayoutEntry {
+        let tex_entry = |binding, sample_type| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::FRAGMENT,
             ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                sample_type,
                 view_dimension: wgpu::TextureViewDimension::D2,
                 multisampled: false,
             },
@@ -195,8 +262,9 @@ impl PpiResources {
                     },
                     count: None,
                 },
-                tex_entry(1),
-                tex_entry(2),
+                tex_entry(1, wgpu::TextureSampleType::Float { filterable: false }),
+                tex_entry(2, wgpu::TextureSampleType::Float { filterable: false }),
+                tex_entry(3, wgpu::TextureSampleType::Uint),
             ],
         })
     }
@@ -251,13 +319,15 @@ impl PpiResources {
             mapped_at_creation: false,
         });
         let (echo, age) = Self::textures(device, spokes, cells);
-        let bind_group = Self::bind(device, &layout, &uniform_buffer, &echo, &age);
+        let trails = Self::trail_texture(device);
+        let bind_group = Self::bind(device, &layout, &uniform_buffer, (&echo, &age, &trails));
         rs.renderer.write().callback_resources.insert(PpiResources {
             pipeline,
             layout,
             uniform_buffer,
             echo,
             age,
+            trails,
             bind_group,
             spokes,
             cells,
@@ -279,8 +349,32 @@ impl egui_wgpu::CallbackTrait for PpiCallback {
         };
         if (r.spokes, r.cells) != (self.spokes, self.cells) {
             let (echo, age) = PpiResources::textures(device, self.spokes, self.cells);
-            r.bind_group = PpiResources::bind(device, &r.layout, &r.uniform_buffer, &echo, &age);
+            r.bind_group = PpiResources::bind(device, &r.layout, &r.uniform_buffer, (&echo, &age, &r.trails));
             (r.echo, r.age, r.spokes, r.cells) = (echo, age, self.spokes, self.cells);
+        }
+        for run in &self.trail_runs {
+            queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &r.trails,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d { x: 0, y: run.first_row, z: 0 },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                &run.data,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(2 * TRAIL_CELLS as u32),
+                    rows_per_image: Some(run.rows),
+                },
+                wgpu::Extent3d {
+                    width: TRAIL_CELLS as u32,
+                    height: run.rows,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
+        if let Some(s) = self.trail_serial {
+            self.trails_uploaded.store(s, Ordering::Release);
         }
         for run in &self.runs {
             queue.write_texture(
@@ -362,20 +456,20 @@ mod tests {
         for k in 0..100 {
             img.write_spoke(&spoke(k), None);
         }
-        let cb = up.callback(&img, u, UtcTime(0));
+        let cb = up.callback(&img, u, UtcTime(0), None);
         assert_eq!(cb.runs.iter().map(|r| r.rows).sum::<u32>(), 100);
         // prepare() ran: the GPU has everything up to this serial
         cb.uploaded.store(cb.serial, Ordering::Release);
         for k in 100..110 {
             img.write_spoke(&spoke(k), None);
         }
-        let cb = up.callback(&img, u, UtcTime(1));
+        let cb = up.callback(&img, u, UtcTime(1), None);
         assert_eq!(cb.runs.len(), 1);
         assert_eq!((cb.runs[0].first_row, cb.runs[0].rows), (100, 10));
         assert_eq!(cb.runs[0].data.len(), 10 * 1024);
         assert_eq!(cb.runs[0].data[0], 100);
         // a frame whose prepare never ran does not lose rows: they come again
-        let again = up.callback(&img, u, UtcTime(2));
+        let again = up.callback(&img, u, UtcTime(2), None);
         assert_eq!(again.runs[0].rows, 10);
     }
 }

@@ -22,6 +22,7 @@ pub mod plots;
 pub mod raymarine;
 pub mod receive;
 pub mod stationary;
+pub mod trails;
 
 use crate::core::sensors::{Spoke, UtcTime};
 

@@ -13,6 +13,7 @@
 //! vector_min = 6.0
 //! relative_vectors = false
 //! echo_trails_min = 3.0        # 0 = off; -1 = continuous
+//! trails = "true"              # "true" (fixed on the ground) | "relative" (fixed to own ship)
 //! [[ebl]]
 //! bearing_deg = 45.0
 //! reference = "relative"       # "true" | "relative"
@@ -28,6 +29,7 @@
 //! without a word), and a value outside what a radar allows is named with its key.
 
 use super::{Ebl, Motion, Orientation, ParallelIndex, Vrm};
+pub use crate::core::radar::trails::TrailReference;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -57,6 +59,9 @@ impl PaletteName {
     }
 }
 
+/// The echo-trail lengths offered, minutes (MSC.192(79): 30 s … 12 min and continuous, −1).
+pub const TRAIL_MINUTES: [f64; 7] = [0.5, 1.0, 3.0, 6.0, 12.0, -1.0, 0.0];
+
 /// The navigator's display choices.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -76,6 +81,8 @@ pub struct ViewSettings {
     pub relative_vectors: bool,
     /// Echo trails: minutes kept, 0 off, −1 continuous.
     pub echo_trails_min: f64,
+    /// Echo and target trails true (on the ground) or relative (to own ship).
+    pub trails: TrailReference,
     pub ebl: Vec<Ebl>,
     pub vrm: Vec<Vrm>,
     pub parallel_index: Vec<ParallelIndex>,
@@ -95,6 +102,7 @@ impl Default for ViewSettings {
             vector_min: 6.0,
             relative_vectors: false,
             echo_trails_min: 0.0,
+            trails: TrailReference::True,
             ebl: Vec::new(),
             vrm: Vec::new(),
             parallel_index: Vec::new(),

@@ -29,6 +29,7 @@ use super::view::ChartView;
 use super::view::true_motion_reset;
 use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane, NM_M};
 use crate::core::picture::{Picture, RadarFrame};
+use crate::core::radar::trails::{EchoTrails, TrailReference};
 use crate::core::radar_tools::{Motion, Orientation, Origin, OwnFrame, shown_orientation, up_bearing};
 use crate::core::sensors::Command;
 use egui::{Align2, FontId, Painter, Pos2, Sense, vec2};
@@ -66,6 +67,11 @@ fn target_at(pic: &Picture, view: &ChartView, at: Pos2, plane: LocalPlane, on_ch
     });
     radar.chain(ais).filter(|(d, _)| *d < 14.0).min_by(|a, b| a.0.total_cmp(&b.0)).map(|(_, s)| s)
 }
+
+/// Echoes from this strength leave a trail: well above the display's threshold (35), so that
+/// sea clutter, a different speckle every scan, does not fill the screen with trails in a few
+/// minutes while ships and land do leave them.
+const TRAIL_THRESHOLD: u8 = 128;
 
 /// What every layer draws with.
 pub struct Layer<'a> {
@@ -129,8 +135,14 @@ impl LookoutApp {
     fn own_layers(&mut self, ui: &egui::Ui, layer: &Layer<'_>, pic: &Picture, f: OwnFrame, range: crate::ui::RangeScale) {
         let own = f.position;
         let antenna = layer.view.to_screen(own);
+        self.follow_trails(pic, own);
+        let trails = self.trail_span_s().map(|span_s| radar::TrailsShown {
+            grid: &self.trails,
+            span_s,
+            own,
+        });
         if let (Some(uploads), true) = (self.radar.as_mut(), self.show_radar) {
-            radar::sweep(layer, pic, antenna, layer.view.rect, uploads);
+            radar::sweep(layer, pic, antenna, layer.view.rect, uploads, trails);
         }
         radar::rings(layer, pic, own, antenna, range, self.view_settings.range_rings);
         let shown = own_ship::Shown {
@@ -152,8 +164,42 @@ impl LookoutApp {
             vector_min: self.target_settings.vector_min,
         };
         tools::draw(layer, &input);
-        let rings = self.view_settings.range_rings.then(|| crate::ui::tools::ring_text(range.ring_nm));
-        tools::readouts(layer, &input, &self.orientation_text(pic, &f), rings);
+        let mut status: Vec<String> = self
+            .view_settings
+            .range_rings
+            .then(|| crate::ui::tools::ring_text(range.ring_nm))
+            .into_iter()
+            .collect();
+        if let Some(span_s) = self.trail_span_s() {
+            let reference = if self.view_settings.trails == TrailReference::True { "T" } else { "R" };
+            let length = if span_s > 1e8 {
+                "continuous".to_string()
+            } else {
+                format!("{} min", span_s / 60.0)
+            };
+            status.push(format!("TRAILS {length} {reference}"));
+        }
+        tools::readouts(layer, &input, &self.orientation_text(pic, &f), &status);
+    }
+
+    /// The echo trails take the rows written since the last frame; a new reference or frame
+    /// (true ↔ relative, chart ↔ the radar's own) starts them again.
+    fn follow_trails(&mut self, pic: &Picture, own: EastNorth) {
+        let frame = pic.radar.frame;
+        if self.trails.reference != self.view_settings.trails || self.trails_frame != Some(frame) {
+            self.trails = EchoTrails::new(self.view_settings.trails, pic.radar.range_m);
+            self.trails_frame = Some(frame);
+        }
+        self.trails.follow(&pic.radar_image, own, TRAIL_THRESHOLD);
+    }
+
+    /// How long echo trails last, seconds, when they are shown.
+    pub(super) fn trail_span_s(&self) -> Option<f64> {
+        match self.view_settings.echo_trails_min {
+            m if m < 0.0 => Some(1e9),
+            m if m > 0.0 => Some(m * 60.0),
+            _ => None,
+        }
     }
 
     /// "HEAD UP  TRUE MOTION", and why when the chosen one cannot be shown.

@@ -4,13 +4,22 @@
 use super::Layer;
 use crate::core::geo::{EastNorth, NM_M};
 use crate::core::picture::Picture;
+use crate::core::radar::trails::EchoTrails;
 use crate::ui::RangeScale;
 use crate::ui::radar_layer::{PpiUniforms, RadarUploads};
 use eframe::egui_wgpu;
 use egui::{Align2, FontId, Pos2, Rect, Stroke, vec2};
 
-/// The radar image drawn around the antenna.
-pub fn sweep(layer: &Layer<'_>, pic: &Picture, antenna: Pos2, rect: Rect, uploads: &mut RadarUploads) {
+/// Echo trails as the sweep draws them: the grid, how long they last (seconds; very long is
+/// continuous), and own ship's antenna in the frame.
+pub struct TrailsShown<'a> {
+    pub grid: &'a EchoTrails,
+    pub span_s: f64,
+    pub own: EastNorth,
+}
+
+/// The radar image drawn around the antenna, with its echo trails when shown.
+pub fn sweep(layer: &Layer<'_>, pic: &Picture, antenna: Pos2, rect: Rect, uploads: &mut RadarUploads, trails: Option<TrailsShown<'_>>) {
     let Some(now) = pic.time else { return };
     let u = PpiUniforms {
         rect_min: [rect.min.x, rect.min.y],
@@ -27,8 +36,14 @@ pub fn sweep(layer: &Layer<'_>, pic: &Picture, antenna: Pos2, rect: Rect, upload
         up_rad: layer.view.up_deg.to_radians() as f32,
         _pad: 0.0,
         colour: layer.pal.echo,
+        trail_offset: trails.as_ref().map_or([0.0; 2], |t| {
+            let d = t.grid.centre - t.own;
+            [d.east_m as f32, d.north_m as f32]
+        }),
+        trail_span_s: trails.as_ref().map_or(0.0, |t| t.span_s as f32),
+        ..bytemuck::Zeroable::zeroed()
     };
-    let cb = uploads.callback(&pic.radar_image, u, now);
+    let cb = uploads.callback(&pic.radar_image, u, now, trails.map(|t| t.grid));
     layer.painter.add(egui_wgpu::Callback::new_paint_callback(rect, cb));
 }
 

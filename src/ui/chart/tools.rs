@@ -112,12 +112,10 @@ fn trial_vectors(layer: &Layer<'_>, t: &ToolsInput<'_>) {
 }
 
 /// The readouts at the chart's corners.
-pub fn readouts(layer: &Layer<'_>, t: &ToolsInput<'_>, orientation_text: &str, ring_text: Option<String>) {
+pub fn readouts(layer: &Layer<'_>, t: &ToolsInput<'_>, orientation_text: &str, status: &[String]) {
     let rect = layer.painter.clip_rect();
     let mut lines: Vec<(String, Color32)> = vec![(orientation_text.to_string(), layer.pal.text)];
-    if let Some(r) = ring_text {
-        lines.push((r, layer.pal.rings));
-    }
+    lines.extend(status.iter().map(|s| (s.clone(), layer.pal.rings)));
     for (i, e) in t.settings.ebl.iter().enumerate().filter(|(_, e)| e.on) {
         let mark = if t.state.active == Some(Tool::Ebl(i)) { "> " } else { "  " };
         lines.push((format!("{mark}{}", e.readout(i + 1, &t.own)), layer.pal.tool));

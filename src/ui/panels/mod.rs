@@ -50,6 +50,8 @@ pub enum UiCommand {
     LoadView,
     /// Save the view to a file chosen with a file dialog.
     SaveView,
+    /// Forget the echo trails gathered so far.
+    ClearTrails,
 }
 
 /// The right-hand panel: route monitor, alerts, targets, AIS.

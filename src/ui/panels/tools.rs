@@ -6,7 +6,7 @@
 use super::UiCommand;
 use crate::core::geo::NM_M;
 use crate::core::picture::Picture;
-use crate::core::radar_tools::view_file::{MAX_EBL, MAX_PARALLEL_INDEX, MAX_VRM, PaletteName, ViewSettings};
+use crate::core::radar_tools::view_file::{MAX_EBL, MAX_PARALLEL_INDEX, MAX_VRM, PaletteName, TRAIL_MINUTES, TrailReference, ViewSettings};
 use crate::core::radar_tools::{BearingRef, Motion, Orientation, Origin, OwnFrame, ParallelIndex};
 use crate::ui::palette::Palette;
 use crate::ui::tools::{KeyAction, Tool, ToolState, ensure};
@@ -91,6 +91,43 @@ fn display_ui(ui: &mut egui::Ui, v: &mut ViewSettings, cmds: &mut Vec<UiCommand>
     ui.horizontal(|ui| {
         ui.checkbox(&mut v.range_rings, "Range rings");
         ui.checkbox(&mut v.stern_line, "Stern line");
+    });
+    trails_ui(ui, v, cmds);
+}
+
+fn trail_text(min: f64) -> String {
+    match min {
+        m if m < 0.0 => "continuous".into(),
+        0.0 => "off".into(),
+        0.5 => "30 s".into(),
+        m => format!("{m} min"),
+    }
+}
+
+/// Echo trails: length, true or relative, and clear.
+fn trails_ui(ui: &mut egui::Ui, v: &mut ViewSettings, cmds: &mut Vec<UiCommand>) {
+    ui.horizontal(|ui| {
+        egui::ComboBox::from_label("Trails")
+            .selected_text(trail_text(v.echo_trails_min))
+            .show_ui(ui, |ui| {
+                for m in TRAIL_MINUTES {
+                    if ui.selectable_label(v.echo_trails_min == m, trail_text(m)).clicked() {
+                        v.echo_trails_min = m;
+                    }
+                }
+            });
+        for (r, name) in [(TrailReference::True, "T"), (TrailReference::Relative, "R")] {
+            if ui
+                .selectable_label(v.trails == r, name)
+                .on_hover_text("True trails (on the ground) or relative (to own ship)")
+                .clicked()
+            {
+                v.trails = r;
+            }
+        }
+        if ui.small_button("Clear").clicked() {
+            cmds.push(UiCommand::ClearTrails);
+        }
     });
 }
 
