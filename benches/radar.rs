@@ -93,7 +93,7 @@ fn ingest(c: &mut Criterion) {
         range_m: 1.0,
         now_s: 0.0,
         afterglow_s: 2.0,
-        threshold: 0.1,
+        rain_cells: 0.0,
         spokes: 0.0,
         cells: 0.0,
         max_age_s: 7.5,
@@ -113,7 +113,7 @@ fn ingest(c: &mut Criterion) {
                 }
                 (img, up)
             },
-            |(img, mut up): (PolarImage, RadarUploads)| black_box(up.callback(&img, uniforms, UtcTime(2_500_000), None)),
+            |(img, mut up): (PolarImage, RadarUploads)| black_box(up.callback(&img, uniforms, UtcTime(2_500_000), None, &[35; 1024])),
             criterion::BatchSize::LargeInput,
         )
     });

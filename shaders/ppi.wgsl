@@ -13,7 +13,7 @@ struct Uniforms {
     range_m: f32,
     now_s: f32,               // seconds since the drill's epoch
     afterglow_s: f32,         // e-folding time of the afterglow
-    threshold: f32,           // 0..1, echoes below are not shown
+    rain_cells: f32,          // rain differentiation: cells back it looks (0 = off)
     spokes: f32,
     cells: f32,
     max_age_s: f32,           // rows older than this are not shown (stale after a range change)
@@ -32,6 +32,7 @@ struct Uniforms {
 @group(0) @binding(1) var echo_tex: texture_2d<f32>;
 @group(0) @binding(2) var age_tex: texture_2d<f32>;
 @group(0) @binding(3) var trail_tex: texture_2d<u32>;
+@group(0) @binding(4) var threshold_tex: texture_2d<f32>;  // 0..1 per range cell: gain and sea
 
 struct VsOut {
     @builtin(position) pos: vec4<f32>,
@@ -96,14 +97,25 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     let n_spokes = i32(u.spokes);
     let row = (i32(floor(b / TAU * u.spokes + 0.5))) % n_spokes;
     let cell = min(i32(r / u.range_m * u.cells), i32(u.cells) - 1);
-    let v = textureLoad(echo_tex, vec2<i32>(cell, row), 0).r;
+    var v = textureLoad(echo_tex, vec2<i32>(cell, row), 0).r;
+    // rain (differentiation, display side): what rises above the cells just before it
+    let k = i32(u.rain_cells);
+    if (k > 0 && cell > 0) {
+        var sum = 0.0;
+        let lo = max(cell - k, 0);
+        for (var j = lo; j < cell; j = j + 1) {
+            sum = sum + textureLoad(echo_tex, vec2<i32>(j, row), 0).r;
+        }
+        v = max(v - sum / f32(cell - lo), 0.0) * 1.5;
+    }
+    let threshold = textureLoad(threshold_tex, vec2<i32>(cell, 0), 0).r;
     let t = textureLoad(age_tex, vec2<i32>(row, 0), 0).r;
     let age = u.now_s - t;
     var a = 0.0;
     // rows older than max_age (stale after a range change) show no echo, but their trails
     if (age >= -0.5 && age <= u.max_age_s) {
         let fade = exp(-max(age, 0.0) / u.afterglow_s);
-        let strength = clamp((v - u.threshold) / (1.0 - u.threshold), 0.0, 1.0);
+        let strength = clamp((v - threshold) / max(1.0 - threshold, 0.01), 0.0, 1.0);
         a = u.colour.a * fade * min(1.0, strength * 1.6);
     }
     a = max(a, u.colour.a * trail);

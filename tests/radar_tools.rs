@@ -376,3 +376,55 @@ fn true_motion_moves_own_ship_and_resets_at_the_edge() {
     let off = h.state().own_ship_on_screen().unwrap() - h.state().chart_rect().center();
     assert!(off.x.abs() < 1.0 && (off.y - 0.5 * radius).abs() < 1.0, "{off:?}");
 }
+
+/// Echo pixels in the chart (the echo colour), counted.
+fn echo_pixels(img: &image::RgbaImage, chart: egui::Rect) -> usize {
+    img.enumerate_pixels()
+        .filter(|(x, y, p)| chart.contains(egui::pos2(*x as f32, *y as f32)) && p[0] as i32 > p[2] as i32 + 60 && p[1] < 200)
+        .count()
+}
+
+/// Gain, sea and rain: in the drill they reach the simulated radar (through the engine's
+/// command, and the readout says "in the radar"); on a real recording they act on the display,
+/// and say so — less gain, fewer echo pixels; rain (differentiation) thins the extended land.
+#[test]
+fn picture_controls_act_in_the_radar_or_on_the_display_and_say_where() {
+    let mut h = harness(3.0, 0.5, ViewSettings::default());
+    h.state_mut().view_settings.controls.gain = 20.0;
+    h.run_steps(3);
+    assert_eq!(h.state().picture().radar.controls.gain, 20.0, "the engine took the command");
+    h.get_by_label_contains("GAIN 20  SEA AUTO  RAIN OFF (in the radar)");
+
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("halo.db");
+    let got = lookout::core::import::import_pcap(&crate::util::root().join("tests/data/radar/halo_and_0183.pcap.gz"), |_| {}).unwrap();
+    let mut db = lookout::core::voyage::VoyageDb::create(&file).unwrap();
+    lookout::core::import::write_voyage(&mut db, "halo", &got, |_, _| {}).unwrap();
+    drop(db);
+    let replay = lookout::core::replay::Replay::open(&file, None).unwrap();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .with_pixels_per_point(1.0)
+        .wgpu()
+        .build_eframe(move |cc| {
+            let mut app = LookoutApp::with_replay(cc, replay);
+            app.fixed_step_s = Some(0.5);
+            app
+        });
+    h.run_steps(12);
+    h.state_mut().paused = true;
+    h.run_steps(2);
+    h.get_by_label_contains("GAIN 50  SEA AUTO  RAIN OFF (on the display)");
+    let chart = h.state().chart_rect();
+    let normal = echo_pixels(&h.render().unwrap(), chart);
+    h.state_mut().view_settings.controls.gain = 5.0;
+    h.run_steps(2);
+    let low = echo_pixels(&h.render().unwrap(), chart);
+    h.state_mut().view_settings.controls.gain = 50.0;
+    h.state_mut().view_settings.controls.rain = 100.0;
+    h.run_steps(2);
+    let rain = echo_pixels(&h.render().unwrap(), chart);
+    assert!(normal > 2000, "echo pixels of the HALO's picture: {normal}");
+    assert!((low as f64) < 0.85 * normal as f64, "gain 5: {low} echo pixels against {normal}");
+    assert!((rain as f64) < 0.8 * normal as f64, "rain 100: {rain} echo pixels against {normal}");
+}

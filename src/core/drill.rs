@@ -73,8 +73,10 @@ impl Source for DrillSource {
     }
 
     fn command(&mut self, c: &Command) {
-        if let Command::SetRadarRange { range_m } = c {
-            self.sim.set_radar_range(*range_m);
+        match c {
+            Command::SetRadarRange { range_m } => self.sim.set_radar_range(*range_m),
+            Command::SetPictureControls { controls } => self.sim.set_picture_controls(*controls),
+            _ => {}
         }
     }
 }

@@ -59,6 +59,8 @@ pub struct Engine {
     time: Option<UtcTime>,
     estimator: OwnShipEstimator,
     radar: Arc<PolarImage>,
+    /// Gain, sea and rain as the navigator last set them.
+    picture_controls: crate::core::radar::controls::PictureControls,
     input: InputStats,
     plane: Option<LocalPlane>,
     chart: Option<Arc<SessionChart>>,
@@ -96,6 +98,7 @@ impl Engine {
             time: None,
             estimator: OwnShipEstimator::default(),
             radar: Arc::new(PolarImage::new(spokes, cells, range_m)),
+            picture_controls: Default::default(),
             input: InputStats::default(),
             plane: None,
             chart: None,
@@ -406,6 +409,7 @@ impl Engine {
         let now = self.time.unwrap_or_default();
         match c {
             Command::SetRadarRange { range_m } => Arc::make_mut(&mut self.radar).clear(*range_m),
+            Command::SetPictureControls { controls } => self.picture_controls = *controls,
             Command::AcquireAt { position } => {
                 if let Some(plane) = self.tracks_plane() {
                     let p = plane.to_local(*position);
@@ -461,6 +465,7 @@ impl Engine {
                 sweep_bearing_deg: radar.sweep_row as f64 * 360.0 / radar.spokes as f64,
                 last_spoke: radar.row_time.get(radar.sweep_row).copied().filter(|t| t.0 != i64::MIN),
                 serial: radar.serial,
+                controls: self.picture_controls,
             },
             input: self.input.clone(),
             targets: TargetPicture {

@@ -63,6 +63,8 @@ pub struct RadarStatus {
     pub last_spoke: Option<UtcTime>,
     /// Write serial of the polar image (see [`PolarImage::rows_written_since`]).
     pub serial: u64,
+    /// Gain, sea and rain as the navigator last set them.
+    pub controls: crate::core::radar::controls::PictureControls,
 }
 
 /// Targets and their settings.

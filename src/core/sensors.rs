@@ -87,6 +87,9 @@ pub enum Command {
     NextRadarFix,
     /// Give up the radar fix.
     CancelRadarFix,
+    /// Gain, sea and rain clutter: the simulated radar applies them in its own processing; the
+    /// engine keeps them for the picture (a recording's radar had its own).
+    SetPictureControls { controls: crate::core::radar::controls::PictureControls },
     /// GNSS talkers to take own ship's position from first, in this order, between fixes of
     /// equal quality (the boat's `preferred_talkers`, given at the start of a live session).
     PreferTalkers { talkers: Vec<String> },

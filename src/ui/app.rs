@@ -59,6 +59,9 @@ pub struct LookoutApp {
     /// Where echoes have been (the trails), and the frame they were gathered in.
     pub trails: crate::core::radar::trails::EchoTrails,
     pub(super) trails_frame: Option<crate::core::picture::RadarFrame>,
+    /// The echo threshold per range cell the display draws over, and the controls and time it
+    /// was worked out for.
+    pub(super) display_thresholds: (Vec<u8>, Option<(crate::core::radar::controls::PictureControls, f64)>),
 }
 
 impl LookoutApp {
@@ -130,6 +133,7 @@ impl LookoutApp {
             tools: ToolState::default(),
             trails: crate::core::radar::trails::EchoTrails::new(Default::default(), pic.radar.range_m),
             trails_frame: None,
+            display_thresholds: (Vec::new(), None),
         };
         app.set_range_command();
         if let Some(storage) = cc.storage {
@@ -488,6 +492,12 @@ impl eframe::App for LookoutApp {
         cmds.extend(engine_cmds.into_iter().map(UiCommand::Engine));
         egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| self.chart_ui(ui, &pic));
         cmds.extend(std::mem::take(&mut self.clicked).into_iter().map(UiCommand::Engine));
+        if self.view_settings.controls != pic.radar.controls {
+            // the simulated radar applies them; the engine records and shows them
+            cmds.push(UiCommand::Engine(Command::SetPictureControls {
+                controls: self.view_settings.controls,
+            }));
+        }
         self.apply(cmds, ui.ctx());
         self.open_windows(ui);
         super::panels::help::window(ui, &mut self.tools.help_open);

@@ -26,7 +26,8 @@ pub struct PpiUniforms {
     pub range_m: f32,
     pub now_s: f32,
     pub afterglow_s: f32,
-    pub threshold: f32,
+    /// Cells back the rain differentiator looks (0: off), display side.
+    pub rain_cells: f32,
     pub spokes: f32,
     pub cells: f32,
     pub max_age_s: f32,
@@ -82,8 +83,9 @@ impl RadarUploads {
         self.uploaded_serial.load(Ordering::Acquire)
     }
 
-    /// Builds this frame's callback for `image`, and the trails' changed rows when they are shown.
-    pub fn callback(&mut self, image: &PolarImage, mut uniforms: PpiUniforms, now: UtcTime, trails: Option<&EchoTrails>) -> PpiCallback {
+    /// Builds this frame's callback for `image` drawn over `thresholds` (one per range cell), and
+    /// the trails' changed rows when they are shown.
+    pub fn callback(&mut self, image: &PolarImage, mut uniforms: PpiUniforms, now: UtcTime, trails: Option<&EchoTrails>, thresholds: &[u8]) -> PpiCallback {
         let epoch = *self.epoch.get_or_insert(now);
         let since = self.uploaded_serial();
         let since = if since > image.serial { 0 } else { since };
@@ -122,9 +124,12 @@ impl RadarUploads {
         if trails.is_none() {
             uniforms.trail_span_s = 0.0;
         }
+        let mut thresholds = thresholds.to_vec();
+        thresholds.resize(image.cells, crate::core::radar::controls::DISPLAY_THRESHOLD as u8);
         PpiCallback {
             uniforms,
             runs,
+            thresholds,
             trail_runs,
             trail_serial: trails.map(|t| t.serial),
             trails_uploaded: self.trails_uploaded.clone(),
@@ -140,6 +145,7 @@ impl RadarUploads {
 pub struct PpiCallback {
     uniforms: PpiUniforms,
     runs: Vec<RowRun>,
+    thresholds: Vec<u8>,
     trail_runs: Vec<RowRun>,
     trail_serial: Option<u64>,
     trails_uploaded: Arc<AtomicU64>,
@@ -156,6 +162,7 @@ pub struct PpiResources {
     uniform_buffer: wgpu::Buffer,
     echo: wgpu::Texture,
     age: wgpu::Texture,
+    thresholds: wgpu::Texture,
     trails: wgpu::Texture,
     bind_group: wgpu::BindGroup,
     spokes: u32,
@@ -163,7 +170,7 @@ pub struct PpiResources {
 }
 
 impl PpiResources {
-    fn textures(device: &wgpu::Device, spokes: u32, cells: u32) -> (wgpu::Texture, wgpu::Texture) {
+    fn textures(device: &wgpu::Device, spokes: u32, cells: u32) -> (wgpu::Texture, wgpu::Texture, wgpu::Texture) {
         let mk = |label, w, h, format| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
@@ -183,6 +190,7 @@ impl PpiResources {
         (
             mk("radar echo", cells, spokes, wgpu::TextureFormat::R8Unorm),
             mk("radar row time", spokes, 1, wgpu::TextureFormat::R32Float),
+            mk("radar threshold per cell", cells, 1, wgpu::TextureFormat::R8Unorm),
         )
     }
 
@@ -204,15 +212,11 @@ impl PpiResources {
         })
     }
 
-    fn bind(
-        device: &wgpu::Device,
-        layout: &wgpu::BindGroupLayout,
-        ub: &wgpu::Buffer,
-        (echo, age, trails): (&wgpu::Texture, &wgpu::Texture, &wgpu::Texture),
-    ) -> wgpu::BindGroup {
+    fn bind(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, ub: &wgpu::Buffer, [echo, age, thresholds, trails]: [&wgpu::Texture; 4]) -> wgpu::BindGroup {
         let ev = echo.create_view(&wgpu::TextureViewDescriptor::default());
         let av = age.create_view(&wgpu::TextureViewDescriptor::default());
         let tv = trails.create_view(&wgpu::TextureViewDescriptor::default());
+        let hv = thresholds.create_view(&wgpu::TextureViewDescriptor::default());
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("ppi"),
             layout,
@@ -232,6 +236,10 @@ impl PpiResources {
                 wgpu::BindGroupEntry {
                     binding: 3,
                     resource: wgpu::BindingResource::TextureView(&tv),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::TextureView(&hv),
                 },
             ],
         })
@@ -265,6 +273,7 @@ impl PpiResources {
                 tex_entry(1, wgpu::TextureSampleType::Float { filterable: false }),
                 tex_entry(2, wgpu::TextureSampleType::Float { filterable: false }),
                 tex_entry(3, wgpu::TextureSampleType::Uint),
+                tex_entry(4, wgpu::TextureSampleType::Float { filterable: false }),
             ],
         })
     }
@@ -318,20 +327,46 @@ impl PpiResources {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let (echo, age) = Self::textures(device, spokes, cells);
+        let (echo, age, thresholds) = Self::textures(device, spokes, cells);
         let trails = Self::trail_texture(device);
-        let bind_group = Self::bind(device, &layout, &uniform_buffer, (&echo, &age, &trails));
+        let bind_group = Self::bind(device, &layout, &uniform_buffer, [&echo, &age, &thresholds, &trails]);
         rs.renderer.write().callback_resources.insert(PpiResources {
             pipeline,
             layout,
             uniform_buffer,
             echo,
             age,
+            thresholds,
             trails,
             bind_group,
             spokes,
             cells,
         });
+    }
+}
+
+/// Rows of a texture `width` texels wide, `bytes_per_texel` each.
+fn write_rows(queue: &wgpu::Queue, texture: &wgpu::Texture, runs: &[RowRun], width: usize, bytes_per_texel: usize) {
+    for run in runs {
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d { x: 0, y: run.first_row, z: 0 },
+                aspect: wgpu::TextureAspect::All,
+            },
+            &run.data,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some((bytes_per_texel * width) as u32),
+                rows_per_image: Some(run.rows),
+            },
+            wgpu::Extent3d {
+                width: width as u32,
+                height: run.rows,
+                depth_or_array_layers: 1,
+            },
+        );
     }
 }
 
@@ -348,55 +383,34 @@ impl egui_wgpu::CallbackTrait for PpiCallback {
             return Vec::new();
         };
         if (r.spokes, r.cells) != (self.spokes, self.cells) {
-            let (echo, age) = PpiResources::textures(device, self.spokes, self.cells);
-            r.bind_group = PpiResources::bind(device, &r.layout, &r.uniform_buffer, (&echo, &age, &r.trails));
-            (r.echo, r.age, r.spokes, r.cells) = (echo, age, self.spokes, self.cells);
+            let (echo, age, thresholds) = PpiResources::textures(device, self.spokes, self.cells);
+            r.bind_group = PpiResources::bind(device, &r.layout, &r.uniform_buffer, [&echo, &age, &thresholds, &r.trails]);
+            (r.echo, r.age, r.thresholds, r.spokes, r.cells) = (echo, age, thresholds, self.spokes, self.cells);
         }
-        for run in &self.trail_runs {
-            queue.write_texture(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &r.trails,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d { x: 0, y: run.first_row, z: 0 },
-                    aspect: wgpu::TextureAspect::All,
-                },
-                &run.data,
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(2 * TRAIL_CELLS as u32),
-                    rows_per_image: Some(run.rows),
-                },
-                wgpu::Extent3d {
-                    width: TRAIL_CELLS as u32,
-                    height: run.rows,
-                    depth_or_array_layers: 1,
-                },
-            );
-        }
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &r.thresholds,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            &self.thresholds,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(self.cells),
+                rows_per_image: Some(1),
+            },
+            wgpu::Extent3d {
+                width: self.cells,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
+        );
+        write_rows(queue, &r.trails, &self.trail_runs, TRAIL_CELLS, 2);
         if let Some(s) = self.trail_serial {
             self.trails_uploaded.store(s, Ordering::Release);
         }
-        for run in &self.runs {
-            queue.write_texture(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &r.echo,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d { x: 0, y: run.first_row, z: 0 },
-                    aspect: wgpu::TextureAspect::All,
-                },
-                &run.data,
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(self.cells),
-                    rows_per_image: Some(run.rows),
-                },
-                wgpu::Extent3d {
-                    width: self.cells,
-                    height: run.rows,
-                    depth_or_array_layers: 1,
-                },
-            );
-        }
+        write_rows(queue, &r.echo, &self.runs, self.cells as usize, 1);
         queue.write_texture(
             wgpu::TexelCopyTextureInfo {
                 texture: &r.age,
@@ -456,20 +470,20 @@ mod tests {
         for k in 0..100 {
             img.write_spoke(&spoke(k), None);
         }
-        let cb = up.callback(&img, u, UtcTime(0), None);
+        let cb = up.callback(&img, u, UtcTime(0), None, &[]);
         assert_eq!(cb.runs.iter().map(|r| r.rows).sum::<u32>(), 100);
         // prepare() ran: the GPU has everything up to this serial
         cb.uploaded.store(cb.serial, Ordering::Release);
         for k in 100..110 {
             img.write_spoke(&spoke(k), None);
         }
-        let cb = up.callback(&img, u, UtcTime(1), None);
+        let cb = up.callback(&img, u, UtcTime(1), None, &[]);
         assert_eq!(cb.runs.len(), 1);
         assert_eq!((cb.runs[0].first_row, cb.runs[0].rows), (100, 10));
         assert_eq!(cb.runs[0].data.len(), 10 * 1024);
         assert_eq!(cb.runs[0].data[0], 100);
         // a frame whose prepare never ran does not lose rows: they come again
-        let again = up.callback(&img, u, UtcTime(2), None);
+        let again = up.callback(&img, u, UtcTime(2), None, &[]);
         assert_eq!(again.runs[0].rows, 10);
     }
 }

@@ -16,6 +16,7 @@
 pub mod brand;
 #[cfg(test)]
 pub(crate) mod captures;
+pub mod controls;
 pub mod garmin;
 pub mod navico;
 pub mod plots;

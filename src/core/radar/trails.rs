@@ -93,9 +93,9 @@ impl EchoTrails {
     }
 
     /// Takes the rows `image` wrote since the last call, with own ship's antenna at `antenna`
-    /// in the frame, echoes from `threshold` up. A new range keeps the trails (re-sampled to
+    /// in the frame, echoes from `thresholds` (per range cell) up. A new range keeps the trails (re-sampled to
     /// the new cell size); true trails re-centre on own ship when it nears the grid's edge.
-    pub fn follow(&mut self, image: &PolarImage, antenna: EastNorth, threshold: u8) {
+    pub fn follow(&mut self, image: &PolarImage, antenna: EastNorth, thresholds: &[u8]) {
         let (Some(&last), true) = (image.row_time.iter().filter(|t| t.0 != i64::MIN).max(), image.serial > 0) else {
             return;
         };
@@ -122,7 +122,7 @@ impl EchoTrails {
                     continue;
                 }
                 let stamp = (t.seconds_since(epoch).max(0.0) as u32 + 1).min(u16::MAX as u32) as u16;
-                self.write_row(image, row, antenna, threshold, (stamp, serial));
+                self.write_row(image, row, antenna, thresholds, (stamp, serial));
             }
         }
         self.serial = serial;
@@ -130,13 +130,13 @@ impl EchoTrails {
     }
 
     /// One row of the polar image into the grid, stamped `stamp`, its grid rows marked `serial`.
-    fn write_row(&mut self, image: &PolarImage, row: usize, antenna: EastNorth, threshold: u8, (stamp, serial): (u16, u64)) {
+    fn write_row(&mut self, image: &PolarImage, row: usize, antenna: EastNorth, thresholds: &[u8], (stamp, serial): (u16, u64)) {
         let bearing = row as f64 / image.spokes as f64 * std::f64::consts::TAU;
         let (s, c) = bearing.sin_cos();
         let cell_len = image.range_m / image.cells as f64;
         let data = &image.data[row * image.cells..(row + 1) * image.cells];
         for (i, &v) in data.iter().enumerate() {
-            if v < threshold {
+            if v < thresholds.get(i).copied().unwrap_or(u8::MAX) {
                 continue;
             }
             let r = (i as f64 + 0.5) * cell_len;
@@ -238,9 +238,9 @@ mod tests {
         let own = EastNorth::new(100.0, 100.0);
         // an echo dead ahead at cell 500 (≈ 905 m), seen at t0; then at cell 600 thirty s later
         img.write_spoke(&spoke(t0, 0, 500), None);
-        trails.follow(&img, own, 100);
+        trails.follow(&img, own, &[100; 1024]);
         img.write_spoke(&spoke(t0.plus_seconds(30.0), 0, 600), None);
-        trails.follow(&img, own, 100);
+        trails.follow(&img, own, &[100; 1024]);
         let now = t0.plus_seconds(40.0);
         let at = |cell: f64| own + EastNorth::new(0.5, (cell + 1.5) * 1852.0 / 1024.0);
         let old = trails.age_s(at(500.0), now).expect("the first echo's place");
@@ -249,21 +249,21 @@ mod tests {
         assert!(trails.age_s(own + EastNorth::new(300.0, 300.0), now).is_none());
         // own ship moves 500 m east: the true trail stays on the ground
         let moved = own + EastNorth::new(500.0, 0.0);
-        trails.follow(&img, moved, 100);
+        trails.follow(&img, moved, &[100; 1024]);
         assert!(trails.age_s(at(500.0), now).is_some(), "true trail kept on the ground");
         // a 3 NM range: kept where it was, at the coarser cell size
         let mut wide = PolarImage::new(2048, 1024, 3.0 * 1852.0);
         wide.serial = img.serial + 1;
         wide.row_time[0] = now;
-        trails.follow(&wide, moved, 100);
+        trails.follow(&wide, moved, &[100; 1024]);
         assert!((trails.cell_m - 6.0 * 1852.0 / 1024.0).abs() < 1e-9);
         assert!(trails.age_s(at(500.0), now).is_some(), "kept across the range change");
         // relative: the grid moves with own ship, so the trail moves with it
         let mut rel = EchoTrails::new(TrailReference::Relative, 1852.0);
         let mut img2 = PolarImage::new(2048, 1024, 1852.0);
         img2.write_spoke(&spoke(t0, 0, 500), None);
-        rel.follow(&img2, own, 100);
-        rel.follow(&img2, moved, 100);
+        rel.follow(&img2, own, &[100; 1024]);
+        rel.follow(&img2, moved, &[100; 1024]);
         assert!(rel.age_s(at(500.0) + EastNorth::new(500.0, 0.0), now).is_some(), "relative trail carried along");
         assert!(rel.age_s(at(500.0), now).is_none());
         rel.clear();

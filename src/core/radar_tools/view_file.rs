@@ -14,6 +14,7 @@
 //! relative_vectors = false
 //! echo_trails_min = 3.0        # 0 = off; -1 = continuous
 //! trails = "true"              # "true" (fixed on the ground) | "relative" (fixed to own ship)
+//! controls = { gain = 50.0, sea = { mode = "auto" }, rain = 0.0 }   # sea: { mode = "manual", level = 40.0 }
 //! [[ebl]]
 //! bearing_deg = 45.0
 //! reference = "relative"       # "true" | "relative"
@@ -29,6 +30,7 @@
 //! without a word), and a value outside what a radar allows is named with its key.
 
 use super::{Ebl, Motion, Orientation, ParallelIndex, Vrm};
+pub use crate::core::radar::controls::{PictureControls, SeaControl};
 pub use crate::core::radar::trails::TrailReference;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -83,6 +85,8 @@ pub struct ViewSettings {
     pub echo_trails_min: f64,
     /// Echo and target trails true (on the ground) or relative (to own ship).
     pub trails: TrailReference,
+    /// Gain, sea and rain clutter.
+    pub controls: PictureControls,
     pub ebl: Vec<Ebl>,
     pub vrm: Vec<Vrm>,
     pub parallel_index: Vec<ParallelIndex>,
@@ -103,6 +107,7 @@ impl Default for ViewSettings {
             relative_vectors: false,
             echo_trails_min: 0.0,
             trails: TrailReference::True,
+            controls: PictureControls::default(),
             ebl: Vec::new(),
             vrm: Vec::new(),
             parallel_index: Vec::new(),
@@ -175,6 +180,16 @@ impl ViewSettings {
         count("ebl", self.ebl.len(), MAX_EBL)?;
         count("vrm", self.vrm.len(), MAX_VRM)?;
         count("parallel_index", self.parallel_index.len(), MAX_PARALLEL_INDEX)?;
+        let c = &self.controls;
+        let sea = match c.sea {
+            SeaControl::Auto => 0.0,
+            SeaControl::Manual { level } => level,
+        };
+        for (key, v) in [("controls.gain", c.gain), ("controls.sea.level", sea), ("controls.rain", c.rain)] {
+            if !(v.is_finite() && (0.0..=100.0).contains(&v)) {
+                return bad(key.into(), v, "expected 0 … 100");
+            }
+        }
         if !(0.2..=1.0).contains(&self.brightness) {
             return bad("brightness".into(), self.brightness, "expected 0.2 … 1.0");
         }
@@ -198,6 +213,11 @@ impl ViewSettings {
                 "expected 0 (off), up to 12 minutes, or -1 (continuous)",
             );
         }
+        self.check_markers(&bad)
+    }
+
+    /// The EBLs', VRMs' and index lines' values.
+    fn check_markers(&self, bad: &dyn Fn(String, f64, &'static str) -> Result<(), ViewFileError>) -> Result<(), ViewFileError> {
         let origins = self.ebl.iter().map(|e| ("ebl", e.origin)).chain(self.vrm.iter().map(|v| ("vrm", v.origin)));
         for (key, o) in origins {
             match o {

@@ -281,6 +281,11 @@ impl Sim {
         self.video.set_range(range_m.clamp(200.0, 200_000.0));
     }
 
+    /// The navigator's gain, sea and rain, in the radar's own processing.
+    pub fn set_picture_controls(&mut self, controls: crate::core::radar::controls::PictureControls) {
+        self.video.set_controls(controls);
+    }
+
     /// Switches the radar transmitter on or off (off: no spokes; tests of dynamics use this).
     pub fn set_radar(&mut self, on: bool) {
         if on && !self.radar_on {

@@ -190,3 +190,65 @@ fn a_ship_slower_than_the_slowest_scheduled_leg_is_a_scenario_not_a_panic() {
         sc.leg_speed_ms
     );
 }
+
+/// The navigator's gain, sea and rain act in the simulated radar's own processing: more sea
+/// control or less gain leaves less clutter speckle close in (and full sea control loses a near
+/// ship with it); more gain lets noise through far out; rain (differentiation) keeps the ferry's
+/// leading edge.
+#[test]
+fn picture_controls_act_in_the_radar() {
+    use crate::core::radar::controls::{PictureControls, SeaControl};
+    let sc = demo();
+    let speckle_and_ferry = |controls: PictureControls| {
+        let mut sim = Sim::new(sc.clone());
+        let mut ev = Vec::new();
+        sim.set_radar(false);
+        sim.run_until(sc.start.plus_seconds(300.0), &mut ev);
+        sim.set_picture_controls(controls);
+        sim.set_radar(true);
+        ev.clear();
+        sim.run_until(sc.start.plus_seconds(302.6), &mut ev);
+        let truth = sim.truth();
+        let mut img = crate::core::radar::PolarImage::new(2048, 1024, sc.radar.range_nm * NM_M);
+        for e in &ev {
+            if let SensorEvent::Radar(s) = e {
+                img.write_spoke(s, None);
+            }
+        }
+        let (ferry, _) = truth.targets.iter().find(|(t, _)| t.name.contains("Car Ferry")).unwrap();
+        let rel = ferry.position - truth.own.position;
+        let ferry_echo = (-30..=30).map(|d| img.sample(rel.bearing_deg(), rel.norm_m() + d as f64)).max().unwrap();
+        let speckle = |range_m: f64| {
+            let cells: Vec<u8> = (0..400)
+                .flat_map(|k| (-5..=5).map(move |d| (k, d)))
+                .map(|(k, d)| img.sample(rel.bearing_deg() + 100.0 + k as f64 * 0.2, range_m + 10.0 * d as f64))
+                .collect();
+            cells.iter().filter(|&&v| v > 0).count() as f64 / cells.len() as f64
+        };
+        (speckle(500.0), speckle(4000.0), ferry_echo)
+    };
+    let (auto, auto_far, ferry_auto) = speckle_and_ferry(PictureControls::default());
+    let (heavy_sea, _, ferry_sea) = speckle_and_ferry(PictureControls {
+        sea: SeaControl::Manual { level: 100.0 },
+        ..Default::default()
+    });
+    let (low_gain, _, _) = speckle_and_ferry(PictureControls {
+        gain: 10.0,
+        ..Default::default()
+    });
+    let (_, high_gain, _) = speckle_and_ferry(PictureControls {
+        gain: 90.0,
+        ..Default::default()
+    });
+    let (_, _, ferry_rain) = speckle_and_ferry(PictureControls {
+        rain: 60.0,
+        ..Default::default()
+    });
+    assert!(heavy_sea < 0.5 * auto, "sea 100: speckle {heavy_sea:.3} against {auto:.3} on auto");
+    // less gain drops the weaker speckle close in; more lets the receiver's noise through far out
+    assert!(low_gain < 0.8 * auto, "speckle at 500 m, gain 10: {low_gain:.3} against {auto:.3}");
+    assert!(high_gain > auto_far + 0.02, "noise at 4 km, gain 90: {high_gain:.4} against {auto_far:.4}");
+    assert!(ferry_auto > 120 && ferry_rain > 100, "ferry: auto {ferry_auto}, rain {ferry_rain}");
+    // full manual sea takes the ferry 0.15 NM off with the clutter, as too much sea control does
+    assert!(ferry_sea < ferry_auto / 2, "sea 100: ferry {ferry_sea}");
+}

@@ -12,8 +12,9 @@
 //!   spread in azimuth by the two-way Gaussian beam pattern and in range by the pulse length,
 //!   with a scan-to-scan fluctuation (Swerling I-like) and amplitude growing with ship length.
 //!
-//! - **the radar's own processing**: automatic sea clutter, gain and 4-bit output, as a Navico
-//!   radar sends its spokes, so a recording stores exactly what the radar sent.
+//! - **the radar's own processing**: sea clutter (automatic, or the navigator's manual level),
+//!   gain, rain differentiation and 4-bit output, as a Navico radar sends its spokes, so a
+//!   recording stores exactly what the radar sent.
 //!
 //! Random numbers come from a xorshift generator seeded by the scenario, so a drill's video is
 //! the same every time. Exponential variates are drawn from a 256-entry table: the video must
@@ -21,6 +22,7 @@
 
 use crate::core::chart::LandMask;
 use crate::core::geo::{EastNorth, wrap_180};
+use crate::core::radar::controls::{PictureControls, SeaControl};
 use std::collections::VecDeque;
 
 /// One ship as the radar sees it at an instant.
@@ -72,6 +74,10 @@ pub struct VideoGenerator {
     /// Recent land rays, by quantised bearing: a spoke's beam-width sides are its neighbours'
     /// centre rays, so each spoke marches one new ray, not three.
     rays: VecDeque<Ray>,
+    /// The navigator's gain, sea and rain, acting in this radar's processing.
+    controls: PictureControls,
+    /// The spoke before the rain differentiator (a scratch buffer).
+    raw: Vec<u8>,
 }
 
 /// Bearing quantum of the land rays: one spoke of a 2048-spoke radar.
@@ -94,9 +100,16 @@ impl VideoGenerator {
             depth_echo: vec![0.0; n + 1],
             land_echo: vec![0.0; n],
             rays: VecDeque::new(),
+            controls: PictureControls::default(),
+            raw: Vec::new(),
         };
         g.set_range(g.settings.range_m);
         g
+    }
+
+    /// Gain, sea and rain as the navigator set them.
+    pub fn set_controls(&mut self, controls: PictureControls) {
+        self.controls = controls;
     }
 
     pub fn settings(&self) -> &VideoSettings {
@@ -278,21 +291,40 @@ impl VideoGenerator {
     /// ship goes with the clutter, as on a real radar), gain
     /// drops a cell under GAIN_FLOOR (the light speckle of noise a navigator leaves), and the
     /// video goes out at 4 bits (0, 17, … 255).
-    fn radar_processing(&self, ic: usize, upwind: f32, out: &mut [u8]) {
+    fn radar_processing(&mut self, ic: usize, upwind: f32, out: &mut [u8]) {
+        let gain_floor = self.controls.gain_floor(GAIN_FLOOR);
+        let rain = self.controls.rain_cells();
+        let mut raw = std::mem::take(&mut self.raw);
+        if rain > 0 {
+            raw.clear();
+            raw.extend_from_slice(out);
+        }
         let shadow = &self.rays[ic].shadow;
         for (j, o) in out.iter_mut().enumerate() {
-            let sea = if shadow[j] {
-                0.0
-            } else {
-                (SEA_AUTO_FACTOR * self.clutter_mean[j] * upwind).min(255.0)
+            let sea = match (shadow[j], self.controls.sea) {
+                (true, _) => 0.0,
+                (false, SeaControl::Auto) => (SEA_AUTO_FACTOR * self.clutter_mean[j] * upwind).min(255.0),
+                // a manual level follows the clutter's curve with range, not the wind
+                (false, SeaControl::Manual { level }) => (SEA_MANUAL_FACTOR * (level / 100.0) as f32 * self.clutter_mean[j]).min(255.0),
             };
-            let v = *o as f32;
-            *o = if v < GAIN_FLOOR.max(sea) { 0 } else { *o / 17 * 17 };
+            // rain (differentiation): what rises above the cells just before it
+            let v = if rain > 0 && j > 0 {
+                let lo = j.saturating_sub(rain);
+                let mean = raw[lo..j].iter().map(|&x| x as f32).sum::<f32>() / (j - lo) as f32;
+                (raw[j] as f32 - mean).max(0.0) * 1.5
+            } else {
+                *o as f32
+            };
+            *o = if v < gain_floor.max(sea) { 0 } else { (v.min(255.0) as u8) / 17 * 17 };
         }
+        self.raw = raw;
     }
 }
 
 /// Automatic sea clutter: a cell must exceed this many times the local clutter mean.
 const SEA_AUTO_FACTOR: f32 = 3.0;
+/// Manual sea clutter at level 100: this many times the clutter mean (at 50, the automatic's
+/// factor in calm air).
+const SEA_MANUAL_FACTOR: f32 = 6.0;
 /// The gain's threshold, echo units: noise and weak clutter under it are not sent.
 const GAIN_FLOOR: f32 = 68.0;

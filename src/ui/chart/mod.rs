@@ -135,14 +135,24 @@ impl LookoutApp {
     fn own_layers(&mut self, ui: &egui::Ui, layer: &Layer<'_>, pic: &Picture, f: OwnFrame, range: crate::ui::RangeScale) {
         let own = f.position;
         let antenna = layer.view.to_screen(own);
+        self.update_display_controls(pic);
         self.follow_trails(pic, own);
         let trails = self.trail_span_s().map(|span_s| radar::TrailsShown {
             grid: &self.trails,
             span_s,
             own,
         });
+        let rain_cells = if self.controls_in_radar() {
+            0
+        } else {
+            self.view_settings.controls.rain_cells()
+        };
         if let (Some(uploads), true) = (self.radar.as_mut(), self.show_radar) {
-            radar::sweep(layer, pic, antenna, layer.view.rect, uploads, trails);
+            let controls = radar::DisplayControls {
+                thresholds: &self.display_thresholds.0,
+                rain_cells,
+            };
+            radar::sweep(layer, pic, antenna, uploads, trails, controls);
         }
         radar::rings(layer, pic, own, antenna, range, self.view_settings.range_rings);
         let shown = own_ship::Shown {
@@ -179,6 +189,8 @@ impl LookoutApp {
             };
             status.push(format!("TRAILS {length} {reference}"));
         }
+        let at = if self.controls_in_radar() { "in the radar" } else { "on the display" };
+        status.push(format!("{} ({at})", self.view_settings.controls.describe()));
         tools::readouts(layer, &input, &self.orientation_text(pic, &f), &status);
     }
 
@@ -190,7 +202,37 @@ impl LookoutApp {
             self.trails = EchoTrails::new(self.view_settings.trails, pic.radar.range_m);
             self.trails_frame = Some(frame);
         }
-        self.trails.follow(&pic.radar_image, own, TRAIL_THRESHOLD);
+        let thresholds: Vec<u8> = self.display_thresholds.0.iter().map(|&t| t.max(TRAIL_THRESHOLD)).collect();
+        self.trails.follow(&pic.radar_image, own, &thresholds);
+    }
+
+    /// Gain, sea and rain act in the simulated radar itself; on a recording or a live radar, on
+    /// the display.
+    pub(super) fn controls_in_radar(&self) -> bool {
+        matches!(self.mode, crate::ui::Mode::Drill { .. })
+    }
+
+    /// The threshold per range cell the sweep and the trails draw over: the display's own in a
+    /// drill (the radar applied the controls), else the controls' — worked out again when they
+    /// change, and each second for the automatic sea clutter.
+    fn update_display_controls(&mut self, pic: &Picture) {
+        let image = &pic.radar_image;
+        let controls = self.view_settings.controls;
+        let now_s = pic.time.map_or(0.0, |t| t.seconds());
+        let (thresholds, key) = &self.display_thresholds;
+        let stale = match key {
+            Some((c, at)) => *c != controls || (now_s - at).abs() >= 1.0 || thresholds.len() != image.cells,
+            None => true,
+        };
+        if !stale {
+            return;
+        }
+        let thresholds = if self.controls_in_radar() {
+            vec![crate::core::radar::controls::DISPLAY_THRESHOLD as u8; image.cells]
+        } else {
+            controls.display_thresholds(image)
+        };
+        self.display_thresholds = (thresholds, Some((controls, now_s)));
     }
 
     /// How long echo trails last, seconds, when they are shown.

@@ -8,7 +8,7 @@ use crate::core::radar::trails::EchoTrails;
 use crate::ui::RangeScale;
 use crate::ui::radar_layer::{PpiUniforms, RadarUploads};
 use eframe::egui_wgpu;
-use egui::{Align2, FontId, Pos2, Rect, Stroke, vec2};
+use egui::{Align2, FontId, Pos2, Stroke, vec2};
 
 /// Echo trails as the sweep draws them: the grid, how long they last (seconds; very long is
 /// continuous), and own ship's antenna in the frame.
@@ -18,8 +18,16 @@ pub struct TrailsShown<'a> {
     pub own: EastNorth,
 }
 
+/// Where gain, sea and rain act on the display: the threshold per range cell and the rain
+/// differentiator's length (the simulated radar's are applied before its spokes are sent).
+pub struct DisplayControls<'a> {
+    pub thresholds: &'a [u8],
+    pub rain_cells: usize,
+}
+
 /// The radar image drawn around the antenna, with its echo trails when shown.
-pub fn sweep(layer: &Layer<'_>, pic: &Picture, antenna: Pos2, rect: Rect, uploads: &mut RadarUploads, trails: Option<TrailsShown<'_>>) {
+pub fn sweep(layer: &Layer<'_>, pic: &Picture, antenna: Pos2, uploads: &mut RadarUploads, trails: Option<TrailsShown<'_>>, controls: DisplayControls<'_>) {
+    let rect = layer.view.rect;
     let Some(now) = pic.time else { return };
     let u = PpiUniforms {
         rect_min: [rect.min.x, rect.min.y],
@@ -29,7 +37,7 @@ pub fn sweep(layer: &Layer<'_>, pic: &Picture, antenna: Pos2, rect: Rect, upload
         range_m: pic.radar.range_m as f32,
         now_s: 0.0,
         afterglow_s: 2.0,
-        threshold: 35.0 / 255.0,
+        rain_cells: controls.rain_cells as f32,
         spokes: 0.0,
         cells: 0.0,
         max_age_s: 7.5,
@@ -43,7 +51,7 @@ pub fn sweep(layer: &Layer<'_>, pic: &Picture, antenna: Pos2, rect: Rect, upload
         trail_span_s: trails.as_ref().map_or(0.0, |t| t.span_s as f32),
         ..bytemuck::Zeroable::zeroed()
     };
-    let cb = uploads.callback(&pic.radar_image, u, now, trails.map(|t| t.grid));
+    let cb = uploads.callback(&pic.radar_image, u, now, trails.map(|t| t.grid), controls.thresholds);
     layer.painter.add(egui_wgpu::Callback::new_paint_callback(rect, cb));
 }
 

@@ -6,7 +6,9 @@
 use super::UiCommand;
 use crate::core::geo::NM_M;
 use crate::core::picture::Picture;
-use crate::core::radar_tools::view_file::{MAX_EBL, MAX_PARALLEL_INDEX, MAX_VRM, PaletteName, TRAIL_MINUTES, TrailReference, ViewSettings};
+use crate::core::radar_tools::view_file::{
+    MAX_EBL, MAX_PARALLEL_INDEX, MAX_VRM, PaletteName, PictureControls, SeaControl, TRAIL_MINUTES, TrailReference, ViewSettings,
+};
 use crate::core::radar_tools::{BearingRef, Motion, Orientation, Origin, OwnFrame, ParallelIndex};
 use crate::ui::palette::Palette;
 use crate::ui::tools::{KeyAction, Tool, ToolState, ensure};
@@ -93,6 +95,26 @@ fn display_ui(ui: &mut egui::Ui, v: &mut ViewSettings, cmds: &mut Vec<UiCommand>
         ui.checkbox(&mut v.stern_line, "Stern line");
     });
     trails_ui(ui, v, cmds);
+    controls_ui(ui, &mut v.controls);
+}
+
+/// Gain, sea (automatic or manual) and rain.
+fn controls_ui(ui: &mut egui::Ui, c: &mut PictureControls) {
+    ui.horizontal(|ui| {
+        ui.add(egui::Slider::new(&mut c.gain, 0.0..=100.0).text("Gain").fixed_decimals(0));
+    });
+    ui.horizontal(|ui| {
+        let mut auto = c.sea == SeaControl::Auto;
+        if ui.checkbox(&mut auto, "Sea auto").changed() {
+            c.sea = if auto { SeaControl::Auto } else { SeaControl::Manual { level: 50.0 } };
+        }
+        if let SeaControl::Manual { level } = &mut c.sea {
+            ui.add(egui::Slider::new(level, 0.0..=100.0).text("Sea").fixed_decimals(0));
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.add(egui::Slider::new(&mut c.rain, 0.0..=100.0).text("Rain").fixed_decimals(0));
+    });
 }
 
 fn trail_text(min: f64) -> String {

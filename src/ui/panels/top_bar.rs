@@ -49,21 +49,7 @@ pub fn ui(app: &LookoutApp, ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<UiC
             cmds.push(UiCommand::CentreOnOwnShip);
         }
         ui.separator();
-        let plane = pic
-            .plane
-            .unwrap_or_else(|| crate::core::geo::LocalPlane::new(crate::core::geo::LatLon::new(0.0, 0.0)));
-        let text = match crate::ui::chart::own_frame(pic, plane) {
-            Some(f) => app.orientation_text(pic, &f),
-            None if pic.radar.frame == RadarFrame::HeadUpRelative => "HEAD UP — no heading".into(),
-            None => "NORTH UP — no position".into(),
-        };
-        if ui
-            .button(text)
-            .on_hover_text("Orientation: north up, head up, course up (O); motion (M)")
-            .clicked()
-        {
-            cmds.push(UiCommand::Key(crate::ui::tools::KeyAction::Orientation));
-        }
+        orientation_button(app, ui, pic, cmds);
         if ui.button(if app.show_radar { "Radar: On" } else { "Radar: Off" }).clicked() {
             cmds.push(UiCommand::ToggleRadar);
         }
@@ -88,4 +74,23 @@ pub fn ui(app: &LookoutApp, ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<UiC
             cmds.push(UiCommand::Engine(Command::SetLanguage { korean: !korean }));
         }
     });
+}
+
+/// The orientation and motion shown (and why the chosen one cannot be); a click turns to the next.
+fn orientation_button(app: &LookoutApp, ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<UiCommand>) {
+    let plane = pic
+        .plane
+        .unwrap_or_else(|| crate::core::geo::LocalPlane::new(crate::core::geo::LatLon::new(0.0, 0.0)));
+    let text = match crate::ui::chart::own_frame(pic, plane) {
+        Some(f) => app.orientation_text(pic, &f),
+        None if pic.radar.frame == RadarFrame::HeadUpRelative => "HEAD UP — no heading".into(),
+        None => "NORTH UP — no position".into(),
+    };
+    if ui
+        .button(text)
+        .on_hover_text("Orientation: north up, head up, course up (O); motion (M)")
+        .clicked()
+    {
+        cmds.push(UiCommand::Key(crate::ui::tools::KeyAction::Orientation));
+    }
 }
