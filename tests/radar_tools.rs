@@ -428,3 +428,47 @@ fn picture_controls_act_in_the_radar_or_on_the_display_and_say_where() {
     assert!((low as f64) < 0.85 * normal as f64, "gain 5: {low} echo pixels against {normal}");
     assert!((rain as f64) < 0.8 * normal as f64, "rain 100: {rain} echo pixels against {normal}");
 }
+
+/// The first run: the drill runs at once while its library is built behind it, the window says
+/// so with the progress, the route monitor's history area waits, and takes the library when it
+/// is ready.
+#[test]
+fn the_drill_runs_while_its_library_is_built_and_takes_it_when_ready() {
+    use lookout::core::library::{LibrarySpread, load_history, record_voyage, reference_scenario};
+    let dir = tempfile::tempdir().unwrap();
+    let db_path = dir.path().join("library.db");
+    let sc = Scenario::load(&crate::util::demo_scenario()).unwrap();
+    let (gate_tx, gate_rx) = std::sync::mpsc::channel::<()>();
+    let job = lookout::core::drill::LibraryJob::spawn(Box::new(move |progress| {
+        let mut db = lookout::core::voyage::VoyageDb::create(&db_path)?;
+        let spread = LibrarySpread::default();
+        for k in 0..2 {
+            progress(k, 2);
+            record_voyage(reference_scenario(&sc, &spread, k), &mut db, "sim", true, Some(8.0))?;
+        }
+        progress(2, 2);
+        // held until the test has seen the drill run without it
+        let _ = gate_rx.recv();
+        Ok((db_path, load_history(&db)?, db.radar_library()?))
+    }));
+    let mut h = harness(0.0, 0.5, ViewSettings::default());
+    h.state_mut().library_job = Some(job);
+    h.run_steps(6);
+    h.get_by_label("First run: the library of earlier voyages");
+    let t = h.state().drill().unwrap().time();
+    h.run_steps(6);
+    assert!(h.state().drill().unwrap().time() > t, "the drill runs while the library is built");
+    assert!(!h.state().picture().monitor.unwrap().has_history, "no history area yet");
+    gate_tx.send(()).unwrap();
+    for _ in 0..600 {
+        h.run_steps(1);
+        if h.state().library_job.is_none() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(h.state().library_job.is_none(), "the library never arrived");
+    h.run_steps(4);
+    assert!(h.state().picture().monitor.unwrap().has_history, "the history area has its library");
+    assert!(h.query_by_label("First run: the library of earlier voyages").is_none());
+}

@@ -124,6 +124,12 @@ pub fn open_drill(setup: &DrillSetup, progress: impl FnMut(usize, usize), mut no
     if setup.start_min > 0.0 {
         drill.fast_forward(setup.start_min * 60.0);
     }
+    record_if_asked(&mut drill, setup, notice)?;
+    Ok(drill)
+}
+
+/// The session's recording, when the setup asks for one.
+fn record_if_asked(drill: &mut Drill, setup: &DrillSetup, mut notice: impl FnMut(String)) -> anyhow::Result<()> {
     if let Some(path) = &setup.record {
         // The recording lives as long as the session; the voyage is finished with it.
         let name = drill.scenario().name.clone();
@@ -132,7 +138,7 @@ pub fn open_drill(setup: &DrillSetup, progress: impl FnMut(usize, usize), mut no
         drill.add_sink(Box::new(RecorderSink::new(rec, NavSampling::EverySecond)));
         notice(format!("recording the session into {}", path.display()));
     }
-    Ok(drill)
+    Ok(())
 }
 
 impl Session<DrillSource> {
@@ -217,5 +223,8 @@ impl Session<DrillSource> {
     }
 }
 
+pub mod library_job;
 #[cfg(test)]
 mod tests;
+
+pub use library_job::{BuiltLibrary, LibraryJob, open_drill_at_once};

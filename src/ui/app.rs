@@ -59,6 +59,8 @@ pub struct LookoutApp {
     /// Where echoes have been (the trails), and the frame they were gathered in.
     pub trails: crate::core::radar::trails::EchoTrails,
     pub(super) trails_frame: Option<crate::core::picture::RadarFrame>,
+    /// A first run's library of earlier voyages, being built behind the drill.
+    pub library_job: Option<crate::core::drill::LibraryJob>,
     /// The echo threshold per range cell the display draws over, and the controls and time it
     /// was worked out for.
     pub(super) display_thresholds: (Vec<u8>, Option<(crate::core::radar::controls::PictureControls, f64)>),
@@ -134,6 +136,7 @@ impl LookoutApp {
             trails: crate::core::radar::trails::EchoTrails::new(Default::default(), pic.radar.range_m),
             trails_frame: None,
             display_thresholds: (Vec::new(), None),
+            library_job: None,
         };
         app.set_range_command();
         if let Some(storage) = cc.storage {
@@ -293,7 +296,9 @@ impl LookoutApp {
             self.take_sink_failure();
             return;
         }
-        if self.paused {
+        // a recorded drill waits for its library, so the recording is the same as a replay of it
+        let waiting = self.library_job.is_some() && !self.mode.session().status().is_empty();
+        if self.paused || waiting {
             self.achieved_speed = 0.0;
             return;
         }
@@ -440,6 +445,7 @@ impl eframe::App for LookoutApp {
         self.palette = Palette::for_view(self.view_settings.palette, self.view_settings.brightness);
         ui.ctx().set_visuals(super::palette::visuals(&self.palette));
         self.poll_import();
+        self.poll_library();
         self.step(dt);
         let pic = self.picture();
         self.fit_radar_texture(frame, &pic);
@@ -500,6 +506,7 @@ impl eframe::App for LookoutApp {
         }
         self.apply(cmds, ui.ctx());
         self.open_windows(ui);
+        self.library_window(ui);
         super::panels::help::window(ui, &mut self.tools.help_open);
         if !self.paused {
             ui.ctx().request_repaint();

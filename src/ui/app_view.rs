@@ -133,4 +133,42 @@ impl LookoutApp {
             _ => None,
         };
     }
+
+    /// A library built behind the drill is attached once it is ready.
+    pub(super) fn poll_library(&mut self) {
+        let Some(done) = self.library_job.as_mut().and_then(|j| j.poll()) else {
+            return;
+        };
+        self.library_job = None;
+        match (done, &mut self.mode) {
+            (Ok(library), crate::ui::Mode::Drill { session, .. }) => {
+                eprintln!("library of earlier voyages: {}", library.path.display());
+                session.attach_library(library);
+            }
+            (Ok(_), _) => {}
+            (Err(e), _) => self.open_error = Some(format!("building the library of earlier voyages: {e}")),
+        }
+    }
+
+    /// The library's progress, while it is built, and what waits for it.
+    pub(super) fn library_window(&self, ui: &mut egui::Ui) {
+        let Some(job) = &self.library_job else { return };
+        egui::Window::new("First run: the library of earlier voyages")
+            .collapsible(false)
+            .resizable(false)
+            .anchor(egui::Align2::CENTER_BOTTOM, egui::vec2(0.0, -40.0))
+            .show(ui.ctx(), |ui| {
+                let f = if job.total > 0 { job.done as f32 / job.total as f32 } else { 0.0 };
+                let text = if job.total == 0 {
+                    "starting".to_string()
+                } else {
+                    format!("reference voyages {}/{}", job.done, job.total)
+                };
+                ui.add(egui::ProgressBar::new(f).text(text));
+                ui.label("Route monitoring's history area (B) and the radar fix start when it is ready; built once.");
+                if !self.mode.session().status().is_empty() {
+                    ui.label("The recorded drill waits for it.");
+                }
+            });
+    }
 }

@@ -29,7 +29,7 @@ pub use app::LookoutApp;
 pub use mode::Mode;
 pub use screenshot::{Screenshot, ShotSource, screenshot};
 
-use crate::core::drill::{DrillSetup, open_drill};
+use crate::core::drill::{DrillSetup, open_drill_at_once};
 use crate::core::radar_tools::view_file::ViewSettings;
 use crate::core::replay::Replay;
 use std::path::Path;
@@ -87,23 +87,15 @@ fn window_options(title: String) -> eframe::NativeOptions {
 /// Opens the window on a drill, with the instructor's window when asked, and on `view` when
 /// given (else the navigator's view of the last run).
 pub fn run_drill(setup: &DrillSetup, instructor: bool, view: Option<ViewSettings>) -> anyhow::Result<()> {
-    let drill = open_drill(
-        setup,
-        |done, total| {
-            eprint!(
-                "\rfirst run: building the library of earlier voyages [{}{}] {done}/{total}",
-                "#".repeat(done * 20 / total),
-                " ".repeat(20 - done * 20 / total)
-            );
-        },
-        |notice| eprintln!("\r{notice}                    "),
-    )?;
+    // the window opens at once; a first run's library is built behind it, its progress shown there
+    let (drill, library) = open_drill_at_once(setup, |notice| eprintln!("{notice}"))?;
     eframe::run_native(
         "Lookout",
         window_options("Lookout — radar and chart".into()),
         Box::new(move |cc| {
             let mut app = LookoutApp::new(cc, drill);
             app.set_instructor(instructor);
+            app.library_job = library;
             if let Some(v) = view {
                 app.set_view(v);
             }
