@@ -59,6 +59,8 @@ pub struct LookoutApp {
     /// Where echoes have been (the trails), and the frame they were gathered in.
     pub trails: crate::core::radar::trails::EchoTrails,
     pub(super) trails_frame: Option<crate::core::picture::RadarFrame>,
+    /// Where the shown targets and own ship have been (their trails).
+    pub(super) target_trails: super::target_trails::TargetTrails,
     /// A first run's library of earlier voyages, being built behind the drill.
     pub library_job: Option<crate::core::drill::LibraryJob>,
     /// The echo threshold per range cell the display draws over, and the controls and time it
@@ -137,6 +139,7 @@ impl LookoutApp {
             trails_frame: None,
             display_thresholds: (Vec::new(), None),
             library_job: None,
+            target_trails: Default::default(),
         };
         app.set_range_command();
         if let Some(storage) = cc.storage {
@@ -361,7 +364,10 @@ impl LookoutApp {
                 UiCommand::Key(k) => self.key(k),
                 UiCommand::LoadView | UiCommand::SaveView => self.view_file_dialog(c == UiCommand::LoadView),
                 UiCommand::ToggleRadar => self.show_radar = !self.show_radar,
-                UiCommand::ClearTrails => self.trails.clear(),
+                UiCommand::ClearTrails => {
+                    self.trails.clear();
+                    self.target_trails.clear();
+                }
                 UiCommand::StepEvent => {
                     self.paused = true;
                     self.replay_do(|r| r.step_event().map(|_| ()));

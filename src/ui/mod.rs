@@ -22,6 +22,7 @@ pub mod palette;
 mod panels;
 pub mod radar_layer;
 mod screenshot;
+pub mod target_trails;
 pub mod tools;
 pub mod view;
 

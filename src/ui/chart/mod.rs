@@ -162,7 +162,13 @@ impl LookoutApp {
         own_ship::draw(layer, pic, own, antenna, range.range_nm, shown);
         let own_v = own_velocity(pic);
         let flash_on = (ui.input(|i| i.time) * 2.0) as i64 % 2 == 0 || self.fixed_step_s.is_some();
-        targets::draw_targets(layer, pic, own, own_v, &self.target_settings, flash_on);
+        self.target_trails.follow(pic, own);
+        let trails = self.trail_span_s().map(|span_s| targets::Trails {
+            store: &self.target_trails,
+            span_s,
+            reference: self.view_settings.trails,
+        });
+        targets::draw_targets(layer, pic, (own, own_v), &self.target_settings, trails, flash_on);
         targets::draw_ais(layer, pic, own_v, &self.target_settings, flash_on);
         let input = tools::ToolsInput {
             pic,

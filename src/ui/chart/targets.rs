@@ -20,7 +20,9 @@ use crate::core::ais::AisClass;
 use crate::core::ata::TrackStatus;
 use crate::core::geo::{EastNorth, KN_MS};
 use crate::core::picture::{Picture, Target};
+use crate::core::radar::trails::TrailReference;
 use crate::ui::panels::targets::TargetSettings;
+use crate::ui::target_trails::TargetTrails;
 use egui::{Align2, FontId, Painter, Pos2, Shape, Stroke, vec2};
 
 fn dashed_circle(painter: &Painter, c: Pos2, r: f32, stroke: Stroke) {
@@ -39,19 +41,37 @@ fn cross(painter: &Painter, c: Pos2, stroke: Stroke) {
     painter.line_segment([c + vec2(-9.0, 9.0), c + vec2(9.0, -9.0)], stroke);
 }
 
-/// Draws every shown radar target.
-pub fn draw_targets(layer: &Layer<'_>, pic: &Picture, own: EastNorth, own_velocity: EastNorth, s: &TargetSettings, flash_on: bool) {
+/// Target trails as shown: the display's store, how long, true or relative.
+pub struct Trails<'a> {
+    pub store: &'a TargetTrails,
+    pub span_s: f64,
+    pub reference: TrailReference,
+}
+
+/// Draws every shown radar target (`own`: own ship's place and velocity in the frame).
+pub fn draw_targets(layer: &Layer<'_>, pic: &Picture, own: (EastNorth, EastNorth), s: &TargetSettings, trails: Option<Trails<'_>>, flash_on: bool) {
     let (v, pal, painter) = (&layer.view, &layer.pal, layer.painter);
+    let (own, own_velocity) = own;
     for t in &pic.targets.targets {
         let tr = &t.track;
         let c = v.to_screen(tr.position);
         let colour = if t.dangerous { pal.danger } else { pal.own_ship };
         // a dangerous target flashes between bold and thin; it never disappears
         let width = if t.dangerous && flash_on { 3.5 } else { 1.5 };
-        // past positions: a dot each 30 s or so, up to 8
-        let step = (t.past.len() / 8).max(12).min(t.past.len().max(1));
-        for p in t.past.iter().rev().step_by(step).skip(1).take(8) {
-            painter.circle_filled(v.to_screen(*p), 1.8, colour.gamma_multiply(0.7));
+        match (&trails, pic.time) {
+            // the trail: every scan's place over the trail's length
+            (Some(trails), Some(now)) => {
+                for p in trails.store.trail(tr.id, now, trails.span_s, trails.reference, own) {
+                    painter.circle_filled(v.to_screen(p), 1.5, colour.gamma_multiply(0.6));
+                }
+            }
+            // past positions: a dot each 30 s or so, up to 8
+            _ => {
+                let step = (t.past.len() / 8).max(12).min(t.past.len().max(1));
+                for p in t.past.iter().rev().step_by(step).skip(1).take(8) {
+                    painter.circle_filled(v.to_screen(*p), 1.8, colour.gamma_multiply(0.7));
+                }
+            }
         }
         match tr.status {
             TrackStatus::Tentative => dashed_circle(painter, c, 8.0, Stroke::new(width, colour)),
