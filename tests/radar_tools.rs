@@ -472,3 +472,100 @@ fn the_drill_runs_while_its_library_is_built_and_takes_it_when_ready() {
     assert!(h.state().picture().monitor.unwrap().has_history, "the history area has its library");
     assert!(h.query_by_label("First run: the library of earlier voyages").is_none());
 }
+
+/// A parallel index line lies at its offset abeam, carried with own ship; a VRM dragged with
+/// the mouse takes the range it is dropped at.
+#[test]
+fn index_lines_lie_at_their_offset_and_a_dragged_vrm_takes_the_range() {
+    let view = ViewSettings {
+        parallel_index: vec![lookout::core::radar_tools::ParallelIndex {
+            on: true,
+            bearing_deg: 90.0,
+            offset_nm: 0.5,
+        }],
+        vrm: vec![Vrm::new(1.0)],
+        ..Default::default()
+    };
+    let mut h = harness(3.0, 0.5, view);
+    h.run_steps(4);
+    h.state_mut().paused = true;
+    h.run_steps(2);
+    let img = h.render().unwrap();
+    let app = h.state();
+    let antenna = app.own_ship_on_screen().unwrap();
+    let px_per_nm = (NM_M / app.metres_per_point()) as f32;
+    let chart = app.chart_rect();
+    let colour = lookout::ui::palette::Palette::for_view(PaletteName::Day, 1.0).index_line;
+    let ys: Vec<f32> = img
+        .enumerate_pixels()
+        // around own ship: the readout box (top left) writes "PI1 …" in the same colour
+        .filter(|(x, y, p)| {
+            chart.shrink(4.0).contains(egui::pos2(*x as f32, *y as f32))
+                && (*x as f32 - antenna.x).abs() < 200.0
+                && (*y as f32 - antenna.y).abs() < 200.0
+                && near(p, colour)
+        })
+        .map(|(_, y, _)| y as f32 + 0.5)
+        .collect();
+    assert!(ys.len() > 150, "index line pixels: {}", ys.len());
+
+    let mean_y = ys.iter().sum::<f32>() / ys.len() as f32;
+    // on 090, 0.5 NM to starboard: 0.5 NM south of own ship, across the screen
+    assert!(
+        (mean_y - (antenna.y + 0.5 * px_per_nm)).abs() < 2.0,
+        "index line at y {mean_y:.1}, own ship at {:.1}",
+        antenna.y
+    );
+    // drag VRM1 from its ring out to 1.5 NM east
+    let from = antenna + egui::vec2(px_per_nm, 0.0);
+    let to = antenna + egui::vec2(1.5 * px_per_nm, 0.0);
+    h.hover_at(from);
+    h.run_steps(1);
+    h.drag_at(from);
+    h.run_steps(1);
+    for k in 1..=10 {
+        h.hover_at(from + (to - from) * (k as f32 / 10.0));
+        h.run_steps(1);
+    }
+    h.event(egui::Event::PointerButton {
+        pos: to,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.run_steps(2);
+    let r = h.state().view_settings.vrm[0].range_nm;
+    assert!((r - 1.5).abs() < 0.02, "VRM1 dragged to {r} NM");
+    assert!(
+        (h.state().own_ship_on_screen().unwrap() - antenna).length() < 1.0,
+        "the drag moved the marker, not the chart"
+    );
+}
+
+/// Echo trails: three minutes of the drill's moving ships leave a trail of echo pixels that
+/// the plain display does not have; clearing them takes them away.
+#[test]
+fn echo_trails_show_where_the_ships_have_been() {
+    let count = |trails_min: f64| {
+        let view = ViewSettings {
+            echo_trails_min: trails_min,
+            range_nm: Some(1.5),
+            ..Default::default()
+        };
+        let mut h = harness(24.0, 0.5, view);
+        h.state_mut().show_radar = true;
+        h.run_steps(240);
+        h.state_mut().paused = true;
+        h.run_steps(2);
+        let chart = h.state().chart_rect();
+        let n = echo_pixels(&h.render().unwrap(), chart);
+        (n, h)
+    };
+    let (plain, _) = count(0.0);
+    let (trailed, mut h) = count(3.0);
+    assert!(trailed as f64 > 1.3 * plain as f64, "with trails {trailed} echo pixels, without {plain}");
+    h.state_mut().trails.clear();
+    h.run_steps(2);
+    let cleared = echo_pixels(&h.render().unwrap(), h.state().chart_rect());
+    assert!((cleared as f64) < 0.8 * trailed as f64, "cleared: {cleared} against {trailed}");
+}

@@ -6,7 +6,7 @@
 use crate::core::geo::EastNorth;
 use crate::core::picture::Picture;
 use crate::core::radar::trails::TrailReference;
-use crate::core::time::UtcTime;
+use crate::core::sensors::UtcTime;
 use std::collections::{BTreeMap, VecDeque};
 
 /// The longest a continuous trail is kept, seconds.

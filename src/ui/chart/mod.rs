@@ -20,6 +20,7 @@ mod tools;
 
 pub use fix::FixTextures;
 pub use land::ChartGeometry;
+pub use tools::trial_targets;
 
 use super::RANGE_SCALES;
 use super::app::LookoutApp;
@@ -312,7 +313,11 @@ impl LookoutApp {
         let tolerance_m = 8.0 * self.view.metres_per_point;
         self.tools.cursor = resp.hover_pos().or(resp.interact_pointer_pos()).map(|p| self.view.to_plane(p));
         if resp.drag_started() {
-            let at = resp.interact_pointer_pos().map(|p| self.view.to_plane(p));
+            // where the button went down: the drag starts a few points further on
+            let at = ui
+                .input(|i| i.pointer.press_origin())
+                .or(resp.interact_pointer_pos())
+                .map(|p| self.view.to_plane(p));
             self.tools.grab = at
                 .zip(frame)
                 .and_then(|(p, f)| crate::ui::tools::marker_near(p, &self.view_settings, f, chart_plane, range_m, tolerance_m));

@@ -95,20 +95,38 @@ fn trial_vectors(layer: &Layer<'_>, t: &ToolsInput<'_>) {
         8.0,
         4.0,
     ));
-    for target in &t.pic.targets.targets {
-        let tr = &target.track;
-        let (rel, vel) = (tr.position - t.own.position, tr.velocity);
-        let c = trial.cpa(now, rel, vel, t.own_velocity);
+    for (_, position, vel) in trial_targets(t.pic) {
+        let c = trial.cpa(now, position - t.own.position, vel, t.own_velocity);
         let danger = c.cpa_m < t.pic.targets.cpa_limit_m && c.tcpa_s < t.pic.targets.tcpa_limit_s;
         let colour = if danger { layer.pal.danger } else { layer.pal.tool };
-        let tip = tr.position + (vel - tv) * secs;
+        let tip = position + (vel - tv) * secs;
         painter.add(Shape::dashed_line(
-            &[v.to_screen(tr.position), v.to_screen(tip)],
+            &[v.to_screen(position), v.to_screen(tip)],
             Stroke::new(1.8, colour),
             6.0,
             4.0,
         ));
     }
+}
+
+/// Every tracked target, and every AIS target not associated with one, that a trial recomputes:
+/// its name, place and velocity over the ground in the display's frame.
+pub fn trial_targets(pic: &Picture) -> Vec<(String, EastNorth, EastNorth)> {
+    let mut out: Vec<(String, EastNorth, EastNorth)> = pic
+        .targets
+        .targets
+        .iter()
+        .map(|x| (x.track.id.to_string(), x.track.position, x.track.velocity))
+        .collect();
+    if let (Some(plane), true) = (pic.plane, pic.radar.frame.on_chart()) {
+        for a in pic.ais.iter().filter(|a| a.track.is_none() && !a.lost) {
+            if let (Some(p), Some(sog), Some(cog)) = (a.position, a.target.sog_kn, a.target.cog_deg) {
+                let name = a.target.name.clone().unwrap_or_else(|| a.target.mmsi.to_string());
+                out.push((format!("AIS {name}"), plane.to_local(p), EastNorth::from_polar(sog * KN_MS, cog)));
+            }
+        }
+    }
+    out
 }
 
 /// The readouts at the chart's corners.
