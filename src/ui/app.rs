@@ -58,14 +58,15 @@ pub struct LookoutApp {
     pub tools: ToolState,
     /// Where echoes have been (the trails), and the frame they were gathered in.
     pub trails: crate::core::radar::trails::EchoTrails,
-    pub(super) trails_frame: Option<crate::core::picture::RadarFrame>,
+    /// The frame the trails were gathered in and the latest time they took.
+    pub(super) trails_frame: Option<(crate::core::picture::RadarFrame, Option<crate::core::sensors::UtcTime>)>,
     /// Where the shown targets and own ship have been (their trails).
     pub(super) target_trails: super::target_trails::TargetTrails,
     /// A first run's library of earlier voyages, being built behind the drill.
     pub library_job: Option<crate::core::drill::LibraryJob>,
     /// The echo threshold per range cell the display draws over, and the controls and time it
     /// was worked out for.
-    pub(super) display_thresholds: (Vec<u8>, Option<(crate::core::radar::controls::PictureControls, f64)>),
+    pub(super) display_thresholds: (Vec<u8>, Option<(crate::core::radar::controls::PictureControls, f64, f64)>),
 }
 
 impl LookoutApp {
@@ -176,6 +177,8 @@ impl LookoutApp {
                     self.recording_error = Some(format!("finishing the recording: {e:#}"));
                 }
                 self.mode = Mode::Replay { session: r, error: None };
+                self.trails_frame = None;
+                self.target_trails.clear();
                 self.follow = true;
                 self.paused = true;
                 self.radar_range_shown_m = None;
@@ -299,9 +302,7 @@ impl LookoutApp {
             self.take_sink_failure();
             return;
         }
-        // a recorded drill waits for its library, so the recording is the same as a replay of it
-        let waiting = self.library_job.is_some() && !self.mode.session().status().is_empty();
-        if self.paused || waiting {
+        if self.paused {
             self.achieved_speed = 0.0;
             return;
         }
@@ -487,9 +488,7 @@ impl eframe::App for LookoutApp {
                 if let Mode::Live { session, .. } = &self.mode {
                     panels::sources::ui(ui, &session.source, &pal, &mut cmds);
                 }
-                let plane = pic
-                    .plane
-                    .unwrap_or_else(|| crate::core::geo::LocalPlane::new(crate::core::geo::LatLon::new(0.0, 0.0)));
+                let plane = crate::ui::chart::display_plane(&pic);
                 let cx = panels::tools::ToolsContext {
                     pic: &pic,
                     own: super::chart::own_frame(&pic, plane),

@@ -72,9 +72,7 @@ impl LookoutApp {
     /// A key the navigator pressed.
     pub(super) fn key(&mut self, k: KeyAction) {
         let pic = self.picture();
-        let plane = pic
-            .plane
-            .unwrap_or_else(|| crate::core::geo::LocalPlane::new(crate::core::geo::LatLon::new(0.0, 0.0)));
+        let plane = crate::ui::chart::display_plane(&pic);
         let frame = super::chart::own_frame(&pic, plane);
         match k {
             KeyAction::RangeUp | KeyAction::RangeDown => {
@@ -118,10 +116,12 @@ impl LookoutApp {
     }
 
     /// Starts the trial manoeuvre from its draft, or ends it.
+    /// Only on the chart: in the radar's own frame the tracks' velocities are relative and own
+    /// ship's course unknown, so a trial course means nothing there.
     pub fn toggle_trial(&mut self, pic: &Picture) {
         let running = matches!((self.tools.trial, pic.time), (Some(t), Some(now)) if t.running(now));
         self.tools.trial = match (running, pic.time) {
-            (false, Some(now)) => {
+            (false, Some(now)) if pic.radar.frame.on_chart() => {
                 let d = self.tools.trial_draft;
                 Some(crate::core::radar_tools::encounter::TrialManoeuvre {
                     course_deg: d.course_deg,
@@ -166,9 +166,6 @@ impl LookoutApp {
                 };
                 ui.add(egui::ProgressBar::new(f).text(text));
                 ui.label("Route monitoring's history area (B) and the radar fix start when it is ready; built once.");
-                if !self.mode.session().status().is_empty() {
-                    ui.label("The recorded drill waits for it.");
-                }
             });
     }
 }

@@ -89,7 +89,17 @@ fn window_options(title: String) -> eframe::NativeOptions {
 /// given (else the navigator's view of the last run).
 pub fn run_drill(setup: &DrillSetup, instructor: bool, view: Option<ViewSettings>) -> anyhow::Result<()> {
     // the window opens at once; a first run's library is built behind it, its progress shown there
-    let (drill, library) = open_drill_at_once(setup, |notice| eprintln!("{notice}"))?;
+    let (drill, library) = open_drill_at_once(
+        setup,
+        |done, total| {
+            eprint!(
+                "\rbuilding the library of earlier voyages first (the drill starts later or is recorded) [{}{}] {done}/{total}",
+                "#".repeat(done * 20 / total.max(1)),
+                " ".repeat(20 - done * 20 / total.max(1))
+            );
+        },
+        |notice| eprintln!("\r{notice}"),
+    )?;
     eframe::run_native(
         "Lookout",
         window_options("Lookout — radar and chart".into()),

@@ -109,8 +109,8 @@ impl ChartView {
 /// crosses the screen again.
 pub const TRUE_MOTION_RESET_FRACTION: f64 = 0.75;
 
-/// Where true motion puts the view: `None` to leave it, or the new centre after a reset. A
-/// ship off the screen (the navigator panned) is brought back the same way.
+/// Where true motion puts the view: `None` to leave it, or the new centre after a reset (also
+/// when the view is first put on own ship and it is off the screen).
 pub fn true_motion_reset(view: &ChartView, own: EastNorth, course_deg: Option<f64>) -> Option<EastNorth> {
     let r = view.radius_points();
     let off = view.to_screen(own) - view.rect.center();

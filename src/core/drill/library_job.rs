@@ -70,16 +70,6 @@ impl LibraryJob {
             }
         }
     }
-
-    /// Waits for the library (the headless paths, which must not run without it).
-    pub fn wait(mut self) -> Result<BuiltLibrary, String> {
-        loop {
-            if let Some(r) = self.poll() {
-                return r;
-            }
-            std::thread::sleep(std::time::Duration::from_millis(20));
-        }
-    }
 }
 
 impl Drill {
@@ -96,18 +86,15 @@ impl Drill {
 
 /// The drill at once. When the demo's library has yet to be built (the first run) it is built
 /// behind the drill and returned as a job; a library named in the setup, or already built, is
-/// opened now.
-pub fn open_drill_at_once(setup: &DrillSetup, notice: impl FnMut(String)) -> anyhow::Result<(Drill, Option<LibraryJob>)> {
+/// opened now. A drill that starts later than its beginning or is recorded is opened with its
+/// library (built first, `progress`), so that what it does from its first second is what it
+/// would do on any later run, and what a replay of its recording does.
+pub fn open_drill_at_once(setup: &DrillSetup, progress: impl FnMut(usize, usize), notice: impl FnMut(String)) -> anyhow::Result<(Drill, Option<LibraryJob>)> {
     let sc = Scenario::load(&setup.scenario)?;
     let built = library_path(&sc, &LibrarySpread::default(), &cache_dir()).exists();
-    if setup.history.is_some() || built {
-        return Ok((open_drill(setup, |_, _| {}, notice)?, None));
+    if setup.history.is_some() || built || setup.start_min > 0.0 || setup.record.is_some() {
+        return Ok((open_drill(setup, progress, notice)?, None));
     }
     let job = LibraryJob::start(sc.clone());
-    let mut drill = Drill::new(sc);
-    if setup.start_min > 0.0 {
-        drill.fast_forward(setup.start_min * 60.0);
-    }
-    super::record_if_asked(&mut drill, setup, notice)?;
-    Ok((drill, Some(job)))
+    Ok((Drill::new(sc), Some(job)))
 }

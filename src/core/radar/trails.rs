@@ -26,11 +26,19 @@ pub enum TrailReference {
 
 /// The grid's side in cells.
 pub const TRAIL_CELLS: usize = 1024;
+/// A cell holds whole seconds in 16 bits: after this long the epoch moves on by
+/// [`REBASE_BY_S`], and trails older than that are dropped (a continuous trail keeps 8 hours).
+const REBASE_AFTER_S: f64 = 60_000.0;
+const REBASE_BY_S: u16 = 30_000;
+/// True trails re-centre when own ship is this fraction of the range from the grid's centre.
+const RECENTRE_FRACTION: f64 = 1.0 / 16.0;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct EchoTrails {
     pub reference: TrailReference,
-    /// Side of the grid, cells; the grid covers twice the range it was made for.
+    /// Side of the grid, cells; the grid is the radar's circle (twice the range across). True
+    /// trails re-centre on own ship every sixteenth of the range, so they reach 15/16 of the
+    /// range ahead.
     pub cells: usize,
     pub cell_m: f64,
     /// The frame point at the grid's centre.
@@ -58,6 +66,24 @@ impl EchoTrails {
             serial: 1,
             image_serial: 0,
         }
+    }
+
+    /// Moves the epoch on by `by` seconds, dropping what is older.
+    fn rebase(&mut self, by: u16) {
+        for v in &mut self.seen {
+            *v = if *v > by { *v - by } else { 0 };
+        }
+        self.epoch = self.epoch.map(|e| e.plus_seconds(by as f64));
+        self.touch_all();
+    }
+
+    /// A new grid for `reference` and `range_m`, in place: its serial goes on from this one's, so
+    /// a display that uploaded this grid uploads all of the new one.
+    pub fn restart(&mut self, reference: TrailReference, range_m: f64) {
+        let serial = self.serial;
+        *self = EchoTrails::new(reference, range_m);
+        self.serial = serial + 1;
+        self.row_serial.fill(self.serial);
     }
 
     /// Forgets every trail (the navigator's "clear trails").
@@ -99,7 +125,11 @@ impl EchoTrails {
         let (Some(&last), true) = (image.row_time.iter().filter(|t| t.0 != i64::MIN).max(), image.serial > 0) else {
             return;
         };
-        let epoch = *self.epoch.get_or_insert(last);
+        let mut epoch = *self.epoch.get_or_insert(last);
+        if last.seconds_since(epoch) > REBASE_AFTER_S {
+            self.rebase(REBASE_BY_S);
+            epoch = self.epoch.unwrap_or(last);
+        }
         let want_cell_m = 2.0 * image.range_m / self.cells as f64;
         if (want_cell_m - self.cell_m).abs() > 1e-6 * want_cell_m {
             self.resample(want_cell_m);
@@ -108,7 +138,9 @@ impl EchoTrails {
             // what the grid holds is relative to own ship: it moves along unchanged
             TrailReference::Relative => self.centre = antenna,
             TrailReference::True => {
-                if (antenna - self.centre).norm_m() > 0.25 * self.cells as f64 * self.cell_m || self.image_serial == 0 {
+                // the grid is the radar's circle: re-centred well before own ship's move leaves the
+                // range ahead of it outside
+                if (antenna - self.centre).norm_m() > RECENTRE_FRACTION * 0.5 * self.cells as f64 * self.cell_m || self.image_serial == 0 {
                     self.shift_to(antenna);
                 }
             }
@@ -176,20 +208,34 @@ impl EchoTrails {
         self.touch_all();
     }
 
-    /// A new cell size (the range changed): every trail kept where it was on the ground.
+    /// A new cell size (the range changed): every trail kept where it was on the ground. Each
+    /// new cell takes the newest of the old cells it covers, or the old cell under its centre
+    /// when the new cells are smaller.
     fn resample(&mut self, cell_m: f64) {
         let old = std::mem::replace(&mut self.seen, vec![0; self.cells * self.cells]);
-        let old_cell = self.cell_m;
-        self.cell_m = cell_m;
-        let half = self.cells as f64 / 2.0;
-        for (k, &v) in old.iter().enumerate().filter(|(_, v)| **v > 0) {
-            let (x, y) = ((k % self.cells) as f64 + 0.5, (k / self.cells) as f64 + 0.5);
-            let p = self.centre + EastNorth::new((x - half) * old_cell, (half - y) * old_cell);
-            if let Some((nx, ny)) = self.cell_of(p) {
-                let cell = &mut self.seen[ny * self.cells + nx];
-                *cell = (*cell).max(v);
+        let old_cell = std::mem::replace(&mut self.cell_m, cell_m);
+        let n = self.cells;
+        let half = n as f64 / 2.0;
+        let old_at = |p: EastNorth| -> Option<u16> {
+            let x = ((p.east_m - self.centre.east_m) / old_cell + half).floor();
+            let y = (half - (p.north_m - self.centre.north_m) / old_cell).floor();
+            (x >= 0.0 && y >= 0.0 && x < n as f64 && y < n as f64).then(|| old[y as usize * n + x as usize])
+        };
+        let centre_of = |k: usize, size: f64| self.centre + EastNorth::new(((k % n) as f64 + 0.5 - half) * size, (half - (k / n) as f64 - 0.5) * size);
+        let mut seen = vec![0u16; n * n];
+        if cell_m < old_cell {
+            for (k, cell) in seen.iter_mut().enumerate() {
+                *cell = old_at(centre_of(k, cell_m)).unwrap_or(0);
+            }
+        } else {
+            for (k, &v) in old.iter().enumerate().filter(|(_, v)| **v > 0) {
+                if let Some((nx, ny)) = self.cell_of(centre_of(k, old_cell)) {
+                    let cell = &mut seen[ny * n + nx];
+                    *cell = (*cell).max(v);
+                }
             }
         }
+        self.seen = seen;
         self.touch_all();
     }
 
@@ -247,7 +293,7 @@ mod tests {
         let new = trails.age_s(at(600.0), now).expect("the second's");
         assert!((old - 40.0).abs() <= 1.0 && (new - 10.0).abs() <= 1.0, "{old} {new}");
         assert!(trails.age_s(own + EastNorth::new(300.0, 300.0), now).is_none());
-        // own ship moves 500 m east: the true trail stays on the ground
+        // own ship moves 500 m east (the grid re-centres): the true trail stays on the ground
         let moved = own + EastNorth::new(500.0, 0.0);
         trails.follow(&img, moved, &[100; 1024]);
         assert!(trails.age_s(at(500.0), now).is_some(), "true trail kept on the ground");
@@ -258,6 +304,15 @@ mod tests {
         trails.follow(&wide, moved, &[100; 1024]);
         assert!((trails.cell_m - 6.0 * 1852.0 / 1024.0).abs() < 1e-9);
         assert!(trails.age_s(at(500.0), now).is_some(), "kept across the range change");
+        // back to 1 NM: the finer cells all take the trail, none left out between them
+        let mut narrow = PolarImage::new(2048, 1024, 1852.0);
+        narrow.serial = wide.serial + 1;
+        narrow.row_time[0] = now;
+        let coarse_cells = trails.seen.iter().filter(|v| **v > 0).count();
+        trails.follow(&narrow, moved, &[100; 1024]);
+        let fine_cells = trails.seen.iter().filter(|v| **v > 0).count();
+        assert!(fine_cells >= 8 * coarse_cells, "{coarse_cells} coarse cells became {fine_cells} fine ones");
+        assert!(trails.age_s(at(500.0), now).is_some());
         // relative: the grid moves with own ship, so the trail moves with it
         let mut rel = EchoTrails::new(TrailReference::Relative, 1852.0);
         let mut img2 = PolarImage::new(2048, 1024, 1852.0);

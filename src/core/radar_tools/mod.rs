@@ -217,7 +217,8 @@ impl Ebl {
             return;
         }
         if let Some(r) = own.reading((target - o).bearing_deg(), reference) {
-            self.bearing_deg = round_to(r, 0.1);
+            // 359.96 rounds to 360.0, which reads 000.0: keep it inside [0, 360)
+            self.bearing_deg = wrap_360(round_to(r, 0.1)) % 360.0;
             self.reference = reference;
         }
     }
@@ -248,7 +249,7 @@ impl Vrm {
     /// Sets the VRM's range to reach `target` from its origin.
     pub fn reach(&mut self, target: EastNorth, own: &OwnFrame, plane: Option<&LocalPlane>) {
         if let Some(o) = self.origin.point(own.position, plane) {
-            self.range_nm = round_to((target - o).norm_m() / NM_M, 0.001).max(0.001);
+            self.range_nm = round_to((target - o).norm_m() / NM_M, 0.001).clamp(0.001, 96.0);
         }
     }
 

@@ -62,6 +62,10 @@ fn ebl_readouts_and_references() {
     let t = Ebl::new(90.0);
     assert_eq!(t.readout(1, &bow_up), "EBL1 090.0° R");
     assert!((t.segment(&bow_up, None, 10.0).unwrap().1.bearing_deg() - 90.0).abs() < 1e-9);
+    // a drag to 359.97° rounds to 000.0, not to 360.0 (which a view file refuses)
+    let mut n = Ebl::new(10.0);
+    n.point_at(EastNorth::from_polar(1000.0, 359.97), &north_up(EastNorth::default(), 0.0), None);
+    assert_eq!(n.bearing_deg, 0.0);
 }
 
 #[test]

@@ -193,8 +193,8 @@ impl ViewSettings {
         if !(0.2..=1.0).contains(&self.brightness) {
             return bad("brightness".into(), self.brightness, "expected 0.2 … 1.0");
         }
-        if let Some(r) = self.range_nm.filter(|r| !(r.is_finite() && *r > 0.0 && *r <= 96.0)) {
-            return bad("range_nm".into(), r, "expected a range scale over 0 and up to 96 NM");
+        if let Some(r) = self.range_nm.filter(|r| !(r.is_finite() && *r > 0.0 && *r <= 24.0)) {
+            return bad("range_nm".into(), r, "expected a range scale over 0 and up to 24 NM");
         }
         if self.off_centre.iter().any(|f| !(f.is_finite() && f.abs() <= 0.75)) || self.off_centre[0].hypot(self.off_centre[1]) > 0.75 + 1e-9 {
             return bad(

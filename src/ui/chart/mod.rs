@@ -30,10 +30,16 @@ use super::view::ChartView;
 use super::view::true_motion_reset;
 use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane, NM_M};
 use crate::core::picture::{Picture, RadarFrame};
-use crate::core::radar::trails::{EchoTrails, TrailReference};
+use crate::core::radar::trails::TrailReference;
 use crate::core::radar_tools::{Motion, Orientation, Origin, OwnFrame, shown_orientation, up_bearing};
 use crate::core::sensors::Command;
 use egui::{Align2, FontId, Painter, Pos2, Sense, vec2};
+
+/// The plane positions are drawn in: the picture's, or, before it has one (no chart, no
+/// position yet), any — nothing is placed in it then.
+pub fn display_plane(pic: &Picture) -> LocalPlane {
+    pic.plane.unwrap_or_else(|| LocalPlane::new(LatLon::new(0.0, 0.0)))
+}
 
 /// Own ship in the display's frame: on the chart when the picture has a position and heading,
 /// else the antenna at the origin of the radar's own frame.
@@ -101,7 +107,7 @@ impl LookoutApp {
             self.view.fit_radius(RANGE_SCALES[self.range_idx].range_nm * NM_M);
         }
         // no plane until there is a chart or a position: nothing is drawn in it then
-        let plane = pic.plane.unwrap_or_else(|| LocalPlane::new(LatLon::new(0.0, 0.0)));
+        let plane = display_plane(pic);
         let on_chart = pic.radar.frame.on_chart();
         let frame = own_frame(pic, plane);
         if let Some(f) = &frame {
@@ -203,12 +209,15 @@ impl LookoutApp {
 
     /// The echo trails take the rows written since the last frame; a new reference or frame
     /// (true ↔ relative, chart ↔ the radar's own) starts them again.
+    /// A seek back, or another recording, starts them again too.
     fn follow_trails(&mut self, pic: &Picture, own: EastNorth) {
         let frame = pic.radar.frame;
-        if self.trails.reference != self.view_settings.trails || self.trails_frame != Some(frame) {
-            self.trails = EchoTrails::new(self.view_settings.trails, pic.radar.range_m);
-            self.trails_frame = Some(frame);
+        let back_in_time = matches!((self.trails_frame, pic.time), (Some((_, Some(seen))), Some(now)) if now < seen);
+        if self.trails.reference != self.view_settings.trails || self.trails_frame.map(|f| f.0) != Some(frame) || back_in_time {
+            self.trails.restart(self.view_settings.trails, pic.radar.range_m);
+            self.target_trails.clear();
         }
+        self.trails_frame = Some((frame, pic.time));
         let thresholds: Vec<u8> = self.display_thresholds.0.iter().map(|&t| t.max(TRAIL_THRESHOLD)).collect();
         self.trails.follow(&pic.radar_image, own, &thresholds);
     }
@@ -221,14 +230,14 @@ impl LookoutApp {
 
     /// The threshold per range cell the sweep and the trails draw over: the display's own in a
     /// drill (the radar applied the controls), else the controls' — worked out again when they
-    /// change, and each second for the automatic sea clutter.
+    /// or the radar's range change (and each second besides).
     fn update_display_controls(&mut self, pic: &Picture) {
         let image = &pic.radar_image;
         let controls = self.view_settings.controls;
         let now_s = pic.time.map_or(0.0, |t| t.seconds());
         let (thresholds, key) = &self.display_thresholds;
         let stale = match key {
-            Some((c, at)) => *c != controls || (now_s - at).abs() >= 1.0 || thresholds.len() != image.cells,
+            Some((c, at, range_m)) => *c != controls || (now_s - at).abs() >= 1.0 || thresholds.len() != image.cells || *range_m != image.range_m,
             None => true,
         };
         if !stale {
@@ -239,7 +248,7 @@ impl LookoutApp {
         } else {
             controls.display_thresholds(image)
         };
-        self.display_thresholds = (thresholds, Some((controls, now_s)));
+        self.display_thresholds = (thresholds, Some((controls, now_s, image.range_m)));
     }
 
     /// How long echo trails last, seconds, when they are shown.

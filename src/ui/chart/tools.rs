@@ -88,9 +88,13 @@ fn trial_vectors(layer: &Layer<'_>, t: &ToolsInput<'_>) {
     let (v, painter) = (&layer.view, layer.painter);
     let secs = t.vector_min * 60.0;
     let tv = trial.velocity();
-    let own_tip = t.own.position + tv * secs;
+    // the vectors start where the ships will be when the manoeuvre is made, as the CPA counts
+    let delay = trial.countdown_s(now).max(0.0);
+    let stroke = |c| Stroke::new(1.0, c);
+    let own_m = t.own.position + t.own_velocity * delay;
+    painter.add(Shape::dotted_line(&[v.to_screen(t.own.position), v.to_screen(own_m)], layer.pal.tool, 6.0, 1.0));
     painter.add(Shape::dashed_line(
-        &[v.to_screen(t.own.position), v.to_screen(own_tip)],
+        &[v.to_screen(own_m), v.to_screen(own_m + tv * secs)],
         Stroke::new(2.5, layer.pal.tool),
         8.0,
         4.0,
@@ -99,9 +103,10 @@ fn trial_vectors(layer: &Layer<'_>, t: &ToolsInput<'_>) {
         let c = trial.cpa(now, position - t.own.position, vel, t.own_velocity);
         let danger = c.cpa_m < t.pic.targets.cpa_limit_m && c.tcpa_s < t.pic.targets.tcpa_limit_s;
         let colour = if danger { layer.pal.danger } else { layer.pal.tool };
-        let tip = position + (vel - tv) * secs;
+        let at_m = position + vel * delay;
+        painter.line_segment([v.to_screen(position), v.to_screen(at_m)], stroke(colour.gamma_multiply(0.6)));
         painter.add(Shape::dashed_line(
-            &[v.to_screen(position), v.to_screen(tip)],
+            &[v.to_screen(at_m), v.to_screen(at_m + (vel - tv) * secs)],
             Stroke::new(1.8, colour),
             6.0,
             4.0,
@@ -249,16 +254,19 @@ fn selected_position(t: &ToolsInput<'_>, sel: Selected) -> Option<EastNorth> {
     }
 }
 
-fn bcr_text(b: Option<BowCrossing>) -> String {
+/// The bow crossing; `None` outside when there is no heading.
+fn bcr_text(b: Option<Option<BowCrossing>>) -> String {
     match b {
-        Some(b) => format!("BCR {:.2} NM  BCT {:.1} min", b.range_m / NM_M, b.time_s / 60.0),
-        None => "BCR --  (does not cross ahead)".into(),
+        Some(Some(b)) => format!("BCR {:.2} NM  BCT {:.1} min", b.range_m / NM_M, b.time_s / 60.0),
+        Some(None) => "BCR --  (does not cross ahead)".into(),
+        None => "BCR --  (no heading)".into(),
     }
 }
 
 /// The lines of the selected target's data box.
 pub fn selected_info(t: &ToolsInput<'_>, sel: Selected) -> Option<Vec<String>> {
-    let heading = t.own.bow_deg.unwrap_or(0.0);
+    // no heading: no bow to cross, and north is not one
+    let heading = t.own.bow_deg;
     let tcpa = |s: f64| if s >= 0.0 { format!("{:.1} min", s / 60.0) } else { "past".into() };
     match sel {
         Selected::Track(id) => {
@@ -272,7 +280,7 @@ pub fn selected_info(t: &ToolsInput<'_>, sel: Selected) -> Option<Vec<String>> {
                 ),
                 None => "radar".into(),
             };
-            let bcr = bow_crossing(tr.position - t.own.position, tr.velocity - t.own_velocity, heading);
+            let bcr = heading.map(|h| bow_crossing(tr.position - t.own.position, tr.velocity - t.own_velocity, h));
             Some(vec![
                 format!("TARGET {id}  {source}"),
                 format!("RNG {:.2} NM  BRG {:05.1}°", tr.range_m / NM_M, tr.bearing_deg),
@@ -293,7 +301,7 @@ pub fn selected_info(t: &ToolsInput<'_>, sel: Selected) -> Option<Vec<String>> {
                 (Some(s), Some(c)) => Some(EastNorth::from_polar(s * KN_MS, c)),
                 _ => None,
             };
-            let bcr = pos.zip(vel).and_then(|(p, v)| bow_crossing(p - t.own.position, v - t.own_velocity, heading));
+            let bcr = heading.map(|h| pos.zip(vel).and_then(|(p, v)| bow_crossing(p - t.own.position, v - t.own_velocity, h)));
             let opt = |v: Option<f64>, f: &dyn Fn(f64) -> String| v.map(f).unwrap_or_else(|| "--".into());
             Some(vec![
                 format!("{name}  MMSI {mmsi}  {source}"),

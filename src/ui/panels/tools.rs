@@ -305,7 +305,14 @@ fn trial_ui(ui: &mut egui::Ui, t: &mut ToolState, cx: &ToolsContext<'_>, cmds: &
                 .prefix("in ")
                 .suffix(" min"),
         );
-        if ui.button(if running.is_some() { "End trial" } else { "Start trial" }).clicked() {
+        let on_chart = cx.pic.radar.frame.on_chart();
+        let button = ui
+            .add_enabled(
+                on_chart || running.is_some(),
+                egui::Button::new(if running.is_some() { "End trial" } else { "Start trial" }),
+            )
+            .on_disabled_hover_text("A trial manoeuvre needs own ship's position and heading");
+        if button.clicked() {
             cmds.push(UiCommand::Key(KeyAction::TrialToggle));
         }
     });

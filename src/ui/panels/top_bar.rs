@@ -78,9 +78,7 @@ pub fn ui(app: &LookoutApp, ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<UiC
 
 /// The orientation and motion shown (and why the chosen one cannot be); a click turns to the next.
 fn orientation_button(app: &LookoutApp, ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<UiCommand>) {
-    let plane = pic
-        .plane
-        .unwrap_or_else(|| crate::core::geo::LocalPlane::new(crate::core::geo::LatLon::new(0.0, 0.0)));
+    let plane = crate::ui::chart::display_plane(pic);
     let text = match crate::ui::chart::own_frame(pic, plane) {
         Some(f) => app.orientation_text(pic, &f),
         None if pic.radar.frame == RadarFrame::HeadUpRelative => "HEAD UP — no heading".into(),
