@@ -318,6 +318,16 @@ fn the_view_lasts_across_runs() {
     };
     let mut h = harness(1.0, 0.5, view);
     h.run_steps(2);
+    // the limits and the language are the navigator's too
+    h.state_mut().mode.session_mut().command(&lookout::core::sensors::Command::SetCpaLimits {
+        cpa_m: 0.8 * NM_M,
+        tcpa_s: 15.0 * 60.0,
+    });
+    h.state_mut()
+        .mode
+        .session_mut()
+        .command(&lookout::core::sensors::Command::SetLanguage { korean: true });
+    h.run_steps(1);
     let mut store = Memory::default();
     eframe::App::save(h.state_mut(), &mut store);
     let kept = h.state().view();
@@ -328,6 +338,9 @@ fn the_view_lasts_across_runs() {
     again.run_steps(1);
     assert_eq!(again.state().view(), kept);
     assert_eq!(again.state().target_settings.vector_min, 12.0);
+    let pic = again.state().picture();
+    assert!((pic.targets.cpa_limit_m - 0.8 * NM_M).abs() < 1.0 && (pic.targets.tcpa_limit_s - 900.0).abs() < 0.1);
+    assert_eq!(pic.language, lookout::core::monitor::Language::Korean);
 }
 
 /// True motion: own ship crosses the still picture, and at 75 % of the radius the picture resets
@@ -568,4 +581,38 @@ fn echo_trails_show_where_the_ships_have_been() {
     h.run_steps(2);
     let cleared = echo_pixels(&h.render().unwrap(), h.state().chart_rect());
     assert!((cleared as f64) < 0.8 * trailed as f64, "cleared: {cleared} against {trailed}");
+}
+
+/// Course up from the keyboard: O twice from north up, the course at that moment at the top
+/// (the readout says COURSE UP); R takes the range rings and their spacing off; "?" opens the
+/// keys.
+#[test]
+fn course_up_rings_and_the_keys_from_the_keyboard() {
+    let mut h = harness(8.0, 0.5, ViewSettings::default());
+    h.run_steps(4);
+    h.key_press(egui::Key::O);
+    h.run_steps(1);
+    h.key_press(egui::Key::O);
+    h.run_steps(3);
+    assert_eq!(h.state().view_settings.orientation, Orientation::CourseUp);
+    assert_eq!(h.query_all_by_label_contains("COURSE UP  RELATIVE MOTION").count(), 2);
+    let heading = h.state().picture().own_ship.heading_deg.unwrap();
+    // the picture is turned to the reference course: north is drawn at −course from the top
+    let app = h.state();
+    let own = app.own_ship_on_screen().unwrap();
+    let north = app.view_to_screen(app.view_to_plane(own) + lookout::core::geo::EastNorth::new(0.0, 1000.0)) - own;
+    let north_angle = (north.x as f64).atan2(-north.y as f64).to_degrees();
+    assert!(
+        wrap_180(north_angle + heading).abs() < 3.0,
+        "north drawn at {north_angle:.1}°, heading {heading:.1}°"
+    );
+    h.get_by_label_contains("RINGS 0.5 NM");
+    h.key_press(egui::Key::R);
+    h.run_steps(2);
+    assert!(h.query_by_label_contains("RINGS").is_none(), "rings off: no spacing shown");
+    h.event(egui::Event::Text("?".into()));
+    h.key_press(egui::Key::Questionmark);
+    h.run_steps(2);
+    h.get_by_label("Keys");
+    h.get_by_label_contains("hide the heading line while held");
 }

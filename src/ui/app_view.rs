@@ -7,7 +7,7 @@ use super::palette::Palette;
 use super::tools::KeyAction;
 use crate::core::geo::NM_M;
 use crate::core::picture::Picture;
-use crate::core::radar_tools::view_file::ViewSettings;
+use crate::core::radar_tools::view_file::{MessageLanguage, ViewSettings};
 use crate::core::radar_tools::{CourseUp, Motion};
 use crate::core::sensors::Command;
 
@@ -34,13 +34,30 @@ impl LookoutApp {
         }
         self.palette = Palette::for_view(v.palette, v.brightness);
         self.course_up = CourseUp::default();
+        let pic = self.picture();
+        if v.cpa_limit_nm.is_some() || v.tcpa_limit_min.is_some() {
+            let cpa_m = v.cpa_limit_nm.map_or(pic.targets.cpa_limit_m, |c| c * NM_M);
+            let tcpa_s = v.tcpa_limit_min.map_or(pic.targets.tcpa_limit_s, |t| t * 60.0);
+            self.mode.session_mut().command(&Command::SetCpaLimits { cpa_m, tcpa_s });
+        }
+        if let Some(l) = v.language {
+            let korean = l == MessageLanguage::Korean;
+            if korean != (pic.language == crate::core::monitor::Language::Korean) {
+                self.mode.session_mut().command(&Command::SetLanguage { korean });
+            }
+        }
         self.follow = true;
         self.view_settings = v;
     }
 
     /// The view as it is now, for the view file and the stored settings.
     pub fn view(&self) -> ViewSettings {
+        let pic = self.picture();
+        let korean = pic.language == crate::core::monitor::Language::Korean;
         ViewSettings {
+            cpa_limit_nm: Some((pic.targets.cpa_limit_m / NM_M * 1000.0).round() / 1000.0),
+            tcpa_limit_min: Some((pic.targets.tcpa_limit_s / 60.0 * 1000.0).round() / 1000.0),
+            language: Some(if korean { MessageLanguage::Korean } else { MessageLanguage::English }),
             vector_min: self.target_settings.vector_min,
             relative_vectors: self.target_settings.relative_vectors,
             range_nm: Some(RANGE_SCALES[self.range_idx].range_nm),

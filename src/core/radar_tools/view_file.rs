@@ -15,6 +15,9 @@
 //! echo_trails_min = 3.0        # 0 = off; -1 = continuous
 //! trails = "true"              # "true" (fixed on the ground) | "relative" (fixed to own ship)
 //! controls = { gain = 50.0, sea = { mode = "auto" }, rain = 0.0 }   # sea: { mode = "manual", level = 40.0 }
+//! cpa_limit_nm = 0.5
+//! tcpa_limit_min = 12.0
+//! language = "english"         # "english" | "korean"
 //! [[ebl]]
 //! bearing_deg = 45.0
 //! reference = "relative"       # "true" | "relative"
@@ -64,6 +67,14 @@ impl PaletteName {
 /// The echo-trail lengths offered, minutes (MSC.192(79): 30 s … 12 min and continuous, −1).
 pub const TRAIL_MINUTES: [f64; 7] = [0.5, 1.0, 3.0, 6.0, 12.0, -1.0, 0.0];
 
+/// The messages' language.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MessageLanguage {
+    English,
+    Korean,
+}
+
 /// The navigator's display choices.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -87,6 +98,14 @@ pub struct ViewSettings {
     pub trails: TrailReference,
     /// Gain, sea and rain clutter.
     pub controls: PictureControls,
+    /// The CPA and TCPA limits that make a target dangerous, when the view sets them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cpa_limit_nm: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tcpa_limit_min: Option<f64>,
+    /// The language of the alerts' and the route monitor's messages, when the view sets it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub language: Option<MessageLanguage>,
     pub ebl: Vec<Ebl>,
     pub vrm: Vec<Vrm>,
     pub parallel_index: Vec<ParallelIndex>,
@@ -108,6 +127,9 @@ impl Default for ViewSettings {
             echo_trails_min: 0.0,
             trails: TrailReference::True,
             controls: PictureControls::default(),
+            cpa_limit_nm: None,
+            tcpa_limit_min: None,
+            language: None,
             ebl: Vec::new(),
             vrm: Vec::new(),
             parallel_index: Vec::new(),
@@ -180,6 +202,12 @@ impl ViewSettings {
         count("ebl", self.ebl.len(), MAX_EBL)?;
         count("vrm", self.vrm.len(), MAX_VRM)?;
         count("parallel_index", self.parallel_index.len(), MAX_PARALLEL_INDEX)?;
+        if let Some(c) = self.cpa_limit_nm.filter(|c| !(c.is_finite() && (0.0..=5.0).contains(c))) {
+            return bad("cpa_limit_nm".into(), c, "expected 0 … 5 NM");
+        }
+        if let Some(t) = self.tcpa_limit_min.filter(|t| !(t.is_finite() && (0.0..=60.0).contains(t))) {
+            return bad("tcpa_limit_min".into(), t, "expected 0 … 60 minutes");
+        }
         let c = &self.controls;
         let sea = match c.sea {
             SeaControl::Auto => 0.0,
