@@ -409,12 +409,7 @@ fn picture_controls_act_in_the_radar_or_on_the_display_and_say_where() {
     h.get_by_label_contains("GAIN 20  SEA AUTO  RAIN OFF (in the radar)");
 
     let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("halo.db");
-    let got = lookout::core::import::import_pcap(&crate::util::root().join("tests/data/radar/halo_and_0183.pcap.gz"), |_| {}).unwrap();
-    let mut db = lookout::core::voyage::VoyageDb::create(&file).unwrap();
-    lookout::core::import::write_voyage(&mut db, "halo", &got, |_, _| {}).unwrap();
-    drop(db);
-    let replay = lookout::core::replay::Replay::open(&file, None).unwrap();
+    let replay = crate::util::halo_replay(dir.path());
     let mut h = Harness::builder()
         .with_size(egui::vec2(1280.0, 800.0))
         .with_pixels_per_point(1.0)

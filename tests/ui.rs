@@ -196,12 +196,7 @@ fn route_monitor_panel_flags_a_ship_off_its_corridor_and_restarts() {
 #[test]
 fn replay_transport_steps_the_real_capture() {
     let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("halo.db");
-    let got = lookout::core::import::import_pcap(&crate::util::root().join("tests/data/radar/halo_and_0183.pcap.gz"), |_| {}).unwrap();
-    let mut db = lookout::core::voyage::VoyageDb::create(&file).unwrap();
-    lookout::core::import::write_voyage(&mut db, "halo", &got, |_, _| {}).unwrap();
-    drop(db);
-    let replay = lookout::core::replay::Replay::open(&file, None).unwrap();
+    let replay = crate::util::halo_replay(dir.path());
     let mut h = Harness::builder().with_size(egui::vec2(1100.0, 720.0)).wgpu().build_eframe(move |cc| {
         let mut app = LookoutApp::with_replay(cc, replay);
         app.paused = true;

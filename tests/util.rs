@@ -158,3 +158,14 @@ impl lookout::core::session::Sink for TruthLog {
         Ok(())
     }
 }
+
+/// The real Navico HALO capture with its NMEA, imported into a voyage database in `dir`, opened
+/// for replay.
+pub fn halo_replay(dir: &std::path::Path) -> lookout::core::replay::Replay {
+    let file = dir.join("halo.db");
+    let got = lookout::core::import::import_pcap(&root().join("tests/data/radar/halo_and_0183.pcap.gz"), |_| {}).unwrap();
+    let mut db = lookout::core::voyage::VoyageDb::create(&file).unwrap();
+    lookout::core::import::write_voyage(&mut db, "halo", &got, |_, _| {}).unwrap();
+    drop(db);
+    lookout::core::replay::Replay::open(&file, None).unwrap()
+}

@@ -94,14 +94,15 @@ fn gnss_noise_is_realistic_and_within_the_receiver_standard() {
     assert!(p95 > 2.0, "noise should be visible, got {p95:.1}");
 }
 
-#[test]
-fn video_shows_targets_land_and_shadow() {
+/// One sweep at minute 5, when the car ferry passes 0.15 NM from own ship, with the radar's
+/// controls `controls`: the image, and the ferry from own ship.
+fn sweep_past_the_ferry(controls: crate::core::radar::controls::PictureControls) -> (crate::core::radar::PolarImage, crate::core::geo::EastNorth) {
     let sc = demo();
     let mut sim = Sim::new(sc.clone());
     let mut ev = Vec::new();
-    // at 6 min the car ferry passes 0.15 NM from own ship
     sim.set_radar(false);
     sim.run_until(sc.start.plus_seconds(300.0), &mut ev);
+    sim.set_picture_controls(controls);
     sim.set_radar(true);
     ev.clear();
     sim.run_until(sc.start.plus_seconds(302.6), &mut ev);
@@ -113,7 +114,12 @@ fn video_shows_targets_land_and_shadow() {
         }
     }
     let (ferry, _) = truth.targets.iter().find(|(t, _)| t.name.contains("Car Ferry")).unwrap();
-    let rel = ferry.position - truth.own.position;
+    (img, ferry.position - truth.own.position)
+}
+
+#[test]
+fn video_shows_targets_land_and_shadow() {
+    let (img, rel) = sweep_past_the_ferry(Default::default());
     let at_target = img.sample(rel.bearing_deg(), rel.norm_m());
     assert!(at_target > 120, "ferry echo {at_target}");
     // the open sea 180 degrees away from the ferry at the same range has no such echo
@@ -198,25 +204,8 @@ fn a_ship_slower_than_the_slowest_scheduled_leg_is_a_scenario_not_a_panic() {
 #[test]
 fn picture_controls_act_in_the_radar() {
     use crate::core::radar::controls::{PictureControls, SeaControl};
-    let sc = demo();
     let speckle_and_ferry = |controls: PictureControls| {
-        let mut sim = Sim::new(sc.clone());
-        let mut ev = Vec::new();
-        sim.set_radar(false);
-        sim.run_until(sc.start.plus_seconds(300.0), &mut ev);
-        sim.set_picture_controls(controls);
-        sim.set_radar(true);
-        ev.clear();
-        sim.run_until(sc.start.plus_seconds(302.6), &mut ev);
-        let truth = sim.truth();
-        let mut img = crate::core::radar::PolarImage::new(2048, 1024, sc.radar.range_nm * NM_M);
-        for e in &ev {
-            if let SensorEvent::Radar(s) = e {
-                img.write_spoke(s, None);
-            }
-        }
-        let (ferry, _) = truth.targets.iter().find(|(t, _)| t.name.contains("Car Ferry")).unwrap();
-        let rel = ferry.position - truth.own.position;
+        let (img, rel) = sweep_past_the_ferry(controls);
         let ferry_echo = (-30..=30).map(|d| img.sample(rel.bearing_deg(), rel.norm_m() + d as f64)).max().unwrap();
         let speckle = |range_m: f64| {
             let cells: Vec<u8> = (0..400)

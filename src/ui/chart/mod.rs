@@ -194,7 +194,9 @@ impl LookoutApp {
             .into_iter()
             .collect();
         if let Some(span_s) = self.trail_span_s() {
-            let reference = if self.view_settings.trails == TrailReference::True { "T" } else { "R" };
+            // in the radar's own frame own ship never moves: every trail there is relative
+            let true_trails = self.view_settings.trails == TrailReference::True && pic.radar.frame.on_chart();
+            let reference = if true_trails { "T" } else { "R" };
             let length = if span_s > 1e8 {
                 "continuous".to_string()
             } else {
