@@ -165,6 +165,25 @@ fn head_up_turns_the_picture_and_the_markers_with_it() {
         .count();
     assert!(hidden < straight / 4, "heading line still drawn while H is held: {hidden}");
     h.key_up(egui::Key::H);
+    // the stern line, when asked for: dotted straight down
+    // a thin dashed line falls between pixels: counted as dark pixels, not as its exact colour
+    let astern = |img: &image::RgbaImage| {
+        img.enumerate_pixels()
+            .filter(|(x, y, p)| {
+                let (dx, dy) = (*x as f32 + 0.5 - antenna.x, *y as f32 + 0.5 - antenna.y);
+                let b = (dx as f64).atan2(-dy as f64).to_degrees();
+                (60.0..300.0).contains(&dx.hypot(dy)) && wrap_180(b - 180.0).abs() < 1.0 && (p[0] as u32 + p[1] as u32 + p[2] as u32) < 300
+            })
+            .count()
+    };
+    h.run_steps(2);
+    let without = astern(&h.render().unwrap());
+    h.state_mut().view_settings.stern_line = true;
+    h.run_steps(2);
+    let img = h.render().unwrap();
+    img.save("/tmp/stern.png").unwrap();
+    let with = astern(&img);
+    assert!(with > without + 40, "stern line pixels straight down: {with}, without it {without}");
 }
 
 fn luminance(img: &image::RgbaImage, x0: u32, x1: u32) -> (f64, f64) {

@@ -69,11 +69,12 @@ pub fn draw(layer: &Layer<'_>, t: &ToolsInput<'_>) {
     }
     if let (true, Some(bow)) = (t.settings.stern_line, t.own.bow_deg) {
         let tip = t.own.position + EastNorth::from_polar(t.range_m, bow + 180.0);
-        painter.add(Shape::dotted_line(
+        // dashed, finer than the heading line: the stern line is a reference, not the bow
+        painter.add(Shape::dashed_line(
             &[v.to_screen(t.own.position), v.to_screen(tip)],
-            layer.pal.own_ship,
-            8.0,
-            1.0,
+            Stroke::new(1.5, layer.pal.own_ship),
+            4.0,
+            4.0,
         ));
     }
     trial_vectors(layer, t);
