@@ -300,12 +300,16 @@ impl VideoGenerator {
             raw.extend_from_slice(out);
         }
         let shadow = &self.rays[ic].shadow;
+        // a manual level follows the clutter's curve with range, not the wind
+        let (sea_factor, wind) = match self.controls.sea {
+            SeaControl::Auto => (SEA_AUTO_FACTOR, upwind),
+            SeaControl::Manual { level } => (SEA_MANUAL_FACTOR * (level / 100.0) as f32, 1.0),
+        };
         for (j, o) in out.iter_mut().enumerate() {
-            let sea = match (shadow[j], self.controls.sea) {
-                (true, _) => 0.0,
-                (false, SeaControl::Auto) => (SEA_AUTO_FACTOR * self.clutter_mean[j] * upwind).min(255.0),
-                // a manual level follows the clutter's curve with range, not the wind
-                (false, SeaControl::Manual { level }) => (SEA_MANUAL_FACTOR * (level / 100.0) as f32 * self.clutter_mean[j]).min(255.0),
+            let sea = if shadow[j] {
+                0.0
+            } else {
+                (sea_factor * self.clutter_mean[j] * wind).min(255.0)
             };
             // rain (differentiation): what rises above the cells just before it
             let v = if rain > 0 && j > 0 {
