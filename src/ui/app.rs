@@ -334,6 +334,12 @@ impl LookoutApp {
         }
     }
 
+    /// Dangerous targets and unacknowledged alerts flash twice a second; tests step the clock
+    /// and see them on.
+    pub(super) fn flash_on(&self, ui: &egui::Ui) -> bool {
+        (ui.input(|i| i.time) * 2.0) as i64 % 2 == 0 || self.fixed_step_s.is_some()
+    }
+
     fn take_sink_failure(&mut self) {
         if let Some(e) = self.mode.session_mut().take_failure() {
             self.recording_error = Some(e);
@@ -480,7 +486,7 @@ impl eframe::App for LookoutApp {
         {
             cmds.extend(panels::instructor::window(ui, session, injected, !session.status().is_empty()));
         }
-        let flash_on = (ui.input(|i| i.time) * 2.0) as i64 % 2 == 0 || self.fixed_step_s.is_some();
+        let flash_on = self.flash_on(ui);
         let mut engine_cmds = Vec::new();
         let pal = self.palette;
         egui::Panel::right("targets").default_size(360.0).show(ui, |ui| {

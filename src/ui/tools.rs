@@ -154,13 +154,13 @@ impl ToolState {
         match self.active {
             Some(Tool::Ebl(i)) => {
                 if let Some(e) = v.ebl.get_mut(i) {
-                    e.bearing_deg = crate::core::geo::wrap_360(((e.bearing_deg + 0.1 * steps) * 10.0).round() / 10.0);
+                    e.turn(0.1 * steps);
                     e.on = true;
                 }
             }
             Some(Tool::Vrm(i)) => {
                 if let Some(m) = v.vrm.get_mut(i) {
-                    m.range_nm = (((m.range_nm + 0.01 * steps) * 100.0).round() / 100.0).max(0.01);
+                    m.extend(0.01 * steps);
                     m.on = true;
                 }
             }
@@ -183,7 +183,7 @@ pub fn ensure(t: Tool, v: &mut ViewSettings, own: &OwnFrame, range_nm: f64) {
         Tool::Vrm(i) => {
             while v.vrm.len() <= i {
                 let r = range_nm * if v.vrm.is_empty() { 0.5 } else { 0.25 };
-                v.vrm.push(Vrm::new((r * 100.0).round() / 100.0));
+                v.vrm.push(Vrm::new(crate::core::radar_tools::round_to(r, 0.01)));
             }
             v.vrm[i].on = true;
         }

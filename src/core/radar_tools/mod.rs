@@ -223,6 +223,11 @@ impl Ebl {
         }
     }
 
+    /// Turns the EBL by `deg`, to the nearest 0.1° (the keyboard's step).
+    pub fn turn(&mut self, deg: f64) {
+        self.bearing_deg = wrap_360(round_to(self.bearing_deg + deg, 0.1)) % 360.0;
+    }
+
     /// "EBL1 123.4° T"
     pub fn readout(&self, n: usize, own: &OwnFrame) -> String {
         let reference = own.usable_reference(self.reference);
@@ -251,6 +256,11 @@ impl Vrm {
         if let Some(o) = self.origin.point(own.position, plane) {
             self.range_nm = round_to((target - o).norm_m() / NM_M, 0.001).clamp(0.001, 96.0);
         }
+    }
+
+    /// Moves the VRM out by `nm` (in when negative), to the nearest 0.01 NM, never under 0.01.
+    pub fn extend(&mut self, nm: f64) {
+        self.range_nm = round_to(self.range_nm + nm, 0.01).clamp(0.01, 96.0);
     }
 
     /// "VRM1 1.25 NM"
@@ -344,6 +354,7 @@ pub fn shown_orientation(chosen: Orientation, own: &OwnFrame) -> Orientation {
     }
 }
 
-fn round_to(v: f64, step: f64) -> f64 {
+/// `v` to the nearest multiple of `step`.
+pub fn round_to(v: f64, step: f64) -> f64 {
     (v / step).round() * step
 }

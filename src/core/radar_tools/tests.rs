@@ -66,6 +66,17 @@ fn ebl_readouts_and_references() {
     let mut n = Ebl::new(10.0);
     n.point_at(EastNorth::from_polar(1000.0, 359.97), &north_up(EastNorth::default(), 0.0), None);
     assert_eq!(n.bearing_deg, 0.0);
+    // the keyboard's steps: round to 0.1° and 0.01 NM, wrap at north, never a VRM of nothing
+    let mut k = Ebl::new(359.95);
+    k.turn(0.1);
+    assert!((k.bearing_deg - 0.1).abs() < 1e-9, "{}", k.bearing_deg);
+    k.turn(-1.0);
+    assert!((k.bearing_deg - 359.1).abs() < 1e-9, "{}", k.bearing_deg);
+    let mut v = Vrm::new(0.02);
+    v.extend(-0.05);
+    assert_eq!(v.range_nm, 0.01);
+    v.extend(0.03);
+    assert!((v.range_nm - 0.04).abs() < 1e-9);
 }
 
 #[test]

@@ -117,6 +117,16 @@ fn sweep_past_the_ferry(controls: crate::core::radar::controls::PictureControls)
     (img, ferry.position - truth.own.position)
 }
 
+/// The share of cells with any echo over 80° of open sea (100° … 180° from the ferry) at
+/// `range_m` ± 50 m.
+fn speckle(img: &crate::core::radar::PolarImage, rel: crate::core::geo::EastNorth, range_m: f64) -> f64 {
+    let cells: Vec<u8> = (0..400)
+        .flat_map(|k| (-5..=5).map(move |d| (k, d)))
+        .map(|(k, d)| img.sample(rel.bearing_deg() + 100.0 + k as f64 * 0.2, range_m + 10.0 * d as f64))
+        .collect();
+    cells.iter().filter(|&&v| v > 0).count() as f64 / cells.len() as f64
+}
+
 #[test]
 fn video_shows_targets_land_and_shadow() {
     let (img, rel) = sweep_past_the_ferry(Default::default());
@@ -132,14 +142,7 @@ fn video_shows_targets_land_and_shadow() {
     assert!(at_target as f64 > near as f64 + 60.0, "ferry {at_target} vs clutter median {near}");
     // sea clutter, after the radar's own sea-clutter control, is a sparse speckle close in that
     // dies out with range; the radar sends 4-bit video
-    let speckle = |range_m: f64| {
-        let cells: Vec<u8> = (0..400)
-            .flat_map(|k| (-5..=5).map(move |d| (k, d)))
-            .map(|(k, d)| img.sample(rel.bearing_deg() + 100.0 + k as f64 * 0.2, range_m + 10.0 * d as f64))
-            .collect();
-        cells.iter().filter(|&&v| v > 0).count() as f64 / cells.len() as f64
-    };
-    let (close, far) = (speckle(500.0), speckle(4000.0));
+    let (close, far) = (speckle(&img, rel, 500.0), speckle(&img, rel, 4000.0));
     assert!(close > 0.01 && close < 0.2, "speckle close in: {close}");
     assert!(far < close / 4.0, "speckle at 4 km {far} vs {close} at 500 m");
     assert!(img.row(0).iter().chain(img.row(1000)).all(|v| v % 17 == 0), "4-bit video");
@@ -207,14 +210,7 @@ fn picture_controls_act_in_the_radar() {
     let speckle_and_ferry = |controls: PictureControls| {
         let (img, rel) = sweep_past_the_ferry(controls);
         let ferry_echo = (-30..=30).map(|d| img.sample(rel.bearing_deg(), rel.norm_m() + d as f64)).max().unwrap();
-        let speckle = |range_m: f64| {
-            let cells: Vec<u8> = (0..400)
-                .flat_map(|k| (-5..=5).map(move |d| (k, d)))
-                .map(|(k, d)| img.sample(rel.bearing_deg() + 100.0 + k as f64 * 0.2, range_m + 10.0 * d as f64))
-                .collect();
-            cells.iter().filter(|&&v| v > 0).count() as f64 / cells.len() as f64
-        };
-        (speckle(500.0), speckle(4000.0), ferry_echo)
+        (speckle(&img, rel, 500.0), speckle(&img, rel, 4000.0), ferry_echo)
     };
     let (auto, auto_far, ferry_auto) = speckle_and_ferry(PictureControls::default());
     let (heavy_sea, _, ferry_sea) = speckle_and_ferry(PictureControls {

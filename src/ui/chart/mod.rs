@@ -168,7 +168,7 @@ impl LookoutApp {
         };
         own_ship::draw(layer, pic, own, antenna, range.range_nm, shown);
         let own_v = own_velocity(pic);
-        let flash_on = (ui.input(|i| i.time) * 2.0) as i64 % 2 == 0 || self.fixed_step_s.is_some();
+        let flash_on = self.flash_on(ui);
         self.target_trails.follow(pic, own);
         let trails = self.trail_span_s().map(|span_s| targets::Trails {
             store: &self.target_trails,

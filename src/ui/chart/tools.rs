@@ -4,11 +4,13 @@
 //! position, the selected target's data, and the trial's "T" with its countdown.
 
 use super::Layer;
+use crate::core::ata::cpa::Cpa;
 use crate::core::geo::{EastNorth, KN_MS, NM_M, wrap_360};
 use crate::core::picture::Picture;
-use crate::core::radar_tools::encounter::{BowCrossing, bow_crossing};
+use crate::core::radar_tools::encounter::{BowCrossing, TrialManoeuvre, bow_crossing};
 use crate::core::radar_tools::view_file::ViewSettings;
 use crate::core::radar_tools::{BearingRef, OwnFrame, range_bearing};
+use crate::core::sensors::UtcTime;
 use crate::ui::tools::{Selected, Tool, ToolState};
 use crate::ui::{fmt_lat, fmt_lon};
 use egui::{Align2, Color32, Pos2, Rect, Shape, Stroke, vec2};
@@ -100,10 +102,9 @@ fn trial_vectors(layer: &Layer<'_>, t: &ToolsInput<'_>) {
         8.0,
         4.0,
     ));
-    for (_, position, vel) in trial_targets(t.pic) {
-        let c = trial.cpa(now, position - t.own.position, vel, t.own_velocity);
-        let danger = c.cpa_m < t.pic.targets.cpa_limit_m && c.tcpa_s < t.pic.targets.tcpa_limit_s;
-        let colour = if danger { layer.pal.danger } else { layer.pal.tool };
+    for x in trial_targets(t.pic, &trial, now, t.own.position, t.own_velocity) {
+        let colour = if x.dangerous { layer.pal.danger } else { layer.pal.tool };
+        let (position, vel) = (x.position, x.velocity);
         let at_m = position + vel * delay;
         painter.line_segment([v.to_screen(position), v.to_screen(at_m)], stroke(colour.gamma_multiply(0.6)));
         painter.add(Shape::dashed_line(
@@ -115,10 +116,22 @@ fn trial_vectors(layer: &Layer<'_>, t: &ToolsInput<'_>) {
     }
 }
 
-/// Every tracked target, and every AIS target not associated with one, that a trial recomputes:
-/// its name, place and velocity over the ground in the display's frame.
-pub fn trial_targets(pic: &Picture) -> Vec<(String, EastNorth, EastNorth)> {
-    let mut out: Vec<(String, EastNorth, EastNorth)> = pic
+/// A target under the trial manoeuvre.
+pub struct TrialTarget {
+    /// The track's ID, or "AIS" and the ship's name.
+    pub name: String,
+    /// Place and velocity over the ground in the display's frame.
+    pub position: EastNorth,
+    pub velocity: EastNorth,
+    /// Its CPA/TCPA if own ship makes the trial, and whether that is inside the limits.
+    pub cpa: Cpa,
+    pub dangerous: bool,
+}
+
+/// Every tracked target, and every AIS target not associated with one, under `trial` at `now`,
+/// own ship at `own` moving at `own_velocity` until the manoeuvre.
+pub fn trial_targets(pic: &Picture, trial: &TrialManoeuvre, now: UtcTime, own: EastNorth, own_velocity: EastNorth) -> Vec<TrialTarget> {
+    let mut ships: Vec<(String, EastNorth, EastNorth)> = pic
         .targets
         .targets
         .iter()
@@ -128,11 +141,24 @@ pub fn trial_targets(pic: &Picture) -> Vec<(String, EastNorth, EastNorth)> {
         for a in pic.ais.iter().filter(|a| a.track.is_none() && !a.lost) {
             if let (Some(p), Some(sog), Some(cog)) = (a.position, a.target.sog_kn, a.target.cog_deg) {
                 let name = a.target.name.clone().unwrap_or_else(|| a.target.mmsi.to_string());
-                out.push((format!("AIS {name}"), plane.to_local(p), EastNorth::from_polar(sog * KN_MS, cog)));
+                ships.push((format!("AIS {name}"), plane.to_local(p), EastNorth::from_polar(sog * KN_MS, cog)));
             }
         }
     }
-    out
+    ships
+        .into_iter()
+        .map(|(name, position, velocity)| {
+            let cpa = trial.cpa(now, position - own, velocity, own_velocity);
+            let dangerous = cpa.cpa_m < pic.targets.cpa_limit_m && cpa.tcpa_s < pic.targets.tcpa_limit_s;
+            TrialTarget {
+                name,
+                position,
+                velocity,
+                cpa,
+                dangerous,
+            }
+        })
+        .collect()
 }
 
 /// The readouts at the chart's corners.

@@ -322,11 +322,10 @@ fn trial_ui(ui: &mut egui::Ui, t: &mut ToolState, cx: &ToolsContext<'_>, cmds: &
             ui.strong(h);
         }
         ui.end_row();
-        for (name, position, velocity) in crate::ui::chart::trial_targets(cx.pic) {
-            let c = trial.cpa(now, position - own.position, velocity, cx.own_velocity);
-            let danger = c.cpa_m < cx.pic.targets.cpa_limit_m && c.tcpa_s < cx.pic.targets.tcpa_limit_s;
-            let colour = if danger { cx.pal.danger } else { ui.visuals().text_color() };
-            ui.colored_label(colour, name);
+        for x in crate::ui::chart::trial_targets(cx.pic, &trial, now, own.position, cx.own_velocity) {
+            let colour = if x.dangerous { cx.pal.danger } else { ui.visuals().text_color() };
+            let c = x.cpa;
+            ui.colored_label(colour, x.name);
             ui.colored_label(colour, format!("{:.2}", c.cpa_m / NM_M));
             ui.colored_label(colour, format!("{:.1}", c.tcpa_s / 60.0));
             ui.end_row();
