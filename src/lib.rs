@@ -4,6 +4,7 @@
 //! eframe/egui on wgpu and sends `Command`s back.
 
 pub mod core;
+pub mod fleet;
 pub mod live;
 pub mod ui;
 

@@ -324,7 +324,7 @@ fn library_sim_and_report(p: &dyn Fn(&str) -> String) {
 
 /// The fixes `sim` recorded, then three 400 m east of the track: X.csv's text, and the number
 /// of recorded fixes.
-fn recorded_fixes_and_three_off_track(db: &str) -> (String, usize) {
+pub fn recorded_fixes_and_three_off_track(db: &str) -> (String, usize) {
     let vdb = lookout::core::voyage::VoyageDb::open_read_only(std::path::Path::new(db)).unwrap();
     let fixes = vdb.nav_fixes(1).unwrap();
     let mut x = String::from("time_utc,lat,lon,cog_deg,sog_kn\n");

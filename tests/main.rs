@@ -3,6 +3,8 @@
 //! - `ata`: tracking from the drill's radar video against the truth, minute by minute;
 //! - `cli`: the `lookout` verbs as a user runs them, bad input included;
 //! - `fix`: radar-fix matching on simulated radar pictures with ground truth, and the drill's fix;
+//! - `fleet`: the fleet library on a real PostgreSQL + PostGIS (push, pull, the monitor and the
+//!   radar fix from the server, roles, TLS, a cut connection);
 //! - `gnss`: GNSS integrity on the drill's faults and on real NMEA logs;
 //! - `gnss_faults`: a jump and a loss put into real NMEA logs, found within their limits;
 //! - `import`: real captures and logs into voyage databases, bad input included;
@@ -27,6 +29,7 @@ mod ais;
 mod ata;
 mod cli;
 mod fix;
+mod fleet;
 mod gnss;
 mod gnss_faults;
 mod import;

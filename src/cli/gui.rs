@@ -11,9 +11,10 @@ pub struct GuiArgs {
     /// Start this many minutes into the drill (the simulation runs ahead without radar).
     #[arg(long, default_value_t = 0.0)]
     pub start_min: f64,
-    /// Library of earlier voyages (voyage database); default: the demo's, built on first run.
+    /// Library of earlier voyages: a voyage database and/or a fleet library's URL
+    /// (postgresql://…; the database is asked first); default: the demo's, built on first run.
     #[arg(long)]
-    pub history: Option<PathBuf>,
+    pub history: Vec<String>,
     /// Replay a recorded voyage (voyage database) instead, with a transport bar.
     #[arg(long, conflicts_with_all = ["scenario", "start_min", "history"])]
     pub replay: Option<PathBuf>,
@@ -55,10 +56,12 @@ pub fn run(a: GuiArgs) -> Result<()> {
         (Some(db), _) => lookout::ui::run_replay(&db, a.voyage, view),
         (None, Some(cfg)) => lookout::ui::run_live(&cfg, view),
         (None, None) => {
+            let history = super::HistoryChoice::parse(&a.history)?;
             let setup = lookout::core::drill::DrillSetup {
                 scenario: a.scenario.unwrap_or_else(lookout::demo_scenario),
                 start_min: a.start_min,
-                history: a.history,
+                fleet: history.fleet()?,
+                history: history.file,
                 record: a.record,
             };
             lookout::ui::run_drill(&setup, a.instructor, view)
@@ -76,12 +79,14 @@ fn screenshot(a: &GuiArgs, view: Option<lookout::core::radar_tools::view_file::V
         trial,
         instructor: a.instructor,
     };
+    let history = super::HistoryChoice::parse(&a.history)?;
     let source = match &a.replay {
         Some(db) => lookout::ui::ShotSource::Replay(db.clone(), a.voyage),
         None => lookout::ui::ShotSource::Drill(lookout::core::drill::DrillSetup {
             scenario: a.scenario.clone().unwrap_or_else(lookout::demo_scenario),
             start_min: a.start_min,
-            history: a.history.clone(),
+            fleet: history.fleet()?,
+            history: history.file,
             record: None,
         }),
     };

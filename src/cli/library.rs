@@ -1,4 +1,5 @@
-//! `lookout library`: a library of earlier voyages, simulated.
+//! `lookout library`: a library of earlier voyages, simulated (`lookout library --scenario …`),
+//! and a fleet's library on a server (`push`, `pull`).
 
 use super::progress_bar;
 use anyhow::Result;
@@ -7,9 +8,13 @@ use lookout::core::voyage::VoyageDb;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct LibraryArgs {
+    #[command(subcommand)]
+    pub action: Option<Action>,
+    /// Scenario whose route the reference voyages sail.
     #[arg(long)]
-    pub scenario: PathBuf,
+    pub scenario: Option<PathBuf>,
     #[arg(long, default_value_t = 10)]
     pub voyages: usize,
     /// Stop each voyage after this many minutes (default: the whole route).
@@ -17,11 +22,58 @@ pub struct LibraryArgs {
     pub minutes: Option<f64>,
     /// Voyage database to write the reference voyages into.
     #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum Action {
+    /// Send voyages (navigation samples, monitor steps, radar frames) to a fleet library; a voyage pushed again changes nothing.
+    Push(PushArgs),
+    /// Fill a local voyage database with a route's voyages from a fleet library, for when the ship is offline.
+    Pull(PullArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct PushArgs {
+    /// Voyage database to push from.
+    pub db: PathBuf,
+    /// Only this voyage (default: every voyage in the file).
+    #[arg(long)]
+    pub voyage: Option<i64>,
+    /// The fleet library, postgresql://user@host[:port]/database (default: $LOOKOUT_LIBRARY_URL); the password from PGPASSWORD or ~/.pgpass.
+    #[arg(long)]
+    pub to: Option<String>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct PullArgs {
+    /// The fleet library (default: $LOOKOUT_LIBRARY_URL).
+    #[arg(long)]
+    pub from: Option<String>,
+    /// The route (RTZ) whose voyages to take.
+    #[arg(long)]
+    pub route: PathBuf,
+    /// Only voyages that passed within --radius-nm of LAT,LON, and the radar frames there.
+    #[arg(long, requires = "radius_nm")]
+    pub near: Option<String>,
+    #[arg(long, requires = "near")]
+    pub radius_nm: Option<f64>,
+    /// Voyage database to write (replaced whole).
+    #[arg(long)]
     pub out: PathBuf,
 }
 
 pub fn run(a: LibraryArgs) -> Result<()> {
-    library(&a.scenario, a.voyages, a.minutes, &a.out)
+    match a.action {
+        Some(Action::Push(p)) => push(p),
+        Some(Action::Pull(p)) => pull(p),
+        None => {
+            let (Some(scenario), Some(out)) = (a.scenario.as_deref(), a.out.as_deref()) else {
+                anyhow::bail!("library: give --scenario S.toml --out H.db to simulate a library, or `library push` / `library pull` for a fleet's");
+            };
+            library(scenario, a.voyages, a.minutes, out)
+        }
+    }
 }
 
 fn library(scenario: &Path, voyages: usize, minutes: Option<f64>, out: &Path) -> Result<()> {
@@ -42,5 +94,57 @@ fn library(scenario: &Path, voyages: usize, minutes: Option<f64>, out: &Path) ->
     simulate_reference_voyages(&sc, &spread, &mut db, |done, total| progress_bar("sailing reference voyages", done, total))?;
     eprintln!();
     println!("{voyages} reference voyages of {} -> {}", sc.name, out.display());
+    Ok(())
+}
+
+fn push(a: PushArgs) -> Result<()> {
+    use lookout::fleet::push::Pushed;
+    let server = lookout::fleet::Server::parse(&lookout::fleet::resolve_url(a.to.as_deref())?)?;
+    let mut db = VoyageDb::open_read_only(&a.db)?;
+    let reports = lookout::fleet::push::push(&server, &mut db, a.voyage, |d, t| progress_bar("pushing voyages", d, t))?;
+    eprintln!();
+    for r in &reports {
+        let what = match r.outcome {
+            Pushed::New => "pushed",
+            Pushed::Unchanged => "already there, unchanged",
+            Pushed::Replaced => "replaced its older state",
+        };
+        println!(
+            "voyage {} '{}' ({}): {what} ({} navigation samples, {} monitor steps, {} radar frames)",
+            r.local_id, r.name, r.uid, r.nav_samples, r.monitor_steps, r.radar_frames
+        );
+    }
+    println!("{} voyages -> {}", reports.len(), server.at);
+    Ok(())
+}
+
+fn pull(a: PullArgs) -> Result<()> {
+    let server = lookout::fleet::Server::parse(&lookout::fleet::resolve_url(a.from.as_deref())?)?;
+    let route = lookout::core::route::read_rtz(&a.route)?;
+    let near = match (a.near.as_deref(), a.radius_nm) {
+        (Some(s), Some(r)) => {
+            let bad = || anyhow::anyhow!("--near {s}: expected LAT,LON in degrees, e.g. 37.25,126.40");
+            let (la, lo) = s.split_once(',').ok_or_else(bad)?;
+            let centre = lookout::core::geo::LatLon::new(la.trim().parse().map_err(|_| bad())?, lo.trim().parse().map_err(|_| bad())?);
+            anyhow::ensure!(centre.is_valid(), bad());
+            anyhow::ensure!(r > 0.0 && r <= 500.0, "--radius-nm {r}: expected (0, 500] nautical miles");
+            Some(lookout::fleet::pull::Near {
+                centre,
+                radius_m: r * lookout::core::geo::NM_M,
+            })
+        }
+        _ => None,
+    };
+    let r = lookout::fleet::pull::pull(&server, &route, near, &a.out)?;
+    println!(
+        "{} voyages of {} ({} navigation samples, {} monitor steps, {} radar frames) from {} -> {}",
+        r.voyages,
+        route.name,
+        r.nav_samples,
+        r.monitor_steps,
+        r.radar_frames,
+        server.at,
+        a.out.display()
+    );
     Ok(())
 }

@@ -74,6 +74,41 @@ impl Cli {
     }
 }
 
+/// What `--history` names, once or twice: a voyage database (the ship's own library, asked
+/// first) and a fleet's library on a server (a `postgresql://` URL).
+#[derive(Debug, Default)]
+pub struct HistoryChoice {
+    pub file: Option<std::path::PathBuf>,
+    pub server: Option<lookout::fleet::Server>,
+}
+
+impl HistoryChoice {
+    pub fn parse(values: &[String]) -> anyhow::Result<HistoryChoice> {
+        let mut c = HistoryChoice::default();
+        for v in values {
+            if lookout::fleet::is_server_url(v) {
+                anyhow::ensure!(c.server.is_none(), "--history {v}: a fleet library is named twice; give one URL");
+                c.server = Some(lookout::fleet::Server::parse(v)?);
+            } else {
+                anyhow::ensure!(
+                    c.file.is_none(),
+                    "--history {v}: a voyage database is named twice; give one file (and a URL, if you like)"
+                );
+                c.file = Some(v.into());
+            }
+        }
+        Ok(c)
+    }
+
+    /// The server's two sources, connected now (a wrong URL or password is said at once).
+    pub fn fleet(&self) -> anyhow::Result<Option<lookout::core::drill::LibrarySources>> {
+        Ok(match &self.server {
+            Some(s) => Some(lookout::fleet::open_sources(s)?),
+            None => None,
+        })
+    }
+}
+
 /// A progress bar on stderr: `what [#####     ] done/total`.
 pub fn progress_bar(what: &str, done: usize, total: usize) {
     let width = 30;

@@ -18,9 +18,10 @@ pub struct MonitorArgs {
     pub route: PathBuf,
     #[arg(long)]
     pub fixes: PathBuf,
-    /// Library of earlier voyages (a voyage database with reference voyages).
+    /// Library of earlier voyages: a voyage database with reference voyages, and/or a fleet
+    /// library's URL (postgresql://user@host/db; the database is asked first).
     #[arg(long)]
-    pub history: Option<PathBuf>,
+    pub history: Vec<String>,
     #[arg(long)]
     pub out: PathBuf,
     /// Coastline (GeoJSON) that sets the look-ahead horizon; default: the bundled one.
@@ -44,7 +45,7 @@ pub fn run(a: MonitorArgs) -> Result<()> {
     monitor(
         &a.route,
         &a.fixes,
-        a.history.as_deref(),
+        &super::HistoryChoice::parse(&a.history)?,
         &a.out,
         a.coast.as_deref(),
         a.horizon_min,
@@ -58,7 +59,7 @@ pub fn run(a: MonitorArgs) -> Result<()> {
 fn monitor(
     route: &Path,
     fixes: &Path,
-    history: Option<&Path>,
+    history: &super::HistoryChoice,
     out: &Path,
     coast: Option<&Path>,
     horizon_min: Option<f64>,
@@ -97,7 +98,10 @@ fn monitor(
         let mask = lookout::core::chart::LandMask::new(&coastline, &plane, 20.0);
         m = m.with_coast(std::sync::Arc::new(lookout::core::chart::CoastDistance::new(&mask, plane, 100.0)));
     }
-    if let Some(h) = history {
+    if let Some(fleet) = history.fleet()? {
+        m = m.with_history_source(fleet.history);
+    }
+    if let Some(h) = &history.file {
         let lib = load_history(&VoyageDb::open_read_only(h)?)?;
         if lib.voyages.is_empty() {
             anyhow::bail!("{}: no reference voyages in this database", h.display());

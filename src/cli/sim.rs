@@ -19,19 +19,20 @@ pub struct SimArgs {
     /// Voyage database (SQLite) to write; a new voyage is added if it exists.
     #[arg(long)]
     pub out: PathBuf,
-    /// Library of earlier voyages for route monitoring Step B (a voyage database).
+    /// Library of earlier voyages for route monitoring Step B and the radar fix: a voyage
+    /// database and/or a fleet library's URL (postgresql://…; the database is asked first).
     #[arg(long)]
-    pub history: Option<PathBuf>,
+    pub history: Vec<String>,
     /// Store a geo-referenced radar frame this often while GNSS is trusted (0: none).
     #[arg(long, default_value_t = 30.0)]
     pub frames_every_s: f64,
 }
 
 pub fn run(a: SimArgs) -> Result<()> {
-    sim(&a.scenario, a.minutes, &a.out, a.history.as_deref(), a.frames_every_s)
+    sim(&a.scenario, a.minutes, &a.out, &super::HistoryChoice::parse(&a.history)?, a.frames_every_s)
 }
 
-fn sim(scenario: &Path, minutes: f64, out: &Path, history: Option<&Path>, frames_every_s: f64) -> Result<()> {
+fn sim(scenario: &Path, minutes: f64, out: &Path, history: &super::HistoryChoice, frames_every_s: f64) -> Result<()> {
     if !(minutes > 0.0 && minutes <= 24.0 * 60.0) {
         anyhow::bail!("--minutes {minutes}: expected a number of minutes in (0, 1440]");
     }
@@ -42,8 +43,21 @@ fn sim(scenario: &Path, minutes: f64, out: &Path, history: Option<&Path>, frames
     let (name, start) = (sc.name.clone(), sc.start);
     let sweep_s = 60.0 / sc.radar.rpm;
     let mut drill = Drill::new(sc);
-    if let Some(h) = history {
-        drill = drill.with_history(load_history(&VoyageDb::open_read_only(h)?)?);
+    let mut frames: Vec<std::sync::Arc<dyn lookout::core::fix::FrameSource>> = Vec::new();
+    if let Some(h) = &history.file {
+        let db = VoyageDb::open_read_only(h)?;
+        drill = drill.with_history(load_history(&db)?);
+        let radar = db.radar_library()?;
+        if !radar.frames.is_empty() {
+            frames.push(std::sync::Arc::new(radar));
+        }
+    }
+    if let Some(fleet) = history.fleet()? {
+        drill = drill.with_history_source(fleet.history);
+        frames.push(fleet.frames);
+    }
+    if !frames.is_empty() {
+        drill = drill.with_radar_library(std::sync::Arc::new(lookout::core::fix::FrameSources(frames)));
     }
     if frames_every_s > 0.0 {
         // the first frame once a whole sweep is on the picture

@@ -94,6 +94,16 @@ pub struct DrillSetup {
     pub history: Option<PathBuf>,
     /// Record every input and command of the session into this voyage database.
     pub record: Option<PathBuf>,
+    /// A fleet's library on a server, asked after the own library (`history`); with it and no
+    /// `history`, the demo's simulated library is not built.
+    pub fleet: Option<LibrarySources>,
+}
+
+/// A library that is asked rather than loaded (a fleet's on a server), for both its users.
+#[derive(Debug, Clone)]
+pub struct LibrarySources {
+    pub history: Arc<dyn crate::core::monitor::HistorySource>,
+    pub frames: Arc<dyn crate::core::fix::FrameSource>,
 }
 
 /// The drill a setup asks for, with its libraries (route monitoring and the radar fix) and its
@@ -101,12 +111,13 @@ pub struct DrillSetup {
 /// what the navigator should know (where the library is, that the session is recorded).
 pub fn open_drill(setup: &DrillSetup, progress: impl FnMut(usize, usize), mut notice: impl FnMut(String)) -> anyhow::Result<Drill> {
     let sc = Scenario::load(&setup.scenario)?;
-    let (history, radar) = match &setup.history {
-        Some(h) => {
+    let (history, radar) = match (&setup.history, &setup.fleet) {
+        (Some(h), _) => {
             let db = VoyageDb::open_read_only(h)?;
             (load_history(&db)?, db.radar_library()?)
         }
-        None => {
+        (None, Some(_)) => (HistoryLibrary::default(), crate::core::fix::RadarLibrary::default()),
+        (None, None) => {
             let (path, history, radar) = default_library(&sc, &LibrarySpread::default(), &cache_dir(), progress)?;
             notice(format!(
                 "library of earlier voyages: {} ({} voyages, {} radar frames)",
@@ -117,9 +128,22 @@ pub fn open_drill(setup: &DrillSetup, progress: impl FnMut(usize, usize), mut no
             (history, radar)
         }
     };
-    let mut drill = Drill::new(sc).with_history(history);
+    let mut drill = Drill::new(sc);
+    if setup.fleet.is_none() || setup.history.is_some() {
+        drill = drill.with_history(history);
+    }
+    let mut frames: Vec<Arc<dyn crate::core::fix::FrameSource>> = Vec::new();
     if !radar.frames.is_empty() {
-        drill = drill.with_radar_library(Arc::new(radar));
+        frames.push(Arc::new(radar));
+    }
+    if let Some(fleet) = &setup.fleet {
+        drill = drill.with_history_source(fleet.history.clone());
+        frames.push(fleet.frames.clone());
+    }
+    match frames.len() {
+        0 => {}
+        1 => drill = drill.with_radar_library(frames.pop().expect("one")),
+        _ => drill = drill.with_radar_library(Arc::new(crate::core::fix::FrameSources(frames))),
     }
     if setup.start_min > 0.0 {
         drill.fast_forward(setup.start_min * 60.0);
@@ -156,8 +180,16 @@ impl Session<DrillSource> {
         self
     }
 
+    /// Also asks a library that is not held in memory (a fleet's) for Step B.
+    pub fn with_history_source(mut self, source: Arc<dyn crate::core::monitor::HistorySource>) -> Self {
+        if let Some(m) = self.engine_mut().monitor_mut() {
+            *m = m.clone().with_history_source(source);
+        }
+        self
+    }
+
     /// Uses geo-referenced radar frames of earlier voyages for the radar fix.
-    pub fn with_radar_library(mut self, library: Arc<crate::core::fix::RadarLibrary>) -> Self {
+    pub fn with_radar_library(mut self, library: Arc<dyn crate::core::fix::FrameSource>) -> Self {
         self.engine_mut().set_radar_library(library);
         self
     }

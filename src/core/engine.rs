@@ -23,7 +23,7 @@ use crate::core::ais::AisDecoder;
 use crate::core::alerts::{AlertEvent, AlertManager};
 use crate::core::ata::{OwnMotion, Plot, TrackReport, Tracker, TrackerConfig};
 use crate::core::chart::LandMask;
-use crate::core::fix::RadarLibrary;
+use crate::core::fix::FrameSource;
 use crate::core::fix::session::RadarFixSession;
 use crate::core::geo::{EastNorth, LatLon, LocalPlane, NM_M, wrap_360};
 use crate::core::monitor::{Fix, Language, Monitor, StepResult};
@@ -76,7 +76,7 @@ pub struct Engine {
     monitor: Option<Monitor>,
     monitor_last: Option<StepResult>,
     language: Language,
-    radar_library: Option<Arc<RadarLibrary>>,
+    radar_library: Option<Arc<dyn FrameSource>>,
     radar_fix: Option<RadarFixSession>,
     ais: AisDecoder,
     /// Alert events up to this sequence number have been reported as changes.
@@ -134,12 +134,12 @@ impl Engine {
     }
 
     /// Geo-referenced radar frames of earlier voyages, for the radar fix.
-    pub fn with_radar_library(mut self, library: Arc<RadarLibrary>) -> Self {
+    pub fn with_radar_library(mut self, library: Arc<dyn FrameSource>) -> Self {
         self.radar_library = Some(library);
         self
     }
 
-    pub fn set_radar_library(&mut self, library: Arc<RadarLibrary>) {
+    pub fn set_radar_library(&mut self, library: Arc<dyn FrameSource>) {
         self.radar_library = Some(library);
     }
 
@@ -361,7 +361,7 @@ impl Engine {
             return;
         };
         let own = self.estimator.own_ship();
-        if let Err(why) = session.step(&self.radar, self.input.spokes, lib, own.position, own.cog_deg.unwrap_or(0.0), now) {
+        if let Err(why) = session.step(&self.radar, self.input.spokes, lib.as_ref(), own.position, own.cog_deg.unwrap_or(0.0), now) {
             self.refused = Some(why);
             self.radar_fix = None;
         }
@@ -379,7 +379,7 @@ impl Engine {
                     self.refused = Some("radar fix: needs the radar picture and an estimated position".into());
                     return;
                 }
-                self.radar_fix = Some(RadarFixSession::start(&self.radar, lib, self.input.spokes, now));
+                self.radar_fix = Some(RadarFixSession::start(&self.radar, lib.as_ref(), self.input.spokes, now));
                 self.refused = None;
             }
             Command::NextRadarFix => match self.radar_fix.as_mut() {

@@ -92,7 +92,7 @@ impl Drill {
 pub fn open_drill_at_once(setup: &DrillSetup, progress: impl FnMut(usize, usize), notice: impl FnMut(String)) -> anyhow::Result<(Drill, Option<LibraryJob>)> {
     let sc = Scenario::load(&setup.scenario)?;
     let built = library_path(&sc, &LibrarySpread::default(), &cache_dir()).exists();
-    if setup.history.is_some() || built || setup.start_min > 0.0 || setup.record.is_some() {
+    if setup.history.is_some() || setup.fleet.is_some() || built || setup.start_min > 0.0 || setup.record.is_some() {
         return Ok((open_drill(setup, progress, notice)?, None));
     }
     let job = LibraryJob::start(sc.clone());

@@ -223,6 +223,60 @@ impl RadarLibrary {
     }
 }
 
+/// Where the radar fix finds the frame to match against: the ship's own library in memory
+/// ([`RadarLibrary`]), a fleet's library on a server (`lookout::fleet`), or both in turn
+/// ([`FrameSources`]).
+pub trait FrameSource: std::fmt::Debug + Send + Sync {
+    /// Scale of the frames, metres per pixel.
+    fn metres_per_px(&self) -> f64;
+    /// Side of the frames, pixels.
+    fn side_px(&self) -> usize;
+    /// The frame [`select_reference`] picks near `estimate` on `cog_deg`; an error when the
+    /// library cannot be read (a server gone away).
+    fn select_frame(&self, estimate: crate::core::geo::LatLon, cog_deg: f64, tolerance_m: f64, max_distance_m: f64) -> Result<Option<LibraryFrame>, String>;
+}
+
+impl FrameSource for RadarLibrary {
+    fn metres_per_px(&self) -> f64 {
+        RadarLibrary::metres_per_px(self)
+    }
+
+    fn side_px(&self) -> usize {
+        RadarLibrary::side_px(self)
+    }
+
+    fn select_frame(&self, estimate: crate::core::geo::LatLon, cog_deg: f64, tolerance_m: f64, max_distance_m: f64) -> Result<Option<LibraryFrame>, String> {
+        Ok(self.select(estimate, cog_deg, tolerance_m, max_distance_m).cloned())
+    }
+}
+
+/// Libraries asked in turn (the ship's own first): the first that has a frame near the
+/// estimate gives it. All are recorded alike, so the first one's scale is theirs.
+#[derive(Debug, Clone)]
+pub struct FrameSources(pub Vec<std::sync::Arc<dyn FrameSource>>);
+
+impl FrameSource for FrameSources {
+    fn metres_per_px(&self) -> f64 {
+        self.0.first().map_or(FRAME_METRES_PER_PX, |s| s.metres_per_px())
+    }
+
+    fn side_px(&self) -> usize {
+        self.0.first().map_or(FRAME_SIDE_PX, |s| s.side_px())
+    }
+
+    fn select_frame(&self, estimate: crate::core::geo::LatLon, cog_deg: f64, tolerance_m: f64, max_distance_m: f64) -> Result<Option<LibraryFrame>, String> {
+        let mut failed = None;
+        for s in &self.0 {
+            match s.select_frame(estimate, cog_deg, tolerance_m, max_distance_m) {
+                Ok(Some(f)) => return Ok(Some(f)),
+                Ok(None) => {}
+                Err(e) => failed = Some(e),
+            }
+        }
+        failed.map_or(Ok(None), Err)
+    }
+}
+
 /// A geo-referenced radar frame of the library, without its image (Ph2-B).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct FrameMeta {

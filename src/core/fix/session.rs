@@ -9,7 +9,7 @@
 //! says where and for which instant. No I/O, no engine.
 
 use super::image::BinaryImage;
-use super::{FRAME_THRESHOLD, RadarLibrary, WindowConfig, capture_frame, image_window, matching};
+use super::{FRAME_THRESHOLD, FrameSource, WindowConfig, capture_frame, image_window, matching};
 use crate::core::geo::{EastNorth, LatLon, LocalPlane};
 use crate::core::radar::PolarImage;
 use crate::core::time::UtcTime;
@@ -100,7 +100,7 @@ pub struct RadarFixSession {
 
 impl RadarFixSession {
     /// Takes the first picture now.
-    pub fn start(radar: &PolarImage, library: &RadarLibrary, spokes_seen: u64, now: UtcTime) -> Self {
+    pub fn start(radar: &PolarImage, library: &dyn FrameSource, spokes_seen: u64, now: UtcTime) -> Self {
         RadarFixSession {
             first_sweep: capture_frame(radar, library.metres_per_px(), library.side_px(), FRAME_THRESHOLD),
             spokes_then: spokes_seen,
@@ -116,7 +116,7 @@ impl RadarFixSession {
         &mut self,
         radar: &PolarImage,
         spokes_seen: u64,
-        library: &RadarLibrary,
+        library: &dyn FrameSource,
         estimate: Option<LatLon>,
         cog_deg: f64,
         now: UtcTime,
@@ -128,7 +128,8 @@ impl RadarFixSession {
         let Some(estimate) = estimate else { return Ok(()) };
         let picture = self.first_sweep.and(&capture_frame(radar, mpp, side, FRAME_THRESHOLD));
         let reference = library
-            .select(estimate, cog_deg, SELECT_TOLERANCE_M, SELECT_MAX_DISTANCE_M)
+            .select_frame(estimate, cog_deg, SELECT_TOLERANCE_M, SELECT_MAX_DISTANCE_M)
+            .map_err(|e| format!("radar fix: the library of earlier voyages cannot be read: {e}"))?
             .ok_or("radar fix: no frame of an earlier voyage within 3 km of the estimated position")?;
         let window = image_window(&picture, mpp, radar.range_m, &WindowConfig::default());
         let rplane = LocalPlane::new(reference.meta.centre);

@@ -19,6 +19,18 @@
 use super::route_index::RouteIndex;
 use crate::core::geo::{EastNorth, LatLon, LocalPlane};
 
+/// A library of earlier voyages asked at each step rather than held in memory: a fleet's library
+/// on a server (`lookout::fleet`). The monitor asks its own library first and this one only when
+/// its own has nothing for the moment ("the local cache first").
+pub trait HistorySource: std::fmt::Debug + Send + Sync {
+    /// The areas at `elapsed_s` ± `window_s` formed by the earlier voyages of `route` that passed
+    /// near `here`, as [`HistoryLibrary::areas_at`] forms them; `None` when none was there then or
+    /// the library cannot be reached (the source says why in [`HistorySource::describe`]).
+    fn areas_at(&self, route: &RouteIndex, here: LatLon, elapsed_s: f64, window_s: f64, band_margin_m: f64) -> Option<HistoryAreas>;
+    /// What the source is and how it stands, for the status line.
+    fn describe(&self) -> String;
+}
+
 /// One reference voyage, in arrays (the monitor step walks them).
 #[derive(Debug, Clone, Default)]
 pub struct HistoryVoyage {

@@ -33,7 +33,7 @@ use crate::core::chart::CoastDistance;
 use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane, NM_M, rhumb_direct};
 use crate::core::route::Route;
 use crate::core::sensors::UtcTime;
-pub use history::{HistoryAreas, HistoryLibrary, RouteBand};
+pub use history::{HistoryAreas, HistoryLibrary, HistorySource, RouteBand};
 pub use route_index::{RouteIndex, RoutePosition};
 use serde::Serialize;
 use std::sync::Arc;
@@ -290,6 +290,7 @@ pub struct Monitor {
     route: Arc<Route>,
     index: Arc<RouteIndex>,
     history: Option<Arc<HistoryLibrary>>,
+    fleet_history: Option<Arc<dyn HistorySource>>,
     coast: Option<Arc<CoastDistance>>,
     departure: Option<UtcTime>,
     lookahead_since: Option<UtcTime>,
@@ -311,6 +312,7 @@ impl Monitor {
             route,
             index,
             history: None,
+            fleet_history: None,
             coast: None,
             departure: None,
             lookahead_since: None,
@@ -321,6 +323,13 @@ impl Monitor {
     pub fn with_history(mut self, mut library: HistoryLibrary) -> Self {
         library.attach_route(&self.index);
         self.history = Some(Arc::new(library));
+        self
+    }
+
+    /// Also asks a library that is not held in memory (a fleet's, on a server) when the own
+    /// library has no earlier voyage at the moment, or when there is no own library.
+    pub fn with_history_source(mut self, source: Arc<dyn HistorySource>) -> Self {
+        self.fleet_history = Some(source);
         self
     }
 
@@ -338,7 +347,7 @@ impl Monitor {
     }
 
     pub fn has_history(&self) -> bool {
-        self.history.is_some()
+        self.history.is_some() || self.fleet_history.is_some()
     }
 
     /// Sets the voyage's departure (elapsed time for Step B counts from it); by default the
@@ -433,8 +442,12 @@ impl Monitor {
     /// Step B: is the ship inside the area earlier voyages kept to at this elapsed time? `None`
     /// without a library, or when no earlier voyage was there then.
     fn history_check(&self, p: LatLon, elapsed_s: f64, rp: Option<&RoutePosition>) -> Option<HistoryCheck> {
-        let lib = self.history.as_ref()?;
-        let areas = lib.areas_at(elapsed_s, self.config.history_window_s, self.config.band_margin_m)?;
+        let (window_s, margin_m) = (self.config.history_window_s, self.config.band_margin_m);
+        let areas = self
+            .history
+            .as_ref()
+            .and_then(|lib| lib.areas_at(elapsed_s, window_s, margin_m))
+            .or_else(|| self.fleet_history.as_ref()?.areas_at(&self.index, p, elapsed_s, window_s, margin_m))?;
         let in_quadrilateral = areas.in_quadrilateral(p);
         let in_band = match (&areas.band, rp) {
             (Some(b), Some(rp)) => Some(b.contains(rp.along_m, rp.xtd_m)),

@@ -38,7 +38,7 @@ mod read;
 mod recorder;
 pub mod spokes;
 
-pub use read::{AlertRow, MonitorRow};
+pub use read::{AlertRow, MonitorRow, inflate_frame_image};
 pub use recorder::Recorder;
 pub use spokes::{BATCH_SPAN_S, SPOKES_PER_BATCH, decode_spoke_batch, encode_spoke_batch};
 
@@ -129,6 +129,11 @@ impl VoyageDb {
                 }),
             },
         }
+    }
+
+    /// The connection, for the fleet library's exchange of whole voyages (`lookout::fleet`).
+    pub(crate) fn connection(&mut self) -> &mut Connection {
+        &mut self.conn
     }
 
     pub fn file(&self) -> &Path {

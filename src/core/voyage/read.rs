@@ -326,24 +326,7 @@ impl VoyageDb {
                 Ok((r.get(0)?, r.get(1)?, r.get(2)?))
             })
             .map_err(self.err())?;
-        let bits = {
-            use std::io::Read;
-            let mut out = Vec::new();
-            // a bomb cannot grow past the largest image there is
-            let limit = (crate::core::fix::image::MAX_SIDE * crate::core::fix::image::MAX_SIDE / 8 + 8) as u64;
-            flate2::read::DeflateDecoder::new(&bits[..])
-                .take(limit)
-                .read_to_end(&mut out)
-                .map_err(|e| VoyageError::NotAVoyageDb {
-                    file: self.file.clone(),
-                    why: format!("radar frame {id}: the image data does not inflate: {e}"),
-                })?;
-            out
-        };
-        BinaryImage::from_bytes(w.max(0) as usize, h.max(0) as usize, &bits, &format!("radar frame {id}")).map_err(|e| VoyageError::NotAVoyageDb {
-            file: self.file.clone(),
-            why: e.to_string(),
-        })
+        inflate_frame_image(w, h, &bits, &format!("radar frame {id}")).map_err(|why| VoyageError::NotAVoyageDb { file: self.file.clone(), why })
     }
 
     /// The recorded monitor steps of a voyage, in time order.
@@ -449,4 +432,18 @@ pub struct AlertRow {
     pub what: String,
     pub text: String,
     pub position: Option<LatLon>,
+}
+
+/// A stored frame image (`bits_deflate`, `width` × `height`) as a [`BinaryImage`]; a damaged one
+/// is an error naming `what`.
+pub fn inflate_frame_image(width: i64, height: i64, bits_deflate: &[u8], what: &str) -> Result<BinaryImage, String> {
+    use std::io::Read;
+    let mut out = Vec::new();
+    // a bomb cannot grow past the largest image there is
+    let limit = (crate::core::fix::image::MAX_SIDE * crate::core::fix::image::MAX_SIDE / 8 + 8) as u64;
+    flate2::read::DeflateDecoder::new(bits_deflate)
+        .take(limit)
+        .read_to_end(&mut out)
+        .map_err(|e| format!("{what}: the image data does not inflate: {e}"))?;
+    BinaryImage::from_bytes(width.max(0) as usize, height.max(0) as usize, &out, what).map_err(|e| e.to_string())
 }
