@@ -5,6 +5,6 @@
 -- Run as the owner, once the library exists:  psql "$OWNER_URL" -f assets/fleet/ship_role.sql
 GRANT USAGE ON SCHEMA lookout TO lookout_ship;
 GRANT SELECT ON ALL TABLES IN SCHEMA lookout TO lookout_ship;
-GRANT INSERT, DELETE ON lookout.voyages, lookout.nav_samples, lookout.monitor_steps,
+GRANT INSERT, DELETE ON lookout.voyages, lookout.nav_samples, lookout.fix_minutes, lookout.monitor_steps,
     lookout.radar_frames, lookout.radar_frame_images TO lookout_ship;
 GRANT USAGE ON ALL SEQUENCES IN SCHEMA lookout TO lookout_ship;

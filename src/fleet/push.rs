@@ -179,6 +179,7 @@ fn copy_rows(db: &mut VoyageDb, table: &str, cols: &str, id: i64) -> Result<(Str
 }
 
 /// The ids of the voyages in the file.
+#[allow(clippy::let_and_return)] // the statement must outlive the rows it gives
 pub fn voyage_ids(db: &mut VoyageDb) -> Result<Vec<i64>, VoyageError> {
     let file = db.file().to_path_buf();
     let err = |source| VoyageError::Sqlite { file: file.clone(), source };
@@ -284,6 +285,50 @@ pub(crate) fn footprint_wkt(f: &FrameRow) -> String {
     format!("SRID=4326;POLYGON(({}))", coords.join(","))
 }
 
+/// The fixes a minute to a row ([`FIX_MINUTE_US`] since the first), as COPY lines after the
+/// voyage id: `minute`, then the fixes packed as `lookout.fix_minutes` keeps them (hex bytea).
+fn fix_minutes_copy(v: &VoyageRows) -> String {
+    let Some(&(t0, _)) = v.fixes.first() else { return String::new() };
+    let mut out = String::new();
+    let mut k = 0;
+    while k < v.fixes.len() {
+        let minute = (v.fixes[k].0 - t0).div_euclid(FIX_MINUTE_US);
+        let end = v.fixes[k..]
+            .iter()
+            .position(|f| (f.0 - t0).div_euclid(FIX_MINUTE_US) != minute)
+            .map_or(v.fixes.len(), |n| k + n);
+        let _ = write!(out, "\t{minute}\t\\\\x");
+        for (t, p) in &v.fixes[k..end] {
+            for b in t.to_be_bytes().iter().chain(&p.lat_deg.to_be_bytes()).chain(&p.lon_deg.to_be_bytes()) {
+                let _ = write!(out, "{b:02x}");
+            }
+        }
+        out.push('\n');
+        k = end;
+    }
+    out
+}
+
+/// The fixes of a `lookout.fix_minutes` row, `(time_us, position)`; `None` if it is not whole.
+pub(crate) fn unpack_fixes(bytes: &[u8]) -> Option<Vec<(i64, LatLon)>> {
+    if bytes.len() % 24 != 0 {
+        return None;
+    }
+    let word = |c: &[u8]| <[u8; 8]>::try_from(c).expect("eight bytes");
+    Some(
+        bytes
+            .chunks_exact(24)
+            .map(|c| {
+                let t = i64::from_be_bytes(word(&c[..8]));
+                (t, LatLon::new(f64::from_be_bytes(word(&c[8..16])), f64::from_be_bytes(word(&c[16..24]))))
+            })
+            .collect(),
+    )
+}
+
+/// The span of a row of `lookout.fix_minutes`.
+pub(crate) const FIX_MINUTE_US: i64 = 60_000_000;
+
 /// Sends one voyage in one transaction.
 pub(crate) fn push_rows(client: &mut postgres::Client, at: &str, v: &VoyageRows) -> Result<Pushed, FleetError> {
     let (uid, digest) = (v.uid(), v.digest());
@@ -331,7 +376,12 @@ pub(crate) fn push_rows(client: &mut postgres::Client, at: &str, v: &VoyageRows)
         )
         .map_err(sql("writing its row"))?
         .get(0);
-    for (table, cols, text) in [("nav_samples", NAV_COLUMNS, &v.nav_copy), ("monitor_steps", STEP_COLUMNS, &v.step_copy)] {
+    let minutes = fix_minutes_copy(v);
+    for (table, cols, text) in [
+        ("nav_samples", NAV_COLUMNS, &v.nav_copy),
+        ("monitor_steps", STEP_COLUMNS, &v.step_copy),
+        ("fix_minutes", "minute, fixes", &minutes),
+    ] {
         let prefix = id.to_string();
         let mut w = tx
             .copy_in(&format!("COPY lookout.{table} (voyage_id, {cols}) FROM STDIN"))
@@ -352,8 +402,8 @@ pub(crate) fn push_rows(client: &mut postgres::Client, at: &str, v: &VoyageRows)
         let (w, h) = (f.width as i32, f.height as i32);
         let fid: i64 = tx
             .query_one(
-                "INSERT INTO lookout.radar_frames (voyage_id, time_us, lat, lon, cog_deg, metres_per_px, width, height, centre, footprint) \
-                 VALUES ($1, $2, $3, $4, $5, $6, $7, $8, ST_GeogFromText($9), ST_GeogFromText($10)) RETURNING id",
+                "INSERT INTO lookout.radar_frames (voyage_id, time_us, lat, lon, cog_deg, metres_per_px, width, height, is_reference, centre, footprint) \
+                 VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, ST_GeogFromText($10), ST_GeogFromText($11)) RETURNING id",
                 &[
                     &id,
                     &f.time_us,
@@ -363,6 +413,7 @@ pub(crate) fn push_rows(client: &mut postgres::Client, at: &str, v: &VoyageRows)
                     &f.metres_per_px,
                     &w,
                     &h,
+                    &v.is_reference,
                     &point_wkt(f.centre),
                     &footprint_wkt(f),
                 ],
@@ -414,4 +465,68 @@ pub fn push(server: &Server, db: &mut VoyageDb, only: Option<i64>, mut progress:
         progress(k + 1, ids.len());
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn voyage(fixes: Vec<(i64, LatLon)>) -> VoyageRows {
+        VoyageRows {
+            local_id: 1,
+            name: "v".into(),
+            kind: "sim".into(),
+            scenario: None,
+            started_us: 0,
+            ended_us: None,
+            is_reference: true,
+            nav_copy: String::new(),
+            nav_rows: 0,
+            step_copy: String::new(),
+            step_rows: 0,
+            fixes,
+            frames: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_minute_of_fixes_packs_and_unpacks_to_the_same_bits() {
+        let t0 = 1_780_000_000_123_456i64;
+        let fixes: Vec<(i64, LatLon)> = (0..150)
+            .map(|k| (t0 + k * 1_000_003, LatLon::new(37.1 + k as f64 * 1e-7, 126.3 - k as f64 / 3.0e6)))
+            .collect();
+        let copy = fix_minutes_copy(&voyage(fixes.clone()));
+        let lines: Vec<&str> = copy.lines().collect();
+        assert_eq!(lines.len(), 3, "150 s of fixes span minutes 0, 1 and 2");
+        let mut back = Vec::new();
+        for (k, l) in lines.iter().enumerate() {
+            let f: Vec<&str> = l.split('\t').collect();
+            assert_eq!((f[0], f[1]), ("", k.to_string().as_str()));
+            let hex = f[2].strip_prefix("\\\\x").unwrap();
+            let bytes: Vec<u8> = (0..hex.len()).step_by(2).map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap()).collect();
+            back.extend(unpack_fixes(&bytes).unwrap());
+        }
+        assert_eq!(back.len(), fixes.len());
+        for (a, b) in back.iter().zip(&fixes) {
+            assert!(a.0 == b.0 && a.1.lat_deg.to_bits() == b.1.lat_deg.to_bits() && a.1.lon_deg.to_bits() == b.1.lon_deg.to_bits());
+        }
+        // what the server sends is checked, not trusted
+        assert!(unpack_fixes(&[0u8; 25]).is_none());
+        assert_eq!(unpack_fixes(&[]).unwrap().len(), 0);
+        assert_eq!(fix_minutes_copy(&voyage(Vec::new())), "");
+    }
+
+    #[test]
+    fn the_same_voyage_has_the_same_uid_anywhere_and_a_changed_one_another_digest() {
+        let a = voyage(vec![(0, LatLon::new(37.0, 126.0))]);
+        let mut b = a.clone();
+        b.local_id = 7;
+        assert_eq!((a.uid(), a.digest()), (b.uid(), b.digest()));
+        b.nav_copy.push_str("\t1\n");
+        assert_eq!(a.uid(), b.uid());
+        assert_ne!(a.digest(), b.digest());
+        let mut c = a.clone();
+        c.started_us += 1;
+        assert_ne!(a.uid(), c.uid());
+    }
 }

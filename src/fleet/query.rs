@@ -3,8 +3,9 @@
 //! - **History area** ([`FleetHistory`]): the GNSS fixes of the reference voyages of this route —
 //!   those that departed within [`DEPARTURE_RADIUS_M`] of its first waypoint and whose track
 //!   passed within [`PASSED_RADIUS_M`] of own ship (both on GiST indexes of geography), the
-//!   [`MOST_RECENT_VOYAGES`] latest of them — at the elapsed time ± the window (a B-tree range
-//!   per voyage, sent back as one array per voyage). The areas are then formed from them
+//!   [`MOST_RECENT_VOYAGES`] latest of them — at the elapsed time ± the window: the minutes of
+//!   fixes the window touches (`lookout.fix_minutes`, three rows a voyage, the fixes packed).
+//!   Their route coordinates are kept from one step to the next, which share all but a second. The areas are then formed from them
 //!   by the same code as the ship's own library's ([`HistoryLibrary::areas_at`]), so the same
 //!   voyages give the same area to the last bit.
 //! - **Radar-fix frame** ([`FleetFrames`]): the nearest frame by KNN ordering (`<->` on the
@@ -40,10 +41,43 @@ pub const RECONNECT_S: f64 = 10.0;
 /// A question at sea that takes longer than this is given up (the step must not wait).
 const STATEMENT_TIMEOUT_MS: i32 = 2000;
 
+/// The history area's question: the route's latest reference voyages near own ship, and the
+/// minutes of their fixes that the window touches (`lookout.fix_minutes`).
+const HISTORY_SQL: &str = "WITH near AS ( \
+       SELECT v.id, v.name, v.first_fix_us FROM lookout.voyages v \
+       WHERE v.is_reference \
+         AND ST_DWithin(v.departure, ST_MakePoint($3, $4)::geography, $5, false) \
+         AND ST_DWithin(v.track, ST_MakePoint($6, $7)::geography, $8, false) \
+       ORDER BY v.started_us DESC, v.id DESC LIMIT $9) \
+     SELECT n.id, n.name, n.first_fix_us, c.fixes, c.minute FROM near n \
+     JOIN lookout.fix_minutes c ON c.voyage_id = n.id AND c.minute BETWEEN $1 AND $2";
+
+/// The radar fix's question: of the reference frames within the nearest one's distance (found
+/// by KNN ordering on the centres' index) plus the tolerance, the few best by course and then
+/// by distance, and the nearest itself; [`select_reference`] then decides among them exactly as
+/// it does in memory.
+const FRAMES_SQL: &str = "WITH nearest AS ( \
+       SELECT f.id, ST_Distance(f.centre, ST_MakePoint($1, $2)::geography, false) AS d FROM lookout.radar_frames f \
+       WHERE f.is_reference ORDER BY f.centre <-> ST_MakePoint($1, $2)::geography LIMIT 1), \
+     near AS ( \
+       SELECT f.id, f.voyage_id, f.time_us, f.lat, f.lon, f.cog_deg, f.metres_per_px, \
+         least(x.a, 360.0 - x.a) AS off_course, \
+         ST_Distance(f.centre, ST_MakePoint($1, $2)::geography, false) AS d \
+       FROM nearest n, lookout.radar_frames f, \
+         LATERAL (SELECT (f.cog_deg - $3::float8) - 360.0 * floor((f.cog_deg - $3::float8) / 360.0) AS a) x \
+       WHERE f.is_reference AND n.d <= $5::float8 * 1.01 + 1.0 AND ST_DWithin(f.centre, ST_MakePoint($1, $2)::geography, n.d + $4::float8 + 0.001, false)) \
+     (SELECT id, voyage_id, time_us, lat, lon, cog_deg, metres_per_px FROM near ORDER BY off_course, d LIMIT 8) \
+     UNION SELECT f.id, f.voyage_id, f.time_us, f.lat, f.lon, f.cog_deg, f.metres_per_px \
+       FROM nearest n JOIN lookout.radar_frames f ON f.id = n.id WHERE n.d <= $5::float8 * 1.01 + 1.0";
+
 /// A connection made on demand and made again after a failure.
 struct Link {
     server: Server,
     client: Option<postgres::Client>,
+    /// Statements prepared, by their text (planned once, not per step), with the connection
+    /// (`generation`) they belong to.
+    prepared: std::collections::HashMap<&'static str, (u64, postgres::Statement)>,
+    generation: u64,
     last_try: Option<Instant>,
     last_error: Option<String>,
 }
@@ -53,20 +87,44 @@ impl Link {
         Link {
             server,
             client: Some(client),
+            prepared: Default::default(),
+            generation: 0,
             last_try: None,
             last_error: None,
         }
     }
 
     /// Runs `ask` on the connection; `None` (and the reason kept) when the server cannot answer.
-    fn ask<T>(&mut self, ask: impl FnOnce(&mut postgres::Client, &str) -> Result<T, FleetError>) -> Result<T, String> {
+    /// Runs the statement `sql` (prepared once per connection) with `params`.
+    fn query(&mut self, sql: &'static str, params: &[&(dyn postgres::types::ToSql + Sync)], what: &str) -> Result<Vec<postgres::Row>, String> {
+        let mut prepared = std::mem::take(&mut self.prepared);
+        let what = what.to_owned();
+        let rows = self.ask(|c, at, generation| {
+            let st = match prepared.get(sql) {
+                Some((g, st)) if *g == generation => st.clone(),
+                _ => {
+                    let st = c.prepare(sql).map_err(FleetError::sql(at, what.clone()))?;
+                    prepared.insert(sql, (generation, st.clone()));
+                    st
+                }
+            };
+            c.query(&st, params).map_err(FleetError::sql(at, what))
+        });
+        self.prepared = prepared;
+        rows
+    }
+
+    fn ask<T>(&mut self, ask: impl FnOnce(&mut postgres::Client, &str, u64) -> Result<T, FleetError>) -> Result<T, String> {
         if self.client.is_none() {
             if self.last_try.is_some_and(|t| t.elapsed() < Duration::from_secs_f64(RECONNECT_S)) {
                 return Err(self.last_error.clone().unwrap_or_else(|| "not connected".into()));
             }
             self.last_try = Some(Instant::now());
             match connect_for_sea(&self.server) {
-                Ok(c) => self.client = Some(c),
+                Ok(c) => {
+                    self.client = Some(c);
+                    self.generation += 1;
+                }
                 Err(e) => {
                     self.last_error = Some(e.to_string());
                     return Err(e.to_string());
@@ -74,7 +132,7 @@ impl Link {
             }
         }
         let client = self.client.as_mut().expect("connected above");
-        match ask(client, &self.server.at) {
+        match ask(client, &self.server.at, self.generation) {
             Ok(v) => {
                 self.last_error = None;
                 Ok(v)
@@ -95,8 +153,11 @@ impl Link {
 fn connect_for_sea(server: &Server) -> Result<postgres::Client, FleetError> {
     let mut c = server.connect()?;
     schema::check(&mut c, &server.at)?;
-    c.batch_execute(&format!("SET statement_timeout = {STATEMENT_TIMEOUT_MS}"))
-        .map_err(FleetError::sql(&server.at, "setting the statement timeout"))?;
+    // a question at sea reads a few hundred rows: starting parallel workers costs more than it saves
+    c.batch_execute(&format!(
+        "SET statement_timeout = {STATEMENT_TIMEOUT_MS}; SET max_parallel_workers_per_gather = 0"
+    ))
+    .map_err(FleetError::sql(&server.at, "setting the statement timeout"))?;
     Ok(c)
 }
 
@@ -104,6 +165,16 @@ fn connect_for_sea(server: &Server) -> Result<postgres::Client, FleetError> {
 pub struct FleetHistory {
     link: Mutex<Link>,
     at: String,
+    route_cache: Mutex<RouteCache>,
+}
+
+/// The route coordinates of the fixes of the last window, per voyage in time order: the next
+/// window shares all but a second of them, and working them out is what the step would
+/// otherwise spend most on.
+#[derive(Default)]
+struct RouteCache {
+    waypoints: Vec<LatLon>,
+    voyages: std::collections::HashMap<i64, Vec<(i64, f32, f32)>>,
 }
 
 impl std::fmt::Debug for FleetHistory {
@@ -119,56 +190,89 @@ impl FleetHistory {
         Ok(FleetHistory {
             link: Mutex::new(Link::new(server.clone(), client)),
             at: server.at.clone(),
+            route_cache: Mutex::default(),
         })
     }
 
     /// The fixes of the route's reference voyages near `here`, elapsed seconds `lo_s ..= hi_s`,
-    /// as a library (elapsed time from each voyage's first fix).
+    /// as a library with `route` attached (elapsed time from each voyage's first fix).
     pub fn fixes_at(&self, route: &RouteIndex, here: LatLon, lo_s: f64, hi_s: f64) -> Result<HistoryLibrary, String> {
         let start = *route.waypoints().first().ok_or("the route has no waypoint")?;
-        // a millisecond wider in SQL: the bounds are applied exactly below, in the same
+        // the minutes the window touches; the bounds are applied exactly below, in the same
         // arithmetic as the ship's own library
-        let (lo_us, hi_us) = ((lo_s * 1e6) as i64 - 1000, (hi_s * 1e6) as i64 + 1000);
-        let rows = self.link.lock().expect("the link is not poisoned").ask(|c, at| {
-            c.query(
-                "WITH near AS ( \
-                   SELECT v.id, v.name, v.first_fix_us, v.started_us FROM lookout.voyages v \
-                   WHERE v.is_reference \
-                     AND ST_DWithin(v.departure, ST_MakePoint($3, $4)::geography, $5, false) \
-                     AND ST_DWithin(v.track, ST_MakePoint($6, $7)::geography, $8, false) \
-                   ORDER BY v.started_us DESC, v.id DESC LIMIT $9) \
-                 SELECT n.id, n.name, n.first_fix_us, s.t, s.lat, s.lon FROM near n CROSS JOIN LATERAL ( \
-                   SELECT array_agg(time_us ORDER BY time_us) AS t, array_agg(lat ORDER BY time_us) AS lat, array_agg(lon ORDER BY time_us) AS lon \
-                   FROM lookout.nav_samples \
-                   WHERE voyage_id = n.id AND time_us BETWEEN n.first_fix_us + $1 AND n.first_fix_us + $2 \
-                     AND source = 'GNSS' AND lat IS NOT NULL AND lon IS NOT NULL) s \
-                 WHERE s.t IS NOT NULL ORDER BY n.id",
-                &[
-                    &lo_us,
-                    &hi_us,
-                    &start.lon_deg,
-                    &start.lat_deg,
-                    &DEPARTURE_RADIUS_M,
-                    &here.lon_deg,
-                    &here.lat_deg,
-                    &PASSED_RADIUS_M,
-                    &MOST_RECENT_VOYAGES,
-                ],
-            )
-            .map_err(FleetError::sql(at, "the history area"))
-        })?;
-        let mut lib = HistoryLibrary::default();
+        let minute = |us: f64| (us as i64).div_euclid(super::push::FIX_MINUTE_US) as i32;
+        // a microsecond wider: the rounding of seconds to microseconds cannot lose a minute
+        let (lo_min, hi_min) = (minute((lo_s * 1e6).floor() - 1.0), minute((hi_s * 1e6).ceil() + 1.0));
+        let mut rows = self.link.lock().expect("the link is not poisoned").query(
+            HISTORY_SQL,
+            &[
+                &lo_min,
+                &hi_min,
+                &start.lon_deg,
+                &start.lat_deg,
+                &DEPARTURE_RADIUS_M,
+                &here.lon_deg,
+                &here.lat_deg,
+                &PASSED_RADIUS_M,
+                &MOST_RECENT_VOYAGES,
+            ],
+            "the history area",
+        )?;
+        // in the order they were pushed, as a ship's own library has them, each voyage's minutes
+        // in turn
+        rows.sort_by_key(|r| (r.get::<_, i64>(0), r.get::<_, i32>(4)));
+        let mut voyages: Vec<(i64, String, i64, Vec<i64>, Vec<f64>, Vec<f64>)> = Vec::new();
         for r in &rows {
-            let t0 = UtcTime(r.get(2));
-            let (t, lat, lon): (Vec<i64>, Vec<f64>, Vec<f64>) = (r.get(3), r.get(4), r.get(5));
-            let fixes = t
-                .into_iter()
-                .zip(lat.into_iter().zip(lon))
-                .map(|(t, (la, lo))| (UtcTime(t).seconds_since(t0), LatLon::new(la, lo)))
-                .filter(|(t, _)| *t >= lo_s && *t <= hi_s);
-            lib.push(&r.get::<_, String>(1), fixes);
+            let id: i64 = r.get(0);
+            if voyages.last().is_none_or(|v| v.0 != id) {
+                voyages.push((id, r.get(1), r.get(2), Vec::new(), Vec::new(), Vec::new()));
+            }
+            let v = voyages.last_mut().expect("pushed above");
+            let fixes = super::push::unpack_fixes(r.get::<_, &[u8]>(3)).ok_or_else(|| format!("{}: voyage {id}: a minute of fixes is not whole", self.at))?;
+            for (t, p) in fixes {
+                v.3.push(t);
+                v.4.push(p.lat_deg);
+                v.5.push(p.lon_deg);
+            }
         }
-        lib.attach_route(route);
+        let mut cache = self.route_cache.lock().expect("the cache is not poisoned");
+        if cache.waypoints != route.waypoints() {
+            *cache = RouteCache {
+                waypoints: route.waypoints().to_vec(),
+                ..RouteCache::default()
+            };
+        }
+        let mut kept = std::collections::HashMap::with_capacity(rows.len());
+        let mut lib = HistoryLibrary::default();
+        for (id, name, t0, t, lat, lon) in voyages {
+            let t0 = UtcTime(t0);
+            let mut order: Vec<usize> = (0..t.len()).collect();
+            if !t.is_sorted() {
+                order.sort_by_key(|&i| t[i]);
+            }
+            let old = cache.voyages.remove(&id).unwrap_or_default();
+            let mut k = 0;
+            let mut coords = Vec::with_capacity(order.len());
+            for &i in &order {
+                while k < old.len() && old[k].0 < t[i] {
+                    k += 1;
+                }
+                let p = LatLon::new(lat[i], lon[i]);
+                let (along, xtd) = match old.get(k) {
+                    Some(&(tk, a, x)) if tk == t[i] => (a, x),
+                    _ => HistoryLibrary::route_coordinates(route, p),
+                };
+                coords.push((t[i], along, xtd));
+            }
+            let fixes = order
+                .iter()
+                .zip(&coords)
+                .map(|(&i, &(_, along, xtd))| (UtcTime(t[i]).seconds_since(t0), LatLon::new(lat[i], lon[i]), along, xtd))
+                .filter(|(t, ..)| *t >= lo_s && *t <= hi_s);
+            lib.push_with_route(&name, fixes);
+            kept.insert(id, coords);
+        }
+        cache.voyages = kept;
         Ok(lib)
     }
 }
@@ -216,50 +320,33 @@ impl FleetFrames {
         })
     }
 
-    /// The frames (without images) that [`select_reference`] needs to see: every frame within
-    /// the nearest one's distance plus `tolerance_m` (and a margin for the sphere's distance
-    /// against the haversine's); none when the nearest is beyond `max_distance_m`.
-    pub fn candidates(&self, estimate: LatLon, tolerance_m: f64, max_distance_m: f64) -> Result<Vec<FrameMeta>, String> {
-        self.link.lock().expect("the link is not poisoned").ask(|c, at| {
-            let nearest = c
-                .query_opt(
-                    "SELECT ST_Distance(centre, ST_MakePoint($1, $2)::geography, false) FROM lookout.radar_frames f \
-                     JOIN lookout.voyages v ON v.id = f.voyage_id AND v.is_reference \
-                     ORDER BY centre <-> ST_MakePoint($1, $2)::geography LIMIT 1",
-                    &[&estimate.lon_deg, &estimate.lat_deg],
-                )
-                .map_err(FleetError::sql(at, "the nearest radar frame"))?;
-            let Some(d) = nearest.map(|r| r.get::<_, f64>(0)) else {
-                return Ok(Vec::new());
-            };
-            if d > max_distance_m * 1.01 + 1.0 {
-                return Ok(Vec::new());
-            }
-            let within = d * 1.01 + tolerance_m + 1.0;
-            let rows = c
-                .query(
-                    "SELECT f.id, f.voyage_id, f.time_us, f.lat, f.lon, f.cog_deg, f.metres_per_px FROM lookout.radar_frames f \
-                     JOIN lookout.voyages v ON v.id = f.voyage_id AND v.is_reference \
-                     WHERE ST_DWithin(f.centre, ST_MakePoint($1, $2)::geography, $3, false) ORDER BY f.id",
-                    &[&estimate.lon_deg, &estimate.lat_deg, &within],
-                )
-                .map_err(FleetError::sql(at, "the radar frames near the estimate"))?;
-            Ok(rows
-                .iter()
-                .map(|r| FrameMeta {
-                    id: r.get(0),
-                    voyage_id: r.get(1),
-                    time: UtcTime(r.get(2)),
-                    centre: LatLon::new(r.get(3), r.get(4)),
-                    cog_deg: r.get(5),
-                    metres_per_px: r.get(6),
-                })
-                .collect())
-        })
+    /// The frames (without images) that [`select_reference`] needs to see ([`FRAMES_SQL`]); none
+    /// when the nearest is beyond `max_distance_m`. (The server's spherical distance and the
+    /// haversine differ by parts in 10⁸, tens of micrometres here: the millimetre of margin
+    /// covers them.)
+    pub fn candidates(&self, estimate: LatLon, cog_deg: f64, tolerance_m: f64, max_distance_m: f64) -> Result<Vec<FrameMeta>, String> {
+        let rows = self.link.lock().expect("the link is not poisoned").query(
+            FRAMES_SQL,
+            &[&estimate.lon_deg, &estimate.lat_deg, &cog_deg, &tolerance_m, &max_distance_m],
+            "the radar frames near the estimate",
+        )?;
+        let mut metas: Vec<FrameMeta> = rows
+            .iter()
+            .map(|r| FrameMeta {
+                id: r.get(0),
+                voyage_id: r.get(1),
+                time: UtcTime(r.get(2)),
+                centre: LatLon::new(r.get(3), r.get(4)),
+                cog_deg: r.get(5),
+                metres_per_px: r.get(6),
+            })
+            .collect();
+        metas.sort_by_key(|m| m.id);
+        Ok(metas)
     }
 
     fn image(&self, id: i64) -> Result<crate::core::fix::image::BinaryImage, String> {
-        let (w, h, bits) = self.link.lock().expect("the link is not poisoned").ask(|c, at| {
+        let (w, h, bits) = self.link.lock().expect("the link is not poisoned").ask(|c, at, _| {
             let r = c
                 .query_one(
                     "SELECT f.width, f.height, i.bits_deflate FROM lookout.radar_frames f JOIN lookout.radar_frame_images i ON i.frame_id = f.id WHERE f.id = $1",
@@ -282,7 +369,7 @@ impl FrameSource for FleetFrames {
     }
 
     fn select_frame(&self, estimate: LatLon, cog_deg: f64, tolerance_m: f64, max_distance_m: f64) -> Result<Option<LibraryFrame>, String> {
-        let metas = self.candidates(estimate, tolerance_m, max_distance_m)?;
+        let metas = self.candidates(estimate, cog_deg, tolerance_m, max_distance_m)?;
         let Some(meta) = select_reference(&metas, estimate, cog_deg, tolerance_m, max_distance_m).cloned() else {
             return Ok(None);
         };

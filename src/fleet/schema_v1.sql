@@ -36,6 +36,17 @@ CREATE TABLE lookout.nav_samples (
     source text NOT NULL, quality text
 );
 CREATE INDEX nav_samples_time ON lookout.nav_samples (voyage_id, time_us);
+-- The GNSS fixes again, a minute of them to a row (minutes since the voyage's first fix), each
+-- fix 24 bytes (time_us as int8, lat and lon as float8, big-endian as int8send/float8send give
+-- them): the history area's question reads three rows a voyage instead of 121 and sends them
+-- without a header per number, which is what it spent most on. Written by the push from the
+-- same fixes as nav_samples holds.
+CREATE TABLE lookout.fix_minutes (
+    voyage_id bigint NOT NULL REFERENCES lookout.voyages(id) ON DELETE CASCADE,
+    minute integer NOT NULL,
+    fixes bytea NOT NULL,
+    PRIMARY KEY (voyage_id, minute)
+);
 CREATE TABLE lookout.monitor_steps (
     voyage_id bigint NOT NULL REFERENCES lookout.voyages(id) ON DELETE CASCADE,
     time_us bigint NOT NULL,
@@ -53,10 +64,13 @@ CREATE TABLE lookout.radar_frames (
     time_us bigint NOT NULL,
     lat double precision NOT NULL, lon double precision NOT NULL, cog_deg double precision NOT NULL,
     metres_per_px double precision NOT NULL, width integer NOT NULL, height integer NOT NULL,
+    -- the voyage's, here too: the radar fix chooses among a thousand frames near a busy route,
+    -- and a join per frame to ask cost more than the rest of the question
+    is_reference boolean NOT NULL,
     centre geography(Point, 4326) NOT NULL,
     footprint geography(Polygon, 4326) NOT NULL
 );
-CREATE INDEX radar_frames_centre ON lookout.radar_frames USING gist (centre);
+CREATE INDEX radar_frames_centre ON lookout.radar_frames USING gist (centre) WHERE is_reference;
 CREATE INDEX radar_frames_voyage ON lookout.radar_frames (voyage_id);
 -- apart, so that choosing a frame reads no image but the one chosen
 CREATE TABLE lookout.radar_frame_images (

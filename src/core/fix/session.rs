@@ -17,9 +17,9 @@ use serde::Serialize;
 use std::sync::Arc;
 
 /// A candidate frame is looked for among those within this of the nearest one…
-const SELECT_TOLERANCE_M: f64 = 300.0;
+pub const SELECT_TOLERANCE_M: f64 = 300.0;
 /// …and none farther than this from the estimated position.
-const SELECT_MAX_DISTANCE_M: f64 = 3000.0;
+pub const SELECT_MAX_DISTANCE_M: f64 = 3000.0;
 
 /// The radar fix in progress, as the display shows it.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -72,15 +72,44 @@ impl HistoryLibrary {
         }
     }
 
+    /// Adds a voyage whose fixes' route coordinates are known already, `(elapsed_s, position,
+    /// along_m, xtd_m)` as [`HistoryLibrary::attach_route`] gives them (a cache of a library
+    /// asked at every step); fixes are dropped as [`HistoryLibrary::push`] drops them.
+    pub fn push_with_route(&mut self, name: &str, fixes: impl IntoIterator<Item = (f64, LatLon, f32, f32)>) {
+        let mut v = HistoryVoyage {
+            name: name.into(),
+            ..HistoryVoyage::default()
+        };
+        for (t, p, along, xtd) in fixes {
+            if !t.is_finite() || !p.is_valid() || v.elapsed_s.last().is_some_and(|&l| t <= l) {
+                continue;
+            }
+            v.elapsed_s.push(t);
+            v.lat_deg.push(p.lat_deg);
+            v.lon_deg.push(p.lon_deg);
+            v.along_m.push(along);
+            v.xtd_m.push(xtd);
+        }
+        if !v.elapsed_s.is_empty() {
+            self.voyages.push(v);
+        }
+    }
+
+    /// The route coordinates of a position as [`HistoryLibrary::attach_route`] stores them.
+    pub fn route_coordinates(route: &RouteIndex, p: LatLon) -> (f32, f32) {
+        let rp = route.position(p);
+        (rp.map_or(f32::NAN, |r| r.along_m as f32), rp.map_or(f32::NAN, |r| r.xtd_m as f32))
+    }
+
     /// Computes every position's route coordinates (needed by the route band).
     pub fn attach_route(&mut self, route: &RouteIndex) {
         for v in &mut self.voyages {
             v.along_m.clear();
             v.xtd_m.clear();
             for i in 0..v.elapsed_s.len() {
-                let rp = route.position(LatLon::new(v.lat_deg[i], v.lon_deg[i]));
-                v.along_m.push(rp.map_or(f32::NAN, |r| r.along_m as f32));
-                v.xtd_m.push(rp.map_or(f32::NAN, |r| r.xtd_m as f32));
+                let (along, xtd) = Self::route_coordinates(route, LatLon::new(v.lat_deg[i], v.lon_deg[i]));
+                v.along_m.push(along);
+                v.xtd_m.push(xtd);
             }
         }
     }
