@@ -2,6 +2,7 @@
 //! (`scripts/pg-cluster`): each test works in a database of its own on that server.
 
 use crate::util::{demo_scenario, lookout, lookout_command};
+use lookout::core::geo::LatLon;
 use lookout::core::library::{LibrarySpread, simulate_reference_voyages};
 use lookout::core::sim::Scenario;
 use lookout::core::voyage::VoyageDb;
@@ -446,12 +447,19 @@ fn the_same_drill_monitored_with_the_library_in_sqlite_and_on_the_server_gives_t
         steps[0]
     );
     assert_eq!((steps, alerts), monitor_and_alerts(Path::new(&p("server.db"))));
+    let route = lookout::assets_dir().join("routes/incheon_deokjeokdo.rtz");
+    monitor_agrees_from_every_library(&p, &h, &url, route.to_str().unwrap());
+    pull_near_a_place(&p, &h, &url, route.to_str().unwrap());
+}
+
+/// `monitor` on the drill's fixes and three off the track: from the file, the server, the
+/// server's voyages pulled into a file, and that file with the server behind it.
+fn monitor_agrees_from_every_library(p: &dyn Fn(&str) -> String, h: &Path, url: &str, route: &str) {
+    let url = url.to_string();
     // `monitor` on those fixes and three off the track: from the file, the server, the server's
     // voyages pulled into a file, and that file with the server behind it
     let (x, fixes) = crate::cli::recorded_fixes_and_three_off_track(&p("local.db"));
     std::fs::write(p("x.csv"), &x).unwrap();
-    let route = lookout::assets_dir().join("routes/incheon_deokjeokdo.rtz");
-    let route = route.to_str().unwrap();
     let (code, out, err) = lookout(&["library", "pull", "--from", &url, "--route", route, "--out", &p("pulled.db")]);
     assert_eq!(code, 0, "{err}");
     assert!(out.starts_with("3 voyages"), "{out}");
@@ -480,7 +488,11 @@ fn the_same_drill_monitored_with_the_library_in_sqlite_and_on_the_server_gives_t
     for (k, o) in outputs.iter().enumerate().skip(1) {
         assert_eq!(o, &outputs[0], "monitor output {k} differs");
     }
-    // near a place: the voyages that passed it, and only the frames there
+}
+
+/// Pulled near a place: the voyages that passed it, and only the frames there.
+fn pull_near_a_place(p: &dyn Fn(&str) -> String, h: &Path, url: &str, route: &str) {
+    let url = url.to_string();
     let start = lookout::core::route::read_rtz(Path::new(route)).unwrap().waypoints[0].position;
     let near = format!("{},{}", start.lat_deg, start.lon_deg);
     let (code, out, err) = lookout(&[
@@ -506,4 +518,74 @@ fn the_same_drill_monitored_with_the_library_in_sqlite_and_on_the_server_gives_t
     let frames = db.radar_frame_index().unwrap();
     assert!(!frames.is_empty() && (frames.len() as i64) < all, "{} of {all} frames: {out}", frames.len());
     assert!(frames.iter().all(|f| lookout::core::geo::haversine_m(f.centre, start) <= 0.5 * 1852.0 + 1.0));
+}
+
+/// Forwards connections to the server until `cut` is set, then drops them.
+fn switchable_proxy(server_port: u16) -> (u16, std::sync::Arc<std::sync::atomic::AtomicBool>) {
+    use std::io::{Read, Write};
+    use std::net::{TcpListener, TcpStream};
+    use std::sync::atomic::Ordering;
+    let cut = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let flag = cut.clone();
+    std::thread::spawn(move || {
+        for client in listener.incoming() {
+            let Ok(client) = client else { return };
+            if flag.load(Ordering::SeqCst) {
+                continue;
+            }
+            let server = TcpStream::connect(("127.0.0.1", server_port)).unwrap();
+            for (mut from, mut to) in [(client.try_clone().unwrap(), server.try_clone().unwrap()), (server, client)] {
+                let flag = flag.clone();
+                from.set_read_timeout(Some(std::time::Duration::from_millis(20))).unwrap();
+                std::thread::spawn(move || {
+                    let mut buf = [0u8; 8192];
+                    while !flag.load(Ordering::SeqCst) {
+                        match from.read(&mut buf) {
+                            Ok(0) => break,
+                            Ok(n) => {
+                                if to.write_all(&buf[..n]).is_err() {
+                                    break;
+                                }
+                            }
+                            Err(e) if matches!(e.kind(), std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut) => {}
+                            Err(_) => break,
+                        }
+                    }
+                    let _ = from.shutdown(std::net::Shutdown::Both);
+                    let _ = to.shutdown(std::net::Shutdown::Both);
+                });
+            }
+        }
+    });
+    (port, cut)
+}
+
+#[test]
+fn a_server_that_stops_answering_at_sea_is_said_and_costs_the_monitor_nothing() {
+    use lookout::core::monitor::HistorySource;
+    use lookout::core::monitor::route_index::RouteIndex;
+    let (url, _) = fresh_db("fleet_gone");
+    let dir = tempfile::tempdir().unwrap();
+    let h = copy_of_library(dir.path());
+    push(&h, &url);
+    let port: u16 = url.split(':').nth(2).unwrap().split('/').next().unwrap().parse().unwrap();
+    let (via, cut) = switchable_proxy(port);
+    let server = Server::parse(&url.replace(&format!(":{port}/"), &format!(":{via}/"))).unwrap();
+    let history = lookout::fleet::FleetHistory::open(&server).unwrap();
+    let route = RouteIndex::new(&lookout::core::route::read_rtz(&lookout::assets_dir().join("routes/incheon_deokjeokdo.rtz")).unwrap());
+    let lib = lookout::core::library::load_history(&VoyageDb::open_read_only(&h).unwrap()).unwrap();
+    let here = LatLon::new(lib.voyages[0].lat_deg[120], lib.voyages[0].lon_deg[120]);
+    let areas = history.areas_at(&route, here, 120.0, 60.0, 50.0).expect("the server answers");
+    assert_eq!(areas.voyages, 3);
+    assert!(!history.describe().contains("not answering"), "{}", history.describe());
+    cut.store(true, std::sync::atomic::Ordering::SeqCst);
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    let t = std::time::Instant::now();
+    assert!(history.areas_at(&route, here, 121.0, 60.0, 50.0).is_none());
+    assert!(history.describe().contains("not answering"), "{}", history.describe());
+    // the next steps do not wait for it: it is tried again only after a while
+    assert!(history.areas_at(&route, here, 122.0, 60.0, 50.0).is_none());
+    assert!(t.elapsed().as_secs_f64() < 2.0, "{:?}", t.elapsed());
 }

@@ -485,6 +485,7 @@ impl Engine {
             monitor: self.monitor.as_ref().map(|m| MonitorPicture {
                 last: self.monitor_last.clone(),
                 has_history: m.has_history(),
+                fleet_library: m.history_source_status(),
                 language: self.language,
                 band_outline: self.band_outline(m),
             }),

@@ -84,6 +84,8 @@ pub struct TargetPicture {
 pub struct MonitorPicture {
     pub last: Option<StepResult>,
     pub has_history: bool,
+    /// The fleet's library the monitor also asks, and how it stands ("… (not answering: …)").
+    pub fleet_library: Option<String>,
     pub language: Language,
     /// Outline of Lookout's route band (Step B) around the last step, when it has one.
     pub band_outline: Option<Vec<LatLon>>,

@@ -76,6 +76,70 @@ fn insert_rows(tx: &rusqlite::Transaction, table: &str, cols: &str, voyage_id: i
     Ok(())
 }
 
+/// Why a voyage could not be pulled: the server's side or the local file's.
+enum Pulled {
+    Server(FleetError),
+    Local(rusqlite::Error),
+}
+
+/// One voyage (server row `v`) with its samples, steps and frames into the local transaction.
+fn pull_voyage(
+    c: &mut postgres::Client,
+    at: &str,
+    tx: &rusqlite::Transaction,
+    v: &postgres::Row,
+    near: Option<Near>,
+    report: &mut PullReport,
+) -> Result<(), Pulled> {
+    let (nlon, nlat, nr) = near.map_or((0.0, 0.0, -1.0), |n| (n.centre.lon_deg, n.centre.lat_deg, n.radius_m));
+    let server_id: i64 = v.get(0);
+    tx.execute(
+        "INSERT INTO voyages (name, kind, scenario, started_us, ended_us, is_reference) VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
+        rusqlite::params![
+            v.get::<_, String>(1),
+            v.get::<_, String>(2),
+            v.get::<_, Option<String>>(3),
+            v.get::<_, i64>(4),
+            v.get::<_, Option<i64>>(5),
+            v.get::<_, bool>(6) as i64
+        ],
+    )
+    .map_err(Pulled::Local)?;
+    let local = tx.last_insert_rowid();
+    for (table, cols) in [("nav_samples", NAV_COLUMNS), ("monitor_steps", STEP_COLUMNS)] {
+        let rows = c
+            .query(
+                &format!("SELECT {cols} FROM lookout.{table} WHERE voyage_id = $1 ORDER BY time_us"),
+                &[&server_id],
+            )
+            .map_err(|e| Pulled::Server(FleetError::sql(at, table)(e)))?;
+        insert_rows(&tx, table, cols, local, &rows).map_err(Pulled::Local)?;
+        match table {
+            "nav_samples" => report.nav_samples += rows.len(),
+            _ => report.monitor_steps += rows.len(),
+        }
+    }
+    let frames = c
+        .query(
+            "SELECT f.time_us, f.lat, f.lon, f.cog_deg, f.metres_per_px, f.width, f.height, i.bits_deflate \
+             FROM lookout.radar_frames f JOIN lookout.radar_frame_images i ON i.frame_id = f.id \
+             WHERE f.voyage_id = $1 AND ($4::float8 < 0 OR ST_DWithin(f.centre, ST_MakePoint($2, $3)::geography, $4, false)) ORDER BY f.id",
+            &[&server_id, &nlon, &nlat, &nr],
+        )
+        .map_err(|e| Pulled::Server(FleetError::sql(at, "radar frames")(e)))?;
+    insert_rows(
+        &tx,
+        "radar_frames",
+        "time_us, lat, lon, cog_deg, metres_per_px, width, height, bits_deflate",
+        local,
+        &frames,
+    )
+    .map_err(Pulled::Local)?;
+    report.radar_frames += frames.len();
+    report.voyages += 1;
+    Ok(())
+}
+
 /// Fills `out` (replaced whole) with the route's voyages from the server.
 pub fn pull(server: &Server, route: &Route, near: Option<Near>, out: &Path) -> Result<PullReport, FleetError> {
     let at = server.at.clone();
@@ -115,51 +179,10 @@ pub fn pull(server: &Server, route: &Route, near: Option<Near>, out: &Path) -> R
         let lite = |source| FleetError::Voyage(VoyageError::Sqlite { file: file.clone(), source });
         let tx = db.connection().transaction().map_err(lite)?;
         for v in &voyages {
-            let server_id: i64 = v.get(0);
-            tx.execute(
-                "INSERT INTO voyages (name, kind, scenario, started_us, ended_us, is_reference) VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
-                rusqlite::params![
-                    v.get::<_, String>(1),
-                    v.get::<_, String>(2),
-                    v.get::<_, Option<String>>(3),
-                    v.get::<_, i64>(4),
-                    v.get::<_, Option<i64>>(5),
-                    v.get::<_, bool>(6) as i64
-                ],
-            )
-            .map_err(lite)?;
-            let local = tx.last_insert_rowid();
-            for (table, cols) in [("nav_samples", NAV_COLUMNS), ("monitor_steps", STEP_COLUMNS)] {
-                let rows = c
-                    .query(
-                        &format!("SELECT {cols} FROM lookout.{table} WHERE voyage_id = $1 ORDER BY time_us"),
-                        &[&server_id],
-                    )
-                    .map_err(FleetError::sql(&at, table))?;
-                insert_rows(&tx, table, cols, local, &rows).map_err(lite)?;
-                match table {
-                    "nav_samples" => report.nav_samples += rows.len(),
-                    _ => report.monitor_steps += rows.len(),
-                }
-            }
-            let frames = c
-                .query(
-                    "SELECT f.time_us, f.lat, f.lon, f.cog_deg, f.metres_per_px, f.width, f.height, i.bits_deflate \
-                     FROM lookout.radar_frames f JOIN lookout.radar_frame_images i ON i.frame_id = f.id \
-                     WHERE f.voyage_id = $1 AND ($4::float8 < 0 OR ST_DWithin(f.centre, ST_MakePoint($2, $3)::geography, $4, false)) ORDER BY f.id",
-                    &[&server_id, &nlon, &nlat, &nr],
-                )
-                .map_err(FleetError::sql(&at, "radar frames"))?;
-            insert_rows(
-                &tx,
-                "radar_frames",
-                "time_us, lat, lon, cog_deg, metres_per_px, width, height, bits_deflate",
-                local,
-                &frames,
-            )
-            .map_err(lite)?;
-            report.radar_frames += frames.len();
-            report.voyages += 1;
+            pull_voyage(&mut c, &at, &tx, v, near, &mut report).map_err(|e| match e {
+                Pulled::Server(e) => e,
+                Pulled::Local(source) => lite(source),
+            })?;
         }
         tx.commit().map_err(lite)?;
         db.checkpoint()?;

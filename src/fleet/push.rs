@@ -376,6 +376,20 @@ pub(crate) fn push_rows(client: &mut postgres::Client, at: &str, v: &VoyageRows)
         )
         .map_err(sql("writing its row"))?
         .get(0);
+    send_rows(&mut tx, at, id, v)?;
+    tx.commit().map_err(sql("committing"))?;
+    Ok(outcome)
+}
+
+/// The voyage's rows (samples, steps, minutes of fixes by COPY; frames and their images) under
+/// its new server `id`, in the push's transaction.
+fn send_rows(tx: &mut postgres::Transaction, at: &str, id: i64, v: &VoyageRows) -> Result<(), FleetError> {
+    let sql = |what: &str| {
+        FleetError::sql(
+            at,
+            format!("pushing voyage {} '{}': {what} (nothing of it was kept; push again)", v.local_id, v.name),
+        )
+    };
     let minutes = fix_minutes_copy(v);
     for (table, cols, text) in [
         ("nav_samples", NAV_COLUMNS, &v.nav_copy),
@@ -426,8 +440,7 @@ pub(crate) fn push_rows(client: &mut postgres::Client, at: &str, v: &VoyageRows)
         )
         .map_err(sql("radar frame images"))?;
     }
-    tx.commit().map_err(sql("committing"))?;
-    Ok(outcome)
+    Ok(())
 }
 
 /// Pushes the voyages of `db` (all, or `only`) to the server, migrating its schema first when

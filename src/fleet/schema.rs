@@ -1,7 +1,8 @@
 //! The server's schema: versioned, migrated by the program, a newer one refused.
 //!
 //! `lookout.schema_version` holds one row per migration applied. Migrating takes an advisory
-//! lock, so eight ships starting at once migrate once. Creating the schema (and the PostGIS
+//! lock (the session's, before its transaction begins), so eight ships starting at once migrate
+//! once. Creating the schema (and the PostGIS
 //! extension) needs the owner's rights; a ship's role only reads and pushes (README).
 
 use super::FleetError;
@@ -42,9 +43,20 @@ fn newer(at: &str, found: i32) -> FleetError {
 /// Brings the server's library to [`SCHEMA_VERSION`], creating it when there is none; returns
 /// the version it was at. A newer one is refused and left as it is.
 pub fn migrate(client: &mut Client, at: &str) -> Result<i32, FleetError> {
-    let mut tx = client.transaction().map_err(FleetError::sql(at, "starting the migration"))?;
-    tx.execute("SELECT pg_advisory_xact_lock($1)", &[&MIGRATION_LOCK])
+    // A session lock taken before the transaction begins: a transaction that began before another
+    // program's migration committed may still see the schema as absent in its catalog caches.
+    client
+        .execute("SELECT pg_advisory_lock($1)", &[&MIGRATION_LOCK])
         .map_err(FleetError::sql(at, "waiting for another migration"))?;
+    let result = migrate_locked(client, at);
+    let unlocked = client.execute("SELECT pg_advisory_unlock($1)", &[&MIGRATION_LOCK]);
+    let was = result?;
+    unlocked.map_err(FleetError::sql(at, "ending the migration"))?;
+    Ok(was)
+}
+
+fn migrate_locked(client: &mut Client, at: &str) -> Result<i32, FleetError> {
+    let mut tx = client.transaction().map_err(FleetError::sql(at, "starting the migration"))?;
     let was = server_version(&mut tx, at)?;
     if was > SCHEMA_VERSION {
         return Err(newer(at, was));

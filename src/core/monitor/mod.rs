@@ -346,6 +346,11 @@ impl Monitor {
         &self.index
     }
 
+    /// The library asked at each step (a fleet's), and how it stands.
+    pub fn history_source_status(&self) -> Option<String> {
+        self.fleet_history.as_ref().map(|s| s.describe())
+    }
+
     pub fn has_history(&self) -> bool {
         self.history.is_some() || self.fleet_history.is_some()
     }

@@ -259,3 +259,42 @@ fn lookahead_alert_waits_for_persistence_and_restart_resets_it() {
     let a = alerts.get(ALERT_KEYS[2]).unwrap();
     assert_eq!(a.state, AlertState::RectifiedUnacknowledged);
 }
+
+/// A library asked at each step that counts the questions and never has an answer.
+#[derive(Debug, Default)]
+struct CountingSource(std::sync::atomic::AtomicUsize);
+
+impl HistorySource for CountingSource {
+    fn areas_at(&self, _: &RouteIndex, _: LatLon, _: f64, _: f64, _: f64) -> Option<HistoryAreas> {
+        self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        None
+    }
+    fn describe(&self) -> String {
+        "counting".into()
+    }
+}
+
+#[test]
+fn the_own_library_is_asked_first_and_the_source_only_where_it_has_nothing() {
+    let speed = 10.0 * KN_MS;
+    let mut lib = HistoryLibrary::default();
+    // the own library knows the first five minutes only
+    lib.push("v", (0..300).map(|s| (s as f64, plane().to_latlon(EastNorth::new(0.0, s as f64 * speed)))));
+    let source = Arc::new(CountingSource::default());
+    let mut m = Monitor::new(Arc::new(north_route(6, t0())), MonitorConfig::default())
+        .with_history(lib)
+        .with_history_source(source.clone());
+    m.set_departure(t0());
+    for s in [60.0, 120.0, 180.0] {
+        assert!(m.step(fix_at(s, 0.0, s * speed, 0.0, 10.0)).history.is_some());
+    }
+    assert_eq!(
+        source.0.load(std::sync::atomic::Ordering::Relaxed),
+        0,
+        "asked while the own library had the answer"
+    );
+    // beyond what the own library knows, the source is asked (and has nothing either)
+    assert!(m.step(fix_at(500.0, 0.0, 500.0 * speed, 0.0, 10.0)).history.is_none());
+    assert_eq!(source.0.load(std::sync::atomic::Ordering::Relaxed), 1);
+    assert_eq!(m.history_source_status().as_deref(), Some("counting"));
+}

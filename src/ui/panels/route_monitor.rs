@@ -27,6 +27,15 @@ pub fn ui(ui: &mut egui::Ui, pic: &Picture, pal: &Palette, cmds: &mut Vec<Comman
         }
     });
     steps_ui(ui, r, m.has_history);
+    if let Some(fleet) = &m.fleet_library {
+        // a server that stopped answering leaves Step B without earlier voyages: say so
+        let text = egui::RichText::new(format!("B from the {fleet}")).small();
+        if fleet.contains("not answering") {
+            ui.colored_label(egui::Color32::from_rgb(230, 140, 0), text);
+        } else {
+            ui.label(text.weak());
+        }
+    }
     ui.label(r.message_text(m.language));
     if let Some(g) = &r.guidance {
         ui.colored_label(
