@@ -113,7 +113,7 @@ fn pull_voyage(
                 &[&server_id],
             )
             .map_err(|e| Pulled::Server(FleetError::sql(at, table)(e)))?;
-        insert_rows(&tx, table, cols, local, &rows).map_err(Pulled::Local)?;
+        insert_rows(tx, table, cols, local, &rows).map_err(Pulled::Local)?;
         match table {
             "nav_samples" => report.nav_samples += rows.len(),
             _ => report.monitor_steps += rows.len(),
@@ -128,7 +128,7 @@ fn pull_voyage(
         )
         .map_err(|e| Pulled::Server(FleetError::sql(at, "radar frames")(e)))?;
     insert_rows(
-        &tx,
+        tx,
         "radar_frames",
         "time_us, lat, lon, cog_deg, metres_per_px, width, height, bits_deflate",
         local,

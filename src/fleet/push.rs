@@ -311,7 +311,7 @@ fn fix_minutes_copy(v: &VoyageRows) -> String {
 
 /// The fixes of a `lookout.fix_minutes` row, `(time_us, position)`; `None` if it is not whole.
 pub(crate) fn unpack_fixes(bytes: &[u8]) -> Option<Vec<(i64, LatLon)>> {
-    if bytes.len() % 24 != 0 {
+    if !bytes.len().is_multiple_of(24) {
         return None;
     }
     let word = |c: &[u8]| <[u8; 8]>::try_from(c).expect("eight bytes");
