@@ -589,3 +589,83 @@ fn a_server_that_stops_answering_at_sea_is_said_and_costs_the_monitor_nothing() 
     assert!(history.areas_at(&route, here, 122.0, 60.0, 50.0).is_none());
     assert!(t.elapsed().as_secs_f64() < 2.0, "{:?}", t.elapsed());
 }
+
+/// Every navigation sample and monitor step of a voyage, as text, from either database.
+fn rows_text(rows: impl Iterator<Item = Vec<String>>) -> Vec<String> {
+    rows.map(|r| r.join("|")).collect()
+}
+
+#[test]
+fn real_recordings_pushed_and_read_back_keep_every_sample_to_the_bit() {
+    let (url, _) = fresh_db("fleet_real");
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("real.db");
+    // a motor boat's log with GPS, heading and speed through the water, and a GoFree MFD's log:
+    // imported as a user would, then replayed with a ship's
+    // recorder behind it (an import keeps the sentences; the recorder keeps the samples)
+    for (k, log) in ["bundg_zeus_9.log", "gofree-merrimac.log"].iter().enumerate() {
+        let path = crate::util::root().join("tests/data/nmea").join(log);
+        let imported = dir.path().join(format!("import{k}.db"));
+        let (code, _, err) = lookout(&["import", "--nmea", path.to_str().unwrap(), "--out", imported.to_str().unwrap()]);
+        assert_eq!(code, 0, "{log}: {err}");
+        let mut replay = lookout::core::replay::Replay::open(&imported, None).unwrap();
+        let start = replay.time();
+        let rec = VoyageDb::create(&db).unwrap().into_recorder(log, "live", None, start).unwrap();
+        replay.add_sink(Box::new(
+            lookout::core::session::RecorderSink::new(rec, lookout::core::session::NavSampling::AtEachGnssFix).without_input(),
+        ));
+        while !replay.at_end() {
+            replay.advance(10.0).unwrap();
+        }
+        replay.finish().unwrap();
+    }
+    let out = push(&db, &url);
+    assert_eq!(out.matches(": pushed (").count(), 2, "{out}");
+    let cols = lookout::fleet::push::NAV_COLUMNS;
+    let lite = rusqlite::Connection::open(&db).unwrap();
+    let mut c = Server::parse(&url).unwrap().connect().unwrap();
+    for (local_id, name) in [(1i64, "bundg"), (2, "gofree")] {
+        let mut st = lite
+            .prepare(&format!("SELECT {cols} FROM nav_samples WHERE voyage_id = ?1 ORDER BY time_us, rowid"))
+            .unwrap();
+        let n = st.column_count();
+        let local = rows_text(
+            st.query_map([local_id], |r| {
+                Ok((0..n).map(|k| value_text(&r.get::<_, rusqlite::types::Value>(k).unwrap())).collect())
+            })
+            .unwrap()
+            .map(Result::unwrap),
+        );
+        let vname: String = lite.query_row("SELECT name FROM voyages WHERE id = ?1", [local_id], |r| r.get(0)).unwrap();
+        let server = rows_text(
+            c.query(
+                &format!("SELECT {cols} FROM lookout.nav_samples s JOIN lookout.voyages v ON v.id = s.voyage_id WHERE v.name = $1 ORDER BY time_us, s.ctid"),
+                &[&vname],
+            )
+            .unwrap()
+            .iter()
+            .map(|r| {
+                (0..r.len())
+                    .map(|k| match *r.columns()[k].type_() {
+                        postgres::types::Type::FLOAT8 => r.get::<_, Option<f64>>(k).map_or("NULL".into(), |v| format!("{:016x}", v.to_bits())),
+                        postgres::types::Type::INT8 => r.get::<_, Option<i64>>(k).map_or("NULL".into(), |v| v.to_string()),
+                        _ => r.get::<_, Option<String>>(k).unwrap_or_else(|| "NULL".into()),
+                    })
+                    .collect()
+            }),
+        );
+        assert!(local.len() > 100, "{name}: {} samples", local.len());
+        assert_eq!(local, server, "{name}");
+    }
+}
+
+fn value_text(v: &rusqlite::types::Value) -> String {
+    use rusqlite::types::Value;
+    match v {
+        Value::Null => "NULL".into(),
+        Value::Integer(i) => i.to_string(),
+        Value::Real(r) => format!("{:016x}", r.to_bits()),
+        Value::Text(t) => t.clone(),
+        Value::Blob(_) => "BLOB".into(),
+    }
+}

@@ -113,6 +113,12 @@ fn push(a: PushArgs) -> Result<()> {
             "voyage {} '{}' ({}): {what} ({} navigation samples, {} monitor steps, {} radar frames)",
             r.local_id, r.name, r.uid, r.nav_samples, r.monitor_steps, r.radar_frames
         );
+        if r.nav_samples == 0 {
+            println!(
+                "  note: voyage {} has no navigation samples, so it gives the history area nothing (an `import` keeps a recording's sentences only; `live --record` and `gui --record` keep the samples)",
+                r.local_id
+            );
+        }
     }
     println!("{} voyages -> {}", reports.len(), server.at);
     Ok(())

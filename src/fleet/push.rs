@@ -16,9 +16,9 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 
 /// The columns pushed and pulled as they are, in both databases.
-pub(crate) const NAV_COLUMNS: &str =
+pub const NAV_COLUMNS: &str =
     "time_us, lat, lon, cog_deg, sog_kn, heading_deg, roll_deg, pitch_deg, yaw_rate_deg_s, acc_x_ms2, acc_y_ms2, acc_z_ms2, source, quality";
-pub(crate) const STEP_COLUMNS: &str = "time_us, lat, lon, cog_deg, sog_kn, xtd_m, in_safe_width, eta_ok, schedule_offset_s, in_history_area, lookahead_ok, leaves_in_s, horizon_s, status, message";
+pub const STEP_COLUMNS: &str = "time_us, lat, lon, cog_deg, sog_kn, xtd_m, in_safe_width, eta_ok, schedule_offset_s, in_history_area, lookahead_ok, leaves_in_s, horizon_s, status, message";
 
 /// What a push did with a voyage.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
