@@ -316,6 +316,49 @@ pub fn select_reference<F: AsRef<FrameMeta>>(
 mod tests {
     use super::*;
 
+    /// A library that cannot be read.
+    #[derive(Debug)]
+    struct Gone;
+
+    impl FrameSource for Gone {
+        fn metres_per_px(&self) -> f64 {
+            FRAME_METRES_PER_PX
+        }
+        fn side_px(&self) -> usize {
+            FRAME_SIDE_PX
+        }
+        fn select_frame(&self, _: crate::core::geo::LatLon, _: f64, _: f64, _: f64) -> Result<Option<LibraryFrame>, String> {
+            Err("gone".into())
+        }
+    }
+
+    #[test]
+    fn the_own_frames_are_asked_first_and_a_library_gone_is_said_only_when_none_has_a_frame() {
+        use crate::core::geo::LatLon;
+        let here = LatLon::new(37.3, 126.4);
+        let frame = |id: i64, centre: LatLon| LibraryFrame {
+            meta: FrameMeta {
+                id,
+                voyage_id: 1,
+                time: crate::core::sensors::UtcTime(0),
+                centre,
+                cog_deg: 0.0,
+                metres_per_px: 10.0,
+            },
+            image: std::sync::Arc::new(image::BinaryImage::new(8, 8)),
+        };
+        let own: std::sync::Arc<dyn FrameSource> = std::sync::Arc::new(RadarLibrary { frames: vec![frame(7, here)] });
+        let far: std::sync::Arc<dyn FrameSource> = std::sync::Arc::new(RadarLibrary {
+            frames: vec![frame(9, LatLon::new(38.0, 126.4))],
+        });
+        let both = FrameSources(vec![own.clone(), std::sync::Arc::new(Gone)]);
+        assert_eq!(both.select_frame(here, 0.0, 300.0, 3000.0).unwrap().unwrap().meta.id, 7);
+        // the own library has nothing near: the other is asked, and it cannot be read
+        let neither = FrameSources(vec![far, std::sync::Arc::new(Gone)]);
+        assert_eq!(neither.select_frame(here, 0.0, 300.0, 3000.0), Err("gone".into()));
+        assert_eq!(FrameSources(vec![own]).select_frame(LatLon::new(10.0, 10.0), 0.0, 300.0, 3000.0), Ok(None));
+    }
+
     #[test]
     fn reference_is_the_nearest_frame_with_the_closest_course() {
         use crate::core::geo::{EastNorth, LatLon, LocalPlane};
