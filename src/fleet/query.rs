@@ -161,6 +161,10 @@ fn connect_for_sea(server: &Server) -> Result<postgres::Client, FleetError> {
     Ok(c)
 }
 
+/// One voyage's fixes as fetched: server id, name, first fix (µs), then times (µs), latitudes
+/// and longitudes.
+type Fetched = (i64, String, i64, Vec<i64>, Vec<f64>, Vec<f64>);
+
 /// The history area from a fleet's library.
 pub struct FleetHistory {
     link: Mutex<Link>,
@@ -221,7 +225,7 @@ impl FleetHistory {
         // in the order they were pushed, as a ship's own library has them, each voyage's minutes
         // in turn
         rows.sort_by_key(|r| (r.get::<_, i64>(0), r.get::<_, i32>(4)));
-        let mut voyages: Vec<(i64, String, i64, Vec<i64>, Vec<f64>, Vec<f64>)> = Vec::new();
+        let mut voyages: Vec<Fetched> = Vec::new();
         for r in &rows {
             let id: i64 = r.get(0);
             if voyages.last().is_none_or(|v| v.0 != id) {
