@@ -48,7 +48,7 @@ pub enum FleetError {
 }
 
 /// The server's own words (its message, detail and hint), or the client's error with its causes.
-fn describe(e: &postgres::Error) -> String {
+pub(crate) fn describe(e: &postgres::Error) -> String {
     if let Some(db) = e.as_db_error() {
         let mut s = db.message().to_owned();
         if let Some(d) = db.detail() {

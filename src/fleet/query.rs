@@ -126,7 +126,7 @@ impl Link {
                     self.generation += 1;
                 }
                 Err(e) => {
-                    self.last_error = Some(e.to_string());
+                    self.last_error = Some(short_reason(&e));
                     return Err(e.to_string());
                 }
             }
@@ -142,11 +142,22 @@ impl Link {
                     self.client = None;
                     self.last_try = Some(Instant::now());
                 }
-                self.last_error = Some(e.to_string());
+                self.last_error = Some(short_reason(&e));
                 Err(e.to_string())
             }
         }
     }
+}
+
+/// What the status line says of a failure: the server's or the link's words, without the
+/// library's address (said beside it) or the links to documentation some errors carry.
+fn short_reason(e: &FleetError) -> String {
+    let text = match e {
+        FleetError::Sql { what, cause, .. } => format!("{what}: {}", super::describe(cause)),
+        FleetError::Library { why, .. } => why.clone(),
+        other => other.to_string(),
+    };
+    text.split(": https://").next().unwrap_or_default().to_owned()
 }
 
 /// A connection for questions at sea: the schema checked, a statement timeout set.
