@@ -138,17 +138,10 @@ fn two_waypoint_route(r: i64) -> Route {
 fn in_memory(url: &str, r: i64) -> (Vec<FrameMeta>, HistoryLibrary) {
     let mut c = Server::parse(url).unwrap().connect().unwrap();
     let frames = c
-        .query("SELECT id, voyage_id, time_us, lat, lon, cog_deg FROM lookout.radar_frames", &[])
+        .query(&format!("SELECT {} FROM lookout.radar_frames", lookout::fleet::query::FRAME_COLUMNS), &[])
         .unwrap()
         .iter()
-        .map(|row| FrameMeta {
-            id: row.get(0),
-            voyage_id: row.get(1),
-            time: UtcTime(row.get(2)),
-            centre: LatLon::new(row.get(3), row.get(4)),
-            cog_deg: row.get(5),
-            metres_per_px: FRAME_METRES_PER_PX,
-        })
+        .map(lookout::fleet::query::frame_meta)
         .collect();
     let mut lib = HistoryLibrary::default();
     for v in c

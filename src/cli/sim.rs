@@ -43,22 +43,14 @@ fn sim(scenario: &Path, minutes: f64, out: &Path, history: &super::HistoryChoice
     let (name, start) = (sc.name.clone(), sc.start);
     let sweep_s = 60.0 / sc.radar.rpm;
     let mut drill = Drill::new(sc);
-    let mut frames: Vec<std::sync::Arc<dyn lookout::core::fix::FrameSource>> = Vec::new();
-    if let Some(h) = &history.file {
-        let db = VoyageDb::open_read_only(h)?;
-        drill = drill.with_history(load_history(&db)?);
-        let radar = db.radar_library()?;
-        if !radar.frames.is_empty() {
-            frames.push(std::sync::Arc::new(radar));
+    let (own_history, radar) = match &history.file {
+        Some(h) => {
+            let db = VoyageDb::open_read_only(h)?;
+            (Some(load_history(&db)?), db.radar_library()?)
         }
-    }
-    if let Some(fleet) = history.fleet()? {
-        drill = drill.with_history_source(fleet.history);
-        frames.push(fleet.frames);
-    }
-    if !frames.is_empty() {
-        drill = drill.with_radar_library(std::sync::Arc::new(lookout::core::fix::FrameSources(frames)));
-    }
+        None => (None, lookout::core::fix::RadarLibrary::default()),
+    };
+    drill = drill.with_libraries(own_history, radar, history.fleet()?);
     if frames_every_s > 0.0 {
         // the first frame once a whole sweep is on the picture
         drill.record_frames(FrameRecorder::new(start.plus_seconds(sweep_s.ceil()), frames_every_s, sweep_s));

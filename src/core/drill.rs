@@ -128,23 +128,9 @@ pub fn open_drill(setup: &DrillSetup, progress: impl FnMut(usize, usize), mut no
             (history, radar)
         }
     };
-    let mut drill = Drill::new(sc);
-    if setup.fleet.is_none() || setup.history.is_some() {
-        drill = drill.with_history(history);
-    }
-    let mut frames: Vec<Arc<dyn crate::core::fix::FrameSource>> = Vec::new();
-    if !radar.frames.is_empty() {
-        frames.push(Arc::new(radar));
-    }
-    if let Some(fleet) = &setup.fleet {
-        drill = drill.with_history_source(fleet.history.clone());
-        frames.push(fleet.frames.clone());
-    }
-    match frames.len() {
-        0 => {}
-        1 => drill = drill.with_radar_library(frames.pop().expect("one")),
-        _ => drill = drill.with_radar_library(Arc::new(crate::core::fix::FrameSources(frames))),
-    }
+    // a fleet's library alone stands for the demo's: no simulated one in front of it
+    let own_history = (setup.fleet.is_none() || setup.history.is_some()).then_some(history);
+    let mut drill = Drill::new(sc).with_libraries(own_history, radar, setup.fleet.clone());
     if setup.start_min > 0.0 {
         drill.fast_forward(setup.start_min * 60.0);
     }
@@ -186,6 +172,27 @@ impl Session<DrillSource> {
             *m = m.clone().with_history_source(source);
         }
         self
+    }
+
+    /// The libraries of earlier voyages: the own (history for Step B, frames for the radar fix;
+    /// frames left out when there are none) and a fleet's, asked after it.
+    pub fn with_libraries(mut self, history: Option<HistoryLibrary>, radar: crate::core::fix::RadarLibrary, fleet: Option<LibrarySources>) -> Self {
+        if let Some(h) = history {
+            self = self.with_history(h);
+        }
+        let mut frames: Vec<Arc<dyn crate::core::fix::FrameSource>> = Vec::new();
+        if !radar.frames.is_empty() {
+            frames.push(Arc::new(radar));
+        }
+        if let Some(f) = fleet {
+            self = self.with_history_source(f.history);
+            frames.push(f.frames);
+        }
+        match frames.len() {
+            0 => self,
+            1 => self.with_radar_library(frames.pop().expect("one")),
+            _ => self.with_radar_library(Arc::new(crate::core::fix::FrameSources(frames))),
+        }
     }
 
     /// Uses geo-referenced radar frames of earlier voyages for the radar fix.

@@ -155,7 +155,8 @@ pub fn load_history(db: &VoyageDb) -> Result<HistoryLibrary, VoyageError> {
     Ok(lib)
 }
 
-fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
+/// FNV-1a over `bytes`, from `h`: a stable hash of names and contents, not a defence.
+pub(crate) fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
     for b in bytes {
         h ^= *b as u64;
         h = h.wrapping_mul(0x100_0000_01b3);

@@ -26,7 +26,7 @@ pub fn is_server_url(s: &str) -> bool {
 pub fn resolve_url(arg: Option<&str>) -> Result<String, FleetError> {
     match arg.map(str::to_owned).or_else(|| std::env::var(URL_ENV).ok().filter(|u| !u.is_empty())) {
         Some(u) => Ok(u),
-        None => Err(FleetError::Url(format!(
+        None => Err(FleetError::Said(format!(
             "no fleet library named: give its URL (postgresql://user@host/database) or set {URL_ENV}"
         ))),
     }
@@ -50,11 +50,11 @@ impl Server {
     /// Parses the URL and finds the password (the environment, then the password file).
     pub fn parse(url: &str) -> Result<Server, FleetError> {
         if !is_server_url(url) {
-            return Err(FleetError::Url(format!("{url}: expected a URL beginning postgresql://")));
+            return Err(FleetError::Said(format!("{url}: expected a URL beginning postgresql://")));
         }
-        let mut config = postgres::Config::from_str(url).map_err(|e| FleetError::Url(format!("{}: {e}", redact(url))))?;
+        let mut config = postgres::Config::from_str(url).map_err(|e| FleetError::Said(format!("{}: {e}", redact(url))))?;
         if config.get_password().is_some() {
-            return Err(FleetError::Url(format!(
+            return Err(FleetError::Said(format!(
                 "{}: the URL holds a password; put it in PGPASSWORD or ~/.pgpass instead (URLs end up in shell histories, files and logs)",
                 redact(url)
             )));
@@ -95,7 +95,7 @@ impl Server {
 
     /// A new connection.
     pub fn connect(&self) -> Result<postgres::Client, FleetError> {
-        let tls = tls_connector().map_err(|why| FleetError::Url(format!("{}: TLS: {why}", self.at)))?;
+        let tls = tls_connector().map_err(|why| FleetError::Said(format!("{}: TLS: {why}", self.at)))?;
         self.config.connect(tls).map_err(|cause| FleetError::Sql {
             at: self.at.clone(),
             what: "cannot connect".into(),

@@ -36,8 +36,10 @@ use thiserror::Error;
 
 #[derive(Debug, Error)]
 pub enum FleetError {
+    /// Said as it is: a bad URL, a password where none belongs, TLS that cannot be set up, a
+    /// pulled file that cannot be moved into place.
     #[error("{0}")]
-    Url(String),
+    Said(String),
     // `cause`, not `source`: its words are in the message already, and a chain would repeat them
     #[error("fleet library {at}: {what}: {}", describe(cause))]
     Sql { at: String, what: String, cause: postgres::Error },

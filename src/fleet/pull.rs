@@ -12,7 +12,7 @@ use super::query::{DEPARTURE_RADIUS_M, PASSED_RADIUS_M};
 use super::{FleetError, Server, schema};
 use crate::core::geo::LatLon;
 use crate::core::route::Route;
-use crate::core::voyage::{VoyageDb, VoyageError};
+use crate::core::voyage::VoyageDb;
 use postgres::types::Type;
 use rusqlite::types::Value;
 use std::path::Path;
@@ -148,7 +148,7 @@ pub fn pull(server: &Server, route: &Route, near: Option<Near>, out: &Path) -> R
     let start = route
         .waypoints
         .first()
-        .ok_or_else(|| FleetError::Url(format!("{}: the route has no waypoints", route.name)))?
+        .ok_or_else(|| FleetError::Said(format!("{}: the route has no waypoints", route.name)))?
         .position;
     let (nlon, nlat, nr) = near.map_or((0.0, 0.0, -1.0), |n| (n.centre.lon_deg, n.centre.lat_deg, n.radius_m));
     let voyages = c
@@ -176,8 +176,8 @@ pub fn pull(server: &Server, route: &Route, near: Option<Near>, out: &Path) -> R
     {
         let mut db = VoyageDb::create(&tmp)?;
         let file = tmp.clone();
-        let lite = |source| FleetError::Voyage(VoyageError::Sqlite { file: file.clone(), source });
-        let tx = db.connection().transaction().map_err(lite)?;
+        let lite = |source| FleetError::Voyage(crate::core::voyage::sqlite_error(&file, source));
+        let tx = db.connection_mut().transaction().map_err(lite)?;
         for v in &voyages {
             pull_voyage(&mut c, &at, &tx, v, near, &mut report).map_err(|e| match e {
                 Pulled::Server(e) => e,
@@ -187,6 +187,6 @@ pub fn pull(server: &Server, route: &Route, near: Option<Near>, out: &Path) -> R
         tx.commit().map_err(lite)?;
         db.checkpoint()?;
     }
-    std::fs::rename(&tmp, out).map_err(|e| FleetError::Url(format!("{}: cannot move the pulled library into place: {e}", out.display())))?;
+    std::fs::rename(&tmp, out).map_err(|e| FleetError::Said(format!("{}: cannot move the pulled library into place: {e}", out.display())))?;
     Ok(report)
 }

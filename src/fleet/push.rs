@@ -10,6 +10,7 @@
 
 use super::{FleetError, Server, schema};
 use crate::core::geo::{EastNorth, LatLon, LocalPlane};
+use crate::core::library::fnv1a;
 use crate::core::voyage::{VoyageDb, VoyageError};
 use rusqlite::types::Value;
 use std::fmt::Write as _;
@@ -71,14 +72,6 @@ pub(crate) struct VoyageRows {
     /// The GNSS fixes the history area uses (as `core::library::load_history` takes them).
     pub fixes: Vec<(i64, LatLon)>,
     pub frames: Vec<FrameRow>,
-}
-
-fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
-    for b in bytes {
-        h ^= *b as u64;
-        h = h.wrapping_mul(0x100_0000_01b3);
-    }
-    h
 }
 
 /// 128 bits of two FNV-1a hashes: ample against chance, and nothing here defends against an
@@ -149,18 +142,9 @@ fn copy_value(out: &mut String, v: &Value) {
     }
 }
 
-fn sqlite_err(db: &VoyageDb) -> impl Fn(rusqlite::Error) -> VoyageError + '_ {
-    move |source| VoyageError::Sqlite {
-        file: db.file().to_path_buf(),
-        source,
-    }
-}
-
 /// A table's rows of one voyage as COPY text (columns `cols`), and how many.
-fn copy_rows(db: &mut VoyageDb, table: &str, cols: &str, id: i64) -> Result<(String, usize), VoyageError> {
-    let file = db.file().to_path_buf();
-    let err = |source| VoyageError::Sqlite { file: file.clone(), source };
-    let conn = db.connection();
+fn copy_rows(db: &VoyageDb, table: &str, cols: &str, id: i64) -> Result<(String, usize), VoyageError> {
+    let (conn, err) = (db.connection(), &db.err());
     let mut st = conn
         .prepare(&format!("SELECT {cols} FROM {table} WHERE voyage_id = ?1 ORDER BY time_us, rowid"))
         .map_err(err)?;
@@ -178,19 +162,8 @@ fn copy_rows(db: &mut VoyageDb, table: &str, cols: &str, id: i64) -> Result<(Str
     Ok((out, count))
 }
 
-/// The ids of the voyages in the file.
-#[allow(clippy::let_and_return)] // the statement must outlive the rows it gives
-pub fn voyage_ids(db: &mut VoyageDb) -> Result<Vec<i64>, VoyageError> {
-    let file = db.file().to_path_buf();
-    let err = |source| VoyageError::Sqlite { file: file.clone(), source };
-    let conn = db.connection();
-    let mut st = conn.prepare("SELECT id FROM voyages ORDER BY id").map_err(err)?;
-    let ids = st.query_map([], |r| r.get(0)).map_err(err)?.collect::<Result<Vec<i64>, _>>().map_err(err);
-    ids
-}
-
 /// Reads one voyage's rows.
-pub(crate) fn read_voyage(db: &mut VoyageDb, id: i64) -> Result<VoyageRows, VoyageError> {
+pub(crate) fn read_voyage(db: &VoyageDb, id: i64) -> Result<VoyageRows, VoyageError> {
     let head = db
         .connection()
         .query_row(
@@ -198,12 +171,10 @@ pub(crate) fn read_voyage(db: &mut VoyageDb, id: i64) -> Result<VoyageRows, Voya
             [id],
             |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?, r.get::<_, i64>(5)? != 0)),
         )
-        .map_err(sqlite_err(db))?;
+        .map_err(db.err())?;
     let (nav_copy, nav_rows) = copy_rows(db, "nav_samples", NAV_COLUMNS, id)?;
     let (step_copy, step_rows) = copy_rows(db, "monitor_steps", STEP_COLUMNS, id)?;
-    let file = db.file().to_path_buf();
-    let err = |source| VoyageError::Sqlite { file: file.clone(), source };
-    let conn = db.connection();
+    let (conn, err) = (db.connection(), &db.err());
     let fixes = conn
         .prepare("SELECT time_us, lat, lon FROM nav_samples WHERE voyage_id = ?1 AND source = 'GNSS' AND lat IS NOT NULL AND lon IS NOT NULL ORDER BY time_us")
         .map_err(err)?
@@ -445,18 +416,10 @@ fn send_rows(tx: &mut postgres::Transaction, at: &str, id: i64, v: &VoyageRows) 
 
 /// Pushes the voyages of `db` (all, or `only`) to the server, migrating its schema first when
 /// it is older (or absent). `progress(done, total)` after each voyage.
-pub fn push(server: &Server, db: &mut VoyageDb, only: Option<i64>, mut progress: impl FnMut(usize, usize)) -> Result<Vec<PushReport>, FleetError> {
+pub fn push(server: &Server, db: &VoyageDb, only: Option<i64>, mut progress: impl FnMut(usize, usize)) -> Result<Vec<PushReport>, FleetError> {
     let ids = match only {
-        Some(id) => {
-            if !voyage_ids(db)?.contains(&id) {
-                return Err(FleetError::Voyage(VoyageError::NotAVoyageDb {
-                    file: db.file().to_path_buf(),
-                    why: format!("it has no voyage {id}"),
-                }));
-            }
-            vec![id]
-        }
-        None => voyage_ids(db)?,
+        Some(id) => vec![db.voyage(id)?.id],
+        None => db.voyages()?.into_iter().map(|v| v.id).collect(),
     };
     let mut client = server.connect()?;
     if schema::server_version(&mut client, &server.at)? != schema::SCHEMA_VERSION {

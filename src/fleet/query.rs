@@ -345,17 +345,7 @@ impl FleetFrames {
             &[&estimate.lon_deg, &estimate.lat_deg, &cog_deg, &tolerance_m, &max_distance_m],
             "the radar frames near the estimate",
         )?;
-        let mut metas: Vec<FrameMeta> = rows
-            .iter()
-            .map(|r| FrameMeta {
-                id: r.get(0),
-                voyage_id: r.get(1),
-                time: UtcTime(r.get(2)),
-                centre: LatLon::new(r.get(3), r.get(4)),
-                cog_deg: r.get(5),
-                metres_per_px: r.get(6),
-            })
-            .collect();
+        let mut metas: Vec<FrameMeta> = rows.iter().map(frame_meta).collect();
         metas.sort_by_key(|m| m.id);
         Ok(metas)
     }
@@ -392,6 +382,21 @@ impl FrameSource for FleetFrames {
         Ok(Some(LibraryFrame { meta, image }))
     }
 }
+
+/// A frame's metadata from a row of [`FRAME_COLUMNS`].
+pub fn frame_meta(r: &postgres::Row) -> FrameMeta {
+    FrameMeta {
+        id: r.get(0),
+        voyage_id: r.get(1),
+        time: UtcTime(r.get(2)),
+        centre: LatLon::new(r.get(3), r.get(4)),
+        cog_deg: r.get(5),
+        metres_per_px: r.get(6),
+    }
+}
+
+/// The columns of `lookout.radar_frames` that [`frame_meta`] reads, in its order.
+pub const FRAME_COLUMNS: &str = "id, voyage_id, time_us, lat, lon, cog_deg, metres_per_px";
 
 /// Both sources of a server, for a drill or a session.
 pub fn open_sources(server: &Server) -> Result<crate::core::drill::LibrarySources, FleetError> {

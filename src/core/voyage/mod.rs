@@ -92,7 +92,8 @@ pub struct VoyageInfo {
 }
 
 impl VoyageDb {
-    fn err(&self) -> impl Fn(rusqlite::Error) -> VoyageError + '_ {
+    /// A SQLite error as this file's (a damaged file said as such).
+    pub(crate) fn err(&self) -> impl Fn(rusqlite::Error) -> VoyageError + '_ {
         |source| sqlite_error(&self.file, source)
     }
 
@@ -132,7 +133,12 @@ impl VoyageDb {
     }
 
     /// The connection, for the fleet library's exchange of whole voyages (`lookout::fleet`).
-    pub(crate) fn connection(&mut self) -> &mut Connection {
+    pub(crate) fn connection(&self) -> &Connection {
+        &self.conn
+    }
+
+    /// … and for writing a pulled library in one transaction.
+    pub(crate) fn connection_mut(&mut self) -> &mut Connection {
         &mut self.conn
     }
 
