@@ -669,3 +669,50 @@ fn value_text(v: &rusqlite::types::Value) -> String {
         Value::Blob(_) => "BLOB".into(),
     }
 }
+
+/// Of more voyages than the area takes, the most recent hundred that qualify are the ones: the
+/// newest ten depart 1.2 NM from the route's first waypoint (inside the spatial index's box,
+/// outside the radius), so a question that cut at a hundred before the exact distance would give
+/// ninety, and one that filtered after the wrong order would give the oldest. The route
+/// coordinates kept from one step to the next are those worked out afresh.
+#[test]
+fn the_history_area_takes_the_most_recent_hundred_voyages_that_qualify() {
+    use lookout::core::monitor::route_index::RouteIndex;
+    use lookout::fleet::FleetHistory;
+    let (url, _) = fresh_db("fleet_recent");
+    let server = Server::parse(&url).unwrap();
+    let mut c = server.connect().unwrap();
+    lookout::fleet::schema::migrate(&mut c, &server.at).unwrap();
+    let route = lookout::core::route::read_rtz(&lookout::assets_dir().join("routes/incheon_deokjeokdo.rtz")).unwrap();
+    let (a, b) = (route.waypoints[0].position, route.waypoints[1].position);
+    // three minutes of fixes at 1 Hz along the first leg, a thousandth of it a second
+    let (dlat, dlon) = ((b.lat_deg - a.lat_deg) / 1000.0, (b.lon_deg - a.lon_deg) / 1000.0);
+    // 2222 m to the north-east
+    let (off_lat, off_lon) = (1571.0 / 111_320.0, 1571.0 / (111_320.0 * a.lat_deg.to_radians().cos()));
+    c.batch_execute(&format!(
+        "CREATE TEMP TABLE o AS SELECT v, {} + CASE WHEN v > 120 THEN {off_lat} ELSE 0 END AS lat0, \
+           {} + CASE WHEN v > 120 THEN {off_lon} ELSE 0 END AS lon0 FROM generate_series(1, 130) v;
+         INSERT INTO lookout.voyages (uid, digest, name, kind, started_us, is_reference, first_fix_us, departure, track)
+           SELECT 'recent-' || v, '-', 'voyage ' || v, 'sim', 1750000000000000 + v * 3600000000, true, 1750000000000000 + v * 3600000000,
+             ST_MakePoint(lon0, lat0)::geography, ST_MakeLine(ST_MakePoint(lon0, lat0), ST_MakePoint(lon0 + 179 * {dlon}, lat0 + 179 * {dlat}))::geography
+           FROM o ORDER BY v;
+         INSERT INTO lookout.fix_minutes (voyage_id, minute, fixes)
+           SELECT v.id, s / 60, string_agg(int8send(v.first_fix_us + s * 1000000::bigint) || float8send(o.lat0 + s * {dlat}) || float8send(o.lon0 + s * {dlon}), ''::bytea ORDER BY s)
+           FROM lookout.voyages v JOIN o ON 'recent-' || o.v = v.uid, generate_series(0, 179) s GROUP BY v.id, s / 60;",
+        a.lat_deg, a.lon_deg
+    ))
+    .unwrap();
+    let index = RouteIndex::new(&route);
+    let here = LatLon::new(a.lat_deg + 60.0 * dlat, a.lon_deg + 60.0 * dlon);
+    let history = FleetHistory::open(&server).unwrap();
+    let lib = history.fixes_at(&index, here, 30.0, 90.0).unwrap();
+    let names: Vec<&str> = lib.voyages.iter().map(|v| v.name.as_str()).collect();
+    let expected: Vec<String> = (21..=120).map(|v| format!("voyage {v}")).collect();
+    assert_eq!(names, expected.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(lib.voyages.iter().all(|v| v.elapsed_s.len() == 61 && v.elapsed_s[0] == 30.0), "the window's fixes only");
+    // the next step, a second on, reuses most route coordinates: they are the fresh ones
+    let next = history.fixes_at(&index, here, 31.0, 91.0).unwrap();
+    let mut fresh = next.clone();
+    fresh.attach_route(&index);
+    assert_eq!(format!("{next:?}"), format!("{fresh:?}"));
+}

@@ -5,9 +5,10 @@
 //!   passed within [`PASSED_RADIUS_M`] of own ship (both on GiST indexes of geography), the
 //!   [`MOST_RECENT_VOYAGES`] latest of them — at the elapsed time ± the window: the minutes of
 //!   fixes the window touches (`lookout.fix_minutes`, three rows a voyage, the fixes packed).
-//!   Their route coordinates are kept from one step to the next, which share all but a second. The areas are then formed from them
-//!   by the same code as the ship's own library's ([`HistoryLibrary::areas_at`]), so the same
-//!   voyages give the same area to the last bit.
+//!   Only the fixes inside the window are kept, and their route coordinates are kept from one
+//!   step to the next, which share all but a second. The areas are then formed from them by the
+//!   same code as the ship's own library's ([`HistoryLibrary::areas_at`]), so the same voyages
+//!   give the same area to the last bit.
 //! - **Radar-fix frame** ([`FleetFrames`]): the nearest frame by KNN ordering (`<->` on the
 //!   frames' centres), then every frame within that distance plus the tolerance (`ST_DWithin`),
 //!   without images; [`select_reference`] picks one of them as it does in memory, and only that
@@ -43,12 +44,24 @@ const STATEMENT_TIMEOUT_MS: i32 = 2000;
 
 /// The history area's question: the route's latest reference voyages near own ship, and the
 /// minutes of their fixes that the window touches (`lookout.fix_minutes`).
-const HISTORY_SQL: &str = "WITH near AS ( \
-       SELECT v.id, v.name, v.first_fix_us FROM lookout.voyages v \
+///
+/// The exact distances (`ST_DWithin` on the sphere, about a microsecond each) are worked out
+/// only for as many voyages as it takes to find the most recent hundred: the GiST boxes give
+/// the route's candidates (all its voyages, hundreds of them, in a fleet's library of years),
+/// the materialised CTE holds them newest first, and its scan hands them over in that order to
+/// the filter, which the `LIMIT` stops (1.4 ms on the server against 1.9 ms for filtering all of
+/// them, in the benchmark's fleet of 500 voyages a route).
+const HISTORY_SQL: &str = "WITH boxed AS MATERIALIZED ( \
+       SELECT v.id, v.name, v.first_fix_us, v.departure, v.track FROM lookout.voyages v \
        WHERE v.is_reference \
-         AND ST_DWithin(v.departure, ST_MakePoint($3, $4)::geography, $5, false) \
-         AND ST_DWithin(v.track, ST_MakePoint($6, $7)::geography, $8, false) \
-       ORDER BY v.started_us DESC, v.id DESC LIMIT $9) \
+         AND v.departure && _ST_Expand(ST_MakePoint($3, $4)::geography, $5) \
+         AND v.track && _ST_Expand(ST_MakePoint($6, $7)::geography, $8) \
+       ORDER BY v.started_us DESC, v.id DESC), \
+     near AS ( \
+       SELECT b.id, b.name, b.first_fix_us FROM boxed b \
+       WHERE ST_DWithin(b.departure, ST_MakePoint($3, $4)::geography, $5, false) \
+         AND ST_DWithin(b.track, ST_MakePoint($6, $7)::geography, $8, false) \
+       LIMIT $9) \
      SELECT n.id, n.name, n.first_fix_us, c.fixes, c.minute FROM near n \
      JOIN lookout.fix_minutes c ON c.voyage_id = n.id AND c.minute BETWEEN $1 AND $2";
 
@@ -174,7 +187,14 @@ fn connect_for_sea(server: &Server) -> Result<postgres::Client, FleetError> {
 
 /// One voyage's fixes as fetched: server id, name, first fix (µs), then times (µs), latitudes
 /// and longitudes.
-type Fetched = (i64, String, i64, Vec<i64>, Vec<f64>, Vec<f64>);
+/// A voyage's fixes as the server sent them.
+struct Fetched {
+    id: i64,
+    name: String,
+    first_fix_us: i64,
+    /// `(time_us, position)`, in time order.
+    fixes: Vec<(i64, LatLon)>,
+}
 
 /// The history area from a fleet's library.
 pub struct FleetHistory {
@@ -239,16 +259,27 @@ impl FleetHistory {
         let mut voyages: Vec<Fetched> = Vec::new();
         for r in &rows {
             let id: i64 = r.get(0);
-            if voyages.last().is_none_or(|v| v.0 != id) {
-                voyages.push((id, r.get(1), r.get(2), Vec::new(), Vec::new(), Vec::new()));
+            if voyages.last().is_none_or(|v| v.id != id) {
+                voyages.push(Fetched {
+                    id,
+                    name: r.get(1),
+                    first_fix_us: r.get(2),
+                    fixes: Vec::new(),
+                });
             }
             let v = voyages.last_mut().expect("pushed above");
             let fixes = super::push::unpack_fixes(r.get::<_, &[u8]>(3)).ok_or_else(|| format!("{}: voyage {id}: a minute of fixes is not whole", self.at))?;
-            for (t, p) in fixes {
-                v.3.push(t);
-                v.4.push(p.lat_deg);
-                v.5.push(p.lon_deg);
+            v.fixes.extend(fixes);
+        }
+        for v in &mut voyages {
+            // stable: a repeated time keeps its order, as the ship's own library reads it
+            if !v.fixes.is_sorted_by_key(|f| f.0) {
+                v.fixes.sort_by_key(|f| f.0);
             }
+            // the minutes reach up to a minute beyond the window at each end: their route
+            // coordinates would be worked out for nothing
+            let t0 = UtcTime(v.first_fix_us);
+            v.fixes.retain(|&(t, _)| (lo_s..=hi_s).contains(&UtcTime(t).seconds_since(t0)));
         }
         let mut cache = self.route_cache.lock().expect("the cache is not poisoned");
         if cache.waypoints != route.waypoints() {
@@ -257,39 +288,42 @@ impl FleetHistory {
                 ..RouteCache::default()
             };
         }
-        let mut kept = std::collections::HashMap::with_capacity(rows.len());
+        let coords: Vec<Vec<(i64, f32, f32)>> = voyages
+            .iter()
+            .map(|v| route_coordinates_of(route, v, &cache.voyages.remove(&v.id).unwrap_or_default()))
+            .collect();
         let mut lib = HistoryLibrary::default();
-        for (id, name, t0, t, lat, lon) in voyages {
-            let t0 = UtcTime(t0);
-            let mut order: Vec<usize> = (0..t.len()).collect();
-            if !t.is_sorted() {
-                order.sort_by_key(|&i| t[i]);
-            }
-            let old = cache.voyages.remove(&id).unwrap_or_default();
-            let mut k = 0;
-            let mut coords = Vec::with_capacity(order.len());
-            for &i in &order {
-                while k < old.len() && old[k].0 < t[i] {
-                    k += 1;
-                }
-                let p = LatLon::new(lat[i], lon[i]);
-                let (along, xtd) = match old.get(k) {
-                    Some(&(tk, a, x)) if tk == t[i] => (a, x),
-                    _ => HistoryLibrary::route_coordinates(route, p),
-                };
-                coords.push((t[i], along, xtd));
-            }
-            let fixes = order
+        for (v, c) in voyages.iter().zip(&coords) {
+            let t0 = UtcTime(v.first_fix_us);
+            let fixes = v
+                .fixes
                 .iter()
-                .zip(&coords)
-                .map(|(&i, &(_, along, xtd))| (UtcTime(t[i]).seconds_since(t0), LatLon::new(lat[i], lon[i]), along, xtd))
-                .filter(|(t, ..)| *t >= lo_s && *t <= hi_s);
-            lib.push_with_route(&name, fixes);
-            kept.insert(id, coords);
+                .zip(c)
+                .map(|(&(t, p), &(_, along, xtd))| (UtcTime(t).seconds_since(t0), p, along, xtd));
+            lib.push_with_route(&v.name, fixes);
         }
-        cache.voyages = kept;
+        cache.voyages = voyages.iter().map(|v| v.id).zip(coords).collect();
         Ok(lib)
     }
+}
+
+/// The route coordinates of a voyage's fixes, `(time_us, along_m, xtd_m)` in its fixes' order,
+/// taken from `known` (the last window's, in time order) where the time is there.
+fn route_coordinates_of(route: &RouteIndex, v: &Fetched, known: &[(i64, f32, f32)]) -> Vec<(i64, f32, f32)> {
+    let mut k = 0;
+    v.fixes
+        .iter()
+        .map(|&(t, p)| {
+            while k < known.len() && known[k].0 < t {
+                k += 1;
+            }
+            let (along, xtd) = match known.get(k) {
+                Some(&(tk, a, x)) if tk == t => (a, x),
+                _ => HistoryLibrary::route_coordinates(route, p),
+            };
+            (t, along, xtd)
+        })
+        .collect()
 }
 
 impl HistorySource for FleetHistory {
