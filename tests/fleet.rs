@@ -709,7 +709,10 @@ fn the_history_area_takes_the_most_recent_hundred_voyages_that_qualify() {
     let names: Vec<&str> = lib.voyages.iter().map(|v| v.name.as_str()).collect();
     let expected: Vec<String> = (21..=120).map(|v| format!("voyage {v}")).collect();
     assert_eq!(names, expected.iter().map(String::as_str).collect::<Vec<_>>());
-    assert!(lib.voyages.iter().all(|v| v.elapsed_s.len() == 61 && v.elapsed_s[0] == 30.0), "the window's fixes only");
+    assert!(
+        lib.voyages.iter().all(|v| v.elapsed_s.len() == 61 && v.elapsed_s[0] == 30.0),
+        "the window's fixes only"
+    );
     // the next step, a second on, reuses most route coordinates: they are the fresh ones
     let next = history.fixes_at(&index, here, 31.0, 91.0).unwrap();
     let mut fresh = next.clone();

@@ -10,6 +10,8 @@
 //! - `import`: real captures and logs into voyage databases, bad input included;
 //! - `import_tcp`: NMEA over TCP in captures built here (reordered, retransmitted, lost
 //!   segments) and the real capture's TCP flows;
+//! - `inspect`: the developer's inspector on a recording where a target fades: the reasons
+//!   `lookout inspect` prints and the picture's, the same;
 //! - `layering`: the layers of DESIGN.md and the size of the code's units;
 //! - `live`: live sources and outputs end to end, over real sockets;
 //! - `monitor`: route monitoring on simulated voyages with ground truth;
@@ -34,6 +36,7 @@ mod gnss;
 mod gnss_faults;
 mod import;
 mod import_tcp;
+mod inspect;
 mod layering;
 mod live;
 mod monitor;

@@ -3,6 +3,7 @@
 mod debrief;
 mod gui;
 mod import;
+mod inspect;
 mod library;
 mod live;
 mod match_images;
@@ -45,6 +46,8 @@ enum Verb {
     Radars(radars::RadarsArgs),
     /// Run the whole engine over a recorded voyage and write the Step-D report.
     Replay(replay::ReplayArgs),
+    /// The developer's inspector headless: why the tracker and the plot extractor did what they did at a moment of a recording, as JSON.
+    Inspect(inspect::InspectArgs),
     /// The trainer's drill debrief: time to alarm, time to a confirmed radar fix, each fix's error, the tracks plotted.
     Debrief(debrief::DebriefArgs),
     /// Track plots (ATA): P.csv scan,time_s,range_m,bearing_deg[,amplitude]; O.csv time_s,x_m,y_m,hdg_deg.
@@ -67,6 +70,7 @@ impl Cli {
             Verb::Live(a) => live::run(a),
             Verb::Radars(a) => radars::run(a),
             Verb::Replay(a) => replay::run(a),
+            Verb::Inspect(a) => inspect::run(a),
             Verb::Debrief(a) => debrief::run(a),
             Verb::Track(a) => track::run(a),
             Verb::Relpos(a) => relpos::run(a),

@@ -29,7 +29,7 @@ use crate::core::geo::{EastNorth, LatLon, LocalPlane, NM_M, wrap_360};
 use crate::core::monitor::{Fix, Language, Monitor, StepResult};
 use crate::core::nmea::{self, NmeaData};
 use crate::core::own_ship::OwnShipEstimator;
-use crate::core::radar::plots::{ExtractorConfig, PlotExtractor};
+use crate::core::radar::plots::{ExtractorConfig, PlotExtractor, RejectedPlot};
 use crate::core::radar::stationary::StationaryEchoes;
 use crate::core::radar::{PolarImage, RANGE_CELLS, SPOKES_PER_REV};
 use crate::core::sensors::{Command, SensorEvent, Spoke, UtcTime};
@@ -50,6 +50,8 @@ struct Scan {
     spokes: usize,
     /// The plots of the last complete scan.
     last_plots: Vec<Plot>,
+    /// The echoes of the last complete scan that gave no plot, when inspecting.
+    last_rejected: Vec<RejectedPlot>,
     scans: u64,
 }
 
@@ -84,6 +86,8 @@ pub struct Engine {
     changed_alerts: Vec<AlertEvent>,
     stepped: bool,
     scanned: bool,
+    /// The developer's inspector is on, and the track it asks about.
+    inspecting: Option<Option<u32>>,
 }
 
 impl Default for Engine {
@@ -120,6 +124,7 @@ impl Engine {
             changed_alerts: Vec::new(),
             stepped: false,
             scanned: false,
+            inspecting: None,
         }
     }
 
@@ -319,6 +324,8 @@ impl Engine {
             };
             self.tracker = Tracker::new(self.tracker.config.clone());
             self.extractor = PlotExtractor::new(self.extractor.config.clone());
+            self.tracker.set_inspecting(self.inspecting.is_some());
+            self.extractor.set_inspecting(self.inspecting.is_some());
             self.reports.clear();
             self.watch.forget_tracks();
         }
@@ -342,11 +349,15 @@ impl Engine {
             let mut plots = std::mem::take(&mut self.scan.plots);
             // land, quays and piers, charted or not: large or elongated echoes that hold still
             self.stationary.end_of_scan();
+            if self.inspecting.is_some() {
+                self.scan.last_rejected = self.rejected_this_scan(&plots);
+            }
             plots.retain(|p| !self.stationary.is_land_like(p));
             for p in &mut plots {
                 p.still = self.stationary.is_still(p);
             }
             self.scan.scans += 1;
+            self.tracker.set_scan_end(spoke.time);
             let events = self.tracker.step(&plots, &motion);
             self.scan.last_plots = plots;
             self.reports = self.tracker.reports(spoke.time, &motion);
@@ -447,6 +458,7 @@ impl Engine {
                 self.watch.tcpa_limit_s = tcpa_s.max(0.0);
             }
             Command::PreferTalkers { talkers } => self.estimator.prefer_talkers(talkers.clone()),
+            Command::Inspect { on, track } => self.set_inspecting(on.then_some(*track)),
         }
     }
 
@@ -506,6 +518,7 @@ impl Engine {
                 .radar_fix
                 .as_ref()
                 .and_then(|s| s.overlay(self.radar_library.as_ref().map_or(crate::core::fix::FRAME_METRES_PER_PX, |l| l.metres_per_px()))),
+            inspection: self.inspection_picture(),
         }
     }
 
@@ -538,5 +551,6 @@ impl Engine {
     }
 }
 
+mod inspect;
 #[cfg(test)]
 mod tests;

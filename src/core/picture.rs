@@ -155,6 +155,63 @@ pub struct Picture {
     /// The radar fix proposal's overlay images.
     #[serde(skip)]
     pub radar_fix_overlay: Option<RadarFixOverlay>,
+    /// The developer's inspector, while inspecting.
+    pub inspection: Option<InspectionPicture>,
+}
+
+/// The developer's inspector (issue 17): why the tracker and the plot extractor did what they
+/// did in the last radar scan. Present while inspecting ([`crate::core::sensors::Command::Inspect`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InspectionPicture {
+    /// The tracker's scan number (from 1) and its time.
+    pub scan: u32,
+    pub time: UtcTime,
+    /// The frame positions are in (the tracker's plane, metres east/north of its origin).
+    pub frame: RadarFrame,
+    /// The tracks of the scan, and the one asked for even when it is gone.
+    pub tracks: Vec<InspectedTrack>,
+    /// The track asked for, if any.
+    pub selected: Option<u32>,
+    pub plots: Vec<InspectedPlot>,
+    pub rejected_plots: Vec<InspectedRejection>,
+}
+
+/// A track as the inspector shows it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InspectedTrack {
+    pub id: u32,
+    /// "tentative", "firm", "lost", or "deleted" for one gone before this scan.
+    pub status: &'static str,
+    /// Its gate, plots and filter this scan (none for a deleted track).
+    #[serde(flatten)]
+    pub now: Option<crate::core::ata::inspect::TrackScan>,
+    pub history: Vec<crate::core::ata::inspect::Transition>,
+}
+
+/// A plot of the scan, and the track that took it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InspectedPlot {
+    pub index: usize,
+    pub position: crate::core::geo::EastNorth,
+    pub range_m: f64,
+    pub bearing_deg: f64,
+    pub amplitude: f64,
+    pub range_extent_m: f64,
+    pub bearing_extent_deg: f64,
+    pub still: bool,
+    pub track: Option<u32>,
+}
+
+/// An echo that gave no plot, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InspectedRejection {
+    pub position: crate::core::geo::EastNorth,
+    pub range_m: f64,
+    pub bearing_deg: f64,
+    pub amplitude: f64,
+    pub range_extent_m: f64,
+    pub bearing_extent_deg: f64,
+    pub reason: &'static str,
 }
 
 /// What taking one event changed, for the session's sinks.

@@ -93,4 +93,7 @@ pub enum Command {
     /// GNSS talkers to take own ship's position from first, in this order, between fixes of
     /// equal quality (the boat's `preferred_talkers`, given at the start of a live session).
     PreferTalkers { talkers: Vec<String> },
+    /// The developer's inspector: keep the tracker's and the plot extractor's reasons from now
+    /// on (`on`), and give the history of track `track` too, whether or not it still exists.
+    Inspect { on: bool, track: Option<u32> },
 }

@@ -22,13 +22,26 @@ pub(super) fn delete_reported_lost(tracks: &mut Vec<Track>) {
 /// grew past the largest step, or whose score fell too far, is lost; returns the event the
 /// navigator is told.
 pub(super) fn lose_if_missed(track: &mut Track, beyond_largest_gate: bool, config: &TrackerConfig) -> Option<TrackEvent> {
-    let score_fell = config.confirmation == Confirmation::Score && track.score < track.score_max - FIRM_DROP;
-    let lost = track.consecutive_misses >= config.max_missed || beyond_largest_gate || score_fell;
-    if track.status == TrackStatus::Firm && lost {
-        track.status = TrackStatus::Lost;
-        return Some(TrackEvent::Lost { id: track.id });
+    if track.status != TrackStatus::Firm {
+        return None;
     }
-    None
+    let score_fell = config.confirmation == Confirmation::Score && track.score < track.score_max - FIRM_DROP;
+    let why = if track.consecutive_misses >= config.max_missed {
+        format!("lost after {} misses", track.consecutive_misses)
+    } else if beyond_largest_gate {
+        "lost: its gate would grow past the largest step".into()
+    } else if score_fell {
+        format!(
+            "lost: its score fell to {:.1}, more than {FIRM_DROP} below its highest ({:.1})",
+            track.score, track.score_max
+        )
+    } else {
+        return None;
+    };
+    track.status = TrackStatus::Lost;
+    // kept on the track for the inspector: the navigator is told by the event
+    track.lost_because = Some(why);
+    Some(TrackEvent::Lost { id: track.id })
 }
 
 #[cfg(test)]

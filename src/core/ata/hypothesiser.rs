@@ -117,8 +117,7 @@ impl ScanPlots<'_> {
     fn gate_track(&self, ti: usize, t: &Track, scan_gate: &Gate, out: &mut Vec<Candidate>) {
         let (centre, _) = t.state_at(self.time, self.own);
         let firm = t.status != TrackStatus::Tentative;
-        let window = if firm { ACCELERATION_WINDOW } else { 1.0 };
-        let reach_m = window * scan_gate.half_range_m.max(scan_gate.half_bearing_deg.to_radians() * scan_gate.range_m) + SEARCH_MARGIN_M;
+        let reach_m = search_reach_m(scan_gate, firm);
         let corner = EastNorth::new(reach_m, reach_m);
         for pi in self.grid.plots_in(cell_of(centre - corner), cell_of(centre + corner)) {
             let p = &self.plots[pi];
@@ -131,6 +130,13 @@ impl ScanPlots<'_> {
             out.extend(hypothesis(ti, pi, p, &gate, firm));
         }
     }
+}
+
+/// How far from its predicted position a track's plots are looked for: its gate, or for a firm
+/// track its acceleration window, and a margin.
+pub(super) fn search_reach_m(gate: &Gate, firm: bool) -> f64 {
+    let window = if firm { ACCELERATION_WINDOW } else { 1.0 };
+    window * gate.half_range_m.max(gate.half_bearing_deg.to_radians() * gate.range_m) + SEARCH_MARGIN_M
 }
 
 /// Track `track` and plot `plot` as a hypothesis, if the plot lies in the track's gate or (for

@@ -82,14 +82,47 @@ pub(super) fn confirm(track: &mut Track, config: &TrackerConfig) -> Option<Track
 
 /// Drops the tentative tracks that did not make it in time.
 pub(super) fn drop_unconfirmed(tracks: &mut Vec<Track>, config: &TrackerConfig) {
-    let drop = config.delete_drop();
-    tracks.retain(|t| {
-        t.status != TrackStatus::Tentative
-            || match config.confirmation {
-                Confirmation::Score => t.scans <= MAX_TENTATIVE_SCANS && t.score > t.score_max - drop,
-                Confirmation::MOfN => t.scans <= config.confirm_window && t.consecutive_misses < 2,
+    tracks.retain(|t| drop_reason(t, config).is_none());
+}
+
+/// Why a tentative track is dropped (said only for the inspector: most are clutter).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum DropReason {
+    TentativeTooLong,
+    ScoreFell { score: f64, drop: f64, highest: f64 },
+    NotConfirmedInWindow { scans: u32 },
+    MissedTwice,
+}
+
+impl std::fmt::Display for DropReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DropReason::TentativeTooLong => write!(f, "dropped: tentative for more than {MAX_TENTATIVE_SCANS} scans"),
+            DropReason::ScoreFell { score, drop, highest } => {
+                write!(f, "dropped: its score fell to {score:.1}, {drop:.1} or more below its highest ({highest:.1})")
             }
-    });
+            DropReason::NotConfirmedInWindow { scans } => write!(f, "dropped: not confirmed within {scans} scans"),
+            DropReason::MissedTwice => write!(f, "dropped: missed two scans running"),
+        }
+    }
+}
+
+/// Why a tentative track is dropped now, or `None` when it is kept.
+pub(super) fn drop_reason(t: &Track, config: &TrackerConfig) -> Option<DropReason> {
+    if t.status != TrackStatus::Tentative {
+        return None;
+    }
+    match config.confirmation {
+        Confirmation::Score if t.scans > MAX_TENTATIVE_SCANS => Some(DropReason::TentativeTooLong),
+        Confirmation::Score if t.score <= t.score_max - config.delete_drop() => Some(DropReason::ScoreFell {
+            score: t.score,
+            drop: config.delete_drop(),
+            highest: t.score_max,
+        }),
+        Confirmation::MOfN if t.scans > config.confirm_window => Some(DropReason::NotConfirmedInWindow { scans: config.confirm_window }),
+        Confirmation::MOfN if t.consecutive_misses >= 2 => Some(DropReason::MissedTwice),
+        _ => None,
+    }
 }
 
 /// A plot no track took, waiting for one within reach in a later scan.
@@ -213,6 +246,7 @@ fn input_track(config: &TrackerConfig, id: u32, p: &Plot) -> Track {
         history,
         score: 0.0,
         score_max: 0.0,
+        lost_because: None,
     }
 }
 

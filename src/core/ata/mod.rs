@@ -42,6 +42,7 @@ mod grid;
 mod hypothesiser;
 pub mod imo;
 mod initiator;
+pub mod inspect;
 mod manoeuvre;
 pub mod measurement;
 pub mod score;
@@ -231,6 +232,9 @@ pub struct Tracker {
     scans_stepped: u32,
     /// Where clutter plots fall, for the track score.
     clutter: score::ClutterMap,
+    /// The reasons of the last scan and the tracks' histories, when inspecting.
+    #[serde(skip)]
+    inspection: Option<Box<inspect::TrackerInspection>>,
 }
 
 impl Tracker {
@@ -242,7 +246,28 @@ impl Tracker {
             next_id: 1,
             scans_stepped: 0,
             clutter: score::ClutterMap::default(),
+            inspection: None,
         }
+    }
+
+    /// Records the reasons of every scan from now on (or stops, and forgets them).
+    pub fn set_inspecting(&mut self, on: bool) {
+        if on != self.inspection.is_some() {
+            self.inspection = on.then(Box::default);
+        }
+    }
+
+    /// When the coming scan ends (its last spoke), for the inspection's times: a scan without
+    /// plots has no time of its own.
+    pub fn set_scan_end(&mut self, t: UtcTime) {
+        if let Some(i) = self.inspection.as_mut() {
+            i.scan_end = Some(t);
+        }
+    }
+
+    /// The last scan's reasons and the tracks' histories, when inspecting.
+    pub fn inspection(&self) -> Option<&inspect::TrackerInspection> {
+        self.inspection.as_deref()
     }
 
     pub fn tracks(&self) -> &[Track] {
@@ -259,6 +284,10 @@ impl Tracker {
         let hypotheses = hypothesiser::hypothesise(&self.config, &self.tracks, plots, &positions, own);
         let assignment = associate::associate_established_first(&self.config, &self.tracks, plots.len(), &hypotheses.candidates);
         self.observe_clutter(&positions, &assignment.per_track);
+        let before = self
+            .inspection
+            .is_some()
+            .then(|| inspect::Before::of(self, plots, &positions, &hypotheses, &assignment, own));
         let mut events = Vec::new();
         for (ti, assigned) in assignment.per_track.iter().enumerate() {
             let track = &mut self.tracks[ti];
@@ -278,8 +307,21 @@ impl Tracker {
             };
             events.extend(event);
         }
+        let dropped: Vec<(u32, String)> = match before {
+            Some(_) => self
+                .tracks
+                .iter()
+                .filter_map(|t| Some((t.id, initiator::drop_reason(t, &self.config)?.to_string())))
+                .collect(),
+            None => Vec::new(),
+        };
         initiator::drop_unconfirmed(&mut self.tracks, &self.config);
         events.extend(self.initiate(plots, &positions, &assignment.used));
+        if let (Some(before), Some(mut inspection)) = (before, self.inspection.take()) {
+            let time = inspection.scan_end.take().or(plots.iter().map(|p| p.time).max()).unwrap_or(inspection.time);
+            inspection.record(self, before, dropped, &events, time, own);
+            self.inspection = Some(inspection);
+        }
         events
     }
 

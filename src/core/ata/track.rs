@@ -78,6 +78,8 @@ pub struct Track {
     /// highest it has been.
     pub score: f64,
     pub score_max: f64,
+    /// Why the deleter lost it (set when it is).
+    pub lost_because: Option<String>,
 }
 
 /// What a track reports each scan.

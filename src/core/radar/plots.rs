@@ -124,7 +124,19 @@ pub struct PlotExtractor {
     spokes_summed: u32,
     /// The main bang's reach at this range scale, metres.
     main_bang_m: f64,
+    /// Components that gave no plot, and why, when inspecting (see [`Self::set_inspecting`]).
+    rejected: Option<Vec<RejectedPlot>>,
 }
+
+/// A component that gave no plot: where it was (as the plot it would have been) and why not.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct RejectedPlot {
+    pub plot: Plot,
+    pub reason: &'static str,
+}
+
+/// Rejected components kept per scan at most (a scan of speckle has thousands of small ones).
+pub const REJECTED_PER_SCAN: usize = 2000;
 
 impl PlotExtractor {
     pub fn new(config: ExtractorConfig) -> Self {
@@ -143,6 +155,40 @@ impl PlotExtractor {
             present: Vec::new(),
             spokes_summed: 1,
             main_bang_m: 0.0,
+            rejected: None,
+        }
+    }
+
+    /// Keeps the components that give no plot, with the reason, until [`Self::take_rejected`]
+    /// (for the inspector; off, closing a component costs one test more).
+    pub fn set_inspecting(&mut self, on: bool) {
+        if on != self.rejected.is_some() {
+            self.rejected = on.then(Vec::new);
+        }
+    }
+
+    /// The components rejected since the last call (none when not inspecting).
+    pub fn take_rejected(&mut self) -> Vec<RejectedPlot> {
+        self.rejected.as_mut().map(std::mem::take).unwrap_or_default()
+    }
+
+    /// A closed component's centre of gravity (eq. 26–27) and extent.
+    fn plot_of(&self, bl: &Blob) -> Plot {
+        Plot {
+            time: UtcTime(bl.t_ref + (bl.sum_xt / bl.sum_x * 1e6).round() as i64),
+            range_m: bl.sum_xr / bl.sum_x,
+            bearing_deg: (bl.sum_xb / bl.sum_x).rem_euclid(360.0),
+            amplitude: bl.peak as f64,
+            range_extent_m: bl.max_r - bl.min_r,
+            bearing_extent_deg: bl.max_b - bl.min_b + self.bearing_step_deg,
+            antenna: EastNorth::new(bl.sum_xe / bl.sum_x, bl.sum_xn / bl.sum_x),
+            still: false,
+        }
+    }
+
+    fn reject(&mut self, plot: Plot, reason: &'static str) {
+        if let Some(r) = self.rejected.as_mut().filter(|r| r.len() < REJECTED_PER_SCAN) {
+            r.push(RejectedPlot { plot, reason });
         }
     }
 
@@ -409,36 +455,34 @@ impl PlotExtractor {
         let bl = std::mem::take(&mut self.blobs[b]);
         self.free.push(b);
         let spokes = ((bl.max_b - bl.min_b) / self.bearing_step_deg).round() as u32 + 1;
-        if bl.cells < self.config.min_cells || spokes < 3 || bl.sum_x <= 0.0 {
+        if bl.sum_x <= 0.0 {
             return;
         }
-        let range_m = bl.sum_xr / bl.sum_x;
-        let bearing_deg = (bl.sum_xb / bl.sum_x).rem_euclid(360.0);
-        let range_extent_m = bl.max_r - bl.min_r;
-        let bearing_extent_deg = bl.max_b - bl.min_b + self.bearing_step_deg;
+        if bl.cells < self.config.min_cells || spokes < 3 {
+            // most components are these (speckle): their plot is worked out only when inspecting
+            if self.rejected.is_some() {
+                self.reject(self.plot_of(&bl), "smaller than a ship (too few cells or spokes)");
+            }
+            return;
+        }
+        let plot = self.plot_of(&bl);
+        let (range_m, range_extent_m, bearing_extent_deg) = (plot.range_m, plot.range_extent_m, plot.bearing_extent_deg);
         let cross_m = range_m * bearing_extent_deg.to_radians();
-        let too_large = range_extent_m > self.config.max_extent_m || cross_m > self.config.max_extent_m + range_m * 3.0f64.to_radians();
-        if too_large || bl.min_r < self.main_bang_m {
-            return;
+        if range_extent_m > self.config.max_extent_m || cross_m > self.config.max_extent_m + range_m * 3.0f64.to_radians() {
+            return self.reject(plot, "larger than a ship");
         }
-        let antenna = EastNorth::new(bl.sum_xe / bl.sum_x, bl.sum_xn / bl.sum_x);
-        let time = UtcTime(bl.t_ref + (bl.sum_xt / bl.sum_x * 1e6).round() as i64);
-        let plot = Plot {
-            time,
-            range_m,
-            bearing_deg,
-            amplitude: bl.peak as f64,
-            range_extent_m,
-            bearing_extent_deg,
-            antenna,
-            still: false,
-        };
+        if bl.min_r < self.main_bang_m {
+            return self.reject(plot, "in the main bang");
+        }
         if let Some(land) = &self.config.land {
             // on charted land, or the face of a coast: the centre of gravity of a shore echo
             // falls a little seaward of the charted line (pulse length and beam width)
-            let behind = (0..=5).any(|k| land.is_land(plot.antenna + EastNorth::from_polar(plot.range_m + 20.0 * k as f64, plot.bearing_deg)));
-            if behind {
-                return;
+            let at = |k: u32| land.is_land(plot.antenna + EastNorth::from_polar(plot.range_m + 20.0 * k as f64, plot.bearing_deg));
+            if at(0) {
+                return self.reject(plot, "on charted land");
+            }
+            if (1..=5).any(at) {
+                return self.reject(plot, "the face of a coast");
             }
         }
         out.push(plot);
@@ -446,155 +490,5 @@ impl PlotExtractor {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A synthetic echo with known weights: the centre of gravity of eq. 26–27.
-    #[test]
-    fn centre_of_gravity_of_a_blob() {
-        let mut ex = PlotExtractor::new(ExtractorConfig {
-            min_level: 50,
-            cfar_factor: 1.5,
-            azimuth_integration: 1,
-            ..ExtractorConfig::default()
-        });
-        let mut out = Vec::new();
-        let t0 = UtcTime(1_000_000_000);
-        let strengths = [[0u8, 100, 200, 100], [0, 200, 250, 200], [0, 100, 200, 100]];
-        for (i, row) in strengths.iter().enumerate().chain([(3, &[0u8; 4]), (4, &[0u8; 4]), (5, &[0u8; 4])]) {
-            let mut s = vec![10u8; 1024];
-            s[500..504].copy_from_slice(row);
-            ex.push_spoke(
-                &s,
-                90.0 + i as f64 * 0.2,
-                t0.plus_seconds(i as f64 * 0.001),
-                EastNorth::new(i as f64, 0.0),
-                10.0,
-                1800,
-                &mut out,
-            );
-        }
-        assert_eq!(out.len(), 1, "{out:?}");
-        let p = out[0];
-        // weights per spoke: 400, 650, 400 -> bearing centre is the middle spoke
-        assert!((p.bearing_deg - 90.2).abs() < 1e-9, "{}", p.bearing_deg);
-        // range: cells 501..503 at (c + 0.5) * 10 m with weights 400, 650, 400 by range column
-        let (w, wr): (f64, f64) = [(400.0, 5015.0), (650.0, 5025.0), (400.0, 5035.0)]
-            .iter()
-            .fold((0.0, 0.0), |a, (x, r)| (a.0 + x, a.1 + x * r));
-        assert!((p.range_m - wr / w).abs() < 1e-9, "{}", p.range_m);
-        assert!((p.antenna.east_m - 1.0).abs() < 1e-9, "antenna position is weighted too");
-        assert!((p.time.seconds_since(t0) - 0.001).abs() < 1e-6, "so is the time");
-    }
-
-    #[test]
-    fn a_blob_through_north_is_one_plot() {
-        let mut ex = PlotExtractor::new(ExtractorConfig::default());
-        let mut out = Vec::new();
-        // the echo fills five spokes; binary integration over three keeps the middle three
-        for (i, b) in [359.2f64, 359.4, 359.6, 359.8, 0.0, 0.2, 0.4, 0.6, 0.8, 1.0].iter().enumerate() {
-            let mut s = vec![5u8; 1024];
-            if (2..7).contains(&i) {
-                s[300..306].fill(220);
-            }
-            ex.push_spoke(&s, *b, UtcTime(i as i64), EastNorth::default(), 10.0, 1800, &mut out);
-        }
-        assert_eq!(out.len(), 1);
-        assert!(wrap_180(out[0].bearing_deg - 0.0).abs() < 0.05, "{}", out[0].bearing_deg);
-    }
-
-    /// A range change mid-scan: the ship seen before and after it is one plot at the right
-    /// range each time, never a blob joined across two scales.
-    #[test]
-    fn a_range_change_rescales_extraction() {
-        let mut ex = PlotExtractor::new(ExtractorConfig::default());
-        let mut out = Vec::new();
-        // a ship at 1000 m: 12 spokes at 10 m cells, then the range doubles (20 m cells)
-        for (i, m) in [(0..40, 10.0), (40..80, 20.0)].into_iter().flat_map(|(r, m)| r.map(move |i| (i, m))) {
-            let mut s = vec![0u8; 512];
-            if (14..26).contains(&(i % 40)) {
-                let c = (1000.0 / m) as usize;
-                s[c..c + 4].fill(200);
-            }
-            ex.push_spoke(&s, i as f64 * 0.2, UtcTime(i as i64), EastNorth::default(), m, 1800, &mut out);
-        }
-        assert_eq!(out.len(), 2, "{out:?}");
-        // four cells from the one at 1000 m: their centre two cells out, at each scale
-        for (p, m) in out.iter().zip([10.0, 20.0]) {
-            assert!((p.range_m - (1000.0 + 2.0 * m)).abs() <= 0.5 * m, "{m} m cells: {p:?}");
-        }
-    }
-
-    #[test]
-    fn clutter_noise_and_large_blobs_give_no_plots() {
-        let mut ex = PlotExtractor::new(ExtractorConfig::default());
-        let mut out = Vec::new();
-        let mut rng = crate::core::rng::FastRng::new(3);
-        for i in 0..400 {
-            // exponential noise around 10 and clutter around 40 close in
-            let s: Vec<u8> = (0..1024)
-                .map(|c| {
-                    let mean = if c < 150 { 45.0 } else { 10.0 };
-                    (-(rng.uniform().max(1e-9)).ln() * mean).min(255.0) as u8
-                })
-                .collect();
-            // a coastline: 100 cells of strong echo on every spoke
-            let mut s = s;
-            s[700..800].fill(230);
-            // and a ship inside the clutter: 10 spokes × 5 cells of 190
-            if (200..210).contains(&i) {
-                s[100..105].fill(190);
-            }
-            ex.push_spoke(&s, i as f64 * 0.1758, UtcTime(i), EastNorth::default(), 10.0, 2048, &mut out);
-        }
-        let ship = out
-            .iter()
-            .filter(|p| (p.range_m - 1025.0).abs() < 30.0 && (p.bearing_deg - 205.0 * 0.1758).abs() < 0.5)
-            .count();
-        assert_eq!(ship, 1, "the ship in the clutter: {out:?}");
-        // heavy clutter close in still leaves a few plots (about 25 a revolution); that is
-        // within what the tracker's confirmation rejects (its clutter test: 50 a scan)
-        assert!(out.len() - ship <= 5, "clutter and noise made {} plots in 400 spokes", out.len() - ship);
-        assert!(ex.live_blobs() < 50, "blob slots leak: {}", ex.live_blobs());
-    }
-
-    /// The video a radar sends after its own sea-clutter control (a Navico radar's, the
-    /// simulator's): the clutter is gone but for a sparse speckle of strong cells, which the
-    /// range CFAR cannot judge (its mean is near zero) and binary integration does.
-    #[test]
-    fn sparse_speckle_left_by_the_radars_sea_control_gives_no_plots_a_ship_in_it_does() {
-        let mut ex = PlotExtractor::new(ExtractorConfig::default());
-        let mut out = Vec::new();
-        let mut rng = crate::core::rng::FastRng::new(11);
-        let revolution = 2048;
-        for i in 0..revolution {
-            // 5 % of the cells out to 1.5 km survive, at 200 … 255, independently spoke to spoke
-            let mut s: Vec<u8> = (0..1024)
-                .map(|c| {
-                    if c < 150 && rng.uniform() < 0.05 {
-                        (200.0 + 55.0 * rng.uniform()) as u8
-                    } else {
-                        0
-                    }
-                })
-                .collect();
-            // a ship in it: the beam width (10 spokes) × 5 cells of 204
-            if (200..210).contains(&i) {
-                s[100..105].fill(204);
-            }
-            ex.push_spoke(
-                &s,
-                i as f64 * 360.0 / revolution as f64,
-                UtcTime(i as i64),
-                EastNorth::default(),
-                10.0,
-                2048,
-                &mut out,
-            );
-        }
-        let is_ship = |p: &Plot| (p.range_m - 1025.0).abs() < 30.0 && (p.bearing_deg - 204.5 * 360.0 / 2048.0).abs() < 0.5;
-        assert_eq!(out.iter().filter(|p| is_ship(p)).count(), 1, "the ship in the speckle: {out:?}");
-        let speckle = out.iter().filter(|p| !is_ship(p)).count();
-        assert!(speckle <= 2, "a revolution of speckle made {speckle} plots");
-    }
-}
+#[path = "plots_tests.rs"]
+mod tests;

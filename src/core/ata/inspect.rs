@@ -1,0 +1,428 @@
+//! The tracker's reasons, for the developer's inspector (issue 17): per scan, every track's
+//! gate, the plots in and near it with their cost and why each was or was not taken, the
+//! filter's gains and innovation; and per track the history of its status with the reason of
+//! each change (made tentative, confirmed by score or by M-of-N, coasting, manoeuvre detected,
+//! lost after 4 misses, dropped).
+//!
+//! Switched on with [`Tracker::set_inspecting`]. Off, a scan costs one test of an `Option`
+//! more: the replay is deterministic, so the inspector re-runs the scans it shows with the
+//! reasons switched on rather than have every scan pay for them (`benches/ata.rs`).
+
+use super::associate::{Assignment, MISS_COST_D2};
+use super::hypothesiser::{Hypotheses, search_reach_m};
+use super::score::Confirmation;
+use super::track::State;
+use super::{ACCELERATION_WINDOW, OwnMotion, Plot, Track, TrackEvent, TrackStatus, Tracker, TrackerConfig};
+use crate::core::geo::EastNorth;
+use crate::core::sensors::UtcTime;
+use serde::Serialize;
+use std::collections::{BTreeMap, VecDeque};
+
+/// Tracks whose history is kept (the most recent ones): an hour of dense clutter makes tens of
+/// thousands of tentative tracks.
+const TRACKS_REMEMBERED: usize = 4096;
+/// Entries kept per track's history.
+const HISTORY_PER_TRACK: usize = 64;
+
+/// A track's gate this scan, in the tracker's plane.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GateView {
+    /// Where the track was predicted at the scan's time.
+    pub centre: EastNorth,
+    /// The antenna the gate is seen from (range and bearing are from it).
+    pub antenna: EastNorth,
+    pub range_m: f64,
+    pub bearing_deg: f64,
+    pub half_range_m: f64,
+    pub half_bearing_deg: f64,
+    /// The step in the 10-step table (0 = smallest).
+    pub step: usize,
+    /// Innovation standard deviations: along the line of sight and across it.
+    pub sigma_range_m: f64,
+    pub sigma_across_m: f64,
+    /// The gate × this is searched too (a firm track's acceleration window; 1 for a tentative).
+    pub acceleration_window: f64,
+    /// Plots within this of the centre are looked at (and listed).
+    pub reach_m: f64,
+}
+
+/// A plot in or near a track's gate.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CandidateView {
+    /// Index in the scan's plots; `None` for an echo that gave no plot.
+    pub plot: Option<usize>,
+    pub position: EastNorth,
+    /// Statistical distance D² in the gate (eq. 6).
+    pub cost: f64,
+    pub chosen: bool,
+    pub reason: String,
+}
+
+/// A change in a track's life, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Transition {
+    pub scan: u32,
+    pub time: UtcTime,
+    /// "tentative", "firm", "coasting", "tracking", "manoeuvring", "steady", "lost", "dropped".
+    pub status: &'static str,
+    pub reason: String,
+}
+
+/// One track at the end of a scan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrackScan {
+    // said by the inspector's track, which this is flattened into
+    #[serde(skip)]
+    pub id: u32,
+    #[serde(skip)]
+    pub status: TrackStatus,
+    /// `None` for a track made this scan (it had no gate yet).
+    pub gate: Option<GateView>,
+    pub candidates: Vec<CandidateView>,
+    /// Plot minus prediction at the plot's time, metres, when a plot updated it.
+    pub innovation_m: Option<EastNorth>,
+    /// α and β the update used (east filter; both coordinates share them).
+    pub gains: Option<(f64, f64)>,
+    pub score: f64,
+    pub score_max: f64,
+    pub hits: u32,
+    pub consecutive_misses: u32,
+    pub manoeuvring: bool,
+    pub position: EastNorth,
+    pub velocity: EastNorth,
+}
+
+/// What the tracker did in its last scan and why, and the tracks' histories.
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct TrackerInspection {
+    pub scan: u32,
+    pub time: UtcTime,
+    pub tracks: Vec<TrackScan>,
+    /// Per track id, oldest first; of the [`TRACKS_REMEMBERED`] most recent tracks.
+    pub history: BTreeMap<u32, Vec<Transition>>,
+    /// Track ids in the order their history began (to forget the oldest).
+    #[serde(skip)]
+    order: VecDeque<u32>,
+    /// When the scan being made ends, if the tracker was told ([`Tracker::set_scan_end`]).
+    #[serde(skip)]
+    pub(super) scan_end: Option<UtcTime>,
+}
+
+/// What a scan's inspection needs from before the tracks are updated.
+pub(super) struct Before {
+    /// Per track (the scan's tracks, in order): id, status, manoeuvring, gate, candidates,
+    /// prediction at its plot's time, the gains the update will use.
+    tracks: Vec<(u32, TrackStatus, bool, GateView, Vec<CandidateView>, Option<EastNorth>, (f64, f64))>,
+}
+
+impl Before {
+    pub(super) fn of(tracker: &Tracker, plots: &[Plot], positions: &[EastNorth], h: &Hypotheses, a: &Assignment, own: &OwnMotion) -> Before {
+        let tracks = tracker
+            .tracks
+            .iter()
+            .enumerate()
+            .map(|(ti, t)| {
+                let gate = gate_view(t, &h.gates[ti], own);
+                let candidates = candidates_of(tracker, ti, &gate, positions, h, a);
+                let predicted = a.per_track[ti].first().map(|&(pi, _)| t.state_at(plots[pi].time, own).0);
+                let gains = match &t.state {
+                    State::Xy { e, .. } => e.gains(),
+                    State::RangeBearing { r, .. } => r.gains(),
+                };
+                (t.id, t.status, t.manoeuvring, gate, candidates, predicted, gains)
+            })
+            .collect();
+        Before { tracks }
+    }
+}
+
+fn gate_view(t: &Track, g: &super::gate::Gate, own: &OwnMotion) -> GateView {
+    let firm = t.status != TrackStatus::Tentative;
+    GateView {
+        centre: own.position + EastNorth::from_polar(g.range_m, g.bearing_deg),
+        antenna: own.position,
+        range_m: g.range_m,
+        bearing_deg: g.bearing_deg,
+        half_range_m: g.half_range_m,
+        half_bearing_deg: g.half_bearing_deg,
+        step: t.gate_step,
+        sigma_range_m: g.sigma_range_m,
+        sigma_across_m: g.sigma_across_m(),
+        acceleration_window: if firm { ACCELERATION_WINDOW } else { 1.0 },
+        reach_m: search_reach_m(g, firm),
+    }
+}
+
+/// The plots in track `ti`'s gate (its hypotheses) and those near it that are not, each with
+/// why it was or was not taken.
+fn candidates_of(tracker: &Tracker, ti: usize, gate: &GateView, positions: &[EastNorth], h: &Hypotheses, a: &Assignment) -> Vec<CandidateView> {
+    let mine = &a.per_track[ti];
+    let owner = |pi: usize| a.per_track.iter().position(|o| o.iter().any(|(q, _)| *q == pi));
+    let mut out: Vec<CandidateView> = h
+        .candidates
+        .iter()
+        .filter(|c| c.track == ti)
+        .map(|c| {
+            let chosen = mine.iter().find(|(q, _)| *q == c.plot);
+            let reason = match (chosen, owner(c.plot)) {
+                (Some(_), _) if c.outside_gate => "chosen from the acceleration window: the target manoeuvres".to_string(),
+                (Some(&(_, w)), _) if mine.len() > 1 => format!("weighted {w:.2} with the gate's other plots (PDA)"),
+                (Some(_), _) => "chosen".to_string(),
+                (None, Some(o)) => format!("taken by track {}", tracker.tracks[o].id),
+                (None, None) if !mine.is_empty() => format!("a cheaper plot was chosen (D² {:.1})", h.d2(ti, mine[0].0)),
+                (None, None) => format!("costlier than going without (D² {:.1} against {MISS_COST_D2})", c.d2),
+            };
+            CandidateView {
+                plot: Some(c.plot),
+                position: positions[c.plot],
+                cost: c.d2,
+                chosen: chosen.is_some(),
+                reason,
+            }
+        })
+        .collect();
+    let g = &h.gates[ti];
+    for (pi, p) in positions.iter().enumerate() {
+        if (*p - gate.centre).norm_m() <= gate.reach_m && !out.iter().any(|c| c.plot == Some(pi)) {
+            let rel = *p - gate.antenna;
+            out.push(CandidateView {
+                plot: Some(pi),
+                position: *p,
+                cost: g.distance2(rel.norm_m(), rel.bearing_deg()),
+                chosen: false,
+                reason: "outside the gate".into(),
+            });
+        }
+    }
+    out.sort_by(|x, y| x.cost.total_cmp(&y.cost));
+    out
+}
+
+impl TrackerInspection {
+    /// Records a scan: `before` from ahead of the updates, `dropped` the tentative tracks the
+    /// initiator dropped (id and why), `events` what the navigator was told.
+    pub(super) fn record(&mut self, tracker: &Tracker, before: Before, dropped: Vec<(u32, String)>, events: &[TrackEvent], time: UtcTime, own: &OwnMotion) {
+        self.scan = tracker.scans_stepped;
+        self.time = time;
+        let config = &tracker.config;
+        let mut by_id: BTreeMap<u32, _> = before.tracks.into_iter().map(|b| (b.0, b)).collect();
+        for (id, why) in dropped {
+            self.note(id, "dropped", why);
+        }
+        self.tracks.clear();
+        for t in &tracker.tracks {
+            let b = by_id.remove(&t.id);
+            let (gate, candidates, innovation_m, gains) = match b {
+                Some((_, status, manoeuvring, gate, candidates, predicted, gains)) => {
+                    self.note_changes(t, status, manoeuvring, &candidates, events, config);
+                    let innovation = predicted.and_then(|p| t.history.back().map(|(_, z)| *z - p));
+                    (Some(gate), candidates, innovation, predicted.map(|_| gains))
+                }
+                None => {
+                    self.note_new(t, events, config);
+                    (None, Vec::new(), None, None)
+                }
+            };
+            let (position, velocity) = t.state_at(time, own);
+            self.tracks.push(TrackScan {
+                id: t.id,
+                status: t.status,
+                gate,
+                candidates,
+                innovation_m,
+                gains,
+                score: t.score,
+                score_max: t.score_max,
+                hits: t.hits,
+                consecutive_misses: t.consecutive_misses,
+                manoeuvring: t.manoeuvring,
+                position,
+                velocity,
+            });
+        }
+    }
+
+    fn note_new(&mut self, t: &Track, events: &[TrackEvent], config: &TrackerConfig) {
+        self.note(t.id, "tentative", "two plots within a ship's reach of each other in consecutive scans".into());
+        if events.contains(&TrackEvent::Confirmed { id: t.id }) {
+            self.note(t.id, "firm", confirmed_because(t, config));
+        }
+    }
+
+    fn note_changes(
+        &mut self,
+        t: &Track,
+        was: TrackStatus,
+        was_manoeuvring: bool,
+        candidates: &[CandidateView],
+        events: &[TrackEvent],
+        config: &TrackerConfig,
+    ) {
+        if events.contains(&TrackEvent::Confirmed { id: t.id }) {
+            self.note(t.id, "firm", confirmed_because(t, config));
+        }
+        if t.consecutive_misses > 0 && was != TrackStatus::Lost {
+            let why = match candidates.iter().find(|c| c.reason != "outside the gate") {
+                Some(c) => format!("no plot taken ({}): miss {} of {}", c.reason, t.consecutive_misses, config.max_missed),
+                None => format!("no plot in the gate: miss {} of {}", t.consecutive_misses, config.max_missed),
+            };
+            self.note(t.id, "coasting", why);
+        } else if t.hits > 0 && self.last_status(t.id) == Some("coasting") {
+            self.note(t.id, "tracking", "a plot in the gate again".into());
+        }
+        if t.manoeuvring && !was_manoeuvring {
+            self.note(
+                t.id,
+                "manoeuvring",
+                "manoeuvre detected: its last innovations were too large for a straight course".into(),
+            );
+        } else if !t.manoeuvring && was_manoeuvring {
+            self.note(t.id, "steady", "manoeuvre over: the plots since fit a straight course".into());
+        }
+        if t.status == TrackStatus::Lost && was == TrackStatus::Firm {
+            self.note(t.id, "lost", t.lost_because.clone().unwrap_or_else(|| "lost".into()));
+        }
+    }
+
+    fn last_status(&self, id: u32) -> Option<&'static str> {
+        self.history.get(&id)?.last().map(|e| e.status)
+    }
+
+    fn note(&mut self, id: u32, status: &'static str, reason: String) {
+        if !self.history.contains_key(&id) {
+            self.order.push_back(id);
+            if self.order.len() > TRACKS_REMEMBERED {
+                let oldest = self.order.pop_front().expect("longer than the limit");
+                self.history.remove(&oldest);
+            }
+        }
+        let h = self.history.entry(id).or_default();
+        if h.len() == HISTORY_PER_TRACK {
+            h.remove(1);
+        }
+        h.push(Transition {
+            scan: self.scan,
+            time: self.time,
+            status,
+            reason,
+        });
+    }
+}
+
+fn confirmed_because(t: &Track, config: &TrackerConfig) -> String {
+    match config.confirmation {
+        Confirmation::Score => format!("confirmed by score: {:.1} reached the threshold {:.1}", t.score, config.confirm_score()),
+        Confirmation::MOfN => format!("confirmed by M-of-N: {} hits within {} scans", t.hits, config.confirm_window),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn own() -> OwnMotion {
+        OwnMotion {
+            position: EastNorth::default(),
+            velocity: EastNorth::default(),
+        }
+    }
+
+    /// A target 4 km north going east at 5 m/s, seen at scan `k`.
+    fn target(k: u32) -> Plot {
+        let p = EastNorth::new(-500.0 + 12.5 * k as f64, 4000.0);
+        Plot::measured(UtcTime::from_seconds(1e9 + 2.5 * k as f64), p.norm_m(), p.bearing_deg(), EastNorth::default())
+    }
+
+    fn inspecting() -> Tracker {
+        let mut t = Tracker::new(TrackerConfig::default());
+        t.set_inspecting(true);
+        t
+    }
+
+    #[test]
+    fn a_target_that_fades_is_lost_after_four_misses_at_the_fourth_scan_without_it() {
+        let mut tracker = inspecting();
+        for k in 0..12 {
+            tracker.step(&[target(k)], &own());
+        }
+        let id = tracker.tracks()[0].id;
+        assert_eq!(tracker.tracks()[0].status, TrackStatus::Firm);
+        // the echo fades for five scans: nothing but a far clutter plot
+        let clutter = |k: u32| Plot::measured(UtcTime::from_seconds(1e9 + 2.5 * k as f64), 9000.0, 200.0, EastNorth::default());
+        for k in 12..17 {
+            tracker.step(&[clutter(k)], &own());
+        }
+        let h = &tracker.inspection().unwrap().history[&id];
+        let lost: Vec<&Transition> = h.iter().filter(|e| e.status == "lost").collect();
+        assert_eq!(lost.len(), 1, "{h:#?}");
+        // scans are counted from 1: the twelve with the echo, then misses in scans 13 … 16
+        assert_eq!((lost[0].scan, lost[0].reason.as_str()), (16, "lost after 4 misses"), "{h:#?}");
+        let misses: Vec<(u32, &str)> = h.iter().filter(|e| e.status == "coasting").map(|e| (e.scan, e.reason.as_str())).collect();
+        assert_eq!(
+            misses,
+            [
+                (13, "no plot in the gate: miss 1 of 4"),
+                (14, "no plot in the gate: miss 2 of 4"),
+                (15, "no plot in the gate: miss 3 of 4"),
+                (16, "no plot in the gate: miss 4 of 4")
+            ]
+        );
+        assert_eq!(h[0].status, "tentative");
+        assert!(h.iter().any(|e| e.status == "firm" && e.reason.starts_with("confirmed by score")), "{h:#?}");
+    }
+
+    #[test]
+    fn each_plot_near_a_gate_says_why_it_was_or_was_not_taken() {
+        let mut tracker = inspecting();
+        for k in 0..12 {
+            tracker.step(&[target(k)], &own());
+        }
+        // the target's echo, a second echo 30 m beside it, and one beyond the acceleration
+        // window but within the search's margin
+        let h = tracker.inspection().unwrap().tracks[0].gate.as_ref().unwrap().half_range_m;
+        let p = target(12);
+        let beside = Plot {
+            range_m: p.range_m + 30.0,
+            ..p
+        };
+        let off = Plot {
+            range_m: p.range_m + ACCELERATION_WINDOW * h + 100.0,
+            ..p
+        };
+        tracker.step(&[p, beside, off], &own());
+        let scan = &tracker.inspection().unwrap().tracks[0];
+        let reasons: Vec<(Option<usize>, bool, &str)> = scan.candidates.iter().map(|c| (c.plot, c.chosen, c.reason.as_str())).collect();
+        assert_eq!(reasons[0], (Some(0), true, "chosen"), "{reasons:?}");
+        assert_eq!((reasons[1].0, reasons[1].1), (Some(1), false));
+        assert!(reasons[1].2.starts_with("a cheaper plot was chosen"), "{reasons:?}");
+        assert_eq!(reasons[2], (Some(2), false, "outside the gate"), "{reasons:?}");
+        assert!(scan.candidates[0].cost < scan.candidates[1].cost && scan.candidates[1].cost < scan.candidates[2].cost);
+        let inn = scan.innovation_m.unwrap();
+        assert!(inn.norm_m() < 20.0, "{inn:?}");
+        let (alpha, beta) = scan.gains.unwrap();
+        assert!(alpha > 0.0 && alpha < 1.0 && beta > 0.0 && beta < alpha, "{:?}", scan.gains);
+        let g = scan.gate.as_ref().unwrap();
+        assert!((g.centre - p.position()).norm_m() < 20.0 && g.half_range_m > 0.0, "{g:?}");
+    }
+
+    #[test]
+    fn inspecting_changes_nothing_the_tracker_does() {
+        let mut plain = Tracker::new(TrackerConfig::default());
+        let mut seen = inspecting();
+        let mut rng = crate::core::rng::FastRng::new(7);
+        for k in 0..40 {
+            let mut plots = vec![target(k)];
+            for _ in 0..20 {
+                plots.push(Plot::measured(
+                    target(k).time,
+                    500.0 + 8000.0 * rng.uniform(),
+                    360.0 * rng.uniform(),
+                    EastNorth::default(),
+                ));
+            }
+            assert_eq!(plain.step(&plots, &own()), seen.step(&plots, &own()), "scan {k}");
+            assert_eq!(plain.tracks(), seen.tracks(), "scan {k}");
+        }
+        assert!(seen.inspection().unwrap().history.len() > 1);
+    }
+}

@@ -1,0 +1,111 @@
+//! The engine's side of the developer's inspector (issue 17): it switches the tracker's and the
+//! plot extractor's reasons on, adds the echoes the engine itself drops (land-like ones that
+//! hold still), and puts it all in the [`Picture`](crate::core::picture::Picture).
+
+use super::Engine;
+use crate::core::ata::Plot;
+use crate::core::picture::{InspectedPlot, InspectedRejection, InspectedTrack, InspectionPicture};
+use crate::core::radar::plots::RejectedPlot;
+
+impl Engine {
+    /// Inspecting from now on (`Some`, with the track asked about), or not (`None`, and the
+    /// reasons kept so far are forgotten).
+    pub fn set_inspecting(&mut self, on: Option<Option<u32>>) {
+        self.tracker.set_inspecting(on.is_some());
+        self.extractor.set_inspecting(on.is_some());
+        if on.is_none() {
+            self.scan.last_rejected.clear();
+        }
+        self.inspecting = on;
+    }
+
+    /// The echoes of the scan that ends with `plots` that gave no plot: the extractor's, and
+    /// those of `plots` the engine leaves out as land.
+    pub(super) fn rejected_this_scan(&mut self, plots: &[Plot]) -> Vec<RejectedPlot> {
+        let mut rejected = self.extractor.take_rejected();
+        rejected.extend(plots.iter().filter(|p| self.stationary.is_land_like(p)).map(|p| RejectedPlot {
+            plot: *p,
+            reason: "land-like: a large or long echo that holds still",
+        }));
+        rejected
+    }
+
+    pub(super) fn inspection_picture(&self) -> Option<InspectionPicture> {
+        let selected = self.inspecting?;
+        let ti = self.tracker.inspection()?;
+        let rejected: Vec<InspectedRejection> = self.scan.last_rejected.iter().map(rejection).collect();
+        let mut tracks: Vec<InspectedTrack> = ti
+            .tracks
+            .iter()
+            .map(|t| {
+                let mut now = t.clone();
+                if let Some(g) = &now.gate {
+                    // an echo near the gate that never became a plot is a candidate too
+                    for r in rejected.iter().filter(|r| (r.position - g.centre).norm_m() <= g.reach_m) {
+                        now.candidates.push(crate::core::ata::inspect::CandidateView {
+                            plot: None,
+                            position: r.position,
+                            cost: f64::NAN,
+                            chosen: false,
+                            reason: format!("no plot: {}", r.reason),
+                        });
+                    }
+                }
+                InspectedTrack {
+                    id: t.id,
+                    status: t.status.label(),
+                    now: Some(now),
+                    history: ti.history.get(&t.id).cloned().unwrap_or_default(),
+                }
+            })
+            .collect();
+        if let Some(id) = selected.filter(|id| !tracks.iter().any(|t| t.id == *id)) {
+            if let Some(h) = ti.history.get(&id) {
+                tracks.push(InspectedTrack {
+                    id,
+                    status: "deleted",
+                    now: None,
+                    history: h.clone(),
+                });
+            }
+        }
+        let taken_by = |index: usize| {
+            ti.tracks
+                .iter()
+                .find(|t| t.candidates.iter().any(|c| c.plot == Some(index) && c.chosen))
+                .map(|t| t.id)
+        };
+        let plots = self.scan.last_plots.iter().enumerate().map(|(index, p)| InspectedPlot {
+            index,
+            position: p.position(),
+            range_m: p.range_m,
+            bearing_deg: p.bearing_deg,
+            amplitude: p.amplitude,
+            range_extent_m: p.range_extent_m,
+            bearing_extent_deg: p.bearing_extent_deg,
+            still: p.still,
+            track: taken_by(index),
+        });
+        Some(InspectionPicture {
+            scan: ti.scan,
+            time: ti.time,
+            frame: self.scan.frame,
+            tracks,
+            selected,
+            plots: plots.collect(),
+            rejected_plots: rejected,
+        })
+    }
+}
+
+fn rejection(r: &RejectedPlot) -> InspectedRejection {
+    InspectedRejection {
+        position: r.plot.position(),
+        range_m: r.plot.range_m,
+        bearing_deg: r.plot.bearing_deg,
+        amplitude: r.plot.amplitude,
+        range_extent_m: r.plot.range_extent_m,
+        bearing_extent_deg: r.plot.bearing_extent_deg,
+        reason: r.reason,
+    }
+}

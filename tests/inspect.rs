@@ -1,0 +1,83 @@
+//! The developer's inspector on a recording made for it: the drill with its first target
+//! leaving the picture at two minutes, so the track on it fades and is lost.
+
+use crate::util::{broken_scenario, lookout};
+use lookout::core::replay::Replay;
+use lookout::core::sensors::Command;
+use std::path::{Path, PathBuf};
+
+/// The ferry, the drill's only ship near own ship in its first minutes, leaves at 120 s.
+const FADES_AT_S: f64 = 120.0;
+
+fn faded_recording(dir: &Path) -> PathBuf {
+    let sc = broken_scenario(dir, "disappear_min = 26.0", "disappear_min = 2.0");
+    let db = dir.join("fade.db");
+    let (code, _, err) = lookout(&["sim", "--scenario", sc.to_str().unwrap(), "--minutes", "2.6", "--out", db.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    db
+}
+
+fn inspect(db: &Path, args: &[&str]) -> serde_json::Value {
+    let mut all = vec!["inspect", db.to_str().unwrap()];
+    all.extend_from_slice(args);
+    let (code, out, err) = lookout(&all);
+    assert_eq!(code, 0, "{err}");
+    serde_json::from_str(&out).unwrap()
+}
+
+#[test]
+fn a_track_whose_target_fades_is_lost_after_four_misses_at_the_fourth_scan_without_it_and_inspect_says_what_the_panel_shows() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = faded_recording(dir.path());
+    let before = inspect(&db, &["--at", "110"]);
+    let tracks = before["tracks"].as_array().unwrap();
+    assert_eq!(tracks.len(), 1, "{before:#}");
+    let id = tracks[0]["id"].as_u64().unwrap();
+    assert_eq!(tracks[0]["status"], "firm");
+    // its gate, the plot it took in it, and the filter
+    let chosen: Vec<&serde_json::Value> = tracks[0]["candidates"].as_array().unwrap().iter().filter(|c| c["chosen"] == true).collect();
+    assert_eq!((chosen.len(), &chosen[0]["reason"]), (1, &serde_json::json!("chosen")), "{:#}", tracks[0]);
+    assert!(tracks[0]["gate"]["half_range_m"].as_f64().unwrap() > 0.0 && tracks[0]["gains"].is_array());
+    assert_eq!(before["plots"].as_array().unwrap().iter().filter(|p| p["track"] == id).count(), 1);
+
+    let after = inspect(&db, &["--at", "150", "--track", &id.to_string()]);
+    let track = &after["tracks"][0];
+    assert_eq!(track["status"], "deleted", "{after:#}");
+    let history = track["history"].as_array().unwrap();
+    let misses: Vec<&serde_json::Value> = history.iter().filter(|e| e["status"] == "coasting").collect();
+    assert_eq!(misses.len(), 4, "{history:#?}");
+    let scan0 = misses[0]["scan"].as_u64().unwrap();
+    for (k, m) in misses.iter().enumerate() {
+        assert_eq!(m["scan"].as_u64().unwrap(), scan0 + k as u64, "the misses run on: {history:#?}");
+        assert_eq!(m["reason"], format!("no plot in the gate: miss {} of 4", k + 1));
+    }
+    let lost: Vec<&serde_json::Value> = history.iter().filter(|e| e["status"] == "lost").collect();
+    assert_eq!(lost.len(), 1);
+    assert_eq!(
+        (lost[0]["scan"].as_u64().unwrap(), lost[0]["reason"].as_str().unwrap()),
+        (scan0 + 3, "lost after 4 misses")
+    );
+    // the first miss is the first scan after the ferry left, not one before
+    let scan_s = |json: &serde_json::Value| json["scan_time_s"].as_f64().unwrap();
+    let (last_scan, last_scan_s) = (after["scan"].as_u64().unwrap(), scan_s(&after));
+    let period_s = (last_scan_s - scan_s(&before)) / (last_scan - before["scan"].as_u64().unwrap()) as f64;
+    let first_miss_s = last_scan_s - (last_scan - scan0) as f64 * period_s;
+    assert!(
+        first_miss_s > FADES_AT_S && first_miss_s <= FADES_AT_S + period_s + 0.5,
+        "first miss at {first_miss_s:.1} s, the ferry left at {FADES_AT_S} s"
+    );
+
+    // the panel draws the picture's inspection: the same as `inspect` prints
+    let mut r = Replay::open(&db, None).unwrap();
+    r.command(&Command::Inspect {
+        on: true,
+        track: Some(id as u32),
+    });
+    r.advance_to(r.span().0.plus_seconds(150.0)).unwrap();
+    let picture = r.picture();
+    // through text as `inspect` prints it (serde_json reads a float back to within an ulp)
+    let panel: serde_json::Value = serde_json::from_str(&serde_json::to_string(picture.inspection.as_ref().unwrap()).unwrap()).unwrap();
+    assert_eq!(panel["tracks"], after["tracks"]);
+    assert_eq!(panel["rejected_plots"], after["rejected_plots"]);
+    assert_eq!(panel["scan"], after["scan"]);
+}
