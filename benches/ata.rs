@@ -73,6 +73,12 @@ fn tracker(c: &mut Criterion) {
     g.bench_function("scan_500_tracks_5000_plots_in_steady_clutter", |b| {
         b.iter_batched_ref(|| tr2.clone(), |t| black_box(t.step(&next, &own)), BatchSize::LargeInput)
     });
+    // the developer's inspector on: what a scan costs with every reason kept (issue 17)
+    let mut inspected = tr.clone();
+    inspected.set_inspecting(true);
+    g.bench_function("scan_500_tracks_5000_plots_inspecting", |b| {
+        b.iter_batched_ref(|| inspected.clone(), |t| black_box(t.step(&next, &own)), BatchSize::LargeInput)
+    });
     g.finish();
 }
 

@@ -9,6 +9,7 @@
 //! reasons switched on rather than have every scan pay for them (`benches/ata.rs`).
 
 use super::associate::{Assignment, MISS_COST_D2};
+use super::grid::{PlotGrid, cell_of};
 use super::hypothesiser::{Hypotheses, search_reach_m};
 use super::score::Confirmation;
 use super::track::State;
@@ -117,13 +118,25 @@ pub(super) struct Before {
 
 impl Before {
     pub(super) fn of(tracker: &Tracker, plots: &[Plot], positions: &[EastNorth], h: &Hypotheses, a: &Assignment, own: &OwnMotion) -> Before {
+        let near = Near {
+            grid: PlotGrid::new(positions),
+            owner: {
+                let mut owner = vec![None; positions.len()];
+                for (ti, assigned) in a.per_track.iter().enumerate() {
+                    for (pi, _) in assigned {
+                        owner[*pi] = Some(ti);
+                    }
+                }
+                owner
+            },
+        };
         let tracks = tracker
             .tracks
             .iter()
             .enumerate()
             .map(|(ti, t)| {
                 let gate = gate_view(t, &h.gates[ti], own);
-                let candidates = candidates_of(tracker, ti, &gate, positions, h, a);
+                let candidates = candidates_of(tracker, ti, &gate, positions, &near, h, a);
                 let predicted = a.per_track[ti].first().map(|&(pi, _)| t.state_at(plots[pi].time, own).0);
                 let gains = match &t.state {
                     State::Xy { e, .. } => e.gains(),
@@ -153,11 +166,17 @@ fn gate_view(t: &Track, g: &super::gate::Gate, own: &OwnMotion) -> GateView {
     }
 }
 
+/// The scan's plots by grid cell, and the track that took each.
+struct Near {
+    grid: PlotGrid,
+    owner: Vec<Option<usize>>,
+}
+
 /// The plots in track `ti`'s gate (its hypotheses) and those near it that are not, each with
 /// why it was or was not taken.
-fn candidates_of(tracker: &Tracker, ti: usize, gate: &GateView, positions: &[EastNorth], h: &Hypotheses, a: &Assignment) -> Vec<CandidateView> {
+fn candidates_of(tracker: &Tracker, ti: usize, gate: &GateView, positions: &[EastNorth], near: &Near, h: &Hypotheses, a: &Assignment) -> Vec<CandidateView> {
     let mine = &a.per_track[ti];
-    let owner = |pi: usize| a.per_track.iter().position(|o| o.iter().any(|(q, _)| *q == pi));
+    let owner = |pi: usize| near.owner[pi];
     let mut out: Vec<CandidateView> = h
         .candidates
         .iter()
@@ -182,7 +201,9 @@ fn candidates_of(tracker: &Tracker, ti: usize, gate: &GateView, positions: &[Eas
         })
         .collect();
     let g = &h.gates[ti];
-    for (pi, p) in positions.iter().enumerate() {
+    let corner = EastNorth::new(gate.reach_m, gate.reach_m);
+    for pi in near.grid.plots_in(cell_of(gate.centre - corner), cell_of(gate.centre + corner)) {
+        let p = &positions[pi];
         if (*p - gate.centre).norm_m() <= gate.reach_m && !out.iter().any(|c| c.plot == Some(pi)) {
             let rel = *p - gate.antenna;
             out.push(CandidateView {
