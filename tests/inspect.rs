@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 /// The ferry, the drill's only ship near own ship in its first minutes, leaves at 120 s.
 const FADES_AT_S: f64 = 120.0;
 
-fn faded_recording(dir: &Path) -> PathBuf {
+pub fn faded_recording(dir: &Path) -> PathBuf {
     let sc = broken_scenario(dir, "disappear_min = 26.0", "disappear_min = 2.0");
     let db = dir.join("fade.db");
     let (code, _, err) = lookout(&["sim", "--scenario", sc.to_str().unwrap(), "--minutes", "2.6", "--out", db.to_str().unwrap()]);

@@ -423,3 +423,48 @@ fn a_radar_found_on_the_network_is_shown_with_one_click() {
         "{text}"
     );
 }
+
+/// The developer's inspector in the real app on the recording where the ferry fades: opened
+/// from the top bar, the track page shows the track's gate, its chosen plot and why, and its
+/// history; the plot extractor's page the scan's plots and the echoes without one by reason;
+/// and the track chosen while it lived is still shown, lost after 4 misses, once it is gone.
+#[test]
+fn the_inspector_shows_why_a_track_was_kept_and_why_it_was_lost() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = crate::inspect::faded_recording(dir.path());
+    let replay = lookout::core::replay::Replay::open(&db, None).unwrap();
+    let first = replay.span().0;
+    let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).build_eframe(move |cc| {
+        let mut app = LookoutApp::with_replay(cc, replay);
+        app.paused = true;
+        app
+    });
+    h.run_steps(2);
+    h.get_by_label("Inspector").click();
+    h.run_steps(2);
+    assert!(h.state().inspector.open && h.state().picture().inspection.is_some());
+    h.state_mut().mode.replay_mut().unwrap().seek(first.plus_seconds(110.0)).unwrap();
+    h.run_steps(2);
+    h.get_by_label("Track 1 — firm");
+    h.get_by_label("chosen");
+    h.get_by_label_contains("confirmed by score");
+    h.get_by_label("1 firm").click();
+    h.run_steps(2);
+    assert_eq!(h.state().picture().inspection.unwrap().selected, Some(1));
+    h.get_by_label("Plot extractor").click();
+    h.run_steps(2);
+    h.get_by_label("1 plots");
+    h.get_by_label("track 1");
+    h.get_by_label_contains("smaller than a ship");
+    h.get_by_label("Tracks").click();
+    // on past the fade: the track is gone, its history stays
+    h.state_mut().mode.replay_mut().unwrap().seek(first.plus_seconds(150.0)).unwrap();
+    h.run_steps(2);
+    h.get_by_label("Track 1 — deleted");
+    h.get_by_label("lost after 4 misses");
+    h.get_by_label("no plot in the gate: miss 4 of 4");
+    // closed, the engine stops keeping the reasons
+    h.get_by_label("Inspector").click();
+    h.run_steps(2);
+    assert!(h.state().picture().inspection.is_none());
+}

@@ -45,6 +45,9 @@ pub struct GuiArgs {
     /// With --screenshot: a trial manoeuvre in progress, COURSE_DEG,SPEED_KN,DELAY_MIN (planned at the frame's time less a minute).
     #[arg(long, requires = "screenshot")]
     pub trial: Option<String>,
+    /// With --screenshot: the developer's inspector open, on this track (0: the first there is).
+    #[arg(long, requires = "screenshot")]
+    pub inspector: Option<u32>,
 }
 
 pub fn run(a: GuiArgs) -> Result<()> {
@@ -78,6 +81,7 @@ fn screenshot(a: &GuiArgs, view: Option<lookout::core::radar_tools::view_file::V
         run_s: a.run_s,
         trial,
         instructor: a.instructor,
+        inspector: a.inspector.map(|id| (id > 0).then_some(id)),
     };
     let history = super::HistoryChoice::parse(&a.history)?;
     let source = match &a.replay {

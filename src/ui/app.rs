@@ -67,6 +67,8 @@ pub struct LookoutApp {
     /// The echo threshold per range cell the display draws over, and the controls and time it
     /// was worked out for.
     pub(super) display_thresholds: (Vec<u8>, Option<(crate::core::radar::controls::PictureControls, f64, f64)>),
+    /// The developer's inspector.
+    pub inspector: panels::inspector::InspectorState,
 }
 
 impl LookoutApp {
@@ -91,6 +93,13 @@ impl LookoutApp {
     }
 
     /// Opens the instructor's window beside the drill's (a drill only).
+    /// Opens the developer's inspector, on `track` if one is named.
+    pub fn open_inspector(&mut self, track: Option<u32>) {
+        self.inspector.open = true;
+        self.inspector.selected = track;
+        self.mode.session_mut().command(&self.inspector.command());
+    }
+
     pub fn set_instructor(&mut self, on: bool) {
         if let Mode::Drill { instructor, .. } = &mut self.mode {
             *instructor = on;
@@ -139,6 +148,7 @@ impl LookoutApp {
             trails: crate::core::radar::trails::EchoTrails::new(Default::default(), pic.radar.range_m),
             trails_frame: None,
             display_thresholds: (Vec::new(), None),
+            inspector: Default::default(),
             library_job: None,
             target_trails: Default::default(),
         };
@@ -371,6 +381,10 @@ impl LookoutApp {
                 UiCommand::Key(k) => self.key(k),
                 UiCommand::LoadView | UiCommand::SaveView => self.view_file_dialog(c == UiCommand::LoadView),
                 UiCommand::ToggleRadar => self.show_radar = !self.show_radar,
+                UiCommand::ToggleInspector => {
+                    self.inspector.open = !self.inspector.open;
+                    self.mode.session_mut().command(&self.inspector.command());
+                }
                 UiCommand::ClearTrails => {
                     self.trails.clear();
                     self.target_trails.clear();
@@ -515,6 +529,7 @@ impl eframe::App for LookoutApp {
                 controls: self.view_settings.controls,
             }));
         }
+        panels::inspector::window(ui.ctx(), &pic, &mut self.inspector, &pal, &mut cmds);
         self.apply(cmds, ui.ctx());
         self.open_windows(ui);
         self.library_window(ui);

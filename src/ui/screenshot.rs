@@ -21,6 +21,8 @@ pub struct Screenshot {
     /// the frame.
     pub trial: Option<(f64, f64, f64)>,
     pub instructor: bool,
+    /// The developer's inspector open from the start, on this track if one is named.
+    pub inspector: Option<Option<u32>>,
 }
 
 pub enum ShotSource {
@@ -48,6 +50,9 @@ pub fn screenshot(source: ShotSource, shot: &Screenshot, out: &Path) -> anyhow::
         }
     };
     h.state_mut().fixed_step_s = Some(STEP_S);
+    if let Some(track) = shot.inspector {
+        h.state_mut().open_inspector(track);
+    }
     if let Some(v) = &shot.view {
         h.state_mut().set_view(v.clone());
     }

@@ -43,8 +43,11 @@ pub struct GateView {
     pub sigma_across_m: f64,
     /// The gate × this is searched too (a firm track's acceleration window; 1 for a tentative).
     pub acceleration_window: f64,
-    /// Plots within this of the centre are looked at (and listed).
+    /// Plots within this of the centre are looked at by the tracker.
     pub reach_m: f64,
+    /// Plots outside the gate are listed within this of the centre (twice the searched
+    /// window, without the search's margin, which on a short range scale is most of the picture).
+    pub listed_m: f64,
 }
 
 /// A plot in or near a track's gate.
@@ -163,6 +166,7 @@ fn gate_view(t: &Track, g: &super::gate::Gate, own: &OwnMotion) -> GateView {
         sigma_across_m: g.sigma_across_m(),
         acceleration_window: if firm { ACCELERATION_WINDOW } else { 1.0 },
         reach_m: search_reach_m(g, firm),
+        listed_m: 2.0 * if firm { ACCELERATION_WINDOW } else { 1.0 } * g.half_range_m.max(g.half_bearing_deg.to_radians() * g.range_m),
     }
 }
 
@@ -201,10 +205,10 @@ fn candidates_of(tracker: &Tracker, ti: usize, gate: &GateView, positions: &[Eas
         })
         .collect();
     let g = &h.gates[ti];
-    let corner = EastNorth::new(gate.reach_m, gate.reach_m);
+    let corner = EastNorth::new(gate.listed_m, gate.listed_m);
     for pi in near.grid.plots_in(cell_of(gate.centre - corner), cell_of(gate.centre + corner)) {
         let p = &positions[pi];
-        if (*p - gate.centre).norm_m() <= gate.reach_m && !out.iter().any(|c| c.plot == Some(pi)) {
+        if (*p - gate.centre).norm_m() <= gate.listed_m && !out.iter().any(|c| c.plot == Some(pi)) {
             let rel = *p - gate.antenna;
             out.push(CandidateView {
                 plot: Some(pi),

@@ -41,7 +41,7 @@ impl Engine {
                 let mut now = t.clone();
                 if let Some(g) = &now.gate {
                     // an echo near the gate that never became a plot is a candidate too
-                    for r in rejected.iter().filter(|r| (r.position - g.centre).norm_m() <= g.reach_m) {
+                    for r in rejected.iter().filter(|r| (r.position - g.centre).norm_m() <= g.listed_m) {
                         now.candidates.push(crate::core::ata::inspect::CandidateView {
                             plot: None,
                             position: r.position,

@@ -135,6 +135,9 @@ pub struct RejectedPlot {
     pub reason: &'static str,
 }
 
+/// Why most rejected components are: speckle, too small for a ship.
+pub const TOO_SMALL: &str = "smaller than a ship (too few cells or spokes)";
+
 /// Rejected components kept per scan at most (a scan of speckle has thousands of small ones).
 pub const REJECTED_PER_SCAN: usize = 2000;
 
@@ -461,7 +464,7 @@ impl PlotExtractor {
         if bl.cells < self.config.min_cells || spokes < 3 {
             // most components are these (speckle): their plot is worked out only when inspecting
             if self.rejected.is_some() {
-                self.reject(self.plot_of(&bl), "smaller than a ship (too few cells or spokes)");
+                self.reject(self.plot_of(&bl), TOO_SMALL);
             }
             return;
         }

@@ -10,6 +10,7 @@
 //! file of its own; nothing here changes the session.
 
 mod fix;
+mod inspect;
 mod land;
 mod monitor;
 mod own_ship;
@@ -177,6 +178,9 @@ impl LookoutApp {
         });
         targets::draw_targets(layer, pic, (own, own_v), &self.target_settings, trails, flash_on);
         targets::draw_ais(layer, pic, own_v, &self.target_settings, flash_on);
+        if let (true, Some(ins)) = (self.inspector.open, pic.inspection.as_ref()) {
+            inspect::draw(layer, ins, self.inspector.selected);
+        }
         let input = tools::ToolsInput {
             pic,
             settings: &self.view_settings,

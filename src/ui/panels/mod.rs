@@ -4,6 +4,7 @@
 pub mod ais;
 pub mod alerts;
 pub mod help;
+pub mod inspector;
 pub mod instructor;
 pub mod route_monitor;
 pub mod sources;
@@ -52,6 +53,8 @@ pub enum UiCommand {
     SaveView,
     /// Forget the echo trails gathered so far.
     ClearTrails,
+    /// Open or close the developer's inspector.
+    ToggleInspector,
 }
 
 /// The right-hand panel: route monitor, alerts, targets, AIS.

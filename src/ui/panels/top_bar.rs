@@ -68,6 +68,13 @@ pub fn ui(app: &LookoutApp, ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<UiC
         {
             cmds.push(UiCommand::OpenVoyage);
         }
+        if ui
+            .selectable_label(app.inspector.open, "Inspector")
+            .on_hover_text("Why the tracker and the plot extractor did what they did in the last scan")
+            .clicked()
+        {
+            cmds.push(UiCommand::ToggleInspector);
+        }
         let korean = pic.language == Language::Korean;
         // the label names the language it switches to, in that language
         if ui.button(if korean { "Messages: 한국어" } else { "Messages: English" }).clicked() {
