@@ -114,9 +114,21 @@ pub struct TrackerInspection {
 
 /// What a scan's inspection needs from before the tracks are updated.
 pub(super) struct Before {
-    /// Per track (the scan's tracks, in order): id, status, manoeuvring, gate, candidates,
-    /// prediction at its plot's time, the gains the update will use.
-    tracks: Vec<(u32, TrackStatus, bool, GateView, Vec<CandidateView>, Option<EastNorth>, (f64, f64))>,
+    /// The scan's tracks, in order.
+    tracks: Vec<BeforeTrack>,
+}
+
+/// A track before its update.
+struct BeforeTrack {
+    id: u32,
+    status: TrackStatus,
+    manoeuvring: bool,
+    gate: GateView,
+    candidates: Vec<CandidateView>,
+    /// Its prediction at its plot's time, when a plot was assigned to it.
+    predicted: Option<EastNorth>,
+    /// The gains the update will use.
+    gains: (f64, f64),
 }
 
 impl Before {
@@ -145,7 +157,15 @@ impl Before {
                     State::Xy { e, .. } => e.gains(),
                     State::RangeBearing { r, .. } => r.gains(),
                 };
-                (t.id, t.status, t.manoeuvring, gate, candidates, predicted, gains)
+                BeforeTrack {
+                    id: t.id,
+                    status: t.status,
+                    manoeuvring: t.manoeuvring,
+                    gate,
+                    candidates,
+                    predicted,
+                    gains,
+                }
             })
             .collect();
         Before { tracks }
@@ -230,7 +250,7 @@ impl TrackerInspection {
         self.scan = tracker.scans_stepped;
         self.time = time;
         let config = &tracker.config;
-        let mut by_id: BTreeMap<u32, _> = before.tracks.into_iter().map(|b| (b.0, b)).collect();
+        let mut by_id: BTreeMap<u32, BeforeTrack> = before.tracks.into_iter().map(|b| (b.id, b)).collect();
         for (id, why) in dropped {
             self.note(id, "dropped", why);
         }
@@ -238,10 +258,10 @@ impl TrackerInspection {
         for t in &tracker.tracks {
             let b = by_id.remove(&t.id);
             let (gate, candidates, innovation_m, gains) = match b {
-                Some((_, status, manoeuvring, gate, candidates, predicted, gains)) => {
-                    self.note_changes(t, status, manoeuvring, &candidates, events, config);
-                    let innovation = predicted.and_then(|p| t.history.back().map(|(_, z)| *z - p));
-                    (Some(gate), candidates, innovation, predicted.map(|_| gains))
+                Some(b) => {
+                    self.note_changes(t, b.status, b.manoeuvring, &b.candidates, events, config);
+                    let innovation = b.predicted.and_then(|p| t.history.back().map(|(_, z)| *z - p));
+                    (Some(b.gate), b.candidates, innovation, b.predicted.map(|_| b.gains))
                 }
                 None => {
                     self.note_new(t, events, config);

@@ -59,15 +59,16 @@ impl Engine {
                 }
             })
             .collect();
-        if let Some(id) = selected.filter(|id| !tracks.iter().any(|t| t.id == *id)) {
-            if let Some(h) = ti.history.get(&id) {
-                tracks.push(InspectedTrack {
-                    id,
-                    status: "deleted",
-                    now: None,
-                    history: h.clone(),
-                });
-            }
+        if let Some((id, h)) = selected
+            .filter(|id| !tracks.iter().any(|t| t.id == *id))
+            .and_then(|id| Some((id, ti.history.get(&id)?)))
+        {
+            tracks.push(InspectedTrack {
+                id,
+                status: "deleted",
+                now: None,
+                history: h.clone(),
+            });
         }
         let taken_by = |index: usize| {
             ti.tracks
