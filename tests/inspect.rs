@@ -80,4 +80,14 @@ fn a_track_whose_target_fades_is_lost_after_four_misses_at_the_fourth_scan_witho
     assert_eq!(panel["tracks"], after["tracks"]);
     assert_eq!(panel["rejected_plots"], after["rejected_plots"]);
     assert_eq!(panel["scan"], after["scan"]);
+
+    // the timeline's marks: the recorded alert changes, the monitor's state, in time order
+    use lookout::core::voyage::MarkKind;
+    let marks = r.timeline();
+    assert!(marks.is_sorted_by_key(|m| m.time));
+    let lost_alert = marks.iter().find(|m| m.kind == MarkKind::Alert && m.text.contains("Lost target")).unwrap();
+    let lost_s = lost_alert.time.seconds_since(r.span().0);
+    assert!((FADES_AT_S..FADES_AT_S + 15.0).contains(&lost_s), "lost alert at {lost_s:.1} s: {marks:#?}");
+    assert!(marks.iter().any(|m| m.kind == MarkKind::Monitor), "{marks:#?}");
+    assert!(!marks.iter().any(|m| m.text.contains("Inspect")), "the inspector's switch is no mark");
 }

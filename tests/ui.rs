@@ -467,4 +467,21 @@ fn the_inspector_shows_why_a_track_was_kept_and_why_it_was_lost() {
     h.get_by_label("Inspector").click();
     h.run_steps(2);
     assert!(h.state().picture().inspection.is_none());
+    // the recording's alert changes are marks on the transport's slider: a click goes there
+    let lost = h
+        .state()
+        .mode
+        .replay()
+        .unwrap()
+        .timeline()
+        .iter()
+        .find(|m| m.text.contains("Lost target 1"))
+        .cloned()
+        .unwrap();
+    assert_eq!(lost.kind, lookout::core::voyage::MarkKind::Alert);
+    h.get_by_label(&format!("{:.1} s · {}", lost.time.seconds_since(first), lost.text)).click();
+    h.run_steps(2);
+    assert_eq!(h.state().mode.replay().unwrap().time(), lookout::core::sensors::UtcTime(lost.time.0 + 1));
+    // the alert the mark stands for is raised: the event it was recorded at was replayed
+    assert!(format!("{:?}", h.state().picture().alerts).contains("Lost target 1"));
 }

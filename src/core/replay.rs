@@ -68,6 +68,8 @@ pub struct ReplaySource {
     pub notes: Vec<String>,
     /// The scenario the engine was built from, when the voyage was simulated and it loaded.
     pub scenario: Option<std::path::PathBuf>,
+    /// The marks on the voyage's timeline (alerts, faults, radar-fix steps, monitor states).
+    timeline: Vec<crate::core::voyage::TimelineMark>,
 }
 
 impl ReplaySource {
@@ -170,6 +172,12 @@ impl Session<ReplaySource> {
         let mut scenario = None;
         let engine = engine_for_voyage(&db, &info, first, &mut notes, &mut scenario)?;
         let commands = db.commands(id)?;
+        // the marks help the developer find a moment; a recording whose marks cannot be read
+        // still replays
+        let timeline = db.timeline(id).unwrap_or_else(|e| {
+            notes.push(format!("no timeline marks: {e}"));
+            Vec::new()
+        });
         let source = ReplaySource {
             db,
             info,
@@ -188,6 +196,7 @@ impl Session<ReplaySource> {
             last_angle: None,
             notes,
             scenario,
+            timeline,
         };
         Ok(Session::start(engine, source))
     }
@@ -218,6 +227,10 @@ impl Session<ReplaySource> {
     }
     pub fn at_end(&self) -> bool {
         self.source.cursor > self.source.last
+    }
+    /// The marks on the voyage's timeline, in time order.
+    pub fn timeline(&self) -> &[crate::core::voyage::TimelineMark] {
+        &self.source.timeline
     }
     /// How the replay was set up (scenario not found …).
     pub fn notes(&self) -> &[String] {

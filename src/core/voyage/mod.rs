@@ -37,10 +37,12 @@
 mod read;
 mod recorder;
 pub mod spokes;
+mod timeline;
 
 pub use read::{AlertRow, MonitorRow, inflate_frame_image};
 pub use recorder::Recorder;
 pub use spokes::{BATCH_SPAN_S, SPOKES_PER_BATCH, decode_spoke_batch, encode_spoke_batch};
+pub use timeline::{MarkKind, TimelineMark};
 
 use crate::core::sensors::UtcTime;
 use rusqlite::{Connection, OpenFlags, params};
