@@ -19,6 +19,8 @@
 //!   without position or heading, the moored 4G's still echoes, the HALO20's range changes;
 //! - `radar_tools`: the operator's tools (EBL/VRM, orientation, motion, palettes, trial) in the
 //!   real app, checked on the readouts and the rendered pixels;
+//! - `regressions`: moments saved from replays (`tests/regressions/`), each replayed to the same
+//!   picture, and the saving itself;
 //! - `replay`: replay, seeking and stepping, recordings read while written, `kill -9`;
 //! - `route_land`: the shipped route and its corridor against the real coastline;
 //! - `ui`: the real app off-screen through egui_kittest on wgpu (software Vulkan/GL here);
@@ -42,6 +44,7 @@ mod live;
 mod monitor;
 mod radar_tools;
 mod radar_tracks;
+mod regressions;
 mod replay;
 mod route_land;
 mod ui;

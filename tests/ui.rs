@@ -463,6 +463,13 @@ fn the_inspector_shows_why_a_track_was_kept_and_why_it_was_lost() {
     h.get_by_label("Track 1 — deleted");
     h.get_by_label("lost after 4 misses");
     h.get_by_label("no plot in the gate: miss 4 of 4");
+    // the moment saved as a test, where the test says (the app's default: tests/regressions/)
+    h.state_mut().inspector.moments_root = Some(dir.path().join("regressions"));
+    h.get_by_label("Save this moment as a test").click();
+    h.run_steps(2);
+    let saved = dir.path().join("regressions/incheon_deokjeokdo_drill_150s");
+    h.get_by_label_contains("add moment!(incheon_deokjeokdo_drill_150s)");
+    assert!(saved.join("voyage.db").exists() && saved.join("picture.json").exists() && saved.join("moment.toml").exists());
     // closed, the engine stops keeping the reasons
     h.get_by_label("Inspector").click();
     h.run_steps(2);

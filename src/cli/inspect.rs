@@ -20,6 +20,10 @@ pub struct InspectArgs {
     /// Only this track (its history too, when it is already gone).
     #[arg(long)]
     pub track: Option<u32>,
+    /// Also save this moment as a regression test into this directory (voyage.db, picture.json,
+    /// moment.toml; add `moment!(name);` to tests/regressions.rs for tests/regressions/name).
+    #[arg(long)]
+    pub save_moment: Option<PathBuf>,
 }
 
 /// What is printed: the inspector's picture at the moment, and the alerts active then.
@@ -69,6 +73,14 @@ pub fn run(a: InspectArgs) -> Result<()> {
         rejected_plots: &ins.rejected_plots,
         alerts: &picture.alerts,
     };
-    println!("{}", serde_json::to_string_pretty(&out)?);
-    Ok(())
+    if let Some(dir) = &a.save_moment {
+        let m = r.save_moment(&a.db, dir)?;
+        eprintln!("saved the moment at {:.3} s into {}", m.at_s, dir.display());
+    }
+    use std::io::Write;
+    match writeln!(std::io::stdout().lock(), "{}", serde_json::to_string_pretty(&out)?) {
+        // read by `head` or a pager that has seen enough
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => other.context("writing the inspection"),
+    }
 }

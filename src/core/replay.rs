@@ -12,6 +12,7 @@
 //! is the engine exactly as it was at that instant, so seeking to a time and playing up to it
 //! give the same picture (tested).
 
+pub mod moment;
 use crate::core::drill::engine_for;
 use crate::core::engine::Engine;
 use crate::core::sensors::{Command, SensorEvent, UtcTime};

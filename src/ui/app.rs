@@ -385,6 +385,21 @@ impl LookoutApp {
                     self.inspector.open = !self.inspector.open;
                     self.mode.session_mut().command(&self.inspector.command());
                 }
+                UiCommand::SaveMoment => {
+                    if let Some(r) = self.mode.replay() {
+                        let root = self.inspector.moments_root.clone().unwrap_or_else(|| "tests/regressions".into());
+                        let dir = r.moment_dir_in(&root);
+                        self.inspector.saved = Some(match r.save_moment(r.file(), &dir) {
+                            Ok(m) => format!(
+                                "saved {:.1} s into {}: add moment!({}); to tests/regressions.rs",
+                                m.at_s,
+                                dir.display(),
+                                dir.file_name().map(|n| n.to_string_lossy()).unwrap_or_default()
+                            ),
+                            Err(e) => format!("not saved: {e:#}"),
+                        });
+                    }
+                }
                 UiCommand::ClearTrails => {
                     self.trails.clear();
                     self.target_trails.clear();
@@ -529,7 +544,8 @@ impl eframe::App for LookoutApp {
                 controls: self.view_settings.controls,
             }));
         }
-        panels::inspector::window(ui.ctx(), &pic, &mut self.inspector, &pal, &mut cmds);
+        let replaying = self.mode.replay().is_some();
+        panels::inspector::window(ui.ctx(), &pic, replaying, &mut self.inspector, &pal, &mut cmds);
         self.apply(cmds, ui.ctx());
         self.open_windows(ui);
         self.library_window(ui);

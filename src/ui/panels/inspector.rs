@@ -28,6 +28,10 @@ pub struct InspectorState {
     pub page: Page,
     /// The track shown (and asked of the engine, so its history stays after it is deleted).
     pub selected: Option<u32>,
+    /// What the last "Save this moment as a test" did.
+    pub saved: Option<String>,
+    /// Where moments are saved (default `tests/regressions`, under the working directory).
+    pub moments_root: Option<std::path::PathBuf>,
 }
 
 impl InspectorState {
@@ -42,7 +46,7 @@ impl InspectorState {
 
 /// The inspector's window, while it is open. A picture without an inspection (a replay sought
 /// back to before the inspector was opened) asks for it again.
-pub fn window(ctx: &egui::Context, pic: &Picture, s: &mut InspectorState, pal: &Palette, cmds: &mut Vec<UiCommand>) {
+pub fn window(ctx: &egui::Context, pic: &Picture, replaying: bool, s: &mut InspectorState, pal: &Palette, cmds: &mut Vec<UiCommand>) {
     if !s.open {
         return;
     }
@@ -69,7 +73,18 @@ pub fn window(ctx: &egui::Context, pic: &Picture, s: &mut InspectorState, pal: &
             ui.horizontal(|ui| {
                 ui.selectable_value(&mut s.page, Page::Tracks, "Tracks");
                 ui.selectable_value(&mut s.page, Page::Plots, "Plot extractor");
+                if replaying
+                    && ui
+                        .button("Save this moment as a test")
+                        .on_hover_text("The recording up to now and the picture, into tests/regressions/")
+                        .clicked()
+                {
+                    cmds.push(UiCommand::SaveMoment);
+                }
             });
+            if let Some(saved) = &s.saved {
+                ui.label(saved);
+            }
             ui.separator();
             egui::ScrollArea::vertical().show(ui, |ui| match s.page {
                 Page::Tracks => tracks_page(ui, ins, s, pal, cmds),

@@ -55,6 +55,8 @@ pub enum UiCommand {
     ClearTrails,
     /// Open or close the developer's inspector.
     ToggleInspector,
+    /// Replay: save the recording up to now and the picture as a regression test.
+    SaveMoment,
 }
 
 /// The right-hand panel: route monitor, alerts, targets, AIS.
