@@ -28,7 +28,7 @@ pub fn frame_at(seed: u64, minute: f64, side_px: usize) -> (BinaryImage, EastNor
 }
 
 /// `lookout sim` for `minutes` with a radar frame every 30 s into `dir/name.db`.
-fn record_frames(dir: &std::path::Path, name: &str, minutes: u32) -> (std::path::PathBuf, String) {
+pub fn record_frames(dir: &std::path::Path, name: &str, minutes: u32) -> (std::path::PathBuf, String) {
     let db_path = dir.join(format!("{name}.db"));
     let minutes = minutes.to_string();
     let scenario = demo_scenario();

@@ -492,3 +492,46 @@ fn the_inspector_shows_why_a_track_was_kept_and_why_it_was_lost() {
     // the alert the mark stands for is raised: the event it was recorded at was replayed
     assert!(format!("{:?}", h.state().picture().alerts).contains("Lost target 1"));
 }
+
+/// The inspector's radar-fix page after a fix on the jammed drill: the match's best placement
+/// and runner-up, what was searched, and the score map as a heat map (kept as a PNG in the
+/// target directory for the docs).
+#[test]
+fn the_inspector_shows_how_the_radar_fix_matched() {
+    use lookout::core::sensors::Command;
+    let dir = tempfile::tempdir().unwrap();
+    let (db_path, _) = crate::fix::record_frames(dir.path(), "library", 6);
+    let library = std::sync::Arc::new(lookout::core::voyage::VoyageDb::open_read_only(&db_path).unwrap().radar_library().unwrap());
+    let mut sc = Scenario::load(&crate::util::demo_scenario()).unwrap();
+    sc.seed = 55;
+    sc.gnss_faults = vec![lookout::core::truth::GnssFault::jamming(2.0, 10.0)];
+    let mut d = Drill::new(sc).with_radar_library(library);
+    d.fast_forward(4.5 * 60.0);
+    d.command(&Command::StartRadarFix);
+    d.run(3.0);
+    assert!(matches!(
+        d.engine().picture().radar_fix,
+        Some(lookout::core::engine::RadarFixPicture::Proposed(_))
+    ));
+    let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).wgpu().build_eframe(move |cc| {
+        let mut app = LookoutApp::new(cc, d);
+        app.paused = true;
+        app
+    });
+    h.run_steps(2);
+    h.get_by_label("Inspector").click();
+    // a window is sized unseen in its first frame
+    h.run_steps(4);
+    h.get_by_label("Radar fix").click();
+    h.run_steps(2);
+    let fix = h.state().picture().inspection.unwrap().radar_fix.expect("the match the drill made");
+    assert!(fix.best.jaccard > 0.2 && fix.evaluated > 100 && fix.score_map.is_some(), "{fix:?}");
+    h.get_by_label_contains(&format!("J {:.3}", fix.best.jaccard));
+    h.get_by_label_contains(&format!("{} in", fix.evaluated));
+    h.get_by_label("headings tried");
+    h.get_by_label("runner-up");
+    let image = h.render().unwrap();
+    image
+        .save(std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("inspector_radar_fix.png"))
+        .unwrap();
+}

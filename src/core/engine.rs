@@ -88,6 +88,8 @@ pub struct Engine {
     scanned: bool,
     /// The developer's inspector is on, and the track it asks about.
     inspecting: Option<Option<u32>>,
+    /// How the last radar fix's match went (kept after the fix is confirmed or given up).
+    last_fix_match: Option<crate::core::fix::session::FixInspection>,
 }
 
 impl Default for Engine {
@@ -125,6 +127,7 @@ impl Engine {
             stepped: false,
             scanned: false,
             inspecting: None,
+            last_fix_match: None,
         }
     }
 
@@ -375,6 +378,10 @@ impl Engine {
         if let Err(why) = session.step(&self.radar, self.input.spokes, lib.as_ref(), own.position, own.cog_deg.unwrap_or(0.0), now) {
             self.refused = Some(why);
             self.radar_fix = None;
+            return;
+        }
+        if let Some(i) = session.inspection().filter(|i| self.last_fix_match.as_ref().is_none_or(|l| l.at != i.at)) {
+            self.last_fix_match = Some(i.clone());
         }
     }
 

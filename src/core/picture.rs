@@ -174,6 +174,8 @@ pub struct InspectionPicture {
     pub selected: Option<u32>,
     pub plots: Vec<InspectedPlot>,
     pub rejected_plots: Vec<InspectedRejection>,
+    /// How the last radar fix's match went, if one was made.
+    pub radar_fix: Option<crate::core::fix::session::FixInspection>,
 }
 
 /// A track as the inspector shows it.

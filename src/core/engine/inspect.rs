@@ -95,6 +95,7 @@ impl Engine {
             selected,
             plots: plots.collect(),
             rejected_plots: rejected,
+            radar_fix: self.last_fix_match.clone(),
         })
     }
 }

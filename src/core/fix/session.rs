@@ -86,6 +86,30 @@ struct Proposal {
     candidates: Vec<FixCandidate>,
     window: Arc<BinaryImage>,
     reference: Arc<BinaryImage>,
+    inspection: FixInspection,
+}
+
+/// How the last match went, for the developer's inspector (issue 17): the coarse score map of
+/// the best heading with the best and runner-up placements, the headings tried, the window and
+/// the time it took.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FixInspection {
+    pub at: UtcTime,
+    pub reference_id: i64,
+    pub score_map: Option<matching::ScoreMap>,
+    /// Offsets in pixels from the estimate's place in the reference frame.
+    pub best: matching::Candidate,
+    pub runner_up: Option<matching::Candidate>,
+    /// Where the estimate put the window's centre in the reference frame, pixels.
+    pub start_px: (i32, i32),
+    pub headings_deg: Vec<f64>,
+    pub search_px: usize,
+    pub window_px: (usize, usize),
+    pub metres_per_px: f64,
+    /// Placements scored, all levels and headings.
+    pub evaluated: usize,
+    /// Wall-clock time of the search, milliseconds (differs run to run; never compared).
+    pub took_ms: f64,
 }
 
 /// A radar fix between Start and Confirm or Reject.
@@ -135,7 +159,23 @@ impl RadarFixSession {
         let rplane = LocalPlane::new(reference.meta.centre);
         let est = rplane.to_local(estimate);
         let start = ((est.east_m / mpp).round() as i32, (-est.north_m / mpp).round() as i32);
-        let r = matching::exhaustive_search(&window, &reference.image, start, &matching::MatchConfig::default()).map_err(|e| format!("radar fix: {e}"))?;
+        let config = matching::MatchConfig::default();
+        let began = std::time::Instant::now();
+        let r = matching::exhaustive_search(&window, &reference.image, start, &config).map_err(|e| format!("radar fix: {e}"))?;
+        let inspection = FixInspection {
+            at: now,
+            reference_id: reference.meta.id,
+            score_map: r.score_map.clone(),
+            best: r.best,
+            runner_up: r.runner_up,
+            start_px: start,
+            headings_deg: config.headings_deg.clone(),
+            search_px: config.search_px,
+            window_px: (window.width, window.height),
+            metres_per_px: mpp,
+            evaluated: r.evaluated,
+            took_ms: began.elapsed().as_secs_f64() * 1e3,
+        };
         let candidates: Vec<FixCandidate> = std::iter::once(r.best)
             .chain(r.runner_up)
             .map(|c| FixCandidate {
@@ -163,6 +203,7 @@ impl RadarFixSession {
             candidates,
             window: Arc::new(window),
             reference: reference.image.clone(),
+            inspection,
         });
         Ok(())
     }
@@ -181,6 +222,11 @@ impl RadarFixSession {
     /// The candidate shown and the instant it is for, when there is one to confirm.
     pub fn confirmable(&self) -> Option<(LatLon, UtcTime)> {
         self.proposal.as_ref().map(|p| (p.shown.position, p.shown.captured_at))
+    }
+
+    /// How the match went, once there is a proposal.
+    pub fn inspection(&self) -> Option<&FixInspection> {
+        self.proposal.as_ref().map(|p| &p.inspection)
     }
 
     pub fn picture(&self) -> RadarFixPicture {

@@ -19,10 +19,11 @@ pub enum Page {
     #[default]
     Tracks,
     Plots,
+    RadarFix,
 }
 
 /// The inspector between frames.
-#[derive(Debug, Clone, Default)]
+#[derive(Clone, Default)]
 pub struct InspectorState {
     pub open: bool,
     pub page: Page,
@@ -32,6 +33,8 @@ pub struct InspectorState {
     pub saved: Option<String>,
     /// Where moments are saved (default `tests/regressions`, under the working directory).
     pub moments_root: Option<std::path::PathBuf>,
+    /// The radar fix's score map as a texture, and the match it is of.
+    heat_map: Option<(crate::core::sensors::UtcTime, egui::TextureHandle)>,
 }
 
 impl InspectorState {
@@ -63,16 +66,21 @@ pub fn window(ctx: &egui::Context, pic: &Picture, replaying: bool, s: &mut Inspe
         .default_pos(egui::pos2(screen.left() + 8.0, screen.bottom() - 64.0))
         .default_size(egui::vec2(480.0, 360.0))
         .show(ctx, |ui| {
-            ui.label(format!(
-                "scan {} · {} · {} plots, {} echoes without a plot",
-                ins.scan,
-                ins.time,
-                ins.plots.len(),
-                ins.rejected_plots.len()
-            ));
+            if ins.scan == 0 {
+                ui.label("no radar scan yet since the inspector was opened");
+            } else {
+                ui.label(format!(
+                    "scan {} · {} · {} plots, {} echoes without a plot",
+                    ins.scan,
+                    ins.time,
+                    ins.plots.len(),
+                    ins.rejected_plots.len()
+                ));
+            }
             ui.horizontal(|ui| {
                 ui.selectable_value(&mut s.page, Page::Tracks, "Tracks");
                 ui.selectable_value(&mut s.page, Page::Plots, "Plot extractor");
+                ui.selectable_value(&mut s.page, Page::RadarFix, "Radar fix");
                 if replaying
                     && ui
                         .button("Save this moment as a test")
@@ -89,6 +97,7 @@ pub fn window(ctx: &egui::Context, pic: &Picture, replaying: bool, s: &mut Inspe
             egui::ScrollArea::vertical().show(ui, |ui| match s.page {
                 Page::Tracks => tracks_page(ui, ins, s, pal, cmds),
                 Page::Plots => plots_page(ui, ins),
+                Page::RadarFix => radar_fix_page(ui, ins, &mut s.heat_map, pal),
             });
         });
     if !open {
@@ -206,5 +215,104 @@ fn plots_page(ui: &mut egui::Ui, ins: &InspectionPicture) {
                 ));
             }
         });
+    }
+}
+
+/// The last radar fix's match: the coarse score map of the best heading as a heat map, the
+/// best placement and the runner-up marked on it, and what was searched and how long it took.
+fn radar_fix_page(ui: &mut egui::Ui, ins: &InspectionPicture, heat: &mut Option<(crate::core::sensors::UtcTime, egui::TextureHandle)>, pal: &Palette) {
+    let Some(f) = &ins.radar_fix else {
+        ui.label("No radar fix has been matched in this session yet.");
+        return;
+    };
+    ui.horizontal_top(|ui| {
+        heat_map(ui, f, heat, pal);
+        ui.vertical(|ui| match_figures(ui, f, pal));
+    });
+}
+
+fn match_figures(ui: &mut egui::Ui, f: &crate::core::fix::session::FixInspection, pal: &Palette) {
+    let jaccard = |c: &crate::core::fix::matching::Candidate| {
+        format!(
+            "J {:.3}, {:+.1}° heading, {:+} / {:+} px",
+            c.jaccard,
+            c.heading_deg,
+            c.dx_px - f.start_px.0,
+            c.dy_px - f.start_px.1
+        )
+    };
+    egui::Grid::new("fix_match").num_columns(2).show(ui, |ui| {
+        ui.label("best");
+        ui.colored_label(pal.safe, jaccard(&f.best));
+        ui.end_row();
+        ui.label("runner-up");
+        ui.colored_label(pal.warning, f.runner_up.as_ref().map_or("none".into(), jaccard));
+        ui.end_row();
+        ui.label("window");
+        ui.label(format!(
+            "{} × {} px at {:.1} m/px, searched ±{} px",
+            f.window_px.0, f.window_px.1, f.metres_per_px, f.search_px
+        ));
+        ui.end_row();
+        ui.label("headings tried");
+        ui.label(f.headings_deg.iter().map(|h| format!("{h:+.1}°")).collect::<Vec<_>>().join(" "));
+        ui.end_row();
+        ui.label("placements scored");
+        ui.label(format!("{} in {:.0} ms", f.evaluated, f.took_ms));
+        ui.end_row();
+    });
+}
+
+/// The coarse score map, the best placement ringed green and the runner-up orange.
+fn heat_map(
+    ui: &mut egui::Ui,
+    f: &crate::core::fix::session::FixInspection,
+    heat: &mut Option<(crate::core::sensors::UtcTime, egui::TextureHandle)>,
+    pal: &Palette,
+) {
+    let Some(map) = &f.score_map else {
+        return;
+    };
+    let side = map.side();
+    if heat.as_ref().is_none_or(|(at, _)| *at != f.at) {
+        let (lo, hi) = map.values.iter().fold((f32::MAX, f32::MIN), |(lo, hi), v| (lo.min(*v), hi.max(*v)));
+        let pixels: Vec<egui::Color32> = map
+            .values
+            .iter()
+            .map(|v| {
+                let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.0 };
+                // dark blue (poor fit) through to yellow (best)
+                egui::Color32::from_rgb((255.0 * t) as u8, (60.0 + 180.0 * t) as u8, (140.0 * (1.0 - t)) as u8)
+            })
+            .collect();
+        let image = egui::ColorImage::new([side, side], pixels);
+        *heat = Some((f.at, ui.ctx().load_texture("radar_fix_score_map", image, egui::TextureOptions::NEAREST)));
+    }
+    let Some((_, texture)) = heat.as_ref() else { return };
+    let size = egui::vec2(180.0, 180.0);
+    let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
+    ui.painter().text(
+        rect.left_bottom() + egui::vec2(4.0, -4.0),
+        egui::Align2::LEFT_BOTTOM,
+        format!("score map, coarse level ({} px a cell), best heading", map.step_px),
+        egui::FontId::proportional(10.0),
+        egui::Color32::WHITE,
+    );
+    ui.painter().image(
+        texture.id(),
+        rect,
+        egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+        egui::Color32::WHITE,
+    );
+    let cell = |c: &crate::core::fix::matching::Candidate| {
+        let (cx, cy) = (
+            (c.dx_px - f.start_px.0) as f32 / map.step_px as f32 + map.half as f32 + 0.5,
+            (c.dy_px - f.start_px.1) as f32 / map.step_px as f32 + map.half as f32 + 0.5,
+        );
+        rect.min + egui::vec2(cx / side as f32 * rect.width(), cy / side as f32 * rect.height())
+    };
+    ui.painter().circle_stroke(cell(&f.best), 7.0, egui::Stroke::new(2.0, pal.safe));
+    if let Some(r) = &f.runner_up {
+        ui.painter().circle_stroke(cell(r), 7.0, egui::Stroke::new(2.0, pal.warning));
     }
 }
