@@ -38,7 +38,20 @@ fn a_track_whose_target_fades_is_lost_after_four_misses_at_the_fourth_scan_witho
     let chosen: Vec<&serde_json::Value> = tracks[0]["candidates"].as_array().unwrap().iter().filter(|c| c["chosen"] == true).collect();
     assert_eq!((chosen.len(), &chosen[0]["reason"]), (1, &serde_json::json!("chosen")), "{:#}", tracks[0]);
     assert!(tracks[0]["gate"]["half_range_m"].as_f64().unwrap() > 0.0 && tracks[0]["gains"].is_array());
+    let plot = before["plots"].as_array().unwrap().iter().find(|p| p["track"] == id).unwrap().clone();
     assert_eq!(before["plots"].as_array().unwrap().iter().filter(|p| p["track"] == id).count(), 1);
+    // the spoke traced through the track: its echo is over the threshold there, in every spoke
+    let spoke = &before["spoke"];
+    let off = (spoke["bearing_deg"].as_f64().unwrap() - plot["bearing_deg"].as_f64().unwrap()).abs();
+    assert!(
+        off < 3.0,
+        "traced at {spoke_b}°, the plot at {plot_b}°",
+        spoke_b = spoke["bearing_deg"],
+        plot_b = plot["bearing_deg"]
+    );
+    let cell = (plot["range_m"].as_f64().unwrap() / spoke["metres_per_cell"].as_f64().unwrap()).round() as usize;
+    let hits = spoke["hit"].as_array().unwrap();
+    assert!((cell.saturating_sub(8)..cell + 8).any(|j| hits[j] == true), "no hit near cell {cell}");
 
     let after = inspect(&db, &["--at", "150", "--track", &id.to_string()]);
     let track = &after["tracks"][0];
@@ -80,6 +93,7 @@ fn a_track_whose_target_fades_is_lost_after_four_misses_at_the_fourth_scan_witho
     assert_eq!(panel["tracks"], after["tracks"]);
     assert_eq!(panel["rejected_plots"], after["rejected_plots"]);
     assert_eq!(panel["scan"], after["scan"]);
+    assert_eq!(panel["spoke"], after["spoke"]);
 
     // the timeline's marks: the recorded alert changes, the monitor's state, in time order
     use lookout::core::voyage::MarkKind;

@@ -453,6 +453,7 @@ fn the_inspector_shows_why_a_track_was_kept_and_why_it_was_lost() {
     assert_eq!(h.state().picture().inspection.unwrap().selected, Some(1));
     h.get_by_label("Plot extractor").click();
     h.run_steps(2);
+    h.get_by_label_contains("Threshold along the spoke at");
     h.get_by_label("1 plots");
     h.get_by_label("track 1");
     h.get_by_label_contains("smaller than a ship");

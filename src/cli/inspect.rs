@@ -36,6 +36,8 @@ struct Inspected<'a> {
     tracks: Vec<&'a InspectedTrack>,
     plots: &'a [InspectedPlot],
     rejected_plots: &'a [InspectedRejection],
+    spoke: Option<&'a lookout::core::radar::plots::SpokeTrace>,
+    radar_fix: Option<&'a lookout::core::fix::session::FixInspection>,
     alerts: &'a [lookout::core::alerts::Alert],
 }
 
@@ -71,6 +73,8 @@ pub fn run(a: InspectArgs) -> Result<()> {
         tracks,
         plots: &ins.plots,
         rejected_plots: &ins.rejected_plots,
+        spoke: ins.spoke.as_ref(),
+        radar_fix: ins.radar_fix.as_ref(),
         alerts: &picture.alerts,
     };
     if let Some(dir) = &a.save_moment {

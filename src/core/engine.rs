@@ -363,6 +363,9 @@ impl Engine {
             self.tracker.set_scan_end(spoke.time);
             let events = self.tracker.step(&plots, &motion);
             self.scan.last_plots = plots;
+            if self.inspecting.is_some() {
+                self.trace_next_spoke();
+            }
             self.reports = self.tracker.reports(spoke.time, &motion);
             self.watch.after_scan(&events, &self.reports, spoke.time, &mut self.alerts);
             self.scanned = true;

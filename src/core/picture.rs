@@ -176,6 +176,8 @@ pub struct InspectionPicture {
     pub rejected_plots: Vec<InspectedRejection>,
     /// How the last radar fix's match went, if one was made.
     pub radar_fix: Option<crate::core::fix::session::FixInspection>,
+    /// The last traced spoke (through the track asked about): video and threshold cell by cell.
+    pub spoke: Option<crate::core::radar::plots::SpokeTrace>,
 }
 
 /// A track as the inspector shows it.

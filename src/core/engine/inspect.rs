@@ -19,6 +19,17 @@ impl Engine {
         self.inspecting = on;
     }
 
+    /// The spoke the extractor traces in the next scan: through the track asked about (or the
+    /// first), else north (or ahead).
+    pub(super) fn trace_next_spoke(&mut self) {
+        let selected = self.inspecting.flatten();
+        let bearing = self.tracker.inspection().and_then(|i| {
+            let t = i.tracks.iter().find(|t| Some(t.id) == selected).or(i.tracks.first())?;
+            Some(t.gate.as_ref()?.bearing_deg)
+        });
+        self.extractor.trace_spoke(bearing.unwrap_or(0.0));
+    }
+
     /// The echoes of the scan that ends with `plots` that gave no plot: the extractor's, and
     /// those of `plots` the engine leaves out as land.
     pub(super) fn rejected_this_scan(&mut self, plots: &[Plot]) -> Vec<RejectedPlot> {
@@ -96,6 +107,7 @@ impl Engine {
             plots: plots.collect(),
             rejected_plots: rejected,
             radar_fix: self.last_fix_match.clone(),
+            spoke: self.extractor.spoke_trace().cloned(),
         })
     }
 }

@@ -126,6 +126,25 @@ pub struct PlotExtractor {
     main_bang_m: f64,
     /// Components that gave no plot, and why, when inspecting (see [`Self::set_inspecting`]).
     rejected: Option<Vec<RejectedPlot>>,
+    /// When inspecting: the bearing whose spoke is traced, and the last trace of it.
+    trace: Option<(f64, Option<SpokeTrace>)>,
+}
+
+/// One judged spoke cell by cell, for the inspector's threshold plot: the integrated video, the
+/// threshold it had to pass, and why each cell did or did not become a hit.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SpokeTrace {
+    pub bearing_deg: f64,
+    pub time: UtcTime,
+    pub metres_per_cell: f64,
+    /// The window's mean video per cell (the integrated sum over the spokes summed).
+    pub video: Vec<f32>,
+    /// The level a cell had to pass: the CFAR threshold or `min_level`, whichever is higher.
+    pub threshold: Vec<f32>,
+    pub hit: Vec<bool>,
+    /// Over the threshold, but not at `min_level` in every spoke of the window (binary
+    /// integration: speckle).
+    pub not_in_every_spoke: Vec<bool>,
 }
 
 /// A component that gave no plot: where it was (as the plot it would have been) and why not.
@@ -159,6 +178,7 @@ impl PlotExtractor {
             spokes_summed: 1,
             main_bang_m: 0.0,
             rejected: None,
+            trace: None,
         }
     }
 
@@ -167,7 +187,21 @@ impl PlotExtractor {
     pub fn set_inspecting(&mut self, on: bool) {
         if on != self.rejected.is_some() {
             self.rejected = on.then(Vec::new);
+            self.trace = None;
         }
+    }
+
+    /// When inspecting, trace the spoke nearest `bearing_deg` from now on (see [`SpokeTrace`]).
+    pub fn trace_spoke(&mut self, bearing_deg: f64) {
+        if self.rejected.is_some() {
+            let last = self.trace.take().and_then(|t| t.1);
+            self.trace = Some((bearing_deg.rem_euclid(360.0), last));
+        }
+    }
+
+    /// The last traced spoke, if any.
+    pub fn spoke_trace(&self) -> Option<&SpokeTrace> {
+        self.trace.as_ref()?.1.as_ref()
     }
 
     /// The components rejected since the last call (none when not inspecting).
@@ -276,6 +310,12 @@ impl PlotExtractor {
     fn judge(&mut self, q: &Queued, out: &mut Vec<Plot>) {
         self.bearing_step_deg = 360.0 / q.spokes_per_rev.max(1) as f64;
         self.threshold(q.samples.len(), q.metres_per_cell);
+        if let Some((b, _)) = self.trace {
+            if wrap_180(q.bearing_deg - b).abs() <= self.bearing_step_deg / 2.0 {
+                let t = self.trace_of(q);
+                self.trace = Some((b, Some(t)));
+            }
+        }
         self.join_runs(q);
         self.close_ended(out);
     }
@@ -302,21 +342,48 @@ impl PlotExtractor {
             if x < min_sum || (self.present[j] as u32) < self.spokes_summed {
                 continue;
             }
-            let lo_a = j.saturating_sub(g + w);
-            let lo_b = j.saturating_sub(g);
-            let hi_a = (j + g + 1).min(n);
-            let hi_b = (j + g + 1 + w).min(n);
-            // greatest-of: the larger of the near and far windows' means, so the edge of a clutter
-            // patch does not lower the threshold
-            let mean_of = |a: usize, b: usize| {
-                if b > a {
-                    (self.prefix[b] - self.prefix[a]) as f32 / (b - a) as f32
-                } else {
-                    0.0
-                }
-            };
-            let mean = mean_of(lo_a, lo_b).max(mean_of(hi_a, hi_b));
-            self.hits[j] = x as f32 > self.config.cfar_factor * mean;
+            self.hits[j] = x as f32 > self.config.cfar_factor * self.cfar_mean(j, n, w, g);
+        }
+    }
+
+    /// The CFAR's mean around cell `j` of `n` (windows of `w` cells beyond guards of `g`).
+    fn cfar_mean(&self, j: usize, n: usize, w: usize, g: usize) -> f32 {
+        let lo_a = j.saturating_sub(g + w);
+        let lo_b = j.saturating_sub(g);
+        let hi_a = (j + g + 1).min(n);
+        let hi_b = (j + g + 1 + w).min(n);
+        let mean_of = |a: usize, b: usize| {
+            if b > a {
+                (self.prefix[b] - self.prefix[a]) as f32 / (b - a) as f32
+            } else {
+                0.0
+            }
+        };
+        // greatest-of: the larger of the near and far windows' means, so the edge of a clutter
+        // patch does not lower the threshold
+        mean_of(lo_a, lo_b).max(mean_of(hi_a, hi_b))
+    }
+
+    /// The judged spoke `q` cell by cell (after [`Self::threshold`]).
+    fn trace_of(&self, q: &Queued) -> SpokeTrace {
+        let n = q.samples.len();
+        let cells = |m: f64| (m / q.metres_per_cell.max(1e-3)).round().max(1.0) as usize;
+        let (w, g) = (cells(self.config.cfar_window_m), cells(self.config.cfar_guard_m));
+        let m = self.spokes_summed.max(1) as f32;
+        let min = self.config.min_level as f32;
+        let threshold: Vec<f32> = (0..n).map(|j| (self.config.cfar_factor * self.cfar_mean(j, n, w, g) / m).max(min)).collect();
+        let video: Vec<f32> = self.integrated.iter().map(|&x| x as f32 / m).collect();
+        let not_in_every_spoke = (0..n)
+            .map(|j| video[j] > threshold[j] && (self.present[j] as u32) < self.spokes_summed)
+            .collect();
+        SpokeTrace {
+            bearing_deg: q.bearing_deg,
+            time: q.time,
+            metres_per_cell: q.metres_per_cell,
+            video,
+            threshold,
+            hit: self.hits.clone(),
+            not_in_every_spoke,
         }
     }
 

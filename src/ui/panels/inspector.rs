@@ -185,7 +185,34 @@ fn track_details(ui: &mut egui::Ui, t: &InspectedTrack, pal: &Palette) {
     });
 }
 
+/// The threshold along the traced spoke: the video, the level it had to pass, the hits, and the
+/// cells over it that binary integration refused.
+fn spoke_plot(ui: &mut egui::Ui, ins: &InspectionPicture) {
+    use egui_plot::{Line, Plot, PlotPoints, Points};
+    let Some(t) = &ins.spoke else {
+        ui.label("No spoke traced yet (one is, through the selected track, from the next scan).");
+        return;
+    };
+    ui.label(egui::RichText::new(format!("Threshold along the spoke at {:.1}°", t.bearing_deg)).strong());
+    let at = |j: usize| j as f64 * t.metres_per_cell;
+    let series = |v: &[f32]| -> PlotPoints { v.iter().enumerate().map(|(j, y)| [at(j), *y as f64]).collect() };
+    let cells = |flag: &[bool]| -> PlotPoints { flag.iter().enumerate().filter(|(_, f)| **f).map(|(j, _)| [at(j), t.video[j] as f64]).collect() };
+    Plot::new("spoke_threshold")
+        .height(140.0)
+        .allow_scroll(false)
+        .x_axis_label("range m")
+        .legend(egui_plot::Legend::default())
+        .show(ui, |p| {
+            p.line(Line::new("video", series(&t.video)));
+            p.line(Line::new("threshold", series(&t.threshold)));
+            p.points(Points::new("hits", cells(&t.hit)).radius(2.5));
+            p.points(Points::new("not in every spoke", cells(&t.not_in_every_spoke)).radius(2.5));
+        });
+}
+
 fn plots_page(ui: &mut egui::Ui, ins: &InspectionPicture) {
+    spoke_plot(ui, ins);
+    ui.separator();
     ui.label(egui::RichText::new(format!("{} plots", ins.plots.len())).strong());
     egui::Grid::new("plots").striped(true).num_columns(5).show(ui, |ui| {
         for p in &ins.plots {
