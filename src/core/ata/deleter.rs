@@ -12,6 +12,7 @@
 
 use super::score::{Confirmation, FIRM_DROP};
 use super::{Track, TrackEvent, TrackStatus, TrackerConfig};
+use serde::Serialize;
 
 /// Deletes the tracks reported lost last scan.
 pub(super) fn delete_reported_lost(tracks: &mut Vec<Track>) {
@@ -27,21 +28,40 @@ pub(super) fn lose_if_missed(track: &mut Track, beyond_largest_gate: bool, confi
     }
     let score_fell = config.confirmation == Confirmation::Score && track.score < track.score_max - FIRM_DROP;
     let why = if track.consecutive_misses >= config.max_missed {
-        format!("lost after {} misses", track.consecutive_misses)
+        LossReason::Misses
     } else if beyond_largest_gate {
-        "lost: its gate would grow past the largest step".into()
+        LossReason::GateTooLarge
     } else if score_fell {
-        format!(
-            "lost: its score fell to {:.1}, more than {FIRM_DROP} below its highest ({:.1})",
-            track.score, track.score_max
-        )
+        LossReason::ScoreFell
     } else {
         return None;
     };
     track.status = TrackStatus::Lost;
-    // kept on the track for the inspector: the navigator is told by the event
+    // kept on the track for the inspector (a byte): the navigator is told by the event
     track.lost_because = Some(why);
     Some(TrackEvent::Lost { id: track.id })
+}
+
+/// Why the deleter lost a firm track.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum LossReason {
+    Misses,
+    GateTooLarge,
+    ScoreFell,
+}
+
+impl LossReason {
+    /// In the inspector's words, with the lost track's figures.
+    pub fn describe(self, track: &Track) -> String {
+        match self {
+            LossReason::Misses => format!("lost after {} misses", track.consecutive_misses),
+            LossReason::GateTooLarge => "lost: its gate would grow past the largest step".into(),
+            LossReason::ScoreFell => format!(
+                "lost: its score fell to {:.1}, more than {FIRM_DROP} below its highest ({:.1})",
+                track.score, track.score_max
+            ),
+        }
+    }
 }
 
 #[cfg(test)]

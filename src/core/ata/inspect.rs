@@ -325,7 +325,7 @@ impl TrackerInspection {
             self.note(t.id, "steady", "manoeuvre over: the plots since fit a straight course".into());
         }
         if t.status == TrackStatus::Lost && was == TrackStatus::Firm {
-            self.note(t.id, "lost", t.lost_because.clone().unwrap_or_else(|| "lost".into()));
+            self.note(t.id, "lost", t.lost_because.map_or_else(|| "lost".into(), |why| why.describe(t)));
         }
     }
 

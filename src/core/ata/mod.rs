@@ -49,6 +49,7 @@ pub mod score;
 mod track;
 mod updater;
 
+pub use deleter::LossReason;
 pub use hypothesiser::ACCELERATION_WINDOW;
 pub use score::Confirmation;
 pub use track::{Track, TrackReport};

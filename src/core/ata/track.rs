@@ -79,7 +79,7 @@ pub struct Track {
     pub score: f64,
     pub score_max: f64,
     /// Why the deleter lost it (set when it is).
-    pub lost_because: Option<String>,
+    pub lost_because: Option<super::deleter::LossReason>,
 }
 
 /// What a track reports each scan.
