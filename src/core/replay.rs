@@ -18,6 +18,7 @@ use crate::core::engine::Engine;
 use crate::core::sensors::{Command, SensorEvent, UtcTime};
 use crate::core::session::{Input, Session, Source};
 use crate::core::sim::Scenario;
+pub use crate::core::voyage::{MarkKind, TimelineMark};
 use crate::core::voyage::{VoyageDb, VoyageError, VoyageInfo};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};

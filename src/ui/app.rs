@@ -93,6 +93,23 @@ impl LookoutApp {
     }
 
     /// Opens the instructor's window beside the drill's (a drill only).
+    /// The inspector's own actions: open or close it, save the moment as a test.
+    fn inspector_do(&mut self, c: &UiCommand) {
+        if *c == UiCommand::ToggleInspector {
+            self.inspector.open = !self.inspector.open;
+            self.mode.session_mut().command(&self.inspector.command());
+            return;
+        }
+        let Some(r) = self.mode.replay() else { return };
+        let root = self.inspector.moments_root.clone().unwrap_or_else(|| "tests/regressions".into());
+        let dir = r.moment_dir_in(&root);
+        let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        self.inspector.saved = Some(match r.save_moment(r.file(), &dir) {
+            Ok(m) => format!("saved {:.1} s into {}: add moment!({name}); to tests/regressions.rs", m.at_s, dir.display()),
+            Err(e) => format!("not saved: {e:#}"),
+        });
+    }
+
     /// Opens the developer's inspector, on `track` if one is named.
     pub fn open_inspector(&mut self, track: Option<u32>) {
         self.inspector.open = true;
@@ -381,25 +398,7 @@ impl LookoutApp {
                 UiCommand::Key(k) => self.key(k),
                 UiCommand::LoadView | UiCommand::SaveView => self.view_file_dialog(c == UiCommand::LoadView),
                 UiCommand::ToggleRadar => self.show_radar = !self.show_radar,
-                UiCommand::ToggleInspector => {
-                    self.inspector.open = !self.inspector.open;
-                    self.mode.session_mut().command(&self.inspector.command());
-                }
-                UiCommand::SaveMoment => {
-                    if let Some(r) = self.mode.replay() {
-                        let root = self.inspector.moments_root.clone().unwrap_or_else(|| "tests/regressions".into());
-                        let dir = r.moment_dir_in(&root);
-                        self.inspector.saved = Some(match r.save_moment(r.file(), &dir) {
-                            Ok(m) => format!(
-                                "saved {:.1} s into {}: add moment!({}); to tests/regressions.rs",
-                                m.at_s,
-                                dir.display(),
-                                dir.file_name().map(|n| n.to_string_lossy()).unwrap_or_default()
-                            ),
-                            Err(e) => format!("not saved: {e:#}"),
-                        });
-                    }
-                }
+                UiCommand::ToggleInspector | UiCommand::SaveMoment => self.inspector_do(&c),
                 UiCommand::ClearTrails => {
                     self.trails.clear();
                     self.target_trails.clear();

@@ -50,7 +50,7 @@ pub fn ui(r: &Replay, error: Option<&str>, pal: &Palette, ui: &mut egui::Ui, cmd
 /// The timeline's marks as ticks along the slider's rail: hover for what happened, click to go
 /// there. Marks closer than two points are one tick (the first).
 fn marks(r: &Replay, slider: egui::Rect, pal: &Palette, ui: &mut egui::Ui, cmds: &mut Vec<UiCommand>) {
-    use crate::core::voyage::MarkKind;
+    use crate::core::replay::MarkKind;
     let (first, last) = r.span();
     let total_s = last.seconds_since(first).max(1e-3);
     // the rail is the slider's rect less its handle's radius at each end
