@@ -53,7 +53,28 @@ fn a_track_whose_target_fades_is_lost_after_four_misses_at_the_fourth_scan_witho
     let hits = spoke["hit"].as_array().unwrap();
     assert!((cell.saturating_sub(8)..cell + 8).any(|j| hits[j] == true), "no hit near cell {cell}");
 
+    bad_moments_are_said(&db);
     let after = inspect(&db, &["--at", "150", "--track", &id.to_string()]);
+    lost_after_four_misses_at_the_right_scan(&before, &after);
+    the_panel_shows_what_inspect_prints(&db, id, &after);
+}
+
+/// A moment the recording does not have, a track it never had: said, not a panic.
+fn bad_moments_are_said(db: &Path) {
+    for (args, said) in [
+        (vec!["--at", "9999"], "--at 9999: the recording is"),
+        (vec!["--at=-1"], "expected seconds from the recording's start"),
+        (vec!["--at", "110", "--track", "77"], "no track 77 by 110 s"),
+    ] {
+        let mut all = vec!["inspect", db.to_str().unwrap()];
+        all.extend(args);
+        let (code, _, err) = lookout(&all);
+        assert!(code == 2 && err.contains(said), "{code} {err}");
+    }
+}
+
+/// Four misses in consecutive scans, the first after the ferry left, and lost at the fourth.
+fn lost_after_four_misses_at_the_right_scan(before: &serde_json::Value, after: &serde_json::Value) {
     let track = &after["tracks"][0];
     assert_eq!(track["status"], "deleted", "{after:#}");
     let history = track["history"].as_array().unwrap();
@@ -79,9 +100,11 @@ fn a_track_whose_target_fades_is_lost_after_four_misses_at_the_fourth_scan_witho
         first_miss_s > FADES_AT_S && first_miss_s <= FADES_AT_S + period_s + 0.5,
         "first miss at {first_miss_s:.1} s, the ferry left at {FADES_AT_S} s"
     );
+}
 
-    // the panel draws the picture's inspection: the same as `inspect` prints
-    let mut r = Replay::open(&db, None).unwrap();
+/// The panel draws the picture's inspection: the same as `inspect` prints; and the timeline.
+fn the_panel_shows_what_inspect_prints(db: &Path, id: u64, after: &serde_json::Value) {
+    let mut r = Replay::open(db, None).unwrap();
     r.command(&Command::Inspect {
         on: true,
         track: Some(id as u32),

@@ -9,7 +9,8 @@ use crate::ui::app::LookoutApp;
 use crate::ui::{Mode, RANGE_SCALES, SPEEDS};
 
 pub fn ui(app: &LookoutApp, ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<UiCommand>) {
-    ui.horizontal(|ui| {
+    // wrapped: on a narrow window the last controls go to a second row, never off the edge
+    ui.horizontal_wrapped(|ui| {
         let label = if app.paused { "Play" } else { "Pause" };
         if ui.button(label).clicked() {
             cmds.push(UiCommand::SetPaused(!app.paused));
@@ -68,17 +69,17 @@ pub fn ui(app: &LookoutApp, ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<UiC
         {
             cmds.push(UiCommand::OpenVoyage);
         }
+        let korean = pic.language == Language::Korean;
+        // the label names the language it switches to, in that language
+        if ui.button(if korean { "Messages: 한국어" } else { "Messages: English" }).clicked() {
+            cmds.push(UiCommand::Engine(Command::SetLanguage { korean: !korean }));
+        }
         if ui
             .selectable_label(app.inspector.open, "Inspector")
             .on_hover_text("Why the tracker and the plot extractor did what they did in the last scan")
             .clicked()
         {
             cmds.push(UiCommand::ToggleInspector);
-        }
-        let korean = pic.language == Language::Korean;
-        // the label names the language it switches to, in that language
-        if ui.button(if korean { "Messages: 한국어" } else { "Messages: English" }).clicked() {
-            cmds.push(UiCommand::Engine(Command::SetLanguage { korean: !korean }));
         }
     });
 }
