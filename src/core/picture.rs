@@ -192,16 +192,36 @@ pub struct InspectedTrack {
     pub history: Vec<crate::core::ata::inspect::Transition>,
 }
 
-/// A plot of the scan, and the track that took it.
+/// Where an echo was and how it looked (a plot, or an echo that gave none).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct InspectedPlot {
-    pub index: usize,
+pub struct InspectedEcho {
     pub position: crate::core::geo::EastNorth,
     pub range_m: f64,
     pub bearing_deg: f64,
     pub amplitude: f64,
     pub range_extent_m: f64,
     pub bearing_extent_deg: f64,
+}
+
+impl InspectedEcho {
+    pub fn of(p: &crate::core::ata::Plot) -> InspectedEcho {
+        InspectedEcho {
+            position: p.position(),
+            range_m: p.range_m,
+            bearing_deg: p.bearing_deg,
+            amplitude: p.amplitude,
+            range_extent_m: p.range_extent_m,
+            bearing_extent_deg: p.bearing_extent_deg,
+        }
+    }
+}
+
+/// A plot of the scan, and the track that took it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InspectedPlot {
+    pub index: usize,
+    #[serde(flatten)]
+    pub echo: InspectedEcho,
     pub still: bool,
     pub track: Option<u32>,
 }
@@ -209,12 +229,8 @@ pub struct InspectedPlot {
 /// An echo that gave no plot, and why.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct InspectedRejection {
-    pub position: crate::core::geo::EastNorth,
-    pub range_m: f64,
-    pub bearing_deg: f64,
-    pub amplitude: f64,
-    pub range_extent_m: f64,
-    pub bearing_extent_deg: f64,
+    #[serde(flatten)]
+    pub echo: InspectedEcho,
     pub reason: &'static str,
 }
 

@@ -4,7 +4,7 @@
 
 use super::Engine;
 use crate::core::ata::Plot;
-use crate::core::picture::{InspectedPlot, InspectedRejection, InspectedTrack, InspectionPicture};
+use crate::core::picture::{InspectedEcho, InspectedPlot, InspectedRejection, InspectedTrack, InspectionPicture};
 use crate::core::radar::plots::RejectedPlot;
 
 impl Engine {
@@ -52,10 +52,10 @@ impl Engine {
                 let mut now = t.clone();
                 if let Some(g) = &now.gate {
                     // an echo near the gate that never became a plot is a candidate too
-                    for r in rejected.iter().filter(|r| (r.position - g.centre).norm_m() <= g.listed_m) {
+                    for r in rejected.iter().filter(|r| (r.echo.position - g.centre).norm_m() <= g.listed_m) {
                         now.candidates.push(crate::core::ata::inspect::CandidateView {
                             plot: None,
-                            position: r.position,
+                            position: r.echo.position,
                             cost: f64::NAN,
                             chosen: false,
                             reason: format!("no plot: {}", r.reason),
@@ -89,12 +89,7 @@ impl Engine {
         };
         let plots = self.scan.last_plots.iter().enumerate().map(|(index, p)| InspectedPlot {
             index,
-            position: p.position(),
-            range_m: p.range_m,
-            bearing_deg: p.bearing_deg,
-            amplitude: p.amplitude,
-            range_extent_m: p.range_extent_m,
-            bearing_extent_deg: p.bearing_extent_deg,
+            echo: InspectedEcho::of(p),
             still: p.still,
             track: taken_by(index),
         });
@@ -114,12 +109,7 @@ impl Engine {
 
 fn rejection(r: &RejectedPlot) -> InspectedRejection {
     InspectedRejection {
-        position: r.plot.position(),
-        range_m: r.plot.range_m,
-        bearing_deg: r.plot.bearing_deg,
-        amplitude: r.plot.amplitude,
-        range_extent_m: r.plot.range_extent_m,
-        bearing_extent_deg: r.plot.bearing_extent_deg,
+        echo: InspectedEcho::of(&r.plot),
         reason: r.reason,
     }
 }

@@ -12,7 +12,7 @@ use egui::{Shape, Stroke, vec2};
 pub fn draw(layer: &Layer<'_>, ins: &InspectionPicture, selected: Option<u32>) {
     let (v, pal, painter) = (&layer.view, &layer.pal, layer.painter);
     for p in &ins.plots {
-        let c = v.to_screen(p.position);
+        let c = v.to_screen(p.echo.position);
         painter.rect_stroke(
             egui::Rect::from_center_size(c, vec2(5.0, 5.0)),
             0.0,
@@ -21,7 +21,7 @@ pub fn draw(layer: &Layer<'_>, ins: &InspectionPicture, selected: Option<u32>) {
         );
     }
     for r in &ins.rejected_plots {
-        let c = v.to_screen(r.position);
+        let c = v.to_screen(r.echo.position);
         if r.reason == crate::core::radar::plots::TOO_SMALL {
             // speckle, hundreds a scan: a dot each, so the crosses of land and of echoes too
             // large stand out

@@ -216,10 +216,11 @@ fn plots_page(ui: &mut egui::Ui, ins: &InspectionPicture) {
     ui.label(egui::RichText::new(format!("{} plots", ins.plots.len())).strong());
     egui::Grid::new("plots").striped(true).num_columns(5).show(ui, |ui| {
         for p in &ins.plots {
+            let e = &p.echo;
             ui.label(format!("plot {}", p.index));
-            ui.label(format!("{:.0} m {:.1}°", p.range_m, p.bearing_deg));
-            ui.label(format!("{:.0} m × {:.1}°", p.range_extent_m, p.bearing_extent_deg));
-            ui.label(format!("strength {:.0}{}", p.amplitude, if p.still { ", still" } else { "" }));
+            ui.label(format!("{:.0} m {:.1}°", e.range_m, e.bearing_deg));
+            ui.label(format!("{:.0} m × {:.1}°", e.range_extent_m, e.bearing_extent_deg));
+            ui.label(format!("strength {:.0}{}", e.amplitude, if p.still { ", still" } else { "" }));
             ui.label(p.track.map_or("no track".into(), |t| format!("track {t}")));
             ui.end_row();
         }
@@ -236,9 +237,10 @@ fn plots_page(ui: &mut egui::Ui, ins: &InspectionPicture) {
     for (why, n) in reasons {
         egui::CollapsingHeader::new(format!("{n} {why}")).id_salt(why).show(ui, |ui| {
             for r in ins.rejected_plots.iter().filter(|r| r.reason == why).take(200) {
+                let e = &r.echo;
                 ui.label(format!(
                     "{:.0} m {:.1}°, {:.0} m × {:.1}°, strength {:.0}",
-                    r.range_m, r.bearing_deg, r.range_extent_m, r.bearing_extent_deg, r.amplitude
+                    e.range_m, e.bearing_deg, e.range_extent_m, e.bearing_extent_deg, e.amplitude
                 ));
             }
         });
