@@ -28,6 +28,17 @@ pub fn frame_at(seed: u64, minute: f64, side_px: usize) -> (BinaryImage, EastNor
 }
 
 /// `lookout sim` for `minutes` with a radar frame every 30 s into `dir/name.db`.
+/// The demo drill (seed 55) with GNSS jammed from minute 2 for 10 minutes and the radar
+/// library `library`, run to 4.5 minutes: dead reckoning, ready for the navigator's radar fix.
+pub fn jammed_drill(library: std::sync::Arc<dyn lookout::core::fix::FrameSource>) -> Drill {
+    let mut sc = Scenario::load(&demo_scenario()).unwrap();
+    sc.seed = 55;
+    sc.gnss_faults = vec![lookout::core::truth::GnssFault::jamming(2.0, 10.0)];
+    let mut d = Drill::new(sc).with_radar_library(library);
+    d.fast_forward(4.5 * 60.0);
+    d
+}
+
 pub fn record_frames(dir: &std::path::Path, name: &str, minutes: u32) -> (std::path::PathBuf, String) {
     let db_path = dir.join(format!("{name}.db"));
     let minutes = minutes.to_string();
@@ -239,12 +250,8 @@ fn engine_radar_fix_after_jamming_is_confirmed_and_dead_reckons_on() {
     let library = std::sync::Arc::new(db.radar_library().unwrap());
     assert_eq!(library.frames.len(), 12);
 
-    let mut sc = Scenario::load(&demo_scenario()).unwrap();
-    sc.seed = 55;
-    sc.gnss_faults = vec![lookout::core::truth::GnssFault::jamming(2.0, 10.0)];
-    let plane = sc.plane;
-    let mut d = Drill::new(sc).with_radar_library(library);
-    d.fast_forward(4.5 * 60.0);
+    let plane = Scenario::load(&demo_scenario()).unwrap().plane;
+    let mut d = jammed_drill(library);
     let before = d.engine().picture();
     assert_eq!(before.own_ship.source, PositionSource::DeadReckoning);
     let dr_error = (plane.to_local(before.own_ship.position.unwrap()) - d.sim().truth().own.position).norm_m();

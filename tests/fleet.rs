@@ -361,7 +361,6 @@ fn recorded_frames(dir: &Path, minutes: u32) -> PathBuf {
 
 #[test]
 fn the_same_radar_fix_is_proposed_from_the_local_library_and_from_the_server() {
-    use lookout::core::drill::Drill;
     use lookout::core::engine::{RadarFixPicture, RadarFixProposal};
     use lookout::core::fix::FrameSource;
     use lookout::core::sensors::Command;
@@ -372,11 +371,7 @@ fn the_same_radar_fix_is_proposed_from_the_local_library_and_from_the_server() {
     let local: std::sync::Arc<dyn FrameSource> = std::sync::Arc::new(VoyageDb::open_read_only(&db).unwrap().radar_library().unwrap());
     let server: std::sync::Arc<dyn FrameSource> = std::sync::Arc::new(lookout::fleet::FleetFrames::open(&Server::parse(&url).unwrap()).unwrap());
     let proposal = |library: std::sync::Arc<dyn FrameSource>| {
-        let mut sc = Scenario::load(&demo_scenario()).unwrap();
-        sc.seed = 55;
-        sc.gnss_faults = vec![lookout::core::truth::GnssFault::jamming(2.0, 10.0)];
-        let mut d = Drill::new(sc).with_radar_library(library);
-        d.fast_forward(4.5 * 60.0);
+        let mut d = crate::fix::jammed_drill(library);
         d.command(&Command::StartRadarFix);
         d.run(3.0);
         match d.engine().picture().radar_fix {

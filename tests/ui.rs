@@ -503,11 +503,7 @@ fn the_inspector_shows_how_the_radar_fix_matched() {
     let dir = tempfile::tempdir().unwrap();
     let (db_path, _) = crate::fix::record_frames(dir.path(), "library", 6);
     let library = std::sync::Arc::new(lookout::core::voyage::VoyageDb::open_read_only(&db_path).unwrap().radar_library().unwrap());
-    let mut sc = Scenario::load(&crate::util::demo_scenario()).unwrap();
-    sc.seed = 55;
-    sc.gnss_faults = vec![lookout::core::truth::GnssFault::jamming(2.0, 10.0)];
-    let mut d = Drill::new(sc).with_radar_library(library);
-    d.fast_forward(4.5 * 60.0);
+    let mut d = crate::fix::jammed_drill(library);
     d.command(&Command::StartRadarFix);
     d.run(3.0);
     assert!(matches!(

@@ -365,13 +365,6 @@ fn confirmed_because(t: &Track, config: &TrackerConfig) -> String {
 mod tests {
     use super::*;
 
-    fn own() -> OwnMotion {
-        OwnMotion {
-            position: EastNorth::default(),
-            velocity: EastNorth::default(),
-        }
-    }
-
     /// A target 4 km north going east at 5 m/s, seen at scan `k`.
     fn target(k: u32) -> Plot {
         let p = EastNorth::new(-500.0 + 12.5 * k as f64, 4000.0);
@@ -388,14 +381,14 @@ mod tests {
     fn a_target_that_fades_is_lost_after_four_misses_at_the_fourth_scan_without_it() {
         let mut tracker = inspecting();
         for k in 0..12 {
-            tracker.step(&[target(k)], &own());
+            tracker.step(&[target(k)], &OwnMotion::default());
         }
         let id = tracker.tracks()[0].id;
         assert_eq!(tracker.tracks()[0].status, TrackStatus::Firm);
         // the echo fades for five scans: nothing but a far clutter plot
         let clutter = |k: u32| Plot::measured(UtcTime::from_seconds(1e9 + 2.5 * k as f64), 9000.0, 200.0, EastNorth::default());
         for k in 12..17 {
-            tracker.step(&[clutter(k)], &own());
+            tracker.step(&[clutter(k)], &OwnMotion::default());
         }
         let h = &tracker.inspection().unwrap().history[&id];
         let lost: Vec<&Transition> = h.iter().filter(|e| e.status == "lost").collect();
@@ -420,7 +413,7 @@ mod tests {
     fn each_plot_near_a_gate_says_why_it_was_or_was_not_taken() {
         let mut tracker = inspecting();
         for k in 0..12 {
-            tracker.step(&[target(k)], &own());
+            tracker.step(&[target(k)], &OwnMotion::default());
         }
         // the target's echo, a second echo 30 m beside it, and one beyond the acceleration
         // window but within the search's margin
@@ -434,7 +427,7 @@ mod tests {
             range_m: p.range_m + ACCELERATION_WINDOW * h + 100.0,
             ..p
         };
-        tracker.step(&[p, beside, off], &own());
+        tracker.step(&[p, beside, off], &OwnMotion::default());
         let scan = &tracker.inspection().unwrap().tracks[0];
         let reasons: Vec<(Option<usize>, bool, &str)> = scan.candidates.iter().map(|c| (c.plot, c.chosen, c.reason.as_str())).collect();
         assert_eq!(reasons[0], (Some(0), true, "chosen"), "{reasons:?}");
@@ -465,7 +458,7 @@ mod tests {
                     EastNorth::default(),
                 ));
             }
-            assert_eq!(plain.step(&plots, &own()), seen.step(&plots, &own()), "scan {k}");
+            assert_eq!(plain.step(&plots, &OwnMotion::default()), seen.step(&plots, &OwnMotion::default()), "scan {k}");
             assert_eq!(plain.tracks(), seen.tracks(), "scan {k}");
         }
         assert!(seen.inspection().unwrap().history.len() > 1);

@@ -97,8 +97,8 @@ impl Plot {
     }
 }
 
-/// Own ship's motion as the tracker uses it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// Own ship's motion as the tracker uses it (default: at rest at the plane's origin).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
 pub struct OwnMotion {
     pub position: EastNorth,
     /// Velocity, m/s east/north (from log and gyro, or GNSS).
