@@ -128,3 +128,50 @@ fn the_panel_shows_what_inspect_prints(db: &Path, id: u64, after: &serde_json::V
     assert!(marks.iter().any(|m| m.kind == MarkKind::Monitor), "{marks:#?}");
     assert!(!marks.iter().any(|m| m.text.contains("Inspect")), "the inspector's switch is no mark");
 }
+
+/// A capture imported from a real radar holds no alert changes: the ones its replay raises are
+/// marked as the replay reaches them, once each however often it is played again.
+#[test]
+fn an_imported_capture_marks_the_alerts_its_replay_raises_once_each() {
+    use lookout::core::voyage::MarkKind;
+    let (_dir, mut r) = crate::radar_tracks::replay_of("navico_4g_no_position.pcap.gz");
+    assert!(r.timeline().is_empty(), "nothing is recorded with an imported capture: {:#?}", r.timeline());
+    let (first, last) = r.span();
+    r.advance_to(last.plus_seconds(1.0)).unwrap();
+    let seen: Vec<_> = r.timeline().to_vec();
+    let alerts: Vec<_> = seen.iter().filter(|m| m.kind == MarkKind::Alert).collect();
+    assert!(!alerts.is_empty(), "the moored boat's replay raises CPA alarms on its still echoes");
+    assert!(seen.is_sorted_by_key(|m| m.time));
+    assert!(alerts.iter().all(|m| m.text.ends_with("(seen in this replay)") && (first..=last).contains(&m.time)), "{alerts:#?}");
+    // every alert change the engine made is a mark
+    assert_eq!(alerts.len() as u64, r.engine().alert_next_seq(), "{alerts:#?}");
+    // back to the middle and on to the end again: the same marks, none twice
+    r.seek(first.plus_seconds(20.0)).unwrap();
+    r.advance_to(last.plus_seconds(1.0)).unwrap();
+    assert_eq!(r.timeline(), &seen[..]);
+}
+
+/// The faults a drill's scenario planned are marks from the start, with their ends, inside the
+/// recording only.
+#[test]
+fn a_drills_planned_faults_are_marks_with_their_ends() {
+    use lookout::core::voyage::MarkKind;
+    let dir = tempfile::tempdir().unwrap();
+    let sc = broken_scenario(dir.path(), "disappear_min = 26.0", "disappear_min = 26.0");
+    let text = std::fs::read_to_string(&sc).unwrap();
+    // one fault inside the three minutes recorded, one after them
+    let faults = "\n[[gnss_fault]]\nkind = \"jamming\"\nat_min = 1.0\nduration_min = 1.5\n\n[[gnss_fault]]\nkind = \"jamming\"\nat_min = 10.0\nduration_min = 1.0\n";
+    std::fs::write(&sc, text + faults).unwrap();
+    let db = dir.path().join("planned.db");
+    let (code, _, err) = lookout(&["sim", "--scenario", sc.to_str().unwrap(), "--minutes", "3", "--out", db.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let r = Replay::open(&db, None).unwrap();
+    let faults: Vec<_> = r.timeline().iter().filter(|m| m.kind == MarkKind::Fault).collect();
+    let (first, last) = r.span();
+    let start = faults.iter().find(|m| m.text.starts_with("planned fault: jamming")).unwrap_or_else(|| panic!("{faults:#?}"));
+    assert!((start.time.seconds_since(first) - 60.0).abs() < 1.0, "{start:?}");
+    let end = faults.iter().find(|m| m.text == "planned fault ends: jamming").unwrap_or_else(|| panic!("{faults:#?}"));
+    assert!((end.time.seconds_since(first) - 150.0).abs() < 1.0, "{end:?}");
+    assert_eq!(faults.len(), 2, "the fault after the recording is no mark: {faults:#?}");
+    assert!(faults.iter().all(|m| (first..=last).contains(&m.time)), "{faults:#?}");
+}

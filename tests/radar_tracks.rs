@@ -9,7 +9,7 @@ use lookout::core::replay::Replay;
 use std::collections::BTreeMap;
 
 /// The capture imported into a voyage database in a temporary folder, and a replay of it.
-fn replay_of(capture: &str) -> (tempfile::TempDir, Replay) {
+pub fn replay_of(capture: &str) -> (tempfile::TempDir, Replay) {
     let dir = tempfile::tempdir().unwrap();
     let db_path = dir.path().join("capture.db");
     let got = lookout::core::import::import_pcap(&root().join("tests/data/radar").join(capture), |_| {}).unwrap();

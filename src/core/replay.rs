@@ -12,6 +12,7 @@
 //! is the engine exactly as it was at that instant, so seeking to a time and playing up to it
 //! give the same picture (tested).
 
+pub mod marks;
 pub mod moment;
 use crate::core::drill::engine_for;
 use crate::core::engine::Engine;
@@ -72,6 +73,8 @@ pub struct ReplaySource {
     pub scenario: Option<std::path::PathBuf>,
     /// The marks on the voyage's timeline (alerts, faults, radar-fix steps, monitor states).
     timeline: Vec<crate::core::voyage::TimelineMark>,
+    /// For a recording that holds no alert changes: the alerts the replay raises, as marks.
+    alerts_seen: Option<marks::AlertsSeen>,
 }
 
 impl ReplaySource {
@@ -139,6 +142,9 @@ impl Source for ReplaySource {
     }
 
     fn reached(&mut self, reached: UtcTime, engine: &Engine) {
+        if let Some(seen) = &mut self.alerts_seen {
+            seen.collect(engine, reached, &mut self.timeline);
+        }
         if self.keyframes.last().is_some_and(|k| reached.seconds_since(k.time) >= KEYFRAME_EVERY_S) {
             self.keyframes.push(Keyframe {
                 time: reached,
@@ -172,14 +178,20 @@ impl Session<ReplaySource> {
         })?;
         let mut notes = Vec::new();
         let mut scenario = None;
-        let engine = engine_for_voyage(&db, &info, first, &mut notes, &mut scenario)?;
+        let (engine, planned) = engine_for_voyage(&db, &info, first, &mut notes, &mut scenario)?;
         let commands = db.commands(id)?;
         // the marks help the developer find a moment; a recording whose marks cannot be read
         // still replays
-        let timeline = db.timeline(id).unwrap_or_else(|e| {
+        let mut timeline = db.timeline(id).unwrap_or_else(|e| {
             notes.push(format!("no timeline marks: {e}"));
             Vec::new()
         });
+        // a drill recorded for a few minutes planned faults beyond its end
+        timeline.extend(planned.into_iter().filter(|m| (first..=last).contains(&m.time)));
+        timeline.sort_by_key(|m| m.time);
+        // a recording made by Lookout holds its alert changes; an imported one holds none, so
+        // they are marked as the replay raises them
+        let alerts_seen = (info.kind == "import").then(marks::AlertsSeen::default);
         let source = ReplaySource {
             db,
             info,
@@ -199,6 +211,7 @@ impl Session<ReplaySource> {
             notes,
             scenario,
             timeline,
+            alerts_seen,
         };
         Ok(Session::start(engine, source))
     }
@@ -257,6 +270,9 @@ impl Session<ReplaySource> {
             s.ahead.clear();
             s.read_to = key.time;
             s.last_angle = None;
+            if let Some(seen) = &mut s.alerts_seen {
+                seen.rewound(&key.engine);
+            }
             *self.engine_mut() = key.engine;
         }
         self.advance_to(t)
@@ -305,12 +321,12 @@ fn engine_for_voyage(
     first: UtcTime,
     notes: &mut Vec<String>,
     scenario: &mut Option<std::path::PathBuf>,
-) -> Result<Engine, VoyageError> {
+) -> Result<(Engine, Vec<TimelineMark>), VoyageError> {
     if let Some(path) = db.scenario_of(info.id)? {
         match Scenario::load(Path::new(&path)) {
             Ok(sc) => {
                 *scenario = Some(path.into());
-                return Ok(engine_for(&sc));
+                return Ok((engine_for(&sc), marks::planned_faults(&sc)));
             }
             Err(e) => notes.push(format!(
                 "the voyage's scenario could not be loaded ({e}); replaying without its route and chart"
@@ -322,8 +338,9 @@ fn engine_for_voyage(
         SensorEvent::Radar(s) => Some(s),
         _ => None,
     });
-    Ok(match spoke {
+    let engine = match spoke {
         Some(s) => Engine::new(s.spokes_per_rev as usize, s.samples.len().max(1), s.range_m.max(1.0) as f64),
         None => Engine::default(),
-    })
+    };
+    Ok((engine, Vec::new()))
 }

@@ -34,7 +34,7 @@ impl VoyageDb {
         let mut marks: Vec<TimelineMark> = Vec::new();
         let mark = |time, kind, text| TimelineMark { time, kind, text };
         for a in self.alert_events(voyage_id)? {
-            marks.push(mark(a.time, MarkKind::Alert, format!("{} {}: {}", a.priority, a.state, a.text)));
+            marks.push(mark(a.time, MarkKind::Alert, format!("{} {}: {}", a.priority, a.what, a.text)));
         }
         for (t, f) in self.injected_faults(voyage_id)? {
             marks.push(mark(t, MarkKind::Fault, format!("fault: {} for {:.1} min", f.name(), f.duration_min())));
