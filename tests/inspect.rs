@@ -54,6 +54,11 @@ fn a_track_whose_target_fades_is_lost_after_four_misses_at_the_fourth_scan_witho
     assert!((cell.saturating_sub(8)..cell + 8).any(|j| hits[j] == true), "no hit near cell {cell}");
 
     bad_moments_are_said(&db);
+    // any other spoke, at the bearing asked for
+    let traced = inspect(&db, &["--at", "110", "--spoke-deg", "90"]);
+    let b = traced["spoke"]["bearing_deg"].as_f64().unwrap();
+    assert!((b - 90.0).abs() < 0.5, "traced at {b}°");
+    the_inspector_opened_late_reruns_the_scans_before(&db, &before);
     let after = inspect(&db, &["--at", "150", "--track", &id.to_string()]);
     lost_after_four_misses_at_the_right_scan(&before, &after);
     the_panel_shows_what_inspect_prints(&db, id, &after);
@@ -65,6 +70,7 @@ fn bad_moments_are_said(db: &Path) {
         (vec!["--at", "9999"], "--at 9999: the recording is"),
         (vec!["--at=-1"], "expected seconds from the recording's start"),
         (vec!["--at", "110", "--track", "77"], "no track 77 by 110 s"),
+        (vec!["--at", "110", "--spoke-deg", "360"], "--spoke-deg 360: expected a bearing"),
     ] {
         let mut all = vec!["inspect", db.to_str().unwrap()];
         all.extend(args);
@@ -100,6 +106,19 @@ fn lost_after_four_misses_at_the_right_scan(before: &serde_json::Value, after: &
         first_miss_s > FADES_AT_S && first_miss_s <= FADES_AT_S + period_s + 0.5,
         "first miss at {first_miss_s:.1} s, the ferry left at {FADES_AT_S} s"
     );
+}
+
+/// Opened at 110 s, the inspector re-runs the scans before: the track's history from its birth,
+/// as `inspect` (which inspects from the start) has it.
+fn the_inspector_opened_late_reruns_the_scans_before(db: &Path, before: &serde_json::Value) {
+    let mut r = Replay::open(db, None).unwrap();
+    r.advance_to(r.span().0.plus_seconds(110.0)).unwrap();
+    r.rerun_with(120.0, &Command::Inspect { on: true, track: None }).unwrap();
+    assert_eq!(r.time(), r.span().0.plus_seconds(110.0), "back where it was opened");
+    let panel: serde_json::Value = serde_json::from_str(&serde_json::to_string(r.picture().inspection.as_ref().unwrap()).unwrap()).unwrap();
+    assert_eq!(panel["tracks"][0]["history"], before["tracks"][0]["history"]);
+    assert_eq!(panel["tracks"][0]["history"][0]["status"], "tentative");
+    assert!(panel["tracks"][0]["innovations"].as_array().unwrap().len() > 10, "{:#}", panel["tracks"][0]);
 }
 
 /// The panel draws the picture's inspection: the same as `inspect` prints; and the timeline.
@@ -142,7 +161,12 @@ fn an_imported_capture_marks_the_alerts_its_replay_raises_once_each() {
     let alerts: Vec<_> = seen.iter().filter(|m| m.kind == MarkKind::Alert).collect();
     assert!(!alerts.is_empty(), "the moored boat's replay raises CPA alarms on its still echoes");
     assert!(seen.is_sorted_by_key(|m| m.time));
-    assert!(alerts.iter().all(|m| m.text.ends_with("(seen in this replay)") && (first..=last).contains(&m.time)), "{alerts:#?}");
+    assert!(
+        alerts
+            .iter()
+            .all(|m| m.text.ends_with("(seen in this replay)") && (first..=last).contains(&m.time)),
+        "{alerts:#?}"
+    );
     // every alert change the engine made is a mark
     assert_eq!(alerts.len() as u64, r.engine().alert_next_seq(), "{alerts:#?}");
     // back to the middle and on to the end again: the same marks, none twice
@@ -160,7 +184,8 @@ fn a_drills_planned_faults_are_marks_with_their_ends() {
     let sc = broken_scenario(dir.path(), "disappear_min = 26.0", "disappear_min = 26.0");
     let text = std::fs::read_to_string(&sc).unwrap();
     // one fault inside the three minutes recorded, one after them
-    let faults = "\n[[gnss_fault]]\nkind = \"jamming\"\nat_min = 1.0\nduration_min = 1.5\n\n[[gnss_fault]]\nkind = \"jamming\"\nat_min = 10.0\nduration_min = 1.0\n";
+    let faults =
+        "\n[[gnss_fault]]\nkind = \"jamming\"\nat_min = 1.0\nduration_min = 1.5\n\n[[gnss_fault]]\nkind = \"jamming\"\nat_min = 10.0\nduration_min = 1.0\n";
     std::fs::write(&sc, text + faults).unwrap();
     let db = dir.path().join("planned.db");
     let (code, _, err) = lookout(&["sim", "--scenario", sc.to_str().unwrap(), "--minutes", "3", "--out", db.to_str().unwrap()]);
@@ -168,9 +193,15 @@ fn a_drills_planned_faults_are_marks_with_their_ends() {
     let r = Replay::open(&db, None).unwrap();
     let faults: Vec<_> = r.timeline().iter().filter(|m| m.kind == MarkKind::Fault).collect();
     let (first, last) = r.span();
-    let start = faults.iter().find(|m| m.text.starts_with("planned fault: jamming")).unwrap_or_else(|| panic!("{faults:#?}"));
+    let start = faults
+        .iter()
+        .find(|m| m.text.starts_with("planned fault: jamming"))
+        .unwrap_or_else(|| panic!("{faults:#?}"));
     assert!((start.time.seconds_since(first) - 60.0).abs() < 1.0, "{start:?}");
-    let end = faults.iter().find(|m| m.text == "planned fault ends: jamming").unwrap_or_else(|| panic!("{faults:#?}"));
+    let end = faults
+        .iter()
+        .find(|m| m.text == "planned fault ends: jamming")
+        .unwrap_or_else(|| panic!("{faults:#?}"));
     assert!((end.time.seconds_since(first) - 150.0).abs() < 1.0, "{end:?}");
     assert_eq!(faults.len(), 2, "the fault after the recording is no mark: {faults:#?}");
     assert!(faults.iter().all(|m| (first..=last).contains(&m.time)), "{faults:#?}");

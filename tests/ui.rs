@@ -398,13 +398,21 @@ fn a_radar_found_on_the_network_is_shown_with_one_click() {
     h.get_by_label("Show").click();
     h.run_steps(2);
     h.get_by_label("Garmin spokes 239.254.2.0:50102");
-    for s in &spokes[..400] {
+    // the developer's inspector on the live radar: the scans' reasons as they come
+    h.get_by_label("Inspector").click();
+    h.run_steps(4);
+    for s in &spokes {
         tx.send_to(s, GARMIN_SPOKE_GROUP).unwrap();
         std::thread::sleep(std::time::Duration::from_micros(700));
     }
     h.run_steps(3);
     let pic = h.state().picture();
-    assert!(pic.input.spokes >= 390, "{:?}", pic.input);
+    assert!(pic.input.spokes >= 1440, "a whole revolution of its 1440 spokes: {:?}", pic.input);
+    let ins = pic.inspection.as_ref().expect("inspecting");
+    assert!(ins.scan >= 1 && ins.spoke.is_some(), "scan {}", ins.scan);
+    h.get_by_label("Plot extractor").click();
+    h.run_steps(2);
+    h.get_by_label_contains("Threshold along the spoke at");
     drop(h);
 
     // the same radar from the command line, with its config
@@ -440,20 +448,35 @@ fn the_inspector_shows_why_a_track_was_kept_and_why_it_was_lost() {
         app
     });
     h.run_steps(2);
-    h.get_by_label("Inspector").click();
-    h.run_steps(2);
-    assert!(h.state().inspector.open && h.state().picture().inspection.is_some());
+    // opened at 110 s, it re-runs the scans before: the track's confirmation is in its history
     h.state_mut().mode.replay_mut().unwrap().seek(first.plus_seconds(110.0)).unwrap();
-    h.run_steps(2);
+    h.get_by_label("Inspector").click();
+    // a new window takes a few frames to size itself
+    h.run_steps(4);
+    assert!(h.state().inspector.open && h.state().picture().inspection.is_some());
+    assert_eq!(h.state().mode.replay().unwrap().time(), first.plus_seconds(110.0));
     h.get_by_label("Track 1 — firm");
     h.get_by_label("chosen");
     h.get_by_label_contains("confirmed by score");
+    h.get_by_label_contains("Innovations of the last");
+    h.get_by_label("along the line of sight");
     h.get_by_label("1 firm").click();
     h.run_steps(2);
     assert_eq!(h.state().picture().inspection.unwrap().selected, Some(1));
     h.get_by_label("Plot extractor").click();
     h.run_steps(2);
-    h.get_by_label_contains("Threshold along the spoke at");
+    let through_track = h.state().picture().inspection.unwrap().spoke.unwrap().bearing_deg;
+    h.get_by_label(&format!("Threshold along the spoke at {through_track:.1}°"));
+    // another spoke: at a bearing, from this scan
+    h.get_by_label("at a bearing").click();
+    h.run_steps(2);
+    h.state_mut().mode.replay_mut().unwrap().step_scan().unwrap();
+    h.run_steps(2);
+    let at_bearing = h.state().picture().inspection.unwrap().spoke.unwrap().bearing_deg;
+    assert!(!(0.5..359.5).contains(&at_bearing), "traced at {at_bearing}°, asked for 0°");
+    h.get_by_label(&format!("Threshold along the spoke at {at_bearing:.1}°"));
+    h.get_by_label("through the track").click();
+    h.run_steps(2);
     h.get_by_label("1 plots");
     h.get_by_label("track 1");
     h.get_by_label_contains("smaller than a ship");

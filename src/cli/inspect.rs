@@ -20,6 +20,9 @@ pub struct InspectArgs {
     /// Only this track (its history too, when it is already gone).
     #[arg(long)]
     pub track: Option<u32>,
+    /// Trace the spoke at this bearing (degrees, in the picture's frame), not through the track.
+    #[arg(long)]
+    pub spoke_deg: Option<f64>,
     /// Also save this moment as a regression test into this directory (voyage.db, picture.json,
     /// moment.toml; add `moment!(name);` to tests/regressions.rs for tests/regressions/name).
     #[arg(long)]
@@ -54,7 +57,13 @@ pub fn run(a: InspectArgs) -> Result<()> {
     if a.at > span_s {
         bail!("--at {}: the recording is {span_s:.1} s long", a.at);
     }
+    if let Some(b) = a.spoke_deg {
+        if !(b.is_finite() && (0.0..360.0).contains(&b)) {
+            bail!("--spoke-deg {b}: expected a bearing from 0 up to 360 degrees");
+        }
+    }
     r.command(&Command::Inspect { on: true, track: a.track });
+    r.command(&Command::TraceSpoke { bearing_deg: a.spoke_deg });
     let at = first.plus_seconds(a.at);
     r.advance_to(at).with_context(|| format!("{}: replaying to {} s", a.db.display(), a.at))?;
     let picture = r.picture();

@@ -88,6 +88,8 @@ pub struct Engine {
     scanned: bool,
     /// The developer's inspector is on, and the track it asks about.
     inspecting: Option<Option<u32>>,
+    /// The spoke the inspector traces: at this bearing, or through its track (`None`).
+    trace_bearing_deg: Option<f64>,
     /// How the last radar fix's match went (kept after the fix is confirmed or given up).
     last_fix_match: Option<crate::core::fix::session::FixInspection>,
 }
@@ -127,6 +129,7 @@ impl Engine {
             stepped: false,
             scanned: false,
             inspecting: None,
+            trace_bearing_deg: None,
             last_fix_match: None,
         }
     }
@@ -469,6 +472,13 @@ impl Engine {
             }
             Command::PreferTalkers { talkers } => self.estimator.prefer_talkers(talkers.clone()),
             Command::Inspect { on, track } => self.set_inspecting(on.then_some(*track)),
+            Command::TraceSpoke { bearing_deg } => {
+                self.trace_bearing_deg = bearing_deg.filter(|b| b.is_finite());
+                // from this scan on, not the next
+                if self.inspecting.is_some() {
+                    self.trace_next_spoke();
+                }
+            }
         }
     }
 

@@ -190,6 +190,8 @@ pub struct InspectedTrack {
     #[serde(flatten)]
     pub now: Option<crate::core::ata::inspect::TrackScan>,
     pub history: Vec<crate::core::ata::inspect::Transition>,
+    /// Its last innovations, oldest first.
+    pub innovations: Vec<crate::core::ata::inspect::Innovation>,
 }
 
 /// Where an echo was and how it looked (a plot, or an echo that gave none).

@@ -261,6 +261,24 @@ impl Session<ReplaySource> {
     pub fn seek(&mut self, t: UtcTime) -> anyhow::Result<()> {
         let t = t.max(self.source.first);
         if t < self.source.cursor {
+            self.back_to_keyframe(t);
+        }
+        self.advance_to(t)
+    }
+
+    /// Gives `c` (the inspector's switch) as if it had been given `back_s` earlier, or at the
+    /// nearest keyframe before, and replays back to now: so the inspector opened at a moment
+    /// has the reasons and the histories of the scans before it.
+    pub fn rerun_with(&mut self, back_s: f64, c: &Command) -> anyhow::Result<()> {
+        let now = self.source.cursor;
+        self.back_to_keyframe(now.plus_seconds(-back_s.max(0.0)).max(self.source.first));
+        self.command(c);
+        self.advance_to(now)
+    }
+
+    /// Starts the engine again from the nearest keyframe at or before `t`.
+    fn back_to_keyframe(&mut self, t: UtcTime) {
+        {
             let s = &mut self.source;
             let k = s.keyframes.iter().rposition(|k| k.time <= t).unwrap_or(0);
             s.keyframes.truncate(k + 1);
@@ -275,7 +293,6 @@ impl Session<ReplaySource> {
             }
             *self.engine_mut() = key.engine;
         }
-        self.advance_to(t)
     }
 
     /// Replays the next event (and any others at the same instant); false at the end.

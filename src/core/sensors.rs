@@ -96,4 +96,7 @@ pub enum Command {
     /// The developer's inspector: keep the tracker's and the plot extractor's reasons from now
     /// on (`on`), and give the history of track `track` too, whether or not it still exists.
     Inspect { on: bool, track: Option<u32> },
+    /// The developer's inspector: trace the spoke at this bearing (degrees, in the picture's
+    /// frame) from the next scan, or through the track asked about (`None`).
+    TraceSpoke { bearing_deg: Option<f64> },
 }

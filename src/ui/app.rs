@@ -21,6 +21,10 @@ use crate::live::LiveSession;
 use egui::{Pos2, Rect, vec2};
 use std::path::Path;
 
+/// Seconds of a replay the inspector re-runs when it opens (48 scans of a 2.5 s radar): enough
+/// for a track's birth, confirmation and first misses to be in its history.
+pub const INSPECT_RERUN_S: f64 = 120.0;
+
 pub struct LookoutApp {
     pub mode: Mode,
     pub(super) view: ChartView,
@@ -92,13 +96,15 @@ impl LookoutApp {
         Self::with_mode(cc, Mode::Live { session, placed: false })
     }
 
-    /// Opens the instructor's window beside the drill's (a drill only).
     /// The inspector's own actions: open or close it, save the moment as a test.
     fn inspector_do(&mut self, c: &UiCommand) {
-        if *c == UiCommand::ToggleInspector {
-            self.inspector.open = !self.inspector.open;
-            self.mode.session_mut().command(&self.inspector.command());
-            return;
+        match c {
+            UiCommand::ToggleInspector => {
+                self.inspector.open = !self.inspector.open;
+                return self.send_inspector();
+            }
+            UiCommand::InspectAgain => return self.send_inspector(),
+            _ => {}
         }
         let Some(r) = self.mode.replay() else { return };
         let root = self.inspector.moments_root.clone().unwrap_or_else(|| "tests/regressions".into());
@@ -114,7 +120,17 @@ impl LookoutApp {
     pub fn open_inspector(&mut self, track: Option<u32>) {
         self.inspector.open = true;
         self.inspector.selected = track;
-        self.mode.session_mut().command(&self.inspector.command());
+        self.send_inspector();
+    }
+
+    /// Tells the engine whether the inspector is open. A replay opening it re-runs the last
+    /// [`INSPECT_RERUN_S`] with the reasons on, so the histories begin before the moment.
+    fn send_inspector(&mut self) {
+        let c = self.inspector.command();
+        match (self.inspector.open, &mut self.mode) {
+            (true, Mode::Replay { session, error }) => *error = session.rerun_with(INSPECT_RERUN_S, &c).err().map(|e| e.to_string()),
+            _ => self.mode.session_mut().command(&c),
+        }
     }
 
     pub fn set_instructor(&mut self, on: bool) {
@@ -398,7 +414,7 @@ impl LookoutApp {
                 UiCommand::Key(k) => self.key(k),
                 UiCommand::LoadView | UiCommand::SaveView => self.view_file_dialog(c == UiCommand::LoadView),
                 UiCommand::ToggleRadar => self.show_radar = !self.show_radar,
-                UiCommand::ToggleInspector | UiCommand::SaveMoment => self.inspector_do(&c),
+                UiCommand::ToggleInspector | UiCommand::InspectAgain | UiCommand::SaveMoment => self.inspector_do(&c),
                 UiCommand::ClearTrails => {
                     self.trails.clear();
                     self.target_trails.clear();
@@ -411,7 +427,13 @@ impl LookoutApp {
                     self.paused = true;
                     self.replay_do(|r| r.step_scan().map(|_| ()));
                 }
-                UiCommand::Seek(t) => self.replay_do(|r| r.seek(t)),
+                UiCommand::Seek(t) => {
+                    self.replay_do(|r| r.seek(t));
+                    if !self.inspector.open {
+                        // a keyframe taken while it was open would bring its reasons back
+                        self.send_inspector();
+                    }
+                }
                 UiCommand::InjectFault(f) => {
                     if let Mode::Drill { session, injected, .. } = &mut self.mode {
                         injected.push(session.inject_fault(f));

@@ -24,6 +24,20 @@ use std::collections::{BTreeMap, VecDeque};
 const TRACKS_REMEMBERED: usize = 4096;
 /// Entries kept per track's history.
 const HISTORY_PER_TRACK: usize = 64;
+/// Innovations kept per track (the last minute or so of scans).
+pub const INNOVATIONS_PER_TRACK: usize = 24;
+
+/// How far a track's plot was from where the track predicted it, along the line of sight and
+/// across it (the gate's axes), with the predicted σ on each.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Innovation {
+    pub scan: u32,
+    pub time: UtcTime,
+    pub range_m: f64,
+    pub across_m: f64,
+    pub sigma_range_m: f64,
+    pub sigma_across_m: f64,
+}
 
 /// A track's gate this scan, in the tracker's plane.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -104,6 +118,8 @@ pub struct TrackerInspection {
     pub tracks: Vec<TrackScan>,
     /// Per track id, oldest first; of the [`TRACKS_REMEMBERED`] most recent tracks.
     pub history: BTreeMap<u32, Vec<Transition>>,
+    /// Per track id, its last [`INNOVATIONS_PER_TRACK`] innovations, oldest first.
+    pub innovations: BTreeMap<u32, VecDeque<Innovation>>,
     /// Track ids in the order their history began (to forget the oldest).
     #[serde(skip)]
     order: VecDeque<u32>,
@@ -261,6 +277,9 @@ impl TrackerInspection {
                 Some(b) => {
                     self.note_changes(t, b.status, b.manoeuvring, &b.candidates, events, config);
                     let innovation = b.predicted.and_then(|p| t.history.back().map(|(_, z)| *z - p));
+                    if let Some(d) = innovation {
+                        self.note_innovation(t.id, d, &b.gate);
+                    }
                     (Some(b.gate), b.candidates, innovation, b.predicted.map(|_| b.gains))
                 }
                 None => {
@@ -329,6 +348,23 @@ impl TrackerInspection {
         }
     }
 
+    fn note_innovation(&mut self, id: u32, d: EastNorth, gate: &GateView) {
+        // the line of sight from the antenna, clockwise from north
+        let (sin_b, cos_b) = gate.bearing_deg.to_radians().sin_cos();
+        let series = self.innovations.entry(id).or_default();
+        if series.len() == INNOVATIONS_PER_TRACK {
+            series.pop_front();
+        }
+        series.push_back(Innovation {
+            scan: self.scan,
+            time: self.time,
+            range_m: d.east_m * sin_b + d.north_m * cos_b,
+            across_m: d.east_m * cos_b - d.north_m * sin_b,
+            sigma_range_m: gate.sigma_range_m,
+            sigma_across_m: gate.sigma_across_m,
+        });
+    }
+
     fn last_status(&self, id: u32) -> Option<&'static str> {
         self.history.get(&id)?.last().map(|e| e.status)
     }
@@ -339,6 +375,7 @@ impl TrackerInspection {
             if self.order.len() > TRACKS_REMEMBERED {
                 let oldest = self.order.pop_front().expect("longer than the limit");
                 self.history.remove(&oldest);
+                self.innovations.remove(&oldest);
             }
         }
         let h = self.history.entry(id).or_default();
@@ -462,5 +499,30 @@ mod tests {
             assert_eq!(plain.tracks(), seen.tracks(), "scan {k}");
         }
         assert!(seen.inspection().unwrap().history.len() > 1);
+    }
+
+    /// A target that steps 60 m towards the antenna at one scan: the innovation series has that
+    /// scan's jump on the line of sight, not across it, and the scans around it small.
+    #[test]
+    fn the_innovations_follow_the_line_of_sight_and_are_kept_per_track() {
+        let mut tracker = inspecting();
+        for k in 0..10 {
+            let mut p = target(k);
+            if k == 8 {
+                p = Plot::measured(p.time, p.range_m - 60.0, p.bearing_deg, EastNorth::default());
+            }
+            tracker.step(&[p], &OwnMotion::default());
+        }
+        let id = tracker.tracks()[0].id;
+        let series = &tracker.inspection().unwrap().innovations[&id];
+        let at = |scan: u32| series.iter().find(|i| i.scan == scan).unwrap_or_else(|| panic!("scan {scan}: {series:#?}"));
+        let jump = at(9);
+        assert!((jump.range_m + 60.0).abs() < 15.0 && jump.across_m.abs() < 10.0, "{jump:?}");
+        assert!(at(8).range_m.abs() < 10.0 && at(8).across_m.abs() < 10.0, "{:?}", at(8));
+        assert!(jump.sigma_range_m > 0.0 && series.iter().is_sorted_by_key(|i| i.scan));
+        for k in 10..(10 + INNOVATIONS_PER_TRACK as u32 + 5) {
+            tracker.step(&[target(k)], &OwnMotion::default());
+        }
+        assert_eq!(tracker.inspection().unwrap().innovations[&id].len(), INNOVATIONS_PER_TRACK);
     }
 }

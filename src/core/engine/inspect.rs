@@ -19,15 +19,15 @@ impl Engine {
         self.inspecting = on;
     }
 
-    /// The spoke the extractor traces in the next scan: through the track asked about (or the
-    /// first), else north (or ahead).
+    /// The spoke the extractor traces in the next scan: at the bearing asked for, else through
+    /// the track asked about (or the first), else north (or ahead).
     pub(super) fn trace_next_spoke(&mut self) {
         let selected = self.inspecting.flatten();
-        let bearing = self.tracker.inspection().and_then(|i| {
+        let through_track = self.tracker.inspection().and_then(|i| {
             let t = i.tracks.iter().find(|t| Some(t.id) == selected).or(i.tracks.first())?;
             Some(t.gate.as_ref()?.bearing_deg)
         });
-        self.extractor.trace_spoke(bearing.unwrap_or(0.0));
+        self.extractor.trace_spoke(self.trace_bearing_deg.or(through_track).unwrap_or(0.0));
     }
 
     /// The echoes of the scan that ends with `plots` that gave no plot: the extractor's, and
@@ -67,6 +67,7 @@ impl Engine {
                     status: t.status.label(),
                     now: Some(now),
                     history: ti.history.get(&t.id).cloned().unwrap_or_default(),
+                    innovations: innovations_of(ti, t.id),
                 }
             })
             .collect();
@@ -79,6 +80,7 @@ impl Engine {
                 status: "deleted",
                 now: None,
                 history: h.clone(),
+                innovations: innovations_of(ti, id),
             });
         }
         let taken_by = |index: usize| {
@@ -112,4 +114,8 @@ fn rejection(r: &RejectedPlot) -> InspectedRejection {
         echo: InspectedEcho::of(&r.plot),
         reason: r.reason,
     }
+}
+
+fn innovations_of(ti: &crate::core::ata::inspect::TrackerInspection, id: u32) -> Vec<crate::core::ata::inspect::Innovation> {
+    ti.innovations.get(&id).map(|s| s.iter().copied().collect()).unwrap_or_default()
 }

@@ -53,7 +53,7 @@ impl VoyageDb {
                 Command::ConfirmRadarFix => (MarkKind::RadarFix, "radar fix confirmed".into()),
                 Command::CancelRadarFix => (MarkKind::RadarFix, "radar fix given up".into()),
                 // the inspector's own switch is not the navigator's doing
-                Command::Inspect { .. } => continue,
+                Command::Inspect { .. } | Command::TraceSpoke { .. } => continue,
                 other => (MarkKind::Command, format!("command: {other:?}")),
             };
             marks.push(mark(t, kind, text));

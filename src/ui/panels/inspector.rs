@@ -33,6 +33,8 @@ pub struct InspectorState {
     pub saved: Option<String>,
     /// Where moments are saved (default `tests/regressions`, under the working directory).
     pub moments_root: Option<std::path::PathBuf>,
+    /// The spoke traced: at this bearing, or through the track (`None`).
+    pub spoke_bearing_deg: Option<f64>,
     /// The radar fix's score map as a texture, and the match it is of.
     heat_map: Option<(crate::core::sensors::UtcTime, egui::TextureHandle)>,
 }
@@ -54,7 +56,7 @@ pub fn window(ctx: &egui::Context, pic: &Picture, replaying: bool, s: &mut Inspe
         return;
     }
     let Some(ins) = pic.inspection.as_ref() else {
-        cmds.push(UiCommand::Engine(s.command()));
+        cmds.push(UiCommand::InspectAgain);
         return;
     };
     let mut open = true;
@@ -96,7 +98,7 @@ pub fn window(ctx: &egui::Context, pic: &Picture, replaying: bool, s: &mut Inspe
             ui.separator();
             egui::ScrollArea::vertical().show(ui, |ui| match s.page {
                 Page::Tracks => tracks_page(ui, ins, s, pal, cmds),
-                Page::Plots => plots_page(ui, ins),
+                Page::Plots => plots_page(ui, ins, s, cmds),
                 Page::RadarFix => radar_fix_page(ui, ins, &mut s.heat_map, pal),
             });
         });
@@ -160,6 +162,7 @@ fn track_details(ui: &mut egui::Ui, t: &InspectedTrack, pal: &Palette) {
             ui.label(if now.manoeuvring { "yes" } else { "no" });
             ui.end_row();
         });
+        innovation_plot(ui, t);
         ui.label(egui::RichText::new("Plots in and near the gate").strong());
         if now.candidates.is_empty() {
             ui.label("none");
@@ -185,6 +188,39 @@ fn track_details(ui: &mut egui::Ui, t: &InspectedTrack, pal: &Palette) {
     });
 }
 
+/// The track's last innovations along the line of sight and across it, in units of their
+/// predicted σ: a filter that fits its target stays within ±2.
+fn innovation_plot(ui: &mut egui::Ui, t: &InspectedTrack) {
+    use egui_plot::{HLine, Line, Plot, PlotPoints};
+    if t.innovations.len() < 2 {
+        return;
+    }
+    let (along, across, bound) = (egui::Color32::from_rgb(220, 80, 60), egui::Color32::from_rgb(60, 120, 220), egui::Color32::GRAY);
+    let series = |f: fn(&crate::core::ata::inspect::Innovation) -> f64| -> PlotPoints { t.innovations.iter().map(|i| [i.scan as f64, f(i)]).collect() };
+    ui.horizontal_wrapped(|ui| {
+        ui.label(egui::RichText::new(format!("Innovations of the last {} plots, in σ:", t.innovations.len())).strong());
+        ui.colored_label(along, "along the line of sight");
+        ui.colored_label(across, "across it");
+        ui.colored_label(bound, "±2σ");
+    });
+    // the legend would cover the latest scans: the colours are named above
+    // fixed to follow the scans: nothing to drag or zoom in 24 points
+    Plot::new(("innovations_sigma", t.id))
+        .height(100.0)
+        .allow_scroll(false)
+        .allow_drag(false)
+        .allow_zoom(false)
+        .allow_boxed_zoom(false)
+        .default_y_bounds(-3.0, 3.0)
+        .x_axis_label("scan")
+        .show(ui, |p| {
+            p.line(Line::new("along", series(|i| i.range_m / i.sigma_range_m.max(1e-6))).color(along));
+            p.line(Line::new("across", series(|i| i.across_m / i.sigma_across_m.max(1e-6))).color(across));
+            p.hline(HLine::new("+2σ", 2.0).color(bound));
+            p.hline(HLine::new("-2σ", -2.0).color(bound));
+        });
+}
+
 /// The threshold along the traced spoke: the video, the level it had to pass, the hits, and the
 /// cells over it that binary integration refused.
 fn spoke_plot(ui: &mut egui::Ui, ins: &InspectionPicture) {
@@ -203,14 +239,42 @@ fn spoke_plot(ui: &mut egui::Ui, ins: &InspectionPicture) {
         .x_axis_label("range m")
         .legend(egui_plot::Legend::default())
         .show(ui, |p| {
-            p.line(Line::new("video", series(&t.video)));
-            p.line(Line::new("threshold", series(&t.threshold)));
-            p.points(Points::new("hits", cells(&t.hit)).radius(2.5));
-            p.points(Points::new("not in every spoke", cells(&t.not_in_every_spoke)).radius(2.5));
+            // fixed colours: egui_plot's own follow the items drawn, and a spoke without hits
+            // would give "not in every spoke" the hits' colour
+            use egui::Color32;
+            p.line(Line::new("video", series(&t.video)).color(Color32::from_rgb(200, 70, 60)));
+            p.line(Line::new("threshold", series(&t.threshold)).color(Color32::from_rgb(60, 110, 200)));
+            p.points(Points::new("hits", cells(&t.hit)).radius(2.5).color(Color32::from_rgb(90, 170, 40)));
+            p.points(
+                Points::new("not in every spoke", cells(&t.not_in_every_spoke))
+                    .radius(2.5)
+                    .color(Color32::from_rgb(190, 60, 190)),
+            );
         });
 }
 
-fn plots_page(ui: &mut egui::Ui, ins: &InspectionPicture) {
+/// Which spoke is traced: through the selected track, or at a bearing the developer types.
+fn spoke_choice(ui: &mut egui::Ui, s: &mut InspectorState, cmds: &mut Vec<UiCommand>) {
+    ui.horizontal(|ui| {
+        let before = s.spoke_bearing_deg;
+        ui.label("Trace the spoke");
+        ui.radio_value(&mut s.spoke_bearing_deg, None, "through the track");
+        let mut at = before.unwrap_or(0.0);
+        let chosen = ui.radio(before.is_some(), "at a bearing").clicked();
+        let typed = ui.add(egui::DragValue::new(&mut at).range(0.0..=359.9).speed(0.5).suffix("°"));
+        if chosen || typed.changed() {
+            s.spoke_bearing_deg = Some(at);
+        }
+        if s.spoke_bearing_deg != before {
+            cmds.push(UiCommand::Engine(Command::TraceSpoke {
+                bearing_deg: s.spoke_bearing_deg,
+            }));
+        }
+    });
+}
+
+fn plots_page(ui: &mut egui::Ui, ins: &InspectionPicture, s: &mut InspectorState, cmds: &mut Vec<UiCommand>) {
+    spoke_choice(ui, s, cmds);
     spoke_plot(ui, ins);
     ui.separator();
     ui.label(egui::RichText::new(format!("{} plots", ins.plots.len())).strong());

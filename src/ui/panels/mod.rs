@@ -55,6 +55,9 @@ pub enum UiCommand {
     ClearTrails,
     /// Open or close the developer's inspector.
     ToggleInspector,
+    /// The inspector is open but the picture has no inspection (a replay sought back to before
+    /// it was opened): switch the reasons on again, re-running the scans just before.
+    InspectAgain,
     /// Replay: save the recording up to now and the picture as a regression test.
     SaveMoment,
 }
