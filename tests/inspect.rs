@@ -159,7 +159,9 @@ fn an_imported_capture_marks_the_alerts_its_replay_raises_once_each() {
     r.advance_to(last.plus_seconds(1.0)).unwrap();
     let seen: Vec<_> = r.timeline().to_vec();
     let alerts: Vec<_> = seen.iter().filter(|m| m.kind == MarkKind::Alert).collect();
-    assert!(!alerts.is_empty(), "the moored boat's replay raises CPA alarms on its still echoes");
+    // no CPA alarm: in 47 s no target has the minute of tracking its vector needs; but tracks
+    // on the piers' echoes are lost, with their warnings
+    assert!(alerts.iter().any(|m| m.text.contains("Lost target")), "{alerts:#?}");
     assert!(seen.is_sorted_by_key(|m| m.time));
     assert!(
         alerts

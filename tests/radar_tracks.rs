@@ -109,3 +109,35 @@ fn a_range_change_rescales_the_picture_and_tracks_keep_their_places() {
     // and the picture at the last range has tracks
     assert!(!pictures.last().unwrap().targets.targets.is_empty());
 }
+
+/// The drill's ferry closes slowly on own ship along the line of sight; at 1.5 NM its echo
+/// overlaps itself from scan to scan and the stationary-echo map took its smear for a pier, so
+/// the ferry was lost after half a minute (found in the real window). A firm track under way
+/// keeps its plots: the ferry is tracked, never lost, and not marked still.
+#[test]
+fn a_ship_closing_slowly_at_short_range_is_not_taken_for_a_pier() {
+    use lookout::core::drill::Drill;
+    use lookout::core::sensors::Command;
+    let sc = lookout::core::sim::Scenario::load(&crate::util::demo_scenario()).unwrap();
+    let mut d = Drill::new(sc);
+    d.command(&Command::SetRadarRange {
+        range_m: 1.5 * lookout::core::geo::NM_M,
+    });
+    let mut seen = Vec::new();
+    for _ in 0..36 {
+        d.run(2.5);
+        let p = d.picture();
+        seen.push(p.targets.targets.iter().map(|t| (t.track.id, t.track.status)).collect::<Vec<_>>());
+    }
+    // firm from the third scan, the same track to the end
+    let ferry = seen[4].first().expect("the ferry tracked by the fifth scan").0;
+    for (k, s) in seen.iter().enumerate().skip(4) {
+        assert!(s.contains(&(ferry, TrackStatus::Firm)), "scan {k}: {s:?} (all: {seen:?})");
+    }
+    assert!(
+        d.picture().alerts.iter().all(|a| !a.key.to_string().starts_with("lost")),
+        "{:?}",
+        d.picture().alerts
+    );
+    assert!(d.engine().last_plots().iter().all(|p| !p.still), "{:?}", d.engine().last_plots());
+}

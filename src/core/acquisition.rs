@@ -5,7 +5,10 @@
 //! guard zone, or by the navigator's click — and until cancelled. [`TargetWatch`] keeps that
 //! choice and, once a scan, raises through bridge alert management:
 //! - a CPA/TCPA alarm (category A) for a shown target closer than the CPA limit within the TCPA
-//!   limit;
+//!   limit, once its vector is shown: for its first [`TREND_S`] a target is in *initial
+//!   acquisition* (IMO MSC.192(79) 5.25: the relative motion trend within 1 min), drawn with
+//!   the acquisition symbol and no vector, as ARPAs do — its velocity, from a few scans of plots
+//!   that jitter by tens of metres, could say anything, and a still echo at a berth would alarm;
 //! - a lost-target warning for [`LOST_WARNING_S`] when the tracker loses a shown target.
 //!
 //! It knows nothing of the engine, the radar picture or the route.
@@ -19,6 +22,8 @@ use std::collections::{BTreeMap, BTreeSet};
 
 /// How long a lost-target warning stays up, seconds.
 pub const LOST_WARNING_S: f64 = 60.0;
+/// Seconds of tracking before a target's vector, CPA and TCPA are shown and alarmed.
+pub const TREND_S: f64 = 60.0;
 /// A click acquires the echo within this distance.
 pub const ACQUIRE_RADIUS_M: f64 = 300.0;
 
@@ -39,7 +44,10 @@ pub struct Target {
     /// or no heading).
     pub position: Option<LatLon>,
     pub acquisition: Acquisition,
-    /// CPA below the limit within the TCPA limit.
+    /// Tracked for [`TREND_S`]: its vector, CPA and TCPA are shown (before, it is in initial
+    /// acquisition).
+    pub vector_valid: bool,
+    /// CPA below the limit within the TCPA limit (once its vector is valid).
     pub dangerous: bool,
     /// Past plot positions in the local plane, oldest first.
     pub past: Vec<EastNorth>,
@@ -149,7 +157,7 @@ impl TargetWatch {
             if !self.acquired.contains_key(&r.id) {
                 continue;
             }
-            if r.status == TrackStatus::Firm && self.is_dangerous(r.cpa_m, r.tcpa_s) {
+            if r.status == TrackStatus::Firm && r.tracked_s >= TREND_S && self.is_dangerous(r.cpa_m, r.tcpa_s) {
                 now_dangerous.insert(r.id);
                 let text = format!("CPA/TCPA target {}: CPA {:.2} NM in {:.1} min", r.id, r.cpa_m / NM_M, r.tcpa_s / 60.0);
                 alerts.condition(AlertKey::Cpa { track: r.id }, Priority::Alarm, Category::A, &text, true, now);
@@ -213,10 +221,58 @@ impl TargetWatch {
                 track: r.clone(),
                 position: plane.map(|p| p.to_latlon(r.position)),
                 acquisition,
+                vector_valid: r.tracked_s >= TREND_S,
                 dangerous: self.dangerous.contains(&r.id),
                 past,
             });
         }
         targets
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A firm track 0.1 NM off, closing to 50 m in two minutes, tracked for `tracked_s`.
+    fn closing(tracked_s: f64) -> TrackReport {
+        TrackReport {
+            id: 7,
+            status: TrackStatus::Firm,
+            time: UtcTime::from_seconds(1e9),
+            position: EastNorth::new(0.0, 185.0),
+            velocity: EastNorth::new(0.0, -1.1),
+            range_m: 185.0,
+            bearing_deg: 0.0,
+            course_deg: 180.0,
+            speed_kn: 2.1,
+            rel_course_deg: 180.0,
+            rel_speed_kn: 2.1,
+            cpa_m: 50.0,
+            tcpa_s: 120.0,
+            tracked_s,
+        }
+    }
+
+    fn cpa_alarms(alerts: &AlertManager) -> usize {
+        alerts.active().iter().filter(|a| matches!(a.key, AlertKey::Cpa { .. })).count()
+    }
+
+    #[test]
+    fn a_target_in_initial_acquisition_shows_no_vector_and_raises_no_cpa_alarm_until_its_trend_is_in() {
+        let mut watch = TargetWatch::default();
+        let mut alerts = AlertManager::default();
+        let now = UtcTime::from_seconds(1e9);
+        watch.after_scan(&[], &[closing(10.0)], now, &mut alerts);
+        // acquired in the guard zone this scan; still acquiring at the next
+        watch.after_scan(&[], &[closing(TREND_S - 2.5)], now.plus_seconds(2.5), &mut alerts);
+        let t = &watch.targets(&[closing(TREND_S - 2.5)], &[], None)[0];
+        assert!(!t.vector_valid && !t.dangerous, "{t:?}");
+        assert_eq!(cpa_alarms(&alerts), 0);
+        // a minute of tracking: the vector is shown and the alarm raised
+        watch.after_scan(&[], &[closing(TREND_S)], now.plus_seconds(5.0), &mut alerts);
+        let t = &watch.targets(&[closing(TREND_S)], &[], None)[0];
+        assert!(t.vector_valid && t.dangerous, "{t:?}");
+        assert_eq!(cpa_alarms(&alerts), 1);
     }
 }

@@ -224,13 +224,16 @@ impl Session<DrillSource> {
         self.advance_until(until).expect("the simulator's input cannot fail");
     }
 
-    /// Skips ahead without radar video (fast), then gives the radar one sweep to fill the picture.
+    /// Skips ahead without radar video (fast), then gives the radar the last minute and two
+    /// sweeps, so the ships in view are tracked with their vectors (a target's first minute is
+    /// its initial acquisition, [`crate::core::acquisition::TREND_S`]) as if the drill had run.
     pub fn fast_forward(&mut self, seconds: f64) {
         let sweep_s = 60.0 / self.scenario().radar.rpm;
+        let warm_s = (crate::core::acquisition::TREND_S + 2.0 * sweep_s).min(seconds);
         self.sim_mut().set_radar(false);
-        self.run((seconds - sweep_s).max(0.0));
+        self.run(seconds - warm_s);
         self.sim_mut().set_radar(true);
-        self.run(sweep_s.min(seconds));
+        self.run(warm_s);
     }
 
     /// The instructor injects a GNSS fault now; returns it as it was set (with its start). The

@@ -352,16 +352,24 @@ impl Engine {
         self.scan.spokes += 1;
         if self.scan.spokes >= spoke.spokes_per_rev as usize {
             self.scan.spokes = 0;
-            let mut plots = std::mem::take(&mut self.scan.plots);
+            let plots = std::mem::take(&mut self.scan.plots);
             // land, quays and piers, charted or not: large or elongated echoes that hold still
             self.stationary.end_of_scan();
+            // …but not a ship under way whose echo overlaps itself from scan to scan
+            let under_way: Vec<bool> = plots.iter().map(|p| self.tracker.expects_under_way(p, &motion)).collect();
             if self.inspecting.is_some() {
-                self.scan.last_rejected = self.rejected_this_scan(&plots);
+                self.scan.last_rejected = self.rejected_this_scan(&plots, &under_way);
             }
-            plots.retain(|p| !self.stationary.is_land_like(p));
-            for p in &mut plots {
-                p.still = self.stationary.is_still(p);
-            }
+            let stationary = &self.stationary;
+            let plots: Vec<Plot> = plots
+                .into_iter()
+                .zip(under_way)
+                .filter(|(p, under_way)| *under_way || !stationary.is_land_like(p))
+                .map(|(mut p, under_way)| {
+                    p.still = !under_way && stationary.is_still(&p);
+                    p
+                })
+                .collect();
             self.scan.scans += 1;
             self.tracker.set_scan_end(spoke.time);
             let events = self.tracker.step(&plots, &motion);

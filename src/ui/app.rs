@@ -395,6 +395,14 @@ impl LookoutApp {
         }
     }
 
+    fn seek(&mut self, t: crate::core::sensors::UtcTime) {
+        self.replay_do(|r| r.seek(t));
+        if !self.inspector.open {
+            // a keyframe taken while it was open would bring its reasons back
+            self.send_inspector();
+        }
+    }
+
     fn apply(&mut self, cmds: Vec<UiCommand>, ctx: &egui::Context) {
         for c in cmds {
             match c {
@@ -427,13 +435,7 @@ impl LookoutApp {
                     self.paused = true;
                     self.replay_do(|r| r.step_scan().map(|_| ()));
                 }
-                UiCommand::Seek(t) => {
-                    self.replay_do(|r| r.seek(t));
-                    if !self.inspector.open {
-                        // a keyframe taken while it was open would bring its reasons back
-                        self.send_inspector();
-                    }
-                }
+                UiCommand::Seek(t) => self.seek(t),
                 UiCommand::InjectFault(f) => {
                     if let Mode::Drill { session, injected, .. } = &mut self.mode {
                         injected.push(session.inject_fault(f));

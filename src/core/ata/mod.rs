@@ -54,9 +54,16 @@ pub use hypothesiser::ACCELERATION_WINDOW;
 pub use score::Confirmation;
 pub use track::{Track, TrackReport};
 
-use crate::core::geo::{EastNorth, wrap_180, wrap_360};
+use crate::core::geo::{EastNorth, KN_MS, wrap_180, wrap_360};
 use crate::core::sensors::UtcTime;
 use associate::Association;
+
+/// A firm track is under way ([`Tracker::expects_under_way`]) when its plots moved this far …
+pub const UNDER_WAY_MIN_M: f64 = 50.0;
+/// … over at least this long (of the last minute) …
+pub const UNDER_WAY_MIN_S: f64 = 20.0;
+/// … at this net speed or more.
+pub const UNDER_WAY_MIN_KN: f64 = 3.0;
 use serde::Serialize;
 
 /// One detected echo.
@@ -273,6 +280,23 @@ impl Tracker {
 
     pub fn tracks(&self) -> &[Track] {
         &self.tracks
+    }
+
+    /// Whether `p` is where a firm track that is under way expects its plot: a ship closing
+    /// slowly along the line of sight overlaps its own echo scan after scan, and the
+    /// stationary-echo map cannot tell its smear from a pier's. Under way: its plots of the last
+    /// minute (at least [`UNDER_WAY_MIN_S`]) moved [`UNDER_WAY_MIN_M`] or more, at
+    /// [`UNDER_WAY_MIN_KN`] or more net — a still echo's jitter goes nowhere.
+    pub fn expects_under_way(&self, p: &Plot, own: &OwnMotion) -> bool {
+        let z = p.position();
+        self.tracks.iter().filter(|t| t.status == TrackStatus::Firm).any(|t| {
+            let recent = t.history.iter().rev().take_while(|(time, _)| t.time.seconds_since(*time) <= 60.0);
+            let Some(&(t0, p0)) = recent.last() else { return false };
+            let Some(&(t1, p1)) = t.history.back() else { return false };
+            let (moved_m, over_s) = ((p1 - p0).norm_m(), t1.seconds_since(t0));
+            let under_way = over_s >= UNDER_WAY_MIN_S && moved_m >= UNDER_WAY_MIN_M && moved_m / over_s >= UNDER_WAY_MIN_KN * KN_MS;
+            under_way && (t.state_at(p.time, own).0 - z).norm_m() <= 100.0 + 0.5 * p.range_extent_m
+        })
     }
 
     /// One scan: delete the tracks reported lost, gate, associate, update or coast, confirm or

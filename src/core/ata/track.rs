@@ -98,6 +98,8 @@ pub struct TrackReport {
     pub rel_speed_kn: f64,
     pub cpa_m: f64,
     pub tcpa_s: f64,
+    /// Seconds since the track was started.
+    pub tracked_s: f64,
 }
 
 impl Track {
@@ -149,6 +151,7 @@ impl Track {
             rel_speed_kn: rel_v.norm_m() / KN_MS,
             cpa_m: c.cpa_m,
             tcpa_s: c.tcpa_s,
+            tracked_s: t.seconds_since(self.created),
         }
     }
 }

@@ -32,9 +32,10 @@ impl Engine {
 
     /// The echoes of the scan that ends with `plots` that gave no plot: the extractor's, and
     /// those of `plots` the engine leaves out as land.
-    pub(super) fn rejected_this_scan(&mut self, plots: &[Plot]) -> Vec<RejectedPlot> {
+    pub(super) fn rejected_this_scan(&mut self, plots: &[Plot], under_way: &[bool]) -> Vec<RejectedPlot> {
         let mut rejected = self.extractor.take_rejected();
-        rejected.extend(plots.iter().filter(|p| self.stationary.is_land_like(p)).map(|p| RejectedPlot {
+        let land_like = plots.iter().zip(under_way).filter(|(p, u)| !**u && self.stationary.is_land_like(p));
+        rejected.extend(land_like.map(|(p, _)| RejectedPlot {
             plot: *p,
             reason: "land-like: a large or long echo that holds still",
         }));

@@ -56,8 +56,10 @@ impl NmeaSentences {
         }
         for tg in &pic.targets.targets {
             let r = &tg.track;
+            // Q: still being acquired (IEC 61162-1), its vector not yet shown
             let status = match r.status {
                 TrackStatus::Tentative => 'Q',
+                TrackStatus::Firm if !tg.vector_valid => 'Q',
                 TrackStatus::Firm => 'T',
                 TrackStatus::Lost => 'L',
             };

@@ -1,7 +1,7 @@
 //! Radar and AIS targets on the chart.
 //!
-//! Radar targets after IEC 62288: an acquiring (tentative) target is a broken circle, a tracked
-//! target a full circle with its vector, a lost target a circle crossed out, a dangerous target
+//! Radar targets after IEC 62288: a target in initial acquisition (its first minute, before its
+//! vector is valid) is a broken circle, a tracked target a full circle with its vector, a lost target a circle crossed out, a dangerous target
 //! (CPA and TCPA inside the limits) red, thicker, and flashing until it is no longer dangerous.
 //! Vectors are true or relative, of 3, 6, 12 or 30 minutes; past positions are dots.
 //!
@@ -75,6 +75,7 @@ pub fn draw_targets(layer: &Layer<'_>, pic: &Picture, own: (EastNorth, EastNorth
         }
         match tr.status {
             TrackStatus::Tentative => dashed_circle(painter, c, 8.0, Stroke::new(width, colour)),
+            TrackStatus::Firm if !t.vector_valid => dashed_circle(painter, c, 8.0, Stroke::new(width, colour)),
             TrackStatus::Firm => {
                 painter.circle_stroke(c, 7.0, Stroke::new(width, colour));
                 let vel = if s.relative_vectors { tr.velocity - own_velocity } else { tr.velocity };

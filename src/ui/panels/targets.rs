@@ -103,21 +103,35 @@ pub fn ui(ui: &mut egui::Ui, pic: &Picture, s: &mut TargetSettings, pal: &Palett
         }
         ui.end_row();
         for t in rows {
-            let r = &t.track;
-            let colour = if t.dangerous { pal.danger } else { ui.visuals().text_color() };
-            let cell = |ui: &mut egui::Ui, s: String| ui.colored_label(colour, egui::RichText::new(s).monospace());
-            cell(ui, format!("{}{}", r.id, if r.status == TrackStatus::Tentative { "?" } else { "" }));
-            cell(ui, format!("{:.2}", r.range_m / NM_M));
-            cell(ui, format!("{:05.1}", r.bearing_deg));
-            cell(ui, format!("{:05.1}", r.course_deg));
-            cell(ui, format!("{:.1}", r.speed_kn));
-            cell(ui, format!("{:.2}", r.cpa_m / NM_M));
-            cell(ui, if r.tcpa_s >= 0.0 { format!("{:.1}", r.tcpa_s / 60.0) } else { "past".into() });
-            if ui.small_button(format!("Cancel {}", r.id)).clicked() {
-                cmds.push(Command::CancelTarget { id: r.id });
-            }
+            target_row(ui, t, pal, cmds);
             ui.end_row();
         }
     });
     ui.label(format!("plots last scan: {} · scans: {}", pic.targets.plots_last_scan, pic.targets.scans));
+}
+
+/// One row of the target list: a target in initial acquisition has no course, speed, CPA or
+/// TCPA yet.
+fn target_row(ui: &mut egui::Ui, t: &Target, pal: &Palette, cmds: &mut Vec<Command>) {
+    let r = &t.track;
+    let colour = if t.dangerous { pal.danger } else { ui.visuals().text_color() };
+    let cell = |ui: &mut egui::Ui, s: String| ui.colored_label(colour, egui::RichText::new(s).monospace());
+    cell(ui, format!("{}{}", r.id, if r.status == TrackStatus::Tentative { "?" } else { "" }));
+    cell(ui, format!("{:.2}", r.range_m / NM_M));
+    cell(ui, format!("{:05.1}", r.bearing_deg));
+    if t.vector_valid {
+        cell(ui, format!("{:05.1}", r.course_deg));
+        cell(ui, format!("{:.1}", r.speed_kn));
+        cell(ui, format!("{:.2}", r.cpa_m / NM_M));
+        cell(ui, if r.tcpa_s >= 0.0 { format!("{:.1}", r.tcpa_s / 60.0) } else { "past".into() });
+    } else {
+        // initial acquisition: course, speed, CPA and TCPA follow after a minute
+        for _ in 0..3 {
+            cell(ui, "—".into());
+        }
+        cell(ui, "acq.".into());
+    }
+    if ui.small_button(format!("Cancel {}", r.id)).clicked() {
+        cmds.push(Command::CancelTarget { id: r.id });
+    }
 }
