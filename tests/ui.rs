@@ -413,6 +413,21 @@ fn a_radar_found_on_the_network_is_shown_with_one_click() {
     h.get_by_label("Plot extractor").click();
     h.run_steps(2);
     h.get_by_label_contains("Threshold along the spoke at");
+    // paused, the display holds while the live session goes on taking what arrives
+    h.get_by_label("Pause").click();
+    h.run_steps(2);
+    let held = h.state().picture().input.spokes;
+    for s in &spokes[..200] {
+        tx.send_to(s, GARMIN_SPOKE_GROUP).unwrap();
+        std::thread::sleep(std::time::Duration::from_micros(700));
+    }
+    h.run_steps(3);
+    assert_eq!(h.state().picture().input.spokes, held, "the display is held");
+    assert!(h.state().mode.session().picture().input.spokes > held, "the session went on");
+    h.get_by_label_contains("Threshold along the spoke at");
+    h.get_by_label("Play").click();
+    h.run_steps(2);
+    assert!(h.state().picture().input.spokes > held);
     drop(h);
 
     // the same radar from the command line, with its config

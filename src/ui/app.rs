@@ -30,6 +30,9 @@ pub struct LookoutApp {
     pub(super) view: ChartView,
     pub(super) range_idx: usize,
     pub paused: bool,
+    /// Live and paused: the picture as it was when paused (the session goes on underneath,
+    /// taking and recording what arrives).
+    held: Option<Picture>,
     pub speed: f64,
     pub(super) follow: bool,
     pub(super) palette: Palette,
@@ -131,6 +134,10 @@ impl LookoutApp {
             (true, Mode::Replay { session, error }) => *error = session.rerun_with(INSPECT_RERUN_S, &c).err().map(|e| e.to_string()),
             _ => self.mode.session_mut().command(&c),
         }
+        if self.held.is_some() {
+            // a held live picture takes the inspector's state, or the window would ask again
+            self.held = Some(self.mode.session().picture());
+        }
     }
 
     pub fn set_instructor(&mut self, on: bool) {
@@ -159,6 +166,7 @@ impl LookoutApp {
             view,
             range_idx,
             paused: false,
+            held: None,
             speed: 1.0,
             follow: true,
             palette: DAY,
@@ -330,7 +338,16 @@ impl LookoutApp {
     }
 
     pub fn picture(&self) -> Picture {
-        self.mode.session().picture()
+        match &self.held {
+            Some(held) if self.paused => held.clone(),
+            _ => self.mode.session().picture(),
+        }
+    }
+
+    /// Pauses or plays. A live session cannot stop its sensors: pausing holds the display.
+    fn set_paused(&mut self, paused: bool) {
+        self.paused = paused;
+        self.held = (paused && matches!(self.mode, Mode::Live { .. })).then(|| self.mode.session().picture());
     }
 
     fn step(&mut self, frame_dt: f64) {
@@ -410,7 +427,7 @@ impl LookoutApp {
                     self.mode.session_mut().command(&c);
                     self.take_sink_failure();
                 }
-                UiCommand::SetPaused(p) => self.paused = p,
+                UiCommand::SetPaused(p) => self.set_paused(p),
                 UiCommand::SetSpeed(s) => self.speed = s,
                 UiCommand::SetRangeScale(i) => self.set_range_scale(i),
                 UiCommand::Zoom(f) => {
