@@ -398,10 +398,33 @@ fn a_radar_found_on_the_network_is_shown_with_one_click() {
     h.get_by_label("Show").click();
     h.run_steps(2);
     h.get_by_label("Garmin spokes 239.254.2.0:50102");
-    // the developer's inspector on the live radar: the scans' reasons as they come
+    inspector_and_pause_on_a_live_radar(&mut h, &tx, &spokes);
+    drop(h);
+
+    // the same radar from the command line, with its config
+    let child = crate::util::lookout_command(&["radars", "--interface", "127.0.0.1", "--seconds", "3"])
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    for _ in 0..10 {
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        tx.send_to(&heartbeat, GARMIN_HEARTBEAT_GROUP).unwrap();
+    }
+    let out = child.wait_with_output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("Garmin xHD: spokes on 239.254.2.0:50102") && text.contains("brand = \"garmin\""),
+        "{text}"
+    );
+}
+
+/// The developer's inspector on the live radar: the scans' reasons as they come; paused, the
+/// display holds while the live session goes on taking what arrives.
+fn inspector_and_pause_on_a_live_radar(h: &mut Harness<'_, LookoutApp>, tx: &std::net::UdpSocket, spokes: &[Vec<u8>]) {
+    use lookout::core::radar::receive::GARMIN_SPOKE_GROUP;
     h.get_by_label("Inspector").click();
     h.run_steps(4);
-    for s in &spokes {
+    for s in spokes {
         tx.send_to(s, GARMIN_SPOKE_GROUP).unwrap();
         std::thread::sleep(std::time::Duration::from_micros(700));
     }
@@ -428,23 +451,6 @@ fn a_radar_found_on_the_network_is_shown_with_one_click() {
     h.get_by_label("Play").click();
     h.run_steps(2);
     assert!(h.state().picture().input.spokes > held);
-    drop(h);
-
-    // the same radar from the command line, with its config
-    let child = crate::util::lookout_command(&["radars", "--interface", "127.0.0.1", "--seconds", "3"])
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    for _ in 0..10 {
-        std::thread::sleep(std::time::Duration::from_millis(200));
-        tx.send_to(&heartbeat, GARMIN_HEARTBEAT_GROUP).unwrap();
-    }
-    let out = child.wait_with_output().unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        text.contains("Garmin xHD: spokes on 239.254.2.0:50102") && text.contains("brand = \"garmin\""),
-        "{text}"
-    );
 }
 
 /// The developer's inspector in the real app on the recording where the ferry fades: opened

@@ -163,26 +163,16 @@ fn planned_faults(db: &VoyageDb, voyage_id: i64, alerts: &[AlertRow], notes: &mu
             return Ok((Vec::new(), None));
         }
     };
-    let gnss = sc.gnss_faults.iter().map(|f| {
-        let start = sc.start.plus_seconds(f.at_min * 60.0);
-        FaultOutcome {
-            kind: f.kind.name().to_string(),
-            start,
-            end: start.plus_seconds(f.duration_min * 60.0),
-            alarm: first_gnss_alarm(alerts, start),
-        }
-    });
-    // the log's, the gyro's and the sea's faults, shown with their times and no GNSS alarm
-    let sensors = sc.sensor_faults.iter().map(|f| {
-        let start = sc.start.plus_seconds(f.at_min * 60.0);
-        FaultOutcome {
-            kind: f.kind.name().replace('_', " "),
-            start,
-            end: start.plus_seconds(f.duration_min * 60.0),
-            alarm: None,
-        }
-    });
-    let faults = gnss.chain(sensors).collect();
+    // the log's, the gyro's and the sea's faults are shown with their times and no GNSS alarm
+    let faults = crate::core::truth::fault_windows(sc.start, &sc.gnss_faults, &sc.sensor_faults)
+        .into_iter()
+        .map(|w| FaultOutcome {
+            alarm: w.gnss.then(|| first_gnss_alarm(alerts, w.start)).flatten(),
+            kind: w.name,
+            start: w.start,
+            end: w.end,
+        })
+        .collect();
     Ok((faults, Some(DrillChart::of(&sc))))
 }
 

@@ -356,20 +356,25 @@ impl Engine {
             // land, quays and piers, charted or not: large or elongated echoes that hold still
             self.stationary.end_of_scan();
             // …but not a ship under way whose echo overlaps itself from scan to scan
-            let under_way: Vec<bool> = plots.iter().map(|p| self.tracker.expects_under_way(p, &motion)).collect();
-            if self.inspecting.is_some() {
-                self.scan.last_rejected = self.rejected_this_scan(&plots, &under_way);
-            }
-            let stationary = &self.stationary;
+            let (stationary, tracker) = (&self.stationary, &self.tracker);
+            let mut land_like = Vec::new();
             let plots: Vec<Plot> = plots
                 .into_iter()
-                .zip(under_way)
-                .filter(|(p, under_way)| *under_way || !stationary.is_land_like(p))
-                .map(|(mut p, under_way)| {
-                    p.still = !under_way && stationary.is_still(&p);
-                    p
+                .filter_map(|mut p| {
+                    let land = stationary.is_land_like(&p);
+                    let still = land || stationary.is_still(&p);
+                    let under_way = still && tracker.expects_under_way(&p, &motion);
+                    if land && !under_way {
+                        land_like.push(p);
+                        return None;
+                    }
+                    p.still = still && !under_way;
+                    Some(p)
                 })
                 .collect();
+            if self.inspecting.is_some() {
+                self.scan.last_rejected = self.rejected_this_scan(&land_like);
+            }
             self.scan.scans += 1;
             self.tracker.set_scan_end(spoke.time);
             let events = self.tracker.step(&plots, &motion);

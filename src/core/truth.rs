@@ -375,6 +375,34 @@ pub enum DrillFault {
     Sensor(SensorFault),
 }
 
+/// When a planned fault runs, named as the debrief and the timeline say it ("jamming",
+/// "log low").
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaultWindow {
+    pub name: String,
+    /// A GNSS fault (the others raise no GNSS alarm).
+    pub gnss: bool,
+    pub start: UtcTime,
+    pub end: UtcTime,
+}
+
+/// The windows of a drill's planned faults, GNSS first, for a drill that starts at `start`.
+pub fn fault_windows(start: UtcTime, gnss: &[GnssFault], sensors: &[SensorFault]) -> Vec<FaultWindow> {
+    let gnss = gnss.iter().map(|f| (f.kind.name().to_string(), true, f.at_min, f.duration_min));
+    let sensors = sensors.iter().map(|f| (f.kind.name().replace('_', " "), false, f.at_min, f.duration_min));
+    gnss.chain(sensors)
+        .map(|(name, gnss, at_min, duration_min)| {
+            let from = start.plus_seconds(at_min * 60.0);
+            FaultWindow {
+                name,
+                gnss,
+                start: from,
+                end: from.plus_seconds(duration_min * 60.0),
+            }
+        })
+        .collect()
+}
+
 impl DrillFault {
     pub fn name(&self) -> &'static str {
         match self {

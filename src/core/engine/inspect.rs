@@ -30,12 +30,11 @@ impl Engine {
         self.extractor.trace_spoke(self.trace_bearing_deg.or(through_track).unwrap_or(0.0));
     }
 
-    /// The echoes of the scan that ends with `plots` that gave no plot: the extractor's, and
-    /// those of `plots` the engine leaves out as land.
-    pub(super) fn rejected_this_scan(&mut self, plots: &[Plot], under_way: &[bool]) -> Vec<RejectedPlot> {
+    /// The echoes of the scan that gave no plot: the extractor's, and the `land_like` plots
+    /// the engine left out.
+    pub(super) fn rejected_this_scan(&mut self, land_like: &[Plot]) -> Vec<RejectedPlot> {
         let mut rejected = self.extractor.take_rejected();
-        let land_like = plots.iter().zip(under_way).filter(|(p, u)| !**u && self.stationary.is_land_like(p));
-        rejected.extend(land_like.map(|(p, _)| RejectedPlot {
+        rejected.extend(land_like.iter().map(|p| RejectedPlot {
             plot: *p,
             reason: "land-like: a large or long echo that holds still",
         }));

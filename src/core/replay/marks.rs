@@ -10,21 +10,18 @@ use crate::core::voyage::{MarkKind, TimelineMark};
 /// The start and the end of every fault the scenario planned (the instructor's injected ones are
 /// recorded and come from the database).
 pub fn planned_faults(sc: &Scenario) -> Vec<TimelineMark> {
-    let gnss = sc.gnss_faults.iter().map(|f| (f.kind.name().to_string(), f.at_min, f.duration_min));
-    let sensors = sc.sensor_faults.iter().map(|f| (f.kind.name().replace('_', " "), f.at_min, f.duration_min));
     let mut marks = Vec::new();
-    for (name, at_min, duration_min) in gnss.chain(sensors) {
-        let start = sc.start.plus_seconds(at_min * 60.0);
-        let end = start.plus_seconds(duration_min * 60.0);
+    for w in crate::core::truth::fault_windows(sc.start, &sc.gnss_faults, &sc.sensor_faults) {
+        let minutes = w.end.seconds_since(w.start) / 60.0;
         marks.push(TimelineMark {
-            time: start,
+            time: w.start,
             kind: MarkKind::Fault,
-            text: format!("planned fault: {name} for {duration_min:.1} min"),
+            text: format!("planned fault: {} for {minutes:.1} min", w.name),
         });
         marks.push(TimelineMark {
-            time: end,
+            time: w.end,
             kind: MarkKind::Fault,
-            text: format!("planned fault ends: {name}"),
+            text: format!("planned fault ends: {}", w.name),
         });
     }
     marks
