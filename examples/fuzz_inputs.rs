@@ -300,6 +300,8 @@ struct FileSeeds {
     frame_bits: Vec<u8>,
     json: Vec<Vec<u8>>,
     nearby: Vec<u8>,
+    /// The real ENC cell's updates and the first 64 kB of the cell (its DDR and first records).
+    s57: Vec<Vec<u8>>,
 }
 
 impl FileSeeds {
@@ -347,7 +349,11 @@ impl FileSeeds {
         .encode()
         .map(|b| b.bytes)
         .unwrap_or_default();
+        let cell = root.join("tests/data/s57/US4MD81M/US4MD81M");
+        let mut s57: Vec<Vec<u8>> = (1..=3).map(|n| std::fs::read(cell.with_extension(format!("{n:03}"))).unwrap()).collect();
+        s57.push(std::fs::read(cell.with_extension("000")).unwrap()[..65_536].to_vec());
         FileSeeds {
+            s57,
             rtz,
             scenarios: files("assets/scenarios", "toml"),
             spoke_batch,
@@ -360,7 +366,7 @@ impl FileSeeds {
 }
 
 /// The parsers `--only` takes, by name.
-const ONLY: [&str; 18] = [
+const ONLY: [&str; 19] = [
     "parse_line",
     "import_nmea_bytes",
     "AisDecoder",
@@ -379,6 +385,7 @@ const ONLY: [&str; 18] = [
     "command_json",
     "nearby_ships",
     "scenario_deep",
+    "s57",
 ];
 
 /// `--only NAME N [seed]`: N inputs to one parser; prints the count, the time and the peak
@@ -428,6 +435,10 @@ fn only(name: &str, n: u64, seed: u64) {
                         mutate(&mut rng, &a, &b)
                     }
                     16 => mutate(&mut rng, &files.nearby, &files.nearby),
+                    18 => {
+                        let (a, b) = (pick(&mut rng, &files.s57), pick(&mut rng, &files.s57));
+                        mutate(&mut rng, &a, &b)
+                    }
                     _ => unreachable!("every name has its input"),
                 };
                 largest = largest.max(input.len());
@@ -491,6 +502,17 @@ fn file_parse(kind: usize, input: &[u8], w: usize, h: usize) -> u64 {
                 bytes: input.to_vec(),
             };
             lookout::core::relpos::message::NearbyShips::decode(&bits).is_ok() as u64
+        }
+        // the ENC record layer, the S-57 records and updates, and every feature's geometry
+        18 => {
+            use lookout::core::enc::{iso8211, s57};
+            let records = iso8211::read(input);
+            let mut ds = s57::Dataset {
+                info: s57::DatasetInfo::of(&records).unwrap_or_default(),
+                ..Default::default()
+            };
+            let _ = ds.apply(&records);
+            ds.features.values().filter(|f| ds.geometry(f).is_ok()).count().min(1) as u64
         }
         _ => unreachable!("every name has its parser"),
     }

@@ -1,6 +1,6 @@
 //! The `lookout` command as a user runs it.
 
-use crate::util::{broken_scenario, demo_scenario, lookout};
+use crate::util::{broken_scenario, demo_scenario, lookout, root};
 
 #[test]
 fn help_lists_only_the_verbs_that_work() {
@@ -418,4 +418,45 @@ fn monitor_names_bad_input(p: &dyn Fn(&str) -> String, route: &str) {
         &["x.csv"],
     );
     assert_one_clear_line(&["report", &p("nothing.db"), "--out", &p("r2.md")], &["nothing.db"]);
+}
+
+/// `lookout enc` on the real NOAA cell, and `lookout route check` of a route in its main channel:
+/// clear for a 3 m draught with 1 m under the keel; at 3.6 m the fish haven (an obstruction with
+/// 4.5 m over it) at the first waypoint is met, with its position, and the status is 1.
+#[test]
+fn the_enc_is_read_and_a_route_checked_against_it_for_the_ships_draught() {
+    let cell = root().join("tests/data/s57/US4MD81M/US4MD81M.000");
+    let route = root().join("tests/data/s57/chesapeake_main_channel.rtz");
+    let (code, out, err) = lookout(&["enc", cell.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("edition 31 update 3") && out.contains("7339 features") && out.contains("DEPARE   525"),
+        "{out}"
+    );
+    let check = |draught: &str| {
+        lookout(&[
+            "route",
+            "check",
+            "--route",
+            route.to_str().unwrap(),
+            "--enc",
+            cell.to_str().unwrap(),
+            "--draught-m",
+            draught,
+            "--ukc-m",
+            "1",
+        ])
+    };
+    let (code, out, err) = check("3");
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("safety depth 4.0 m") && out.contains("no leg or corridor meets"), "{out}");
+    let (code, out, _) = check("3.6");
+    assert_eq!(code, 1, "{out}");
+    assert!(
+        out.contains("leg 1 (S → N): the track meets danger: OBSTRN 4.5 m (feature 3479) at 38.57000° N -76.41715° E"),
+        "{out}"
+    );
+    let (code, _, err) = check("80");
+    assert_eq!(code, 2);
+    assert!(err.contains("--draught-m 80: expected metres from 0 to 50"), "{err}");
 }

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 /// The algorithm modules (DESIGN.md's list, with the own-ship estimator and the target watch
 /// that the engine was split into).
-const ALGORITHMS: [&str; 22] = [
+const ALGORITHMS: [&str; 23] = [
     "acquisition",
     "ais",
     "alerts",
@@ -24,6 +24,7 @@ const ALGORITHMS: [&str; 22] = [
     "chart",
     "csvutil",
     "current",
+    "enc",
     "fix",
     "geo",
     "gnss",

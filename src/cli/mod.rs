@@ -1,6 +1,7 @@
 //! The `lookout` command line: the clap types, one file per verb, and what they share.
 
 mod debrief;
+mod enc;
 mod gui;
 mod import;
 mod inspect;
@@ -12,6 +13,7 @@ mod radars;
 mod relpos;
 mod replay;
 mod report;
+mod route;
 mod sim;
 mod track;
 
@@ -54,6 +56,10 @@ enum Verb {
     Track(track::TrackArgs),
     /// The relative-position format of seed 001: MSE table, codes for given targets, plot.
     Relpos(relpos::RelposArgs),
+    /// An S-57 ENC cell with its updates: edition, scale, extent, features by class, what was skipped.
+    Enc(enc::EncArgs),
+    /// Routes: `route check` against an ENC for the ship's draught (IEC 61174).
+    Route(route::RouteArgs),
 }
 
 impl Cli {
@@ -74,6 +80,8 @@ impl Cli {
             Verb::Debrief(a) => debrief::run(a),
             Verb::Track(a) => track::run(a),
             Verb::Relpos(a) => relpos::run(a),
+            Verb::Enc(a) => enc::run(a),
+            Verb::Route(a) => route::run(a),
         }
     }
 }

@@ -24,6 +24,7 @@ pub mod csvutil;
 pub mod current;
 pub mod debrief;
 pub mod drill;
+pub mod enc;
 pub mod engine;
 pub mod fix;
 pub mod geo;

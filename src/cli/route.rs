@@ -1,0 +1,88 @@
+//! `lookout route check`: a route's legs and corridors against an ENC (IEC 61174's route check):
+//! each place a leg, or its corridor, meets an area shallower than the safety depth, land, or an
+//! isolated danger, with its position. Exit status 1 when there is any.
+
+use anyhow::{Context, Result, bail};
+use lookout::core::enc::Cell;
+use lookout::core::enc::route_check::{HazardKind, check_route};
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct RouteArgs {
+    #[command(subcommand)]
+    pub what: RouteVerb,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum RouteVerb {
+    /// Check a route against an ENC cell for a ship of this draught and under-keel clearance.
+    Check(CheckArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct CheckArgs {
+    /// The route (RTZ).
+    #[arg(long)]
+    pub route: PathBuf,
+    /// The base ENC cell (…000); its updates beside it are applied.
+    #[arg(long)]
+    pub enc: PathBuf,
+    /// Own ship's draught, metres.
+    #[arg(long)]
+    pub draught_m: f64,
+    /// The under-keel clearance wanted, metres.
+    #[arg(long, default_value_t = 1.0)]
+    pub ukc_m: f64,
+}
+
+pub fn run(a: RouteArgs) -> Result<()> {
+    let RouteVerb::Check(a) = a.what;
+    for (name, v) in [("--draught-m", a.draught_m), ("--ukc-m", a.ukc_m)] {
+        if !(v.is_finite() && (0.0..=50.0).contains(&v)) {
+            bail!("{name} {v}: expected metres from 0 to 50");
+        }
+    }
+    let route = lookout::core::route::read_rtz(&a.route)?;
+    let cell = Cell::open(&a.enc).with_context(|| format!("reading the ENC {}", a.enc.display()))?;
+    for n in &cell.notes {
+        eprintln!("lookout: note: {n}");
+    }
+    let safety = a.draught_m + a.ukc_m;
+    let found = check_route(&cell, &route, safety);
+    println!(
+        "{} ({} legs) against {} edition {} update {}, safety depth {safety:.1} m ({:.1} m draught + {:.1} m under the keel):",
+        route.name,
+        route.waypoints.len().saturating_sub(1),
+        cell.info.name,
+        cell.info.edition,
+        cell.info.update,
+        a.draught_m,
+        a.ukc_m
+    );
+    if found.is_empty() {
+        println!("no leg or corridor meets land, an area shallower than {safety:.1} m or a danger");
+        return Ok(());
+    }
+    for c in &found {
+        let kind = match c.kind {
+            HazardKind::Shallow => "shallower than the safety depth",
+            HazardKind::Land => "land",
+            HazardKind::Danger => "danger",
+        };
+        let from = &route.waypoints[c.leg - 1].name;
+        let to = &route.waypoints[c.leg].name;
+        println!(
+            "leg {} ({from} → {to}): {} meets {kind}: {} (feature {}) at {:.5}° N {:.5}° E",
+            c.leg,
+            if c.on_track { "the track" } else { "the corridor" },
+            c.what,
+            c.feature,
+            c.position.lat_deg,
+            c.position.lon_deg
+        );
+    }
+    // found hazards are the answer, not a failure of the command: status 1, as grep's "no match"
+    use std::io::Write;
+    std::io::stdout().flush()?;
+    std::process::exit(1)
+}

@@ -1,0 +1,191 @@
+//! Electronic navigational charts: IHO S-57 ENC cells (issue 16).
+//!
+//! # Brief overview
+//! - [`iso8211`]: the record layer (leader, directory, fields; subfields decoded from the DDR's
+//!   own format controls).
+//! - [`s57`]: the dataset's records — identity and parameters, nodes and edges, features with
+//!   their attributes and spatial pointers — and the updates `.001 … .00n` applied in order.
+//! - `geometry`: each feature's points, soundings, lines and areas with holes.
+//! - [`catalogue`]: object-class and attribute codes by acronym.
+//!
+//! [`Cell::open`] reads a base cell and every update beside it. Bad input never panics: a
+//! damaged record stops that file's reading with a note naming the file, the record and the
+//! byte, and what was read before it is kept; a missing update stops the updates there, said
+//! the same way; a feature whose geometry cannot be built is kept without one, with a note.
+
+pub mod catalogue;
+mod geometry;
+pub mod iso8211;
+pub mod route_check;
+pub mod s57;
+
+pub use geometry::{Geometry, Ring};
+
+use crate::core::geo::LatLon;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Why a cell could not be opened at all.
+#[derive(Debug, thiserror::Error)]
+pub enum EncError {
+    #[error("{file}: {source}")]
+    Io { file: PathBuf, source: std::io::Error },
+    #[error("{file}: not an S-57 cell: {why}")]
+    NotACell { file: PathBuf, why: String },
+}
+
+/// A feature as the chart uses it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Feature {
+    /// The record id (RCID), unique in the cell.
+    pub id: u32,
+    pub class: u16,
+    /// The class acronym (`DEPARE`), or `class N` for one the catalogue does not have.
+    pub acronym: String,
+    /// Attributes by acronym (`DRVAL1` → "5.5"); an unknown code as `attribute N`.
+    pub attributes: BTreeMap<String, String>,
+    pub geometry: Geometry,
+}
+
+impl Feature {
+    pub fn attribute(&self, acronym: &str) -> Option<&str> {
+        self.attributes.get(acronym).map(String::as_str)
+    }
+    /// An attribute read as a number (`DRVAL1`, `VALSOU`, `SCAMIN` …).
+    pub fn number(&self, acronym: &str) -> Option<f64> {
+        self.attribute(acronym)?.trim().parse().ok()
+    }
+}
+
+/// A cell with its updates applied.
+#[derive(Debug, Clone, Default)]
+pub struct Cell {
+    pub info: s57::DatasetInfo,
+    /// The files read, base first.
+    pub files: Vec<PathBuf>,
+    pub features: Vec<Feature>,
+    /// What was skipped and why (file, record, byte).
+    pub notes: Vec<String>,
+}
+
+impl Cell {
+    /// Reads the base cell `path` (`….000`) and the updates `.001`, `.002` … beside it, in
+    /// order, up to the first missing one.
+    pub fn open(path: &Path) -> Result<Cell, EncError> {
+        let read = |p: &Path| std::fs::read(p).map_err(|source| EncError::Io { file: p.to_path_buf(), source });
+        let base = iso8211::read(&read(path)?);
+        let info = s57::DatasetInfo::of(&base).ok_or_else(|| EncError::NotACell {
+            file: path.to_path_buf(),
+            why: base.error.as_ref().map_or("no data set identification (DSID) record".into(), |e| e.to_string()),
+        })?;
+        let mut data = s57::Dataset { info, ..Default::default() };
+        let mut cell = Cell {
+            files: vec![path.to_path_buf()],
+            ..Default::default()
+        };
+        cell.take(path, &base, &mut data);
+        for n in 1..1000 {
+            let update = path.with_extension(format!("{n:03}"));
+            if !update.exists() {
+                let later = (n + 1..n + 10).map(|k| path.with_extension(format!("{k:03}"))).find(|p| p.exists());
+                if let Some(later) = later {
+                    cell.notes
+                        .push(format!("{}: update {n} is missing, so it and the later ones are not applied", later.display()));
+                }
+                break;
+            }
+            let records = iso8211::read(&read(&update)?);
+            match s57::DatasetInfo::of(&records) {
+                Some(u) if u.update == n as u32 && u.edition == data.info.edition => {
+                    data.info.update = u.update;
+                    data.info.issue_date = u.issue_date;
+                }
+                other => {
+                    let got = other.map_or("no DSID".into(), |u| format!("edition {} update {}", u.edition, u.update));
+                    cell.notes.push(format!(
+                        "{}: expected edition {} update {n}, found {got}; it and the later ones are not applied",
+                        update.display(),
+                        data.info.edition
+                    ));
+                    break;
+                }
+            }
+            cell.take(&update, &records, &mut data);
+            cell.files.push(update);
+        }
+        cell.info = data.info.clone();
+        cell.features = cell.build(&data);
+        Ok(cell)
+    }
+
+    fn take(&mut self, file: &Path, records: &iso8211::Records, data: &mut s57::Dataset) {
+        if let Some(e) = &records.error {
+            self.notes.push(format!("{}: {e}; the records before it are kept", file.display()));
+        }
+        for n in data.apply(records) {
+            self.notes.push(format!("{}: {n}", file.display()));
+        }
+    }
+
+    fn build(&mut self, data: &s57::Dataset) -> Vec<Feature> {
+        let mut out = Vec::with_capacity(data.features.len());
+        for f in data.features.values() {
+            let geometry = data.geometry(f).unwrap_or_else(|why| {
+                self.notes
+                    .push(format!("feature {} ({}): {why}; kept without geometry", f.rcid, acronym(f.objl)));
+                Geometry::None
+            });
+            let attributes = f
+                .attributes
+                .iter()
+                .chain(&f.national)
+                .map(|(code, v)| {
+                    (
+                        catalogue::attribute_acronym(*code).map_or_else(|| format!("attribute {code}"), String::from),
+                        v.clone(),
+                    )
+                })
+                .collect();
+            out.push(Feature {
+                id: f.rcid,
+                class: f.objl,
+                acronym: acronym(f.objl),
+                attributes,
+                geometry,
+            });
+        }
+        out
+    }
+
+    /// The features of class `acronym`.
+    pub fn of_class<'a>(&'a self, acronym: &'a str) -> impl Iterator<Item = &'a Feature> + 'a {
+        self.features.iter().filter(move |f| f.acronym == acronym)
+    }
+
+    /// The south-west and north-east corners of everything in the cell.
+    pub fn bounds(&self) -> Option<(LatLon, LatLon)> {
+        let mut b: Option<(LatLon, LatLon)> = None;
+        let mut add = |p: &LatLon| {
+            let (lo, hi) = b.get_or_insert((*p, *p));
+            *lo = LatLon::new(lo.lat_deg.min(p.lat_deg), lo.lon_deg.min(p.lon_deg));
+            *hi = LatLon::new(hi.lat_deg.max(p.lat_deg), hi.lon_deg.max(p.lon_deg));
+        };
+        for f in &self.features {
+            match &f.geometry {
+                Geometry::None => {}
+                Geometry::Point(p) => add(p),
+                Geometry::Soundings(s) => s.iter().for_each(|(p, _)| add(p)),
+                Geometry::Line(parts) => parts.iter().flatten().for_each(&mut add),
+                Geometry::Area(rings) => rings.iter().flat_map(|r| &r.points).for_each(&mut add),
+            }
+        }
+        b
+    }
+}
+
+fn acronym(code: u16) -> String {
+    catalogue::class_acronym(code).map_or_else(|| format!("class {code}"), String::from)
+}
+
+#[cfg(test)]
+pub(crate) mod tests;

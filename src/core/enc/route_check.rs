@@ -1,0 +1,335 @@
+//! The route check of IEC 61174 against an ENC: each leg of a route, and its corridor (the
+//! leg's starboard and port cross-track limits), against the areas shallower than the safety
+//! depth (depth and dredged areas whose DRVAL1 is less: the safety contour's wrong side), land,
+//! and the isolated dangers — wrecks, obstructions and rocks whose least depth (VALSOU) is less
+//! than the safety depth, or unknown.
+//!
+//! Positions are worked in a plane tangent at the route's first waypoint (metres); a leg is a
+//! few miles, where the plane's error is centimetres.
+
+use super::{Cell, Feature, Geometry};
+use crate::core::geo::{EastNorth, LatLon, LocalPlane};
+use crate::core::route::Route;
+use serde::Serialize;
+
+/// What the route meets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum HazardKind {
+    /// An area shallower than the safety depth.
+    Shallow,
+    Land,
+    /// A wreck, obstruction or rock with less water over it than the safety depth.
+    Danger,
+}
+
+/// One hazard met by one leg.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Crossing {
+    /// The leg arriving at waypoint `leg` (1 is the first leg).
+    pub leg: usize,
+    /// The track line itself meets it (else only the corridor does).
+    pub on_track: bool,
+    pub kind: HazardKind,
+    /// The feature's record id and what it is ("DEPARE 0–1.8 m", "WRECKS 1.2 m").
+    pub feature: u32,
+    pub what: String,
+    /// Where: the first point of the track on it, or (corridor only) its point nearest the track.
+    pub position: LatLon,
+}
+
+enum Shape {
+    Rings(Vec<Vec<EastNorth>>),
+    Point(EastNorth),
+}
+
+struct Hazard {
+    kind: HazardKind,
+    feature: u32,
+    what: String,
+    shape: Shape,
+    /// (min east, min north, max east, max north).
+    bbox: [f64; 4],
+}
+
+fn bbox_of(points: impl Iterator<Item = EastNorth>) -> [f64; 4] {
+    points.fold([f64::MAX, f64::MAX, f64::MIN, f64::MIN], |b, p| {
+        [b[0].min(p.east_m), b[1].min(p.north_m), b[2].max(p.east_m), b[3].max(p.north_m)]
+    })
+}
+
+/// The hazard `f` is for a ship needing `safety_depth_m`, if it is one.
+fn hazard_of(f: &Feature, safety_depth_m: f64, plane: &LocalPlane) -> Option<Hazard> {
+    let (kind, what) = match f.acronym.as_str() {
+        "DEPARE" | "DRGARE" => {
+            let d1 = f.number("DRVAL1")?;
+            (d1 < safety_depth_m).then(|| (HazardKind::Shallow, format!("{} {d1}–{} m", f.acronym, f.attribute("DRVAL2").unwrap_or("?"))))?
+        }
+        "LNDARE" => (HazardKind::Land, "LNDARE".to_string()),
+        "WRECKS" | "OBSTRN" | "UWTROC" => match f.number("VALSOU") {
+            Some(d) if d >= safety_depth_m => return None,
+            Some(d) => (HazardKind::Danger, format!("{} {d} m", f.acronym)),
+            None => (HazardKind::Danger, format!("{} depth unknown", f.acronym)),
+        },
+        _ => return None,
+    };
+    let shape = match &f.geometry {
+        Geometry::Area(rings) => Shape::Rings(rings.iter().map(|r| r.points.iter().map(|p| plane.to_local(*p)).collect()).collect()),
+        Geometry::Point(p) => Shape::Point(plane.to_local(*p)),
+        _ => return None,
+    };
+    let bbox = match &shape {
+        Shape::Rings(rings) => bbox_of(rings.iter().flatten().copied()),
+        Shape::Point(p) => bbox_of(std::iter::once(*p)),
+    };
+    Some(Hazard {
+        kind,
+        feature: f.id,
+        what,
+        shape,
+        bbox,
+    })
+}
+
+/// Every hazard each leg of `route` meets, leg by leg, those on the track first.
+pub fn check_route(cell: &Cell, route: &Route, safety_depth_m: f64) -> Vec<Crossing> {
+    let Some(first) = route.waypoints.first() else { return Vec::new() };
+    let plane = LocalPlane::new(first.position);
+    let hazards: Vec<Hazard> = cell.features.iter().filter_map(|f| hazard_of(f, safety_depth_m, &plane)).collect();
+    let mut out = Vec::new();
+    for i in 1..route.waypoints.len() {
+        let (a, b) = (plane.to_local(route.waypoints[i - 1].position), plane.to_local(route.waypoints[i].position));
+        let (stbd_m, port_m) = route.leg_xtd_m(i);
+        let corridor = corridor(a, b, stbd_m, port_m);
+        let cb = bbox_of(corridor.iter().copied());
+        let mut leg: Vec<Crossing> = Vec::new();
+        for h in hazards
+            .iter()
+            .filter(|h| h.bbox[0] <= cb[2] && h.bbox[2] >= cb[0] && h.bbox[1] <= cb[3] && h.bbox[3] >= cb[1])
+        {
+            let found = match &h.shape {
+                Shape::Rings(rings) => meets_area(rings, a, b, &corridor),
+                Shape::Point(p) => inside(&[corridor.to_vec()], *p).then_some((segment_distance(*p, a, b) < 0.5, *p)),
+            };
+            if let Some((on_track, at)) = found {
+                leg.push(Crossing {
+                    leg: i,
+                    on_track,
+                    kind: h.kind,
+                    feature: h.feature,
+                    what: h.what.clone(),
+                    position: plane.to_latlon(at),
+                });
+            }
+        }
+        leg.sort_by_key(|c| !c.on_track);
+        out.extend(leg);
+    }
+    out
+}
+
+fn corridor(a: EastNorth, b: EastNorth, stbd_m: f64, port_m: f64) -> [EastNorth; 5] {
+    let d = b - a;
+    let len = d.norm_m().max(1e-9);
+    // starboard of the direction of travel
+    let right = EastNorth::new(d.north_m / len, -d.east_m / len);
+    let (s, p) = (right * stbd_m, right * -port_m);
+    [a + s, b + s, b + p, a + p, a + s]
+}
+
+/// Whether the track (then the corridor) meets the area, and where.
+fn meets_area(rings: &[Vec<EastNorth>], a: EastNorth, b: EastNorth, corridor: &[EastNorth; 5]) -> Option<(bool, EastNorth)> {
+    if inside(rings, a) {
+        return Some((true, a));
+    }
+    let first_crossing = rings
+        .iter()
+        .flat_map(|r| r.windows(2))
+        .filter_map(|s| intersection(a, b, s[0], s[1]))
+        .min_by(|x, y| x.0.total_cmp(&y.0));
+    if let Some((_, p)) = first_crossing {
+        return Some((true, p));
+    }
+    // the corridor: an area vertex inside it, or one of its edges across the area's
+    let vertex = rings
+        .iter()
+        .flatten()
+        .filter(|p| inside(&[corridor.to_vec()], **p))
+        .min_by(|x, y| segment_distance(**x, a, b).total_cmp(&segment_distance(**y, a, b)));
+    if let Some(p) = vertex {
+        return Some((false, *p));
+    }
+    corridor
+        .windows(2)
+        .find_map(|e| rings.iter().flat_map(|r| r.windows(2)).find_map(|s| intersection(e[0], e[1], s[0], s[1])))
+        .map(|(_, p)| (false, p))
+}
+
+/// Even-odd rule over all rings (holes included).
+fn inside(rings: &[Vec<EastNorth>], p: EastNorth) -> bool {
+    let mut c = false;
+    for r in rings {
+        for s in r.windows(2) {
+            let (u, v) = (s[0], s[1]);
+            if (u.north_m > p.north_m) != (v.north_m > p.north_m) {
+                let x = u.east_m + (p.north_m - u.north_m) / (v.north_m - u.north_m) * (v.east_m - u.east_m);
+                if p.east_m < x {
+                    c = !c;
+                }
+            }
+        }
+    }
+    c
+}
+
+/// Where segment a–b meets c–d: the fraction along a–b and the point.
+fn intersection(a: EastNorth, b: EastNorth, c: EastNorth, d: EastNorth) -> Option<(f64, EastNorth)> {
+    let (r, s) = (b - a, d - c);
+    let den = r.east_m * s.north_m - r.north_m * s.east_m;
+    if den.abs() < 1e-12 {
+        return None;
+    }
+    let q = c - a;
+    let t = (q.east_m * s.north_m - q.north_m * s.east_m) / den;
+    let u = (q.east_m * r.north_m - q.north_m * r.east_m) / den;
+    ((0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u)).then(|| (t, a + r * t))
+}
+
+fn segment_distance(p: EastNorth, a: EastNorth, b: EastNorth) -> f64 {
+    let d = b - a;
+    let len2 = d.east_m * d.east_m + d.north_m * d.north_m;
+    let t = if len2 > 0.0 {
+        (((p - a).east_m * d.east_m + (p - a).north_m * d.north_m) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + d * t)).norm_m()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::route::{Leg, Waypoint};
+
+    fn cell() -> Cell {
+        Cell::open(&crate::core::enc::tests::cell_path()).unwrap()
+    }
+
+    /// A route of one leg from `a` to `b`, `xtd_m` each side.
+    fn leg(a: LatLon, b: LatLon, xtd_m: f64) -> Route {
+        let nm = xtd_m / crate::core::geo::NM_M;
+        let wp = |id: i64, p: LatLon| Waypoint {
+            id,
+            name: format!("WP{id}"),
+            position: p,
+            radius_nm: None,
+            leg: Leg {
+                starboard_xtd_nm: Some(nm),
+                portside_xtd_nm: Some(nm),
+                ..Leg::default()
+            },
+            eta: None,
+            etd: None,
+            eta_window_before_s: None,
+            eta_window_after_s: None,
+        };
+        Route {
+            name: "test".into(),
+            rtz_version: "1.1".into(),
+            waypoints: vec![wp(1, a), wp(2, b)],
+        }
+    }
+
+    /// A point inside the area's exterior ring (and outside its holes), found among the midpoints
+    /// of its vertices.
+    fn inside_point(f: &Feature, plane: &LocalPlane) -> Option<LatLon> {
+        let Geometry::Area(rings) = &f.geometry else { return None };
+        let local: Vec<Vec<EastNorth>> = rings.iter().map(|r| r.points.iter().map(|p| plane.to_local(*p)).collect()).collect();
+        let ext = &local[0];
+        let n = ext.len();
+        (0..n)
+            .flat_map(|i| (1..8).map(move |k| (i, (i + k * n / 8) % n)))
+            .map(|(i, j)| (ext[i] + ext[j]) * 0.5)
+            .find(|p| inside(&local, *p))
+            .map(|p| plane.to_latlon(p))
+    }
+
+    #[test]
+    fn a_leg_inside_a_shallow_area_is_flagged_only_when_the_safety_depth_is_greater() {
+        let c = cell();
+        let plane = LocalPlane::new(c.bounds().unwrap().0);
+        let (f, p) = c
+            .of_class("DEPARE")
+            .filter(|f| f.number("DRVAL1").is_some_and(|d| d > 1.0))
+            .find_map(|f| Some((f, inside_point(f, &plane)?)))
+            .unwrap();
+        let d1 = f.number("DRVAL1").unwrap();
+        let q = plane.to_latlon(plane.to_local(p) + EastNorth::new(0.0, 1.0));
+        let route = leg(p, q, 0.5);
+        let deeper = check_route(&c, &route, d1 + 0.5);
+        let hit = deeper.iter().find(|x| x.feature == f.id).unwrap_or_else(|| panic!("{deeper:#?}"));
+        assert!(hit.on_track && hit.kind == HazardKind::Shallow && hit.leg == 1 && hit.position == p, "{hit:?}");
+        // a ship that needs no more than the area's least depth may cross it
+        assert!(check_route(&c, &route, d1).iter().all(|x| x.feature != f.id));
+    }
+
+    #[test]
+    fn a_leg_onto_land_is_flagged_where_it_reaches_the_land() {
+        let c = cell();
+        let plane = LocalPlane::new(c.bounds().unwrap().0);
+        let deep = c
+            .of_class("DEPARE")
+            .filter(|f| f.number("DRVAL1").is_some_and(|d| d >= 10.0))
+            .find_map(|f| inside_point(f, &plane))
+            .unwrap();
+        // the land area whose inside point is nearest the deep water
+        let (land, ashore) = c
+            .of_class("LNDARE")
+            .filter_map(|f| Some((f, inside_point(f, &plane)?)))
+            .min_by(|x, y| {
+                (plane.to_local(x.1) - plane.to_local(deep))
+                    .norm_m()
+                    .total_cmp(&(plane.to_local(y.1) - plane.to_local(deep)).norm_m())
+            })
+            .unwrap();
+        let found = check_route(&c, &leg(deep, ashore, 20.0), 3.0);
+        let hit = found.iter().find(|x| x.feature == land.id).unwrap_or_else(|| panic!("{found:#?}"));
+        assert!(hit.on_track && hit.kind == HazardKind::Land, "{hit:?}");
+        // the position is on the land's boundary, between the two ends
+        let Geometry::Area(rings) = &land.geometry else { unreachable!() };
+        let at = plane.to_local(hit.position);
+        let to_boundary = rings
+            .iter()
+            .flat_map(|r| r.points.windows(2))
+            .map(|s| segment_distance(at, plane.to_local(s[0]), plane.to_local(s[1])))
+            .fold(f64::MAX, f64::min);
+        assert!(to_boundary < 0.01, "{to_boundary} m off the boundary");
+        assert!(segment_distance(at, plane.to_local(deep), plane.to_local(ashore)) < 0.01);
+    }
+
+    #[test]
+    fn a_wreck_in_the_corridor_is_a_danger_when_it_has_too_little_water_over_it() {
+        let c = cell();
+        let plane = LocalPlane::new(c.bounds().unwrap().0);
+        let (w, at, v) = c
+            .of_class("WRECKS")
+            .find_map(|f| match (&f.geometry, f.number("VALSOU")) {
+                (Geometry::Point(p), Some(v)) if v > 0.5 => Some((f, *p, v)),
+                _ => None,
+            })
+            .unwrap();
+        // a leg passing 20 m to the west of it, north-south
+        let x = plane.to_local(at) + EastNorth::new(-20.0, 0.0);
+        let (a, b) = (
+            plane.to_latlon(x + EastNorth::new(0.0, -200.0)),
+            plane.to_latlon(x + EastNorth::new(0.0, 200.0)),
+        );
+        let wide = check_route(&c, &leg(a, b, 50.0), v + 1.0);
+        let hit = wide.iter().find(|x| x.feature == w.id).unwrap_or_else(|| panic!("{wide:#?}"));
+        assert!(!hit.on_track && hit.kind == HazardKind::Danger && hit.position == at, "{hit:?}");
+        assert!(
+            check_route(&c, &leg(a, b, 10.0), v + 1.0).iter().all(|x| x.feature != w.id),
+            "outside a 10 m corridor"
+        );
+        assert!(check_route(&c, &leg(a, b, 50.0), v).iter().all(|x| x.feature != w.id), "enough water over it");
+    }
+}
