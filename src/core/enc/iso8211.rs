@@ -336,6 +336,7 @@ fn decode(d: &FieldDescription, mut bytes: &[u8]) -> Vec<Vec<Value>> {
         return rows;
     }
     loop {
+        let before = bytes.len();
         let mut row = Vec::with_capacity(d.formats.len());
         for f in &d.formats {
             let Some((v, rest)) = value(*f, bytes) else { return rows };
@@ -343,7 +344,8 @@ fn decode(d: &FieldDescription, mut bytes: &[u8]) -> Vec<Vec<Value>> {
             bytes = rest;
         }
         rows.push(row);
-        if !d.repeats || bytes.is_empty() {
+        // a row of zero-width subfields (`A(0)`) would repeat for ever
+        if !d.repeats || bytes.is_empty() || bytes.len() == before {
             return rows;
         }
     }
@@ -411,6 +413,14 @@ mod tests {
         assert_eq!(rows[0], vec![Value::Int(-5), Value::Int(7), Value::Int(123_456)]);
         // a row cut short is left out
         assert_eq!(decode(&d, &bytes[..20]).len(), 1);
+        // zero-width subfields that repeat give one row, not rows for ever
+        let empty = FieldDescription {
+            tag: "XXXX".into(),
+            labels: vec![],
+            formats: parse_formats("(A(0))").unwrap(),
+            repeats: true,
+        };
+        assert_eq!(decode(&empty, b"abc").len(), 1);
         let t = FieldDescription {
             tag: "ATTF".into(),
             labels: vec![],
