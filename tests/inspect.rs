@@ -208,3 +208,53 @@ fn a_drills_planned_faults_are_marks_with_their_ends() {
     assert_eq!(faults.len(), 2, "the fault after the recording is no mark: {faults:#?}");
     assert!(faults.iter().all(|m| (first..=last).contains(&m.time)), "{faults:#?}");
 }
+
+/// The radar fix on a real capture: `library --frames-from` takes the HALO's own frames while
+/// its GNSS was trusted, and a later revolution of the same capture is matched against them.
+/// The boat is moored and the library is of the same minute, so this shows that the match and
+/// its inspector page work on real radar video, not how accurate a fix is between voyages (no
+/// real recording in reach passes the same place twice).
+#[test]
+fn the_radar_fix_and_its_inspector_page_work_on_a_real_capture() {
+    let (dir, _) = crate::radar_tracks::replay_of("halo_and_0183.pcap.gz");
+    let capture = dir.path().join("halo.pcap.gz");
+    std::fs::copy(crate::util::root().join("tests/data/radar/halo_and_0183.pcap.gz"), &capture).unwrap();
+    let lib = dir.path().join("library.db");
+    let (code, out, err) = lookout(&[
+        "library",
+        "--frames-from",
+        capture.to_str().unwrap(),
+        "--out",
+        lib.to_str().unwrap(),
+        "--frames-every-s",
+        "5",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("1 radar frames"), "{out}");
+    let library = lookout::core::voyage::VoyageDb::open_read_only(&lib).unwrap().radar_library().unwrap();
+    let centre = library.frames[0].meta.centre;
+    let (_d2, mut r) = crate::radar_tracks::replay_of("halo_and_0183.pcap.gz");
+    let (first, last) = r.span();
+    r.set_radar_library(std::sync::Arc::new(library));
+    r.command(&Command::Inspect { on: true, track: None });
+    r.advance_to(first.plus_seconds(4.0)).unwrap();
+    r.command(&Command::StartRadarFix);
+    r.advance_to(last.plus_seconds(1.0)).unwrap();
+    let pic = r.picture();
+    let Some(lookout::core::picture::RadarFixPicture::Proposed(p)) = &pic.radar_fix else {
+        panic!("{:?} {:?}", pic.radar_fix, pic.refused)
+    };
+    // the same berth: the proposal is where GNSS put the frame, the real pictures overlap well
+    assert!(
+        lookout::core::geo::distance_m(p.position, centre) < 5.0 && p.jaccard > 0.5 && p.heading_error_deg.abs() < 1.0,
+        "{p:?}"
+    );
+    let f = pic
+        .inspection
+        .as_ref()
+        .unwrap()
+        .radar_fix
+        .as_ref()
+        .expect("the match, for the inspector's page");
+    assert!(f.score_map.is_some() && f.best.jaccard == p.jaccard && !f.headings_deg.is_empty(), "{f:?}");
+}

@@ -563,7 +563,7 @@ fn the_inspector_shows_how_the_radar_fix_matched() {
     h.get_by_label("Inspector").click();
     // a window is sized unseen in its first frame
     h.run_steps(4);
-    h.get_by_label("Radar fix").click();
+    h.get_by_label("Radar-fix match").click();
     h.run_steps(2);
     let fix = h.state().picture().inspection.unwrap().radar_fix.expect("the match the drill made");
     assert!(fix.best.jaccard > 0.2 && fix.evaluated > 100 && fix.score_map.is_some(), "{fix:?}");
@@ -575,4 +575,44 @@ fn the_inspector_shows_how_the_radar_fix_matched() {
     image
         .save(std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("inspector_radar_fix.png"))
         .unwrap();
+}
+
+/// A recording without a planned route (the real HALO capture) with a radar library from its
+/// own frames: the radar fix is at hand without a route monitor, and the inspector's radar-fix
+/// page shows its match.
+#[test]
+fn the_radar_fix_is_at_hand_without_a_route_and_the_inspector_shows_its_match_on_a_real_capture() {
+    let (dir, _) = crate::radar_tracks::replay_of("halo_and_0183.pcap.gz");
+    let capture = dir.path().join("halo.pcap.gz");
+    std::fs::copy(crate::util::root().join("tests/data/radar/halo_and_0183.pcap.gz"), &capture).unwrap();
+    let lib = dir.path().join("library.db");
+    let db = lookout::core::replay::voyage_for(&capture, |_| {}).unwrap();
+    lookout::core::library::frames_from_recording(&db, None, &lib, 5.0).unwrap();
+    let mut replay = lookout::core::replay::Replay::open(&db, None).unwrap();
+    assert_eq!(replay.use_radar_frames_of(&lib).unwrap(), 1);
+    let first = replay.span().0;
+    replay.advance_to(first.plus_seconds(4.0)).unwrap();
+    let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).build_eframe(move |cc| {
+        let mut app = LookoutApp::with_replay(cc, replay);
+        app.paused = true;
+        app
+    });
+    h.run_steps(2);
+    // the inspector first: opened in a replay it re-runs the scans before, and a command given
+    // in the replay (not recorded) would not be given again
+    h.get_by_label("Inspector").click();
+    h.run_steps(4);
+    h.get_by_label("Radar fix").click();
+    h.run_steps(2);
+    assert!(h.state().picture().radar_fix.is_some(), "the fix started");
+    let end = h.state().mode.replay().unwrap().span().1;
+    h.state_mut().mode.replay_mut().unwrap().advance_to(end.plus_seconds(1.0)).unwrap();
+    h.run_steps(2);
+    h.get_by_label_contains("Fix 1/");
+    h.get_by_label_contains("Developer's inspector");
+    // the inspector's page of the match
+    h.get_by_label("Radar-fix match").click();
+    h.run_steps(2);
+    h.get_by_label_contains("placements scored");
+    assert!(h.state().picture().inspection.unwrap().radar_fix.unwrap().score_map.is_some());
 }

@@ -15,8 +15,10 @@ pub struct GuiArgs {
     /// (postgresql://…; the database is asked first); default: the demo's, built on first run.
     #[arg(long)]
     pub history: Vec<String>,
-    /// Replay a recorded voyage (voyage database) instead, with a transport bar.
-    #[arg(long, conflicts_with_all = ["scenario", "start_min", "history"])]
+    /// Replay a recorded voyage (voyage database) instead, with a transport bar (with
+    /// --history H.db, H.db's radar frames are the radar fix's library, e.g. from
+    /// `lookout library --frames-from`).
+    #[arg(long, conflicts_with_all = ["scenario", "start_min"])]
     pub replay: Option<PathBuf>,
     /// With --replay: the voyage id (default: the last in the file).
     #[arg(long, requires = "replay")]
@@ -56,7 +58,13 @@ pub fn run(a: GuiArgs) -> Result<()> {
         return screenshot(&a, view, out);
     }
     match (a.replay, a.live) {
-        (Some(db), _) => lookout::ui::run_replay(&db, a.voyage, view),
+        (Some(db), _) => {
+            let history = super::HistoryChoice::parse(&a.history)?;
+            if history.fleet()?.is_some() {
+                anyhow::bail!("--replay with --history: a voyage database's radar frames only, not a fleet library's URL");
+            }
+            lookout::ui::run_replay(&db, a.voyage, view, history.file.as_deref())
+        }
         (None, Some(cfg)) => lookout::ui::run_live(&cfg, view),
         (None, None) => {
             let history = super::HistoryChoice::parse(&a.history)?;

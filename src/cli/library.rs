@@ -23,6 +23,16 @@ pub struct LibraryArgs {
     /// Voyage database to write the reference voyages into.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Instead of simulating: take the radar frames of a real recording (a voyage database,
+    /// or a capture or log, imported first) into --out, while its GNSS was trusted.
+    #[arg(long, conflicts_with = "scenario")]
+    pub frames_from: Option<PathBuf>,
+    /// With --frames-from: the voyage (default: the last).
+    #[arg(long, requires = "frames_from")]
+    pub voyage: Option<i64>,
+    /// With --frames-from: a frame this often, seconds.
+    #[arg(long, default_value_t = 30.0)]
+    pub frames_every_s: f64,
 }
 
 #[derive(Debug, clap::Subcommand)]
@@ -67,6 +77,7 @@ pub fn run(a: LibraryArgs) -> Result<()> {
     match a.action {
         Some(Action::Push(p)) => push(p),
         Some(Action::Pull(p)) => pull(p),
+        None if a.frames_from.is_some() => frames_from(&a),
         None => {
             let (Some(scenario), Some(out)) = (a.scenario.as_deref(), a.out.as_deref()) else {
                 anyhow::bail!("library: give --scenario S.toml --out H.db to simulate a library, or `library push` / `library pull` for a fleet's");
@@ -94,6 +105,22 @@ fn library(scenario: &Path, voyages: usize, minutes: Option<f64>, out: &Path) ->
     simulate_reference_voyages(&sc, &spread, &mut db, |done, total| progress_bar("sailing reference voyages", done, total))?;
     eprintln!();
     println!("{voyages} reference voyages of {} -> {}", sc.name, out.display());
+    Ok(())
+}
+
+fn frames_from(a: &LibraryArgs) -> Result<()> {
+    let (Some(recording), Some(out)) = (a.frames_from.as_deref(), a.out.as_deref()) else {
+        anyhow::bail!("library --frames-from R: give --out L.db too");
+    };
+    if !(5.0..=3600.0).contains(&a.frames_every_s) {
+        anyhow::bail!("--frames-every-s {}: expected 5 … 3600 seconds", a.frames_every_s);
+    }
+    let db = lookout::core::replay::voyage_for(recording, |_| {})?;
+    let (id, frames) = lookout::core::library::frames_from_recording(&db, a.voyage, out, a.frames_every_s)?;
+    println!("voyage {id}: {frames} radar frames of {} -> {}", recording.display(), out.display());
+    if frames == 0 {
+        println!("  note: no frame was taken: the recording needs a radar, a trusted GNSS position and a heading for at least two sweeps");
+    }
     Ok(())
 }
 

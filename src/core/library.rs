@@ -134,6 +134,32 @@ pub fn record_voyage_with_frames(
     Ok(id)
 }
 
+/// A radar library from a real recording (the ship's own voyage, a capture, a log): voyage
+/// `voyage` of `recording` replayed through the engine, a geo-referenced frame taken every
+/// `every_s` while its GNSS was trusted, written as a new voyage of `out` (its navigation
+/// samples and frames, not its input). Returns the new voyage's id and how many frames it has.
+pub fn frames_from_recording(recording: &Path, voyage: Option<i64>, out: &Path, every_s: f64) -> anyhow::Result<(i64, u64)> {
+    let mut r = crate::core::replay::Replay::open(recording, voyage)?;
+    let (first, _) = r.span();
+    let name = format!("{} (radar frames)", r.info().name);
+    // two looks a sweep apart make a frame; at 24 rpm or faster 2.5 s covers one
+    let sweep_s = 2.5;
+    r.record_frames(FrameRecorder::new(first.plus_seconds(sweep_s), every_s, sweep_s));
+    let recorder = VoyageDb::create(out)?.into_recorder(&name, "library", None, first)?;
+    let id = recorder.voyage_id;
+    r.add_sink(Box::new(RecorderSink::new(recorder, NavSampling::AtEachGnssFix).without_input()));
+    // the frames are looked at after each advance: half a second at a time
+    while !r.at_end() {
+        r.advance(0.5)?;
+        if let Some(why) = r.take_failure() {
+            anyhow::bail!("{}: writing the frames: {why}", out.display());
+        }
+    }
+    r.finish()?;
+    let frames = VoyageDb::open_read_only(out)?.count("radar_frames", id)?;
+    Ok((id, frames.max(0) as u64))
+}
+
 /// Simulates `spread.voyages` reference voyages of the scenario's route into `db`;
 /// `progress(done, total)` after each.
 pub fn simulate_reference_voyages(sc: &Scenario, spread: &LibrarySpread, db: &mut VoyageDb, mut progress: impl FnMut(usize, usize)) -> Result<(), VoyageError> {

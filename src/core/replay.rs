@@ -252,6 +252,24 @@ impl Session<ReplaySource> {
         &self.source.notes
     }
 
+    /// Geo-referenced radar frames of earlier voyages for the radar fix (the ship's own
+    /// recordings, `lookout library --frames-from`), from the start of the replay on.
+    pub fn set_radar_library(&mut self, library: std::sync::Arc<dyn crate::core::fix::FrameSource>) {
+        for k in &mut self.source.keyframes {
+            k.engine.set_radar_library(library.clone());
+        }
+        self.engine_mut().set_radar_library(library);
+    }
+
+    /// The radar frames of the voyage database `library` as the radar fix's library (see
+    /// [`Self::set_radar_library`]); how many there are.
+    pub fn use_radar_frames_of(&mut self, library: &Path) -> Result<usize, VoyageError> {
+        let frames = VoyageDb::open_read_only(library)?.radar_library()?;
+        let n = frames.frames.len();
+        self.set_radar_library(std::sync::Arc::new(frames));
+        Ok(n)
+    }
+
     /// Replays every event before `t` (forwards only; see [`Self::seek`]).
     pub fn advance_to(&mut self, t: UtcTime) -> anyhow::Result<()> {
         self.advance_until(t)

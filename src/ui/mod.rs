@@ -142,7 +142,7 @@ pub fn run_live(config: &Path, view: Option<ViewSettings>) -> anyhow::Result<()>
 
 /// Opens the window on a recording (`lookout gui --replay V.db`, or a capture or NMEA log,
 /// imported first beside it), paused at its start.
-pub fn run_replay(recording: &Path, voyage: Option<i64>, view: Option<ViewSettings>) -> anyhow::Result<()> {
+pub fn run_replay(recording: &Path, voyage: Option<i64>, view: Option<ViewSettings>, radar_frames: Option<&Path>) -> anyhow::Result<()> {
     let db = crate::core::replay::voyage_for(recording, |p| {
         use crate::core::replay::ImportProgress;
         match p {
@@ -156,7 +156,11 @@ pub fn run_replay(recording: &Path, voyage: Option<i64>, view: Option<ViewSettin
     if db != recording {
         eprintln!("\rreplaying {} (from {})                    ", db.display(), recording.display());
     }
-    let replay = Replay::open(&db, voyage)?;
+    let mut replay = Replay::open(&db, voyage)?;
+    if let Some(lib) = radar_frames {
+        let n = replay.use_radar_frames_of(lib)?;
+        eprintln!("radar fix library: {n} frames of {}", lib.display());
+    }
     for n in replay.notes() {
         eprintln!("lookout: note: {n}");
     }

@@ -82,7 +82,7 @@ pub fn window(ctx: &egui::Context, pic: &Picture, replaying: bool, s: &mut Inspe
             ui.horizontal(|ui| {
                 ui.selectable_value(&mut s.page, Page::Tracks, "Tracks");
                 ui.selectable_value(&mut s.page, Page::Plots, "Plot extractor");
-                ui.selectable_value(&mut s.page, Page::RadarFix, "Radar fix");
+                ui.selectable_value(&mut s.page, Page::RadarFix, "Radar-fix match");
                 if replaying
                     && ui
                         .button("Save this moment as a test")

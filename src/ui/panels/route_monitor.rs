@@ -10,7 +10,14 @@ use crate::core::picture::{Picture, RadarFixPicture};
 use crate::core::sensors::Command;
 
 pub fn ui(ui: &mut egui::Ui, pic: &Picture, pal: &Palette, cmds: &mut Vec<Command>) {
-    let Some(m) = &pic.monitor else { return };
+    let Some(m) = &pic.monitor else {
+        // no planned route (a capture, a live session): the radar fix is still at hand
+        if pic.has_radar_library || pic.radar_fix.is_some() {
+            ui.heading("Position by radar");
+            radar_fix_ui(ui, pic, cmds);
+        }
+        return;
+    };
     ui.heading("Route monitor");
     let Some(r) = &m.last else {
         ui.label("waiting for a position");
