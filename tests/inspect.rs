@@ -209,17 +209,12 @@ fn a_drills_planned_faults_are_marks_with_their_ends() {
     assert!(faults.iter().all(|m| (first..=last).contains(&m.time)), "{faults:#?}");
 }
 
-/// The radar fix on a real capture: `library --frames-from` takes the HALO's own frames while
-/// its GNSS was trusted, and a later revolution of the same capture is matched against them.
-/// The boat is moored and the library is of the same minute, so this shows that the match and
-/// its inspector page work on real radar video, not how accurate a fix is between voyages (no
-/// real recording in reach passes the same place twice).
-#[test]
-fn the_radar_fix_and_its_inspector_page_work_on_a_real_capture() {
-    let (dir, _) = crate::radar_tracks::replay_of("halo_and_0183.pcap.gz");
-    let capture = dir.path().join("halo.pcap.gz");
+/// The real HALO capture copied into `dir`, and a library of its own radar frames made by
+/// `lookout library --frames-from` beside it: (capture, library).
+pub fn halo_with_its_own_frames(dir: &Path) -> (PathBuf, PathBuf) {
+    let capture = dir.join("halo.pcap.gz");
     std::fs::copy(crate::util::root().join("tests/data/radar/halo_and_0183.pcap.gz"), &capture).unwrap();
-    let lib = dir.path().join("library.db");
+    let lib = dir.join("library.db");
     let (code, out, err) = lookout(&[
         "library",
         "--frames-from",
@@ -231,6 +226,18 @@ fn the_radar_fix_and_its_inspector_page_work_on_a_real_capture() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("1 radar frames"), "{out}");
+    (capture, lib)
+}
+
+/// The radar fix on a real capture: `library --frames-from` takes the HALO's own frames while
+/// its GNSS was trusted, and a later revolution of the same capture is matched against them.
+/// The boat is moored and the library is of the same minute, so this shows that the match and
+/// its inspector page work on real radar video, not how accurate a fix is between voyages (no
+/// real recording in reach passes the same place twice).
+#[test]
+fn the_radar_fix_and_its_inspector_page_work_on_a_real_capture() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, lib) = halo_with_its_own_frames(dir.path());
     let library = lookout::core::voyage::VoyageDb::open_read_only(&lib).unwrap().radar_library().unwrap();
     let centre = library.frames[0].meta.centre;
     let (_d2, mut r) = crate::radar_tracks::replay_of("halo_and_0183.pcap.gz");

@@ -582,12 +582,9 @@ fn the_inspector_shows_how_the_radar_fix_matched() {
 /// page shows its match.
 #[test]
 fn the_radar_fix_is_at_hand_without_a_route_and_the_inspector_shows_its_match_on_a_real_capture() {
-    let (dir, _) = crate::radar_tracks::replay_of("halo_and_0183.pcap.gz");
-    let capture = dir.path().join("halo.pcap.gz");
-    std::fs::copy(crate::util::root().join("tests/data/radar/halo_and_0183.pcap.gz"), &capture).unwrap();
-    let lib = dir.path().join("library.db");
+    let dir = tempfile::tempdir().unwrap();
+    let (capture, lib) = crate::inspect::halo_with_its_own_frames(dir.path());
     let db = lookout::core::replay::voyage_for(&capture, |_| {}).unwrap();
-    lookout::core::library::frames_from_recording(&db, None, &lib, 5.0).unwrap();
     let mut replay = lookout::core::replay::Replay::open(&db, None).unwrap();
     assert_eq!(replay.use_radar_frames_of(&lib).unwrap(), 1);
     let first = replay.span().0;
