@@ -356,14 +356,14 @@ impl Engine {
             // land, quays and piers, charted or not: large or elongated echoes that hold still
             self.stationary.end_of_scan();
             // …but not a ship under way whose echo overlaps itself from scan to scan
-            let (stationary, tracker) = (&self.stationary, &self.tracker);
+            let (stationary, moving) = (&self.stationary, self.tracker.tracks_under_way());
             let mut land_like = Vec::new();
             let plots: Vec<Plot> = plots
                 .into_iter()
                 .filter_map(|mut p| {
                     let land = stationary.is_land_like(&p);
                     let still = land || stationary.is_still(&p);
-                    let under_way = still && tracker.expects_under_way(&p, &motion);
+                    let under_way = still && moving.iter().any(|t| t.expects(&p, &motion));
                     if land && !under_way {
                         land_like.push(p);
                         return None;

@@ -58,7 +58,7 @@ use crate::core::geo::{EastNorth, KN_MS, wrap_180, wrap_360};
 use crate::core::sensors::UtcTime;
 use associate::Association;
 
-/// A firm track is under way ([`Tracker::expects_under_way`]) when its plots moved this far …
+/// A firm track is under way ([`Tracker::tracks_under_way`]) when its plots moved this far …
 pub const UNDER_WAY_MIN_M: f64 = 50.0;
 /// … over at least this long (of the last minute) …
 pub const UNDER_WAY_MIN_S: f64 = 20.0;
@@ -282,21 +282,24 @@ impl Tracker {
         &self.tracks
     }
 
-    /// Whether `p` is where a firm track that is under way expects its plot: a ship closing
-    /// slowly along the line of sight overlaps its own echo scan after scan, and the
-    /// stationary-echo map cannot tell its smear from a pier's. Under way: its plots of the last
-    /// minute (at least [`UNDER_WAY_MIN_S`]) moved [`UNDER_WAY_MIN_M`] or more, at
-    /// [`UNDER_WAY_MIN_KN`] or more net — a still echo's jitter goes nowhere.
-    pub fn expects_under_way(&self, p: &Plot, own: &OwnMotion) -> bool {
-        let z = p.position();
-        self.tracks.iter().filter(|t| t.status == TrackStatus::Firm).any(|t| {
-            let recent = t.history.iter().rev().take_while(|(time, _)| t.time.seconds_since(*time) <= 60.0);
-            let Some(&(t0, p0)) = recent.last() else { return false };
-            let Some(&(t1, p1)) = t.history.back() else { return false };
-            let (moved_m, over_s) = ((p1 - p0).norm_m(), t1.seconds_since(t0));
-            let under_way = over_s >= UNDER_WAY_MIN_S && moved_m >= UNDER_WAY_MIN_M && moved_m / over_s >= UNDER_WAY_MIN_KN * KN_MS;
-            under_way && (t.state_at(p.time, own).0 - z).norm_m() <= 100.0 + 0.5 * p.range_extent_m
-        })
+    /// The firm tracks under way, once a scan, for [`Track::expects`]: a ship closing slowly
+    /// along the line of sight overlaps its own echo scan after scan, and the stationary-echo
+    /// map cannot tell its smear from a pier's. Under way: its plots of the last minute (at
+    /// least [`UNDER_WAY_MIN_S`]) moved [`UNDER_WAY_MIN_M`] or more, at [`UNDER_WAY_MIN_KN`] or
+    /// more net — a still echo's jitter goes nowhere.
+    pub fn tracks_under_way(&self) -> Vec<&Track> {
+        self.tracks
+            .iter()
+            .filter(|t| t.status == TrackStatus::Firm)
+            .filter(|t| {
+                let recent = t.history.iter().rev().take_while(|(time, _)| t.time.seconds_since(*time) <= 60.0);
+                let (Some(&(t0, p0)), Some(&(t1, p1))) = (recent.last(), t.history.back()) else {
+                    return false;
+                };
+                let (moved_m, over_s) = ((p1 - p0).norm_m(), t1.seconds_since(t0));
+                over_s >= UNDER_WAY_MIN_S && moved_m >= UNDER_WAY_MIN_M && moved_m / over_s >= UNDER_WAY_MIN_KN * KN_MS
+            })
+            .collect()
     }
 
     /// One scan: delete the tracks reported lost, gate, associate, update or coast, confirm or

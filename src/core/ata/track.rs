@@ -109,6 +109,11 @@ impl Track {
         self.score_max = self.score_max.max(self.score);
     }
 
+    /// Whether plot `p` lies where this track expects its plot at the plot's time.
+    pub fn expects(&self, p: &crate::core::ata::Plot, own: &OwnMotion) -> bool {
+        (self.state_at(p.time, own).0 - p.position()).norm_m() <= 100.0 + 0.5 * p.range_extent_m
+    }
+
     /// Position and velocity (ground frame) at time `t`.
     pub fn state_at(&self, t: UtcTime, own: &OwnMotion) -> (EastNorth, EastNorth) {
         let dt = t.seconds_since(self.time);

@@ -108,7 +108,7 @@ pub fn check_route(cell: &Cell, route: &Route, safety_depth_m: f64) -> Vec<Cross
         {
             let found = match &h.shape {
                 Shape::Rings(rings) => meets_area(rings, a, b, &corridor),
-                Shape::Point(p) => inside(&[corridor.to_vec()], *p).then_some((segment_distance(*p, a, b) < 0.5, *p)),
+                Shape::Point(p) => inside(&[&corridor[..]], *p).then_some((segment_distance(*p, a, b) < 0.5, *p)),
             };
             if let Some((on_track, at)) = found {
                 leg.push(Crossing {
@@ -153,7 +153,7 @@ fn meets_area(rings: &[Vec<EastNorth>], a: EastNorth, b: EastNorth, corridor: &[
     let vertex = rings
         .iter()
         .flatten()
-        .filter(|p| inside(&[corridor.to_vec()], **p))
+        .filter(|p| inside(&[&corridor[..]], **p))
         .min_by(|x, y| segment_distance(**x, a, b).total_cmp(&segment_distance(**y, a, b)));
     if let Some(p) = vertex {
         return Some((false, *p));
@@ -165,10 +165,10 @@ fn meets_area(rings: &[Vec<EastNorth>], a: EastNorth, b: EastNorth, corridor: &[
 }
 
 /// Even-odd rule over all rings (holes included).
-fn inside(rings: &[Vec<EastNorth>], p: EastNorth) -> bool {
+fn inside<R: AsRef<[EastNorth]>>(rings: &[R], p: EastNorth) -> bool {
     let mut c = false;
     for r in rings {
-        for s in r.windows(2) {
+        for s in r.as_ref().windows(2) {
             let (u, v) = (s[0], s[1]);
             if (u.north_m > p.north_m) != (v.north_m > p.north_m) {
                 let x = u.east_m + (p.north_m - u.north_m) / (v.north_m - u.north_m) * (v.east_m - u.east_m);

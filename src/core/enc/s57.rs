@@ -90,6 +90,12 @@ fn name_of(v: &Value) -> Option<(u8, u32)> {
     (b.len() >= 5).then(|| (b[0], u32::from_le_bytes([b[1], b[2], b[3], b[4]])))
 }
 
+/// The value of subfield `label` in `row` of field `tag`, as the DDR lays the field out.
+fn labelled<'a>(records: &Records, tag: &str, row: &'a [Value], label: &str) -> Option<&'a Value> {
+    let i = records.description(tag)?.labels.iter().position(|x| x == label)?;
+    row.get(i)
+}
+
 impl DatasetInfo {
     /// From the file's DSID and DSPM records.
     pub fn of(records: &Records) -> Option<DatasetInfo> {
@@ -101,12 +107,7 @@ impl DatasetInfo {
         let mut found = false;
         for r in &records.records {
             if let Some(row) = first_row(records, r, "DSID") {
-                let label = |l: &str| {
-                    records
-                        .description("DSID")
-                        .and_then(|d| d.labels.iter().position(|x| x == l))
-                        .and_then(|i| row.get(i))
-                };
+                let label = |l: &str| labelled(records, "DSID", &row, l);
                 info.name = label("DSNM").map(Value::text).unwrap_or_default();
                 info.edition = label("EDTN").and_then(Value::int).unwrap_or(0) as u32;
                 info.update = label("UPDN").and_then(Value::int).unwrap_or(0) as u32;
@@ -114,12 +115,7 @@ impl DatasetInfo {
                 found = true;
             }
             if let Some(row) = first_row(records, r, "DSPM") {
-                let label = |l: &str| {
-                    records
-                        .description("DSPM")
-                        .and_then(|d| d.labels.iter().position(|x| x == l))
-                        .and_then(|i| row.get(i))
-                };
+                let label = |l: &str| labelled(records, "DSPM", &row, l);
                 info.compilation_scale = label("CSCL").and_then(Value::int).unwrap_or(0) as u32;
                 info.comf = label("COMF").and_then(Value::int).filter(|v| *v > 0).unwrap_or(10_000_000) as f64;
                 info.somf = label("SOMF").and_then(Value::int).filter(|v| *v > 0).unwrap_or(10) as f64;
@@ -184,7 +180,7 @@ fn apply_control<T: Clone>(list: &mut Vec<T>, (how, index, count): (i64, usize, 
     let at = index - 1;
     match how {
         INSERT if at <= list.len() => {
-            list.splice(at..at, new.iter().take(count.max(new.len())).cloned());
+            list.splice(at..at, new.iter().cloned());
         }
         DELETE if at + count <= list.len() => {
             list.drain(at..at + count);
