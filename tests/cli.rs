@@ -420,14 +420,14 @@ fn monitor_names_bad_input(p: &dyn Fn(&str) -> String, route: &str) {
     assert_one_clear_line(&["report", &p("nothing.db"), "--out", &p("r2.md")], &["nothing.db"]);
 }
 
-/// `lookout enc` on the real NOAA cell, and `lookout route check` of a route in its main channel:
+/// `lookout chart summary` on the real NOAA cell, and `lookout route check` of a route in its main channel:
 /// clear for a 3 m draught with 1 m under the keel; at 3.6 m the fish haven (an obstruction with
 /// 4.5 m over it) at the first waypoint is met, with its position, and the status is 1.
 #[test]
 fn the_enc_is_read_and_a_route_checked_against_it_for_the_ships_draught() {
     let cell = root().join("tests/data/s57/US4MD81M/US4MD81M.000");
     let route = root().join("tests/data/s57/chesapeake_main_channel.rtz");
-    let (code, out, err) = lookout(&["enc", cell.to_str().unwrap()]);
+    let (code, out, err) = lookout(&["chart", "summary", cell.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     assert!(
         out.contains("edition 31 update 3") && out.contains("7339 features") && out.contains("DEPARE   525"),

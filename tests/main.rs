@@ -32,6 +32,7 @@
 mod ais;
 mod ata;
 mod cli;
+mod enc;
 mod fix;
 mod fleet;
 mod gnss;

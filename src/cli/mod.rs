@@ -1,7 +1,7 @@
 //! The `lookout` command line: the clap types, one file per verb, and what they share.
 
+mod chart;
 mod debrief;
-mod enc;
 mod gui;
 mod import;
 mod inspect;
@@ -56,8 +56,8 @@ enum Verb {
     Track(track::TrackArgs),
     /// The relative-position format of seed 001: MSE table, codes for given targets, plot.
     Relpos(relpos::RelposArgs),
-    /// An S-57 ENC cell with its updates: edition, scale, extent, features by class, what was skipped.
-    Enc(enc::EncArgs),
+    /// S-57 ENC cells with their updates: `chart summary`, `chart info` (CSV class,count), `chart depth`.
+    Chart(chart::ChartArgs),
     /// Routes: `route check` against an ENC for the ship's draught (IEC 61174).
     Route(route::RouteArgs),
 }
@@ -80,7 +80,7 @@ impl Cli {
             Verb::Debrief(a) => debrief::run(a),
             Verb::Track(a) => track::run(a),
             Verb::Relpos(a) => relpos::run(a),
-            Verb::Enc(a) => enc::run(a),
+            Verb::Chart(a) => chart::run(a),
             Verb::Route(a) => route::run(a),
         }
     }

@@ -5,6 +5,7 @@
 
 use super::s57::{CONNECTED_NODE, Dataset, EDGE, FeatureRecord, ISOLATED_NODE, Pointer};
 use crate::core::geo::LatLon;
+use std::collections::HashMap;
 
 /// A ring of an area: closed (its last point is its first).
 #[derive(Debug, Clone, PartialEq)]
@@ -58,7 +59,7 @@ impl Dataset {
         match f.prim {
             1 => self.point_geometry(f),
             2 => Ok(Geometry::Line(self.chains(f)?.into_iter().map(|(_, pts)| pts).collect())),
-            3 => Ok(Geometry::Area(rings(self.chains(f)?))),
+            3 => Ok(Geometry::Area(self.rings(f)?)),
             _ => Ok(Geometry::None),
         }
     }
@@ -103,20 +104,61 @@ fn closed(chain: &[LatLon]) -> bool {
     chain.len() > 2 && chain.first() == chain.last()
 }
 
-/// Chains into closed rings: a chain that does not close by itself is closed to its start (the
-/// cell's limit cuts some exterior boundaries, USAG 3).
-fn rings(chains: Vec<(u8, Vec<LatLon>)>) -> Vec<Ring> {
-    let mut out: Vec<Ring> = chains
-        .into_iter()
-        .filter(|(_, pts)| pts.len() >= 3)
-        .map(|(usag, mut points)| {
-            if !closed(&points) {
-                points.push(points[0]);
+impl Dataset {
+    /// An area's boundary edges joined end to end into closed rings, exterior rings first. The
+    /// edges of one ring are joined by their end nodes, not by their order in the pointers or
+    /// their usage: an exterior ring runs through edges of usage 1 and usage 3 (where the cell's
+    /// limit cuts it) alike, and a producer may list a ring's edges out of turn. A chain that
+    /// finds no edge to go on with is closed to its start.
+    fn rings(&self, f: &FeatureRecord) -> Result<Vec<Ring>, String> {
+        let mut out = Vec::new();
+        for exterior in [true, false] {
+            let mut edges: Vec<Option<Vec<LatLon>>> = Vec::new();
+            for p in f.spatial.iter().filter(|p| p.rcnm == EDGE && (p.usag != 2) == exterior) {
+                let mut pts = self.edge(p.rcid)?;
+                if p.ornt == 2 {
+                    pts.reverse();
+                }
+                edges.push(Some(pts));
             }
-            Ring { exterior: usag != 2, points }
-        })
-        .collect();
-    // exterior rings first, in their order, then the holes
-    out.sort_by_key(|r| !r.exterior);
-    out
+            let key = |p: &LatLon| (p.lat_deg.to_bits(), p.lon_deg.to_bits());
+            let mut by_start: HashMap<(u64, u64), Vec<usize>> = HashMap::new();
+            let mut by_end: HashMap<(u64, u64), Vec<usize>> = HashMap::new();
+            for (i, e) in edges.iter().enumerate() {
+                let e = e.as_ref().expect("all edges are there before joining");
+                by_start.entry(key(&e[0])).or_default().push(i);
+                by_end.entry(key(&e[e.len() - 1])).or_default().push(i);
+            }
+            for i in 0..edges.len() {
+                let Some(mut ring) = edges[i].take() else { continue };
+                while !closed(&ring) {
+                    let end = key(&ring[ring.len() - 1]);
+                    let forward = by_start.get(&end).and_then(|c| c.iter().copied().find(|&j| edges[j].is_some()));
+                    let next = match forward {
+                        Some(j) => edges[j].take(),
+                        // an edge pointed the wrong way round
+                        None => by_end
+                            .get(&end)
+                            .and_then(|c| c.iter().copied().find(|&j| edges[j].is_some()))
+                            .and_then(|j| edges[j].take())
+                            .map(|mut e| {
+                                e.reverse();
+                                e
+                            }),
+                    };
+                    match next {
+                        Some(e) => ring.extend(e.into_iter().skip(1)),
+                        None => {
+                            ring.push(ring[0]);
+                            break;
+                        }
+                    }
+                }
+                if ring.len() >= 4 {
+                    out.push(Ring { exterior, points: ring });
+                }
+            }
+        }
+        Ok(out)
+    }
 }

@@ -18,6 +18,7 @@ mod geometry;
 pub mod iso8211;
 pub mod route_check;
 pub mod s57;
+pub mod seabed;
 
 pub use geometry::{Geometry, Ring};
 

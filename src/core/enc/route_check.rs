@@ -165,7 +165,7 @@ fn meets_area(rings: &[Vec<EastNorth>], a: EastNorth, b: EastNorth, corridor: &[
 }
 
 /// Even-odd rule over all rings (holes included).
-fn inside<R: AsRef<[EastNorth]>>(rings: &[R], p: EastNorth) -> bool {
+pub(super) fn inside<R: AsRef<[EastNorth]>>(rings: &[R], p: EastNorth) -> bool {
     let mut c = false;
     for r in rings {
         for s in r.as_ref().windows(2) {
@@ -249,8 +249,13 @@ mod tests {
         (0..n)
             .flat_map(|i| (1..8).map(move |k| (i, (i + k * n / 8) % n)))
             .map(|(i, j)| (ext[i] + ext[j]) * 0.5)
-            .find(|p| inside(&local, *p))
+            // well inside, so that a plane tangent elsewhere finds it inside too
+            .find(|p| inside(&local, *p) && local.iter().flat_map(|r| r.windows(2)).all(|s| segment_distance(*p, s[0], s[1]) > 30.0))
             .map(|p| plane.to_latlon(p))
+    }
+
+    fn same_place(a: LatLon, b: LatLon) -> bool {
+        (a.lat_deg - b.lat_deg).abs() < 1e-9 && (a.lon_deg - b.lon_deg).abs() < 1e-9
     }
 
     #[test]
@@ -267,7 +272,10 @@ mod tests {
         let route = leg(p, q, 0.5);
         let deeper = check_route(&c, &route, d1 + 0.5);
         let hit = deeper.iter().find(|x| x.feature == f.id).unwrap_or_else(|| panic!("{deeper:#?}"));
-        assert!(hit.on_track && hit.kind == HazardKind::Shallow && hit.leg == 1 && hit.position == p, "{hit:?}");
+        assert!(
+            hit.on_track && hit.kind == HazardKind::Shallow && hit.leg == 1 && same_place(hit.position, p),
+            "{hit:?} {p:?}"
+        );
         // a ship that needs no more than the area's least depth may cross it
         assert!(check_route(&c, &route, d1).iter().all(|x| x.feature != f.id));
     }

@@ -1,0 +1,126 @@
+//! `lookout chart …`: what an S-57 ENC cell holds once its updates are applied.
+//!
+//! - `chart summary CELL.000`: edition and update, scale, extent, features by class, notes.
+//! - `chart info CELL.000`: CSV `class,count`, the feature records of each object class.
+//! - `chart depth CELL.000 --points P.csv`: for each `lat,lon` row, CSV
+//!   `lat,lon,area,drval1_m,drval2_m` — `area` is `depth` (the DEPARE or DRGARE holding it),
+//!   `land` or `none`.
+//!
+//! What the reader skipped goes to stderr as `lookout: note: …`, so stdout stays CSV.
+
+use anyhow::{Context, Result, bail};
+use lookout::core::enc::Cell;
+use lookout::core::enc::seabed::{Seabed, SeabedIndex};
+use lookout::core::geo::LatLon;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, clap::Args)]
+pub struct ChartArgs {
+    #[command(subcommand)]
+    pub what: ChartVerb,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum ChartVerb {
+    /// Edition, update, scale, extent and features by class, for reading.
+    Summary(CellArg),
+    /// CSV class,count: the feature records of each object class after the updates.
+    Info(CellArg),
+    /// CSV lat,lon,area,drval1_m,drval2_m for each lat,lon row of --points.
+    Depth(DepthArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct CellArg {
+    /// The base cell (…000); its updates (.001, .002 …) beside it are applied in order.
+    pub cell: PathBuf,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct DepthArgs {
+    /// The base cell (…000); its updates beside it are applied in order.
+    pub cell: PathBuf,
+    /// CSV with columns lat,lon (degrees).
+    #[arg(long)]
+    pub points: PathBuf,
+}
+
+fn open(path: &Path) -> Result<Cell> {
+    let c = Cell::open(path).with_context(|| format!("reading the ENC {}", path.display()))?;
+    for n in &c.notes {
+        eprintln!("lookout: note: {n}");
+    }
+    Ok(c)
+}
+
+fn by_class(c: &Cell) -> BTreeMap<&str, usize> {
+    let mut by_class: BTreeMap<&str, usize> = BTreeMap::new();
+    for f in &c.features {
+        *by_class.entry(f.acronym.as_str()).or_default() += 1;
+    }
+    by_class
+}
+
+pub fn run(a: ChartArgs) -> Result<()> {
+    match a.what {
+        ChartVerb::Summary(a) => summary(&a.cell),
+        ChartVerb::Info(a) => {
+            let c = open(&a.cell)?;
+            println!("class,count");
+            for (class, n) in by_class(&c) {
+                println!("{class},{n}");
+            }
+            Ok(())
+        }
+        ChartVerb::Depth(a) => depth(&a),
+    }
+}
+
+fn summary(path: &Path) -> Result<()> {
+    let t0 = std::time::Instant::now();
+    let c = open(path)?;
+    let took_ms = t0.elapsed().as_secs_f64() * 1e3;
+    println!(
+        "{}: edition {} update {} of {} (1:{}), {} files read in {took_ms:.0} ms",
+        c.info.name,
+        c.info.edition,
+        c.info.update,
+        c.info.issue_date,
+        c.info.compilation_scale,
+        c.files.len()
+    );
+    if let Some((sw, ne)) = c.bounds() {
+        println!("extent {:.4}° … {:.4}° N, {:.4}° … {:.4}° E", sw.lat_deg, ne.lat_deg, sw.lon_deg, ne.lon_deg);
+    }
+    println!("{} features:", c.features.len());
+    for (class, n) in by_class(&c) {
+        println!("  {class:8} {n}");
+    }
+    Ok(())
+}
+
+fn depth(a: &DepthArgs) -> Result<()> {
+    let (table, cols) = lookout::core::csvutil::read_table(&a.points, &["lat", "lon"])?;
+    let mut points = Vec::with_capacity(table.rows.len());
+    for row in &table.rows {
+        let p = LatLon::new(table.num(row, cols[0])?, table.num(row, cols[1])?);
+        if !p.is_valid() {
+            bail!("{}:{}: a position is out of range", table.file, row.0);
+        }
+        points.push(p);
+    }
+    let c = open(&a.cell)?;
+    let index = SeabedIndex::new(&c);
+    let num = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v}"));
+    println!("lat,lon,area,drval1_m,drval2_m");
+    for p in points {
+        let (area, d1, d2) = match index.at(p) {
+            Seabed::Depth { drval1_m, drval2_m, .. } => ("depth", num(drval1_m), num(drval2_m)),
+            Seabed::Land { .. } => ("land", String::new(), String::new()),
+            Seabed::None => ("none", String::new(), String::new()),
+        };
+        println!("{},{},{area},{d1},{d2}", p.lat_deg, p.lon_deg);
+    }
+    Ok(())
+}
