@@ -16,6 +16,7 @@
 pub mod catalogue;
 mod geometry;
 pub mod iso8211;
+pub mod portrayal;
 pub mod route_check;
 pub mod s57;
 pub mod seabed;
