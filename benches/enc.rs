@@ -8,7 +8,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 fn open_cell(c: &mut Criterion) {
-    let cell = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/s57/US4MD81M/US4MD81M.000");
+    let cell = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/charts/US4MD81M/US4MD81M.000");
     let mut g = c.benchmark_group("enc");
     g.sample_size(20);
     g.bench_function("open_us4md81m_with_3_updates", |b| {

@@ -349,7 +349,7 @@ impl FileSeeds {
         .encode()
         .map(|b| b.bytes)
         .unwrap_or_default();
-        let cell = root.join("tests/data/s57/US4MD81M/US4MD81M");
+        let cell = root.join("assets/charts/US4MD81M/US4MD81M");
         let mut s57: Vec<Vec<u8>> = (1..=3).map(|n| std::fs::read(cell.with_extension(format!("{n:03}"))).unwrap()).collect();
         s57.push(std::fs::read(cell.with_extension("000")).unwrap()[..65_536].to_vec());
         FileSeeds {

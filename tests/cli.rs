@@ -425,7 +425,7 @@ fn monitor_names_bad_input(p: &dyn Fn(&str) -> String, route: &str) {
 /// 4.5 m over it) at the first waypoint is met, with its position, and the status is 1.
 #[test]
 fn the_enc_is_read_and_a_route_checked_against_it_for_the_ships_draught() {
-    let cell = root().join("tests/data/s57/US4MD81M/US4MD81M.000");
+    let cell = root().join("assets/charts/US4MD81M/US4MD81M.000");
     let route = root().join("tests/data/s57/chesapeake_main_channel.rtz");
     let (code, out, err) = lookout(&["chart", "summary", cell.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");

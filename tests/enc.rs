@@ -9,7 +9,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
 
 fn cell_file(n: u32) -> PathBuf {
-    root().join(format!("tests/data/s57/US4MD81M/US4MD81M.{n:03}"))
+    root().join(format!("assets/charts/US4MD81M/US4MD81M.{n:03}"))
 }
 
 /// One data record's fields, by tag.

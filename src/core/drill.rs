@@ -23,10 +23,14 @@ pub fn session_chart(sc: &Scenario) -> Arc<SessionChart> {
     Arc::new(SessionChart {
         plane: sc.plane,
         coastline: sc.coastline.clone(),
+        enc: sc.enc.clone(),
         route: sc.route.clone(),
         corridor: sc.corridor.clone(),
         own_ship_length_m: sc.own_ship.length_m,
-        attribution: "Coastline: Statistics Korea (SGIS) 2018 · not for navigation".into(),
+        attribution: match &sc.enc {
+            Some(_) => format!("Chart: {}", sc.coastline.attribution),
+            None => "Coastline: Statistics Korea (SGIS) 2018 · not for navigation".into(),
+        },
     })
 }
 

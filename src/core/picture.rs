@@ -98,6 +98,8 @@ pub struct SessionChart {
     /// The plane the chart is drawn and tracked in.
     pub plane: LocalPlane,
     pub coastline: Arc<Coastline>,
+    /// The ENC cell drawn, when the session is on one.
+    pub enc: Option<Arc<crate::core::enc::Cell>>,
     pub route: Arc<Route>,
     /// The route's safe-width corridor in `plane`.
     pub corridor: Arc<Corridor>,

@@ -16,6 +16,7 @@
 mod app;
 mod app_view;
 mod chart;
+pub mod chart_colours;
 mod import_job;
 mod mode;
 pub mod palette;

@@ -61,6 +61,8 @@ pub struct Palette {
     /// Panels' background and text.
     pub panel: Color32,
     pub panel_text: Color32,
+    /// The ENC's colours (S-52 tokens).
+    pub chart: crate::ui::chart_colours::ChartTable,
 }
 
 impl Palette {
@@ -118,6 +120,7 @@ impl Palette {
             index_line: d(self.index_line),
             panel: d(self.panel),
             panel_text: d(self.panel_text),
+            chart: self.chart.map(d),
             ..self
         }
     }
@@ -202,6 +205,7 @@ pub const DAY: Palette = Palette {
     index_line: Color32::from_rgb(0, 120, 160),
     panel: Color32::from_rgb(248, 248, 248),
     panel_text: Color32::from_rgb(60, 60, 60),
+    chart: crate::ui::chart_colours::DAY,
 };
 
 /// Dusk: a dark background with colours a little softer than by day.
@@ -239,6 +243,7 @@ pub const DUSK: Palette = Palette {
     index_line: Color32::from_rgb(40, 160, 200),
     panel: Color32::from_rgb(32, 36, 44),
     panel_text: Color32::from_rgb(200, 200, 190),
+    chart: crate::ui::chart_colours::DUSK,
 };
 
 pub const NIGHT: Palette = Palette {
@@ -275,4 +280,5 @@ pub const NIGHT: Palette = Palette {
     index_line: Color32::from_rgb(20, 80, 100),
     panel: Color32::from_rgb(4, 6, 10),
     panel_text: Color32::from_rgb(105, 100, 85),
+    chart: crate::ui::chart_colours::NIGHT,
 };

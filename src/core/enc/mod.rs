@@ -60,7 +60,7 @@ impl Feature {
 }
 
 /// A cell with its updates applied.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Cell {
     pub info: s57::DatasetInfo,
     /// The files read, base first.
@@ -162,6 +162,33 @@ impl Cell {
     /// The features of class `acronym`.
     pub fn of_class<'a>(&'a self, acronym: &'a str) -> impl Iterator<Item = &'a Feature> + 'a {
         self.features.iter().filter(move |f| f.acronym == acronym)
+    }
+
+    /// The cell's land areas (LNDARE) as a coastline: what the simulator's radar sees as land,
+    /// the land mask of the tracker and the route monitor's distance to land, where a scenario
+    /// is on an ENC. Each exterior ring is a polygon with the holes of its feature.
+    pub fn land_coastline(&self) -> crate::core::chart::Coastline {
+        let mut polygons = Vec::new();
+        for f in self.of_class("LNDARE") {
+            let Geometry::Area(rings) = &f.geometry else { continue };
+            let holes: Vec<Vec<LatLon>> = rings.iter().filter(|r| !r.exterior).map(|r| r.points.clone()).collect();
+            let exteriors: Vec<&Ring> = rings.iter().filter(|r| r.exterior).collect();
+            for (i, ext) in exteriors.iter().enumerate() {
+                let mut polygon = vec![ext.points.clone()];
+                // the holes go with the first exterior: the even-odd fill does not mind which
+                if i == 0 {
+                    polygon.extend(holes.iter().cloned());
+                }
+                polygons.push(crate::core::chart::LandPolygon { rings: polygon });
+            }
+        }
+        crate::core::chart::Coastline {
+            polygons,
+            attribution: format!(
+                "ENC {} edition {} update {} (NOAA, not for navigation)",
+                self.info.name, self.info.edition, self.info.update
+            ),
+        }
     }
 
     /// The south-west and north-east corners of everything in the cell.

@@ -7,7 +7,7 @@ use super::*;
 use proptest::prelude::*;
 
 pub(crate) fn cell_path() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/s57/US4MD81M/US4MD81M.000")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/charts/US4MD81M/US4MD81M.000")
 }
 
 /// The cell's files copied into a temporary folder, but those numbered in `leave_out`.

@@ -109,6 +109,8 @@ pub struct ViewSettings {
     pub ebl: Vec<Ebl>,
     pub vrm: Vec<Vrm>,
     pub parallel_index: Vec<ParallelIndex>,
+    /// The ENC's settings: safety, shallow and deep contours, shades, display category.
+    pub chart: crate::core::enc::portrayal::Mariner,
 }
 
 impl Default for ViewSettings {
@@ -133,6 +135,7 @@ impl Default for ViewSettings {
             ebl: Vec::new(),
             vrm: Vec::new(),
             parallel_index: Vec::new(),
+            chart: Default::default(),
         }
     }
 }
@@ -217,6 +220,24 @@ impl ViewSettings {
             if !(v.is_finite() && (0.0..=100.0).contains(&v)) {
                 return bad(key.into(), v, "expected 0 … 100");
             }
+        }
+        let m = &self.chart;
+        for (key, v) in [
+            ("chart.safety_contour_m", m.safety_contour_m),
+            ("chart.safety_depth_m", m.safety_depth_m),
+            ("chart.shallow_contour_m", m.shallow_contour_m),
+            ("chart.deep_contour_m", m.deep_contour_m),
+        ] {
+            if !(v.is_finite() && (0.0..=100.0).contains(&v)) {
+                return bad(key.into(), v, "expected 0 … 100 m");
+            }
+        }
+        if !(m.shallow_contour_m <= m.safety_contour_m && m.safety_contour_m <= m.deep_contour_m) {
+            return bad(
+                "chart.safety_contour_m".into(),
+                m.safety_contour_m,
+                "expected between the shallow and the deep contour",
+            );
         }
         if !(0.2..=1.0).contains(&self.brightness) {
             return bad("brightness".into(), self.brightness, "expected 0.2 … 1.0");

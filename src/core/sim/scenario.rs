@@ -1,6 +1,7 @@
 //! Scenario files (TOML): what the trainer writes to set up a drill.
 //!
-//! A scenario names its route (RTZ) and coastline (GeoJSON), relative to the scenario file, and
+//! A scenario names its route (RTZ) and its chart — a coastline (GeoJSON) or an ENC cell (S-57,
+//! `enc`, whose land areas are then the land) — relative to the scenario file, and
 //! describes own ship, the current, the GNSS receiver, the radar and the traffic. Traffic is
 //! placed by **encounter**: "a ship from 090° relative, 12 kn, passing 0.4 NM from where own
 //! ship will be at minute 12", which the loader turns into a start position using the route's
@@ -31,6 +32,8 @@ pub enum ScenarioError {
     Route(#[from] RouteError),
     #[error(transparent)]
     Chart(#[from] ChartError),
+    #[error(transparent)]
+    Enc(#[from] crate::core::enc::EncError),
 }
 
 fn d_turn() -> f64 {
@@ -293,7 +296,9 @@ pub struct TargetSpec {
 struct ScenarioFile {
     name: String,
     route: PathBuf,
-    coastline: PathBuf,
+    coastline: Option<PathBuf>,
+    /// An S-57 cell: drawn, and its land (LNDARE) is the drill's land instead of `coastline`.
+    enc: Option<PathBuf>,
     #[serde(default)]
     seed: u64,
     start_utc: Option<String>,
@@ -335,6 +340,8 @@ pub struct Scenario {
     pub start: UtcTime,
     pub route: Arc<Route>,
     pub coastline: Arc<Coastline>,
+    /// The ENC cell the scenario is on, when it names one.
+    pub enc: Option<Arc<crate::core::enc::Cell>>,
     pub plane: LocalPlane,
     pub land: Arc<LandMask>,
     /// Distance to land (the look-ahead horizon depends on it).
@@ -378,7 +385,15 @@ impl Scenario {
         })?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let route = read_rtz(&dir.join(&f.route))?;
-        let coastline = Coastline::read_geojson(&dir.join(&f.coastline))?;
+        let enc = match &f.enc {
+            Some(cell) => Some(Arc::new(crate::core::enc::Cell::open(&dir.join(cell))?)),
+            None => None,
+        };
+        let coastline = match (&enc, &f.coastline) {
+            (Some(cell), _) => cell.land_coastline(),
+            (None, Some(geojson)) => Coastline::read_geojson(&dir.join(geojson))?,
+            (None, None) => return Err(invalid(path, "no chart: expected `coastline` (GeoJSON) or `enc` (an S-57 cell)".into())),
+        };
         let start = start_time(&f, &route, path)?;
         check_settings(&f, path)?;
         let plane = plane_around(&route);
@@ -408,6 +423,7 @@ impl Scenario {
             start,
             route: Arc::new(route),
             coastline: Arc::new(coastline),
+            enc,
             plane,
             land: Arc::new(land),
             coast_distance: Arc::new(coast_distance),

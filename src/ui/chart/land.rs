@@ -1,4 +1,5 @@
-//! Land (triangulated once per chart) and the coastline.
+//! Land (triangulated once per chart) and the coastline; or, where the session is on an ENC
+//! (or the navigator opened one), the ENC layer instead.
 
 use super::Layer;
 use crate::core::chart::Mesh;
@@ -14,11 +15,27 @@ pub struct ChartGeometry {
     chart: Option<Arc<SessionChart>>,
     land: Mesh,
     rings: Vec<(Vec<EastNorth>, (EastNorth, EastNorth))>,
+    /// The ENC shown: the session chart's, else the one the navigator opened.
+    pub enc: Option<super::enc::EncChart>,
+    opened: Option<Arc<crate::core::enc::Cell>>,
 }
 
 impl ChartGeometry {
     pub fn for_chart(chart: Option<&Arc<SessionChart>>) -> Self {
-        let Some(c) = chart else { return Self::default() };
+        Self::with_enc(chart, None)
+    }
+
+    /// The chart's geometry, with `opened` shown where the session's chart has no ENC.
+    pub fn with_enc(chart: Option<&Arc<SessionChart>>, opened: Option<Arc<crate::core::enc::Cell>>) -> Self {
+        let shown = chart.and_then(|c| c.enc.clone()).or_else(|| opened.clone());
+        let enc = shown.map(super::enc::EncChart::new);
+        let Some(c) = chart else {
+            return ChartGeometry {
+                enc,
+                opened,
+                ..Self::default()
+            };
+        };
         let land = c.coastline.triangulate(&c.plane);
         let rings = c
             .coastline
@@ -38,7 +55,14 @@ impl ChartGeometry {
             chart: Some(c.clone()),
             land,
             rings,
+            enc,
+            opened,
         }
+    }
+
+    /// Shows `cell` (an ENC the navigator opened) where the session's chart has none.
+    pub fn open_enc(&mut self, cell: Arc<crate::core::enc::Cell>) {
+        *self = Self::with_enc(self.chart.as_ref(), Some(cell));
     }
 
     /// Rebuilt when the session's chart is another (a replay of another voyage was opened).
@@ -49,7 +73,7 @@ impl ChartGeometry {
             _ => false,
         };
         if !same {
-            *self = Self::for_chart(chart);
+            *self = Self::with_enc(chart, self.opened.take());
         }
     }
 }

@@ -9,6 +9,8 @@
 //! Each layer is a function of the Picture and a [`Layer`] (painter, view, plane, palette) in a
 //! file of its own; nothing here changes the session.
 
+mod enc;
+mod enc_symbols;
 mod fix;
 mod inspect;
 mod land;
@@ -125,7 +127,13 @@ impl LookoutApp {
             pal: self.palette,
         };
         if on_chart {
-            land::draw(&layer, &self.geometry);
+            match self.geometry.enc.as_mut() {
+                Some(enc) => {
+                    enc.follow(plane, &self.view_settings.chart);
+                    enc::draw_under(&layer, enc, &self.view_settings.chart);
+                }
+                None => land::draw(&layer, &self.geometry),
+            }
             if let Some(chart) = &pic.chart {
                 route::draw(&layer, chart);
             }
@@ -161,6 +169,9 @@ impl LookoutApp {
                 rain_cells,
             };
             radar::sweep(layer, pic, antenna, uploads, trails, controls);
+        }
+        if let (Some(enc), true) = (&self.geometry.enc, pic.radar.frame.on_chart()) {
+            enc::draw_over(layer, enc, &self.view_settings.chart);
         }
         radar::rings(layer, pic, own, antenna, range, self.view_settings.range_rings);
         let shown = own_ship::Shown {
