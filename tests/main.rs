@@ -31,6 +31,7 @@
 
 mod ais;
 mod ata;
+mod chesapeake;
 mod cli;
 mod enc;
 mod fix;

@@ -293,6 +293,17 @@ impl LandMask {
         self.bits[cy * self.width.div_ceil(64) + cx / 64] >> (cx % 64) & 1 == 1
     }
 
+    /// Is any cell within `radius_m` of `p` land? Every cell of the disc is looked at, so a
+    /// breakwater one cell wide is not missed.
+    pub fn land_within(&self, p: EastNorth, radius_m: f64) -> bool {
+        let n = (radius_m / self.cell_m).ceil() as i64;
+        let (cx, cy) = ((p.east_m - self.min.east_m) / self.cell_m, (p.north_m - self.min.north_m) / self.cell_m);
+        (-n..=n).any(|dy| {
+            let half = ((n * n - dy * dy) as f64).sqrt() as i64;
+            (-half..=half).any(|dx| self.is_land_cell(cx + dx as f64, cy + dy as f64))
+        })
+    }
+
     /// Fraction of cells that are land (for tests and diagnostics).
     pub fn land_fraction(&self) -> f64 {
         let n: u64 = self.bits.iter().map(|w| w.count_ones() as u64).sum();
@@ -420,6 +431,31 @@ mod tests {
         assert!(!at(37.2, 126.2), "far outside");
         let mesh = coast.triangulate(&plane);
         assert!(!mesh.indices.is_empty() && mesh.indices.len() % 3 == 0);
+    }
+
+    /// A breakwater 30 m wide (under two cells) is found from anywhere within the radius, and
+    /// not from beyond it.
+    #[test]
+    fn land_within_a_radius_finds_a_thin_breakwater() {
+        let (lat, lon) = (37.0, 126.0);
+        let d_lat = 30.0 / 111_000.0;
+        let text = format!(
+            r#"{{"type":"FeatureCollection","features":[{{"type":"Feature","geometry":{{"type":"Polygon","coordinates":[[[{lon},{lat}],[{},{lat}],[{},{}],[{lon},{}],[{lon},{lat}]]]}}}}]}}"#,
+            lon + 0.02,
+            lon + 0.02,
+            lat + d_lat,
+            lat + d_lat
+        );
+        let coast = Coastline::parse_geojson(&text, Path::new("t.geojson")).unwrap();
+        let plane = LocalPlane::new(LatLon::new(lat, lon + 0.01));
+        let mask = LandMask::new(&coast, &plane, 20.0);
+        let on = plane.to_local(LatLon::new(lat, lon + 0.01));
+        for (north_m, within) in [(-100.0, true), (-260.0, true), (-340.0, false), (400.0, false), (280.0, true)] {
+            for bearing in [0.0, 45.0, 180.0] {
+                let from = on + EastNorth::new(0.0, north_m) + EastNorth::from_polar(1.0, bearing);
+                assert_eq!(mask.land_within(from, 300.0), within, "{north_m} m north of the breakwater");
+            }
+        }
     }
 
     #[test]

@@ -39,6 +39,9 @@ pub use crate::core::acquisition::{ACQUIRE_RADIUS_M, LOST_WARNING_S};
 pub use crate::core::own_ship::FIX_TIMEOUT_S;
 pub use crate::core::picture::*;
 
+/// With a chart, a still echo is land-like only this near charted land (a pier, a quay).
+const LAND_LIKE_WITHIN_M: f64 = 300.0;
+
 /// The radar's scan being collected for the tracker.
 #[derive(Debug, Clone, Default)]
 struct Scan {
@@ -356,12 +359,12 @@ impl Engine {
             // land, quays and piers, charted or not: large or elongated echoes that hold still
             self.stationary.end_of_scan();
             // …but not a ship under way whose echo overlaps itself from scan to scan
-            let (stationary, moving) = (&self.stationary, self.tracker.tracks_under_way());
+            let (stationary, moving, extractor) = (&self.stationary, self.tracker.tracks_under_way(), &self.extractor);
             let mut land_like = Vec::new();
             let plots: Vec<Plot> = plots
                 .into_iter()
                 .filter_map(|mut p| {
-                    let land = stationary.is_land_like(&p);
+                    let land = stationary.is_land_like(&p) && extractor.near_charted_land(p.position(), LAND_LIKE_WITHIN_M).unwrap_or(true);
                     let still = land || stationary.is_still(&p);
                     let under_way = still && moving.iter().any(|t| t.expects(&p, &motion));
                     if land && !under_way {

@@ -161,6 +161,13 @@ pub const TOO_SMALL: &str = "smaller than a ship (too few cells or spokes)";
 pub const REJECTED_PER_SCAN: usize = 2000;
 
 impl PlotExtractor {
+    /// Whether charted land lies within `within_m` of `at` (`None` without a chart). Piers and
+    /// quays are built out from the shore; out in a fairway, a long echo that seems to hold
+    /// still is a ship end-on, overlapping itself from scan to scan.
+    pub fn near_charted_land(&self, at: EastNorth, within_m: f64) -> Option<bool> {
+        Some(self.config.land.as_ref()?.land_within(at, within_m))
+    }
+
     pub fn new(config: ExtractorConfig) -> Self {
         Self {
             config,

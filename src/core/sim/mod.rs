@@ -36,6 +36,8 @@ use video::{Reflector, VideoGenerator, VideoSettings};
 /// Physics step, seconds.
 pub const TICK_S: f64 = 0.1;
 const TICK_US: i64 = 100_000;
+/// A buoy's or beacon's size as the radar sees it, metres.
+const MARK_SIZE_M: f64 = 4.0;
 
 #[derive(Debug, Clone)]
 struct Traffic {
@@ -393,6 +395,17 @@ impl Sim {
                 length_m: tr.truth.length_m,
                 beam_m: tr.beam_m,
                 fluctuation: self.fluctuation[i],
+            });
+        }
+        // a buoy or beacon carries a radar reflector: as strong as a small boat, hardly fluctuating
+        let reach_m = self.video.settings().range_m + 10.0;
+        for m in self.sc.marks.iter().filter(|m| (**m - antenna).norm_m() < reach_m) {
+            self.scratch.push(Reflector {
+                position: *m,
+                heading_deg: 0.0,
+                length_m: MARK_SIZE_M,
+                beam_m: MARK_SIZE_M,
+                fluctuation: 0.8,
             });
         }
         let mut samples = Vec::with_capacity(self.sc.radar.cells);

@@ -342,6 +342,8 @@ pub struct Scenario {
     pub coastline: Arc<Coastline>,
     /// The ENC cell the scenario is on, when it names one.
     pub enc: Option<Arc<crate::core::enc::Cell>>,
+    /// The chart's buoys and beacons in `plane`: small strong echoes that never move.
+    pub marks: Vec<EastNorth>,
     pub plane: LocalPlane,
     pub land: Arc<LandMask>,
     /// Distance to land (the look-ahead horizon depends on it).
@@ -423,6 +425,7 @@ impl Scenario {
             start,
             route: Arc::new(route),
             coastline: Arc::new(coastline),
+            marks: enc.as_deref().map_or_else(Vec::new, |c| aids_to_navigation(c, &plane)),
             enc,
             plane,
             land: Arc::new(land),
@@ -510,6 +513,18 @@ fn check_range(path: &Path, name: &str, v: f64, lo: f64, hi: f64) -> Result<(), 
     } else {
         Err(invalid(path, format!("{name} = {v} is out of range ({lo} … {hi})")))
     }
+}
+
+/// The positions of a cell's buoys and beacons in `plane`.
+fn aids_to_navigation(cell: &crate::core::enc::Cell, plane: &LocalPlane) -> Vec<EastNorth> {
+    cell.features
+        .iter()
+        .filter(|f| f.acronym.starts_with("BOY") || f.acronym.starts_with("BCN"))
+        .filter_map(|f| match f.geometry {
+            crate::core::enc::Geometry::Point(p) => Some(plane.to_local(p)),
+            _ => None,
+        })
+        .collect()
 }
 
 /// The drill's start: `start_utc`, or else the ETD of the route's first waypoint.

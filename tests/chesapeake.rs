@@ -1,0 +1,105 @@
+//! The second drill, on the real NOAA ENC US4MD81M: its chart is the cell, its land the cell's
+//! land areas, its buoys and beacons echoes on the simulated radar.
+
+use lookout::core::drill::Drill;
+use lookout::core::enc::route_check::check_route;
+use lookout::core::sim::{Scenario, Sim};
+
+fn chesapeake() -> Scenario {
+    Scenario::load(&crate::util::root().join("assets/scenarios/chesapeake_jamming.toml")).unwrap()
+}
+
+#[test]
+fn the_chesapeake_drill_is_on_the_cell_and_its_route_is_clear_of_it() {
+    let sc = chesapeake();
+    let cell = sc.enc.as_deref().expect("the scenario names its ENC");
+    assert_eq!((cell.info.name.as_str(), cell.info.update), ("US4MD81M.000", 3));
+    // the land is the cell's: one polygon or more per land area
+    let land_areas = cell
+        .of_class("LNDARE")
+        .filter(|f| matches!(f.geometry, lookout::core::enc::Geometry::Area(_)))
+        .count();
+    assert!(
+        sc.coastline.polygons.len() >= land_areas && land_areas > 100,
+        "{} of {land_areas}",
+        sc.coastline.polygons.len()
+    );
+    assert!(sc.coastline.attribution.contains("US4MD81M") && sc.coastline.attribution.contains("not for navigation"));
+    let aids = cell
+        .features
+        .iter()
+        .filter(|f| (f.acronym.starts_with("BOY") || f.acronym.starts_with("BCN")) && matches!(f.geometry, lookout::core::enc::Geometry::Point(_)))
+        .count();
+    assert_eq!(sc.marks.len(), aids);
+    assert!(aids > 250, "{aids} buoys and beacons");
+    // Kent Island's Stevensville is land in the drill's land mask, the channel is not
+    let kent = sc.plane.to_local(lookout::core::geo::LatLon::new(38.98, -76.32));
+    assert!(sc.land.is_land(kent));
+    assert!(!sc.land.is_land(sc.plane.to_local(sc.route.waypoints[0].position)));
+    // the route check of a 7 m draught with 2 m under the keel finds nothing on the route
+    assert_eq!(check_route(cell, &sc.route, 9.0), vec![]);
+}
+
+#[test]
+fn own_ship_sails_the_chesapeake_route_and_its_traffic_stays_in_the_water() {
+    let sc = chesapeake();
+    let mut sim = Sim::new(sc.clone());
+    sim.set_radar(false);
+    let (mut ev, mut t, mut seen) = (Vec::new(), sc.start, 0);
+    while !sim.finished() && t.seconds_since(sc.start) < 150.0 * 60.0 {
+        t = t.plus_seconds(10.0);
+        ev.clear();
+        sim.run_until(t, &mut ev);
+        let truth = sim.truth();
+        assert!(sc.corridor.contains(truth.own.position), "own ship left the corridor at {t}");
+        for (tg, _) in &truth.targets {
+            seen += 1;
+            assert!(!sc.land.is_land(tg.position), "{} on land at {t}", tg.name);
+        }
+    }
+    assert!(sim.finished(), "own ship did not reach Plum Point in 150 min");
+    assert!(seen > 500, "{seen} target samples");
+}
+
+/// Twelve minutes down the bay: the buoys and beacons in range are echoes the tracker follows as
+/// fixed (slower than 1 kn), and the northbound bulk carrier, head-on, is tracked from 2.5 NM.
+#[test]
+fn the_buoys_are_echoes_the_tracker_holds_still_beside_the_ships() {
+    let mut drill = Drill::new(chesapeake());
+    let (mut on_marks, mut moving_on_marks, mut on_ships, mut head_on_checked) = (0, 0, 0, 0);
+    for _ in 0..12 {
+        drill.run(60.0);
+        let pic = drill.engine().picture();
+        let truth = drill.sim().truth();
+        let marks = &drill.scenario().marks;
+        // the bulk carrier comes head-on, its 190 m along the line of sight: once within 2.5 NM it
+        // has a track (the still-echo map once took it for a pier until under 0.6 NM)
+        for (s, _) in truth.targets.iter().filter(|(s, _)| s.name.starts_with("Bulk")) {
+            let range_m = (s.position - truth.own.position).norm_m();
+            let nearest_m = pic
+                .targets
+                .targets
+                .iter()
+                .map(|t| (t.track.position - s.position).norm_m())
+                .fold(f64::MAX, f64::min);
+            if range_m < 4600.0 && range_m > 1000.0 {
+                head_on_checked += 1;
+                assert!(nearest_m < 100.0, "the bulk carrier at {range_m:.0} m has no track (nearest {nearest_m:.0} m)");
+            }
+        }
+        for t in &pic.targets.targets {
+            let near = |p: lookout::core::geo::EastNorth| (p - t.track.position).norm_m();
+            if marks.iter().any(|m| near(*m) < 60.0) {
+                on_marks += 1;
+                moving_on_marks += usize::from(t.track.speed_kn >= 1.0 && t.vector_valid);
+            } else if truth.targets.iter().any(|(s, _)| near(s.position) < 150.0) {
+                on_ships += 1;
+            }
+        }
+    }
+    eprintln!("track-minutes: on buoys and beacons {on_marks} ({moving_on_marks} moving), on ships {on_ships}");
+    assert!(on_marks >= 5, "{on_marks} track-minutes on the buoys and beacons");
+    assert_eq!(moving_on_marks, 0);
+    assert!(on_ships >= 6, "{on_ships} track-minutes on the ships");
+    assert!(head_on_checked >= 4, "{head_on_checked}");
+}
