@@ -103,3 +103,66 @@ fn the_buoys_are_echoes_the_tracker_holds_still_beside_the_ships() {
     assert!(on_ships >= 6, "{on_ships} track-minutes on the ships");
     assert!(head_on_checked >= 4, "{head_on_checked}");
 }
+
+/// Anti-grounding on the drill: ten minutes down the channel the autopilot starts holding 25°
+/// off the leg, towards the western shoals. The alarm comes minutes before the ship, by the
+/// simulator's truth, is over water shallower than its 9 m safety contour; before the fault the
+/// planned route raises none.
+#[test]
+fn anti_grounding_warns_before_the_ship_reaches_water_shallower_than_its_safety_contour() {
+    use lookout::core::enc::seabed::SeabedIndex;
+    let mut sc = chesapeake();
+    sc.own_ship.steering_fault = Some(lookout::core::sim::SteeringFaultSpec {
+        at_min: 10.0,
+        course_offset_deg: 25.0,
+    });
+    let seabed = SeabedIndex::new(sc.enc.as_deref().unwrap());
+    let safety_m = sc.own_ship.draught_m + sc.own_ship.ukc_m;
+    assert_eq!(safety_m, 9.0);
+    let (steps, truth, raised) = crate::monitor::sail(sc, 30.0);
+    let start = truth[0].0;
+    let aground = truth
+        .iter()
+        .find(|(_, p)| seabed.least_depth_m(*p).is_none_or(|d| d < safety_m))
+        .map(|(t, _)| *t)
+        .expect("the ship reaches shallow water");
+    let alarm = raised
+        .iter()
+        .find(|(_, k)| k == "route:grounding")
+        .map(|(t, _)| *t)
+        .expect("an anti-grounding alarm");
+    let fault = start.plus_seconds(600.0);
+    assert!(alarm > fault, "alarm {:.0} s before the fault", fault.seconds_since(alarm));
+    let warned_s = aground.seconds_since(alarm);
+    eprintln!(
+        "anti-grounding alarm {:.1} min after the fault, {:.1} min before the ship is over less than 9 m",
+        alarm.seconds_since(fault) / 60.0,
+        warned_s / 60.0
+    );
+    assert!(warned_s >= 3.0 * 60.0, "warned only {warned_s:.0} s ahead");
+    // what the step said
+    let said = steps.iter().find(|r| r.lookahead.grounding.is_some()).unwrap();
+    let g = said.lookahead.grounding.as_ref().unwrap();
+    // the first hazard seen may be a wreck with less than 9 m over it out in deep water
+    let wreck_too_shallow = g.what.split(' ').nth(1).and_then(|d| d.parse::<f64>().ok()).is_some_and(|d| d < safety_m);
+    match g.kind {
+        lookout::core::enc::route_check::HazardKind::Danger => assert!(wreck_too_shallow, "{g:?}"),
+        _ => assert!(seabed.least_depth_m(g.position).is_none_or(|d| d < safety_m), "{g:?}"),
+    }
+    assert!(
+        said.message_text(lookout::core::monitor::Language::English).contains("Anti-grounding"),
+        "{:?}",
+        said.messages
+    );
+}
+
+/// The planned voyage, end to end, with the look-ahead running past each waypoint along the
+/// course: no step sees a hazard, no anti-grounding alarm (the route is clear at 9 m).
+#[test]
+fn the_planned_chesapeake_voyage_raises_no_anti_grounding_alarm() {
+    let (steps, _, raised) = crate::monitor::sail(chesapeake(), 125.0);
+    assert!(steps.len() > 6000, "{}", steps.len());
+    let seen: Vec<_> = steps.iter().filter_map(|r| r.lookahead.grounding.as_ref()).collect();
+    assert!(seen.is_empty(), "{} steps saw a hazard, the first {:?}", seen.len(), seen.first());
+    assert!(raised.iter().all(|(_, k)| k != "route:grounding"), "{raised:?}");
+}

@@ -17,7 +17,7 @@ fn demo() -> Scenario {
 
 /// Runs a drill without radar for `minutes`, returning each monitor step, the true positions
 /// (one per GNSS fix) and the alerts raised (time, key).
-fn sail(sc: Scenario, minutes: f64) -> (Vec<StepResult>, Vec<(UtcTime, LatLon)>, Vec<(UtcTime, String)>) {
+pub(crate) fn sail(sc: Scenario, minutes: f64) -> (Vec<StepResult>, Vec<(UtcTime, LatLon)>, Vec<(UtcTime, String)>) {
     let mut d = Drill::new(sc);
     d.sim_mut().set_radar(false);
     let truth_log = crate::util::TruthLog::default();

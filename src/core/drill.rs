@@ -8,6 +8,7 @@
 use crate::core::engine::Engine;
 use crate::core::geo::NM_M;
 use crate::core::library::{LibrarySpread, cache_dir, default_library, load_history};
+use crate::core::monitor::grounding::AntiGrounding;
 use crate::core::monitor::{HistoryLibrary, Monitor, MonitorConfig};
 use crate::core::picture::SessionChart;
 use crate::core::sensors::{Command, SensorEvent, UtcTime};
@@ -24,6 +25,7 @@ pub fn session_chart(sc: &Scenario) -> Arc<SessionChart> {
         plane: sc.plane,
         coastline: sc.coastline.clone(),
         enc: sc.enc.clone(),
+        safety_contour_m: sc.enc.as_ref().map(|_| sc.own_ship.draught_m + sc.own_ship.ukc_m),
         route: sc.route.clone(),
         corridor: sc.corridor.clone(),
         own_ship_length_m: sc.own_ship.length_m,
@@ -37,6 +39,11 @@ pub fn session_chart(sc: &Scenario) -> Arc<SessionChart> {
 /// The engine a scenario's ship carries: its radar, its chart and its route monitor.
 pub fn engine_for(sc: &Scenario) -> Engine {
     let mut monitor = Monitor::new(sc.route.clone(), MonitorConfig::default()).with_coast(sc.coast_distance.clone());
+    if let Some(cell) = &sc.enc {
+        let seabed = Arc::new(crate::core::enc::seabed::SeabedIndex::new(cell));
+        let safety_m = sc.own_ship.draught_m + sc.own_ship.ukc_m;
+        monitor = monitor.with_anti_grounding(Arc::new(AntiGrounding::new(cell, seabed, safety_m)));
+    }
     monitor.set_departure(sc.start);
     Engine::new(sc.radar.spokes as usize, sc.radar.cells, sc.radar.range_nm * NM_M)
         .with_chart(sc.plane, Some(sc.land.clone()))

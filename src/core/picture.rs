@@ -98,8 +98,10 @@ pub struct SessionChart {
     /// The plane the chart is drawn and tracked in.
     pub plane: LocalPlane,
     pub coastline: Arc<Coastline>,
-    /// The ENC cell drawn, when the session is on one.
+    /// The ENC cell drawn, when the session is on one, and own ship's safety contour on it
+    /// (draught and under-keel clearance), metres.
     pub enc: Option<Arc<crate::core::enc::Cell>>,
+    pub safety_contour_m: Option<f64>,
     pub route: Arc<Route>,
     /// The route's safe-width corridor in `plane`.
     pub corridor: Arc<Corridor>,

@@ -57,6 +57,8 @@ pub enum RouteAlert {
     History,
     Lookahead,
     Eta,
+    /// The predicted track meets the safety contour, land or an isolated danger of the ENC.
+    Grounding,
 }
 
 const GNSS_ALERT_NAMES: [(GnssAlert, &str); 6] = [
@@ -67,11 +69,12 @@ const GNSS_ALERT_NAMES: [(GnssAlert, &str); 6] = [
     (GnssAlert::OnLand, "on_land"),
     (GnssAlert::Degraded, "degraded"),
 ];
-const ROUTE_ALERT_NAMES: [(RouteAlert, &str); 4] = [
+const ROUTE_ALERT_NAMES: [(RouteAlert, &str); 5] = [
     (RouteAlert::SafeWidth, "safe_width"),
     (RouteAlert::History, "history"),
     (RouteAlert::Lookahead, "lookahead"),
     (RouteAlert::Eta, "eta"),
+    (RouteAlert::Grounding, "grounding"),
 ];
 
 fn name_of<K: PartialEq>(names: &[(K, &'static str)], k: K) -> &'static str {

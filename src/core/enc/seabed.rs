@@ -31,12 +31,14 @@ pub enum Seabed {
     None,
 }
 
+#[derive(Debug)]
 struct Area {
     seabed: Seabed,
     rings: Vec<Vec<EastNorth>>,
 }
 
 /// The skin-of-the-earth areas of a cell, indexed.
+#[derive(Debug)]
 pub struct SeabedIndex {
     plane: LocalPlane,
     areas: Vec<Area>,

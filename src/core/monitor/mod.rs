@@ -24,6 +24,7 @@
 //! while the ship is still inside the safe width (outside it, the safe-width alert already says
 //! more).
 
+pub mod grounding;
 pub mod history;
 pub mod report;
 pub mod route_index;
@@ -129,6 +130,11 @@ pub enum Message {
     CheckHistory,
     /// Step C: predicted to leave the safe width.
     PredictedToLeave { in_s: f64 },
+    /// Anti-grounding: the predicted track meets a hazard of the chart.
+    Grounding {
+        in_s: f64,
+        kind: crate::core::enc::route_check::HazardKind,
+    },
     /// All steps passed.
     Safe,
 }
@@ -157,9 +163,23 @@ impl Message {
             (Message::PredictedToLeave { in_s }, Language::Korean) => {
                 format!("경로 또는 위치 확인이 필요합니다. ({:.1}분 후 안전폭 이탈 예상)", in_s / 60.0)
             }
+            (Message::Grounding { in_s, kind }, lang) => grounding_text(*in_s, *kind, lang),
             (Message::Safe, Language::English) => "Safe navigation".into(),
             (Message::Safe, Language::Korean) => "안전 운항".into(),
         }
+    }
+}
+
+fn grounding_text(in_s: f64, kind: crate::core::enc::route_check::HazardKind, lang: Language) -> String {
+    use crate::core::enc::route_check::HazardKind::*;
+    let min = in_s / 60.0;
+    match (kind, lang) {
+        (Shallow, Language::English) => format!("Anti-grounding: water shallower than the safety contour ahead in {min:.1} min"),
+        (Land, Language::English) => format!("Anti-grounding: land ahead in {min:.1} min"),
+        (Danger, Language::English) => format!("Anti-grounding: an isolated danger ahead in {min:.1} min"),
+        (Shallow, Language::Korean) => format!("좌초 위험: {min:.1}분 후 안전등심선보다 얕은 수역"),
+        (Land, Language::Korean) => format!("좌초 위험: {min:.1}분 후 육지"),
+        (Danger, Language::Korean) => format!("좌초 위험: {min:.1}분 후 고립 장애물"),
     }
 }
 
@@ -205,6 +225,9 @@ pub struct Lookahead {
     /// The predicted track leaves the safe width this long from now.
     pub leaves_in_s: Option<f64>,
     pub ok: bool,
+    /// With an ENC: the first place the predicted track meets water shallower than the safety
+    /// contour, land or an isolated danger, up to the horizon (not only to the next waypoint).
+    pub grounding: Option<grounding::GroundingHazard>,
 }
 
 /// Seed 000 Ph2-D ③: the way back, while outside the safe width.
@@ -261,7 +284,8 @@ impl StepResult {
 }
 
 /// Step D: the messages of the checks that failed, in the order the steps run, or "safe".
-fn step_d_messages(eta: &EtaCheck, in_safe_width: bool, history: Option<&HistoryCheck>, leaves_in_s: Option<f64>) -> (Status, Vec<Message>) {
+fn step_d_messages(eta: &EtaCheck, in_safe_width: bool, history: Option<&HistoryCheck>, lookahead: &Lookahead) -> (Status, Vec<Message>) {
+    let leaves_in_s = lookahead.leaves_in_s;
     let mut messages = Vec::new();
     if eta.ok == Some(false) {
         messages.push(Message::CheckEta { late_s: eta.schedule_offset_s });
@@ -274,6 +298,9 @@ fn step_d_messages(eta: &EtaCheck, in_safe_width: bool, history: Option<&History
     }
     if let (true, Some(s)) = (in_safe_width, leaves_in_s) {
         messages.push(Message::PredictedToLeave { in_s: s });
+    }
+    if let Some(g) = &lookahead.grounding {
+        messages.push(Message::Grounding { in_s: g.in_s, kind: g.kind });
     }
     if messages.is_empty() {
         messages.push(Message::Safe);
@@ -294,14 +321,20 @@ pub struct Monitor {
     coast: Option<Arc<CoastDistance>>,
     departure: Option<UtcTime>,
     lookahead_since: Option<UtcTime>,
+    anti_grounding: Option<Arc<grounding::AntiGrounding>>,
+    grounding_since: Option<UtcTime>,
 }
 
+/// The anti-grounding alarm is raised once the hazard has been ahead this long, seconds.
+pub const GROUNDING_PERSIST_S: f64 = 5.0;
+
 /// Alert keys raised by the monitor.
-pub const ALERT_KEYS: [AlertKey; 4] = [
+pub const ALERT_KEYS: [AlertKey; 5] = [
     AlertKey::Route(RouteAlert::SafeWidth),
     AlertKey::Route(RouteAlert::History),
     AlertKey::Route(RouteAlert::Lookahead),
     AlertKey::Route(RouteAlert::Eta),
+    AlertKey::Route(RouteAlert::Grounding),
 ];
 
 impl Monitor {
@@ -316,7 +349,15 @@ impl Monitor {
             coast: None,
             departure: None,
             lookahead_since: None,
+            anti_grounding: None,
+            grounding_since: None,
         }
+    }
+
+    /// Also checks the predicted track against an ENC for the safety contour (anti-grounding).
+    pub fn with_anti_grounding(mut self, check: Arc<grounding::AntiGrounding>) -> Self {
+        self.anti_grounding = Some(check);
+        self
     }
 
     /// Uses a library of earlier voyages for Step B (its route coordinates are computed here).
@@ -422,7 +463,11 @@ impl Monitor {
 
         let history = self.history_check(p, elapsed_s, rp.as_ref());
         let lookahead = self.lookahead(&fix, rp.as_ref(), in_safe_width);
-        let (status, messages) = step_d_messages(&eta, in_safe_width, history.as_ref(), lookahead.leaves_in_s);
+        let (status, messages) = step_d_messages(&eta, in_safe_width, history.as_ref(), &lookahead);
+        self.grounding_since = match (&lookahead.grounding, self.grounding_since) {
+            (None, _) => None,
+            (Some(_), since) => since.or(Some(fix.time)),
+        };
         if lookahead.ok || !in_safe_width {
             self.lookahead_since = None;
         } else if self.lookahead_since.is_none() {
@@ -499,6 +544,7 @@ impl Monitor {
             .map(|eta| eta.seconds_since(fix.time))
             .filter(|&t| t > 0.0 && t <= 2.0 * 3600.0)
             .map(ahead);
+        let grounding = self.anti_grounding.as_ref().and_then(|g| g.check(p, fix.cog_deg, speed_ms, horizon_s));
         Lookahead {
             area,
             horizon_s,
@@ -507,6 +553,7 @@ impl Monitor {
             predicted_at_next_eta,
             leaves_in_s,
             ok: leaves_in_s.is_none(),
+            grounding,
         }
     }
 
@@ -555,6 +602,14 @@ impl Monitor {
                 Priority::Caution,
                 r.eta.ok == Some(false),
                 text_of(|m| matches!(m, Message::CheckEta { .. })),
+            ),
+            // an alarm, as ECDIS raises for crossing the safety contour, once it has held a
+            // few seconds (a yaw does not raise it)
+            (
+                ALERT_KEYS[4],
+                Priority::Alarm,
+                self.grounding_since.is_some_and(|t| now.seconds_since(t) >= GROUNDING_PERSIST_S),
+                text_of(|m| matches!(m, Message::Grounding { .. })),
             ),
         ];
         for (key, priority, active, text) in conditions {

@@ -45,6 +45,12 @@ fn d_accel() -> f64 {
 fn d_max_speed() -> f64 {
     16.0
 }
+fn d_draught() -> f64 {
+    3.0
+}
+fn d_ukc() -> f64 {
+    1.0
+}
 fn d_length() -> f64 {
     45.0
 }
@@ -107,6 +113,12 @@ pub struct OwnShipSpec {
     pub max_accel_ms2: f64,
     #[serde(default = "d_max_speed")]
     pub max_speed_kn: f64,
+    /// Draught and the under-keel clearance wanted, metres: their sum is the safety contour the
+    /// chart is shaded by and the anti-grounding checks against.
+    #[serde(default = "d_draught")]
+    pub draught_m: f64,
+    #[serde(default = "d_ukc")]
+    pub ukc_m: f64,
     /// The autopilot keeps this far off the planned track, metres, positive to starboard
     /// (a ship that habitually keeps to one side of the fairway; the library's spread).
     #[serde(default)]
