@@ -613,3 +613,50 @@ fn the_radar_fix_is_at_hand_without_a_route_and_the_inspector_shows_its_match_on
     h.get_by_label_contains("placements scored");
     assert!(h.state().picture().inspection.unwrap().radar_fix.unwrap().score_map.is_some());
 }
+
+/// How many pixels of the chart are within 3 of `rgb` in every channel.
+fn chart_pixels_of(img: &image::RgbaImage, chart: egui::Rect, ppp: f32, rgb: [u8; 3]) -> usize {
+    img.enumerate_pixels()
+        .filter(|(x, y, _)| chart.shrink(2.0).contains(egui::pos2(*x as f32 / ppp, *y as f32 / ppp)))
+        .filter(|(_, _, p)| (0..3).all(|k| (p[k] as i32 - rgb[k] as i32).abs() <= 3))
+        .count()
+}
+
+/// The Chesapeake drill on the real ENC, off-screen: by day the chart's depth shades and land
+/// are drawn in S-52's colours; the chart settings show the engine's 9 m safety contour; two
+/// shades take the medium-deep shade away; at night deep water is black.
+#[test]
+fn the_chesapeake_drill_draws_its_enc_with_the_mariners_settings() {
+    let sc = Scenario::load(&crate::util::root().join("assets/scenarios/chesapeake_jamming.toml")).unwrap();
+    let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).wgpu().build_eframe(move |cc| {
+        let mut app = LookoutApp::new(cc, Drill::new(sc));
+        app.fixed_step_s = Some(0.25);
+        app
+    });
+    h.run_steps(4);
+    h.state_mut().show_radar = false;
+    h.run_steps(2);
+    let img = h.render().expect("render");
+    let ppp = img.width() as f32 / 1280.0;
+    let chart = h.state().chart_rect();
+    let count = |img: &image::RgbaImage, rgb| chart_pixels_of(img, chart, ppp, rgb);
+    let (deep, medium_deep, land) = (count(&img, [212, 234, 238]), count(&img, [186, 213, 225]), count(&img, [201, 185, 122]));
+    assert!(
+        deep > 20_000 && medium_deep > 2_000 && land > 20_000,
+        "deep {deep}, medium deep {medium_deep}, land {land}"
+    );
+    h.get_by_label("Chart").click();
+    h.run_steps(2);
+    h.get_by_label("(anti-grounding)");
+    h.get_by_label("Two shades").click();
+    h.run_steps(2);
+    let two = h.render().unwrap();
+    // (a few edge pixels blend to about that colour)
+    let left = count(&two, [186, 213, 225]);
+    assert!(left * 50 < medium_deep, "{left} medium-deep pixels with two shades, {medium_deep} with four");
+    assert!(count(&two, [212, 234, 238]) > deep, "deeper than the contour is all one shade");
+    h.state_mut().view_settings.palette = lookout::core::radar_tools::view_file::PaletteName::Night;
+    h.run_steps(2);
+    let night = h.render().unwrap();
+    assert!(count(&night, [0, 0, 0]) > 20_000 && count(&night, [212, 234, 238]) == 0);
+}

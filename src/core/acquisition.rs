@@ -20,6 +20,9 @@ use crate::core::time::UtcTime;
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 
+/// A target lost beyond this fraction of the radar's range went out of range.
+pub const OUT_OF_RANGE_FRACTION: f64 = 0.9;
+
 /// How long a lost-target warning stays up, seconds.
 pub const LOST_WARNING_S: f64 = 60.0;
 /// Seconds of tracking before a target's vector, CPA and TCPA are shown and alarmed.
@@ -62,6 +65,9 @@ pub struct TargetWatch {
     pending: Vec<EastNorth>,
     /// Shown targets the tracker lost, and when.
     lost: BTreeMap<u32, UtcTime>,
+    /// Each shown target's range at the last scan, metres: one lost at the edge of the range
+    /// scale went out of range, which is no loss to warn of.
+    last_range_m: BTreeMap<u32, f64>,
     dangerous: BTreeSet<u32>,
     pub guard_zone_m: Option<(f64, f64)>,
     pub cpa_limit_m: f64,
@@ -75,6 +81,7 @@ impl Default for TargetWatch {
             cancelled: BTreeSet::new(),
             pending: Vec::new(),
             lost: BTreeMap::new(),
+            last_range_m: BTreeMap::new(),
             dangerous: BTreeSet::new(),
             guard_zone_m: Some((0.05 * NM_M, 6.0 * NM_M)),
             cpa_limit_m: 0.5 * NM_M,
@@ -84,16 +91,24 @@ impl Default for TargetWatch {
 }
 
 impl TargetWatch {
-    /// After a scan: the tracker's events and reports. Lost targets warn, the alarms are
-    /// raised, then firm tracks in the guard zone or where the navigator clicked are acquired.
-    pub fn after_scan(&mut self, events: &[TrackEvent], reports: &[TrackReport], now: UtcTime, alerts: &mut AlertManager) {
+    /// After a scan: the tracker's events and reports. Lost targets warn — but one that went
+    /// beyond the radar's range (`radar_range_m`, its last range in the outer tenth of it, as
+    /// after a change to a shorter range) ends quietly — the alarms are raised, then firm tracks
+    /// in the guard zone or where the navigator clicked are acquired.
+    pub fn after_scan(&mut self, events: &[TrackEvent], reports: &[TrackReport], now: UtcTime, alerts: &mut AlertManager, radar_range_m: f64) {
         for e in events {
             if let TrackEvent::Lost { id } = e {
-                if self.acquired.remove(id).is_some() {
+                let out_of_range = self.last_range_m.get(id).is_some_and(|r| *r >= OUT_OF_RANGE_FRACTION * radar_range_m);
+                if self.acquired.remove(id).is_some() && !out_of_range {
                     self.lost.insert(*id, now);
                 }
             }
         }
+        self.last_range_m = reports
+            .iter()
+            .filter(|r| self.acquired.contains_key(&r.id))
+            .map(|r| (r.id, r.range_m))
+            .collect();
         self.lost.retain(|_, t| now.seconds_since(*t) <= LOST_WARNING_S);
         self.raise_alerts(reports, now, alerts);
         for r in reports {
@@ -263,16 +278,40 @@ mod tests {
         let mut watch = TargetWatch::default();
         let mut alerts = AlertManager::default();
         let now = UtcTime::from_seconds(1e9);
-        watch.after_scan(&[], &[closing(10.0)], now, &mut alerts);
+        watch.after_scan(&[], &[closing(10.0)], now, &mut alerts, 6.0 * NM_M);
         // acquired in the guard zone this scan; still acquiring at the next
-        watch.after_scan(&[], &[closing(TREND_S - 2.5)], now.plus_seconds(2.5), &mut alerts);
+        watch.after_scan(&[], &[closing(TREND_S - 2.5)], now.plus_seconds(2.5), &mut alerts, 6.0 * NM_M);
         let t = &watch.targets(&[closing(TREND_S - 2.5)], &[], None)[0];
         assert!(!t.vector_valid && !t.dangerous, "{t:?}");
         assert_eq!(cpa_alarms(&alerts), 0);
         // a minute of tracking: the vector is shown and the alarm raised
-        watch.after_scan(&[], &[closing(TREND_S)], now.plus_seconds(5.0), &mut alerts);
+        watch.after_scan(&[], &[closing(TREND_S)], now.plus_seconds(5.0), &mut alerts, 6.0 * NM_M);
         let t = &watch.targets(&[closing(TREND_S)], &[], None)[0];
         assert!(t.vector_valid && t.dangerous, "{t:?}");
         assert_eq!(cpa_alarms(&alerts), 1);
+    }
+
+    /// A target lost at 1 NM warns; one lost at 2.9 NM on the 3 NM scale went out of range and
+    /// ends quietly, as does one beyond a shorter scale the navigator just chose.
+    #[test]
+    fn a_target_that_leaves_the_range_is_not_a_lost_target() {
+        let lost_at = |range_nm: f64, scale_nm: f64| {
+            let mut watch = TargetWatch::default();
+            let mut alerts = AlertManager::default();
+            let now = UtcTime::from_seconds(1e9);
+            let at = TrackReport {
+                range_m: range_nm * NM_M,
+                position: EastNorth::new(0.0, range_nm * NM_M),
+                ..closing(TREND_S)
+            };
+            watch.after_scan(&[], &[at.clone()], now, &mut alerts, 3.0 * NM_M);
+            watch.after_scan(&[], &[at], now.plus_seconds(2.5), &mut alerts, 3.0 * NM_M);
+            watch.after_scan(&[TrackEvent::Lost { id: 7 }], &[], now.plus_seconds(5.0), &mut alerts, scale_nm * NM_M);
+            alerts.active().iter().any(|a| a.key == AlertKey::LostTarget { track: 7 })
+        };
+        assert!(lost_at(1.0, 3.0));
+        assert!(!lost_at(2.9, 3.0));
+        assert!(!lost_at(2.0, 1.5), "beyond the new, shorter scale");
+        assert!(lost_at(1.0, 1.5));
     }
 }

@@ -386,7 +386,7 @@ impl Engine {
                 self.trace_next_spoke();
             }
             self.reports = self.tracker.reports(spoke.time, &motion);
-            self.watch.after_scan(&events, &self.reports, spoke.time, &mut self.alerts);
+            self.watch.after_scan(&events, &self.reports, spoke.time, &mut self.alerts, self.scan.range_m);
             self.scanned = true;
         }
     }
@@ -463,6 +463,11 @@ impl Engine {
             }
             Command::CancelTarget { id } => self.watch.cancel(*id),
             Command::SetGuardZone { zone_m } => self.watch.guard_zone_m = *zone_m,
+            Command::SetSafetyContour { safety_contour_m } => {
+                if let (Some(m), true) = (self.monitor.as_mut(), (0.0..=100.0).contains(safety_contour_m)) {
+                    m.set_safety_contour(*safety_contour_m);
+                }
+            }
             Command::AcknowledgeAlert { key } => self.refused = self.alerts.acknowledge(*key, true, now).err().map(|e| e.to_string()),
             Command::SilenceAlert { key } => self.refused = self.alerts.silence(*key, now).err().map(|e| e.to_string()),
             Command::RestartMonitor => {
@@ -536,6 +541,7 @@ impl Engine {
                 fleet_library: m.history_source_status(),
                 language: self.language,
                 band_outline: self.band_outline(m),
+                safety_contour_m: m.safety_contour_m(),
             }),
             ais: crate::core::ais::contacts(
                 &self.ais,

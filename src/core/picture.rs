@@ -89,6 +89,8 @@ pub struct MonitorPicture {
     pub language: Language,
     /// Outline of Lookout's route band (Step B) around the last step, when it has one.
     pub band_outline: Option<Vec<LatLon>>,
+    /// The anti-grounding's safety contour, metres, where the session has an ENC.
+    pub safety_contour_m: Option<f64>,
 }
 
 /// The chart and route of the session (a drill's scenario, a replayed voyage's, or none for a

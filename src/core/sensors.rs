@@ -70,6 +70,9 @@ pub enum Command {
     SetGuardZone { zone_m: Option<(f64, f64)> },
     /// A target closer than `cpa_m` within `tcpa_s` is dangerous.
     SetCpaLimits { cpa_m: f64, tcpa_s: f64 },
+    /// Own ship's safety contour (draught, squat and under-keel clearance), metres: the chart is
+    /// shaded by it and the anti-grounding checks against it.
+    SetSafetyContour { safety_contour_m: f64 },
     /// Acknowledge an alert (at this equipment, so category A alerts may be acknowledged).
     AcknowledgeAlert { key: crate::core::alerts::AlertKey },
     /// Silence an alert for 30 s.

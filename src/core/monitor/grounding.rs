@@ -44,13 +44,14 @@ struct Danger {
 /// The chart and the safety contour the predicted track is checked against.
 #[derive(Debug, Clone)]
 pub struct AntiGrounding {
+    cell: Arc<Cell>,
     seabed: Arc<SeabedIndex>,
     safety_contour_m: f64,
     dangers: Vec<Danger>,
 }
 
 impl AntiGrounding {
-    pub fn new(cell: &Cell, seabed: Arc<SeabedIndex>, safety_contour_m: f64) -> Self {
+    pub fn new(cell: Arc<Cell>, seabed: Arc<SeabedIndex>, safety_contour_m: f64) -> Self {
         let dangers = cell
             .features
             .iter()
@@ -72,10 +73,16 @@ impl AntiGrounding {
             })
             .collect();
         AntiGrounding {
+            cell,
             seabed,
             safety_contour_m,
             dangers,
         }
+    }
+
+    /// The same chart for another safety contour (the navigator changed it).
+    pub fn for_safety_contour(&self, safety_contour_m: f64) -> Self {
+        Self::new(self.cell.clone(), self.seabed.clone(), safety_contour_m)
     }
 
     pub fn safety_contour_m(&self) -> f64 {
@@ -145,10 +152,10 @@ mod tests {
     use crate::core::enc::tests::cell_path;
     use crate::core::geo::{KN_MS, geodesic_inverse};
 
-    fn anti_grounding(safety_m: f64) -> (Cell, AntiGrounding) {
-        let cell = Cell::open(&cell_path()).unwrap();
+    fn anti_grounding(safety_m: f64) -> (Arc<Cell>, AntiGrounding) {
+        let cell = Arc::new(Cell::open(&cell_path()).unwrap());
         let seabed = Arc::new(SeabedIndex::new(&cell));
-        let ag = AntiGrounding::new(&cell, seabed, safety_m);
+        let ag = AntiGrounding::new(cell.clone(), seabed, safety_m);
         (cell, ag)
     }
 
@@ -171,7 +178,7 @@ mod tests {
         let d = geodesic_inverse(channel, west.position).distance_m;
         assert!((d - west.in_s * speed).abs() < 1.0, "{d} m");
         // a ship needing 5 m may go further west before it is warned
-        let (_, shallow_ship) = anti_grounding(5.0);
+        let shallow_ship = ag.for_safety_contour(5.0);
         let later = shallow_ship.check(channel, 270.0, speed, 1800.0).expect("the shore");
         assert!(later.in_s > west.in_s, "{later:?} vs {west:?}");
         // a horizon short of the edge sees nothing

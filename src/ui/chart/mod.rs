@@ -129,8 +129,9 @@ impl LookoutApp {
         if on_chart {
             match self.geometry.enc.as_mut() {
                 Some(enc) => {
-                    enc.follow(plane, &self.view_settings.chart);
-                    enc::draw_under(&layer, enc, &self.view_settings.chart);
+                    let mariner = crate::ui::panels::chart_settings::shown(&self.view_settings.chart, pic);
+                    enc.follow(plane, &mariner);
+                    enc::draw_under(&layer, enc, &mariner);
                 }
                 None => land::draw(&layer, &self.geometry),
             }
@@ -171,7 +172,7 @@ impl LookoutApp {
             radar::sweep(layer, pic, antenna, uploads, trails, controls);
         }
         if let (Some(enc), true) = (&self.geometry.enc, pic.radar.frame.on_chart()) {
-            enc::draw_over(layer, enc, &self.view_settings.chart);
+            enc::draw_over(layer, enc, &crate::ui::panels::chart_settings::shown(&self.view_settings.chart, pic));
         }
         radar::rings(layer, pic, own, antenna, range, self.view_settings.range_rings);
         let shown = own_ship::Shown {

@@ -1,6 +1,7 @@
 //! The route monitor's picture: the area earlier voyages kept to (Step B, the paper's
 //! quadrilateral, and Lookout's route band dashed) and the look-ahead (Step C) with its
-//! predicted positions.
+//! predicted positions; where the predicted track meets a hazard of the ENC (anti-grounding),
+//! the track in the alarm's colour up to it and the hazard ringed.
 
 use super::Layer;
 use crate::core::monitor::StepResult;
@@ -35,6 +36,23 @@ fn lookahead(layer: &Layer<'_>, r: &StepResult) {
     let from = layer.screen(r.fix.position);
     let to = layer.screen(r.lookahead.predicted_at_horizon);
     let colour = if r.lookahead.ok { pal.lookahead } else { pal.warning };
+    if let Some(g) = &r.lookahead.grounding {
+        let at = layer.screen(g.position);
+        painter.line_segment([from, at], Stroke::new(3.0, pal.danger));
+        painter.circle_stroke(at, 9.0, Stroke::new(2.5, pal.danger));
+        let what = match g.kind {
+            crate::core::enc::route_check::HazardKind::Shallow => "shallower than the safety contour",
+            crate::core::enc::route_check::HazardKind::Land => "land",
+            crate::core::enc::route_check::HazardKind::Danger => "isolated danger",
+        };
+        painter.text(
+            at + vec2(12.0, -10.0),
+            Align2::LEFT_BOTTOM,
+            format!("{what} ({}) in {:.1} min", g.what, g.in_s / 60.0),
+            FontId::proportional(12.0),
+            pal.danger,
+        );
+    }
     painter.add(Shape::dashed_line(&[from, to], Stroke::new(1.5, colour), 6.0, 4.0));
     painter.circle_stroke(to, 4.0, Stroke::new(1.5, colour));
     painter.text(

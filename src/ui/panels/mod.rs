@@ -3,6 +3,7 @@
 
 pub mod ais;
 pub mod alerts;
+pub mod chart_settings;
 pub mod help;
 pub mod inspector;
 pub mod instructor;

@@ -20,9 +20,14 @@ pub struct ToolsContext<'a> {
     pub range_nm: f64,
     pub pal: &'a Palette,
     pub own_velocity: crate::core::geo::EastNorth,
+    /// An ENC is shown (its settings are offered).
+    pub enc: bool,
 }
 
 pub fn ui(ui: &mut egui::Ui, v: &mut ViewSettings, t: &mut ToolState, cx: &ToolsContext<'_>, cmds: &mut Vec<UiCommand>) {
+    if cx.enc {
+        super::chart_settings::ui(ui, &mut v.chart, cx.pic, cmds);
+    }
     egui::CollapsingHeader::new("Radar tools").default_open(false).show(ui, |ui| {
         display_ui(ui, v, cmds);
         ui.separator();

@@ -1,0 +1,70 @@
+//! The chart's settings (S-52's mariner's settings): the safety contour, the shallow and deep
+//! contours, two or four depth shades, and the display category. Shown where there is an ENC.
+//!
+//! The safety contour is own ship's: where the session's route monitor checks the chart
+//! (anti-grounding), changing it is a command to the engine, recorded like the others, and the
+//! chart is shaded by the engine's value; elsewhere it is a display setting of the view.
+
+use super::UiCommand;
+use crate::core::enc::portrayal::{DisplayCategory, Mariner};
+use crate::core::picture::Picture;
+use crate::core::sensors::Command;
+
+/// The settings the chart is drawn with: the view's, with the engine's safety contour.
+pub fn shown(view: &Mariner, pic: &Picture) -> Mariner {
+    match pic.monitor.as_ref().and_then(|m| m.safety_contour_m) {
+        Some(s) => Mariner {
+            safety_contour_m: s,
+            safety_depth_m: s,
+            shallow_contour_m: view.shallow_contour_m.min(s),
+            deep_contour_m: view.deep_contour_m.max(s),
+            ..*view
+        },
+        None => *view,
+    }
+}
+
+pub fn ui(ui: &mut egui::Ui, v: &mut Mariner, pic: &Picture, cmds: &mut Vec<UiCommand>) {
+    egui::CollapsingHeader::new("Chart").default_open(false).show(ui, |ui| {
+        let engine_safety = pic.monitor.as_ref().and_then(|m| m.safety_contour_m);
+        let mut safety = engine_safety.unwrap_or(v.safety_contour_m);
+        ui.horizontal(|ui| {
+            ui.label("Safety contour");
+            let r = ui.add(egui::DragValue::new(&mut safety).range(0.5..=50.0).speed(0.1).suffix(" m"));
+            if r.changed() {
+                match engine_safety {
+                    Some(_) => cmds.push(UiCommand::Engine(Command::SetSafetyContour { safety_contour_m: safety })),
+                    None => {
+                        v.safety_contour_m = safety;
+                        v.safety_depth_m = safety;
+                    }
+                }
+                v.shallow_contour_m = v.shallow_contour_m.min(safety);
+                v.deep_contour_m = v.deep_contour_m.max(safety);
+            }
+            if engine_safety.is_some() {
+                ui.label("(anti-grounding)")
+                    .on_hover_text("Own ship's draught and under-keel clearance: the route monitor checks the predicted track against it");
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("Shallow");
+            ui.add(egui::DragValue::new(&mut v.shallow_contour_m).range(0.0..=safety).speed(0.1).suffix(" m"));
+            ui.label("Deep");
+            ui.add(egui::DragValue::new(&mut v.deep_contour_m).range(safety..=100.0).speed(0.5).suffix(" m"));
+        });
+        ui.horizontal(|ui| {
+            ui.selectable_value(&mut v.four_shades, false, "Two shades");
+            ui.selectable_value(&mut v.four_shades, true, "Four shades");
+        });
+        ui.horizontal(|ui| {
+            for (c, name) in [
+                (DisplayCategory::Base, "Base"),
+                (DisplayCategory::Standard, "Standard"),
+                (DisplayCategory::All, "All"),
+            ] {
+                ui.selectable_value(&mut v.category, c, name);
+            }
+        });
+    });
+}
