@@ -35,6 +35,10 @@ pub struct GuiArgs {
     /// The display's view (TOML: orientation, motion, palette, EBL/VRM, index lines…).
     #[arg(long)]
     pub view: Option<PathBuf>,
+    /// An S-57 ENC cell (…000, its updates beside it) drawn under a recording, a live session or
+    /// a drill on a coastline (a drill on an ENC has its own).
+    #[arg(long)]
+    pub enc: Option<PathBuf>,
     /// Render one frame off-screen at the window's size through the same wgpu path, write this PNG, exit.
     #[arg(long, conflicts_with = "live")]
     pub screenshot: Option<PathBuf>,
@@ -54,18 +58,29 @@ pub struct GuiArgs {
 
 pub fn run(a: GuiArgs) -> Result<()> {
     let view = a.view.as_deref().map(lookout::core::radar_tools::view_file::ViewSettings::load).transpose()?;
+    let enc = match &a.enc {
+        Some(path) => {
+            let cell = lookout::core::enc::Cell::open(path).map_err(|e| anyhow::anyhow!("--enc: {e}"))?;
+            for n in &cell.notes {
+                eprintln!("lookout: note: {n}");
+            }
+            Some(std::sync::Arc::new(cell))
+        }
+        None => None,
+    };
     if let Some(out) = &a.screenshot {
-        return screenshot(&a, view, out);
+        return screenshot(&a, view, enc, out);
     }
+    let display = lookout::ui::Display { view, enc };
     match (a.replay, a.live) {
         (Some(db), _) => {
             let history = super::HistoryChoice::parse(&a.history)?;
             if history.fleet()?.is_some() {
                 anyhow::bail!("--replay with --history: a voyage database's radar frames only, not a fleet library's URL");
             }
-            lookout::ui::run_replay(&db, a.voyage, view, history.file.as_deref())
+            lookout::ui::run_replay(&db, a.voyage, display, history.file.as_deref())
         }
-        (None, Some(cfg)) => lookout::ui::run_live(&cfg, view),
+        (None, Some(cfg)) => lookout::ui::run_live(&cfg, display),
         (None, None) => {
             let history = super::HistoryChoice::parse(&a.history)?;
             let setup = lookout::core::drill::DrillSetup {
@@ -75,16 +90,22 @@ pub fn run(a: GuiArgs) -> Result<()> {
                 history: history.file,
                 record: a.record,
             };
-            lookout::ui::run_drill(&setup, a.instructor, view)
+            lookout::ui::run_drill(&setup, a.instructor, display)
         }
     }
 }
 
-fn screenshot(a: &GuiArgs, view: Option<lookout::core::radar_tools::view_file::ViewSettings>, out: &std::path::Path) -> Result<()> {
+fn screenshot(
+    a: &GuiArgs,
+    view: Option<lookout::core::radar_tools::view_file::ViewSettings>,
+    enc: Option<std::sync::Arc<lookout::core::enc::Cell>>,
+    out: &std::path::Path,
+) -> Result<()> {
     let size = parse_size(&a.size)?;
     let trial = a.trial.as_deref().map(parse_trial).transpose()?;
     let shot = lookout::ui::Screenshot {
         view,
+        enc,
         size,
         run_s: a.run_s,
         trial,

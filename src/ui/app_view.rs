@@ -24,6 +24,11 @@ impl LookoutApp {
     }
 
     /// Takes a view: orientation, motion, palette, markers, the vector settings and the range.
+    /// Shows an ENC cell the navigator opened (where the session's chart has none).
+    pub fn open_enc(&mut self, cell: std::sync::Arc<crate::core::enc::Cell>) {
+        self.geometry.open_enc(cell);
+    }
+
     pub fn set_view(&mut self, v: ViewSettings) {
         self.target_settings.vector_min = v.vector_min;
         self.target_settings.relative_vectors = v.relative_vectors;

@@ -29,6 +29,7 @@ pub mod view;
 
 pub use app::LookoutApp;
 pub use mode::Mode;
+pub use chart::EncChart;
 pub use screenshot::{Screenshot, ShotSource, screenshot};
 
 use crate::core::drill::{DrillSetup, open_drill_at_once};
@@ -71,6 +72,26 @@ pub fn scale_for(range_m: f64) -> usize {
         .position(|s| s.range_nm * crate::core::geo::NM_M >= 0.9 * range_m)
         .unwrap_or(RANGE_SCALES.len() - 1)
 }
+/// What the navigator brings to the display besides the session: a view file, an ENC cell.
+#[derive(Default)]
+pub struct Display {
+    pub view: Option<ViewSettings>,
+    /// Shown where the session's own chart has no ENC (a recording, a live feed, a drill on a
+    /// coastline).
+    pub enc: Option<std::sync::Arc<crate::core::enc::Cell>>,
+}
+
+impl Display {
+    fn apply(self, app: &mut LookoutApp) {
+        if let Some(v) = self.view {
+            app.set_view(v);
+        }
+        if let Some(cell) = self.enc {
+            app.open_enc(cell);
+        }
+    }
+}
+
 /// Where the window's storage keeps the navigator's view (as the view file's text).
 pub const VIEW_STORAGE_KEY: &str = "lookout.view";
 /// Simulation speeds offered.
@@ -88,7 +109,7 @@ fn window_options(title: String) -> eframe::NativeOptions {
 
 /// Opens the window on a drill, with the instructor's window when asked, and on `view` when
 /// given (else the navigator's view of the last run).
-pub fn run_drill(setup: &DrillSetup, instructor: bool, view: Option<ViewSettings>) -> anyhow::Result<()> {
+pub fn run_drill(setup: &DrillSetup, instructor: bool, display: Display) -> anyhow::Result<()> {
     // the window opens at once; a first run's library is built behind it, its progress shown there
     let (drill, library) = open_drill_at_once(
         setup,
@@ -108,9 +129,7 @@ pub fn run_drill(setup: &DrillSetup, instructor: bool, view: Option<ViewSettings
             let mut app = LookoutApp::new(cc, drill);
             app.set_instructor(instructor);
             app.library_job = library;
-            if let Some(v) = view {
-                app.set_view(v);
-            }
+            display.apply(&mut app);
             Ok(Box::new(app))
         }),
     )
@@ -118,7 +137,7 @@ pub fn run_drill(setup: &DrillSetup, instructor: bool, view: Option<ViewSettings
 }
 
 /// Opens the window on live sensors (`lookout gui --live L.toml`).
-pub fn run_live(config: &Path, view: Option<ViewSettings>) -> anyhow::Result<()> {
+pub fn run_live(config: &Path, display: Display) -> anyhow::Result<()> {
     let cfg = crate::live::LiveConfig::load(config)?;
     let mut live = crate::live::Live::start(&cfg)?.for_display();
     live.start_discovery(cfg.discovery_interface.unwrap_or(std::net::Ipv4Addr::UNSPECIFIED));
@@ -132,9 +151,7 @@ pub fn run_live(config: &Path, view: Option<ViewSettings>) -> anyhow::Result<()>
         window_options("Lookout — live".into()),
         Box::new(move |cc| {
             let mut app = LookoutApp::with_live(cc, session);
-            if let Some(v) = view {
-                app.set_view(v);
-            }
+            display.apply(&mut app);
             Ok(Box::new(app))
         }),
     )
@@ -143,7 +160,7 @@ pub fn run_live(config: &Path, view: Option<ViewSettings>) -> anyhow::Result<()>
 
 /// Opens the window on a recording (`lookout gui --replay V.db`, or a capture or NMEA log,
 /// imported first beside it), paused at its start.
-pub fn run_replay(recording: &Path, voyage: Option<i64>, view: Option<ViewSettings>, radar_frames: Option<&Path>) -> anyhow::Result<()> {
+pub fn run_replay(recording: &Path, voyage: Option<i64>, display: Display, radar_frames: Option<&Path>) -> anyhow::Result<()> {
     let db = crate::core::replay::voyage_for(recording, |p| {
         use crate::core::replay::ImportProgress;
         match p {
@@ -171,9 +188,7 @@ pub fn run_replay(recording: &Path, voyage: Option<i64>, view: Option<ViewSettin
         Box::new(move |cc| {
             let mut app = LookoutApp::with_replay(cc, replay);
             app.paused = true;
-            if let Some(v) = view {
-                app.set_view(v);
-            }
+            display.apply(&mut app);
             Ok(Box::new(app))
         }),
     )

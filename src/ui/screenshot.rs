@@ -13,6 +13,8 @@ use std::path::{Path, PathBuf};
 /// What the frame shows.
 pub struct Screenshot {
     pub view: Option<ViewSettings>,
+    /// An ENC cell to show where the session's chart has none.
+    pub enc: Option<std::sync::Arc<crate::core::enc::Cell>>,
     /// The window's size, points.
     pub size: (f32, f32),
     /// Simulated (or replayed) seconds before the frame.
@@ -55,6 +57,9 @@ pub fn screenshot(source: ShotSource, shot: &Screenshot, out: &Path) -> anyhow::
     }
     if let Some(v) = &shot.view {
         h.state_mut().set_view(v.clone());
+    }
+    if let Some(cell) = &shot.enc {
+        h.state_mut().open_enc(cell.clone());
     }
     let trial_at_s = shot.run_s - 60.0;
     let steps = (shot.run_s / STEP_S).ceil().max(2.0) as usize;

@@ -21,6 +21,7 @@ mod route;
 mod targets;
 mod tools;
 
+pub use enc::EncChart;
 pub use fix::FixTextures;
 pub use land::ChartGeometry;
 pub use tools::trial_targets;
