@@ -26,7 +26,9 @@ fn open_cell(c: &mut Criterion) {
     g.bench_function("seabed_index_build", |b| b.iter(|| black_box(SeabedIndex::new(&cell))));
     let seabed = std::sync::Arc::new(SeabedIndex::new(&cell));
     let m = Mariner::default();
-    g.bench_function("portray_for_the_mariners_settings", |b| b.iter(|| black_box(portray(&cell, &seabed, &m).items.len())));
+    g.bench_function("portray_for_the_mariners_settings", |b| {
+        b.iter(|| black_box(portray(&cell, &seabed, &m).items.len()))
+    });
     let plane = LocalPlane::new(LatLon::new(38.75, -76.44));
     g.bench_function("place_and_triangulate_for_the_display", |b| {
         b.iter(|| {

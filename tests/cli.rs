@@ -460,3 +460,30 @@ fn the_enc_is_read_and_a_route_checked_against_it_for_the_ships_draught() {
     assert_eq!(code, 2);
     assert!(err.contains("--draught-m 80: expected metres from 0 to 50"), "{err}");
 }
+
+/// A route exported from OpenCPN as GPX is checked against the ENC as its RTZ is: the same legs,
+/// each with the default safe width.
+#[test]
+fn a_gpx_route_is_checked_against_the_enc_like_an_rtz() {
+    let cell = root().join("assets/charts/US4MD81M/US4MD81M.000");
+    let check = |route: &str| {
+        lookout(&[
+            "route",
+            "check",
+            "--route",
+            root().join(route).to_str().unwrap(),
+            "--enc",
+            cell.to_str().unwrap(),
+            "--draught-m",
+            "7.5",
+            "--ukc-m",
+            "1.5",
+        ])
+    };
+    let (code, out, err) = check("tests/data/routes/chesapeake_southbound_opencpn.gpx");
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(
+        out.starts_with("Chesapeake Bay southbound (4 legs)") && out.contains("no leg or corridor meets"),
+        "{out}"
+    );
+}

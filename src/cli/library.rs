@@ -60,7 +60,7 @@ pub struct PullArgs {
     /// The fleet library (default: $LOOKOUT_LIBRARY_URL).
     #[arg(long)]
     pub from: Option<String>,
-    /// The route (RTZ) whose voyages to take.
+    /// The route (RTZ or GPX) whose voyages to take.
     #[arg(long)]
     pub route: PathBuf,
     /// Only voyages that passed within --radius-nm of LAT,LON, and the radar frames there.
@@ -153,7 +153,7 @@ fn push(a: PushArgs) -> Result<()> {
 
 fn pull(a: PullArgs) -> Result<()> {
     let server = lookout::fleet::Server::parse(&lookout::fleet::resolve_url(a.from.as_deref())?)?;
-    let route = lookout::core::route::read_rtz(&a.route)?;
+    let route = lookout::core::route::read_route(&a.route)?;
     let near = match (a.near.as_deref(), a.radius_nm) {
         (Some(s), Some(r)) => {
             let bad = || anyhow::anyhow!("--near {s}: expected LAT,LON in degrees, e.g. 37.25,126.40");

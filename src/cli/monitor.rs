@@ -13,7 +13,7 @@ pub enum HistoryArea {
 
 #[derive(Debug, clap::Args)]
 pub struct MonitorArgs {
-    /// Route (RTZ 1.0/1.1/1.2).
+    /// Route (RTZ 1.0/1.1/1.2, or GPX `rte`).
     #[arg(long)]
     pub route: PathBuf,
     #[arg(long)]
@@ -76,7 +76,7 @@ fn monitor(
     if let Some(h) = horizon_min.filter(|h| !(*h > 0.0 && *h <= 120.0)) {
         anyhow::bail!("--horizon-min {h}: expected minutes in (0, 120]");
     }
-    let route = std::sync::Arc::new(lookout::core::route::read_rtz(route)?);
+    let route = std::sync::Arc::new(lookout::core::route::read_route(route)?);
     let fixes = read_fixes(fixes)?;
     let config = MonitorConfig {
         history_window_s: window_s,

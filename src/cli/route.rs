@@ -21,7 +21,7 @@ pub enum RouteVerb {
 
 #[derive(Debug, clap::Args)]
 pub struct CheckArgs {
-    /// The route (RTZ).
+    /// The route (RTZ, or a GPX route as OpenCPN exports it).
     #[arg(long)]
     pub route: PathBuf,
     /// The base ENC cell (…000); its updates beside it are applied.
@@ -42,7 +42,7 @@ pub fn run(a: RouteArgs) -> Result<()> {
             bail!("{name} {v}: expected metres from 0 to 50");
         }
     }
-    let route = lookout::core::route::read_rtz(&a.route)?;
+    let route = lookout::core::route::read_route(&a.route)?;
     let cell = Cell::open(&a.enc).with_context(|| format!("reading the ENC {}", a.enc.display()))?;
     for n in &cell.notes {
         eprintln!("lookout: note: {n}");

@@ -28,8 +28,8 @@ pub mod tools;
 pub mod view;
 
 pub use app::LookoutApp;
-pub use mode::Mode;
 pub use chart::EncChart;
+pub use mode::Mode;
 pub use screenshot::{Screenshot, ShotSource, screenshot};
 
 use crate::core::drill::{DrillSetup, open_drill_at_once};

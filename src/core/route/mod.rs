@@ -13,13 +13,18 @@
 //! that is not a number or out of range, an XTD that is negative or absurd — is a [`RouteError`]
 //! naming the file, the line and the attribute.
 //!
+//! [`read_route`] also reads GPX routes (`<rte>`/`<rtept>`, as OpenCPN exports them), each leg
+//! with the default safe width.
+//!
 //! [`Corridor`] is the safe width of seed 000 Ph1-StepA: a rectangle along each leg, asymmetric
 //! port/starboard, and a circle at each waypoint, in a [`LocalPlane`].
 
 mod corridor;
+mod gpx;
 mod rtz;
 
 pub use corridor::*;
+pub use gpx::{parse_gpx, read_route};
 pub use rtz::*;
 
 use crate::core::geo::LatLon;

@@ -12,7 +12,7 @@ use super::instruments::{GyroSpec, LogSpec, WindSpec};
 use super::tide::{StreamAtlas, TidalStream};
 use crate::core::chart::{ChartError, CoastDistance, Coastline, LandMask};
 use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane, NM_M, wrap_360};
-use crate::core::route::{Corridor, Route, RouteError, read_rtz};
+use crate::core::route::{Corridor, Route, RouteError, read_route};
 use crate::core::sensors::UtcTime;
 pub use crate::core::truth::{GnssFault, GnssFaultKind, SensorFault, SensorFaultKind};
 use serde::Deserialize;
@@ -398,7 +398,7 @@ impl Scenario {
             reason: one_line(&e.to_string()),
         })?;
         let dir = path.parent().unwrap_or(Path::new("."));
-        let route = read_rtz(&dir.join(&f.route))?;
+        let route = read_route(&dir.join(&f.route))?;
         let enc = match &f.enc {
             Some(cell) => Some(Arc::new(crate::core::enc::Cell::open(&dir.join(cell))?)),
             None => None,

@@ -1,0 +1,132 @@
+//! GPX routes (`<rte>` of `<rtept>`), as OpenCPN, chart plotters and planning sites export them.
+//!
+//! A GPX route has positions and names only: no cross-track limits, speeds or schedule. Each leg
+//! takes the default safe width ([`super::DEFAULT_XTD_NM`] a side, as for an RTZ leg without
+//! XTDs) and is sailed as a rhumb line. The first `<rte>` is read; elements are matched by local
+//! name, so OpenCPN's and Garmin's `<extensions>` pass. A route that cannot be used — no `<rte>`,
+//! fewer than two points, a position that is not a number or out of range — is a
+//! [`RouteError`] naming the file and the line.
+
+use super::rtz::child;
+use super::{Leg, Route, RouteError, Waypoint};
+use crate::core::geo::LatLon;
+use std::path::Path;
+
+/// Parses GPX text; `file` names it in errors.
+pub fn parse_gpx(xml: &str, file: &Path) -> Result<Route, RouteError> {
+    let doc = roxmltree::Document::parse(xml).map_err(|e| RouteError::Xml {
+        file: file.into(),
+        reason: e.to_string(),
+    })?;
+    let invalid = |n: roxmltree::Node, what: String| RouteError::Invalid {
+        file: file.into(),
+        line: doc.text_pos_at(n.range().start).row,
+        what,
+    };
+    let root = doc.root_element();
+    if root.tag_name().name() != "gpx" {
+        return Err(invalid(root, format!("root element is <{}>, expected <gpx>", root.tag_name().name())));
+    }
+    let rte = child(root, "rte").ok_or_else(|| invalid(root, "no <rte> (a GPX route); tracks and waypoints alone are not a route".into()))?;
+    let text_of = |n: roxmltree::Node, name: &str| child(n, name).and_then(|c| c.text()).map(|t| t.trim().to_string());
+    let mut waypoints = Vec::new();
+    for (i, p) in rte.children().filter(|c| c.is_element() && c.tag_name().name() == "rtept").enumerate() {
+        let coordinate = |attr: &str, limit: f64| -> Result<f64, RouteError> {
+            let v = p.attribute(attr).ok_or_else(|| invalid(p, format!("<rtept> without {attr}")))?;
+            v.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite() && x.abs() <= limit)
+                .ok_or_else(|| invalid(p, format!("{attr}=\"{v}\" is not a {attr} in degrees")))
+        };
+        let position = LatLon::new(coordinate("lat", 90.0)?, coordinate("lon", 180.0)?);
+        waypoints.push(Waypoint {
+            id: i as i64 + 1,
+            name: text_of(p, "name").filter(|n| !n.is_empty()).unwrap_or_else(|| format!("WP{}", i + 1)),
+            position,
+            radius_nm: None,
+            leg: Leg::default(),
+            eta: None,
+            etd: None,
+            eta_window_before_s: None,
+            eta_window_after_s: None,
+        });
+    }
+    if waypoints.len() < 2 {
+        return Err(invalid(rte, format!("a route needs at least two <rtept>, this one has {}", waypoints.len())));
+    }
+    Ok(Route {
+        name: text_of(rte, "name").unwrap_or_default(),
+        rtz_version: String::new(),
+        waypoints,
+    })
+}
+
+/// Reads a route file: GPX when it says so (its extension, or a `<gpx` root), else RTZ.
+pub fn read_route(path: &Path) -> Result<Route, RouteError> {
+    let is_gpx = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("gpx"));
+    if !is_gpx {
+        return super::read_rtz(path);
+    }
+    let bytes = std::fs::read(path).map_err(|source| RouteError::Io { file: path.into(), source })?;
+    let xml = String::from_utf8(bytes).map_err(|e| RouteError::Xml {
+        file: path.into(),
+        reason: format!("not UTF-8 at byte {}", e.utf8_error().valid_up_to()),
+    })?;
+    parse_gpx(&xml, path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::route::DEFAULT_XTD_NM;
+    use proptest::prelude::*;
+
+    fn data(name: &str) -> std::path::PathBuf {
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/routes").join(name)
+    }
+
+    /// The Chesapeake route in OpenCPN's export shape reads as the same waypoints as its RTZ,
+    /// with the default safe width.
+    #[test]
+    fn an_opencpn_gpx_route_reads_as_the_rtz_of_the_same_route() {
+        let gpx = read_route(&data("chesapeake_southbound_opencpn.gpx")).unwrap();
+        let rtz = read_route(&std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/routes/chesapeake_southbound.rtz")).unwrap();
+        assert_eq!(gpx.name, "Chesapeake Bay southbound");
+        assert_eq!(gpx.waypoints.len(), rtz.waypoints.len());
+        for (g, r) in gpx.waypoints.iter().zip(&rtz.waypoints) {
+            assert_eq!((g.name.as_str(), g.position), (r.name.as_str(), r.position));
+        }
+        assert_eq!(gpx.leg_xtd_m(1), (DEFAULT_XTD_NM * 1852.0, DEFAULT_XTD_NM * 1852.0));
+    }
+
+    #[test]
+    fn a_bad_gpx_route_is_named_by_file_and_line() {
+        let f = Path::new("r.gpx");
+        let err = |xml: &str| parse_gpx(xml, f).unwrap_err().to_string();
+        let gpx = |body: &str| format!("<?xml version=\"1.0\"?>\n<gpx version=\"1.1\" xmlns=\"http://www.topografix.com/GPX/1/1\">\n{body}\n</gpx>");
+        assert!(err(&gpx("<wpt lat=\"1\" lon=\"2\"/>")).contains("r.gpx:2: no <rte>"));
+        let one = err(&gpx("<rte>\n<rtept lat=\"38.9\" lon=\"-76.4\"/>\n</rte>"));
+        assert!(one.contains("r.gpx:3: a route needs at least two <rtept>, this one has 1"), "{one}");
+        let bad = err(&gpx("<rte>\n<rtept lat=\"38.9\" lon=\"-76.4\"/>\n<rtept lat=\"north\" lon=\"-76.4\"/>\n</rte>"));
+        assert!(bad.contains("r.gpx:5: lat=\"north\" is not a lat in degrees"), "{bad}");
+        assert!(err("<gpx><rte>").contains("not well-formed XML"));
+        assert!(err("<route/>").contains("expected <gpx>"));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        /// Damaged GPX never panics: it reads, or says why not.
+        #[test]
+        fn damaged_gpx_never_panics(cut in 0usize..1400, flips in proptest::collection::vec((0usize..1400, any::<u8>()), 0..6)) {
+            let text = std::fs::read(data("chesapeake_southbound_opencpn.gpx")).unwrap();
+            let mut bytes = text[..cut.min(text.len())].to_vec();
+            for (at, b) in flips {
+                if at < bytes.len() {
+                    bytes[at] = b;
+                }
+            }
+            let _ = parse_gpx(&String::from_utf8_lossy(&bytes), Path::new("d.gpx"));
+        }
+    }
+}
