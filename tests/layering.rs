@@ -49,11 +49,13 @@ const ABOVE_STORE: [&str; 9] = ["debrief", "drill", "engine", "import", "library
 /// What the simulator may not use.
 const ABOVE_SIM: [&str; 9] = ["debrief", "drill", "engine", "import", "library", "replay", "report", "session", "voyage"];
 /// What the UI may use: the Picture and the types it carries, Commands, the sessions.
-const UI_MAY_USE: [&str; 15] = [
+const UI_MAY_USE: [&str; 16] = [
     "ais",
     "alerts",
     "ata",
     "chart",
+    // the ENC and its portrayal: what the chart layer draws
+    "enc",
     "drill",
     "fix",
     "geo",

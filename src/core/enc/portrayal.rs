@@ -368,13 +368,56 @@ fn category_of_danger(isolated: bool) -> DisplayCategory {
     if isolated { DisplayCategory::Base } else { DisplayCategory::All }
 }
 
+/// A point feature's symbol, its category, and over the radar.
+fn point_style(f: &Feature, class: &str, safety: f64, seabed: &SeabedIndex) -> Option<(Style, DisplayCategory, bool)> {
+    use DisplayCategory::Standard;
+    let point = |s: Symbol, c| Some((Style::Point(s), c, true));
+    match class {
+        "BOYLAT" | "BOYCAR" | "BOYSAW" | "BOYSPP" | "BOYISD" | "BOYSAF" => point(
+            Symbol::Buoy {
+                shape: buoy_shape(f),
+                colours: colours(f),
+                cardinal: cardinal(f),
+            },
+            Standard,
+        ),
+        "BCNLAT" | "BCNCAR" | "BCNSPP" | "BCNISD" | "BCNSAW" => point(
+            Symbol::Beacon {
+                colours: colours(f),
+                cardinal: cardinal(f),
+            },
+            Standard,
+        ),
+        "LIGHTS" => {
+            let sector_deg = f.number("SECTR1").zip(f.number("SECTR2"));
+            let light = Symbol::Light {
+                colour: light_colour(f),
+                sector_deg,
+                description: light_description(f),
+            };
+            point(light, Standard)
+        }
+        "WRECKS" | "UWTROC" | "OBSTRN" => {
+            let kind = match class {
+                "WRECKS" => DangerKind::Wreck,
+                "UWTROC" => DangerKind::Rock,
+                _ => DangerKind::Obstruction,
+            };
+            let isolated = isolated_danger(f, seabed, safety);
+            let depth_m = f.number("VALSOU");
+            point(Symbol::Danger { kind, isolated, depth_m }, category_of_danger(isolated))
+        }
+        "LNDMRK" | "PILPNT" | "OFSPLF" | "MORFAC" | "SILTNK" => point(Symbol::Mark, Standard),
+        _ => None,
+    }
+}
+
 /// The style of feature `f`, its category and whether it goes over the radar.
 fn style_of(f: &Feature, m: &Mariner, safety: f64, seabed: &SeabedIndex) -> Option<(Style, DisplayCategory, bool)> {
     use ChartColour::*;
     use DisplayCategory::{All, Base, Standard};
     let area = |fill: Option<ChartColour>, edge: Option<(ChartColour, f32, Dash)>| Style::Area { fill, edge };
     let line = |colour, width_px, dash| Style::Line { colour, width_px, dash };
-    let point = |s: Symbol, c| Some((Style::Point(s), c, true));
     let (style, category) = match (f.acronym.as_str(), &f.geometry) {
         (_, Geometry::None) => return None,
         ("DEPARE", Geometry::Area(_)) => (area(Some(depth_shade(f.number("DRVAL1"), f.number("DRVAL2"), m)), None), Base),
@@ -411,46 +454,7 @@ fn style_of(f: &Feature, m: &Mariner, safety: f64, seabed: &SeabedIndex) -> Opti
             let soundings = s.iter().map(|(p, d)| (*p, *d, *d <= m.safety_depth_m)).collect();
             return Some((Style::Soundings(soundings), All, true));
         }
-        (class, Geometry::Point(_)) => {
-            return match class {
-                "BOYLAT" | "BOYCAR" | "BOYSAW" | "BOYSPP" | "BOYISD" | "BOYSAF" => point(
-                    Symbol::Buoy {
-                        shape: buoy_shape(f),
-                        colours: colours(f),
-                        cardinal: cardinal(f),
-                    },
-                    Standard,
-                ),
-                "BCNLAT" | "BCNCAR" | "BCNSPP" | "BCNISD" | "BCNSAW" => point(
-                    Symbol::Beacon {
-                        colours: colours(f),
-                        cardinal: cardinal(f),
-                    },
-                    Standard,
-                ),
-                "LIGHTS" => {
-                    let sector_deg = f.number("SECTR1").zip(f.number("SECTR2"));
-                    let light = Symbol::Light {
-                        colour: light_colour(f),
-                        sector_deg,
-                        description: light_description(f),
-                    };
-                    point(light, Standard)
-                }
-                "WRECKS" | "UWTROC" | "OBSTRN" => {
-                    let kind = match class {
-                        "WRECKS" => DangerKind::Wreck,
-                        "UWTROC" => DangerKind::Rock,
-                        _ => DangerKind::Obstruction,
-                    };
-                    let isolated = isolated_danger(f, seabed, safety);
-                    let depth_m = f.number("VALSOU");
-                    point(Symbol::Danger { kind, isolated, depth_m }, category_of_danger(isolated))
-                }
-                "LNDMRK" | "PILPNT" | "OFSPLF" | "MORFAC" | "SILTNK" => point(Symbol::Mark, Standard),
-                _ => None,
-            };
-        }
+        (class, Geometry::Point(_)) => return point_style(f, class, safety, seabed),
         _ => return None,
     };
     Some((style, category, false))

@@ -17,6 +17,7 @@ pub mod eddies;
 pub mod instruments;
 mod receiver;
 mod scenario;
+mod scenario_defaults;
 pub mod tide;
 pub mod video;
 

@@ -9,6 +9,7 @@
 //! allowed too. Unknown keys are errors, so a misspelt key does not silently do nothing.
 
 use super::instruments::{GyroSpec, LogSpec, WindSpec};
+use super::scenario_defaults::*;
 use super::tide::{StreamAtlas, TidalStream};
 use crate::core::chart::{ChartError, CoastDistance, Coastline, LandMask};
 use crate::core::geo::{EastNorth, KN_MS, LatLon, LocalPlane, NM_M, wrap_360};
@@ -34,70 +35,6 @@ pub enum ScenarioError {
     Chart(#[from] ChartError),
     #[error(transparent)]
     Enc(#[from] crate::core::enc::EncError),
-}
-
-fn d_turn() -> f64 {
-    1.0
-}
-fn d_accel() -> f64 {
-    0.05
-}
-fn d_max_speed() -> f64 {
-    16.0
-}
-fn d_draught() -> f64 {
-    3.0
-}
-fn d_ukc() -> f64 {
-    1.0
-}
-fn d_length() -> f64 {
-    45.0
-}
-fn d_sigma() -> f64 {
-    2.5
-}
-fn d_tau() -> f64 {
-    60.0
-}
-fn d_white() -> f64 {
-    1.0
-}
-fn d_hdop() -> f32 {
-    0.9
-}
-fn d_sats() -> u32 {
-    9
-}
-fn d_spokes() -> u16 {
-    2048
-}
-fn d_cells() -> usize {
-    1024
-}
-fn d_rpm() -> f64 {
-    24.0
-}
-fn d_range() -> f64 {
-    6.0
-}
-fn d_beam() -> f64 {
-    1.8
-}
-fn d_pulse() -> f64 {
-    40.0
-}
-fn d_clutter() -> f64 {
-    0.5
-}
-fn d_wind() -> f64 {
-    315.0
-}
-fn d_noise() -> f64 {
-    10.0
-}
-fn d_target_turn() -> f64 {
-    0.5
 }
 
 /// Own ship.
@@ -134,14 +71,6 @@ pub struct OwnShipSpec {
     pub leeway_coefficient: f64,
 }
 
-fn d_leeway() -> f64 {
-    0.03
-}
-
-fn d_one() -> f64 {
-    1.0
-}
-
 /// The tidal stream: an atlas of stations (`assets/tides/`), its rates × `scale`.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -152,14 +81,6 @@ pub struct TideSpec {
     /// The eddies' rms as a fraction of the local rate (0: the atlas's smooth stream only).
     #[serde(default = "d_eddies")]
     pub eddy_fraction: f64,
-}
-
-fn d_eddies() -> f64 {
-    0.1
-}
-
-fn d_speed_factor() -> f64 {
-    1.0
 }
 
 /// A steering fault: from `at_min` the ship holds the leg's bearing plus `course_offset_deg` as
