@@ -648,6 +648,7 @@ fn the_chesapeake_drill_draws_its_enc_with_the_mariners_settings() {
     h.get_by_label("Chart").click();
     h.run_steps(2);
     h.get_by_label("(anti-grounding)");
+    h.get_by_label_contains("Route check at 9.0 m: no leg or corridor meets");
     h.get_by_label("Two shades").click();
     h.run_steps(2);
     let two = h.render().unwrap();
@@ -659,4 +660,13 @@ fn the_chesapeake_drill_draws_its_enc_with_the_mariners_settings() {
     h.run_steps(2);
     let night = h.render().unwrap();
     assert!(count(&night, [0, 0, 0]) > 20_000 && count(&night, [212, 234, 238]) == 0);
+    // a deeper ship: the route meets the 10.9 m line (the channel's edges), and the panel says so
+    use lookout::core::session::RunningSession;
+    h.state_mut()
+        .mode
+        .session_mut()
+        .command(&lookout::core::sensors::Command::SetSafetyContour { safety_contour_m: 12.0 });
+    h.run_steps(4);
+    h.get_by_label_contains("Route check at 12.0 m:");
+    h.get_by_label_contains("hazards on the route");
 }

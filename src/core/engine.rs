@@ -542,6 +542,7 @@ impl Engine {
                 language: self.language,
                 band_outline: self.band_outline(m),
                 safety_contour_m: m.safety_contour_m(),
+                route_check: m.route_check(),
             }),
             ais: crate::core::ais::contacts(
                 &self.ais,

@@ -91,6 +91,10 @@ pub struct MonitorPicture {
     pub band_outline: Option<Vec<LatLon>>,
     /// The anti-grounding's safety contour, metres, where the session has an ENC.
     pub safety_contour_m: Option<f64>,
+    /// The route check against the ENC at that safety contour (IEC 61174): each leg's crossing
+    /// of the safety contour, land or a danger.
+    #[serde(skip)]
+    pub route_check: Option<Arc<Vec<crate::core::enc::route_check::Crossing>>>,
 }
 
 /// The chart and route of the session (a drill's scenario, a replayed voyage's, or none for a

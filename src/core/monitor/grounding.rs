@@ -89,6 +89,11 @@ impl AntiGrounding {
         self.safety_contour_m
     }
 
+    /// IEC 61174's route check of `route` against this chart at this safety contour.
+    pub fn route_check(&self, route: &crate::core::route::Route) -> Vec<crate::core::enc::route_check::Crossing> {
+        crate::core::enc::route_check::check_route(&self.cell, route, self.safety_contour_m)
+    }
+
     /// The first hazard on the track from `from` along `cog_deg` at `speed_ms` for `horizon_s`.
     pub fn check(&self, from: LatLon, cog_deg: f64, speed_ms: f64, horizon_s: f64) -> Option<GroundingHazard> {
         let length_m = speed_ms.max(0.0) * horizon_s;

@@ -261,6 +261,8 @@ pub struct Monitor {
     lookahead_since: Option<UtcTime>,
     anti_grounding: Option<Arc<grounding::AntiGrounding>>,
     grounding_since: Option<UtcTime>,
+    /// The route checked against the chart at the safety contour (IEC 61174), once per change.
+    route_check: Arc<Vec<crate::core::enc::route_check::Crossing>>,
 }
 
 /// The anti-grounding alarm is raised once the hazard has been ahead this long, seconds.
@@ -289,7 +291,13 @@ impl Monitor {
             lookahead_since: None,
             anti_grounding: None,
             grounding_since: None,
+            route_check: Arc::default(),
         }
+    }
+
+    /// Where the planned route meets the safety contour, land or a danger of the chart.
+    pub fn route_check(&self) -> Option<Arc<Vec<crate::core::enc::route_check::Crossing>>> {
+        self.anti_grounding.as_ref().map(|_| self.route_check.clone())
     }
 
     /// The anti-grounding's safety contour, metres, when there is a chart to check.
@@ -300,12 +308,15 @@ impl Monitor {
     /// The navigator's safety contour for the anti-grounding from now on.
     pub fn set_safety_contour(&mut self, safety_contour_m: f64) {
         if let Some(g) = &self.anti_grounding {
-            self.anti_grounding = Some(Arc::new(g.for_safety_contour(safety_contour_m)));
+            let g = g.for_safety_contour(safety_contour_m);
+            self.route_check = Arc::new(g.route_check(&self.route));
+            self.anti_grounding = Some(Arc::new(g));
         }
     }
 
     /// Also checks the predicted track against an ENC for the safety contour (anti-grounding).
     pub fn with_anti_grounding(mut self, check: Arc<grounding::AntiGrounding>) -> Self {
+        self.route_check = Arc::new(check.route_check(&self.route));
         self.anti_grounding = Some(check);
         self
     }

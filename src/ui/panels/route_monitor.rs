@@ -34,6 +34,7 @@ pub fn ui(ui: &mut egui::Ui, pic: &Picture, pal: &Palette, cmds: &mut Vec<Comman
         }
     });
     steps_ui(ui, r, m.has_history);
+    route_check_ui(ui, m, pal);
     if let Some(fleet) = &m.fleet_library {
         // a server that stopped answering leaves Step B without earlier voyages: say so
         let text = egui::RichText::new(format!("B from the {fleet}")).small();
@@ -130,4 +131,43 @@ fn radar_fix_ui(ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<Command>) {
             }
         }
     });
+}
+
+/// The planned route against the chart (IEC 61174's route check), where the session has an ENC.
+fn route_check_ui(ui: &mut egui::Ui, m: &crate::core::picture::MonitorPicture, pal: &Palette) {
+    use crate::core::enc::route_check::HazardKind;
+    let (Some(found), Some(safety)) = (&m.route_check, m.safety_contour_m) else {
+        return;
+    };
+    if found.is_empty() {
+        ui.label(
+            egui::RichText::new(format!(
+                "Route check at {safety:.1} m: no leg or corridor meets the safety contour, land or a danger"
+            ))
+            .small(),
+        );
+        return;
+    }
+    ui.colored_label(pal.alert_warning, format!("Route check at {safety:.1} m: {} hazards on the route", found.len()));
+    for c in found.iter().take(4) {
+        let what = match c.kind {
+            HazardKind::Shallow => "shallower than the safety contour",
+            HazardKind::Land => "land",
+            HazardKind::Danger => "danger",
+        };
+        let by = if c.on_track { "track" } else { "corridor" };
+        ui.label(
+            egui::RichText::new(format!(
+                "leg {}: the {by} meets {what}: {} at {} {}",
+                c.leg,
+                c.what,
+                crate::ui::fmt_lat(c.position.lat_deg),
+                crate::ui::fmt_lon(c.position.lon_deg)
+            ))
+            .small(),
+        );
+    }
+    if found.len() > 4 {
+        ui.label(egui::RichText::new(format!("… and {} more (lookout route check lists them all)", found.len() - 4)).small());
+    }
 }
