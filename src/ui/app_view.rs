@@ -24,6 +24,12 @@ impl LookoutApp {
     }
 
     /// Takes a view: orientation, motion, palette, markers, the vector settings and the range.
+    /// Where a position is drawn in the chart view now (for tests that click it).
+    pub fn screen_of(&self, p: crate::core::geo::LatLon) -> egui::Pos2 {
+        let plane = crate::ui::chart::display_plane(&self.picture());
+        self.view.to_screen(plane.to_local(p))
+    }
+
     /// Shows an ENC cell the navigator opened (where the session's chart has none).
     pub fn open_enc(&mut self, cell: std::sync::Arc<crate::core::enc::Cell>) {
         self.geometry.open_enc(cell);

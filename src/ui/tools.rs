@@ -66,6 +66,11 @@ pub struct ToolState {
     pub help_open: bool,
     /// The next click on the chart places the active marker's origin (carried or ground-fixed).
     pub placing_origin: Option<bool>,
+    /// A click on the chart reports the ENC's objects there (ECDIS's pick report) instead of
+    /// acquiring a target.
+    pub chart_pick: bool,
+    /// The last pick report: where, and the features there (indices into the cell).
+    pub picked: Option<(crate::core::geo::LatLon, Vec<usize>)>,
 }
 
 /// A keyboard action (the "?" window lists them).

@@ -191,6 +191,43 @@ impl Cell {
         }
     }
 
+    /// The features at `p` (a pick report): points and lines within `radius_m`, then the areas
+    /// that hold it, as indices into [`Cell::features`].
+    pub fn features_at(&self, p: LatLon, radius_m: f64) -> Vec<usize> {
+        use crate::core::geo::{EastNorth, LocalPlane};
+        let plane = LocalPlane::new(p);
+        let near = |q: &LatLon| plane.to_local(*q).norm_m() <= radius_m;
+        let near_segment = |a: &LatLon, b: &LatLon| {
+            let (a, b) = (plane.to_local(*a), plane.to_local(*b));
+            let d = b - a;
+            let t = if d.norm_m() < 1e-9 {
+                0.0
+            } else {
+                (-(a.east_m * d.east_m + a.north_m * d.north_m) / (d.norm_m() * d.norm_m())).clamp(0.0, 1.0)
+            };
+            (a + d * t).norm_m() <= radius_m
+        };
+        let (mut points, mut lines, mut areas) = (Vec::new(), Vec::new(), Vec::new());
+        for (i, f) in self.features.iter().enumerate() {
+            match &f.geometry {
+                Geometry::None => {}
+                Geometry::Point(q) if near(q) => points.push(i),
+                Geometry::Soundings(s) if s.iter().any(|(q, _)| near(q)) => points.push(i),
+                Geometry::Line(parts) if parts.iter().any(|l| l.windows(2).any(|w| near_segment(&w[0], &w[1]))) => lines.push(i),
+                Geometry::Area(rings) => {
+                    let local: Vec<Vec<EastNorth>> = rings.iter().map(|r| r.points.iter().map(|q| plane.to_local(*q)).collect()).collect();
+                    if route_check::inside(&local, EastNorth::default()) {
+                        areas.push(i);
+                    }
+                }
+                _ => {}
+            }
+        }
+        points.extend(lines);
+        points.extend(areas);
+        points
+    }
+
     /// The south-west and north-east corners of everything in the cell.
     pub fn bounds(&self) -> Option<(LatLon, LatLon)> {
         let mut b: Option<(LatLon, LatLon)> = None;

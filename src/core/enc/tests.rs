@@ -144,3 +144,24 @@ proptest! {
         }
     }
 }
+
+/// A pick report at "Annapolis Harbor Lighted Buoy 2": the buoy, its light, and the depth area
+/// it lies in; nothing of the buoy 2 km away.
+#[test]
+fn a_pick_at_a_buoy_reports_the_buoy_its_light_and_the_area_under_it() {
+    let c = Cell::open(&cell_path()).unwrap();
+    let buoy = c
+        .of_class("BOYLAT")
+        .find(|f| f.attribute("OBJNAM") == Some("Annapolis Harbor Lighted Buoy 2"))
+        .unwrap();
+    let Geometry::Point(at) = buoy.geometry else { panic!() };
+    let picked: Vec<&Feature> = c.features_at(at, 30.0).into_iter().map(|i| &c.features[i]).collect();
+    let classes: Vec<&str> = picked.iter().map(|f| f.acronym.as_str()).collect();
+    assert_eq!(picked[0].id, buoy.id, "{classes:?}");
+    assert!(classes.contains(&"LIGHTS") && classes.contains(&"DEPARE"), "{classes:?}");
+    // the points come first, then lines, then areas
+    let first_area = picked.iter().position(|f| matches!(f.geometry, Geometry::Area(_))).unwrap();
+    assert!(picked[first_area..].iter().all(|f| matches!(f.geometry, Geometry::Area(_))));
+    let far = crate::core::geo::rhumb_direct(at, 90.0, 2000.0);
+    assert!(c.features_at(far, 30.0).iter().all(|&i| c.features[i].id != buoy.id));
+}

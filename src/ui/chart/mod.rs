@@ -418,6 +418,11 @@ impl LookoutApp {
             }
             return;
         }
+        if let (true, Some(enc), true) = (self.tools.chart_pick, &self.geometry.enc, on_chart) {
+            let here = plane.to_latlon(p);
+            self.tools.picked = Some((here, enc.cell.features_at(here, 8.0 * self.view.metres_per_point)));
+            return;
+        }
         let pic = self.picture();
         if let Some(sel) = target_at(&pic, &self.view, at, plane, on_chart) {
             self.tools.selected = Some(sel);

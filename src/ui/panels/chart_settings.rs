@@ -24,7 +24,8 @@ pub fn shown(view: &Mariner, pic: &Picture) -> Mariner {
     }
 }
 
-pub fn ui(ui: &mut egui::Ui, v: &mut Mariner, pic: &Picture, cmds: &mut Vec<UiCommand>) {
+/// The settings, then what `more` adds (the pick report).
+pub fn ui(ui: &mut egui::Ui, v: &mut Mariner, pic: &Picture, cmds: &mut Vec<UiCommand>, more: impl FnOnce(&mut egui::Ui)) {
     egui::CollapsingHeader::new("Chart").default_open(false).show(ui, |ui| {
         let engine_safety = pic.monitor.as_ref().and_then(|m| m.safety_contour_m);
         let mut safety = engine_safety.unwrap_or(v.safety_contour_m);
@@ -66,5 +67,64 @@ pub fn ui(ui: &mut egui::Ui, v: &mut Mariner, pic: &Picture, cmds: &mut Vec<UiCo
                 ui.selectable_value(&mut v.category, c, name);
             }
         });
+        more(ui);
     });
+}
+
+/// What a chart object is called, for the common classes (else its acronym).
+fn class_name(acronym: &str) -> &str {
+    match acronym {
+        "DEPARE" => "Depth area",
+        "DRGARE" => "Dredged area",
+        "DEPCNT" => "Depth contour",
+        "SOUNDG" => "Soundings",
+        "LNDARE" => "Land area",
+        "COALNE" => "Coastline",
+        "SLCONS" => "Shoreline construction",
+        "BOYLAT" => "Lateral buoy",
+        "BOYCAR" => "Cardinal buoy",
+        "BOYSPP" => "Special purpose buoy",
+        "BOYSAW" => "Safe water buoy",
+        "BCNLAT" => "Lateral beacon",
+        "BCNSPP" => "Special purpose beacon",
+        "LIGHTS" => "Light",
+        "WRECKS" => "Wreck",
+        "OBSTRN" => "Obstruction",
+        "UWTROC" => "Underwater rock",
+        "RESARE" => "Restricted area",
+        "ACHARE" => "Anchorage area",
+        "FAIRWY" => "Fairway",
+        "CBLARE" => "Cable area",
+        "PIPARE" => "Pipeline area",
+        "SEAARE" => "Sea area",
+        "BRIDGE" => "Bridge",
+        "PILPNT" => "Pile",
+        "LNDMRK" => "Landmark",
+        "M_QUAL" => "Data quality",
+        _ => acronym,
+    }
+}
+
+/// The pick report: a click on the chart lists the ENC's objects there.
+pub fn pick_ui(ui: &mut egui::Ui, t: &mut crate::ui::tools::ToolState, cell: &crate::core::enc::Cell) {
+    ui.checkbox(&mut t.chart_pick, "Click the chart: what is there (pick report)");
+    let Some((at, picked)) = &t.picked else { return };
+    ui.label(format!(
+        "At {} {}: {} chart objects",
+        crate::ui::fmt_lat(at.lat_deg),
+        crate::ui::fmt_lon(at.lon_deg),
+        picked.len()
+    ));
+    for &i in picked.iter().take(12) {
+        let Some(f) = cell.features.get(i) else { continue };
+        let name = f.attribute("OBJNAM").map(|n| format!(" \"{n}\"")).unwrap_or_default();
+        egui::CollapsingHeader::new(format!("{} ({}){name}", class_name(&f.acronym), f.acronym))
+            .id_salt(("pick", f.id))
+            .show(ui, |ui| {
+                for (k, v) in f.attributes.iter().filter(|(k, _)| !matches!(k.as_str(), "SORDAT" | "SORIND" | "OBJNAM")) {
+                    ui.label(egui::RichText::new(format!("{k} = {v}")).small());
+                }
+                ui.label(egui::RichText::new(format!("record {}", f.id)).small().weak());
+            });
+    }
 }

@@ -20,13 +20,13 @@ pub struct ToolsContext<'a> {
     pub range_nm: f64,
     pub pal: &'a Palette,
     pub own_velocity: crate::core::geo::EastNorth,
-    /// An ENC is shown (its settings are offered).
-    pub enc: bool,
+    /// The ENC shown (its settings and pick report are offered).
+    pub enc: Option<&'a crate::core::enc::Cell>,
 }
 
 pub fn ui(ui: &mut egui::Ui, v: &mut ViewSettings, t: &mut ToolState, cx: &ToolsContext<'_>, cmds: &mut Vec<UiCommand>) {
-    if cx.enc {
-        super::chart_settings::ui(ui, &mut v.chart, cx.pic, cmds);
+    if let Some(cell) = cx.enc {
+        super::chart_settings::ui(ui, &mut v.chart, cx.pic, cmds, |ui| super::chart_settings::pick_ui(ui, t, cell));
     }
     egui::CollapsingHeader::new("Radar tools").default_open(false).show(ui, |ui| {
         display_ui(ui, v, cmds);
