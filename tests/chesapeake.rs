@@ -25,13 +25,8 @@ fn the_chesapeake_drill_is_on_the_cell_and_its_route_is_clear_of_it() {
         sc.coastline.polygons.len()
     );
     assert!(sc.coastline.attribution.contains("US4MD81M") && sc.coastline.attribution.contains("not for navigation"));
-    let aids = cell
-        .features
-        .iter()
-        .filter(|f| (f.acronym.starts_with("BOY") || f.acronym.starts_with("BCN")) && matches!(f.geometry, lookout::core::enc::Geometry::Point(_)))
-        .count();
-    assert_eq!(sc.marks.len(), aids);
-    assert!(aids > 250, "{aids} buoys and beacons");
+    // `lookout chart info`: BOYLAT 71, BOYSAW 2, BOYSPP 19, BCNLAT 194, BCNSPP 30, all points
+    assert_eq!(sc.marks.len(), 71 + 2 + 19 + 194 + 30);
     // Kent Island's Stevensville is land in the drill's land mask, the channel is not
     let kent = sc.plane.to_local(lookout::core::geo::LatLon::new(38.98, -76.32));
     assert!(sc.land.is_land(kent));
@@ -143,8 +138,9 @@ fn anti_grounding_warns_before_the_ship_reaches_water_shallower_than_its_safety_
     // what the step said
     let said = steps.iter().find(|r| r.lookahead.grounding.is_some()).unwrap();
     let g = said.lookahead.grounding.as_ref().unwrap();
-    // the first hazard seen may be a wreck with less than 9 m over it out in deep water
-    let wreck_too_shallow = g.what.split(' ').nth(1).and_then(|d| d.parse::<f64>().ok()).is_some_and(|d| d < safety_m);
+    // the first hazard seen may be a wreck with less water over it than the chart's contour
+    // next deeper than 9 m (9.1 m), or of unknown depth, out in deep water
+    let wreck_too_shallow = g.what.ends_with("depth unknown") || g.what.split(' ').nth(1).and_then(|d| d.parse::<f64>().ok()).is_some_and(|d| d < 9.1);
     match g.kind {
         lookout::core::enc::route_check::HazardKind::Danger => assert!(wreck_too_shallow, "{g:?}"),
         _ => assert!(seabed.least_depth_m(g.position).is_none_or(|d| d < safety_m), "{g:?}"),

@@ -53,11 +53,11 @@ fn field<'a>(r: &Fields<'a>, tag: &str) -> Option<&'a [u8]> {
     r.iter().find(|(t, _)| *t == tag).map(|(_, b)| *b)
 }
 
-/// Feature records per class code, the base and its three updates applied (RUIN 1 insert,
-/// 2 delete, 3 modify).
-fn classes_after_updates() -> BTreeMap<u16, usize> {
+/// Feature records per class code, the base and its first `updates` updates applied (RUIN 1
+/// insert, 2 delete, 3 modify).
+fn classes_after_updates(updates: u32) -> BTreeMap<u16, usize> {
     let mut features: HashMap<u32, u16> = HashMap::new();
-    for n in 0..=3 {
+    for n in 0..=updates {
         let bytes = std::fs::read(cell_file(n)).unwrap();
         for r in records(&bytes) {
             let Some(frid) = field(&r, "FRID") else { continue };
@@ -95,7 +95,7 @@ fn soundings_of_the_base() -> Vec<(f64, f64, f64)> {
 
 #[test]
 fn chart_info_counts_each_class_as_a_second_reading_of_the_bytes_does() {
-    let expected = classes_after_updates();
+    let expected = classes_after_updates(3);
     let (code, out, err) = lookout(&["chart", "info", cell_file(0).to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     let mut lines = out.lines();
@@ -109,8 +109,10 @@ fn chart_info_counts_each_class_as_a_second_reading_of_the_bytes_does() {
         .collect();
     assert_eq!(got, expected);
     assert_eq!(expected.values().sum::<usize>(), 7339);
-    // what the updates change: without them the base alone differs
-    assert_eq!(expected.get(&42), Some(&525), "DEPARE");
+    // the updates are in it: the base alone has 7 334 records, and other counts
+    let base = classes_after_updates(0);
+    assert_eq!(base.values().sum::<usize>(), 7334);
+    assert_ne!(base, expected);
 }
 
 #[test]

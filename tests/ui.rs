@@ -614,6 +614,47 @@ fn the_radar_fix_is_at_hand_without_a_route_and_the_inspector_shows_its_match_on
     assert!(h.state().picture().inspection.unwrap().radar_fix.unwrap().score_map.is_some());
 }
 
+/// With the pick report on, clicks the named lateral buoy nearest own ship; its name.
+fn click_the_nearest_named_buoy(h: &mut Harness<'static, LookoutApp>) -> String {
+    let (name, at) = {
+        let sc = h.state().picture();
+        let own = sc.own_ship.position.unwrap();
+        let cell = Scenario::load(&crate::util::root().join("assets/scenarios/chesapeake_jamming.toml"))
+            .unwrap()
+            .enc
+            .unwrap();
+        let near = |f: &&lookout::core::enc::Feature| match f.geometry {
+            lookout::core::enc::Geometry::Point(p) => lookout::core::geo::haversine_m(p, own),
+            _ => f64::MAX,
+        };
+        let buoy = cell
+            .of_class("BOYLAT")
+            .filter(|f| f.attribute("OBJNAM").is_some())
+            .min_by(|a, b| near(a).total_cmp(&near(b)))
+            .unwrap()
+            .clone();
+        let lookout::core::enc::Geometry::Point(p) = buoy.geometry else {
+            unreachable!()
+        };
+        (buoy.attribute("OBJNAM").unwrap().to_string(), p)
+    };
+    h.state_mut().tools.chart_pick = true;
+    let pos = h.state().screen_of(at);
+    assert!(h.state().chart_rect().contains(pos), "{pos:?}");
+    h.input_mut().events.push(egui::Event::PointerMoved(pos));
+    for pressed in [true, false] {
+        h.input_mut().events.push(egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: Default::default(),
+        });
+        h.run_steps(1);
+    }
+    h.run_steps(2);
+    name
+}
+
 /// How many pixels of the chart are within 3 of `rgb` in every channel.
 fn chart_pixels_of(img: &image::RgbaImage, chart: egui::Rect, ppp: f32, rgb: [u8; 3]) -> usize {
     img.enumerate_pixels()
@@ -661,45 +702,9 @@ fn the_chesapeake_drill_draws_its_enc_with_the_mariners_settings() {
     let night = h.render().unwrap();
     assert!(count(&night, [0, 0, 0]) > 20_000 && count(&night, [212, 234, 238]) == 0);
     // the pick report: a click on the nearest lateral buoy lists it by name
-    let (name, at) = {
-        let sc = h.state().picture();
-        let own = sc.own_ship.position.unwrap();
-        let cell = Scenario::load(&crate::util::root().join("assets/scenarios/chesapeake_jamming.toml"))
-            .unwrap()
-            .enc
-            .unwrap();
-        let near = |f: &&lookout::core::enc::Feature| match f.geometry {
-            lookout::core::enc::Geometry::Point(p) => lookout::core::geo::haversine_m(p, own),
-            _ => f64::MAX,
-        };
-        let buoy = cell
-            .of_class("BOYLAT")
-            .filter(|f| f.attribute("OBJNAM").is_some())
-            .min_by(|a, b| near(a).total_cmp(&near(b)))
-            .unwrap()
-            .clone();
-        let lookout::core::enc::Geometry::Point(p) = buoy.geometry else {
-            unreachable!()
-        };
-        (buoy.attribute("OBJNAM").unwrap().to_string(), p)
-    };
-    h.state_mut().tools.chart_pick = true;
-    let pos = h.state().screen_of(at);
-    assert!(h.state().chart_rect().contains(pos), "{pos:?}");
-    h.input_mut().events.push(egui::Event::PointerMoved(pos));
-    for pressed in [true, false] {
-        h.input_mut().events.push(egui::Event::PointerButton {
-            pos,
-            button: egui::PointerButton::Primary,
-            pressed,
-            modifiers: Default::default(),
-        });
-        h.run_steps(1);
-    }
-    h.run_steps(2);
+    let name = click_the_nearest_named_buoy(&mut h);
     h.get_by_label_contains(&format!("Lateral buoy (BOYLAT) \"{name}\""));
     // a deeper ship: the route meets the 10.9 m line (the channel's edges), and the panel says so
-    use lookout::core::session::RunningSession;
     h.state_mut()
         .mode
         .session_mut()

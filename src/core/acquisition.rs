@@ -104,11 +104,6 @@ impl TargetWatch {
                 }
             }
         }
-        self.last_range_m = reports
-            .iter()
-            .filter(|r| self.acquired.contains_key(&r.id))
-            .map(|r| (r.id, r.range_m))
-            .collect();
         self.lost.retain(|_, t| now.seconds_since(*t) <= LOST_WARNING_S);
         self.raise_alerts(reports, now, alerts);
         for r in reports {
@@ -124,6 +119,12 @@ impl TargetWatch {
                 }
             }
         }
+        // after this scan's acquisitions, so one acquired now and lost at the next scan counts
+        self.last_range_m = reports
+            .iter()
+            .filter(|r| self.acquired.contains_key(&r.id))
+            .map(|r| (r.id, r.range_m))
+            .collect();
     }
 
     /// The navigator clicked at `p` (local plane): the nearest live track within

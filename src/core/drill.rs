@@ -25,7 +25,6 @@ pub fn session_chart(sc: &Scenario) -> Arc<SessionChart> {
         plane: sc.plane,
         coastline: sc.coastline.clone(),
         enc: sc.enc.clone(),
-        safety_contour_m: sc.enc.as_ref().map(|_| sc.own_ship.draught_m + sc.own_ship.ukc_m),
         route: sc.route.clone(),
         corridor: sc.corridor.clone(),
         own_ship_length_m: sc.own_ship.length_m,
@@ -41,7 +40,7 @@ pub fn engine_for(sc: &Scenario) -> Engine {
     let mut monitor = Monitor::new(sc.route.clone(), MonitorConfig::default()).with_coast(sc.coast_distance.clone());
     if let Some(cell) = &sc.enc {
         let seabed = Arc::new(crate::core::enc::seabed::SeabedIndex::new(cell));
-        let safety_m = sc.own_ship.draught_m + sc.own_ship.ukc_m;
+        let safety_m = sc.own_ship.safety_contour_m();
         monitor = monitor.with_anti_grounding(Arc::new(AntiGrounding::new(cell.clone(), seabed, safety_m)));
     }
     monitor.set_departure(sc.start);

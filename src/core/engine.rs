@@ -463,11 +463,10 @@ impl Engine {
             }
             Command::CancelTarget { id } => self.watch.cancel(*id),
             Command::SetGuardZone { zone_m } => self.watch.guard_zone_m = *zone_m,
-            Command::SetSafetyContour { safety_contour_m } => {
-                if let (Some(m), true) = (self.monitor.as_mut(), (0.0..=100.0).contains(safety_contour_m)) {
-                    m.set_safety_contour(*safety_contour_m);
-                }
-            }
+            Command::SetSafetyContour { safety_contour_m } => match self.monitor.as_mut() {
+                Some(m) if (0.0..=100.0).contains(safety_contour_m) => m.set_safety_contour(*safety_contour_m),
+                _ => self.refused = Some(format!("safety contour {safety_contour_m} m: expected 0 … 100 m, with a route on a chart")),
+            },
             Command::AcknowledgeAlert { key } => self.refused = self.alerts.acknowledge(*key, true, now).err().map(|e| e.to_string()),
             Command::SilenceAlert { key } => self.refused = self.alerts.silence(*key, now).err().map(|e| e.to_string()),
             Command::RestartMonitor => {

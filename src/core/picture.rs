@@ -104,10 +104,9 @@ pub struct SessionChart {
     /// The plane the chart is drawn and tracked in.
     pub plane: LocalPlane,
     pub coastline: Arc<Coastline>,
-    /// The ENC cell drawn, when the session is on one, and own ship's safety contour on it
-    /// (draught and under-keel clearance), metres.
+    /// The ENC cell drawn, when the session is on one (own ship's safety contour on it is the
+    /// route monitor's: `MonitorPicture::safety_contour_m`).
     pub enc: Option<Arc<crate::core::enc::Cell>>,
-    pub safety_contour_m: Option<f64>,
     pub route: Arc<Route>,
     /// The route's safe-width corridor in `plane`.
     pub corridor: Arc<Corridor>,

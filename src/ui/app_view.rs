@@ -23,7 +23,6 @@ impl LookoutApp {
         }
     }
 
-    /// Takes a view: orientation, motion, palette, markers, the vector settings and the range.
     /// Where a position is drawn in the chart view now (for tests that click it).
     pub fn screen_of(&self, p: crate::core::geo::LatLon) -> egui::Pos2 {
         let plane = crate::ui::chart::display_plane(&self.picture());
@@ -35,6 +34,7 @@ impl LookoutApp {
         self.geometry.open_enc(cell);
     }
 
+    /// Takes a view: orientation, motion, palette, markers, the vector settings and the range.
     pub fn set_view(&mut self, v: ViewSettings) {
         self.target_settings.vector_min = v.vector_min;
         self.target_settings.relative_vectors = v.relative_vectors;

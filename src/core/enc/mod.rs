@@ -166,19 +166,22 @@ impl Cell {
 
     /// The cell's land areas (LNDARE) as a coastline: what the simulator's radar sees as land,
     /// the land mask of the tracker and the route monitor's distance to land, where a scenario
-    /// is on an ENC. Each exterior ring is a polygon with the holes of its feature.
+    /// is on an ENC. Each exterior ring is a polygon with the holes that lie in it.
     pub fn land_coastline(&self) -> crate::core::chart::Coastline {
+        use geo::Contains;
+        let ring = |r: &Ring| geo::LineString::from(r.points.iter().map(|p| (p.lon_deg, p.lat_deg)).collect::<Vec<_>>());
         let mut polygons = Vec::new();
         for f in self.of_class("LNDARE") {
             let Geometry::Area(rings) = &f.geometry else { continue };
-            let holes: Vec<Vec<LatLon>> = rings.iter().filter(|r| !r.exterior).map(|r| r.points.clone()).collect();
             let exteriors: Vec<&Ring> = rings.iter().filter(|r| r.exterior).collect();
-            for (i, ext) in exteriors.iter().enumerate() {
+            for ext in &exteriors {
+                let outline = geo::Polygon::new(ring(ext), vec![]);
                 let mut polygon = vec![ext.points.clone()];
-                // the holes go with the first exterior: the even-odd fill does not mind which
-                if i == 0 {
-                    polygon.extend(holes.iter().cloned());
-                }
+                let holes = rings
+                    .iter()
+                    .filter(|r| !r.exterior)
+                    .filter(|h| exteriors.len() == 1 || outline.contains(&geo::Point::new(h.points[0].lon_deg, h.points[0].lat_deg)));
+                polygon.extend(holes.map(|h| h.points.clone()));
                 polygons.push(crate::core::chart::LandPolygon { rings: polygon });
             }
         }

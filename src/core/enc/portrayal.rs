@@ -86,7 +86,7 @@ impl ChartColour {
 pub enum DisplayCategory {
     /// Never removed: land, coastline, the safety contour, isolated dangers, traffic schemes.
     Base,
-    /// The base with aids to navigation, lights, fairways, restricted areas, depth areas.
+    /// The base with aids to navigation, lights, fairways, restricted areas, dredged areas.
     #[default]
     Standard,
     /// Everything: soundings, other contours, cables, every wreck and obstruction.

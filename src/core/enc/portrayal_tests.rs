@@ -145,9 +145,18 @@ fn soundings_are_emphasised_at_the_safety_depth_and_shown_only_with_all() {
     let buoy = p.items.iter().find(|i| matches!(i.style, Style::Point(Symbol::Buoy { .. }))).unwrap();
     assert!(shown(buoy, DisplayCategory::Standard, 100_000.0) && !shown(buoy, DisplayCategory::Base, 100_000.0));
     assert!(!shown(buoy, DisplayCategory::All, 250_000.0), "beyond its SCAMIN");
-    // areas first, points last
-    let ranks: Vec<bool> = p.items.iter().map(|i| matches!(i.style, Style::Point(_))).collect();
+    // bottom to top: filled areas, area limits, lines (the safety contour last of them),
+    // soundings, symbols
+    let rank = |i: &Portrayed| match &i.style {
+        Style::Area { fill: Some(_), .. } => 0,
+        Style::Area { fill: None, .. } => 1,
+        Style::Line { colour, .. } => 2 + u8::from(*colour == ChartColour::DEPSC),
+        Style::Soundings(_) => 4,
+        Style::Point(_) => 5,
+    };
+    let ranks: Vec<u8> = p.items.iter().map(rank).collect();
     assert!(ranks.windows(2).all(|w| w[0] <= w[1]));
+    assert!((0..=5).all(|r| ranks.contains(&r)), "every layer has something");
 }
 
 #[test]

@@ -37,18 +37,38 @@ pub struct Crossing {
     pub position: LatLon,
 }
 
-enum Shape {
+#[derive(Debug, Clone)]
+pub(crate) enum Shape {
     Rings(Vec<Vec<EastNorth>>),
     Point(EastNorth),
 }
 
-struct Hazard {
-    kind: HazardKind,
-    feature: u32,
-    what: String,
-    shape: Shape,
+/// A hazard of the chart for one safety depth, in a plane (the route check's, the
+/// anti-grounding's): one classification for both.
+#[derive(Debug, Clone)]
+pub(crate) struct Hazard {
+    pub kind: HazardKind,
+    pub feature: u32,
+    pub what: String,
+    pub shape: Shape,
     /// (min east, min north, max east, max north).
     bbox: [f64; 4],
+}
+
+impl HazardKind {
+    /// What the navigator is told it is.
+    pub fn describe(self) -> &'static str {
+        match self {
+            HazardKind::Shallow => "shallower than the safety contour",
+            HazardKind::Land => "land",
+            HazardKind::Danger => "isolated danger",
+        }
+    }
+}
+
+/// Every hazard of `cell` for a ship needing `safety_depth_m`, in `plane`.
+pub(crate) fn hazards(cell: &Cell, safety_depth_m: f64, plane: &LocalPlane) -> Vec<Hazard> {
+    cell.features.iter().filter_map(|f| hazard_of(f, safety_depth_m, plane)).collect()
 }
 
 fn bbox_of(points: impl Iterator<Item = EastNorth>) -> [f64; 4] {
@@ -60,10 +80,12 @@ fn bbox_of(points: impl Iterator<Item = EastNorth>) -> [f64; 4] {
 /// The hazard `f` is for a ship needing `safety_depth_m`, if it is one.
 fn hazard_of(f: &Feature, safety_depth_m: f64, plane: &LocalPlane) -> Option<Hazard> {
     let (kind, what) = match f.acronym.as_str() {
-        "DEPARE" | "DRGARE" => {
-            let d1 = f.number("DRVAL1")?;
-            (d1 < safety_depth_m).then(|| (HazardKind::Shallow, format!("{} {d1}–{} m", f.acronym, f.attribute("DRVAL2").unwrap_or("?"))))?
-        }
+        // an area whose least depth is not given is taken as drying, as S-52 shades it
+        "DEPARE" | "DRGARE" => match f.number("DRVAL1") {
+            Some(d1) if d1 >= safety_depth_m => return None,
+            Some(d1) => (HazardKind::Shallow, format!("{} {d1}–{} m", f.acronym, f.attribute("DRVAL2").unwrap_or("?"))),
+            None => (HazardKind::Shallow, format!("{} depth unknown", f.acronym)),
+        },
         "LNDARE" => (HazardKind::Land, "LNDARE".to_string()),
         "WRECKS" | "OBSTRN" | "UWTROC" => match f.number("VALSOU") {
             Some(d) if d >= safety_depth_m => return None,
@@ -94,7 +116,7 @@ fn hazard_of(f: &Feature, safety_depth_m: f64, plane: &LocalPlane) -> Option<Haz
 pub fn check_route(cell: &Cell, route: &Route, safety_depth_m: f64) -> Vec<Crossing> {
     let Some(first) = route.waypoints.first() else { return Vec::new() };
     let plane = LocalPlane::new(first.position);
-    let hazards: Vec<Hazard> = cell.features.iter().filter_map(|f| hazard_of(f, safety_depth_m, &plane)).collect();
+    let hazards = hazards(cell, safety_depth_m, &plane);
     let mut out = Vec::new();
     for i in 1..route.waypoints.len() {
         let (a, b) = (plane.to_local(route.waypoints[i - 1].position), plane.to_local(route.waypoints[i].position));
@@ -127,7 +149,7 @@ pub fn check_route(cell: &Cell, route: &Route, safety_depth_m: f64) -> Vec<Cross
     out
 }
 
-fn corridor(a: EastNorth, b: EastNorth, stbd_m: f64, port_m: f64) -> [EastNorth; 5] {
+pub(crate) fn corridor(a: EastNorth, b: EastNorth, stbd_m: f64, port_m: f64) -> [EastNorth; 5] {
     let d = b - a;
     let len = d.norm_m().max(1e-9);
     // starboard of the direction of travel
@@ -137,7 +159,7 @@ fn corridor(a: EastNorth, b: EastNorth, stbd_m: f64, port_m: f64) -> [EastNorth;
 }
 
 /// Whether the track (then the corridor) meets the area, and where.
-fn meets_area(rings: &[Vec<EastNorth>], a: EastNorth, b: EastNorth, corridor: &[EastNorth; 5]) -> Option<(bool, EastNorth)> {
+pub(crate) fn meets_area(rings: &[Vec<EastNorth>], a: EastNorth, b: EastNorth, corridor: &[EastNorth; 5]) -> Option<(bool, EastNorth)> {
     if inside(rings, a) {
         return Some((true, a));
     }
@@ -194,7 +216,7 @@ fn intersection(a: EastNorth, b: EastNorth, c: EastNorth, d: EastNorth) -> Optio
     ((0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u)).then(|| (t, a + r * t))
 }
 
-fn segment_distance(p: EastNorth, a: EastNorth, b: EastNorth) -> f64 {
+pub(crate) fn segment_distance(p: EastNorth, a: EastNorth, b: EastNorth) -> f64 {
     let d = b - a;
     let len2 = d.east_m * d.east_m + d.north_m * d.north_m;
     let t = if len2 > 0.0 {

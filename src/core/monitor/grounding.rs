@@ -3,14 +3,17 @@
 //!
 //! From the ship's position along COG at SOG up to the look-ahead horizon, the track is sampled
 //! every [`STEP_M`] against the cell's skin of the earth: water whose least depth (DRVAL1) is
-//! less than the safety contour, or land, is a hazard where the first sample meets it. An
-//! isolated danger — a wreck, rock or obstruction with less water over it than the safety
-//! contour (or unknown) — is a hazard where the track passes within [`DANGER_MARGIN_M`] of it.
+//! less than the safety contour (or not given), or land, is a hazard where the first sample
+//! meets it. A danger — a wreck, rock or obstruction, a point or an area (a fish haven, a foul
+//! area), with less water over it than the safety contour or unknown — is a hazard where the
+//! track first passes within [`DANGER_MARGIN_M`] of it. The dangers are classified as the route
+//! check classifies them ([`crate::core::enc::route_check`]). The safety contour is the one the
+//! chart draws: the navigator's, or the next deeper contour the chart has (S-52).
 //! Outside the cell's coverage nothing is known, and nothing is said.
 
-use crate::core::enc::route_check::HazardKind;
+use crate::core::enc::Cell;
+use crate::core::enc::route_check::{self, Hazard, HazardKind, Shape};
 use crate::core::enc::seabed::{Seabed, SeabedIndex};
-use crate::core::enc::{Cell, Geometry};
 use crate::core::geo::{EastNorth, LatLon, LocalPlane, rhumb_direct};
 use serde::Serialize;
 use std::sync::Arc;
@@ -33,49 +36,40 @@ pub struct GroundingHazard {
     pub what: String,
 }
 
-#[derive(Debug, Clone, Copy)]
-struct Danger {
-    position: LatLon,
-    feature: u32,
-    depth_m: Option<f64>,
-    class: &'static str,
-}
-
 /// The chart and the safety contour the predicted track is checked against.
 #[derive(Debug, Clone)]
 pub struct AntiGrounding {
     cell: Arc<Cell>,
     seabed: Arc<SeabedIndex>,
+    /// The navigator's, and the one drawn and checked against.
     safety_contour_m: f64,
-    dangers: Vec<Danger>,
+    checked_m: f64,
+    /// The dangers, in a plane tangent at the cell's centre.
+    plane: LocalPlane,
+    dangers: Vec<Hazard>,
 }
 
 impl AntiGrounding {
     pub fn new(cell: Arc<Cell>, seabed: Arc<SeabedIndex>, safety_contour_m: f64) -> Self {
-        let dangers = cell
-            .features
-            .iter()
-            .filter_map(|f| {
-                let class = match f.acronym.as_str() {
-                    "WRECKS" => "WRECKS",
-                    "UWTROC" => "UWTROC",
-                    "OBSTRN" => "OBSTRN",
-                    _ => return None,
-                };
-                let Geometry::Point(position) = f.geometry else { return None };
-                let depth_m = f.number("VALSOU");
-                depth_m.is_none_or(|d| d < safety_contour_m).then_some(Danger {
-                    position,
-                    feature: f.id,
-                    depth_m,
-                    class,
-                })
-            })
+        let mariner = crate::core::enc::portrayal::Mariner {
+            safety_contour_m,
+            ..Default::default()
+        };
+        let checked_m = crate::core::enc::portrayal::safety_contour_of(&cell, &mariner).unwrap_or(safety_contour_m);
+        let centre = cell.bounds().map_or(LatLon::new(0.0, 0.0), |(sw, ne)| {
+            LatLon::new((sw.lat_deg + ne.lat_deg) / 2.0, (sw.lon_deg + ne.lon_deg) / 2.0)
+        });
+        let plane = LocalPlane::new(centre);
+        let dangers = route_check::hazards(&cell, checked_m, &plane)
+            .into_iter()
+            .filter(|h| h.kind == HazardKind::Danger)
             .collect();
         AntiGrounding {
             cell,
             seabed,
             safety_contour_m,
+            checked_m,
+            plane,
             dangers,
         }
     }
@@ -89,9 +83,9 @@ impl AntiGrounding {
         self.safety_contour_m
     }
 
-    /// IEC 61174's route check of `route` against this chart at this safety contour.
-    pub fn route_check(&self, route: &crate::core::route::Route) -> Vec<crate::core::enc::route_check::Crossing> {
-        crate::core::enc::route_check::check_route(&self.cell, route, self.safety_contour_m)
+    /// IEC 61174's route check of `route` against this chart at the contour checked against.
+    pub fn route_check(&self, route: &crate::core::route::Route) -> Vec<route_check::Crossing> {
+        route_check::check_route(&self.cell, route, self.checked_m)
     }
 
     /// The first hazard on the track from `from` along `cog_deg` at `speed_ms` for `horizon_s`.
@@ -109,11 +103,12 @@ impl AntiGrounding {
                 Seabed::Depth {
                     feature,
                     class,
-                    drval1_m: Some(d1),
+                    drval1_m,
                     drval2_m,
-                } if d1 < self.safety_contour_m => {
+                } if drval1_m.is_none_or(|d1| d1 < self.checked_m) => {
                     let d2 = drval2_m.map_or("?".into(), |d| format!("{d}"));
-                    (HazardKind::Shallow, feature, format!("{class} {d1}–{d2} m"))
+                    let what = drval1_m.map_or(format!("{class} depth unknown"), |d1| format!("{class} {d1}–{d2} m"));
+                    (HazardKind::Shallow, feature, what)
                 }
                 _ => return None,
             };
@@ -125,29 +120,35 @@ impl AntiGrounding {
                 what,
             })
         });
-        let plane = LocalPlane::new(from);
-        let dir = EastNorth::from_polar(1.0, cog_deg);
-        let danger = self
-            .dangers
-            .iter()
-            .filter_map(|d| {
-                let q = plane.to_local(d.position);
-                let along_m = q.east_m * dir.east_m + q.north_m * dir.north_m;
-                let off_m = (q.east_m * dir.north_m - q.north_m * dir.east_m).abs();
-                ((0.0..=length_m).contains(&along_m) && off_m <= DANGER_MARGIN_M).then_some((along_m, d))
-            })
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(along_m, d)| GroundingHazard {
-                kind: HazardKind::Danger,
-                in_s: along_m / speed_ms,
-                position: d.position,
-                feature: d.feature,
-                what: d.depth_m.map_or(format!("{} depth unknown", d.class), |v| format!("{} {v} m", d.class)),
-            });
+        let danger = self.first_danger(from, cog_deg, length_m).map(|(along_m, h, at)| GroundingHazard {
+            kind: HazardKind::Danger,
+            in_s: along_m / speed_ms,
+            position: self.plane.to_latlon(at),
+            feature: h.feature,
+            what: h.what.clone(),
+        });
         match (area, danger) {
             (Some(a), Some(d)) => Some(if d.in_s < a.in_s { d } else { a }),
             (a, d) => a.or(d),
         }
+    }
+
+    /// The first danger the track passes within the margin of: how far along, which, where.
+    fn first_danger(&self, from: LatLon, cog_deg: f64, length_m: f64) -> Option<(f64, &Hazard, EastNorth)> {
+        let a = self.plane.to_local(from);
+        let dir = EastNorth::from_polar(1.0, cog_deg);
+        let b = a + dir * length_m;
+        let ahead = |p: EastNorth| (p - a).east_m * dir.east_m + (p - a).north_m * dir.north_m;
+        let along = |p: EastNorth| ahead(p).max(0.0);
+        let band = route_check::corridor(a, b, DANGER_MARGIN_M, DANGER_MARGIN_M);
+        self.dangers
+            .iter()
+            .filter_map(|h| match &h.shape {
+                // one astern is passed already
+                Shape::Point(p) => (ahead(*p) >= 0.0 && route_check::segment_distance(*p, a, b) <= DANGER_MARGIN_M).then_some((along(*p), h, *p)),
+                Shape::Rings(rings) => route_check::meets_area(rings, a, b, &band).map(|(_, at)| (along(at), h, at)),
+            })
+            .min_by(|x, y| x.0.total_cmp(&y.0))
     }
 }
 
@@ -165,29 +166,62 @@ mod tests {
     }
 
     /// Ground truth from the chart itself: down the main channel (10.9 m and deeper) nothing is
-    /// met at 9 m; steering west out of it at 12 kn meets the 9.1 m area's edge, then land. The
-    /// time given is the distance to that edge, measured independently along the track.
+    /// met for a 10 m safety contour (the chart's next deeper one, 10.9 m, is checked); steering
+    /// west out of it at 12 kn meets the edge of shallower water. Where the chart's water first
+    /// gets shallower along the track is found here by stepping a metre at a time through the
+    /// seabed index, apart from the check's own 20 m samples.
     #[test]
     fn a_track_out_of_the_channel_meets_the_safety_contour_where_the_chart_says() {
         let (_, ag) = anti_grounding(10.0);
+        assert_eq!(ag.checked_m, 10.9);
         let channel = LatLon::new(38.75, -76.44);
         let speed = 12.0 * KN_MS;
         assert_eq!(ag.check(channel, 180.0, speed, 900.0), None, "south down the channel");
         let west = ag.check(channel, 270.0, speed, 1800.0).expect("the western shore");
         assert_eq!(west.kind, HazardKind::Shallow, "{west:?}");
-        assert!(west.what.starts_with("DEPARE 9.1") || west.what.starts_with("DEPARE 5.4"), "{west:?}");
-        // the sample before the hazard is still deep water, the hazard's position is not
-        let before = rhumb_direct(channel, 270.0, west.in_s * speed - STEP_M);
-        assert!(ag.seabed.least_depth_m(before).is_some_and(|d| d >= 10.0));
-        assert!(ag.seabed.least_depth_m(west.position).is_some_and(|d| d < 10.0));
-        let d = geodesic_inverse(channel, west.position).distance_m;
-        assert!((d - west.in_s * speed).abs() < 1.0, "{d} m");
+        let edge_m = (0..20_000)
+            .map(|m| m as f64)
+            .find(|m| ag.seabed.least_depth_m(rhumb_direct(channel, 270.0, *m)).is_none_or(|d| d < 10.9))
+            .unwrap();
+        let found_m = west.in_s * speed;
+        assert!(
+            found_m >= edge_m && found_m < edge_m + STEP_M,
+            "found at {found_m:.0} m, the edge at {edge_m:.0} m"
+        );
+        assert!(ag.seabed.least_depth_m(west.position).is_none_or(|d| d < 10.9));
+        assert!((geodesic_inverse(channel, west.position).distance_m - found_m).abs() < 1.0);
         // a ship needing 5 m may go further west before it is warned
         let shallow_ship = ag.for_safety_contour(5.0);
         let later = shallow_ship.check(channel, 270.0, speed, 1800.0).expect("the shore");
         assert!(later.in_s > west.in_s, "{later:?} vs {west:?}");
         // a horizon short of the edge sees nothing
-        assert_eq!(ag.check(channel, 270.0, speed, west.in_s - 10.0), None);
+        assert_eq!(ag.check(channel, 270.0, speed, (edge_m - 1.0) / speed), None);
+    }
+
+    /// The fish haven OBSTRN 3479, an area with 4.5 m over it in the 10.9 m channel, is a
+    /// danger to a ship needing 5 m when the track runs into it.
+    #[test]
+    fn an_area_danger_on_the_track_is_a_hazard_where_the_track_reaches_it() {
+        let (cell, ag) = anti_grounding(5.0);
+        let haven = cell.features.iter().find(|f| f.id == 3479).unwrap();
+        let crate::core::enc::Geometry::Area(rings) = &haven.geometry else {
+            panic!("{haven:?}")
+        };
+        let inside = rings[0].points.iter().fold((0.0, 0.0), |(la, lo), p| (la + p.lat_deg, lo + p.lon_deg));
+        let n = rings[0].points.len() as f64;
+        let centre = LatLon::new(inside.0 / n, inside.1 / n);
+        let start = rhumb_direct(centre, 180.0, 3000.0);
+        let hit = ag.check(start, 0.0, 10.0 * KN_MS, 900.0).expect("the fish haven");
+        assert_eq!((hit.kind, hit.feature), (HazardKind::Danger, 3479), "{hit:?}");
+        assert!(hit.what.contains("4.5"), "{hit:?}");
+        // a ship needing 3 m (the chart's 3.6 m contour) passes over it; one needing 4 m is
+        // checked against the 5.4 m contour, and does not
+        assert_eq!(ag.for_safety_contour(4.0).check(start, 0.0, 10.0 * KN_MS, 900.0).map(|h| h.feature), Some(3479));
+        assert!(
+            ag.for_safety_contour(3.0)
+                .check(start, 0.0, 10.0 * KN_MS, 900.0)
+                .is_none_or(|h| h.feature != 3479)
+        );
     }
 
     #[test]
@@ -200,7 +234,7 @@ mod tests {
             .filter(|f| matches!(f.acronym.as_str(), "WRECKS" | "OBSTRN" | "UWTROC"))
             .filter(|f| f.number("VALSOU").is_some_and(|d| d < 10.0))
             .find_map(|f| match f.geometry {
-                Geometry::Point(p) if ag.seabed.least_depth_m(p).is_some_and(|d| d >= 10.9) => Some((f, p)),
+                crate::core::enc::Geometry::Point(p) if ag.seabed.least_depth_m(p).is_some_and(|d| d >= 10.9) => Some((f, p)),
                 _ => None,
             })
             .expect("a danger in deep water");

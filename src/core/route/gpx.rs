@@ -62,7 +62,7 @@ pub fn parse_gpx(xml: &str, file: &Path) -> Result<Route, RouteError> {
     })
 }
 
-/// Reads a route file: GPX when it says so (its extension, or a `<gpx` root), else RTZ.
+/// Reads a route file: GPX when its extension is `.gpx`, else RTZ.
 pub fn read_route(path: &Path) -> Result<Route, RouteError> {
     let is_gpx = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("gpx"));
     if !is_gpx {

@@ -448,6 +448,13 @@ fn check_range(path: &Path, name: &str, v: f64, lo: f64, hi: f64) -> Result<(), 
     }
 }
 
+impl OwnShipSpec {
+    /// The safety contour: draught and under-keel clearance, metres.
+    pub fn safety_contour_m(&self) -> f64 {
+        self.draught_m + self.ukc_m
+    }
+}
+
 /// The positions of a cell's buoys and beacons in `plane`.
 fn aids_to_navigation(cell: &crate::core::enc::Cell, plane: &LocalPlane) -> Vec<EastNorth> {
     cell.features
@@ -479,6 +486,14 @@ fn check_settings(f: &ScenarioFile, path: &Path) -> Result<(), ScenarioError> {
     check("own_ship.max_speed_kn", f.own_ship.max_speed_kn, 1.0, 60.0)?;
     check("own_ship.track_offset_m", f.own_ship.track_offset_m, -5000.0, 5000.0)?;
     check("own_ship.speed_factor", f.own_ship.speed_factor, 0.2, 3.0)?;
+    check("own_ship.draught_m", f.own_ship.draught_m, 0.1, 30.0)?;
+    check("own_ship.ukc_m", f.own_ship.ukc_m, 0.0, 20.0)?;
+    if f.enc.is_some() && f.coastline.is_some() {
+        return Err(invalid(
+            path,
+            "both `coastline` and `enc`: name one chart (an ENC's land areas are its coastline)".into(),
+        ));
+    }
     if let Some(fault) = &f.own_ship.steering_fault {
         check("own_ship.steering_fault.at_min", fault.at_min, 0.0, 24.0 * 60.0)?;
         check("own_ship.steering_fault.course_offset_deg", fault.course_offset_deg, -180.0, 180.0)?;

@@ -16,11 +16,15 @@ fn c(layer: &Layer<'_>, token: ChartColour) -> Color32 {
 /// black at or shallower than the safety depth, grey deeper.
 pub fn sounding(layer: &Layer<'_>, at: Pos2, depth_m: f64, shallow: bool) {
     let ink = c(layer, if shallow { ChartColour::SNDG2 } else { ChartColour::SNDG1 });
-    let whole = depth_m.trunc() as i64;
-    let tenths = ((depth_m - depth_m.trunc()) * 10.0).round() as i64;
+    // in decimetres first, so 4.96 m is 5.0, not 4 and 10; a drying height is underlined
+    let dm = (depth_m.abs() * 10.0).round() as i64;
+    let (whole, tenths) = (dm / 10, dm % 10);
     let r = layer
         .painter
         .text(at, Align2::CENTER_CENTER, format!("{whole}"), FontId::proportional(11.0), ink);
+    if depth_m < 0.0 {
+        layer.painter.line_segment([r.left_bottom(), r.right_bottom()], egui::Stroke::new(1.0, ink));
+    }
     if tenths > 0 && whole < 31 {
         layer.painter.text(
             pos2(r.right(), r.bottom() - 2.0),

@@ -29,8 +29,10 @@ impl ChartGeometry {
     pub fn with_enc(chart: Option<&Arc<SessionChart>>, opened: Option<Arc<crate::core::enc::Cell>>) -> Self {
         let shown = chart.and_then(|c| c.enc.clone()).or_else(|| opened.clone());
         let enc = shown.map(super::enc::EncChart::new);
-        let Some(c) = chart else {
+        // with an ENC drawn, its own areas are the land: the coastline is not triangulated
+        let Some(c) = chart.filter(|_| enc.is_none()) else {
             return ChartGeometry {
+                chart: chart.cloned(),
                 enc,
                 opened,
                 ..Self::default()

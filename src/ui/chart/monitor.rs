@@ -40,11 +40,7 @@ fn lookahead(layer: &Layer<'_>, r: &StepResult) {
         let at = layer.screen(g.position);
         painter.line_segment([from, at], Stroke::new(3.0, pal.danger));
         painter.circle_stroke(at, 9.0, Stroke::new(2.5, pal.danger));
-        let what = match g.kind {
-            crate::core::enc::route_check::HazardKind::Shallow => "shallower than the safety contour",
-            crate::core::enc::route_check::HazardKind::Land => "land",
-            crate::core::enc::route_check::HazardKind::Danger => "isolated danger",
-        };
+        let what = g.kind.describe();
         painter.text(
             at + vec2(12.0, -10.0),
             Align2::LEFT_BOTTOM,

@@ -135,7 +135,6 @@ fn radar_fix_ui(ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<Command>) {
 
 /// The planned route against the chart (IEC 61174's route check), where the session has an ENC.
 fn route_check_ui(ui: &mut egui::Ui, m: &crate::core::picture::MonitorPicture, pal: &Palette) {
-    use crate::core::enc::route_check::HazardKind;
     let (Some(found), Some(safety)) = (&m.route_check, m.safety_contour_m) else {
         return;
     };
@@ -150,11 +149,7 @@ fn route_check_ui(ui: &mut egui::Ui, m: &crate::core::picture::MonitorPicture, p
     }
     ui.colored_label(pal.alert_warning, format!("Route check at {safety:.1} m: {} hazards on the route", found.len()));
     for c in found.iter().take(4) {
-        let what = match c.kind {
-            HazardKind::Shallow => "shallower than the safety contour",
-            HazardKind::Land => "land",
-            HazardKind::Danger => "danger",
-        };
+        let what = c.kind.describe();
         let by = if c.on_track { "track" } else { "corridor" };
         ui.label(
             egui::RichText::new(format!(
