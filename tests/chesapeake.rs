@@ -162,3 +162,54 @@ fn the_planned_chesapeake_voyage_raises_no_anti_grounding_alarm() {
     assert!(seen.is_empty(), "{} steps saw a hazard, the first {:?}", seen.len(), seen.first());
     assert!(raised.iter().all(|(_, k)| k != "route:grounding"), "{raised:?}");
 }
+
+/// The radar fix works on the chart drill too: a library of radar frames from an earlier run of
+/// the drill (6 minutes, a frame every 30 s), then the drill with another seed, GNSS jammed from
+/// minute 2; at 4.5 minutes the navigator asks for the radar fix and confirms the proposal.
+#[test]
+fn the_radar_fix_brings_the_jammed_chesapeake_ship_back_within_50_m() {
+    use lookout::core::engine::{PositionSource, RadarFixPicture};
+    use lookout::core::sensors::Command;
+    let dir = tempfile::tempdir().unwrap();
+    let db_path = dir.path().join("library.db");
+    let scenario = crate::util::root().join("assets/scenarios/chesapeake_jamming.toml");
+    let (code, out, err) = crate::util::lookout(&[
+        "sim",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--minutes",
+        "6",
+        "--out",
+        db_path.to_str().unwrap(),
+        "--frames-every-s",
+        "30",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("12 radar frames"), "{out}");
+    let db = lookout::core::voyage::VoyageDb::open_read_only(&db_path).unwrap();
+    let library = std::sync::Arc::new(db.radar_library().unwrap());
+    let mut sc = chesapeake();
+    sc.seed = 77;
+    sc.gnss_faults = vec![lookout::core::truth::GnssFault::jamming(2.0, 10.0)];
+    let plane = sc.plane;
+    let mut d = Drill::new(sc).with_radar_library(library);
+    d.fast_forward(4.5 * 60.0);
+    let before = d.engine().picture();
+    assert_eq!(before.own_ship.source, PositionSource::DeadReckoning);
+    let dr_error = (plane.to_local(before.own_ship.position.unwrap()) - d.sim().truth().own.position).norm_m();
+    d.command(&Command::StartRadarFix);
+    d.run(3.0);
+    let pic = d.engine().picture();
+    let Some(RadarFixPicture::Proposed(p)) = pic.radar_fix else {
+        panic!("no proposal: {:?} refused {:?}", pic.radar_fix, pic.refused)
+    };
+    d.command(&Command::ConfirmRadarFix);
+    let pic = d.engine().picture();
+    assert_eq!(pic.own_ship.source, PositionSource::RadarFix);
+    let fix_error = (plane.to_local(pic.own_ship.position.unwrap()) - d.sim().truth().own.position).norm_m();
+    eprintln!(
+        "Chesapeake: DR error {dr_error:.0} m before the fix; after confirming {fix_error:.0} m (J {:.2})",
+        p.jaccard
+    );
+    assert!(fix_error < 50.0, "radar fix {fix_error:.0} m from truth");
+}
