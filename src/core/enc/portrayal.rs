@@ -279,6 +279,61 @@ fn cardinal(f: &Feature) -> Option<char> {
     })
 }
 
+/// An attribute's value in words, for the pick report, where it is a code the navigator
+/// would otherwise look up (COLOUR 3,1 → "red, white").
+pub fn attribute_in_words(acronym: &str, value: &str) -> Option<String> {
+    let words = |table: &[(&str, &str)]| {
+        let named: Vec<&str> = value
+            .split(',')
+            .filter_map(|v| table.iter().find(|(k, _)| *k == v.trim()).map(|(_, n)| *n))
+            .collect();
+        (!named.is_empty()).then(|| named.join(", "))
+    };
+    match acronym {
+        "COLOUR" => words(&[
+            ("1", "white"),
+            ("2", "black"),
+            ("3", "red"),
+            ("4", "green"),
+            ("5", "blue"),
+            ("6", "yellow"),
+            ("7", "grey"),
+            ("8", "brown"),
+            ("9", "amber"),
+            ("10", "violet"),
+            ("11", "orange"),
+            ("12", "magenta"),
+            ("13", "pink"),
+        ]),
+        "BOYSHP" => words(&[
+            ("1", "conical (nun)"),
+            ("2", "can"),
+            ("3", "spherical"),
+            ("4", "pillar"),
+            ("5", "spar"),
+            ("6", "barrel"),
+            ("7", "super-buoy"),
+        ]),
+        "CATLAM" => words(&[
+            ("1", "port-hand"),
+            ("2", "starboard-hand"),
+            ("3", "preferred channel to starboard"),
+            ("4", "preferred channel to port"),
+        ]),
+        "CATCAM" => words(&[("1", "north"), ("2", "east"), ("3", "south"), ("4", "west")]),
+        "LITCHR" => words(&[
+            ("1", "fixed"),
+            ("2", "flashing"),
+            ("3", "long-flashing"),
+            ("4", "quick"),
+            ("5", "very quick"),
+            ("7", "isophase"),
+            ("8", "occulting"),
+        ]),
+        _ => None,
+    }
+}
+
 /// A light's chart description: character, group, colour, period ("Fl(2) G 5s").
 pub fn light_description(f: &Feature) -> String {
     let character = match f.attribute("LITCHR").map(str::trim) {

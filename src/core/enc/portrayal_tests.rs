@@ -173,6 +173,9 @@ fn lights_and_buoys_carry_their_chart_colours_and_description() {
             description: "Fl R 4s".into()
         })
     );
+    assert_eq!(attribute_in_words("COLOUR", "3,1").as_deref(), Some("red, white"));
+    assert_eq!(attribute_in_words("BOYSHP", "4").as_deref(), Some("pillar"));
+    assert_eq!(attribute_in_words("COLOUR", "99"), None);
     let q = cell.features.iter().find(|f| f.id == 534).unwrap();
     assert_eq!(light_description(q), "Q G 1s");
     // "Annapolis Harbor Lighted Buoy 2": a red pillar buoy

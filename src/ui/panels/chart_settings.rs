@@ -121,8 +121,12 @@ pub fn pick_ui(ui: &mut egui::Ui, t: &mut crate::ui::tools::ToolState, cell: &cr
         egui::CollapsingHeader::new(format!("{} ({}){name}", class_name(&f.acronym), f.acronym))
             .id_salt(("pick", f.id))
             .show(ui, |ui| {
+                if f.acronym == "LIGHTS" {
+                    ui.label(crate::core::enc::portrayal::light_description(f));
+                }
                 for (k, v) in f.attributes.iter().filter(|(k, _)| !matches!(k.as_str(), "SORDAT" | "SORIND" | "OBJNAM")) {
-                    ui.label(egui::RichText::new(format!("{k} = {v}")).small());
+                    let words = crate::core::enc::portrayal::attribute_in_words(k, v).map_or(String::new(), |w| format!(" ({w})"));
+                    ui.label(egui::RichText::new(format!("{k} = {v}{words}")).small());
                 }
                 ui.label(egui::RichText::new(format!("record {}", f.id)).small().weak());
             });
