@@ -216,19 +216,49 @@ pub struct Portrayal {
     pub safety_contour_m: Option<f64>,
 }
 
-/// The chart's colour for a `COLOUR` code (S-57 attribute 75).
-fn colour_of(code: &str) -> ChartColour {
-    match code.trim() {
-        "1" => ChartColour::CHWHT,
-        "2" => ChartColour::CHBLK,
-        "3" => ChartColour::CHRED,
-        "4" => ChartColour::CHGRN,
-        "6" | "9" | "11" => ChartColour::CHYLW,
-        "8" => ChartColour::CHBRN,
-        "12" | "13" | "10" => ChartColour::CHMGD,
-        _ => ChartColour::CHGRD,
-    }
+/// S-57's `COLOUR` codes (attribute 75): the name, a light's letter on the chart, and the
+/// colour a mark of it is drawn in.
+const COLOUR_CODES: [(&str, &str, &str, ChartColour); 13] = {
+    use ChartColour::*;
+    [
+        ("1", "white", "W", CHWHT),
+        ("2", "black", "", CHBLK),
+        ("3", "red", "R", CHRED),
+        ("4", "green", "G", CHGRN),
+        ("5", "blue", "Bu", CHGRD),
+        ("6", "yellow", "Y", CHYLW),
+        ("7", "grey", "", CHGRD),
+        ("8", "brown", "", CHBRN),
+        ("9", "amber", "Am", CHYLW),
+        ("10", "violet", "Vi", CHMGD),
+        ("11", "orange", "Or", CHYLW),
+        ("12", "magenta", "", CHMGD),
+        ("13", "pink", "", CHMGD),
+    ]
+};
+
+fn colour_code(code: &str) -> Option<&'static (&'static str, &'static str, &'static str, ChartColour)> {
+    COLOUR_CODES.iter().find(|c| c.0 == code.trim())
 }
+
+/// The chart's colour for a `COLOUR` code.
+fn colour_of(code: &str) -> ChartColour {
+    colour_code(code).map_or(ChartColour::CHGRD, |c| c.3)
+}
+
+/// S-57's `LITCHR` codes: the chart's abbreviation and the words.
+const LIGHT_CHARACTERS: [(&str, &str, &str); 10] = [
+    ("1", "F", "fixed"),
+    ("2", "Fl", "flashing"),
+    ("3", "LFl", "long-flashing"),
+    ("4", "Q", "quick"),
+    ("5", "VQ", "very quick"),
+    ("6", "UQ", "ultra quick"),
+    ("7", "Iso", "isophase"),
+    ("8", "Oc", "occulting"),
+    ("9", "IQ", "interrupted quick"),
+    ("12", "Mo", "Morse code"),
+];
 
 fn colours(f: &Feature) -> Vec<ChartColour> {
     f.attribute("COLOUR").map_or_else(Vec::new, |c| c.split(',').map(colour_of).collect())
@@ -290,21 +320,7 @@ pub fn attribute_in_words(acronym: &str, value: &str) -> Option<String> {
         (!named.is_empty()).then(|| named.join(", "))
     };
     match acronym {
-        "COLOUR" => words(&[
-            ("1", "white"),
-            ("2", "black"),
-            ("3", "red"),
-            ("4", "green"),
-            ("5", "blue"),
-            ("6", "yellow"),
-            ("7", "grey"),
-            ("8", "brown"),
-            ("9", "amber"),
-            ("10", "violet"),
-            ("11", "orange"),
-            ("12", "magenta"),
-            ("13", "pink"),
-        ]),
+        "COLOUR" => words(&COLOUR_CODES.map(|c| (c.0, c.1))),
         "BOYSHP" => words(&[
             ("1", "conical (nun)"),
             ("2", "can"),
@@ -321,34 +337,17 @@ pub fn attribute_in_words(acronym: &str, value: &str) -> Option<String> {
             ("4", "preferred channel to port"),
         ]),
         "CATCAM" => words(&[("1", "north"), ("2", "east"), ("3", "south"), ("4", "west")]),
-        "LITCHR" => words(&[
-            ("1", "fixed"),
-            ("2", "flashing"),
-            ("3", "long-flashing"),
-            ("4", "quick"),
-            ("5", "very quick"),
-            ("7", "isophase"),
-            ("8", "occulting"),
-        ]),
+        "LITCHR" => words(&LIGHT_CHARACTERS.map(|c| (c.0, c.2))),
         _ => None,
     }
 }
 
 /// A light's chart description: character, group, colour, period ("Fl(2) G 5s").
 pub fn light_description(f: &Feature) -> String {
-    let character = match f.attribute("LITCHR").map(str::trim) {
-        Some("1") => "F",
-        Some("2") => "Fl",
-        Some("3") => "LFl",
-        Some("4") => "Q",
-        Some("5") => "VQ",
-        Some("6") => "UQ",
-        Some("7") => "Iso",
-        Some("8") => "Oc",
-        Some("9") => "IQ",
-        Some("12") => "Mo",
-        _ => "",
-    };
+    let character = f
+        .attribute("LITCHR")
+        .and_then(|v| LIGHT_CHARACTERS.iter().find(|c| c.0 == v.trim()))
+        .map_or("", |c| c.1);
     let group = f
         .attribute("SIGGRP")
         .map(str::trim) // a single flash's "(1)" is not written on a chart
@@ -356,17 +355,7 @@ pub fn light_description(f: &Feature) -> String {
         .unwrap_or("");
     let colour = f
         .attribute("COLOUR")
-        .map(|c| {
-            c.split(',')
-                .map(|k| match k.trim() {
-                    "1" => "W",
-                    "3" => "R",
-                    "4" => "G",
-                    "6" => "Y",
-                    _ => "",
-                })
-                .collect::<String>()
-        })
+        .map(|c| c.split(',').filter_map(colour_code).map(|c| c.2).collect::<String>())
         .unwrap_or_default();
     let period = f.number("SIGPER").map(|p| format!("{p}s")).unwrap_or_default();
     [format!("{character}{group}"), colour, period]
@@ -376,11 +365,12 @@ pub fn light_description(f: &Feature) -> String {
         .join(" ")
 }
 
+/// A light's flare: red, green, or S-52's yellow for white and yellow lights; magenta else.
 fn light_colour(f: &Feature) -> ChartColour {
-    match f.attribute("COLOUR").and_then(|c| c.split(',').next()).map(str::trim) {
-        Some("3") => ChartColour::LITRD,
-        Some("4") => ChartColour::LITGN,
-        Some("1") | Some("6") | Some("11") => ChartColour::LITYW,
+    match f.attribute("COLOUR").and_then(|c| c.split(',').next()).map(colour_of) {
+        Some(ChartColour::CHRED) => ChartColour::LITRD,
+        Some(ChartColour::CHGRN) => ChartColour::LITGN,
+        Some(ChartColour::CHWHT | ChartColour::CHYLW) => ChartColour::LITYW,
         _ => ChartColour::CHMGD,
     }
 }

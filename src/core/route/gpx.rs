@@ -69,11 +69,7 @@ pub fn read_route(path: &Path) -> Result<Route, RouteError> {
         return super::read_rtz(path);
     }
     let bytes = std::fs::read(path).map_err(|source| RouteError::Io { file: path.into(), source })?;
-    let xml = String::from_utf8(bytes).map_err(|e| RouteError::Xml {
-        file: path.into(),
-        reason: format!("not UTF-8 at byte {}", e.utf8_error().valid_up_to()),
-    })?;
-    parse_gpx(&xml, path)
+    parse_gpx(&super::rtz::utf8(bytes, path)?, path)
 }
 
 #[cfg(test)]

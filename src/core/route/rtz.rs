@@ -30,12 +30,17 @@ pub fn read_rtz(path: &Path) -> Result<Route, RouteError> {
     let xml = if bytes.starts_with(b"PK\x03\x04") {
         unzip_first_rtz(&bytes).map_err(|reason| RouteError::Zip { file: path.into(), reason })?
     } else {
-        String::from_utf8(bytes).map_err(|e| RouteError::Xml {
-            file: path.into(),
-            reason: format!("not UTF-8 at byte {}", e.utf8_error().valid_up_to()),
-        })?
+        utf8(bytes, path)?
     };
     parse_rtz(&xml, path)
+}
+
+/// A route file's bytes as text, or why not.
+pub(super) fn utf8(bytes: Vec<u8>, path: &Path) -> Result<String, RouteError> {
+    String::from_utf8(bytes).map_err(|e| RouteError::Xml {
+        file: path.into(),
+        reason: format!("not UTF-8 at byte {}", e.utf8_error().valid_up_to()),
+    })
 }
 
 fn unzip_first_rtz(bytes: &[u8]) -> Result<String, String> {
