@@ -36,7 +36,7 @@ impl Dataset {
     }
 
     /// An edge's points from its beginning node to its end node.
-    fn edge(&self, rcid: u32) -> Result<Vec<LatLon>, String> {
+    pub(super) fn edge(&self, rcid: u32) -> Result<Vec<LatLon>, String> {
         let e = self.vectors.get(&(EDGE, rcid)).ok_or_else(|| format!("edge {rcid} is not in the cell"))?;
         let end = |topi: u8| {
             e.pointers

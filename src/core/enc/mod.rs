@@ -68,7 +68,23 @@ pub struct Cell {
     pub features: Vec<Feature>,
     /// What was skipped and why (file, record, byte).
     pub notes: Vec<String>,
+    /// The edges that bound the skin of the earth (depth, dredged, land and unsurveyed areas),
+    /// each with the areas it bounds: S-52 draws the safety contour along them.
+    pub area_edges: Vec<AreaEdge>,
 }
+
+/// An edge of the chart's topology with the skin-of-the-earth areas on either side of it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AreaEdge {
+    pub points: Vec<LatLon>,
+    /// Indices into [`Cell::features`]: one area, or the two it parts.
+    pub areas: Vec<usize>,
+    /// On the cell's limit (usage 3): what lies beyond is in another cell, not shallow water.
+    pub cell_limit: bool,
+}
+
+/// The classes whose areas cover the cell once (S-57 Appendix B.1, group 1) and part at edges.
+pub const SKIN_OF_THE_EARTH: [&str; 7] = ["DEPARE", "DRGARE", "FLODOC", "HULKES", "LNDARE", "PONTON", "UNSARE"];
 
 impl Cell {
     /// Reads the base cell `path` (`….000`) and the updates `.001`, `.002` … beside it, in
@@ -117,6 +133,7 @@ impl Cell {
         }
         cell.info = data.info.clone();
         cell.features = cell.build(&data);
+        cell.area_edges = area_edges(&data, &cell.features);
         Ok(cell)
     }
 
@@ -250,6 +267,35 @@ impl Cell {
         }
         b
     }
+}
+
+/// Every edge an area of the skin of the earth uses, with the areas that use it.
+fn area_edges(data: &s57::Dataset, features: &[Feature]) -> Vec<AreaEdge> {
+    let mut by_edge: BTreeMap<u32, AreaEdge> = BTreeMap::new();
+    for (i, (f, built)) in data.features.values().zip(features).enumerate() {
+        if f.prim != 3 || !SKIN_OF_THE_EARTH.contains(&built.acronym.as_str()) {
+            continue;
+        }
+        for p in f.spatial.iter().filter(|p| p.rcnm == s57::EDGE) {
+            let edge = match by_edge.entry(p.rcid) {
+                std::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
+                std::collections::btree_map::Entry::Vacant(v) => {
+                    // an edge that cannot be built was noted with its feature's geometry
+                    let Ok(points) = data.edge(p.rcid) else { continue };
+                    v.insert(AreaEdge {
+                        points,
+                        areas: Vec::new(),
+                        cell_limit: false,
+                    })
+                }
+            };
+            if !edge.areas.contains(&i) {
+                edge.areas.push(i);
+            }
+            edge.cell_limit |= p.usag == 3;
+        }
+    }
+    by_edge.into_values().collect()
 }
 
 fn acronym(code: u16) -> String {

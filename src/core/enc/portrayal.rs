@@ -210,10 +210,12 @@ pub struct Portrayed {
 /// The portrayal of a cell for one set of mariner's settings.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Portrayal {
-    /// Bottom to top: areas, then lines, then points and soundings.
+    /// Bottom to top: areas, lines, soundings, symbols; the safety contour goes over the lines.
     pub items: Vec<Portrayed>,
     /// The contour drawn as the safety contour, metres.
     pub safety_contour_m: Option<f64>,
+    /// The safety contour as S-52 draws it, indices into [`Cell::area_edges`].
+    pub safety_edges: Vec<usize>,
 }
 
 /// S-57's `COLOUR` codes (attribute 75): the name, a light's letter on the chart, and the
@@ -296,6 +298,23 @@ pub fn safety_contour_of(cell: &Cell, m: &Mariner) -> Option<f64> {
         .filter_map(|f| f.number("VALDCO"))
         .filter(|v| *v >= m.safety_contour_m - 1e-6)
         .min_by(f64::total_cmp)
+}
+
+/// S-52's safety contour (DEPARE03): the edges between a depth area at least as deep as the
+/// mariner's safety contour and what is not — a shallower area, land, an unsurveyed area, or
+/// no area at all — leaving out the cell's limit. Not the DEPCNT lines: a chart has none where
+/// a dredged channel meets the natural bottom, and that is where ships go. Indices into
+/// [`Cell::area_edges`].
+pub fn safety_edges(cell: &Cell, safety_contour_m: f64) -> Vec<usize> {
+    let safe = |i: usize| {
+        let f = &cell.features[i];
+        matches!(f.acronym.as_str(), "DEPARE" | "DRGARE") && f.number("DRVAL1").is_some_and(|d| d >= safety_contour_m)
+    };
+    let contour = |e: &crate::core::enc::AreaEdge| {
+        let safe_sides = e.areas.iter().filter(|&&i| safe(i)).count();
+        !e.cell_limit && safe_sides > 0 && (safe_sides < e.areas.len() || e.areas.len() == 1)
+    };
+    (0..cell.area_edges.len()).filter(|&i| contour(&cell.area_edges[i])).collect()
 }
 
 /// The cardinal quadrant of CATCAM (1 north … 4 west).
@@ -488,10 +507,8 @@ fn style_of(f: &Feature, m: &Mariner, safety: f64, seabed: &SeabedIndex) -> Opti
         ("TSEZNE", Geometry::Area(_)) => (area(Some(CHMGF), None), Base),
         ("COALNE", Geometry::Line(_)) => (line(CSTLN, 1.5, Dash::Solid), Base),
         ("SLCONS" | "BRIDGE" | "DYKCON" | "PONTON", Geometry::Line(_) | Geometry::Area(_)) => (line(CSTLN, 1.5, Dash::Solid), Base),
-        ("DEPCNT", Geometry::Line(_)) => match f.number("VALDCO") {
-            Some(v) if (v - safety).abs() < 1e-6 => (line(DEPSC, 2.5, Dash::Solid), Base),
-            _ => (line(DEPCN, 1.0, Dash::Solid), All),
-        },
+        // the safety contour is drawn along the depth areas' edges ([`safety_edges`])
+        ("DEPCNT", Geometry::Line(_)) => (line(DEPCN, 1.0, Dash::Solid), All),
         ("TSSBND" | "TSELNE" | "TSSLPT", Geometry::Line(_) | Geometry::Area(_)) => (line(TRFCD, 2.0, Dash::Dashed), Base),
         ("NAVLNE" | "RECTRC", Geometry::Line(_)) => (line(CHBLK, 1.0, Dash::Dashed), Standard),
         ("CBLSUB" | "CBLOHD" | "PIPSOL", Geometry::Line(_)) => (line(CHMGD, 1.0, Dash::Dotted), All),
@@ -527,12 +544,16 @@ pub fn portray(cell: &Cell, seabed: &SeabedIndex, m: &Mariner) -> Portrayal {
     let rank = |p: &Portrayed| match p.style {
         Style::Area { fill: Some(_), .. } => 0,
         Style::Area { fill: None, .. } => 1,
-        Style::Line { colour, .. } => 2 + u8::from(colour == ChartColour::DEPSC),
-        Style::Soundings(_) => 4,
-        Style::Point(_) => 5,
+        Style::Line { .. } => 2,
+        Style::Soundings(_) => 3,
+        Style::Point(_) => 4,
     };
     items.sort_by_key(rank);
-    Portrayal { items, safety_contour_m }
+    Portrayal {
+        items,
+        safety_contour_m,
+        safety_edges: safety_edges(cell, m.safety_contour_m),
+    }
 }
 
 /// What the display shows of `p` at the navigator's category and the display's scale

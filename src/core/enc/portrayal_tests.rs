@@ -40,35 +40,76 @@ fn the_safety_contour_is_the_next_deeper_contour_the_chart_has() {
         };
         let p = portray(&cell, &seabed, &m);
         assert_eq!(p.safety_contour_m, Some(drawn), "wanted {wanted} m");
-        let bold: Vec<f64> = p
-            .items
-            .iter()
-            .filter(|i| {
-                matches!(
-                    i.style,
-                    Style::Line {
-                        colour: ChartColour::DEPSC,
-                        ..
-                    }
-                )
-            })
-            .map(|i| cell.features[i.index].number("VALDCO").unwrap())
-            .collect();
-        assert!(!bold.is_empty() && bold.iter().all(|v| *v == drawn), "wanted {wanted} m: {bold:?}");
+        assert!(!p.safety_edges.is_empty());
         // the safety contour is in the base display, the other contours only in "all"
         assert!(
             p.items
                 .iter()
-                .filter(|i| matches!(
-                    i.style,
-                    Style::Line {
-                        colour: ChartColour::DEPCN,
-                        ..
-                    }
-                ))
-                .all(|i| i.category == DisplayCategory::All)
+                .filter(|i| cell.features[i.index].acronym == "DEPCNT")
+                .all(|i| i.category == DisplayCategory::All
+                    && matches!(
+                        i.style,
+                        Style::Line {
+                            colour: ChartColour::DEPCN,
+                            ..
+                        }
+                    ))
         );
     }
+}
+
+/// Each edge drawn as the safety contour parts water at least as deep as it from water that is
+/// not, as the independent point-in-area search finds a few metres either side of it. For a
+/// boat with a 2 m safety contour the cell's small-craft channels, dredged to 2.4 and 2.5 m,
+/// are safe: their limits are the safety contour, where the cell has no 2 m line (DEPCNT
+/// would have drawn 3.6 m round them, shutting the boat out).
+#[test]
+fn the_safety_contour_runs_along_the_depth_areas_edges_between_safe_and_unsafe_water() {
+    let (cell, seabed) = real();
+    for safety_m in [2.0, 9.0] {
+        let edges = safety_edges(&cell, safety_m);
+        let checked = edges.iter().filter(|&&i| probe_either_side(&cell, &seabed, i, safety_m)).count();
+        assert!(checked >= 30, "{safety_m} m: {checked} of {} edges checked", edges.len());
+        let along_dredged = edges
+            .iter()
+            .filter(|&&i| cell.area_edges[i].areas.iter().any(|&a| cell.features[a].acronym == "DRGARE"))
+            .count();
+        assert_eq!(along_dredged > 0, safety_m == 2.0, "{safety_m} m: {along_dredged} dredged limits");
+        // no edge between two areas on the same side of the contour is drawn
+        for (i, e) in cell.area_edges.iter().enumerate().filter(|(i, _)| !edges.contains(i)) {
+            let deep = |&&a: &&usize| {
+                let f = &cell.features[a];
+                matches!(f.acronym.as_str(), "DEPARE" | "DRGARE") && f.number("DRVAL1").is_some_and(|d| d >= safety_m)
+            };
+            let safe = e.areas.iter().filter(deep).count();
+            assert!(e.cell_limit || safe == 0 || (safe == 2 && e.areas.len() == 2), "{safety_m} m: edge {i}");
+        }
+    }
+}
+
+/// Probes 4 m either side of the middle of edge `i`'s longest segment (one of 20 m or more):
+/// exactly one side must be at least `safety_m` deep. False where no segment is long enough.
+fn probe_either_side(cell: &Cell, seabed: &SeabedIndex, i: usize, safety_m: f64) -> bool {
+    use crate::core::geo::{EastNorth, LocalPlane};
+    let e = &cell.area_edges[i];
+    let len = |w: &&[LatLon]| LocalPlane::new(w[0]).to_local(w[1]).norm_m();
+    let Some(w) = e.points.windows(2).max_by(|x, y| len(x).total_cmp(&len(y))) else {
+        return false;
+    };
+    let plane = LocalPlane::new(w[0]);
+    let d = plane.to_local(w[1]);
+    if d.norm_m() < 20.0 {
+        return false;
+    }
+    let across = EastNorth::new(-d.north_m, d.east_m) * (4.0 / d.norm_m());
+    let depth_at = |p: EastNorth| match seabed.at(plane.to_latlon(p)) {
+        Seabed::Depth { drval1_m, .. } => Some(drval1_m.unwrap_or(-1.0)),
+        _ => None,
+    };
+    let sides = [depth_at(d * 0.5 + across), depth_at(d * 0.5 - across)];
+    let deep = sides.iter().filter(|s| s.is_some_and(|d| d >= safety_m)).count();
+    assert_eq!(deep, 1, "{safety_m} m: edge {i} at {:?}: {sides:?}", plane.to_latlon(d * 0.5));
+    true
 }
 
 /// The fish haven OBSTRN 3479 (an area with 4.5 m over it) lies in the 10.9 m channel: an
@@ -145,18 +186,18 @@ fn soundings_are_emphasised_at_the_safety_depth_and_shown_only_with_all() {
     let buoy = p.items.iter().find(|i| matches!(i.style, Style::Point(Symbol::Buoy { .. }))).unwrap();
     assert!(shown(buoy, DisplayCategory::Standard, 100_000.0) && !shown(buoy, DisplayCategory::Base, 100_000.0));
     assert!(!shown(buoy, DisplayCategory::All, 250_000.0), "beyond its SCAMIN");
-    // bottom to top: filled areas, area limits, lines (the safety contour last of them),
+    // bottom to top: filled areas, area limits, lines,
     // soundings, symbols
     let rank = |i: &Portrayed| match &i.style {
         Style::Area { fill: Some(_), .. } => 0,
         Style::Area { fill: None, .. } => 1,
-        Style::Line { colour, .. } => 2 + u8::from(*colour == ChartColour::DEPSC),
-        Style::Soundings(_) => 4,
-        Style::Point(_) => 5,
+        Style::Line { .. } => 2,
+        Style::Soundings(_) => 3,
+        Style::Point(_) => 4,
     };
     let ranks: Vec<u8> = p.items.iter().map(rank).collect();
     assert!(ranks.windows(2).all(|w| w[0] <= w[1]));
-    assert!((0..=5).all(|r| ranks.contains(&r)), "every layer has something");
+    assert!((0..=4).all(|r| ranks.contains(&r)), "every layer has something");
 }
 
 #[test]

@@ -3,7 +3,8 @@
 //! Areas are triangulated once per cell and plane (earcut, holes included), lines and rings are
 //! put in the plane at the same time; a frame only moves the visible ones to the screen. The
 //! portrayal — each feature's colour and category for the mariner's settings — is worked out
-//! again only when those settings change. Areas, their edges and the lines go under the radar
+//! again only when those settings change. The safety contour is drawn along the depth areas'
+//! edges over the other lines. Areas, their edges and the lines go under the radar
 //! echoes ([`draw_under`]); soundings and symbols over them ([`draw_over`]), as S-52's radar
 //! overlay asks.
 
@@ -44,6 +45,8 @@ pub struct EncChart {
     geoms: Vec<FeatureGeom>,
     mariner: Option<Mariner>,
     pub portrayal: Portrayal,
+    /// The edges of the skin of the earth in the plane, for the safety contour.
+    edges: Vec<Vec<EastNorth>>,
 }
 
 /// A display scale (1:N) from the view's metres per point, at S-52's 0.28 mm a pixel.
@@ -119,6 +122,7 @@ impl EncChart {
             geoms: Vec::new(),
             mariner: None,
             portrayal: Portrayal::default(),
+            edges: Vec::new(),
         }
     }
 
@@ -126,6 +130,12 @@ impl EncChart {
     pub fn follow(&mut self, plane: LocalPlane, m: &Mariner) {
         if self.plane != Some(plane) {
             self.geoms = self.cell.features.iter().map(|f| place(&f.geometry, &plane)).collect();
+            self.edges = self
+                .cell
+                .area_edges
+                .iter()
+                .map(|e| e.points.iter().map(|p| plane.to_local(*p)).collect())
+                .collect();
             self.plane = Some(plane);
         }
         if self.mariner.as_ref() != Some(m) {
@@ -200,6 +210,12 @@ pub fn draw_under(layer: &Layer<'_>, enc: &EncChart, m: &Mariner) {
                 }
             }
             _ => {}
+        }
+    }
+    let safety_contour = colour(table, crate::core::enc::portrayal::ChartColour::DEPSC);
+    for &i in &enc.portrayal.safety_edges {
+        if let Some(points) = enc.edges.get(i) {
+            stroke_line(layer, points, safety_contour, 2.5, Dash::Solid);
         }
     }
 }
