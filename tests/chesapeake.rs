@@ -32,7 +32,7 @@ fn the_chesapeake_drill_is_on_the_cell_and_its_route_is_clear_of_it() {
     assert!(sc.land.is_land(kent));
     assert!(!sc.land.is_land(sc.plane.to_local(sc.route.waypoints[0].position)));
     // the route check of a 7 m draught with 2 m under the keel finds nothing on the route
-    assert_eq!(check_route(cell, &sc.route, 9.0), vec![]);
+    assert_eq!(check_route(cell, &sc.route, 9.0, sc.own_ship.beam_m()), vec![]);
 }
 
 #[test]

@@ -33,11 +33,14 @@ pub struct CheckArgs {
     /// The under-keel clearance wanted, metres.
     #[arg(long, default_value_t = 1.0)]
     pub ukc_m: f64,
+    /// Own ship's beam, metres: a hazard within half of it from the track is on the track.
+    #[arg(long, default_value_t = 0.0)]
+    pub beam_m: f64,
 }
 
 pub fn run(a: RouteArgs) -> Result<()> {
     let RouteVerb::Check(a) = a.what;
-    for (name, v) in [("--draught-m", a.draught_m), ("--ukc-m", a.ukc_m)] {
+    for (name, v) in [("--draught-m", a.draught_m), ("--ukc-m", a.ukc_m), ("--beam-m", a.beam_m)] {
         if !(v.is_finite() && (0.0..=50.0).contains(&v)) {
             bail!("{name} {v}: expected metres from 0 to 50");
         }
@@ -48,7 +51,7 @@ pub fn run(a: RouteArgs) -> Result<()> {
         eprintln!("lookout: note: {n}");
     }
     let safety = a.draught_m + a.ukc_m;
-    let found = check_route(&cell, &route, safety);
+    let found = check_route(&cell, &route, safety, a.beam_m);
     println!(
         "{} ({} legs) against {} edition {} update {}, safety depth {safety:.1} m ({:.1} m draught + {:.1} m under the keel):",
         route.name,

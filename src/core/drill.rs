@@ -41,7 +41,7 @@ pub fn engine_for(sc: &Scenario) -> Engine {
     if let Some(cell) = &sc.enc {
         let seabed = Arc::new(crate::core::enc::seabed::SeabedIndex::new(cell));
         let safety_m = sc.own_ship.safety_contour_m();
-        monitor = monitor.with_anti_grounding(Arc::new(AntiGrounding::new(cell.clone(), seabed, safety_m)));
+        monitor = monitor.with_anti_grounding(Arc::new(AntiGrounding::new(cell.clone(), seabed, safety_m).with_beam_m(sc.own_ship.beam_m())));
     }
     monitor.set_departure(sc.start);
     Engine::new(sc.radar.spokes as usize, sc.radar.cells, sc.radar.range_nm * NM_M)

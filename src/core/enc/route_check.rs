@@ -4,6 +4,10 @@
 //! and the isolated dangers — wrecks, obstructions and rocks whose least depth (VALSOU) is less
 //! than the safety depth, or unknown.
 //!
+//! The track is the one sailed: a waypoint with a turn radius (RTZ `radius`) is rounded on its
+//! arc, which cuts the corner inside the two legs, and the ship is as wide as its beam — a
+//! hazard within half a beam of the track is on it.
+//!
 //! Positions are worked in a plane tangent at the route's first waypoint (metres); a leg is a
 //! few miles, where the plane's error is centimetres.
 
@@ -112,26 +116,35 @@ fn hazard_of(f: &Feature, safety_depth_m: f64, plane: &LocalPlane) -> Option<Haz
     })
 }
 
-/// Every hazard each leg of `route` meets, leg by leg, those on the track first.
-pub fn check_route(cell: &Cell, route: &Route, safety_depth_m: f64) -> Vec<Crossing> {
+/// Every hazard each leg of `route` meets, leg by leg, those on the track first, for a ship of
+/// `beam_m` needing `safety_depth_m`. A leg includes the turn at its last waypoint.
+pub fn check_route(cell: &Cell, route: &Route, safety_depth_m: f64, beam_m: f64) -> Vec<Crossing> {
     let Some(first) = route.waypoints.first() else { return Vec::new() };
     let plane = LocalPlane::new(first.position);
     let hazards = hazards(cell, safety_depth_m, &plane);
+    let half_beam_m = (beam_m / 2.0).max(0.0);
     let mut out = Vec::new();
     for i in 1..route.waypoints.len() {
-        let (a, b) = (plane.to_local(route.waypoints[i - 1].position), plane.to_local(route.waypoints[i].position));
+        let track = leg_track(route, &plane, i);
         let (stbd_m, port_m) = route.leg_xtd_m(i);
-        let corridor = corridor(a, b, stbd_m, port_m);
-        let cb = bbox_of(corridor.iter().copied());
+        let corridors = corridor_quads(&track, stbd_m.max(half_beam_m), port_m.max(half_beam_m));
+        let hull = corridor_quads(&track, half_beam_m, half_beam_m);
+        let cb = bbox_of(corridors.iter().flatten().copied());
         let mut leg: Vec<Crossing> = Vec::new();
         for h in hazards
             .iter()
             .filter(|h| h.bbox[0] <= cb[2] && h.bbox[2] >= cb[0] && h.bbox[1] <= cb[3] && h.bbox[3] >= cb[1])
         {
-            let found = match &h.shape {
-                Shape::Rings(rings) => meets_area(rings, a, b, &corridor),
-                Shape::Point(p) => inside(&[&corridor[..]], *p).then_some((segment_distance(*p, a, b) < 0.5, *p)),
+            let meets = |k: usize, quad: &[EastNorth; 5]| {
+                let (a, b) = (track[k], track[k + 1]);
+                match &h.shape {
+                    Shape::Rings(rings) => meets_area(rings, a, b, quad),
+                    Shape::Point(p) => inside(&[&quad[..]], *p).then_some((segment_distance(*p, a, b) < 0.5, *p)),
+                }
             };
+            // on the track where the hull's swath meets it, else where the corridor does
+            let on_track = hull.iter().enumerate().find_map(|(k, q)| meets(k, q).map(|(_, at)| (true, at)));
+            let found = on_track.or_else(|| corridors.iter().enumerate().find_map(|(k, q)| meets(k, q)));
             if let Some((on_track, at)) = found {
                 leg.push(Crossing {
                     leg: i,
@@ -149,13 +162,106 @@ pub fn check_route(cell: &Cell, route: &Route, safety_depth_m: f64) -> Vec<Cross
     out
 }
 
+/// The largest step round a turn's arc, degrees.
+const ARC_STEP_DEG: f64 = 3.0;
+
+/// The turn at waypoint `k` (not the first or last) on its radius: the arc from where it leaves
+/// the leg arriving to where it joins the leg leaving, each at most halfway along its leg (a
+/// radius too large for the legs is made smaller so). `None` for no radius or no turn.
+fn turn_arc(route: &Route, plane: &LocalPlane, k: usize) -> Option<Vec<EastNorth>> {
+    let w = &route.waypoints;
+    if k == 0 || k + 1 >= w.len() {
+        return None;
+    }
+    let radius_m = w[k].radius_nm.filter(|r| *r > 0.0)? * crate::core::geo::NM_M;
+    let (a, p, b) = (
+        plane.to_local(w[k - 1].position),
+        plane.to_local(w[k].position),
+        plane.to_local(w[k + 1].position),
+    );
+    let (din, dout) = (p - a, b - p);
+    let (lin, lout) = (din.norm_m(), dout.norm_m());
+    if lin < 1.0 || lout < 1.0 {
+        return None;
+    }
+    let (uin, uout) = (din * (1.0 / lin), dout * (1.0 / lout));
+    let cross = uin.east_m * uout.north_m - uin.north_m * uout.east_m;
+    let turn_rad = cross.atan2(uin.east_m * uout.east_m + uin.north_m * uout.north_m);
+    if turn_rad.abs() < 1e-3 {
+        return None;
+    }
+    let half_tan = (turn_rad.abs() / 2.0).tan();
+    let tangent_m = (radius_m * half_tan).min(lin / 2.0).min(lout / 2.0);
+    let r = tangent_m / half_tan;
+    let start = p - uin * tangent_m;
+    // the centre lies to port of the leg arriving for a turn to port (counter-clockwise)
+    let side = turn_rad.signum();
+    let centre = start + EastNorth::new(-uin.north_m, uin.east_m) * (r * side);
+    let steps = (turn_rad.abs().to_degrees() / ARC_STEP_DEG).ceil().max(1.0) as usize;
+    let from = start - centre;
+    Some(
+        (0..=steps)
+            .map(|s| {
+                let t = turn_rad * s as f64 / steps as f64;
+                let (sin, cos) = t.sin_cos();
+                centre + EastNorth::new(from.east_m * cos - from.north_m * sin, from.east_m * sin + from.north_m * cos)
+            })
+            .collect(),
+    )
+}
+
+/// The track of leg `i` as sailed: from the end of the turn at its first waypoint (or the
+/// waypoint) to the start of the turn at its last, then round that turn.
+pub(crate) fn leg_track(route: &Route, plane: &LocalPlane, i: usize) -> Vec<EastNorth> {
+    let start = turn_arc(route, plane, i - 1)
+        .and_then(|arc| arc.last().copied())
+        .unwrap_or_else(|| plane.to_local(route.waypoints[i - 1].position));
+    let mut track = vec![start];
+    match turn_arc(route, plane, i) {
+        Some(arc) => track.extend(arc),
+        None => track.push(plane.to_local(route.waypoints[i].position)),
+    }
+    track
+}
+
+/// The corridor of a track, `stbd_m` and `port_m` either side: a quadrangle (closed) for each
+/// segment, mitred at the joints so that round a turn they meet without gap or overlap.
+pub(crate) fn corridor_quads(track: &[EastNorth], stbd_m: f64, port_m: f64) -> Vec<[EastNorth; 5]> {
+    let right = |a: EastNorth, b: EastNorth| {
+        let d = b - a;
+        let len = d.norm_m().max(1e-9);
+        EastNorth::new(d.north_m / len, -d.east_m / len)
+    };
+    let n = track.len();
+    // the offset direction at each point of the track, scaled so that it reaches the offset
+    // lines of both segments meeting there
+    let offsets: Vec<EastNorth> = (0..n)
+        .map(|k| {
+            let before = (k > 0).then(|| right(track[k - 1], track[k]));
+            let after = (k + 1 < n).then(|| right(track[k], track[k + 1]));
+            match (before, after) {
+                (Some(r1), Some(r2)) => {
+                    let m = r1 + r2;
+                    let m2 = m.east_m * m.east_m + m.north_m * m.north_m;
+                    // nearly a reversal: no mitre, the segment's own offset
+                    if m2 < 0.1 { r2 } else { m * (2.0 / m2) }
+                }
+                (Some(r), None) | (None, Some(r)) => r,
+                (None, None) => EastNorth::default(),
+            }
+        })
+        .collect();
+    (0..n.saturating_sub(1))
+        .map(|k| {
+            let (a, b) = (track[k], track[k + 1]);
+            let (oa, ob) = (offsets[k], offsets[k + 1]);
+            [a + oa * stbd_m, b + ob * stbd_m, b - ob * port_m, a - oa * port_m, a + oa * stbd_m]
+        })
+        .collect()
+}
+
 pub(crate) fn corridor(a: EastNorth, b: EastNorth, stbd_m: f64, port_m: f64) -> [EastNorth; 5] {
-    let d = b - a;
-    let len = d.norm_m().max(1e-9);
-    // starboard of the direction of travel
-    let right = EastNorth::new(d.north_m / len, -d.east_m / len);
-    let (s, p) = (right * stbd_m, right * -port_m);
-    [a + s, b + s, b + p, a + p, a + s]
+    corridor_quads(&[a, b], stbd_m, port_m)[0]
 }
 
 /// Whether the track (then the corridor) meets the area, and where.
@@ -292,14 +398,14 @@ mod tests {
         let d1 = f.number("DRVAL1").unwrap();
         let q = plane.to_latlon(plane.to_local(p) + EastNorth::new(0.0, 1.0));
         let route = leg(p, q, 0.5);
-        let deeper = check_route(&c, &route, d1 + 0.5);
+        let deeper = check_route(&c, &route, d1 + 0.5, 0.0);
         let hit = deeper.iter().find(|x| x.feature == f.id).unwrap_or_else(|| panic!("{deeper:#?}"));
         assert!(
             hit.on_track && hit.kind == HazardKind::Shallow && hit.leg == 1 && same_place(hit.position, p),
             "{hit:?} {p:?}"
         );
         // a ship that needs no more than the area's least depth may cross it
-        assert!(check_route(&c, &route, d1).iter().all(|x| x.feature != f.id));
+        assert!(check_route(&c, &route, d1, 0.0).iter().all(|x| x.feature != f.id));
     }
 
     #[test]
@@ -321,7 +427,7 @@ mod tests {
                     .total_cmp(&(plane.to_local(y.1) - plane.to_local(deep)).norm_m())
             })
             .unwrap();
-        let found = check_route(&c, &leg(deep, ashore, 20.0), 3.0);
+        let found = check_route(&c, &leg(deep, ashore, 20.0), 3.0, 0.0);
         let hit = found.iter().find(|x| x.feature == land.id).unwrap_or_else(|| panic!("{found:#?}"));
         assert!(hit.on_track && hit.kind == HazardKind::Land, "{hit:?}");
         // the position is on the land's boundary, between the two ends
@@ -353,13 +459,95 @@ mod tests {
             plane.to_latlon(x + EastNorth::new(0.0, -200.0)),
             plane.to_latlon(x + EastNorth::new(0.0, 200.0)),
         );
-        let wide = check_route(&c, &leg(a, b, 50.0), v + 1.0);
+        let wide = check_route(&c, &leg(a, b, 50.0), v + 1.0, 0.0);
         let hit = wide.iter().find(|x| x.feature == w.id).unwrap_or_else(|| panic!("{wide:#?}"));
         assert!(!hit.on_track && hit.kind == HazardKind::Danger && hit.position == at, "{hit:?}");
         assert!(
-            check_route(&c, &leg(a, b, 10.0), v + 1.0).iter().all(|x| x.feature != w.id),
+            check_route(&c, &leg(a, b, 10.0), v + 1.0, 0.0).iter().all(|x| x.feature != w.id),
             "outside a 10 m corridor"
         );
-        assert!(check_route(&c, &leg(a, b, 50.0), v).iter().all(|x| x.feature != w.id), "enough water over it");
+        assert!(
+            check_route(&c, &leg(a, b, 50.0), v, 0.0).iter().all(|x| x.feature != w.id),
+            "enough water over it"
+        );
+    }
+
+    /// A route round a wreck, a 90° turn to port 141 m north-east of it, with 50 m each side:
+    /// the straight legs pass 100 m off, clear; on a turn radius of 341 m the arc cuts the
+    /// corner over the wreck, as the ship will sail it.
+    #[test]
+    fn a_turn_on_its_radius_cuts_the_corner_over_a_wreck_the_straight_legs_pass() {
+        let c = cell();
+        let plane = LocalPlane::new(c.bounds().unwrap().0);
+        let (w, at, v) = c
+            .of_class("WRECKS")
+            .find_map(|f| match (&f.geometry, f.number("VALSOU")) {
+                (Geometry::Point(p), Some(v)) if v > 0.5 => Some((f, *p, v)),
+                _ => None,
+            })
+            .unwrap();
+        let o = plane.to_local(at);
+        let corner = o + EastNorth::new(100.0, 100.0);
+        let mut route = leg(plane.to_latlon(corner + EastNorth::new(0.0, -1000.0)), plane.to_latlon(corner), 50.0);
+        let mut last = route.waypoints[1].clone();
+        last.id = 3;
+        last.position = plane.to_latlon(corner + EastNorth::new(-1000.0, 0.0));
+        route.waypoints.push(last);
+        let wreck = |r: &Route| check_route(&c, r, v + 1.0, 20.0).into_iter().find(|x| x.feature == w.id);
+        assert_eq!(wreck(&route), None, "the straight legs are 100 m off");
+        route.waypoints[1].radius_nm = Some(341.0 / crate::core::geo::NM_M);
+        let hit = wreck(&route).expect("the arc passes over it");
+        assert!(hit.on_track && hit.leg == 1, "{hit:?}");
+        // a smaller turn keeps clear of it again
+        route.waypoints[1].radius_nm = Some(100.0 / crate::core::geo::NM_M);
+        assert_eq!(wreck(&route), None);
+    }
+
+    /// A leg 8 m off a wreck: in the corridor for a line, on the track for a ship 20 m wide.
+    #[test]
+    fn a_wreck_within_half_the_beam_is_on_the_track() {
+        let c = cell();
+        let plane = LocalPlane::new(c.bounds().unwrap().0);
+        let (w, at, v) = c
+            .of_class("WRECKS")
+            .find_map(|f| match (&f.geometry, f.number("VALSOU")) {
+                (Geometry::Point(p), Some(v)) if v > 0.5 => Some((f, *p, v)),
+                _ => None,
+            })
+            .unwrap();
+        let x = plane.to_local(at) + EastNorth::new(-8.0, 0.0);
+        let route = leg(
+            plane.to_latlon(x + EastNorth::new(0.0, -200.0)),
+            plane.to_latlon(x + EastNorth::new(0.0, 200.0)),
+            50.0,
+        );
+        let on = |beam_m: f64| {
+            check_route(&c, &route, v + 1.0, beam_m)
+                .into_iter()
+                .find(|h| h.feature == w.id)
+                .map(|h| h.on_track)
+        };
+        assert_eq!(on(0.0), Some(false));
+        assert_eq!(on(15.0), Some(false), "7.5 m each side");
+        assert_eq!(on(20.0), Some(true));
+    }
+
+    /// Round a turn the mitred quadrangles cover every point within the corridor's width of the
+    /// arc, and nothing beyond it by more than the chords' sag.
+    #[test]
+    fn the_corridor_round_a_turn_has_no_gaps() {
+        let arc: Vec<EastNorth> = (0..=30).map(|k| EastNorth::from_polar(500.0, k as f64 * 3.0)).collect();
+        let quads = corridor_quads(&arc, 100.0, 100.0);
+        for k in 0..=880 {
+            let bearing = 1.05 + k as f64 * 0.1;
+            for r in [405.0, 450.0, 500.0, 550.0, 595.0] {
+                let p = EastNorth::from_polar(r, bearing);
+                assert!(quads.iter().any(|q| inside(&[&q[..]], p)), "{r} m at {bearing}°");
+            }
+            for r in [390.0, 610.0] {
+                let p = EastNorth::from_polar(r, bearing);
+                assert!(!quads.iter().any(|q| inside(&[&q[..]], p)), "{r} m at {bearing}° is outside");
+            }
+        }
     }
 }

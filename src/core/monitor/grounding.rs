@@ -44,6 +44,8 @@ pub struct AntiGrounding {
     /// The navigator's, and the one drawn and checked against.
     safety_contour_m: f64,
     checked_m: f64,
+    /// Own ship's beam, for the route check's swath.
+    beam_m: f64,
     /// The dangers, in a plane tangent at the cell's centre.
     plane: LocalPlane,
     dangers: Vec<Hazard>,
@@ -69,14 +71,20 @@ impl AntiGrounding {
             seabed,
             safety_contour_m,
             checked_m,
+            beam_m: 0.0,
             plane,
             dangers,
         }
     }
 
+    /// The same, for a ship of this beam (the route check's swath).
+    pub fn with_beam_m(self, beam_m: f64) -> Self {
+        AntiGrounding { beam_m, ..self }
+    }
+
     /// The same chart for another safety contour (the navigator changed it).
     pub fn for_safety_contour(&self, safety_contour_m: f64) -> Self {
-        Self::new(self.cell.clone(), self.seabed.clone(), safety_contour_m)
+        Self::new(self.cell.clone(), self.seabed.clone(), safety_contour_m).with_beam_m(self.beam_m)
     }
 
     pub fn safety_contour_m(&self) -> f64 {
@@ -85,7 +93,7 @@ impl AntiGrounding {
 
     /// IEC 61174's route check of `route` against this chart at the contour checked against.
     pub fn route_check(&self, route: &crate::core::route::Route) -> Vec<route_check::Crossing> {
-        route_check::check_route(&self.cell, route, self.checked_m)
+        route_check::check_route(&self.cell, route, self.checked_m, self.beam_m)
     }
 
     /// The first hazard on the track from `from` along `cog_deg` at `speed_ms` for `horizon_s`.

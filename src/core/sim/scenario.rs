@@ -56,6 +56,9 @@ pub struct OwnShipSpec {
     pub draught_m: f64,
     #[serde(default = "d_ukc")]
     pub ukc_m: f64,
+    /// Beam, metres: the width of the route check's swath (a sixth of the length if not given).
+    #[serde(default, rename = "beam_m")]
+    pub given_beam_m: Option<f64>,
     /// The autopilot keeps this far off the planned track, metres, positive to starboard
     /// (a ship that habitually keeps to one side of the fairway; the library's spread).
     #[serde(default)]
@@ -453,6 +456,11 @@ impl OwnShipSpec {
     pub fn safety_contour_m(&self) -> f64 {
         self.draught_m + self.ukc_m
     }
+
+    /// The beam, metres: as given, or a sixth of the length.
+    pub fn beam_m(&self) -> f64 {
+        self.given_beam_m.unwrap_or(self.length_m / 6.0)
+    }
 }
 
 /// The positions of a cell's buoys and beacons in `plane`.
@@ -487,6 +495,9 @@ fn check_settings(f: &ScenarioFile, path: &Path) -> Result<(), ScenarioError> {
     check("own_ship.track_offset_m", f.own_ship.track_offset_m, -5000.0, 5000.0)?;
     check("own_ship.speed_factor", f.own_ship.speed_factor, 0.2, 3.0)?;
     check("own_ship.draught_m", f.own_ship.draught_m, 0.1, 30.0)?;
+    if let Some(beam) = f.own_ship.given_beam_m {
+        check("own_ship.beam_m", beam, 1.0, 80.0)?;
+    }
     check("own_ship.ukc_m", f.own_ship.ukc_m, 0.0, 20.0)?;
     if f.enc.is_some() && f.coastline.is_some() {
         return Err(invalid(
