@@ -453,7 +453,7 @@ fn the_enc_is_read_and_a_route_checked_against_it_for_the_ships_draught() {
     let (code, out, _) = check("3.6");
     assert_eq!(code, 1, "{out}");
     assert!(
-        out.contains("leg 1 (S → N): the track meets danger: OBSTRN 4.5 m (feature 3479) at 38.57000° N -76.41715° E"),
+        out.contains("leg 1 (S → N): the track meets danger: OBSTRN 4.5 m (US4MD81M.000 feature 3479) at 38.57000° N -76.41715° E"),
         "{out}"
     );
     let (code, _, err) = check("80");

@@ -199,3 +199,53 @@ fn an_update_changes_the_depth_chart_depth_gives() {
     assert_ne!(before, "1.6", "the base alone");
     assert!(!before.is_empty());
 }
+
+/// A copy of the cell renamed US5MD81X with its compilation scale (DSPM CSCL, bytes 8–11)
+/// set to `scale`, written byte for byte beside its updates.
+fn renamed_copy(dir: &std::path::Path, scale: u32) -> PathBuf {
+    for n in 0..=3 {
+        let mut bytes = std::fs::read(cell_file(n)).unwrap();
+        for i in 0..bytes.len().saturating_sub(8) {
+            if &bytes[i..i + 8] == b"US4MD81M" {
+                bytes[i..i + 8].copy_from_slice(b"US5MD81X");
+            }
+        }
+        if n == 0 {
+            let at = {
+                let recs = records(&bytes);
+                let dspm = recs.iter().find_map(|r| field(r, "DSPM")).unwrap();
+                dspm.as_ptr() as usize - bytes.as_ptr() as usize + 8
+            };
+            assert_eq!(u32_at(&bytes, at), 80_000);
+            bytes[at..at + 4].copy_from_slice(&scale.to_le_bytes());
+        }
+        std::fs::write(dir.join(format!("US5MD81X.{n:03}")), bytes).unwrap();
+    }
+    dir.join("US5MD81X.000")
+}
+
+/// Given two cells over the same water, the larger scale answers, whichever is named first.
+#[test]
+fn chart_depth_over_two_cells_answers_from_the_larger_scale() {
+    let dir = tempfile::tempdir().unwrap();
+    let points = dir.path().join("p.csv");
+    std::fs::write(&points, "lat,lon\n38.9787,-76.4911\n38.7,-76.4\n").unwrap();
+    for (scale, answers) in [(20_000, "US5MD81X.000"), (200_000, "US4MD81M.000")] {
+        let copy = renamed_copy(dir.path(), scale);
+        for cells in [[&copy, &cell_file(0)], [&cell_file(0), &copy]] {
+            let (code, out, err) = lookout(&[
+                "chart",
+                "depth",
+                cells[0].to_str().unwrap(),
+                cells[1].to_str().unwrap(),
+                "--points",
+                points.to_str().unwrap(),
+            ]);
+            assert_eq!(code, 0, "{err}");
+            let lines: Vec<&str> = out.lines().collect();
+            assert_eq!(lines[0], "lat,lon,area,drval1_m,drval2_m,cell");
+            assert!(lines[1].starts_with("38.9787,-76.4911,land,,,"), "{out}");
+            assert!(lines[1..].iter().all(|l| l.ends_with(answers)), "1:{scale}: {out}");
+        }
+    }
+}

@@ -713,3 +713,84 @@ fn the_chesapeake_drill_draws_its_enc_with_the_mariners_settings() {
     h.get_by_label_contains("Route check at 12.0 m:");
     h.get_by_label_contains("hazards on the route");
 }
+
+/// A harbour cell at 1:20 000 made here: its coverage (M_COVR) and one drying depth area, both
+/// the square of `half_m` each side of `centre`.
+fn harbour_cell(centre: lookout::core::geo::LatLon, half_m: f64) -> lookout::core::enc::Cell {
+    use lookout::core::enc::{Cell, Feature, Geometry, Ring};
+    use lookout::core::geo::{EastNorth, LocalPlane};
+    let plane = LocalPlane::new(centre);
+    let square: Vec<_> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0)]
+        .iter()
+        .map(|(e, n)| plane.to_latlon(EastNorth::new(e * half_m, n * half_m)))
+        .collect();
+    let area = |id: u32, acronym: &str, attributes: &[(&str, &str)]| Feature {
+        id,
+        class: lookout::core::enc::catalogue::class_code(acronym).unwrap(),
+        acronym: acronym.into(),
+        attributes: attributes.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect(),
+        geometry: Geometry::Area(vec![Ring {
+            exterior: true,
+            points: square.clone(),
+        }]),
+    };
+    let mut cell = Cell::default();
+    cell.info.name = "US5HARBR.000".into();
+    cell.info.compilation_scale = 20_000;
+    cell.features = vec![area(1, "M_COVR", &[("CATCOV", "1")]), area(2, "DEPARE", &[("DRVAL1", "-1.0"), ("DRVAL2", "0")])];
+    cell
+}
+
+/// A larger-scale cell opened on the Chesapeake drill speaks for the water it covers: its
+/// depth area is drawn there over the drill's own cell, and the pick report there lists its
+/// objects and none of the smaller scale's.
+#[test]
+fn an_opened_larger_scale_cell_is_drawn_over_the_drills_cell_where_it_covers() {
+    let sc = Scenario::load(&crate::util::root().join("assets/scenarios/chesapeake_jamming.toml")).unwrap();
+    let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).wgpu().build_eframe(move |cc| {
+        let mut app = LookoutApp::new(cc, Drill::new(sc));
+        app.fixed_step_s = Some(0.25);
+        app
+    });
+    h.run_steps(4);
+    h.state_mut().show_radar = false;
+    h.run_steps(2);
+    let own = h.state().picture().own_ship.position.unwrap();
+    let centre = lookout::core::geo::LocalPlane::new(own).to_latlon(lookout::core::geo::EastNorth::new(1500.0, 0.0));
+    let ppp_of = |img: &image::RgbaImage| img.width() as f32 / 1280.0;
+    let before = h.render().unwrap();
+    let chart = h.state().chart_rect();
+    let drying = [131, 178, 149];
+    let n0 = chart_pixels_of(&before, chart, ppp_of(&before), drying);
+    let harbour = std::sync::Arc::new(harbour_cell(centre, 500.0));
+    h.state_mut()
+        .open_enc(std::sync::Arc::new(lookout::core::enc::cell_set::CellSet::new(vec![harbour])));
+    h.run_steps(2);
+    let after = h.render().unwrap();
+    let ppp = ppp_of(&after);
+    let n1 = chart_pixels_of(&after, chart, ppp, drying);
+    after.save(std::env::temp_dir().join("lookout_harbour_cell.png")).unwrap();
+    let side_px = 1000.0 / app_metres_per_point(h.state()) * ppp as f64;
+    assert!(
+        (n1 - n0) as f64 > 0.6 * side_px * side_px,
+        "{n0} → {n1} drying pixels, the square is {side_px:.0} px a side"
+    );
+    let at = h.state().screen_of(centre);
+    let px = after.get_pixel((at.x * ppp) as u32, (at.y * ppp) as u32);
+    assert!((0..3).all(|k| (px[k] as i32 - drying[k] as i32).abs() <= 3), "{px:?} at the square's centre");
+    // the pick report there: the harbour cell's depth area and coverage, nothing of the other
+    h.state_mut().tools.chart_pick = true;
+    h.input_mut().events.push(egui::Event::PointerMoved(at));
+    for pressed in [true, false] {
+        h.input_mut().events.push(egui::Event::PointerButton {
+            pos: at,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: Default::default(),
+        });
+        h.run_steps(1);
+    }
+    h.run_steps(2);
+    let picked = h.state().tools.picked.clone().unwrap().1;
+    assert_eq!(picked, vec![(0, 0), (0, 1)], "the harbour cell is the set's first");
+}

@@ -2,15 +2,17 @@
 //!
 //! - `chart summary CELL.000`: edition and update, scale, extent, features by class, notes.
 //! - `chart info CELL.000`: CSV `class,count`, the feature records of each object class.
-//! - `chart depth CELL.000 --points P.csv`: for each `lat,lon` row, CSV
+//! - `chart depth CELL.000 [MORE.000 …] --points P.csv`: for each `lat,lon` row, CSV
 //!   `lat,lon,area,drval1_m,drval2_m` — `area` is `depth` (the DEPARE or DRGARE holding it),
-//!   `land` or `none`.
+//!   `land` or `none`. Given several cells, the largest scale whose coverage holds the point
+//!   answers, named in one more column, `cell`.
 //!
 //! What the reader skipped goes to stderr as `lookout: note: …`, so stdout stays CSV.
 
 use anyhow::{Context, Result, bail};
 use lookout::core::enc::Cell;
-use lookout::core::enc::seabed::{Seabed, SeabedIndex};
+use lookout::core::enc::cell_set::CellSet;
+use lookout::core::enc::seabed::Seabed;
 use lookout::core::geo::LatLon;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -27,7 +29,8 @@ pub enum ChartVerb {
     Summary(CellArg),
     /// CSV class,count: the feature records of each object class after the updates.
     Info(CellArg),
-    /// CSV lat,lon,area,drval1_m,drval2_m for each lat,lon row of --points.
+    /// CSV lat,lon,area,drval1_m,drval2_m for each lat,lon row of --points (and cell, given
+    /// several cells).
     Depth(DepthArgs),
 }
 
@@ -39,8 +42,10 @@ pub struct CellArg {
 
 #[derive(Debug, clap::Args)]
 pub struct DepthArgs {
-    /// The base cell (…000); its updates beside it are applied in order.
-    pub cell: PathBuf,
+    /// The base cells (…000); each one's updates beside it are applied in order. Where cells
+    /// overlap, the largest scale answers.
+    #[arg(required = true, num_args = 1..)]
+    pub cells: Vec<PathBuf>,
     /// CSV with columns lat,lon (degrees).
     #[arg(long)]
     pub points: PathBuf,
@@ -110,17 +115,23 @@ fn depth(a: &DepthArgs) -> Result<()> {
         }
         points.push(p);
     }
-    let c = open(&a.cell)?;
-    let index = SeabedIndex::new(&c);
+    let cells = a.cells.iter().map(|c| open(c).map(std::sync::Arc::new)).collect::<Result<Vec<_>>>()?;
+    let set = CellSet::new(cells);
     let num = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v}"));
-    println!("lat,lon,area,drval1_m,drval2_m");
+    let several = set.cells().len() > 1;
+    println!("lat,lon,area,drval1_m,drval2_m{}", if several { ",cell" } else { "" });
     for p in points {
-        let (area, d1, d2) = match index.at(p) {
+        let (i, seabed) = set.seabed_at(p);
+        let (area, d1, d2) = match seabed {
             Seabed::Depth { drval1_m, drval2_m, .. } => ("depth", num(drval1_m), num(drval2_m)),
             Seabed::Land { .. } => ("land", String::new(), String::new()),
             Seabed::None => ("none", String::new(), String::new()),
         };
-        println!("{},{},{area},{d1},{d2}", p.lat_deg, p.lon_deg);
+        let cell = match (several, i) {
+            (false, _) => String::new(),
+            (true, i) => format!(",{}", i.map_or("", |i| set.cells()[i].info.name.as_str())),
+        };
+        println!("{},{},{area},{d1},{d2}{cell}", p.lat_deg, p.lon_deg);
     }
     Ok(())
 }

@@ -36,9 +36,10 @@ pub struct GuiArgs {
     #[arg(long)]
     pub view: Option<PathBuf>,
     /// An S-57 ENC cell (…000, its updates beside it) drawn under a recording, a live session or
-    /// a drill on a coastline (a drill on an ENC has its own).
+    /// a drill on a coastline (a drill on an ENC has its own); again for more cells, each place
+    /// drawn from the largest scale that covers it.
     #[arg(long)]
-    pub enc: Option<PathBuf>,
+    pub enc: Vec<PathBuf>,
     /// Render one frame off-screen at the window's size through the same wgpu path, write this PNG, exit.
     #[arg(long, conflicts_with = "live")]
     pub screenshot: Option<PathBuf>,
@@ -58,16 +59,15 @@ pub struct GuiArgs {
 
 pub fn run(a: GuiArgs) -> Result<()> {
     let view = a.view.as_deref().map(lookout::core::radar_tools::view_file::ViewSettings::load).transpose()?;
-    let enc = match &a.enc {
-        Some(path) => {
-            let cell = lookout::core::enc::Cell::open(path).map_err(|e| anyhow::anyhow!("--enc: {e}"))?;
-            for n in &cell.notes {
-                eprintln!("lookout: note: {n}");
-            }
-            Some(std::sync::Arc::new(cell))
+    let mut cells = Vec::new();
+    for path in &a.enc {
+        let cell = lookout::core::enc::Cell::open(path).map_err(|e| anyhow::anyhow!("--enc: {e}"))?;
+        for n in &cell.notes {
+            eprintln!("lookout: note: {n}");
         }
-        None => None,
-    };
+        cells.push(std::sync::Arc::new(cell));
+    }
+    let enc = (!cells.is_empty()).then(|| std::sync::Arc::new(lookout::core::enc::cell_set::CellSet::new(cells)));
     if let Some(out) = &a.screenshot {
         return screenshot(&a, view, enc, out);
     }
@@ -98,7 +98,7 @@ pub fn run(a: GuiArgs) -> Result<()> {
 fn screenshot(
     a: &GuiArgs,
     view: Option<lookout::core::radar_tools::view_file::ViewSettings>,
-    enc: Option<std::sync::Arc<lookout::core::enc::Cell>>,
+    enc: Option<std::sync::Arc<lookout::core::enc::cell_set::CellSet>>,
     out: &std::path::Path,
 ) -> Result<()> {
     let size = parse_size(&a.size)?;

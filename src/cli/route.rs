@@ -4,7 +4,8 @@
 
 use anyhow::{Context, Result, bail};
 use lookout::core::enc::Cell;
-use lookout::core::enc::route_check::{HazardKind, check_route};
+use lookout::core::enc::cell_set::CellSet;
+use lookout::core::enc::route_check::HazardKind;
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
@@ -24,9 +25,10 @@ pub struct CheckArgs {
     /// The route (RTZ, or a GPX route as OpenCPN exports it).
     #[arg(long)]
     pub route: PathBuf,
-    /// The base ENC cell (…000); its updates beside it are applied.
-    #[arg(long)]
-    pub enc: PathBuf,
+    /// An ENC cell (…000), its updates beside it applied; again for more cells, where the
+    /// largest scale speaks for the place it covers.
+    #[arg(long, required = true)]
+    pub enc: Vec<PathBuf>,
     /// Own ship's draught, metres.
     #[arg(long)]
     pub draught_m: f64,
@@ -46,19 +48,27 @@ pub fn run(a: RouteArgs) -> Result<()> {
         }
     }
     let route = lookout::core::route::read_route(&a.route)?;
-    let cell = Cell::open(&a.enc).with_context(|| format!("reading the ENC {}", a.enc.display()))?;
-    for n in &cell.notes {
-        eprintln!("lookout: note: {n}");
+    let mut cells = Vec::new();
+    for path in &a.enc {
+        let cell = Cell::open(path).with_context(|| format!("reading the ENC {}", path.display()))?;
+        for n in &cell.notes {
+            eprintln!("lookout: note: {n}");
+        }
+        cells.push(std::sync::Arc::new(cell));
     }
+    let set = CellSet::new(cells);
     let safety = a.draught_m + a.ukc_m;
-    let found = check_route(&cell, &route, safety, a.beam_m);
+    let found = set.check_route(&route, safety, a.beam_m);
+    let charts: Vec<String> = set
+        .cells()
+        .iter()
+        .map(|c| format!("{} edition {} update {}", c.info.name, c.info.edition, c.info.update))
+        .collect();
     println!(
-        "{} ({} legs) against {} edition {} update {}, safety depth {safety:.1} m ({:.1} m draught + {:.1} m under the keel):",
+        "{} ({} legs) against {}, safety depth {safety:.1} m ({:.1} m draught + {:.1} m under the keel):",
         route.name,
         route.waypoints.len().saturating_sub(1),
-        cell.info.name,
-        cell.info.edition,
-        cell.info.update,
+        charts.join(", "),
         a.draught_m,
         a.ukc_m
     );
@@ -75,10 +85,11 @@ pub fn run(a: RouteArgs) -> Result<()> {
         let from = &route.waypoints[c.leg - 1].name;
         let to = &route.waypoints[c.leg].name;
         println!(
-            "leg {} ({from} → {to}): {} meets {kind}: {} (feature {}) at {:.5}° N {:.5}° E",
+            "leg {} ({from} → {to}): {} meets {kind}: {} ({} feature {}) at {:.5}° N {:.5}° E",
             c.leg,
             if c.on_track { "the track" } else { "the corridor" },
             c.what,
+            c.cell,
             c.feature,
             c.position.lat_deg,
             c.position.lon_deg

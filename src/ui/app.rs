@@ -570,7 +570,7 @@ impl eframe::App for LookoutApp {
                     range_nm: RANGE_SCALES[self.range_idx].range_nm,
                     pal: &pal,
                     own_velocity: super::chart::own_velocity(&pic),
-                    enc: self.geometry.enc.as_ref().map(|e| &*e.cell),
+                    enc: self.geometry.enc.as_ref().map(|e| &*e.set),
                 };
                 panels::tools::ui(ui, &mut self.view_settings, &mut self.tools, &cx, &mut cmds);
                 panels::side_panel_ui(ui, &pic, &mut self.target_settings, &pal, &mut engine_cmds, flash_on)

@@ -29,9 +29,9 @@ impl LookoutApp {
         self.view.to_screen(plane.to_local(p))
     }
 
-    /// Shows an ENC cell the navigator opened (where the session's chart has none).
-    pub fn open_enc(&mut self, cell: std::sync::Arc<crate::core::enc::Cell>) {
-        self.geometry.open_enc(cell);
+    /// Shows the ENC cells the navigator opened, with the session's own where it has one.
+    pub fn open_enc(&mut self, cells: std::sync::Arc<crate::core::enc::cell_set::CellSet>) {
+        self.geometry.open_enc(cells);
     }
 
     /// Takes a view: orientation, motion, palette, markers, the vector settings and the range.

@@ -72,13 +72,13 @@ pub fn scale_for(range_m: f64) -> usize {
         .position(|s| s.range_nm * crate::core::geo::NM_M >= 0.9 * range_m)
         .unwrap_or(RANGE_SCALES.len() - 1)
 }
-/// What the navigator brings to the display besides the session: a view file, an ENC cell.
+/// What the navigator brings to the display besides the session: a view file, ENC cells.
 #[derive(Default)]
 pub struct Display {
     pub view: Option<ViewSettings>,
-    /// Shown where the session's own chart has no ENC (a recording, a live feed, a drill on a
-    /// coastline).
-    pub enc: Option<std::sync::Arc<crate::core::enc::Cell>>,
+    /// Shown with the session's own ENC, or alone where it has none (a recording, a live feed,
+    /// a drill on a coastline).
+    pub enc: Option<std::sync::Arc<crate::core::enc::cell_set::CellSet>>,
 }
 
 impl Display {
@@ -86,8 +86,8 @@ impl Display {
         if let Some(v) = self.view {
             app.set_view(v);
         }
-        if let Some(cell) = self.enc {
-            app.open_enc(cell);
+        if let Some(cells) = self.enc {
+            app.open_enc(cells);
         }
     }
 }

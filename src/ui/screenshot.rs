@@ -13,8 +13,8 @@ use std::path::{Path, PathBuf};
 /// What the frame shows.
 pub struct Screenshot {
     pub view: Option<ViewSettings>,
-    /// An ENC cell to show where the session's chart has none.
-    pub enc: Option<std::sync::Arc<crate::core::enc::Cell>>,
+    /// ENC cells to show, with the session's own where it has one.
+    pub enc: Option<std::sync::Arc<crate::core::enc::cell_set::CellSet>>,
     /// The window's size, points.
     pub size: (f32, f32),
     /// Simulated (or replayed) seconds before the frame.
@@ -58,8 +58,8 @@ pub fn screenshot(source: ShotSource, shot: &Screenshot, out: &Path) -> anyhow::
     if let Some(v) = &shot.view {
         h.state_mut().set_view(v.clone());
     }
-    if let Some(cell) = &shot.enc {
-        h.state_mut().open_enc(cell.clone());
+    if let Some(cells) = &shot.enc {
+        h.state_mut().open_enc(cells.clone());
     }
     let trial_at_s = shot.run_s - 60.0;
     let steps = (shot.run_s / STEP_S).ceil().max(2.0) as usize;

@@ -70,7 +70,8 @@ pub struct ToolState {
     /// acquiring a target.
     pub chart_pick: bool,
     /// The last pick report: where, and the features there (indices into the cell).
-    pub picked: Option<(crate::core::geo::LatLon, Vec<usize>)>,
+    /// Where, and what: (cell, feature) indices into the cell set.
+    pub picked: Option<(crate::core::geo::LatLon, Vec<(usize, usize)>)>,
 }
 
 /// A keyboard action (the "?" window lists them).

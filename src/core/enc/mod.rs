@@ -7,6 +7,7 @@
 //!   their attributes and spatial pointers — and the updates `.001 … .00n` applied in order.
 //! - `geometry`: each feature's points, soundings, lines and areas with holes.
 //! - [`catalogue`]: object-class and attribute codes by acronym.
+//! - [`cell_set`]: several cells at once, the largest scale speaking where they overlap.
 //!
 //! [`Cell::open`] reads a base cell and every update beside it. Bad input never panics: a
 //! damaged record stops that file's reading with a note naming the file, the record and the
@@ -14,6 +15,7 @@
 //! the same way; a feature whose geometry cannot be built is kept without one, with a note.
 
 pub mod catalogue;
+pub mod cell_set;
 mod geometry;
 pub mod iso8211;
 pub mod portrayal;

@@ -8,10 +8,11 @@
 //! What follows S-52 and what is simplified:
 //! - Depth areas are shaded by S-52's SEABED01 rule from DRVAL1/DRVAL2 and the shallow, safety
 //!   and deep contours, in four shades or two.
-//! - The **safety contour** is the depth contour (DEPCNT) whose value is the mariner's safety
-//!   contour or, when the chart has none of that value, the next deeper one (S-52 10.5.5); it is
-//!   drawn bold. S-52 draws it along the depth areas' shared edges; here the contour features
-//!   themselves are used, which on a NOAA cell are the same lines.
+//! - The **safety contour** is drawn bold along the depth areas' edges that part water at least
+//!   as deep as the mariner's safety contour from shallower water, land or no data (S-52
+//!   DEPARE03: [`safety_edges`]), so it runs round a dredged channel as well, where a chart has
+//!   no contour line. The value it stands for is the mariner's or, when the chart has no contour
+//!   of that value, the next deeper one (S-52 10.5.5).
 //! - A wreck, rock or obstruction with less water over it than the safety contour, lying in water
 //!   deeper than it, is an **isolated danger** (S-52 UDWHAZ05), shown in the base display.
 //! - Soundings at or shallower than the safety depth are emphasised (S-52 SNDFRM04's colours).

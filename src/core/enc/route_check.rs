@@ -34,7 +34,9 @@ pub struct Crossing {
     /// The track line itself meets it (else only the corridor does).
     pub on_track: bool,
     pub kind: HazardKind,
-    /// The feature's record id and what it is ("DEPARE 0–1.8 m", "WRECKS 1.2 m").
+    /// The cell (its name) and the feature's record id in it, and what it is ("DEPARE
+    /// 0–1.8 m", "WRECKS 1.2 m").
+    pub cell: String,
     pub feature: u32,
     pub what: String,
     /// Where: the first point of the track on it, or (corridor only) its point nearest the track.
@@ -150,6 +152,7 @@ pub fn check_route(cell: &Cell, route: &Route, safety_depth_m: f64, beam_m: f64)
                     leg: i,
                     on_track,
                     kind: h.kind,
+                    cell: cell.info.name.clone(),
                     feature: h.feature,
                     what: h.what.clone(),
                     position: plane.to_latlon(at),

@@ -1,4 +1,6 @@
-//! The ENC layer: a cell's features drawn after their portrayal (`core::enc::portrayal`).
+//! The ENC layer: the cells' features drawn after their portrayal (`core::enc::portrayal`);
+//! of several cells, each place is drawn from the largest scale covering it
+//! (`core::enc::cell_set`).
 //!
 //! Areas are triangulated once per cell and plane (earcut, holes included), lines and rings are
 //! put in the plane at the same time; a frame only moves the visible ones to the screen. The
@@ -10,6 +12,7 @@
 
 use super::Layer;
 use super::enc_symbols;
+use crate::core::enc::cell_set::CellSet;
 use crate::core::enc::portrayal::{Dash, Mariner, Portrayal, Style, portray, shown};
 use crate::core::enc::seabed::SeabedIndex;
 use crate::core::enc::{Cell, Geometry, Ring};
@@ -37,16 +40,25 @@ struct FeatureGeom {
     hi: EastNorth,
 }
 
-/// The loaded cell, placed and portrayed.
-pub struct EncChart {
-    pub cell: Arc<Cell>,
-    pub seabed: Arc<SeabedIndex>,
-    plane: Option<LocalPlane>,
+/// One cell of the set, placed and portrayed.
+struct CellLayer {
+    cell: Arc<Cell>,
+    seabed: Arc<SeabedIndex>,
     geoms: Vec<FeatureGeom>,
-    mariner: Option<Mariner>,
-    pub portrayal: Portrayal,
     /// The edges of the skin of the earth in the plane, for the safety contour.
     edges: Vec<Vec<EastNorth>>,
+    portrayal: Portrayal,
+    /// For each feature, whether each of its points (a symbol, each sounding) is shown: a
+    /// cell of a larger scale speaks for the place where it is not.
+    points_shown: Vec<Vec<bool>>,
+}
+
+/// The loaded cells, placed and portrayed, the largest scale first.
+pub struct EncChart {
+    pub set: Arc<CellSet>,
+    layers: Vec<CellLayer>,
+    plane: Option<LocalPlane>,
+    mariner: Option<Mariner>,
 }
 
 /// A display scale (1:N) from the view's metres per point, at S-52's 0.28 mm a pixel.
@@ -113,37 +125,88 @@ fn place(g: &Geometry, plane: &LocalPlane) -> FeatureGeom {
 }
 
 impl EncChart {
-    pub fn new(cell: Arc<Cell>) -> Self {
-        let seabed = Arc::new(SeabedIndex::new(&cell));
+    pub fn new(set: Arc<CellSet>) -> Self {
+        let layers = (0..set.cells().len())
+            .map(|i| {
+                let cell = set.cells()[i].clone();
+                let shown = |p: &crate::core::geo::LatLon| set.shown_at(i, *p);
+                let points_shown = cell
+                    .features
+                    .iter()
+                    .map(|f| match &f.geometry {
+                        Geometry::Point(p) => vec![shown(p)],
+                        Geometry::Soundings(s) => s.iter().map(|(p, _)| shown(p)).collect(),
+                        _ => Vec::new(),
+                    })
+                    .collect();
+                CellLayer {
+                    seabed: set.seabed(i).clone(),
+                    cell,
+                    geoms: Vec::new(),
+                    edges: Vec::new(),
+                    portrayal: Portrayal::default(),
+                    points_shown,
+                }
+            })
+            .collect();
         EncChart {
-            cell,
-            seabed,
+            set,
+            layers,
             plane: None,
-            geoms: Vec::new(),
             mariner: None,
-            portrayal: Portrayal::default(),
-            edges: Vec::new(),
         }
     }
 
-    /// Places the cell in `plane` (once per plane) and portrays it for `m` (once per setting).
+    /// Places the cells in `plane` (once per plane) and portrays them for `m` (once per
+    /// setting).
     pub fn follow(&mut self, plane: LocalPlane, m: &Mariner) {
         if self.plane != Some(plane) {
-            self.geoms = self.cell.features.iter().map(|f| place(&f.geometry, &plane)).collect();
-            self.edges = self
-                .cell
-                .area_edges
-                .iter()
-                .map(|e| e.points.iter().map(|p| plane.to_local(*p)).collect())
-                .collect();
+            for l in &mut self.layers {
+                l.geoms = l.cell.features.iter().map(|f| place(&f.geometry, &plane)).collect();
+                l.edges = l
+                    .cell
+                    .area_edges
+                    .iter()
+                    .map(|e| e.points.iter().map(|p| plane.to_local(*p)).collect())
+                    .collect();
+            }
             self.plane = Some(plane);
         }
         if self.mariner.as_ref() != Some(m) {
-            self.portrayal = portray(&self.cell, &self.seabed, m);
+            for l in &mut self.layers {
+                l.portrayal = portray(&l.cell, &l.seabed, m);
+            }
             self.mariner = Some(*m);
         }
     }
 
+    /// "CHART 1:57 000 OVERSCALE ×1.4": the display's scale and, where it is larger than the
+    /// compilation scale of the cell that speaks for `at`, by how much (S-52 §10.1.6's
+    /// overscale indication: the chart is shown in more detail than it was surveyed for).
+    pub fn scale_text(&self, at: crate::core::geo::LatLon, metres_per_point: f64) -> Option<String> {
+        let display = scale_of(metres_per_point);
+        let cell = &self.set.cells()[self.set.best_at(at)?];
+        let compiled = cell.info.compilation_scale as f64;
+        let thousands = |n: f64| {
+            let digits = (n.round() as u64).to_string();
+            let mut out = String::new();
+            for (i, c) in digits.chars().enumerate() {
+                if i > 0 && (digits.len() - i) % 3 == 0 {
+                    out.push(' ');
+                }
+                out.push(c);
+            }
+            out
+        };
+        let mut text = format!("CHART 1:{}", thousands(display));
+        if compiled > 0.0 && compiled / display > 1.05 {
+            text += &format!(" OVERSCALE ×{:.1}", compiled / display);
+        }
+        Some(text)
+    }
+}
+
+impl CellLayer {
     fn visible(&self, i: usize, layer: &Layer<'_>) -> bool {
         let (lo, hi) = layer.view.visible_bounds();
         let g = &self.geoms[i];
@@ -177,11 +240,18 @@ fn stroke_line(layer: &Layer<'_>, points: &[EastNorth], colour: Color32, width: 
     }
 }
 
-/// Areas, their limits and the lines: under the echoes.
+/// Areas, their limits and the lines: under the echoes. The cells go on smallest scale first,
+/// so that a larger scale's areas cover what a smaller one has under them.
 pub fn draw_under(layer: &Layer<'_>, enc: &EncChart, m: &Mariner) {
+    for l in enc.layers.iter().rev() {
+        draw_cell_under(layer, l, m);
+    }
+}
+
+fn draw_cell_under(layer: &Layer<'_>, l: &CellLayer, m: &Mariner) {
     let table = &layer.pal.chart;
     let mut mesh = egui::Mesh::default();
-    for (style, placed, _) in enc.shown_now(layer, m) {
+    for (style, placed, _) in l.shown_now(layer, m) {
         if let (Style::Area { fill: Some(c), .. }, Placed::Area { vertices, indices, .. }) = (style, placed) {
             let base = mesh.vertices.len() as u32;
             let c = colour(table, *c);
@@ -192,7 +262,7 @@ pub fn draw_under(layer: &Layer<'_>, enc: &EncChart, m: &Mariner) {
         }
     }
     layer.painter.add(Shape::mesh(mesh));
-    for (style, placed, _) in enc.shown_now(layer, m) {
+    for (style, placed, _) in l.shown_now(layer, m) {
         match (style, placed) {
             (Style::Area { edge: Some((c, w, dash)), .. }, Placed::Area { rings, .. }) => {
                 for r in rings {
@@ -213,28 +283,49 @@ pub fn draw_under(layer: &Layer<'_>, enc: &EncChart, m: &Mariner) {
         }
     }
     let safety_contour = colour(table, crate::core::enc::portrayal::ChartColour::DEPSC);
-    for &i in &enc.portrayal.safety_edges {
-        if let Some(points) = enc.edges.get(i) {
+    for &i in &l.portrayal.safety_edges {
+        if let Some(points) = l.edges.get(i) {
             stroke_line(layer, points, safety_contour, 2.5, Dash::Solid);
         }
     }
 }
 
-/// Soundings and point symbols: over the echoes.
+/// Soundings and point symbols: over the echoes, each only where its cell speaks for the place.
 pub fn draw_over(layer: &Layer<'_>, enc: &EncChart, m: &Mariner) {
-    for (style, placed, index) in enc.shown_now(layer, m) {
-        match (style, placed) {
-            (Style::Soundings(s), Placed::Soundings(at)) => {
-                for ((_, depth_m, shallow), p) in s.iter().zip(at) {
-                    enc_symbols::sounding(layer, layer.view.to_screen(*p), *depth_m, *shallow);
+    let labels = m.category == crate::core::enc::portrayal::DisplayCategory::All;
+    for l in enc.layers.iter().rev() {
+        for (style, placed, index) in l.shown_now(layer, m) {
+            let points_shown = &l.points_shown[index];
+            match (style, placed) {
+                (Style::Soundings(s), Placed::Soundings(at)) => {
+                    for (((_, depth_m, shallow), p), _) in s.iter().zip(at).zip(points_shown).filter(|(_, shown)| **shown) {
+                        enc_symbols::sounding(layer, layer.view.to_screen(*p), *depth_m, *shallow);
+                    }
                 }
+                (Style::Point(symbol), Placed::Point(p)) if points_shown.first() == Some(&true) => {
+                    let name = l.cell.features[index].attribute("OBJNAM");
+                    enc_symbols::symbol(layer, layer.view.to_screen(*p), symbol, labels, name);
+                }
+                _ => {}
             }
-            (Style::Point(symbol), Placed::Point(p)) => {
-                let labels = m.category == crate::core::enc::portrayal::DisplayCategory::All;
-                let name = enc.cell.features[index].attribute("OBJNAM");
-                enc_symbols::symbol(layer, layer.view.to_screen(*p), symbol, labels, name);
-            }
-            _ => {}
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::geo::LatLon;
+
+    #[test]
+    fn the_scale_readout_says_when_the_chart_is_overscale() {
+        let cell = Arc::new(Cell::open(&crate::core::enc::tests::cell_path()).unwrap());
+        let enc = EncChart::new(Arc::new(CellSet::one(cell)));
+        let annapolis_roads = LatLon::new(38.95, -76.42);
+        let at = |scale: f64| enc.scale_text(annapolis_roads, scale * 0.000_28);
+        assert_eq!(at(40_000.0).as_deref(), Some("CHART 1:40 000 OVERSCALE ×2.0"));
+        assert_eq!(at(80_000.0).as_deref(), Some("CHART 1:80 000"));
+        assert_eq!(at(1_250_000.0).as_deref(), Some("CHART 1:1 250 000"));
+        assert_eq!(enc.scale_text(LatLon::new(37.0, -76.0), 11.2), None, "off the cell");
     }
 }

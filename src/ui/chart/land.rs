@@ -3,6 +3,7 @@
 
 use super::Layer;
 use crate::core::chart::Mesh;
+use crate::core::enc::cell_set::CellSet;
 use crate::core::geo::EastNorth;
 use crate::core::picture::SessionChart;
 use egui::{Shape, Stroke};
@@ -15,9 +16,9 @@ pub struct ChartGeometry {
     chart: Option<Arc<SessionChart>>,
     land: Mesh,
     rings: Vec<(Vec<EastNorth>, (EastNorth, EastNorth))>,
-    /// The ENC shown: the session chart's, else the one the navigator opened.
+    /// The ENC shown: the session chart's with the cells the navigator opened.
     pub enc: Option<super::enc::EncChart>,
-    opened: Option<Arc<crate::core::enc::Cell>>,
+    opened: Option<Arc<CellSet>>,
 }
 
 impl ChartGeometry {
@@ -25,9 +26,20 @@ impl ChartGeometry {
         Self::with_enc(chart, None)
     }
 
-    /// The chart's geometry, with `opened` shown where the session's chart has no ENC.
-    pub fn with_enc(chart: Option<&Arc<SessionChart>>, opened: Option<Arc<crate::core::enc::Cell>>) -> Self {
-        let shown = chart.and_then(|c| c.enc.clone()).or_else(|| opened.clone());
+    /// The chart's geometry, with the cells `opened` beside the session's own ENC (or alone).
+    pub fn with_enc(chart: Option<&Arc<SessionChart>>, opened: Option<Arc<CellSet>>) -> Self {
+        // the cells opened join the session's own, each place drawn from the largest scale
+        let session = chart.and_then(|c| c.enc.clone());
+        let shown = match (session, &opened) {
+            (None, opened) => opened.clone(),
+            (Some(cell), None) => Some(Arc::new(CellSet::one(cell))),
+            (Some(cell), Some(more)) => {
+                let mut cells = more.cells().to_vec();
+                cells.retain(|c| c.info.name != cell.info.name);
+                cells.push(cell);
+                Some(Arc::new(CellSet::new(cells)))
+            }
+        };
         let enc = shown.map(super::enc::EncChart::new);
         // with an ENC drawn, its own areas are the land: the coastline is not triangulated
         let Some(c) = chart.filter(|_| enc.is_none()) else {
@@ -62,9 +74,9 @@ impl ChartGeometry {
         }
     }
 
-    /// Shows `cell` (an ENC the navigator opened) where the session's chart has none.
-    pub fn open_enc(&mut self, cell: Arc<crate::core::enc::Cell>) {
-        *self = Self::with_enc(self.chart.as_ref(), Some(cell));
+    /// Shows `cells` (the ENC the navigator opened) with the session's own.
+    pub fn open_enc(&mut self, cells: Arc<CellSet>) {
+        *self = Self::with_enc(self.chart.as_ref(), Some(cells));
     }
 
     /// Rebuilt when the session's chart is another (a replay of another voyage was opened).

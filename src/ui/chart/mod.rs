@@ -223,6 +223,9 @@ impl LookoutApp {
         }
         let at = if self.controls_in_radar() { "in the radar" } else { "on the display" };
         status.push(format!("{} ({at})", self.view_settings.controls.describe()));
+        if let (Some(enc), true) = (&self.geometry.enc, pic.radar.frame.on_chart()) {
+            status.extend(enc.scale_text(layer.plane.to_latlon(own), layer.view.metres_per_point));
+        }
         tools::readouts(layer, &input, &self.orientation_text(pic, &f), &status);
     }
 
@@ -420,7 +423,7 @@ impl LookoutApp {
         }
         if let (true, Some(enc), true) = (self.tools.chart_pick, &self.geometry.enc, on_chart) {
             let here = plane.to_latlon(p);
-            self.tools.picked = Some((here, enc.cell.features_at(here, 8.0 * self.view.metres_per_point)));
+            self.tools.picked = Some((here, enc.set.features_at(here, 8.0 * self.view.metres_per_point)));
             return;
         }
         let pic = self.picture();

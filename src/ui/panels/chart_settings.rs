@@ -106,7 +106,7 @@ fn class_name(acronym: &str) -> &str {
 }
 
 /// The pick report: a click on the chart lists the ENC's objects there.
-pub fn pick_ui(ui: &mut egui::Ui, t: &mut crate::ui::tools::ToolState, cell: &crate::core::enc::Cell) {
+pub fn pick_ui(ui: &mut egui::Ui, t: &mut crate::ui::tools::ToolState, cells: &crate::core::enc::cell_set::CellSet) {
     ui.checkbox(&mut t.chart_pick, "Click the chart: what is there (pick report)");
     let Some((at, picked)) = &t.picked else { return };
     ui.label(format!(
@@ -115,11 +115,12 @@ pub fn pick_ui(ui: &mut egui::Ui, t: &mut crate::ui::tools::ToolState, cell: &cr
         crate::ui::fmt_lon(at.lon_deg),
         picked.len()
     ));
-    for &i in picked.iter().take(12) {
+    for &(c, i) in picked.iter().take(12) {
+        let Some(cell) = cells.cells().get(c) else { continue };
         let Some(f) = cell.features.get(i) else { continue };
         let name = f.attribute("OBJNAM").map(|n| format!(" \"{n}\"")).unwrap_or_default();
         egui::CollapsingHeader::new(format!("{} ({}){name}", class_name(&f.acronym), f.acronym))
-            .id_salt(("pick", f.id))
+            .id_salt(("pick", c, f.id))
             .show(ui, |ui| {
                 if f.acronym == "LIGHTS" {
                     ui.label(crate::core::enc::portrayal::light_description(f));
@@ -128,7 +129,7 @@ pub fn pick_ui(ui: &mut egui::Ui, t: &mut crate::ui::tools::ToolState, cell: &cr
                     let words = crate::core::enc::portrayal::attribute_in_words(k, v).map_or(String::new(), |w| format!(" ({w})"));
                     ui.label(egui::RichText::new(format!("{k} = {v}{words}")).small());
                 }
-                ui.label(egui::RichText::new(format!("record {}", f.id)).small().weak());
+                ui.label(egui::RichText::new(format!("{} record {}", cell.info.name, f.id)).small().weak());
             });
     }
 }

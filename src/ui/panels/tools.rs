@@ -21,12 +21,12 @@ pub struct ToolsContext<'a> {
     pub pal: &'a Palette,
     pub own_velocity: crate::core::geo::EastNorth,
     /// The ENC shown (its settings and pick report are offered).
-    pub enc: Option<&'a crate::core::enc::Cell>,
+    pub enc: Option<&'a crate::core::enc::cell_set::CellSet>,
 }
 
 pub fn ui(ui: &mut egui::Ui, v: &mut ViewSettings, t: &mut ToolState, cx: &ToolsContext<'_>, cmds: &mut Vec<UiCommand>) {
-    if let Some(cell) = cx.enc {
-        super::chart_settings::ui(ui, &mut v.chart, cx.pic, cmds, |ui| super::chart_settings::pick_ui(ui, t, cell));
+    if let Some(cells) = cx.enc {
+        super::chart_settings::ui(ui, &mut v.chart, cx.pic, cmds, |ui| super::chart_settings::pick_ui(ui, t, cells));
     }
     egui::CollapsingHeader::new("Radar tools").default_open(false).show(ui, |ui| {
         display_ui(ui, v, cmds);

@@ -1,0 +1,238 @@
+//! Several cells at once: the chart a navigator has is a folio of cells of different scales
+//! that overlap — an approach cell at 1:20 000 inside a coastal one at 1:80 000. Where cells
+//! overlap, the one of the largest scale (smallest 1:N, its compilation scale) speaks for the
+//! place, as S-52 (§10.1.4) asks of a display: its features are drawn there and the smaller
+//! scale's are not, and a depth or a hazard there is the larger scale's.
+//!
+//! A cell's coverage is its M_COVR areas of CATCOV 1 ("coverage available"), less those of
+//! CATCOV 2; a cell without M_COVR is taken to cover its features' extent.
+
+use super::seabed::{Seabed, SeabedIndex};
+use super::{Cell, Geometry, route_check::inside};
+use crate::core::geo::{EastNorth, LatLon, LocalPlane};
+use std::sync::Arc;
+
+#[derive(Debug)]
+struct Coverage {
+    plane: LocalPlane,
+    /// Each area covered, its rings in `plane`, and the areas not covered.
+    covered: Vec<Vec<Vec<EastNorth>>>,
+    not_covered: Vec<Vec<Vec<EastNorth>>>,
+    /// South-west and north-east corners, degrees.
+    bounds: (LatLon, LatLon),
+}
+
+impl Coverage {
+    fn of(cell: &Cell) -> Coverage {
+        let bounds = cell.bounds().unwrap_or((LatLon::new(0.0, 0.0), LatLon::new(0.0, 0.0)));
+        let centre = LatLon::new((bounds.0.lat_deg + bounds.1.lat_deg) / 2.0, (bounds.0.lon_deg + bounds.1.lon_deg) / 2.0);
+        let plane = LocalPlane::new(centre);
+        let (mut covered, mut not_covered) = (Vec::new(), Vec::new());
+        for f in cell.of_class("M_COVR") {
+            let Geometry::Area(rings) = &f.geometry else { continue };
+            let local: Vec<Vec<EastNorth>> = rings.iter().map(|r| r.points.iter().map(|p| plane.to_local(*p)).collect()).collect();
+            match f.attribute("CATCOV").map(str::trim) {
+                Some("2") => not_covered.push(local),
+                _ => covered.push(local),
+            }
+        }
+        Coverage {
+            plane,
+            covered,
+            not_covered,
+            bounds,
+        }
+    }
+
+    fn holds(&self, p: LatLon) -> bool {
+        let (sw, ne) = self.bounds;
+        let in_box = (sw.lat_deg..=ne.lat_deg).contains(&p.lat_deg) && (sw.lon_deg..=ne.lon_deg).contains(&p.lon_deg);
+        if !in_box {
+            return false;
+        }
+        if self.covered.is_empty() {
+            return true;
+        }
+        let q = self.plane.to_local(p);
+        self.covered.iter().any(|a| inside(a, q)) && !self.not_covered.iter().any(|a| inside(a, q))
+    }
+}
+
+/// The cells loaded, the largest scale first, each with its coverage and seabed.
+#[derive(Debug)]
+pub struct CellSet {
+    cells: Vec<Arc<Cell>>,
+    coverage: Vec<Coverage>,
+    seabed: Vec<Arc<SeabedIndex>>,
+}
+
+impl CellSet {
+    /// The cells ordered by compilation scale, largest first (a cell without one last); cells
+    /// of the same scale keep the order given.
+    pub fn new(mut cells: Vec<Arc<Cell>>) -> CellSet {
+        cells.sort_by_key(|c| match c.info.compilation_scale {
+            0 => u32::MAX,
+            s => s,
+        });
+        let coverage = cells.iter().map(|c| Coverage::of(c)).collect();
+        let seabed = cells.iter().map(|c| Arc::new(SeabedIndex::new(c))).collect();
+        CellSet { cells, coverage, seabed }
+    }
+
+    pub fn one(cell: Arc<Cell>) -> CellSet {
+        CellSet::new(vec![cell])
+    }
+
+    /// Best scale first.
+    pub fn cells(&self) -> &[Arc<Cell>] {
+        &self.cells
+    }
+
+    pub fn seabed(&self, i: usize) -> &Arc<SeabedIndex> {
+        &self.seabed[i]
+    }
+
+    /// Whether cell `i`'s coverage holds `p`.
+    pub fn covers(&self, i: usize, p: LatLon) -> bool {
+        self.coverage.get(i).is_some_and(|c| c.holds(p))
+    }
+
+    /// The cell that speaks for `p`: the largest scale whose coverage holds it.
+    pub fn best_at(&self, p: LatLon) -> Option<usize> {
+        (0..self.cells.len()).find(|&i| self.covers(i, p))
+    }
+
+    /// Whether cell `i`'s features at `p` are shown: it is the largest scale covering `p`, or
+    /// no cell covers `p`.
+    pub fn shown_at(&self, i: usize, p: LatLon) -> bool {
+        self.best_at(p).is_none_or(|b| b == i)
+    }
+
+    /// The seabed at `p` from the cell that speaks for it, with that cell's index; a place no
+    /// coverage holds is asked of each cell in turn (a cell whose M_COVR is short of its data).
+    pub fn seabed_at(&self, p: LatLon) -> (Option<usize>, Seabed) {
+        if let Some(i) = self.best_at(p) {
+            return (Some(i), self.seabed[i].at(p));
+        }
+        (0..self.cells.len())
+            .map(|i| (Some(i), self.seabed[i].at(p)))
+            .find(|(_, s)| *s != Seabed::None)
+            .unwrap_or((None, Seabed::None))
+    }
+
+    /// The features at `p` (a pick report) of the cell that speaks for it: (cell, feature).
+    pub fn features_at(&self, p: LatLon, radius_m: f64) -> Vec<(usize, usize)> {
+        let Some(i) = self.best_at(p).or((!self.cells.is_empty()).then_some(0)) else {
+            return Vec::new();
+        };
+        self.cells[i].features_at(p, radius_m).into_iter().map(|f| (i, f)).collect()
+    }
+
+    /// The route check (IEC 61174) over every cell: each hazard where its cell speaks for the
+    /// place it is met.
+    pub fn check_route(&self, route: &crate::core::route::Route, safety_depth_m: f64, beam_m: f64) -> Vec<super::route_check::Crossing> {
+        let mut out: Vec<super::route_check::Crossing> = Vec::new();
+        for (i, cell) in self.cells.iter().enumerate() {
+            out.extend(
+                super::route_check::check_route(cell, route, safety_depth_m, beam_m)
+                    .into_iter()
+                    .filter(|c| self.shown_at(i, c.position)),
+            );
+        }
+        out.sort_by_key(|c| (c.leg, !c.on_track));
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::enc::tests::cell_path;
+
+    /// The real cell and a copy made a harbour cell at 1:20 000 whose coverage is a box of
+    /// 2 × 2 km at Annapolis and one depth area of it 0.3 m shallower.
+    fn folio() -> (Arc<Cell>, Arc<Cell>, LatLon, u32) {
+        let coastal = Arc::new(Cell::open(&cell_path()).unwrap());
+        let mut harbour = (*coastal).clone();
+        harbour.info.name = "US5HARBR.000".into();
+        harbour.info.compilation_scale = 20_000;
+        let centre = LatLon::new(38.95, -76.45);
+        let plane = LocalPlane::new(centre);
+        let square: Vec<LatLon> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0)]
+            .iter()
+            .map(|(e, n)| plane.to_latlon(EastNorth::new(e * 1000.0, n * 1000.0)))
+            .collect();
+        harbour.features.retain(|f| f.acronym != "M_COVR");
+        let mut cov = coastal.of_class("M_COVR").next().unwrap().clone();
+        cov.attributes.insert("CATCOV".into(), "1".into());
+        cov.geometry = Geometry::Area(vec![super::super::Ring {
+            exterior: true,
+            points: square,
+        }]);
+        harbour.features.push(cov);
+        let index = SeabedIndex::new(&coastal);
+        let Seabed::Depth { feature, .. } = index.at(centre) else {
+            panic!("{:?}", index.at(centre))
+        };
+        let f = harbour.features.iter_mut().find(|f| f.id == feature).unwrap();
+        let d1 = f.number("DRVAL1").unwrap();
+        f.attributes.insert("DRVAL1".into(), format!("{}", d1 - 0.3));
+        (coastal, Arc::new(harbour), centre, feature)
+    }
+
+    #[test]
+    fn the_larger_scale_speaks_inside_its_coverage_and_the_smaller_outside() {
+        let (coastal, harbour, centre, feature) = folio();
+        // given smaller scale first: ordered by scale
+        let set = CellSet::new(vec![coastal.clone(), harbour.clone()]);
+        assert_eq!(set.cells()[0].info.name, "US5HARBR.000");
+        let depth = |p: LatLon| match set.seabed_at(p) {
+            (Some(i), Seabed::Depth { drval1_m, feature: f, .. }) => (i, f, drval1_m.unwrap()),
+            other => panic!("{other:?}"),
+        };
+        let coastal_d1 = coastal.features.iter().find(|f| f.id == feature).unwrap().number("DRVAL1").unwrap();
+        let (i, f, d1) = depth(centre);
+        assert_eq!((i, f), (0, feature));
+        assert!((d1 - (coastal_d1 - 0.3)).abs() < 1e-9, "the harbour cell's {d1}");
+        // 1.5 km east: outside the harbour cell's coverage, the coastal cell's answer
+        let plane = LocalPlane::new(centre);
+        let outside = plane.to_latlon(EastNorth::new(1500.0, 0.0));
+        assert_eq!(depth(outside).0, 1);
+        assert!(set.shown_at(1, outside) && !set.shown_at(0, outside));
+        assert!(set.shown_at(0, centre) && !set.shown_at(1, centre));
+        // the coastal cell's own coverage: its CATCOV 1 area, not the box beyond it
+        let coastal_only = CellSet::one(coastal.clone());
+        assert!(coastal_only.covers(0, centre));
+        assert!(!coastal_only.covers(0, LatLon::new(38.0, -76.3)), "south of the cell");
+    }
+
+    /// The route check over both: a leg across the altered depth area, at a safety depth
+    /// between the two cells' DRVAL1, is flagged by the harbour cell alone, in its coverage.
+    #[test]
+    fn the_route_check_takes_each_hazard_from_the_cell_that_speaks_for_it() {
+        let (coastal, harbour, centre, feature) = folio();
+        let d1 = coastal.features.iter().find(|f| f.id == feature).unwrap().number("DRVAL1").unwrap();
+        let plane = LocalPlane::new(centre);
+        let wp = |id: i64, e: f64| crate::core::route::Waypoint {
+            id,
+            name: format!("WP{id}"),
+            position: plane.to_latlon(EastNorth::new(e, 0.0)),
+            radius_nm: None,
+            leg: crate::core::route::Leg::default(),
+            eta: None,
+            etd: None,
+            eta_window_before_s: None,
+            eta_window_after_s: None,
+        };
+        let route = crate::core::route::Route {
+            name: "across".into(),
+            rtz_version: "1.1".into(),
+            waypoints: vec![wp(1, -1.0), wp(2, 1.0)],
+        };
+        let safety_m = d1 - 0.1;
+        let set = CellSet::new(vec![coastal.clone(), harbour]);
+        let found = set.check_route(&route, safety_m, 0.0);
+        assert!(found.iter().any(|c| c.feature == feature && c.on_track), "{found:#?}");
+        assert!(CellSet::one(coastal).check_route(&route, safety_m, 0.0).iter().all(|c| c.feature != feature));
+    }
+}
