@@ -1,6 +1,6 @@
 //! The ENC on the real NOAA cell US4MD81M (3.6 MB, 7 339 features), see BENCHMARKS.md:
 //! - reading it with its three updates applied and every feature's geometry built (the issue's
-//!   bound: under a second in a release build);
+//!   bound: under a second in a release build), and taking it from the chart cache;
 //! - what the display does once per cell and plane (place and triangulate every feature) and
 //!   once per change of the mariner's settings (portray), never per frame;
 //! - the anti-grounding check of one fix (a 15-minute look-ahead at 12 kn), against the 1 s
@@ -22,6 +22,13 @@ fn open_cell(c: &mut Criterion) {
     g.bench_function("open_us4md81m_with_3_updates", |b| {
         b.iter(|| black_box(Cell::open(&cell).unwrap().features.len()))
     });
+    // the parsed chart from the disk cache (each iteration lets go of the cell, so that the
+    // next is read from the file, not found in the process)
+    let cache = tempfile::tempdir().unwrap();
+    lookout::core::enc::cache::open_in(&cell, cache.path()).unwrap();
+    g.bench_function("open_us4md81m_from_the_chart_cache", |b| {
+        b.iter(|| black_box(lookout::core::enc::cache::open_in(&cell, cache.path()).unwrap().features.len()))
+    });
     let cell = std::sync::Arc::new(Cell::open(&cell).unwrap());
     g.bench_function("seabed_index_build", |b| b.iter(|| black_box(SeabedIndex::new(&cell))));
     let seabed = std::sync::Arc::new(SeabedIndex::new(&cell));
@@ -32,9 +39,10 @@ fn open_cell(c: &mut Criterion) {
     let plane = LocalPlane::new(LatLon::new(38.75, -76.44));
     g.bench_function("place_and_triangulate_for_the_display", |b| {
         b.iter(|| {
-            let mut e = lookout::ui::EncChart::new(cell.clone());
-            e.follow(plane, &m);
-            black_box(e.portrayal.items.len())
+            let set = std::sync::Arc::new(lookout::core::enc::cell_set::CellSet::one(cell.clone()));
+            let mut e = lookout::ui::EncChart::new(set);
+            e.follow(plane, &m, 50_000.0);
+            black_box(e.scale_text(plane.origin(), 10.0))
         })
     });
     let ag = AntiGrounding::new(cell.clone(), seabed.clone(), 9.0);

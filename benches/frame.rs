@@ -7,7 +7,10 @@
 //! - `frame/plain`: the default view — north up, relative motion, rings, no markers, no trails;
 //! - `frame/every_layer`: head up and true motion, two EBLs and two VRMs (one offset), four
 //!   index lines, continuous echo trails, rain differentiation, the relative-position view, the
-//!   night palette and a trial manoeuvre running.
+//!   night palette and a trial manoeuvre running;
+//! - `frame/enc_areas_on_gpu` and `frame/enc_areas_on_cpu`: the Chesapeake drill on its real ENC
+//!   (7 339 features, radar off), paused at the start, its areas kept on the GPU and moved there
+//!   by the view, or moved to the screen on the CPU each frame.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use egui_kittest::Harness;
@@ -76,6 +79,30 @@ fn frame(c: &mut Criterion) {
     g.sample_size(10);
     for (name, view, all) in [("plain", ViewSettings::default(), false), ("every_layer", every_layer(), true)] {
         let mut h = harness(view, all);
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                h.step();
+                black_box(h.render().expect("render"));
+            })
+        });
+    }
+    let sc = Scenario::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/chesapeake_jamming.toml")).unwrap();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1920.0, 1080.0))
+        .with_pixels_per_point(1.0)
+        .wgpu()
+        .build_eframe(move |cc| {
+            let mut app = LookoutApp::new(cc, Drill::new(sc));
+            app.fixed_step_s = Some(0.5);
+            app
+        });
+    h.run_steps(4);
+    h.state_mut().show_radar = false;
+    h.state_mut().paused = true;
+    for (name, on_cpu) in [("enc_areas_on_gpu", false), ("enc_areas_on_cpu", true)] {
+        h.state_mut().set_enc_on_cpu(on_cpu);
+        h.run_steps(2);
+        assert_eq!(h.state().enc_areas_on_gpu(), Some(!on_cpu));
         g.bench_function(name, |b| {
             b.iter(|| {
                 h.step();

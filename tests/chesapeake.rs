@@ -213,3 +213,62 @@ fn the_radar_fix_brings_the_jammed_chesapeake_ship_back_within_50_m() {
     );
     assert!(fix_error < 50.0, "radar fix {fix_error:.0} m from truth");
 }
+
+/// The Chesapeake Bay Bridge (BRIDGE, 4 NM of deck across the bay north of the drill's start)
+/// echoes on the simulated radar as the real one does, strong and long, and the tracker takes
+/// it for land: no track on it. The monitor's distance to land is to the land itself, so the
+/// middle of the span stays far from "land".
+#[test]
+fn the_bay_bridge_echoes_as_land_and_gives_no_track() {
+    use lookout::core::geo::{EastNorth, LatLon};
+    let mut sc = chesapeake();
+    sc.radar.range_nm = 6.0;
+    let cell = sc.enc.clone().unwrap();
+    let plane = sc.plane;
+    // the bridge's spans: the lines named for it and the channel spans between them
+    let spans: Vec<Vec<LatLon>> = cell
+        .of_class("BRIDGE")
+        .filter_map(|f| match &f.geometry {
+            lookout::core::enc::Geometry::Line(parts) => Some(parts.clone()),
+            _ => None,
+        })
+        .flatten()
+        .filter(|l| l.iter().all(|p| p.lat_deg > 38.98 && p.lon_deg > -76.45 && p.lon_deg < -76.33))
+        .collect();
+    let deck: Vec<EastNorth> = spans
+        .iter()
+        .flat_map(|l| l.windows(2))
+        .flat_map(|w| {
+            // a point every 50 m along the deck
+            let (a, b) = (plane.to_local(w[0]), plane.to_local(w[1]));
+            let n = ((b - a).norm_m() / 50.0).ceil().max(1.0) as usize;
+            (0..n).map(move |k| a + (b - a) * (k as f64 / n as f64))
+        })
+        .collect();
+    assert!(deck.len() * 50 > 6000, "{} points", deck.len());
+    // mid-bay, the point of the deck farthest from the land
+    let from_land = |p: &EastNorth| sc.coast_distance.distance_m(plane.to_latlon(*p));
+    let mid = *deck.iter().max_by(|a, b| from_land(a).total_cmp(&from_land(b))).unwrap();
+    assert!(sc.land.is_land(mid), "the deck is in the radar's land");
+    assert!(from_land(&mid) > 3000.0, "but not the monitor's: {:.0} m", from_land(&mid));
+    let mut drill = Drill::new(sc);
+    let (mut echoes, mut probed) = (0, 0);
+    for _ in 0..3 {
+        drill.run(60.0);
+        let pic = drill.engine().picture();
+        let own = drill.sim().truth().own.position;
+        // the deck within 5 NM: echoes on it, and no track within 200 m of it
+        let in_range: Vec<EastNorth> = deck.iter().copied().filter(|p| (*p - own).norm_m() < 9000.0).collect();
+        for p in in_range.iter().step_by(8) {
+            let d = *p - own;
+            probed += 1;
+            echoes += usize::from(pic.radar_image.sample(d.bearing_deg(), d.norm_m()) > 100);
+        }
+        for t in &pic.targets.targets {
+            let near = in_range.iter().map(|p| (*p - t.track.position).norm_m()).fold(f64::MAX, f64::min);
+            assert!(near > 200.0, "track {} {near:.0} m from the bridge", t.track.id);
+        }
+    }
+    eprintln!("{echoes} of {probed} points of the deck echo; {} m of deck", deck.len() * 50);
+    assert!(probed > 10 && echoes * 2 > probed, "{echoes} of {probed} points of the deck echo");
+}

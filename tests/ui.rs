@@ -794,3 +794,46 @@ fn an_opened_larger_scale_cell_is_drawn_over_the_drills_cell_where_it_covers() {
     let picked = h.state().tools.picked.clone().unwrap().1;
     assert_eq!(picked, vec![(0, 0), (0, 1)], "the harbour cell is the set's first");
 }
+
+/// The ENC's areas kept on the GPU and moved there by the view draw the same chart as the
+/// same triangles moved on the CPU each frame — north up, then head up at a larger scale —
+/// but for pixels on the edges between areas.
+#[test]
+fn the_enc_areas_on_the_gpu_match_the_cpu_path_pixel_for_pixel() {
+    let sc = Scenario::load(&crate::util::root().join("assets/scenarios/chesapeake_jamming.toml")).unwrap();
+    let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).wgpu().build_eframe(move |cc| {
+        let mut app = LookoutApp::new(cc, Drill::new(sc));
+        app.fixed_step_s = Some(0.25);
+        app
+    });
+    h.run_steps(4);
+    h.state_mut().show_radar = false;
+    h.state_mut().paused = true;
+    for (k, orientation) in [(0, None), (1, Some(lookout::core::radar_tools::Orientation::HeadUp))] {
+        if let Some(o) = orientation {
+            h.state_mut().view_settings.orientation = o;
+            h.get_by_label("+").click();
+        }
+        h.run_steps(2);
+        let gpu = h.render().unwrap();
+        assert_eq!(h.state().enc_areas_on_gpu(), Some(true));
+        h.state_mut().set_enc_on_cpu(true);
+        h.run_steps(2);
+        let cpu = h.render().unwrap();
+        assert_eq!(h.state().enc_areas_on_gpu(), Some(false));
+        h.state_mut().set_enc_on_cpu(false);
+        let chart = h.state().chart_rect();
+        let ppp = gpu.width() as f32 / 1280.0;
+        let inside: Vec<(u32, u32)> = gpu
+            .enumerate_pixels()
+            .filter(|(x, y, _)| chart.shrink(2.0).contains(egui::pos2(*x as f32 / ppp, *y as f32 / ppp)))
+            .map(|(x, y, _)| (x, y))
+            .collect();
+        let differ = inside.iter().filter(|(x, y)| gpu.get_pixel(*x, *y) != cpu.get_pixel(*x, *y)).count();
+        // (a pixel on an edge shared by two areas may fall to either: f32 on the GPU, f64 here)
+        assert!(differ * 200 < inside.len(), "view {k}: {differ} of {} chart pixels differ", inside.len());
+        // and the chart is there: a good part of the pixels are land or water shades
+        let land = chart_pixels_of(&gpu, chart, ppp, [201, 185, 122]);
+        assert!(land > 10_000, "view {k}: {land} land pixels");
+    }
+}

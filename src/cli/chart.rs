@@ -51,8 +51,9 @@ pub struct DepthArgs {
     pub points: PathBuf,
 }
 
-fn open(path: &Path) -> Result<Cell> {
-    let c = Cell::open(path).with_context(|| format!("reading the ENC {}", path.display()))?;
+/// The cell from the chart cache (`core::enc::cache`), its notes to stderr.
+fn open(path: &Path) -> Result<std::sync::Arc<Cell>> {
+    let c = lookout::core::enc::cache::open(path).with_context(|| format!("reading the ENC {}", path.display()))?;
     for n in &c.notes {
         eprintln!("lookout: note: {n}");
     }
@@ -83,11 +84,23 @@ pub fn run(a: ChartArgs) -> Result<()> {
 }
 
 fn summary(path: &Path) -> Result<()> {
+    use lookout::core::enc::cache::{Source, open_telling};
     let t0 = std::time::Instant::now();
-    let c = open(path)?;
+    let (c, source) = open_telling(path, &lookout::core::library::cache_dir().join("enc")).with_context(|| format!("reading the ENC {}", path.display()))?;
     let took_ms = t0.elapsed().as_secs_f64() * 1e3;
+    for n in &c.notes {
+        eprintln!("lookout: note: {n}");
+    }
+    let how = match source {
+        Source::Parsed(Ok(_)) | Source::Process => "read",
+        Source::Parsed(Err(why)) => {
+            eprintln!("lookout: note: the parsed chart is not cached: {why}");
+            "read"
+        }
+        Source::Disk(_) => "taken from the chart cache",
+    };
     println!(
-        "{}: edition {} update {} of {} (1:{}), {} files read in {took_ms:.0} ms",
+        "{}: edition {} update {} of {} (1:{}), {} files {how} in {took_ms:.0} ms",
         c.info.name,
         c.info.edition,
         c.info.update,
@@ -115,7 +128,7 @@ fn depth(a: &DepthArgs) -> Result<()> {
         }
         points.push(p);
     }
-    let cells = a.cells.iter().map(|c| open(c).map(std::sync::Arc::new)).collect::<Result<Vec<_>>>()?;
+    let cells = a.cells.iter().map(|c| open(c)).collect::<Result<Vec<_>>>()?;
     let set = CellSet::new(cells);
     let num = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v}"));
     let several = set.cells().len() > 1;

@@ -3,7 +3,6 @@
 //! isolated danger, with its position. Exit status 1 when there is any.
 
 use anyhow::{Context, Result, bail};
-use lookout::core::enc::Cell;
 use lookout::core::enc::cell_set::CellSet;
 use lookout::core::enc::route_check::HazardKind;
 use std::path::PathBuf;
@@ -50,11 +49,11 @@ pub fn run(a: RouteArgs) -> Result<()> {
     let route = lookout::core::route::read_route(&a.route)?;
     let mut cells = Vec::new();
     for path in &a.enc {
-        let cell = Cell::open(path).with_context(|| format!("reading the ENC {}", path.display()))?;
+        let cell = lookout::core::enc::cache::open(path).with_context(|| format!("reading the ENC {}", path.display()))?;
         for n in &cell.notes {
             eprintln!("lookout: note: {n}");
         }
-        cells.push(std::sync::Arc::new(cell));
+        cells.push(cell);
     }
     let set = CellSet::new(cells);
     let safety = a.draught_m + a.ukc_m;

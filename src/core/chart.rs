@@ -271,6 +271,27 @@ impl LandMask {
         }
     }
 
+    /// Marks as land every cell each line passes through: structures narrower than a cell
+    /// (piers, breakwaters, a bridge's deck), which echo as land does. Outside the raster,
+    /// nothing.
+    pub fn add_lines(&mut self, lines: &[Vec<EastNorth>]) {
+        let words_per_row = self.width.div_ceil(64);
+        for w in lines.iter().flat_map(|l| l.windows(2)) {
+            let d = w[1] - w[0];
+            let steps = (d.norm_m() / (self.cell_m / 2.0)).ceil().max(1.0) as usize;
+            for k in 0..=steps {
+                let p = w[0] + d * (k as f64 / steps as f64);
+                let cx = ((p.east_m - self.min.east_m) / self.cell_m).floor();
+                let cy = ((p.north_m - self.min.north_m) / self.cell_m).floor();
+                if cx < 0.0 || cy < 0.0 || cx >= self.width as f64 || cy >= self.height as f64 {
+                    continue;
+                }
+                let (cx, cy) = (cx as usize, cy as usize);
+                self.bits[cy * words_per_row + cx / 64] |= 1 << (cx % 64);
+            }
+        }
+    }
+
     /// Is the cell containing `p` land? Outside the raster is sea.
     #[inline]
     pub fn is_land(&self, p: EastNorth) -> bool {

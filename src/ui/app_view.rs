@@ -29,6 +29,17 @@ impl LookoutApp {
         self.view.to_screen(plane.to_local(p))
     }
 
+    /// The ENC's areas moved to the screen on the CPU each frame, not kept on the GPU: the
+    /// path a window without wgpu takes, for comparing the two.
+    pub fn set_enc_on_cpu(&mut self, on: bool) {
+        self.geometry.enc_on_cpu = on;
+    }
+
+    /// Whether the last frame drew the ENC's areas on the GPU (`None`: no ENC shown).
+    pub fn enc_areas_on_gpu(&self) -> Option<bool> {
+        self.geometry.enc.as_ref().map(|e| e.on_gpu)
+    }
+
     /// Shows the ENC cells the navigator opened, with the session's own where it has one.
     pub fn open_enc(&mut self, cells: std::sync::Arc<crate::core::enc::cell_set::CellSet>) {
         self.geometry.open_enc(cells);

@@ -17,6 +17,7 @@ mod app;
 mod app_view;
 mod chart;
 pub mod chart_colours;
+pub mod enc_layer;
 mod import_job;
 mod mode;
 pub mod palette;

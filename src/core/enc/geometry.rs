@@ -8,13 +8,13 @@ use crate::core::geo::LatLon;
 use std::collections::HashMap;
 
 /// A ring of an area: closed (its last point is its first).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Ring {
     pub exterior: bool,
     pub points: Vec<LatLon>,
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Geometry {
     None,
     Point(LatLon),

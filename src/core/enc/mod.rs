@@ -7,6 +7,7 @@
 //!   their attributes and spatial pointers — and the updates `.001 … .00n` applied in order.
 //! - `geometry`: each feature's points, soundings, lines and areas with holes.
 //! - [`catalogue`]: object-class and attribute codes by acronym.
+//! - [`cache`]: the parsed cell kept, in the process and on disk.
 //! - [`cell_set`]: several cells at once, the largest scale speaking where they overlap.
 //!
 //! [`Cell::open`] reads a base cell and every update beside it. Bad input never panics: a
@@ -14,6 +15,7 @@
 //! byte, and what was read before it is kept; a missing update stops the updates there, said
 //! the same way; a feature whose geometry cannot be built is kept without one, with a note.
 
+pub mod cache;
 pub mod catalogue;
 pub mod cell_set;
 mod geometry;
@@ -39,7 +41,7 @@ pub enum EncError {
 }
 
 /// A feature as the chart uses it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Feature {
     /// The record id (RCID), unique in the cell.
     pub id: u32,
@@ -62,7 +64,7 @@ impl Feature {
 }
 
 /// A cell with its updates applied.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Cell {
     pub info: s57::DatasetInfo,
     /// The files read, base first.
@@ -76,7 +78,7 @@ pub struct Cell {
 }
 
 /// An edge of the chart's topology with the skin-of-the-earth areas on either side of it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AreaEdge {
     pub points: Vec<LatLon>,
     /// Indices into [`Cell::features`]: one area, or the two it parts.

@@ -18,7 +18,7 @@ const MODIFY: i64 = 3;
 const DELETE_VALUE: &str = "\u{7f}";
 
 /// DSID and DSPM.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DatasetInfo {
     pub name: String,
     pub edition: u32,

@@ -233,7 +233,8 @@ struct ScenarioFile {
     name: String,
     route: PathBuf,
     coastline: Option<PathBuf>,
-    /// An S-57 cell: drawn, and its land (LNDARE) is the drill's land instead of `coastline`.
+    /// An S-57 cell: drawn, and its land (LNDARE) is the drill's land instead of `coastline`;
+    /// its piers, breakwaters and bridges echo as land too.
     enc: Option<PathBuf>,
     #[serde(default)]
     seed: u64,
@@ -324,7 +325,7 @@ impl Scenario {
         let dir = path.parent().unwrap_or(Path::new("."));
         let route = read_route(&dir.join(&f.route))?;
         let enc = match &f.enc {
-            Some(cell) => Some(Arc::new(crate::core::enc::Cell::open(&dir.join(cell))?)),
+            Some(cell) => Some(crate::core::enc::cache::open(&dir.join(cell))?),
             None => None,
         };
         let coastline = match (&enc, &f.coastline) {
@@ -335,8 +336,12 @@ impl Scenario {
         let start = start_time(&f, &route, path)?;
         check_settings(&f, path)?;
         let plane = plane_around(&route);
-        let land = LandMask::new(&coastline, &plane, LAND_CELL_M);
+        let mut land = LandMask::new(&coastline, &plane, LAND_CELL_M);
+        // the monitor's distance to land is to the land itself: a ship passes under a bridge
         let coast_distance = CoastDistance::new(&land, plane, 100.0);
+        if let Some(cell) = &enc {
+            land.add_lines(&structures(cell, &plane));
+        }
         let corridor = Corridor::new(&route, &plane);
         let leg_speed_ms = scheduled_leg_speeds_ms(&route, &plane, f.own_ship.max_speed_kn * KN_MS);
         let tide_atlas = match &f.tide {
@@ -473,6 +478,26 @@ fn aids_to_navigation(cell: &crate::core::enc::Cell, plane: &LocalPlane) -> Vec<
             _ => None,
         })
         .collect()
+}
+
+/// The chart's shoreline constructions, bridges, pontoons, hulks and dykes as lines in `plane`:
+/// what the radar sees as land besides the land areas (a pier, a breakwater, a bridge's deck),
+/// and what the tracker must not take for ships.
+fn structures(cell: &crate::core::enc::Cell, plane: &LocalPlane) -> Vec<Vec<EastNorth>> {
+    use crate::core::enc::Geometry;
+    let mut out = Vec::new();
+    for f in cell
+        .features
+        .iter()
+        .filter(|f| matches!(f.acronym.as_str(), "SLCONS" | "BRIDGE" | "PONTON" | "HULKES" | "DYKCON"))
+    {
+        match &f.geometry {
+            Geometry::Line(parts) => out.extend(parts.iter().map(|l| l.iter().map(|p| plane.to_local(*p)).collect())),
+            Geometry::Area(rings) => out.extend(rings.iter().map(|r| r.points.iter().map(|p| plane.to_local(*p)).collect())),
+            _ => {}
+        }
+    }
+    out
 }
 
 /// The drill's start: `start_utc`, or else the ETD of the route's first waypoint.

@@ -18,6 +18,9 @@ pub struct ChartGeometry {
     rings: Vec<(Vec<EastNorth>, (EastNorth, EastNorth))>,
     /// The ENC shown: the session chart's with the cells the navigator opened.
     pub enc: Option<super::enc::EncChart>,
+    /// Its areas moved to the screen on the CPU each frame even where the GPU could keep them
+    /// (the two paths compared in the tests).
+    pub enc_on_cpu: bool,
     opened: Option<Arc<CellSet>>,
 }
 
@@ -70,13 +73,16 @@ impl ChartGeometry {
             land,
             rings,
             enc,
+            enc_on_cpu: false,
             opened,
         }
     }
 
     /// Shows `cells` (the ENC the navigator opened) with the session's own.
     pub fn open_enc(&mut self, cells: Arc<CellSet>) {
+        let on_cpu = self.enc_on_cpu;
         *self = Self::with_enc(self.chart.as_ref(), Some(cells));
+        self.enc_on_cpu = on_cpu;
     }
 
     /// Rebuilt when the session's chart is another (a replay of another voyage was opened).
@@ -87,7 +93,9 @@ impl ChartGeometry {
             _ => false,
         };
         if !same {
+            let on_cpu = self.enc_on_cpu;
             *self = Self::with_enc(chart, self.opened.take());
+            self.enc_on_cpu = on_cpu;
         }
     }
 }

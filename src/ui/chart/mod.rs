@@ -131,7 +131,8 @@ impl LookoutApp {
             match self.geometry.enc.as_mut() {
                 Some(enc) => {
                     let mariner = crate::ui::panels::chart_settings::shown(&self.view_settings.chart, pic);
-                    enc.follow(plane, &mariner);
+                    enc.on_gpu = self.radar.is_some() && !self.geometry.enc_on_cpu;
+                    enc.follow(plane, &mariner, enc::scale_of(self.view.metres_per_point));
                     enc::draw_under(&layer, enc, &mariner);
                 }
                 None => land::draw(&layer, &self.geometry),

@@ -1,0 +1,163 @@
+//! The parsed chart, kept: a cell read once is not read again while its files are the same.
+//!
+//! Two levels. In the process, a cell opened twice (the drill and the display, the route check
+//! and the anti-grounding) is one `Arc`. On disk, the cell as built — updates applied,
+//! geometry assembled, notes kept — is written under the cache directory
+//! (`$XDG_CACHE_HOME/lookout/enc`) in postcard, named by a hash of the program (its version
+//! and its build) and of every file's path and bytes, so that a new update or edition, or
+//! another build of Lookout, is a miss and never a stale chart. A cache file that cannot be read is taken as a miss, parsed anew
+//! and written again; one that cannot be written costs only the next start's time.
+
+use super::{Cell, EncError};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, OnceLock, Weak};
+
+/// Bumped when what is cached changes shape or meaning.
+const CACHE_FORMAT: &str = "lookout-enc-cache-1";
+
+/// The base cell and the updates beside it, up to the first missing one, as [`Cell::open`]
+/// reads them.
+fn files_of(path: &Path) -> Vec<PathBuf> {
+    let mut files = vec![path.to_path_buf()];
+    for n in 1..1000 {
+        let update = path.with_extension(format!("{n:03}"));
+        if !update.exists() {
+            break;
+        }
+        files.push(update);
+    }
+    files
+}
+
+/// What names the cell's files as they are now: their paths and bytes, and this program (its
+/// version and its build).
+fn key_of(path: &Path) -> Result<u64, EncError> {
+    let mut h = crate::core::library::fnv1a(CACHE_FORMAT.as_bytes(), 0xcbf2_9ce4_8422_2325);
+    h = crate::core::library::fnv1a(env!("CARGO_PKG_VERSION").as_bytes(), h);
+    // this very build: a reader changed and rebuilt is a miss, whatever the version says
+    if let Some(exe) = std::env::current_exe().ok().and_then(|e| Some((std::fs::metadata(&e).ok()?, e))) {
+        let (meta, path) = exe;
+        let built = meta
+            .modified()
+            .ok()
+            .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+            .unwrap_or_default();
+        h = crate::core::library::fnv1a(path.to_string_lossy().as_bytes(), h);
+        h = crate::core::library::fnv1a(&built.as_nanos().to_le_bytes(), h);
+        h = crate::core::library::fnv1a(&meta.len().to_le_bytes(), h);
+    }
+    for f in files_of(path) {
+        let bytes = std::fs::read(&f).map_err(|source| EncError::Io { file: f.clone(), source })?;
+        // the whole path: the cell keeps the paths it was read from
+        h = crate::core::library::fnv1a(f.to_string_lossy().as_bytes(), h);
+        h = crate::core::library::fnv1a(&(bytes.len() as u64).to_le_bytes(), h);
+        h = crate::core::library::fnv1a(&bytes, h);
+    }
+    Ok(h)
+}
+
+fn opened() -> &'static Mutex<HashMap<u64, Weak<Cell>>> {
+    static OPENED: OnceLock<Mutex<HashMap<u64, Weak<Cell>>>> = OnceLock::new();
+    OPENED.get_or_init(Default::default)
+}
+
+/// [`Cell::open`], kept in the process and in the user's cache directory.
+pub fn open(path: &Path) -> Result<Arc<Cell>, EncError> {
+    open_in(path, &crate::core::library::cache_dir().join("enc"))
+}
+
+/// Where a cell is cached on disk, and whether it came from there.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Source {
+    Process,
+    Disk(PathBuf),
+    /// Parsed, and written to this file (or not, with why).
+    Parsed(Result<PathBuf, String>),
+}
+
+/// [`open`] with the cache in `dir`.
+pub fn open_in(path: &Path, dir: &Path) -> Result<Arc<Cell>, EncError> {
+    open_telling(path, dir).map(|(cell, _)| cell)
+}
+
+/// [`open_in`], saying where the cell came from.
+pub fn open_telling(path: &Path, dir: &Path) -> Result<(Arc<Cell>, Source), EncError> {
+    let key = key_of(path)?;
+    if let Some(cell) = opened().lock().ok().and_then(|m| m.get(&key).and_then(Weak::upgrade)) {
+        return Ok((cell, Source::Process));
+    }
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let file = dir.join(format!("{stem}-{key:016x}.postcard"));
+    let from_disk = std::fs::read(&file).ok().and_then(|b| postcard::from_bytes::<Cell>(&b).ok());
+    let (cell, source) = match from_disk {
+        Some(cell) => (Arc::new(cell), Source::Disk(file)),
+        None => {
+            let cell = Arc::new(Cell::open(path)?);
+            let written = write(&cell, dir, &file).map(|()| file);
+            (cell, Source::Parsed(written))
+        }
+    };
+    if let Ok(mut m) = opened().lock() {
+        m.retain(|_, w| w.strong_count() > 0);
+        m.insert(key, Arc::downgrade(&cell));
+    }
+    Ok((cell, source))
+}
+
+/// Written beside and renamed into place, so that a reader never sees half a file.
+fn write(cell: &Cell, dir: &Path, file: &Path) -> Result<(), String> {
+    let bytes = postcard::to_stdvec(cell).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let part = file.with_extension(format!("part{}", std::process::id()));
+    std::fs::write(&part, bytes).map_err(|e| format!("{}: {e}", part.display()))?;
+    std::fs::rename(&part, file).map_err(|e| format!("{}: {e}", file.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::enc::tests::cell_path;
+
+    /// The cell from the cache is the cell parsed; a damaged cache file is parsed anew and
+    /// mended; a changed update is a miss.
+    #[test]
+    fn the_cached_cell_is_the_parsed_cell_and_a_change_is_a_miss() {
+        let work = tempfile::tempdir().unwrap();
+        let dir = work.path().join("cache");
+        // a copy of the cell in a directory of its own, so that its update can be changed and
+        // no other test holds it in the process
+        let cells = work.path().join("cells");
+        std::fs::create_dir_all(&cells).unwrap();
+        for n in 0..=3 {
+            std::fs::copy(cell_path().with_extension(format!("{n:03}")), cells.join(format!("CACHETST.{n:03}"))).unwrap();
+        }
+        let base = cells.join("CACHETST.000");
+        let parsed = Cell::open(&base).unwrap();
+        let (first, source) = open_telling(&base, &dir).unwrap();
+        let Source::Parsed(Ok(file)) = source else { panic!("{source:?}") };
+        assert_eq!(*first, parsed);
+        // the same process: the same Arc
+        let (again, source) = open_telling(&base, &dir).unwrap();
+        assert!(Arc::ptr_eq(&first, &again) && source == Source::Process);
+        drop((first, again));
+        // from disk, equal to the parsed cell
+        let (disk, source) = open_telling(&base, &dir).unwrap();
+        assert_eq!(source, Source::Disk(file.clone()));
+        assert_eq!(*disk, parsed);
+        drop(disk);
+        // a damaged cache file: parsed anew, and mended
+        let bytes = std::fs::read(&file).unwrap();
+        std::fs::write(&file, &bytes[..bytes.len() / 2]).unwrap();
+        let (mended, source) = open_telling(&base, &dir).unwrap();
+        assert!(matches!(source, Source::Parsed(Ok(_))), "{source:?}");
+        assert_eq!(*mended, parsed);
+        assert_eq!(std::fs::read(&file).unwrap(), bytes);
+        drop(mended);
+        // the last update taken away: another key, and the cell of two updates
+        std::fs::remove_file(cells.join("CACHETST.003")).unwrap();
+        let (two, source) = open_telling(&base, &dir).unwrap();
+        assert!(matches!(source, Source::Parsed(Ok(ref f)) if *f != file), "{source:?}");
+        assert_eq!(two.info.update, 2);
+    }
+}
