@@ -795,11 +795,11 @@ fn an_opened_larger_scale_cell_is_drawn_over_the_drills_cell_where_it_covers() {
     assert_eq!(picked, vec![(0, 0), (0, 1)], "the harbour cell is the set's first");
 }
 
-/// The ENC's areas kept on the GPU and moved there by the view draw the same chart as the
-/// same triangles moved on the CPU each frame — north up, then head up at a larger scale —
-/// but for pixels on the edges between areas.
+/// The ENC's areas and lines kept on the GPU and moved there by the view draw the same chart as
+/// the same geometry moved on the CPU each frame — north up, then head up at a larger scale —
+/// but for pixels on edges.
 #[test]
-fn the_enc_areas_on_the_gpu_match_the_cpu_path_pixel_for_pixel() {
+fn the_enc_on_the_gpu_draws_what_the_cpu_path_draws() {
     let sc = Scenario::load(&crate::util::root().join("assets/scenarios/chesapeake_jamming.toml")).unwrap();
     let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).wgpu().build_eframe(move |cc| {
         let mut app = LookoutApp::new(cc, Drill::new(sc));
@@ -829,9 +829,28 @@ fn the_enc_areas_on_the_gpu_match_the_cpu_path_pixel_for_pixel() {
             .filter(|(x, y, _)| chart.shrink(2.0).contains(egui::pos2(*x as f32 / ppp, *y as f32 / ppp)))
             .map(|(x, y, _)| (x, y))
             .collect();
-        let differ = inside.iter().filter(|(x, y)| gpu.get_pixel(*x, *y) != cpu.get_pixel(*x, *y)).count();
-        // (a pixel on an edge shared by two areas may fall to either: f32 on the GPU, f64 here)
-        assert!(differ * 200 < inside.len(), "view {k}: {differ} of {} chart pixels differ", inside.len());
+        let apart = |t: i32| {
+            inside
+                .iter()
+                .filter(|(x, y)| {
+                    let (g, c) = (gpu.get_pixel(*x, *y), cpu.get_pixel(*x, *y));
+                    (0..3).any(|i| (g[i] as i32 - c[i] as i32).abs() > t)
+                })
+                .count()
+        };
+        // the areas alike but for pixels on edges between them (f32 on the GPU, f64 here); the
+        // lines anti-aliased by the shader's own edge ramp, not egui's feathering: alike but for
+        // a few edge pixels
+        let (near, far) = (apart(0), apart(96));
+        assert!(near * 20 < inside.len(), "view {k}: {near} of {} chart pixels differ", inside.len());
+        assert!(
+            far * 200 < inside.len(),
+            "view {k}: {far} of {} chart pixels differ by more than 96",
+            inside.len()
+        );
+        // the safety contour and the coastline are drawn on the GPU: their colour is there
+        let lines = chart_pixels_of(&gpu, chart, ppp, [82, 90, 92]);
+        assert!(lines > 1_000, "view {k}: {lines} pixels of the safety contour and coastline");
         // and the chart is there: a good part of the pixels are land or water shades
         let land = chart_pixels_of(&gpu, chart, ppp, [201, 185, 122]);
         assert!(land > 10_000, "view {k}: {land} land pixels");

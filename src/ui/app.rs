@@ -151,7 +151,7 @@ impl LookoutApp {
         let pic = mode.session().picture();
         let radar = cc.wgpu_render_state.as_ref().map(|rs| {
             PpiResources::install(rs, pic.radar.spokes as u32, pic.radar.cells as u32);
-            crate::ui::enc_layer::EncAreaResources::install(rs);
+            crate::ui::enc_layer::EncResources::install(rs);
             RadarUploads::new(pic.radar.spokes as u32, pic.radar.cells as u32)
         });
         let range_nm = pic.radar.range_m / NM_M;

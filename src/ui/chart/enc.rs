@@ -11,6 +11,7 @@
 //! overlay asks.
 
 use super::Layer;
+use super::enc_gpu::GpuCell;
 use super::enc_symbols;
 use crate::core::enc::cell_set::CellSet;
 use crate::core::enc::portrayal::{Dash, Mariner, Portrayal, Style, portray, shown};
@@ -18,12 +19,11 @@ use crate::core::enc::seabed::SeabedIndex;
 use crate::core::enc::{Cell, Geometry, Ring};
 use crate::core::geo::{EastNorth, LocalPlane};
 use crate::ui::chart_colours::colour;
-use crate::ui::enc_layer::{AreaMesh, AreaTokens, EncAreaCallback, EncUniforms, HIDDEN};
 use egui::{Color32, Shape, Stroke};
 use std::sync::Arc;
 
 /// A feature's geometry in the display's plane, with its bounding box.
-enum Placed {
+pub(super) enum Placed {
     None,
     Point(EastNorth),
     Soundings(Vec<EastNorth>),
@@ -35,23 +35,16 @@ enum Placed {
     },
 }
 
-struct FeatureGeom {
-    placed: Placed,
+pub(super) struct FeatureGeom {
+    pub placed: Placed,
     lo: EastNorth,
     hi: EastNorth,
 }
 
 /// One cell of the set, placed and portrayed.
 struct CellLayer {
-    /// Names its buffers on the GPU.
-    id: u64,
-    /// The filled areas' triangles for the GPU, and the colour token of each vertex now.
-    mesh: Arc<AreaMesh>,
-    /// For each vertex of `mesh`, its feature.
-    vertex_feature: Vec<u32>,
-    /// Each feature's fill token as last sent (HIDDEN where not shown or not filled).
-    fills: Vec<u32>,
-    tokens: Arc<AreaTokens>,
+    /// Its areas and lines for the GPU.
+    gpu: GpuCell,
     cell: Arc<Cell>,
     seabed: Arc<SeabedIndex>,
     geoms: Vec<FeatureGeom>,
@@ -69,15 +62,9 @@ pub struct EncChart {
     layers: Vec<CellLayer>,
     plane: Option<LocalPlane>,
     mariner: Option<Mariner>,
-    /// The filled areas go to the GPU (`ui::enc_layer`) where the window has wgpu, else are
+    /// The areas and lines go to the GPU (`ui::enc_layer`) where the window has wgpu, else are
     /// moved to the screen here each frame.
     pub on_gpu: bool,
-}
-
-/// Each cell layer's own GPU buffers' name, and each new mesh's and token set's.
-fn next_generation() -> u64 {
-    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
-    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 /// A display scale (1:N) from the view's metres per point, at S-52's 0.28 mm a pixel.
@@ -159,18 +146,7 @@ impl EncChart {
                     })
                     .collect();
                 CellLayer {
-                    id: next_generation(),
-                    mesh: Arc::new(AreaMesh {
-                        generation: 0,
-                        positions: Vec::new(),
-                        indices: Vec::new(),
-                    }),
-                    vertex_feature: Vec::new(),
-                    fills: Vec::new(),
-                    tokens: Arc::new(AreaTokens {
-                        generation: 0,
-                        tokens: Vec::new(),
-                    }),
+                    gpu: GpuCell::empty(),
                     seabed: set.seabed(i).clone(),
                     cell,
                     geoms: Vec::new(),
@@ -202,7 +178,7 @@ impl EncChart {
                     .iter()
                     .map(|e| e.points.iter().map(|p| plane.to_local(*p)).collect())
                     .collect();
-                l.build_mesh();
+                l.gpu.build(&l.geoms, &l.edges);
             }
             self.plane = Some(plane);
         }
@@ -213,7 +189,7 @@ impl EncChart {
             self.mariner = Some(*m);
         }
         for l in &mut self.layers {
-            l.follow_fills(m, scale);
+            l.gpu.follow(&l.portrayal, l.geoms.len(), l.edges.len(), m, scale);
         }
     }
 
@@ -244,44 +220,6 @@ impl EncChart {
 }
 
 impl CellLayer {
-    /// The filled areas' triangles, in feature order as the CPU path draws them.
-    fn build_mesh(&mut self) {
-        let (mut positions, mut indices, mut vertex_feature) = (Vec::new(), Vec::new(), Vec::new());
-        for (f, g) in self.geoms.iter().enumerate() {
-            let Placed::Area { vertices, indices: tri, .. } = &g.placed else { continue };
-            let base = positions.len() as u32;
-            positions.extend(vertices.iter().map(|v| [v.east_m as f32, v.north_m as f32]));
-            vertex_feature.extend(std::iter::repeat_n(f as u32, vertices.len()));
-            indices.extend(tri.iter().map(|i| base + i));
-        }
-        self.mesh = Arc::new(AreaMesh {
-            generation: next_generation(),
-            positions,
-            indices,
-        });
-        self.vertex_feature = vertex_feature;
-        self.fills.clear();
-    }
-
-    /// Each area's fill now; the tokens per vertex anew when one changed.
-    fn follow_fills(&mut self, m: &Mariner, scale: f64) {
-        let n = self.geoms.len();
-        let mut fills = vec![HIDDEN; n];
-        for p in self.portrayal.items.iter().filter(|p| p.index < n && shown(p, m.category, scale)) {
-            if let Style::Area { fill: Some(c), .. } = p.style {
-                fills[p.index] = c as u32;
-            }
-        }
-        if fills != self.fills || self.tokens.tokens.len() != self.vertex_feature.len() {
-            let tokens = self.vertex_feature.iter().map(|&f| fills[f as usize]).collect();
-            self.tokens = Arc::new(AreaTokens {
-                generation: next_generation(),
-                tokens,
-            });
-            self.fills = fills;
-        }
-    }
-
     fn visible(&self, i: usize, layer: &Layer<'_>) -> bool {
         let (lo, hi) = layer.view.visible_bounds();
         let g = &self.geoms[i];
@@ -326,42 +264,24 @@ pub fn draw_under(layer: &Layer<'_>, enc: &EncChart, m: &Mariner) {
 fn draw_cell_under(layer: &Layer<'_>, l: &CellLayer, m: &Mariner, on_gpu: bool) {
     let table = &layer.pal.chart;
     if on_gpu {
-        let v = &layer.view;
-        let mut palette = [[0.0f32; 4]; 32];
-        for (slot, c) in palette.iter_mut().zip(table.iter()) {
-            *slot = c.to_array().map(|k| k as f32 / 255.0);
+        // areas and lines, both kept on the GPU
+        for cb in l.gpu.callbacks(&layer.view, table) {
+            layer.painter.add(eframe::egui_wgpu::Callback::new_paint_callback(layer.view.rect, cb));
         }
-        let uniforms = EncUniforms {
-            rect_centre: [v.rect.center().x, v.rect.center().y],
-            rect_min: [v.rect.min.x, v.rect.min.y],
-            rect_size: [v.rect.width(), v.rect.height()],
-            view_centre: [v.centre.east_m as f32, v.centre.north_m as f32],
-            points_per_metre: (1.0 / v.metres_per_point) as f32,
-            up_rad: v.up_deg.to_radians() as f32,
-            _pad: [0.0; 2],
-            palette,
-        };
-        let cb = EncAreaCallback {
-            layer_id: l.id,
-            mesh: l.mesh.clone(),
-            tokens: l.tokens.clone(),
-            uniforms,
-        };
-        layer.painter.add(eframe::egui_wgpu::Callback::new_paint_callback(v.rect, cb));
-    } else {
-        let mut mesh = egui::Mesh::default();
-        for (style, placed, _) in l.shown_now(layer, m) {
-            if let (Style::Area { fill: Some(c), .. }, Placed::Area { vertices, indices, .. }) = (style, placed) {
-                let base = mesh.vertices.len() as u32;
-                let c = colour(table, *c);
-                for v in vertices {
-                    mesh.colored_vertex(layer.view.to_screen(*v), c);
-                }
-                mesh.indices.extend(indices.iter().map(|i| base + i));
-            }
-        }
-        layer.painter.add(Shape::mesh(mesh));
+        return;
     }
+    let mut mesh = egui::Mesh::default();
+    for (style, placed, _) in l.shown_now(layer, m) {
+        if let (Style::Area { fill: Some(c), .. }, Placed::Area { vertices, indices, .. }) = (style, placed) {
+            let base = mesh.vertices.len() as u32;
+            let c = colour(table, *c);
+            for v in vertices {
+                mesh.colored_vertex(layer.view.to_screen(*v), c);
+            }
+            mesh.indices.extend(indices.iter().map(|i| base + i));
+        }
+    }
+    layer.painter.add(Shape::mesh(mesh));
     for (style, placed, _) in l.shown_now(layer, m) {
         match (style, placed) {
             (Style::Area { edge: Some((c, w, dash)), .. }, Placed::Area { rings, .. }) => {

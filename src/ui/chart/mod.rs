@@ -10,6 +10,7 @@
 //! file of its own; nothing here changes the session.
 
 mod enc;
+mod enc_gpu;
 mod enc_symbols;
 mod fix;
 mod inspect;
