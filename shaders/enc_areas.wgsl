@@ -3,10 +3,10 @@
 // token each vertex carries, looked up in the palette of the time of day.
 
 struct Uniforms {
-    rect_centre: vec2<f32>,   // the chart rectangle's centre, points
-    rect_min: vec2<f32>,      // callback rectangle, points
-    rect_size: vec2<f32>,
-    view_centre: vec2<f32>,   // the plane point at the rectangle's centre, metres
+    rect_centre_pt: vec2<f32>,   // the chart rectangle's centre, points
+    rect_min_pt: vec2<f32>,      // callback rectangle, points
+    rect_size_pt: vec2<f32>,
+    view_centre_m: vec2<f32>,   // the plane point at the rectangle's centre, metres
     points_per_metre: f32,
     up_rad: f32,              // the frame bearing at the top of the screen
     _pad: vec2<f32>,
@@ -15,7 +15,7 @@ struct Uniforms {
 
 @group(0) @binding(0) var<uniform> u: Uniforms;
 
-// a token of this value: the feature is not shown (category, SCAMIN, another cell speaks there)
+// a token of this value: the feature is not shown (display category, SCAMIN)
 const HIDDEN: u32 = 0xffffffffu;
 
 struct VsOut {
@@ -32,13 +32,13 @@ fn vs_main(@location(0) en: vec2<f32>, @location(1) token: u32) -> VsOut {
         o.colour = vec4<f32>(0.0);
         return o;
     }
-    let d = en - u.view_centre;
+    let d = en - u.view_centre_m;
     let s = sin(u.up_rad);
     let c = cos(u.up_rad);
     let x = (d.x * c - d.y * s) * u.points_per_metre;
     let up = (d.x * s + d.y * c) * u.points_per_metre;
-    let screen = u.rect_centre + vec2<f32>(x, -up);
-    let ndc = (screen - u.rect_min) / u.rect_size * 2.0 - 1.0;
+    let screen = u.rect_centre_pt + vec2<f32>(x, -up);
+    let ndc = (screen - u.rect_min_pt) / u.rect_size_pt * 2.0 - 1.0;
     o.pos = vec4<f32>(ndc.x, -ndc.y, 0.0, 1.0);
     o.colour = u.palette[min(token, 31u)];
     return o;

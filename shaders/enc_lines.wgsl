@@ -4,10 +4,10 @@
 // points at every scale; dashes and dots are cut by the distance along the line in points.
 
 struct Uniforms {
-    rect_centre: vec2<f32>,   // the chart rectangle's centre, points
-    rect_min: vec2<f32>,      // callback rectangle, points
-    rect_size: vec2<f32>,
-    view_centre: vec2<f32>,   // the plane point at the rectangle's centre, metres
+    rect_centre_pt: vec2<f32>,   // the chart rectangle's centre, points
+    rect_min_pt: vec2<f32>,      // callback rectangle, points
+    rect_size_pt: vec2<f32>,
+    view_centre_m: vec2<f32>,   // the plane point at the rectangle's centre, metres
     points_per_metre: f32,
     up_rad: f32,              // the frame bearing at the top of the screen
     _pad: vec2<f32>,
@@ -52,10 +52,10 @@ fn vs_main(
     let width = f32((style >> 8u) & 0xffu) / 4.0;
     let half_width = width * 0.5;
     let reach = half_width + 1.0;
-    let centre = u.rect_centre + to_screen_vec(en - u.view_centre) * u.points_per_metre;
+    let centre = u.rect_centre_pt + to_screen_vec(en - u.view_centre_m) * u.points_per_metre;
     let across_dir = normalize(to_screen_vec(normal));
     let screen = centre + across_dir * (side_along.x * reach);
-    let ndc = (screen - u.rect_min) / u.rect_size * 2.0 - 1.0;
+    let ndc = (screen - u.rect_min_pt) / u.rect_size_pt * 2.0 - 1.0;
     o.pos = vec4<f32>(ndc.x, -ndc.y, 0.0, 1.0);
     o.colour = u.palette[min(token, 31u)];
     o.across = side_along.x * reach;

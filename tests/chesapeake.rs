@@ -216,8 +216,8 @@ fn the_radar_fix_brings_the_jammed_chesapeake_ship_back_within_50_m() {
 
 /// The Chesapeake Bay Bridge (BRIDGE, 4 NM of deck across the bay north of the drill's start)
 /// echoes on the simulated radar as the real one does, strong and long, and the tracker takes
-/// it for land: no track on it. The monitor's distance to land is to the land itself, so the
-/// middle of the span stays far from "land".
+/// it for land: no track on it. Own ship's on-land check and the monitor's distance to land
+/// are to the land itself: a ship passes under the span.
 #[test]
 fn the_bay_bridge_echoes_as_land_and_gives_no_track() {
     use lookout::core::geo::{EastNorth, LatLon};
@@ -249,8 +249,9 @@ fn the_bay_bridge_echoes_as_land_and_gives_no_track() {
     // mid-bay, the point of the deck farthest from the land
     let from_land = |p: &EastNorth| sc.coast_distance.distance_m(plane.to_latlon(*p));
     let mid = *deck.iter().max_by(|a, b| from_land(a).total_cmp(&from_land(b))).unwrap();
-    assert!(sc.land.is_land(mid), "the deck is in the radar's land");
-    assert!(from_land(&mid) > 3000.0, "but not the monitor's: {:.0} m", from_land(&mid));
+    assert!(sc.echoing_land.is_land(mid), "the deck is in the radar's land");
+    assert!(!sc.land.is_land(mid), "not in own ship's on-land check");
+    assert!(from_land(&mid) > 3000.0, "nor in the monitor's distance to land: {:.0} m", from_land(&mid));
     let mut drill = Drill::new(sc);
     let (mut echoes, mut probed) = (0, 0);
     for _ in 0..3 {

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 /// The algorithm modules (DESIGN.md's list, with the own-ship estimator and the target watch
 /// that the engine was split into).
-const ALGORITHMS: [&str; 23] = [
+const ALGORITHMS: [&str; 24] = [
     "acquisition",
     "ais",
     "alerts",
@@ -24,6 +24,8 @@ const ALGORITHMS: [&str; 23] = [
     "chart",
     "csvutil",
     "current",
+    // where the user's cache is: below everything that keeps one
+    "dirs",
     "enc",
     "fix",
     "geo",

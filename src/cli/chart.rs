@@ -51,14 +51,7 @@ pub struct DepthArgs {
     pub points: PathBuf,
 }
 
-/// The cell from the chart cache (`core::enc::cache`), its notes to stderr.
-fn open(path: &Path) -> Result<std::sync::Arc<Cell>> {
-    let c = lookout::core::enc::cache::open(path).with_context(|| format!("reading the ENC {}", path.display()))?;
-    for n in &c.notes {
-        eprintln!("lookout: note: {n}");
-    }
-    Ok(c)
-}
+use super::open_enc as open;
 
 fn by_class(c: &Cell) -> BTreeMap<&str, usize> {
     let mut by_class: BTreeMap<&str, usize> = BTreeMap::new();
@@ -86,7 +79,7 @@ pub fn run(a: ChartArgs) -> Result<()> {
 fn summary(path: &Path) -> Result<()> {
     use lookout::core::enc::cache::{Source, open_telling};
     let t0 = std::time::Instant::now();
-    let (c, source) = open_telling(path, &lookout::core::library::cache_dir().join("enc")).with_context(|| format!("reading the ENC {}", path.display()))?;
+    let (c, source) = open_telling(path, &lookout::core::enc::cache::default_dir()).with_context(|| format!("reading the ENC {}", path.display()))?;
     let took_ms = t0.elapsed().as_secs_f64() * 1e3;
     for n in &c.notes {
         eprintln!("lookout: note: {n}");

@@ -61,11 +61,7 @@ pub fn run(a: GuiArgs) -> Result<()> {
     let view = a.view.as_deref().map(lookout::core::radar_tools::view_file::ViewSettings::load).transpose()?;
     let mut cells = Vec::new();
     for path in &a.enc {
-        let cell = lookout::core::enc::cache::open(path).map_err(|e| anyhow::anyhow!("--enc: {e}"))?;
-        for n in &cell.notes {
-            eprintln!("lookout: note: {n}");
-        }
-        cells.push(cell);
+        cells.push(anyhow::Context::context(super::open_enc(path), "--enc")?);
     }
     let enc = (!cells.is_empty()).then(|| std::sync::Arc::new(lookout::core::enc::cell_set::CellSet::new(cells)));
     if let Some(out) = &a.screenshot {

@@ -127,3 +127,14 @@ pub fn progress_bar(what: &str, done: usize, total: usize) {
     let filled = done * width / total.max(1);
     eprint!("\r{what} [{}{}] {done}/{total}", "#".repeat(filled), " ".repeat(width - filled));
 }
+
+/// An ENC cell from the chart cache, what its reader skipped told on stderr as
+/// `lookout: note: …` (stdout stays for the answer).
+pub(crate) fn open_enc(path: &std::path::Path) -> anyhow::Result<std::sync::Arc<lookout::core::enc::Cell>> {
+    use anyhow::Context;
+    let cell = lookout::core::enc::cache::open(path).with_context(|| format!("reading the ENC {}", path.display()))?;
+    for n in &cell.notes {
+        eprintln!("lookout: note: {n}");
+    }
+    Ok(cell)
+}

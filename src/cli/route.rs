@@ -2,7 +2,7 @@
 //! each place a leg, or its corridor, meets an area shallower than the safety depth, land, or an
 //! isolated danger, with its position. Exit status 1 when there is any.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use lookout::core::enc::cell_set::CellSet;
 use lookout::core::enc::route_check::HazardKind;
 use std::path::PathBuf;
@@ -49,11 +49,7 @@ pub fn run(a: RouteArgs) -> Result<()> {
     let route = lookout::core::route::read_route(&a.route)?;
     let mut cells = Vec::new();
     for path in &a.enc {
-        let cell = lookout::core::enc::cache::open(path).with_context(|| format!("reading the ENC {}", path.display()))?;
-        for n in &cell.notes {
-            eprintln!("lookout: note: {n}");
-        }
-        cells.push(cell);
+        cells.push(super::open_enc(path)?);
     }
     let set = CellSet::new(cells);
     let safety = a.draught_m + a.ukc_m;

@@ -271,14 +271,14 @@ impl LandMask {
         }
     }
 
-    /// Marks as land every cell each line passes through: structures narrower than a cell
-    /// (piers, breakwaters, a bridge's deck), which echo as land does. Outside the raster,
-    /// nothing.
+    /// Marks as land the cells along each line, sampled a quarter of a cell at a time (a line
+    /// that only grazes a cell's corner may leave it): structures narrower than a cell (piers,
+    /// breakwaters, a bridge's deck), which echo as land does. Outside the raster, nothing.
     pub fn add_lines(&mut self, lines: &[Vec<EastNorth>]) {
         let words_per_row = self.width.div_ceil(64);
         for w in lines.iter().flat_map(|l| l.windows(2)) {
             let d = w[1] - w[0];
-            let steps = (d.norm_m() / (self.cell_m / 2.0)).ceil().max(1.0) as usize;
+            let steps = (d.norm_m() / (self.cell_m / 4.0)).ceil().max(1.0) as usize;
             for k in 0..=steps {
                 let p = w[0] + d * (k as f64 / steps as f64);
                 let cx = ((p.east_m - self.min.east_m) / self.cell_m).floor();

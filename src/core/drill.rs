@@ -45,7 +45,7 @@ pub fn engine_for(sc: &Scenario) -> Engine {
     }
     monitor.set_departure(sc.start);
     Engine::new(sc.radar.spokes as usize, sc.radar.cells, sc.radar.range_nm * NM_M)
-        .with_chart(sc.plane, Some(sc.land.clone()))
+        .with_chart(sc.plane, Some(sc.land.clone()), Some(sc.echoing_land.clone()))
         .with_monitor(monitor)
         .with_session_chart(session_chart(sc))
 }

@@ -157,15 +157,17 @@ impl Engine {
         self.radar_library = Some(library);
     }
 
-    /// Gives the engine the local plane it tracks in and the charted land that plot extraction
-    /// and the on-land check use. Without one the engine takes a plane at the first position.
-    pub fn with_chart(mut self, plane: LocalPlane, land: Option<Arc<LandMask>>) -> Self {
+    /// Gives the engine the local plane it tracks in and the charted land: the land areas for
+    /// own ship's on-land check, and what echoes as land (those with the piers and bridges,
+    /// which a ship lies alongside or passes under) for plot extraction. Without a plane the
+    /// engine takes one at the first position.
+    pub fn with_chart(mut self, plane: LocalPlane, land: Option<Arc<LandMask>>, echoing: Option<Arc<LandMask>>) -> Self {
         self.plane = Some(plane);
         if let Some(l) = &land {
             self.estimator = self.estimator.clone().with_land(l.clone(), plane);
         }
         self.extractor = PlotExtractor::new(ExtractorConfig {
-            land,
+            land: echoing.or(land),
             ..ExtractorConfig::default()
         });
         self

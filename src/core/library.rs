@@ -190,17 +190,8 @@ pub(crate) fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
     h
 }
 
-/// Where the demo keeps its library: `$XDG_CACHE_HOME/lookout` or `~/.cache/lookout`, or the
-/// system temporary directory.
-pub fn cache_dir() -> PathBuf {
-    if let Some(d) = std::env::var_os("XDG_CACHE_HOME").filter(|d| !d.is_empty()) {
-        return PathBuf::from(d).join("lookout");
-    }
-    if let Some(h) = std::env::var_os("HOME").filter(|d| !d.is_empty()) {
-        return PathBuf::from(h).join(".cache").join("lookout");
-    }
-    std::env::temp_dir().join("lookout")
-}
+/// Where the demo keeps its library.
+pub use crate::core::dirs::cache_dir;
 
 /// The library file for a scenario: the name carries a hash of everything that shapes it.
 pub fn library_path(sc: &Scenario, spread: &LibrarySpread, dir: &Path) -> PathBuf {

@@ -23,6 +23,7 @@ pub mod chart;
 pub mod csvutil;
 pub mod current;
 pub mod debrief;
+pub mod dirs;
 pub mod drill;
 pub mod enc;
 pub mod engine;

@@ -43,6 +43,8 @@ impl LookoutApp {
     /// Shows the ENC cells the navigator opened, with the session's own where it has one.
     pub fn open_enc(&mut self, cells: std::sync::Arc<crate::core::enc::cell_set::CellSet>) {
         self.geometry.open_enc(cells);
+        // a pick report names cells by their place in the set, which is another now
+        self.tools.picked = None;
     }
 
     /// Takes a view: orientation, motion, palette, markers, the vector settings and the range.

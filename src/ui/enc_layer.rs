@@ -31,10 +31,10 @@ pub fn line_style(token: u32, width_px: f32, dash: u32) -> u32 {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct EncUniforms {
-    pub rect_centre: [f32; 2],
-    pub rect_min: [f32; 2],
-    pub rect_size: [f32; 2],
-    pub view_centre: [f32; 2],
+    pub rect_centre_pt: [f32; 2],
+    pub rect_min_pt: [f32; 2],
+    pub rect_size_pt: [f32; 2],
+    pub view_centre_m: [f32; 2],
     pub points_per_metre: f32,
     pub up_rad: f32,
     pub _pad: [f32; 2],
@@ -276,7 +276,7 @@ impl egui_wgpu::CallbackTrait for EncCallback {
             }
         }
         let key = (self.layer_id, self.pass);
-        r.layers.retain(|_, l| l.last_drawn.elapsed().as_secs_f64() < 30.0);
+        r.layers.retain(|k, l| *k == key || l.last_drawn.elapsed().as_secs_f64() < 30.0);
         if r.layers.get(&key).is_none_or(|l| l.mesh_generation != self.mesh.generation) {
             let layer = r.layer(device, self);
             r.layers.insert(key, layer);

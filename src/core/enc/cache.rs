@@ -16,45 +16,28 @@ use std::sync::{Arc, Mutex, OnceLock, Weak};
 /// Bumped when what is cached changes shape or meaning.
 const CACHE_FORMAT: &str = "lookout-enc-cache-1";
 
-/// The base cell and the updates beside it, up to the first missing one, as [`Cell::open`]
-/// reads them.
-fn files_of(path: &Path) -> Vec<PathBuf> {
-    let mut files = vec![path.to_path_buf()];
-    for n in 1..1000 {
-        let update = path.with_extension(format!("{n:03}"));
-        if !update.exists() {
-            break;
-        }
-        files.push(update);
-    }
-    files
-}
-
 /// What names the cell's files as they are now: their paths and bytes, and this program (its
-/// version and its build).
-fn key_of(path: &Path) -> Result<u64, EncError> {
-    let mut h = crate::core::library::fnv1a(CACHE_FORMAT.as_bytes(), 0xcbf2_9ce4_8422_2325);
-    h = crate::core::library::fnv1a(env!("CARGO_PKG_VERSION").as_bytes(), h);
+/// version and its build). The standard library's hasher may change with the compiler, which
+/// is a new build and so a miss anyway.
+fn key_of(cell_path: &Path) -> Result<u64, EncError> {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    (CACHE_FORMAT, env!("CARGO_PKG_VERSION")).hash(&mut h);
     // this very build: a reader changed and rebuilt is a miss, whatever the version says
-    if let Some(exe) = std::env::current_exe().ok().and_then(|e| Some((std::fs::metadata(&e).ok()?, e))) {
-        let (meta, path) = exe;
+    if let Some((meta, exe)) = std::env::current_exe().ok().and_then(|e| Some((std::fs::metadata(&e).ok()?, e))) {
         let built = meta
             .modified()
             .ok()
             .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
             .unwrap_or_default();
-        h = crate::core::library::fnv1a(path.to_string_lossy().as_bytes(), h);
-        h = crate::core::library::fnv1a(&built.as_nanos().to_le_bytes(), h);
-        h = crate::core::library::fnv1a(&meta.len().to_le_bytes(), h);
+        (exe, built, meta.len()).hash(&mut h);
     }
-    for f in files_of(path) {
+    for f in super::cell_files(cell_path) {
         let bytes = std::fs::read(&f).map_err(|source| EncError::Io { file: f.clone(), source })?;
         // the whole path: the cell keeps the paths it was read from
-        h = crate::core::library::fnv1a(f.to_string_lossy().as_bytes(), h);
-        h = crate::core::library::fnv1a(&(bytes.len() as u64).to_le_bytes(), h);
-        h = crate::core::library::fnv1a(&bytes, h);
+        (&f, &bytes).hash(&mut h);
     }
-    Ok(h)
+    Ok(h.finish())
 }
 
 fn opened() -> &'static Mutex<HashMap<u64, Weak<Cell>>> {
@@ -62,9 +45,14 @@ fn opened() -> &'static Mutex<HashMap<u64, Weak<Cell>>> {
     OPENED.get_or_init(Default::default)
 }
 
+/// Where the parsed cells are kept: `enc` in the user's cache directory.
+pub fn default_dir() -> PathBuf {
+    crate::core::dirs::cache_dir().join("enc")
+}
+
 /// [`Cell::open`], kept in the process and in the user's cache directory.
 pub fn open(path: &Path) -> Result<Arc<Cell>, EncError> {
-    open_in(path, &crate::core::library::cache_dir().join("enc"))
+    open_in(path, &default_dir())
 }
 
 /// Where a cell is cached on disk, and whether it came from there.
@@ -89,7 +77,10 @@ pub fn open_telling(path: &Path, dir: &Path) -> Result<(Arc<Cell>, Source), EncE
     }
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let file = dir.join(format!("{stem}-{key:016x}.postcard"));
-    let from_disk = std::fs::read(&file).ok().and_then(|b| postcard::from_bytes::<Cell>(&b).ok());
+    let from_disk = std::fs::read(&file)
+        .ok()
+        .and_then(|b| postcard::from_bytes::<Cell>(&b).ok())
+        .filter(well_formed);
     let (cell, source) = match from_disk {
         Some(cell) => (Arc::new(cell), Source::Disk(file)),
         None => {
@@ -105,13 +96,37 @@ pub fn open_telling(path: &Path, dir: &Path) -> Result<(Arc<Cell>, Source), EncE
     Ok((cell, source))
 }
 
-/// Written beside and renamed into place, so that a reader never sees half a file.
+/// What a damaged file could still decode to and the chart would trip on: an edge naming a
+/// feature the cell does not have.
+fn well_formed(cell: &Cell) -> bool {
+    cell.area_edges.iter().flat_map(|e| &e.areas).all(|&a| a < cell.features.len())
+}
+
+/// Written beside and renamed into place, so that a reader never sees half a file; the cell's
+/// older files (another build, other bytes) are taken away.
 fn write(cell: &Cell, dir: &Path, file: &Path) -> Result<(), String> {
+    static WRITES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let bytes = postcard::to_stdvec(cell).map_err(|e| e.to_string())?;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let part = file.with_extension(format!("part{}", std::process::id()));
+    let n = WRITES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let part = file.with_extension(format!("part{}-{n}", std::process::id()));
     std::fs::write(&part, bytes).map_err(|e| format!("{}: {e}", part.display()))?;
-    std::fs::rename(&part, file).map_err(|e| format!("{}: {e}", file.display()))
+    std::fs::rename(&part, file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let stem = file
+        .file_name()
+        .and_then(|n| n.to_str())
+        .and_then(|n| n.rsplit_once('-'))
+        .map(|(s, _)| format!("{s}-"));
+    if let (Some(stem), Ok(entries)) = (stem, std::fs::read_dir(dir)) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with(&stem) && name.ends_with(".postcard") && e.path() != file {
+                // another process may be reading it: it has the file open, and this is a cache
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -120,7 +135,7 @@ mod tests {
     use crate::core::enc::tests::cell_path;
 
     /// The cell from the cache is the cell parsed; a damaged cache file is parsed anew and
-    /// mended; a changed update is a miss.
+    /// mended; a changed update is a miss, and the old file goes.
     #[test]
     fn the_cached_cell_is_the_parsed_cell_and_a_change_is_a_miss() {
         let work = tempfile::tempdir().unwrap();
@@ -159,5 +174,6 @@ mod tests {
         let (two, source) = open_telling(&base, &dir).unwrap();
         assert!(matches!(source, Source::Parsed(Ok(ref f)) if *f != file), "{source:?}");
         assert_eq!(two.info.update, 2);
+        assert!(!file.exists(), "the cell's older cache file is taken away");
     }
 }

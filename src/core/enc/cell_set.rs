@@ -128,16 +128,18 @@ impl CellSet {
         self.cells[i].features_at(p, radius_m).into_iter().map(|f| (i, f)).collect()
     }
 
-    /// The route check (IEC 61174) over every cell: each hazard where its cell speaks for the
-    /// place it is met.
+    /// The route check (IEC 61174) over every cell: each cell's hazards that reach where it
+    /// speaks for the place (a hazard wholly inside a larger scale's coverage is left to it; one
+    /// across the coverage's limit is checked, erring on the side of the warning).
     pub fn check_route(&self, route: &crate::core::route::Route, safety_depth_m: f64, beam_m: f64) -> Vec<super::route_check::Crossing> {
         let mut out: Vec<super::route_check::Crossing> = Vec::new();
         for (i, cell) in self.cells.iter().enumerate() {
-            out.extend(
-                super::route_check::check_route(cell, route, safety_depth_m, beam_m)
-                    .into_iter()
-                    .filter(|c| self.shown_at(i, c.position)),
-            );
+            let speaks = |f: &super::Feature| match &f.geometry {
+                Geometry::Point(p) => self.shown_at(i, *p),
+                Geometry::Area(rings) => rings.iter().flat_map(|r| &r.points).any(|p| self.shown_at(i, *p)),
+                _ => false,
+            };
+            out.extend(super::route_check::check_route_of(cell, route, safety_depth_m, beam_m, &speaks));
         }
         out.sort_by_key(|c| (c.leg, !c.on_track));
         out
@@ -200,10 +202,20 @@ mod tests {
         assert_eq!(depth(outside).0, 1);
         assert!(set.shown_at(1, outside) && !set.shown_at(0, outside));
         assert!(set.shown_at(0, centre) && !set.shown_at(1, centre));
-        // the coastal cell's own coverage: its CATCOV 1 area, not the box beyond it
+        // the coastal cell's own coverage: its CATCOV 1 area, not all of its bounding box —
+        // where it has no coverage, it has no seabed either
         let coastal_only = CellSet::one(coastal.clone());
         assert!(coastal_only.covers(0, centre));
-        assert!(!coastal_only.covers(0, LatLon::new(38.0, -76.3)), "south of the cell");
+        let (sw, ne) = coastal.bounds().unwrap();
+        let grid = (0..=30).flat_map(|i| (0..=30).map(move |j| (i, j))).map(|(i, j)| {
+            LatLon::new(
+                sw.lat_deg + (ne.lat_deg - sw.lat_deg) * i as f64 / 30.0,
+                sw.lon_deg + (ne.lon_deg - sw.lon_deg) * j as f64 / 30.0,
+            )
+        });
+        let uncovered: Vec<LatLon> = grid.filter(|p| !coastal_only.covers(0, *p)).collect();
+        assert!(uncovered.len() > 10, "{} of 961 points of the box outside the coverage", uncovered.len());
+        assert!(uncovered.iter().all(|p| coastal_only.seabed(0).at(*p) == Seabed::None));
     }
 
     /// The route check over both: a leg across the altered depth area, at a safety depth

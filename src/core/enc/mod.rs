@@ -31,6 +31,19 @@ use crate::core::geo::LatLon;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+/// The base cell `path` and the updates `.001`, `.002` … beside it, up to the first missing one.
+pub fn cell_files(path: &Path) -> Vec<PathBuf> {
+    let mut files = vec![path.to_path_buf()];
+    for n in 1..1000 {
+        let update = path.with_extension(format!("{n:03}"));
+        if !update.exists() {
+            break;
+        }
+        files.push(update);
+    }
+    files
+}
+
 /// Why a cell could not be opened at all.
 #[derive(Debug, thiserror::Error)]
 pub enum EncError {
@@ -106,16 +119,16 @@ impl Cell {
             ..Default::default()
         };
         cell.take(path, &base, &mut data);
-        for n in 1..1000 {
-            let update = path.with_extension(format!("{n:03}"));
-            if !update.exists() {
-                let later = (n + 1..n + 10).map(|k| path.with_extension(format!("{k:03}"))).find(|p| p.exists());
-                if let Some(later) = later {
-                    cell.notes
-                        .push(format!("{}: update {n} is missing, so it and the later ones are not applied", later.display()));
-                }
-                break;
-            }
+        let files = cell_files(path);
+        let n_found = files.len();
+        let later = (n_found..n_found + 9).map(|k| path.with_extension(format!("{k:03}"))).find(|p| p.exists());
+        if let Some(later) = later {
+            cell.notes.push(format!(
+                "{}: update {n_found} is missing, so it and the later ones are not applied",
+                later.display()
+            ));
+        }
+        for (n, update) in files.into_iter().enumerate().skip(1) {
             let records = iso8211::read(&read(&update)?);
             match s57::DatasetInfo::of(&records) {
                 Some(u) if u.update == n as u32 && u.edition == data.info.edition => {

@@ -213,7 +213,8 @@ pub struct Portrayed {
 pub struct Portrayal {
     /// Bottom to top: areas, lines, soundings, symbols; the safety contour goes over the lines.
     pub items: Vec<Portrayed>,
-    /// The contour drawn as the safety contour, metres.
+    /// The chart's contour the drawn safety contour follows where the natural depth areas meet
+    /// (the mariner's, or the next deeper one the chart has), metres.
     pub safety_contour_m: Option<f64>,
     /// The safety contour as S-52 draws it, indices into [`Cell::area_edges`].
     pub safety_edges: Vec<usize>,
@@ -526,7 +527,9 @@ fn style_of(f: &Feature, m: &Mariner, safety: f64, seabed: &SeabedIndex) -> Opti
 /// Every drawable feature of `cell` with its style for the settings `m`, areas first.
 pub fn portray(cell: &Cell, seabed: &SeabedIndex, m: &Mariner) -> Portrayal {
     let safety_contour_m = safety_contour_of(cell, m);
-    let safety = safety_contour_m.unwrap_or(m.safety_contour_m);
+    // S-52 compares the mariner's value (UDWHAZ05, DEPARE03); the line is drawn where the
+    // chart's areas cross it
+    let safety = m.safety_contour_m;
     let mut items: Vec<Portrayed> = cell
         .features
         .iter()

@@ -40,7 +40,17 @@ fn the_safety_contour_is_the_next_deeper_contour_the_chart_has() {
         };
         let p = portray(&cell, &seabed, &m);
         assert_eq!(p.safety_contour_m, Some(drawn), "wanted {wanted} m");
-        assert!(!p.safety_edges.is_empty());
+        // the line runs along the natural depth areas of that contour: the shallowest of them
+        // on its deep side starts at `drawn`
+        let deep_sides = p
+            .safety_edges
+            .iter()
+            .flat_map(|&e| &cell.area_edges[e].areas)
+            .map(|&a| &cell.features[a])
+            .filter(|f| f.acronym == "DEPARE")
+            .filter_map(|f| f.number("DRVAL1"))
+            .filter(|d| *d >= wanted);
+        assert_eq!(deep_sides.min_by(f64::total_cmp), Some(drawn), "wanted {wanted} m");
         // the safety contour is in the base display, the other contours only in "all"
         assert!(
             p.items
@@ -68,38 +78,37 @@ fn the_safety_contour_runs_along_the_depth_areas_edges_between_safe_and_unsafe_w
     let (cell, seabed) = real();
     for safety_m in [2.0, 9.0] {
         let edges = safety_edges(&cell, safety_m);
-        let checked = edges.iter().filter(|&&i| probe_either_side(&cell, &seabed, i, safety_m)).count();
+        let deep_sides = |i: usize| probe_either_side(&cell, &seabed, i, safety_m);
+        let checked = edges
+            .iter()
+            .filter_map(|&i| deep_sides(i).map(|n| assert_eq!(n, 1, "{safety_m} m: edge {i}")))
+            .count();
         assert!(checked >= 30, "{safety_m} m: {checked} of {} edges checked", edges.len());
         let along_dredged = edges
             .iter()
             .filter(|&&i| cell.area_edges[i].areas.iter().any(|&a| cell.features[a].acronym == "DRGARE"))
             .count();
         assert_eq!(along_dredged > 0, safety_m == 2.0, "{safety_m} m: {along_dredged} dredged limits");
-        // no edge between two areas on the same side of the contour is drawn
-        for (i, e) in cell.area_edges.iter().enumerate().filter(|(i, _)| !edges.contains(i)) {
-            let deep = |&&a: &&usize| {
-                let f = &cell.features[a];
-                matches!(f.acronym.as_str(), "DEPARE" | "DRGARE") && f.number("DRVAL1").is_some_and(|d| d >= safety_m)
-            };
-            let safe = e.areas.iter().filter(deep).count();
-            assert!(e.cell_limit || safe == 0 || (safe == 2 && e.areas.len() == 2), "{safety_m} m: edge {i}");
-        }
+        // and every other edge between two areas within the cell has the same water either side
+        let others = (0..cell.area_edges.len())
+            .filter(|i| !edges.contains(i) && !cell.area_edges[*i].cell_limit && cell.area_edges[*i].areas.len() == 2)
+            .filter_map(|i| deep_sides(i).map(|n| assert_ne!(n, 1, "{safety_m} m: edge {i} is not drawn")))
+            .count();
+        assert!(others >= 30, "{safety_m} m: {others} other edges checked");
     }
 }
 
-/// Probes 4 m either side of the middle of edge `i`'s longest segment (one of 20 m or more):
-/// exactly one side must be at least `safety_m` deep. False where no segment is long enough.
-fn probe_either_side(cell: &Cell, seabed: &SeabedIndex, i: usize, safety_m: f64) -> bool {
+/// How many sides, probed 4 m either side of the middle of edge `i`'s longest segment (one of
+/// 20 m or more), are at least `safety_m` deep; `None` where no segment is long enough.
+fn probe_either_side(cell: &Cell, seabed: &SeabedIndex, i: usize, safety_m: f64) -> Option<usize> {
     use crate::core::geo::{EastNorth, LocalPlane};
     let e = &cell.area_edges[i];
     let len = |w: &&[LatLon]| LocalPlane::new(w[0]).to_local(w[1]).norm_m();
-    let Some(w) = e.points.windows(2).max_by(|x, y| len(x).total_cmp(&len(y))) else {
-        return false;
-    };
+    let w = e.points.windows(2).max_by(|x, y| len(x).total_cmp(&len(y)))?;
     let plane = LocalPlane::new(w[0]);
     let d = plane.to_local(w[1]);
     if d.norm_m() < 20.0 {
-        return false;
+        return None;
     }
     let across = EastNorth::new(-d.north_m, d.east_m) * (4.0 / d.norm_m());
     let depth_at = |p: EastNorth| match seabed.at(plane.to_latlon(p)) {
@@ -107,14 +116,13 @@ fn probe_either_side(cell: &Cell, seabed: &SeabedIndex, i: usize, safety_m: f64)
         _ => None,
     };
     let sides = [depth_at(d * 0.5 + across), depth_at(d * 0.5 - across)];
-    let deep = sides.iter().filter(|s| s.is_some_and(|d| d >= safety_m)).count();
-    assert_eq!(deep, 1, "{safety_m} m: edge {i} at {:?}: {sides:?}", plane.to_latlon(d * 0.5));
-    true
+    Some(sides.iter().filter(|s| s.is_some_and(|d| d >= safety_m)).count())
 }
 
 /// The fish haven OBSTRN 3479 (an area with 4.5 m over it) lies in the 10.9 m channel: an
-/// isolated danger for a safety contour of 5 m (taken as 5.4 m), drawn in the base display in
-/// magenta; for 3 m (3.6 m) an ordinary obstruction, shown only with "all".
+/// isolated danger for a safety contour of 5 m, drawn in the base display in magenta; for 3 m
+/// (or 4 m: the mariner's value decides, as in S-52's UDWHAZ05) an ordinary obstruction, shown
+/// only with "all".
 #[test]
 fn an_obstruction_is_an_isolated_danger_only_when_shallower_than_the_safety_contour() {
     let (cell, seabed) = real();
@@ -138,6 +146,7 @@ fn an_obstruction_is_an_isolated_danger_only_when_shallower_than_the_safety_cont
         }
     );
     assert_eq!(deep_ship.category, DisplayCategory::Base);
+    assert_eq!(of(4.0).category, DisplayCategory::All);
     let shallow_ship = of(3.0);
     assert_eq!(
         shallow_ship.style,
@@ -161,8 +170,9 @@ fn an_obstruction_is_an_isolated_danger_only_when_shallower_than_the_safety_cont
     assert!(dangers.iter().any(|d| d.1) && dangers.iter().any(|d| !d.1), "{} dangers", dangers.len());
     for (f, isolated) in dangers {
         let Geometry::Point(at) = f.geometry else { panic!() };
-        let deep_around = seabed.least_depth_m(at).is_some_and(|d| d >= 5.4);
-        let little_over = f.number("VALSOU").is_none_or(|d| d < 5.4);
+        // the default safety contour, 5 m
+        let deep_around = seabed.least_depth_m(at).is_some_and(|d| d >= 5.0);
+        let little_over = f.number("VALSOU").is_none_or(|d| d < 5.0);
         assert_eq!(isolated, deep_around && little_over, "{f:?}");
     }
 }

@@ -121,9 +121,19 @@ fn hazard_of(f: &Feature, safety_depth_m: f64, plane: &LocalPlane) -> Option<Haz
 /// Every hazard each leg of `route` meets, leg by leg, those on the track first, for a ship of
 /// `beam_m` needing `safety_depth_m`. A leg includes the turn at its last waypoint.
 pub fn check_route(cell: &Cell, route: &Route, safety_depth_m: f64, beam_m: f64) -> Vec<Crossing> {
+    check_route_of(cell, route, safety_depth_m, beam_m, &|_| true)
+}
+
+/// [`check_route`] against the features `keep` keeps.
+pub(crate) fn check_route_of(cell: &Cell, route: &Route, safety_depth_m: f64, beam_m: f64, keep: &dyn Fn(&Feature) -> bool) -> Vec<Crossing> {
     let Some(first) = route.waypoints.first() else { return Vec::new() };
     let plane = LocalPlane::new(first.position);
-    let hazards = hazards(cell, safety_depth_m, &plane);
+    let hazards: Vec<Hazard> = cell
+        .features
+        .iter()
+        .filter(|f| keep(f))
+        .filter_map(|f| hazard_of(f, safety_depth_m, &plane))
+        .collect();
     let half_beam_m = (beam_m / 2.0).max(0.0);
     let mut out = Vec::new();
     for i in 1..route.waypoints.len() {
@@ -195,11 +205,12 @@ fn turn_arc(route: &Route, plane: &LocalPlane, k: usize) -> Option<Vec<EastNorth
     }
     let half_tan = (turn_rad.abs() / 2.0).tan();
     let tangent_m = (radius_m * half_tan).min(lin / 2.0).min(lout / 2.0);
-    let r = tangent_m / half_tan;
+    // the radius that fits the legs
+    let sailed_radius_m = tangent_m / half_tan;
     let start = p - uin * tangent_m;
     // the centre lies to port of the leg arriving for a turn to port (counter-clockwise)
     let side = turn_rad.signum();
-    let centre = start + EastNorth::new(-uin.north_m, uin.east_m) * (r * side);
+    let centre = start + EastNorth::new(-uin.north_m, uin.east_m) * (sailed_radius_m * side);
     let steps = (turn_rad.abs().to_degrees() / ARC_STEP_DEG).ceil().max(1.0) as usize;
     let from = start - centre;
     Some(
@@ -224,6 +235,9 @@ pub(crate) fn leg_track(route: &Route, plane: &LocalPlane, i: usize) -> Vec<East
         Some(arc) => track.extend(arc),
         None => track.push(plane.to_local(route.waypoints[i].position)),
     }
+    // two turns each taking half the leg meet in its middle: one point there, not two a
+    // hair apart (a segment of no length has no direction to offset the corridor by)
+    track.dedup_by(|b, a| (*b - *a).norm_m() < 1e-3);
     track
 }
 
@@ -551,6 +565,34 @@ mod tests {
                 let p = EastNorth::from_polar(r, bearing);
                 assert!(!quads.iter().any(|q| inside(&[&q[..]], p)), "{r} m at {bearing}° is outside");
             }
+        }
+    }
+
+    /// A zigzag whose turns are each too wide for the legs: both turns take half of the middle
+    /// leg and meet in its middle. The corridor there is as wide as asked — not pinched, not
+    /// doubled — either side of the track.
+    #[test]
+    fn two_turns_that_meet_mid_leg_keep_the_corridor_its_width() {
+        let plane = LocalPlane::new(LatLon::new(38.7, -76.4));
+        let at = |e: f64, n: f64| plane.to_latlon(EastNorth::new(e, n));
+        let mut route = leg(at(0.0, 0.0), at(0.0, 1000.0), 50.0);
+        for (id, (e, n)) in [(3, (1000.0, 1000.0)), (4, (1000.0, 2000.0))] {
+            let mut w = route.waypoints[1].clone();
+            w.id = id;
+            w.position = at(e, n);
+            route.waypoints.push(w);
+        }
+        route.waypoints[1].radius_nm = Some(5.0);
+        route.waypoints[2].radius_nm = Some(5.0);
+        let track = leg_track(&route, &plane, 2);
+        assert!(track.windows(2).all(|w| (w[1] - w[0]).norm_m() > 1e-3), "no segment of no length");
+        let quads = corridor_quads(&track, 50.0, 50.0);
+        // leg 2's track starts in the middle of the leg, (500, 1000), heading east; 5 m on, 40 m
+        // either side is in the corridor, 60 m is not
+        let mid = plane.to_local(at(505.0, 1000.0));
+        for (across_m, inside_wanted) in [(40.0, true), (-40.0, true), (60.0, false), (-60.0, false)] {
+            let p = mid + EastNorth::new(0.0, across_m);
+            assert_eq!(quads.iter().any(|q| inside(&[&q[..]], p)), inside_wanted, "{across_m} m across");
         }
     }
 }

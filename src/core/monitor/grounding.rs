@@ -7,8 +7,9 @@
 //! meets it. A danger — a wreck, rock or obstruction, a point or an area (a fish haven, a foul
 //! area), with less water over it than the safety contour or unknown — is a hazard where the
 //! track first passes within [`DANGER_MARGIN_M`] of it. The dangers are classified as the route
-//! check classifies them ([`crate::core::enc::route_check`]). The safety contour is the one the
-//! chart draws: the navigator's, or the next deeper contour the chart has (S-52).
+//! check classifies them ([`crate::core::enc::route_check`]). What is shallower than the
+//! navigator's safety contour is unsafe, as S-52 compares it; the line drawn for it is where
+//! the chart's depth areas cross it.
 //! Outside the cell's coverage nothing is known, and nothing is said.
 
 use crate::core::enc::Cell;
@@ -41,9 +42,9 @@ pub struct GroundingHazard {
 pub struct AntiGrounding {
     cell: Arc<Cell>,
     seabed: Arc<SeabedIndex>,
-    /// The navigator's, and the one drawn and checked against.
+    /// The navigator's: what is shallower is unsafe (S-52 compares the mariner's value; the
+    /// line drawn is where the chart's areas cross it, its next deeper contour).
     safety_contour_m: f64,
-    checked_m: f64,
     /// Own ship's beam, for the route check's swath.
     beam_m: f64,
     /// The dangers, in a plane tangent at the cell's centre.
@@ -53,16 +54,11 @@ pub struct AntiGrounding {
 
 impl AntiGrounding {
     pub fn new(cell: Arc<Cell>, seabed: Arc<SeabedIndex>, safety_contour_m: f64) -> Self {
-        let mariner = crate::core::enc::portrayal::Mariner {
-            safety_contour_m,
-            ..Default::default()
-        };
-        let checked_m = crate::core::enc::portrayal::safety_contour_of(&cell, &mariner).unwrap_or(safety_contour_m);
         let centre = cell.bounds().map_or(LatLon::new(0.0, 0.0), |(sw, ne)| {
             LatLon::new((sw.lat_deg + ne.lat_deg) / 2.0, (sw.lon_deg + ne.lon_deg) / 2.0)
         });
         let plane = LocalPlane::new(centre);
-        let dangers = route_check::hazards(&cell, checked_m, &plane)
+        let dangers = route_check::hazards(&cell, safety_contour_m, &plane)
             .into_iter()
             .filter(|h| h.kind == HazardKind::Danger)
             .collect();
@@ -70,7 +66,6 @@ impl AntiGrounding {
             cell,
             seabed,
             safety_contour_m,
-            checked_m,
             beam_m: 0.0,
             plane,
             dangers,
@@ -93,7 +88,7 @@ impl AntiGrounding {
 
     /// IEC 61174's route check of `route` against this chart at the contour checked against.
     pub fn route_check(&self, route: &crate::core::route::Route) -> Vec<route_check::Crossing> {
-        route_check::check_route(&self.cell, route, self.checked_m, self.beam_m)
+        route_check::check_route(&self.cell, route, self.safety_contour_m, self.beam_m)
     }
 
     /// The first hazard on the track from `from` along `cog_deg` at `speed_ms` for `horizon_s`.
@@ -113,7 +108,7 @@ impl AntiGrounding {
                     class,
                     drval1_m,
                     drval2_m,
-                } if drval1_m.is_none_or(|d1| d1 < self.checked_m) => {
+                } if drval1_m.is_none_or(|d1| d1 < self.safety_contour_m) => {
                     let d2 = drval2_m.map_or("?".into(), |d| format!("{d}"));
                     let what = drval1_m.map_or(format!("{class} depth unknown"), |d1| format!("{class} {d1}–{d2} m"));
                     (HazardKind::Shallow, feature, what)
@@ -174,14 +169,13 @@ mod tests {
     }
 
     /// Ground truth from the chart itself: down the main channel (10.9 m and deeper) nothing is
-    /// met for a 10 m safety contour (the chart's next deeper one, 10.9 m, is checked); steering
-    /// west out of it at 12 kn meets the edge of shallower water. Where the chart's water first
+    /// met for a 10 m safety contour; steering west out of it at 12 kn meets the edge of water
+    /// shallower than 10 m (the 9.1–10.9 m area). Where the chart's water first
     /// gets shallower along the track is found here by stepping a metre at a time through the
     /// seabed index, apart from the check's own 20 m samples.
     #[test]
     fn a_track_out_of_the_channel_meets_the_safety_contour_where_the_chart_says() {
         let (_, ag) = anti_grounding(10.0);
-        assert_eq!(ag.checked_m, 10.9);
         let channel = LatLon::new(38.75, -76.44);
         let speed = 12.0 * KN_MS;
         assert_eq!(ag.check(channel, 180.0, speed, 900.0), None, "south down the channel");
@@ -189,14 +183,14 @@ mod tests {
         assert_eq!(west.kind, HazardKind::Shallow, "{west:?}");
         let edge_m = (0..20_000)
             .map(|m| m as f64)
-            .find(|m| ag.seabed.least_depth_m(rhumb_direct(channel, 270.0, *m)).is_none_or(|d| d < 10.9))
+            .find(|m| ag.seabed.least_depth_m(rhumb_direct(channel, 270.0, *m)).is_none_or(|d| d < 10.0))
             .unwrap();
         let found_m = west.in_s * speed;
         assert!(
             found_m >= edge_m && found_m < edge_m + STEP_M,
             "found at {found_m:.0} m, the edge at {edge_m:.0} m"
         );
-        assert!(ag.seabed.least_depth_m(west.position).is_none_or(|d| d < 10.9));
+        assert!(ag.seabed.least_depth_m(west.position).is_none_or(|d| d < 10.0));
         assert!((geodesic_inverse(channel, west.position).distance_m - found_m).abs() < 1.0);
         // a ship needing 5 m may go further west before it is warned
         let shallow_ship = ag.for_safety_contour(5.0);
@@ -222,11 +216,11 @@ mod tests {
         let hit = ag.check(start, 0.0, 10.0 * KN_MS, 900.0).expect("the fish haven");
         assert_eq!((hit.kind, hit.feature), (HazardKind::Danger, 3479), "{hit:?}");
         assert!(hit.what.contains("4.5"), "{hit:?}");
-        // a ship needing 3 m (the chart's 3.6 m contour) passes over it; one needing 4 m is
-        // checked against the 5.4 m contour, and does not
-        assert_eq!(ag.for_safety_contour(4.0).check(start, 0.0, 10.0 * KN_MS, 900.0).map(|h| h.feature), Some(3479));
+        // a ship needing 4.6 m does not pass over its 4.5 m; one needing 4 m does, though the
+        // chart's contour drawn for it is 5.4 m: the ship's own need decides
+        assert_eq!(ag.for_safety_contour(4.6).check(start, 0.0, 10.0 * KN_MS, 900.0).map(|h| h.feature), Some(3479));
         assert!(
-            ag.for_safety_contour(3.0)
+            ag.for_safety_contour(4.0)
                 .check(start, 0.0, 10.0 * KN_MS, 900.0)
                 .is_none_or(|h| h.feature != 3479)
         );

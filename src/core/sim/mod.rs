@@ -14,6 +14,7 @@
 //! Traffic steams at constant velocity between manoeuvres, turning at its own rate limit.
 
 pub mod eddies;
+mod enc_land;
 pub mod instruments;
 mod receiver;
 mod scenario;
@@ -410,7 +411,7 @@ impl Sim {
             });
         }
         let mut samples = Vec::with_capacity(self.sc.radar.cells);
-        self.video.spoke(&self.sc.land, antenna, bearing, &self.scratch, &mut samples);
+        self.video.spoke(&self.sc.echoing_land, antenna, bearing, &self.scratch, &mut samples);
         Spoke {
             time: t,
             spokes_per_rev: self.sc.radar.spokes,

@@ -282,7 +282,11 @@ pub struct Scenario {
     /// The chart's buoys and beacons in `plane`: small strong echoes that never move.
     pub marks: Vec<EastNorth>,
     pub plane: LocalPlane,
+    /// The land areas: own ship's on-land check, the monitor's distance to land.
     pub land: Arc<LandMask>,
+    /// What echoes as land: the land areas with the piers, breakwaters and bridges of an ENC
+    /// (the radar video and the tracker's land-like echoes; a ship passes under a bridge).
+    pub echoing_land: Arc<LandMask>,
     /// Distance to land (the look-ahead horizon depends on it).
     pub coast_distance: Arc<CoastDistance>,
     pub corridor: Arc<Corridor>,
@@ -336,11 +340,11 @@ impl Scenario {
         let start = start_time(&f, &route, path)?;
         check_settings(&f, path)?;
         let plane = plane_around(&route);
-        let mut land = LandMask::new(&coastline, &plane, LAND_CELL_M);
-        // the monitor's distance to land is to the land itself: a ship passes under a bridge
+        let land = LandMask::new(&coastline, &plane, LAND_CELL_M);
         let coast_distance = CoastDistance::new(&land, plane, 100.0);
+        let mut echoing_land = land.clone();
         if let Some(cell) = &enc {
-            land.add_lines(&structures(cell, &plane));
+            echoing_land.add_lines(&super::enc_land::structures(cell, &plane));
         }
         let corridor = Corridor::new(&route, &plane);
         let leg_speed_ms = scheduled_leg_speeds_ms(&route, &plane, f.own_ship.max_speed_kn * KN_MS);
@@ -366,10 +370,11 @@ impl Scenario {
             start,
             route: Arc::new(route),
             coastline: Arc::new(coastline),
-            marks: enc.as_deref().map_or_else(Vec::new, |c| aids_to_navigation(c, &plane)),
+            marks: enc.as_deref().map_or_else(Vec::new, |c| super::enc_land::aids_to_navigation(c, &plane)),
             enc,
             plane,
             land: Arc::new(land),
+            echoing_land: Arc::new(echoing_land),
             coast_distance: Arc::new(coast_distance),
             corridor: Arc::new(corridor),
             own_ship: f.own_ship,
@@ -466,38 +471,6 @@ impl OwnShipSpec {
     pub fn beam_m(&self) -> f64 {
         self.given_beam_m.unwrap_or(self.length_m / 6.0)
     }
-}
-
-/// The positions of a cell's buoys and beacons in `plane`.
-fn aids_to_navigation(cell: &crate::core::enc::Cell, plane: &LocalPlane) -> Vec<EastNorth> {
-    cell.features
-        .iter()
-        .filter(|f| f.acronym.starts_with("BOY") || f.acronym.starts_with("BCN"))
-        .filter_map(|f| match f.geometry {
-            crate::core::enc::Geometry::Point(p) => Some(plane.to_local(p)),
-            _ => None,
-        })
-        .collect()
-}
-
-/// The chart's shoreline constructions, bridges, pontoons, hulks and dykes as lines in `plane`:
-/// what the radar sees as land besides the land areas (a pier, a breakwater, a bridge's deck),
-/// and what the tracker must not take for ships.
-fn structures(cell: &crate::core::enc::Cell, plane: &LocalPlane) -> Vec<Vec<EastNorth>> {
-    use crate::core::enc::Geometry;
-    let mut out = Vec::new();
-    for f in cell
-        .features
-        .iter()
-        .filter(|f| matches!(f.acronym.as_str(), "SLCONS" | "BRIDGE" | "PONTON" | "HULKES" | "DYKCON"))
-    {
-        match &f.geometry {
-            Geometry::Line(parts) => out.extend(parts.iter().map(|l| l.iter().map(|p| plane.to_local(*p)).collect())),
-            Geometry::Area(rings) => out.extend(rings.iter().map(|r| r.points.iter().map(|p| plane.to_local(*p)).collect())),
-            _ => {}
-        }
-    }
-    out
 }
 
 /// The drill's start: `start_utc`, or else the ETD of the route's first waypoint.

@@ -166,9 +166,9 @@ impl EncChart {
     }
 
     /// Places the cells in `plane` (once per plane), portrays them for `m` (once per setting)
-    /// and works out which areas are filled at the display's scale, 1:`scale` (sent to the GPU
-    /// when that changes).
-    pub fn follow(&mut self, plane: LocalPlane, m: &Mariner, scale: f64) {
+    /// and works out which features are drawn at the display's scale, 1:`display_scale` (sent
+    /// to the GPU when that changes).
+    pub fn follow(&mut self, plane: LocalPlane, m: &Mariner, display_scale: f64) {
         if self.plane != Some(plane) {
             for l in &mut self.layers {
                 l.geoms = l.cell.features.iter().map(|f| place(&f.geometry, &plane)).collect();
@@ -189,7 +189,7 @@ impl EncChart {
             self.mariner = Some(*m);
         }
         for l in &mut self.layers {
-            l.gpu.follow(&l.portrayal, l.geoms.len(), l.edges.len(), m, scale);
+            l.gpu.follow(&l.portrayal, l.geoms.len(), l.edges.len(), m, display_scale);
         }
     }
 

@@ -136,11 +136,12 @@ impl GpuCell {
         self.lines = Styled::new(vertices, 6, indices, slots);
     }
 
-    /// Each feature's fill and line style now, and the safety contour's edges.
-    pub fn follow(&mut self, portrayal: &Portrayal, features: usize, edges: usize, m: &Mariner, scale: f64) {
+    /// Each feature's fill and line style at the display's scale (1:`display_scale`), and the
+    /// safety contour's edges.
+    pub fn follow(&mut self, portrayal: &Portrayal, features: usize, edges: usize, m: &Mariner, display_scale: f64) {
         let mut fills = vec![HIDDEN; features];
         let mut lines = vec![HIDDEN; features + edges];
-        for p in portrayal.items.iter().filter(|p| p.index < features && shown(p, m.category, scale)) {
+        for p in portrayal.items.iter().filter(|p| p.index < features && shown(p, m.category, display_scale)) {
             match p.style {
                 Style::Area { fill, edge } => {
                     if let Some(c) = fill {
@@ -168,10 +169,10 @@ impl GpuCell {
             *slot = c.to_array().map(|k| k as f32 / 255.0);
         }
         let uniforms = EncUniforms {
-            rect_centre: [view.rect.center().x, view.rect.center().y],
-            rect_min: [view.rect.min.x, view.rect.min.y],
-            rect_size: [view.rect.width(), view.rect.height()],
-            view_centre: [view.centre.east_m as f32, view.centre.north_m as f32],
+            rect_centre_pt: [view.rect.center().x, view.rect.center().y],
+            rect_min_pt: [view.rect.min.x, view.rect.min.y],
+            rect_size_pt: [view.rect.width(), view.rect.height()],
+            view_centre_m: [view.centre.east_m as f32, view.centre.north_m as f32],
             points_per_metre: (1.0 / view.metres_per_point) as f32,
             up_rad: view.up_deg.to_radians() as f32,
             _pad: [0.0; 2],
