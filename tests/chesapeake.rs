@@ -267,7 +267,7 @@ fn the_bay_bridge_echoes_as_land_and_gives_no_track() {
         }
         for t in &pic.targets.targets {
             let near = in_range.iter().map(|p| (*p - t.track.position).norm_m()).fold(f64::MAX, f64::min);
-            assert!(near > 200.0, "track {} {near:.0} m from the bridge", t.track.id);
+            assert!(near > 200.0, "track {} {near:.0} m from the bridge, {:.1} kn", t.track.id, t.track.speed_kn);
         }
     }
     eprintln!("{echoes} of {probed} points of the deck echo; {} m of deck", deck.len() * 50);

@@ -554,12 +554,17 @@ impl PlotExtractor {
         if let Some(land) = &self.config.land {
             // on charted land, or the face of a coast: the centre of gravity of a shore echo
             // falls a little seaward of the charted line (pulse length and beam width)
-            let at = |k: u32| land.is_land(plot.antenna + EastNorth::from_polar(plot.range_m + 20.0 * k as f64, plot.bearing_deg));
+            let at = |k: i32| land.is_land(plot.antenna + EastNorth::from_polar(plot.range_m + 20.0 * k as f64, plot.bearing_deg));
             if at(0) {
                 return self.reject(plot, "on charted land");
             }
             if (1..=5).any(at) {
                 return self.reject(plot, "the face of a coast");
+            }
+            // just behind a pier or a bridge's deck, narrower than the echo it gives: the pulse
+            // smears the echo outwards, past the structure
+            if (1..=3).any(|k| at(-k)) {
+                return self.reject(plot, "behind a charted structure");
             }
         }
         out.push(plot);
