@@ -714,8 +714,8 @@ fn the_chesapeake_drill_draws_its_enc_with_the_mariners_settings() {
     h.get_by_label_contains("hazards on the route");
 }
 
-/// A harbour cell at 1:20 000 made here: its coverage (M_COVR) and one drying depth area, both
-/// the square of `half_m` each side of `centre`.
+/// A harbour cell at 1:20 000 made here: its coverage (M_COVR), one drying depth area and a
+/// traffic lane, each the square of `half_m` each side of `centre`.
 fn harbour_cell(centre: lookout::core::geo::LatLon, half_m: f64) -> lookout::core::enc::Cell {
     use lookout::core::enc::{Cell, Feature, Geometry, Ring};
     use lookout::core::geo::{EastNorth, LocalPlane};
@@ -737,7 +737,12 @@ fn harbour_cell(centre: lookout::core::geo::LatLon, half_m: f64) -> lookout::cor
     let mut cell = Cell::default();
     cell.info.name = "US5HARBR.000".into();
     cell.info.compilation_scale = 20_000;
-    cell.features = vec![area(1, "M_COVR", &[("CATCOV", "1")]), area(2, "DEPARE", &[("DRVAL1", "-1.0"), ("DRVAL2", "0")])];
+    cell.features = vec![
+        area(1, "M_COVR", &[("CATCOV", "1")]),
+        area(2, "DEPARE", &[("DRVAL1", "-1.0"), ("DRVAL2", "0")]),
+        // a traffic lane, north-east bound: its arrow in the middle
+        area(3, "TSSLPT", &[("ORIENT", "45")]),
+    ];
     cell
 }
 
@@ -775,9 +780,15 @@ fn an_opened_larger_scale_cell_is_drawn_over_the_drills_cell_where_it_covers() {
         (n1 - n0) as f64 > 0.6 * side_px * side_px,
         "{n0} → {n1} drying pixels, the square is {side_px:.0} px a side"
     );
+    let plane = lookout::core::geo::LocalPlane::new(centre);
+    let inside_square = h.state().screen_of(plane.to_latlon(lookout::core::geo::EastNorth::new(-300.0, -300.0)));
+    let px = after.get_pixel((inside_square.x * ppp) as u32, (inside_square.y * ppp) as u32);
+    assert!((0..3).all(|k| (px[k] as i32 - drying[k] as i32).abs() <= 3), "{px:?} in the square");
+    // the traffic lane's arrow in its middle, in the traffic colour
     let at = h.state().screen_of(centre);
-    let px = after.get_pixel((at.x * ppp) as u32, (at.y * ppp) as u32);
-    assert!((0..3).all(|k| (px[k] as i32 - drying[k] as i32).abs() <= 3), "{px:?} at the square's centre");
+    let arrow = egui::Rect::from_center_size(at, egui::vec2(30.0, 30.0));
+    let magenta = chart_pixels_of(&after, arrow, ppp, [197, 69, 195]);
+    assert!(magenta > 10, "{magenta} pixels of the lane's arrow");
     // the pick report there: the harbour cell's depth area and coverage, nothing of the other
     h.state_mut().tools.chart_pick = true;
     h.input_mut().events.push(egui::Event::PointerMoved(at));
@@ -792,7 +803,7 @@ fn an_opened_larger_scale_cell_is_drawn_over_the_drills_cell_where_it_covers() {
     }
     h.run_steps(2);
     let picked = h.state().tools.picked.clone().unwrap().1;
-    assert_eq!(picked, vec![(0, 0), (0, 1)], "the harbour cell is the set's first");
+    assert_eq!(picked, vec![(0, 0), (0, 1), (0, 2)], "the harbour cell is the set's first");
 }
 
 /// The ENC's areas and lines kept on the GPU and moved there by the view draw the same chart as

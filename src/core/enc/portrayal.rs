@@ -18,6 +18,10 @@
 //! - Soundings at or shallower than the safety depth are emphasised (S-52 SNDFRM04's colours).
 //! - Symbols are drawn by the display from the kind given here (buoy shape and colours, light
 //!   colour and sector, danger kind), not from S-52's symbol library.
+//! - Traffic separation: the separation zone filled, the separation line bold, the scheme's
+//!   boundary dashed, a lane part's direction (ORIENT) an arrow at the middle of its outline (not
+//!   S-52's placement inside the area). The NOAA cell here has no scheme: tested on parts made
+//!   in the tests.
 
 use super::seabed::{Seabed, SeabedIndex};
 use super::{Cell, Feature, Geometry};
@@ -176,6 +180,11 @@ pub enum Symbol {
     },
     /// Landmarks, piles, platforms, mooring facilities: a small square.
     Mark,
+    /// A traffic lane's direction of traffic (ORIENT, degrees true), at the middle of its area;
+    /// `None` where the chart gives none.
+    TrafficDirection {
+        orient_deg: Option<f64>,
+    },
 }
 
 /// How one feature is drawn.
@@ -506,12 +515,20 @@ fn style_of(f: &Feature, m: &Mariner, safety: f64, seabed: &SeabedIndex) -> Opti
             (area(None, Some(edge)), category_of_danger(isolated))
         }
         ("FAIRWY", Geometry::Area(_)) => (area(None, Some((CHGRD, 1.0, Dash::Dashed))), Standard),
+        // traffic separation (S-52 simplified): the separation zone filled, its lines bold, the
+        // scheme's limits dashed, each lane's direction an arrow in it
         ("TSEZNE", Geometry::Area(_)) => (area(Some(CHMGF), None), Base),
+        ("TSSLPT" | "TSSRON" | "DWRTPT", Geometry::Area(_)) => {
+            let orient_deg = f.number("ORIENT");
+            return Some((Style::Point(Symbol::TrafficDirection { orient_deg }), Base, true));
+        }
+        ("TSELNE", Geometry::Line(_)) => (line(TRFCD, 4.0, Dash::Solid), Base),
+        ("TSSBND", Geometry::Line(_)) => (line(TRFCD, 2.0, Dash::Dashed), Base),
+        ("ISTZNE", Geometry::Area(_)) => (area(None, Some((TRFCD, 2.0, Dash::Dashed))), Base),
         ("COALNE", Geometry::Line(_)) => (line(CSTLN, 1.5, Dash::Solid), Base),
         ("SLCONS" | "BRIDGE" | "DYKCON" | "PONTON", Geometry::Line(_) | Geometry::Area(_)) => (line(CSTLN, 1.5, Dash::Solid), Base),
         // the safety contour is drawn along the depth areas' edges ([`safety_edges`])
         ("DEPCNT", Geometry::Line(_)) => (line(DEPCN, 1.0, Dash::Solid), All),
-        ("TSSBND" | "TSELNE" | "TSSLPT", Geometry::Line(_) | Geometry::Area(_)) => (line(TRFCD, 2.0, Dash::Dashed), Base),
         ("NAVLNE" | "RECTRC", Geometry::Line(_)) => (line(CHBLK, 1.0, Dash::Dashed), Standard),
         ("CBLSUB" | "CBLOHD" | "PIPSOL", Geometry::Line(_)) => (line(CHMGD, 1.0, Dash::Dotted), All),
         ("SOUNDG", Geometry::Soundings(s)) => {

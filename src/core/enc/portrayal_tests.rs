@@ -243,3 +243,66 @@ fn lights_and_buoys_carry_their_chart_colours_and_description() {
         })
     );
 }
+
+/// The cell has no traffic separation scheme: its parts, made here as a producer encodes them,
+/// are portrayed in the base display — the separation zone filled, the separation line bold,
+/// the boundary dashed, each lane part an arrow the way traffic goes.
+#[test]
+fn a_traffic_separation_scheme_is_drawn_in_the_base_display() {
+    use crate::core::enc::Ring;
+    let square = vec![
+        LatLon::new(38.0, -76.0),
+        LatLon::new(38.0, -75.99),
+        LatLon::new(38.01, -75.99),
+        LatLon::new(38.0, -76.0),
+    ];
+    let feature = |id: u32, acronym: &str, geometry: Geometry, attributes: &[(&str, &str)]| Feature {
+        id,
+        class: crate::core::enc::catalogue::class_code(acronym).unwrap(),
+        acronym: acronym.into(),
+        attributes: attributes.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect(),
+        geometry,
+    };
+    let area = || {
+        Geometry::Area(vec![Ring {
+            exterior: true,
+            points: square.clone(),
+        }])
+    };
+    let line = || Geometry::Line(vec![square[..2].to_vec()]);
+    let cell = Cell {
+        features: vec![
+            feature(1, "TSEZNE", area(), &[]),
+            feature(2, "TSELNE", line(), &[]),
+            feature(3, "TSSBND", line(), &[]),
+            feature(4, "TSSLPT", area(), &[("ORIENT", "350")]),
+            feature(5, "TSSLPT", area(), &[]),
+        ],
+        ..Cell::default()
+    };
+    let seabed = SeabedIndex::new(&cell);
+    let p = portray(&cell, &seabed, &Mariner::default());
+    let style = |id: u32| &p.items.iter().find(|i| cell.features[i.index].id == id).unwrap().style;
+    use ChartColour::{CHMGF, TRFCD};
+    assert_eq!(style(1), &Style::Area { fill: Some(CHMGF), edge: None });
+    assert_eq!(
+        style(2),
+        &Style::Line {
+            colour: TRFCD,
+            width_px: 4.0,
+            dash: Dash::Solid
+        }
+    );
+    assert_eq!(
+        style(3),
+        &Style::Line {
+            colour: TRFCD,
+            width_px: 2.0,
+            dash: Dash::Dashed
+        }
+    );
+    assert_eq!(style(4), &Style::Point(Symbol::TrafficDirection { orient_deg: Some(350.0) }));
+    assert_eq!(style(5), &Style::Point(Symbol::TrafficDirection { orient_deg: None }));
+    assert!(p.items.iter().all(|i| i.category == DisplayCategory::Base));
+    assert!(p.items.iter().filter(|i| matches!(i.style, Style::Point(_))).all(|i| i.over_radar));
+}

@@ -326,6 +326,13 @@ pub fn draw_over(layer: &Layer<'_>, enc: &EncChart, m: &Mariner) {
                     let name = l.cell.features[index].attribute("OBJNAM");
                     enc_symbols::symbol(layer, layer.view.to_screen(*p), symbol, labels, name);
                 }
+                // an area's symbol (a traffic lane's arrow) at the middle of its outline
+                (Style::Point(symbol), Placed::Area { rings, .. }) => {
+                    let Some(outline) = rings.first().filter(|r| !r.is_empty()) else { continue };
+                    let sum = outline.iter().fold(EastNorth::default(), |a, p| a + *p);
+                    let middle = sum * (1.0 / outline.len() as f64);
+                    enc_symbols::symbol(layer, layer.view.to_screen(middle), symbol, false, None);
+                }
                 _ => {}
             }
         }

@@ -215,6 +215,7 @@ pub fn symbol(layer: &Layer<'_>, at: Pos2, s: &Symbol, labels: bool, name: Optio
             return;
         }
         Symbol::Danger { kind, isolated, depth_m } => danger(layer, at, *kind, *isolated, *depth_m),
+        Symbol::TrafficDirection { orient_deg } => traffic_arrow(layer, at, *orient_deg),
         Symbol::Mark => {
             let r = egui::Rect::from_center_size(at, vec2(5.0, 5.0));
             layer
@@ -230,5 +231,24 @@ pub fn symbol(layer: &Layer<'_>, at: Pos2, s: &Symbol, labels: bool, name: Optio
             FontId::proportional(10.0),
             c(layer, ChartColour::CHBLK),
         );
+    }
+}
+
+/// A traffic lane's arrow, 24 points long, pointing the way traffic goes; a lane of no given
+/// direction gets its outline of a double-headed one.
+fn traffic_arrow(layer: &Layer<'_>, at: Pos2, orient_deg: Option<f64>) {
+    let stroke = Stroke::new(2.0, c(layer, ChartColour::TRFCD));
+    let angle = orient_deg.map_or(0.0, |b| layer.view.screen_angle(b));
+    let (s, co) = angle.sin_cos();
+    // screen direction of the bearing: up is −y
+    let along = vec2(s, -co);
+    let across = vec2(co, s);
+    let (tail, head) = (at - along * 12.0, at + along * 12.0);
+    layer.painter.line_segment([tail, head], stroke);
+    let heads: &[(Pos2, f32)] = if orient_deg.is_some() { &[(head, 1.0)] } else { &[(head, 1.0), (tail, -1.0)] };
+    for &(tip, way) in heads {
+        let back = tip - along * (6.0 * way);
+        layer.painter.line_segment([tip, back + across * 4.0], stroke);
+        layer.painter.line_segment([tip, back - across * 4.0], stroke);
     }
 }
