@@ -1,24 +1,10 @@
-// The ENC's lines: one quadrangle a segment kept on the GPU in the display's plane. Each vertex
-// is pushed out from its segment by half the line's width (plus a point for the edge's
-// anti-aliasing) across the segment as the screen shows it, so the width stays in screen
-// points at every scale; dashes and dots are cut by the distance along the line in points.
+// The ENC's lines (after enc_common.wgsl): one quadrangle a segment kept on the GPU in the
+// display's plane. Each vertex is pushed out from its segment by half the line's width (plus a
+// point for the edge's anti-aliasing) across the segment as the screen shows it, so the width
+// stays in screen points at every scale; dashes and dots are cut by the distance along the
+// line in points.
 
-struct Uniforms {
-    rect_centre_pt: vec2<f32>,   // the chart rectangle's centre, points
-    rect_min_pt: vec2<f32>,      // callback rectangle, points
-    rect_size_pt: vec2<f32>,
-    view_centre_m: vec2<f32>,   // the plane point at the rectangle's centre, metres
-    points_per_metre: f32,
-    up_rad: f32,              // the frame bearing at the top of the screen
-    _pad: vec2<f32>,
-    palette: array<vec4<f32>, 32>,
-};
-
-@group(0) @binding(0) var<uniform> u: Uniforms;
-
-const HIDDEN: u32 = 0xffffffffu;
-
-struct VsOut {
+struct LineOut {
     @builtin(position) pos: vec4<f32>,
     @location(0) @interpolate(flat) colour: vec4<f32>,
     // points across the line from its centre, and its half width
@@ -28,21 +14,14 @@ struct VsOut {
     @location(4) @interpolate(flat) dash: u32,
 };
 
-// a plane vector (east, north) turned to the screen (x right, y down), not scaled
-fn to_screen_vec(d: vec2<f32>) -> vec2<f32> {
-    let s = sin(u.up_rad);
-    let c = cos(u.up_rad);
-    return vec2<f32>(d.x * c - d.y * s, -(d.x * s + d.y * c));
-}
-
 @vertex
 fn vs_main(
     @location(0) en: vec2<f32>,
     @location(1) normal: vec2<f32>,
     @location(2) side_along: vec2<f32>,
     @location(3) style: u32,
-) -> VsOut {
-    var o: VsOut;
+) -> LineOut {
+    var o: LineOut;
     if (style == HIDDEN) {
         o.pos = vec4<f32>(0.0, 0.0, 0.0, 1.0);
         o.colour = vec4<f32>(0.0);
@@ -52,11 +31,8 @@ fn vs_main(
     let width = f32((style >> 8u) & 0xffu) / 4.0;
     let half_width = width * 0.5;
     let reach = half_width + 1.0;
-    let centre = u.rect_centre_pt + to_screen_vec(en - u.view_centre_m) * u.points_per_metre;
     let across_dir = normalize(to_screen_vec(normal));
-    let screen = centre + across_dir * (side_along.x * reach);
-    let ndc = (screen - u.rect_min_pt) / u.rect_size_pt * 2.0 - 1.0;
-    o.pos = vec4<f32>(ndc.x, -ndc.y, 0.0, 1.0);
+    o.pos = to_clip(to_screen(en) + across_dir * (side_along.x * reach));
     o.colour = u.palette[min(token, 31u)];
     o.across = side_along.x * reach;
     o.half_width = half_width;
@@ -66,7 +42,7 @@ fn vs_main(
 }
 
 @fragment
-fn fs_main(i: VsOut) -> @location(0) vec4<f32> {
+fn fs_main(i: LineOut) -> @location(0) vec4<f32> {
     // dashed: 8 points on, 5 off; dotted: dots 4 points apart
     if (i.dash == 1u && fract(i.along_pt / 13.0) > 8.0 / 13.0) {
         discard;

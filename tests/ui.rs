@@ -655,6 +655,20 @@ fn click_the_nearest_named_buoy(h: &mut Harness<'static, LookoutApp>) -> String 
     name
 }
 
+/// The Chesapeake drill on its real ENC, off-screen at 1280 × 800 through wgpu, a second in,
+/// the radar's picture off so the chart shows.
+fn chesapeake_without_radar() -> Harness<'static, LookoutApp> {
+    let sc = Scenario::load(&crate::util::root().join("assets/scenarios/chesapeake_jamming.toml")).unwrap();
+    let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).wgpu().build_eframe(move |cc| {
+        let mut app = LookoutApp::new(cc, Drill::new(sc));
+        app.fixed_step_s = Some(0.25);
+        app
+    });
+    h.run_steps(4);
+    h.state_mut().show_radar = false;
+    h
+}
+
 /// How many pixels of the chart are within 3 of `rgb` in every channel.
 fn chart_pixels_of(img: &image::RgbaImage, chart: egui::Rect, ppp: f32, rgb: [u8; 3]) -> usize {
     img.enumerate_pixels()
@@ -668,14 +682,7 @@ fn chart_pixels_of(img: &image::RgbaImage, chart: egui::Rect, ppp: f32, rgb: [u8
 /// shades take the medium-deep shade away; at night deep water is black.
 #[test]
 fn the_chesapeake_drill_draws_its_enc_with_the_mariners_settings() {
-    let sc = Scenario::load(&crate::util::root().join("assets/scenarios/chesapeake_jamming.toml")).unwrap();
-    let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).wgpu().build_eframe(move |cc| {
-        let mut app = LookoutApp::new(cc, Drill::new(sc));
-        app.fixed_step_s = Some(0.25);
-        app
-    });
-    h.run_steps(4);
-    h.state_mut().show_radar = false;
+    let mut h = chesapeake_without_radar();
     h.run_steps(2);
     let img = h.render().expect("render");
     let ppp = img.width() as f32 / 1280.0;
@@ -751,14 +758,7 @@ fn harbour_cell(centre: lookout::core::geo::LatLon, half_m: f64) -> lookout::cor
 /// objects and none of the smaller scale's.
 #[test]
 fn an_opened_larger_scale_cell_is_drawn_over_the_drills_cell_where_it_covers() {
-    let sc = Scenario::load(&crate::util::root().join("assets/scenarios/chesapeake_jamming.toml")).unwrap();
-    let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).wgpu().build_eframe(move |cc| {
-        let mut app = LookoutApp::new(cc, Drill::new(sc));
-        app.fixed_step_s = Some(0.25);
-        app
-    });
-    h.run_steps(4);
-    h.state_mut().show_radar = false;
+    let mut h = chesapeake_without_radar();
     h.run_steps(2);
     let own = h.state().picture().own_ship.position.unwrap();
     let centre = lookout::core::geo::LocalPlane::new(own).to_latlon(lookout::core::geo::EastNorth::new(1500.0, 0.0));
@@ -811,14 +811,7 @@ fn an_opened_larger_scale_cell_is_drawn_over_the_drills_cell_where_it_covers() {
 /// but for pixels on edges.
 #[test]
 fn the_enc_on_the_gpu_draws_what_the_cpu_path_draws() {
-    let sc = Scenario::load(&crate::util::root().join("assets/scenarios/chesapeake_jamming.toml")).unwrap();
-    let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).wgpu().build_eframe(move |cc| {
-        let mut app = LookoutApp::new(cc, Drill::new(sc));
-        app.fixed_step_s = Some(0.25);
-        app
-    });
-    h.run_steps(4);
-    h.state_mut().show_radar = false;
+    let mut h = chesapeake_without_radar();
     h.state_mut().paused = true;
     for (k, orientation) in [(0, None), (1, Some(lookout::core::radar_tools::Orientation::HeadUp))] {
         if let Some(o) = orientation {

@@ -1,4 +1,5 @@
-//! The ENC's areas and lines on the GPU (`shaders/enc_areas.wgsl`, `shaders/enc_lines.wgsl`).
+//! The ENC's areas and lines on the GPU (`shaders/enc_areas.wgsl`, `shaders/enc_lines.wgsl`,
+//! each after `shaders/enc_common.wgsl`).
 //!
 //! A cell's areas are triangulated once per plane (`ui::chart::enc`), and its lines (contours,
 //! coastline, area limits, the safety contour) cut into one quadrangle a segment; both go to
@@ -130,7 +131,10 @@ impl EncResources {
             device,
             &layout,
             rs.target_format,
-            ("enc_areas.wgsl", include_str!("../../shaders/enc_areas.wgsl")),
+            (
+                "enc_areas.wgsl",
+                concat!(include_str!("../../shaders/enc_common.wgsl"), include_str!("../../shaders/enc_areas.wgsl")),
+            ),
             (8, &[attribute(Float32x2, 0, 0)]),
             &[attribute(Uint32, 0, 1)],
         );
@@ -138,7 +142,10 @@ impl EncResources {
             device,
             &layout,
             rs.target_format,
-            ("enc_lines.wgsl", include_str!("../../shaders/enc_lines.wgsl")),
+            (
+                "enc_lines.wgsl",
+                concat!(include_str!("../../shaders/enc_common.wgsl"), include_str!("../../shaders/enc_lines.wgsl")),
+            ),
             (24, &[attribute(Float32x2, 0, 0), attribute(Float32x2, 8, 1), attribute(Float32x2, 16, 2)]),
             &[attribute(Uint32, 0, 3)],
         );

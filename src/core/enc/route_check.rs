@@ -399,6 +399,17 @@ mod tests {
             .map(|p| plane.to_latlon(p))
     }
 
+    /// The cell's first point wreck with a least depth over half a metre: it, where, and the
+    /// depth.
+    fn a_wreck(c: &Cell) -> (&Feature, LatLon, f64) {
+        c.of_class("WRECKS")
+            .find_map(|f| match (&f.geometry, f.number("VALSOU")) {
+                (Geometry::Point(p), Some(v)) if v > 0.5 => Some((f, *p, v)),
+                _ => None,
+            })
+            .unwrap()
+    }
+
     fn same_place(a: LatLon, b: LatLon) -> bool {
         (a.lat_deg - b.lat_deg).abs() < 1e-9 && (a.lon_deg - b.lon_deg).abs() < 1e-9
     }
@@ -463,13 +474,7 @@ mod tests {
     fn a_wreck_in_the_corridor_is_a_danger_when_it_has_too_little_water_over_it() {
         let c = cell();
         let plane = LocalPlane::new(c.bounds().unwrap().0);
-        let (w, at, v) = c
-            .of_class("WRECKS")
-            .find_map(|f| match (&f.geometry, f.number("VALSOU")) {
-                (Geometry::Point(p), Some(v)) if v > 0.5 => Some((f, *p, v)),
-                _ => None,
-            })
-            .unwrap();
+        let (w, at, v) = a_wreck(&c);
         // a leg passing 20 m to the west of it, north-south
         let x = plane.to_local(at) + EastNorth::new(-20.0, 0.0);
         let (a, b) = (
@@ -496,13 +501,7 @@ mod tests {
     fn a_turn_on_its_radius_cuts_the_corner_over_a_wreck_the_straight_legs_pass() {
         let c = cell();
         let plane = LocalPlane::new(c.bounds().unwrap().0);
-        let (w, at, v) = c
-            .of_class("WRECKS")
-            .find_map(|f| match (&f.geometry, f.number("VALSOU")) {
-                (Geometry::Point(p), Some(v)) if v > 0.5 => Some((f, *p, v)),
-                _ => None,
-            })
-            .unwrap();
+        let (w, at, v) = a_wreck(&c);
         let o = plane.to_local(at);
         let corner = o + EastNorth::new(100.0, 100.0);
         let mut route = leg(plane.to_latlon(corner + EastNorth::new(0.0, -1000.0)), plane.to_latlon(corner), 50.0);
@@ -525,13 +524,7 @@ mod tests {
     fn a_wreck_within_half_the_beam_is_on_the_track() {
         let c = cell();
         let plane = LocalPlane::new(c.bounds().unwrap().0);
-        let (w, at, v) = c
-            .of_class("WRECKS")
-            .find_map(|f| match (&f.geometry, f.number("VALSOU")) {
-                (Geometry::Point(p), Some(v)) if v > 0.5 => Some((f, *p, v)),
-                _ => None,
-            })
-            .unwrap();
+        let (w, at, v) = a_wreck(&c);
         let x = plane.to_local(at) + EastNorth::new(-8.0, 0.0);
         let route = leg(
             plane.to_latlon(x + EastNorth::new(0.0, -200.0)),
