@@ -551,24 +551,36 @@ impl PlotExtractor {
         if bl.min_r < self.main_bang_m {
             return self.reject(plot, "in the main bang");
         }
-        if let Some(land) = &self.config.land {
-            // on charted land, or the face of a coast: the centre of gravity of a shore echo
-            // falls a little seaward of the charted line (pulse length and beam width)
-            let at = |k: i32| land.is_land(plot.antenna + EastNorth::from_polar(plot.range_m + 20.0 * k as f64, plot.bearing_deg));
-            if at(0) {
-                return self.reject(plot, "on charted land");
-            }
-            if (1..=5).any(at) {
-                return self.reject(plot, "the face of a coast");
-            }
-            // just behind a pier or a bridge's deck, narrower than the echo it gives: the pulse
-            // smears the echo outwards, past the structure
-            if (1..=3).any(|k| at(-k)) {
-                return self.reject(plot, "behind a charted structure");
-            }
+        if let Some(why) = self
+            .config
+            .land
+            .as_deref()
+            .and_then(|land| charted_land_verdict(land, plot.antenna, plot.range_m, plot.bearing_deg))
+        {
+            return self.reject(plot, why);
         }
         out.push(plot);
     }
+}
+
+/// Why a plot at `range_m` on `bearing_deg` from `antenna` is charted land's echo, if it is:
+/// - on charted land;
+/// - the face of a coast: up to 100 m short of land along the beam, where the centre of
+///   gravity of a shore echo falls (pulse length and beam width);
+/// - just behind a thin charted structure — a pier, a bridge's deck, a breakwater, no more
+///   than 60 m of land along the beam with water again behind it — up to 60 m past it, where
+///   the pulse smears its echo. Behind a coast or an island the plot is kept: a ship there is
+///   a ship.
+pub fn charted_land_verdict(land: &LandMask, antenna: EastNorth, range_m: f64, bearing_deg: f64) -> Option<&'static str> {
+    let at = |k: i32| land.is_land(antenna + EastNorth::from_polar(range_m + 20.0 * k as f64, bearing_deg));
+    if at(0) {
+        return Some("on charted land");
+    }
+    if (1..=5).any(at) {
+        return Some("the face of a coast");
+    }
+    let thin_behind = (1..=3).any(|k| at(-k) && (k + 1..=k + 3).any(|j| !at(-j)));
+    thin_behind.then_some("behind a charted structure")
 }
 
 #[cfg(test)]

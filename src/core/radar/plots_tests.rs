@@ -150,3 +150,32 @@ fn sparse_speckle_left_by_the_radars_sea_control_gives_no_plots_a_ship_in_it_doe
     let speckle = out.iter().filter(|p| !is_ship(p)).count();
     assert!(speckle <= 2, "a revolution of speckle made {speckle} plots");
 }
+
+/// Charted land's echoes against ships near it: an island 1 km square 2 km east of the antenna
+/// and a pier (a line) 1 km west. A plot on land, or just short of the island's face, is the
+/// land's; one 40 m past the pier is the pier's smeared echo; one 40 m past the island's far
+/// side is a ship, kept.
+#[test]
+fn a_plot_just_behind_a_pier_is_the_piers_one_behind_an_island_is_a_ship() {
+    use crate::core::chart::{Coastline, LandMask, LandPolygon};
+    use crate::core::geo::{LatLon, LocalPlane};
+    let plane = LocalPlane::new(LatLon::new(38.7, -76.4));
+    let en = |e: f64, n: f64| EastNorth::new(e, n);
+    let island: Vec<LatLon> = [(2000.0, -500.0), (3000.0, -500.0), (3000.0, 500.0), (2000.0, 500.0), (2000.0, -500.0)]
+        .iter()
+        .map(|(e, n)| plane.to_latlon(en(*e, *n)))
+        .collect();
+    let coast = Coastline {
+        polygons: vec![LandPolygon { rings: vec![island] }],
+        attribution: String::new(),
+    };
+    let mut land = LandMask::new(&coast, &plane, 20.0);
+    land.add_lines(&[vec![en(-1000.0, -500.0), en(-1000.0, 500.0)]]);
+    let verdict = |range_m: f64, bearing_deg: f64| charted_land_verdict(&land, EastNorth::default(), range_m, bearing_deg);
+    assert_eq!(verdict(2500.0, 90.0), Some("on charted land"));
+    assert_eq!(verdict(1960.0, 90.0), Some("the face of a coast"));
+    assert_eq!(verdict(3040.0, 90.0), None, "a ship past the island's far side");
+    assert_eq!(verdict(1040.0, 270.0), Some("behind a charted structure"));
+    assert_eq!(verdict(1100.0, 270.0), None, "100 m past the pier: a ship");
+    assert_eq!(verdict(1000.0, 0.0), None, "open water");
+}
