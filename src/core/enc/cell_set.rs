@@ -128,9 +128,8 @@ impl CellSet {
         self.cells[i].features_at(p, radius_m).into_iter().map(|f| (i, f)).collect()
     }
 
-    /// The route check (IEC 61174) over every cell: each cell's hazards that reach where it
-    /// speaks for the place (a hazard wholly inside a larger scale's coverage is left to it; one
-    /// across the coverage's limit is checked, erring on the side of the warning).
+    /// The route check (IEC 61174) over every cell: each cell checks the parts of the track where
+    /// it speaks for the place, against its hazards that reach there.
     pub fn check_route(&self, route: &crate::core::route::Route, safety_depth_m: f64, beam_m: f64) -> Vec<super::route_check::Crossing> {
         let mut out: Vec<super::route_check::Crossing> = Vec::new();
         for (i, cell) in self.cells.iter().enumerate() {
@@ -139,7 +138,8 @@ impl CellSet {
                 Geometry::Area(rings) => rings.iter().flat_map(|r| &r.points).any(|p| self.shown_at(i, *p)),
                 _ => false,
             };
-            out.extend(super::route_check::check_route_of(cell, route, safety_depth_m, beam_m, &speaks));
+            let here = |p: LatLon| self.shown_at(i, p);
+            out.extend(super::route_check::check_route_of(cell, route, (safety_depth_m, beam_m), &speaks, Some(&here)));
         }
         out.sort_by_key(|c| (c.leg, !c.on_track));
         out
@@ -246,5 +246,51 @@ mod tests {
         let found = set.check_route(&route, safety_m, 0.0);
         assert!(found.iter().any(|c| c.feature == feature && c.on_track), "{found:#?}");
         assert!(CellSet::one(coastal).check_route(&route, safety_m, 0.0).iter().all(|c| c.feature != feature));
+    }
+
+    /// A smaller scale's shallow area running out of the harbour cell's coverage, where the
+    /// harbour cell has deep water: the route through it is warned of where it leaves the
+    /// harbour's water and meets the area beyond, not inside the harbour.
+    #[test]
+    fn a_hazard_across_the_coverage_limit_is_met_only_where_its_cell_speaks() {
+        let (coastal, harbour, centre, feature) = folio();
+        let mut deep = (*harbour).clone();
+        deep.features
+            .iter_mut()
+            .find(|f| f.id == feature)
+            .unwrap()
+            .attributes
+            .insert("DRVAL1".into(), "50".into());
+        let d1 = coastal.features.iter().find(|f| f.id == feature).unwrap().number("DRVAL1").unwrap();
+        let plane = LocalPlane::new(centre);
+        let index = SeabedIndex::new(&coastal);
+        let in_area = |p: LatLon| matches!(index.at(p), Seabed::Depth { feature: f, .. } if f == feature);
+        // a straight line from the centre to 1.3 km out that stays in the area all the way
+        let end = (0..24)
+            .map(|k| EastNorth::from_polar(1300.0, k as f64 * 15.0))
+            .find(|e| (0..=26).all(|j| in_area(plane.to_latlon(*e * (j as f64 / 26.0)))))
+            .expect("a way out of the box inside the area");
+        let wp = |id: i64, p: LatLon| crate::core::route::Waypoint {
+            id,
+            name: format!("WP{id}"),
+            position: p,
+            radius_nm: None,
+            leg: crate::core::route::Leg::default(),
+            eta: None,
+            etd: None,
+            eta_window_before_s: None,
+            eta_window_after_s: None,
+        };
+        let route = crate::core::route::Route {
+            name: "out".into(),
+            rtz_version: "1.1".into(),
+            waypoints: vec![wp(1, centre), wp(2, plane.to_latlon(end))],
+        };
+        let set = CellSet::new(vec![coastal.clone(), Arc::new(deep)]);
+        let found = set.check_route(&route, d1 + 0.1, 0.0);
+        let hit = found.iter().find(|c| c.feature == feature).unwrap_or_else(|| panic!("{found:#?}"));
+        assert_eq!(hit.cell, coastal.info.name);
+        assert!(!set.covers(0, hit.position), "met inside the harbour's coverage: {hit:?}");
+        assert!(plane.to_local(hit.position).norm_m() > 900.0, "{hit:?}");
     }
 }

@@ -121,11 +121,18 @@ fn hazard_of(f: &Feature, safety_depth_m: f64, plane: &LocalPlane) -> Option<Haz
 /// Every hazard each leg of `route` meets, leg by leg, those on the track first, for a ship of
 /// `beam_m` needing `safety_depth_m`. A leg includes the turn at its last waypoint.
 pub fn check_route(cell: &Cell, route: &Route, safety_depth_m: f64, beam_m: f64) -> Vec<Crossing> {
-    check_route_of(cell, route, safety_depth_m, beam_m, &|_| true)
+    check_route_of(cell, route, (safety_depth_m, beam_m), &|_| true, None)
 }
 
-/// [`check_route`] against the features `keep` keeps.
-pub(crate) fn check_route_of(cell: &Cell, route: &Route, safety_depth_m: f64, beam_m: f64, keep: &dyn Fn(&Feature) -> bool) -> Vec<Crossing> {
+/// [`check_route`] against the features `keep` keeps, on the parts of the track where
+/// `speaks` holds (all of it for `None`): each cell of several checks the water it speaks for.
+pub(crate) fn check_route_of(
+    cell: &Cell,
+    route: &Route,
+    (safety_depth_m, beam_m): (f64, f64),
+    keep: &dyn Fn(&Feature) -> bool,
+    speaks: Option<&dyn Fn(LatLon) -> bool>,
+) -> Vec<Crossing> {
     let Some(first) = route.waypoints.first() else { return Vec::new() };
     let plane = LocalPlane::new(first.position);
     let hazards: Vec<Hazard> = cell
@@ -138,26 +145,21 @@ pub(crate) fn check_route_of(cell: &Cell, route: &Route, safety_depth_m: f64, be
     let mut out = Vec::new();
     for i in 1..route.waypoints.len() {
         let track = leg_track(route, &plane, i);
+        let pieces = match speaks {
+            None => vec![track],
+            Some(speaks) => pieces_where(&track, &|p| speaks(plane.to_latlon(p))),
+        };
         let (stbd_m, port_m) = route.leg_xtd_m(i);
-        let corridors = corridor_quads(&track, stbd_m.max(half_beam_m), port_m.max(half_beam_m));
-        let hull = corridor_quads(&track, half_beam_m, half_beam_m);
-        let cb = bbox_of(corridors.iter().flatten().copied());
         let mut leg: Vec<Crossing> = Vec::new();
-        for h in hazards
-            .iter()
-            .filter(|h| h.bbox[0] <= cb[2] && h.bbox[2] >= cb[0] && h.bbox[1] <= cb[3] && h.bbox[3] >= cb[1])
-        {
-            let meets = |k: usize, quad: &[EastNorth; 5]| {
-                let (a, b) = (track[k], track[k + 1]);
-                match &h.shape {
-                    Shape::Rings(rings) => meets_area(rings, a, b, quad),
-                    Shape::Point(p) => inside(&[&quad[..]], *p).then_some((segment_distance(*p, a, b) < 0.5, *p)),
+        for piece in &pieces {
+            for (h, on_track, at) in meet(&hazards, piece, (stbd_m.max(half_beam_m), port_m.max(half_beam_m)), half_beam_m) {
+                // a hazard met on several pieces: on the track before in the corridor, else first
+                if let Some(c) = leg.iter_mut().find(|c| c.feature == h.feature) {
+                    if on_track && !c.on_track {
+                        (c.on_track, c.position) = (true, plane.to_latlon(at));
+                    }
+                    continue;
                 }
-            };
-            // on the track where the hull's swath meets it, else where the corridor does
-            let on_track = hull.iter().enumerate().find_map(|(k, q)| meets(k, q).map(|(_, at)| (true, at)));
-            let found = on_track.or_else(|| corridors.iter().enumerate().find_map(|(k, q)| meets(k, q)));
-            if let Some((on_track, at)) = found {
                 leg.push(Crossing {
                     leg: i,
                     on_track,
@@ -173,6 +175,56 @@ pub(crate) fn check_route_of(cell: &Cell, route: &Route, safety_depth_m: f64, be
         out.extend(leg);
     }
     out
+}
+
+/// The hazards a track meets: each with whether the hull's swath does (else only the
+/// corridor, `xtd_m` starboard and port) and where.
+fn meet<'a>(hazards: &'a [Hazard], track: &[EastNorth], xtd_m: (f64, f64), half_beam_m: f64) -> Vec<(&'a Hazard, bool, EastNorth)> {
+    let corridors = corridor_quads(track, xtd_m.0, xtd_m.1);
+    let hull = corridor_quads(track, half_beam_m, half_beam_m);
+    let cb = bbox_of(corridors.iter().flatten().copied());
+    let mut found = Vec::new();
+    for h in hazards
+        .iter()
+        .filter(|h| h.bbox[0] <= cb[2] && h.bbox[2] >= cb[0] && h.bbox[1] <= cb[3] && h.bbox[3] >= cb[1])
+    {
+        let meets = |k: usize, quad: &[EastNorth; 5]| {
+            let (a, b) = (track[k], track[k + 1]);
+            match &h.shape {
+                Shape::Rings(rings) => meets_area(rings, a, b, quad),
+                Shape::Point(p) => inside(&[&quad[..]], *p).then_some((segment_distance(*p, a, b) < 0.5, *p)),
+            }
+        };
+        // on the track where the hull's swath meets it, else where the corridor does
+        let on_track = hull.iter().enumerate().find_map(|(k, q)| meets(k, q).map(|(_, at)| (true, at)));
+        if let Some((on, at)) = on_track.or_else(|| corridors.iter().enumerate().find_map(|(k, q)| meets(k, q))) {
+            found.push((h, on, at));
+        }
+    }
+    found
+}
+
+/// The runs of `track` where `holds` does, sampled every 50 m at most: each a polyline.
+fn pieces_where(track: &[EastNorth], holds: &dyn Fn(EastNorth) -> bool) -> Vec<Vec<EastNorth>> {
+    let mut samples = Vec::new();
+    for w in track.windows(2) {
+        let d = w[1] - w[0];
+        let n = (d.norm_m() / 50.0).ceil().max(1.0) as usize;
+        samples.extend((0..n).map(|k| w[0] + d * (k as f64 / n as f64)));
+    }
+    samples.extend(track.last().copied());
+    let mut pieces: Vec<Vec<EastNorth>> = Vec::new();
+    let mut run: Vec<EastNorth> = Vec::new();
+    for p in samples {
+        if holds(p) {
+            run.push(p);
+        } else if !run.is_empty() {
+            pieces.push(std::mem::take(&mut run));
+        }
+    }
+    pieces.push(run);
+    pieces.retain(|r| r.len() >= 2);
+    pieces
 }
 
 /// The largest step round a turn's arc, degrees.
