@@ -50,7 +50,8 @@ fn fs_main(i: LineOut) -> @location(0) vec4<f32> {
     if (i.dash == 2u && fract(i.along_pt / 4.0) > 0.4) {
         discard;
     }
-    // full inside the width, fading to nothing over the point outside it
-    let coverage = clamp(i.half_width + 0.5 - abs(i.across), 0.0, 1.0);
+    // full inside the width, fading to nothing over a point centred a quarter point outside
+    // it: as much ink as egui's feathered strokes on the CPU path give (tests/ui.rs compares)
+    let coverage = clamp(i.half_width + 0.75 - abs(i.across), 0.0, 1.0);
     return i.colour * coverage;
 }

@@ -671,9 +671,14 @@ fn chesapeake_without_radar() -> Harness<'static, LookoutApp> {
 
 /// How many pixels of the chart are within 3 of `rgb` in every channel.
 fn chart_pixels_of(img: &image::RgbaImage, chart: egui::Rect, ppp: f32, rgb: [u8; 3]) -> usize {
+    chart_pixels_near(img, chart, ppp, rgb, 3)
+}
+
+/// How many pixels of the chart are within `within` of `rgb` in every channel.
+fn chart_pixels_near(img: &image::RgbaImage, chart: egui::Rect, ppp: f32, rgb: [u8; 3], within: i32) -> usize {
     img.enumerate_pixels()
         .filter(|(x, y, _)| chart.shrink(2.0).contains(egui::pos2(*x as f32 / ppp, *y as f32 / ppp)))
-        .filter(|(_, _, p)| (0..3).all(|k| (p[k] as i32 - rgb[k] as i32).abs() <= 3))
+        .filter(|(_, _, p)| (0..3).all(|k| (p[k] as i32 - rgb[k] as i32).abs() <= within))
         .count()
 }
 
@@ -788,7 +793,11 @@ fn an_opened_larger_scale_cell_is_drawn_over_the_drills_cell_where_it_covers() {
     let at = h.state().screen_of(centre);
     let arrow = egui::Rect::from_center_size(at, egui::vec2(30.0, 30.0));
     let magenta = chart_pixels_of(&after, arrow, ppp, [197, 69, 195]);
-    assert!(magenta > 10, "{magenta} pixels of the lane's arrow");
+    let there_before = chart_pixels_of(&before, arrow, ppp, [197, 69, 195]);
+    assert!(
+        magenta > 10 && there_before * 4 < magenta,
+        "{there_before} → {magenta} pixels of the lane's arrow"
+    );
     // the pick report there: the harbour cell's depth area and coverage, nothing of the other
     h.state_mut().tools.chart_pick = true;
     h.input_mut().events.push(egui::Event::PointerMoved(at));
@@ -852,9 +861,16 @@ fn the_enc_on_the_gpu_draws_what_the_cpu_path_draws() {
             "view {k}: {far} of {} chart pixels differ by more than 96",
             inside.len()
         );
-        // the safety contour and the coastline are drawn on the GPU: their colour is there
-        let lines = chart_pixels_of(&gpu, chart, ppp, [82, 90, 92]);
+        // the safety contour and the coastline are drawn on the GPU as wide as on the CPU: as
+        // many pixels of about their colour (their anti-aliased edges too), within 15 %
+        let lines = chart_pixels_near(&gpu, chart, ppp, [82, 90, 92], 60);
+        let lines_cpu = chart_pixels_near(&cpu, chart, ppp, [82, 90, 92], 60);
+        eprintln!("view {k}: {lines} line pixels on the GPU, {lines_cpu} on the CPU");
         assert!(lines > 1_000, "view {k}: {lines} pixels of the safety contour and coastline");
+        assert!(
+            (lines as f64 / lines_cpu as f64 - 1.0).abs() < 0.15,
+            "view {k}: {lines} on the GPU, {lines_cpu} on the CPU"
+        );
         // and the chart is there: a good part of the pixels are land or water shades
         let land = chart_pixels_of(&gpu, chart, ppp, [201, 185, 122]);
         assert!(land > 10_000, "view {k}: {land} land pixels");

@@ -257,10 +257,15 @@ impl egui_wgpu::CallbackTrait for EncCallback {
         }
         let Some(layer) = r.layers.get_mut(&key) else { return Vec::new() };
         layer.last_drawn = std::time::Instant::now();
-        if layer.styles_generation != self.styles.generation && self.styles.styles.len() == self.mesh.vertex_count {
-            queue.write_buffer(&layer.styles, 0, bytemuck::cast_slice(&self.styles.styles));
+        if layer.styles_generation != self.styles.generation {
+            if self.styles.styles.len() == self.mesh.vertex_count {
+                queue.write_buffer(&layer.styles, 0, bytemuck::cast_slice(&self.styles.styles));
+                layer.index_count = self.mesh.indices.len() as u32;
+            } else {
+                // styles that do not fit the mesh: nothing drawn rather than the old styles
+                layer.index_count = 0;
+            }
             layer.styles_generation = self.styles.generation;
-            layer.index_count = self.mesh.indices.len() as u32;
         }
         queue.write_buffer(&layer.uniforms, 0, bytemuck::bytes_of(&uniforms));
         Vec::new()

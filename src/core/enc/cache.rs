@@ -75,14 +75,17 @@ pub fn open_telling(path: &Path, dir: &Path) -> Result<(Arc<Cell>, Source), EncE
     if let Some(cell) = opened().lock().ok().and_then(|m| m.get(&key).and_then(Weak::upgrade)) {
         return Ok((cell, Source::Process));
     }
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let file = dir.join(format!("{stem}-{key:016x}.postcard"));
-    let from_disk = std::fs::read(&file)
-        .ok()
-        .and_then(|b| postcard::from_bytes::<Cell>(&b).ok())
-        .filter(well_formed);
+    let file = dir.join(format!("{}{key:016x}.postcard", name_of(path)));
+    let from_disk = std::fs::read(&file).ok().and_then(|b| decode(&b)).filter(well_formed);
     let (cell, source) = match from_disk {
-        Some(cell) => (Arc::new(cell), Source::Disk(file)),
+        Some(cell) => {
+            // used: kept from the pruning of unused files
+            let _ = std::fs::File::options()
+                .append(true)
+                .open(&file)
+                .and_then(|f| f.set_modified(std::time::SystemTime::now()));
+            (Arc::new(cell), Source::Disk(file))
+        }
         None => {
             let cell = Arc::new(Cell::open(path)?);
             let written = write(&cell, dir, &file).map(|()| file);
@@ -96,31 +99,73 @@ pub fn open_telling(path: &Path, dir: &Path) -> Result<(Arc<Cell>, Source), EncE
     Ok((cell, source))
 }
 
-/// What a damaged file could still decode to and the chart would trip on: an edge naming a
-/// feature the cell does not have.
+/// The start of a cache file's name for the cell at `path`: its stem and a hash of the whole
+/// path, so that cells of the same name in other folders keep their own files.
+fn name_of(path: &Path) -> String {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    path.hash(&mut h);
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    format!("{stem}-{:08x}-", h.finish() as u32)
+}
+
+/// A cache file is the postcard of the cell and, after it, eight bytes of its hash: a file
+/// changed on disk is a miss, not a wrong chart.
+fn encode(cell: &Cell) -> Result<Vec<u8>, String> {
+    let mut bytes = postcard::to_stdvec(cell).map_err(|e| e.to_string())?;
+    let sum = checksum(&bytes);
+    bytes.extend(sum.to_le_bytes());
+    Ok(bytes)
+}
+
+fn decode(bytes: &[u8]) -> Option<Cell> {
+    let (payload, sum) = bytes.split_at_checked(bytes.len().checked_sub(8)?)?;
+    (checksum(payload).to_le_bytes() == sum).then(|| postcard::from_bytes::<Cell>(payload).ok())?
+}
+
+fn checksum(bytes: &[u8]) -> u64 {
+    use std::hash::Hasher;
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    h.write(bytes);
+    h.finish()
+}
+
+/// What a file that passes its checksum could still hold that the chart would trip on (one
+/// written by a faulty build): an edge naming a feature the cell does not have.
 fn well_formed(cell: &Cell) -> bool {
     cell.area_edges.iter().flat_map(|e| &e.areas).all(|&a| a < cell.features.len())
 }
 
-/// Written beside and renamed into place, so that a reader never sees half a file; the cell's
-/// older files (another build, other bytes) are taken away.
+/// How long a cell's file for another build or other bytes is kept: the installed Lookout and
+/// a developer's test builds each have their own, and each is used again within days.
+const KEPT_S: u64 = 7 * 24 * 3600;
+
+/// Written beside and renamed into place, so that a reader never sees half a file; the same
+/// cell's files not used for a week, and parts of writes left by a crash, are taken away.
 fn write(cell: &Cell, dir: &Path, file: &Path) -> Result<(), String> {
     static WRITES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let bytes = postcard::to_stdvec(cell).map_err(|e| e.to_string())?;
+    let bytes = encode(cell)?;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let n = WRITES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let part = file.with_extension(format!("part{}-{n}", std::process::id()));
     std::fs::write(&part, bytes).map_err(|e| format!("{}: {e}", part.display()))?;
     std::fs::rename(&part, file).map_err(|e| format!("{}: {e}", file.display()))?;
-    let stem = file
+    let cell_name = file
         .file_name()
         .and_then(|n| n.to_str())
-        .and_then(|n| n.rsplit_once('-'))
-        .map(|(s, _)| format!("{s}-"));
-    if let (Some(stem), Ok(entries)) = (stem, std::fs::read_dir(dir)) {
+        .and_then(|n| n.get(..n.len().checked_sub(16 + ".postcard".len())?));
+    if let (Some(cell_name), Ok(entries)) = (cell_name, std::fs::read_dir(dir)) {
         for e in entries.flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
-            if name.starts_with(&stem) && name.ends_with(".postcard") && e.path() != file {
+            let unused_s = e
+                .metadata()
+                .ok()
+                .and_then(|m| m.modified().ok())
+                .and_then(|t| t.elapsed().ok())
+                .map_or(0, |d| d.as_secs());
+            let stale = name.starts_with(cell_name) && name.ends_with(".postcard") && unused_s > KEPT_S;
+            let crashed = name.contains(".part") && unused_s > 24 * 3600;
+            if (stale || crashed) && e.path() != file {
                 // another process may be reading it: it has the file open, and this is a cache
                 let _ = std::fs::remove_file(e.path());
             }
@@ -134,8 +179,9 @@ mod tests {
     use super::*;
     use crate::core::enc::tests::cell_path;
 
-    /// The cell from the cache is the cell parsed; a damaged cache file is parsed anew and
-    /// mended; a changed update is a miss, and the old file goes.
+    /// The cell from the cache is the cell parsed; a damaged cache file (cut short, or one byte
+    /// changed) is parsed anew and mended; a changed update is a miss; the cell's files unused
+    /// for a week go.
     #[test]
     fn the_cached_cell_is_the_parsed_cell_and_a_change_is_a_miss() {
         let work = tempfile::tempdir().unwrap();
@@ -163,17 +209,29 @@ mod tests {
         drop(disk);
         // a damaged cache file: parsed anew, and mended
         let bytes = std::fs::read(&file).unwrap();
-        std::fs::write(&file, &bytes[..bytes.len() / 2]).unwrap();
-        let (mended, source) = open_telling(&base, &dir).unwrap();
-        assert!(matches!(source, Source::Parsed(Ok(_))), "{source:?}");
-        assert_eq!(*mended, parsed);
-        assert_eq!(std::fs::read(&file).unwrap(), bytes);
-        drop(mended);
+        let mut flipped = bytes.clone();
+        flipped[bytes.len() / 3] ^= 0x10;
+        for damaged in [bytes[..bytes.len() / 2].to_vec(), flipped] {
+            std::fs::write(&file, &damaged).unwrap();
+            let (mended, source) = open_telling(&base, &dir).unwrap();
+            assert!(matches!(source, Source::Parsed(Ok(_))), "{source:?}");
+            assert_eq!(*mended, parsed);
+            assert_eq!(std::fs::read(&file).unwrap(), bytes);
+        }
         // the last update taken away: another key, and the cell of two updates
         std::fs::remove_file(cells.join("CACHETST.003")).unwrap();
         let (two, source) = open_telling(&base, &dir).unwrap();
         assert!(matches!(source, Source::Parsed(Ok(ref f)) if *f != file), "{source:?}");
         assert_eq!(two.info.update, 2);
-        assert!(!file.exists(), "the cell's older cache file is taken away");
+        drop(two);
+        assert!(file.exists(), "the file of three updates is kept a while");
+        // unused for eight days: the next write takes it away, and keeps the one just used
+        let days_ago = std::time::SystemTime::now() - std::time::Duration::from_secs(8 * 24 * 3600);
+        std::fs::File::options().append(true).open(&file).unwrap().set_modified(days_ago).unwrap();
+        std::fs::remove_file(cells.join("CACHETST.002")).unwrap();
+        let (one, source) = open_telling(&base, &dir).unwrap();
+        assert!(matches!(source, Source::Parsed(Ok(_))) && one.info.update == 1, "{source:?}");
+        assert!(!file.exists(), "the file unused for a week is taken away");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2, "the two used this week stay");
     }
 }

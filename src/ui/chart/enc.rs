@@ -67,6 +67,24 @@ pub struct EncChart {
     pub on_gpu: bool,
 }
 
+/// The centroid of a closed ring's area (its last point its first); its vertices' mean where
+/// the area is nil.
+fn centroid(ring: &[EastNorth]) -> Option<EastNorth> {
+    let open = ring.get(..ring.len().checked_sub(1)?).filter(|o| !o.is_empty())?;
+    let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
+    for w in ring.windows(2) {
+        let cross = w[0].east_m * w[1].north_m - w[1].east_m * w[0].north_m;
+        a2 += cross;
+        cx += (w[0].east_m + w[1].east_m) * cross;
+        cy += (w[0].north_m + w[1].north_m) * cross;
+    }
+    if a2.abs() < 1e-9 {
+        let n = open.len().max(1) as f64;
+        return Some(open.iter().fold(EastNorth::default(), |a, p| a + *p) * (1.0 / n));
+    }
+    Some(EastNorth::new(cx / (3.0 * a2), cy / (3.0 * a2)))
+}
+
 /// A display scale (1:N) from the view's metres per point, at S-52's 0.28 mm a pixel.
 pub fn scale_of(metres_per_point: f64) -> f64 {
     metres_per_point / 0.000_28
@@ -142,6 +160,18 @@ impl EncChart {
                     .map(|f| match &f.geometry {
                         Geometry::Point(p) => vec![shown(p)],
                         Geometry::Soundings(s) => s.iter().map(|(p, _)| shown(p)).collect(),
+                        // an area's symbol goes at its centroid
+                        Geometry::Area(rings) => {
+                            let plane = LocalPlane::new(
+                                rings
+                                    .first()
+                                    .and_then(|r| r.points.first())
+                                    .copied()
+                                    .unwrap_or(crate::core::geo::LatLon::new(0.0, 0.0)),
+                            );
+                            let outline: Vec<EastNorth> = rings.first().map_or_else(Vec::new, |r| r.points.iter().map(|p| plane.to_local(*p)).collect());
+                            centroid(&outline).map_or_else(Vec::new, |c| vec![shown(&plane.to_latlon(c))])
+                        }
                         _ => Vec::new(),
                     })
                     .collect();
@@ -326,11 +356,10 @@ pub fn draw_over(layer: &Layer<'_>, enc: &EncChart, m: &Mariner) {
                     let name = l.cell.features[index].attribute("OBJNAM");
                     enc_symbols::symbol(layer, layer.view.to_screen(*p), symbol, labels, name);
                 }
-                // an area's symbol (a traffic lane's arrow) at the middle of its outline
-                (Style::Point(symbol), Placed::Area { rings, .. }) => {
-                    let Some(outline) = rings.first().filter(|r| !r.is_empty()) else { continue };
-                    let sum = outline.iter().fold(EastNorth::default(), |a, p| a + *p);
-                    let middle = sum * (1.0 / outline.len() as f64);
+                // an area's symbol (a traffic lane's arrow) at the centroid of its outline, where
+                // its cell speaks for that place
+                (Style::Point(symbol), Placed::Area { rings, .. }) if points_shown.first() != Some(&false) => {
+                    let Some(middle) = rings.first().and_then(|r| centroid(r)) else { continue };
                     enc_symbols::symbol(layer, layer.view.to_screen(middle), symbol, false, None);
                 }
                 _ => {}
@@ -354,5 +383,18 @@ mod tests {
         assert_eq!(at(80_000.0).as_deref(), Some("CHART 1:80 000"));
         assert_eq!(at(1_250_000.0).as_deref(), Some("CHART 1:1 250 000"));
         assert_eq!(enc.scale_text(LatLon::new(37.0, -76.0), 11.2), None, "off the cell");
+    }
+
+    /// The centroid of an L-shaped lane is its area's, not its corners' mean.
+    #[test]
+    fn an_areas_symbol_goes_at_its_centroid() {
+        let p = |e: f64, n: f64| EastNorth::new(e, n);
+        let square = [p(0.0, 0.0), p(2.0, 0.0), p(2.0, 2.0), p(0.0, 2.0), p(0.0, 0.0)];
+        assert_eq!(centroid(&square), Some(p(1.0, 1.0)));
+        // an L of three unit squares: (0..2 × 0..1) and (0..1 × 1..2)
+        let l = [p(0.0, 0.0), p(2.0, 0.0), p(2.0, 1.0), p(1.0, 1.0), p(1.0, 2.0), p(0.0, 2.0), p(0.0, 0.0)];
+        let c = centroid(&l).unwrap();
+        assert!((c.east_m - 5.0 / 6.0).abs() < 1e-12 && (c.north_m - 5.0 / 6.0).abs() < 1e-12, "{c:?}");
+        assert_eq!(centroid(&[p(1.0, 1.0)]), None);
     }
 }
