@@ -182,6 +182,26 @@ mod tests {
         (coastal, Arc::new(harbour), centre, feature)
     }
 
+    /// A route of one leg from `a` to `b`, the default safe width.
+    fn one_leg(a: LatLon, b: LatLon) -> crate::core::route::Route {
+        let wp = |id: i64, position: LatLon| crate::core::route::Waypoint {
+            id,
+            name: format!("WP{id}"),
+            position,
+            radius_nm: None,
+            leg: crate::core::route::Leg::default(),
+            eta: None,
+            etd: None,
+            eta_window_before_s: None,
+            eta_window_after_s: None,
+        };
+        crate::core::route::Route {
+            name: "one leg".into(),
+            rtz_version: "1.1".into(),
+            waypoints: vec![wp(1, a), wp(2, b)],
+        }
+    }
+
     #[test]
     fn the_larger_scale_speaks_inside_its_coverage_and_the_smaller_outside() {
         let (coastal, harbour, centre, feature) = folio();
@@ -225,22 +245,8 @@ mod tests {
         let (coastal, harbour, centre, feature) = folio();
         let d1 = coastal.features.iter().find(|f| f.id == feature).unwrap().number("DRVAL1").unwrap();
         let plane = LocalPlane::new(centre);
-        let wp = |id: i64, e: f64| crate::core::route::Waypoint {
-            id,
-            name: format!("WP{id}"),
-            position: plane.to_latlon(EastNorth::new(e, 0.0)),
-            radius_nm: None,
-            leg: crate::core::route::Leg::default(),
-            eta: None,
-            etd: None,
-            eta_window_before_s: None,
-            eta_window_after_s: None,
-        };
-        let route = crate::core::route::Route {
-            name: "across".into(),
-            rtz_version: "1.1".into(),
-            waypoints: vec![wp(1, -1.0), wp(2, 1.0)],
-        };
+        let at = |e: f64| plane.to_latlon(EastNorth::new(e, 0.0));
+        let route = one_leg(at(-1.0), at(1.0));
         let safety_m = d1 - 0.1;
         let set = CellSet::new(vec![coastal.clone(), harbour]);
         let found = set.check_route(&route, safety_m, 0.0);
@@ -270,22 +276,7 @@ mod tests {
             .map(|k| EastNorth::from_polar(1300.0, k as f64 * 15.0))
             .find(|e| (0..=26).all(|j| in_area(plane.to_latlon(*e * (j as f64 / 26.0)))))
             .expect("a way out of the box inside the area");
-        let wp = |id: i64, p: LatLon| crate::core::route::Waypoint {
-            id,
-            name: format!("WP{id}"),
-            position: p,
-            radius_nm: None,
-            leg: crate::core::route::Leg::default(),
-            eta: None,
-            etd: None,
-            eta_window_before_s: None,
-            eta_window_after_s: None,
-        };
-        let route = crate::core::route::Route {
-            name: "out".into(),
-            rtz_version: "1.1".into(),
-            waypoints: vec![wp(1, centre), wp(2, plane.to_latlon(end))],
-        };
+        let route = one_leg(centre, plane.to_latlon(end));
         let set = CellSet::new(vec![coastal.clone(), Arc::new(deep)]);
         let found = set.check_route(&route, d1 + 0.1, 0.0);
         let hit = found.iter().find(|c| c.feature == feature).unwrap_or_else(|| panic!("{found:#?}"));
