@@ -41,6 +41,8 @@ fn open_cell(c: &mut Criterion) {
         b.iter(|| {
             let set = std::sync::Arc::new(lookout::core::enc::cell_set::CellSet::one(cell.clone()));
             let mut e = lookout::ui::EncChart::new(set);
+            // as the window draws it: its meshes for the GPU too
+            e.on_gpu = true;
             e.follow(plane, &m, 50_000.0);
             black_box(e.scale_text(plane.origin(), 10.0))
         })

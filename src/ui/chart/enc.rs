@@ -196,8 +196,8 @@ impl EncChart {
     }
 
     /// Places the cells in `plane` (once per plane), portrays them for `m` (once per setting)
-    /// and works out which features are drawn at the display's scale, 1:`display_scale` (sent
-    /// to the GPU when that changes).
+    /// and, drawing on the GPU, builds their meshes (once per plane) and works out which
+    /// features are drawn at the display's scale, 1:`display_scale` (sent when that changes).
     pub fn follow(&mut self, plane: LocalPlane, m: &Mariner, display_scale: f64) {
         if self.plane != Some(plane) {
             for l in &mut self.layers {
@@ -208,7 +208,7 @@ impl EncChart {
                     .iter()
                     .map(|e| e.points.iter().map(|p| plane.to_local(*p)).collect())
                     .collect();
-                l.gpu.build(&l.geoms, &l.edges);
+                l.gpu.built = false;
             }
             self.plane = Some(plane);
         }
@@ -218,7 +218,12 @@ impl EncChart {
             }
             self.mariner = Some(*m);
         }
-        for l in &mut self.layers {
+        // the GPU's meshes and styles only where they are drawn (a window without wgpu, or the
+        // CPU path chosen, has no use for them)
+        for l in self.layers.iter_mut().filter(|_| self.on_gpu) {
+            if !l.gpu.built {
+                l.gpu.build(&l.geoms, &l.edges);
+            }
             l.gpu.follow(&l.portrayal, l.geoms.len(), l.edges.len(), m, display_scale);
         }
     }

@@ -62,6 +62,8 @@ impl Styled {
 /// the skin of the earth (for the safety contour).
 pub struct GpuCell {
     pub id: u64,
+    /// The meshes are those of the plane the features are placed in now.
+    pub built: bool,
     areas: Styled,
     lines: Styled,
 }
@@ -101,6 +103,7 @@ impl GpuCell {
     pub fn empty() -> GpuCell {
         GpuCell {
             id: next_generation(),
+            built: false,
             areas: Styled::new(Vec::new(), 2, Vec::new(), Vec::new()),
             lines: Styled::new(Vec::new(), 6, Vec::new(), Vec::new()),
         }
@@ -134,6 +137,7 @@ impl GpuCell {
             add_polyline(points, (geoms.len() + e) as u32, &mut vertices, &mut indices, &mut slots);
         }
         self.lines = Styled::new(vertices, 6, indices, slots);
+        self.built = true;
     }
 
     /// Each feature's fill and line style at the display's scale (1:`display_scale`), and the
