@@ -120,10 +120,11 @@ fn clutter_run_with(case: &ClutterCase, config: TrackerConfig, seed: u64) -> Clu
             velocity: own_v,
         };
         tracker.step(&plots, &om);
-        let firm: Vec<TrackReport> = tracker
+        let firm: Vec<(u32, EastNorth)> = tracker
             .reports(t0.plus_seconds(t), &om)
             .into_iter()
             .filter(|r| r.status == TrackStatus::Firm)
+            .map(|r| (r.id, r.position))
             .collect();
         score.add(t, &truth, &firm, &radar.seen);
     }
@@ -158,8 +159,9 @@ struct ClutterRadar {
     bearing_noise: Normal<f64>,
     clutter_from_m: f64,
     clutter_to_m: f64,
-    /// Whether each target made a plot this scan.
+    /// Whether each target made a plot this scan, and the plot.
     seen: Vec<bool>,
+    target_plots: Vec<Option<Plot>>,
 }
 
 impl ClutterRadar {
@@ -172,6 +174,7 @@ impl ClutterRadar {
             clutter_from_m: case.clutter_from_m,
             clutter_to_m: case.clutter_to_m,
             seen: Vec::new(),
+            target_plots: Vec::new(),
         }
     }
 
@@ -179,15 +182,18 @@ impl ClutterRadar {
         let rng = &mut self.rng;
         let mut plots = Vec::new();
         self.seen.clear();
+        self.target_plots.clear();
         for p in truth {
             let seen = rng.random::<f64>() < 0.9;
             self.seen.push(seen);
+            self.target_plots.push(None);
             if seen {
                 let rel = *p - own;
                 let mut pl = plot_at(time, own, *p);
                 pl.range_m = rel.norm_m() + self.range_noise.sample(rng);
                 pl.bearing_deg = rel.bearing_deg() + self.bearing_noise.sample(rng);
                 plots.push(pl);
+                *self.target_plots.last_mut().unwrap() = Some(pl);
             }
         }
         let (r0, r1) = (self.clutter_from_m.powi(2), self.clutter_to_m.powi(2));
@@ -236,34 +242,34 @@ impl ClutterScore {
         }
     }
 
-    fn add(&mut self, t: f64, truth: &[EastNorth], firm: &[TrackReport], seen: &[bool]) {
+    fn add(&mut self, t: f64, truth: &[EastNorth], firm: &[(u32, EastNorth)], seen: &[bool]) {
         for (i, p) in truth.iter().enumerate() {
             if seen[i] && self.first_plot_scan[i].is_none() {
                 self.first_plot_scan[i] = Some(self.scan);
             }
             if let (Some(first), None) = (self.first_plot_scan[i], self.firm_latency[i]) {
-                if firm.iter().any(|r| (*p - r.position).norm_m() < 250.0) {
+                if firm.iter().any(|r| (*p - r.1).norm_m() < 250.0) {
                     self.firm_latency[i] = Some(self.scan - first + 1);
                 }
             }
         }
         self.scan += 1;
         if t >= self.ospa_from_s {
-            let est: Vec<EastNorth> = firm.iter().map(|r| r.position).collect();
+            let est: Vec<EastNorth> = firm.iter().map(|r| r.1).collect();
             self.ospa_sum += ospa(truth, &est, 500.0);
             self.ospa_n += 1;
         }
         for r in firm {
-            let e = self.near_truth.entry(r.id).or_default();
+            let e = self.near_truth.entry(r.0).or_default();
             e.1 += 1;
-            if truth.iter().any(|p| (*p - r.position).norm_m() < 300.0) {
+            if truth.iter().any(|p| (*p - r.1).norm_m() < 300.0) {
                 e.0 += 1;
             }
         }
         if t >= 60.0 {
             self.counted += 1;
             for (i, p) in truth.iter().enumerate() {
-                if firm.iter().any(|r| (*p - r.position).norm_m() < 250.0) {
+                if firm.iter().any(|r| (*p - r.1).norm_m() < 250.0) {
                     self.tracked[i] += 1;
                 }
             }
@@ -273,8 +279,8 @@ impl ClutterScore {
                 for i in 0..2 {
                     self.pair_ids[slot][i] = firm
                         .iter()
-                        .min_by(|a, b| (a.position - truth[i]).norm_m().total_cmp(&(b.position - truth[i]).norm_m()))
-                        .map(|r| r.id);
+                        .min_by(|a, b| (a.1 - truth[i]).norm_m().total_cmp(&(b.1 - truth[i]).norm_m()))
+                        .map(|r| r.0);
                 }
             }
         }
@@ -328,45 +334,194 @@ fn tracks_twenty_targets_in_clutter() {
 }
 
 /// Issue 14's case (20 targets, two crossing, 50 clutter plots a scan over 0.2–12 NM, Pd 0.9,
-/// 241 scans, σ 38 m / 0.15°), 10 seeded scenes: score-based confirmation against M-of-N, OSPA
-/// over the whole run with the start (BENCHMARKS.md).
+/// 241 scans, σ 38 m / 0.15°), 10 seeded scenes: score-based confirmation against M-of-N and
+/// against the oracle that knows which plot is which target, OSPA over the whole run with the
+/// start (BENCHMARKS.md prints the table).
 #[test]
 fn score_confirmation_is_fast_and_strict_in_clutter() {
     let case = CONFIRMATION_CASE;
-    let mut rows = Vec::new();
+    let seeds = 300..310;
+    let summary = |name: &str, r: Vec<ClutterResult>| {
+        let row = ClutterRow {
+            ospa_m: r.iter().map(|x| x.mean_ospa_m).sum::<f64>() / r.len() as f64,
+            ospa_worst_m: r.iter().map(|x| x.mean_ospa_m).fold(0.0, f64::max),
+            mean_firm_scans: r.iter().map(|x| x.mean_firm_scans).sum::<f64>() / r.len() as f64,
+            slowest_firm_scans: r.iter().map(|x| x.slowest_firm_scans).max().unwrap(),
+            false_firm: r.iter().map(|x| x.false_firm_tracks).sum(),
+            swaps: r.iter().filter(|x| x.swapped).count(),
+            worst_tracked: r.iter().map(|x| x.worst_tracked_fraction).fold(1.0, f64::min),
+        };
+        eprintln!(
+            "| {name} | {:.1} | {:.1} | {:.2} | {} | {} | {} | {:.0} % |",
+            row.ospa_m,
+            row.ospa_worst_m,
+            row.mean_firm_scans,
+            row.slowest_firm_scans,
+            row.false_firm,
+            row.swaps,
+            100.0 * row.worst_tracked
+        );
+        row
+    };
     let default = TrackerConfig::default();
+    let mut rows = Vec::new();
     for (name, confirmation, alpha) in [
         ("score, α = 1e-4 (default)", Confirmation::Score, default.false_track_probability),
         ("score, α = 1e-3", Confirmation::Score, 1e-3),
+        ("score, α = 1e-2", Confirmation::Score, 1e-2),
+        ("score, α = 0.3 (firm on the second plot)", Confirmation::Score, 0.3),
         ("5 of 6", Confirmation::MOfN, default.false_track_probability),
     ] {
-        let r: Vec<ClutterResult> = (0..10)
-            .map(|s| {
-                let config = TrackerConfig {
-                    confirmation,
-                    false_track_probability: alpha,
-                    ..clutter_config(&case)
-                };
-                clutter_run_with(&case, config, 300 + s)
-            })
-            .collect();
-        let ospa = r.iter().map(|x| x.mean_ospa_m).sum::<f64>() / r.len() as f64;
-        let ospa_worst = r.iter().map(|x| x.mean_ospa_m).fold(0.0, f64::max);
-        let false_total: usize = r.iter().map(|x| x.false_firm_tracks).sum();
-        let swaps = r.iter().filter(|x| x.swapped).count();
-        let slowest = r.iter().map(|x| x.slowest_firm_scans).max().unwrap();
-        let mean_firm = r.iter().map(|x| x.mean_firm_scans).sum::<f64>() / r.len() as f64;
-        let worst = r.iter().map(|x| x.worst_tracked_fraction).fold(1.0, f64::min);
-        eprintln!(
-            "| {name} | {ospa:.1} | {ospa_worst:.1} | {mean_firm:.2} | {slowest} | {false_total} | {swaps} | {:.0} % |",
-            100.0 * worst
-        );
-        rows.push((name, ospa, mean_firm, false_total, swaps, worst));
+        let config = TrackerConfig {
+            confirmation,
+            false_track_probability: alpha,
+            ..clutter_config(&case)
+        };
+        rows.push(summary(name, seeds.clone().map(|s| clutter_run_with(&case, config.clone(), s)).collect()));
     }
-    let (score, m_of_n) = (rows[0], rows[2]);
-    assert!(score.3 == 0, "false firm tracks: {rows:?}");
-    assert_eq!(score.4, 0, "a swap in the crossing: {rows:?}");
-    assert!(score.5 >= 0.9, "a target tracked in too few scans: {rows:?}");
-    assert!(score.1 < m_of_n.1, "the score is not more accurate than M-of-N: {rows:?}");
-    assert!(score.2 < m_of_n.2 - 1.0, "the score does not confirm a scan sooner than M-of-N: {rows:?}");
+    let oracle: Vec<ClutterRow> = [3, 2]
+        .into_iter()
+        .map(|from| {
+            summary(
+                &format!("oracle, reports from plot {from}"),
+                seeds.clone().map(|s| oracle_run(&case, s, from)).collect(),
+            )
+        })
+        .collect();
+    let (score, second_plot, m_of_n) = (&rows[0], &rows[3], &rows[4]);
+    assert!(score.false_firm == 0, "false firm tracks: {rows:?}");
+    assert_eq!(score.swaps, 0, "a swap in the crossing: {rows:?}");
+    assert!(score.worst_tracked >= 0.9, "a target tracked in too few scans: {rows:?}");
+    assert!(score.ospa_m < m_of_n.ospa_m, "the score is not more accurate than M-of-N: {rows:?}");
+    assert!(
+        score.mean_firm_scans < m_of_n.mean_firm_scans - 1.0,
+        "the score does not confirm a scan sooner than M-of-N: {rows:?}"
+    );
+    // the bound: an estimate reported from a target's third plot cannot do better than the
+    // oracle's, and that is over 12 m; 12 m needs reports from the second plot, and a track
+    // firm on its second plot in this clutter is often a pair of clutter plots
+    assert!(oracle[0].ospa_m > 12.0 && oracle[1].ospa_m < 12.0, "{oracle:?}");
+    assert!(second_plot.false_firm >= 5 && second_plot.ospa_m > score.ospa_m - 0.5, "{rows:?}");
+    // the tracker within a quarter of the bound (15.4 m against 13.0 m)
+    assert!(score.ospa_m < 1.25 * oracle[0].ospa_m, "{rows:?} {oracle:?}");
+}
+
+/// One row of the confirmation table, over the seeded scenes.
+#[derive(Debug)]
+struct ClutterRow {
+    ospa_m: f64,
+    ospa_worst_m: f64,
+    mean_firm_scans: f64,
+    slowest_firm_scans: u32,
+    false_firm: usize,
+    swaps: usize,
+    worst_tracked: f64,
+}
+
+/// The best any tracker could do on a clutter scene: an oracle that knows which plot is which
+/// target (no clutter, no association, no false track), and estimates each target by weighted
+/// least squares on all its plots so far under the true model — a straight course at constant
+/// speed, the radar's true range and bearing noise, and the targets' true spread of velocity as
+/// a prior (4–20 kn on any course: σ 4.7 m/s an axis). That is the minimum-variance estimate, so
+/// no tracker's position can be better on average. It reports a target from its
+/// `report_from_plot`-th plot on.
+fn oracle_run(case: &ClutterCase, seed: u64, report_from_plot: u32) -> ClutterResult {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let own_v = EastNorth::from_polar(10.0 * KN_MS, 0.0);
+    let scan = 2.5;
+    let targets = clutter_targets(&mut rng, own_v, case.targets_within_nm);
+    let mut radar = ClutterRadar::new(rng, case);
+    let t0 = UtcTime::from_seconds(1.78e9);
+    let mut score = ClutterScore::new(targets.len(), case.ospa_from_s);
+    let mut fits = vec![LeastSquares::with_velocity_prior(ORACLE_VELOCITY_SIGMA_MS); targets.len()];
+    for k in 0..case.scans {
+        let t = k as f64 * scan;
+        let own = own_v * t;
+        let truth: Vec<EastNorth> = targets.iter().map(|(p, v)| *p + *v * t).collect();
+        radar.scan(t0.plus_seconds(t), own, &truth);
+        let mut reports = Vec::new();
+        for (i, fit) in fits.iter_mut().enumerate() {
+            if let Some(p) = radar.target_plots[i] {
+                fit.add(t, &p, case);
+            }
+            if fit.plots >= report_from_plot {
+                reports.push((i as u32, fit.position_at(t)));
+            }
+        }
+        score.add(t, &truth, &reports, &radar.seen);
+    }
+    score.result()
+}
+
+/// The spread of the clutter scene's target velocities, per axis: speeds uniform over 4–20 kn
+/// on any course give E[v²]/2 = 82.7 kn².
+const ORACLE_VELOCITY_SIGMA_MS: f64 = 9.09 * KN_MS;
+
+/// Normal equations of the state (position at t = 0, velocity), east and north together.
+#[derive(Clone)]
+struct LeastSquares {
+    info: [[f64; 4]; 4],
+    rhs: [f64; 4],
+    plots: u32,
+}
+
+impl LeastSquares {
+    fn with_velocity_prior(sigma_ms: f64) -> Self {
+        let mut info = [[0.0; 4]; 4];
+        info[2][2] = 1.0 / (sigma_ms * sigma_ms);
+        info[3][3] = info[2][2];
+        LeastSquares { info, rhs: [0.0; 4], plots: 0 }
+    }
+
+    /// A plot at `t` s: its position, weighted by the inverse of its range/bearing covariance.
+    fn add(&mut self, t: f64, p: &Plot, case: &ClutterCase) {
+        let z = p.position();
+        let (s, c) = p.bearing_deg.to_radians().sin_cos();
+        let (vr, vb) = (case.sigma_range_m.powi(2), (p.range_m * case.sigma_bearing_deg.to_radians()).powi(2));
+        // R = vr·u uᵀ + vb·w wᵀ with u the line of sight and w across it; R⁻¹ likewise
+        let (u, w) = ([s, c], [c, -s]);
+        let r_inv = |a: usize, b: usize| u[a] * u[b] / vr + w[a] * w[b] / vb;
+        let h = |row: usize, col: usize| match (row, col) {
+            (a, b) if b < 2 => f64::from(u8::from(a == b)),
+            (a, b) => t * f64::from(u8::from(a == b - 2)),
+        };
+        let zv = [z.east_m, z.north_m];
+        for i in 0..4 {
+            for a in 0..2 {
+                for b in 0..2 {
+                    self.rhs[i] += h(a, i) * r_inv(a, b) * zv[b];
+                    for j in 0..4 {
+                        self.info[i][j] += h(a, i) * r_inv(a, b) * h(b, j);
+                    }
+                }
+            }
+        }
+        self.plots += 1;
+    }
+
+    fn position_at(&self, t: f64) -> EastNorth {
+        let x = solve4(self.info, self.rhs);
+        EastNorth::new(x[0] + x[2] * t, x[1] + x[3] * t)
+    }
+}
+
+/// Gaussian elimination with partial pivoting (the oracle's 4 × 4 normal equations).
+fn solve4(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> [f64; 4] {
+    for col in 0..4 {
+        let pivot = (col..4).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs())).unwrap();
+        a.swap(col, pivot);
+        b.swap(col, pivot);
+        for row in col + 1..4 {
+            let f = a[row][col] / a[col][col];
+            for k in col..4 {
+                a[row][k] -= f * a[col][k];
+            }
+            b[row] -= f * b[col];
+        }
+    }
+    let mut x = [0.0; 4];
+    for row in (0..4).rev() {
+        x[row] = (b[row] - (row + 1..4).map(|k| a[row][k] * x[k]).sum::<f64>()) / a[row][row];
+    }
+    x
 }

@@ -12,6 +12,16 @@
 //! α_n ≤ α_ss. With equal scan intervals this start *is* the least-squares straight-line fit of
 //! all plots so far, which is why the 1-minute trend is ready in time.
 //!
+//! **A velocity prior.** Two plots a scan apart give a velocity with the noise of both over one
+//! scan: at 6 NM, σ 38 m in range makes ±21 m/s (±42 kn), and the least-squares line believes
+//! it. A ship's speed is known better than that before any plot is seen, so the start is the
+//! least-squares fit *with a prior* on the velocity — zero, with σ per axis
+//! [`TrackerConfig::typical_speed_kn`](super::TrackerConfig::typical_speed_kn) (the same reach
+//! the second plot is scored with), or a knot for two echoes that held still. That is the
+//! Kalman filter of the same model without process noise, started from P = diag(σ_w², σ_v²);
+//! its gains are worked out with the nominal scan period ([`prior_gains`]) and tend to the
+//! growing-memory gains as the prior is forgotten (an infinite prior gives them exactly).
+//!
 //! **Manoeuvres.** When an innovation falls outside the acceleration window (seed 002: "a
 //! pre-set window to judge whether the target accelerated"), the gains switch to the manoeuvre
 //! pair — the growing memory restarts from [`MANOEUVRE_RESTART_N`] — so the filter forgets the
@@ -39,6 +49,26 @@ pub fn growing_memory_gains(n: u32) -> (f64, f64) {
     (2.0 * (2.0 * n + 1.0) / ((n + 1.0) * (n + 2.0)), 6.0 / ((n + 1.0) * (n + 2.0)))
 }
 
+/// Gains after `n` earlier updates (n = 0 for the first plot) of the least-squares start with a
+/// zero-mean prior on the velocity of variance `prior` in units of (σ_w / T)²: the Kalman
+/// recursion of the constant-velocity model without process noise, scan period T = 1, from
+/// P = diag(1, prior) after the first plot.
+pub fn prior_gains(n: u32, prior: f64) -> (f64, f64) {
+    if n == 0 {
+        return (1.0, 0.0);
+    }
+    // P after the first plot, in units of σ_w² (position) and (σ_w/T)² (velocity)
+    let (mut p11, mut p12, mut p22) = (1.0, 0.0, prior);
+    let mut gains = (1.0, 0.0);
+    for _ in 0..n {
+        let (m11, m12, m22) = (p11 + 2.0 * p12 + p22, p12 + p22, p22);
+        let (a, b) = (m11 / (m11 + 1.0), m12 / (m11 + 1.0));
+        (p11, p12, p22) = (a, b, m22 - b * m12);
+        gains = (a, b);
+    }
+    gains
+}
+
 /// One coordinate's alpha-beta filter.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct AlphaBeta {
@@ -48,6 +78,9 @@ pub struct AlphaBeta {
     pub n: u32,
     pub alpha_ss: f64,
     pub beta_ss: f64,
+    /// The start's velocity prior in units of (σ_w / T)² ([`prior_gains`]); `None` after a
+    /// manoeuvre (the old leg's velocity says nothing of the new one) or for plain growing memory.
+    pub velocity_prior: Option<f64>,
 }
 
 impl AlphaBeta {
@@ -58,13 +91,30 @@ impl AlphaBeta {
             n: 1,
             alpha_ss,
             beta_ss,
+            velocity_prior: None,
+        }
+    }
+
+    /// At rest on `z`, with a velocity prior of σ `sigma_v` (per second) where the measurement's
+    /// σ is `sigma_w` and scans come every `scan_s`.
+    pub fn with_velocity_prior(z: f64, alpha_ss: f64, beta_ss: f64, sigma_v: f64, sigma_w: f64, scan_s: f64) -> Self {
+        Self {
+            velocity_prior: Some((sigma_v * scan_s / sigma_w).powi(2)),
+            ..Self::new(z, alpha_ss, beta_ss)
         }
     }
 
     /// Gains the next update will use.
     pub fn gains(&self) -> (f64, f64) {
-        let (a, b) = growing_memory_gains(self.n);
-        if a <= self.alpha_ss { (self.alpha_ss, self.beta_ss) } else { (a, b) }
+        let growing = growing_memory_gains(self.n);
+        // the steady state takes over where the growing memory would reach it, prior or not
+        if growing.0 <= self.alpha_ss {
+            return (self.alpha_ss, self.beta_ss);
+        }
+        match self.velocity_prior {
+            Some(prior) => prior_gains(self.n, prior),
+            None => growing,
+        }
     }
 
     pub fn predicted(&self, dt: f64) -> f64 {
@@ -92,6 +142,7 @@ impl AlphaBeta {
     /// Restarts the growing memory (after a manoeuvre) keeping the state.
     pub fn restart(&mut self, n: u32) {
         self.n = self.n.min(n);
+        self.velocity_prior = None;
     }
 
     /// Variance of the one-step prediction, in units of σ_w²: α/(1 − α) for the current gain
@@ -139,6 +190,34 @@ mod tests {
         let at_end = mz + slope * (ts[ts.len() - 1] - mt);
         assert!((f.v - slope).abs() < 1e-9, "{} {}", f.v, slope);
         assert!((f.x - at_end).abs() < 1e-9);
+    }
+
+    #[test]
+    fn an_infinite_prior_is_growing_memory_and_a_finite_one_is_the_least_squares_fit_with_it() {
+        for n in 1..40 {
+            let (a, b) = (prior_gains(n, 1e12), growing_memory_gains(n));
+            assert!((a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6, "n {n}: {a:?} {b:?}");
+        }
+        // three plots a scan apart with a prior: the filter equals the regularised fit
+        // min Σ (z_k − x₀ − v t_k)² / σ_w² + v² / σ_v², solved by hand for x₀ and v
+        let (t, sigma_w, sigma_v) = (2.5, 20.0, 4.0);
+        let zs = [0.0, 30.0, 35.0];
+        let mut f = AlphaBeta::with_velocity_prior(zs[0], 1e-6, 1e-9, sigma_v, sigma_w, t);
+        for z in &zs[1..] {
+            f.update(*z, t);
+        }
+        let ts = [0.0, t, 2.0 * t];
+        let lam = (sigma_w / sigma_v).powi(2);
+        // normal equations [[n, Σt], [Σt, Σt² + λ]] [x₀, v] = [Σz, Σtz]
+        let (n, st, stt) = (3.0, ts.iter().sum::<f64>(), ts.iter().map(|x| x * x).sum::<f64>() + lam);
+        let (sz, stz) = (zs.iter().sum::<f64>(), ts.iter().zip(&zs).map(|(a, b)| a * b).sum::<f64>());
+        let det = n * stt - st * st;
+        let (x0, v) = ((stt * sz - st * stz) / det, (n * stz - st * sz) / det);
+        assert!((f.v - v).abs() < 1e-9, "{} {}", f.v, v);
+        assert!((f.x - (x0 + v * 2.0 * t)).abs() < 1e-9, "{} {}", f.x, x0 + v * 2.0 * t);
+        // a manoeuvre forgets the prior
+        f.restart(MANOEUVRE_RESTART_N);
+        assert_eq!(f.gains(), growing_memory_gains(MANOEUVRE_RESTART_N));
     }
 
     #[test]

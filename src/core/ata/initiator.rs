@@ -186,6 +186,9 @@ impl InputPlots {
 /// clutter is `clutter_per_m2`.
 pub(super) fn tentative_track(config: &TrackerConfig, id: u32, first: &Plot, p: &Plot, clutter_per_m2: f64) -> Track {
     let mut t = input_track(config, id, first);
+    if first.still && p.still {
+        t.state = start_state(config, first, STILL_ECHO_SPEED_KN * KN_MS);
+    }
     t.score = config.initial_score(clutter_per_m2) + config.pair_gain(first, p, clutter_per_m2);
     t.score_max = t.score;
     let dt = p.time.seconds_since(first.time);
@@ -211,20 +214,38 @@ pub(super) fn tentative_track(config: &TrackerConfig, id: u32, first: &Plot, p: 
     t
 }
 
+/// The speed per axis a track on two echoes that held still starts with as its prior: a moored
+/// boat swings on its lines, a buoy on its chain.
+pub const STILL_ECHO_SPEED_KN: f64 = 1.0;
+
+/// A filter at rest on plot `p`, with a velocity prior of σ `speed_ms` per axis (`filter`).
+fn start_state(config: &TrackerConfig, p: &Plot, speed_ms: f64) -> State {
+    let (a, b) = config.steady_gains(p.range_m);
+    let (var_along_m2, var_across_m2) = config.measurement_variance_m2(p.range_m);
+    let pos = p.position();
+    let start = |z: f64, sigma_v: f64, sigma_w: f64| AlphaBeta::with_velocity_prior(z, a, b, sigma_v, sigma_w, config.scan_s);
+    match config.frame {
+        FilterFrame::Cartesian => {
+            let sigma_w = (0.5 * (var_along_m2 + var_across_m2)).sqrt();
+            State::Xy {
+                e: start(pos.east_m, speed_ms, sigma_w),
+                n: start(pos.north_m, speed_ms, sigma_w),
+            }
+        }
+        FilterFrame::Polar => {
+            let r = p.range_m.max(1.0);
+            State::RangeBearing {
+                r: start(p.range_m, speed_ms, var_along_m2.sqrt()),
+                b: start(p.bearing_deg.to_radians(), speed_ms / r, var_across_m2.sqrt() / r),
+            }
+        }
+    }
+}
+
 /// The track of a single plot: at rest on it, the largest gate.
 fn input_track(config: &TrackerConfig, id: u32, p: &Plot) -> Track {
-    let (a, b) = config.steady_gains(p.range_m);
+    let state = start_state(config, p, config.typical_speed_kn * KN_MS);
     let pos = p.position();
-    let state = match config.frame {
-        FilterFrame::Cartesian => State::Xy {
-            e: AlphaBeta::new(pos.east_m, a, b),
-            n: AlphaBeta::new(pos.north_m, a, b),
-        },
-        FilterFrame::Polar => State::RangeBearing {
-            r: AlphaBeta::new(p.range_m, a, b),
-            b: AlphaBeta::new(p.bearing_deg.to_radians(), a, b),
-        },
-    };
     let mut history = VecDeque::new();
     history.push_back((p.time, pos));
     Track {
@@ -281,8 +302,14 @@ mod tests {
         assert_eq!(tracker.tracks().len(), 1);
         let t = &tracker.tracks()[0];
         assert_eq!((t.status, t.hits, t.gate_step), (TrackStatus::Tentative, 2, GATE_STEPS.len() - 2));
+        // the line through the two plots is 40 m/s east; the velocity prior (`filter`) takes
+        // it toward rest by the second plot's gain β = q/(q + 2), q = (σ_v T / σ_w)²
+        let c = TrackerConfig::default();
+        let (var_along_m2, var_across_m2) = c.measurement_variance_m2(3000.0);
+        let q = (c.typical_speed_kn * KN_MS * 2.5).powi(2) / (0.5 * (var_along_m2 + var_across_m2));
         let (_, v) = t.state_at(t.time, &own());
-        assert!((v - EastNorth::new(40.0, 0.0)).norm_m() < 1e-6, "the line through the two plots: {v:?}");
+        assert!((v - EastNorth::new(40.0 * q / (q + 2.0), 0.0)).norm_m() < 1e-6, "{v:?}");
+        assert!(v.east_m < 10.0, "78 kn from two plots is not believed: {v:?}");
     }
 
     #[test]

@@ -38,7 +38,8 @@ fn life_of_a_track_input_tentative_firm_lost_deleted() {
     });
     assert!(matches!(firm_on, Some(1 | 2)), "firm on scan {firm_on:?}");
     let r = tr.reports(t0.plus_seconds(22.5), &own)[0].clone();
-    assert!((r.speed_kn - 5.0 / KN_MS).abs() < 0.05 && (r.course_deg - 90.0).abs() < 0.5, "{r:?}");
+    // ten plots on a line, and the velocity prior's pull toward rest is 2.7 % (`filter`)
+    assert!((r.speed_kn / (5.0 / KN_MS) - 0.973).abs() < 0.005 && (r.course_deg - 90.0).abs() < 0.5, "{r:?}");
     // four scans without a plot: lost (reported once), then deleted
     let mut lost_at = None;
     for k in 10..16 {

@@ -174,9 +174,14 @@ mod tests {
             velocity: EastNorth::default(),
         };
         let at = |t: f64, p: EastNorth| Plot::measured(UtcTime::from_seconds(1e9 + t), p.norm_m(), p.bearing_deg(), own.position);
-        // 10 m/s east, passing 3 km north of own ship
+        // 10 m/s east, passing 3 km north of own ship; no velocity prior to speak of, so the
+        // track is the line through its two plots
+        let no_prior = TrackerConfig {
+            typical_speed_kn: 1e6,
+            ..TrackerConfig::default()
+        };
         let track = tentative_track(
-            &TrackerConfig::default(),
+            &no_prior,
             1,
             &at(0.0, EastNorth::new(-100.0, 3000.0)),
             &at(2.5, EastNorth::new(-75.0, 3000.0)),

@@ -101,10 +101,15 @@ mod tests {
         Plot::measured(UtcTime::from_seconds(1e9 + t), p.norm_m(), p.bearing_deg(), EastNorth::default())
     }
 
-    /// A tentative track from two plots 2.5 s apart, moving 10 m/s east.
+    /// A tentative track from two plots 2.5 s apart, moving 10 m/s east (no velocity prior to
+    /// speak of, so it is the line through them).
     fn young_track(config: &TrackerConfig) -> Track {
+        let no_prior = TrackerConfig {
+            typical_speed_kn: 1e6,
+            ..config.clone()
+        };
         tentative_track(
-            config,
+            &no_prior,
             1,
             &plot(0.0, EastNorth::new(0.0, 3000.0)),
             &plot(2.5, EastNorth::new(25.0, 3000.0)),
