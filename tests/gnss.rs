@@ -133,16 +133,33 @@ fn a_25_nm_jump_is_flagged_on_the_first_bad_fix() {
     assert!(dr_s >= 119, "the spoofed track is not believed: {dr_s} s of DR");
 }
 
-/// In the atlas's smooth stream (no eddies). In the drill's eddying water the current filter
-/// follows the eddies (or they would read as a pull) and a 0.2 kn pull is within the sea's own
-/// variability: not found within 5 minutes there (an open point, see BENCHMARKS).
+/// In the atlas's smooth stream (no eddies), a pull that starts two minutes after the turn at WP2
+/// (while the turn's change is still being learned), in mid-voyage and near the end. In the
+/// drill's eddying water the current filter follows the eddies (or they would read as a pull)
+/// and a 0.2 kn pull is within the sea's own variability: mostly not found within 5 minutes
+/// there (an open point, see BENCHMARKS).
 #[test]
 fn a_slow_drift_of_0_2_kn_is_flagged_within_five_minutes_in_smooth_water() {
-    let f = GnssFault::drift(20.0, 15.0, 0.2, 300.0);
-    let (raised, _, _) = sail_eddies(5, vec![f], 27.0, Some(0.0));
-    let drift = raised.iter().find(|(_, k)| k == "gnss:drift").expect("drift alarm");
-    assert!((1200.0..=1500.0).contains(&drift.0), "{raised:?}");
-    eprintln!("0.2 kn drift flagged {:.0} s after it began", drift.0 - 1200.0);
+    for at_min in [20.0, 45.0, 100.0] {
+        let f = GnssFault::drift(at_min, 15.0, 0.2, 300.0);
+        let (raised, _, _) = sail_eddies(5, vec![f], at_min + 7.0, Some(0.0));
+        let drift = raised.iter().find(|(_, k)| k == "gnss:drift").expect("drift alarm");
+        let after_s = drift.0 - at_min * 60.0;
+        assert!((0.0..=300.0).contains(&after_s), "pull from minute {at_min}: {raised:?}");
+        eprintln!("0.2 kn drift from minute {at_min} flagged {after_s:.0} s after it began");
+    }
+}
+
+/// The whole voyage, berth to berth (125 min), in the drill's sea — tide, eddies, wind, the
+/// instruments' errors — on 24 seeds, no fault: no GNSS alarm at all. Seeds 17 and 27 raised a
+/// false drift alarm after WP2 (the speed raised from 5.7 to 9.9 kn during the turn, and the log's
+/// scale was not learned there), and 46 of 200 seeds did before.
+#[test]
+fn the_whole_voyage_raises_no_gnss_alarm_on_any_of_24_seeds() {
+    for seed in (7..=237).step_by(10) {
+        let (raised, _, dr_s) = sail(seed, Vec::new(), 125.0);
+        assert!(raised.is_empty() && dr_s == 0, "seed {seed}: {raised:?}, {dr_s} s of dead reckoning");
+    }
 }
 
 #[test]

@@ -445,7 +445,11 @@ impl GnssIntegrity {
             self.current_seen = Some(now);
         }
         let relearning = self.after_turn(now, hdg, stw);
-        let warm = self.current_since.is_some_and(|t| now.seconds_since(t) >= c.drift_warmup_s) && !relearning;
+        let warmed_up = self.current_since.is_some_and(|t| now.seconds_since(t) >= c.drift_warmup_s);
+        let warm = warmed_up && !relearning;
+        // once the heading is steady again a step is no longer the turn's, even while the turn's
+        // change is still being learned: a spoofer who starts just after a turn is doubted too
+        let judging_steps = warmed_up && self.turned != Some(now);
         self.residuals.push_back((now, self.current.innovation(apparent, water)));
         // a minute of residuals, and never more than a minute at 10 Hz (a flooded feed)
         while self.residuals.front().is_some_and(|(t, _)| now.seconds_since(*t) > 60.0) || self.residuals.len() > 600 {
@@ -475,21 +479,27 @@ impl GnssIntegrity {
             (Some(r), Some(o)) => (r - o).norm_m() / KN_MS > c.drift_step_kn,
             _ => false,
         };
-        if warm && fresh_step && self.doubted_since.is_none() {
+        if judging_steps && fresh_step && self.doubted_since.is_none() {
             self.doubted_since = Some(now);
         }
-        // a doubt ends when the mean settles, or when no alarm came of it in time (the sea's)
+        // a doubt ends when the minute's mean settles — given the time for the step to show in
+        // it, or a doubt would end in the call that raised it — or when no alarm came of it in
+        // time (the sea's)
         let doubted_s = self.doubted_since.map_or(0.0, |t| now.seconds_since(t));
-        if step_kn < c.drift_step_kn / 2.0 || (!suspicious && doubted_s > c.drift_persist_s + STEP_RECENT_N as f64) {
+        let settled = doubted_s >= 2.0 * STEP_RECENT_N as f64 && step_kn < c.drift_step_kn / 2.0;
+        if settled || (!suspicious && doubted_s > c.drift_persist_s + STEP_RECENT_N as f64) {
             self.doubted_since = None;
         }
-        let learn = !warm || self.doubted_since.is_none() && !suspicious;
+        let learn = !judging_steps || self.doubted_since.is_none() && !suspicious;
         if learn && self.flags.trusted() {
             self.current_seen = Some(now);
-            // the log's scale is learned where it shows (the speed changes, on a steady heading)
-            // and nowhere else: on a steady speed it cannot be told from the current, and the
-            // filter's walks would let it wander off (to −15 % with a log 1 % out)
-            self.current.update_with(t_s, apparent, water, !relearning && self.speed_changed);
+            // the log's scale is learned where it shows (the speed changes) and nowhere else: on
+            // a steady speed it cannot be told from the current, and the filter's walks would let
+            // it wander off (to −15 % with a log 1 % out). A turn does not stop it: what a turn
+            // changes (leeway, the gyro's errors) lies across the water track, the scale's part
+            // along it; and a speed changed during a turn, with the scale left out, left a
+            // residual along the track that no current explains (a false drift alarm after WP2)
+            self.current.update_with(t_s, apparent, water, self.speed_changed);
         }
     }
 }
