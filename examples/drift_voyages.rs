@@ -15,7 +15,7 @@ fn main() -> anyhow::Result<()> {
     } else {
         vec![7, 17, 27, 37, 47, 57, 67, 77]
     };
-    let pull_at: Option<f64> = std::env::var("PULL_AT_MIN").ok().map(|v| v.parse().unwrap());
+    let pull_at_min: Option<f64> = std::env::var("PULL_AT_MIN").ok().map(|v| v.parse().unwrap());
     for seed in seeds {
         let mut sc = Scenario::load(std::path::Path::new("assets/scenarios/incheon_deokjeokdo.toml"))?;
         sc.seed = seed;
@@ -23,7 +23,7 @@ fn main() -> anyhow::Result<()> {
             sc.eddy_fraction = e.parse().unwrap();
         }
         sc.gnss_faults.clear();
-        if let Some(at) = pull_at {
+        if let Some(at) = pull_at_min {
             sc.gnss_faults.push(lookout::core::truth::GnssFault::drift(at, 15.0, 0.2, 300.0));
         }
         let start = sc.start;
@@ -31,10 +31,10 @@ fn main() -> anyhow::Result<()> {
         d.sim_mut().set_radar(false);
         let mut seq = 0;
         let mut raised = Vec::new();
-        let mut s = 0;
+        let mut elapsed_s = 0;
         while !d.sim().finished() {
             d.run(1.0);
-            s += 1;
+            elapsed_s += 1;
             for e in d.engine().alert_events_since(seq) {
                 seq = e.seq + 1;
                 if e.what == "raised" && e.key.is_gnss() {
@@ -42,7 +42,7 @@ fn main() -> anyhow::Result<()> {
                 }
             }
         }
-        println!("seed {seed}: {:.0} min, {:?}", s as f64 / 60.0, raised);
+        println!("seed {seed}: {:.0} min, {:?}", elapsed_s as f64 / 60.0, raised);
     }
     Ok(())
 }

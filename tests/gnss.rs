@@ -153,7 +153,8 @@ fn a_slow_drift_of_0_2_kn_is_flagged_within_five_minutes_in_smooth_water() {
 /// The whole voyage, berth to berth (125 min), in the drill's sea — tide, eddies, wind, the
 /// instruments' errors — on 24 seeds, no fault: no GNSS alarm at all. Seeds 17 and 27 raised a
 /// false drift alarm after WP2 (the speed raised from 5.7 to 9.9 kn during the turn, and the log's
-/// scale was not learned there), and 46 of 200 seeds did before.
+/// scale was not learned there), and 46 of seeds 1–200 did before; of those 200, seed 156 still
+/// raises one (a sudden change of the sea itself, BENCHMARKS.md), and it is not among these.
 #[test]
 fn the_whole_voyage_raises_no_gnss_alarm_on_any_of_24_seeds() {
     for seed in (7..=237).step_by(10) {

@@ -40,7 +40,7 @@ const SCALE_SPEED_CHANGE_KN: f64 = 1.0;
 /// A heading change of more than this within a minute is a turn, degrees.
 const TURN_DEG: f64 = 10.0;
 /// After a turn the apparent current is learned again for this long before the drift check
-/// judges it, seconds.
+/// raises an alarm on it, seconds (a step after the heading is steady is doubted sooner).
 const RELEARN_AFTER_TURN_S: f64 = 120.0;
 /// After a gap in the fixes longer than this the current is learned again, seconds.
 const OUTAGE_S: f64 = 30.0;
@@ -399,7 +399,7 @@ impl GnssIntegrity {
     /// Whether the ship is turning or turned in the last [`RELEARN_AFTER_TURN_S`]: the leeway,
     /// the gyro's settle error and its ballistic error all change with the heading, so the
     /// apparent current steps at a turn as a spoofer's pull would. It is learned again (its
-    /// uncertainty opened once per turn) and the drift check waits.
+    /// uncertainty opened once per turn) and the drift alarm waits.
     fn after_turn(&mut self, now: UtcTime, heading_deg: f64, stw_kn: f64) -> bool {
         self.headings.push_back((now, heading_deg, stw_kn));
         while self.headings.front().is_some_and(|(t, _, _)| now.seconds_since(*t) > 60.0) || self.headings.len() > 600 {
@@ -418,6 +418,31 @@ impl GnssIntegrity {
             self.residuals.clear();
         }
         self.turned.is_some_and(|t| now.seconds_since(t) <= RELEARN_AFTER_TURN_S)
+    }
+
+    /// Raises or ends the doubt that stops learning: a step is the last seconds' mean of the
+    /// residuals against the ones before; the doubt ends when the minute's mean settles — given
+    /// the time for the step to show in it, or a doubt would end in the call that raised it — or
+    /// when no alarm came of it in time (the sea's). A doubt is raised only while `judging`.
+    /// Windows in fixes; the feed is 1 Hz.
+    fn judge_step(&mut self, now: UtcTime, step_kn: f64, suspicious: bool, judging: bool) {
+        let c = &self.config;
+        let mean_of = |skip: usize, n: usize| {
+            let part: Vec<EastNorth> = self.residuals.iter().rev().skip(skip).take(n).map(|(_, r)| *r).collect();
+            (part.len() == n).then(|| part.iter().fold(EastNorth::default(), |a, r| a + *r) * (1.0 / n as f64))
+        };
+        let fresh_step = match (mean_of(0, STEP_RECENT_N), mean_of(STEP_RECENT_N, 2 * STEP_RECENT_N)) {
+            (Some(r), Some(o)) => (r - o).norm_m() / KN_MS > c.drift_step_kn,
+            _ => false,
+        };
+        if judging && fresh_step && self.doubted_since.is_none() {
+            self.doubted_since = Some(now);
+        }
+        let doubted_s = self.doubted_since.map_or(0.0, |t| now.seconds_since(t));
+        let settled = doubted_s >= 2.0 * STEP_RECENT_N as f64 && step_kn < c.drift_step_kn / 2.0;
+        if settled || (!suspicious && doubted_s > c.drift_persist_s + STEP_RECENT_N as f64) {
+            self.doubted_since = None;
+        }
     }
 
     fn drift_check(&mut self, now: UtcTime, sog_kn: Option<f64>, cog_deg: Option<f64>) {
@@ -447,8 +472,9 @@ impl GnssIntegrity {
         let relearning = self.after_turn(now, hdg, stw);
         let warmed_up = self.current_since.is_some_and(|t| now.seconds_since(t) >= c.drift_warmup_s);
         let warm = warmed_up && !relearning;
-        // once the heading is steady again a step is no longer the turn's, even while the turn's
-        // change is still being learned: a spoofer who starts just after a turn is doubted too
+        // once the heading is steady again (and the step test has its minute of residuals, which
+        // a turn clears) a step is no longer the turn's, even while the turn's change is still
+        // being learned: a spoofer who starts just after a turn is doubted too
         let judging_steps = warmed_up && self.turned != Some(now);
         self.residuals.push_back((now, self.current.innovation(apparent, water)));
         // a minute of residuals, and never more than a minute at 10 Hz (a flooded feed)
@@ -470,26 +496,8 @@ impl GnssIntegrity {
         // The current and the log are learned from what is trusted, and not after a step (a
         // spoofer's pull starts as one; learned, it would never be found). The sea changes
         // smoothly, however fast: a residual that grows smoothly is the filter catching up,
-        // and it goes on learning. A step is the last seconds' mean against the ones before.
-        let mean_of = |skip: usize, n: usize| {
-            let part: Vec<EastNorth> = self.residuals.iter().rev().skip(skip).take(n).map(|(_, r)| *r).collect();
-            (part.len() == n).then(|| part.iter().fold(EastNorth::default(), |a, r| a + *r) * (1.0 / n as f64))
-        };
-        let fresh_step = match (mean_of(0, STEP_RECENT_N), mean_of(STEP_RECENT_N, 2 * STEP_RECENT_N)) {
-            (Some(r), Some(o)) => (r - o).norm_m() / KN_MS > c.drift_step_kn,
-            _ => false,
-        };
-        if judging_steps && fresh_step && self.doubted_since.is_none() {
-            self.doubted_since = Some(now);
-        }
-        // a doubt ends when the minute's mean settles — given the time for the step to show in
-        // it, or a doubt would end in the call that raised it — or when no alarm came of it in
-        // time (the sea's)
-        let doubted_s = self.doubted_since.map_or(0.0, |t| now.seconds_since(t));
-        let settled = doubted_s >= 2.0 * STEP_RECENT_N as f64 && step_kn < c.drift_step_kn / 2.0;
-        if settled || (!suspicious && doubted_s > c.drift_persist_s + STEP_RECENT_N as f64) {
-            self.doubted_since = None;
-        }
+        // and it goes on learning.
+        self.judge_step(now, step_kn, suspicious, judging_steps);
         let learn = !judging_steps || self.doubted_since.is_none() && !suspicious;
         if learn && self.flags.trusted() {
             self.current_seen = Some(now);

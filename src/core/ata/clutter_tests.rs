@@ -104,14 +104,14 @@ fn clutter_run(how: Association, seed: u64) -> ClutterResult {
 fn clutter_run_with(case: &ClutterCase, config: TrackerConfig, seed: u64) -> ClutterResult {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let own_v = EastNorth::from_polar(10.0 * KN_MS, 0.0);
-    let scan = 2.5;
+    let scan_s = 2.5;
     let targets = clutter_targets(&mut rng, own_v, case.targets_within_nm);
     let mut tracker = Tracker::new(config);
     let mut radar = ClutterRadar::new(rng, case);
     let t0 = UtcTime::from_seconds(1.78e9);
     let mut score = ClutterScore::new(targets.len(), case.ospa_from_s);
     for k in 0..case.scans {
-        let t = k as f64 * scan;
+        let t = k as f64 * scan_s;
         let own = own_v * t;
         let truth: Vec<EastNorth> = targets.iter().map(|(p, v)| *p + *v * t).collect();
         let plots = radar.scan(t0.plus_seconds(t), own, &truth);
@@ -397,13 +397,13 @@ fn score_confirmation_is_fast_and_strict_in_clutter() {
         score.mean_firm_scans < m_of_n.mean_firm_scans - 1.0,
         "the score does not confirm a scan sooner than M-of-N: {rows:?}"
     );
-    // the bound: an estimate reported from a target's third plot cannot do better than the
-    // oracle's, and that is over 12 m; 12 m needs reports from the second plot, and a track
-    // firm on its second plot in this clutter is often a pair of clutter plots
+    // the reference: even the oracle, reporting from a target's third plot, scores over 12 m;
+    // 12 m needs reports from the second plot, and a track firm on its second plot in this
+    // clutter is often a pair of clutter plots
     assert!(oracle[0].ospa_m > 12.0 && oracle[1].ospa_m < 12.0, "{oracle:?}");
     assert!(second_plot.false_firm >= 5 && second_plot.ospa_m > score.ospa_m - 0.5, "{rows:?}");
-    // the tracker within a quarter of the bound (15.4 m against 13.0 m)
-    assert!(score.ospa_m < 1.25 * oracle[0].ospa_m, "{rows:?} {oracle:?}");
+    // the tracker behind the oracle, and within a quarter of it (15.5 m against 13.0 m)
+    assert!(score.ospa_m > oracle[0].ospa_m && score.ospa_m < 1.25 * oracle[0].ospa_m, "{rows:?} {oracle:?}");
 }
 
 /// One row of the confirmation table, over the seeded scenes.
@@ -418,24 +418,25 @@ struct ClutterRow {
     worst_tracked: f64,
 }
 
-/// The best any tracker could do on a clutter scene: an oracle that knows which plot is which
+/// A reference for any tracker on a clutter scene: an oracle that knows which plot is which
 /// target (no clutter, no association, no false track), and estimates each target by weighted
 /// least squares on all its plots so far under the true model — a straight course at constant
 /// speed, the radar's true range and bearing noise, and the targets' true spread of velocity as
-/// a prior (4–20 kn on any course: σ 4.7 m/s an axis). That is the minimum-variance estimate, so
-/// no tracker's position can be better on average. It reports a target from its
+/// a zero-mean prior (4–20 kn on any course: σ 4.7 m/s an axis). That is the best linear
+/// estimate of the scene (the targets' speeds are not Gaussian, and OSPA is not the squared
+/// error, so it is a reference, not a strict bound). It reports a target from its
 /// `report_from_plot`-th plot on.
 fn oracle_run(case: &ClutterCase, seed: u64, report_from_plot: u32) -> ClutterResult {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let own_v = EastNorth::from_polar(10.0 * KN_MS, 0.0);
-    let scan = 2.5;
+    let scan_s = 2.5;
     let targets = clutter_targets(&mut rng, own_v, case.targets_within_nm);
     let mut radar = ClutterRadar::new(rng, case);
     let t0 = UtcTime::from_seconds(1.78e9);
     let mut score = ClutterScore::new(targets.len(), case.ospa_from_s);
     let mut fits = vec![LeastSquares::with_velocity_prior(ORACLE_VELOCITY_SIGMA_MS); targets.len()];
     for k in 0..case.scans {
-        let t = k as f64 * scan;
+        let t = k as f64 * scan_s;
         let own = own_v * t;
         let truth: Vec<EastNorth> = targets.iter().map(|(p, v)| *p + *v * t).collect();
         radar.scan(t0.plus_seconds(t), own, &truth);
@@ -474,16 +475,16 @@ impl LeastSquares {
     }
 
     /// A plot at `t` s: its position, weighted by the inverse of its range/bearing covariance.
-    fn add(&mut self, t: f64, p: &Plot, case: &ClutterCase) {
+    fn add(&mut self, t_s: f64, p: &Plot, case: &ClutterCase) {
         let z = p.position();
         let (s, c) = p.bearing_deg.to_radians().sin_cos();
-        let (vr, vb) = (case.sigma_range_m.powi(2), (p.range_m * case.sigma_bearing_deg.to_radians()).powi(2));
-        // R = vr·u uᵀ + vb·w wᵀ with u the line of sight and w across it; R⁻¹ likewise
+        let (var_range_m2, var_across_m2) = (case.sigma_range_m.powi(2), (p.range_m * case.sigma_bearing_deg.to_radians()).powi(2));
+        // R = var_range·u uᵀ + var_across·w wᵀ with u the line of sight and w across it; R⁻¹ likewise
         let (u, w) = ([s, c], [c, -s]);
-        let r_inv = |a: usize, b: usize| u[a] * u[b] / vr + w[a] * w[b] / vb;
+        let r_inv = |a: usize, b: usize| u[a] * u[b] / var_range_m2 + w[a] * w[b] / var_across_m2;
         let h = |row: usize, col: usize| match (row, col) {
             (a, b) if b < 2 => f64::from(u8::from(a == b)),
-            (a, b) => t * f64::from(u8::from(a == b - 2)),
+            (a, b) => t_s * f64::from(u8::from(a == b - 2)),
         };
         let zv = [z.east_m, z.north_m];
         for i in 0..4 {
@@ -499,9 +500,9 @@ impl LeastSquares {
         self.plots += 1;
     }
 
-    fn position_at(&self, t: f64) -> EastNorth {
+    fn position_at(&self, t_s: f64) -> EastNorth {
         let x = solve4(self.info, self.rhs);
-        EastNorth::new(x[0] + x[2] * t, x[1] + x[3] * t)
+        EastNorth::new(x[0] + x[2] * t_s, x[1] + x[3] * t_s)
     }
 }
 

@@ -9,18 +9,21 @@
 //! (the steady state of eq. 15–21; β²/(1 − α) = λ²). A fresh track would take tens of scans to
 //! settle on those small gains, so the filter starts with the **growing-memory** (least-squares)
 //! gains α_n = 2(2n+1)/((n+1)(n+2)), β_n = 6/((n+1)(n+2)) and switches to the steady state once
-//! α_n ≤ α_ss. With equal scan intervals this start *is* the least-squares straight-line fit of
-//! all plots so far, which is why the 1-minute trend is ready in time.
+//! the gain falls to α_ss. With equal scan intervals and no prior (below) this start is the
+//! least-squares straight-line fit of all plots so far, which is why the 1-minute trend is ready
+//! in time; with the prior it is that fit regularised toward rest.
 //!
 //! **A velocity prior.** Two plots a scan apart give a velocity with the noise of both over one
 //! scan: at 6 NM, σ 38 m in range makes ±21 m/s (±42 kn), and the least-squares line believes
 //! it. A ship's speed is known better than that before any plot is seen, so the start is the
-//! least-squares fit *with a prior* on the velocity — zero, with σ per axis
+//! least-squares fit *with a prior* on the velocity — zero over ground, with σ per axis
 //! [`TrackerConfig::typical_speed_kn`](super::TrackerConfig::typical_speed_kn) (the same reach
 //! the second plot is scored with), or a knot for two echoes that held still. That is the
 //! Kalman filter of the same model without process noise, started from P = diag(σ_w², σ_v²);
 //! its gains are worked out with the nominal scan period ([`prior_gains`]) and tend to the
-//! growing-memory gains as the prior is forgotten (an infinite prior gives them exactly).
+//! growing-memory gains as the prior is forgotten (an infinite prior gives them exactly). The
+//! paper's range/bearing filters (`FilterFrame::Polar`) start without it: their rates are
+//! relative to own ship, whose motion a new track is not given, so rest is not zero there.
 //!
 //! **Manoeuvres.** When an innovation falls outside the acceleration window (seed 002: "a
 //! pre-set window to judge whether the target accelerated"), the gains switch to the manoeuvre
@@ -50,15 +53,15 @@ pub fn growing_memory_gains(n: u32) -> (f64, f64) {
 }
 
 /// Gains after `n` earlier updates (n = 0 for the first plot) of the least-squares start with a
-/// zero-mean prior on the velocity of variance `prior` in units of (σ_w / T)²: the Kalman
+/// zero-mean prior on the velocity of variance `prior_ratio` in units of (σ_w / T)²: the Kalman
 /// recursion of the constant-velocity model without process noise, scan period T = 1, from
-/// P = diag(1, prior) after the first plot.
-pub fn prior_gains(n: u32, prior: f64) -> (f64, f64) {
+/// P = diag(1, prior_ratio) after the first plot.
+pub fn prior_gains(n: u32, prior_ratio: f64) -> (f64, f64) {
     if n == 0 {
         return (1.0, 0.0);
     }
     // P after the first plot, in units of σ_w² (position) and (σ_w/T)² (velocity)
-    let (mut p11, mut p12, mut p22) = (1.0, 0.0, prior);
+    let (mut p11, mut p12, mut p22) = (1.0, 0.0, prior_ratio);
     let mut gains = (1.0, 0.0);
     for _ in 0..n {
         let (m11, m12, m22) = (p11 + 2.0 * p12 + p22, p12 + p22, p22);
@@ -78,9 +81,10 @@ pub struct AlphaBeta {
     pub n: u32,
     pub alpha_ss: f64,
     pub beta_ss: f64,
-    /// The start's velocity prior in units of (σ_w / T)² ([`prior_gains`]); `None` after a
-    /// manoeuvre (the old leg's velocity says nothing of the new one) or for plain growing memory.
-    pub velocity_prior: Option<f64>,
+    /// The start's velocity prior, its variance in units of (σ_w / T)² ([`prior_gains`]); `None`
+    /// after a manoeuvre (the old leg's velocity says nothing of the new one) or for plain
+    /// growing memory.
+    pub velocity_prior_ratio: Option<f64>,
 }
 
 impl AlphaBeta {
@@ -91,30 +95,26 @@ impl AlphaBeta {
             n: 1,
             alpha_ss,
             beta_ss,
-            velocity_prior: None,
+            velocity_prior_ratio: None,
         }
     }
 
-    /// At rest on `z`, with a velocity prior of σ `sigma_v` (per second) where the measurement's
-    /// σ is `sigma_w` and scans come every `scan_s`.
-    pub fn with_velocity_prior(z: f64, alpha_ss: f64, beta_ss: f64, sigma_v: f64, sigma_w: f64, scan_s: f64) -> Self {
+    /// At rest on `z`, with a velocity prior of σ `sigma_v_per_s` (the coordinate's unit per
+    /// second) where the measurement's σ is `sigma_w` and scans come every `scan_s`.
+    pub fn with_velocity_prior(z: f64, alpha_ss: f64, beta_ss: f64, sigma_v_per_s: f64, sigma_w: f64, scan_s: f64) -> Self {
         Self {
-            velocity_prior: Some((sigma_v * scan_s / sigma_w).powi(2)),
+            velocity_prior_ratio: Some((sigma_v_per_s * scan_s / sigma_w).powi(2)),
             ..Self::new(z, alpha_ss, beta_ss)
         }
     }
 
     /// Gains the next update will use.
     pub fn gains(&self) -> (f64, f64) {
-        let growing = growing_memory_gains(self.n);
-        // the steady state takes over where the growing memory would reach it, prior or not
-        if growing.0 <= self.alpha_ss {
-            return (self.alpha_ss, self.beta_ss);
-        }
-        match self.velocity_prior {
-            Some(prior) => prior_gains(self.n, prior),
-            None => growing,
-        }
+        let (a, b) = match self.velocity_prior_ratio {
+            Some(prior_ratio) => prior_gains(self.n, prior_ratio),
+            None => growing_memory_gains(self.n),
+        };
+        if a <= self.alpha_ss { (self.alpha_ss, self.beta_ss) } else { (a, b) }
     }
 
     pub fn predicted(&self, dt: f64) -> f64 {
@@ -142,7 +142,7 @@ impl AlphaBeta {
     /// Restarts the growing memory (after a manoeuvre) keeping the state.
     pub fn restart(&mut self, n: u32) {
         self.n = self.n.min(n);
-        self.velocity_prior = None;
+        self.velocity_prior_ratio = None;
     }
 
     /// Variance of the one-step prediction, in units of σ_w²: α/(1 − α) for the current gain
@@ -195,7 +195,7 @@ mod tests {
     #[test]
     fn an_infinite_prior_is_growing_memory_and_a_finite_one_is_the_least_squares_fit_with_it() {
         for n in 1..40 {
-            let (a, b) = (prior_gains(n, 1e12), growing_memory_gains(n));
+            let (a, b) = (prior_gains(n, 1e8), growing_memory_gains(n));
             assert!((a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6, "n {n}: {a:?} {b:?}");
         }
         // three plots a scan apart with a prior: the filter equals the regularised fit

@@ -3,8 +3,10 @@
 //!
 //! A leftover plot is an **input** track, kept as the plot alone. A plot of the next scan
 //! within the distance a ship can cover (the fastest relative speed plus 3σ of noise; only the
-//! noise when both echoes held still, [`Plot::still`]) makes the pair a **tentative** track, started on the growing-memory gains (`filter`: after two plots
-//! the line through them) with its gate at the next-to-largest step; the other leftovers are
+//! noise when both echoes held still, [`Plot::still`]) makes the pair a **tentative** track,
+//! started on the least-squares gains with a velocity prior (`filter`: after two plots the line
+//! through them, taken toward rest by q/(q + 2)) with its gate at the next-to-largest step; the
+//! other leftovers are
 //! the next scan's inputs. A tentative track becomes **firm** when its score reaches the
 //! confirmation threshold (`score.rs`), or is dropped silently once its score has fallen too far
 //! or it has been tentative for [`MAX_TENTATIVE_SCANS`] scans; with
@@ -218,27 +220,27 @@ pub(super) fn tentative_track(config: &TrackerConfig, id: u32, first: &Plot, p: 
 /// boat swings on its lines, a buoy on its chain.
 pub const STILL_ECHO_SPEED_KN: f64 = 1.0;
 
-/// A filter at rest on plot `p`, with a velocity prior of σ `speed_ms` per axis (`filter`).
+/// A filter at rest on plot `p`, with a velocity prior of σ `speed_ms` per axis over ground
+/// (`filter`). The Cartesian filters share one σ_w, the mean of the two axes' noise, as their
+/// steady-state gains do. The paper's range/bearing filters start without a prior: their rates
+/// are relative to own ship, and rest there is own ship's motion, which a new track is not given.
 fn start_state(config: &TrackerConfig, p: &Plot, speed_ms: f64) -> State {
     let (a, b) = config.steady_gains(p.range_m);
-    let (var_along_m2, var_across_m2) = config.measurement_variance_m2(p.range_m);
     let pos = p.position();
-    let start = |z: f64, sigma_v: f64, sigma_w: f64| AlphaBeta::with_velocity_prior(z, a, b, sigma_v, sigma_w, config.scan_s);
     match config.frame {
         FilterFrame::Cartesian => {
-            let sigma_w = (0.5 * (var_along_m2 + var_across_m2)).sqrt();
+            let (var_along_m2, var_across_m2) = config.measurement_variance_m2(p.range_m);
+            let sigma_w_m = (0.5 * (var_along_m2 + var_across_m2)).sqrt();
+            let start = |z: f64| AlphaBeta::with_velocity_prior(z, a, b, speed_ms, sigma_w_m, config.scan_s);
             State::Xy {
-                e: start(pos.east_m, speed_ms, sigma_w),
-                n: start(pos.north_m, speed_ms, sigma_w),
+                e: start(pos.east_m),
+                n: start(pos.north_m),
             }
         }
-        FilterFrame::Polar => {
-            let r = p.range_m.max(1.0);
-            State::RangeBearing {
-                r: start(p.range_m, speed_ms, var_along_m2.sqrt()),
-                b: start(p.bearing_deg.to_radians(), speed_ms / r, var_across_m2.sqrt() / r),
-            }
-        }
+        FilterFrame::Polar => State::RangeBearing {
+            r: AlphaBeta::new(p.range_m, a, b),
+            b: AlphaBeta::new(p.bearing_deg.to_radians(), a, b),
+        },
     }
 }
 
@@ -310,6 +312,22 @@ mod tests {
         let (_, v) = t.state_at(t.time, &own());
         assert!((v - EastNorth::new(40.0 * q / (q + 2.0), 0.0)).norm_m() < 1e-6, "{v:?}");
         assert!(v.east_m < 10.0, "78 kn from two plots is not believed: {v:?}");
+    }
+
+    #[test]
+    fn two_echoes_that_held_still_start_a_track_nearly_at_rest() {
+        // the same 30 m between two plots: 12 m/s from moving echoes, from still ones the knot a
+        // moored boat swings at is all the prior allows
+        let velocity_of = |still: bool| {
+            let (mut a, mut b) = (plot(0.0, EastNorth::new(0.0, 3000.0)), plot(2.5, EastNorth::new(30.0, 3000.0)));
+            a.still = still;
+            b.still = still;
+            let t = tentative_track(&TrackerConfig::default(), 1, &a, &b, 1e-8);
+            t.state_at(t.time, &own()).1.norm_m()
+        };
+        let (moving, still) = (velocity_of(false), velocity_of(true));
+        assert!(moving > 1.0 && still < 0.1 * moving, "moving {moving} m/s, still {still} m/s");
+        assert!(still < STILL_ECHO_SPEED_KN * KN_MS, "{still} m/s");
     }
 
     #[test]

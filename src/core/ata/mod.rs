@@ -170,8 +170,9 @@ pub struct TrackerConfig {
     /// Score: targets expected in the picture when the tracker starts (its first scan's
     /// echoes are all new).
     pub targets_at_start: f64,
-    /// Score: the speed over ground a new target is expected to have, per axis (the second
-    /// plot's reach in its score; the initiator's reach is [`Self::max_speed_kn`]).
+    /// Score and filter start: the speed over ground a new target is expected to have, per axis
+    /// (the second plot's reach in its score, and the σ of the velocity prior a new track starts
+    /// from, `filter`; the initiator's reach is [`Self::max_speed_kn`]).
     pub typical_speed_kn: f64,
     /// The picture's range scale, metres (its area is where new targets and clutter are).
     pub picture_range_m: f64,

@@ -38,8 +38,18 @@ fn life_of_a_track_input_tentative_firm_lost_deleted() {
     });
     assert!(matches!(firm_on, Some(1 | 2)), "firm on scan {firm_on:?}");
     let r = tr.reports(t0.plus_seconds(22.5), &own)[0].clone();
-    // ten plots on a line, and the velocity prior's pull toward rest is 2.7 % (`filter`)
-    assert!((r.speed_kn / (5.0 / KN_MS) - 0.973).abs() < 0.005 && (r.course_deg - 90.0).abs() < 0.5, "{r:?}");
+    // ten plots on a line: the fit regularised by the velocity prior (`filter`) gives v·D/(D + nλ),
+    // D = nΣt² − (Σt)², λ = σ_w²/σ_v² (σ_w where the track started)
+    let (var_along_m2, var_across_m2) = m_of_n.measurement_variance_m2(target(0).norm_m());
+    let lambda_s2 = 0.5 * (var_along_m2 + var_across_m2) / (m_of_n.typical_speed_kn * KN_MS).powi(2);
+    let ts: Vec<f64> = (0..10).map(|k| 2.5 * k as f64).collect();
+    let d = 10.0 * ts.iter().map(|t| t * t).sum::<f64>() - ts.iter().sum::<f64>().powi(2);
+    let expected_kn = 5.0 / KN_MS * d / (d + 10.0 * lambda_s2);
+    assert!(
+        (r.speed_kn - expected_kn).abs() < 1e-6 && (r.course_deg - 90.0).abs() < 1e-6,
+        "{r:?}, expected {expected_kn} kn"
+    );
+    assert!(expected_kn < 0.98 * 5.0 / KN_MS, "the prior shows");
     // four scans without a plot: lost (reported once), then deleted
     let mut lost_at = None;
     for k in 10..16 {
