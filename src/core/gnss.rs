@@ -47,6 +47,64 @@ const OUTAGE_S: f64 = 30.0;
 /// How far a turn may move the apparent current (leeway and gyro errors), knots σ.
 const TURN_CURRENT_SIGMA_KN: f64 = 0.3;
 
+/// The drift check's limits are at least the configured step, and this many σ of what the
+/// receiver's own noise gives the minute's mean (an alarm, once held for a minute) …
+const NOISE_SIGMAS: f64 = 5.5;
+/// … and a step (a doubt, which only stops learning until the minute's mean shows what it was:
+/// cheap when wrong, and a pull the filter learned would never be found).
+const STEP_NOISE_SIGMAS: f64 = 3.0;
+/// The residuals' spread is judged over this long, seconds, and from this many calm fixes on.
+const NOISE_WINDOW_S: f64 = 1800.0;
+const NOISE_MIN_FIXES: usize = 300;
+/// The limits are worked out again this often, seconds.
+const NOISE_EVERY_S: f64 = 10.0;
+
+/// The drift check's limits for this receiver, knots: the configured step, or more where the
+/// residuals of calm fixes (no doubt, no alarm, GNSS trusted) spread more than a good receiver's
+/// — a small boat's antenna swinging in a seaway, a receiver of poor velocity. The spread is the
+/// median residual over the last half hour (robust: a pull that slips under the limits is a few
+/// minutes of it), taken as the σ of white noise per fix, and each limit is a multiple of what
+/// that noise gives its statistic: [`NOISE_SIGMAS`] for the minute's mean, [`STEP_NOISE_SIGMAS`]
+/// for the last 20 fixes' mean against the 40 before. A good receiver (the drill's: 0.05 kn and
+/// 0.4°) stays on the configured step.
+#[derive(Debug, Clone, Default)]
+pub struct DriftLimits {
+    calm_kn: VecDeque<(UtcTime, f64)>,
+    worked_out: Option<UtcTime>,
+    /// Limits of the minute's mean and of the step, knots (0 until worked out: the configured step).
+    pub mean_kn: f64,
+    pub step_kn: f64,
+}
+
+impl DriftLimits {
+    /// A calm fix's residual, knots.
+    fn calm(&mut self, now: UtcTime, residual_kn: f64) {
+        self.calm_kn.push_back((now, residual_kn));
+        while self.calm_kn.front().is_some_and(|(t, _)| now.seconds_since(*t) > NOISE_WINDOW_S) || self.calm_kn.len() > 2 * NOISE_WINDOW_S as usize {
+            self.calm_kn.pop_front();
+        }
+    }
+
+    /// The limits at `now` for a configured step of `floor_kn`.
+    fn at(&mut self, now: UtcTime, floor_kn: f64) -> (f64, f64) {
+        if self.worked_out.is_none_or(|t| now.seconds_since(t) >= NOISE_EVERY_S) {
+            self.worked_out = Some(now);
+            (self.mean_kn, self.step_kn) = (0.0, 0.0);
+            if self.calm_kn.len() >= NOISE_MIN_FIXES {
+                let mut v: Vec<f64> = self.calm_kn.iter().map(|(_, r)| *r).collect();
+                v.sort_by(f64::total_cmp);
+                // a 2-D residual of white noise σ per axis has its median at σ √(2 ln 2)
+                let sigma_kn = v[v.len() / 2] / (2.0 * std::f64::consts::LN_2).sqrt();
+                // σ of a minute's mean (60 fixes), and of 20 fixes' mean against 40's
+                let n = STEP_RECENT_N as f64;
+                self.mean_kn = NOISE_SIGMAS * sigma_kn / 60f64.sqrt();
+                self.step_kn = STEP_NOISE_SIGMAS * sigma_kn * (1.0 / n + 1.0 / (2.0 * n)).sqrt();
+            }
+        }
+        (self.mean_kn.max(floor_kn), self.step_kn.max(floor_kn))
+    }
+}
+
 /// Limits of the checks.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GnssConfig {
@@ -57,7 +115,9 @@ pub struct GnssConfig {
     pub max_speed_kn: f64,
     /// One-sigma position noise of a good fix, metres.
     pub sigma_m: f64,
-    /// A step in the apparent current larger than this is a drift, knots.
+    /// A step in the apparent current larger than this is a drift, knots: the limit for a
+    /// receiver as quiet as a good one, raised where the residuals show a noisier one
+    /// ([`DriftLimits`]).
     pub drift_step_kn: f64,
     /// … held this long, seconds.
     pub drift_persist_s: f64,
@@ -140,6 +200,8 @@ pub struct GnssIntegrity {
     fix_heading_deg: Option<f64>,
     /// Since when learning has waited on a doubt.
     doubted_since: Option<UtcTime>,
+    /// The drift check's limits for this receiver's noise.
+    limits: DriftLimits,
     drift_since: Option<UtcTime>,
     flags: GnssFlags,
     receiver_says_no_fix: bool,
@@ -167,6 +229,7 @@ impl GnssIntegrity {
             fix_heading_deg: None,
             checked: None,
             doubted_since: None,
+            limits: DriftLimits::default(),
             drift_since: None,
             flags: GnssFlags::default(),
             receiver_says_no_fix: false,
@@ -425,21 +488,23 @@ impl GnssIntegrity {
     /// the time for the step to show in it, or a doubt would end in the call that raised it — or
     /// when no alarm came of it in time (the sea's). A doubt is raised only while `judging`.
     /// Windows in fixes; the feed is 1 Hz.
-    fn judge_step(&mut self, now: UtcTime, step_kn: f64, suspicious: bool, judging: bool) {
+    /// `minute`: the minute's mean residual and the limits of it and of a step, knots.
+    fn judge_step(&mut self, now: UtcTime, minute: (f64, f64, f64), suspicious: bool, judging: bool) {
+        let (step_kn, mean_limit_kn, step_limit_kn) = minute;
         let c = &self.config;
         let mean_of = |skip: usize, n: usize| {
             let part: Vec<EastNorth> = self.residuals.iter().rev().skip(skip).take(n).map(|(_, r)| *r).collect();
             (part.len() == n).then(|| part.iter().fold(EastNorth::default(), |a, r| a + *r) * (1.0 / n as f64))
         };
         let fresh_step = match (mean_of(0, STEP_RECENT_N), mean_of(STEP_RECENT_N, 2 * STEP_RECENT_N)) {
-            (Some(r), Some(o)) => (r - o).norm_m() / KN_MS > c.drift_step_kn,
+            (Some(r), Some(o)) => (r - o).norm_m() / KN_MS > step_limit_kn,
             _ => false,
         };
         if judging && fresh_step && self.doubted_since.is_none() {
             self.doubted_since = Some(now);
         }
         let doubted_s = self.doubted_since.map_or(0.0, |t| now.seconds_since(t));
-        let settled = doubted_s >= 2.0 * STEP_RECENT_N as f64 && step_kn < c.drift_step_kn / 2.0;
+        let settled = doubted_s >= 2.0 * STEP_RECENT_N as f64 && step_kn < mean_limit_kn / 2.0;
         if settled || (!suspicious && doubted_s > c.drift_persist_s + STEP_RECENT_N as f64) {
             self.doubted_since = None;
         }
@@ -476,7 +541,8 @@ impl GnssIntegrity {
         // a turn clears) a step is no longer the turn's, even while the turn's change is still
         // being learned: a spoofer who starts just after a turn is doubted too
         let judging_steps = warmed_up && self.turned != Some(now);
-        self.residuals.push_back((now, self.current.innovation(apparent, water)));
+        let residual = self.current.innovation(apparent, water);
+        self.residuals.push_back((now, residual));
         // a minute of residuals, and never more than a minute at 10 Hz (a flooded feed)
         while self.residuals.front().is_some_and(|(t, _)| now.seconds_since(*t) > 60.0) || self.residuals.len() > 600 {
             self.residuals.pop_front();
@@ -484,7 +550,8 @@ impl GnssIntegrity {
         let n = self.residuals.len() as f64;
         let mean = self.residuals.iter().fold(EastNorth::default(), |a, (_, r)| a + *r) * (1.0 / n);
         let step_kn = mean.norm_m() / KN_MS;
-        let suspicious = warm && step_kn > c.drift_step_kn && self.residuals.len() >= 30;
+        let (mean_limit_kn, step_limit_kn) = self.limits.at(now, c.drift_step_kn);
+        let suspicious = warm && step_kn > mean_limit_kn && self.residuals.len() >= 30;
         if suspicious {
             let since = *self.drift_since.get_or_insert(now);
             if now.seconds_since(since) >= c.drift_persist_s {
@@ -497,8 +564,11 @@ impl GnssIntegrity {
         // spoofer's pull starts as one; learned, it would never be found). The sea changes
         // smoothly, however fast: a residual that grows smoothly is the filter catching up,
         // and it goes on learning.
-        self.judge_step(now, step_kn, suspicious, judging_steps);
+        self.judge_step(now, (step_kn, mean_limit_kn, step_limit_kn), suspicious, judging_steps);
         let learn = !judging_steps || self.doubted_since.is_none() && !suspicious;
+        if learn && self.doubted_since.is_none() && self.flags.trusted() {
+            self.limits.calm(now, residual.norm_m() / KN_MS);
+        }
         if learn && self.flags.trusted() {
             self.current_seen = Some(now);
             // the log's scale is learned where it shows (the speed changes) and nowhere else: on

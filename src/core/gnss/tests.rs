@@ -143,3 +143,56 @@ fn a_wrong_log_and_a_turning_tide_are_no_drift_a_spoofer_is() {
         assert!(flagged - 3600 <= 300, "{what}: flagged {} s after the pull began", flagged - 3600);
     }
 }
+
+/// A receiver whose velocity is noisier than the drill's (σ `sog_kn` in speed and `cog_deg` in
+/// course, white, seeded) for an hour at 10 kn on a steady current, with a spoofer's pull of
+/// `pull_kn` from minute 40: the seconds at which a drift alarm is raised.
+fn noisy_receiver_alarms_s(sog_kn: f64, cog_deg: f64, seed: u64, pull_kn: f64) -> Vec<u32> {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let (n_sog, n_cog) = (Normal::new(0.0, sog_kn).unwrap(), Normal::new(0.0, cog_deg).unwrap());
+    let plane = LocalPlane::new(LatLon::new(37.0, 126.0));
+    let mut g = GnssIntegrity::new(GnssConfig::default());
+    let (water, current) = (EastNorth::from_polar(10.0 * KN_MS, 300.0), EastNorth::from_polar(0.4 * KN_MS, 110.0));
+    let (mut pos, mut raised, mut was) = (EastNorth::default(), Vec::new(), false);
+    for s in 0..3600 {
+        let pull = if s >= 2400 {
+            EastNorth::from_polar(pull_kn * KN_MS, 200.0)
+        } else {
+            EastNorth::default()
+        };
+        let v = water + current + pull;
+        pos = pos + v;
+        g.heading(water.bearing_deg());
+        g.water_speed(water.norm_m() / KN_MS);
+        let (sog, cog) = (v.norm_m() / KN_MS + n_sog.sample(&mut rng), v.bearing_deg() + n_cog.sample(&mut rng));
+        g.fix(t(s as f64), plane.to_latlon(pos), Some(sog), Some(cog), Some(0.9), Some(9), None);
+        let now = g.flags().drift_kn.is_some();
+        if now && !was {
+            raised.push(s);
+        }
+        was = now;
+    }
+    raised
+}
+
+/// A receiver with a noisier velocity than a good one's — a small boat's antenna swinging in a
+/// seaway: with the configured 0.12 kn limit, 0.3 kn and 2° of noise raised a false drift
+/// alarm in every hour sailed. The limits rise with the noise the calm fixes show: none in ten
+/// hours, and a pull well over the noise is still found within 5 minutes (a 0.2 kn one is lost
+/// in that noise: BENCHMARKS.md).
+#[test]
+fn a_noisy_receiver_raises_the_drift_limits_not_false_alarms() {
+    for (sog_kn, cog_deg, pull_kn) in [(0.3, 2.0, 0.6), (0.5, 3.0, 0.8)] {
+        let false_alarms: usize = (0..10).map(|seed| noisy_receiver_alarms_s(sog_kn, cog_deg, seed, 0.0).len()).sum();
+        assert_eq!(false_alarms, 0, "σ {sog_kn} kn, {cog_deg}°: false drift alarms in ten hours");
+        for seed in 0..5 {
+            let raised = noisy_receiver_alarms_s(sog_kn, cog_deg, seed, pull_kn);
+            assert!(
+                raised.first().is_some_and(|&s| (2400..=2700).contains(&s)),
+                "σ {sog_kn} kn, {cog_deg}°, a {pull_kn} kn pull from 2400 s: {raised:?}"
+            );
+        }
+    }
+}
