@@ -47,64 +47,6 @@ const OUTAGE_S: f64 = 30.0;
 /// How far a turn may move the apparent current (leeway and gyro errors), knots σ.
 const TURN_CURRENT_SIGMA_KN: f64 = 0.3;
 
-/// The drift check's limits are at least the configured step, and this many σ of what the
-/// receiver's own noise gives the minute's mean (an alarm, once held for a minute) …
-const NOISE_SIGMAS: f64 = 5.5;
-/// … and a step (a doubt, which only stops learning until the minute's mean shows what it was:
-/// cheap when wrong, and a pull the filter learned would never be found).
-const STEP_NOISE_SIGMAS: f64 = 3.0;
-/// The residuals' spread is judged over this long, seconds, and from this many calm fixes on.
-const NOISE_WINDOW_S: f64 = 1800.0;
-const NOISE_MIN_FIXES: usize = 300;
-/// The limits are worked out again this often, seconds.
-const NOISE_EVERY_S: f64 = 10.0;
-
-/// The drift check's limits for this receiver, knots: the configured step, or more where the
-/// residuals of calm fixes (no doubt, no alarm, GNSS trusted) spread more than a good receiver's
-/// — a small boat's antenna swinging in a seaway, a receiver of poor velocity. The spread is the
-/// median residual over the last half hour (robust: a pull that slips under the limits is a few
-/// minutes of it), taken as the σ of white noise per fix, and each limit is a multiple of what
-/// that noise gives its statistic: [`NOISE_SIGMAS`] for the minute's mean, [`STEP_NOISE_SIGMAS`]
-/// for the last 20 fixes' mean against the 40 before. A good receiver (the drill's: 0.05 kn and
-/// 0.4°) stays on the configured step.
-#[derive(Debug, Clone, Default)]
-pub struct DriftLimits {
-    calm_kn: VecDeque<(UtcTime, f64)>,
-    worked_out: Option<UtcTime>,
-    /// Limits of the minute's mean and of the step, knots (0 until worked out: the configured step).
-    pub mean_kn: f64,
-    pub step_kn: f64,
-}
-
-impl DriftLimits {
-    /// A calm fix's residual, knots.
-    fn calm(&mut self, now: UtcTime, residual_kn: f64) {
-        self.calm_kn.push_back((now, residual_kn));
-        while self.calm_kn.front().is_some_and(|(t, _)| now.seconds_since(*t) > NOISE_WINDOW_S) || self.calm_kn.len() > 2 * NOISE_WINDOW_S as usize {
-            self.calm_kn.pop_front();
-        }
-    }
-
-    /// The limits at `now` for a configured step of `floor_kn`.
-    fn at(&mut self, now: UtcTime, floor_kn: f64) -> (f64, f64) {
-        if self.worked_out.is_none_or(|t| now.seconds_since(t) >= NOISE_EVERY_S) {
-            self.worked_out = Some(now);
-            (self.mean_kn, self.step_kn) = (0.0, 0.0);
-            if self.calm_kn.len() >= NOISE_MIN_FIXES {
-                let mut v: Vec<f64> = self.calm_kn.iter().map(|(_, r)| *r).collect();
-                v.sort_by(f64::total_cmp);
-                // a 2-D residual of white noise σ per axis has its median at σ √(2 ln 2)
-                let sigma_kn = v[v.len() / 2] / (2.0 * std::f64::consts::LN_2).sqrt();
-                // σ of a minute's mean (60 fixes), and of 20 fixes' mean against 40's
-                let n = STEP_RECENT_N as f64;
-                self.mean_kn = NOISE_SIGMAS * sigma_kn / 60f64.sqrt();
-                self.step_kn = STEP_NOISE_SIGMAS * sigma_kn * (1.0 / n + 1.0 / (2.0 * n)).sqrt();
-            }
-        }
-        (self.mean_kn.max(floor_kn), self.step_kn.max(floor_kn))
-    }
-}
-
 /// Limits of the checks.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GnssConfig {
@@ -240,6 +182,11 @@ impl GnssIntegrity {
     pub fn with_land(mut self, land: Arc<LandMask>, plane: LocalPlane) -> Self {
         self.land = Some((land, plane));
         self
+    }
+
+    /// The drift check's limits for this receiver now, knots: of the minute's mean, of a step.
+    pub fn drift_limits_kn(&self) -> (f64, f64) {
+        self.limits.limits_kn(60, self.config.drift_step_kn)
     }
 
     pub fn flags(&self) -> GnssFlags {
@@ -550,7 +497,7 @@ impl GnssIntegrity {
         let n = self.residuals.len() as f64;
         let mean = self.residuals.iter().fold(EastNorth::default(), |a, (_, r)| a + *r) * (1.0 / n);
         let step_kn = mean.norm_m() / KN_MS;
-        let (mean_limit_kn, step_limit_kn) = self.limits.at(now, c.drift_step_kn);
+        let (mean_limit_kn, step_limit_kn) = self.limits.at(now, self.residuals.len(), c.drift_step_kn);
         let suspicious = warm && step_kn > mean_limit_kn && self.residuals.len() >= 30;
         if suspicious {
             let since = *self.drift_since.get_or_insert(now);
@@ -566,8 +513,9 @@ impl GnssIntegrity {
         // and it goes on learning.
         self.judge_step(now, (step_kn, mean_limit_kn, step_limit_kn), suspicious, judging_steps);
         let learn = !judging_steps || self.doubted_since.is_none() && !suspicious;
-        if learn && self.doubted_since.is_none() && self.flags.trusted() {
-            self.limits.calm(now, residual.norm_m() / KN_MS);
+        let started = self.current_since.is_some_and(|t| now.seconds_since(t) >= c.drift_warmup_s / 2.0);
+        if learn && started && !relearning && self.doubted_since.is_none() && self.flags.trusted() {
+            self.limits.calm(now, residual, hdg);
         }
         if learn && self.flags.trusted() {
             self.current_seen = Some(now);
@@ -581,6 +529,9 @@ impl GnssIntegrity {
         }
     }
 }
+
+mod limits;
+pub use limits::DriftLimits;
 
 #[cfg(test)]
 mod tests;
