@@ -17,8 +17,9 @@ const NOISE_WINDOW_S: f64 = 1800.0;
 const NOISE_MIN_FIXES: usize = 300;
 /// The limits are worked out again this often, seconds.
 const NOISE_EVERY_S: f64 = 10.0;
-/// Calm fixes kept at most (half an hour at 10 Hz).
-const NOISE_MAX_FIXES: usize = 18_000;
+/// Calm residuals are kept one a second at most (a 10 Hz feed's are not independent anyway),
+/// and this many at most: the half hour's.
+const NOISE_MAX_FIXES: usize = NOISE_WINDOW_S as usize;
 /// The limits are at most this many times the configured step.
 const NOISE_CEILING: f64 = 3.0;
 
@@ -47,6 +48,9 @@ pub struct DriftLimits {
 impl DriftLimits {
     /// A calm fix's residual `r` (m/s, east/north) with the ship heading `heading_deg`.
     pub(super) fn calm(&mut self, now: UtcTime, r: EastNorth, heading_deg: f64) {
+        if self.calm_kn.back().is_some_and(|(t, _, _)| (0.0..1.0).contains(&now.seconds_since(*t))) {
+            return;
+        }
         let along = EastNorth::from_polar(1.0, heading_deg);
         let (a, c) = (
             r.east_m * along.east_m + r.north_m * along.north_m,
