@@ -87,8 +87,9 @@ fn a_slow_drift_shows_as_a_step_in_the_apparent_current() {
 }
 
 /// Sails `seconds` at 1 Hz from `from_s`: water velocity `water(s)` as the log reads it
-/// (`scale_error` low), a current `current(s)`, a spoofer adding `spoof(s)` to GNSS; the
-/// first second the drift is flagged.
+/// (`scale_error` low), a current `current(s)`, a spoofer adding `spoof(s)` to GNSS, and
+/// `noise()` (knots, degrees) added to the speed and course the receiver reports; the seconds
+/// at which a drift alarm is raised.
 #[allow(clippy::too_many_arguments)]
 fn sail(
     g: &mut GnssIntegrity,
@@ -99,29 +100,38 @@ fn sail(
     current: impl Fn(u32) -> EastNorth,
     spoof: impl Fn(u32) -> EastNorth,
     scale_error: f64,
-) -> Option<u32> {
+    mut noise: impl FnMut() -> (f64, f64),
+) -> Vec<u32> {
     let plane = LocalPlane::new(LatLon::new(37.0, 126.0));
-    let mut flagged = None;
+    let (mut raised, mut was) = (Vec::new(), g.flags().drift_kn.is_some());
     for s in from_s..from_s + seconds {
         let v = water(s) + current(s) + spoof(s);
         *pos = *pos + v;
         let read = water(s) * (1.0 / (1.0 + scale_error));
         g.heading(read.bearing_deg());
         g.water_speed(read.norm_m() / KN_MS);
+        let (sog_noise_kn, cog_noise_deg) = noise();
         g.fix(
             t(s as f64),
             plane.to_latlon(*pos),
-            Some(v.norm_m() / KN_MS),
-            Some(v.bearing_deg()),
+            Some(v.norm_m() / KN_MS + sog_noise_kn),
+            Some(v.bearing_deg() + cog_noise_deg),
             Some(0.9),
             Some(9),
             None,
         );
-        if flagged.is_none() && g.flags().drift_kn.is_some() {
-            flagged = Some(s);
+        let now = g.flags().drift_kn.is_some();
+        if now && !was {
+            raised.push(s);
         }
+        was = now;
     }
-    flagged
+    raised
+}
+
+/// A receiver that reports its velocity exactly.
+fn quiet() -> (f64, f64) {
+    (0.0, 0.0)
 }
 
 /// Normal life that the step detector on a long-run mean took for a spoofer: a log 5 % low
@@ -136,10 +146,16 @@ fn a_wrong_log_and_a_turning_tide_are_no_drift_a_spoofer_is() {
     for (what, current) in [("log 5 % low", None), ("and the tide turning", Some(tide))] {
         let current = move |s: u32| current.map_or(EastNorth::from_polar(0.4 * KN_MS, 110.0), |c| c(s));
         let (mut g, mut pos) = (GnssIntegrity::new(GnssConfig::default()), EastNorth::default());
-        assert_eq!(sail(&mut g, &mut pos, 0, 3600, water, current, none, 0.05), None, "{what}: a drift alarm");
+        assert_eq!(
+            sail(&mut g, &mut pos, 0, 3600, water, current, none, 0.05, quiet),
+            Vec::<u32>::new(),
+            "{what}: a drift alarm"
+        );
         assert!((g.log_scale_error().unwrap() - 0.05).abs() < 0.01, "{what}: {:?}", g.log_scale_error());
         let spoof = |_| EastNorth::from_polar(0.2 * KN_MS, 200.0);
-        let flagged = sail(&mut g, &mut pos, 3600, 600, water, current, spoof, 0.05).expect("the spoofer's pull is flagged");
+        let flagged = *sail(&mut g, &mut pos, 3600, 600, water, current, spoof, 0.05, quiet)
+            .first()
+            .expect("the spoofer's pull is flagged");
         assert!(flagged - 3600 <= 300, "{what}: flagged {} s after the pull began", flagged - 3600);
     }
 }
@@ -153,28 +169,19 @@ fn noisy_receiver(sog_kn: f64, cog_deg: f64, seed: u64, pull_kn: f64) -> (Vec<u3
     use rand_distr::{Distribution, Normal};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let (n_sog, n_cog) = (Normal::new(0.0, sog_kn).unwrap(), Normal::new(0.0, cog_deg).unwrap());
-    let plane = LocalPlane::new(LatLon::new(37.0, 126.0));
-    let mut g = GnssIntegrity::new(GnssConfig::default());
-    let (water, current) = (EastNorth::from_polar(10.0 * KN_MS, 300.0), EastNorth::from_polar(0.4 * KN_MS, 110.0));
-    let (mut pos, mut raised, mut was) = (EastNorth::default(), Vec::new(), false);
-    for s in 0..3600 {
-        let pull = if s >= 2400 {
+    let (mut g, mut pos) = (GnssIntegrity::new(GnssConfig::default()), EastNorth::default());
+    let water = |_| EastNorth::from_polar(10.0 * KN_MS, 300.0);
+    let current = |_| EastNorth::from_polar(0.4 * KN_MS, 110.0);
+    let pull = |s: u32| {
+        if s >= 2400 {
             EastNorth::from_polar(pull_kn * KN_MS, 200.0)
         } else {
             EastNorth::default()
-        };
-        let v = water + current + pull;
-        pos = pos + v;
-        g.heading(water.bearing_deg());
-        g.water_speed(water.norm_m() / KN_MS);
-        let (sog, cog) = (v.norm_m() / KN_MS + n_sog.sample(&mut rng), v.bearing_deg() + n_cog.sample(&mut rng));
-        g.fix(t(s as f64), plane.to_latlon(pos), Some(sog), Some(cog), Some(0.9), Some(9), None);
-        let now = g.flags().drift_kn.is_some();
-        if now && !was {
-            raised.push(s);
         }
-        was = now;
-    }
+    };
+    let raised = sail(&mut g, &mut pos, 0, 3600, water, current, pull, 0.0, || {
+        (n_sog.sample(&mut rng), n_cog.sample(&mut rng))
+    });
     (raised, g.drift_limits_kn())
 }
 
