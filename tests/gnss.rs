@@ -134,10 +134,7 @@ fn a_25_nm_jump_is_flagged_on_the_first_bad_fix() {
 }
 
 /// In the atlas's smooth stream (no eddies), a pull that starts two minutes after the turn at WP2
-/// (while the turn's change is still being learned), in mid-voyage and near the end. In the
-/// drill's eddying water the current filter follows the eddies (or they would read as a pull)
-/// and a 0.2 kn pull is within the sea's own variability: mostly not found within 5 minutes
-/// there (an open point, see BENCHMARKS).
+/// (while the turn's change is still being learned), in mid-voyage and near the end.
 #[test]
 fn a_slow_drift_of_0_2_kn_is_flagged_within_five_minutes_in_smooth_water() {
     for at_min in [20.0, 45.0, 100.0] {
@@ -150,11 +147,35 @@ fn a_slow_drift_of_0_2_kn_is_flagged_within_five_minutes_in_smooth_water() {
     }
 }
 
+/// In the drill's eddying water the current filter must follow the eddies, or they would read as
+/// a pull, and a 0.2 kn pull is within the sea's own change over a minute. With the sea's
+/// wander judged per metre sailed from the measurements (`core::current::walk`), most pulls are
+/// found within 5 minutes: 18 of 30 on seeds 1–6 from minutes 20, 30, 45, 70 and 100 (8 of 30
+/// with the wander judged from the filter's own estimates). Here 16 of them, of which at least
+/// half must be found.
+#[test]
+fn a_slow_drift_of_0_2_kn_is_mostly_flagged_within_five_minutes_in_eddying_water() {
+    let mut found = Vec::new();
+    for at_min in [20.0, 45.0, 70.0, 100.0] {
+        for seed in 1..=4 {
+            let f = GnssFault::drift(at_min, 15.0, 0.2, 300.0);
+            let (raised, _, _) = sail_eddies(seed, vec![f], at_min + 6.0, None);
+            let first = raised.iter().find(|(_, k)| k == "gnss:drift").map(|(t, _)| t - at_min * 60.0);
+            if first.is_some_and(|s| (0.0..=300.0).contains(&s)) {
+                found.push((at_min, seed));
+            }
+        }
+    }
+    eprintln!("0.2 kn pulls in eddying water found within 5 min: {} of 16 {found:?}", found.len());
+    assert!(found.len() >= 8, "only {} of 16 pulls found within 5 min: {found:?}", found.len());
+}
+
 /// The whole voyage, berth to berth (125 min), in the drill's sea — tide, eddies, wind, the
 /// instruments' errors — on 24 seeds, no fault: no GNSS alarm at all. Seeds 17 and 27 raised a
 /// false drift alarm after WP2 (the speed raised from 5.7 to 9.9 kn during the turn, and the log's
-/// scale was not learned there), and 46 of seeds 1–200 did before; of those 200, seed 156 still
-/// raises one (a sudden change of the sea itself, BENCHMARKS.md), and it is not among these.
+/// scale was not learned there), and 46 of seeds 1–200 did before; of those 200, seed 2 still
+/// raises one (the log's scale learned 4 % out while the ship sped up in an eddy, BENCHMARKS.md),
+/// and it is not among these.
 #[test]
 fn the_whole_voyage_raises_no_gnss_alarm_on_any_of_24_seeds() {
     for seed in (7..=237).step_by(10) {

@@ -34,6 +34,9 @@ const SCALE_PRIOR: f64 = 0.03;
 const CURRENT_PRIOR_MS: f64 = 3.0 * KN_MS;
 /// Its rate of change before anything is learned, σ, m/s²: 2 kn/h.
 const RATE_PRIOR_MS2: f64 = 2.0 * KN_MS / 3600.0;
+/// An hour's spread of the sea holds few independent eddy crossings (one takes about a quarter
+/// hour at full speed): the variance it gives, four of them, is raised to its upper one-σ bound.
+const SPREAD_UPPER: f64 = 2.4;
 /// The longest prediction step taken at once (a gap in the feed), s.
 const MAX_STEP_S: f64 = 60.0;
 
@@ -51,18 +54,19 @@ pub struct CurrentFilter {
     last_s: Option<f64>,
     /// Measurements taken.
     pub updates: u64,
-    /// The estimate every [`HISTORY_EVERY_S`] of the last [`HISTORY_S`]: time, current, rate.
-    history: std::collections::VecDeque<(f64, EastNorth, EastNorth)>,
-    /// What [`CurrentFilter::current_walk`] gives, judged again as the history grows.
+    /// The apparent currents measured, in minute windows, to judge the sea's wander by.
+    sea: walk::SeaWalk,
+    /// The walks of the current ((m/s)² per metre) and of its rate of change ((m/s²)² per
+    /// metre · s²) the windows show, once they have been judged.
+    walk_per_m: Option<(f64, f64)>,
+    /// What [`CurrentFilter::current_walk`] gives: the judged walk per metre at the speed now,
+    /// never below the model's own.
     current_walk_m2s3: f64,
+    /// The same of the rate of change's walk, (m/s²)² per second.
+    rate_walk_m2s5: f64,
 }
 
-/// How often the estimate is kept to see how well the model forecasts the sea here, s.
-const HISTORY_EVERY_S: f64 = 10.0;
-/// How long it is kept, s.
-const HISTORY_S: f64 = 1800.0;
-/// The forecast horizon the sea's variability is judged over, s.
-const JUDGED_AHEAD_S: f64 = 300.0;
+mod walk;
 
 impl Default for CurrentFilter {
     fn default() -> Self {
@@ -76,8 +80,10 @@ impl Default for CurrentFilter {
             p,
             last_s: None,
             updates: 0,
-            history: Default::default(),
+            sea: Default::default(),
+            walk_per_m: None,
             current_walk_m2s3: CURRENT_WALK_M2S3,
+            rate_walk_m2s5: RATE_WALK_M2S5,
         }
     }
 }
@@ -119,9 +125,11 @@ impl CurrentFilter {
     pub fn forecast(&self, ahead_s: f64) -> CurrentForecast {
         let t = ahead_s.max(0.0);
         let current = self.current();
+        let cap = self.held_error_cap();
         let axis = |i: usize| {
             let (pc, pcr, pr) = (self.p[i][i], self.p[i][i + 2], self.p[i + 2][i + 2]);
-            pc + 2.0 * t * pcr + t * t * pr + (self.x[i + 2] * t).powi(2) + self.current_walk() * t + RATE_WALK_M2S5 * t.powi(3) / 3.0
+            let grown = 2.0 * t * pcr + t * t * pr + (self.x[i + 2] * t).powi(2) + self.current_walk() * t + self.rate_walk_m2s5 * t.powi(3) / 3.0;
+            pc + grown.min(cap)
         };
         CurrentForecast {
             current,
@@ -132,34 +140,31 @@ impl CurrentFilter {
     /// Opens the current's uncertainty by `sigma_ms` (m/s) on each axis: something changed it
     /// that the model does not know (a turn: leeway and gyro errors move with the heading).
     pub fn loosen(&mut self, sigma_ms: f64) {
+        self.new_stretch();
         self.p[0][0] += sigma_ms * sigma_ms;
         self.p[1][1] += sigma_ms * sigma_ms;
     }
 
+    /// The apparent current is stepping for a reason the filter is told of (a turn, a change
+    /// of speed while the log's scale is learned, an outage): the sea's wander is not judged
+    /// across it.
+    pub fn new_stretch(&mut self) {
+        self.sea.new_stretch();
+    }
+
     /// The random walk of the current that this sea needs, (m/s)² per second: the model's own,
-    /// or more where the estimates of the last half hour show that a forecast [`JUDGED_AHEAD_S`]
-    /// ahead missed by more (eddies, a stream that changes along the route faster than a tide
-    /// turns). What cannot be learned is at least measured.
+    /// or more where the measurements of the last hour show the sea wandering more than a
+    /// steady rate of change explains (eddies, a stream that changes along the route faster
+    /// than a tide turns), judged per metre sailed and apart from the receiver's noise
+    /// ([`walk`]), at the speed now. What cannot be learned is at least measured.
     pub fn current_walk(&self) -> f64 {
         self.current_walk_m2s3
     }
 
-    fn judge_current_walk(&self) -> f64 {
-        let h = &self.history;
-        let steps = (JUDGED_AHEAD_S / HISTORY_EVERY_S).round() as usize;
-        let misses: Vec<f64> = (0..h.len().saturating_sub(steps))
-            .filter(|&i| (h[i + steps].0 - h[i].0 - JUDGED_AHEAD_S).abs() < HISTORY_EVERY_S)
-            .map(|i| {
-                let forecast = h[i].1 + h[i].2 * JUDGED_AHEAD_S;
-                (h[i + steps].1 - forecast).norm_m().powi(2) / 2.0
-            })
-            .collect();
-        if misses.len() < 20 {
-            return CURRENT_WALK_M2S3;
-        }
-        // a random walk misses by q τ per axis after τ
-        let observed = misses.iter().sum::<f64>() / misses.len() as f64 / JUDGED_AHEAD_S;
-        observed.max(CURRENT_WALK_M2S3)
+    /// Whether the sea's wander has been judged yet: until it has, the filter follows at the
+    /// model's own walk, which eddying water outruns.
+    pub fn walk_judged(&self) -> bool {
+        self.walk_per_m.is_some()
     }
 
     /// σ (the larger axis) of the velocity error dead reckoning makes `ahead_s` after the last
@@ -169,14 +174,26 @@ impl CurrentFilter {
     pub fn velocity_sigma_ms(&self, ahead_s: f64, water: EastNorth) -> f64 {
         let t = ahead_s.max(0.0);
         let h = [[1.0, 0.0, t, 0.0, water.east_m], [0.0, 1.0, 0.0, t, water.north_m]];
-        let v = |a: usize, b: usize| (0..N).map(|i| (0..N).map(|j| h[a][i] * self.p[i][j] * h[b][j]).sum::<f64>()).sum::<f64>();
-        let q = self.current_walk() * t + RATE_WALK_M2S5 * t.powi(3) / 3.0;
+        let h0 = [[1.0, 0.0, 0.0, 0.0, water.east_m], [0.0, 1.0, 0.0, 0.0, water.north_m]];
+        let v = |h: &[[f64; N]; 2], a: usize, b: usize| (0..N).map(|i| (0..N).map(|j| h[a][i] * self.p[i][j] * h[b][j]).sum::<f64>()).sum::<f64>();
+        let q = self.current_walk() * t + self.rate_walk_m2s5 * t.powi(3) / 3.0;
         // the held current leaves its rate of change out: a bias that grows with the time
         let (re, rn) = (self.x[2] * t, self.x[3] * t);
-        let (a, b, c) = (v(0, 0) + q + re * re, v(0, 1) + re * rn, v(1, 1) + q + rn * rn);
+        let (a0, b0, c0) = (v(&h0, 0, 0), v(&h0, 0, 1), v(&h0, 1, 1));
+        let (ga, gb, gc) = (v(&h, 0, 0) - a0 + q + re * re, v(&h, 0, 1) - b0 + re * rn, v(&h, 1, 1) - c0 + q + rn * rn);
+        // what the holding adds, no more than the sea has been seen to wander
+        let shrink = (self.held_error_cap() / ga.max(gc).max(f64::MIN_POSITIVE)).min(1.0);
+        let (a, b, c) = (a0 + ga * shrink, b0 + gb * shrink, c0 + gc * shrink);
         // the larger eigenvalue of [[a, b], [b, c]]
         let larger = (a + c) / 2.0 + (((a - c) / 2.0).powi(2) + b * b).sqrt();
         larger.max(0.0).sqrt()
+    }
+
+    /// The most that holding the current can add to its error variance per axis, (m/s)²: the
+    /// current then and later are both the sea's, which has been seen to spread this much over
+    /// the last hour (twice its variance); unbounded until it has been seen.
+    fn held_error_cap(&self) -> f64 {
+        self.sea.spread_m2s2(self.x[4]).map_or(f64::INFINITY, |v| 2.0 * SPREAD_UPPER * v)
     }
 
     /// The apparent current the filter expects for water velocity `water` (m/s).
@@ -202,10 +219,11 @@ impl CurrentFilter {
         for i in 0..2 {
             // white noise on the rate, integrated: the discrete Q of a constant-velocity model
             // the walk this sea has shown: eddies need it to be followed, or they read as a pull
-            p[i][i] += RATE_WALK_M2S5 * dt.powi(3) / 3.0 + self.current_walk_m2s3 * dt;
-            p[i][i + 2] += RATE_WALK_M2S5 * dt * dt / 2.0;
-            p[i + 2][i] += RATE_WALK_M2S5 * dt * dt / 2.0;
-            p[i + 2][i + 2] += RATE_WALK_M2S5 * dt;
+            let qr = self.rate_walk_m2s5;
+            p[i][i] += qr * dt.powi(3) / 3.0 + self.current_walk_m2s3 * dt;
+            p[i][i + 2] += qr * dt * dt / 2.0;
+            p[i + 2][i] += qr * dt * dt / 2.0;
+            p[i + 2][i + 2] += qr * dt;
         }
         p[4][4] += SCALE_WALK_PER_S * dt;
         self.p = p;
@@ -255,6 +273,7 @@ impl CurrentFilter {
             k[4] = [0.0, 0.0];
         }
         let nu = self.innovation(z, water);
+        let closed = self.sea.add(t_s, z, water, (z + water).norm_m());
         for (i, x) in self.x.iter_mut().enumerate() {
             *x += k[i][0] * nu.east_m + k[i][1] * nu.north_m;
         }
@@ -278,12 +297,13 @@ impl CurrentFilter {
             }
         }
         self.updates += 1;
-        if self.history.back().is_none_or(|(t, _, _)| t_s - t >= HISTORY_EVERY_S) {
-            self.history.push_back((t_s, self.current(), self.rate()));
-            while self.history.front().is_some_and(|(t, _, _)| t_s - t > HISTORY_S) {
-                self.history.pop_front();
-            }
-            self.current_walk_m2s3 = self.judge_current_walk();
+        if closed {
+            self.walk_per_m = self.sea.judged_walks_per_m((0.0, 0.0), self.x[4]).or(self.walk_per_m);
+        }
+        if let Some((q, qr)) = self.walk_per_m {
+            let v_ms = (z + water).norm_m();
+            self.current_walk_m2s3 = (q * v_ms).max(CURRENT_WALK_M2S3);
+            self.rate_walk_m2s5 = (qr * v_ms.powi(3)).max(RATE_WALK_M2S5);
         }
     }
 }

@@ -12,7 +12,8 @@
 //!   learned while GNSS is trusted) by more than the limit for a set time: a slow spoof that
 //!   walks the ship off at a fraction of a knot shows as a sudden new "current", while a real
 //!   current that changes, or a log a few per cent wrong when the ship changes speed, is
-//!   explained (after ten minutes of following, so that a log's start is no alarm);
+//!   explained (after ten minutes of following, so that a log's start is no alarm, and once the
+//!   sea's wander has been judged from the measurements, about a quarter of an hour);
 //! - **on land** — a fix on charted land.
 //!
 //! Lost, jump, drift and on land make the position untrusted: the engine dead-reckons from the
@@ -37,7 +38,12 @@ pub const DR_LEEWAY_SIGMA_KN: f64 = 0.1;
 const STEP_RECENT_N: usize = 20;
 /// A change of speed through the water within a minute that shows the log's scale, knots.
 const SCALE_SPEED_CHANGE_KN: f64 = 1.0;
-/// A heading change of more than this within a minute is a turn, degrees.
+/// A heading change of more than this within a minute is a turn, degrees: the apparent current
+/// moves with it (leeway, the gyro's errors). A 6° alteration of course stepped it 0.13 kn in
+/// the drill, more than the drift check's limit.
+const ALTERATION_DEG: f64 = 4.0;
+/// A turn of this much or more may move the apparent current by [`TURN_CURRENT_SIGMA_KN`]; a
+/// smaller one by its share of it, degrees.
 const TURN_DEG: f64 = 10.0;
 /// After a turn the apparent current is learned again for this long before the drift check
 /// raises an alarm on it, seconds (a step after the heading is steady is doubted sooner).
@@ -136,6 +142,10 @@ pub struct GnssIntegrity {
     /// The speed through the water changed within the last minute: the log's scale shows.
     speed_changed: bool,
     turned: Option<UtcTime>,
+    /// The turn under way: the heading it started from, and the variance of the current
+    /// opened for it so far, (m/s)².
+    turn_from_deg: f64,
+    turn_opened_m2s2: f64,
     /// When the drift check last ran (a fix with velocity, heading and log).
     checked: Option<UtcTime>,
     /// The heading at the last trusted fix.
@@ -144,6 +154,9 @@ pub struct GnssIntegrity {
     doubted_since: Option<UtcTime>,
     /// The drift check's limits for this receiver's noise.
     limits: DriftLimits,
+    /// The current filter has judged the sea's wander and then explained the residuals: until
+    /// then it lags an eddy, and its lag would read as a pull.
+    caught_up: bool,
     drift_since: Option<UtcTime>,
     flags: GnssFlags,
     receiver_says_no_fix: bool,
@@ -168,10 +181,13 @@ impl GnssIntegrity {
             headings: VecDeque::new(),
             speed_changed: false,
             turned: None,
+            turn_from_deg: 0.0,
+            turn_opened_m2s2: 0.0,
             fix_heading_deg: None,
             checked: None,
             doubted_since: None,
             limits: DriftLimits::default(),
+            caught_up: false,
             drift_since: None,
             flags: GnssFlags::default(),
             receiver_says_no_fix: false,
@@ -409,20 +425,27 @@ impl GnssIntegrity {
     /// Whether the ship is turning or turned in the last [`RELEARN_AFTER_TURN_S`]: the leeway,
     /// the gyro's settle error and its ballistic error all change with the heading, so the
     /// apparent current steps at a turn as a spoofer's pull would. It is learned again (its
-    /// uncertainty opened once per turn) and the drift alarm waits.
+    /// uncertainty opened by the turn's share of [`TURN_CURRENT_SIGMA_KN`] as the heading
+    /// moves) and the drift alarm waits.
     fn after_turn(&mut self, now: UtcTime, heading_deg: f64, stw_kn: f64) -> bool {
         self.headings.push_back((now, heading_deg, stw_kn));
         while self.headings.front().is_some_and(|(t, _, _)| now.seconds_since(*t) > 60.0) || self.headings.len() > 600 {
             self.headings.pop_front();
         }
         self.speed_changed = self.headings.iter().any(|(_, _, v)| (v - stw_kn).abs() > SCALE_SPEED_CHANGE_KN);
-        let turning = self
-            .headings
-            .iter()
-            .any(|(_, h, _)| crate::core::geo::wrap_180(h - heading_deg).abs() > TURN_DEG);
+        let turned_deg = |from: f64| crate::core::geo::wrap_180(from - heading_deg).abs();
+        let turning = self.headings.iter().any(|(_, h, _)| turned_deg(*h) > ALTERATION_DEG);
         if turning {
             if self.turned.is_none_or(|t| now.seconds_since(t) > RELEARN_AFTER_TURN_S) {
-                self.current.loosen(TURN_CURRENT_SIGMA_KN * KN_MS);
+                // a new turn, from the heading of a minute ago
+                self.turn_from_deg = self.headings.front().map_or(heading_deg, |(_, h, _)| *h);
+                self.turn_opened_m2s2 = 0.0;
+            }
+            // opened as the turn goes on, by what this turn has not opened yet
+            let sigma_ms = TURN_CURRENT_SIGMA_KN * KN_MS * (turned_deg(self.turn_from_deg) / TURN_DEG).min(1.0);
+            if sigma_ms * sigma_ms > self.turn_opened_m2s2 {
+                self.current.loosen((sigma_ms * sigma_ms - self.turn_opened_m2s2).sqrt());
+                self.turn_opened_m2s2 = sigma_ms * sigma_ms;
             }
             self.turned = Some(now);
             self.residuals.clear();
@@ -482,7 +505,9 @@ impl GnssIntegrity {
             self.current_seen = Some(now);
         }
         let relearning = self.after_turn(now, hdg, stw);
-        let warmed_up = self.current_since.is_some_and(|t| now.seconds_since(t) >= c.drift_warmup_s);
+        // and not before the sea's wander is known: the filter would lag an eddy, and its lag
+        // read as a pull
+        let warmed_up = self.current_since.is_some_and(|t| now.seconds_since(t) >= c.drift_warmup_s) && self.caught_up;
         let warm = warmed_up && !relearning;
         // once the heading is steady again (and the step test has its minute of residuals, which
         // a turn clears) a step is no longer the turn's, even while the turn's change is still
@@ -498,6 +523,8 @@ impl GnssIntegrity {
         let mean = self.residuals.iter().fold(EastNorth::default(), |a, (_, r)| a + *r) * (1.0 / n);
         let step_kn = mean.norm_m() / KN_MS;
         let (mean_limit_kn, step_limit_kn) = self.limits.at(now, self.residuals.len(), c.drift_step_kn);
+        // the filter has followed the sea at its judged walk long enough to explain it
+        self.caught_up |= self.current.walk_judged() && step_kn < mean_limit_kn / 2.0 && self.residuals.len() >= 30;
         let suspicious = warm && step_kn > mean_limit_kn && self.residuals.len() >= 30;
         if suspicious {
             let since = *self.drift_since.get_or_insert(now);
@@ -510,9 +537,10 @@ impl GnssIntegrity {
         // The current and the log are learned from what is trusted, and not after a step (a
         // spoofer's pull starts as one; learned, it would never be found). The sea changes
         // smoothly, however fast: a residual that grows smoothly is the filter catching up,
-        // and it goes on learning.
+        // and it goes on learning (a pull that grows as smoothly as the sea changes is learned
+        // as the sea: this check cannot tell the two apart).
         self.judge_step(now, (step_kn, mean_limit_kn, step_limit_kn), suspicious, judging_steps);
-        let learn = !judging_steps || self.doubted_since.is_none() && !suspicious;
+        let learn = !judging_steps || self.doubted_since.is_none();
         let started = self.current_since.is_some_and(|t| now.seconds_since(t) >= c.drift_warmup_s / 2.0);
         if learn && started && !relearning && self.doubted_since.is_none() && self.flags.trusted() {
             self.limits.calm(now, residual, hdg);

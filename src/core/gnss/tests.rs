@@ -66,8 +66,9 @@ fn a_slow_drift_shows_as_a_step_in_the_apparent_current() {
     let mut pos = EastNorth::default();
     let mut flagged = None;
     for s in 0..1800 {
-        // from minute 10 the receiver adds 0.2 kn towards 270°
-        let spoof = if s >= 600 {
+        // from minute 20 the receiver adds 0.2 kn towards 270° (the check is armed once the
+        // sea's wander is judged, after about a quarter of an hour)
+        let spoof = if s >= 1200 {
             EastNorth::from_polar(0.2 * KN_MS, 270.0)
         } else {
             EastNorth::default()
@@ -83,7 +84,7 @@ fn a_slow_drift_shows_as_a_step_in_the_apparent_current() {
         }
     }
     let s = flagged.expect("drift flagged");
-    assert!((600..600 + 300).contains(&s), "flagged at {s} s");
+    assert!((1200..1200 + 300).contains(&s), "flagged at {s} s");
 }
 
 /// Sails `seconds` at 1 Hz from `from_s`: water velocity `water(s)` as the log reads it
@@ -155,7 +156,7 @@ fn a_wrong_log_and_a_turning_tide_are_no_drift_a_spoofer_is() {
         let spoof = |_| EastNorth::from_polar(0.2 * KN_MS, 200.0);
         let flagged = *sail(&mut g, &mut pos, 3600, 600, water, current, spoof, 0.05, quiet)
             .first()
-            .expect("the spoofer's pull is flagged");
+            .unwrap_or_else(|| panic!("{what}: the spoofer's pull is not flagged"));
         assert!(flagged - 3600 <= 300, "{what}: flagged {} s after the pull began", flagged - 3600);
     }
 }
