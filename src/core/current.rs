@@ -56,8 +56,8 @@ pub struct CurrentFilter {
     pub updates: u64,
     /// The apparent currents measured, in minute windows, to judge the sea's wander by.
     sea: walk::SeaWalk,
-    /// The walks of the current ((m/s)² per metre) and of its rate of change ((m/s²)² per
-    /// metre · s²) the windows show, once they have been judged.
+    /// The walks of the current ((m/s)² per metre sailed) and of its rate of change (m⁻¹ s⁻²,
+    /// which at speed v is a walk of v³ times it per second) the windows show, once judged.
     walk_per_m: Option<(f64, f64)>,
     /// What [`CurrentFilter::current_walk`] gives: the judged walk per metre at the speed now,
     /// never below the model's own.
@@ -121,15 +121,16 @@ impl CurrentFilter {
     /// model gives it by then. It is held, not carried on at its learned rate of change: in
     /// water that eddies, the rate of the last minutes misleads over a quarter of an hour (the
     /// jamming drill over 20 seeds, DR error after 16 min: held 120–448 m, carried on 20–704 m);
-    /// the rate it leaves out is counted in the uncertainty instead.
+    /// the rate it leaves out is counted in the uncertainty instead, all of it no more than the
+    /// sea has been seen to spread ([`CurrentFilter::held_error_cap`]).
     pub fn forecast(&self, ahead_s: f64) -> CurrentForecast {
         let t = ahead_s.max(0.0);
         let current = self.current();
-        let cap = self.held_error_cap();
+        let cap = self.held_error_cap(t);
         let axis = |i: usize| {
             let (pc, pcr, pr) = (self.p[i][i], self.p[i][i + 2], self.p[i + 2][i + 2]);
-            let grown = 2.0 * t * pcr + t * t * pr + (self.x[i + 2] * t).powi(2) + self.current_walk() * t + self.rate_walk_m2s5 * t.powi(3) / 3.0;
-            pc + grown.min(cap)
+            let held = 2.0 * t * pcr + t * t * pr + (self.x[i + 2] * t).powi(2) + self.current_walk() * t + self.rate_walk_m2s5 * t.powi(3) / 3.0;
+            pc + held.min(cap)
         };
         CurrentForecast {
             current,
@@ -145,9 +146,8 @@ impl CurrentFilter {
         self.p[1][1] += sigma_ms * sigma_ms;
     }
 
-    /// The apparent current is stepping for a reason the filter is told of (a turn, a change
-    /// of speed while the log's scale is learned, an outage): the sea's wander is not judged
-    /// across it.
+    /// The apparent current is stepping for a reason the filter is told of (a turn, an
+    /// outage): the sea's wander is not judged across it.
     pub fn new_stretch(&mut self) {
         self.sea.new_stretch();
     }
@@ -180,20 +180,28 @@ impl CurrentFilter {
         // the held current leaves its rate of change out: a bias that grows with the time
         let (re, rn) = (self.x[2] * t, self.x[3] * t);
         let (a0, b0, c0) = (v(&h0, 0, 0), v(&h0, 0, 1), v(&h0, 1, 1));
+        // what holding the current adds, no more than the sea has been seen to wander (a mix of
+        // the two covariances, so still one)
         let (ga, gb, gc) = (v(&h, 0, 0) - a0 + q + re * re, v(&h, 0, 1) - b0 + re * rn, v(&h, 1, 1) - c0 + q + rn * rn);
-        // what the holding adds, no more than the sea has been seen to wander
-        let shrink = (self.held_error_cap() / ga.max(gc).max(f64::MIN_POSITIVE)).min(1.0);
+        let shrink = (self.held_error_cap(t) / ga.max(gc).max(f64::MIN_POSITIVE)).min(1.0);
         let (a, b, c) = (a0 + ga * shrink, b0 + gb * shrink, c0 + gc * shrink);
         // the larger eigenvalue of [[a, b], [b, c]]
         let larger = (a + c) / 2.0 + (((a - c) / 2.0).powi(2) + b * b).sqrt();
         larger.max(0.0).sqrt()
     }
 
-    /// The most that holding the current can add to its error variance per axis, (m/s)²: the
-    /// current then and later are both the sea's, which has been seen to spread this much over
-    /// the last hour (twice its variance); unbounded until it has been seen.
-    fn held_error_cap(&self) -> f64 {
-        self.sea.spread_m2s2(self.x[4]).map_or(f64::INFINITY, |v| 2.0 * SPREAD_UPPER * v)
+    /// The most that holding the current for `held_s` can add to its error variance per axis,
+    /// (m/s)²: the current then and later are both the sea's, which has been seen to spread
+    /// this much over the last hour (twice its variance, raised to its upper bound), never less
+    /// than the model's own walk makes in an hour; unbounded until it has been seen. Held for
+    /// longer than the hour seen, a tide's ramp goes on beyond what the hour spread: the cap
+    /// grows with the square of the time beyond it.
+    fn held_error_cap(&self, held_s: f64) -> f64 {
+        let floor = CURRENT_WALK_M2S3 * 3600.0;
+        let beyond = (held_s / walk::KEPT_S).max(1.0).powi(2);
+        self.sea
+            .spread_m2s2(self.x[4])
+            .map_or(f64::INFINITY, |v| (2.0 * SPREAD_UPPER * v).max(floor) * beyond)
     }
 
     /// The apparent current the filter expects for water velocity `water` (m/s).

@@ -48,6 +48,12 @@ const TURN_DEG: f64 = 10.0;
 /// After a turn the apparent current is learned again for this long before the drift check
 /// raises an alarm on it, seconds (a step after the heading is steady is doubted sooner).
 const RELEARN_AFTER_TURN_S: f64 = 120.0;
+/// The drift check is armed by this time after the current was first seen even if the sea's
+/// wander could not be judged (turns every few minutes leave no stretch long enough), seconds.
+const ARM_AT_THE_LATEST_S: f64 = 1800.0;
+/// A heading is smoothed over this long before turns are looked for in it, so that a ship's yaw
+/// in a seaway (±3°) is no turn, seconds.
+const HEADING_SMOOTHING_S: f64 = 10.0;
 /// After a gap in the fixes longer than this the current is learned again, seconds.
 const OUTAGE_S: f64 = 30.0;
 /// How far a turn may move the apparent current (leeway and gyro errors), knots σ.
@@ -69,7 +75,8 @@ pub struct GnssConfig {
     pub drift_step_kn: f64,
     /// … held this long, seconds.
     pub drift_persist_s: f64,
-    /// No drift alarm until the apparent current has been followed this long, seconds.
+    /// No drift alarm until the apparent current has been followed this long, seconds (and the
+    /// sea's wander judged and explained, or [`ARM_AT_THE_LATEST_S`] passed).
     pub drift_warmup_s: f64,
     /// Dead-reckoning uncertainty: metres at the start and metres per second of DR.
     pub dr_sigma0_m: f64,
@@ -137,7 +144,8 @@ pub struct GnssIntegrity {
     /// When the current filter last took a measurement.
     current_seen: Option<UtcTime>,
     residuals: VecDeque<(UtcTime, EastNorth)>,
-    /// Headings of the last minute, and when the ship last turned.
+    /// Headings of the last minute (smoothed over [`HEADING_SMOOTHING_S`]) with the speed
+    /// through the water, and when the ship last turned.
     headings: VecDeque<(UtcTime, f64, f64)>,
     /// The speed through the water changed within the last minute: the log's scale shows.
     speed_changed: bool,
@@ -427,7 +435,14 @@ impl GnssIntegrity {
     /// apparent current steps at a turn as a spoofer's pull would. It is learned again (its
     /// uncertainty opened by the turn's share of [`TURN_CURRENT_SIGMA_KN`] as the heading
     /// moves) and the drift alarm waits.
-    fn after_turn(&mut self, now: UtcTime, heading_deg: f64, stw_kn: f64) -> bool {
+    fn after_turn(&mut self, now: UtcTime, raw_heading_deg: f64, stw_kn: f64) -> bool {
+        let heading_deg = match self.headings.back() {
+            Some((t, h, _)) => {
+                let share = (now.seconds_since(*t) / HEADING_SMOOTHING_S).clamp(0.0, 1.0);
+                (h + crate::core::geo::wrap_180(raw_heading_deg - h) * share).rem_euclid(360.0)
+            }
+            None => raw_heading_deg,
+        };
         self.headings.push_back((now, heading_deg, stw_kn));
         while self.headings.front().is_some_and(|(t, _, _)| now.seconds_since(*t) > 60.0) || self.headings.len() > 600 {
             self.headings.pop_front();
@@ -523,8 +538,10 @@ impl GnssIntegrity {
         let mean = self.residuals.iter().fold(EastNorth::default(), |a, (_, r)| a + *r) * (1.0 / n);
         let step_kn = mean.norm_m() / KN_MS;
         let (mean_limit_kn, step_limit_kn) = self.limits.at(now, self.residuals.len(), c.drift_step_kn);
-        // the filter has followed the sea at its judged walk long enough to explain it
-        self.caught_up |= self.current.walk_judged() && step_kn < mean_limit_kn / 2.0 && self.residuals.len() >= 30;
+        // the filter has followed the sea at its judged walk long enough to explain it; a ship
+        // that turns too often for the sea to be judged is armed at the model's own walk later
+        let long_since = self.current_since.is_some_and(|t| now.seconds_since(t) >= ARM_AT_THE_LATEST_S);
+        self.caught_up |= (self.current.walk_judged() || long_since) && step_kn < mean_limit_kn / 2.0 && self.residuals.len() >= 30;
         let suspicious = warm && step_kn > mean_limit_kn && self.residuals.len() >= 30;
         if suspicious {
             let since = *self.drift_since.get_or_insert(now);
@@ -542,7 +559,7 @@ impl GnssIntegrity {
         self.judge_step(now, (step_kn, mean_limit_kn, step_limit_kn), suspicious, judging_steps);
         let learn = !judging_steps || self.doubted_since.is_none();
         let started = self.current_since.is_some_and(|t| now.seconds_since(t) >= c.drift_warmup_s / 2.0);
-        if learn && started && !relearning && self.doubted_since.is_none() && self.flags.trusted() {
+        if learn && started && !relearning && !suspicious && self.doubted_since.is_none() && self.flags.trusted() {
             self.limits.calm(now, residual, hdg);
         }
         if learn && self.flags.trusted() {

@@ -30,15 +30,20 @@ const WINDOW_FULL: f64 = 0.8;
 const SHORT_AHEAD_S: f64 = 120.0;
 const LONG_AHEAD_S: f64 = 300.0;
 /// How long windows are kept, s: an hour, as the sea that eddied then is likely to eddy now.
-const KEPT_S: f64 = 3600.0;
+pub const KEPT_S: f64 = 3600.0;
 /// Triples of windows needed at each horizon before the judgement replaces the last one.
 const MIN_TRIPLES: usize = 5;
+/// Fixes a window needs.
+const MIN_FIXES: u32 = 20;
+/// Slower than this over ground (at a berth, drifting) the speed is the receiver's noise, and a
+/// walk per metre divided by it means nothing: such windows are not judged, m/s.
+const MIN_SPEED_MS: f64 = 1.0;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Window {
     start_s: f64,
     last_s: f64,
-    /// Measurements since a turn or an outage that started a new stretch.
+    /// Which stretch between turns or outages the window is in (an id).
     stretch: u64,
     n: u32,
     sum: EastNorth,
@@ -127,8 +132,9 @@ impl SeaWalk {
 
     fn close(&mut self) {
         if let Some(w) = self.open.take() {
-            // at least a fix a second for most of the window: a 10 Hz feed fills it too
-            if w.n >= 3 && w.last_s - w.start_s >= WINDOW_FULL * (WINDOW_S - 1.0) {
+            // most of the window's width, and fixes enough for its scatter to mean something (a
+            // receiver's velocity every 2 s fills it; a 10 Hz feed too)
+            if w.n >= MIN_FIXES && w.last_s - w.start_s >= WINDOW_FULL * (WINDOW_S - 1.0) {
                 self.windows.push_back(w);
             }
         }
@@ -136,21 +142,24 @@ impl SeaWalk {
 
     /// The walks of the current and of its rate of change per metre sailed that the windows
     /// show at two horizons: the sea's eddies are met faster the faster the ship goes. The
-    /// second difference of a walk q per metre, at speed v, is 2 q v (τ − W/3), and of a walk of
-    /// the rate's q_r per metre, (2/3) q_r v³ τ³; both fitted by least squares, neither below
-    /// `least` (per metre too).
-    /// `log_scale_error` is the filter's now.
+    /// second difference of window means τ apart, of a walk q per metre at speed v, is
+    /// 2 q v (τ − W/2) per axis, and of a walk of the rate's q_r per metre, m⁻¹ s⁻²,
+    /// (2/3) q_r v³ (τ³ − τ W²/4); both fitted by least squares, neither below `least` (where
+    /// one would be, it is set there and the other fitted alone, which judges a walk of the
+    /// current alone about a sixth low). `log_scale_error` is the filter's now.
     pub fn judged_walks_per_m(&self, least: (f64, f64), log_scale_error: f64) -> Option<(f64, f64)> {
         let mut rows = Vec::new();
         for tau_s in [SHORT_AHEAD_S, LONG_AHEAD_S] {
+            let triples = self.triples(tau_s, log_scale_error);
+            if triples.len() < MIN_TRIPLES {
+                return None;
+            }
+            let w = WINDOW_S;
             rows.extend(
-                self.triples(tau_s, log_scale_error)
+                triples
                     .into_iter()
-                    .map(|(y, v)| (2.0 * v * (tau_s - WINDOW_S / 3.0), 2.0 / 3.0 * v.powi(3) * tau_s.powi(3), y)),
+                    .map(|(y, v)| (2.0 * v * (tau_s - w / 2.0), 2.0 / 3.0 * v.powi(3) * (tau_s.powi(3) - tau_s * w * w / 4.0), y)),
             );
-        }
-        if rows.len() < 2 * MIN_TRIPLES {
-            return None;
         }
         let (mut aa, mut ab, mut bb, mut ay, mut by) = (0.0, 0.0, 0.0, 0.0, 0.0);
         for (a, b, y) in &rows {
@@ -161,10 +170,12 @@ impl SeaWalk {
             by += b * y;
         }
         let det = aa * bb - ab * ab;
-        let (mut q, mut qr) = if det.abs() > 0.0 {
+        // the two horizons at nearly one speed are far from collinear; a rounding-sized
+        // determinant is not trusted, and the current's walk is fitted alone
+        let (mut q, mut qr) = if det > 1e-9 * aa * bb {
             ((ay * bb - by * ab) / det, (aa * by - ab * ay) / det)
         } else {
-            (least.0, least.1)
+            (ay / aa, least.1)
         };
         if q < least.0 {
             q = least.0;
@@ -204,6 +215,9 @@ impl SeaWalk {
             let noise = w[i].mean_variance() + 4.0 * w[j].mean_variance() + w[k].mean_variance();
             let n = (w[i].n + w[j].n + w[k].n) as f64;
             let speed = (w[i].sum_speed_ms + w[j].sum_speed_ms + w[k].sum_speed_ms) / n;
+            if speed < MIN_SPEED_MS {
+                continue;
+            }
             each.push(((d.norm_m().powi(2) - noise) / 2.0, speed));
         }
         each
@@ -255,11 +269,11 @@ mod tests {
     fn windows_across_a_turn_are_not_compared() {
         let mut w = SeaWalk::default();
         for s in 0..1800 {
-            if s % 900 == 0 {
+            if s % 900 == 930 % 900 {
                 w.new_stretch();
             }
-            // each stretch its own steady current: a step at every turn
-            let c = EastNorth::new(0.1 * (s / 900) as f64, 0.0);
+            // each stretch its own steady current: a step at every turn, mid-window
+            let c = EastNorth::new(0.1 * ((s + 870) / 900) as f64, 0.0);
             w.add(s as f64, c, EastNorth::new(0.0, 5.0), 5.0);
         }
         let judged = w.judged_walks_per_m((0.0, 0.0), 0.0);
