@@ -306,7 +306,7 @@ impl CurrentFilter {
         }
         self.updates += 1;
         if closed {
-            self.walk_per_m = self.sea.judged_walks_per_m((0.0, 0.0), self.x[4]).or(self.walk_per_m);
+            self.walk_per_m = self.sea.judged_walks_per_m(self.x[4]).or(self.walk_per_m);
         }
         if let Some((q, qr)) = self.walk_per_m {
             let v_ms = (z + water).norm_m();

@@ -144,10 +144,10 @@ impl SeaWalk {
     /// show at two horizons: the sea's eddies are met faster the faster the ship goes. The
     /// second difference of window means τ apart, of a walk q per metre at speed v, is
     /// 2 q v (τ − W/2) per axis, and of a walk of the rate's q_r per metre, m⁻¹ s⁻²,
-    /// (2/3) q_r v³ (τ³ − τ W²/4); both fitted by least squares, neither below `least` (where
+    /// (2/3) q_r v³ (τ³ − τ W²/4); both fitted by least squares, neither below zero (where
     /// one would be, it is set there and the other fitted alone, which judges a walk of the
     /// current alone about a sixth low). `log_scale_error` is the filter's now.
-    pub fn judged_walks_per_m(&self, least: (f64, f64), log_scale_error: f64) -> Option<(f64, f64)> {
+    pub fn judged_walks_per_m(&self, log_scale_error: f64) -> Option<(f64, f64)> {
         let mut rows = Vec::new();
         for tau_s in [SHORT_AHEAD_S, LONG_AHEAD_S] {
             let triples = self.triples(tau_s, log_scale_error);
@@ -175,14 +175,14 @@ impl SeaWalk {
         let (mut q, mut qr) = if det > 1e-9 * aa * bb {
             ((ay * bb - by * ab) / det, (aa * by - ab * ay) / det)
         } else {
-            (ay / aa, least.1)
+            (ay / aa, 0.0)
         };
-        if q < least.0 {
-            q = least.0;
-            qr = ((by - ab * q) / bb).max(least.1);
-        } else if qr < least.1 {
-            qr = least.1;
-            q = ((ay - ab * qr) / aa).max(least.0);
+        if q < 0.0 {
+            q = 0.0;
+            qr = (by / bb).max(0.0);
+        } else if qr < 0.0 {
+            qr = 0.0;
+            q = (ay / aa).max(0.0);
         }
         Some((q, qr))
     }
@@ -247,7 +247,7 @@ mod tests {
             let noise = EastNorth::new(gauss(&mut rng) * noise_ms, gauss(&mut rng) * noise_ms);
             w.add(s as f64, c + noise, EastNorth::new(0.0, speed_ms), speed_ms);
         }
-        w.judged_walks_per_m((0.0, 0.0), 0.0).expect("half an hour of windows").0
+        w.judged_walks_per_m(0.0).expect("half an hour of windows").0
     }
 
     #[test]
@@ -276,7 +276,7 @@ mod tests {
             let c = EastNorth::new(0.1 * ((s + 870) / 900) as f64, 0.0);
             w.add(s as f64, c, EastNorth::new(0.0, 5.0), 5.0);
         }
-        let judged = w.judged_walks_per_m((0.0, 0.0), 0.0);
+        let judged = w.judged_walks_per_m(0.0);
         assert!(judged.is_some_and(|(q, qr)| q.abs() < 1e-12 && qr.abs() < 1e-12), "{judged:?}");
     }
 }
