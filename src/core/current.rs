@@ -139,17 +139,12 @@ impl CurrentFilter {
     }
 
     /// Opens the current's uncertainty by `sigma_ms` (m/s) on each axis: something changed it
-    /// that the model does not know (a turn: leeway and gyro errors move with the heading).
+    /// that the model does not know (a turn: leeway and gyro errors move with the heading; an
+    /// outage). The sea's wander is not judged across it.
     pub fn loosen(&mut self, sigma_ms: f64) {
-        self.new_stretch();
+        self.sea.new_stretch();
         self.p[0][0] += sigma_ms * sigma_ms;
         self.p[1][1] += sigma_ms * sigma_ms;
-    }
-
-    /// The apparent current is stepping for a reason the filter is told of (a turn, an
-    /// outage): the sea's wander is not judged across it.
-    pub fn new_stretch(&mut self) {
-        self.sea.new_stretch();
     }
 
     /// The random walk of the current that this sea needs, (m/s)² per second: the model's own,
