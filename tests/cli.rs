@@ -487,3 +487,35 @@ fn a_gpx_route_is_checked_against_the_enc_like_an_rtz() {
         "{out}"
     );
 }
+
+/// `gui --screenshot` takes a capture as the window does: imported beside itself, then
+/// replayed to the frame (it used to say the capture was a damaged database).
+#[test]
+fn a_screenshot_of_a_capture_replays_it_without_an_import_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let capture = dir.path().join("halo_and_0183.pcap.gz");
+    std::fs::copy(root().join("tests/data/radar/halo_and_0183.pcap.gz"), &capture).unwrap();
+    let png = dir.path().join("shot.png");
+    let args = [
+        "gui",
+        "--replay",
+        capture.to_str().unwrap(),
+        "--screenshot",
+        png.to_str().unwrap(),
+        "--run-s",
+        "3",
+        "--size",
+        "640x400",
+    ];
+    let (code, _, err) = lookout(&args);
+    assert_eq!(code, 0, "{err}");
+    let shot = image::open(&png).unwrap();
+    assert!(shot.width() >= 640 && shot.height() >= 400, "{}×{}", shot.width(), shot.height());
+    assert!(
+        dir.path()
+            .read_dir()
+            .unwrap()
+            .any(|e| e.unwrap().file_name().to_string_lossy().ends_with(".db")),
+        "the voyage is kept beside the capture"
+    );
+}

@@ -141,3 +141,71 @@ fn a_ship_closing_slowly_at_short_range_is_not_taken_for_a_pier() {
     );
     assert!(d.engine().last_plots().iter().all(|p| !p.still), "{:?}", d.engine().last_plots());
 }
+
+/// The HALO20's boat swings at its mooring, about ±1.6° every half minute, and the capture has
+/// no heading: read from the picture, the swing steadies the tracks, so the still echoes it
+/// tracks are still. Unsteadied, all five drifted across the line of sight at 1.9–9.5 kn.
+#[test]
+fn a_boat_swinging_at_its_mooring_tracks_still_echoes_as_still() {
+    let (_dir, mut replay) = replay_of("navico_halo20_range_changes.pcap.gz");
+    let pictures = scans(&mut replay);
+    let swings: Vec<f64> = pictures.iter().filter_map(|p| p.radar.swing_deg).collect();
+    let (lo, hi) = swings.iter().fold((f64::MAX, f64::MIN), |(lo, hi), s| (lo.min(*s), hi.max(*s)));
+    assert!(hi - lo > 2.5 && hi - lo < 5.0, "swing read {lo:.2}° … {hi:.2}°");
+    let last = pictures.last().unwrap();
+    let speeds: Vec<f64> = last
+        .targets
+        .targets
+        .iter()
+        .filter(|t| t.track.status == TrackStatus::Firm)
+        .map(|t| t.track.speed_kn)
+        .collect();
+    eprintln!("HALO20: swing {lo:.2}° … {hi:.2}°; firm tracks at {speeds:.1?} kn");
+    let still = speeds.iter().filter(|s| **s < 1.5).count();
+    assert!(still >= 5, "{still} of {} firm tracks under 1.5 kn: {speeds:.1?}", speeds.len());
+}
+
+/// A ship under way whose radar has no heading (the drill's radar with the heading taken off,
+/// and no NMEA): its picture streams past as well as turning. The swing read from it follows
+/// the true heading through the drill's first alteration and the slow swing after it, because
+/// the antenna's move is fitted with it (reading the turn alone went 30° wrong in ten minutes).
+/// But the parallax says the ship is under way, and there the tracks are not steadied: in this
+/// drill that made more false tracks on the passing land (167 track-minutes against 103).
+#[test]
+fn a_ship_under_way_with_no_heading_reads_its_turns_but_does_not_steady_its_tracks() {
+    use lookout::core::geo::wrap_180;
+    use lookout::core::radar::yaw::PictureYaw;
+    use lookout::core::sensors::SensorEvent;
+    let mut sim = lookout::core::sim::Sim::new(lookout::core::sim::Scenario::load(&crate::util::demo_scenario()).unwrap());
+    let mut engine = lookout::core::engine::Engine::default();
+    let mut yaw = PictureYaw::default();
+    let (start, mut events) = (sim.truth().time, Vec::new());
+    let (mut first, mut worst_deg, mut turned_deg, mut swing_shown_s) = (None, 0.0f64, 0.0f64, Vec::new());
+    for s in 1..=600 {
+        events.clear();
+        sim.run_until(start.plus_seconds(s as f64), &mut events);
+        let heading = sim.truth().own.heading_deg;
+        for ev in &events {
+            let SensorEvent::Radar(spoke) = ev else { continue };
+            let mut spoke = spoke.clone();
+            spoke.heading_deg = None;
+            yaw.spoke(&spoke);
+            if engine.handle(&SensorEvent::Radar(spoke)).scan.is_none() {
+                continue;
+            }
+            if engine.picture().radar.swing_deg.is_some() {
+                swing_shown_s.push(s);
+            }
+            let Some(reading) = yaw.end_of_revolution() else { continue };
+            let swing = yaw.yaw_at(start.plus_seconds(s as f64)).unwrap_or(reading.yaw_deg);
+            let (s0, h0) = *first.get_or_insert((swing, heading));
+            turned_deg = turned_deg.max(wrap_180(heading - h0).abs());
+            worst_deg = worst_deg.max(wrap_180((swing - s0) - (heading - h0)).abs());
+        }
+    }
+    eprintln!("ten minutes under way, no heading: turned {turned_deg:.1}°, swing read within {worst_deg:.2}°; swing shown at {swing_shown_s:?} s");
+    assert!(turned_deg > 15.0, "the drill's first alteration: {turned_deg:.1}°");
+    assert!(worst_deg < 4.0, "swing read within {worst_deg:.2}°");
+    assert!(yaw.under_way(), "the parallax says under way");
+    assert!(swing_shown_s.iter().all(|s| *s <= 30), "the tracks steadied under way at {swing_shown_s:?} s");
+}

@@ -220,6 +220,28 @@ fn replay_transport_steps_the_real_capture() {
     assert!(h.state().picture().input.spokes < pic.input.spokes);
 }
 
+/// A radar with no heading on a boat swinging at its mooring (the HALO20 capture, twelve scans
+/// in): the bars say there is no heading, and the status bar how far the boat has swung since
+/// the picture began, read from its echoes (what its tracks are steadied by).
+#[test]
+fn a_radar_without_heading_shows_the_swing_read_from_its_picture() {
+    let (_dir, mut replay) = crate::radar_tracks::replay_of("navico_halo20_range_changes.pcap.gz");
+    for _ in 0..12 {
+        assert!(replay.step_scan().unwrap());
+    }
+    let swing = replay.picture().radar.swing_deg.expect("the swing is read by the twelfth scan");
+    assert!(swing.abs() >= 0.05, "{swing}");
+    let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).wgpu().build_eframe(move |cc| {
+        let mut app = LookoutApp::with_replay(cc, replay);
+        app.paused = true;
+        app
+    });
+    h.run_steps(2);
+    assert!(h.query_all_by_label_contains("— no heading").count() >= 1);
+    h.get_by_label(&format!("SWING {swing:+.1}°"));
+    h.get_by_label("HDG ---.-°");
+}
+
 /// Live: NMEA arriving over UDP is shown as it comes (position, heading, GNSS source).
 #[test]
 fn live_nmea_over_udp_reaches_the_display() {

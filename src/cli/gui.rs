@@ -15,7 +15,8 @@ pub struct GuiArgs {
     /// (postgresql://…; the database is asked first); default: the demo's, built on first run.
     #[arg(long)]
     pub history: Vec<String>,
-    /// Replay a recorded voyage (voyage database) instead, with a transport bar (with
+    /// Replay a recorded voyage instead, with a transport bar: a voyage database, or a capture
+    /// (.pcap, .pcapng, gzip) or NMEA log, imported into a database beside it first (with
     /// --history H.db, H.db's radar frames are the radar fix's library, e.g. from
     /// `lookout library --frames-from`).
     #[arg(long, conflicts_with_all = ["scenario", "start_min"])]

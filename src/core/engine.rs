@@ -21,42 +21,23 @@
 use crate::core::acquisition::TargetWatch;
 use crate::core::ais::AisDecoder;
 use crate::core::alerts::{AlertEvent, AlertManager};
-use crate::core::ata::{OwnMotion, Plot, TrackReport, Tracker, TrackerConfig};
+use crate::core::ata::{Plot, TrackReport, Tracker, TrackerConfig};
 use crate::core::chart::LandMask;
 use crate::core::fix::FrameSource;
 use crate::core::fix::session::RadarFixSession;
-use crate::core::geo::{EastNorth, LatLon, LocalPlane, NM_M, wrap_360};
+use crate::core::geo::{EastNorth, LatLon, LocalPlane, NM_M};
 use crate::core::monitor::{Fix, Language, Monitor, StepResult};
 use crate::core::nmea::{self, NmeaData};
 use crate::core::own_ship::OwnShipEstimator;
-use crate::core::radar::plots::{ExtractorConfig, PlotExtractor, RejectedPlot};
+use crate::core::radar::plots::{ExtractorConfig, PlotExtractor};
 use crate::core::radar::stationary::StationaryEchoes;
 use crate::core::radar::{PolarImage, RANGE_CELLS, SPOKES_PER_REV};
-use crate::core::sensors::{Command, SensorEvent, Spoke, UtcTime};
+use crate::core::sensors::{Command, SensorEvent, UtcTime};
 use std::sync::Arc;
 
 pub use crate::core::acquisition::{ACQUIRE_RADIUS_M, LOST_WARNING_S};
 pub use crate::core::own_ship::FIX_TIMEOUT_S;
 pub use crate::core::picture::*;
-
-/// With a chart, a still echo is land-like only this near charted land (a pier, a quay).
-const LAND_LIKE_WITHIN_M: f64 = 300.0;
-
-/// The radar's scan being collected for the tracker.
-#[derive(Debug, Clone, Default)]
-struct Scan {
-    /// The frame the tracks are in.
-    frame: RadarFrame,
-    /// The radar's range the tracker's measurement model is scaled to.
-    range_m: f64,
-    plots: Vec<Plot>,
-    spokes: usize,
-    /// The plots of the last complete scan.
-    last_plots: Vec<Plot>,
-    /// The echoes of the last complete scan that gave no plot, when inspecting.
-    last_rejected: Vec<RejectedPlot>,
-    scans: u64,
-}
 
 /// The engine.
 #[derive(Debug, Clone)]
@@ -304,95 +285,6 @@ impl Engine {
         self.stepped = true;
     }
 
-    /// The frame a spoke's echoes are tracked in, and own ship's motion in it.
-    fn radar_frame_of(&self, spoke: &Spoke) -> (RadarFrame, f64, OwnMotion) {
-        let own = self.estimator.own_ship();
-        let heading = spoke.heading_deg.map(f64::from).filter(|h| h.is_finite()).or(own.heading_deg);
-        let rel_deg = spoke.angle_rel_bow as f64 * 360.0 / spoke.spokes_per_rev as f64;
-        let at_antenna = OwnMotion {
-            position: EastNorth::default(),
-            velocity: EastNorth::default(),
-        };
-        match (heading, self.plane.as_ref().and_then(|plane| own.motion_in(plane))) {
-            (Some(h), Some(motion)) => (RadarFrame::Chart, wrap_360(h + rel_deg), motion),
-            (Some(h), None) => (RadarFrame::NorthUpRelative, wrap_360(h + rel_deg), at_antenna),
-            (None, _) => (RadarFrame::HeadUpRelative, rel_deg, at_antenna),
-        }
-    }
-
-    fn radar_spoke(&mut self, spoke: &Spoke) {
-        // a spoke that cannot be placed (no azimuth resolution, no samples, no range) is ignored
-        if spoke.spokes_per_rev == 0 || spoke.samples.is_empty() || !(spoke.range_m > 0.0) {
-            return;
-        }
-        let (frame, bearing, motion) = self.radar_frame_of(spoke);
-        if frame != self.scan.frame {
-            // heading or position came (or went): the tracks start again in the new frame
-            self.scan = Scan {
-                frame,
-                scans: self.scan.scans,
-                ..Scan::default()
-            };
-            self.tracker = Tracker::new(self.tracker.config.clone());
-            self.extractor = PlotExtractor::new(self.extractor.config.clone());
-            self.tracker.set_inspecting(self.inspecting.is_some());
-            self.extractor.set_inspecting(self.inspecting.is_some());
-            self.reports.clear();
-            self.watch.forget_tracks();
-        }
-        if spoke.range_m as f64 != self.scan.range_m {
-            // the tracks stay (they are in metres); the noise they are judged by follows the scale
-            self.scan.range_m = spoke.range_m as f64;
-            self.tracker.config = self.tracker.config.scaled_to_range(self.scan.range_m);
-        }
-        self.extractor.push_spoke(
-            &spoke.samples,
-            bearing,
-            spoke.time,
-            motion.position,
-            spoke.metres_per_sample(),
-            spoke.spokes_per_rev,
-            &mut self.scan.plots,
-        );
-        self.scan.spokes += 1;
-        if self.scan.spokes >= spoke.spokes_per_rev as usize {
-            self.scan.spokes = 0;
-            let plots = std::mem::take(&mut self.scan.plots);
-            // land, quays and piers, charted or not: large or elongated echoes that hold still
-            self.stationary.end_of_scan();
-            // …but not a ship under way whose echo overlaps itself from scan to scan
-            let (stationary, moving, extractor) = (&self.stationary, self.tracker.tracks_under_way(), &self.extractor);
-            let mut land_like = Vec::new();
-            let plots: Vec<Plot> = plots
-                .into_iter()
-                .filter_map(|mut p| {
-                    let land = stationary.is_land_like(&p) && extractor.near_charted_land(p.position(), LAND_LIKE_WITHIN_M).unwrap_or(true);
-                    let still = land || stationary.is_still(&p);
-                    let under_way = still && moving.iter().any(|t| t.expects(&p, &motion));
-                    if land && !under_way {
-                        land_like.push(p);
-                        return None;
-                    }
-                    p.still = still && !under_way;
-                    Some(p)
-                })
-                .collect();
-            if self.inspecting.is_some() {
-                self.scan.last_rejected = self.rejected_this_scan(&land_like);
-            }
-            self.scan.scans += 1;
-            self.tracker.set_scan_end(spoke.time);
-            let events = self.tracker.step(&plots, &motion);
-            self.scan.last_plots = plots;
-            if self.inspecting.is_some() {
-                self.trace_next_spoke();
-            }
-            self.reports = self.tracker.reports(spoke.time, &motion);
-            self.watch.after_scan(&events, &self.reports, spoke.time, &mut self.alerts, self.scan.range_m);
-            self.scanned = true;
-        }
-    }
-
     /// The radar fix in progress: after the second sweep, match and propose (Ph2-A/B/C).
     fn radar_fix_step(&mut self, now: UtcTime) {
         let (Some(session), Some(lib)) = (self.radar_fix.as_mut(), self.radar_library.as_ref()) else {
@@ -520,10 +412,11 @@ impl Engine {
                 last_spoke: radar.row_time.get(radar.sweep_row).copied().filter(|t| t.0 != i64::MIN),
                 serial: radar.serial,
                 controls: self.picture_controls,
+                swing_deg: self.picture_swing_deg(),
             },
             input: self.input.clone(),
             targets: TargetPicture {
-                targets: self.watch.targets(&self.reports, self.tracker.tracks(), self.tracks_plane()),
+                targets: self.shown_targets(),
                 cpa_limit_m: self.watch.cpa_limit_m,
                 tcpa_limit_s: self.watch.tcpa_limit_s,
                 guard_zone_m: self.watch.guard_zone_m,
@@ -566,6 +459,12 @@ impl Engine {
         }
     }
 
+    fn shown_targets(&self) -> Vec<crate::core::acquisition::Target> {
+        let mut targets = self.watch.targets(&self.reports, self.tracker.tracks(), self.tracks_plane());
+        targets.iter_mut().for_each(|t| self.drawn_past(&mut t.past));
+        targets
+    }
+
     /// The plane the tracks are in, when they are on the chart.
     fn tracks_plane(&self) -> Option<&LocalPlane> {
         self.plane.as_ref().filter(|_| self.scan.frame.on_chart())
@@ -596,5 +495,7 @@ impl Engine {
 }
 
 mod inspect;
+mod scan;
+use scan::Scan;
 #[cfg(test)]
 mod tests;

@@ -65,6 +65,9 @@ pub struct RadarStatus {
     pub serial: u64,
     /// Gain, sea and rain as the navigator last set them.
     pub controls: crate::core::radar::controls::PictureControls,
+    /// With no heading: how far the picture has swung since the first revolution, read from
+    /// the picture itself (degrees, positive to starboard); the tracks are steadied by it.
+    pub swing_deg: Option<f64>,
 }
 
 /// Targets and their settings.

@@ -29,6 +29,7 @@ pub struct Screenshot {
 
 pub enum ShotSource {
     Drill(DrillSetup),
+    /// A voyage database, or a capture or NMEA log (imported beside itself), and the voyage.
     Replay(PathBuf, Option<i64>),
 }
 
@@ -46,7 +47,9 @@ pub fn screenshot(source: ShotSource, shot: &Screenshot, out: &Path) -> anyhow::
                 app
             })
         }
-        ShotSource::Replay(db, voyage) => {
+        ShotSource::Replay(recording, voyage) => {
+            // a capture or an NMEA log is imported beside itself first, as the window does
+            let db = crate::core::replay::voyage_for(&recording, |_| {})?;
             let replay = Replay::open(&db, voyage)?;
             harness(shot).build_eframe(move |cc| LookoutApp::with_replay(cc, replay))
         }

@@ -25,15 +25,19 @@ impl Engine {
         let selected = self.inspecting.flatten();
         let through_track = self.tracker.inspection().and_then(|i| {
             let t = i.tracks.iter().find(|t| Some(t.id) == selected).or(i.tracks.first())?;
-            Some(t.gate.as_ref()?.bearing_deg)
+            // the gate is in the tracker's frame, steadied by the picture's swing
+            Some(t.gate.as_ref()?.bearing_deg - self.scan.steadied_deg.unwrap_or(0.0))
         });
         self.extractor.trace_spoke(self.trace_bearing_deg.or(through_track).unwrap_or(0.0));
     }
 
     /// The echoes of the scan that gave no plot: the extractor's, and the `land_like` plots
-    /// the engine left out.
+    /// the engine left out (already in the tracker's frame).
     pub(super) fn rejected_this_scan(&mut self, land_like: &[Plot]) -> Vec<RejectedPlot> {
         let mut rejected = self.extractor.take_rejected();
+        for r in &mut rejected {
+            r.plot.bearing_deg = crate::core::geo::wrap_360(r.plot.bearing_deg + self.scan.yaw_at(r.plot.time));
+        }
         rejected.extend(land_like.iter().map(|p| RejectedPlot {
             plot: *p,
             reason: "land-like: a large or long echo that holds still",

@@ -24,6 +24,7 @@ pub mod raymarine;
 pub mod receive;
 pub mod stationary;
 pub mod trails;
+pub mod yaw;
 
 use crate::core::sensors::{Spoke, UtcTime};
 

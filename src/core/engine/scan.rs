@@ -1,0 +1,208 @@
+//! The engine's radar scans: each spoke into the plot extractor in the frame its echoes are
+//! tracked in, and once a revolution the stationary-echo map, the tracker and the target watch.
+//!
+//! With no heading the frame is the radar's own, head up, and a boat swinging at its mooring
+//! turns the whole picture. The tracker then works in that frame *steadied* by the swing read
+//! from the picture ([`PictureYaw`]): each plot's relative bearing plus the yaw at its time, so
+//! still echoes stay still. What the tracker reports is turned back by the yaw at the scan's
+//! end, so targets, vectors and relative courses are drawn head up like the picture under them;
+//! ranges, speeds, CPA and TCPA do not change with the turn. The inspector shows the tracker's
+//! steadied frame as it is (its plots and echoes turned alike).
+
+use super::Engine;
+use crate::core::ata::{OwnMotion, Plot, TrackReport};
+use crate::core::geo::{EastNorth, wrap_360};
+use crate::core::picture::RadarFrame;
+use crate::core::radar::plots::RejectedPlot;
+use crate::core::radar::yaw::PictureYaw;
+use crate::core::sensors::Spoke;
+use crate::core::time::UtcTime;
+
+/// With a chart, a still echo is land-like only this near charted land (a pier, a quay).
+const LAND_LIKE_WITHIN_M: f64 = 300.0;
+
+/// The radar's scan being collected for the tracker.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Scan {
+    /// The frame the tracks are in.
+    pub frame: RadarFrame,
+    /// The radar's range the tracker's measurement model is scaled to.
+    pub range_m: f64,
+    pub plots: Vec<Plot>,
+    pub spokes: usize,
+    /// The plots of the last complete scan.
+    pub last_plots: Vec<Plot>,
+    /// The echoes of the last complete scan that gave no plot, when inspecting.
+    pub last_rejected: Vec<RejectedPlot>,
+    pub scans: u64,
+    /// With no heading: the picture's swing, and the yaw the last scan's reports were turned
+    /// back by (degrees, positive to starboard).
+    pub swing: PictureYaw,
+    pub steadied_deg: Option<f64>,
+}
+
+impl Scan {
+    /// The yaw steadying a head-up plot taken at `t` (0 before the swing is read).
+    pub fn yaw_at(&self, t: UtcTime) -> f64 {
+        if self.frame == RadarFrame::HeadUpRelative {
+            self.swing.steadying_deg(t)
+        } else {
+            0.0
+        }
+    }
+}
+
+impl Engine {
+    /// The frame a spoke's echoes are tracked in, and own ship's motion in it.
+    fn radar_frame_of(&self, spoke: &Spoke) -> (RadarFrame, f64, OwnMotion) {
+        let own = self.estimator.own_ship();
+        let heading = spoke.heading_deg.map(f64::from).filter(|h| h.is_finite()).or(own.heading_deg);
+        let rel_deg = spoke.angle_rel_bow as f64 * 360.0 / spoke.spokes_per_rev as f64;
+        let at_antenna = OwnMotion {
+            position: EastNorth::default(),
+            velocity: EastNorth::default(),
+        };
+        match (heading, self.plane.as_ref().and_then(|plane| own.motion_in(plane))) {
+            (Some(h), Some(motion)) => (RadarFrame::Chart, wrap_360(h + rel_deg), motion),
+            (Some(h), None) => (RadarFrame::NorthUpRelative, wrap_360(h + rel_deg), at_antenna),
+            (None, _) => (RadarFrame::HeadUpRelative, rel_deg, at_antenna),
+        }
+    }
+
+    /// The swing of the head-up picture the tracks are steadied by, degrees (with no heading,
+    /// at rest, once read).
+    pub fn picture_swing_deg(&self) -> Option<f64> {
+        self.scan
+            .steadied_deg
+            .filter(|_| !self.scan.swing.under_way() && self.scan.swing.last().is_some())
+    }
+
+    pub(super) fn radar_spoke(&mut self, spoke: &Spoke) {
+        // a spoke that cannot be placed (no azimuth resolution, no samples, no range) is ignored
+        if spoke.spokes_per_rev == 0 || spoke.samples.is_empty() || !(spoke.range_m > 0.0) {
+            return;
+        }
+        let (frame, bearing, motion) = self.radar_frame_of(spoke);
+        if frame != self.scan.frame {
+            // heading or position came (or went): the tracks start again in the new frame
+            self.scan = Scan {
+                frame,
+                scans: self.scan.scans,
+                ..Default::default()
+            };
+            self.tracker = crate::core::ata::Tracker::new(self.tracker.config.clone());
+            self.extractor = crate::core::radar::plots::PlotExtractor::new(self.extractor.config.clone());
+            self.tracker.set_inspecting(self.inspecting.is_some());
+            self.extractor.set_inspecting(self.inspecting.is_some());
+            self.reports.clear();
+            self.watch.forget_tracks();
+        }
+        if frame == RadarFrame::HeadUpRelative {
+            self.scan.swing.spoke(spoke);
+        }
+        if spoke.range_m as f64 != self.scan.range_m {
+            // the tracks stay (they are in metres); the noise they are judged by follows the scale
+            self.scan.range_m = spoke.range_m as f64;
+            self.tracker.config = self.tracker.config.scaled_to_range(self.scan.range_m);
+        }
+        self.extractor.push_spoke(
+            &spoke.samples,
+            bearing,
+            spoke.time,
+            motion.position,
+            spoke.metres_per_sample(),
+            spoke.spokes_per_rev,
+            &mut self.scan.plots,
+        );
+        self.scan.spokes += 1;
+        if self.scan.spokes >= spoke.spokes_per_rev as usize {
+            self.scan.spokes = 0;
+            self.end_of_scan(spoke.time, &motion);
+        }
+    }
+
+    fn end_of_scan(&mut self, now: UtcTime, motion: &OwnMotion) {
+        if self.scan.frame == RadarFrame::HeadUpRelative {
+            self.scan.swing.end_of_revolution();
+        }
+        let plots = std::mem::take(&mut self.scan.plots);
+        // land, quays and piers, charted or not: large or elongated echoes that hold still
+        self.stationary.end_of_scan();
+        // …but not a ship under way whose echo overlaps itself from scan to scan
+        let (stationary, moving, extractor, scan) = (&self.stationary, self.tracker.tracks_under_way(), &self.extractor, &self.scan);
+        let mut land_like = Vec::new();
+        let plots: Vec<Plot> = plots
+            .into_iter()
+            .filter_map(|mut p| {
+                // the map is the picture's frame; the tracks are steadied by the swing
+                let land = stationary.is_land_like(&p) && extractor.near_charted_land(p.position(), LAND_LIKE_WITHIN_M).unwrap_or(true);
+                let still = land || stationary.is_still(&p);
+                p.bearing_deg = wrap_360(p.bearing_deg + scan.yaw_at(p.time));
+                let under_way = still && moving.iter().any(|t| t.expects(&p, motion));
+                if land && !under_way {
+                    land_like.push(p);
+                    return None;
+                }
+                p.still = still && !under_way;
+                Some(p)
+            })
+            .collect();
+        if self.inspecting.is_some() {
+            self.scan.last_rejected = self.rejected_this_scan(&land_like);
+        }
+        self.scan.scans += 1;
+        self.tracker.set_scan_end(now);
+        let events = self.tracker.step(&plots, motion);
+        self.scan.last_plots = plots;
+        if self.inspecting.is_some() {
+            self.trace_next_spoke();
+        }
+        self.reports = self.tracker.reports(now, motion);
+        self.scan.steadied_deg = (self.scan.frame == RadarFrame::HeadUpRelative).then(|| self.scan.yaw_at(now));
+        if let Some(yaw) = self.scan.steadied_deg.filter(|y| *y != 0.0) {
+            self.reports.iter_mut().for_each(|r| turn_report(r, -yaw));
+        }
+        self.watch.after_scan(&events, &self.reports, now, &mut self.alerts, self.scan.range_m);
+        self.scanned = true;
+    }
+
+    /// A shown target's past positions, in the frame its report is drawn in.
+    pub(super) fn drawn_past(&self, past: &mut [EastNorth]) {
+        if let Some(yaw) = self.scan.steadied_deg.filter(|y| *y != 0.0) {
+            past.iter_mut().for_each(|p| *p = turned(*p, -yaw));
+        }
+    }
+}
+
+/// `v` turned by `deg` clockwise (a bearing `b` becomes `b + deg`).
+fn turned(v: EastNorth, deg: f64) -> EastNorth {
+    let (s, c) = deg.to_radians().sin_cos();
+    EastNorth::new(v.east_m * c + v.north_m * s, -v.east_m * s + v.north_m * c)
+}
+
+/// A report in a frame turned by `deg` clockwise: positions, velocities and directions turn;
+/// ranges, speeds, CPA and TCPA stay.
+fn turn_report(r: &mut TrackReport, deg: f64) {
+    r.position = turned(r.position, deg);
+    r.velocity = turned(r.velocity, deg);
+    r.bearing_deg = wrap_360(r.bearing_deg + deg);
+    r.course_deg = wrap_360(r.course_deg + deg);
+    r.rel_course_deg = wrap_360(r.rel_course_deg + deg);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::geo::wrap_180;
+
+    #[test]
+    fn a_vector_turned_clockwise_keeps_its_length_and_adds_to_its_bearing() {
+        let v = EastNorth::new(0.0, 100.0);
+        let t = turned(v, 90.0);
+        assert!((t.east_m - 100.0).abs() < 1e-9 && t.north_m.abs() < 1e-9, "{t:?}");
+        let w = turned(EastNorth::new(30.0, -40.0), -17.0);
+        assert!((w.norm_m() - 50.0).abs() < 1e-9);
+        let b = |v: EastNorth| v.east_m.atan2(v.north_m).to_degrees();
+        assert!((wrap_180(b(w) - b(EastNorth::new(30.0, -40.0))) + 17.0).abs() < 1e-9);
+    }
+}
