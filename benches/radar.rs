@@ -5,7 +5,9 @@
 //!   KOSTAT polygons) with 10 ships in view, one revolution per iteration;
 //! - `ingest/write_spoke`: the engine writing spokes into the north-up polar image;
 //! - `ingest/pack_uploads`: the display packing the rows written since its last upload (one
-//!   revolution) for `queue.write_texture`.
+//!   revolution) for `queue.write_texture`;
+//! - `swing/revolution_…`: reading a head-up picture's swing (no heading): one revolution of
+//!   real HALO20 spokes taken in and matched against the one before.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use lookout::core::geo::{EastNorth, NM_M};
@@ -120,5 +122,41 @@ fn ingest(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, video, ingest);
+/// One revolution of the HALO20 capture at 3 183 m (no heading), as `PictureYaw` takes it:
+/// its spokes in, then the match against the reference (every sector of every band).
+fn swing(c: &mut Criterion) {
+    use lookout::core::radar::yaw::PictureYaw;
+    use lookout::core::sensors::SensorEvent;
+    let capture = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/radar/navico_halo20_range_changes.pcap.gz");
+    let got = lookout::core::import::import_pcap(&capture, |_| {}).expect("the HALO20 capture");
+    let spokes: Vec<Spoke> = got
+        .events
+        .into_iter()
+        .filter_map(|e| match e {
+            SensorEvent::Radar(s) if (s.range_m - 3183.0).abs() < 1.0 => Some(s),
+            _ => None,
+        })
+        .collect();
+    let revolution = &spokes[spokes.len() - 2 * 2048..spokes.len() - 2048];
+    let mut g = c.benchmark_group("swing");
+    g.throughput(Throughput::Elements(2048));
+    g.bench_function("revolution_halo20_3183m_2048_spokes", |b| {
+        b.iter_batched(
+            || {
+                let mut yaw = PictureYaw::default();
+                spokes[spokes.len() - 2048..].iter().for_each(|s| yaw.spoke(s));
+                yaw.end_of_revolution();
+                yaw
+            },
+            |mut yaw| {
+                revolution.iter().for_each(|s| yaw.spoke(s));
+                black_box(yaw.end_of_revolution())
+            },
+            criterion::BatchSize::LargeInput,
+        )
+    });
+    g.finish();
+}
+
+criterion_group!(benches, video, ingest, swing);
 criterion_main!(benches);

@@ -165,16 +165,10 @@ impl PictureYaw {
         let row = spoke.angle_rel_bow as usize % counts;
         let n = spoke.samples.len();
         let near = ((n as f64 * NEAR_FRACTION) as usize).min(n - 1);
-        let per_band = ((n - near) as f64 / BANDS as f64).max(1.0);
-        let mut sums = [0.0f32; BANDS];
-        let mut cells = [0u32; BANDS];
-        for (i, s) in spoke.samples[near..].iter().enumerate() {
-            let b = ((i as f64 / per_band) as usize).min(BANDS - 1);
-            sums[b] += *s as f32;
-            cells[b] += 1;
-        }
         for b in 0..BANDS {
-            profile.level[row * BANDS + b] = sums[b] / cells[b].max(1) as f32;
+            let cells = &spoke.samples[near + (n - near) * b / BANDS..near + (n - near) * (b + 1) / BANDS];
+            let sum: u32 = cells.iter().map(|s| *s as u32).sum();
+            profile.level[row * BANDS + b] = sum as f32 / cells.len().max(1) as f32;
         }
         profile.written[row] = true;
         let t0 = *profile.t0.get_or_insert(spoke.time);
@@ -368,11 +362,17 @@ fn match_profiles(now: &Profile, reference: &Profile) -> Option<ProfileMatch> {
     let counts_per_deg = n as f64 / 360.0;
     let search = (SEARCH_DEG * counts_per_deg).round() as isize;
     let mut rows = Vec::new();
-    for s in 0..SECTORS {
-        let window = (s * n / SECTORS)..((s + 1) * n / SECTORS);
-        let theta = ((window.start + window.end) as f64 / 2.0 / counts_per_deg).to_radians();
-        for b in 0..BANDS {
-            if let Some((shift, c)) = local_shift(now, reference, window.clone(), b, search) {
+    // each band on its own, the reference wrapped `search` counts on either side
+    let band = |p: &Profile, b: usize, pad: usize| -> Vec<f64> { (0..n + 2 * pad).map(|i| p.level[((i + n - pad) % n) * BANDS + b] as f64).collect() };
+    let pad = search as usize;
+    for b in 0..BANDS {
+        let (x_band, y_band) = (band(now, b, 0), band(reference, b, pad));
+        for s in 0..SECTORS {
+            let window = (s * n / SECTORS)..((s + 1) * n / SECTORS);
+            let theta = ((window.start + window.end) as f64 / 2.0 / counts_per_deg).to_radians();
+            // the reference from `search` counts before the window to as many after it
+            let y = &y_band[window.start..window.end + 2 * pad];
+            if let Some((shift, c)) = local_shift(&x_band[window], y, search) {
                 rows.push(ShiftRow {
                     theta,
                     range_m: band_range_m(now.range_m, b),
@@ -453,27 +453,28 @@ fn solve3(a: [[f64; 3]; 3], y: [f64; 3]) -> Option<[f64; 3]> {
     Some(x)
 }
 
-/// The shift (counts, refined between counts) at which band `b` of `now` over `window` best
-/// matches `reference` turned, and the correlation there: `now[a] ≈ reference[a + shift]` (a
-/// starboard swing moves still echoes to smaller relative bearings). `None` where the window
-/// holds no shape to match, or the best match is poor or at the search's edge.
-fn local_shift(now: &Profile, reference: &Profile, window: std::ops::Range<usize>, b: usize, search: isize) -> Option<(f64, f64)> {
-    let n = now.counts as isize;
-    let x: Vec<f64> = window.clone().map(|a| now.level[a * BANDS + b] as f64).collect();
-    let mean_x = x.iter().sum::<f64>() / x.len() as f64;
-    let xx: f64 = x.iter().map(|v| (v - mean_x).powi(2)).sum();
-    if xx < MIN_LEVEL_SPREAD.powi(2) * x.len() as f64 {
+/// The shift (counts, refined between counts) at which a window `x` of a band best matches the
+/// reference `y` (the same window and `search` counts either side) turned, and the correlation
+/// there: `x[a] ≈ y[a + search + shift]` (a starboard swing moves still echoes to smaller
+/// relative bearings). `None` where the window holds no shape to match, or the best match is
+/// poor or at the search's edge.
+fn local_shift(x: &[f64], y: &[f64], search: isize) -> Option<(f64, f64)> {
+    let len = x.len() as f64;
+    let mean_x = x.iter().sum::<f64>() / len;
+    let xc: Vec<f64> = x.iter().map(|v| v - mean_x).collect();
+    let xx: f64 = xc.iter().map(|v| v * v).sum();
+    if xx < MIN_LEVEL_SPREAD.powi(2) * len {
         return None;
     }
     let correlation = |s: isize| {
+        let w = &y[(s + search) as usize..(s + search) as usize + x.len()];
         let (mut sy, mut xy, mut yy) = (0.0, 0.0, 0.0);
-        for (a, xv) in window.clone().zip(&x) {
-            let yv = reference.level[(a as isize + s).rem_euclid(n) as usize * BANDS + b] as f64;
+        for (xv, yv) in xc.iter().zip(w) {
             sy += yv;
-            xy += (xv - mean_x) * yv;
+            xy += xv * yv;
             yy += yv * yv;
         }
-        let yy = yy - sy * sy / x.len() as f64;
+        let yy = yy - sy * sy / len;
         if yy > 0.0 { xy / (xx * yy).sqrt() } else { 0.0 }
     };
     let scores: Vec<f64> = (-search..=search).map(correlation).collect();
