@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release --example drift_voyages -- [SEED …]` (default: 7, 17 … 77), about 0.4 s a
 //! voyage. `PULL_AT_MIN=45` adds a 0.2 kn spoofed pull from that minute for 15 minutes;
-//! `EDDIES=0` sails the atlas's smooth stream instead of the drill's eddies.
+//! `EDDIES=0` sails the atlas's smooth stream instead of the drill's eddies; `ALL_EVENTS=1`
+//! lists every change of a GNSS alert (raised, rectified, …), not only when each is raised.
 use lookout::core::drill::Drill;
 use lookout::core::sim::Scenario;
 
@@ -32,12 +33,15 @@ fn main() -> anyhow::Result<()> {
         let mut seq = 0;
         let mut raised = Vec::new();
         let mut elapsed_s = 0;
+        let all_events = std::env::var("ALL_EVENTS").is_ok();
         while !d.sim().finished() {
             d.run(1.0);
             elapsed_s += 1;
             for e in d.engine().alert_events_since(seq) {
                 seq = e.seq + 1;
-                if e.what == "raised" && e.key.is_gnss() {
+                if all_events && e.key.is_gnss() {
+                    raised.push(format!("{} {} at {:.1} min", e.key, e.what, e.time.seconds_since(start) / 60.0));
+                } else if e.what == "raised" && e.key.is_gnss() {
                     raised.push(format!("{} at {:.1} min", e.key, e.time.seconds_since(start) / 60.0));
                 }
             }

@@ -374,10 +374,13 @@ impl GnssIntegrity {
     }
 
     /// Reports each integrity condition to the bridge alert manager (the loss as an alarm, the
-    /// jamming signature as a warning before lock is lost, a degraded fix as a caution).
+    /// jamming signature as a warning before lock is lost, a degraded fix as a caution, and a
+    /// caution while a noisy receiver has raised the drift check's limit: the navigator must
+    /// know that a slow pull under it goes unflagged).
     /// `hdop` and `satellites` are the receiver's last, for the degraded alert's text.
     pub fn raise_alerts(&self, hdop: Option<f32>, satellites: Option<u32>, alerts: &mut AlertManager, now: UtcTime) {
         let f = self.flags;
+        let drift_limit_kn = self.drift_limits_kn().0;
         let conditions = [
             (GnssAlert::Lost, Priority::Alarm, f.lost, "GNSS position lost: dead reckoning".to_string()),
             (
@@ -422,6 +425,12 @@ impl GnssIntegrity {
                     hdop.map_or("-".into(), |h| format!("{h:.1}")),
                     satellites.map_or("-".into(), |n| n.to_string())
                 ),
+            ),
+            (
+                GnssAlert::DriftInsensitive,
+                Priority::Caution,
+                self.limits.insensitive(now),
+                format!("GNSS drift check less sensitive: a pull under {drift_limit_kn:.2} kn is not flagged (noisy GNSS velocity)"),
             ),
         ];
         for (kind, priority, active, text) in conditions {
@@ -537,7 +546,7 @@ impl GnssIntegrity {
         let n = self.residuals.len() as f64;
         let mean = self.residuals.iter().fold(EastNorth::default(), |a, (_, r)| a + *r) * (1.0 / n);
         let step_kn = mean.norm_m() / KN_MS;
-        let (mean_limit_kn, step_limit_kn) = self.limits.at(now, self.residuals.len(), c.drift_step_kn);
+        let (mean_limit_kn, step_limit_kn) = self.limits.at(now, self.residuals.len(), c.drift_step_kn, self.caught_up);
         // the filter has followed the sea at its judged walk long enough to explain it; a ship
         // that turns too often for the sea to be judged is armed at the model's own walk later
         let long_since = self.current_since.is_some_and(|t| now.seconds_since(t) >= ARM_AT_THE_LATEST_S);

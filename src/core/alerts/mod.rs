@@ -48,6 +48,8 @@ pub enum GnssAlert {
     Drift,
     OnLand,
     Degraded,
+    /// The drift check's limits are raised over the configured step by a noisy receiver.
+    DriftInsensitive,
 }
 
 /// The route monitor's alerts (seed 000 Ph1 Step D).
@@ -61,13 +63,14 @@ pub enum RouteAlert {
     Grounding,
 }
 
-const GNSS_ALERT_NAMES: [(GnssAlert, &str); 6] = [
+const GNSS_ALERT_NAMES: [(GnssAlert, &str); 7] = [
     (GnssAlert::Lost, "lost"),
     (GnssAlert::Jamming, "jamming"),
     (GnssAlert::Jump, "jump"),
     (GnssAlert::Drift, "drift"),
     (GnssAlert::OnLand, "on_land"),
     (GnssAlert::Degraded, "degraded"),
+    (GnssAlert::DriftInsensitive, "drift_insensitive"),
 ];
 const ROUTE_ALERT_NAMES: [(RouteAlert, &str); 5] = [
     (RouteAlert::SafeWidth, "safe_width"),

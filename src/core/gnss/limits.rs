@@ -20,6 +20,10 @@ const NOISE_EVERY_S: f64 = 10.0;
 /// Calm residuals are kept one a second at most (a 10 Hz feed's are not independent anyway),
 /// and this many at most: the half hour's.
 const NOISE_MAX_FIXES: usize = NOISE_WINDOW_S as usize;
+/// A minute's limit over this many times the configured step, for this long, is a caution to
+/// the navigator: a slow pull under it goes unflagged.
+pub const INSENSITIVE_OVER: f64 = 1.5;
+pub const INSENSITIVE_AFTER_S: f64 = 300.0;
 /// The limits are at most this many times the configured step.
 const NOISE_CEILING: f64 = 3.0;
 
@@ -43,6 +47,8 @@ pub struct DriftLimits {
     worked_out: Option<UtcTime>,
     /// σ of the receiver's noise per fix (the larger axis), knots; 0 until worked out.
     sigma_kn: f64,
+    /// Since when the minute's limit has been over [`INSENSITIVE_OVER`] times the step.
+    over_since: Option<UtcTime>,
 }
 
 impl DriftLimits {
@@ -67,8 +73,9 @@ impl DriftLimits {
     }
 
     /// The limits at `now` of the mean of `n_mean` residuals and of a step, for a configured
-    /// step of `floor_kn`.
-    pub(super) fn at(&mut self, now: UtcTime, n_mean: usize, floor_kn: f64) -> (f64, f64) {
+    /// step of `floor_kn`; `armed`: the drift alarm is armed (how long the limit has been raised
+    /// counts from then).
+    pub(super) fn at(&mut self, now: UtcTime, n_mean: usize, floor_kn: f64, armed: bool) -> (f64, f64) {
         if self.worked_out.is_none_or(|t| !(0.0..NOISE_EVERY_S).contains(&now.seconds_since(t))) {
             self.worked_out = Some(now);
             self.prune(now);
@@ -84,7 +91,20 @@ impl DriftLimits {
                 self.sigma_kn = along.max(across);
             }
         }
-        self.limits_kn(n_mean, floor_kn)
+        let limits = self.limits_kn(n_mean, floor_kn);
+        if armed && limits.0 > INSENSITIVE_OVER * floor_kn {
+            self.over_since.get_or_insert(now);
+        } else {
+            self.over_since = None;
+        }
+        limits
+    }
+
+    /// Whether the minute's limit has been over [`INSENSITIVE_OVER`] times the configured step
+    /// for [`INSENSITIVE_AFTER_S`]: a receiver's noise, not the few minutes in which the current
+    /// filter settles at the start of a voyage (7 of the drill's 200 voyages, for up to 4 min).
+    pub fn insensitive(&self, now: UtcTime) -> bool {
+        self.over_since.is_some_and(|t| now.seconds_since(t) >= INSENSITIVE_AFTER_S)
     }
 
     /// The limits as they stand, knots: of the mean of `n_mean` residuals, and of a step.

@@ -165,7 +165,7 @@ fn a_wrong_log_and_a_turning_tide_are_no_drift_a_spoofer_is() {
 /// course, white, seeded) for an hour at 10 kn on a steady current, with a spoofer's pull of
 /// `pull_kn` from minute 40: the seconds at which a drift alarm is raised, and the drift limits
 /// at the end.
-fn noisy_receiver(sog_kn: f64, cog_deg: f64, seed: u64, pull_kn: f64) -> (Vec<u32>, (f64, f64)) {
+fn noisy_receiver(sog_kn: f64, cog_deg: f64, seed: u64, pull_kn: f64) -> (Vec<u32>, GnssIntegrity) {
     use rand::SeedableRng;
     use rand_distr::{Distribution, Normal};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
@@ -183,7 +183,7 @@ fn noisy_receiver(sog_kn: f64, cog_deg: f64, seed: u64, pull_kn: f64) -> (Vec<u3
     let raised = sail(&mut g, &mut pos, 0, 3600, water, current, pull, 0.0, || {
         (n_sog.sample(&mut rng), n_cog.sample(&mut rng))
     });
-    (raised, g.drift_limits_kn())
+    (raised, g)
 }
 
 /// A receiver with a noisier velocity than a good one's — a small boat's antenna swinging in a
@@ -194,9 +194,9 @@ fn noisy_receiver(sog_kn: f64, cog_deg: f64, seed: u64, pull_kn: f64) -> (Vec<u3
 #[test]
 fn a_noisy_receiver_raises_the_drift_limits_not_false_alarms() {
     let (_, good) = noisy_receiver(0.05, 0.4, 1, 0.0);
-    assert_eq!(good, (0.12, 0.12), "a good receiver's limits");
+    assert_eq!(good.drift_limits_kn(), (0.12, 0.12), "a good receiver's limits");
     for (sog_kn, cog_deg) in [(0.3, 2.0), (0.5, 3.0)] {
-        let (_, limits) = noisy_receiver(sog_kn, cog_deg, 1, 0.0);
+        let limits = noisy_receiver(sog_kn, cog_deg, 1, 0.0).1.drift_limits_kn();
         // raised, the step's above the minute's, and neither over three times the configured step
         assert!(
             limits.0 > 0.12 && limits.1 >= limits.0 && limits.1 <= 0.36 + 1e-9,
@@ -214,4 +214,22 @@ fn a_noisy_receiver_raises_the_drift_limits_not_false_alarms() {
             "a 0.6 kn pull from 2400 s: {raised:?}"
         );
     }
+}
+
+/// The navigator is told when the drift check has gone deaf to small pulls: a caution, with
+/// the limit, while a noisy receiver holds it over the configured step; none for a good one.
+#[test]
+fn a_raised_drift_limit_is_a_caution_that_names_it() {
+    use crate::core::alerts::{AlertKey, AlertManager, GnssAlert, Priority};
+    let caution = |g: &GnssIntegrity| {
+        let mut alerts = AlertManager::default();
+        g.raise_alerts(Some(0.9), Some(9), &mut alerts, t(3600.0));
+        alerts.get(AlertKey::Gnss(GnssAlert::DriftInsensitive)).map(|a| (a.priority, a.text.clone()))
+    };
+    assert_eq!(caution(&noisy_receiver(0.05, 0.4, 1, 0.0).1), None, "a good receiver");
+    let noisy = noisy_receiver(0.5, 3.0, 1, 0.0).1;
+    let limit_kn = noisy.drift_limits_kn().0;
+    let (priority, text) = caution(&noisy).expect("a caution for a receiver with 0.5 kn and 3° of noise");
+    assert_eq!(priority, Priority::Caution);
+    assert!(text.contains(&format!("{limit_kn:.2} kn")), "{text}");
 }
