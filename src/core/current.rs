@@ -122,7 +122,7 @@ impl CurrentFilter {
     /// water that eddies, the rate of the last minutes misleads over a quarter of an hour (the
     /// jamming drill over 20 seeds, DR error after 16 min: held 120–448 m, carried on 20–704 m);
     /// the rate it leaves out is counted in the uncertainty instead, all of it no more than the
-    /// sea has been seen to spread ([`CurrentFilter::held_error_cap`]).
+    /// sea has been seen to spread (`held_error_cap`).
     pub fn forecast(&self, ahead_s: f64) -> CurrentForecast {
         let t = ahead_s.max(0.0);
         let current = self.current();
@@ -151,7 +151,7 @@ impl CurrentFilter {
     /// or more where the measurements of the last hour show the sea wandering more than a
     /// steady rate of change explains (eddies, a stream that changes along the route faster
     /// than a tide turns), judged per metre sailed and apart from the receiver's noise
-    /// ([`walk`]), at the speed now. What cannot be learned is at least measured.
+    /// (the `walk` module), at the speed now. What cannot be learned is at least measured.
     pub fn current_walk(&self) -> f64 {
         self.current_walk_m2s3
     }

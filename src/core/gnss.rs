@@ -380,7 +380,7 @@ impl GnssIntegrity {
     /// `hdop` and `satellites` are the receiver's last, for the degraded alert's text.
     pub fn raise_alerts(&self, hdop: Option<f32>, satellites: Option<u32>, alerts: &mut AlertManager, now: UtcTime) {
         let f = self.flags;
-        let drift_limit_kn = self.drift_limits_kn().0;
+        let insensitive_kn = self.limits.insensitive(now);
         let conditions = [
             (GnssAlert::Lost, Priority::Alarm, f.lost, "GNSS position lost: dead reckoning".to_string()),
             (
@@ -429,8 +429,11 @@ impl GnssIntegrity {
             (
                 GnssAlert::DriftInsensitive,
                 Priority::Caution,
-                self.limits.insensitive(now),
-                format!("GNSS drift check less sensitive: a pull under {drift_limit_kn:.2} kn is not flagged (noisy GNSS velocity)"),
+                insensitive_kn.is_some(),
+                format!(
+                    "GNSS drift check less sensitive: a pull under {:.2} kn is not flagged (noisy GNSS velocity)",
+                    insensitive_kn.unwrap_or(0.0)
+                ),
             ),
         ];
         for (kind, priority, active, text) in conditions {

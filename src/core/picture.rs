@@ -65,8 +65,9 @@ pub struct RadarStatus {
     pub serial: u64,
     /// Gain, sea and rain as the navigator last set them.
     pub controls: crate::core::radar::controls::PictureControls,
-    /// With no heading: how far the picture has swung since the first revolution, read from
-    /// the picture itself (degrees, positive to starboard); the tracks are steadied by it.
+    /// With no heading, while the boat is at rest: the swing the tracks are steadied by, read
+    /// from the picture itself (degrees, positive to starboard; since the picture began, less
+    /// any swing made under way, when the tracks are not steadied and this is `None`).
     pub swing_deg: Option<f64>,
 }
 

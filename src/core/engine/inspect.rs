@@ -26,7 +26,7 @@ impl Engine {
         let through_track = self.tracker.inspection().and_then(|i| {
             let t = i.tracks.iter().find(|t| Some(t.id) == selected).or(i.tracks.first())?;
             // the gate is in the tracker's frame, steadied by the picture's swing
-            Some(t.gate.as_ref()?.bearing_deg - self.scan.steadied_deg.unwrap_or(0.0))
+            Some(t.gate.as_ref()?.bearing_deg - self.scan.yaw_at(i.time))
         });
         self.extractor.trace_spoke(self.trace_bearing_deg.or(through_track).unwrap_or(0.0));
     }

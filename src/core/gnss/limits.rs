@@ -47,8 +47,10 @@ pub struct DriftLimits {
     worked_out: Option<UtcTime>,
     /// σ of the receiver's noise per fix (the larger axis), knots; 0 until worked out.
     sigma_kn: f64,
-    /// Since when the minute's limit has been over [`INSENSITIVE_OVER`] times the step.
+    /// Since when the applied limit of the mean has been over [`INSENSITIVE_OVER`] times the
+    /// step, and that limit (knots) when last applied.
     over_since: Option<UtcTime>,
+    applied_at: Option<(UtcTime, f64)>,
 }
 
 impl DriftLimits {
@@ -92,6 +94,7 @@ impl DriftLimits {
             }
         }
         let limits = self.limits_kn(n_mean, floor_kn);
+        self.applied_at = Some((now, limits.0));
         if armed && limits.0 > INSENSITIVE_OVER * floor_kn {
             self.over_since.get_or_insert(now);
         } else {
@@ -100,11 +103,15 @@ impl DriftLimits {
         limits
     }
 
-    /// Whether the minute's limit has been over [`INSENSITIVE_OVER`] times the configured step
+    /// Whether the applied limit of the mean has been over [`INSENSITIVE_OVER`] times the configured step
     /// for [`INSENSITIVE_AFTER_S`]: a receiver's noise, not the few minutes in which the current
     /// filter settles at the start of a voyage (7 of the drill's 200 voyages, for up to 4 min).
-    pub fn insensitive(&self, now: UtcTime) -> bool {
-        self.over_since.is_some_and(|t| now.seconds_since(t) >= INSENSITIVE_AFTER_S)
+    /// The limit then, knots; `None` when it is not, or when the check has not been applied in
+    /// the last [`NOISE_EVERY_S`] (GNSS lost, no heading or log: the check is not running).
+    pub fn insensitive(&self, now: UtcTime) -> Option<f64> {
+        let (at, limit_kn) = self.applied_at?;
+        let running = (0.0..=NOISE_EVERY_S).contains(&now.seconds_since(at));
+        (running && self.over_since.is_some_and(|t| now.seconds_since(t) >= INSENSITIVE_AFTER_S)).then_some(limit_kn)
     }
 
     /// The limits as they stand, knots: of the mean of `n_mean` residuals, and of a step.

@@ -75,8 +75,8 @@ pub struct YawReading {
     pub yaw_deg: f64,
     /// The match's correlation (1: the same picture turned).
     pub correlation: f64,
-    /// How fast the antenna moved over the ground since the reference revolution, as the
-    /// picture's parallax says (m/s); `None` for a reference revolution itself.
+    /// How fast the antenna moves over the ground as the picture's parallax says, fitted to its
+    /// track over the last 30 s (m/s); `None` while that track is shorter than 10 s.
     pub antenna_speed_ms: Option<f64>,
 }
 
@@ -207,8 +207,9 @@ impl PictureYaw {
             self.renew(profile, held, here_m);
             return None;
         };
-        // the move, from the reference's bow to the first revolution's
-        let (sin, cos) = reference.yaw_deg.to_radians().sin_cos();
+        // the move, from this revolution's bow (the fit's bearings are this revolution's) to
+        // the first revolution's
+        let (sin, cos) = (reference.yaw_deg + m.swing_deg).to_radians().sin_cos();
         let (x, y) = (m.moved_m[0], m.moved_m[1]);
         let at_m = [reference.origin_m[0] + x * cos + y * sin, reference.origin_m[1] - x * sin + y * cos];
         self.track.retain(|p| time.seconds_since(p.0) <= TRACK_KEPT_S);
@@ -219,11 +220,13 @@ impl PictureYaw {
             correlation: m.correlation,
             antenna_speed_ms: self.antenna_speed_ms(),
         };
-        self.judge_motion(&reading);
         if m.swing_deg.abs() > 0.5 * SEARCH_DEG || x.hypot(y) > RENEW_AFTER_MOVED * profile.range_m as f64 || m.used < 2 * MIN_USED {
             self.renew(profile, reading.yaw_deg, at_m);
         }
-        self.read(reading)
+        // judged with this reading in, so the frame held or let go is where it now is
+        let out = self.read(reading);
+        self.judge_motion(&reading);
+        out
     }
 
     fn renew(&mut self, profile: Profile, yaw_deg: f64, origin_m: [f64; 2]) {
@@ -354,8 +357,9 @@ struct ShiftRow {
 
 /// Matches each sector of each band on its own, then fits one swing and one move of the
 /// antenna to all their shifts. A swing turns every echo alike; a move of `d` (starboard,
-/// ahead) shifts an echo at relative bearing θ and range r by `(d.x cos θ − d.y sin θ) / r`
-/// (radians): most abeam and near. Fitting both keeps a boat under way, whose picture streams
+/// ahead, in this revolution's bow frame) adds `(d.x cos θ − d.y sin θ) / r` (radians) to the
+/// shift of an echo at relative bearing θ and range r — the shift as [`local_shift`] counts it,
+/// positive toward smaller bearings: most abeam and near. Fitting both keeps a boat under way, whose picture streams
 /// past, from being read as swinging.
 fn match_profiles(now: &Profile, reference: &Profile) -> Option<ProfileMatch> {
     let n = now.counts;

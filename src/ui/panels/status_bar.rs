@@ -32,10 +32,10 @@ pub fn ui(app: &LookoutApp, ui: &mut egui::Ui, pic: &Picture) {
         ui.separator();
         ui.monospace(format!("HDG {}", deg(o.heading_deg)));
         if let Some(swing) = pic.radar.swing_deg {
-            // no heading: how far the boat has swung since the picture began, read from its echoes
+            // no heading, at rest: the boat's swing read from the echoes, which steadies the tracks
             let swing = if swing.abs() < 0.05 { 0.0 } else { swing };
             ui.monospace(format!("SWING {swing:+.1}°"))
-                .on_hover_text("No heading: the boat's swing since the picture began, read from the echoes; the tracks are steadied by it");
+                .on_hover_text("No heading: the boat's swing at rest, read from the echoes; the tracks are steadied by it");
         }
         ui.separator();
         let (text, colour) = match o.source {
