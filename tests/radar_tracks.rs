@@ -30,6 +30,17 @@ fn scans(replay: &mut Replay) -> Vec<Picture> {
     out
 }
 
+/// The speeds of the picture's firm targets, knots.
+fn firm_speeds_kn(picture: &Picture) -> Vec<f64> {
+    picture
+        .targets
+        .targets
+        .iter()
+        .filter(|t| t.track.status == TrackStatus::Firm)
+        .map(|t| t.track.speed_kn)
+        .collect()
+}
+
 /// Radars with no heading and no position: the picture is head up around the antenna, scans
 /// are made and targets tracked in the radar's own frame, whatever the brand.
 #[test]
@@ -63,13 +74,7 @@ fn a_moored_boat_s_radar_tracks_still_echoes_as_still() {
     let pictures = scans(&mut replay);
     let last = pictures.last().unwrap();
     assert!((last.radar.range_m - 488.0).abs() < 1.0, "{}", last.radar.range_m);
-    let mut speeds: Vec<f64> = last
-        .targets
-        .targets
-        .iter()
-        .filter(|t| t.track.status == TrackStatus::Firm)
-        .map(|t| t.track.speed_kn)
-        .collect();
+    let mut speeds = firm_speeds_kn(last);
     speeds.sort_by(f64::total_cmp);
     let n = speeds.len();
     eprintln!("4G: {n} firm targets, speeds {speeds:.2?}");
@@ -153,13 +158,7 @@ fn a_boat_swinging_at_its_mooring_tracks_still_echoes_as_still() {
     let (lo, hi) = swings.iter().fold((f64::MAX, f64::MIN), |(lo, hi), s| (lo.min(*s), hi.max(*s)));
     assert!(hi - lo > 2.5 && hi - lo < 5.0, "swing read {lo:.2}° … {hi:.2}°");
     let last = pictures.last().unwrap();
-    let speeds: Vec<f64> = last
-        .targets
-        .targets
-        .iter()
-        .filter(|t| t.track.status == TrackStatus::Firm)
-        .map(|t| t.track.speed_kn)
-        .collect();
+    let speeds = firm_speeds_kn(last);
     eprintln!("HALO20: swing {lo:.2}° … {hi:.2}°; firm tracks at {speeds:.1?} kn");
     let still = speeds.iter().filter(|s| **s < 1.5).count();
     assert!(still >= 5, "{still} of {} firm tracks under 1.5 kn: {speeds:.1?}", speeds.len());
