@@ -162,6 +162,12 @@ impl EastNorth {
         let b = bearing_deg.to_radians();
         Self::new(range_m * b.sin(), range_m * b.cos())
     }
+    /// This vector turned by `deg` clockwise: its bearing `b` becomes `b + deg` (a vector in a
+    /// frame turned by `deg` from this one's, seen in this one's).
+    pub fn turned_deg(self, deg: f64) -> Self {
+        let (s, c) = deg.to_radians().sin_cos();
+        Self::new(self.east_m * c + self.north_m * s, -self.east_m * s + self.north_m * c)
+    }
 }
 
 impl std::ops::Sub for EastNorth {
@@ -359,5 +365,16 @@ mod tests {
                 assert!(distance_m(a, b) < 1.0, "course {course} from {from:?}: {} m", distance_m(a, b));
             }
         }
+    }
+
+    #[test]
+    fn a_vector_turned_clockwise_keeps_its_length_and_adds_to_its_bearing() {
+        let v = EastNorth::new(0.0, 100.0);
+        let t = v.turned_deg(90.0);
+        assert!((t.east_m - 100.0).abs() < 1e-9 && t.north_m.abs() < 1e-9, "{t:?}");
+        let w = EastNorth::new(30.0, -40.0).turned_deg(-17.0);
+        assert!((w.norm_m() - 50.0).abs() < 1e-9);
+        let b = |v: EastNorth| v.east_m.atan2(v.north_m).to_degrees();
+        assert!((wrap_180(b(w) - b(EastNorth::new(30.0, -40.0))) + 17.0).abs() < 1e-9);
     }
 }

@@ -169,40 +169,17 @@ impl Engine {
     /// A shown target's past positions, in the frame its report is drawn in.
     pub(super) fn drawn_past(&self, past: &mut [EastNorth]) {
         if let Some(yaw) = self.scan.steadied_deg.filter(|y| *y != 0.0) {
-            past.iter_mut().for_each(|p| *p = turned(*p, -yaw));
+            past.iter_mut().for_each(|p| *p = p.turned_deg(-yaw));
         }
     }
-}
-
-/// `v` turned by `deg` clockwise (a bearing `b` becomes `b + deg`).
-fn turned(v: EastNorth, deg: f64) -> EastNorth {
-    let (s, c) = deg.to_radians().sin_cos();
-    EastNorth::new(v.east_m * c + v.north_m * s, -v.east_m * s + v.north_m * c)
 }
 
 /// A report in a frame turned by `deg` clockwise: positions, velocities and directions turn;
 /// ranges, speeds, CPA and TCPA stay.
 fn turn_report(r: &mut TrackReport, deg: f64) {
-    r.position = turned(r.position, deg);
-    r.velocity = turned(r.velocity, deg);
+    r.position = r.position.turned_deg(deg);
+    r.velocity = r.velocity.turned_deg(deg);
     r.bearing_deg = wrap_360(r.bearing_deg + deg);
     r.course_deg = wrap_360(r.course_deg + deg);
     r.rel_course_deg = wrap_360(r.rel_course_deg + deg);
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::core::geo::wrap_180;
-
-    #[test]
-    fn a_vector_turned_clockwise_keeps_its_length_and_adds_to_its_bearing() {
-        let v = EastNorth::new(0.0, 100.0);
-        let t = turned(v, 90.0);
-        assert!((t.east_m - 100.0).abs() < 1e-9 && t.north_m.abs() < 1e-9, "{t:?}");
-        let w = turned(EastNorth::new(30.0, -40.0), -17.0);
-        assert!((w.norm_m() - 50.0).abs() < 1e-9);
-        let b = |v: EastNorth| v.east_m.atan2(v.north_m).to_degrees();
-        assert!((wrap_180(b(w) - b(EastNorth::new(30.0, -40.0))) + 17.0).abs() < 1e-9);
-    }
 }

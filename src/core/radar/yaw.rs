@@ -32,6 +32,7 @@
 //! match toward no swing; a radar of fewer than [`MIN_COUNTS`] azimuths a revolution is too
 //! coarse and gets no readings. Nothing here knows the tracker.
 
+use crate::core::geo::EastNorth;
 use crate::core::sensors::{Spoke, UtcTime};
 
 /// The match looks for a heading change of up to this many degrees either way.
@@ -209,9 +210,9 @@ impl PictureYaw {
         };
         // the move, from this revolution's bow (the fit's bearings are this revolution's) to
         // the first revolution's
-        let (sin, cos) = (reference.yaw_deg + m.swing_deg).to_radians().sin_cos();
         let (x, y) = (m.moved_m[0], m.moved_m[1]);
-        let at_m = [reference.origin_m[0] + x * cos + y * sin, reference.origin_m[1] - x * sin + y * cos];
+        let d = EastNorth::new(x, y).turned_deg(reference.yaw_deg + m.swing_deg);
+        let at_m = [reference.origin_m[0] + d.east_m, reference.origin_m[1] + d.north_m];
         self.track.retain(|p| time.seconds_since(p.0) <= TRACK_KEPT_S);
         self.track.push((time, at_m));
         let reading = YawReading {
