@@ -197,6 +197,44 @@ fn a_capture_cut_short_keeps_everything_before_the_cut() {
     assert!(e.contains("notes.pcap") && e.contains("not a pcap"), "{e}");
 }
 
+/// The offsets of a capture's records (legacy pcap: 16-byte headers; pcapng: blocks).
+fn record_offsets(bytes: &[u8], pcapng: bool) -> Vec<usize> {
+    let u32_at = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
+    let (mut at, mut offsets) = (if pcapng { 0 } else { 24 }, Vec::new());
+    while at + 16 <= bytes.len() {
+        offsets.push(at);
+        at += if pcapng { u32_at(at + 4) } else { 16 + u32_at(at + 8) };
+    }
+    offsets
+}
+
+#[test]
+fn a_damaged_record_in_the_middle_is_named_and_skipped_and_the_rest_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    for (file, pcapng) in [("halo_and_0183.pcap.gz", false), ("raymarine_e120_tx_standby.pcapng.gz", true)] {
+        let mut bytes = read_all(&root().join("tests/data/radar").join(file));
+        let whole_path = dir.path().join("whole");
+        std::fs::write(&whole_path, &bytes).unwrap();
+        let whole = import_pcap(&whole_path, |_| {}).unwrap().report.capture.unwrap().packets;
+        let offsets = record_offsets(&bytes, pcapng);
+        let bad = offsets[offsets.len() / 2];
+        // a length no record has: the header says more than the rest of the file
+        let length_at = bad + if pcapng { 4 } else { 8 };
+        bytes[length_at..length_at + 4].copy_from_slice(&0x7fff_fff0u32.to_le_bytes());
+        let damaged = dir.path().join(file.trim_end_matches(".gz"));
+        std::fs::write(&damaged, &bytes).unwrap();
+        let got = import_pcap(&damaged, |_| {}).unwrap();
+        let c = got.report.capture.as_ref().unwrap();
+        assert_eq!(c.packets, whole - 1, "{file}: every record but the damaged one is read");
+        assert_eq!((c.damaged_records, c.stopped_early.as_deref()), (1, None), "{file}: {c:?}");
+        let skipped = offsets[offsets.len() / 2 + 1] - bad;
+        assert_eq!(c.skipped_bytes as usize, skipped, "{file}");
+        let named = format!("byte {bad} after packet {}", offsets.len() / 2 - usize::from(pcapng) * 2);
+        assert!(c.first_damage[0].starts_with(&named), "{file}: {:?}, wanted {named}", c.first_damage);
+        assert!(got.report.summary().contains("1 damaged record skipped"), "{}", got.report.summary());
+    }
+}
+
 #[test]
 fn ais_targets_of_the_real_recordings_appear_with_positions_near_own_ship() {
     use lookout::core::engine::Engine;

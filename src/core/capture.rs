@@ -21,6 +21,7 @@
 //! and custom timestamp resolutions); the packet layers and the fragment pool are `etherparse`.
 
 mod layers;
+mod resync;
 mod tcp;
 
 pub use tcp::{MAX_TCP_BUFFERED_BYTES, MAX_TCP_FLOWS, TCP_FLOW_IDLE_S, TCP_HOLE_TIMEOUT_S, TcpChunk, TcpEnd, TcpHole, TcpStats};
@@ -106,7 +107,16 @@ pub struct CaptureStats {
     pub unknown_link_records: u64,
     /// Where and why reading stopped before the end of the file, if it did.
     pub stopped_early: Option<String>,
+    /// Damaged records skipped: reading went on at the next record that looked whole.
+    pub damaged_records: u64,
+    /// Bytes skipped over them.
+    pub skipped_bytes: u64,
+    /// The first [`QUOTED_DAMAGE`] of them, as `byte offset N after packet P: why (B bytes skipped)`.
+    pub first_damage: Vec<String>,
 }
+
+/// Damaged records named in [`CaptureStats::first_damage`] (the rest are counted).
+pub const QUOTED_DAMAGE: usize = 5;
 
 /// Reads every UDP datagram of the capture at `path` (pcap or pcapng, plain or gzip). TCP
 /// segments are counted in [`CaptureStats::not_udp`] and not followed.
@@ -230,32 +240,45 @@ fn walk(
             }
             Err(PcapError::BufferTooSmall) => {
                 if let Some(why) = grow_buffer(pcap, name, blocks.stats.packets) {
-                    blocks.stats.stopped_early = Some(why);
-                    break;
+                    if !skip_damage(pcap, &mut blocks, "a record header claims more than the reader takes") {
+                        blocks.stats.stopped_early = Some(why);
+                        break;
+                    }
                 }
             }
             Err(PcapError::UnexpectedEof) => {
+                if pcap.data().is_empty() {
+                    // the end, reached while skipping damage (the reader's own end test wants a refill)
+                    broken = broken.or_else(|| take_broken(stream_error));
+                    break;
+                }
                 if let Some(e) = broken.take().or_else(|| take_broken(stream_error)) {
                     broken = Some(e);
                     break;
                 }
-                blocks.stats.stopped_early = Some(format!(
-                    "{}: the capture ends inside a record after packet {} (cut short); everything before it was read",
-                    name.display(),
-                    blocks.stats.packets
-                ));
-                break;
+                // a header claiming more than is left, with whole records after it, is damage
+                if !skip_damage(pcap, &mut blocks, "a record header claims more bytes than follow") {
+                    blocks.stats.stopped_early = Some(format!(
+                        "{}: the capture ends inside a record after packet {} (cut short); everything before it was read",
+                        name.display(),
+                        blocks.stats.packets
+                    ));
+                    break;
+                }
             }
             Err(e) => {
                 if blocks.stats.packets == 0 {
                     return Err(not_a_capture(name, format!("{e:?}")));
                 }
-                blocks.stats.stopped_early = Some(format!(
-                    "{}: unreadable record after packet {}: {e:?}; everything before it was read",
-                    name.display(),
-                    blocks.stats.packets
-                ));
-                break;
+                if !skip_damage(pcap, &mut blocks, "an unreadable record header") {
+                    blocks.stats.stopped_early = Some(format!(
+                        "{}: an unreadable record at byte {} after packet {}, and no whole record after it; everything before it was read",
+                        name.display(),
+                        pcap.consumed(),
+                        blocks.stats.packets
+                    ));
+                    break;
+                }
             }
         }
     }
@@ -266,6 +289,45 @@ fn walk(
         stats.stopped_early = Some(format!("{}: {e} after packet {}; everything before it was read", name.display(), stats.packets));
     }
     Ok(stats)
+}
+
+/// After a damaged record at the reader's position, moves the reader on to the next record that
+/// looks whole ([`resync`]) and counts what was skipped; false when there is none before the end
+/// (then nothing is consumed that a message should not point at).
+fn skip_damage(pcap: &mut dyn PcapReaderIterator, blocks: &mut Blocks, why: &str) -> bool {
+    let Some(format) = blocks.format else { return false };
+    let start = pcap.consumed();
+    let mut from = 1;
+    loop {
+        let exhausted = pcap.reader_exhausted();
+        match resync::next_record(pcap.data(), from, &format, exhausted) {
+            resync::Search::Found(at) => {
+                pcap.consume(at);
+                let skipped = pcap.consumed() - start;
+                let stats = &mut blocks.stats;
+                stats.damaged_records += 1;
+                stats.skipped_bytes += skipped as u64;
+                if stats.first_damage.len() < QUOTED_DAMAGE {
+                    stats
+                        .first_damage
+                        .push(format!("byte {start} after packet {}: {why} ({skipped} bytes skipped)", stats.packets));
+                }
+                return true;
+            }
+            resync::Search::NotFound => return false,
+            resync::Search::More { from: at, needed } => {
+                pcap.consume(at);
+                from = 0;
+                if needed > pcap.data().len() && needed <= MAX_RECORD_BYTES * 2 + 64 {
+                    pcap.grow(needed.max(pcap.data().len() * 2));
+                }
+                let before = pcap.data().len();
+                if pcap.refill().is_err() || (pcap.data().len() == before && !pcap.reader_exhausted()) {
+                    return false;
+                }
+            }
+        }
+    }
 }
 
 /// Makes room for a record larger than the buffer, up to [`MAX_RECORD_BYTES`]; `Some(why)` when
@@ -295,6 +357,8 @@ struct Blocks {
     interfaces: Vec<(Linktype, u64, i64)>,
     /// A legacy pcap's link type and timestamp resolution.
     legacy: Option<(Linktype, u64)>,
+    /// What the records look like, for finding the next after a damaged one.
+    format: Option<resync::Format>,
 }
 
 impl Blocks {
@@ -304,6 +368,7 @@ impl Blocks {
             layers: Layers::new(tcp),
             interfaces: Vec::new(),
             legacy: None,
+            format: None,
         }
     }
 
@@ -312,14 +377,27 @@ impl Blocks {
             PcapBlockOwned::LegacyHeader(h) => {
                 let per_s = if h.is_nanosecond_precision() { 1_000_000_000 } else { 1_000_000 };
                 self.legacy = Some((h.network, per_s));
+                self.format = Some(resync::Format::Legacy {
+                    big_endian: h.is_bigendian(),
+                    fraction_per_s: per_s as u32,
+                    snaplen: h.snaplen,
+                    modified: h.is_modified_format(),
+                    last_s: None,
+                });
             }
             PcapBlockOwned::Legacy(b) => {
                 self.stats.packets += 1;
+                if let Some(resync::Format::Legacy { last_s, .. }) = &mut self.format {
+                    *last_s = Some(b.ts_sec);
+                }
                 let (link, per_s) = self.legacy.unwrap_or((Linktype::ETHERNET, 1_000_000));
                 let time_us = b.ts_sec as i64 * 1_000_000 + (b.ts_usec as i64 * 1_000_000) / per_s as i64;
                 self.layers.frame(link, UtcTime(time_us), b.data, &mut self.stats, on_item);
             }
-            PcapBlockOwned::NG(Block::SectionHeader(_)) => self.interfaces.clear(),
+            PcapBlockOwned::NG(Block::SectionHeader(shb)) => {
+                self.interfaces.clear();
+                self.format = Some(resync::Format::Ng { big_endian: shb.big_endian() });
+            }
             PcapBlockOwned::NG(Block::InterfaceDescription(idb)) => {
                 let per_s = idb.ts_resolution().unwrap_or(1_000_000).max(1);
                 self.interfaces.push((idb.linktype, per_s, idb.ts_offset()));
@@ -367,169 +445,4 @@ impl<R: Read> Read for StopOnError<R> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use etherparse::PacketBuilder;
-
-    /// A legacy little-endian pcap with Ethernet frames.
-    pub(super) fn pcap_file(frames: &[(f64, Vec<u8>)]) -> Vec<u8> {
-        let mut out = Vec::new();
-        out.extend_from_slice(&0xa1b2_c3d4u32.to_le_bytes());
-        out.extend_from_slice(&2u16.to_le_bytes());
-        out.extend_from_slice(&4u16.to_le_bytes());
-        out.extend_from_slice(&0i32.to_le_bytes());
-        out.extend_from_slice(&0u32.to_le_bytes());
-        out.extend_from_slice(&262_144u32.to_le_bytes());
-        out.extend_from_slice(&1u32.to_le_bytes());
-        for (t, f) in frames {
-            out.extend_from_slice(&(t.trunc() as u32).to_le_bytes());
-            out.extend_from_slice(&((t.fract() * 1e6).round() as u32).to_le_bytes());
-            out.extend_from_slice(&(f.len() as u32).to_le_bytes());
-            out.extend_from_slice(&(f.len() as u32).to_le_bytes());
-            out.extend_from_slice(f);
-        }
-        out
-    }
-
-    fn udp_frame(payload: &[u8], port: u16) -> Vec<u8> {
-        let b = PacketBuilder::ethernet2([1; 6], [2; 6])
-            .ipv4([192, 168, 1, 2], [239, 2, 1, 1], 8)
-            .udp(5000, port);
-        let mut out = Vec::new();
-        b.write(&mut out, payload).unwrap();
-        out
-    }
-
-    /// Splits one UDP datagram into IPv4 fragments of at most `chunk` payload bytes (a multiple of 8).
-    fn fragments(payload: &[u8], port: u16, chunk: usize) -> Vec<Vec<u8>> {
-        let whole = udp_frame(payload, port);
-        let ip = &whole[14..];
-        let ihl = (ip[0] & 15) as usize * 4;
-        let body = &ip[ihl..];
-        let mut out = Vec::new();
-        for (i, part) in body.chunks(chunk).enumerate() {
-            let mut h = ip[..ihl].to_vec();
-            let more = (i + 1) * chunk < body.len();
-            let off = (i * chunk / 8) as u16 | if more { 0x2000 } else { 0 };
-            h[2..4].copy_from_slice(&((ihl + part.len()) as u16).to_be_bytes());
-            h[4..6].copy_from_slice(&0x1234u16.to_be_bytes());
-            h[6..8].copy_from_slice(&off.to_be_bytes());
-            h[10..12].copy_from_slice(&[0, 0]);
-            let sum = {
-                let mut s = 0u32;
-                for w in h.chunks(2) {
-                    s += u16::from_be_bytes([w[0], w[1]]) as u32;
-                }
-                while s > 0xffff {
-                    s = (s & 0xffff) + (s >> 16);
-                }
-                !(s as u16)
-            };
-            h[10..12].copy_from_slice(&sum.to_be_bytes());
-            let mut f = whole[..14].to_vec();
-            f.extend_from_slice(&h);
-            f.extend_from_slice(part);
-            out.push(f);
-        }
-        out
-    }
-
-    fn read(bytes: &[u8]) -> (Vec<UdpDatagram>, CaptureStats) {
-        let mut got = Vec::new();
-        let stats = read_udp_from(bytes, Path::new("test.pcap"), |d| got.push(d)).unwrap();
-        (got, stats)
-    }
-
-    #[test]
-    fn plain_datagrams_keep_time_ports_and_payload() {
-        let file = pcap_file(&[(100.25, udp_frame(b"$GPHDT,1.0,T*00\r\n", 10110)), (101.5, udp_frame(b"x", 7))]);
-        let (got, stats) = read(&file);
-        assert_eq!(got.len(), 2);
-        assert_eq!(got[0].time, UtcTime(100_250_000));
-        assert_eq!(got[0].destination.port(), 10110);
-        assert_eq!(got[0].payload, b"$GPHDT,1.0,T*00\r\n");
-        assert_eq!(stats.packets, 2);
-        assert_eq!(stats.stopped_early, None);
-    }
-
-    #[test]
-    fn fragments_are_reassembled_in_any_order() {
-        let payload: Vec<u8> = (0..17_160u32).map(|i| (i * 7 % 251) as u8).collect();
-        let mut frags = fragments(&payload, 7059, 1480);
-        assert!(frags.len() >= 12);
-        frags.swap(1, 5);
-        frags.reverse();
-        let frames: Vec<(f64, Vec<u8>)> = frags.into_iter().map(|f| (5.0, f)).collect();
-        let (got, stats) = read(&pcap_file(&frames));
-        assert_eq!(got.len(), 1);
-        assert_eq!(got[0].payload, payload);
-        assert_eq!(stats.reassembled, 1);
-    }
-
-    #[test]
-    fn a_capture_cut_short_keeps_what_came_before() {
-        let file = pcap_file(&[(1.0, udp_frame(b"one", 1)), (2.0, udp_frame(b"two", 1))]);
-        let cut = &file[..file.len() - 5];
-        let (got, stats) = read(cut);
-        assert_eq!(got.len(), 1);
-        assert!(stats.stopped_early.as_deref().unwrap().contains("after packet 1"), "{stats:?}");
-    }
-
-    #[test]
-    fn gzip_is_recognised_and_a_broken_stream_keeps_the_good_part() {
-        use std::io::Write;
-        let file = pcap_file(&[(1.0, udp_frame(b"one", 1)), (2.0, udp_frame(&[9; 3000], 1))]);
-        let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
-        gz.write_all(&file).unwrap();
-        let gz = gz.finish().unwrap();
-        let (got, _) = read(&gz);
-        assert_eq!(got.len(), 2);
-        let (got, stats) = read(&gz[..gz.len() * 2 / 3]);
-        assert!(got.len() <= 1);
-        assert!(stats.stopped_early.is_some());
-    }
-
-    #[test]
-    fn not_a_capture_is_an_error_naming_the_file() {
-        let e = read_udp_from(&b"$GPRMC,hello\r\n"[..], Path::new("notes.txt"), |_| {}).unwrap_err();
-        assert!(e.to_string().starts_with("notes.txt: not a pcap"), "{e}");
-        let e = read_udp_from(&b""[..], Path::new("empty.pcap"), |_| {}).unwrap_err();
-        assert!(e.to_string().contains("empty"), "{e}");
-    }
-
-    #[test]
-    fn lost_fragments_are_dropped_and_counted() {
-        let payload = vec![3u8; 5000];
-        let mut frames: Vec<(f64, Vec<u8>)> = Vec::new();
-        // 50 datagrams each missing its last fragment, spread over 100 s.
-        for k in 0..50 {
-            let mut f = fragments(&payload, 7059, 1480);
-            f.pop();
-            for (j, mut part) in f.into_iter().enumerate() {
-                part[14 + 4..14 + 6].copy_from_slice(&(k as u16).to_be_bytes());
-                frames.push((k as f64 * 2.0 + j as f64 * 1e-3, part));
-            }
-        }
-        let (got, stats) = read(&pcap_file(&frames));
-        assert!(got.is_empty());
-        assert_eq!(stats.incomplete_fragments, 50, "{stats:?}");
-    }
-
-    proptest::proptest! {
-        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
-        /// Arbitrary bytes, and real captures with arbitrary bytes overwritten, never panic.
-        #[test]
-        fn arbitrary_input_never_panics(noise in proptest::collection::vec(proptest::prelude::any::<u8>(), 0..600),
-                                        at in 0usize..400, keep in 0usize..700) {
-            let _ = read_udp_from(&noise[..], Path::new("noise"), |_| {});
-            let mut frames = vec![(1.0, udp_frame(b"abc", 1))];
-            frames.extend(fragments(&[5u8; 3000], 9, 1480).into_iter().map(|f| (2.0, f)));
-            let mut file = pcap_file(&frames);
-            let end = (at + noise.len()).min(file.len());
-            let start = at.min(end);
-            file[start..end].copy_from_slice(&noise[..end - start]);
-            file.truncate(keep.max(24));
-            let _ = read_udp_from(&file[..], Path::new("damaged"), |_| {});
-        }
-    }
-}
+mod tests;

@@ -72,6 +72,18 @@ pub enum TimeSource {
     None,
 }
 
+impl TimeSource {
+    /// In the words of the import summary.
+    pub fn described(self) -> &'static str {
+        match self {
+            TimeSource::TagBlocks => "the TAG blocks",
+            TimeSource::Sentences => "the sentences' own times (RMC, ZDA, GGA, GLL, PGHP), spread over the lines between",
+            TimeSource::Capture => "the capture's packet times",
+            TimeSource::None => "nowhere (the log carries no time): lines spaced evenly from the start",
+        }
+    }
+}
+
 /// What an import found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ImportReport {
@@ -118,6 +130,8 @@ pub struct ImportReport {
     /// The first [`QUOTED_BAD_LINES`] holes in TCP streams (all are counted in `capture.tcp`).
     pub tcp_holes: Vec<TcpHole>,
     pub capture: Option<CaptureStats>,
+    /// Where a log cut short stopped being readable (its gzip stream broke off).
+    pub stopped_early: Option<String>,
     pub first: Option<UtcTime>,
     pub last: Option<UtcTime>,
 }
@@ -148,6 +162,7 @@ impl ImportReport {
             tcp_lines_in_flows_without_nmea: 0,
             tcp_holes: Vec::new(),
             capture: None,
+            stopped_early: None,
             first: None,
             last: None,
         }
@@ -181,7 +196,7 @@ impl ImportReport {
         s += &format!("{}: {span}\n", self.file.display());
         let types: Vec<String> = self.sentences.iter().map(|(k, v)| format!("{k} {v}")).collect();
         s += &format!("  {} sentences: {}\n", self.sentence_count(), types.join(", "));
-        s += &format!("  times from {:?}\n", self.time_source);
+        s += &format!("  times from {}\n", self.time_source.described());
         for n in &self.time_notes {
             s += &format!("  note: {n}\n");
         }
@@ -190,6 +205,9 @@ impl ImportReport {
             for b in self.first_bad.iter().take(5) {
                 s += &format!("    {b}\n");
             }
+        }
+        if let Some(e) = &self.stopped_early {
+            s += &format!("  warning: {e}\n");
         }
         if self.spokes > 0 || self.radar_errors > 0 {
             s += &self.radar_summary();
@@ -201,6 +219,16 @@ impl ImportReport {
             );
             if c.tcp.segments > 0 {
                 s += &format!("  {}\n", self.tcp_summary(&c.tcp));
+            }
+            if c.damaged_records > 0 {
+                s += &format!(
+                    "  warning: {} skipped ({} bytes); reading went on at the next whole record. The first:\n",
+                    plural(c.damaged_records, "damaged record"),
+                    c.skipped_bytes
+                );
+                for d in &c.first_damage {
+                    s += &format!("    {}: {d}\n", self.file.display());
+                }
             }
             if let Some(e) = &c.stopped_early {
                 s += &format!("  warning: {e}\n");
@@ -298,20 +326,40 @@ pub struct Imported {
     pub report: ImportReport,
 }
 
-/// A file's bytes, gunzipped when it is gzip (every member of it).
+/// A file's bytes, gunzipped when it is gzip (every member of it); a gzip stream that breaks
+/// off is an error here (see [`read_to_break`] to keep what came before the break).
 pub fn read_maybe_gzip(path: &Path) -> Result<Vec<u8>, ImportError> {
+    match read_to_break(path)? {
+        (bytes, None) => Ok(bytes),
+        (_, Some(why)) => Err(ImportError::Io {
+            file: path.to_path_buf(),
+            source: std::io::Error::new(std::io::ErrorKind::InvalidData, why),
+        }),
+    }
+}
+
+/// A file's bytes, gunzipped when it is gzip, and where the gzip stream broke off when it did:
+/// everything decoded before the break is kept (a log cut short in a copy or by a full disk is
+/// still a log up to there).
+pub fn read_to_break(path: &Path) -> Result<(Vec<u8>, Option<String>), ImportError> {
     let io = |source| ImportError::Io {
         file: path.to_path_buf(),
         source,
     };
     let bytes = std::fs::read(path).map_err(io)?;
-    if bytes.starts_with(&[0x1f, 0x8b]) {
-        let mut out = Vec::new();
-        flate2::read::MultiGzDecoder::new(&bytes[..]).read_to_end(&mut out).map_err(io)?;
-        Ok(out)
-    } else {
-        Ok(bytes)
+    if !bytes.starts_with(&[0x1f, 0x8b]) {
+        return Ok((bytes, None));
     }
+    let mut out = Vec::new();
+    // read_to_end keeps the bytes read before an error
+    let broken = flate2::read::MultiGzDecoder::new(&bytes[..]).read_to_end(&mut out).err().map(|e| {
+        format!(
+            "{}: the gzip stream breaks off after {} decoded bytes ({e}); the lines before it were read",
+            path.display(),
+            out.len()
+        )
+    });
+    Ok((out, broken))
 }
 
 #[cfg(test)]

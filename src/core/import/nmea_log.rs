@@ -5,25 +5,29 @@
 //! between two of them; a log with no time at all is spaced from the start the caller gives.
 //! Network captures are `pcap.rs`'s; this module reads only text logs.
 
-use super::{ImportError, ImportReport, Imported, TimeSource, UNTIMED_LINE_SPACING_S, read_maybe_gzip};
+use super::{ImportError, ImportReport, Imported, TimeSource, UNTIMED_LINE_SPACING_S, read_to_break};
 use crate::core::nmea::{NmeaData, parse_line, sentence_address};
 use crate::core::sensors::{SensorEvent, UtcTime};
 use std::path::Path;
 
 /// Imports an NMEA 0183 log. `start` times a log that carries no time (default: the epoch).
 pub fn import_nmea_log(path: &Path, start: Option<UtcTime>) -> Result<Imported, ImportError> {
-    let bytes = read_maybe_gzip(path)?;
-    let imported = import_nmea_bytes(&bytes, path, start);
-    if imported.events.is_empty() && imported.report.bad_lines > 0 {
-        return Err(ImportError::Empty {
-            file: path.to_path_buf(),
-            why: format!(
-                "none of its {} lines is an NMEA sentence ({})",
-                imported.report.bad_lines,
-                imported.report.first_bad.first().map(String::as_str).unwrap_or("")
-            ),
-        });
+    let (bytes, broken) = read_to_break(path)?;
+    let mut imported = import_nmea_bytes(&bytes, path, start);
+    let empty = |why: String| Err(ImportError::Empty { file: path.to_path_buf(), why });
+    if imported.events.is_empty() {
+        let report = &imported.report;
+        let cut = broken.as_deref().map_or(String::new(), |b| format!("; {b}"));
+        if report.bad_lines > 0 {
+            let first = report.first_bad.first().map(String::as_str).unwrap_or("");
+            return empty(format!("none of its {} lines is an NMEA sentence ({first}){cut}", report.bad_lines));
+        }
+        if bytes.is_empty() {
+            return empty(broken.unwrap_or_else(|| "the file is empty".into()));
+        }
+        return empty(format!("it holds only {} comment and blank lines{cut}", report.comments));
     }
+    imported.report.stopped_early = broken;
     Ok(imported)
 }
 
@@ -122,9 +126,8 @@ pub fn import_nmea_bytes(bytes: &[u8], name: &Path, start: Option<UtcTime>) -> I
 /// The sentences of the log, in line order; comments are counted and bad lines named in `report`.
 fn read_sentences(bytes: &[u8], report: &mut ImportReport) -> Vec<LoggedSentence> {
     let mut good = Vec::new();
-    for (i, raw) in bytes.split(|&b| b == b'\n').enumerate() {
+    for (i, raw) in log_lines(bytes).enumerate() {
         let line_no = i + 1;
-        let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
         let Ok(text) = std::str::from_utf8(raw) else {
             report.bad(line_no, "not text (invalid UTF-8)");
             continue;
@@ -152,6 +155,18 @@ fn read_sentences(bytes: &[u8], report: &mut ImportReport) -> Vec<LoggedSentence
         }
     }
     good
+}
+
+/// The log's lines without their ends. A line ends at LF, CR LF, CR CR LF (a logger that adds
+/// its own CR to the talker's) or a lone CR (old Mac-style files, some serial loggers).
+fn log_lines(bytes: &[u8]) -> impl Iterator<Item = &[u8]> {
+    bytes.split(|&b| b == b'\n').flat_map(|line| {
+        let mut end = line.len();
+        while end > 0 && line[end - 1] == b'\r' {
+            end -= 1;
+        }
+        line[..end].split(|&b| b == b'\r')
+    })
 }
 
 /// The receive times the log itself gives, as (index into `good`, seconds since the epoch), kept

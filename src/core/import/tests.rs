@@ -76,6 +76,62 @@ fn a_time_going_backwards_is_not_used() {
 }
 
 #[test]
+fn lone_cr_and_cr_cr_lf_end_lines_as_lf_does() {
+    let lines = [sentence("GPHDT,1.0,T"), sentence("GPHDT,2.0,T"), "junk".to_string(), sentence("GPHDT,3.0,T")];
+    for end in ["\n", "\r\n", "\r\r\n", "\r"] {
+        let got = import_nmea_bytes(lines.join(end).as_bytes(), Path::new("e.log"), None);
+        assert_eq!(got.report.sentences["GPHDT"], 3, "line end {end:?}");
+        assert_eq!(got.report.bad_lines, 1, "line end {end:?}");
+        assert!(got.report.first_bad[0].starts_with("e.log:3: "), "line end {end:?}: {:?}", got.report.first_bad);
+    }
+}
+
+#[test]
+fn a_long_bad_line_is_quoted_by_its_start_and_length() {
+    let line = format!("$GPHDT,{}*00", "9".repeat(1 << 20));
+    let got = import_nmea_bytes(line.as_bytes(), Path::new("l.log"), None);
+    let quoted = &got.report.first_bad[0];
+    assert!(quoted.len() < 400, "{} bytes quoted", quoted.len());
+    assert!(quoted.contains(&format!("({} bytes in all)", line.len())), "{quoted}");
+}
+
+fn written(dir: &tempfile::TempDir, name: &str, bytes: &[u8]) -> std::path::PathBuf {
+    let path = dir.path().join(name);
+    std::fs::write(&path, bytes).unwrap();
+    path
+}
+
+#[test]
+fn a_gzip_log_cut_short_keeps_the_lines_before_the_cut_and_says_where() {
+    use std::io::Write;
+    let log: String = (0..2000).map(|i| sentence(&format!("GPHDT,{}.0,T", i % 360)) + "\n").collect();
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+    gz.write_all(log.as_bytes()).unwrap();
+    let gz = gz.finish().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = written(&dir, "cut.log.gz", &gz[..gz.len() * 2 / 3]);
+    let got = import_nmea_log(&path, None).unwrap();
+    let kept = got.report.sentences["GPHDT"];
+    assert!(kept > 100 && kept < 2000, "{kept} of 2000 lines kept");
+    let why = got.report.stopped_early.as_deref().unwrap();
+    assert!(why.contains("cut.log.gz: the gzip stream breaks off after"), "{why}");
+    assert!(got.report.summary().contains("warning: "), "{}", got.report.summary());
+    let whole = written(&dir, "whole.log.gz", &gz);
+    assert_eq!(import_nmea_log(&whole, None).unwrap().report.stopped_early, None);
+}
+
+#[test]
+fn an_empty_log_or_one_of_comments_only_is_refused_with_the_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = import_nmea_log(&written(&dir, "empty.log", b""), None).unwrap_err().to_string();
+    assert!(empty.ends_with("empty.log: nothing to import: the file is empty"), "{empty}");
+    let comments = import_nmea_log(&written(&dir, "c.log", b"# a header\n\n# more\n"), None)
+        .unwrap_err()
+        .to_string();
+    assert!(comments.ends_with("nothing to import: it holds only 4 comment and blank lines"), "{comments}");
+}
+
+#[test]
 fn iec_61162_450_datagrams_give_their_lines() {
     let s = sentence("GPHDT,1.0,T");
     let mut p = b"UdPbC\0".to_vec();

@@ -116,8 +116,20 @@ pub fn checksum(body: &str) -> u8 {
 
 fn malformed(sentence: &str, reason: impl Into<String>) -> NmeaError {
     NmeaError::Malformed {
-        sentence: sentence.to_string(),
+        sentence: quoted(sentence),
         reason: reason.into(),
+    }
+}
+
+/// Characters of a bad line quoted in an error: a sentence is at most 82, a TAG block adds some;
+/// a line of megabytes (a binary file read as a log) must not be written out whole.
+pub const QUOTED_LINE_CHARS: usize = 160;
+
+/// The line as an error quotes it: whole, or its start and its length.
+fn quoted(line: &str) -> String {
+    match line.char_indices().nth(QUOTED_LINE_CHARS) {
+        None => line.to_string(),
+        Some((end, _)) => format!("{}… ({} bytes in all)", &line[..end], line.len()),
     }
 }
 
@@ -138,7 +150,7 @@ fn split_tag_block(line: &str) -> Result<(Option<f64>, Option<String>, &str), Nm
         let expected = checksum(fields);
         if got != expected {
             return Err(NmeaError::BadChecksum {
-                sentence: line.to_string(),
+                sentence: quoted(line),
                 expected,
                 got,
             });
@@ -192,11 +204,11 @@ fn split_sentence(s: &str) -> Result<Sentence<'_>, NmeaError> {
     let got = (sum.len() == 2)
         .then(|| u8::from_str_radix(sum, 16).ok())
         .flatten()
-        .ok_or_else(|| malformed(s, format!("checksum '{sum}' is not two hex digits")))?;
+        .ok_or_else(|| malformed(s, format!("checksum '{}' is not two hex digits", quoted(sum))))?;
     let expected = checksum(body);
     if got != expected {
         return Err(NmeaError::BadChecksum {
-            sentence: s.to_string(),
+            sentence: quoted(s),
             expected,
             got,
         });
