@@ -41,7 +41,7 @@ fn import_of_a_log_and_bad_input() {
     let log = crate::util::root().join("tests/data/nmea/bundg_zeus_9.log");
     let (code, out, err) = lookout(&["import", "--nmea", log.to_str().unwrap(), "--out", db.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("GPRMC") && out.contains("times from Sentences"), "{out}");
+    assert!(out.contains("GPRMC") && out.contains("times from the sentences' own times"), "{out}");
     // Not a capture, not NMEA, no such file, both or neither source: one clear line each.
     let text = dir.path().join("notes.txt");
     std::fs::write(&text, "hello\nworld\n").unwrap();
