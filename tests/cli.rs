@@ -454,7 +454,7 @@ fn the_enc_is_read_and_a_route_checked_against_it_for_the_ships_draught() {
     let (code, out, _) = check("3.6");
     assert_eq!(code, 1, "{out}");
     assert!(
-        out.contains("leg 1 (S → N): the track meets danger: OBSTRN 4.5 m (US4MD81M.000 feature 3479) at 38.57000° N -76.41715° E"),
+        out.contains("leg 1 (S → N): the track meets danger: OBSTRN 4.5 m (US4MD81M.000 feature 3479) at 38.57000° N 76.41715° W"),
         "{out}"
     );
     let (code, _, err) = check("80");
@@ -479,6 +479,32 @@ fn the_enc_is_read_and_a_route_checked_against_it_for_the_ships_draught() {
         "{out}"
     );
     assert!(out.contains("where the charts cover it, no leg or corridor meets"), "{out}");
+}
+
+/// A cell cut short (here at 9/10, a copy broken off or a download that stopped) is not
+/// believed clear: the route check names the cell, what was wrong and the legs it charts, and
+/// the status is 1; the whole cell gives 0 on the same route.
+#[test]
+fn a_route_check_against_a_cell_cut_short_is_not_clear() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = std::fs::read(root().join("assets/charts/US4MD81M/US4MD81M.000")).unwrap();
+    let cut = dir.path().join("US4MD81M.000");
+    std::fs::write(&cut, &whole[..whole.len() * 9 / 10]).unwrap();
+    let route = root().join("tests/data/s57/chesapeake_main_channel.rtz");
+    let (code, out, err) = lookout(&[
+        "route",
+        "check",
+        "--route",
+        route.to_str().unwrap(),
+        "--enc",
+        cut.to_str().unwrap(),
+        "--draught-m",
+        "3",
+    ]);
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(out.contains("US4MD81M.000 was not read whole (1 problem, the first: "), "{out}");
+    assert!(out.contains("the file is truncated") && out.contains("leg 1 not fully checked"), "{out}");
+    assert!(out.contains("in what the charts hold, no leg or corridor meets"), "{out}");
 }
 
 /// A route exported from OpenCPN as GPX is checked against the ENC as its RTZ is: the same legs,

@@ -102,7 +102,7 @@ fn summary(path: &Path) -> Result<()> {
         c.files.len()
     );
     if let Some((sw, ne)) = c.bounds() {
-        println!("extent {:.4}° … {:.4}° N, {:.4}° … {:.4}° E", sw.lat_deg, ne.lat_deg, sw.lon_deg, ne.lon_deg);
+        println!("extent {sw:.4} … {ne:.4}");
     }
     println!("{} features:", c.features.len());
     for (class, n) in by_class(&c) {

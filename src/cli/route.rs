@@ -1,7 +1,8 @@
 //! `lookout route check`: a route's legs and corridors against an ENC (IEC 61174's route check):
 //! each place a leg, or its corridor, meets an area shallower than the safety depth, land, or an
-//! isolated danger, with its position, and each part of a leg no chart covers (not checked).
-//! Exit status 1 when there is any.
+//! isolated danger, with its position; each part of a leg no chart covers (not checked); and
+//! each leg charted by a cell that was not read whole (cut short, records skipped, updates
+//! missing: not fully checked). Exit status 1 when there is any.
 
 use anyhow::{Result, bail};
 use lookout::core::enc::cell_set::CellSet;
@@ -73,17 +74,39 @@ pub fn run(a: RouteArgs) -> Result<()> {
         let from = &route.waypoints[u.leg - 1].name;
         let to = &route.waypoints[u.leg].name;
         println!(
-            "leg {} ({from} → {to}): {:.2} NM of it lies outside the charts' coverage, from {:.5}° N {:.5}° E: not checked",
+            "leg {} ({from} → {to}): {:.2} NM of it lies outside the charts' coverage, from {}: not checked",
             u.leg,
             u.outside_m / lookout::core::geo::NM_M,
-            u.first.lat_deg,
-            u.first.lon_deg
+            u.first
+        );
+    }
+    // a cell cut short or with records skipped may lack the very hazard on the route
+    let mut damaged = false;
+    for (i, cell) in set.cells().iter().enumerate() {
+        let legs = set.legs_charted_by(i, &route);
+        if cell.notes.is_empty() || legs.is_empty() {
+            continue;
+        }
+        damaged = true;
+        let legs: Vec<String> = legs.iter().map(usize::to_string).collect();
+        println!(
+            "{} was not read whole ({} problem{}, the first: {}): leg{} {} not fully checked",
+            cell.info.name,
+            cell.notes.len(),
+            if cell.notes.len() == 1 { "" } else { "s" },
+            cell.notes[0],
+            if legs.len() == 1 { "" } else { "s" },
+            legs.join(", ")
         );
     }
     if found.is_empty() {
-        let elsewhere = if uncharted.is_empty() { "" } else { "where the charts cover it, " };
+        let elsewhere = match (uncharted.is_empty(), damaged) {
+            (true, false) => "",
+            (false, false) => "where the charts cover it, ",
+            (_, true) => "in what the charts hold, ",
+        };
         println!("{elsewhere}no leg or corridor meets land, an area shallower than {safety:.1} m or a danger");
-        if uncharted.is_empty() {
+        if uncharted.is_empty() && !damaged {
             return Ok(());
         }
     }
@@ -96,14 +119,13 @@ pub fn run(a: RouteArgs) -> Result<()> {
         let from = &route.waypoints[c.leg - 1].name;
         let to = &route.waypoints[c.leg].name;
         println!(
-            "leg {} ({from} → {to}): {} meets {kind}: {} ({} feature {}) at {:.5}° N {:.5}° E",
+            "leg {} ({from} → {to}): {} meets {kind}: {} ({} feature {}) at {}",
             c.leg,
             if c.on_track { "the track" } else { "the corridor" },
             c.what,
             c.cell,
             c.feature,
-            c.position.lat_deg,
-            c.position.lon_deg
+            c.position
         );
     }
     // found hazards are the answer, not a failure of the command: status 1, as grep's "no match"

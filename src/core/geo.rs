@@ -45,6 +45,18 @@ impl LatLon {
     }
 }
 
+/// `38.57000° N 76.41715° W`: decimal degrees with the hemisphere, as a navigator reads them
+/// (a minus sign on a longitude is easily missed); the precision is the formatter's, 5 places
+/// (about a metre) when none is given.
+impl std::fmt::Display for LatLon {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let places = f.precision().unwrap_or(5);
+        let ns = if self.lat_deg < 0.0 { 'S' } else { 'N' };
+        let ew = if self.lon_deg < 0.0 { 'W' } else { 'E' };
+        write!(f, "{:.places$}° {ns} {:.places$}° {ew}", self.lat_deg.abs(), self.lon_deg.abs())
+    }
+}
+
 /// Result of the inverse geodesic problem.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Geodesic12 {

@@ -151,16 +151,8 @@ impl CellSet {
     pub fn uncharted_legs(&self, route: &crate::core::route::Route) -> Vec<UnchartedLeg> {
         let mut out = Vec::new();
         for (k, w) in route.waypoints.windows(2).enumerate() {
-            let (a, b) = (w[0].position, w[1].position);
-            let length_m = crate::core::geo::haversine_m(a, b);
-            let steps = ((length_m / UNCHARTED_STEP_M).ceil() as usize).max(1);
-            // the short way round, across the antimeridian too
-            let dlon = crate::core::geo::wrap_180(b.lon_deg - a.lon_deg);
-            let at = |j: usize| {
-                let f = j as f64 / steps as f64;
-                LatLon::new(a.lat_deg + f * (b.lat_deg - a.lat_deg), crate::core::geo::wrap_180(a.lon_deg + f * dlon))
-            };
-            let mut outside = (0..=steps).map(at).filter(|p| self.best_at(*p).is_none());
+            let (length_m, steps, samples) = leg_samples(w[0].position, w[1].position);
+            let mut outside = samples.filter(|p| self.best_at(*p).is_none());
             if let Some(first) = outside.next() {
                 out.push(UnchartedLeg {
                     leg: k + 1,
@@ -171,6 +163,29 @@ impl CellSet {
         }
         out
     }
+
+    /// The legs (numbered from 1) of which some part is charted by cell `i` (it is the best
+    /// there): where a cell not read whole ([`Cell::notes`]) speaks for the route.
+    pub fn legs_charted_by(&self, i: usize, route: &crate::core::route::Route) -> Vec<usize> {
+        let legs = route.waypoints.windows(2).enumerate();
+        legs.filter(|(_, w)| leg_samples(w[0].position, w[1].position).2.any(|p| self.best_at(p) == Some(i)))
+            .map(|(k, _)| k + 1)
+            .collect()
+    }
+}
+
+/// A leg's length, metres, the steps it is looked at in, and the places along it every
+/// [`UNCHARTED_STEP_M`] or less, both ends included, the short way round (across the
+/// antimeridian too).
+fn leg_samples(a: LatLon, b: LatLon) -> (f64, usize, impl Iterator<Item = LatLon>) {
+    let length_m = crate::core::geo::haversine_m(a, b);
+    let steps = ((length_m / UNCHARTED_STEP_M).ceil() as usize).max(1);
+    let dlon = crate::core::geo::wrap_180(b.lon_deg - a.lon_deg);
+    let at = move |j: usize| {
+        let f = j as f64 / steps as f64;
+        LatLon::new(a.lat_deg + f * (b.lat_deg - a.lat_deg), crate::core::geo::wrap_180(a.lon_deg + f * dlon))
+    };
+    (length_m, steps, (0..=steps).map(at))
 }
 
 /// [`CellSet::uncharted_legs`] looks at a leg this often, metres.
