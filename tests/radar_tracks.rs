@@ -208,3 +208,100 @@ fn a_ship_under_way_with_no_heading_reads_its_turns_but_does_not_steady_its_trac
     assert!(yaw.under_way(), "the parallax says under way");
     assert!(swing_shown_s.iter().all(|s| *s <= 30), "the tracks steadied under way at {swing_shown_s:?} s");
 }
+
+/// A heading that goes for a minute and comes back (the drill with every heading sentence and
+/// every spoke's heading taken out from 90 s to 150 s): the tracks go head up and back onto the
+/// chart with it, and carry on. Each ship tracked before is the same track, firm, all the way,
+/// with no "lost target" alert; head up its range and relative bearing are the reference's (the
+/// same drill with its heading); back on the chart it is where the reference's is.
+#[test]
+fn tracks_carry_on_when_the_heading_goes_and_comes_back() {
+    use lookout::core::sensors::SensorEvent;
+    let mut sim = lookout::core::sim::Sim::new(lookout::core::sim::Scenario::load(&crate::util::demo_scenario()).unwrap());
+    let (mut reference, mut test) = (lookout::core::engine::Engine::default(), lookout::core::engine::Engine::default());
+    let (start, mut events) = (sim.truth().time, Vec::new());
+    let firm = |e: &lookout::core::engine::Engine| -> BTreeMap<u32, lookout::core::ata::TrackReport> {
+        let p = e.picture();
+        p.targets
+            .targets
+            .iter()
+            .filter(|t| t.track.status == TrackStatus::Firm)
+            .map(|t| (t.track.id, t.track.clone()))
+            .collect()
+    };
+    let (mut before, mut head_up, mut frames) = (BTreeMap::new(), None, Vec::new());
+    for s in 1..=240 {
+        events.clear();
+        sim.run_until(start.plus_seconds(s as f64), &mut events);
+        let gone = (90..150).contains(&s);
+        for ev in &events {
+            reference.handle(ev);
+            match ev {
+                SensorEvent::Nmea { line, .. } if gone && ["HDT,", "HDG,", "HDM,", "THS,"].iter().any(|k| line.contains(k)) => {}
+                SensorEvent::Radar(spoke) if gone => {
+                    let mut spoke = spoke.clone();
+                    spoke.heading_deg = None;
+                    test.handle(&SensorEvent::Radar(spoke));
+                }
+                ev => {
+                    test.handle(ev);
+                }
+            }
+        }
+        frames.push(test.picture().radar.frame);
+        match s {
+            85 => before = firm(&reference),
+            140 => head_up = Some((firm(&reference), firm(&test), reference.picture().own_ship.heading_deg.unwrap())),
+            _ => {}
+        }
+    }
+    assert_eq!(frames[85], RadarFrame::Chart);
+    assert_eq!(frames[140], RadarFrame::HeadUpRelative, "the heading gone for good after five seconds");
+    assert_eq!(frames[239], RadarFrame::Chart);
+    let after = (firm(&reference), firm(&test));
+    let (reference_head_up, test_head_up, heading) = head_up.unwrap();
+    let kept: Vec<u32> = before
+        .keys()
+        .copied()
+        .filter(|id| reference_head_up.contains_key(id) && after.0.contains_key(id))
+        .collect();
+    assert!(kept.len() >= 3, "ships tracked all along in the reference: {kept:?} of {:?}", before.keys());
+    let (mut worst_bearing_deg, mut worst_range_m, mut worst_chart_m) = (0.0f64, 0.0f64, 0.0f64);
+    for id in &kept {
+        let (r, t) = (
+            &reference_head_up[id],
+            test_head_up.get(id).unwrap_or_else(|| panic!("track {id} kept head up: {test_head_up:?}")),
+        );
+        worst_bearing_deg = worst_bearing_deg.max(lookout::core::geo::wrap_180(r.bearing_deg - heading - t.bearing_deg).abs());
+        worst_range_m = worst_range_m.max((r.range_m - t.range_m).abs());
+        let (r, t) = (
+            &after.0[id],
+            after.1.get(id).unwrap_or_else(|| panic!("track {id} kept back on the chart: {:?}", after.1)),
+        );
+        worst_chart_m = worst_chart_m.max((r.position - t.position).norm_m());
+    }
+    eprintln!(
+        "{} tracks carried: head up within {worst_bearing_deg:.2}° and {worst_range_m:.1} m, back on the chart within {worst_chart_m:.1} m",
+        kept.len()
+    );
+    assert!(
+        worst_bearing_deg < 2.0 && worst_range_m < 60.0,
+        "head up: {worst_bearing_deg:.2}°, {worst_range_m:.1} m"
+    );
+    assert!(worst_chart_m < 60.0, "back on the chart: {worst_chart_m:.1} m");
+    // no more targets lost than in the reference (the drill's own losses: a ship passing out
+    // of range, a clutter track; numbered otherwise once the two differ)
+    let lost = |e: &lookout::core::engine::Engine| -> Vec<String> {
+        let keys = e.picture().alerts.into_iter().map(|a| format!("{:?}", a.key));
+        keys.filter(|k| k.starts_with("LostTarget")).collect()
+    };
+    let (reference_lost, test_lost) = (lost(&reference), lost(&test));
+    assert!(
+        test_lost.len() <= reference_lost.len(),
+        "lost: {test_lost:?}, in the reference {reference_lost:?}"
+    );
+    assert!(
+        kept.iter().all(|id| !test_lost.contains(&format!("LostTarget {{ track: {id} }}"))),
+        "{test_lost:?}"
+    );
+}

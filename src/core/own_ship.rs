@@ -348,7 +348,25 @@ impl OwnShipEstimator {
             self.own.set_deg = current.map(|c| c.bearing_deg());
             self.own.drift_kn = current.map(|c| c.norm_m() / KN_MS);
             self.own.log_scale_error = self.gnss.log_scale_error();
+            self.raise_sensor_alerts(alerts, now);
             self.gnss.raise_alerts(self.own.hdop, self.own.satellites, alerts, now);
+        }
+    }
+
+    /// A heading or a speed log heard before and silent for longer than a fix may be is a
+    /// failed sensor, alerted (a warning for the heading: the radar loses its stabilisation and
+    /// true vectors; a caution for the log: only dead reckoning's certainty suffers). A boat
+    /// with no log at all is not alerted.
+    fn raise_sensor_alerts(&self, alerts: &mut AlertManager, now: UtcTime) {
+        use crate::core::alerts::{AlertKey, Category, Priority, SensorAlert};
+        let silent_s = |heard: Option<UtcTime>| heard.map(|t| now.seconds_since(t)).filter(|s| *s > FIX_TIMEOUT_S);
+        let sensors = [
+            (SensorAlert::Heading, Priority::Warning, silent_s(self.heading_heard), "Heading lost"),
+            (SensorAlert::Log, Priority::Caution, silent_s(self.log_heard.map(|(t, _)| t)), "Speed log lost"),
+        ];
+        for (sensor, priority, silent, what) in sensors {
+            let text = format!("{what}: nothing heard for over {FIX_TIMEOUT_S:.0} s");
+            alerts.condition(AlertKey::Sensor(sensor), priority, Category::B, &text, silent.is_some(), now);
         }
     }
 

@@ -37,6 +37,19 @@ pub enum AlertKey {
     },
     Gnss(GnssAlert),
     Route(RouteAlert),
+    /// A sensor heard before has fallen silent (IEC 62388: the loss of a heading or speed input
+    /// is alerted, not only shown).
+    Sensor(SensorAlert),
+}
+
+/// Sensors whose silence is alerted (the position's is [`GnssAlert::Lost`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SensorAlert {
+    /// The gyro or compass: the radar goes head up (unless its spokes carry a heading), true
+    /// vectors and the drift check wait.
+    Heading,
+    /// The speed log: dead reckoning goes on less sure, the drift check waits.
+    Log,
 }
 
 /// The GNSS integrity alerts (seed 000 Ph2 starts on them).
@@ -80,6 +93,13 @@ const ROUTE_ALERT_NAMES: [(RouteAlert, &str); 5] = [
     (RouteAlert::Grounding, "grounding"),
 ];
 
+const SENSOR_ALERT_NAMES: [(SensorAlert, &str); 2] = [(SensorAlert::Heading, "heading"), (SensorAlert::Log, "log")];
+
+/// The names of a table, as `a|b|c` for a message.
+fn names<K>(table: &[(K, &'static str)]) -> String {
+    table.iter().map(|(_, n)| *n).collect::<Vec<_>>().join("|")
+}
+
 fn name_of<K: PartialEq>(names: &[(K, &'static str)], k: K) -> &'static str {
     names.iter().find(|(n, _)| *n == k).map_or("?", |(_, s)| *s)
 }
@@ -98,6 +118,7 @@ impl std::fmt::Display for AlertKey {
             AlertKey::LostTarget { track } => write!(f, "lost:{track}"),
             AlertKey::Gnss(g) => write!(f, "gnss:{}", name_of(&GNSS_ALERT_NAMES, g)),
             AlertKey::Route(r) => write!(f, "route:{}", name_of(&ROUTE_ALERT_NAMES, r)),
+            AlertKey::Sensor(k) => write!(f, "sensor:{}", name_of(&SENSOR_ALERT_NAMES, k)),
         }
     }
 }
@@ -106,8 +127,14 @@ impl std::str::FromStr for AlertKey {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, String> {
-        let bad =
-            || format!("alert key '{s}': expected cpa:N, lost:N, gnss:(lost|jamming|jump|drift|on_land|degraded) or route:(safe_width|history|lookahead|eta)");
+        let bad = || {
+            format!(
+                "alert key '{s}': expected cpa:N, lost:N, gnss:({}), route:({}) or sensor:({})",
+                names(&GNSS_ALERT_NAMES),
+                names(&ROUTE_ALERT_NAMES),
+                names(&SENSOR_ALERT_NAMES)
+            )
+        };
         let (kind, what) = s.split_once(':').ok_or_else(bad)?;
         let track = || what.parse::<u32>().map_err(|_| bad());
         match kind {
@@ -122,6 +149,11 @@ impl std::str::FromStr for AlertKey {
                 .iter()
                 .find(|(_, n)| *n == what)
                 .map(|(r, _)| AlertKey::Route(*r))
+                .ok_or_else(bad),
+            "sensor" => SENSOR_ALERT_NAMES
+                .iter()
+                .find(|(_, n)| *n == what)
+                .map(|(k, _)| AlertKey::Sensor(*k))
                 .ok_or_else(bad),
             _ => Err(bad()),
         }

@@ -10,10 +10,19 @@ const C: AlertKey = AlertKey::Route(RouteAlert::Eta);
 
 #[test]
 fn keys_read_back_as_they_are_written() {
-    for k in [X, W, C, AlertKey::Gnss(GnssAlert::OnLand), AlertKey::Route(RouteAlert::SafeWidth)] {
+    for k in [
+        X,
+        W,
+        C,
+        AlertKey::Gnss(GnssAlert::OnLand),
+        AlertKey::Route(RouteAlert::SafeWidth),
+        AlertKey::Sensor(SensorAlert::Heading),
+        AlertKey::Sensor(SensorAlert::Log),
+    ] {
         assert_eq!(k.to_string().parse::<AlertKey>(), Ok(k));
     }
     assert_eq!(AlertKey::Gnss(GnssAlert::OnLand).to_string(), "gnss:on_land");
+    assert_eq!(AlertKey::Sensor(SensorAlert::Heading).to_string(), "sensor:heading");
     assert_eq!(serde_json::to_string(&X).unwrap(), "\"cpa:1\"");
     for bad in ["cpa", "cpa:x", "gnss:fog", "radar:1", ""] {
         assert!(bad.parse::<AlertKey>().unwrap_err().contains(bad), "{bad}");

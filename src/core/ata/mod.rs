@@ -52,7 +52,7 @@ mod updater;
 pub use deleter::LossReason;
 pub use hypothesiser::ACCELERATION_WINDOW;
 pub use score::Confirmation;
-pub use track::{Track, TrackReport};
+pub use track::{FrameChange, Track, TrackReport};
 
 use crate::core::geo::{EastNorth, KN_MS, wrap_180, wrap_360};
 use crate::core::sensors::UtcTime;
@@ -267,6 +267,17 @@ impl Tracker {
             next_id: self.next_id,
             ..Self::new(self.config.clone())
         }
+    }
+
+    /// Every track moved into another frame (a heading or a position came or went), so that
+    /// tracks, their numbers and their alarms go on across the change. The plots waiting to start
+    /// tracks and the clutter map are of the old frame and are dropped.
+    pub fn change_frame(&mut self, change: &FrameChange) {
+        for t in &mut self.tracks {
+            t.reframe(change);
+        }
+        self.inputs.clear();
+        self.clutter = score::ClutterMap::default();
     }
 
     /// Records the reasons of every scan from now on (or stops, and forgets them).

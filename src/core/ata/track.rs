@@ -102,7 +102,50 @@ pub struct TrackReport {
     pub tracked_s: f64,
 }
 
+/// A change of the frame tracks are kept in, made at `at`: what was relative to `own_before`
+/// is turned by `turn_deg` clockwise and made relative to `own_after`. Coming onto the chart
+/// `own_before` is the antenna (zero) and `own_after` own ship's motion there; a heading that
+/// comes to a head-up picture turns it by the heading (less the swing it was steadied by).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameChange {
+    pub at: UtcTime,
+    pub turn_deg: f64,
+    pub own_before: OwnMotion,
+    pub own_after: OwnMotion,
+}
+
+impl FrameChange {
+    /// A place seen at time `t` in the old frame, in the new one; own ship's motion between
+    /// `t` and the change taken as steady.
+    pub fn place(&self, t: UtcTime, p: EastNorth) -> EastNorth {
+        let dt = t.seconds_since(self.at);
+        let (before, after) = (&self.own_before, &self.own_after);
+        after.position + after.velocity * dt + (p - before.position - before.velocity * dt).turned_deg(self.turn_deg)
+    }
+
+    pub fn velocity(&self, v: EastNorth) -> EastNorth {
+        self.own_after.velocity + (v - self.own_before.velocity).turned_deg(self.turn_deg)
+    }
+}
+
 impl Track {
+    /// The track moved into another frame: its state, velocity and past plots. Gains, memory,
+    /// score and counts stay: it is the same target seen the same way, only written otherwise.
+    pub(super) fn reframe(&mut self, change: &FrameChange) {
+        match &mut self.state {
+            State::Xy { e, n } => {
+                let p = change.place(self.time, EastNorth::new(e.x, n.x));
+                let v = change.velocity(EastNorth::new(e.v, n.v));
+                (e.x, n.x, e.v, n.v) = (p.east_m, p.north_m, v.east_m, v.north_m);
+            }
+            // already relative to own ship: only the bearing turns
+            State::RangeBearing { b, .. } => b.x += change.turn_deg.to_radians(),
+        }
+        for (t, p) in self.history.iter_mut() {
+            *p = change.place(*t, *p);
+        }
+    }
+
     /// Adds ΔL to the score.
     pub(super) fn add_score(&mut self, gain: f64) {
         self.score += gain;

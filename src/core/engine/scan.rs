@@ -10,7 +10,7 @@
 //! steadied frame as it is (its plots and echoes turned alike).
 
 use super::Engine;
-use crate::core::ata::{OwnMotion, Plot, TrackReport};
+use crate::core::ata::{FrameChange, OwnMotion, Plot, TrackReport};
 use crate::core::geo::{EastNorth, wrap_360};
 use crate::core::picture::RadarFrame;
 use crate::core::radar::plots::RejectedPlot;
@@ -39,7 +39,18 @@ pub(super) struct Scan {
     /// back by (degrees, positive to starboard).
     pub swing: PictureYaw,
     pub steadied_deg: Option<f64>,
+    /// The last heading the spokes were placed by: it turns the tracks when the heading goes.
+    pub heading_deg: Option<f64>,
+    /// The last heading a spoke carried itself, and when: it carries a spoke whose heading drops
+    /// out for a moment.
+    pub spoke_heading: Option<(f64, UtcTime)>,
+    /// Own ship's motion the last spoke was placed by (zero off the chart).
+    pub motion: OwnMotion,
 }
+
+/// A heading missing from a few spokes is carried this long (as a silent gyro is, before it is
+/// failed), so that the tracking frame does not flap between north up and head up.
+pub(super) const SPOKE_HEADING_HOLD_S: f64 = crate::core::own_ship::FIX_TIMEOUT_S;
 
 impl Scan {
     /// The yaw steadying a head-up plot taken at `t` (0 before the swing is read).
@@ -56,7 +67,12 @@ impl Engine {
     /// The frame a spoke's echoes are tracked in, and own ship's motion in it.
     fn radar_frame_of(&self, spoke: &Spoke) -> (RadarFrame, f64, OwnMotion) {
         let own = self.estimator.own_ship();
-        let heading = spoke.heading_deg.map(f64::from).filter(|h| h.is_finite()).or(own.heading_deg);
+        let held = self
+            .scan
+            .spoke_heading
+            .filter(|(_, t)| spoke.time.seconds_since(*t) <= SPOKE_HEADING_HOLD_S)
+            .map(|(h, _)| h);
+        let heading = spoke.heading_deg.map(f64::from).filter(|h| h.is_finite()).or(own.heading_deg).or(held);
         let rel_deg = spoke.angle_rel_bow as f64 * 360.0 / spoke.spokes_per_rev as f64;
         let at_antenna = OwnMotion {
             position: EastNorth::default(),
@@ -67,6 +83,24 @@ impl Engine {
             (Some(h), None) => (RadarFrame::NorthUpRelative, wrap_360(h + rel_deg), at_antenna),
             (None, _) => (RadarFrame::HeadUpRelative, rel_deg, at_antenna),
         }
+    }
+
+    /// How the tracks move from the scan's frame into `frame` at `at`; `None` when it cannot be
+    /// told (going head up with no heading ever heard), and the tracks start again.
+    fn frame_change(&self, frame: RadarFrame, heading: Option<f64>, motion: &OwnMotion, at: UtcTime) -> Option<FrameChange> {
+        let old = self.scan.frame;
+        // each frame's turn from north up: head up is the heading, less the swing it is steadied by
+        let from_north = |f: RadarFrame, h: Option<f64>, yaw: f64| if f == RadarFrame::HeadUpRelative { h.map(|h| h - yaw) } else { Some(0.0) };
+        let old_turn = from_north(old, heading, self.scan.yaw_at(at))?;
+        // a new head-up frame starts unsteadied, from the last heading heard
+        let new_turn = from_north(frame, self.scan.heading_deg, 0.0)?;
+        let on_chart = |f: RadarFrame, m: &OwnMotion| if f.on_chart() { *m } else { OwnMotion::default() };
+        Some(FrameChange {
+            at,
+            turn_deg: old_turn - new_turn,
+            own_before: on_chart(old, &self.scan.motion),
+            own_after: on_chart(frame, motion),
+        })
     }
 
     /// The swing of the head-up picture the tracks are steadied by, degrees (with no heading,
@@ -83,24 +117,39 @@ impl Engine {
             return;
         }
         let (frame, bearing, motion) = self.radar_frame_of(spoke);
+        let heading = (frame != RadarFrame::HeadUpRelative).then(|| wrap_360(bearing - spoke.angle_rel_bow as f64 * 360.0 / spoke.spokes_per_rev as f64));
         if frame != self.scan.frame {
-            // heading or position came (or went): the tracks start again in the new frame
+            // heading or position came (or went): the tracks go on in the new frame
+            match self.frame_change(frame, heading, &motion, spoke.time) {
+                Some(change) => self.tracker.change_frame(&change),
+                None => {
+                    self.tracker = self.tracker.restarted();
+                    self.tracker.set_inspecting(self.inspecting.is_some());
+                    self.reports.clear();
+                    self.watch.forget_tracks();
+                }
+            }
             self.scan = Scan {
                 frame,
                 scans: self.scan.scans,
+                heading_deg: self.scan.heading_deg,
+                spoke_heading: self.scan.spoke_heading,
                 ..Default::default()
             };
-            self.tracker = self.tracker.restarted();
             let land = self.charted_land.clone().filter(|_| frame.on_chart());
             self.extractor = crate::core::radar::plots::PlotExtractor::new(crate::core::radar::plots::ExtractorConfig {
                 land,
                 ..self.extractor.config.clone()
             });
-            self.tracker.set_inspecting(self.inspecting.is_some());
             self.extractor.set_inspecting(self.inspecting.is_some());
-            self.reports.clear();
-            self.watch.forget_tracks();
         }
+        if heading.is_some() {
+            self.scan.heading_deg = heading;
+        }
+        if let Some(h) = spoke.heading_deg.map(f64::from).filter(|h| h.is_finite()) {
+            self.scan.spoke_heading = Some((h, spoke.time));
+        }
+        self.scan.motion = motion;
         if frame == RadarFrame::HeadUpRelative {
             self.scan.swing.spoke(spoke);
         }

@@ -154,5 +154,47 @@ fn a_silent_gyro_loses_its_heading_after_five_seconds() {
             "at {s} s: {:?}",
             pic.radar.frame
         );
+        // and its loss is a warning, not only an indication
+        let alert = pic
+            .alerts
+            .iter()
+            .find(|a| a.key == crate::core::alerts::AlertKey::Sensor(crate::core::alerts::SensorAlert::Heading));
+        assert_eq!(alert.map(|a| a.priority), silent.then_some(crate::core::alerts::Priority::Warning), "at {s} s");
     }
+    // the gyro speaks again: the alert is rectified (once the bridge alert rules' hold is over)
+    for s in 8..=8 + crate::core::alerts::AlertTiming::default().clear_hold_s.ceil() as i32 {
+        let t = t0.plus_seconds(s as f64);
+        e.handle(&SensorEvent::Nmea {
+            time: t,
+            line: hdt("HE", 90.0),
+        });
+        fix(t, FixQuality::Gps).iter().for_each(|ev| _ = e.handle(ev));
+    }
+    let heading_alert = e.picture().alerts.into_iter().find(|a| a.key.to_string() == "sensor:heading");
+    assert!(
+        heading_alert
+            .as_ref()
+            .is_none_or(|a| a.state != crate::core::alerts::AlertState::ActiveUnacknowledged),
+        "{heading_alert:?}"
+    );
+}
+
+/// A radar whose spokes drop their heading now and then (a heading sensor on the radar's bus
+/// that misses a beat) keeps its frame for five seconds, as a silent gyro is kept: the tracking
+/// frame does not flap between north up and head up, which would move every track each time.
+#[test]
+fn a_heading_missing_from_a_few_spokes_does_not_change_the_frame() {
+    let t0 = UtcTime::parse_iso("2026-06-01T00:00:00Z").unwrap();
+    let mut e = Engine::default();
+    let frame_after = |e: &mut Engine, s: f64, heading: Option<f32>| {
+        e.handle(&empty_spoke(t0.plus_seconds(s), (s * 10.0) as u16, heading));
+        e.picture().radar.frame
+    };
+    use crate::core::picture::RadarFrame::{HeadUpRelative, NorthUpRelative};
+    assert_eq!(frame_after(&mut e, 0.0, Some(45.0)), NorthUpRelative);
+    for s in [0.5, 1.0, 2.0, 4.9] {
+        assert_eq!(frame_after(&mut e, s, None), NorthUpRelative, "at {s} s without a heading");
+    }
+    assert_eq!(frame_after(&mut e, 5.5, None), HeadUpRelative, "gone for good after five seconds");
+    assert_eq!(frame_after(&mut e, 6.0, Some(45.0)), NorthUpRelative, "and back with the next heading");
 }

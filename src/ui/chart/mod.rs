@@ -249,16 +249,16 @@ impl LookoutApp {
         tools::readouts(layer, &input, &self.orientation_text(pic, &f), &status);
     }
 
-    /// Heading or position came or went: the engine started the tracks again in the new frame,
-    /// and the view's centre (chart-plane metres or metres from the antenna), the selected
-    /// target and a trial manoeuvre (true motion) belong to the old one.
+    /// Heading or position came or went: the engine moved the tracks into the new frame (the
+    /// selected target is still the same track), but the view's centre (chart-plane metres or
+    /// metres from the antenna) and, off the chart, a trial manoeuvre (true motion) belong to
+    /// the old one.
     fn frame_changed(&mut self, pic: &Picture) {
         match self.shown_frame.replace(pic.radar.frame) {
             Some(seen) if seen != pic.radar.frame => {}
             _ => return,
         }
         self.follow = true;
-        self.tools.selected = None;
         if !pic.radar.frame.on_chart() {
             self.tools.trial = None;
         }
