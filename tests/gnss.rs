@@ -250,7 +250,15 @@ fn a_fix_relayed_a_second_late_by_a_second_talker_is_not_a_new_fix() {
         })
     };
     let mut engine = Engine::default();
-    let mut t = UtcTime::parse_iso("2020-01-01T00:00:00Z").unwrap();
+    // the lines are timed by the GP fixes; those before the first take its time (a clock that
+    // jumped from 2020 to the log's day would make the heading and the log look silent)
+    let gp_time = |line: &str| match lookout::core::nmea::parse_line(line).map(|p| p.data) {
+        Ok(lookout::core::nmea::NmeaData::Fix(f)) if f.talker == "GP" => f
+            .time_of_day_s
+            .map(|tod| UtcTime::from_seconds(f.date_days.unwrap_or(18262) as f64 * 86400.0 + tod)),
+        _ => None,
+    };
+    let mut t = text.lines().find_map(gp_time).unwrap();
     let mut pending: Vec<(UtcTime, String)> = Vec::new();
     let (mut raised, mut seq) = (Vec::new(), 0);
     let mut positions: Vec<lookout::core::geo::LatLon> = Vec::new();
@@ -265,15 +273,8 @@ fn a_fix_relayed_a_second_late_by_a_second_talker_is_not_a_new_fix() {
         }
     };
     for line in text.lines() {
-        if let Ok(p) = lookout::core::nmea::parse_line(line) {
-            if let lookout::core::nmea::NmeaData::Fix(f) = &p.data {
-                if let (Some(tod), "GP") = (f.time_of_day_s, f.talker.as_str()) {
-                    let ft = UtcTime::from_seconds(f.date_days.unwrap_or(18262) as f64 * 86400.0 + tod);
-                    if ft > t {
-                        t = ft;
-                    }
-                }
-            }
+        if let Some(ft) = gp_time(line).filter(|ft| *ft > t) {
+            t = ft;
         }
         // the relayed lines due by now go first
         while pending.first().is_some_and(|(due, _)| *due <= t) {

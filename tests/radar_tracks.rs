@@ -216,49 +216,12 @@ fn a_ship_under_way_with_no_heading_reads_its_turns_but_does_not_steady_its_trac
 /// same drill with its heading); back on the chart it is where the reference's is.
 #[test]
 fn tracks_carry_on_when_the_heading_goes_and_comes_back() {
-    use lookout::core::sensors::SensorEvent;
-    let mut sim = lookout::core::sim::Sim::new(lookout::core::sim::Scenario::load(&crate::util::demo_scenario()).unwrap());
-    let (mut reference, mut test) = (lookout::core::engine::Engine::default(), lookout::core::engine::Engine::default());
-    let (start, mut events) = (sim.truth().time, Vec::new());
-    let firm = |e: &lookout::core::engine::Engine| -> BTreeMap<u32, lookout::core::ata::TrackReport> {
-        let p = e.picture();
-        p.targets
-            .targets
-            .iter()
-            .filter(|t| t.track.status == TrackStatus::Firm)
-            .map(|t| (t.track.id, t.track.clone()))
-            .collect()
-    };
-    let (mut before, mut head_up, mut frames) = (BTreeMap::new(), None, Vec::new());
-    for s in 1..=240 {
-        events.clear();
-        sim.run_until(start.plus_seconds(s as f64), &mut events);
-        let gone = (90..150).contains(&s);
-        for ev in &events {
-            reference.handle(ev);
-            match ev {
-                SensorEvent::Nmea { line, .. } if gone && ["HDT,", "HDG,", "HDM,", "THS,"].iter().any(|k| line.contains(k)) => {}
-                SensorEvent::Radar(spoke) if gone => {
-                    let mut spoke = spoke.clone();
-                    spoke.heading_deg = None;
-                    test.handle(&SensorEvent::Radar(spoke));
-                }
-                ev => {
-                    test.handle(ev);
-                }
-            }
-        }
-        frames.push(test.picture().radar.frame);
-        match s {
-            85 => before = firm(&reference),
-            140 => head_up = Some((firm(&reference), firm(&test), reference.picture().own_ship.heading_deg.unwrap())),
-            _ => {}
-        }
-    }
+    let run = heading_gone_from_90_to_150_s();
+    let (reference, test, frames, before, head_up) = (run.reference, run.test, run.frames, run.before, run.head_up);
     assert_eq!(frames[85], RadarFrame::Chart);
     assert_eq!(frames[140], RadarFrame::HeadUpRelative, "the heading gone for good after five seconds");
     assert_eq!(frames[239], RadarFrame::Chart);
-    let after = (firm(&reference), firm(&test));
+    let after = (firm_tracks(&reference), firm_tracks(&test));
     let (reference_head_up, test_head_up, heading) = head_up.unwrap();
     let kept: Vec<u32> = before
         .keys()
@@ -304,4 +267,68 @@ fn tracks_carry_on_when_the_heading_goes_and_comes_back() {
         kept.iter().all(|id| !test_lost.contains(&format!("LostTarget {{ track: {id} }}"))),
         "{test_lost:?}"
     );
+}
+
+type FirmTracks = BTreeMap<u32, lookout::core::ata::TrackReport>;
+
+/// The firm tracks of an engine's picture, by number.
+fn firm_tracks(e: &lookout::core::engine::Engine) -> FirmTracks {
+    let p = e.picture();
+    p.targets
+        .targets
+        .iter()
+        .filter(|t| t.track.status == TrackStatus::Firm)
+        .map(|t| (t.track.id, t.track.clone()))
+        .collect()
+}
+
+/// Four minutes of the drill, with its heading (reference) and without it from 90 s to 150 s
+/// (test): each second's tracking frame of the test, the reference's firm tracks at 85 s, and
+/// at 140 s both engines' firm tracks with the reference's heading.
+struct HeadingGone {
+    reference: lookout::core::engine::Engine,
+    test: lookout::core::engine::Engine,
+    frames: Vec<RadarFrame>,
+    before: FirmTracks,
+    head_up: Option<(FirmTracks, FirmTracks, f64)>,
+}
+
+fn heading_gone_from_90_to_150_s() -> HeadingGone {
+    use lookout::core::sensors::SensorEvent;
+    let mut sim = lookout::core::sim::Sim::new(lookout::core::sim::Scenario::load(&crate::util::demo_scenario()).unwrap());
+    let (mut reference, mut test) = (lookout::core::engine::Engine::default(), lookout::core::engine::Engine::default());
+    let (start, mut events) = (sim.truth().time, Vec::new());
+    let (mut before, mut head_up, mut frames) = (BTreeMap::new(), None, Vec::new());
+    for s in 1..=240 {
+        events.clear();
+        sim.run_until(start.plus_seconds(s as f64), &mut events);
+        let gone = (90..150).contains(&s);
+        for ev in &events {
+            reference.handle(ev);
+            match ev {
+                SensorEvent::Nmea { line, .. } if gone && ["HDT,", "HDG,", "HDM,", "THS,"].iter().any(|k| line.contains(k)) => {}
+                SensorEvent::Radar(spoke) if gone => {
+                    let mut spoke = spoke.clone();
+                    spoke.heading_deg = None;
+                    test.handle(&SensorEvent::Radar(spoke));
+                }
+                ev => {
+                    test.handle(ev);
+                }
+            }
+        }
+        frames.push(test.picture().radar.frame);
+        match s {
+            85 => before = firm_tracks(&reference),
+            140 => head_up = Some((firm_tracks(&reference), firm_tracks(&test), reference.picture().own_ship.heading_deg.unwrap())),
+            _ => {}
+        }
+    }
+    HeadingGone {
+        reference,
+        test,
+        frames,
+        before,
+        head_up,
+    }
 }

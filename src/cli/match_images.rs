@@ -19,12 +19,14 @@ pub struct MatchArgs {
     pub reference: PathBuf,
     #[arg(long)]
     pub metres_per_pixel: f64,
-    /// Where the search starts (the estimated position), metres east/north of the reference centre.
+    /// The estimated position, metres east/north of the reference centre: the exhaustive search
+    /// is centred on it; the paper's ordered search starts at the reference centre (the recorded
+    /// edge) and goes toward it first, within ± --search-m of the centre.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub start_dx_m: f64,
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub start_dy_m: f64,
-    /// Search ± this many metres around the start.
+    /// Search ± this many metres (around the estimate, or the centre for the ordered search).
     #[arg(long, default_value_t = 1000.0)]
     pub search_m: f64,
     /// exhaustive (coarse to fine, ±3° heading) or the paper's ordered search.
@@ -53,8 +55,15 @@ fn match_images(current: &Path, reference: &Path, mpp: f64, start_m: (f64, f64),
     if !(mpp > 0.0 && mpp <= 1000.0) {
         anyhow::bail!("--metres-per-pixel {mpp}: expected (0, 1000]");
     }
-    if !(start_m.0.is_finite() && start_m.1.is_finite()) {
-        anyhow::bail!("--start-dx-m/--start-dy-m: expected numbers of metres");
+    // an image is at most MAX_SIDE pixels a side: a start farther than that matches nothing
+    let side = lookout::core::fix::image::MAX_SIDE;
+    let far_px = side as f64 * mpp;
+    if !(start_m.0.is_finite() && start_m.1.is_finite() && start_m.0.abs() <= far_px && start_m.1.abs() <= far_px) {
+        anyhow::bail!(
+            "--start-dx-m {} --start-dy-m {}: expected metres within ±{far_px:.0} ({side} pixels of {mpp} m) of the reference centre",
+            start_m.0,
+            start_m.1
+        );
     }
     let search_px = (search_m / mpp).round();
     if !(1.0..=2048.0).contains(&search_px) {

@@ -3,6 +3,10 @@
 use anyhow::Result;
 use std::path::PathBuf;
 
+/// The most Monte-Carlo targets per radius asked for: the default's figures are already good
+/// to three digits, and a mistyped 10¹² would run for days.
+const MAX_SAMPLES: usize = 10_000_000;
+
 #[derive(Debug, clap::Args)]
 pub struct RelposArgs {
     /// Largest range sent, metres.
@@ -70,8 +74,8 @@ fn relpos(
         Some(k) => RelPosFormat::with_total_bits(k, dmax, m, n, alpha)?,
         None => RelPosFormat::new(dmax, m, n, alpha)?,
     };
-    if samples == 0 {
-        anyhow::bail!("--samples 0: expected at least one target per radius");
+    if !(1..=MAX_SAMPLES).contains(&samples) {
+        anyhow::bail!("--samples {samples}: expected 1 to {MAX_SAMPLES} targets per radius");
     }
     let half = (m + n) / 2;
     let grid = LatLonGrid { dmax_m: dmax, bits: half };
@@ -133,8 +137,8 @@ fn relpos(
 }
 
 fn relpos_study(dmax: f64, samples: usize, ais: Option<&std::path::Path>, plot: Option<&std::path::Path>) -> Result<()> {
-    if !(dmax.is_finite() && dmax > 0.0) || samples == 0 {
-        anyhow::bail!("--dmax {dmax} --samples {samples}: expected a positive Dmax and at least one sample");
+    if !(dmax.is_finite() && dmax > 0.0) || !(1..=MAX_SAMPLES).contains(&samples) {
+        anyhow::bail!("--dmax {dmax} --samples {samples}: expected a positive Dmax and 1 to {MAX_SAMPLES} samples");
     }
     let (report, table) = lookout::core::relpos::report::study_report(dmax, samples, ais).map_err(|e| anyhow::anyhow!(e))?;
     print!("{report}");

@@ -43,9 +43,10 @@ pub struct CheckArgs {
 
 pub fn run(a: RouteArgs) -> Result<()> {
     let RouteVerb::Check(a) = a.what;
-    for (name, v) in [("--draught-m", a.draught_m), ("--ukc-m", a.ukc_m), ("--beam-m", a.beam_m)] {
-        if !(v.is_finite() && (0.0..=50.0).contains(&v)) {
-            bail!("{name} {v}: expected metres from 0 to 50");
+    // the largest ships draw about 25 m and are 62 m in the beam
+    for (name, v, most) in [("--draught-m", a.draught_m, 50.0), ("--ukc-m", a.ukc_m, 50.0), ("--beam-m", a.beam_m, 100.0)] {
+        if !(v.is_finite() && (0.0..=most).contains(&v)) {
+            bail!("{name} {v}: expected metres from 0 to {most}");
         }
     }
     let route = lookout::core::route::read_route(&a.route)?;
@@ -69,44 +70,16 @@ pub fn run(a: RouteArgs) -> Result<()> {
         a.draught_m,
         a.ukc_m
     );
-    let uncharted = set.uncharted_legs(&route);
-    for u in &uncharted {
-        let from = &route.waypoints[u.leg - 1].name;
-        let to = &route.waypoints[u.leg].name;
-        println!(
-            "leg {} ({from} → {to}): {:.2} NM of it lies outside the charts' coverage, from {}: not checked",
-            u.leg,
-            u.outside_m / lookout::core::geo::NM_M,
-            u.first
-        );
-    }
-    // a cell cut short or with records skipped may lack the very hazard on the route
-    let mut damaged = false;
-    for (i, cell) in set.cells().iter().enumerate() {
-        let legs = set.legs_charted_by(i, &route);
-        if cell.notes.is_empty() || legs.is_empty() {
-            continue;
-        }
-        damaged = true;
-        let legs: Vec<String> = legs.iter().map(usize::to_string).collect();
-        println!(
-            "{} was not read whole ({} problem{}, the first: {}): leg{} {} not fully checked",
-            cell.info.name,
-            cell.notes.len(),
-            if cell.notes.len() == 1 { "" } else { "s" },
-            cell.notes[0],
-            if legs.len() == 1 { "" } else { "s" },
-            legs.join(", ")
-        );
-    }
+    let uncharted = print_uncharted(&set, &route);
+    let damaged = print_damaged(&set, &route);
     if found.is_empty() {
-        let elsewhere = match (uncharted.is_empty(), damaged) {
-            (true, false) => "",
-            (false, false) => "where the charts cover it, ",
+        let elsewhere = match (uncharted, damaged) {
+            (false, false) => "",
+            (true, false) => "where the charts cover it, ",
             (_, true) => "in what the charts hold, ",
         };
         println!("{elsewhere}no leg or corridor meets land, an area shallower than {safety:.1} m or a danger");
-        if uncharted.is_empty() && !damaged {
+        if !uncharted && !damaged {
             return Ok(());
         }
     }
@@ -132,4 +105,44 @@ pub fn run(a: RouteArgs) -> Result<()> {
     use std::io::Write;
     std::io::stdout().flush()?;
     std::process::exit(1)
+}
+
+/// Each leg part no chart covers, as not checked; whether there is any.
+fn print_uncharted(set: &CellSet, route: &lookout::core::route::Route) -> bool {
+    let uncharted = set.uncharted_legs(route);
+    for u in &uncharted {
+        let from = &route.waypoints[u.leg - 1].name;
+        let to = &route.waypoints[u.leg].name;
+        println!(
+            "leg {} ({from} → {to}): {:.2} NM of it lies outside the charts' coverage, from {}: not checked",
+            u.leg,
+            u.outside_m / lookout::core::geo::NM_M,
+            u.first
+        );
+    }
+    !uncharted.is_empty()
+}
+
+/// Each cell not read whole (cut short, records skipped, updates missing) that charts a leg: it
+/// may lack the very hazard on the route. Whether there is any.
+fn print_damaged(set: &CellSet, route: &lookout::core::route::Route) -> bool {
+    let mut damaged = false;
+    for (i, cell) in set.cells().iter().enumerate() {
+        let legs = set.legs_charted_by(i, route);
+        if cell.notes.is_empty() || legs.is_empty() {
+            continue;
+        }
+        damaged = true;
+        let legs: Vec<String> = legs.iter().map(usize::to_string).collect();
+        println!(
+            "{} was not read whole ({} problem{}, the first: {}): leg{} {} not fully checked",
+            cell.info.name,
+            cell.notes.len(),
+            if cell.notes.len() == 1 { "" } else { "s" },
+            cell.notes[0],
+            if legs.len() == 1 { "" } else { "s" },
+            legs.join(", ")
+        );
+    }
+    damaged
 }

@@ -52,14 +52,20 @@ impl MseTable {
     }
 }
 
-/// Radii 200, 400, … up to `dmax_m`.
+/// Radii 200, 400, … up to `dmax_m` (and `dmax_m` itself), at most [`MAX_STUDY_RADII`].
 pub fn study_radii(dmax_m: f64) -> Vec<f64> {
-    let mut v: Vec<f64> = (1..).map(|k| 200.0 * k as f64).take_while(|r| *r <= dmax_m + 1e-9).collect();
+    // seed 001's 200 m steps, but no more than MAX_STUDY_RADII of them: a Dmax of 100 000 km
+    // would otherwise be half a million radii and never end
+    let step_m = 200.0f64.max(dmax_m / MAX_STUDY_RADII as f64);
+    let mut v: Vec<f64> = (1..=MAX_STUDY_RADII).map(|k| step_m * k as f64).take_while(|r| *r <= dmax_m + 1e-9).collect();
     if v.last().is_none_or(|&r| r < dmax_m - 1e-9) {
         v.push(dmax_m);
     }
     v
 }
+
+/// The most radii [`study_radii`] gives (the step grows past 200 m beyond 10 km).
+pub const MAX_STUDY_RADII: usize = 50;
 
 /// Mean square error, m², of `q` for `samples` targets uniform in a disc of `radius_m`.
 pub fn mse_uniform_disc(q: &dyn Quantiser, radius_m: f64, samples: usize, seed: u64) -> f64 {
