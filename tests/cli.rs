@@ -42,6 +42,16 @@ fn import_of_a_log_and_bad_input() {
     let (code, out, err) = lookout(&["import", "--nmea", log.to_str().unwrap(), "--out", db.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("GPRMC") && out.contains("times from the sentences' own times"), "{out}");
+    // its debrief has own ship's track, replayed from the sentences (an import keeps no samples)
+    let (md, png) = (dir.path().join("debrief.md"), dir.path().join("debrief.png"));
+    let (code, _, err) = lookout(&["debrief", db.to_str().unwrap(), "--out", md.to_str().unwrap(), "--plot", png.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        std::fs::read_to_string(&md)
+            .unwrap()
+            .contains("own ship's track is replayed from its sentences")
+    );
+    assert!(image::open(&png).unwrap().width() > 0);
     // Not a capture, not NMEA, no such file, both or neither source: one clear line each.
     let text = dir.path().join("notes.txt");
     std::fs::write(&text, "hello\nworld\n").unwrap();

@@ -26,7 +26,14 @@ pub fn run(a: DebriefArgs) -> Result<()> {
 fn debrief(db: &Path, voyage: Option<i64>, out: &Path, plot: Option<&Path>) -> Result<()> {
     let vdb = VoyageDb::open_read_only(db)?;
     let id = vdb.voyage_or_last(voyage)?;
-    let d = lookout::core::debrief::debrief(&vdb, id)?;
+    let mut d = lookout::core::debrief::debrief(&vdb, id)?;
+    if d.track.is_empty() && d.truth.is_empty() {
+        d.track = lookout::core::debrief::replayed_track(db, id)?;
+        if !d.track.is_empty() {
+            d.notes
+                .push("the voyage keeps no navigation samples (an import): own ship's track is replayed from its sentences".into());
+        }
+    }
     std::fs::write(out, d.markdown()).with_context(|| format!("{}: cannot write", out.display()))?;
     if let Some(p) = plot {
         d.write_plot(p).map_err(|e| anyhow::anyhow!("{e}"))?;

@@ -99,6 +99,24 @@ fn truth_at(truth: &[(UtcTime, LatLon)], t: UtcTime) -> Option<LatLon> {
     }
 }
 
+/// Own ship's track as the engine makes it from the recording's sentences, a sample a second:
+/// for a voyage that keeps none (an imported log or capture), so its debrief still has a track.
+pub fn replayed_track(path: &std::path::Path, voyage_id: i64) -> anyhow::Result<Vec<(UtcTime, LatLon, String)>> {
+    let mut replay = crate::core::replay::Replay::open(path, Some(voyage_id))?;
+    let (first, last) = replay.span();
+    let mut track = Vec::new();
+    let mut t = first;
+    while t <= last {
+        t = t.plus_seconds(1.0);
+        replay.advance_to(t)?;
+        let own = replay.picture().own_ship;
+        if let Some(p) = own.position {
+            track.push((t, p, own.source.label().to_string()));
+        }
+    }
+    Ok(track)
+}
+
 /// The debrief of voyage `voyage_id`.
 pub fn debrief(db: &VoyageDb, voyage_id: i64) -> Result<Debrief, VoyageError> {
     let voyage = db.voyage(voyage_id)?;

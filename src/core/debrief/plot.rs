@@ -79,12 +79,14 @@ impl Debrief {
         if let Some(c) = &self.chart {
             draw_chart(&mut chart, c, &xy)?;
         }
-        let truth: Vec<(f64, f64)> = self.truth.iter().map(|t| xy(t.1)).collect();
-        chart
-            .draw_series(LineSeries::new(truth, BLACK.stroke_width(2)))
-            .map_err(err)?
-            .label("true track")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(2)));
+        if !self.truth.is_empty() {
+            let truth: Vec<(f64, f64)> = self.truth.iter().map(|t| xy(t.1)).collect();
+            chart
+                .draw_series(LineSeries::new(truth, BLACK.stroke_width(2)))
+                .map_err(err)?
+                .label("true track")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BLACK.stroke_width(2)));
+        }
         for (source, label, colour) in SOURCES {
             let pts = self.track.iter().filter(|t| t.2 == source).map(|t| xy(t.1));
             draw_points(&mut chart, pts, label, colour)?;
@@ -100,6 +102,14 @@ impl Debrief {
     }
 
     fn draw_errors(&self, area: &Area) -> Result<(), String> {
+        if self.truth.is_empty() {
+            // a real recording: nothing to measure the positions against
+            let text = "No ground truth in this voyage (a real recording): position errors cannot be given";
+            use plotters::style::text_anchor::{HPos, Pos, VPos};
+            let style = TextStyle::from(("sans-serif", 18).into_font()).pos(Pos::new(HPos::Center, VPos::Center));
+            let (w, h) = area.dim_in_pixel();
+            return area.draw_text(text, &style, (w as i32 / 2, h as i32 / 2)).map_err(err);
+        }
         let t0 = self.truth.first().map(|t| t.0).or(self.track.first().map(|t| t.0));
         let Some(t0) = t0 else { return Ok(()) };
         let errors = self.errors();
