@@ -34,6 +34,35 @@ fn import_a_capture_then_replay_it_with_a_report() {
     assert!(md.contains("# Voyage report: halo_and_0183.pcap.gz"), "{md}");
 }
 
+/// `replay --tracks` of the moored 4G (no position, no heading): every scan's tracks, each row
+/// in the radar's head-up frame and saying so, and as many firm tracks in the file as the
+/// summary counts.
+#[test]
+fn replay_writes_every_scan_s_tracks_with_their_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let (db, csv) = (dir.path().join("4g.db"), dir.path().join("tracks.csv"));
+    let capture = crate::util::root().join("tests/data/radar/navico_4g_no_position.pcap.gz");
+    let (code, _, err) = lookout(&["import", "--pcap", capture.to_str().unwrap(), "--out", db.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = lookout(&["replay", db.to_str().unwrap(), "--tracks", csv.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(lookout::core::ata::csvio::TRACK_CSV_HEADER));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(
+        rows.len() > 100 && rows.iter().all(|r| r.len() == 15 && r[14] == "head_up"),
+        "{} rows",
+        rows.len()
+    );
+    let firm: std::collections::BTreeSet<&str> = rows.iter().filter(|r| r[3] == "firm").map(|r| r[2]).collect();
+    assert!(
+        out.contains(&format!(" {} targets tracked firm (", firm.len())),
+        "{} firm in the file; {out}",
+        firm.len()
+    );
+}
+
 #[test]
 fn import_of_a_log_and_bad_input() {
     let dir = tempfile::tempdir().unwrap();
@@ -257,7 +286,7 @@ fn track_verb_follows_a_crossing_target_and_names_bad_input() {
     ]);
     assert_eq!(code, 0, "{err}");
     let t = std::fs::read_to_string(&out).unwrap();
-    assert!(t.starts_with("scan,time_s,track_id,status,x_m,y_m,range_m,bearing_deg,course_deg,speed_kn,rel_course_deg,rel_speed_kn,cpa_nm,tcpa_min\n"));
+    assert!(t.starts_with("scan,time_s,track_id,status,x_m,y_m,range_m,bearing_deg,course_deg,speed_kn,rel_course_deg,rel_speed_kn,cpa_nm,tcpa_min,frame\n"));
     let last: Vec<&str> = t.lines().last().unwrap().split(',').collect();
     assert_eq!(last[0], "79");
     assert_eq!(last[3], "firm");

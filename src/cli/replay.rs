@@ -41,18 +41,18 @@ fn replay(db: &Path, voyage: Option<i64>, report: Option<&Path>, tracks: Option<
     let rec = VoyageDb::create(&scratch.0)?.into_recorder(&info.name, &format!("replay of {}", info.kind), None, first)?;
     let id = rec.voyage_id;
     r.add_sink(Box::new(RecorderSink::new(rec, NavSampling::EverySecond).without_input()));
-    let mut firm_tracks = std::collections::BTreeSet::new();
+    let (mut firm_tracks, mut shown_firm) = (std::collections::BTreeSet::new(), std::collections::BTreeSet::new());
     let total_s = last.seconds_since(first).max(1e-6);
     let mut t = first;
     let mut last_pct = u64::MAX;
     while t <= last {
         t = t.plus_seconds(1.0);
         r.advance_to(t)?;
-        for tg in &r.picture().targets.targets {
-            if tg.track.status == lookout::core::ata::TrackStatus::Firm {
-                firm_tracks.insert(tg.track.id);
-            }
-        }
+        // every firm track the tracker holds (the tracks file's), and those of them shown (in
+        // the acquisition zone, or acquired by hand)
+        let firm = |s| s == lookout::core::ata::TrackStatus::Firm;
+        firm_tracks.extend(r.engine().tracker().tracks().iter().filter(|tr| firm(tr.status)).map(|tr| tr.id));
+        shown_firm.extend(r.picture().targets.targets.iter().filter(|tg| firm(tg.track.status)).map(|tg| tg.track.id));
         let pct = (t.seconds_since(first) / total_s * 100.0).min(100.0) as u64;
         if pct / 5 != last_pct / 5 {
             eprint!("\rreplaying {}: {pct:3}%", info.name);
@@ -63,7 +63,7 @@ fn replay(db: &Path, voyage: Option<i64>, report: Option<&Path>, tracks: Option<
     r.finish().context("collecting the replay's monitor steps")?;
     let pic = r.picture();
     let summary = format!(
-        "replayed voyage {} ({}), {:.1} min: {} NMEA lines ({} not understood), {} radar spokes, {} scans, {} targets tracked firm, {} alert changes",
+        "replayed voyage {} ({}), {:.1} min: {} NMEA lines ({} not understood), {} radar spokes, {} scans, {} targets tracked firm ({} of them shown), {} alert changes",
         info.id,
         info.kind,
         total_s / 60.0,
@@ -72,6 +72,7 @@ fn replay(db: &Path, voyage: Option<i64>, report: Option<&Path>, tracks: Option<
         pic.input.spokes,
         pic.targets.scans,
         firm_tracks.len(),
+        shown_firm.len(),
         r.engine().alert_next_seq()
     );
     println!("{summary}");

@@ -238,6 +238,7 @@ impl Engine {
             language: self.language,
             own_ship: self.estimator.own_ship(),
             scan: self.scanned.then_some((self.scan.scans, &self.reports[..])),
+            track_frame: self.scan.frame,
         }
     }
 

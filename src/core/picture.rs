@@ -50,6 +50,15 @@ impl RadarFrame {
         self == RadarFrame::Chart
     }
 
+    /// The frame's name in a tracks file (`chart`, `north_up`, `head_up`).
+    pub fn csv_name(self) -> &'static str {
+        match self {
+            RadarFrame::Chart => "chart",
+            RadarFrame::NorthUpRelative => "north_up",
+            RadarFrame::HeadUpRelative => "head_up",
+        }
+    }
+
     /// Bearings are relative to the bow: there is no heading.
     pub fn bearings_relative(self) -> bool {
         self == RadarFrame::HeadUpRelative
@@ -274,4 +283,6 @@ pub struct Changes<'a> {
     pub own_ship: &'a OwnShip,
     /// A radar scan ended on this event: its number and every track the tracker reported.
     pub scan: Option<(u64, &'a [TrackReport])>,
+    /// The frame the tracker's tracks are in.
+    pub track_frame: RadarFrame,
 }

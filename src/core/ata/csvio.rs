@@ -6,13 +6,17 @@
 //!   origin); its position at a plot's time is interpolated, its velocity the slope between
 //!   the samples around that time;
 //! - tracks: `scan,time_s,track_id,status,x_m,y_m,range_m,bearing_deg,course_deg,speed_kn,
-//!   rel_course_deg,rel_speed_kn,cpa_nm,tcpa_min`, one row per track per scan.
+//!   rel_course_deg,rel_speed_kn,cpa_nm,tcpa_min,frame`, one row per track per scan. `frame`
+//!   says what the positions and directions are in ([`RadarFrame::csv_name`]): `chart` (the
+//!   plane, true motion), `north_up` (around the antenna, relative motion) or `head_up`
+//!   (around the antenna, bearings and courses from the bow).
 //!
 //! A missing column or a malformed number is a [`TrackCsvError`] naming the file, line and field.
 
 use super::{OwnMotion, Plot, TrackReport, Tracker, TrackerConfig};
 use crate::core::csvutil::{CsvError, read_table};
 use crate::core::geo::{EastNorth, NM_M};
+use crate::core::picture::RadarFrame;
 use crate::core::sensors::UtcTime;
 use std::path::Path;
 
@@ -114,12 +118,13 @@ pub fn read_plots(path: &Path, own: &OwnTrack) -> Result<Vec<(i64, Vec<Plot>)>, 
 
 /// Runs the tracker over the scans and writes the tracks CSV.
 /// The header of T.csv (`lookout track --out`, `lookout replay --tracks`).
-pub const TRACK_CSV_HEADER: &str = "scan,time_s,track_id,status,x_m,y_m,range_m,bearing_deg,course_deg,speed_kn,rel_course_deg,rel_speed_kn,cpa_nm,tcpa_min";
+pub const TRACK_CSV_HEADER: &str =
+    "scan,time_s,track_id,status,x_m,y_m,range_m,bearing_deg,course_deg,speed_kn,rel_course_deg,rel_speed_kn,cpa_nm,tcpa_min,frame";
 
-/// One track of one scan as a T.csv row (with its line end).
-pub fn track_csv_row(scan: i64, time_s: f64, r: &TrackReport) -> String {
+/// One track of one scan as a T.csv row (with its line end), in the tracker's `frame`.
+pub fn track_csv_row(scan: i64, time_s: f64, r: &TrackReport, frame: RadarFrame) -> String {
     format!(
-        "{scan},{time_s:.3},{},{},{:.1},{:.1},{:.1},{:.2},{:.2},{:.2},{:.2},{:.2},{:.3},{:.2}\n",
+        "{scan},{time_s:.3},{},{},{:.1},{:.1},{:.1},{:.2},{:.2},{:.2},{:.2},{:.2},{:.3},{:.2},{}\n",
         r.id,
         r.status.label(),
         r.position.east_m,
@@ -131,7 +136,8 @@ pub fn track_csv_row(scan: i64, time_s: f64, r: &TrackReport) -> String {
         r.rel_course_deg,
         r.rel_speed_kn,
         r.cpa_m / NM_M,
-        r.tcpa_s / 60.0
+        r.tcpa_s / 60.0,
+        frame.csv_name()
     )
 }
 
@@ -143,7 +149,8 @@ pub fn track_to_csv(scans: &[(i64, Vec<Plot>)], own: &OwnTrack, config: TrackerC
         let om = own.motion_at(t.seconds());
         tracker.step(plots, &om);
         for r in tracker.reports(t, &om) {
-            out.push_str(&track_csv_row(*scan, t.seconds(), &r));
+            // true bearings from own ship in the own-ship file's plane
+            out.push_str(&track_csv_row(*scan, t.seconds(), &r, RadarFrame::Chart));
         }
     }
     out

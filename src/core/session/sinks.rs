@@ -155,7 +155,8 @@ impl<W: std::io::Write> Sink for TracksCsvSink<W> {
         if let Some((scan, reports)) = changes.scan {
             let t = ev.time().seconds_since(self.start);
             for r in reports {
-                self.out.write_all(crate::core::ata::csvio::track_csv_row(scan as i64, t, r).as_bytes())?;
+                self.out
+                    .write_all(crate::core::ata::csvio::track_csv_row(scan as i64, t, r, changes.track_frame).as_bytes())?;
                 self.rows += 1;
             }
         }
