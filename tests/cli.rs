@@ -546,6 +546,29 @@ fn a_route_check_against_a_cell_cut_short_is_not_clear() {
     assert!(out.contains("in what the charts hold, no leg or corridor meets"), "{out}");
 }
 
+/// `monitor` of a route far from the bundled (Korean) coastline, with no --coast: it says the
+/// distance to the coast is unknown there instead of measuring it to a coast half a world away.
+#[test]
+fn monitor_far_from_the_bundled_coast_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let fixes = dir.path().join("fixes.csv");
+    std::fs::write(&fixes, "time_utc,lat,lon,cog_deg,sog_kn\n2026-01-01T00:00:00Z,38.5,-76.42,0,10\n").unwrap();
+    let route = root().join("tests/data/s57/chesapeake_main_channel.rtz");
+    let out = dir.path().join("steps.csv");
+    let args = [
+        "monitor",
+        "--route",
+        route.to_str().unwrap(),
+        "--fixes",
+        fixes.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let (code, _, err) = lookout(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("the route is far from the bundled coastline") && err.contains("--coast"), "{err}");
+}
+
 /// A route exported from OpenCPN as GPX is checked against the ENC as its RTZ is: the same legs,
 /// each with the default safe width.
 #[test]

@@ -94,9 +94,14 @@ fn monitor(
         .unwrap_or_else(|| lookout::assets_dir().join("coast/incheon_coast_kostat2018.geojson"));
     if horizon_min.is_none() {
         let coastline = lookout::core::chart::Coastline::read_geojson(&coast_file)?;
-        let plane = lookout::core::geo::LocalPlane::new(route.waypoints[route.waypoints.len() / 2].position);
-        let mask = lookout::core::chart::LandMask::new(&coastline, &plane, 20.0);
-        m = m.with_coast(std::sync::Arc::new(lookout::core::chart::CoastDistance::new(&mask, plane, 100.0)));
+        if coast.is_none() && !near_coastline(&coastline, &route) {
+            eprintln!(
+                "lookout: note: the route is far from the bundled coastline ({}), and no --coast was given: the distance to the coast is unknown, so the look-ahead is the coastal one everywhere (give --coast or --horizon-min)",
+                coast_file.display()
+            );
+        } else {
+            m = m.with_coast(coast_distance(&coastline, &route));
+        }
     }
     if let Some(fleet) = history.fleet()? {
         m = m.with_history_source(fleet.history);
@@ -121,4 +126,25 @@ fn monitor(
     w.flush()?;
     eprintln!("{} fixes, {check} to check -> {}", fixes.len(), out.display());
     Ok(())
+}
+
+/// Whether a waypoint of the route lies within half a degree of the coastline's extent.
+fn near_coastline(coastline: &lookout::core::chart::Coastline, route: &lookout::core::route::Route) -> bool {
+    let points = coastline.polygons.iter().flat_map(|p| p.rings.iter().flatten());
+    let (mut s, mut w, mut n, mut e) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+    for p in points {
+        (s, w, n, e) = (s.min(p.lat_deg), w.min(p.lon_deg), n.max(p.lat_deg), e.max(p.lon_deg));
+    }
+    let margin = 0.5;
+    route.waypoints.iter().any(|wp| {
+        let p = wp.position;
+        (s - margin..=n + margin).contains(&p.lat_deg) && (w - margin..=e + margin).contains(&p.lon_deg)
+    })
+}
+
+/// The distance to the coast around the route (rasterised at 20 m, looked up at 100 m).
+fn coast_distance(coastline: &lookout::core::chart::Coastline, route: &lookout::core::route::Route) -> std::sync::Arc<lookout::core::chart::CoastDistance> {
+    let plane = lookout::core::geo::LocalPlane::new(route.waypoints[route.waypoints.len() / 2].position);
+    let mask = lookout::core::chart::LandMask::new(coastline, &plane, 20.0);
+    std::sync::Arc::new(lookout::core::chart::CoastDistance::new(&mask, plane, 100.0))
 }
