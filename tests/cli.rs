@@ -96,9 +96,31 @@ fn import_of_a_log_and_bad_input() {
     }
     let (code, _, _) = lookout(&["import", "--out", db.to_str().unwrap()]);
     assert_ne!(code, 0);
-    let (code, _, err) = lookout(&["replay", text.to_str().unwrap()]);
-    assert_eq!(code, 2);
-    assert!(err.contains("notes.txt"), "{err}");
+    // what is wrong with a database given, said as it is
+    let empty = dir.path().join("empty.db");
+    std::fs::write(&empty, "").unwrap();
+    let db_s = db.to_str().unwrap();
+    for (args, says) in [
+        (
+            vec!["replay", text.to_str().unwrap()],
+            "notes.txt: not a Lookout voyage database (not an SQLite file",
+        ),
+        (
+            vec!["replay", empty.to_str().unwrap()],
+            "empty.db: not a Lookout voyage database (the file is empty)",
+        ),
+        (vec!["replay", "/nonexistent/v.db"], "/nonexistent/v.db: no such file"),
+        (vec!["replay", db_s, "--voyage", "7"], "log.db: no voyage 7 (it holds voyage 1)"),
+        (
+            vec!["import", "--nmea", log.to_str().unwrap(), "--out", text.to_str().unwrap()],
+            "notes.txt: not a Lookout voyage database",
+        ),
+    ] {
+        let (code, _, err) = lookout(&args);
+        assert_eq!(code, 2, "{args:?}");
+        assert!(err.contains(says) && err.trim().lines().count() == 1, "{args:?}: {err}");
+    }
+    assert_eq!(std::fs::read_to_string(&text).unwrap(), "hello\nworld\n", "not written over");
 }
 
 #[test]

@@ -233,6 +233,21 @@ fn a_damaged_record_in_the_middle_is_named_and_skipped_and_the_rest_kept() {
         assert!(c.first_damage[0].starts_with(&named), "{file}: {:?}, wanted {named}", c.first_damage);
         assert!(got.report.summary().contains("1 damaged record skipped"), "{}", got.report.summary());
     }
+    // a legacy length damaged 8 bytes short: that record is read cut (undecodable), the next
+    // header is 8 bytes early and makes no sense, and reading goes on 8 bytes further
+    let mut bytes = read_all(&root().join("tests/data/radar/halo_and_0183.pcap.gz"));
+    let offsets = record_offsets(&bytes, false);
+    let bad = offsets[offsets.len() / 2];
+    let length = u32::from_le_bytes(bytes[bad + 8..bad + 12].try_into().unwrap());
+    bytes[bad + 8..bad + 12].copy_from_slice(&(length - 8).to_le_bytes());
+    let short = dir.path().join("short.pcap");
+    std::fs::write(&short, &bytes).unwrap();
+    let c = import_pcap(&short, |_| {}).unwrap().report.capture.unwrap();
+    assert_eq!(
+        (c.packets as usize, c.damaged_records, c.skipped_bytes, c.undecodable),
+        (offsets.len(), 1, 8, 1),
+        "{c:?}"
+    );
 }
 
 #[test]

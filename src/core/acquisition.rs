@@ -153,6 +153,12 @@ impl TargetWatch {
     }
 
     /// Forgets the tracks (the tracker starts again in another frame); the settings stay.
+    /// Acquisition clicks still waiting for a track are forgotten (their places were in a frame
+    /// the tracks have left).
+    pub fn forget_pending(&mut self) {
+        self.pending.clear();
+    }
+
     pub fn forget_tracks(&mut self) {
         self.acquired.clear();
         self.cancelled.clear();

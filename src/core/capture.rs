@@ -11,8 +11,10 @@
 //!
 //! Reading never panics on bad input. A capture that ends in the middle of a packet (a recording
 //! cut short) or a gzip stream that breaks off keeps every datagram read before the break and
-//! reports where it stopped in [`CaptureStats::stopped_early`]; a file that is not a capture at
-//! all is an error naming the file. Fragments that never complete are dropped after
+//! reports where it stopped in [`CaptureStats::stopped_early`]; a damaged record in the middle
+//! is skipped to the next whole one (`resync`) and named, by byte and packet, in
+//! [`CaptureStats::first_damage`]; a file that is not a capture at all is an error naming the
+//! file. Fragments that never complete are dropped after
 //! [`FRAGMENT_TIMEOUT_S`] so that memory stays bounded on a long or damaged capture; TCP flows
 //! are bounded likewise ([`MAX_TCP_FLOWS`] flows, [`MAX_TCP_BUFFERED_BYTES`] out of order each,
 //! gaps skipped after [`TCP_HOLE_TIMEOUT_S`]).
@@ -221,6 +223,20 @@ fn walk(
     loop {
         match pcap.next() {
             Ok((offset, block)) => {
+                // a legacy record's length is not checked by the parser: a damaged one reads on
+                // out of step, packets made of the bytes between
+                if blocks.implausible(&block) {
+                    let at = pcap.consumed();
+                    if !skip_damage(pcap, &mut blocks, "an implausible record header") {
+                        blocks.stats.stopped_early = Some(format!(
+                            "{}: an implausible record at byte {at} after packet {}, and no whole record after it; everything before it was read",
+                            name.display(),
+                            blocks.stats.packets
+                        ));
+                        break;
+                    }
+                    continue;
+                }
                 blocks.take(block, on_item);
                 pcap.consume(offset);
             }
@@ -239,11 +255,11 @@ fn walk(
                 }
             }
             Err(PcapError::BufferTooSmall) => {
-                if let Some(why) = grow_buffer(pcap, name, blocks.stats.packets) {
-                    if !skip_damage(pcap, &mut blocks, "a record header claims more than the reader takes") {
-                        blocks.stats.stopped_early = Some(why);
-                        break;
-                    }
+                if let Some(why) = grow_buffer(pcap, name, blocks.stats.packets)
+                    && !skip_damage(pcap, &mut blocks, "a record header claims more than the reader takes")
+                {
+                    blocks.stats.stopped_early = Some(why);
+                    break;
                 }
             }
             Err(PcapError::UnexpectedEof) => {
@@ -270,11 +286,11 @@ fn walk(
                 if blocks.stats.packets == 0 {
                     return Err(not_a_capture(name, format!("{e:?}")));
                 }
+                let at = pcap.consumed();
                 if !skip_damage(pcap, &mut blocks, "an unreadable record header") {
                     blocks.stats.stopped_early = Some(format!(
-                        "{}: an unreadable record at byte {} after packet {}, and no whole record after it; everything before it was read",
+                        "{}: an unreadable record at byte {at} after packet {}, and no whole record after it; everything before it was read",
                         name.display(),
-                        pcap.consumed(),
                         blocks.stats.packets
                     ));
                     break;
@@ -282,6 +298,8 @@ fn walk(
             }
         }
     }
+    // a gzip stream that broke off is the reason, whichever way reading ended
+    broken = broken.or_else(|| take_broken(stream_error));
     blocks.layers.finish(&mut blocks.stats, on_item);
     let mut stats = blocks.stats;
     stats.incomplete_fragments += blocks.layers.incomplete_datagrams();
@@ -372,6 +390,16 @@ impl Blocks {
         }
     }
 
+    /// A legacy record whose header makes no sense ([`resync::plausible_legacy`]).
+    fn implausible(&self, block: &PcapBlockOwned) -> bool {
+        match (block, self.format) {
+            (PcapBlockOwned::Legacy(b), Some(resync::Format::Legacy { fraction_per_s, snaplen, .. })) => {
+                !resync::plausible_legacy(b.ts_usec, b.caplen, b.origlen, fraction_per_s, snaplen)
+            }
+            _ => false,
+        }
+    }
+
     fn take(&mut self, block: PcapBlockOwned, on_item: &mut impl FnMut(CaptureItem)) {
         match block {
             PcapBlockOwned::LegacyHeader(h) => {
@@ -382,14 +410,10 @@ impl Blocks {
                     fraction_per_s: per_s as u32,
                     snaplen: h.snaplen,
                     modified: h.is_modified_format(),
-                    last_s: None,
                 });
             }
             PcapBlockOwned::Legacy(b) => {
                 self.stats.packets += 1;
-                if let Some(resync::Format::Legacy { last_s, .. }) = &mut self.format {
-                    *last_s = Some(b.ts_sec);
-                }
                 let (link, per_s) = self.legacy.unwrap_or((Linktype::ETHERNET, 1_000_000));
                 let time_us = b.ts_sec as i64 * 1_000_000 + (b.ts_usec as i64 * 1_000_000) / per_s as i64;
                 self.layers.frame(link, UtcTime(time_us), b.data, &mut self.stats, on_item);

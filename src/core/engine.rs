@@ -211,7 +211,7 @@ impl Engine {
             SensorEvent::Nmea { line, .. } => self.nmea_line(t, line),
             SensorEvent::Radar(spoke) => {
                 self.input.spokes += 1;
-                let heading = self.estimator.own_ship().heading_deg;
+                let heading = self.heading_for(spoke);
                 let image = Arc::make_mut(&mut self.radar);
                 if image.write_spoke(spoke, heading).is_some() {
                     self.stationary.update_rows(image, image.last_write.0, image.last_write.1);

@@ -333,6 +333,12 @@ impl OwnShipEstimator {
     /// (`after_sentence`), and otherwise at most every 0.1 s.
     pub fn check_integrity(&mut self, now: UtcTime, after_sentence: bool, alerts: &mut AlertManager) {
         if after_sentence || self.integrity_checked.is_none_or(|t| now.seconds_since(t) >= INTEGRITY_CHECK_EVERY_S) {
+            // nothing at all came for longer than a sensor may be silent: a gap in the input (a
+            // logger paused, recordings joined), not failed sensors; each gets its time again
+            if self.integrity_checked.is_some_and(|t| now.seconds_since(t) > FIX_TIMEOUT_S) {
+                self.heading_heard = self.heading_heard.map(|_| now);
+                self.log_heard = self.log_heard.map(|(_, v)| (now, v));
+            }
             self.integrity_checked = Some(now);
             self.gnss.tick(now);
             if self.log_heard.is_some_and(|(t, _)| now.seconds_since(t) > FIX_TIMEOUT_S) {

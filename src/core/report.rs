@@ -66,10 +66,7 @@ fn pos(p: LatLon) -> String {
 
 /// The Step D report of one voyage: Markdown and CSV.
 pub fn voyage_report(db: &VoyageDb, voyage_id: i64) -> Result<(String, String), VoyageError> {
-    let info = db.voyages()?.into_iter().find(|v| v.id == voyage_id).ok_or_else(|| VoyageError::NotAVoyageDb {
-        file: db.file().to_path_buf(),
-        why: format!("no voyage {voyage_id}"),
-    })?;
+    let info = db.voyage(voyage_id)?;
     let rows = db.monitor_steps(voyage_id)?;
     let alerts = db.alert_events(voyage_id)?;
     let sits = situations(&rows);

@@ -6,18 +6,17 @@
 //! let a reader find its place again:
 //! - a legacy pcap record header is 16 bytes (24 in the "modified" format): seconds,
 //!   fraction, captured length, original length. One is taken as plausible when the fraction
-//!   is under a second, the captured length is between 1 byte and the snapshot length (at least
-//!   64 KiB) and not over the original, and the time is within [`RESYNC_WINDOW_S`] of the last
-//!   good record;
+//!   is under a second and the captured length is between 1 byte and the snapshot length (at
+//!   least 64 KiB) and not over the original ([`plausible_legacy`]; every record read is held
+//!   to it, so that a length damaged to a smaller wrong value is caught at the next header);
 //! - a pcapng block starts with its type and total length and ends with the length again, so a
 //!   block of a known type whose two lengths agree is taken as whole.
 //!
 //! Either way a candidate counts only when the record after it also looks whole (or the file
-//! ends there), so that a stray match inside a packet's bytes is not taken. This is what
-//! `pcapfix` and Wireshark's recovery do; nothing here depends on the packets' contents.
-
-/// How far from the last good record's time a resynchronised record may be, seconds.
-pub(super) const RESYNC_WINDOW_S: i64 = 2 * 86_400;
+//! ends there), so that a stray match inside a packet's bytes is not taken. Times are not
+//! used: a recorder whose clock is set during the capture (1970 to today at the first NTP
+//! answer) is normal. This is what `pcapfix` and Wireshark's recovery do; nothing here depends
+//! on the packets' contents.
 
 /// The largest original length believed (a TSO capture shows up to 256 KiB).
 const MAX_ORIGINAL_BYTES: u32 = 1 << 24;
@@ -32,8 +31,6 @@ pub(super) enum Format {
         snaplen: u32,
         /// The "modified" pcap format's 24-byte record headers.
         modified: bool,
-        /// The last good record's seconds.
-        last_s: Option<u32>,
     },
     Ng {
         big_endian: bool,
@@ -53,8 +50,8 @@ pub(super) enum Search {
 
 /// pcapng block types that writers use: section header, interface description, packet, simple
 /// packet, name resolution, interface statistics, enhanced packet, systemd journal, decryption
-/// secrets, custom (both).
-const NG_BLOCK_TYPES: [u32; 11] = [0x0A0D_0D0A, 1, 2, 3, 4, 5, 6, 9, 10, 0x0BAD, 0x4000_0BAD];
+/// secrets, custom (both), Apple's process information.
+const NG_BLOCK_TYPES: [u32; 12] = [0x0A0D_0D0A, 1, 2, 3, 4, 5, 6, 9, 10, 0x0BAD, 0x4000_0BAD, 0x8000_0001];
 
 /// The largest record taken as whole (the reader's own limit).
 const MAX_RECORD: usize = super::MAX_RECORD_BYTES;
@@ -80,18 +77,9 @@ impl Format {
     /// The whole record's length when `data` starts with a plausible header.
     fn record_len(&self, data: &[u8]) -> Option<usize> {
         match *self {
-            Format::Legacy {
-                fraction_per_s,
-                snaplen,
-                last_s,
-                ..
-            } => {
-                let (seconds, fraction) = (self.u32_at(data, 0)?, self.u32_at(data, 4)?);
-                let (captured, original) = (self.u32_at(data, 8)?, self.u32_at(data, 12)?);
-                let near = last_s.is_none_or(|last| (seconds as i64 - last as i64).abs() <= RESYNC_WINDOW_S);
-                let sane =
-                    fraction < fraction_per_s && captured > 0 && captured <= snaplen.max(1 << 16) && captured <= original && original <= MAX_ORIGINAL_BYTES;
-                (near && sane).then_some(self.header_len() + captured as usize)
+            Format::Legacy { fraction_per_s, snaplen, .. } => {
+                let (fraction, captured, original) = (self.u32_at(data, 4)?, self.u32_at(data, 8)?, self.u32_at(data, 12)?);
+                plausible_legacy(fraction, captured, original, fraction_per_s, snaplen).then_some(self.header_len() + captured as usize)
             }
             Format::Ng { .. } => {
                 let (kind, len) = (self.u32_at(data, 0)?, self.u32_at(data, 4)? as usize);
@@ -107,6 +95,12 @@ impl Format {
             Format::Ng { .. } => self.u32_at(record, record.len().wrapping_sub(4)) == Some(record.len() as u32),
         }
     }
+}
+
+/// Whether a legacy record header's fraction of a second, captured and original lengths make
+/// sense for a capture of this resolution and snapshot length.
+pub(super) fn plausible_legacy(fraction: u32, captured: u32, original: u32, fraction_per_s: u32, snaplen: u32) -> bool {
+    fraction < fraction_per_s && captured > 0 && captured <= snaplen.max(1 << 16) && captured <= original && original <= MAX_ORIGINAL_BYTES
 }
 
 /// The first offset at or after `from` in `data` where a whole record starts, followed by
@@ -150,7 +144,6 @@ mod tests {
         fraction_per_s: 1_000_000,
         snaplen: 65_535,
         modified: false,
-        last_s: Some(1_700_000_000),
     };
 
     fn record(seconds: u32, payload: &[u8]) -> Vec<u8> {
@@ -172,12 +165,14 @@ mod tests {
     }
 
     #[test]
-    fn a_header_far_from_the_last_time_or_longer_than_the_snapshot_is_not_taken() {
-        let mut data = record(1_600_000_000, &[7; 60]);
-        data.extend(record(1_700_000_002, &[8; 60]));
-        assert_eq!(next_record(&data, 0, &LEGACY, true), Search::Found(76), "the far one is skipped");
-        let long = record(1_700_000_001, &vec![0; 70_000]);
-        assert_eq!(next_record(&long, 0, &LEGACY, true), Search::NotFound);
+    fn a_header_longer_than_the_snapshot_or_its_original_is_not_taken() {
+        let mut long = record(1_700_000_001, &vec![0; 70_000]);
+        long.extend(record(1_700_000_002, &[8; 60]));
+        assert_eq!(next_record(&long, 0, &LEGACY, true), Search::Found(70_016), "the long one is skipped");
+        let mut cut = record(1_700_000_001, &[7; 60]);
+        cut[12..16].copy_from_slice(&59u32.to_le_bytes());
+        cut.extend(record(1_700_000_002, &[8; 60]));
+        assert_eq!(next_record(&cut, 0, &LEGACY, true), Search::Found(76), "captured over original");
     }
 
     #[test]

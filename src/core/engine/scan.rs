@@ -64,15 +64,22 @@ impl Scan {
 }
 
 impl Engine {
-    /// The frame a spoke's echoes are tracked in, and own ship's motion in it.
-    fn radar_frame_of(&self, spoke: &Spoke) -> (RadarFrame, f64, OwnMotion) {
-        let own = self.estimator.own_ship();
+    /// The heading a spoke is placed by: its own, the gyro's, or the last a spoke carried when
+    /// that is no older than [`SPOKE_HEADING_HOLD_S`] (the picture and the tracks alike).
+    pub(super) fn heading_for(&self, spoke: &Spoke) -> Option<f64> {
         let held = self
             .scan
             .spoke_heading
-            .filter(|(_, t)| spoke.time.seconds_since(*t) <= SPOKE_HEADING_HOLD_S)
+            .filter(|(_, t)| (0.0..=SPOKE_HEADING_HOLD_S).contains(&spoke.time.seconds_since(*t)))
             .map(|(h, _)| h);
-        let heading = spoke.heading_deg.map(f64::from).filter(|h| h.is_finite()).or(own.heading_deg).or(held);
+        let own = self.estimator.own_ship().heading_deg;
+        spoke.heading_deg.map(f64::from).filter(|h| h.is_finite()).or(own).or(held)
+    }
+
+    /// The frame a spoke's echoes are tracked in, and own ship's motion in it.
+    fn radar_frame_of(&self, spoke: &Spoke) -> (RadarFrame, f64, OwnMotion) {
+        let own = self.estimator.own_ship();
+        let heading = self.heading_for(spoke);
         let rel_deg = spoke.angle_rel_bow as f64 * 360.0 / spoke.spokes_per_rev as f64;
         let at_antenna = OwnMotion {
             position: EastNorth::default(),
@@ -121,7 +128,13 @@ impl Engine {
         if frame != self.scan.frame {
             // heading or position came (or went): the tracks go on in the new frame
             match self.frame_change(frame, heading, &motion, spoke.time) {
-                Some(change) => self.tracker.change_frame(&change),
+                Some(change) => {
+                    self.tracker.change_frame(&change);
+                    // shown in the new frame at once, not a sweep later; clicks waiting for a
+                    // track were in the old one
+                    self.reports = self.tracker.reports(spoke.time, &motion);
+                    self.watch.forget_pending();
+                }
                 None => {
                     self.tracker = self.tracker.restarted();
                     self.tracker.set_inspecting(self.inspecting.is_some());

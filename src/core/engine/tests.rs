@@ -1,5 +1,6 @@
 //! The engine's own-ship handling end to end: GNSS, then dead reckoning, and what goes out.
 
+use super::scan::SPOKE_HEADING_HOLD_S;
 use super::*;
 use crate::core::geo::{KN_MS, LatLon};
 use crate::core::nmea::{FixQuality, gga, hdt, rmc};
@@ -123,8 +124,9 @@ fn the_radar_fix_is_refused_on_a_head_up_picture() {
     e.handle(&spoke(1, Some(90.0)));
     e.command(&Command::StartRadarFix);
     assert!(e.picture().refused.is_none_or(|r| !r.contains("heading")), "{:?}", e.picture().refused);
-    // and a fix under way whose heading goes (the picture turns head up) ends, refused
-    e.handle(&spoke(2, None));
+    // and a fix under way whose heading goes (the picture turns head up, once the spokes'
+    // heading has been silent for longer than it is carried) ends, refused
+    e.handle(&empty_spoke(t0.plus_seconds(0.5 + SPOKE_HEADING_HOLD_S + 0.5), 2, None));
     let refused = e.picture().refused.expect("refused once the picture is head up");
     assert!(refused.contains("needs a heading"), "{refused}");
 }

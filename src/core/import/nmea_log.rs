@@ -158,14 +158,12 @@ fn read_sentences(bytes: &[u8], report: &mut ImportReport) -> Vec<LoggedSentence
 }
 
 /// The log's lines without their ends. A line ends at LF, CR LF, CR CR LF (a logger that adds
-/// its own CR to the talker's) or a lone CR (old Mac-style files, some serial loggers).
+/// its own CR to the talker's), LF CR, or a lone CR (old Mac-style files, some serial loggers).
 fn log_lines(bytes: &[u8]) -> impl Iterator<Item = &[u8]> {
     bytes.split(|&b| b == b'\n').flat_map(|line| {
-        let mut end = line.len();
-        while end > 0 && line[end - 1] == b'\r' {
-            end -= 1;
-        }
-        line[..end].split(|&b| b == b'\r')
+        let start = line.iter().take_while(|&&b| b == b'\r').count();
+        let end = line.len() - line[start..].iter().rev().take_while(|&&b| b == b'\r').count();
+        line[start..end].split(|&b| b == b'\r')
     })
 }
 

@@ -78,7 +78,7 @@ fn a_time_going_backwards_is_not_used() {
 #[test]
 fn lone_cr_and_cr_cr_lf_end_lines_as_lf_does() {
     let lines = [sentence("GPHDT,1.0,T"), sentence("GPHDT,2.0,T"), "junk".to_string(), sentence("GPHDT,3.0,T")];
-    for end in ["\n", "\r\n", "\r\r\n", "\r"] {
+    for end in ["\n", "\r\n", "\r\r\n", "\n\r", "\r"] {
         let got = import_nmea_bytes(lines.join(end).as_bytes(), Path::new("e.log"), None);
         assert_eq!(got.report.sentences["GPHDT"], 3, "line end {end:?}");
         assert_eq!(got.report.bad_lines, 1, "line end {end:?}");

@@ -55,12 +55,43 @@ const SCHEMA: &str = include_str!("schema.sql");
 pub enum VoyageError {
     #[error("{file}: {source}")]
     Sqlite { file: PathBuf, source: rusqlite::Error },
-    #[error(
-        "{file}: the voyage database is damaged ({why}); it was opened read-only and left as it is (a recording's -wal file, if there is one, holds its last second)"
-    )]
+    #[error("{file}: the voyage database is damaged ({why}); it is left as it is (a recording's -wal file, if there is one, holds its last second)")]
     Damaged { file: PathBuf, why: String },
     #[error("{file}: not a Lookout voyage database ({why})")]
     NotAVoyageDb { file: PathBuf, why: String },
+    #[error("{file}: no voyage {voyage} ({held})")]
+    NoSuchVoyage { file: PathBuf, voyage: i64, held: String },
+    #[error("{file}: no such file")]
+    NoFile { file: PathBuf },
+    #[error("{file}: the voyage database holds no voyage yet")]
+    NoVoyage { file: PathBuf },
+    #[error("{file}: cannot open or create it (does its folder exist, and may it be written?)")]
+    CannotOpen { file: PathBuf },
+}
+
+/// SQLite's file header: a file that does not start so is no database at all.
+const SQLITE_HEADER: &[u8; 16] = b"SQLite format 3\0";
+
+/// Whether `path` is there, and an error when it is there but no SQLite file: said plainly
+/// before SQLite says "file is not a database" as if it were a damaged one (and so that a
+/// capture or a log given as the database is not written over).
+fn sqlite_or_new(path: &Path) -> Result<bool, VoyageError> {
+    let not_a_db = |why: &str| {
+        Err(VoyageError::NotAVoyageDb {
+            file: path.to_path_buf(),
+            why: why.into(),
+        })
+    };
+    let mut head = [0u8; 16];
+    match std::fs::File::open(path).and_then(|mut f| std::io::Read::read(&mut f, &mut head)) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(false),
+        // a new database SQLite has not written yet (a recording just started) is empty
+        Ok(0) => Ok(true),
+        Ok(n) if n < 16 || head != *SQLITE_HEADER => {
+            not_a_db("not an SQLite file: a capture or an NMEA log is read by `lookout import` or `lookout gui --replay`")
+        }
+        _ => Ok(true),
+    }
 }
 
 /// A database error, told apart when it means the file itself is damaged.
@@ -70,6 +101,7 @@ pub(crate) fn sqlite_error(file: &Path, source: rusqlite::Error) -> VoyageError 
             file: file.to_path_buf(),
             why: source.to_string(),
         },
+        Some(rusqlite::ErrorCode::CannotOpen) => VoyageError::CannotOpen { file: file.to_path_buf() },
         _ => VoyageError::Sqlite {
             file: file.to_path_buf(),
             source,
@@ -102,6 +134,7 @@ impl VoyageDb {
     /// Creates (or opens for writing) a database, in WAL mode, with the schema.
     pub fn create(path: &Path) -> Result<Self, VoyageError> {
         let file = path.to_path_buf();
+        sqlite_or_new(path)?;
         let conn = Connection::open(path).map_err(|source| sqlite_error(&file, source))?;
         let db = VoyageDb { conn, file };
         db.conn.pragma_update(None, "journal_mode", "WAL").map_err(db.err())?;
@@ -116,6 +149,15 @@ impl VoyageDb {
     /// Opens an existing database read-only, checking that it is one of ours.
     pub fn open_read_only(path: &Path) -> Result<Self, VoyageError> {
         let file = path.to_path_buf();
+        if !sqlite_or_new(path)? {
+            return Err(VoyageError::NoFile { file });
+        }
+        if std::fs::metadata(path).is_ok_and(|m| m.len() == 0) {
+            return Err(VoyageError::NotAVoyageDb {
+                file,
+                why: "the file is empty".into(),
+            });
+        }
         let conn = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY).map_err(|source| sqlite_error(&file, source))?;
         let db = VoyageDb { conn, file };
         let v: Result<String, _> = db.conn.query_row("SELECT value FROM meta WHERE key = 'schema_version'", [], |r| r.get(0));

@@ -114,22 +114,27 @@ impl VoyageDb {
     pub fn voyage_or_last(&self, voyage: Option<i64>) -> Result<i64, VoyageError> {
         match voyage {
             Some(id) => Ok(id),
-            None => self.voyages()?.last().map(|v| v.id).ok_or_else(|| VoyageError::NotAVoyageDb {
-                file: self.file.clone(),
-                why: "it holds no voyage".into(),
-            }),
+            None => self
+                .voyages()?
+                .last()
+                .map(|v| v.id)
+                .ok_or_else(|| VoyageError::NoVoyage { file: self.file.clone() }),
         }
     }
 
     /// The voyage row of `voyage_id`.
     pub fn voyage(&self, voyage_id: i64) -> Result<VoyageInfo, VoyageError> {
-        self.voyages()?
-            .into_iter()
-            .find(|v| v.id == voyage_id)
-            .ok_or_else(|| VoyageError::NotAVoyageDb {
-                file: self.file.clone(),
-                why: format!("no voyage {voyage_id}"),
-            })
+        let voyages = self.voyages()?;
+        let held = match &voyages[..] {
+            [] => "it holds none".to_string(),
+            [one] => format!("it holds voyage {}", one.id),
+            many => format!("it holds voyages {} to {}", many[0].id, many[many.len() - 1].id),
+        };
+        voyages.into_iter().find(|v| v.id == voyage_id).ok_or_else(|| VoyageError::NoSuchVoyage {
+            file: self.file.clone(),
+            voyage: voyage_id,
+            held,
+        })
     }
 
     /// The scenario a simulated voyage was run from, as recorded.
