@@ -220,19 +220,15 @@ fn walk(
     on_item: &mut impl FnMut(CaptureItem),
 ) -> Result<CaptureStats, CaptureError> {
     let mut broken = take_broken(stream_error);
+    let packets = |blocks: &Blocks| blocks.stats.packets;
     loop {
         match pcap.next() {
             Ok((offset, block)) => {
                 // a legacy record's length is not checked by the parser: a damaged one reads on
                 // out of step, packets made of the bytes between
                 if blocks.implausible(&block) {
-                    let at = pcap.consumed();
-                    if !skip_damage(pcap, &mut blocks, "an implausible record header") {
-                        blocks.stats.stopped_early = Some(format!(
-                            "{}: an implausible record at byte {at} after packet {}, and no whole record after it; everything before it was read",
-                            name.display(),
-                            blocks.stats.packets
-                        ));
+                    let stop = format!("an implausible record at byte {} after packet {}", pcap.consumed(), packets(&blocks));
+                    if !skip_or_stop(pcap, &mut blocks, name, "an implausible record header", &stop) {
                         break;
                     }
                     continue;
@@ -240,22 +236,20 @@ fn walk(
                 blocks.take(block, on_item);
                 pcap.consume(offset);
             }
-            Err(PcapError::Eof) => {
-                broken = broken.or_else(|| take_broken(stream_error));
-                break;
-            }
+            Err(PcapError::Eof) => break,
             Err(PcapError::Incomplete(_)) => {
                 if let Err(e) = pcap.refill() {
-                    blocks.stats.stopped_early = Some(format!(
+                    let why = format!(
                         "{}: reading stopped after {} packets: {e:?} (the file or its gzip stream is cut short)",
                         name.display(),
-                        blocks.stats.packets
-                    ));
+                        packets(&blocks)
+                    );
+                    blocks.stats.stopped_early = Some(why);
                     break;
                 }
             }
             Err(PcapError::BufferTooSmall) => {
-                if let Some(why) = grow_buffer(pcap, name, blocks.stats.packets)
+                if let Some(why) = grow_buffer(pcap, name, packets(&blocks))
                     && !skip_damage(pcap, &mut blocks, "a record header claims more than the reader takes")
                 {
                     blocks.stats.stopped_early = Some(why);
@@ -263,50 +257,56 @@ fn walk(
                 }
             }
             Err(PcapError::UnexpectedEof) => {
-                if pcap.data().is_empty() {
-                    // the end, reached while skipping damage (the reader's own end test wants a refill)
-                    broken = broken.or_else(|| take_broken(stream_error));
-                    break;
-                }
-                if let Some(e) = broken.take().or_else(|| take_broken(stream_error)) {
-                    broken = Some(e);
+                broken = broken.or_else(|| take_broken(stream_error));
+                // the end, reached while skipping damage (the reader's own end test wants a
+                // refill), or where the gzip stream broke
+                if pcap.data().is_empty() || broken.is_some() {
                     break;
                 }
                 // a header claiming more than is left, with whole records after it, is damage
-                if !skip_damage(pcap, &mut blocks, "a record header claims more bytes than follow") {
-                    blocks.stats.stopped_early = Some(format!(
-                        "{}: the capture ends inside a record after packet {} (cut short); everything before it was read",
-                        name.display(),
-                        blocks.stats.packets
-                    ));
+                let stop = format!("the capture ends inside a record after packet {} (cut short)", packets(&blocks));
+                if !skip_or_stop(pcap, &mut blocks, name, "a record header claims more bytes than follow", &stop) {
                     break;
                 }
             }
             Err(e) => {
-                if blocks.stats.packets == 0 {
+                if packets(&blocks) == 0 {
                     return Err(not_a_capture(name, format!("{e:?}")));
                 }
-                let at = pcap.consumed();
-                if !skip_damage(pcap, &mut blocks, "an unreadable record header") {
-                    blocks.stats.stopped_early = Some(format!(
-                        "{}: an unreadable record at byte {at} after packet {}, and no whole record after it; everything before it was read",
-                        name.display(),
-                        blocks.stats.packets
-                    ));
+                let stop = format!(
+                    "an unreadable record at byte {} after packet {}, and no whole record after it",
+                    pcap.consumed(),
+                    packets(&blocks)
+                );
+                if !skip_or_stop(pcap, &mut blocks, name, "an unreadable record header", &stop) {
                     break;
                 }
             }
         }
     }
     // a gzip stream that broke off is the reason, whichever way reading ended
-    broken = broken.or_else(|| take_broken(stream_error));
+    Ok(finish(blocks, broken.or_else(|| take_broken(stream_error)), name, on_item))
+}
+
+/// The capture's figures once reading ended: fragments never completed counted, and a broken
+/// gzip stream named as where it stopped.
+fn finish(mut blocks: Blocks, broken: Option<String>, name: &Path, on_item: &mut impl FnMut(CaptureItem)) -> CaptureStats {
     blocks.layers.finish(&mut blocks.stats, on_item);
     let mut stats = blocks.stats;
     stats.incomplete_fragments += blocks.layers.incomplete_datagrams();
-    if let Some(e) = broken.take() {
+    if let Some(e) = broken {
         stats.stopped_early = Some(format!("{}: {e} after packet {}; everything before it was read", name.display(), stats.packets));
     }
-    Ok(stats)
+    stats
+}
+
+/// [`skip_damage`], or else the reading stops there, for the reason `stop`.
+fn skip_or_stop(pcap: &mut dyn PcapReaderIterator, blocks: &mut Blocks, name: &Path, why: &str, stop: &str) -> bool {
+    let skipped = skip_damage(pcap, blocks, why);
+    if !skipped {
+        blocks.stats.stopped_early = Some(format!("{}: {stop}; everything before it was read", name.display()));
+    }
+    skipped
 }
 
 /// After a damaged record at the reader's position, moves the reader on to the next record that

@@ -7,7 +7,7 @@
 //!   the samples around that time;
 //! - tracks: `scan,time_s,track_id,status,x_m,y_m,range_m,bearing_deg,course_deg,speed_kn,
 //!   rel_course_deg,rel_speed_kn,cpa_nm,tcpa_min,frame`, one row per track per scan. `frame`
-//!   says what the positions and directions are in ([`RadarFrame::csv_name`]): `chart` (the
+//!   says what the positions and directions are in (the engine's `RadarFrame::csv_name`): `chart` (the
 //!   plane, true motion), `north_up` (around the antenna, relative motion) or `head_up`
 //!   (around the antenna, bearings and courses from the bow).
 //!
@@ -16,7 +16,6 @@
 use super::{OwnMotion, Plot, TrackReport, Tracker, TrackerConfig};
 use crate::core::csvutil::{CsvError, read_table};
 use crate::core::geo::{EastNorth, NM_M};
-use crate::core::picture::RadarFrame;
 use crate::core::sensors::UtcTime;
 use std::path::Path;
 
@@ -121,8 +120,9 @@ pub fn read_plots(path: &Path, own: &OwnTrack) -> Result<Vec<(i64, Vec<Plot>)>, 
 pub const TRACK_CSV_HEADER: &str =
     "scan,time_s,track_id,status,x_m,y_m,range_m,bearing_deg,course_deg,speed_kn,rel_course_deg,rel_speed_kn,cpa_nm,tcpa_min,frame";
 
-/// One track of one scan as a T.csv row (with its line end), in the tracker's `frame`.
-pub fn track_csv_row(scan: i64, time_s: f64, r: &TrackReport, frame: RadarFrame) -> String {
+/// One track of one scan as a T.csv row (with its line end), in the tracker's frame (named as
+/// the `frame` column says it).
+pub fn track_csv_row(scan: i64, time_s: f64, r: &TrackReport, frame: &str) -> String {
     format!(
         "{scan},{time_s:.3},{},{},{:.1},{:.1},{:.1},{:.2},{:.2},{:.2},{:.2},{:.2},{:.3},{:.2},{}\n",
         r.id,
@@ -137,7 +137,7 @@ pub fn track_csv_row(scan: i64, time_s: f64, r: &TrackReport, frame: RadarFrame)
         r.rel_speed_kn,
         r.cpa_m / NM_M,
         r.tcpa_s / 60.0,
-        frame.csv_name()
+        frame
     )
 }
 
@@ -150,7 +150,7 @@ pub fn track_to_csv(scans: &[(i64, Vec<Plot>)], own: &OwnTrack, config: TrackerC
         tracker.step(plots, &om);
         for r in tracker.reports(t, &om) {
             // true bearings from own ship in the own-ship file's plane
-            out.push_str(&track_csv_row(*scan, t.seconds(), &r, RadarFrame::Chart));
+            out.push_str(&track_csv_row(*scan, t.seconds(), &r, "chart"));
         }
     }
     out

@@ -156,7 +156,7 @@ impl<W: std::io::Write> Sink for TracksCsvSink<W> {
             let t = ev.time().seconds_since(self.start);
             for r in reports {
                 self.out
-                    .write_all(crate::core::ata::csvio::track_csv_row(scan as i64, t, r, changes.track_frame).as_bytes())?;
+                    .write_all(crate::core::ata::csvio::track_csv_row(scan as i64, t, r, changes.track_frame.csv_name()).as_bytes())?;
                 self.rows += 1;
             }
         }
