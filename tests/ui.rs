@@ -706,6 +706,37 @@ fn chesapeake_without_radar() -> Harness<'static, LookoutApp> {
     h
 }
 
+/// The Chesapeake drill with its ENC cut short at 95 % (a download that stopped): the route
+/// monitor's route check does not call the route clear, and says why (seen in the real window
+/// first, `gui --screenshot`).
+#[test]
+fn the_route_check_on_a_chart_cut_short_is_not_clear() {
+    let dir = tempfile::tempdir().unwrap();
+    let assets = crate::util::root().join("assets");
+    for sub in ["scenarios", "routes", "charts/US4MD81M"] {
+        std::fs::create_dir_all(dir.path().join(sub)).unwrap();
+    }
+    let scenario = dir.path().join("scenarios/chesapeake_jamming.toml");
+    std::fs::copy(assets.join("scenarios/chesapeake_jamming.toml"), &scenario).unwrap();
+    std::fs::copy(
+        assets.join("routes/chesapeake_southbound.rtz"),
+        dir.path().join("routes/chesapeake_southbound.rtz"),
+    )
+    .unwrap();
+    let cell = std::fs::read(assets.join("charts/US4MD81M/US4MD81M.000")).unwrap();
+    std::fs::write(dir.path().join("charts/US4MD81M/US4MD81M.000"), &cell[..cell.len() * 95 / 100]).unwrap();
+    let sc = Scenario::load(&scenario).unwrap();
+    let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).wgpu().build_eframe(move |cc| {
+        let mut app = LookoutApp::new(cc, Drill::new(sc));
+        app.fixed_step_s = Some(0.25);
+        app
+    });
+    h.run_steps(4);
+    h.get_by_label_contains("Route check at 9.0 m: nothing met where checked, but not all of it was");
+    h.get_by_label_contains("the chart was not read whole (1 problem, the first: ");
+    assert!(h.query_by_label_contains("no leg or corridor meets").is_none());
+}
+
 /// How many pixels of the chart are within 3 of `rgb` in every channel.
 fn chart_pixels_of(img: &image::RgbaImage, chart: egui::Rect, ppp: f32, rgb: [u8; 3]) -> usize {
     chart_pixels_near(img, chart, ppp, rgb, 3)

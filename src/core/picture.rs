@@ -118,7 +118,7 @@ pub struct MonitorPicture {
     /// The route check against the ENC at that safety contour (IEC 61174): each leg's crossing
     /// of the safety contour, land or a danger.
     #[serde(skip)]
-    pub route_check: Option<Arc<Vec<crate::core::enc::route_check::Crossing>>>,
+    pub route_check: Option<Arc<crate::core::monitor::grounding::RouteCheck>>,
 }
 
 /// The chart and route of the session (a drill's scenario, a replayed voyage's, or none for a

@@ -149,19 +149,7 @@ impl CellSet {
     /// and a check that found nothing must not read as clear water. Each leg is looked at every
     /// [`UNCHARTED_STEP_M`] at most.
     pub fn uncharted_legs(&self, route: &crate::core::route::Route) -> Vec<UnchartedLeg> {
-        let mut out = Vec::new();
-        for (k, w) in route.waypoints.windows(2).enumerate() {
-            let (length_m, steps, samples) = leg_samples(w[0].position, w[1].position);
-            let mut outside = samples.filter(|p| self.best_at(*p).is_none());
-            if let Some(first) = outside.next() {
-                out.push(UnchartedLeg {
-                    leg: k + 1,
-                    outside_m: length_m * (1 + outside.count()) as f64 / (steps + 1) as f64,
-                    first,
-                });
-            }
-        }
-        out
+        legs_outside(route, |p| self.best_at(p).is_some())
     }
 
     /// The legs (numbered from 1) of which some part is charted by cell `i` (it is the best
@@ -172,6 +160,30 @@ impl CellSet {
             .map(|(k, _)| k + 1)
             .collect()
     }
+}
+
+/// [`CellSet::uncharted_legs`] of one cell, without building its seabed (the monitor's route
+/// check has the cell's already).
+pub fn legs_outside_cell(cell: &Cell, route: &crate::core::route::Route) -> Vec<UnchartedLeg> {
+    let coverage = Coverage::of(cell);
+    legs_outside(route, |p| coverage.holds(p))
+}
+
+/// Each leg with a part where `charted` is false.
+fn legs_outside(route: &crate::core::route::Route, charted: impl Fn(LatLon) -> bool) -> Vec<UnchartedLeg> {
+    let mut out = Vec::new();
+    for (k, w) in route.waypoints.windows(2).enumerate() {
+        let (length_m, steps, samples) = leg_samples(w[0].position, w[1].position);
+        let mut outside = samples.filter(|p| !charted(*p));
+        if let Some(first) = outside.next() {
+            out.push(UnchartedLeg {
+                leg: k + 1,
+                outside_m: length_m * (1 + outside.count()) as f64 / (steps + 1) as f64,
+                first,
+            });
+        }
+    }
+    out
 }
 
 /// A leg's length, metres, the steps it is looked at in, and the places along it every

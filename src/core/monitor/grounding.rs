@@ -37,6 +37,25 @@ pub struct GroundingHazard {
     pub what: String,
 }
 
+/// A route check: the hazards met, and what could not be checked. Clear only when all three
+/// are empty.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RouteCheck {
+    pub crossings: Vec<route_check::Crossing>,
+    /// Legs with a part the chart does not cover: not checked there.
+    pub uncharted: Vec<crate::core::enc::cell_set::UnchartedLeg>,
+    /// What was skipped reading the chart (cut short, records skipped, updates missing): the
+    /// check may lack a hazard.
+    pub chart_problems: Vec<String>,
+}
+
+impl RouteCheck {
+    /// Nothing met, and everything checked.
+    pub fn clear(&self) -> bool {
+        self.crossings.is_empty() && self.uncharted.is_empty() && self.chart_problems.is_empty()
+    }
+}
+
 /// The chart and the safety contour the predicted track is checked against.
 #[derive(Debug, Clone)]
 pub struct AntiGrounding {
@@ -86,9 +105,14 @@ impl AntiGrounding {
         self.safety_contour_m
     }
 
-    /// IEC 61174's route check of `route` against this chart at the contour checked against.
-    pub fn route_check(&self, route: &crate::core::route::Route) -> Vec<route_check::Crossing> {
-        route_check::check_route(&self.cell, route, self.safety_contour_m, self.beam_m)
+    /// IEC 61174's route check of `route` against this chart at the contour checked against,
+    /// with the legs the chart does not cover and what it lacks, if it was not read whole.
+    pub fn route_check(&self, route: &crate::core::route::Route) -> RouteCheck {
+        RouteCheck {
+            crossings: route_check::check_route(&self.cell, route, self.safety_contour_m, self.beam_m),
+            uncharted: crate::core::enc::cell_set::legs_outside_cell(&self.cell, route),
+            chart_problems: self.cell.notes.clone(),
+        }
     }
 
     /// The first hazard on the track from `from` along `cog_deg` at `speed_ms` for `horizon_s`.
@@ -248,5 +272,26 @@ mod tests {
         assert!((near.in_s * speed - 1000.0).abs() < 5.0, "{near:?}");
         let clear = ag.check(start(200.0), 0.0, speed, 600.0);
         assert!(clear.as_ref().is_none_or(|h| h.feature != f.id), "{clear:?}");
+    }
+
+    /// The route check the monitor shows is clear only when all of the route was checked: the
+    /// test route down the channel is clear against the whole cell; a route off Newfoundland
+    /// (not on this cell) and the channel route against the cell cut short are not.
+    #[test]
+    fn the_route_check_is_clear_only_where_the_chart_covers_all_of_a_whole_route() {
+        let read = |p: &str| crate::core::route::read_route(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(p)).unwrap();
+        let (channel, far) = (read("tests/data/s57/chesapeake_main_channel.rtz"), read("tests/data/rtz/DefaultWaypoint.rtz"));
+        let (_, ag) = anti_grounding(4.0);
+        let whole = ag.route_check(&channel);
+        assert!(whole.clear(), "{whole:?}");
+        let off = ag.route_check(&far);
+        assert!(!off.clear() && off.crossings.is_empty() && !off.uncharted.is_empty(), "{off:?}");
+        let dir = tempfile::tempdir().unwrap();
+        let cut = dir.path().join("US4MD81M.000");
+        let data = std::fs::read(cell_path()).unwrap();
+        std::fs::write(&cut, &data[..data.len() * 9 / 10]).unwrap();
+        let cell = Arc::new(Cell::open(&cut).unwrap());
+        let damaged = AntiGrounding::new(cell.clone(), Arc::new(SeabedIndex::new(&cell)), 4.0).route_check(&channel);
+        assert!(!damaged.clear() && damaged.chart_problems[0].contains("truncated"), "{damaged:?}");
     }
 }

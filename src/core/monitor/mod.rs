@@ -262,7 +262,7 @@ pub struct Monitor {
     anti_grounding: Option<Arc<grounding::AntiGrounding>>,
     grounding_since: Option<UtcTime>,
     /// The route checked against the chart at the safety contour (IEC 61174), once per change.
-    route_check: Arc<Vec<crate::core::enc::route_check::Crossing>>,
+    route_check: Arc<grounding::RouteCheck>,
 }
 
 /// The anti-grounding alarm is raised once the hazard has been ahead this long, seconds.
@@ -296,7 +296,7 @@ impl Monitor {
     }
 
     /// Where the planned route meets the safety contour, land or a danger of the chart.
-    pub fn route_check(&self) -> Option<Arc<Vec<crate::core::enc::route_check::Crossing>>> {
+    pub fn route_check(&self) -> Option<Arc<grounding::RouteCheck>> {
         self.anti_grounding.as_ref().map(|_| self.route_check.clone())
     }
 

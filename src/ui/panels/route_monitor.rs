@@ -133,12 +133,14 @@ fn radar_fix_ui(ui: &mut egui::Ui, pic: &Picture, cmds: &mut Vec<Command>) {
     });
 }
 
-/// The planned route against the chart (IEC 61174's route check), where the session has an ENC.
+/// The planned route against the chart (IEC 61174's route check), where the session has an ENC:
+/// clear only when nothing is met and everything was checked (a leg off the chart, or a chart
+/// not read whole, is said, not passed as clear).
 fn route_check_ui(ui: &mut egui::Ui, m: &crate::core::picture::MonitorPicture, pal: &Palette) {
-    let (Some(found), Some(safety)) = (&m.route_check, m.safety_contour_m) else {
+    let (Some(check), Some(safety)) = (&m.route_check, m.safety_contour_m) else {
         return;
     };
-    if found.is_empty() {
+    if check.clear() {
         ui.label(
             egui::RichText::new(format!(
                 "Route check at {safety:.1} m: no leg or corridor meets the safety contour, land or a danger"
@@ -147,7 +149,23 @@ fn route_check_ui(ui: &mut egui::Ui, m: &crate::core::picture::MonitorPicture, p
         );
         return;
     }
-    ui.colored_label(pal.alert_warning, format!("Route check at {safety:.1} m: {} hazards on the route", found.len()));
+    let found = &check.crossings;
+    let heading = match (found.len(), check.uncharted.is_empty() && check.chart_problems.is_empty()) {
+        (0, _) => format!("Route check at {safety:.1} m: nothing met where checked, but not all of it was"),
+        (n, true) => format!("Route check at {safety:.1} m: {n} hazards on the route"),
+        (n, false) => format!("Route check at {safety:.1} m: {n} hazards, and not all of the route checked"),
+    };
+    ui.colored_label(pal.alert_warning, heading);
+    for u in check.uncharted.iter().take(2) {
+        let at = format!("{} {}", crate::ui::fmt_lat(u.first.lat_deg), crate::ui::fmt_lon(u.first.lon_deg));
+        let nm = u.outside_m / crate::core::geo::NM_M;
+        ui.label(egui::RichText::new(format!("leg {}: {nm:.2} NM off the chart from {at}: not checked", u.leg)).small());
+    }
+    if let Some(first) = check.chart_problems.first() {
+        let n = check.chart_problems.len();
+        let problems = if n == 1 { "1 problem".to_string() } else { format!("{n} problems") };
+        ui.label(egui::RichText::new(format!("the chart was not read whole ({problems}, the first: {first}): not fully checked")).small());
+    }
     for c in found.iter().take(4) {
         let what = c.kind.describe();
         let by = if c.on_track { "track" } else { "corridor" };
