@@ -440,7 +440,7 @@ impl GnssIntegrity {
                 Priority::Caution,
                 insensitive_kn.is_some(),
                 format!(
-                    "GNSS drift check less sensitive: a pull under {:.2} kn is not flagged (noisy GNSS velocity)",
+                    "GNSS drift check less sensitive: a pull under {:.2} kn is not flagged (GNSS against the water track scatters more than usual: a noisy receiver, or a current still being learned)",
                     insensitive_kn.unwrap_or(0.0)
                 ),
             ),
