@@ -124,7 +124,7 @@ impl Engine {
             return;
         }
         let (frame, bearing, motion) = self.radar_frame_of(spoke);
-        let heading = (frame != RadarFrame::HeadUpRelative).then(|| wrap_360(bearing - spoke.angle_rel_bow as f64 * 360.0 / spoke.spokes_per_rev as f64));
+        let heading = self.heading_for(spoke);
         if frame != self.scan.frame {
             // heading or position came (or went): the tracks go on in the new frame
             match self.frame_change(frame, heading, &motion, spoke.time) {
