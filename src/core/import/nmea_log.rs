@@ -160,6 +160,8 @@ fn read_sentences(bytes: &[u8], report: &mut ImportReport) -> Vec<LoggedSentence
 /// The log's lines without their ends. A line ends at LF, CR LF, CR CR LF (a logger that adds
 /// its own CR to the talker's), LF CR, or a lone CR (old Mac-style files, some serial loggers).
 fn log_lines(bytes: &[u8]) -> impl Iterator<Item = &[u8]> {
+    // the end of the last line starts no line after it
+    let bytes = bytes.strip_suffix(b"\n").unwrap_or(bytes);
     bytes.split(|&b| b == b'\n').flat_map(|line| {
         let start = line.iter().take_while(|&&b| b == b'\r').count();
         let end = line.len() - line[start..].iter().rev().take_while(|&&b| b == b'\r').count();

@@ -25,7 +25,6 @@ pub enum ImportProgress {
     Writing { done: usize, total: usize },
 }
 
-const SQLITE_MAGIC: &[u8] = b"SQLite format 3\0";
 const PCAP_MAGICS: [[u8; 4]; 5] = [
     [0xd4, 0xc3, 0xb2, 0xa1],
     [0xa1, 0xb2, 0xc3, 0xd4],
@@ -51,7 +50,7 @@ pub fn kind_of(path: &Path) -> Result<RecordingKind, ImportError> {
         let n = flate2::read::MultiGzDecoder::new(f).read(&mut inner).unwrap_or(0);
         head = inner[..n].to_vec();
     }
-    if head.starts_with(SQLITE_MAGIC) {
+    if head.starts_with(crate::core::voyage::SQLITE_HEADER) {
         Ok(RecordingKind::VoyageDb)
     } else if PCAP_MAGICS.iter().any(|m| head.starts_with(m)) {
         Ok(RecordingKind::Capture)

@@ -128,7 +128,7 @@ fn an_empty_log_or_one_of_comments_only_is_refused_with_the_reason() {
     let comments = import_nmea_log(&written(&dir, "c.log", b"# a header\n\n# more\n"), None)
         .unwrap_err()
         .to_string();
-    assert!(comments.ends_with("nothing to import: it holds only 4 comment and blank lines"), "{comments}");
+    assert!(comments.ends_with("nothing to import: it holds only 3 comment and blank lines"), "{comments}");
 }
 
 #[test]

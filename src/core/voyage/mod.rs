@@ -70,28 +70,32 @@ pub enum VoyageError {
 }
 
 /// SQLite's file header: a file that does not start so is no database at all.
-const SQLITE_HEADER: &[u8; 16] = b"SQLite format 3\0";
+pub const SQLITE_HEADER: &[u8; 16] = b"SQLite format 3\0";
 
-/// Whether `path` is there, and an error when it is there but no SQLite file: said plainly
+/// Whether `path` is there and empty or SQLite, and an error when it is there but no SQLite file: said plainly
 /// before SQLite says "file is not a database" as if it were a damaged one (and so that a
 /// capture or a log given as the database is not written over).
-fn sqlite_or_new(path: &Path) -> Result<bool, VoyageError> {
-    let not_a_db = |why: &str| {
-        Err(VoyageError::NotAVoyageDb {
-            file: path.to_path_buf(),
-            why: why.into(),
-        })
-    };
+fn sqlite_or_new(path: &Path) -> Result<FileState, VoyageError> {
     let mut head = [0u8; 16];
     match std::fs::File::open(path).and_then(|mut f| std::io::Read::read(&mut f, &mut head)) {
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(false),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(FileState::Missing),
         // a new database SQLite has not written yet (a recording just started) is empty
-        Ok(0) => Ok(true),
-        Ok(n) if n < 16 || head != *SQLITE_HEADER => {
-            not_a_db("not an SQLite file: a capture or an NMEA log is read by `lookout import` or `lookout gui --replay`")
-        }
-        _ => Ok(true),
+        Ok(0) => Ok(FileState::Empty),
+        Ok(n) if n < 16 || head != *SQLITE_HEADER => Err(VoyageError::NotAVoyageDb {
+            file: path.to_path_buf(),
+            why: "not an SQLite file: a capture or an NMEA log is read by `lookout import` or `lookout gui --replay`".into(),
+        }),
+        // an unreadable file is SQLite's to name
+        _ => Ok(FileState::Sqlite),
     }
+}
+
+/// What [`sqlite_or_new`] found at a database's path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum FileState {
+    Missing,
+    Empty,
+    Sqlite,
 }
 
 /// A database error, told apart when it means the file itself is damaged.
@@ -149,14 +153,15 @@ impl VoyageDb {
     /// Opens an existing database read-only, checking that it is one of ours.
     pub fn open_read_only(path: &Path) -> Result<Self, VoyageError> {
         let file = path.to_path_buf();
-        if !sqlite_or_new(path)? {
-            return Err(VoyageError::NoFile { file });
-        }
-        if std::fs::metadata(path).is_ok_and(|m| m.len() == 0) {
-            return Err(VoyageError::NotAVoyageDb {
-                file,
-                why: "the file is empty".into(),
-            });
+        match sqlite_or_new(path)? {
+            FileState::Missing => return Err(VoyageError::NoFile { file }),
+            FileState::Empty => {
+                return Err(VoyageError::NotAVoyageDb {
+                    file,
+                    why: "the file is empty".into(),
+                });
+            }
+            FileState::Sqlite => {}
         }
         let conn = Connection::open_with_flags(path, OpenFlags::SQLITE_OPEN_READ_ONLY).map_err(|source| sqlite_error(&file, source))?;
         let db = VoyageDb { conn, file };
