@@ -239,6 +239,9 @@ pub enum SensorFaultKind {
     LogLow { percent: f64 },
     /// The gyro's error grows at this rate.
     GyroDrift { deg_per_min: f64 },
+    /// The gyro sends nothing: no heading sentence, and the radar's spokes carry no heading
+    /// (the picture goes head up).
+    GyroFailed,
     /// The tidal stream runs at `factor` × the atlas's rate.
     StreamStronger { factor: f64 },
 }
@@ -249,6 +252,7 @@ impl SensorFaultKind {
             SensorFaultKind::LogFailed => "log_failed",
             SensorFaultKind::LogLow { .. } => "log_low",
             SensorFaultKind::GyroDrift { .. } => "gyro_drift",
+            SensorFaultKind::GyroFailed => "gyro_failed",
             SensorFaultKind::StreamStronger { .. } => "stream_stronger",
         }
     }
@@ -279,7 +283,7 @@ impl SensorFault {
         let check =
             |name: &str, v: f64, lo: f64, hi: f64| (!(v.is_finite() && (lo..=hi).contains(&v))).then(|| format!("{name} = {v} is out of range ({lo} … {hi})"));
         let own = match self.kind {
-            SensorFaultKind::LogFailed => None,
+            SensorFaultKind::LogFailed | SensorFaultKind::GyroFailed => None,
             SensorFaultKind::LogLow { percent } => check("percent", percent, 0.0, 100.0),
             SensorFaultKind::GyroDrift { deg_per_min } => check("deg_per_min", deg_per_min, -10.0, 10.0),
             SensorFaultKind::StreamStronger { factor } => check("factor", factor, 0.0, 5.0),
@@ -296,6 +300,7 @@ enum SensorFaultName {
     LogFailed,
     LogLow,
     GyroDrift,
+    GyroFailed,
     StreamStronger,
 }
 
@@ -321,6 +326,7 @@ impl TryFrom<SensorFaultFields> for SensorFault {
             SensorFaultName::LogFailed => ("log_failed", &[]),
             SensorFaultName::LogLow => ("log_low", &["percent"]),
             SensorFaultName::GyroDrift => ("gyro_drift", &["deg_per_min"]),
+            SensorFaultName::GyroFailed => ("gyro_failed", &[]),
             SensorFaultName::StreamStronger => ("stream_stronger", &["factor"]),
         };
         let fields = [("percent", f.percent), ("deg_per_min", f.deg_per_min), ("factor", f.factor)];
@@ -332,6 +338,7 @@ impl TryFrom<SensorFaultFields> for SensorFault {
         }
         let kind = match f.kind {
             SensorFaultName::LogFailed => SensorFaultKind::LogFailed,
+            SensorFaultName::GyroFailed => SensorFaultKind::GyroFailed,
             SensorFaultName::LogLow => SensorFaultKind::LogLow {
                 percent: f.percent.unwrap_or(0.0),
             },
@@ -358,6 +365,7 @@ impl From<SensorFault> for SensorFaultFields {
         };
         match s.kind {
             SensorFaultKind::LogFailed => {}
+            SensorFaultKind::GyroFailed => f.kind = SensorFaultName::GyroFailed,
             SensorFaultKind::LogLow { percent } => (f.kind, f.percent) = (SensorFaultName::LogLow, Some(percent)),
             SensorFaultKind::GyroDrift { deg_per_min } => (f.kind, f.deg_per_min) = (SensorFaultName::GyroDrift, Some(deg_per_min)),
             SensorFaultKind::StreamStronger { factor } => (f.kind, f.factor) = (SensorFaultName::StreamStronger, Some(factor)),

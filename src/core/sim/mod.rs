@@ -148,6 +148,8 @@ pub struct Sim {
     log: SpeedLog,
     /// The tidal stream's rate × this (a trainer's "stronger than predicted").
     stream_factor: f64,
+    /// The gyro sends nothing: no heading sentences, and the radar's spokes carry none.
+    gyro_failed: bool,
     video: VideoGenerator,
     spoke_index: u64,
     spokes_start: UtcTime,
@@ -193,6 +195,7 @@ impl Sim {
             gyro,
             log,
             stream_factor: 1.0,
+            gyro_failed: false,
             video,
             spoke_index: 0,
             spokes_start: start,
@@ -258,16 +261,17 @@ impl Sim {
     /// The sensor faults active now act on the log, the gyro and the stream.
     fn apply_sensor_faults(&mut self) {
         let elapsed_min = self.tick_time.seconds_since(self.sc.start) / 60.0;
-        let (mut failed, mut factor, mut drift, mut stream) = (false, 1.0, 0.0, 1.0);
+        let (mut failed, mut factor, mut drift, mut stream, mut gyro_failed) = (false, 1.0, 0.0, 1.0, false);
         for f in self.sc.sensor_faults.iter().filter(|f| f.active(elapsed_min)) {
             match f.kind {
                 SensorFaultKind::LogFailed => failed = true,
+                SensorFaultKind::GyroFailed => gyro_failed = true,
                 SensorFaultKind::LogLow { percent } => factor *= 1.0 - percent / 100.0,
                 SensorFaultKind::GyroDrift { deg_per_min } => drift += deg_per_min,
                 SensorFaultKind::StreamStronger { factor: k } => stream *= k,
             }
         }
-        (self.log.failed, self.log.fault_factor, self.stream_factor) = (failed, factor, stream);
+        (self.log.failed, self.log.fault_factor, self.stream_factor, self.gyro_failed) = (failed, factor, stream, gyro_failed);
         self.gyro.set_drift(drift);
     }
 
@@ -353,10 +357,12 @@ impl Sim {
             } else if next == self.next_hdt {
                 let noise = self.gyro.noise_deg * self.normal();
                 let h = wrap_360(self.own.heading_deg + self.own.rate_of_turn_deg_s * dt + self.gyro_error_deg() + noise);
-                out.push(SensorEvent::Nmea {
-                    time: next,
-                    line: nmea::hdt("HE", h),
-                });
+                if !self.gyro_failed {
+                    out.push(SensorEvent::Nmea {
+                        time: next,
+                        line: nmea::hdt("HE", h),
+                    });
+                }
                 self.next_hdt = UtcTime(self.next_hdt.0 + 200_000);
             } else {
                 let spoke = self.make_spoke(ts, dt);
@@ -416,7 +422,7 @@ impl Sim {
             time: t,
             spokes_per_rev: self.sc.radar.spokes,
             angle_rel_bow: angle,
-            heading_deg: Some(wrap_360(heading + self.gyro_error_deg()) as f32),
+            heading_deg: (!self.gyro_failed).then(|| wrap_360(heading + self.gyro_error_deg()) as f32),
             range_m: self.video.settings().range_m as f32,
             samples,
         }

@@ -237,3 +237,34 @@ fn picture_controls_act_in_the_radar() {
     // full manual sea takes the ferry 0.15 NM off with the clutter, as too much sea control does
     assert!(ferry_sea < ferry_auto / 2, "sea 100: ferry {ferry_sea}");
 }
+
+/// A trainer's failed gyro (from 0.1 to 0.2 min): no heading sentence and no spoke with a
+/// heading while it lasts, both as before and after; the position goes on.
+#[test]
+fn a_failed_gyro_sends_no_heading_and_its_spokes_carry_none() {
+    let mut sc = demo();
+    sc.sensor_faults.push(SensorFault::new(SensorFaultKind::GyroFailed, 0.1, 0.1));
+    let start = sc.start;
+    let mut sim = Sim::new(sc);
+    let mut ev = Vec::new();
+    sim.run_until(start.plus_seconds(18.0), &mut ev);
+    // (headings sent, spokes with a heading, spokes without, GNSS fixes) in [from, to) seconds
+    let count = |from: f64, to: f64| {
+        let within = |t: UtcTime| (from..to).contains(&t.seconds_since(start));
+        let mut n = (0, 0, 0, 0);
+        for e in ev.iter().filter(|e| within(e.time())) {
+            match e {
+                SensorEvent::Nmea { line, .. } if line.contains("HDT,") => n.0 += 1,
+                SensorEvent::Nmea { line, .. } if line.contains("GGA,") => n.3 += 1,
+                SensorEvent::Radar(s) if s.heading_deg.is_some() => n.1 += 1,
+                SensorEvent::Radar(_) => n.2 += 1,
+                _ => {}
+            }
+        }
+        n
+    };
+    let (before, during, after) = (count(0.0, 5.9), count(6.1, 11.9), count(12.1, 18.0));
+    assert!(before.0 > 20 && before.1 > 4000 && before.2 == 0, "{before:?}");
+    assert!(during.0 == 0 && during.1 == 0 && during.2 > 4000 && during.3 >= 5, "{during:?}");
+    assert!(after.0 > 20 && after.1 > 4000 && after.2 == 0, "{after:?}");
+}

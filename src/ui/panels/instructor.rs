@@ -60,6 +60,9 @@ fn contents(ui: &mut egui::Ui, drill: &Drill, injected: &[DrillFault], recording
     if ui.button("Gyro drifts 0.2°/min (20 min)").clicked() {
         cmds.push(sensor(SensorFaultKind::GyroDrift { deg_per_min: 0.2 }, 20.0));
     }
+    if ui.button("Gyro fails (2 min)").clicked() {
+        cmds.push(sensor(SensorFaultKind::GyroFailed, 2.0));
+    }
     if ui.button("Stream 50 % stronger than predicted (30 min)").clicked() {
         cmds.push(sensor(SensorFaultKind::StreamStronger { factor: 1.5 }, 30.0));
     }
