@@ -13,7 +13,22 @@ fn main() {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     if let Err(e) = cli::Cli::parse().run() {
-        eprintln!("lookout: {e:#}");
+        eprintln!("lookout: {}", said_once(&e));
         std::process::exit(2);
     }
+}
+
+/// The error and its causes, each once: many of Lookout's errors already say their cause
+/// ("cannot read: No such file or directory"), and anyhow's chain would say it again.
+fn said_once(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain().map(|c| c.to_string()) {
+        if !text.contains(&cause) {
+            if !text.is_empty() {
+                text.push_str(": ");
+            }
+            text.push_str(&cause);
+        }
+    }
+    text
 }

@@ -162,6 +162,7 @@ fn assert_one_clear_line(args: &[&str], must_contain: &[&str]) {
         assert!(err.contains(m), "error '{}' does not mention '{m}'", err.trim());
     }
     assert!(!err.contains("panicked"), "{err}");
+    assert!(err.matches("(os error").count() <= 1, "the cause said twice: {err}");
 }
 
 #[test]
