@@ -67,7 +67,9 @@ fn radars_without_position_or_heading_make_head_up_scans_and_tracks() {
 
 /// The 4G at its berth: most of the moored boats and pier ends it tracks are still — the median
 /// firm track is under 1 kn, four in five under 3 kn. A guard at today's level, not the goal:
-/// the rest are false tracks on the piers (BENCHMARKS.md counts them).
+/// the rest are false tracks on the piers (BENCHMARKS.md counts them). A still track lost
+/// where its echo has become land-like is no lost target: one lost-target warning is left of
+/// the two the replay gave before that rule.
 #[test]
 fn a_moored_boat_s_radar_tracks_still_echoes_as_still() {
     let (_dir, mut replay) = replay_of("navico_4g_no_position.pcap.gz");
@@ -81,6 +83,12 @@ fn a_moored_boat_s_radar_tracks_still_echoes_as_still() {
     assert!(n >= 10, "{n} firm targets");
     assert!(speeds[n / 2] < 1.0, "median {:.2} kn", speeds[n / 2]);
     assert!(speeds[n * 4 / 5] < 3.0, "80th percentile {:.2} kn", speeds[n * 4 / 5]);
+    let lost: std::collections::BTreeSet<String> = pictures
+        .iter()
+        .flat_map(|p| p.alerts.iter().map(|a| a.key.to_string()))
+        .filter(|k| k.starts_with("lost:"))
+        .collect();
+    assert!(lost.len() <= 1, "lost-target warnings: {lost:?}");
 }
 
 /// The HALO20's navigator steps through six ranges in the first six scans, then stays on
@@ -331,4 +339,47 @@ fn heading_gone_from_90_to_150_s() -> HeadingGone {
         before,
         head_up,
     }
+}
+
+/// The trainer fails the gyro 4 min into the drill, for a minute. Head up the radar's own frame
+/// has no chart, so the quays' echoes near the harbour become tracks and are acquired; back on
+/// the chart those the chart shows to be land's echoes end quietly, with no "lost target"
+/// warning (before, each of the six was warned of), and the ships tracked all along are still
+/// shown. One more, skating along the coast at over 30 kn, is a false track lost as any is.
+#[test]
+fn tracks_on_land_made_with_no_heading_end_quietly_back_on_the_chart() {
+    use lookout::core::sim::{Scenario, SensorFault, SensorFaultKind};
+    use std::collections::BTreeSet;
+    let mut sc = Scenario::load(&crate::util::demo_scenario()).unwrap();
+    sc.sensor_faults.push(SensorFault::new(SensorFaultKind::GyroFailed, 4.0, 1.0));
+    let mut drill = lookout::core::drill::Drill::new(sc);
+    drill.fast_forward(200.0);
+    let shown = |p: &Picture| -> BTreeSet<u32> { p.targets.targets.iter().map(|t| t.track.id).collect() };
+    let (mut before, mut head_up, mut lost, mut frames) = (BTreeSet::new(), BTreeSet::new(), BTreeSet::new(), Vec::new());
+    for s in 200..330 {
+        drill.run(1.0);
+        let p = drill.picture();
+        frames.push(p.radar.frame);
+        match p.radar.frame {
+            RadarFrame::HeadUpRelative => head_up.extend(shown(&p)),
+            _ if s == 235 => before = shown(&p),
+            _ => {}
+        }
+        lost.extend(p.alerts.iter().filter_map(|a| match a.key {
+            lookout::core::alerts::AlertKey::LostTarget { track } => Some(track),
+            _ => None,
+        }));
+    }
+    let end = shown(&drill.picture());
+    eprintln!("shown before {before:?}, head up {head_up:?}, at the end {end:?}; lost {lost:?}");
+    assert!(
+        frames.contains(&RadarFrame::HeadUpRelative) && frames.last() == Some(&RadarFrame::Chart),
+        "{frames:?}"
+    );
+    assert!(
+        before.len() >= 2 && head_up.len() >= before.len() + 3,
+        "echoes of the land acquired head up: {head_up:?}"
+    );
+    assert!(lost.len() <= 1 && lost.is_disjoint(&before), "lost targets: {lost:?}");
+    assert!(before.is_subset(&end), "the ships tracked all along: {before:?}, at the end {end:?}");
 }

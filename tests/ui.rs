@@ -944,3 +944,104 @@ fn the_enc_on_the_gpu_draws_what_the_cpu_path_draws() {
         assert!(land > 10_000, "view {k}: {land} land pixels");
     }
 }
+
+/// The trainer fails the gyro at 2 min for 1 min. The picture goes head up five seconds later
+/// and back onto the chart when the gyro returns; each ship's trail goes with its track, whole
+/// and unbroken (no jump between two scans), and a VRM carried 500 m east of own ship is
+/// turned into the bow-up frame (still 500 m off, on the same side) and back.
+#[test]
+fn trails_and_carried_markers_go_head_up_and_back_with_the_tracks_when_the_gyro_fails() {
+    use lookout::core::picture::RadarFrame;
+    use lookout::core::radar_tools::{Origin, Vrm};
+    use lookout::core::sim::{SensorFault, SensorFaultKind};
+    let mut sc = Scenario::load(&crate::util::demo_scenario()).unwrap();
+    sc.sensor_faults.push(SensorFault::new(SensorFaultKind::GyroFailed, 4.0, 1.0));
+    let mut h = Harness::builder().with_size(egui::vec2(1280.0, 800.0)).build_eframe(move |cc| {
+        let mut drill = Drill::new(sc);
+        drill.fast_forward(200.0);
+        let mut app = LookoutApp::new(cc, drill);
+        app.fixed_step_s = Some(1.0);
+        let mut vrm = Vrm::new(0.5);
+        vrm.origin = Origin::Carried { east_m: 500.0, north_m: 0.0 };
+        app.view_settings.vrm.push(vrm);
+        app
+    });
+    // (frame, heading, the firm ships' trails) after each second
+    let mut seen = Vec::new();
+    for _ in 0..110 {
+        h.run_steps(1);
+        let app = h.state();
+        let pic = app.picture();
+        let trails: Vec<(u32, Vec<lookout::core::geo::EastNorth>)> =
+            pic.targets.targets.iter().map(|t| (t.track.id, app.target_trail(t.track.id, 600.0))).collect();
+        seen.push((pic.radar.frame, pic.own_ship.heading_deg, trails, app.view_settings.vrm[0].origin));
+    }
+    let head_up = seen
+        .iter()
+        .position(|s| s.0 == RadarFrame::HeadUpRelative)
+        .expect("head up once the gyro is failed");
+    let back = head_up
+        + seen[head_up..]
+            .iter()
+            .position(|s| s.0 == RadarFrame::Chart)
+            .expect("on the chart when it returns");
+    assert!(
+        (25..40).contains(&head_up) && (80..95).contains(&back),
+        "head up at {head_up} s, back at {back} s"
+    );
+    vrm_turned_with_the_frame(&seen, head_up, back);
+    // ships tracked across each change: their trails go on through it, with no jump
+    for change in [head_up, back] {
+        let mut whole = 0;
+        for (id, trail) in &seen[change + 5].2 {
+            let before = seen[change - 3].2.iter().find(|(i, _)| i == id).map_or(0, |(_, t)| t.len());
+            if before < 10 {
+                continue;
+            }
+            whole += 1;
+            assert!(
+                trail.len() >= before + 3,
+                "track {id}: {} points, {before} before the change at {change} s",
+                trail.len()
+            );
+            // the scans either side of the change (a track on the land's edge jumps now and then
+            // on its own)
+            let steps: Vec<f64> = trail.windows(2).map(|w| (w[1] - w[0]).norm_m()).collect();
+            let jump = steps[before - 2..(before + 3).min(steps.len())].iter().fold(0.0f64, |a, b| a.max(*b));
+            assert!(jump < 100.0, "track {id}'s trail jumps {jump:.0} m at the change at {change} s: {steps:.0?}");
+        }
+        assert!(whole >= 2, "ships tracked across the change at {change} s: {whole}");
+    }
+}
+
+type GyroSeen = Vec<(
+    lookout::core::picture::RadarFrame,
+    Option<f64>,
+    Vec<(u32, Vec<lookout::core::geo::EastNorth>)>,
+    lookout::core::radar_tools::Origin,
+)>;
+
+/// The VRM carried 500 m east: head up, at the relative bearing east was on the last heading;
+/// back on the chart, east again (turned by what own ship turned while head up).
+fn vrm_turned_with_the_frame(seen: &GyroSeen, head_up: usize, back: usize) {
+    use lookout::core::radar_tools::Origin;
+    let carried = |o: &Origin| match *o {
+        Origin::Carried { east_m, north_m } => lookout::core::geo::EastNorth::new(east_m, north_m),
+        _ => panic!("still carried: {o:?}"),
+    };
+    let heading = seen[head_up - 6].1.expect("the last heading");
+    let bow_up = carried(&seen[head_up].3);
+    let bearing = lookout::core::geo::wrap_360(bow_up.east_m.atan2(bow_up.north_m).to_degrees());
+    assert!(
+        (bow_up.norm_m() - 500.0).abs() < 1e-6 && lookout::core::geo::wrap_180(bearing - (90.0 - heading)).abs() < 0.5,
+        "head up the VRM's origin is at {bearing:.1}° relative, {:.0} m (heading {heading:.1}°)",
+        bow_up.norm_m()
+    );
+    let again = carried(&seen[back].3);
+    let heading_back = seen[back].1.unwrap();
+    let east_again = lookout::core::geo::wrap_360(again.east_m.atan2(again.north_m).to_degrees());
+    assert!(
+        (again.norm_m() - 500.0).abs() < 1e-6 && lookout::core::geo::wrap_180(east_again - 90.0 - (heading_back - heading)).abs() < 0.5,
+        "back on the chart the VRM's origin is at {east_again:.1}° true"
+    );
+}

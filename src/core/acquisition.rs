@@ -152,6 +152,14 @@ impl TargetWatch {
         self.cancelled.insert(id);
     }
 
+    /// A target that was no target (charted land's echo, as the chart shows once it can be
+    /// used): no longer shown, and not warned of as lost.
+    pub fn end_quietly(&mut self, id: u32) {
+        self.acquired.remove(&id);
+        self.lost.remove(&id);
+        self.last_range_m.remove(&id);
+    }
+
     /// Forgets the tracks (the tracker starts again in another frame); the settings stay.
     /// Acquisition clicks still waiting for a track are forgotten (their places were in a frame
     /// the tracks have left).

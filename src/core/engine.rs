@@ -435,6 +435,8 @@ impl Engine {
                 serial: radar.serial,
                 controls: self.picture_controls,
                 swing_deg: self.picture_swing_deg(),
+                frame_changes: self.scan.frame_changes,
+                last_frame_change: self.scan.shown_change,
             },
             input: self.input.clone(),
             targets: TargetPicture {

@@ -89,6 +89,11 @@ pub struct RadarStatus {
     /// from the picture itself (degrees, positive to starboard; since the picture began, less
     /// any swing made under way, when the tracks are not steadied and this is `None`).
     pub swing_deg: Option<f64>,
+    /// Changes of `frame` since the picture began, and the last one, as the display's things
+    /// kept in the frame (trails, markers carried with own ship) move with it: `None` when it
+    /// cannot be told (head up with no heading ever heard).
+    pub frame_changes: u32,
+    pub last_frame_change: Option<crate::core::ata::FrameChange>,
 }
 
 /// Targets and their settings.

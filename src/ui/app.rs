@@ -65,8 +65,8 @@ pub struct LookoutApp {
     pub trails: crate::core::radar::trails::EchoTrails,
     /// The frame the trails were gathered in and the latest time they took.
     pub(super) trails_frame: Option<(crate::core::picture::RadarFrame, Option<crate::core::sensors::UtcTime>)>,
-    /// The frame the tracks were in at the last frame drawn (`None` before the first).
-    pub(super) shown_frame: Option<crate::core::picture::RadarFrame>,
+    /// The tracks' frame at the last frame drawn and the engine's count of changes of it.
+    pub(super) shown_frame: Option<(crate::core::picture::RadarFrame, u32)>,
     /// Where the shown targets and own ship have been (their trails).
     pub(super) target_trails: super::target_trails::TargetTrails,
     /// A first run's library of earlier voyages, being built behind the drill.

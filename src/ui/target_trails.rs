@@ -3,6 +3,7 @@
 //! target was on the ground) or relative (where it was from own ship, as relative motion shows
 //! it). The tracker keeps only its last plots; the trails are the display's.
 
+use crate::core::ata::FrameChange;
 use crate::core::geo::EastNorth;
 use crate::core::picture::Picture;
 use crate::core::radar::trails::TrailReference;
@@ -36,6 +37,16 @@ impl TargetTrails {
             keep(self.targets.entry(t.track.id).or_default(), t.track.time, t.track.position);
         }
         self.targets.retain(|id, _| pic.targets.targets.iter().any(|t| t.track.id == *id));
+    }
+
+    /// The trails moved into the tracks' new frame, as the tracks were (own ship's too: off the
+    /// chart it stays at the antenna).
+    pub fn reframe(&mut self, change: &FrameChange) {
+        for trail in self.targets.values_mut().chain(std::iter::once(&mut self.own)) {
+            for (t, p) in trail.iter_mut() {
+                *p = change.place(*t, *p);
+            }
+        }
     }
 
     pub fn clear(&mut self) {
@@ -101,5 +112,41 @@ mod tests {
             ((first - last).north_m - 5.0 * 2.5 * 24.0).abs() < 1e-6 && (first - last).east_m.abs() < 1e-9,
             "{first:?} {last:?}"
         );
+    }
+
+    /// Going from the radar's own frame onto the chart: a still target's trail, gathered head
+    /// up while own ship steamed north at 5 m/s on 090° (the bow east), is a point on the chart
+    /// afterwards, where the target is.
+    #[test]
+    fn trails_move_into_the_new_frame_with_the_tracks() {
+        use crate::core::ata::OwnMotion;
+        let t0 = UtcTime::from_seconds(1_780_000_000.0);
+        let mut trails = TargetTrails::default();
+        // head up: the target (1000 m east, 1000 m north of own ship's place at t0 on the
+        // chart) is off the port bow, coming nearer along the bow-up frame's x axis
+        for k in 0..10 {
+            let t = t0.plus_seconds(k as f64 * 2.5);
+            let moved_m = 12.5 * k as f64;
+            keep(&mut trails.own, t, EastNorth::default());
+            keep(trails.targets.entry(7).or_default(), t, EastNorth::new(-1000.0 + moved_m, 1000.0));
+        }
+        let at = t0.plus_seconds(9.0 * 2.5);
+        let own_at = OwnMotion {
+            position: EastNorth::new(0.0, 12.5 * 9.0),
+            velocity: EastNorth::new(0.0, 5.0),
+        };
+        trails.reframe(&FrameChange {
+            at,
+            turn_deg: 90.0,
+            own_before: OwnMotion::default(),
+            own_after: own_at,
+        });
+        let tr = trails.trail(7, at, 60.0, TrailReference::True, own_at.position);
+        assert_eq!(tr.len(), 10);
+        for p in &tr {
+            assert!((*p - EastNorth::new(1000.0, 1000.0)).norm_m() < 1e-6, "{p:?}");
+        }
+        let own = trails.own_at(t0).unwrap();
+        assert!(own.norm_m() < 1e-6, "own ship's trail on the chart too: {own:?}");
     }
 }

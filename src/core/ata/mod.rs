@@ -280,6 +280,21 @@ impl Tracker {
         self.clutter = score::ClutterMap::default();
     }
 
+    /// Drops the tracks `is_gone` picks, and says which: coming onto the chart shows some of
+    /// those made in the radar's own frame to be charted land's echoes, which the chart's plots
+    /// leave out from now on (they would only coast and be lost).
+    pub fn drop_tracks(&mut self, mut is_gone: impl FnMut(&Track) -> bool) -> Vec<u32> {
+        let mut gone = Vec::new();
+        self.tracks.retain(|t| {
+            let drop = is_gone(t);
+            if drop {
+                gone.push(t.id);
+            }
+            !drop
+        });
+        gone
+    }
+
     /// Records the reasons of every scan from now on (or stops, and forgets them).
     pub fn set_inspecting(&mut self, on: bool) {
         if on != self.inspection.is_some() {

@@ -106,7 +106,7 @@ pub struct TrackReport {
 /// is turned by `turn_deg` clockwise and made relative to `own_after`. Coming onto the chart
 /// `own_before` is the antenna (zero) and `own_after` own ship's motion there; a heading that
 /// comes to a head-up picture turns it by the heading (less the swing it was steadied by).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct FrameChange {
     pub at: UtcTime,
     pub turn_deg: f64,

@@ -10,8 +10,8 @@
 //! steadied frame as it is (its plots and echoes turned alike).
 
 use super::Engine;
-use crate::core::ata::{FrameChange, OwnMotion, Plot, TrackReport};
-use crate::core::geo::{EastNorth, wrap_360};
+use crate::core::ata::{FrameChange, OwnMotion, Plot, TrackEvent, TrackReport};
+use crate::core::geo::{EastNorth, KN_MS, wrap_360};
 use crate::core::picture::RadarFrame;
 use crate::core::radar::plots::RejectedPlot;
 use crate::core::radar::yaw::PictureYaw;
@@ -20,6 +20,9 @@ use crate::core::time::UtcTime;
 
 /// With a chart, a still echo is land-like only this near charted land (a pier, a quay).
 const LAND_LIKE_WITHIN_M: f64 = 300.0;
+/// A track lost this near a land-like echo, at this speed or less, was that echo.
+const LAND_ECHO_NEAR_M: f64 = 150.0;
+const LAND_ECHO_MAX_KN: f64 = 2.0;
 
 /// The radar's scan being collected for the tracker.
 #[derive(Debug, Clone, Default)]
@@ -46,6 +49,9 @@ pub(super) struct Scan {
     pub spoke_heading: Option<(f64, UtcTime)>,
     /// Own ship's motion the last spoke was placed by (zero off the chart).
     pub motion: OwnMotion,
+    /// Changes of frame since the engine began, and the last one as the display sees it.
+    pub frame_changes: u32,
+    pub shown_change: Option<FrameChange>,
 }
 
 /// A heading missing from a few spokes is carried this long (as a silent gyro is, before it is
@@ -93,12 +99,15 @@ impl Engine {
     }
 
     /// How the tracks move from the scan's frame into `frame` at `at`; `None` when it cannot be
-    /// told (going head up with no heading ever heard), and the tracks start again.
-    fn frame_change(&self, frame: RadarFrame, heading: Option<f64>, motion: &OwnMotion, at: UtcTime) -> Option<FrameChange> {
+    /// told (going head up with no heading ever heard), and the tracks start again. The
+    /// `steadied` frame is the tracker's, turned by the swing; unsteadied, the display's (its
+    /// head-up picture swings with the boat).
+    fn frame_change(&self, frame: RadarFrame, heading: Option<f64>, motion: &OwnMotion, at: UtcTime, steadied: bool) -> Option<FrameChange> {
         let old = self.scan.frame;
+        let yaw = if steadied { self.scan.yaw_at(at) } else { 0.0 };
         // each frame's turn from north up: head up is the heading, less the swing it is steadied by
         let from_north = |f: RadarFrame, h: Option<f64>, yaw: f64| if f == RadarFrame::HeadUpRelative { h.map(|h| h - yaw) } else { Some(0.0) };
-        let old_turn = from_north(old, heading, self.scan.yaw_at(at))?;
+        let old_turn = from_north(old, heading, yaw)?;
         // a new head-up frame starts unsteadied, from the last heading heard
         let new_turn = from_north(frame, self.scan.heading_deg, 0.0)?;
         let on_chart = |f: RadarFrame, m: &OwnMotion| if f.on_chart() { *m } else { OwnMotion::default() };
@@ -108,6 +117,24 @@ impl Engine {
             own_before: on_chart(old, &self.scan.motion),
             own_after: on_chart(frame, motion),
         })
+    }
+
+    /// Coming onto the chart: tracks made off it whose place is charted land's echo (on land, or
+    /// the face of a coast, as [`charted_land_verdict`] tells a plot) end quietly. The chart's
+    /// plots leave those echoes out from now on, and the tracks would only be lost, each with a
+    /// warning.
+    fn drop_tracks_on_charted_land(&mut self, frame: RadarFrame, motion: &OwnMotion, at: UtcTime) {
+        let Some(land) = self.charted_land.clone().filter(|_| frame.on_chart()) else {
+            return;
+        };
+        let antenna = motion.position;
+        let gone = self.tracker.drop_tracks(|t| {
+            let d = t.state_at(at, motion).0 - antenna;
+            crate::core::radar::plots::charted_land_verdict(&land, antenna, d.norm_m(), d.bearing_deg()).is_some()
+        });
+        for id in gone {
+            self.watch.end_quietly(id);
+        }
     }
 
     /// The swing of the head-up picture the tracks are steadied by, degrees (with no heading,
@@ -127,9 +154,11 @@ impl Engine {
         let heading = self.heading_for(spoke);
         if frame != self.scan.frame {
             // heading or position came (or went): the tracks go on in the new frame
-            match self.frame_change(frame, heading, &motion, spoke.time) {
+            let shown_change = self.frame_change(frame, heading, &motion, spoke.time, false);
+            match self.frame_change(frame, heading, &motion, spoke.time, true) {
                 Some(change) => {
                     self.tracker.change_frame(&change);
+                    self.drop_tracks_on_charted_land(frame, &motion, spoke.time);
                     // shown in the new frame at once, not a sweep later; clicks waiting for a
                     // track were in the old one
                     self.reports = self.tracker.reports(spoke.time, &motion);
@@ -147,6 +176,8 @@ impl Engine {
                 scans: self.scan.scans,
                 heading_deg: self.scan.heading_deg,
                 spoke_heading: self.scan.spoke_heading,
+                frame_changes: self.scan.frame_changes + 1,
+                shown_change,
                 ..Default::default()
             };
             let land = self.charted_land.clone().filter(|_| frame.on_chart());
@@ -228,8 +259,26 @@ impl Engine {
         if let Some(yaw) = self.scan.steadied_deg.filter(|y| *y != 0.0) {
             self.reports.iter_mut().for_each(|r| turn_report(r, -yaw));
         }
+        self.end_land_echoes_quietly(&events, &land_like, now, motion);
         self.watch.after_scan(&events, &self.reports, now, &mut self.alerts, self.scan.range_m);
         self.scanned = true;
+    }
+
+    /// A still track lost where the echo still is, only judged land-like now (the map has seen
+    /// enough of it, or the chart came), was no target: it ends with no lost-target warning.
+    /// One under way, or lost where nothing land-like is, is warned of.
+    fn end_land_echoes_quietly(&mut self, events: &[TrackEvent], land_like: &[Plot], now: UtcTime, motion: &OwnMotion) {
+        for e in events {
+            let TrackEvent::Lost { id } = e else { continue };
+            let Some(t) = self.tracker.tracks().iter().find(|t| t.id == *id) else {
+                continue;
+            };
+            let (at, velocity) = t.state_at(now, motion);
+            let still = velocity.norm_m() <= LAND_ECHO_MAX_KN * KN_MS;
+            if still && land_like.iter().any(|p| (p.position() - at).norm_m() <= LAND_ECHO_NEAR_M) {
+                self.watch.end_quietly(*id);
+            }
+        }
     }
 
     /// A shown target's past positions, in the frame its report is drawn in.

@@ -200,3 +200,22 @@ fn a_heading_missing_from_a_few_spokes_does_not_change_the_frame() {
     assert_eq!(frame_after(&mut e, 5.5, None), HeadUpRelative, "gone for good after five seconds");
     assert_eq!(frame_after(&mut e, 6.0, Some(45.0)), NorthUpRelative, "and back with the next heading");
 }
+
+/// The display keeps trails and markers in the frame too: the picture counts the changes and
+/// says how the last one turned and moved things, as the tracks were.
+#[test]
+fn the_picture_says_how_its_frame_changed() {
+    let t0 = UtcTime::parse_iso("2026-06-01T00:00:00Z").unwrap();
+    let mut e = Engine::default();
+    let mut change_after = |s: f64, heading: Option<f32>| {
+        e.handle(&empty_spoke(t0.plus_seconds(s), (s * 10.0) as u16, heading));
+        let radar = e.picture().radar;
+        (radar.frame_changes, radar.last_frame_change.map(|c| c.turn_deg))
+    };
+    // the engine starts on the chart: a spoke with a heading and no position is north up, not
+    // turned
+    assert_eq!(change_after(0.0, Some(45.0)), (1, Some(0.0)));
+    assert_eq!(change_after(2.0, None).0, 1, "a heading missed a moment is no change");
+    assert_eq!(change_after(5.5, None), (2, Some(-45.0)), "head up again, from the last heading");
+    assert_eq!(change_after(6.0, Some(50.0)), (3, Some(50.0)), "north up from the new heading");
+}

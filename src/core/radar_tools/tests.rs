@@ -287,3 +287,28 @@ proptest::proptest! {
         }
     }
 }
+
+/// A marker carried 500 m ahead of the bow in the radar's own frame (no heading) is still 500 m
+/// ahead when the heading comes and the picture goes north up: east, on a heading of 090°; and
+/// ahead again when the heading goes. Markers on own ship or on the ground are not turned.
+#[test]
+fn carried_origins_turn_with_the_frame() {
+    let mut v = ViewSettings::default();
+    v.vrm.push(Vrm::new(1.0));
+    v.vrm[0].origin = Origin::Carried { east_m: 0.0, north_m: 500.0 };
+    v.ebl.push(Ebl::new(10.0));
+    let ground = Origin::Ground { lat_deg: 37.0, lon_deg: 126.0 };
+    v.ebl.push(Ebl::new(20.0));
+    v.ebl[1].origin = ground;
+    v.turn_carried_origins(90.0);
+    let Origin::Carried { east_m, north_m } = v.vrm[0].origin else {
+        panic!("still carried")
+    };
+    assert!((east_m - 500.0).abs() < 1e-9 && north_m.abs() < 1e-9, "{east_m} {north_m}");
+    assert_eq!((v.ebl[0].origin, v.ebl[1].origin), (Origin::OwnShip, ground));
+    v.turn_carried_origins(-90.0);
+    let Origin::Carried { east_m, north_m } = v.vrm[0].origin else {
+        panic!("still carried")
+    };
+    assert!(east_m.abs() < 1e-9 && (north_m - 500.0).abs() < 1e-9, "{east_m} {north_m}");
+}

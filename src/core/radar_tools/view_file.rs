@@ -158,6 +158,19 @@ pub enum ViewFileError {
 }
 
 impl ViewSettings {
+    /// The markers' origins carried with own ship, turned with the frame they are kept in when
+    /// it turns `turn_deg` clockwise (a heading that comes to a head-up picture, or goes): an
+    /// offset ahead becomes one along the heading, and the other way.
+    pub fn turn_carried_origins(&mut self, turn_deg: f64) {
+        let origins = self.ebl.iter_mut().map(|e| &mut e.origin).chain(self.vrm.iter_mut().map(|v| &mut v.origin));
+        for o in origins {
+            if let super::Origin::Carried { east_m, north_m } = o {
+                let turned = crate::core::geo::EastNorth::new(*east_m, *north_m).turned_deg(turn_deg);
+                (*east_m, *north_m) = (turned.east_m, turned.north_m);
+            }
+        }
+    }
+
     /// Reads a view file.
     pub fn load(path: &Path) -> Result<ViewSettings, ViewFileError> {
         let name = path.display().to_string();

@@ -250,13 +250,26 @@ impl LookoutApp {
     }
 
     /// Heading or position came or went: the engine moved the tracks into the new frame (the
-    /// selected target is still the same track), but the view's centre (chart-plane metres or
-    /// metres from the antenna) and, off the chart, a trial manoeuvre (true motion) belong to
-    /// the old one.
+    /// selected target is still the same track), and the target trails and the markers carried
+    /// with own ship move with them; but the view's centre (chart-plane metres or metres from
+    /// the antenna) and, off the chart, a trial manoeuvre (true motion) belong to the old one.
     fn frame_changed(&mut self, pic: &Picture) {
-        match self.shown_frame.replace(pic.radar.frame) {
-            Some(seen) if seen != pic.radar.frame => {}
-            _ => return,
+        let now = (pic.radar.frame, pic.radar.frame_changes);
+        let Some(seen) = self.shown_frame.replace(now) else { return };
+        if seen == now {
+            return;
+        }
+        match pic.radar.last_frame_change.filter(|_| now.1 == seen.1 + 1) {
+            Some(change) => {
+                self.target_trails.reframe(&change);
+                self.view_settings.turn_carried_origins(change.turn_deg);
+            }
+            // a seek, another recording, changes missed between two frames, or a turn that
+            // cannot be told: the trails start again
+            None => self.target_trails.clear(),
+        }
+        if seen.0 == now.0 {
+            return;
         }
         self.follow = true;
         if !pic.radar.frame.on_chart() {
@@ -272,7 +285,11 @@ impl LookoutApp {
         let back_in_time = matches!((self.trails_frame, pic.time), (Some((_, Some(seen))), Some(now)) if now < seen);
         if self.trails.reference != self.view_settings.trails || self.trails_frame.map(|f| f.0) != Some(frame) || back_in_time {
             self.trails.restart(self.view_settings.trails, pic.radar.range_m);
-            self.target_trails.clear();
+            // the target trails are moved with a change of frame (above), and drawn in either
+            // reference from the same places
+            if back_in_time {
+                self.target_trails.clear();
+            }
         }
         self.trails_frame = Some((frame, pic.time));
         let thresholds: Vec<u8> = self.display_thresholds.0.iter().map(|&t| t.max(TRAIL_THRESHOLD)).collect();
@@ -309,6 +326,14 @@ impl LookoutApp {
     }
 
     /// How long echo trails last, seconds, when they are shown.
+    /// Where target `id` has been over the last `span_s`, in the display's frame (tests look at
+    /// the trails as they are drawn).
+    pub fn target_trail(&self, id: u32, span_s: f64) -> Vec<EastNorth> {
+        let pic = self.picture();
+        let Some(now) = pic.time else { return Vec::new() };
+        self.target_trails.trail(id, now, span_s, TrailReference::True, EastNorth::default())
+    }
+
     pub(super) fn trail_span_s(&self) -> Option<f64> {
         match self.view_settings.echo_trails_min {
             m if m < 0.0 => Some(1e9),
