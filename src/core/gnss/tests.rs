@@ -205,15 +205,7 @@ fn a_noisy_receiver_raises_the_drift_limits_not_false_alarms() {
         let false_alarms: usize = (0..10).map(|seed| noisy_receiver(sog_kn, cog_deg, seed, 0.0).0.len()).sum();
         assert_eq!(false_alarms, 0, "σ {sog_kn} kn, {cog_deg}°: false drift alarms in ten hours");
     }
-    // at 0.3 kn and 2° a 0.6 kn pull is found on every seed (at 0.5 kn and 3°, pulls of 0.8 to
-    // 1.2 kn on four seeds of five: BENCHMARKS.md)
-    for seed in 0..5 {
-        let (raised, _) = noisy_receiver(0.3, 2.0, seed, 0.6);
-        assert!(
-            raised.first().is_some_and(|&s| (2400..=2700).contains(&s)),
-            "a 0.6 kn pull from 2400 s: {raised:?}"
-        );
-    }
+    // the pulls still found in that noise: `noisy_receiver_table`
 }
 
 /// The navigator is told when the drift check has gone deaf to small pulls: a caution, with
@@ -232,4 +224,23 @@ fn a_raised_drift_limit_is_a_caution_that_names_it() {
     let (priority, text) = caution(&noisy).expect("a caution for a receiver with 0.5 kn and 3° of noise");
     assert_eq!(priority, Priority::Caution);
     assert!(text.contains(&format!("{limit_kn:.2} kn")), "{text}");
+}
+
+/// The noisy-receiver table of BENCHMARKS.md (`cargo test --lib noisy_receiver_table --
+/// --nocapture` prints it): per noise and pull, when each of five seeds found a pull begun at
+/// 2 400 s. The rows are held at what they were measured (18 December): at 0.3 kn / 2° pulls of
+/// 0.4 kn and more on every seed, 0.3 kn on three; at 0.5 kn / 3° pulls of 0.8 kn and more on
+/// every seed; each within 5 min.
+#[test]
+fn noisy_receiver_table() {
+    for (sog_kn, cog_deg, pulls, must) in [(0.3, 2.0, [0.6, 0.4, 0.3], [5, 5, 3]), (0.5, 3.0, [1.2, 1.0, 0.8], [5, 5, 5])] {
+        for (pull_kn, must) in pulls.into_iter().zip(must) {
+            let found: Vec<Option<u32>> = (0..5)
+                .map(|seed| noisy_receiver(sog_kn, cog_deg, seed, pull_kn).0.first().map(|s| s.saturating_sub(2400)))
+                .collect();
+            let within: Vec<u32> = found.iter().flatten().copied().filter(|s| *s <= 300).collect();
+            eprintln!("{sog_kn} kn, {cog_deg}°: a {pull_kn} kn pull found {} of 5, s after it began: {found:?}", within.len());
+            assert!(within.len() >= must, "{sog_kn} kn, {cog_deg}°: a {pull_kn} kn pull found {found:?}");
+        }
+    }
 }
