@@ -260,6 +260,25 @@ fn candidates_of(tracker: &Tracker, ti: usize, gate: &GateView, positions: &[Eas
 }
 
 impl TrackerInspection {
+    /// The last scan's places moved into the tracks' new frame with them, so the inspector
+    /// draws them where the tracks are until the next scan. Histories and innovations are not
+    /// places (changes of status; range and across the line of sight) and stay as they are.
+    pub(super) fn reframe(&mut self, change: &super::FrameChange) {
+        let at = self.time;
+        for t in &mut self.tracks {
+            t.position = change.place(at, t.position);
+            t.velocity = change.velocity(t.velocity);
+            t.innovation_m = t.innovation_m.map(|i| i.turned_deg(change.turn_deg));
+            if let Some(g) = t.gate.as_mut() {
+                (g.centre, g.antenna) = (change.place(at, g.centre), change.place(at, g.antenna));
+                g.bearing_deg = crate::core::geo::wrap_360(g.bearing_deg + change.turn_deg);
+            }
+            for c in &mut t.candidates {
+                c.position = change.place(at, c.position);
+            }
+        }
+    }
+
     /// Records a scan: `before` from ahead of the updates, `dropped` the tentative tracks the
     /// initiator dropped (id and why), `events` what the navigator was told.
     pub(super) fn record(&mut self, tracker: &Tracker, before: Before, dropped: Vec<(u32, String)>, events: &[TrackEvent], time: UtcTime, own: &OwnMotion) {
@@ -524,5 +543,33 @@ mod tests {
             tracker.step(&[target(k)], &OwnMotion::default());
         }
         assert_eq!(tracker.inspection().unwrap().innovations[&id].len(), INNOVATIONS_PER_TRACK);
+    }
+
+    /// A change of frame moves the last scan's gate, plot and track with the track itself: the
+    /// heading of 090° coming to the head-up frame puts what was 4 km ahead 4 km east.
+    #[test]
+    fn the_last_scan_s_places_move_with_the_tracks_at_a_change_of_frame() {
+        let mut tracker = inspecting();
+        for k in 0..8 {
+            tracker.step(&[target(k)], &OwnMotion::default());
+        }
+        let at = tracker.inspection().unwrap().time;
+        tracker.change_frame(&super::super::FrameChange {
+            at,
+            turn_deg: 90.0,
+            own_before: OwnMotion::default(),
+            own_after: OwnMotion::default(),
+        });
+        let i = tracker.inspection().unwrap();
+        let (scan, track) = (&i.tracks[0], &tracker.tracks()[0]);
+        assert!((scan.position - track.state_at(at, &OwnMotion::default()).0).norm_m() < 1.0, "{scan:?}");
+        let gate = scan.gate.as_ref().unwrap();
+        assert!((gate.centre.east_m - 4000.0).abs() < 150.0 && gate.centre.north_m.abs() < 600.0, "{gate:?}");
+        assert!((gate.bearing_deg - 90.0).abs() < 10.0, "{gate:?}");
+        assert!(
+            !scan.candidates.is_empty() && scan.candidates.iter().all(|c| c.position.east_m > 3500.0),
+            "{:?}",
+            scan.candidates
+        );
     }
 }

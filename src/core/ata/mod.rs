@@ -276,6 +276,9 @@ impl Tracker {
         for t in &mut self.tracks {
             t.reframe(change);
         }
+        if let Some(i) = self.inspection.as_mut() {
+            i.reframe(change);
+        }
         self.inputs.clear();
         self.clutter = score::ClutterMap::default();
     }

@@ -239,7 +239,10 @@ fn noisy_receiver_table() {
                 .map(|seed| noisy_receiver(sog_kn, cog_deg, seed, pull_kn).0.first().map(|s| s.saturating_sub(2400)))
                 .collect();
             let within: Vec<u32> = found.iter().flatten().copied().filter(|s| *s <= 300).collect();
-            eprintln!("{sog_kn} kn, {cog_deg}°: a {pull_kn} kn pull found {} of 5, s after it began: {found:?}", within.len());
+            eprintln!(
+                "{sog_kn} kn, {cog_deg}°: a {pull_kn} kn pull found {} of 5, s after it began: {found:?}",
+                within.len()
+            );
             assert!(within.len() >= must, "{sog_kn} kn, {cog_deg}°: a {pull_kn} kn pull found {found:?}");
         }
     }
