@@ -114,7 +114,7 @@ fn print_uncharted(set: &CellSet, route: &lookout::core::route::Route) -> bool {
         let from = &route.waypoints[u.leg - 1].name;
         let to = &route.waypoints[u.leg].name;
         println!(
-            "leg {} ({from} → {to}): {:.2} NM of it lies outside the charts' coverage, from {}: not checked",
+            "leg {} ({from} → {to}): {:.2} NM of it (its track or its corridor) lies outside the charts' coverage, from {}: not checked",
             u.leg,
             u.outside_m / lookout::core::geo::NM_M,
             u.first

@@ -169,12 +169,15 @@ pub fn legs_outside_cell(cell: &Cell, route: &crate::core::route::Route) -> Vec<
     legs_outside(route, |p| coverage.holds(p))
 }
 
-/// Each leg with a part where `charted` is false.
+/// Each leg with a part where `charted` is false: on its track, or on either edge of its
+/// corridor (the route check looks for hazards across the corridor, so a corridor edge off
+/// every chart is a part not checked too).
 fn legs_outside(route: &crate::core::route::Route, charted: impl Fn(LatLon) -> bool) -> Vec<UnchartedLeg> {
     let mut out = Vec::new();
     for (k, w) in route.waypoints.windows(2).enumerate() {
         let (length_m, steps, samples) = leg_samples(w[0].position, w[1].position);
-        let mut outside = samples.filter(|p| !charted(*p));
+        let (a, b, xtd_m) = (w[0].position, w[1].position, route.leg_xtd_m(k + 1));
+        let mut outside = samples.filter_map(|p| abeam(a, b, p, xtd_m).into_iter().find(|q| !charted(*q)));
         if let Some(first) = outside.next() {
             out.push(UnchartedLeg {
                 leg: k + 1,
@@ -184,6 +187,24 @@ fn legs_outside(route: &crate::core::route::Route, charted: impl Fn(LatLon) -> b
         }
     }
     out
+}
+
+/// The point `p` of the leg from `a` to `b` and the corridor's edges abeam of it, `xtd_m`
+/// (starboard, port) off the track: the leg is sampled straight in latitude and longitude, so
+/// its direction is the same all along, turned into metres at `p`'s latitude.
+fn abeam(a: LatLon, b: LatLon, p: LatLon, (stbd_m, port_m): (f64, f64)) -> [LatLon; 3] {
+    let cos_lat = p.lat_deg.to_radians().cos().max(1e-6);
+    let along = EastNorth::new(crate::core::geo::wrap_180(b.lon_deg - a.lon_deg) * cos_lat, b.lat_deg - a.lat_deg);
+    if along.norm_m() == 0.0 {
+        return [p; 3];
+    }
+    let to_starboard = (along * (1.0 / along.norm_m())).turned_deg(90.0);
+    let off = |m: f64| {
+        let deg = (m / crate::core::geo::MEAN_EARTH_RADIUS_M).to_degrees();
+        let lon = crate::core::geo::wrap_180(p.lon_deg + to_starboard.east_m * deg / cos_lat);
+        LatLon::new(p.lat_deg + to_starboard.north_m * deg, lon)
+    };
+    [p, off(stbd_m), off(-port_m)]
 }
 
 /// A leg's length, metres, the steps it is looked at in, and the places along it every
@@ -203,13 +224,14 @@ fn leg_samples(a: LatLon, b: LatLon) -> (f64, usize, impl Iterator<Item = LatLon
 /// [`CellSet::uncharted_legs`] looks at a leg this often, metres.
 pub const UNCHARTED_STEP_M: f64 = 50.0;
 
-/// A leg, numbered from 1 as in [`CellSet::check_route`], with a part no chart covers.
+/// A leg, numbered from 1 as in [`CellSet::check_route`], with a part (of its track or its
+/// corridor) no chart covers.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UnchartedLeg {
     pub leg: usize,
     /// About how much of it lies outside every cell's coverage, metres.
     pub outside_m: f64,
-    /// The first place on it that does.
+    /// The first place on its track or corridor edges that does.
     pub first: LatLon,
 }
 
@@ -267,6 +289,29 @@ mod tests {
             rtz_version: "1.1".into(),
             waypoints: vec![wp(1, a), wp(2, b)],
         }
+    }
+
+    /// A leg whose track is charted but whose corridor (0.1 NM either side) runs off the chart
+    /// is not fully checked: named, with the first place off it on the corridor's edge. One
+    /// wholly inside the chart, or with its corridor just inside, is not.
+    #[test]
+    fn a_corridor_edge_off_the_chart_is_a_part_not_checked() {
+        let (_, harbour, centre, _) = folio();
+        let plane = LocalPlane::new(centre);
+        // the harbour cell's coverage is 2 × 2 km around the centre; legs east-west across it
+        let leg_at = |north_m: f64| {
+            one_leg(
+                plane.to_latlon(EastNorth::new(-800.0, north_m)),
+                plane.to_latlon(EastNorth::new(800.0, north_m)),
+            )
+        };
+        assert!(legs_outside_cell(&harbour, &leg_at(0.0)).is_empty());
+        assert!(legs_outside_cell(&harbour, &leg_at(780.0)).is_empty(), "the corridor's edge at 965 m: inside");
+        let off = legs_outside_cell(&harbour, &leg_at(900.0));
+        assert_eq!(off.len(), 1, "the track at 900 m, its port edge at 1 085 m: {off:?}");
+        let first = plane.to_local(off[0].first);
+        assert!((first.north_m - 1085.2).abs() < 5.0 && (first.east_m + 800.0).abs() < 5.0, "{first:?}");
+        assert!((off[0].outside_m - 1600.0).abs() < 60.0, "all of it: {}", off[0].outside_m);
     }
 
     #[test]

@@ -159,7 +159,13 @@ fn route_check_ui(ui: &mut egui::Ui, m: &crate::core::picture::MonitorPicture, p
     for u in check.uncharted.iter().take(2) {
         let at = format!("{} {}", crate::ui::fmt_lat(u.first.lat_deg), crate::ui::fmt_lon(u.first.lon_deg));
         let nm = u.outside_m / crate::core::geo::NM_M;
-        ui.label(egui::RichText::new(format!("leg {}: {nm:.2} NM off the chart from {at}: not checked", u.leg)).small());
+        ui.label(
+            egui::RichText::new(format!(
+                "leg {}: {nm:.2} NM of its track or corridor off the chart from {at}: not checked",
+                u.leg
+            ))
+            .small(),
+        );
     }
     if let Some(first) = check.chart_problems.first() {
         let n = check.chart_problems.len();
