@@ -232,3 +232,25 @@ fn a_command_before_the_first_input_is_recorded_and_replayed() {
     replay.advance_to(last).unwrap();
     assert_eq!(replay.picture().radar.range_m, live_range_m);
 }
+
+/// Own ship's track without the radar: the HALO capture replayed from its sentences alone gives
+/// the same positions, second by second, as the whole replay, and no spoke is read.
+#[test]
+fn a_replay_without_the_radar_gives_the_same_track_from_the_sentences() {
+    let (_dir, whole) = crate::radar_tracks::replay_of("halo_and_0183.pcap.gz");
+    let (_dir2, sentences) = crate::radar_tracks::replay_of("halo_and_0183.pcap.gz");
+    let mut sentences = sentences.without_radar();
+    let mut whole = whole;
+    let (first, last) = whole.span();
+    let (mut t, mut compared) = (first, 0);
+    while t <= last {
+        t = t.plus_seconds(1.0);
+        whole.advance_to(t).unwrap();
+        sentences.advance_to(t).unwrap();
+        let (a, b) = (whole.picture(), sentences.picture());
+        assert_eq!(a.own_ship.position, b.own_ship.position, "at {t:?}");
+        compared += a.own_ship.position.is_some() as usize;
+        assert_eq!(b.input.spokes, 0);
+    }
+    assert!(compared >= 4 && whole.picture().input.spokes > 6000, "{compared} positions");
+}

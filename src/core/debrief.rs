@@ -102,7 +102,8 @@ fn truth_at(truth: &[(UtcTime, LatLon)], t: UtcTime) -> Option<LatLon> {
 /// Own ship's track as the engine makes it from the recording's sentences, a sample a second:
 /// for a voyage that keeps none (an imported log or capture), so its debrief still has a track.
 pub fn replayed_track(path: &std::path::Path, voyage_id: i64) -> anyhow::Result<Vec<(UtcTime, LatLon, String)>> {
-    let mut replay = crate::core::replay::Replay::open(path, Some(voyage_id))?;
+    // own ship's track is the sentences': the radar's spokes would only cost time
+    let mut replay = crate::core::replay::Replay::open(path, Some(voyage_id))?.without_radar();
     let (first, last) = replay.span();
     let mut track = Vec::new();
     let mut t = first;

@@ -75,13 +75,15 @@ pub struct ReplaySource {
     timeline: Vec<crate::core::voyage::TimelineMark>,
     /// For a recording that holds no alert changes: the alerts the replay raises, as marks.
     alerts_seen: Option<marks::AlertsSeen>,
+    /// The radar's spokes are replayed (see [`Replay::without_radar`]).
+    radar: bool,
 }
 
 impl ReplaySource {
     fn read_ahead(&mut self, until: UtcTime) -> Result<(), VoyageError> {
         while self.ahead.is_empty() && self.read_to < until && self.read_to <= self.last {
             let to = self.read_to.plus_seconds(READ_CHUNK_S);
-            let evs = self.db.events_between(self.info.id, self.read_to, to)?;
+            let evs = self.db.events_between_of(self.info.id, self.read_to, to, self.radar)?;
             self.ahead.extend(evs);
             self.read_to = to;
         }
@@ -212,8 +214,17 @@ impl Session<ReplaySource> {
             scenario,
             timeline,
             alerts_seen,
+            radar: true,
         };
         Ok(Session::start(engine, source))
+    }
+
+    /// The replay from here on without the radar's spokes (own ship, AIS and alerts from the
+    /// sentences only), for what needs no radar picture: a long capture's spokes are most of
+    /// its replay's time.
+    pub fn without_radar(mut self) -> Replay {
+        self.source.radar = false;
+        self
     }
 
     /// The first position the recording gives (GNSS sentences of its first two minutes).

@@ -174,6 +174,12 @@ impl VoyageDb {
     /// The recorded input events with `from <= time < to`, in time order (at equal times NMEA
     /// lines before spokes, each table in recording order), as the engine received them.
     pub fn events_between(&self, voyage_id: i64, from: UtcTime, to: UtcTime) -> Result<Vec<SensorEvent>, VoyageError> {
+        self.events_between_of(voyage_id, from, to, true)
+    }
+
+    /// [`Self::events_between`], with the radar's spokes or without them (not even read: own
+    /// ship's track from a long capture needs only its sentences).
+    pub fn events_between_of(&self, voyage_id: i64, from: UtcTime, to: UtcTime, radar: bool) -> Result<Vec<SensorEvent>, VoyageError> {
         let mut out: Vec<SensorEvent> = Vec::new();
         {
             let mut st = self
@@ -193,7 +199,7 @@ impl VoyageDb {
             }
         }
         let lines = out.len();
-        if self.has_table("radar_spokes")? {
+        if radar && self.has_table("radar_spokes")? {
             // A batch spans well under BATCH_SPAN_S, so one starting that much earlier may reach in.
             let mut st = self
                 .conn
