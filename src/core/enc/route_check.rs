@@ -206,23 +206,29 @@ fn meet<'a>(hazards: &'a [Hazard], track: &[EastNorth], xtd_m: (f64, f64), half_
 
 /// The runs of `track` where `holds` does, sampled every 50 m at most: each a polyline.
 fn pieces_where(track: &[EastNorth], holds: &dyn Fn(EastNorth) -> bool) -> Vec<Vec<EastNorth>> {
+    // (the segment each sample lies on, the sample)
     let mut samples = Vec::new();
-    for w in track.windows(2) {
+    for (k, w) in track.windows(2).enumerate() {
         let d = w[1] - w[0];
         let n = (d.norm_m() / 50.0).ceil().max(1.0) as usize;
-        samples.extend((0..n).map(|k| w[0] + d * (k as f64 / n as f64)));
+        samples.extend((0..n).map(|j| (k, w[0] + d * (j as f64 / n as f64))));
     }
-    samples.extend(track.last().copied());
+    samples.extend(track.last().map(|p| (track.len(), *p)));
     let mut pieces: Vec<Vec<EastNorth>> = Vec::new();
-    let mut run: Vec<EastNorth> = Vec::new();
-    for p in samples {
+    // a piece keeps the track's own corners and its two ends, not every sample between: a
+    // long leg sampled every 50 m would make a corridor of thousands of pieces to check
+    let mut run: Vec<(usize, EastNorth)> = Vec::new();
+    for (k, p) in samples {
         if holds(p) {
-            run.push(p);
+            match run.as_slice() {
+                [.., (a, _), (b, _)] if *a == k && *b == k => *run.last_mut().unwrap() = (k, p),
+                _ => run.push((k, p)),
+            }
         } else if !run.is_empty() {
-            pieces.push(std::mem::take(&mut run));
+            pieces.push(std::mem::take(&mut run).into_iter().map(|(_, p)| p).collect());
         }
     }
-    pieces.push(run);
+    pieces.push(run.into_iter().map(|(_, p)| p).collect());
     pieces.retain(|r| r.len() >= 2);
     pieces
 }

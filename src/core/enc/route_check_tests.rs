@@ -236,3 +236,21 @@ fn two_turns_that_meet_mid_leg_keep_the_corridor_its_width() {
         assert_eq!(quads.iter().any(|q| inside(&[&q[..]], p)), inside_wanted, "{across_m} m across");
     }
 }
+
+/// The runs where a cell speaks keep the track's corners and ends, not every 50 m sample: a
+/// leg across an ocean off every chart made a corridor of a hundred thousand pieces, and the
+/// check ran for minutes.
+#[test]
+fn a_piece_of_track_keeps_its_corners_not_its_samples() {
+    let track = [EastNorth::new(0.0, 0.0), EastNorth::new(10_000.0, 0.0), EastNorth::new(10_000.0, 8_000.0)];
+    let whole = pieces_where(&track, &|_| true);
+    assert_eq!(whole.len(), 1);
+    let corners: Vec<(i64, i64)> = whole[0].iter().map(|p| (p.east_m.round() as i64, p.north_m.round() as i64)).collect();
+    assert_eq!(corners, [(0, 0), (9950, 0), (10_000, 0), (10_000, 7950), (10_000, 8000)]);
+    // where it does not speak the piece ends, at the last sample before
+    let west = pieces_where(&track, &|p| p.east_m < 5_000.0);
+    assert_eq!(west.len(), 1);
+    assert_eq!((west[0].len(), west[0][1].east_m.round()), (2, 4950.0));
+    let apart = pieces_where(&track, &|p| p.east_m < 3_000.0 || p.north_m > 4_000.0);
+    assert_eq!(apart.len(), 2, "{apart:?}");
+}
