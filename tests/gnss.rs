@@ -235,6 +235,37 @@ fn real_nmea_logs_raise_no_spoofing_alarm() {
     assert!(seen >= 9, "{seen} logs");
 }
 
+/// Every real log as `lookout import` times it (the sentences' own times, spread over the lines
+/// between; a time that goes back is not used): no GNSS alarm but the Hemisphere receiver's
+/// own "no fix". The Humminbird's clock steps back 13 s mid-log while its fixes go on: that
+/// is no loss of position (it raised "GNSS position lost" when fixes behind the newest were
+/// all taken for a late relay).
+#[test]
+fn real_nmea_logs_as_imported_raise_no_gnss_alarm() {
+    let dir = root().join("tests/data/nmea");
+    let mut seen = Vec::new();
+    for (name, _) in crate::util::real_nmea_logs() {
+        let imported = lookout::core::import::import_nmea_log(&dir.join(&name), None).unwrap();
+        let mut engine = Engine::default();
+        let (mut raised, mut seq) = (Vec::new(), 0);
+        for ev in &imported.events {
+            engine.handle(ev);
+            for e in engine.alert_events_since(seq) {
+                seq = e.seq + 1;
+                if e.what == "raised" && e.key.is_gnss() {
+                    raised.push(e.key.to_string());
+                }
+            }
+        }
+        if name == "hemi.log" {
+            raised.retain(|k| k != "gnss:lost");
+        }
+        assert!(raised.is_empty(), "{name}: {raised:?}");
+        seen.push(name);
+    }
+    assert!(seen.len() >= 9 && seen.iter().any(|n| n == "humminbird-M37.log"), "{seen:?}");
+}
+
 /// A real log (a boat under way) with its GPS relayed by an instrument bus: every GPRMC/GPGGA
 /// line comes again a second later as IIRMC/IIGGA (the same fix, older when it arrives). The
 /// relay is not a new fix: own ship never steps back to a position it has left, no alarm is

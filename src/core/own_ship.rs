@@ -168,11 +168,16 @@ struct ChosenTalker {
     name: String,
     quality: FixQuality,
     heard: UtcTime,
+    /// The newest fix's time of day, and when it came.
     newest_fix_tod_s: Option<f64>,
+    newest_at: UtcTime,
 }
 
 /// A chosen talker silent this long gives way to another.
 const TALKER_SILENT_S: f64 = 3.0;
+/// Fixes that all stay behind the newest this long are the receiver's clock stepped back, not a
+/// late relay (which comes between newer fixes).
+const CLOCK_STEPPED_BACK_S: f64 = TALKER_SILENT_S;
 
 /// Better fixes first: RTK, differential, plain GNSS, anything else.
 fn quality_rank(q: FixQuality) -> u8 {
@@ -228,7 +233,8 @@ impl OwnShipEstimator {
     /// better fix, or one of equal quality that comes earlier in the configured preference, or
     /// any once the chosen one has been silent [`TALKER_SILENT_S`]), and not older than its
     /// newest. Another talker relaying the same receiver a second late (an instrument bus's
-    /// `II`), or a second receiver, is not a new fix.
+    /// `II`), or a second receiver, is not a new fix. Fixes that all stay behind the newest for
+    /// [`CLOCK_STEPPED_BACK_S`] are: the receiver's clock stepped back (the gpsd Humminbird log).
     fn from_chosen_talker(&mut self, t: UtcTime, f: &crate::core::nmea::GnssFix) -> bool {
         let switch = self.talker.as_ref().is_none_or(|c| {
             let (new, old) = (quality_rank(f.quality), quality_rank(c.quality));
@@ -241,6 +247,7 @@ impl OwnShipEstimator {
                 quality: f.quality,
                 heard: t,
                 newest_fix_tod_s: None,
+                newest_at: t,
             });
             self.own.gnss_talker = Some(f.talker.clone());
         }
@@ -250,13 +257,16 @@ impl OwnShipEstimator {
         c.heard = t;
         c.quality = f.quality;
         if let (Some(tod), Some(newest)) = (f.time_of_day_s, c.newest_fix_tod_s) {
-            // older, unless the day turned over in between
+            // older, unless the day turned over in between, or nothing newer has come for a while
             let behind = newest - tod;
-            if behind > 0.0 && behind < 43_200.0 {
+            let stepped_back = t.seconds_since(c.newest_at) > CLOCK_STEPPED_BACK_S;
+            if behind > 0.0 && behind < 43_200.0 && !stepped_back {
                 return false;
             }
         }
-        c.newest_fix_tod_s = f.time_of_day_s.or(c.newest_fix_tod_s);
+        if f.time_of_day_s.is_some() {
+            (c.newest_fix_tod_s, c.newest_at) = (f.time_of_day_s, t);
+        }
         true
     }
 
