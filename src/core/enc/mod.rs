@@ -51,6 +51,8 @@ pub enum EncError {
     Io { file: PathBuf, source: std::io::Error },
     #[error("{file}: not an S-57 cell: {why}")]
     NotACell { file: PathBuf, why: String },
+    #[error("{file}: an update of a cell (update {update}), not the cell: give {base}; the updates beside it are applied with it")]
+    UpdateNotCell { file: PathBuf, update: u32, base: PathBuf },
 }
 
 /// A feature as the chart uses it.
@@ -113,6 +115,14 @@ impl Cell {
             file: path.to_path_buf(),
             why: base.error.as_ref().map_or("no data set identification (DSID) record".into(), |e| e.to_string()),
         })?;
+        // an update alone has no chart, and read as one it would check a route against nothing
+        if info.revision {
+            return Err(EncError::UpdateNotCell {
+                file: path.to_path_buf(),
+                update: info.update,
+                base: path.with_extension("000"),
+            });
+        }
         let mut data = s57::Dataset { info, ..Default::default() };
         let mut cell = Cell {
             files: vec![path.to_path_buf()],

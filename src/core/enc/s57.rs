@@ -24,6 +24,9 @@ pub struct DatasetInfo {
     pub edition: u32,
     pub update: u32,
     pub issue_date: String,
+    /// The exchange purpose is a revision (EXPP 2): an update file, not a cell (a new edition
+    /// or a re-issue, EXPP 1, is one).
+    pub revision: bool,
     pub compilation_scale: u32,
     /// Coordinate and sounding multiplication factors.
     pub comf: f64,
@@ -112,6 +115,7 @@ impl DatasetInfo {
                 info.edition = label("EDTN").and_then(Value::int).unwrap_or(0) as u32;
                 info.update = label("UPDN").and_then(Value::int).unwrap_or(0) as u32;
                 info.issue_date = label("ISDT").map(Value::text).unwrap_or_default();
+                info.revision = label("EXPP").and_then(Value::int) == Some(2);
                 found = true;
             }
             if let Some(row) = first_row(records, r, "DSPM") {

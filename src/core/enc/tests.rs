@@ -165,3 +165,18 @@ fn a_pick_at_a_buoy_reports_the_buoy_its_light_and_the_area_under_it() {
     let far = crate::core::geo::rhumb_direct(at, 90.0, 2000.0);
     assert!(c.features_at(far, 30.0).iter().all(|&i| c.features[i].id != buoy.id));
 }
+
+/// An update file given as the chart (a user picks US4MD81M.001 from the folder) is refused with
+/// the base cell named: read alone it has no chart, and a route checked against it read clear.
+#[test]
+fn an_update_file_is_not_taken_for_the_cell() {
+    let update = cell_path().with_extension("001");
+    match Cell::open(&update) {
+        Err(e @ EncError::UpdateNotCell { .. }) => {
+            let text = e.to_string();
+            assert!(text.contains("update 1") && text.contains("US4MD81M.000"), "{text}");
+        }
+        other => panic!("{:?}", other.map(|c| c.info.name)),
+    }
+    assert!(!Cell::open(&cell_path()).unwrap().info.revision);
+}
