@@ -453,3 +453,46 @@ fn drill_debrief_gives_time_to_alarm_fix_errors_and_the_tracks() {
     assert!(md.contains("| DR |") && md.contains("| RADAR FIX + DR |"), "{md}");
     eprintln!("{md}");
 }
+
+/// A trainer's failed gyro is met by the heading-lost warning: the debrief gives its time to
+/// alarm (it said "none", looking for a GNSS alarm only), and a log reading low, which no alert
+/// can tell, is said to be so.
+#[test]
+fn the_debrief_times_a_failed_sensor_s_alarm() {
+    use lookout::core::sim::{SensorFault, SensorFaultKind};
+    use lookout::core::voyage::VoyageDb;
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("drill.toml");
+    let assets = crate::util::root().join("assets");
+    let mut text = std::fs::read_to_string(demo_scenario())
+        .unwrap()
+        .replace("\"../", &format!("\"{}/", assets.display()));
+    text += "\n[[sensor_fault]]\nkind = \"gyro_failed\"\nat_min = 0.5\nduration_min = 0.5\n";
+    text += "\n[[sensor_fault]]\nkind = \"log_low\"\npercent = 10.0\nat_min = 0.2\nduration_min = 1.0\n";
+    std::fs::write(&scenario, text).unwrap();
+    let sc = Scenario::load(&scenario).unwrap();
+    assert_eq!(sc.sensor_faults[0], SensorFault::new(SensorFaultKind::GyroFailed, 0.5, 0.5));
+    let start = sc.start;
+    let mut d = Drill::new(sc);
+    d.sim_mut().set_radar(false);
+    let file = dir.path().join("drill.db");
+    let rec = VoyageDb::create(&file)
+        .unwrap()
+        .into_recorder("gyro drill", "sim", Some(scenario.to_str().unwrap()), start)
+        .unwrap();
+    d.add_sink(Box::new(lookout::core::session::RecorderSink::new(
+        rec,
+        lookout::core::session::NavSampling::EverySecond,
+    )));
+    for _ in 0..90 {
+        d.run(1.0);
+    }
+    d.finish().unwrap();
+    let b = lookout::core::debrief::debrief(&VoyageDb::open_read_only(&file).unwrap(), 1).unwrap();
+    let gyro = b.faults.iter().find(|f| f.kind == "gyro failed").expect("the gyro's fault");
+    let (at, text) = gyro.alarm.clone().expect("the heading-lost warning");
+    let delay = at.seconds_since(gyro.start);
+    assert!((5.0..=7.0).contains(&delay) && text.contains("Heading lost"), "{delay} s: {text}");
+    let md = b.markdown();
+    assert!(md.contains("| log low |") && md.contains("no alert tells it"), "{md}");
+}

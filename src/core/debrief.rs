@@ -14,13 +14,16 @@ use crate::core::voyage::{AlertRow, VoyageDb, VoyageError, VoyageInfo};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// One GNSS fault of the drill and how the bridge met it.
+/// One fault of the drill and how the bridge met it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FaultOutcome {
     pub kind: String,
     pub start: UtcTime,
     pub end: UtcTime,
-    /// The first GNSS alert raised at or after the fault began.
+    /// The alerts it must raise, by their key's start ("gnss", "sensor:heading"); `None` for a
+    /// fault no alert tells (a log reading low, a stronger stream).
+    pub alarm_key: Option<&'static str>,
+    /// The first such alert raised at or after the fault began.
     pub alarm: Option<(UtcTime, String)>,
 }
 
@@ -135,10 +138,9 @@ pub fn debrief(db: &VoyageDb, voyage_id: i64) -> Result<Debrief, VoyageError> {
             kind: format!("{} (injected)", f.name().replace('_', " ")),
             start: t,
             end: t.plus_seconds(f.duration_min() * 60.0),
-            // a sensor or sea fault raises no GNSS alarm: none is pinned on it
-            alarm: matches!(f, crate::core::truth::DrillFault::Gnss(_))
-                .then(|| first_gnss_alarm(&alerts, t))
-                .flatten(),
+            // a GNSS fault's alarm, a failed sensor's; a sea or log error raises none
+            alarm_key: f.alarm(),
+            alarm: f.alarm().and_then(|key| first_alarm(&alerts, key, t)),
         });
     }
     faults.sort_by_key(|f| f.start);
@@ -160,11 +162,11 @@ pub fn debrief(db: &VoyageDb, voyage_id: i64) -> Result<Debrief, VoyageError> {
     })
 }
 
-/// The first GNSS alarm raised at or after `t`: its time and text.
-fn first_gnss_alarm(alerts: &[AlertRow], t: UtcTime) -> Option<(UtcTime, String)> {
+/// The first alert whose key starts with `key` raised at or after `t`: its time and text.
+fn first_alarm(alerts: &[AlertRow], key: &str, t: UtcTime) -> Option<(UtcTime, String)> {
     alerts
         .iter()
-        .filter(|a| a.key.starts_with("gnss") && a.what == "raised" && a.time >= t)
+        .filter(|a| a.key.starts_with(key) && a.what == "raised" && a.time >= t)
         .min_by_key(|a| a.time)
         .map(|a| (a.time, a.text.clone()))
 }
@@ -182,11 +184,13 @@ fn planned_faults(db: &VoyageDb, voyage_id: i64, alerts: &[AlertRow], notes: &mu
             return Ok((Vec::new(), None));
         }
     };
-    // the log's, the gyro's and the sea's faults are shown with their times and no GNSS alarm
+    // the log's, the gyro's and the sea's faults are shown with their times, and a failed
+    // sensor's alert
     let faults = crate::core::truth::fault_windows(sc.start, &sc.gnss_faults, &sc.sensor_faults)
         .into_iter()
         .map(|w| FaultOutcome {
-            alarm: w.gnss.then(|| first_gnss_alarm(alerts, w.start)).flatten(),
+            alarm_key: w.alarm,
+            alarm: w.alarm.and_then(|key| first_alarm(alerts, key, w.start)),
             kind: w.name,
             start: w.start,
             end: w.end,
@@ -236,6 +240,7 @@ impl Debrief {
             for f in &self.faults {
                 let (alarm, delay) = match &f.alarm {
                     Some((t, text)) => (text.clone(), format!("{:.1} s", t.seconds_since(f.start))),
+                    None if f.alarm_key.is_none() => ("— (no alert tells it)".into(), "—".into()),
                     None => ("none".into(), "—".into()),
                 };
                 let _ = writeln!(md, "| {} | {} | {} | {alarm} | {delay} |", f.kind, f.start.iso(), f.end.iso());
@@ -246,7 +251,8 @@ impl Debrief {
         if self.fixes.is_empty() {
             let _ = writeln!(md, "No radar fix was confirmed.\n");
         } else {
-            let alarm = self.faults.iter().filter_map(|f| f.alarm.as_ref().map(|a| a.0)).min();
+            let gnss = self.faults.iter().filter(|f| f.alarm_key == Some("gnss"));
+            let alarm = gnss.filter_map(|f| f.alarm.as_ref().map(|a| a.0)).min();
             let _ = writeln!(
                 md,
                 "| confirmed | after the alarm | matching took | fix error | DR error just before |\n|---|---|---|---|---|"

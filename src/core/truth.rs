@@ -247,6 +247,15 @@ pub enum SensorFaultKind {
 }
 
 impl SensorFaultKind {
+    /// The alert the fault must raise, by its key ([`FaultWindow::alarm`]): a failed sensor's.
+    pub fn alarm(&self) -> Option<&'static str> {
+        match self {
+            SensorFaultKind::LogFailed => Some("sensor:log"),
+            SensorFaultKind::GyroFailed => Some("sensor:heading"),
+            _ => None,
+        }
+    }
+
     pub fn name(&self) -> &'static str {
         match self {
             SensorFaultKind::LogFailed => "log_failed",
@@ -388,22 +397,25 @@ pub enum DrillFault {
 #[derive(Debug, Clone, PartialEq)]
 pub struct FaultWindow {
     pub name: String,
-    /// A GNSS fault (the others raise no GNSS alarm).
-    pub gnss: bool,
+    /// The alerts it must raise, by their key's start ("gnss", "sensor:heading"); `None` for a
+    /// fault no alert can tell (a log reading low, a stronger stream).
+    pub alarm: Option<&'static str>,
     pub start: UtcTime,
     pub end: UtcTime,
 }
 
 /// The windows of a drill's planned faults, GNSS first, for a drill that starts at `start`.
 pub fn fault_windows(start: UtcTime, gnss: &[GnssFault], sensors: &[SensorFault]) -> Vec<FaultWindow> {
-    let gnss = gnss.iter().map(|f| (f.kind.name().to_string(), true, f.at_min, f.duration_min));
-    let sensors = sensors.iter().map(|f| (f.kind.name().replace('_', " "), false, f.at_min, f.duration_min));
+    let gnss = gnss.iter().map(|f| (f.kind.name().to_string(), Some("gnss"), f.at_min, f.duration_min));
+    let sensors = sensors
+        .iter()
+        .map(|f| (f.kind.name().replace('_', " "), f.kind.alarm(), f.at_min, f.duration_min));
     gnss.chain(sensors)
-        .map(|(name, gnss, at_min, duration_min)| {
+        .map(|(name, alarm, at_min, duration_min)| {
             let from = start.plus_seconds(at_min * 60.0);
             FaultWindow {
                 name,
-                gnss,
+                alarm,
                 start: from,
                 end: from.plus_seconds(duration_min * 60.0),
             }
@@ -412,6 +424,14 @@ pub fn fault_windows(start: UtcTime, gnss: &[GnssFault], sensors: &[SensorFault]
 }
 
 impl DrillFault {
+    /// [`FaultWindow::alarm`] of this fault.
+    pub fn alarm(&self) -> Option<&'static str> {
+        match self {
+            DrillFault::Gnss(_) => Some("gnss"),
+            DrillFault::Sensor(s) => s.kind.alarm(),
+        }
+    }
+
     pub fn name(&self) -> &'static str {
         match self {
             DrillFault::Gnss(g) => g.kind.name(),
