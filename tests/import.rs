@@ -482,3 +482,48 @@ fn a_capture_without_radar_or_nmea_names_where_its_datagrams_went() {
     assert!(e.contains("no radar spokes (Navico, Garmin or Raymarine)"), "{e}");
     assert!(e.contains("its datagrams went to 239.254.2.0:50100 ("), "{e}");
 }
+
+/// A real log (the Hemisphere's) as other loggers and editors write it: a byte-order mark, a
+/// serial line's noise before a sentence, NULs after it, a logger's own time before it. Every
+/// sentence is kept, and the summary says how many lines had something before the sentence.
+/// A capture, or a log compressed otherwise than gzip, given as a log is named for what it is.
+#[test]
+fn a_log_with_noise_around_its_sentences_loses_none_and_other_files_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = std::fs::read_to_string(root().join("tests/data/nmea/hemi.log")).unwrap();
+    let reference = import_nmea_log(&root().join("tests/data/nmea/hemi.log"), None).unwrap();
+    let mut noisy = b"\xef\xbb\xbf".to_vec();
+    for (i, line) in log.lines().enumerate() {
+        match i % 4 {
+            1 if line.starts_with('$') => noisy.extend_from_slice(b"\x01\xfe~"),
+            2 if line.starts_with('$') => noisy.extend_from_slice(b"2016-06-01T10:00:00Z;"),
+            _ => {}
+        }
+        noisy.extend_from_slice(line.as_bytes());
+        noisy.extend_from_slice(if i % 4 == 3 { b"\0\0\r\n" } else { b"\r\n" });
+    }
+    let path = dir.path().join("noisy.log");
+    std::fs::write(&path, &noisy).unwrap();
+    let got = import_nmea_log(&path, None).unwrap();
+    assert_eq!(got.report.sentences, reference.report.sentences);
+    assert_eq!((got.report.bad_lines, got.events.len()), (reference.report.bad_lines, reference.events.len()));
+    assert!(
+        got.report.summary().contains("lines had something before the sentence"),
+        "{}",
+        got.report.summary()
+    );
+    for (name, bytes, says) in [
+        (
+            "c.log",
+            std::fs::read(root().join("tests/data/radar/raymarine_e120_tx_standby.pcapng.gz")).unwrap(),
+            "a pcapng capture (give it with --pcap)",
+        ),
+        ("b.log", b"BZh91AY&SY".to_vec(), "bzip2-compressed"),
+        ("z.log", b"PK\x03\x04\x14\0\0\0".to_vec(), "a zip archive"),
+    ] {
+        let p = dir.path().join(name);
+        std::fs::write(&p, &bytes).unwrap();
+        let e = import_nmea_log(&p, None).err().map(|e| e.to_string()).unwrap_or_default();
+        assert!(e.contains(says), "{name}: {e}");
+    }
+}

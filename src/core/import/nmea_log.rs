@@ -13,8 +13,12 @@ use std::path::Path;
 /// Imports an NMEA 0183 log. `start` times a log that carries no time (default: the epoch).
 pub fn import_nmea_log(path: &Path, start: Option<UtcTime>) -> Result<Imported, ImportError> {
     let (bytes, broken) = read_to_break(path)?;
-    let mut imported = import_nmea_bytes(&bytes, path, start);
     let empty = |why: String| Err(ImportError::Empty { file: path.to_path_buf(), why });
+    // a capture's datagrams may hold NMEA text, but read as lines their times are lost
+    if let Some(kind) = not_a_log(&bytes) {
+        return empty(format!("it is {kind}, not an NMEA log"));
+    }
+    let mut imported = import_nmea_bytes(&bytes, path, start);
     if imported.events.is_empty() {
         let report = &imported.report;
         let cut = broken.as_deref().map_or(String::new(), |b| format!("; {b}"));
@@ -29,6 +33,23 @@ pub fn import_nmea_log(path: &Path, start: Option<UtcTime>) -> Result<Imported, 
     }
     imported.report.stopped_early = broken;
     Ok(imported)
+}
+
+/// What a file that is no log is, by its first bytes: a capture or an archive a user may give
+/// for one (gzip is read as the log inside it).
+fn not_a_log(bytes: &[u8]) -> Option<&'static str> {
+    const KINDS: [(&[u8], &str); 9] = [
+        (&[0xd4, 0xc3, 0xb2, 0xa1], "a pcap capture (give it with --pcap)"),
+        (&[0xa1, 0xb2, 0xc3, 0xd4], "a pcap capture (give it with --pcap)"),
+        (&[0x4d, 0x3c, 0xb2, 0xa1], "a pcap capture (give it with --pcap)"),
+        (&[0xa1, 0xb2, 0x3c, 0x4d], "a pcap capture (give it with --pcap)"),
+        (&[0x0a, 0x0d, 0x0d, 0x0a], "a pcapng capture (give it with --pcap)"),
+        (b"BZh", "bzip2-compressed (decompress it first, or gzip it)"),
+        (&[0xfd, b'7', b'z', b'X', b'Z', 0], "xz-compressed (decompress it first, or gzip it)"),
+        (&[0x28, 0xb5, 0x2f, 0xfd], "zstd-compressed (decompress it first, or gzip it)"),
+        (b"PK\x03\x04", "a zip archive (take the log out of it first)"),
+    ];
+    KINDS.iter().find(|(magic, _)| bytes.starts_with(magic)).map(|(_, kind)| *kind)
 }
 
 /// A time a sentence itself carries.
@@ -126,35 +147,67 @@ pub fn import_nmea_bytes(bytes: &[u8], name: &Path, start: Option<UtcTime>) -> I
 /// The sentences of the log, in line order; comments are counted and bad lines named in `report`.
 fn read_sentences(bytes: &[u8], report: &mut ImportReport) -> Vec<LoggedSentence> {
     let mut good = Vec::new();
+    let mut prefixed = 0u64;
     for (i, raw) in log_lines(bytes).enumerate() {
         let line_no = i + 1;
-        let Ok(text) = std::str::from_utf8(raw) else {
-            report.bad(line_no, "not text (invalid UTF-8)");
-            continue;
-        };
-        let text = text.trim();
-        if text.is_empty() || text.starts_with('#') {
+        // a byte-order mark (an editor's), NULs (a serial logger's padding) and spaces are no part
+        // of a sentence
+        let raw = raw.strip_prefix("\u{feff}".as_bytes()).unwrap_or(raw);
+        let raw = trim_bytes(raw, |b| b == 0 || b.is_ascii_whitespace());
+        if raw.is_empty() || raw.starts_with(b"#") {
             report.comments += 1;
             continue;
         }
-        match sentence_address(text) {
-            Ok((tag_s, address)) => {
-                *report.sentences.entry(address.to_string()).or_default() += 1;
-                let sentence = match text.strip_prefix('\\') {
-                    Some(rest) => rest.split_once('\\').map_or(text, |(_, s)| s),
-                    None => text,
-                };
-                let own = sentence_time(address, sentence);
-                good.push(LoggedSentence {
-                    text: text.to_string(),
-                    tag_s,
-                    own,
-                });
+        let (text, was_prefixed) = match sentence_in(raw) {
+            Some(found) => found,
+            None => {
+                match std::str::from_utf8(raw) {
+                    Ok(text) => report.bad(line_no, sentence_address(text).err().map_or_else(String::new, |e| e.to_string())),
+                    Err(_) => report.bad(line_no, "not text (invalid UTF-8)"),
+                }
+                continue;
             }
-            Err(e) => report.bad(line_no, e),
-        }
+        };
+        prefixed += was_prefixed as u64;
+        let Ok((tag_s, address)) = sentence_address(text) else { continue };
+        *report.sentences.entry(address.to_string()).or_default() += 1;
+        let sentence = match text.strip_prefix('\\') {
+            Some(rest) => rest.split_once('\\').map_or(text, |(_, s)| s),
+            None => text,
+        };
+        let own = sentence_time(address, sentence);
+        good.push(LoggedSentence {
+            text: text.to_string(),
+            tag_s,
+            own,
+        });
+    }
+    if prefixed > 0 {
+        report.time_notes.push(format!(
+            "{prefixed} lines had something before the sentence (serial noise, a logger's own field): read from its $ or !"
+        ));
     }
     good
+}
+
+/// The sentence a line holds: the line itself, or (a serial line's noise, a logger's own time
+/// or counter before it) from its first `$` or `!` on, when that is a whole sentence; and
+/// whether something came before it.
+fn sentence_in(raw: &[u8]) -> Option<(&str, bool)> {
+    if let Ok(text) = std::str::from_utf8(raw) {
+        if sentence_address(text).is_ok() {
+            return Some((text, false));
+        }
+    }
+    let at = raw.iter().position(|&b| b == b'$' || b == b'!').filter(|&at| at > 0)?;
+    let text = std::str::from_utf8(&raw[at..]).ok()?;
+    sentence_address(text).is_ok().then_some((text, true))
+}
+
+fn trim_bytes(b: &[u8], drop: impl Fn(u8) -> bool) -> &[u8] {
+    let start = b.iter().position(|&c| !drop(c)).unwrap_or(b.len());
+    let end = b.iter().rposition(|&c| !drop(c)).map_or(start, |e| e + 1);
+    &b[start..end]
 }
 
 /// The log's lines without their ends. A line ends at LF, CR LF, CR CR LF (a logger that adds
