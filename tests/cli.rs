@@ -540,7 +540,10 @@ fn the_enc_is_read_and_a_route_checked_against_it_for_the_ships_draught() {
         out.contains("leg 1 (") && out.contains("lies outside the charts' coverage") && out.contains("not checked"),
         "{out}"
     );
-    assert!(out.contains("where the charts cover it, no leg or corridor meets"), "{out}");
+    assert!(
+        out.contains("no part of the route lies on the charts given: nothing of it was checked"),
+        "{out}"
+    );
 }
 
 /// A cell cut short (here at 9/10, a copy broken off or a download that stopped) is not

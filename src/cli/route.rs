@@ -62,15 +62,17 @@ pub fn run(a: RouteArgs) -> Result<()> {
         .iter()
         .map(|c| format!("{} edition {} update {}", c.info.name, c.info.edition, c.info.update))
         .collect();
+    let legs = route.waypoints.len().saturating_sub(1);
     println!(
-        "{} ({} legs) against {}, safety depth {safety:.1} m ({:.1} m draught + {:.1} m under the keel):",
+        "{} ({legs} {}) against {}, safety depth {safety:.1} m ({:.1} m draught + {:.1} m under the keel):",
         route.name,
-        route.waypoints.len().saturating_sub(1),
+        if legs == 1 { "leg" } else { "legs" },
         charts.join(", "),
         a.draught_m,
         a.ukc_m
     );
-    let uncharted = print_uncharted(&set, &route);
+    let uncharted_m = print_uncharted(&set, &route);
+    let uncharted = uncharted_m > 0.0;
     let damaged = print_damaged(&set, &route);
     if found.is_empty() {
         let elsewhere = match (uncharted, damaged) {
@@ -78,7 +80,17 @@ pub fn run(a: RouteArgs) -> Result<()> {
             (true, false) => "where the charts cover it, ",
             (_, true) => "in what the charts hold, ",
         };
-        println!("{elsewhere}no leg or corridor meets land, an area shallower than {safety:.1} m or a danger");
+        // (the parts off the chart are measured as the spherical length is)
+        let length_m: f64 = route
+            .waypoints
+            .windows(2)
+            .map(|w| lookout::core::geo::haversine_m(w[0].position, w[1].position))
+            .sum();
+        if uncharted_m >= 0.999 * length_m {
+            println!("no part of the route lies on the charts given: nothing of it was checked");
+        } else {
+            println!("{elsewhere}no leg or corridor meets land, an area shallower than {safety:.1} m or a danger");
+        }
         if !uncharted && !damaged {
             return Ok(());
         }
@@ -107,8 +119,8 @@ pub fn run(a: RouteArgs) -> Result<()> {
     std::process::exit(1)
 }
 
-/// Each leg part no chart covers, as not checked; whether there is any.
-fn print_uncharted(set: &CellSet, route: &lookout::core::route::Route) -> bool {
+/// Each leg part no chart covers, as not checked; how long they are in all, metres.
+fn print_uncharted(set: &CellSet, route: &lookout::core::route::Route) -> f64 {
     let uncharted = set.uncharted_legs(route);
     for u in &uncharted {
         let from = &route.waypoints[u.leg - 1].name;
@@ -120,7 +132,7 @@ fn print_uncharted(set: &CellSet, route: &lookout::core::route::Route) -> bool {
             u.first
         );
     }
-    !uncharted.is_empty()
+    uncharted.iter().map(|u| u.outside_m).sum()
 }
 
 /// Each cell not read whole (cut short, records skipped, updates missing) that charts a leg: it
