@@ -73,7 +73,7 @@ pub fn voyage_report(db: &VoyageDb, voyage_id: i64) -> Result<(String, String), 
     let mut md = String::new();
     header_md(&mut md, &info);
     monitoring_md(&mut md, &rows);
-    situations_md(&mut md, &sits);
+    situations_md(&mut md, &sits, rows.len());
     alerts_md(&mut md, &alerts);
     Ok((md, report_csv(&sits, &alerts)))
 }
@@ -122,9 +122,11 @@ fn monitoring_md(md: &mut String, rows: &[MonitorRow]) {
     }
 }
 
-fn situations_md(md: &mut String, sits: &[Situation<'_>]) {
+fn situations_md(md: &mut String, sits: &[Situation<'_>], fixes: usize) {
     let _ = writeln!(md, "## Situations\n");
-    if sits.is_empty() {
+    if fixes == 0 {
+        let _ = writeln!(md, "None: no fix was monitored.\n");
+    } else if sits.is_empty() {
         let _ = writeln!(md, "None: every fix was safe.\n");
     } else {
         let _ = writeln!(

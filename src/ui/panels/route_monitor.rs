@@ -69,7 +69,9 @@ fn steps_ui(ui: &mut egui::Ui, r: &StepResult, has_history: bool) {
     };
     egui::Grid::new("monitor_steps").num_columns(2).show(ui, |ui| {
         ui.label("A  safe width");
-        ui.label(format!("{} XTD {:+.0} m", mark(Some(r.in_safe_width)), r.route.map_or(0.0, |p| p.xtd_m)));
+        // rounded first: -0.4 m is "+0 m", not "-0 m"
+        let xtd_m = r.route.map_or(0.0, |p| p.xtd_m).round() + 0.0;
+        ui.label(format!("{} XTD {xtd_m:+.0} m", mark(Some(r.in_safe_width))));
         ui.end_row();
         ui.label("A  ETA window");
         ui.label(format!(
