@@ -527,3 +527,36 @@ fn a_log_with_noise_around_its_sentences_loses_none_and_other_files_are_named() 
         assert!(e.contains(says), "{name}: {e}");
     }
 }
+
+/// The HALO capture as `tcpdump -i any` writes it today: Linux cooked v2 (link type 276), each
+/// Ethernet header put back as the 20-byte SLL2 header. The same spokes and sentences come out
+/// (before, "no UDP datagrams").
+#[test]
+fn a_linux_cooked_v2_capture_imports_as_its_ethernet_original() {
+    let dir = tempfile::tempdir().unwrap();
+    let original = root().join("tests/data/radar/halo_and_0183.pcap.gz");
+    let bytes = read_all(&original);
+    let mut sll2 = bytes[..24].to_vec();
+    sll2[20..24].copy_from_slice(&276u32.to_le_bytes());
+    for at in record_offsets(&bytes, false) {
+        let caplen = u32::from_le_bytes(bytes[at + 8..at + 12].try_into().unwrap()) as usize;
+        let origlen = u32::from_le_bytes(bytes[at + 12..at + 16].try_into().unwrap()) as usize;
+        let frame = &bytes[at + 16..at + 16 + caplen];
+        let mut header = [0u8; 20];
+        header[..2].copy_from_slice(&frame[12..14]);
+        header[8..10].copy_from_slice(&1u16.to_be_bytes());
+        header[11] = 6;
+        header[12..18].copy_from_slice(&frame[6..12]);
+        sll2.extend_from_slice(&bytes[at..at + 8]);
+        sll2.extend_from_slice(&((caplen + 6) as u32).to_le_bytes());
+        sll2.extend_from_slice(&((origlen + 6) as u32).to_le_bytes());
+        sll2.extend_from_slice(&header);
+        sll2.extend_from_slice(&frame[14..]);
+    }
+    let path = dir.path().join("any.pcap");
+    std::fs::write(&path, &sll2).unwrap();
+    let (a, b) = (import_pcap(&original, |_| {}).unwrap(), import_pcap(&path, |_| {}).unwrap());
+    assert_eq!((b.report.spokes, b.report.sentences.clone()), (a.report.spokes, a.report.sentences.clone()));
+    assert_eq!(b.events.len(), a.events.len());
+    assert!(b.report.spokes > 6000);
+}

@@ -105,7 +105,7 @@ pub struct CaptureStats {
     pub undecodable: u64,
     /// Fragmented datagrams dropped incomplete.
     pub incomplete_fragments: u64,
-    /// Link types other than Ethernet, Linux cooked and raw IP, with their record counts.
+    /// Link types other than Ethernet, Linux cooked (v1 and v2) and raw IP, with their record counts.
     pub unknown_link_records: u64,
     /// Where and why reading stopped before the end of the file, if it did.
     pub stopped_early: Option<String>,

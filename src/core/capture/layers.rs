@@ -121,6 +121,18 @@ fn slice_link<'d>(link: Linktype, data: &'d [u8], stats: &mut CaptureStats) -> O
     let sliced = match link {
         Linktype::ETHERNET => SlicedPacket::from_ethernet(data),
         Linktype::LINUX_SLL => SlicedPacket::from_linux_sll(data),
+        // Linux cooked v2 (`tcpdump -i any` today): the protocol first, then 18 bytes to the packet
+        Linktype::LINUX_SLL2 => match (data.get(..2), data.get(20..)) {
+            (Some([0x08, 0x00] | [0x86, 0xdd]), Some(ip)) => SlicedPacket::from_ip(ip),
+            (Some(_), Some(_)) => {
+                stats.not_udp += 1;
+                return None;
+            }
+            _ => {
+                stats.undecodable += 1;
+                return None;
+            }
+        },
         Linktype::RAW | Linktype::IPV4 | Linktype::IPV6 => SlicedPacket::from_ip(data),
         Linktype::NULL | Linktype::LOOP => {
             // BSD loopback: a 4-byte address family, then IP.
