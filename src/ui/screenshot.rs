@@ -39,7 +39,15 @@ const STEP_S: f64 = 0.25;
 pub fn screenshot(source: ShotSource, shot: &Screenshot, out: &Path) -> anyhow::Result<()> {
     let mut h = match source {
         ShotSource::Drill(setup) => {
-            let drill = open_drill(&setup, |_, _| {}, |n| eprintln!("{n}"))?;
+            // a first run of a scenario builds its library of earlier voyages: a minute or two
+            let mut said = false;
+            let progress = |done: usize, total: usize| {
+                if !said && done < total {
+                    eprintln!("building the library of earlier voyages for this drill ({total} voyages, once)…");
+                    said = true;
+                }
+            };
+            let drill = open_drill(&setup, progress, |n| eprintln!("{n}"))?;
             let instructor = shot.instructor;
             harness(shot).build_eframe(move |cc| {
                 let mut app = LookoutApp::new(cc, drill);
