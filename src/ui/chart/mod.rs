@@ -325,7 +325,6 @@ impl LookoutApp {
         self.display_thresholds = (thresholds, Some((controls, now_s, image.range_m)));
     }
 
-    /// How long echo trails last, seconds, when they are shown.
     /// Where target `id` has been over the last `span_s`, in the display's frame (tests look at
     /// the trails as they are drawn).
     pub fn target_trail(&self, id: u32, span_s: f64) -> Vec<EastNorth> {
@@ -334,6 +333,7 @@ impl LookoutApp {
         self.target_trails.trail(id, now, span_s, TrailReference::True, EastNorth::default())
     }
 
+    /// How long echo trails last, seconds, when they are shown.
     pub(super) fn trail_span_s(&self) -> Option<f64> {
         match self.view_settings.echo_trails_min {
             m if m < 0.0 => Some(1e9),
