@@ -96,6 +96,20 @@ pub struct RadarStatus {
     pub last_frame_change: Option<crate::core::ata::FrameChange>,
 }
 
+impl RadarStatus {
+    /// Whether the sweep goes round at `now`: a spoke came in the last [`SWEEP_SILENT_S`]. No
+    /// sweep line in a recording with no radar, and none frozen where a radar went to standby.
+    pub fn sweeping(&self, now: Option<UtcTime>) -> bool {
+        match (self.last_spoke, now) {
+            (Some(spoke), Some(now)) => now.seconds_since(spoke).abs() <= SWEEP_SILENT_S,
+            _ => false,
+        }
+    }
+}
+
+/// No spoke for this long: the radar is silent, and its sweep is not drawn.
+pub const SWEEP_SILENT_S: f64 = 5.0;
+
 /// Targets and their settings.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TargetPicture {

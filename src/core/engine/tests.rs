@@ -219,3 +219,26 @@ fn the_picture_says_how_its_frame_changed() {
     assert_eq!(change_after(5.5, None), (2, Some(-45.0)), "head up again, from the last heading");
     assert_eq!(change_after(6.0, Some(50.0)), (3, Some(50.0)), "north up from the new heading");
 }
+
+#[test]
+fn the_sweep_goes_round_only_while_spokes_come() {
+    let t0 = UtcTime::parse_iso("2026-06-01T00:00:00Z").unwrap();
+    let mut e = Engine::default();
+    let nmea = |s: f64| SensorEvent::Nmea {
+        time: t0.plus_seconds(s),
+        line: "$HEHDT,10.0,T*1E".into(),
+    };
+    let sweeping = |e: &Engine| {
+        let p = e.picture();
+        p.radar.sweeping(p.time)
+    };
+    e.handle(&nmea(0.0));
+    assert!(!sweeping(&e), "no radar yet");
+    e.handle(&empty_spoke(t0.plus_seconds(1.0), 0, Some(10.0)));
+    e.handle(&empty_spoke(t0.plus_seconds(1.01), 1, Some(10.0)));
+    assert!(sweeping(&e));
+    e.handle(&nmea(4.0));
+    assert!(sweeping(&e), "a spoke 3 s ago");
+    e.handle(&nmea(7.0));
+    assert!(!sweeping(&e), "the radar silent for 6 s: standby");
+}

@@ -55,22 +55,10 @@ pub fn sweep(layer: &Layer<'_>, pic: &Picture, antenna: Pos2, uploads: &mut Rada
     layer.painter.add(egui_wgpu::Callback::new_paint_callback(rect, cb));
 }
 
-/// The sweep line goes round while spokes come: none in a recording with no radar, and none
-/// frozen where a radar went to standby.
-pub fn sweeping(pic: &Picture) -> bool {
-    match (pic.radar.last_spoke, pic.time) {
-        (Some(spoke), Some(now)) => now.seconds_since(spoke).abs() <= SWEEP_SILENT_S,
-        _ => false,
-    }
-}
-
-/// No spoke for this long: the sweep line is not drawn.
-const SWEEP_SILENT_S: f64 = 5.0;
-
 /// The sweep line and, when on, the range rings of the range scale.
 pub fn rings(layer: &Layer<'_>, pic: &Picture, own: EastNorth, antenna: Pos2, range: RangeScale, rings_on: bool) {
     let (pal, painter, v) = (&layer.pal, layer.painter, &layer.view);
-    if sweeping(pic) {
+    if pic.radar.sweeping(pic.time) {
         let sweep = EastNorth::from_polar(pic.radar.range_m, pic.radar.sweep_bearing_deg);
         painter.line_segment([antenna, v.to_screen(own + sweep)], Stroke::new(1.5, pal.sweep));
     }
@@ -91,40 +79,5 @@ pub fn rings(layer: &Layer<'_>, pic: &Picture, own: EastNorth, antenna: Pos2, ra
             pal.rings,
         );
         k += 1;
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use crate::core::engine::Engine;
-    use crate::core::sensors::{SensorEvent, Spoke, UtcTime};
-
-    #[test]
-    fn the_sweep_line_goes_round_only_while_spokes_come() {
-        let t0 = UtcTime::parse_iso("2026-06-01T00:00:00Z").unwrap();
-        let mut e = Engine::default();
-        let spoke = |s: f64, angle: u16| {
-            SensorEvent::Radar(Spoke {
-                time: t0.plus_seconds(s),
-                spokes_per_rev: 2048,
-                angle_rel_bow: angle,
-                heading_deg: Some(10.0),
-                range_m: 1852.0,
-                samples: vec![0; 64],
-            })
-        };
-        let nmea = |s: f64| SensorEvent::Nmea {
-            time: t0.plus_seconds(s),
-            line: "$HEHDT,10.0,T*1E".into(),
-        };
-        e.handle(&nmea(0.0));
-        assert!(!super::sweeping(&e.picture()), "no radar yet");
-        e.handle(&spoke(1.0, 0));
-        e.handle(&spoke(1.01, 1));
-        assert!(super::sweeping(&e.picture()));
-        e.handle(&nmea(4.0));
-        assert!(super::sweeping(&e.picture()), "a spoke 3 s ago");
-        e.handle(&nmea(7.0));
-        assert!(!super::sweeping(&e.picture()), "the radar silent for 6 s: standby");
     }
 }
