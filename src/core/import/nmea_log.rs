@@ -158,7 +158,12 @@ fn read_sentences(bytes: &[u8], report: &mut ImportReport) -> Vec<LoggedSentence
             report.comments += 1;
             continue;
         }
-        let (text, was_prefixed) = match sentence_in(raw) {
+        let Found {
+            text,
+            tag_s,
+            address,
+            prefixed: was_prefixed,
+        } = match sentence_in(raw) {
             Some(found) => found,
             None => {
                 match std::str::from_utf8(raw) {
@@ -169,7 +174,6 @@ fn read_sentences(bytes: &[u8], report: &mut ImportReport) -> Vec<LoggedSentence
             }
         };
         prefixed += was_prefixed as u64;
-        let Ok((tag_s, address)) = sentence_address(text) else { continue };
         *report.sentences.entry(address.to_string()).or_default() += 1;
         let sentence = match text.strip_prefix('\\') {
             Some(rest) => rest.split_once('\\').map_or(text, |(_, s)| s),
@@ -190,18 +194,31 @@ fn read_sentences(bytes: &[u8], report: &mut ImportReport) -> Vec<LoggedSentence
     good
 }
 
+/// A sentence found in a line: its text, its TAG block's time and its address, and whether
+/// something came before it.
+struct Found<'a> {
+    text: &'a str,
+    tag_s: Option<f64>,
+    address: &'a str,
+    prefixed: bool,
+}
+
 /// The sentence a line holds: the line itself, or (a serial line's noise, a logger's own time
-/// or counter before it) from its first `$` or `!` on, when that is a whole sentence; and
-/// whether something came before it.
-fn sentence_in(raw: &[u8]) -> Option<(&str, bool)> {
-    if let Ok(text) = std::str::from_utf8(raw) {
-        if sentence_address(text).is_ok() {
-            return Some((text, false));
-        }
+/// or counter before it) from its first `$` or `!` on, when that is a whole sentence.
+fn sentence_in(raw: &[u8]) -> Option<Found<'_>> {
+    fn found(text: &str, prefixed: bool) -> Option<Found<'_>> {
+        sentence_address(text).ok().map(|(tag_s, address)| Found {
+            text,
+            tag_s,
+            address,
+            prefixed,
+        })
+    }
+    if let Some(f) = std::str::from_utf8(raw).ok().and_then(|text| found(text, false)) {
+        return Some(f);
     }
     let at = raw.iter().position(|&b| b == b'$' || b == b'!').filter(|&at| at > 0)?;
-    let text = std::str::from_utf8(&raw[at..]).ok()?;
-    sentence_address(text).is_ok().then_some((text, true))
+    found(std::str::from_utf8(&raw[at..]).ok()?, true)
 }
 
 fn trim_bytes(b: &[u8], drop: impl Fn(u8) -> bool) -> &[u8] {
