@@ -185,6 +185,15 @@ fn the_whole_voyage_raises_no_gnss_alarm_on_any_of_24_seeds() {
     }
 }
 
+/// Seed 2 raised a false drift alarm at 22.1 min, after WP2's turn and speed-up from 5.3 to
+/// 9.6 kn in the eddies: the rate of change of the current learned on the leg before lagged the
+/// new leg's (`core::gnss::turn`).
+#[test]
+fn the_new_leg_after_wp2_raises_no_gnss_alarm_on_seed_2() {
+    let (raised, _, dr_s) = sail(2, Vec::new(), 26.0);
+    assert!(raised.is_empty() && dr_s == 0, "{raised:?}, {dr_s} s of dead reckoning");
+}
+
 #[test]
 fn meaconing_is_flagged() {
     let f = GnssFault::meaconing(20.0, 10.0, 30.0);

@@ -166,6 +166,13 @@ impl CurrentFilter {
         }
     }
 
+    /// Opens the uncertainty of the current's rate of change by `sigma_ms2` (m/s²) on each axis:
+    /// the ship now meets the sea's changes at another rate (a change of her velocity).
+    pub fn loosen_rate(&mut self, sigma_ms2: f64) {
+        self.p[2][2] += sigma_ms2 * sigma_ms2;
+        self.p[3][3] += sigma_ms2 * sigma_ms2;
+    }
+
     /// Opens the current's uncertainty by `sigma_ms` (m/s) on each axis: something changed it
     /// that the model does not know (a turn: leeway and gyro errors move with the heading; an
     /// outage). The sea's wander is not judged across it.

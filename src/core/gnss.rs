@@ -36,29 +36,11 @@ pub const DR_LEEWAY_SIGMA_KN: f64 = 0.1;
 
 /// Fixes (seconds at 1 Hz) whose mean against the twice as many before shows a step.
 const STEP_RECENT_N: usize = 20;
-/// A change of speed through the water within a minute that shows the log's scale, knots.
-const SCALE_SPEED_CHANGE_KN: f64 = 1.0;
-/// A heading change of more than this within a minute is a turn, degrees: the apparent current
-/// moves with it (leeway, the gyro's errors). A 6° alteration of course stepped it 0.13 kn in
-/// the drill, more than the drift check's limit.
-const ALTERATION_DEG: f64 = 4.0;
-/// A turn of this much or more may move the apparent current by [`TURN_CURRENT_SIGMA_KN`]; a
-/// smaller one by its share of it, degrees.
-const TURN_DEG: f64 = 10.0;
-/// After a turn the apparent current is learned again for this long before the drift check
-/// raises an alarm on it, seconds (a step after the heading is steady is doubted sooner).
-const RELEARN_AFTER_TURN_S: f64 = 120.0;
 /// The drift check is armed by this time after the current was first seen even if the sea's
 /// wander could not be judged (turns every few minutes leave no stretch long enough), seconds.
 const ARM_AT_THE_LATEST_S: f64 = 1800.0;
-/// A heading is smoothed over this long before turns are looked for in it, so that a ship's yaw
-/// in a seaway (±3°) is no turn, seconds.
-const HEADING_SMOOTHING_S: f64 = 10.0;
 /// After a gap in the fixes longer than this the current is learned again, seconds.
 const OUTAGE_S: f64 = 30.0;
-/// How far a turn may move the apparent current (leeway and gyro errors), knots σ.
-const TURN_CURRENT_SIGMA_KN: f64 = 0.3;
-
 /// Limits of the checks.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GnssConfig {
@@ -147,7 +129,7 @@ pub struct GnssIntegrity {
     /// The filter's estimate before each of the last [`STEP_RECENT_N`] fixes it learned from, with
     /// what the fix measured (apparent current, water velocity): see `step.rs`.
     learned_from: VecDeque<(UtcTime, crate::core::current::Estimate, EastNorth, EastNorth)>,
-    /// Headings of the last minute (smoothed over [`HEADING_SMOOTHING_S`]) with the speed
+    /// Headings of the last minute (smoothed over `turn::HEADING_SMOOTHING_S`) with the speed
     /// through the water, and when the ship last turned.
     headings: VecDeque<(UtcTime, f64, f64)>,
     /// The speed through the water changed within the last minute: the log's scale shows.
@@ -157,6 +139,8 @@ pub struct GnssIntegrity {
     /// opened for it so far, (m/s)².
     turn_from_deg: f64,
     turn_opened_m2s2: f64,
+    /// The change of the ship's velocity under way, if one is (`turn.rs`).
+    velocity_change: Option<turn::VelocityChange>,
     /// When the drift check last ran (a fix with velocity, heading and log).
     checked: Option<UtcTime>,
     /// The heading at the last trusted fix.
@@ -195,6 +179,7 @@ impl GnssIntegrity {
             turned: None,
             turn_from_deg: 0.0,
             turn_opened_m2s2: 0.0,
+            velocity_change: None,
             fix_heading_deg: None,
             checked: None,
             doubted_since: None,
@@ -451,44 +436,6 @@ impl GnssIntegrity {
         alerts.tick(now);
     }
 
-    /// Whether the ship is turning or turned in the last [`RELEARN_AFTER_TURN_S`]: the leeway,
-    /// the gyro's settle error and its ballistic error all change with the heading, so the
-    /// apparent current steps at a turn as a spoofer's pull would. It is learned again (its
-    /// uncertainty opened by the turn's share of [`TURN_CURRENT_SIGMA_KN`] as the heading
-    /// moves) and the drift alarm waits.
-    fn after_turn(&mut self, now: UtcTime, raw_heading_deg: f64, stw_kn: f64) -> bool {
-        let heading_deg = match self.headings.back() {
-            Some((t, h, _)) => {
-                let share = (now.seconds_since(*t) / HEADING_SMOOTHING_S).clamp(0.0, 1.0);
-                (h + crate::core::geo::wrap_180(raw_heading_deg - h) * share).rem_euclid(360.0)
-            }
-            None => raw_heading_deg,
-        };
-        self.headings.push_back((now, heading_deg, stw_kn));
-        while self.headings.front().is_some_and(|(t, _, _)| now.seconds_since(*t) > 60.0) || self.headings.len() > 600 {
-            self.headings.pop_front();
-        }
-        self.speed_changed = self.headings.iter().any(|(_, _, v)| (v - stw_kn).abs() > SCALE_SPEED_CHANGE_KN);
-        let turned_deg = |from: f64| crate::core::geo::wrap_180(from - heading_deg).abs();
-        let turning = self.headings.iter().any(|(_, h, _)| turned_deg(*h) > ALTERATION_DEG);
-        if turning {
-            if self.turned.is_none_or(|t| now.seconds_since(t) > RELEARN_AFTER_TURN_S) {
-                // a new turn, from the heading of a minute ago
-                self.turn_from_deg = self.headings.front().map_or(heading_deg, |(_, h, _)| *h);
-                self.turn_opened_m2s2 = 0.0;
-            }
-            // opened as the turn goes on, by what this turn has not opened yet
-            let sigma_ms = TURN_CURRENT_SIGMA_KN * KN_MS * (turned_deg(self.turn_from_deg) / TURN_DEG).min(1.0);
-            if sigma_ms * sigma_ms > self.turn_opened_m2s2 {
-                self.current.loosen((sigma_ms * sigma_ms - self.turn_opened_m2s2).sqrt());
-                self.turn_opened_m2s2 = sigma_ms * sigma_ms;
-            }
-            self.turned = Some(now);
-            self.residuals.clear();
-        }
-        self.turned.is_some_and(|t| now.seconds_since(t) <= RELEARN_AFTER_TURN_S)
-    }
-
     fn drift_check(&mut self, now: UtcTime, sog_kn: Option<f64>, cog_deg: Option<f64>) {
         let c = self.config.clone();
         let (Some(sog), Some(cog), Some(hdg), Some(stw)) = (sog_kn, cog_deg, self.heading_deg, self.water_speed_kn.filter(|_| !self.log_silent)) else {
@@ -572,6 +519,7 @@ impl GnssIntegrity {
 
 mod limits;
 mod step;
+mod turn;
 pub use limits::DriftLimits;
 
 #[cfg(test)]

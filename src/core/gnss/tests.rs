@@ -247,3 +247,35 @@ fn noisy_receiver_table() {
         }
     }
 }
+
+/// An eddy's current changes over the water sailed: c = c₀ + G·x. At 5 kn northward the ship
+/// meets G's northward change slowly (0.02 kn a minute); after speeding up to 10 kn and turning
+/// to 040° she meets its eastward change too (0.13 kn a minute). Held to the rate learned on the
+/// first leg, the filter fell behind and its lag was a drift alarm 5 minutes into the new leg
+/// (as on the drill's seed 2 after WP2). No drift alarm; a spoofer's pull 10 minutes into the
+/// new leg is still found within 5 minutes.
+#[test]
+fn a_new_leg_through_an_eddy_is_no_drift() {
+    let gradient_kn_per_km = |x: EastNorth| EastNorth::new(0.0, -0.5 * x.east_m / 1000.0 - 0.15 * x.north_m / 1000.0);
+    let leg = |s: u32| {
+        if s < 1800 {
+            (5.0, 0.0)
+        } else {
+            (5.0 + 5.0 * ((s - 1800) as f64 / 40.0).min(1.0), 40.0 * ((s - 1800) as f64 / 40.0).min(1.0))
+        }
+    };
+    let water = move |s: u32| EastNorth::from_polar(leg(s).0 * KN_MS, leg(s).1);
+    // where the water track has taken her by second s (the eddy's field is carried with the
+    // water, so the current she meets is the field at her place in it)
+    let sailed: Vec<EastNorth> = (0..3000).scan(EastNorth::default(), |x, s| Some(std::mem::replace(x, *x + water(s)))).collect();
+    let current = |s: u32| EastNorth::from_polar(1.0 * KN_MS, 200.0) + gradient_kn_per_km(sailed[s as usize]) * KN_MS;
+    let none = |_| EastNorth::default();
+    let (mut g, mut pos) = (GnssIntegrity::new(GnssConfig::default()), EastNorth::default());
+    let raised = sail(&mut g, &mut pos, 0, 2400, water, current, none, 0.01, quiet);
+    assert_eq!(raised, Vec::<u32>::new(), "a drift alarm on the new leg");
+    let spoof = |_| EastNorth::from_polar(0.2 * KN_MS, 300.0);
+    let flagged = *sail(&mut g, &mut pos, 2400, 600, water, current, spoof, 0.01, quiet)
+        .first()
+        .expect("the pull is not flagged");
+    assert!(flagged - 2400 <= 300, "flagged {} s after the pull began", flagged - 2400);
+}
