@@ -1,6 +1,6 @@
 //! `lookout import`: a real recording (a capture or an NMEA log) into a voyage database.
 
-use super::progress_bar;
+use super::{progress, progress_bar, progress_end};
 use anyhow::Result;
 use lookout::core::voyage::VoyageDb;
 use std::path::{Path, PathBuf};
@@ -16,7 +16,8 @@ pub struct ImportArgs {
     /// Voyage database to write; a new voyage is added if it exists.
     #[arg(long)]
     pub out: PathBuf,
-    /// For a log with times of day but no date, or no time at all: when it starts (ISO 8601).
+    /// For a log with times of day but no date, or no time at all: when it starts (ISO 8601: a
+    /// date such as 2024-06-01, or a date and time).
     #[arg(long)]
     pub start: Option<String>,
     /// Voyage name (default: the file name).
@@ -33,20 +34,20 @@ fn import(pcap: Option<&Path>, nmea: Option<&Path>, out: &Path, start: Option<&s
     let start = match start {
         Some(s) => Some(
             lookout::core::sensors::UtcTime::parse_iso(s)
-                .ok_or_else(|| anyhow::anyhow!("--start '{s}': expected an ISO 8601 time such as 2024-06-01T08:00:00Z"))?,
+                .ok_or_else(|| anyhow::anyhow!("--start '{s}': expected an ISO 8601 date or time such as 2024-06-01 or 2024-06-01T08:00:00Z"))?,
         ),
         None => None,
     };
     let (file, imported) = match (pcap, nmea) {
-        (Some(p), _) => (p, import_pcap(p, |n| eprint!("\rreading {}: {n} datagrams", p.display()))?),
+        (Some(p), _) => (p, import_pcap(p, |n| progress(format_args!("reading {}: {n} datagrams", p.display())))?),
         (None, Some(n)) => (n, import_nmea_log(n, start)?),
         (None, None) => anyhow::bail!("give --pcap F or --nmea F"),
     };
-    eprint!("\r");
+    progress(format_args!(""));
     let name = name.unwrap_or_else(|| file.file_name().map(|f| f.to_string_lossy().to_string()).unwrap_or_default());
     let mut db = VoyageDb::create(out)?;
     let id = write_voyage(&mut db, &name, &imported, |done, total| progress_bar("writing", done, total))?;
-    eprintln!();
+    progress_end();
     print!("{}", imported.report.summary());
     println!("voyage {id}: {} events -> {}", imported.events.len(), out.display());
     Ok(())

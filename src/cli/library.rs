@@ -1,7 +1,7 @@
 //! `lookout library`: a library of earlier voyages, simulated (`lookout library --scenario …`),
 //! and a fleet's library on a server (`push`, `pull`).
 
-use super::progress_bar;
+use super::{progress_bar, progress_end};
 use anyhow::Result;
 use lookout::core::sim::Scenario;
 use lookout::core::voyage::VoyageDb;
@@ -103,7 +103,7 @@ fn library(scenario: &Path, voyages: usize, minutes: Option<f64>, out: &Path) ->
         ..LibrarySpread::default()
     };
     simulate_reference_voyages(&sc, &spread, &mut db, |done, total| progress_bar("sailing reference voyages", done, total))?;
-    eprintln!();
+    progress_end();
     println!("{voyages} reference voyages of {} -> {}", sc.name, out.display());
     Ok(())
 }
@@ -129,7 +129,7 @@ fn push(a: PushArgs) -> Result<()> {
     let server = lookout::fleet::Server::parse(&lookout::fleet::resolve_url(a.to.as_deref())?)?;
     let mut db = VoyageDb::open_read_only(&a.db)?;
     let reports = lookout::fleet::push::push(&server, &mut db, a.voyage, |d, t| progress_bar("pushing voyages", d, t))?;
-    eprintln!();
+    progress_end();
     for r in &reports {
         let what = match r.outcome {
             Pushed::New => "pushed",

@@ -125,7 +125,24 @@ impl HistoryChoice {
 pub fn progress_bar(what: &str, done: usize, total: usize) {
     let width = 30;
     let filled = done * width / total.max(1);
-    eprint!("\r{what} [{}{}] {done}/{total}", "#".repeat(filled), " ".repeat(width - filled));
+    progress(format_args!("{what} [{}{}] {done}/{total}", "#".repeat(filled), " ".repeat(width - filled)));
+}
+
+/// A progress line on stderr, redrawn in place on a terminal. Redirected to a file or a pipe
+/// (a script, CI), the carriage returns made one line of hundreds there, so nothing is written.
+pub fn progress(line: std::fmt::Arguments) {
+    use std::io::IsTerminal;
+    if std::io::stderr().is_terminal() {
+        eprint!("\r{line}");
+    }
+}
+
+/// Ends the progress line: a newline on a terminal, nothing elsewhere.
+pub fn progress_end() {
+    use std::io::IsTerminal;
+    if std::io::stderr().is_terminal() {
+        eprintln!();
+    }
 }
 
 /// An ENC cell from the chart cache, what its reader skipped told on stderr as

@@ -55,11 +55,11 @@ fn replay(db: &Path, voyage: Option<i64>, report: Option<&Path>, tracks: Option<
         shown_firm.extend(r.picture().targets.targets.iter().filter(|tg| firm(tg.track.status)).map(|tg| tg.track.id));
         let pct = (t.seconds_since(first) / total_s * 100.0).min(100.0) as u64;
         if pct / 5 != last_pct / 5 {
-            eprint!("\rreplaying {}: {pct:3}%", info.name);
+            super::progress(format_args!("replaying {}: {pct:3}%", info.name));
             last_pct = pct;
         }
     }
-    eprintln!();
+    super::progress_end();
     r.finish().context("collecting the replay's monitor steps")?;
     let pic = r.picture();
     let summary = format!(

@@ -68,15 +68,17 @@ fn sim(scenario: &Path, minutes: f64, out: &Path, history: &super::HistoryChoice
         }
         let pct = (s + 1) * 100 / total_s;
         if pct / 10 != last_pct / 10 {
-            eprint!("\rsimulating {name}: {pct:3}%");
+            super::progress(format_args!("simulating {name}: {pct:3}%"));
             last_pct = pct;
         }
         if drill.sim().finished() {
-            eprint!("\rown ship arrived after {:.1} min", drill.elapsed_s() / 60.0);
             break;
         }
     }
-    eprintln!();
+    super::progress_end();
+    if drill.sim().finished() {
+        eprintln!("own ship arrived after {:.1} min", drill.elapsed_s() / 60.0);
+    }
     drill.finish().context("recording the voyage")?;
     let pic = drill.picture();
     let db = VoyageDb::open_read_only(out)?;

@@ -162,9 +162,12 @@ pub fn run_live(config: &Path, display: Display) -> anyhow::Result<()> {
 /// Opens the window on a recording (`lookout gui --replay V.db`, or a capture or NMEA log,
 /// imported first beside it), paused at its start.
 pub fn run_replay(recording: &Path, voyage: Option<i64>, display: Display, radar_frames: Option<&Path>) -> anyhow::Result<()> {
+    // redrawn in place on a terminal; a log or a pipe gets only the outcome below
+    let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let db = crate::core::replay::voyage_for(recording, |p| {
         use crate::core::replay::ImportProgress;
         match p {
+            _ if !terminal => {}
             ImportProgress::Reading { datagrams } if datagrams % 10_000 == 0 => eprint!("\rimporting {}: {datagrams} datagrams", recording.display()),
             ImportProgress::Writing { done, total } if done % 5_000 == 0 || done == total => {
                 eprint!("\rimporting {}: writing {done}/{total} events      ", recording.display())
@@ -173,7 +176,13 @@ pub fn run_replay(recording: &Path, voyage: Option<i64>, display: Display, radar
         }
     })?;
     if db != recording {
-        eprintln!("\rreplaying {} (from {})                    ", db.display(), recording.display());
+        let said = format!("replaying {} (from {})", db.display(), recording.display());
+        if terminal {
+            // over the progress line, to its end
+            eprintln!("\r{said:<80}");
+        } else {
+            eprintln!("{said}");
+        }
     }
     let mut replay = Replay::open(&db, voyage)?;
     if let Some(lib) = radar_frames {
