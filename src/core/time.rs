@@ -41,7 +41,9 @@ impl UtcTime {
                 return Some(Self::from_chrono(t.and_utc()));
             }
         }
-        None
+        // a date alone is its midnight, UTC: what a log with times of day but no date needs
+        let date = chrono::NaiveDate::parse_from_str(s, "%Y-%m-%d").ok()?;
+        Some(Self::from_chrono(date.and_hms_opt(0, 0, 0)?.and_utc()))
     }
     /// ISO 8601 with millisecond precision and a `Z`.
     pub fn iso(self) -> String {
@@ -66,5 +68,7 @@ mod tests {
         assert_eq!(UtcTime::parse_iso("2026-06-01T17:00:00+09:00"), UtcTime::parse_iso("2026-06-01T08:00:00"));
         assert_eq!(t.plus_seconds(1.5).seconds_since(t), 1.5);
         assert!(UtcTime::parse_iso("yesterday").is_none());
+        assert_eq!(UtcTime::parse_iso("2026-06-01"), UtcTime::parse_iso("2026-06-01T00:00:00Z"));
+        assert!(UtcTime::parse_iso("2026-13-01").is_none());
     }
 }
