@@ -546,6 +546,51 @@ fn the_enc_is_read_and_a_route_checked_against_it_for_the_ships_draught() {
     );
 }
 
+/// A GPX file with two routes — the main channel and one off Newfoundland — has both checked,
+/// each named; the second is not checked for want of a chart, and the status says so. Before,
+/// the first alone was checked and called clear, with no word of the second.
+#[test]
+fn every_route_of_a_gpx_file_is_checked() {
+    let cell = root().join("assets/charts/US4MD81M/US4MD81M.000");
+    let rtept = |rtz: &str| {
+        let r = lookout::core::route::read_route(&root().join(rtz)).unwrap();
+        let points: Vec<String> = r
+            .waypoints
+            .iter()
+            .map(|w| format!("<rtept lat=\"{}\" lon=\"{}\"/>", w.position.lat_deg, w.position.lon_deg))
+            .collect();
+        points.concat()
+    };
+    let gpx = format!(
+        "<gpx version=\"1.1\">\n<rte><name>channel</name>{}</rte>\n<rte><name>Newfoundland</name>{}</rte>\n</gpx>\n",
+        rtept("tests/data/s57/chesapeake_main_channel.rtz"),
+        rtept("tests/data/rtz/DefaultWaypoint.rtz")
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("two.gpx");
+    std::fs::write(&file, gpx).unwrap();
+    let (code, out, err) = lookout(&[
+        "route",
+        "check",
+        "--route",
+        file.to_str().unwrap(),
+        "--enc",
+        cell.to_str().unwrap(),
+        "--draught-m",
+        "3",
+    ]);
+    assert_eq!(code, 1, "{out}{err}");
+    let second = out.find("route 2 of 2").unwrap_or_else(|| panic!("{out}"));
+    assert!(
+        out[..second].contains("route 1 of 2") && out[..second].contains("no leg or corridor meets"),
+        "{out}"
+    );
+    assert!(
+        out[second..].contains("Newfoundland") && out[second..].contains("nothing of it was checked"),
+        "{out}"
+    );
+}
+
 /// A cell cut short (here at 9/10, a copy broken off or a download that stopped) is not
 /// believed clear: the route check names the cell, what was wrong and the legs it charts, and
 /// the status is 1; the whole cell gives 0 on the same route.

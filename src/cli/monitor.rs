@@ -76,7 +76,16 @@ fn monitor(
     if let Some(h) = horizon_min.filter(|h| !(*h > 0.0 && *h <= 120.0)) {
         anyhow::bail!("--horizon-min {h}: expected minutes in (0, 120]");
     }
-    let route = std::sync::Arc::new(lookout::core::route::read_route(route)?);
+    let mut routes = lookout::core::route::read_routes(route)?;
+    if routes.len() > 1 {
+        eprintln!(
+            "lookout: note: {} holds {} routes; the first, '{}', is monitored",
+            route.display(),
+            routes.len(),
+            routes[0].name
+        );
+    }
+    let route = std::sync::Arc::new(routes.swap_remove(0));
     let fixes = read_fixes(fixes)?;
     let config = MonitorConfig {
         history_window_s: window_s,

@@ -49,14 +49,33 @@ pub fn run(a: RouteArgs) -> Result<()> {
             bail!("{name} {v}: expected metres from 0 to {most}");
         }
     }
-    let route = lookout::core::route::read_route(&a.route)?;
+    let routes = lookout::core::route::read_routes(&a.route)?;
     let mut cells = Vec::new();
     for path in &a.enc {
         cells.push(super::open_enc(path)?);
     }
     let set = CellSet::new(cells);
+    let mut any = false;
+    for (i, route) in routes.iter().enumerate() {
+        if routes.len() > 1 {
+            println!("{}route {} of {} in {}:", if i > 0 { "\n" } else { "" }, i + 1, routes.len(), a.route.display());
+        }
+        any |= check(&set, route, &a);
+    }
+    if !any {
+        return Ok(());
+    }
+    // found hazards are the answer, not a failure of the command: status 1, as grep's "no match"
+    use std::io::Write;
+    std::io::stdout().flush()?;
+    std::process::exit(1)
+}
+
+/// Checks one route and says what was found; true when anything was (a hazard, a part no chart
+/// covers, a cell not read whole).
+fn check(set: &CellSet, route: &lookout::core::route::Route, a: &CheckArgs) -> bool {
     let safety = a.draught_m + a.ukc_m;
-    let found = set.check_route(&route, safety, a.beam_m);
+    let found = set.check_route(route, safety, a.beam_m);
     let charts: Vec<String> = set
         .cells()
         .iter()
@@ -71,9 +90,9 @@ pub fn run(a: RouteArgs) -> Result<()> {
         a.draught_m,
         a.ukc_m
     );
-    let uncharted_m = print_uncharted(&set, &route);
+    let uncharted_m = print_uncharted(set, route);
     let uncharted = uncharted_m > 0.0;
-    let damaged = print_damaged(&set, &route);
+    let damaged = print_damaged(set, route);
     if found.is_empty() {
         let elsewhere = match (uncharted, damaged) {
             (false, false) => "",
@@ -92,7 +111,7 @@ pub fn run(a: RouteArgs) -> Result<()> {
             println!("{elsewhere}no leg or corridor meets land, an area shallower than {safety:.1} m or a danger");
         }
         if !uncharted && !damaged {
-            return Ok(());
+            return false;
         }
     }
     for c in &found {
@@ -113,10 +132,7 @@ pub fn run(a: RouteArgs) -> Result<()> {
             c.position
         );
     }
-    // found hazards are the answer, not a failure of the command: status 1, as grep's "no match"
-    use std::io::Write;
-    std::io::stdout().flush()?;
-    std::process::exit(1)
+    true
 }
 
 /// Each leg part no chart covers, as not checked; how long they are in all, metres.

@@ -2,7 +2,8 @@
 //!
 //! A GPX route has positions and names only: no cross-track limits, speeds or schedule. Each leg
 //! takes the default safe width ([`super::DEFAULT_XTD_NM`] a side, as for an RTZ leg without
-//! XTDs) and is sailed as a rhumb line. The first `<rte>` is read; elements are matched by local
+//! XTDs) and is sailed as a rhumb line. A file may hold several `<rte>`: `route check` checks each,
+//! the monitor sails the first ([`read_routes`], [`read_route`]). Elements are matched by local
 //! name, so OpenCPN's and Garmin's `<extensions>` pass. A route that cannot be used — no `<rte>`,
 //! fewer than two points, a position that is not a number or out of range — is a
 //! [`RouteError`] naming the file and the line.
@@ -12,8 +13,18 @@ use super::{Leg, Route, RouteError, Waypoint};
 use crate::core::geo::LatLon;
 use std::path::Path;
 
-/// Parses GPX text; `file` names it in errors.
+/// Parses GPX text, its first route; `file` names it in errors.
 pub fn parse_gpx(xml: &str, file: &Path) -> Result<Route, RouteError> {
+    parse_gpx_routes(xml, file)?.into_iter().next().ok_or_else(|| RouteError::Invalid {
+        file: file.into(),
+        line: 1,
+        what: "no <rte> (a GPX route); tracks and waypoints alone are not a route".into(),
+    })
+}
+
+/// Parses GPX text, every route in it (a planning site's export may hold several); `file`
+/// names it in errors. At least one.
+pub fn parse_gpx_routes(xml: &str, file: &Path) -> Result<Vec<Route>, RouteError> {
     let doc = roxmltree::Document::parse(xml).map_err(|e| RouteError::Xml {
         file: file.into(),
         reason: e.to_string(),
@@ -27,7 +38,15 @@ pub fn parse_gpx(xml: &str, file: &Path) -> Result<Route, RouteError> {
     if root.tag_name().name() != "gpx" {
         return Err(invalid(root, format!("root element is <{}>, expected <gpx>", root.tag_name().name())));
     }
-    let rte = child(root, "rte").ok_or_else(|| invalid(root, "no <rte> (a GPX route); tracks and waypoints alone are not a route".into()))?;
+    let routes: Vec<roxmltree::Node> = root.children().filter(|c| c.is_element() && c.tag_name().name() == "rte").collect();
+    if routes.is_empty() {
+        return Err(invalid(root, "no <rte> (a GPX route); tracks and waypoints alone are not a route".into()));
+    }
+    routes.into_iter().map(|rte| gpx_route(rte, &invalid)).collect()
+}
+
+/// One `<rte>`.
+fn gpx_route(rte: roxmltree::Node, invalid: &dyn Fn(roxmltree::Node, String) -> RouteError) -> Result<Route, RouteError> {
     let text_of = |n: roxmltree::Node, name: &str| child(n, name).and_then(|c| c.text()).map(|t| t.trim().to_string());
     let mut waypoints = Vec::new();
     for (i, p) in rte.children().filter(|c| c.is_element() && c.tag_name().name() == "rtept").enumerate() {
@@ -62,14 +81,23 @@ pub fn parse_gpx(xml: &str, file: &Path) -> Result<Route, RouteError> {
     })
 }
 
-/// Reads a route file: GPX when its extension is `.gpx`, else RTZ.
+/// Reads a route file, its first route: GPX when its extension is `.gpx`, else RTZ.
 pub fn read_route(path: &Path) -> Result<Route, RouteError> {
+    read_routes(path)?.into_iter().next().ok_or_else(|| RouteError::Invalid {
+        file: path.into(),
+        line: 1,
+        what: "no route in the file".into(),
+    })
+}
+
+/// Reads every route of a route file: a GPX file's each `<rte>`, an RTZ file's one.
+pub fn read_routes(path: &Path) -> Result<Vec<Route>, RouteError> {
     let is_gpx = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("gpx"));
     if !is_gpx {
-        return super::read_rtz(path);
+        return Ok(vec![super::read_rtz(path)?]);
     }
     let bytes = std::fs::read(path).map_err(|source| RouteError::Io { file: path.into(), source })?;
-    parse_gpx(&super::rtz::utf8(bytes, path)?, path)
+    parse_gpx_routes(&super::rtz::utf8(bytes, path)?, path)
 }
 
 #[cfg(test)]
@@ -108,6 +136,22 @@ mod tests {
         assert!(bad.contains("r.gpx:5: lat=\"north\" is not a lat in degrees"), "{bad}");
         assert!(err("<gpx><rte>").contains("not well-formed XML"));
         assert!(err("<route/>").contains("expected <gpx>"));
+    }
+
+    /// A planning site's export with two routes gives both, each with its own name and points;
+    /// the monitor's reader takes the first.
+    #[test]
+    fn every_route_of_a_gpx_file_is_read() {
+        let xml = "<gpx version=\"1.1\">\n<rte><name>out</name><rtept lat=\"38.9\" lon=\"-76.4\"/><rtept lat=\"38.8\" lon=\"-76.4\"/></rte>\n\
+                   <rte><name>back</name><rtept lat=\"38.8\" lon=\"-76.4\"/><rtept lat=\"38.85\" lon=\"-76.45\"/><rtept lat=\"38.9\" lon=\"-76.4\"/></rte>\n</gpx>";
+        let routes = parse_gpx_routes(xml, Path::new("two.gpx")).unwrap();
+        let names: Vec<(&str, usize)> = routes.iter().map(|r| (r.name.as_str(), r.waypoints.len())).collect();
+        assert_eq!(names, [("out", 2), ("back", 3)]);
+        assert_eq!(parse_gpx(xml, Path::new("two.gpx")).unwrap().name, "out");
+        // a bad second route is an error with its line, not silently dropped
+        let bad = xml.replace("lat=\"38.85\"", "lat=\"x\"");
+        let err = parse_gpx_routes(&bad, Path::new("two.gpx")).unwrap_err().to_string();
+        assert!(err.contains("two.gpx:3: lat=\"x\""), "{err}");
     }
 
     proptest! {

@@ -24,7 +24,7 @@ mod gpx;
 mod rtz;
 
 pub use corridor::*;
-pub use gpx::{parse_gpx, read_route};
+pub use gpx::{parse_gpx, parse_gpx_routes, read_route, read_routes};
 pub use rtz::*;
 
 use crate::core::geo::LatLon;
