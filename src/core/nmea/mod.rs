@@ -268,7 +268,10 @@ pub fn parse_line(line: &str) -> Result<Parsed, NmeaError> {
     } = split_sentence(s)?;
     let tag_unix_s = tag_unix_s.or(trailer_unix_s);
     let kind = &head[head.len() - 3..];
-    let data = if s.starts_with('!') {
+    let data = if s.starts_with('$') && head.starts_with('P') {
+        // proprietary ($P + maker + type: Garmin's PGRME, SiRF's PSRF…): not read, not wrong
+        NmeaData::Other { kind: head.to_string() }
+    } else if s.starts_with('!') {
         match kind {
             "VDM" | "VDO" => NmeaData::Ais {
                 line: s.to_string(),
@@ -415,6 +418,11 @@ fn latlon(lat: Option<f64>, lon: Option<f64>) -> Option<LatLon> {
 
 fn parse_with_crate(s: &str, kind: &str) -> Result<NmeaData, NmeaError> {
     use nmea::ParseResult as P;
+    // a type the crate does not know is a parse error there ("MapRes"), which read as a broken
+    // sentence: a well-formed one of a type Lookout does not read is only not read
+    if nmea::SentenceType::try_from(kind).is_err() {
+        return Ok(NmeaData::Other { kind: kind.to_string() });
+    }
     let talker = s.get(1..3).unwrap_or("").to_string();
     let parsed = match nmea::parse_str(s) {
         Ok(p) => p,

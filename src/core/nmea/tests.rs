@@ -242,3 +242,27 @@ fn gsv_round_trips_and_reads_real_sentences() {
     };
     assert_eq!(snr, vec![(7, Some(39.0)), (8, Some(35.0)), (10, Some(33.0)), (16, Some(37.0))]);
 }
+
+/// Sentences of a type Lookout does not read — proprietary ones ($PGRME), types the nmea crate
+/// does not know ($GPXYZ, $LUVEO) — are well formed and only not read. Before, the crate's
+/// parse error made them "not understood", with a reason about parser internals.
+#[test]
+fn sentences_of_types_not_read_are_not_errors() {
+    for (line, kind) in [
+        ("$GPXYZ,1,2*4F", "XYZ"),
+        ("$PGRME,15.0,M,45.0,M,25.0,M*1C", "PGRME"),
+        ("$LUVEO,1,2,3*59", "VEO"),
+        ("$IIXDR,C,19.5,C,AIRTEMP*0B", "XDR"),
+    ] {
+        match parse_line(line) {
+            Ok(p) => assert_eq!(p.data, NmeaData::Other { kind: kind.into() }, "{line}"),
+            Err(e) => panic!("{line}: {e}"),
+        }
+    }
+    // a known type still has its fields checked, and a bad checksum is still bad
+    assert!(matches!(
+        parse_line("$GPRMC,1200x0.00,A,3726.000,N,12630.000,E,5.0,90.0,010624,,,A*2E"),
+        Err(NmeaError::Malformed { .. })
+    ));
+    assert!(matches!(parse_line("$PGRME,15.0,M,45.0,M,25.0,M*1D"), Err(NmeaError::BadChecksum { .. })));
+}
