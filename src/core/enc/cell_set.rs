@@ -141,7 +141,7 @@ impl CellSet {
             let here = |p: LatLon| self.shown_at(i, p);
             out.extend(super::route_check::check_route_of(cell, route, (safety_depth_m, beam_m), &speaks, Some(&here)));
         }
-        out.sort_by_key(|c| (c.leg, !c.on_track));
+        super::route_check::sort_as_met(route, &mut out);
         out
     }
 

@@ -118,8 +118,8 @@ fn hazard_of(f: &Feature, safety_depth_m: f64, plane: &LocalPlane) -> Option<Haz
     })
 }
 
-/// Every hazard each leg of `route` meets, leg by leg, those on the track first, for a ship of
-/// `beam_m` needing `safety_depth_m`. A leg includes the turn at its last waypoint.
+/// Every hazard each leg of `route` meets, leg by leg in the order the ship meets them, for a
+/// ship of `beam_m` needing `safety_depth_m`. A leg includes the turn at its last waypoint.
 pub fn check_route(cell: &Cell, route: &Route, safety_depth_m: f64, beam_m: f64) -> Vec<Crossing> {
     check_route_of(cell, route, (safety_depth_m, beam_m), &|_| true, None)
 }
@@ -171,10 +171,25 @@ pub(crate) fn check_route_of(
                 });
             }
         }
-        leg.sort_by_key(|c| !c.on_track);
         out.extend(leg);
     }
+    sort_as_met(route, &mut out);
     out
+}
+
+/// Crossings leg by leg, and along each leg in the order the ship meets them (where the track
+/// and the corridor meet at one place, the track first). Before, a leg's were in the chart's
+/// feature order, and a navigator read the last shoal of a leg before its first.
+pub(crate) fn sort_as_met(route: &Route, crossings: &mut [Crossing]) {
+    let along_m = |c: &Crossing| {
+        let (Some(from), Some(to)) = (route.waypoints.get(c.leg.wrapping_sub(1)), route.waypoints.get(c.leg)) else {
+            return 0.0;
+        };
+        let plane = LocalPlane::new(from.position);
+        let (leg, at) = (plane.to_local(to.position), plane.to_local(c.position));
+        (leg.east_m * at.east_m + leg.north_m * at.north_m) / leg.norm_m().max(1e-9)
+    };
+    crossings.sort_by(|a, b| a.leg.cmp(&b.leg).then(along_m(a).total_cmp(&along_m(b))).then(b.on_track.cmp(&a.on_track)));
 }
 
 /// The hazards a track meets: each with whether the hull's swath does (else only the

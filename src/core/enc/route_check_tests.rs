@@ -254,3 +254,27 @@ fn a_piece_of_track_keeps_its_corners_not_its_samples() {
     let apart = pieces_where(&track, &|p| p.east_m < 3_000.0 || p.north_m > 4_000.0);
     assert_eq!(apart.len(), 2, "{apart:?}");
 }
+
+/// The Chesapeake route for a deep draught meets many hazards; each leg's come in the order the
+/// ship meets them, not in the chart's feature order (as they were: on leg 4, southbound, the
+/// shoal off Plum Point was listed before the one off Chesapeake Beach).
+#[test]
+fn hazards_come_in_the_order_the_ship_meets_them() {
+    let route = crate::core::route::read_route(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/routes/chesapeake_southbound.rtz")).unwrap();
+    let found = check_route(&cell(), &route, 13.0, 0.0);
+    assert!(found.len() >= 5, "{found:#?}");
+    let plane = LocalPlane::new(route.waypoints[0].position);
+    let along = |c: &Crossing| {
+        let (a, b) = (
+            plane.to_local(route.waypoints[c.leg - 1].position),
+            plane.to_local(route.waypoints[c.leg].position),
+        );
+        let (d, p) = (b - a, plane.to_local(c.position) - a);
+        (d.east_m * p.east_m + d.north_m * p.north_m) / d.norm_m()
+    };
+    for w in found.windows(2) {
+        assert!(w[0].leg < w[1].leg || (w[0].leg == w[1].leg && along(&w[0]) <= along(&w[1]) + 1.0), "{:#?}", w);
+    }
+    // and that order is not the features' own
+    assert!(found.windows(2).any(|w| w[0].leg == w[1].leg && w[0].feature > w[1].feature), "{found:#?}");
+}
