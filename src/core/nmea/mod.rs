@@ -329,10 +329,42 @@ pub fn parse_line(line: &str) -> Result<Parsed, NmeaError> {
             // Some talkers (the Navico network at Harlingen) drop the leading zeros of the
             // longitude and the time; the crate wants fixed widths, so GLL is read here.
             "GLL" => parse_with_crate(s, kind).or_else(|_| gll_tolerant(&fields, s))?,
+            // The GoFree (Navico) MFDs write a two-digit year, which the crate refuses.
+            "ZDA" => parse_with_crate(s, kind).or_else(|e| zda_tolerant(&fields).ok_or(e))?,
             _ => parse_with_crate(s, kind)?,
         }
     };
     Ok(Parsed { data, tag_unix_s, tag_source })
+}
+
+/// ZDA (`hhmmss.ss,dd,mm,yyyy,zone hours,zone minutes`) with a year of two digits (20yy; a
+/// GNSS time before 1980 cannot be), or None where its time or date is not one.
+fn zda_tolerant(fields: &[&str]) -> Option<NmeaData> {
+    let f = |i: usize| fields.get(i).map(|v| v.trim()).unwrap_or("");
+    let hms = f(0);
+    let (h, m, sec) = (
+        hms.get(0..2)?.parse::<u32>().ok()?,
+        hms.get(2..4)?.parse::<u32>().ok()?,
+        hms.get(4..)?.parse::<f64>().ok()?,
+    );
+    let year = match f(3).parse::<i32>().ok()? {
+        y if f(3).len() == 2 => {
+            if y < 80 {
+                2000 + y
+            } else {
+                1900 + y
+            }
+        }
+        y => y,
+    };
+    let date = chrono::NaiveDate::from_ymd_opt(year, f(2).parse().ok()?, f(1).parse().ok()?)?;
+    let time = chrono::NaiveTime::from_hms_opt(h, m, 0)?;
+    if !(0.0..61.0).contains(&sec) {
+        return None;
+    }
+    Some(NmeaData::Time {
+        unix_s: date.and_time(time).and_utc().timestamp() as f64 + sec,
+    })
 }
 
 /// GLL with numeric (not fixed-width) ddmm.mmmm / dddmm.mmmm fields.
@@ -416,11 +448,17 @@ fn latlon(lat: Option<f64>, lon: Option<f64>) -> Option<LatLon> {
     }
 }
 
+/// The sentence types the nmea crate reads for Lookout (HDG, GSV, THS and GLL's fallback are
+/// read here).
+const READ_BY_CRATE: [&str; 8] = ["GGA", "RMC", "GLL", "GNS", "VTG", "HDT", "VHW", "ZDA"];
+
 fn parse_with_crate(s: &str, kind: &str) -> Result<NmeaData, NmeaError> {
     use nmea::ParseResult as P;
-    // a type the crate does not know is a parse error there ("MapRes"), which read as a broken
-    // sentence: a well-formed one of a type Lookout does not read is only not read
-    if nmea::SentenceType::try_from(kind).is_err() {
+    // Only what Lookout reads is parsed. A type the crate does not know was a parse error there
+    // ("MapRes"), and one it knows but Lookout does not read was refused for what Lookout never
+    // uses (the GoFree log's empty AAM, its VLW with its fields written over and over): such a
+    // sentence is only not read.
+    if !READ_BY_CRATE.contains(&kind) {
         return Ok(NmeaData::Other { kind: kind.to_string() });
     }
     let talker = s.get(1..3).unwrap_or("").to_string();

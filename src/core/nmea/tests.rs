@@ -266,3 +266,18 @@ fn sentences_of_types_not_read_are_not_errors() {
     ));
     assert!(matches!(parse_line("$PGRME,15.0,M,45.0,M,25.0,M*1D"), Err(NmeaError::BadChecksum { .. })));
 }
+
+/// The GoFree (Navico) MFD's log in tests/data, sentence by sentence: every line is read. Before,
+/// 336 of its 6 324 were "not understood": its ZDA with a two-digit year (the time, lost), an AAM
+/// with its fields empty and a VLW its talker wrote its fields into over and over (neither read
+/// by Lookout).
+#[test]
+fn every_line_of_the_gofree_log_is_read() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/nmea/gofree-merrimac.log")).unwrap();
+    let refused: Vec<String> = text.lines().filter_map(|l| parse_line(l).err().map(|e| e.to_string())).collect();
+    assert!(refused.is_empty(), "{} refused, the first: {:?}", refused.len(), refused.first());
+    // the ZDA's time: 19:57:19 on 16 April 2014 (the log's RMC says the same)
+    let zda = parse_line("$GPZDA,195719,16,04,14,-02,00*63").unwrap();
+    assert_eq!(zda.data, NmeaData::Time { unix_s: 1_397_678_239.0 });
+    assert!(parse_line("$GPZDA,195719,16,13,14,-02,00*65").is_err(), "month 13");
+}
