@@ -698,3 +698,27 @@ fn a_screenshot_of_a_capture_replays_it_without_an_import_first() {
         "the voyage is kept beside the capture"
     );
 }
+
+/// The replay report of a real log with AIS (the GoFree log at Harlingen) has an AIS section:
+/// how many ships were heard, that none was dangerous, and the nearest first (UNDINE, 0.04 NM,
+/// moored alongside). Before, the report said nothing of AIS.
+#[test]
+fn the_replay_report_says_what_ais_was_heard() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("g.db");
+    let log = root().join("tests/data/nmea/gofree-merrimac.log");
+    let (code, _, err) = lookout(&["import", "--nmea", log.to_str().unwrap(), "--out", db.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let report = dir.path().join("r.md");
+    let (code, _, err) = lookout(&["replay", db.to_str().unwrap(), "--report", report.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let md = std::fs::read_to_string(&report).unwrap();
+    let ais = &md[md.find("## AIS").unwrap_or_else(|| panic!("{md}"))..];
+    assert!(
+        ais.contains("ships heard") && ais.contains("1507 sentences") && ais.contains("0 not decoded"),
+        "{ais}"
+    );
+    assert!(ais.contains("closing): none."), "{ais}");
+    let first_row = ais.lines().find(|l| l.starts_with("| ") && !l.starts_with("| ship")).unwrap();
+    assert!(first_row.starts_with("| UNDINE (244650242) | A | 0.04 |"), "{first_row}");
+}

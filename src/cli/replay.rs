@@ -42,6 +42,7 @@ fn replay(db: &Path, voyage: Option<i64>, report: Option<&Path>, tracks: Option<
     let id = rec.voyage_id;
     r.add_sink(Box::new(RecorderSink::new(rec, NavSampling::EverySecond).without_input()));
     let (mut firm_tracks, mut shown_firm) = (std::collections::BTreeSet::new(), std::collections::BTreeSet::new());
+    let mut approaches = lookout::core::ais::Approaches::default();
     let total_s = last.seconds_since(first).max(1e-6);
     let mut t = first;
     let mut last_pct = u64::MAX;
@@ -52,7 +53,9 @@ fn replay(db: &Path, voyage: Option<i64>, report: Option<&Path>, tracks: Option<
         // the acquisition zone, or acquired by hand)
         let firm = |s| s == lookout::core::ata::TrackStatus::Firm;
         firm_tracks.extend(r.engine().tracker().tracks().iter().filter(|tr| firm(tr.status)).map(|tr| tr.id));
-        shown_firm.extend(r.picture().targets.targets.iter().filter(|tg| firm(tg.track.status)).map(|tg| tg.track.id));
+        let pic = r.picture();
+        shown_firm.extend(pic.targets.targets.iter().filter(|tg| firm(tg.track.status)).map(|tg| tg.track.id));
+        approaches.observe(t, &pic.ais);
         let pct = (t.seconds_since(first) / total_s * 100.0).min(100.0) as u64;
         if pct / 5 != last_pct / 5 {
             super::progress(format_args!("replaying {}: {pct:3}%", info.name));
@@ -78,7 +81,12 @@ fn replay(db: &Path, voyage: Option<i64>, report: Option<&Path>, tracks: Option<
     println!("{summary}");
     if let Some(out) = report {
         let (md, _) = lookout::core::report::voyage_report(&VoyageDb::open_read_only(&scratch.0)?, id)?;
-        let text = format!("<!-- lookout replay {} -->\n\nReplay of `{}`: {summary}.\n\n{md}", db.display(), db.display());
+        let ais = approaches.markdown(pic.ais.len(), &pic.ais_stats);
+        let text = format!(
+            "<!-- lookout replay {} -->\n\nReplay of `{}`: {summary}.\n\n{md}{ais}",
+            db.display(),
+            db.display()
+        );
         std::fs::write(out, text).with_context(|| format!("{}: cannot write", out.display()))?;
         eprintln!("report -> {}", out.display());
     }

@@ -9,10 +9,21 @@
 //!   acquisition* (IMO MSC.192(79) 5.25: the relative motion trend within 1 min), drawn with
 //!   the acquisition symbol and no vector, as ARPAs do — its velocity, from a few scans of plots
 //!   that jitter by tens of metres, could say anything, and a still echo at a berth would alarm;
-//! - a lost-target warning for [`LOST_WARNING_S`] when the tracker loses a shown target.
+//! - a lost-target warning for [`LOST_WARNING_S`] when the tracker loses a shown target;
+//! - a CPA/TCPA alarm for a dangerous AIS target (IEC 62388: activated AIS targets alarm as
+//!   tracked ones do; every AIS target heard is activated here), unless it is the same ship as
+//!   a shown radar target, whose own alarm is the one given.
+//!
+//! A target is dangerous only while it closes at [`MIN_CLOSING_KN`] or more: with no relative
+//! motion its CPA is its range now, and a moored boat seen from a moored boat drew red with a
+//! TCPA that GNSS noise at rest and AIS's 0.1 kn steps chose at random (the GoFree log at
+//! Harlingen: two moored ships 0.27 and 0.37 NM off, red).
 //!
 //! It knows nothing of the engine, the radar picture or the route.
 
+use crate::core::ais::AisContact;
+#[cfg(test)]
+use crate::core::alerts::AlertState;
 use crate::core::alerts::{AlertKey, AlertManager, Category, Priority};
 use crate::core::ata::{Track, TrackEvent, TrackReport, TrackStatus};
 use crate::core::geo::{EastNorth, LatLon, LocalPlane, NM_M};
@@ -27,6 +38,10 @@ pub const OUT_OF_RANGE_FRACTION: f64 = 0.9;
 pub const LOST_WARNING_S: f64 = 60.0;
 /// Seconds of tracking before a target's vector, CPA and TCPA are shown and alarmed.
 pub const TREND_S: f64 = 60.0;
+/// Relative speed below which a target is not closing: GNSS speed at rest scatters by 0.1–0.2 kn
+/// and AIS reports speed in 0.1 kn steps, knots. Closing this slowly, a target within the TCPA
+/// limit is within 0.1 NM already.
+pub const MIN_CLOSING_KN: f64 = 0.5;
 /// A click acquires the echo within this distance.
 pub const ACQUIRE_RADIUS_M: f64 = 300.0;
 
@@ -175,9 +190,9 @@ impl TargetWatch {
         self.dangerous.clear();
     }
 
-    /// A target with this CPA and TCPA is dangerous.
-    pub fn is_dangerous(&self, cpa_m: f64, tcpa_s: f64) -> bool {
-        cpa_m < self.cpa_limit_m && tcpa_s >= 0.0 && tcpa_s < self.tcpa_limit_s
+    /// A target with this CPA and TCPA, closing at this relative speed, is dangerous.
+    pub fn is_dangerous(&self, cpa_m: f64, tcpa_s: f64, rel_speed_kn: f64) -> bool {
+        cpa_m < self.cpa_limit_m && tcpa_s >= 0.0 && tcpa_s < self.tcpa_limit_s && rel_speed_kn >= MIN_CLOSING_KN
     }
 
     /// CPA/TCPA alarms (category A) and lost-target warnings through the alert state machine.
@@ -187,7 +202,7 @@ impl TargetWatch {
             if !self.acquired.contains_key(&r.id) {
                 continue;
             }
-            if r.status == TrackStatus::Firm && r.tracked_s >= TREND_S && self.is_dangerous(r.cpa_m, r.tcpa_s) {
+            if r.status == TrackStatus::Firm && r.tracked_s >= TREND_S && self.is_dangerous(r.cpa_m, r.tcpa_s, r.rel_speed_kn) {
                 now_dangerous.insert(r.id);
                 let text = format!("CPA/TCPA target {}: CPA {:.2} NM in {:.1} min", r.id, r.cpa_m / NM_M, r.tcpa_s / 60.0);
                 alerts.condition(AlertKey::Cpa { track: r.id }, Priority::Alarm, Category::A, &text, true, now);
@@ -227,6 +242,35 @@ impl TargetWatch {
             .collect();
         for k in gone {
             alerts.condition(k, Priority::Warning, Category::B, "", false, now);
+        }
+        alerts.tick(now);
+    }
+
+    /// CPA/TCPA alarms for the dangerous AIS targets in `contacts` (the picture's), but not for
+    /// one that is the same ship as a shown radar target (its alarm is the radar target's).
+    pub fn ais_alerts(&self, contacts: &[AisContact], now: UtcTime, alerts: &mut AlertManager) {
+        let mut dangerous = BTreeSet::new();
+        for c in contacts
+            .iter()
+            .filter(|c| c.dangerous && c.track.is_none_or(|id| !self.acquired.contains_key(&id)))
+        {
+            let mmsi = c.target.mmsi;
+            dangerous.insert(mmsi);
+            let name = c.target.name.as_deref().map_or_else(|| mmsi.to_string(), |n| format!("{n} ({mmsi})"));
+            let (cpa_m, tcpa_s) = (c.cpa_m.unwrap_or(0.0), c.tcpa_s.unwrap_or(0.0));
+            let text = format!("CPA/TCPA AIS {name}: CPA {:.2} NM in {:.1} min", cpa_m / NM_M, tcpa_s / 60.0);
+            alerts.condition(AlertKey::AisCpa { mmsi }, Priority::Alarm, Category::A, &text, true, now);
+        }
+        let cleared: Vec<AlertKey> = alerts
+            .active()
+            .iter()
+            .filter_map(|a| match a.key {
+                AlertKey::AisCpa { mmsi } if !dangerous.contains(&mmsi) => Some(a.key),
+                _ => None,
+            })
+            .collect();
+        for k in cleared {
+            alerts.condition(k, Priority::Alarm, Category::A, "", false, now);
         }
         alerts.tick(now);
     }
@@ -328,5 +372,74 @@ mod tests {
         assert!(!lost_at(2.9, 3.0));
         assert!(!lost_at(2.0, 1.5), "beyond the new, shorter scale");
         assert!(lost_at(1.0, 1.5));
+    }
+
+    /// An AIS target `range_nm` north, its CPA and TCPA as given, closing at `rel_speed_kn`,
+    /// judged as the engine judges one; `track`: the radar track that is the same ship.
+    fn ais(mmsi: u32, cpa_nm: f64, tcpa_min: f64, rel_speed_kn: f64, track: Option<u32>) -> AisContact {
+        let watch = TargetWatch::default();
+        AisContact {
+            target: crate::core::ais::AisTarget {
+                mmsi,
+                class: crate::core::ais::AisClass::A,
+                name: (mmsi == 1).then(|| "MARGOT".to_string()),
+                position: None,
+                cog_deg: None,
+                sog_kn: None,
+                heading_deg: None,
+                length_m: None,
+                beam_m: None,
+                last_position: None,
+                last_heard: UtcTime::from_seconds(1e9),
+            },
+            position: None,
+            range_m: Some(0.3 * NM_M),
+            bearing_deg: Some(0.0),
+            cpa_m: Some(cpa_nm * NM_M),
+            tcpa_s: Some(tcpa_min * 60.0),
+            lost: false,
+            dangerous: watch.is_dangerous(cpa_nm * NM_M, tcpa_min * 60.0, rel_speed_kn),
+            track,
+        }
+    }
+
+    /// A dangerous AIS target alarms as a radar target does, and the alarm clears when it is no
+    /// longer dangerous; one that is the same ship as a shown radar target leaves the alarm to
+    /// that target; a moored ship seen from a moored ship, its CPA inside the limit but closing
+    /// at GNSS noise, is not dangerous (the GoFree log drew two red, with no alarm).
+    #[test]
+    fn a_dangerous_ais_target_alarms_unless_its_radar_target_does() {
+        let mut watch = TargetWatch::default();
+        let mut alerts = AlertManager::default();
+        let now = UtcTime::from_seconds(1e9);
+        // radar track 7 is shown (acquired in the guard zone)
+        watch.after_scan(&[], &[closing(TREND_S)], now, &mut alerts, 6.0 * NM_M);
+        let moored = ais(3, 0.27, 7.7, 0.1, None);
+        assert!(!moored.dangerous);
+        let contacts = [ais(1, 0.1, 5.0, 8.0, None), ais(2, 0.05, 2.0, 2.1, Some(7)), moored];
+        watch.ais_alerts(&contacts, now, &mut alerts);
+        let ais_alarms = |alerts: &AlertManager| -> Vec<(AlertKey, String)> {
+            let live = alerts
+                .active()
+                .into_iter()
+                .filter(|a| matches!(a.key, AlertKey::AisCpa { .. }) && a.state != AlertState::Normal);
+            live.filter(|a| matches!(a.state, AlertState::ActiveUnacknowledged))
+                .map(|a| (a.key, a.text.clone()))
+                .collect()
+        };
+        assert_eq!(
+            ais_alarms(&alerts),
+            [(AlertKey::AisCpa { mmsi: 1 }, "CPA/TCPA AIS MARGOT (1): CPA 0.10 NM in 5.0 min".to_string())]
+        );
+        // it passes: no longer dangerous, the alarm is rectified once the alert hysteresis has
+        // seen it stay clear
+        for s in 1..=30 {
+            watch.ais_alerts(&[ais(1, 0.1, -1.0, 8.0, None)], now.plus_seconds(s as f64), &mut alerts);
+        }
+        assert!(ais_alarms(&alerts).is_empty(), "{:?}", alerts.active());
+        assert_eq!(
+            alerts.get(AlertKey::AisCpa { mmsi: 1 }).map(|a| a.state),
+            Some(AlertState::RectifiedUnacknowledged)
+        );
     }
 }

@@ -72,6 +72,8 @@ pub struct Engine {
     radar_library: Option<Arc<dyn FrameSource>>,
     radar_fix: Option<RadarFixSession>,
     ais: AisDecoder,
+    /// When the AIS targets were last judged for the CPA/TCPA alarm (once a second).
+    ais_judged: Option<UtcTime>,
     /// Alert events up to this sequence number have been reported as changes.
     alerts_reported: u64,
     changed_alerts: Vec<AlertEvent>,
@@ -116,6 +118,7 @@ impl Engine {
             radar_library: None,
             radar_fix: None,
             ais: AisDecoder::new(),
+            ais_judged: None,
             alerts_reported: 0,
             changed_alerts: Vec::new(),
             stepped: false,
@@ -223,6 +226,10 @@ impl Engine {
             self.estimator.check_integrity(now, matches!(ev, SensorEvent::Nmea { .. }), &mut self.alerts);
             self.radar_fix_step(now);
             self.estimator.dead_reckon(now);
+            if self.ais_judged.is_none_or(|t| now.seconds_since(t) >= 1.0 || now < t) {
+                self.ais_judged = Some(now);
+                self.watch.ais_alerts(&self.ais_contacts(), now, &mut self.alerts);
+            }
         }
         let own = self.estimator.own_ship();
         if matches!(own.source, PositionSource::DeadReckoning | PositionSource::RadarFix)
@@ -418,6 +425,20 @@ impl Engine {
         }
     }
 
+    /// Every AIS target heard, judged against the navigator's limits; joined to the radar's
+    /// tracks while they are on the chart.
+    fn ais_contacts(&self) -> Vec<crate::core::ais::AisContact> {
+        let own = self.estimator.own_ship();
+        crate::core::ais::contacts(
+            &self.ais,
+            self.time.unwrap_or_default(),
+            self.plane.as_ref().and_then(|p| own.motion_in(p)).as_ref(),
+            self.plane.as_ref(),
+            if self.scan.frame.on_chart() { &self.reports } else { &[] },
+            |cpa_m, tcpa_s, rel_speed_kn| self.watch.is_dangerous(cpa_m, tcpa_s, rel_speed_kn),
+        )
+    }
+
     /// The picture now.
     pub fn picture(&self) -> Picture {
         let own = self.estimator.own_ship();
@@ -462,14 +483,7 @@ impl Engine {
                 safety_contour_m: m.safety_contour_m(),
                 route_check: m.route_check(),
             }),
-            ais: crate::core::ais::contacts(
-                &self.ais,
-                self.time.unwrap_or_default(),
-                self.plane.as_ref().and_then(|p| own.motion_in(p)).as_ref(),
-                self.plane.as_ref(),
-                if self.scan.frame.on_chart() { &self.reports } else { &[] },
-                |cpa_m, tcpa_s| self.watch.is_dangerous(cpa_m, tcpa_s),
-            ),
+            ais: self.ais_contacts(),
             ais_stats: self.ais.stats.clone(),
             relpos: self.relpos_view(),
             plane: self.plane,

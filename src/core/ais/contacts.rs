@@ -40,14 +40,14 @@ pub struct AisContact {
 }
 
 /// Every AIS target heard, nearest first. `own` is own ship in `plane`; `is_dangerous` judges a
-/// CPA (metres) and TCPA (seconds) against the navigator's limits.
+/// CPA (metres), TCPA (seconds) and relative speed (knots) against the navigator's limits.
 pub fn contacts(
     decoder: &AisDecoder,
     now: UtcTime,
     own: Option<&OwnMotion>,
     plane: Option<&LocalPlane>,
     reports: &[TrackReport],
-    is_dangerous: impl Fn(f64, f64) -> bool,
+    is_dangerous: impl Fn(f64, f64, f64) -> bool,
 ) -> Vec<AisContact> {
     let mut out: Vec<AisContact> = decoder.targets().map(|t| contact(t, now, own, plane, &is_dangerous)).collect();
     if let Some(plane) = plane {
@@ -57,7 +57,7 @@ pub fn contacts(
     out
 }
 
-fn contact(t: &AisTarget, now: UtcTime, own: Option<&OwnMotion>, plane: Option<&LocalPlane>, is_dangerous: &impl Fn(f64, f64) -> bool) -> AisContact {
+fn contact(t: &AisTarget, now: UtcTime, own: Option<&OwnMotion>, plane: Option<&LocalPlane>, is_dangerous: &impl Fn(f64, f64, f64) -> bool) -> AisContact {
     let position = match (t.position, t.last_position) {
         (Some(p), Some(at)) => {
             let dt = now.seconds_since(at).clamp(0.0, LOST_AFTER_S);
@@ -69,17 +69,18 @@ fn contact(t: &AisTarget, now: UtcTime, own: Option<&OwnMotion>, plane: Option<&
         _ => None,
     };
     let lost = now.seconds_since(t.last_heard) > LOST_AFTER_S;
-    let (mut range_m, mut bearing_deg, mut cpa_m, mut tcpa_s) = (None, None, None, None);
+    let (mut range_m, mut bearing_deg, mut cpa_m, mut tcpa_s, mut rel_speed_kn) = (None, None, None, None, 0.0);
     if let (Some(p), Some(own), Some(plane)) = (position, own, plane) {
         let rel = plane.to_local(p) - own.position;
         range_m = Some(rel.norm_m());
         bearing_deg = Some(rel.bearing_deg());
         let v = EastNorth::from_polar(t.sog_kn.unwrap_or(0.0) * KN_MS, t.cog_deg.unwrap_or(0.0));
+        rel_speed_kn = (v - own.velocity).norm_m() / KN_MS;
         let c = crate::core::ata::cpa::cpa(rel, v - own.velocity);
         cpa_m = Some(c.cpa_m);
         tcpa_s = Some(c.tcpa_s);
     }
-    let dangerous = !lost && matches!((cpa_m, tcpa_s), (Some(c), Some(t)) if is_dangerous(c, t));
+    let dangerous = !lost && matches!((cpa_m, tcpa_s), (Some(c), Some(t)) if is_dangerous(c, t, rel_speed_kn));
     AisContact {
         target: t.clone(),
         position,

@@ -10,7 +10,10 @@
 //! The decoder holds only plain data (pending fragment lines, targets), so it can be cloned
 //! with the engine for replay keyframes.
 
+mod approaches;
 mod contacts;
+
+pub use approaches::Approaches;
 
 pub use contacts::{AIS_ASSOCIATION_COURSE_DEG, AIS_ASSOCIATION_M, AIS_ASSOCIATION_RANGE_FRACTION, AIS_ASSOCIATION_SPEED_KN, AisContact, contacts};
 

@@ -31,6 +31,10 @@ pub enum AlertKey {
     Cpa {
         track: u32,
     },
+    /// A dangerous AIS target (by its MMSI).
+    AisCpa {
+        mmsi: u32,
+    },
     /// A shown target the tracker lost.
     LostTarget {
         track: u32,
@@ -115,6 +119,7 @@ impl std::fmt::Display for AlertKey {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match *self {
             AlertKey::Cpa { track } => write!(f, "cpa:{track}"),
+            AlertKey::AisCpa { mmsi } => write!(f, "ais_cpa:{mmsi}"),
             AlertKey::LostTarget { track } => write!(f, "lost:{track}"),
             AlertKey::Gnss(g) => write!(f, "gnss:{}", name_of(&GNSS_ALERT_NAMES, g)),
             AlertKey::Route(r) => write!(f, "route:{}", name_of(&ROUTE_ALERT_NAMES, r)),
@@ -129,7 +134,7 @@ impl std::str::FromStr for AlertKey {
     fn from_str(s: &str) -> Result<Self, String> {
         let bad = || {
             format!(
-                "alert key '{s}': expected cpa:N, lost:N, gnss:({}), route:({}) or sensor:({})",
+                "alert key '{s}': expected cpa:N, ais_cpa:MMSI, lost:N, gnss:({}), route:({}) or sensor:({})",
                 names(&GNSS_ALERT_NAMES),
                 names(&ROUTE_ALERT_NAMES),
                 names(&SENSOR_ALERT_NAMES)
@@ -139,6 +144,7 @@ impl std::str::FromStr for AlertKey {
         let track = || what.parse::<u32>().map_err(|_| bad());
         match kind {
             "cpa" => Ok(AlertKey::Cpa { track: track()? }),
+            "ais_cpa" => Ok(AlertKey::AisCpa { mmsi: track()? }),
             "lost" => Ok(AlertKey::LostTarget { track: track()? }),
             "gnss" => GNSS_ALERT_NAMES
                 .iter()
