@@ -14,6 +14,7 @@ mod enc_gpu;
 mod enc_symbols;
 mod fix;
 mod inspect;
+mod labels;
 mod land;
 mod monitor;
 mod own_ship;
@@ -110,6 +111,8 @@ pub struct Layer<'a> {
     pub view: ChartView,
     pub plane: LocalPlane,
     pub pal: Palette,
+    /// Labels the layers ask for, placed together at the end (`labels.rs`).
+    pub labels: labels::Labels,
 }
 
 impl Layer<'_> {
@@ -145,6 +148,7 @@ impl LookoutApp {
             view: self.view,
             plane,
             pal: self.palette,
+            labels: labels::Labels::default(),
         };
         if on_chart {
             match self.geometry.enc.as_mut() {
@@ -166,6 +170,7 @@ impl LookoutApp {
         if let Some(f) = frame {
             self.own_layers(ui, &layer, pic, f, range);
         }
+        layer.labels.paint(&painter);
         self.footer(&layer, pic, rect);
     }
 
@@ -210,7 +215,7 @@ impl LookoutApp {
             reference: self.view_settings.trails,
         });
         targets::draw_targets(layer, pic, (own, own_v), &self.target_settings, trails, flash_on);
-        targets::draw_ais(layer, pic, own_v, &self.target_settings, flash_on);
+        targets::draw_ais(layer, &pic.ais, pic.radar.frame.on_chart(), own_v, &self.target_settings, flash_on);
         if let (true, Some(ins)) = (self.inspector.open, pic.inspection.as_ref()) {
             inspect::draw(layer, ins, self.inspector.selected);
         }

@@ -41,7 +41,8 @@ fn lookahead(layer: &Layer<'_>, r: &StepResult) {
         painter.line_segment([from, at], Stroke::new(3.0, pal.danger));
         painter.circle_stroke(at, 9.0, Stroke::new(2.5, pal.danger));
         let what = g.kind.describe();
-        painter.text(
+        layer.labels.want(
+            super::labels::LabelRank::Dangerous,
             at + vec2(12.0, -10.0),
             Align2::LEFT_BOTTOM,
             format!("{what} ({}) in {:.1} min", g.what, g.in_s / 60.0),
@@ -51,7 +52,8 @@ fn lookahead(layer: &Layer<'_>, r: &StepResult) {
     }
     painter.add(Shape::dashed_line(&[from, to], Stroke::new(1.5, colour), 6.0, 4.0));
     painter.circle_stroke(to, 4.0, Stroke::new(1.5, colour));
-    painter.text(
+    layer.labels.want(
+        super::labels::LabelRank::Waypoint,
         to + vec2(6.0, 0.0),
         Align2::LEFT_CENTER,
         format!("{:.0} min", r.lookahead.horizon_s / 60.0),

@@ -21,7 +21,8 @@ pub fn draw(layer: &Layer<'_>, pic: &Picture, own: EastNorth, antenna: Pos2, ran
     if let Some(sigma) = pic.own_ship.dr_sigma_m {
         let r = (2.45 * sigma / v.metres_per_point) as f32;
         painter.circle_stroke(antenna, r, Stroke::new(2.0, pal.warning));
-        painter.text(
+        layer.labels.want(
+            super::labels::LabelRank::Target,
             antenna + vec2(r * 0.7071 + 4.0, r * 0.7071 + 4.0),
             Align2::LEFT_TOP,
             format!("DR ±{:.0} m (95 %)", 2.45 * sigma),

@@ -71,7 +71,8 @@ pub fn rings(layer: &Layer<'_>, pic: &Picture, own: EastNorth, antenna: Pos2, ra
         let r_nm = (k as f64 * range.ring_nm * 1000.0).round() / 1000.0;
         let r = (r_nm * NM_M / v.metres_per_point) as f32;
         painter.circle_stroke(antenna, r, Stroke::new(1.0, pal.rings));
-        painter.text(
+        layer.labels.want(
+            super::labels::LabelRank::Ring,
             antenna + vec2(r * 0.7071 + 3.0, -r * 0.7071 - 3.0),
             Align2::LEFT_BOTTOM,
             format!("{r_nm}"),

@@ -24,7 +24,8 @@ pub fn draw(layer: &Layer<'_>, chart: &SessionChart) {
     painter.add(Shape::line(wps.clone(), Stroke::new(2.0, pal.route)));
     for (w, s) in waypoints.iter().zip(&wps) {
         painter.circle_stroke(*s, 5.0, Stroke::new(1.5, pal.route));
-        painter.text(
+        layer.labels.want(
+            super::labels::LabelRank::Waypoint,
             *s + vec2(8.0, -8.0),
             Align2::LEFT_BOTTOM,
             format!("{} {}", w.id, w.name),

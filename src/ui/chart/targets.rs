@@ -15,8 +15,9 @@
 //! cell, which the Picture carries — so the trade-off of the format can be seen against the
 //! tracked position.
 
+use super::labels::LabelRank;
 use super::{Layer, relative_velocity};
-use crate::core::ais::AisClass;
+use crate::core::ais::{AisClass, AisContact};
 use crate::core::ata::TrackStatus;
 use crate::core::geo::{EastNorth, KN_MS};
 use crate::core::picture::{Picture, Target};
@@ -91,21 +92,30 @@ pub fn draw_targets(layer: &Layer<'_>, pic: &Picture, own: (EastNorth, EastNorth
                 cross(painter, c, Stroke::new(width, pal.warning));
             }
         }
-        painter.text(c + vec2(9.0, 6.0), Align2::LEFT_TOP, format!("{}", tr.id), FontId::monospace(11.0), colour);
+        let rank = if t.dangerous { LabelRank::Dangerous } else { LabelRank::Target };
+        layer.labels.want(
+            rank,
+            c + vec2(9.0, 6.0),
+            Align2::LEFT_TOP,
+            format!("{}", tr.id),
+            FontId::monospace(11.0),
+            colour,
+        );
         if s.relpos_view {
             relpos_cell(layer, own, t, pic);
         }
     }
 }
 
-/// Draws every AIS target with a position, on the screen, in the chart's frame.
-pub fn draw_ais(layer: &Layer<'_>, pic: &Picture, own_velocity: EastNorth, s: &TargetSettings, flash_on: bool) {
+/// Draws every AIS target with a position (`ais`, the picture's, nearest first), on the screen,
+/// while the radar's frame is the chart's (`on_chart`).
+pub fn draw_ais(layer: &Layer<'_>, ais: &[AisContact], on_chart: bool, own_velocity: EastNorth, s: &TargetSettings, flash_on: bool) {
     // AIS gives latitude and longitude: off the chart's frame there is nowhere to put them
-    if !pic.radar.frame.on_chart() {
+    if !on_chart {
         return;
     }
     let (v, pal, painter) = (&layer.view, &layer.pal, layer.painter);
-    for a in &pic.ais {
+    for a in ais {
         let Some(p) = a.position else { continue };
         let at = layer.plane.to_local(p);
         let c = v.to_screen(at);
@@ -153,7 +163,11 @@ pub fn draw_ais(layer: &Layer<'_>, pic: &Picture, own_velocity: EastNorth, s: &T
             (None, Some(id)) => format!("{} = {id}", a.target.mmsi),
             (None, None) => format!("{}", a.target.mmsi),
         };
-        painter.text(c + vec2(9.0, -14.0), Align2::LEFT_TOP, label, FontId::proportional(10.0), colour);
+        // the picture lists AIS ships nearest first: the nearest keep their names
+        let rank = if a.dangerous { LabelRank::Dangerous } else { LabelRank::Ais };
+        layer
+            .labels
+            .want(rank, c + vec2(9.0, -14.0), Align2::LEFT_TOP, label, FontId::proportional(10.0), colour);
     }
 }
 
@@ -182,4 +196,84 @@ fn relpos_cell(layer: &Layer<'_>, own: EastNorth, t: &Target, pic: &Picture) {
         colour,
         Stroke::NONE,
     ));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::geo::{LatLon, LocalPlane};
+
+    /// Forty moored ships within 300 m, as at Harlingen, drawn into a real egui frame: the names
+    /// painted do not overlap, some gave way, and the nearest ship's name is among those kept.
+    #[test]
+    fn a_crowded_harbour_s_ais_names_do_not_pile_up() {
+        let plane = LocalPlane::new(LatLon::new(53.17, 5.42));
+        let contacts: Vec<AisContact> = (0..40)
+            .map(|k| {
+                let at = EastNorth::from_polar(30.0 + 7.0 * k as f64, 40.0 + 13.0 * k as f64);
+                AisContact {
+                    target: crate::core::ais::AisTarget {
+                        mmsi: 244_000_000 + k,
+                        class: AisClass::A,
+                        name: Some(format!("SHIP {k}")),
+                        position: Some(plane.to_latlon(at)),
+                        cog_deg: Some(0.0),
+                        sog_kn: Some(0.0),
+                        heading_deg: None,
+                        length_m: None,
+                        beam_m: None,
+                        last_position: None,
+                        last_heard: crate::core::time::UtcTime::from_seconds(0.0),
+                    },
+                    position: Some(plane.to_latlon(at)),
+                    range_m: Some(at.norm_m()),
+                    bearing_deg: Some(at.bearing_deg()),
+                    cpa_m: None,
+                    tcpa_s: None,
+                    lost: false,
+                    dangerous: false,
+                    track: None,
+                }
+            })
+            .collect();
+        let ctx = egui::Context::default();
+        let screen = egui::Rect::from_min_size(Pos2::ZERO, vec2(800.0, 600.0));
+        let mut gave_way = 0;
+        let mut out = ctx.run_ui(
+            egui::RawInput {
+                screen_rect: Some(screen),
+                ..Default::default()
+            },
+            |ui| {
+                let painter = ui.ctx().layer_painter(egui::LayerId::background());
+                let layer = Layer {
+                    painter: &painter,
+                    ctx: None,
+                    view: crate::ui::view::ChartView::new(EastNorth::default(), 1.0, screen),
+                    plane,
+                    pal: crate::ui::palette::DAY,
+                    labels: Default::default(),
+                };
+                draw_ais(&layer, &contacts, true, EastNorth::default(), &TargetSettings::default(), false);
+                gave_way = layer.labels.paint(&painter);
+            },
+        );
+        let texts: Vec<(String, egui::Rect)> = out
+            .shapes
+            .iter()
+            .filter_map(|c| match &c.shape {
+                Shape::Text(t) => Some((t.galley.text().to_string(), t.visual_bounding_rect())),
+                _ => None,
+            })
+            .collect();
+        // the font atlas this frame made is for a renderer, which a test has not
+        out.textures_delta.clear();
+        assert!(gave_way > 0 && texts.len() + gave_way == 40, "{} painted, {gave_way} gave way", texts.len());
+        for (i, a) in texts.iter().enumerate() {
+            for b in &texts[i + 1..] {
+                assert!(!a.1.shrink(0.5).intersects(b.1.shrink(0.5)), "{a:?} over {b:?}");
+            }
+        }
+        assert!(texts.iter().any(|(t, _)| t == "SHIP 0"), "the nearest ship's name");
+    }
 }
