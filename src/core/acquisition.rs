@@ -397,6 +397,7 @@ mod tests {
             bearing_deg: Some(0.0),
             cpa_m: Some(cpa_nm * NM_M),
             tcpa_s: Some(tcpa_min * 60.0),
+            rel_speed_kn: Some(rel_speed_kn),
             lost: false,
             dangerous: watch.is_dangerous(cpa_nm * NM_M, tcpa_min * 60.0, rel_speed_kn),
             track,

@@ -31,6 +31,9 @@ pub struct AisContact {
     pub bearing_deg: Option<f64>,
     pub cpa_m: Option<f64>,
     pub tcpa_s: Option<f64>,
+    /// Speed relative to own ship, knots: below [`crate::core::acquisition::MIN_CLOSING_KN`] the
+    /// TCPA is the noise's, and the ship is not closing.
+    pub rel_speed_kn: Option<f64>,
     /// Not heard for [`LOST_AFTER_S`].
     pub lost: bool,
     /// CPA below the limit within the TCPA limit.
@@ -69,18 +72,18 @@ fn contact(t: &AisTarget, now: UtcTime, own: Option<&OwnMotion>, plane: Option<&
         _ => None,
     };
     let lost = now.seconds_since(t.last_heard) > LOST_AFTER_S;
-    let (mut range_m, mut bearing_deg, mut cpa_m, mut tcpa_s, mut rel_speed_kn) = (None, None, None, None, 0.0);
+    let (mut range_m, mut bearing_deg, mut cpa_m, mut tcpa_s, mut rel_speed_kn) = (None, None, None, None, None);
     if let (Some(p), Some(own), Some(plane)) = (position, own, plane) {
         let rel = plane.to_local(p) - own.position;
         range_m = Some(rel.norm_m());
         bearing_deg = Some(rel.bearing_deg());
         let v = EastNorth::from_polar(t.sog_kn.unwrap_or(0.0) * KN_MS, t.cog_deg.unwrap_or(0.0));
-        rel_speed_kn = (v - own.velocity).norm_m() / KN_MS;
+        rel_speed_kn = Some((v - own.velocity).norm_m() / KN_MS);
         let c = crate::core::ata::cpa::cpa(rel, v - own.velocity);
         cpa_m = Some(c.cpa_m);
         tcpa_s = Some(c.tcpa_s);
     }
-    let dangerous = !lost && matches!((cpa_m, tcpa_s), (Some(c), Some(t)) if is_dangerous(c, t, rel_speed_kn));
+    let dangerous = !lost && matches!((cpa_m, tcpa_s, rel_speed_kn), (Some(c), Some(t), Some(v)) if is_dangerous(c, t, v));
     AisContact {
         target: t.clone(),
         position,
@@ -88,6 +91,7 @@ fn contact(t: &AisTarget, now: UtcTime, own: Option<&OwnMotion>, plane: Option<&
         bearing_deg,
         cpa_m,
         tcpa_s,
+        rel_speed_kn,
         lost,
         dangerous,
         track: None,

@@ -230,6 +230,7 @@ mod tests {
                     bearing_deg: Some(at.bearing_deg()),
                     cpa_m: None,
                     tcpa_s: None,
+                    rel_speed_kn: None,
                     lost: false,
                     dangerous: false,
                     track: None,

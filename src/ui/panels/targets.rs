@@ -91,9 +91,14 @@ pub fn ui(ui: &mut egui::Ui, pic: &Picture, s: &mut TargetSettings, pal: &Palett
     });
     let mut rows: Vec<&Target> = pic.targets.targets.iter().collect();
     if s.sort_by_tcpa {
-        // closing targets first, soonest first; opening ones after
+        // closing targets first, soonest first; opening ones after; those not moving against
+        // own ship (a still echo seen from a still ship) last, nearest first
         rows.sort_by(|a, b| {
-            let key = |t: &Target| if t.track.tcpa_s >= 0.0 { t.track.tcpa_s } else { 1e9 - t.track.tcpa_s };
+            let key = |t: &Target| match t.track.tcpa_s {
+                _ if t.track.rel_speed_kn < crate::core::acquisition::MIN_CLOSING_KN => 3e9 + t.track.range_m,
+                tcpa if tcpa >= 0.0 => tcpa,
+                tcpa => 1e9 - tcpa,
+            };
             key(a).total_cmp(&key(b))
         });
     } else {
@@ -151,7 +156,13 @@ fn target_row(ui: &mut egui::Ui, t: &Target, pal: &Palette, cmds: &mut Vec<Comma
         cell(ui, format!("{:05.1}", r.course_deg));
         cell(ui, format!("{:.1}", r.speed_kn));
         cell(ui, format!("{:.2}", r.cpa_m / NM_M));
-        cell(ui, if r.tcpa_s >= 0.0 { format!("{:.1}", r.tcpa_s / 60.0) } else { "past".into() });
+        let tcpa = match r.tcpa_s {
+            // not moving against own ship: its TCPA is the plots' jitter
+            _ if r.rel_speed_kn < crate::core::acquisition::MIN_CLOSING_KN => "—".into(),
+            t if t >= 0.0 => format!("{:.1}", t / 60.0),
+            _ => "past".into(),
+        };
+        cell(ui, tcpa);
     } else {
         // initial acquisition: course, speed, CPA and TCPA follow after a minute
         for _ in 0..3 {
