@@ -4,7 +4,9 @@
 //! takes the default safe width ([`super::DEFAULT_XTD_NM`] a side, as for an RTZ leg without
 //! XTDs) and is sailed as a rhumb line. A file may hold several `<rte>`: `route check` checks each,
 //! the monitor sails the first ([`read_routes`], [`read_route`]). Elements are matched by local
-//! name, so OpenCPN's and Garmin's `<extensions>` pass. A route that cannot be used — no `<rte>`,
+//! name, so OpenCPN's and Garmin's `<extensions>` pass; Garmin's route-point shape points
+//! (`gpxx:rpt`, the way an auto-guided route takes round the land) are kept as waypoints
+//! after their point, named after it (`Harbour.1`, `Harbour.2`, …). A route that cannot be used — no `<rte>`,
 //! fewer than two points, a position that is not a number or out of range — is a
 //! [`RouteError`] naming the file and the line.
 
@@ -48,31 +50,45 @@ pub fn parse_gpx_routes(xml: &str, file: &Path) -> Result<Vec<Route>, RouteError
 /// One `<rte>`.
 fn gpx_route(rte: roxmltree::Node, invalid: &dyn Fn(roxmltree::Node, String) -> RouteError) -> Result<Route, RouteError> {
     let text_of = |n: roxmltree::Node, name: &str| child(n, name).and_then(|c| c.text()).map(|t| t.trim().to_string());
-    let mut waypoints = Vec::new();
-    for (i, p) in rte.children().filter(|c| c.is_element() && c.tag_name().name() == "rtept").enumerate() {
+    let point = |p: roxmltree::Node| -> Result<LatLon, RouteError> {
         let coordinate = |attr: &str, limit: f64| -> Result<f64, RouteError> {
-            let v = p.attribute(attr).ok_or_else(|| invalid(p, format!("<rtept> without {attr}")))?;
+            let tag = p.tag_name().name();
+            let v = p.attribute(attr).ok_or_else(|| invalid(p, format!("<{tag}> without {attr}")))?;
             v.trim()
                 .parse::<f64>()
                 .ok()
                 .filter(|x| x.is_finite() && x.abs() <= limit)
                 .ok_or_else(|| invalid(p, format!("{attr}=\"{v}\" is not a {attr} in degrees")))
         };
-        let position = LatLon::new(coordinate("lat", 90.0)?, coordinate("lon", 180.0)?);
-        waypoints.push(Waypoint {
-            id: i as i64 + 1,
-            name: text_of(p, "name").filter(|n| !n.is_empty()).unwrap_or_else(|| format!("WP{}", i + 1)),
-            position,
-            radius_nm: None,
-            leg: Leg::default(),
-            eta: None,
-            etd: None,
-            eta_window_before_s: None,
-            eta_window_after_s: None,
-        });
+        Ok(LatLon::new(coordinate("lat", 90.0)?, coordinate("lon", 180.0)?))
+    };
+    let waypoint = |id: usize, name: String, position: LatLon| Waypoint {
+        id: id as i64,
+        name,
+        position,
+        radius_nm: None,
+        leg: Leg::default(),
+        eta: None,
+        etd: None,
+        eta_window_before_s: None,
+        eta_window_after_s: None,
+    };
+    let mut waypoints = Vec::new();
+    let mut rtepts = 0;
+    for (i, p) in rte.children().filter(|c| c.is_element() && c.tag_name().name() == "rtept").enumerate() {
+        rtepts += 1;
+        let name = text_of(p, "name").filter(|n| !n.is_empty()).unwrap_or_else(|| format!("WP{}", i + 1));
+        waypoints.push(waypoint(waypoints.len() + 1, name.clone(), point(p)?));
+        // Garmin's route-point extension: the shape points of the way on to the next point (an
+        // auto-guided route follows them round the land); the straight line between the
+        // points may cross it
+        let shape = p.descendants().filter(|d| d.is_element() && d.tag_name().name() == "rpt");
+        for (k, r) in shape.enumerate() {
+            waypoints.push(waypoint(waypoints.len() + 1, format!("{name}.{}", k + 1), point(r)?));
+        }
     }
-    if waypoints.len() < 2 {
-        return Err(invalid(rte, format!("a route needs at least two <rtept>, this one has {}", waypoints.len())));
+    if rtepts < 2 {
+        return Err(invalid(rte, format!("a route needs at least two <rtept>, this one has {rtepts}")));
     }
     Ok(Route {
         name: text_of(rte, "name").unwrap_or_default(),
@@ -152,6 +168,23 @@ mod tests {
         let bad = xml.replace("lat=\"38.85\"", "lat=\"x\"");
         let err = parse_gpx_routes(&bad, Path::new("two.gpx")).unwrap_err().to_string();
         assert!(err.contains("two.gpx:3: lat=\"x\""), "{err}");
+    }
+
+    /// A Garmin route with the shape points of its way round a point of land: they are
+    /// sailed, in order, between the route's points. Before, the straight line between the two
+    /// points was the route, across the land the shape points go round.
+    #[test]
+    fn garmin_shape_points_are_sailed_between_the_route_points() {
+        let xml = "<gpx version=\"1.1\" xmlns:gpxx=\"http://www.garmin.com/xmlschemas/GpxExtensions/v3\">\n<rte><name>round</name>\n\
+            <rtept lat=\"38.90\" lon=\"-76.40\"><name>Start</name><extensions><gpxx:RoutePointExtension>\n\
+            <gpxx:rpt lat=\"38.88\" lon=\"-76.38\"/><gpxx:rpt lat=\"38.86\" lon=\"-76.38\"/>\n\
+            </gpxx:RoutePointExtension></extensions></rtept>\n<rtept lat=\"38.84\" lon=\"-76.40\"><name>End</name></rtept>\n</rte></gpx>";
+        let r = parse_gpx(xml, Path::new("g.gpx")).unwrap();
+        let got: Vec<(i64, &str, f64)> = r.waypoints.iter().map(|w| (w.id, w.name.as_str(), w.position.lat_deg)).collect();
+        assert_eq!(got, [(1, "Start", 38.90), (2, "Start.1", 38.88), (3, "Start.2", 38.86), (4, "End", 38.84)]);
+        let bad = xml.replace("lat=\"38.86\"", "lat=\"south\"");
+        let err = parse_gpx(&bad, Path::new("g.gpx")).unwrap_err().to_string();
+        assert!(err.contains("g.gpx:4: lat=\"south\" is not a lat in degrees"), "{err}");
     }
 
     proptest! {
