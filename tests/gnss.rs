@@ -151,9 +151,10 @@ fn a_slow_drift_of_0_2_kn_is_flagged_within_five_minutes_in_smooth_water() {
 /// a pull, and a 0.2 kn pull is within the sea's own change over a minute. With the sea's
 /// wander judged per metre sailed from the measurements (`core::current::walk`), and what the
 /// filter learned from a doubted step undone (`core::gnss::step`), most pulls are found within
-/// 5 minutes: 24 of 30 on seeds 1–6 from minutes 20, 30, 45, 70 and 100, 26 of 30 on seeds
-/// 7–12 (17 and 20 without the undoing). Here 16 of them (13 found), of which at least 12 must
-/// be.
+/// 5 minutes: 27 of 30 on seeds 1–6 from minutes 20, 30, 45, 70 and 100, 26 of 30 on seeds
+/// 7–12 (17 and 20 without the undoing; 24 and 26 before a change of velocity opened the rate,
+/// `core::gnss::turn`). Here 16 of them (15 found, 13 before the rate's opening), of which at
+/// least 14 must be.
 #[test]
 fn a_slow_drift_of_0_2_kn_is_mostly_flagged_within_five_minutes_in_eddying_water() {
     let mut found = Vec::new();
@@ -168,15 +169,15 @@ fn a_slow_drift_of_0_2_kn_is_mostly_flagged_within_five_minutes_in_eddying_water
         }
     }
     eprintln!("0.2 kn pulls in eddying water found within 5 min: {} of 16 {found:?}", found.len());
-    assert!(found.len() >= 12, "only {} of 16 pulls found within 5 min: {found:?}", found.len());
+    assert!(found.len() >= 14, "only {} of 16 pulls found within 5 min: {found:?}", found.len());
 }
 
 /// The whole voyage, berth to berth (125 min), in the drill's sea — tide, eddies, wind, the
 /// instruments' errors — on 24 seeds, no fault: no GNSS alarm at all. Seeds 17 and 27 raised a
 /// false drift alarm after WP2 (the speed raised from 5.7 to 9.9 kn during the turn, and the log's
-/// scale was not learned there), and 46 of seeds 1–200 did before; of those 200, seed 2 still
-/// raises one (the log's scale learned 4 % out while the ship sped up in an eddy, BENCHMARKS.md),
-/// and it is not among these.
+/// scale was not learned there), and 46 of seeds 1–200 did before; seed 2 raised one until the
+/// rate of change learned before WP2 was opened at the change of velocity (its own test below);
+/// none of seeds 1–400 does now.
 #[test]
 fn the_whole_voyage_raises_no_gnss_alarm_on_any_of_24_seeds() {
     for seed in (7..=237).step_by(10) {
