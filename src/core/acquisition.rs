@@ -210,17 +210,12 @@ impl TargetWatch {
         }
         // every CPA alert no longer dangerous is reported clear until the alert manager has held
         // it long enough to let it go (a cancelled or deleted track included)
-        let cleared: Vec<AlertKey> = alerts
-            .active()
-            .iter()
-            .filter_map(|a| match a.key {
-                AlertKey::Cpa { track } if !now_dangerous.contains(&track) => Some(a.key),
-                _ => None,
-            })
-            .collect();
-        for k in cleared {
-            alerts.condition(k, Priority::Alarm, Category::A, "", false, now);
-        }
+        clear_gone(
+            alerts,
+            (Priority::Alarm, Category::A),
+            now,
+            |k| matches!(k, AlertKey::Cpa { track } if !now_dangerous.contains(&track)),
+        );
         self.dangerous = now_dangerous;
         for id in self.lost.keys() {
             alerts.condition(
@@ -232,17 +227,12 @@ impl TargetWatch {
                 now,
             );
         }
-        let gone: Vec<AlertKey> = alerts
-            .active()
-            .iter()
-            .filter_map(|a| match a.key {
-                AlertKey::LostTarget { track } if !self.lost.contains_key(&track) => Some(a.key),
-                _ => None,
-            })
-            .collect();
-        for k in gone {
-            alerts.condition(k, Priority::Warning, Category::B, "", false, now);
-        }
+        clear_gone(
+            alerts,
+            (Priority::Warning, Category::B),
+            now,
+            |k| matches!(k, AlertKey::LostTarget { track } if !self.lost.contains_key(&track)),
+        );
         alerts.tick(now);
     }
 
@@ -261,17 +251,12 @@ impl TargetWatch {
             let text = format!("CPA/TCPA AIS {name}: CPA {:.2} NM in {:.1} min", cpa_m / NM_M, tcpa_s / 60.0);
             alerts.condition(AlertKey::AisCpa { mmsi }, Priority::Alarm, Category::A, &text, true, now);
         }
-        let cleared: Vec<AlertKey> = alerts
-            .active()
-            .iter()
-            .filter_map(|a| match a.key {
-                AlertKey::AisCpa { mmsi } if !dangerous.contains(&mmsi) => Some(a.key),
-                _ => None,
-            })
-            .collect();
-        for k in cleared {
-            alerts.condition(k, Priority::Alarm, Category::A, "", false, now);
-        }
+        clear_gone(
+            alerts,
+            (Priority::Alarm, Category::A),
+            now,
+            |k| matches!(k, AlertKey::AisCpa { mmsi } if !dangerous.contains(&mmsi)),
+        );
         alerts.tick(now);
     }
 
@@ -301,6 +286,15 @@ impl TargetWatch {
             });
         }
         targets
+    }
+}
+
+/// Reports clear each active alert `gone` picks (its condition no longer holds), of this
+/// priority and category.
+fn clear_gone(alerts: &mut AlertManager, (priority, category): (Priority, Category), now: UtcTime, gone: impl Fn(AlertKey) -> bool) {
+    let keys: Vec<AlertKey> = alerts.active().iter().map(|a| a.key).filter(|k| gone(*k)).collect();
+    for k in keys {
+        alerts.condition(k, priority, category, "", false, now);
     }
 }
 
@@ -374,8 +368,8 @@ mod tests {
         assert!(lost_at(1.0, 1.5));
     }
 
-    /// An AIS target `range_nm` north, its CPA and TCPA as given, closing at `rel_speed_kn`,
-    /// judged as the engine judges one; `track`: the radar track that is the same ship.
+    /// An AIS target 0.3 NM off, its CPA and TCPA as given, closing at `rel_speed_kn`, judged as
+    /// the engine judges one; `track`: the radar track that is the same ship.
     fn ais(mmsi: u32, cpa_nm: f64, tcpa_min: f64, rel_speed_kn: f64, track: Option<u32>) -> AisContact {
         let watch = TargetWatch::default();
         AisContact {

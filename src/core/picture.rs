@@ -16,7 +16,7 @@ use crate::core::time::UtcTime;
 use serde::Serialize;
 use std::sync::Arc;
 
-pub use crate::core::acquisition::{Acquisition, Target};
+pub use crate::core::acquisition::{Acquisition, MIN_CLOSING_KN, Target};
 pub use crate::core::ais::AisContact;
 pub use crate::core::fix::session::{OverlayKey, RadarFixOverlay, RadarFixPicture, RadarFixProposal};
 pub use crate::core::own_ship::{OwnShip, PositionSource};

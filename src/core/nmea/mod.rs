@@ -268,17 +268,8 @@ pub fn parse_line(line: &str) -> Result<Parsed, NmeaError> {
     } = split_sentence(s)?;
     let tag_unix_s = tag_unix_s.or(trailer_unix_s);
     let kind = &head[head.len() - 3..];
-    let data = if s.starts_with('$') && head.starts_with('P') {
-        // proprietary ($P + maker + type: Garmin's PGRME, SiRF's PSRF…): not read, not wrong
-        NmeaData::Other { kind: head.to_string() }
-    } else if s.starts_with('!') {
-        match kind {
-            "VDM" | "VDO" => NmeaData::Ais {
-                line: s.to_string(),
-                own: kind == "VDO",
-            },
-            _ => NmeaData::Other { kind: kind.to_string() },
-        }
+    let data = if let Some(data) = not_talker_data(s, head, kind) {
+        data
     } else {
         match kind {
             "HDG" => {
@@ -364,6 +355,22 @@ fn zda_tolerant(fields: &[&str]) -> Option<NmeaData> {
     }
     Some(NmeaData::Time {
         unix_s: date.and_time(time).and_utc().timestamp() as f64 + sec,
+    })
+}
+
+/// What an encapsulated (`!`) or proprietary (`$P…`) sentence holds: AIS, or only a name (a
+/// maker's own sentence — Garmin's PGRME, SiRF's PSRF… — is not read, and not wrong); `None`
+/// for a talker's `$` sentence.
+fn not_talker_data(s: &str, head: &str, kind: &str) -> Option<NmeaData> {
+    if s.starts_with('$') && head.starts_with('P') {
+        return Some(NmeaData::Other { kind: head.to_string() });
+    }
+    s.starts_with('!').then(|| match kind {
+        "VDM" | "VDO" => NmeaData::Ais {
+            line: s.to_string(),
+            own: kind == "VDO",
+        },
+        _ => NmeaData::Other { kind: kind.to_string() },
     })
 }
 

@@ -223,7 +223,7 @@ mod tests {
                         length_m: None,
                         beam_m: None,
                         last_position: None,
-                        last_heard: crate::core::time::UtcTime::from_seconds(0.0),
+                        last_heard: crate::core::sensors::UtcTime::from_seconds(0.0),
                     },
                     position: Some(plane.to_latlon(at)),
                     range_m: Some(at.norm_m()),

@@ -7,7 +7,7 @@ use crate::core::picture::{AisContact, Picture};
 
 /// Moving against own ship fast enough for its TCPA to mean something.
 fn closing(a: &AisContact) -> bool {
-    a.rel_speed_kn.is_some_and(|v| v >= crate::core::acquisition::MIN_CLOSING_KN)
+    a.rel_speed_kn.is_some_and(|v| v >= crate::core::picture::MIN_CLOSING_KN)
 }
 
 /// The list's order by TCPA: closing ships soonest first, then those opening, then those not
@@ -85,7 +85,7 @@ mod tests {
                 length_m: None,
                 beam_m: None,
                 last_position: None,
-                last_heard: crate::core::time::UtcTime::from_seconds(0.0),
+                last_heard: crate::core::sensors::UtcTime::from_seconds(0.0),
             },
             position: None,
             range_m: Some(range_nm * NM_M),

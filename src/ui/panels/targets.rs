@@ -95,7 +95,7 @@ pub fn ui(ui: &mut egui::Ui, pic: &Picture, s: &mut TargetSettings, pal: &Palett
         // own ship (a still echo seen from a still ship) last, nearest first
         rows.sort_by(|a, b| {
             let key = |t: &Target| match t.track.tcpa_s {
-                _ if t.track.rel_speed_kn < crate::core::acquisition::MIN_CLOSING_KN => 3e9 + t.track.range_m,
+                _ if t.track.rel_speed_kn < crate::core::picture::MIN_CLOSING_KN => 3e9 + t.track.range_m,
                 tcpa if tcpa >= 0.0 => tcpa,
                 tcpa => 1e9 - tcpa,
             };
@@ -158,7 +158,7 @@ fn target_row(ui: &mut egui::Ui, t: &Target, pal: &Palette, cmds: &mut Vec<Comma
         cell(ui, format!("{:.2}", r.cpa_m / NM_M));
         let tcpa = match r.tcpa_s {
             // not moving against own ship: its TCPA is the plots' jitter
-            _ if r.rel_speed_kn < crate::core::acquisition::MIN_CLOSING_KN => "—".into(),
+            _ if r.rel_speed_kn < crate::core::picture::MIN_CLOSING_KN => "—".into(),
             t if t >= 0.0 => format!("{:.1}", t / 60.0),
             _ => "past".into(),
         };
