@@ -374,17 +374,8 @@ mod tests {
         let watch = TargetWatch::default();
         AisContact {
             target: crate::core::ais::AisTarget {
-                mmsi,
-                class: crate::core::ais::AisClass::A,
                 name: (mmsi == 1).then(|| "MARGOT".to_string()),
-                position: None,
-                cog_deg: None,
-                sog_kn: None,
-                heading_deg: None,
-                length_m: None,
-                beam_m: None,
-                last_position: None,
-                last_heard: UtcTime::from_seconds(1e9),
+                ..crate::core::ais::AisTarget::heard(mmsi, crate::core::ais::AisClass::A, UtcTime::from_seconds(1e9))
             },
             position: None,
             range_m: Some(0.3 * NM_M),

@@ -61,6 +61,23 @@ pub struct AisTarget {
 }
 
 impl AisTarget {
+    /// A station heard at `time` that has said nothing yet of itself.
+    pub fn heard(mmsi: u32, class: AisClass, time: UtcTime) -> AisTarget {
+        AisTarget {
+            mmsi,
+            class,
+            name: None,
+            position: None,
+            cog_deg: None,
+            sog_kn: None,
+            heading_deg: None,
+            length_m: None,
+            beam_m: None,
+            last_position: None,
+            last_heard: time,
+        }
+    }
+
     /// Keeps a reported name (AIS pads names with spaces; an empty one says nothing).
     fn set_name(&mut self, name: &str) {
         let name = name.trim();
@@ -203,19 +220,7 @@ impl AisDecoder {
     }
 
     fn entry(&mut self, mmsi: u32, class: AisClass, time: UtcTime, own: bool) -> &mut AisTarget {
-        let blank = AisTarget {
-            mmsi,
-            class,
-            name: None,
-            position: None,
-            cog_deg: None,
-            sog_kn: None,
-            heading_deg: None,
-            length_m: None,
-            beam_m: None,
-            last_position: None,
-            last_heard: time,
-        };
+        let blank = AisTarget::heard(mmsi, class, time);
         if own {
             let t = self.own.get_or_insert(blank);
             t.last_heard = time;

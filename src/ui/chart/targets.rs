@@ -213,17 +213,11 @@ mod tests {
                 let at = EastNorth::from_polar(30.0 + 7.0 * k as f64, 40.0 + 13.0 * k as f64);
                 AisContact {
                     target: crate::core::ais::AisTarget {
-                        mmsi: 244_000_000 + k,
-                        class: AisClass::A,
                         name: Some(format!("SHIP {k}")),
                         position: Some(plane.to_latlon(at)),
                         cog_deg: Some(0.0),
                         sog_kn: Some(0.0),
-                        heading_deg: None,
-                        length_m: None,
-                        beam_m: None,
-                        last_position: None,
-                        last_heard: crate::core::sensors::UtcTime::from_seconds(0.0),
+                        ..crate::core::ais::AisTarget::heard(244_000_000 + k, AisClass::A, crate::core::sensors::UtcTime::from_seconds(0.0))
                     },
                     position: Some(plane.to_latlon(at)),
                     range_m: Some(at.norm_m()),

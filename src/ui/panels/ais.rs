@@ -74,19 +74,7 @@ mod tests {
 
     fn contact(tcpa_min: f64, rel_speed_kn: f64, range_nm: f64) -> AisContact {
         AisContact {
-            target: crate::core::ais::AisTarget {
-                mmsi: 1,
-                class: crate::core::ais::AisClass::A,
-                name: None,
-                position: None,
-                cog_deg: None,
-                sog_kn: None,
-                heading_deg: None,
-                length_m: None,
-                beam_m: None,
-                last_position: None,
-                last_heard: crate::core::sensors::UtcTime::from_seconds(0.0),
-            },
+            target: crate::core::ais::AisTarget::heard(1, crate::core::ais::AisClass::A, crate::core::sensors::UtcTime::from_seconds(0.0)),
             position: None,
             range_m: Some(range_nm * NM_M),
             bearing_deg: None,
